@@ -1,0 +1,113 @@
+//! Error types of the library.
+//!
+//! Every function that can fail on user input returns [`Result`]; each variant
+//! names the offending element (vertex, face, edge, parameter) so that a caller
+//! can report it precisely. A panic in meshfilter is a bug, never a user error.
+
+use thiserror::Error;
+
+/// Why a mesh could not be built: every variant names the element at fault.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum MeshError {
+    /// A face refers to a vertex index that does not exist.
+    #[error("face {face}: vertex index {index} is out of range (the mesh has {vertex_count} vertices)")]
+    IndexOutOfRange {
+        /// Face index.
+        face: usize,
+        /// The offending vertex index.
+        index: u64,
+        /// Number of vertices in the mesh.
+        vertex_count: usize,
+    },
+    /// A face has fewer than three vertices.
+    #[error("face {face}: has {count} vertices, a face needs at least 3")]
+    TooFewVertices {
+        /// Face index.
+        face: usize,
+        /// Number of vertices in the face.
+        count: usize,
+    },
+    /// A vertex appears twice in one face cycle.
+    #[error("face {face}: vertex {vertex} appears more than once")]
+    RepeatedVertex {
+        /// Face index.
+        face: usize,
+        /// The repeated vertex.
+        vertex: u32,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("vertex {vertex}: coordinate {axis} is {value}, coordinates must be finite")]
+    NonFiniteCoordinate {
+        /// Vertex index.
+        vertex: usize,
+        /// Axis name, `x`, `y` or `z`.
+        axis: char,
+        /// The value found.
+        value: f64,
+    },
+    /// The mesh is larger than the 32-bit indices used internally.
+    #[error("{what}: {count} is more than the supported maximum of {max}")]
+    TooLarge {
+        /// What was counted (vertices, face corners).
+        what: &'static str,
+        /// How many there are.
+        count: usize,
+        /// The maximum supported.
+        max: usize,
+    },
+    /// The face offsets are not a valid prefix-sum array.
+    #[error("face offsets are malformed: {0}")]
+    BadOffsets(String),
+}
+
+/// Errors of the filtering algorithms.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The mesh itself is invalid.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// A parameter is outside its valid range.
+    #[error("invalid parameter {name}: {reason}")]
+    InvalidParameter {
+        /// The parameter's name, as the user knows it.
+        name: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A signal or index list does not match the mesh.
+    #[error("size mismatch: {what} has {found} entries, expected {expected}")]
+    SizeMismatch {
+        /// What was given.
+        what: &'static str,
+        /// Its length.
+        found: usize,
+        /// The expected length.
+        expected: usize,
+    },
+    /// An index (vertex, face, edge) given by the caller does not exist.
+    #[error("{what} index {index} is out of range (there are {count})")]
+    IndexOutOfRange {
+        /// Which kind of element.
+        what: &'static str,
+        /// The index given.
+        index: usize,
+        /// How many elements exist.
+        count: usize,
+    },
+    /// A computation produced a non-finite value (a bug or an unstable parameter).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+/// Result with the library's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Shorthand to build an [`Error::InvalidParameter`].
+pub(crate) fn invalid(name: &'static str, reason: impl Into<String>) -> Error {
+    Error::InvalidParameter {
+        name,
+        reason: reason.into(),
+    }
+}

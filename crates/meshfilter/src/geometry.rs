@@ -1,0 +1,236 @@
+//! Geometric quantities computed from positions: normals, areas, centroids,
+//! edge lengths and cotangent weights (DESIGN.md §1, paper eq. 21).
+//!
+//! No NaN ever leaves this module: a degenerate face (zero area vector) has
+//! normal exactly 0 (paper eq. 21), a vertex whose face normals cancel has
+//! normal 0, and a cotangent of a zero-area angle contributes 0.
+
+use crate::mesh::Mesh;
+use crate::topology::Topology;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Area vector of a polygon by Newell's formula: half the sum of cross
+/// products of consecutive corners, taken relative to the first corner for
+/// accuracy far from the origin. Its length is the polygon's area (exact
+/// for planar polygons), its direction the normal.
+#[inline]
+pub fn area_vector(positions: &[DVec3], face: &[u32]) -> DVec3 {
+    let o = positions[face[0] as usize];
+    let mut sum = DVec3::ZERO;
+    let mut prev = positions[face[1] as usize] - o;
+    for &v in &face[2..] {
+        let cur = positions[v as usize] - o;
+        sum += prev.cross(cur);
+        prev = cur;
+    }
+    0.5 * sum
+}
+
+/// Normalises `v`, returning exactly 0 for a zero (or non-finite) vector.
+#[inline]
+pub fn normalize_or_zero(v: DVec3) -> DVec3 {
+    let len = v.length();
+    if len > 0.0 && len.is_finite() {
+        let n = v / len;
+        if n.is_finite() {
+            return n;
+        }
+    }
+    // Fall back on rescaling for vectors whose squared length under- or
+    // overflows.
+    let m = v.abs().max_element();
+    if m > 0.0 && m.is_finite() {
+        let w = v / m;
+        return w / w.length();
+    }
+    DVec3::ZERO
+}
+
+/// Unit normal of one face (0 when degenerate).
+#[inline]
+pub fn face_normal(positions: &[DVec3], face: &[u32]) -> DVec3 {
+    normalize_or_zero(area_vector(positions, face))
+}
+
+/// Unit face normals (Newell), one per face; degenerate faces get 0.
+pub fn face_normals(mesh: &Mesh) -> Vec<DVec3> {
+    face_normals_of(mesh, mesh.positions())
+}
+
+/// Face normals of `mesh`'s faces with other `positions` (same vertex count).
+pub fn face_normals_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<DVec3> {
+    (0..mesh.face_count())
+        .into_par_iter()
+        .map(|f| face_normal(positions, mesh.face(f)))
+        .collect()
+}
+
+/// Face areas (length of Newell's area vector).
+pub fn face_areas(mesh: &Mesh) -> Vec<f64> {
+    face_areas_of(mesh, mesh.positions())
+}
+
+/// Face areas with other `positions`.
+pub fn face_areas_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<f64> {
+    (0..mesh.face_count())
+        .into_par_iter()
+        .map(|f| area_vector(positions, mesh.face(f)).length())
+        .collect()
+}
+
+/// Face centroids (mean of the corners).
+pub fn face_centroids(mesh: &Mesh) -> Vec<DVec3> {
+    face_centroids_of(mesh, mesh.positions())
+}
+
+/// Face centroids with other `positions`.
+pub fn face_centroids_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<DVec3> {
+    (0..mesh.face_count())
+        .into_par_iter()
+        .map(|f| {
+            let face = mesh.face(f);
+            face.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / face.len() as f64
+        })
+        .collect()
+}
+
+/// True when a face's area vector is exactly zero (paper eq. 21).
+pub fn degenerate_faces(mesh: &Mesh) -> Vec<bool> {
+    face_normals(mesh).iter().map(|n| *n == DVec3::ZERO).collect()
+}
+
+/// Vertex normals: the normalised sum of the incident unit face normals, 0
+/// when that sum is 0 or the vertex has no face.
+pub fn vertex_normals(topology: &Topology, face_normals: &[DVec3]) -> Vec<DVec3> {
+    let vf = topology.vertex_faces();
+    (0..topology.vertex_count())
+        .into_par_iter()
+        .map(|v| {
+            normalize_or_zero(
+                vf.row(v)
+                    .iter()
+                    .map(|&f| face_normals[f as usize])
+                    .sum::<DVec3>(),
+            )
+        })
+        .collect()
+}
+
+/// Length of every edge of `topology`.
+pub fn edge_lengths(topology: &Topology, positions: &[DVec3]) -> Vec<f64> {
+    topology
+        .edges()
+        .par_iter()
+        .map(|&[a, b]| (positions[b as usize] - positions[a as usize]).length())
+        .collect()
+}
+
+/// Mean edge length (0 when there are no edges).
+pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
+    let n = topology.edges().len();
+    if n == 0 {
+        return 0.0;
+    }
+    edge_lengths(topology, positions).iter().sum::<f64>() / n as f64
+}
+
+/// Cotangent of the angle at `apex` between the rays to `a` and `b`; 0 when
+/// the angle is degenerate (zero-length side or collinear points).
+#[inline]
+pub fn cotangent(apex: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let u = a - apex;
+    let v = b - apex;
+    let sin_scaled = u.cross(v).length();
+    let cos_scaled = u.dot(v);
+    let cot = cos_scaled / sin_scaled;
+    if sin_scaled > 0.0 && cot.is_finite() {
+        cot
+    } else {
+        0.0
+    }
+}
+
+/// Cotangent edge weights `cot α_ij + cot β_ij` (Desbrun et al.), summed
+/// over the edge's faces: for a triangle the angle is at the opposite corner;
+/// for a polygon it is taken at the face centroid (the polygon split into a
+/// fan around its centroid). May be negative on obtuse triangles; a
+/// degenerate angle contributes 0.
+pub fn cotangent_weights(mesh: &Mesh, topology: &Topology, positions: &[DVec3]) -> Vec<f64> {
+    let mut w = vec![0.0; topology.edges().len()];
+    let corner_edges = topology.corner_edges();
+    for f in 0..mesh.face_count() {
+        let face = mesh.face(f);
+        let base = mesh.face_offsets()[f] as usize;
+        let n = face.len();
+        let centroid = if n == 3 {
+            DVec3::ZERO
+        } else {
+            face.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / n as f64
+        };
+        for k in 0..n {
+            let a = positions[face[k] as usize];
+            let b = positions[face[(k + 1) % n] as usize];
+            let apex = if n == 3 {
+                positions[face[(k + 2) % 3] as usize]
+            } else {
+                centroid
+            };
+            w[corner_edges[base + k] as usize] += cotangent(apex, a, b);
+        }
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn newell_normal_of_planar_quad_and_degenerate_face() {
+        let p = vec![
+            DVec3::ZERO,
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(2.0, 1.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(4.0, 0.0, 0.0),
+        ];
+        let m = Mesh::from_faces(p, &[vec![0u32, 1, 2, 3], vec![0, 1, 4]]).unwrap();
+        let n = face_normals(&m);
+        assert_eq!(n[0], DVec3::Z);
+        assert_eq!(n[1], DVec3::ZERO);
+        let a = face_areas(&m);
+        assert!((a[0] - 2.0).abs() < 1e-15);
+        assert_eq!(a[1], 0.0);
+        assert_eq!(degenerate_faces(&m), vec![false, true]);
+    }
+
+    #[test]
+    fn tiny_and_huge_faces_have_unit_normals() {
+        for s in [1e-160, 1e-100, 1e150] {
+            let p = vec![DVec3::ZERO, DVec3::X * s, DVec3::Y * s];
+            let m = Mesh::from_faces(p, &[[0u32, 1, 2]]).unwrap();
+            let n = face_normals(&m)[0];
+            assert!((n - DVec3::Z).length() < 1e-15, "scale {s}: {n}");
+        }
+    }
+
+    #[test]
+    fn cotangent_of_right_isoceles() {
+        // Angles 90°, 45°, 45°: cot = 0, 1, 1.
+        let c = cotangent(DVec3::ZERO, DVec3::X, DVec3::Y);
+        assert!(c.abs() < 1e-15);
+        let c = cotangent(DVec3::X, DVec3::ZERO, DVec3::Y);
+        assert!((c - 1.0).abs() < 1e-15);
+        assert_eq!(cotangent(DVec3::ZERO, DVec3::ZERO, DVec3::Y), 0.0);
+    }
+
+    #[test]
+    fn vertex_normal_zero_when_cancelled() {
+        let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
+        let m = Mesh::from_faces(p, &[[0u32, 1, 2], [0, 2, 1]]).unwrap();
+        let t = Topology::new(&m);
+        let vn = vertex_normals(&t, &face_normals(&m));
+        assert!(vn.iter().all(|n| *n == DVec3::ZERO));
+    }
+}

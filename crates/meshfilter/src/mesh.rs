@@ -1,0 +1,293 @@
+//! The polygon mesh: f64 vertex positions and faces stored compactly.
+//!
+//! Faces are cycles of vertex indices of any degree ≥ 3 (DESIGN.md §1). They
+//! are stored as one flat index array plus an offsets array (CSR), never as
+//! `Vec<Vec<_>>`: face `f` is `indices[offsets[f]..offsets[f + 1]]`.
+//! Construction validates everything a filter relies on, so the algorithms
+//! never need to re-check indices. Unreferenced vertices are allowed and kept.
+
+use crate::error::MeshError;
+use glam::DVec3;
+
+/// A polygon mesh with validated connectivity and finite coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mesh {
+    positions: Vec<DVec3>,
+    face_offsets: Vec<u32>,
+    face_indices: Vec<u32>,
+}
+
+impl Mesh {
+    /// Builds a mesh from positions, face offsets (length F + 1, starting at 0)
+    /// and the flat list of face corners.
+    ///
+    /// # Errors
+    /// A [`MeshError`] naming the first offending face or vertex: an index out
+    /// of range, a face with fewer than 3 vertices, a vertex repeated inside a
+    /// face, a non-finite coordinate, or malformed offsets.
+    ///
+    /// # Examples
+    /// ```
+    /// use meshfilter::{Mesh, glam::DVec3};
+    /// let quad = Mesh::new(
+    ///     vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y],
+    ///     vec![0, 4],
+    ///     vec![0, 1, 2, 3],
+    /// )?;
+    /// assert_eq!(quad.face_count(), 1);
+    /// # Ok::<(), meshfilter::MeshError>(())
+    /// ```
+    pub fn new(
+        positions: Vec<DVec3>,
+        face_offsets: Vec<u32>,
+        face_indices: Vec<u32>,
+    ) -> Result<Self, MeshError> {
+        if positions.len() >= u32::MAX as usize {
+            return Err(MeshError::TooLarge {
+                what: "vertices",
+                count: positions.len(),
+                max: u32::MAX as usize - 1,
+            });
+        }
+        if face_indices.len() >= u32::MAX as usize {
+            return Err(MeshError::TooLarge {
+                what: "face corners",
+                count: face_indices.len(),
+                max: u32::MAX as usize - 1,
+            });
+        }
+        validate_positions(&positions)?;
+        if face_offsets.first() != Some(&0) {
+            return Err(MeshError::BadOffsets("must start with 0".into()));
+        }
+        if *face_offsets.last().unwrap_or(&0) as usize != face_indices.len() {
+            return Err(MeshError::BadOffsets(format!(
+                "last offset must equal the number of corners ({})",
+                face_indices.len()
+            )));
+        }
+        let n = positions.len();
+        for (f, w) in face_offsets.windows(2).enumerate() {
+            if w[1] < w[0] {
+                return Err(MeshError::BadOffsets(format!("offset of face {f} decreases")));
+            }
+            let face = &face_indices[w[0] as usize..w[1] as usize];
+            validate_face(f, face, n)?;
+        }
+        Ok(Self {
+            positions,
+            face_offsets,
+            face_indices,
+        })
+    }
+
+    /// Builds a mesh from positions and a list of faces (convenience for tests
+    /// and small meshes).
+    ///
+    /// # Errors
+    /// As [`Mesh::new`].
+    pub fn from_faces<F: AsRef<[u32]>>(
+        positions: Vec<DVec3>,
+        faces: &[F],
+    ) -> Result<Self, MeshError> {
+        let mut offsets = Vec::with_capacity(faces.len() + 1);
+        let mut indices = Vec::new();
+        offsets.push(0u32);
+        for f in faces {
+            indices.extend_from_slice(f.as_ref());
+            offsets.push(u32::try_from(indices.len()).map_err(|_| MeshError::TooLarge {
+                what: "face corners",
+                count: indices.len(),
+                max: u32::MAX as usize - 1,
+            })?);
+        }
+        Self::new(positions, offsets, indices)
+    }
+
+    /// Number of vertices (including unreferenced ones).
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of faces.
+    pub fn face_count(&self) -> usize {
+        self.face_offsets.len() - 1
+    }
+
+    /// Vertex positions, one per vertex.
+    pub fn positions(&self) -> &[DVec3] {
+        &self.positions
+    }
+
+    /// The vertex cycle of face `f`.
+    ///
+    /// # Panics
+    /// If `f >= face_count()`.
+    #[inline]
+    pub fn face(&self, f: usize) -> &[u32] {
+        &self.face_indices[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize]
+    }
+
+    /// Iterates over the faces' vertex cycles.
+    pub fn faces(&self) -> impl ExactSizeIterator<Item = &[u32]> + '_ {
+        self.face_offsets
+            .windows(2)
+            .map(move |w| &self.face_indices[w[0] as usize..w[1] as usize])
+    }
+
+    /// Face offsets (length F + 1).
+    pub fn face_offsets(&self) -> &[u32] {
+        &self.face_offsets
+    }
+
+    /// The flat list of face corners.
+    pub fn face_indices(&self) -> &[u32] {
+        &self.face_indices
+    }
+
+    /// True when every face is a triangle.
+    pub fn is_triangle_mesh(&self) -> bool {
+        self.face_offsets.windows(2).all(|w| w[1] - w[0] == 3)
+    }
+
+    /// Returns a copy of this mesh with new positions (same connectivity).
+    ///
+    /// # Errors
+    /// [`MeshError::BadOffsets`] if the count differs, or a non-finite coordinate.
+    pub fn with_positions(&self, positions: Vec<DVec3>) -> Result<Self, MeshError> {
+        if positions.len() != self.positions.len() {
+            return Err(MeshError::BadOffsets(format!(
+                "expected {} positions, got {}",
+                self.positions.len(),
+                positions.len()
+            )));
+        }
+        validate_positions(&positions)?;
+        Ok(Self {
+            positions,
+            face_offsets: self.face_offsets.clone(),
+            face_indices: self.face_indices.clone(),
+        })
+    }
+
+    /// Replaces the positions in place, checking count and finiteness.
+    ///
+    /// # Errors
+    /// As [`Mesh::with_positions`].
+    pub fn set_positions(&mut self, positions: Vec<DVec3>) -> Result<(), MeshError> {
+        if positions.len() != self.positions.len() {
+            return Err(MeshError::BadOffsets(format!(
+                "expected {} positions, got {}",
+                self.positions.len(),
+                positions.len()
+            )));
+        }
+        validate_positions(&positions)?;
+        self.positions = positions;
+        Ok(())
+    }
+
+    /// Axis-aligned bounding box `(min, max)` of all vertices; `None` when empty.
+    pub fn bounding_box(&self) -> Option<(DVec3, DVec3)> {
+        let first = *self.positions.first()?;
+        Some(
+            self.positions
+                .iter()
+                .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))),
+        )
+    }
+
+    /// Length of the bounding-box diagonal (0 for an empty mesh).
+    pub fn bounding_box_diagonal(&self) -> f64 {
+        self.bounding_box().map_or(0.0, |(lo, hi)| (hi - lo).length())
+    }
+}
+
+fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
+    for (v, p) in positions.iter().enumerate() {
+        for (axis, value) in [('x', p.x), ('y', p.y), ('z', p.z)] {
+            if !value.is_finite() {
+                return Err(MeshError::NonFiniteCoordinate {
+                    vertex: v,
+                    axis,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks one face: degree ≥ 3, indices in range, no repeated vertex.
+pub(crate) fn validate_face(f: usize, face: &[u32], vertex_count: usize) -> Result<(), MeshError> {
+    if face.len() < 3 {
+        return Err(MeshError::TooFewVertices {
+            face: f,
+            count: face.len(),
+        });
+    }
+    for &i in face {
+        if i as usize >= vertex_count {
+            return Err(MeshError::IndexOutOfRange {
+                face: f,
+                index: i as u64,
+                vertex_count,
+            });
+        }
+    }
+    // Faces are short: a quadratic scan beats hashing for all practical degrees.
+    for (k, &i) in face.iter().enumerate() {
+        if face[k + 1..].contains(&i) {
+            return Err(MeshError::RepeatedVertex { face: f, vertex: i });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri() -> Vec<DVec3> {
+        vec![DVec3::ZERO, DVec3::X, DVec3::Y]
+    }
+
+    #[test]
+    fn errors_name_the_element() {
+        assert_eq!(
+            Mesh::from_faces(tri(), &[[0u32, 1, 3]]).unwrap_err(),
+            MeshError::IndexOutOfRange {
+                face: 0,
+                index: 3,
+                vertex_count: 3
+            }
+        );
+        assert_eq!(
+            Mesh::from_faces(tri(), &[vec![0u32, 1]]).unwrap_err(),
+            MeshError::TooFewVertices { face: 0, count: 2 }
+        );
+        assert_eq!(
+            Mesh::from_faces(tri(), &[[0u32, 1, 2], [0, 1, 1]]).unwrap_err(),
+            MeshError::RepeatedVertex { face: 1, vertex: 1 }
+        );
+        let mut p = tri();
+        p[2].y = f64::NAN;
+        assert!(matches!(
+            Mesh::from_faces(p, &[[0u32, 1, 2]]).unwrap_err(),
+            MeshError::NonFiniteCoordinate {
+                vertex: 2,
+                axis: 'y',
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn unreferenced_vertices_are_kept() {
+        let mut p = tri();
+        p.push(DVec3::splat(5.0));
+        let m = Mesh::from_faces(p, &[[0u32, 1, 2]]).unwrap();
+        assert_eq!(m.vertex_count(), 4);
+        assert_eq!(m.face(0), &[0, 1, 2]);
+    }
+}
