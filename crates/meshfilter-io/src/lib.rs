@@ -1,1 +1,259 @@
-//! x
+//! # meshfilter-io
+//!
+//! Reading and writing meshes for meshfilter: OBJ, PLY (ascii, binary little-
+//! and big-endian), OFF and STL (ascii and binary).
+//!
+//! * Vertex and face order are kept exactly, and coordinates are written in
+//!   shortest round-trip form (text) or as `f64` (binary PLY), so a mesh read
+//!   back is bit-identical. Binary STL is the one lossy target (`f32`).
+//! * Every error names the file, the line (text) or byte offset (binary),
+//!   what was expected and what was found.
+//! * Writes are atomic: the data goes to a temporary file in the destination
+//!   folder, which is then renamed over the destination.
+//!
+//! ```no_run
+//! use meshfilter_io::{read_mesh, write_mesh, WriteOptions};
+//! let input = read_mesh("bunny.obj".as_ref(), None)?;
+//! write_mesh("bunny.ply".as_ref(), &input.mesh, &WriteOptions::default())?;
+//! # Ok::<(), meshfilter_io::Error>(())
+//! ```
+
+pub mod error;
+pub mod obj;
+pub mod off;
+pub mod ply;
+pub mod stl;
+mod text;
+
+pub use error::{At, Error, ErrorKind, FormatError};
+
+use meshfilter::glam::DVec3;
+use meshfilter::Mesh;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// A mesh file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// Wavefront OBJ.
+    Obj,
+    /// Stanford PLY.
+    Ply,
+    /// Object File Format.
+    Off,
+    /// Stereolithography.
+    Stl,
+}
+
+impl Format {
+    /// The format named by a file's extension (case-insensitive).
+    pub fn from_path(path: &Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Self::from_name(&ext)
+    }
+
+    /// The format with this name or extension: `obj`, `ply`, `off`, `stl`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Some(match name.to_ascii_lowercase().as_str() {
+            "obj" => Format::Obj,
+            "ply" => Format::Ply,
+            "off" => Format::Off,
+            "stl" => Format::Stl,
+            _ => return None,
+        })
+    }
+
+    /// The usual extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Obj => "obj",
+            Format::Ply => "ply",
+            Format::Off => "off",
+            Format::Stl => "stl",
+        }
+    }
+}
+
+/// A mesh read from a file, with what else the file carried.
+#[derive(Debug, Clone)]
+pub struct MeshFile {
+    /// The mesh.
+    pub mesh: Mesh,
+    /// Per-face normals stored in the file (PLY face `nx ny nz`), if any.
+    pub face_normals: Option<Vec<DVec3>>,
+    /// Things the reader changed or skipped that the user should know.
+    pub warnings: Vec<String>,
+    /// The format the file was read as.
+    pub format: Format,
+}
+
+fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> {
+    format.or_else(|| Format::from_path(path)).ok_or_else(|| Error {
+        path: path.to_path_buf(),
+        kind: ErrorKind::UnknownFormat(
+            "cannot tell the format from the extension (expected .obj, .ply, .off or .stl; or name it with --format)"
+                .into(),
+        ),
+    })
+}
+
+/// Reads a mesh from `path`, in `format` or the one its extension names.
+///
+/// # Errors
+/// [`Error`] with the path and the line or byte of the problem.
+pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error> {
+    let format = resolve_format(path, format)?;
+    let bytes = std::fs::read(path).map_err(|e| Error {
+        path: path.to_path_buf(),
+        kind: ErrorKind::Io(e),
+    })?;
+    parse_mesh(&bytes, format).map_err(|e| Error {
+        path: path.to_path_buf(),
+        kind: ErrorKind::Format(e),
+    })
+}
+
+/// Parses a mesh from bytes in a known format.
+///
+/// # Errors
+/// [`FormatError`] with the line or byte of the problem.
+pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError> {
+    let mut warnings = Vec::new();
+    let (mesh, face_normals) = match format {
+        Format::Obj => (obj::read(bytes)?, None),
+        Format::Off => (off::read(bytes)?, None),
+        Format::Ply => {
+            let c = ply::read(bytes)?;
+            (c.mesh, c.face_normals)
+        }
+        Format::Stl => {
+            let c = stl::read(bytes)?;
+            if c.dropped_triangles > 0 {
+                warnings.push(format!(
+                    "dropped {} triangles whose corners coincide after merging vertices",
+                    c.dropped_triangles
+                ));
+            }
+            (c.mesh, None)
+        }
+    };
+    Ok(MeshFile {
+        mesh,
+        face_normals,
+        warnings,
+        format,
+    })
+}
+
+/// Text or binary encoding, for the formats that have both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Encoding {
+    /// The format's default: binary for PLY and STL.
+    #[default]
+    Default,
+    /// Text.
+    Ascii,
+    /// Binary.
+    Binary,
+}
+
+/// How to write a mesh.
+#[derive(Debug, Clone, Default)]
+pub struct WriteOptions<'a> {
+    /// Format; `None` takes it from the extension.
+    pub format: Option<Format>,
+    /// Text or binary (PLY, STL).
+    pub encoding: Encoding,
+    /// Per-face normals to store (PLY only: face properties `nx ny nz`).
+    pub face_normals: Option<&'a [DVec3]>,
+}
+
+/// Serialises a mesh to bytes.
+///
+/// # Errors
+/// [`ErrorKind::CannotWrite`] when the format cannot hold what is asked
+/// (face normals outside PLY, a binary OBJ).
+pub fn serialize_mesh(
+    mesh: &Mesh,
+    format: Format,
+    options: &WriteOptions,
+) -> Result<Vec<u8>, String> {
+    let binary = options.encoding != Encoding::Ascii;
+    if options.face_normals.is_some() && format != Format::Ply {
+        return Err("face normals can only be stored in PLY files".into());
+    }
+    if let Some(n) = options.face_normals {
+        if n.len() != mesh.face_count() {
+            return Err(format!(
+                "{} face normals for {} faces",
+                n.len(),
+                mesh.face_count()
+            ));
+        }
+    }
+    Ok(match format {
+        Format::Obj | Format::Off if options.encoding == Encoding::Binary => {
+            return Err(format!(
+                "{} has no binary encoding",
+                format.extension().to_uppercase()
+            ))
+        }
+        Format::Obj => obj::write(mesh),
+        Format::Off => off::write(mesh),
+        Format::Ply => ply::write(mesh, binary, options.face_normals),
+        Format::Stl => stl::write(mesh, binary),
+    })
+}
+
+/// Writes a mesh to `path` atomically (temporary file + rename).
+///
+/// # Errors
+/// [`Error`] naming the path: unknown format, unwritable folder, disk full.
+pub fn write_mesh(path: &Path, mesh: &Mesh, options: &WriteOptions) -> Result<(), Error> {
+    let format = resolve_format(path, options.format)?;
+    let bytes = serialize_mesh(mesh, format, options).map_err(|s| Error {
+        path: path.to_path_buf(),
+        kind: ErrorKind::CannotWrite(s),
+    })?;
+    write_atomic(path, &bytes)
+}
+
+/// Writes bytes to `path` through a temporary file in the same folder, then
+/// renames it over `path`: readers never see a half-written file, and an
+/// existing file is replaced only once the new one is complete.
+///
+/// # Errors
+/// [`Error`] naming the path.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let err = |e: std::io::Error| Error {
+        path: path.to_path_buf(),
+        kind: ErrorKind::Io(e),
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path.file_name().ok_or_else(|| {
+        err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "the output path names no file",
+        ))
+    })?;
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(err(e));
+    }
+    Ok(())
+}

@@ -11,7 +11,9 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum MeshError {
     /// A face refers to a vertex index that does not exist.
-    #[error("face {face}: vertex index {index} is out of range (the mesh has {vertex_count} vertices)")]
+    #[error(
+        "face {face}: vertex index {index} is out of range (the mesh has {vertex_count} vertices)"
+    )]
     IndexOutOfRange {
         /// Face index.
         face: usize,

@@ -97,7 +97,10 @@ pub fn face_centroids_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<DVec3> {
 
 /// True when a face's area vector is exactly zero (paper eq. 21).
 pub fn degenerate_faces(mesh: &Mesh) -> Vec<bool> {
-    face_normals(mesh).iter().map(|n| *n == DVec3::ZERO).collect()
+    face_normals(mesh)
+        .iter()
+        .map(|n| *n == DVec3::ZERO)
+        .collect()
 }
 
 /// Vertex normals: the normalised sum of the incident unit face normals, 0

@@ -69,7 +69,9 @@ impl Mesh {
         let n = positions.len();
         for (f, w) in face_offsets.windows(2).enumerate() {
             if w[1] < w[0] {
-                return Err(MeshError::BadOffsets(format!("offset of face {f} decreases")));
+                return Err(MeshError::BadOffsets(format!(
+                    "offset of face {f} decreases"
+                )));
             }
             let face = &face_indices[w[0] as usize..w[1] as usize];
             validate_face(f, face, n)?;
@@ -95,11 +97,13 @@ impl Mesh {
         offsets.push(0u32);
         for f in faces {
             indices.extend_from_slice(f.as_ref());
-            offsets.push(u32::try_from(indices.len()).map_err(|_| MeshError::TooLarge {
-                what: "face corners",
-                count: indices.len(),
-                max: u32::MAX as usize - 1,
-            })?);
+            offsets.push(
+                u32::try_from(indices.len()).map_err(|_| MeshError::TooLarge {
+                    what: "face corners",
+                    count: indices.len(),
+                    max: u32::MAX as usize - 1,
+                })?,
+            );
         }
         Self::new(positions, offsets, indices)
     }
@@ -199,7 +203,8 @@ impl Mesh {
 
     /// Length of the bounding-box diagonal (0 for an empty mesh).
     pub fn bounding_box_diagonal(&self) -> f64 {
-        self.bounding_box().map_or(0.0, |(lo, hi)| (hi - lo).length())
+        self.bounding_box()
+            .map_or(0.0, |(lo, hi)| (hi - lo).length())
     }
 }
 

@@ -1,0 +1,143 @@
+//! Terminal plumbing shared by the subcommands: usage errors, progress bars,
+//! timing reports, and loading/saving meshes with the input-protection rule.
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use meshfilter_io::{read_mesh, write_mesh, Format, MeshFile, WriteOptions};
+use std::io::IsTerminal;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// An error in how the tool was called (exit code 2).
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// Returns a usage error (exit code 2).
+pub fn usage(msg: impl Into<String>) -> anyhow::Error {
+    UsageError(msg.into()).into()
+}
+
+/// Output options shared by all subcommands.
+#[derive(Debug, Clone, Copy)]
+pub struct Ui {
+    /// No progress bars, no warnings.
+    pub quiet: bool,
+    /// Print a timing breakdown.
+    pub verbose: bool,
+}
+
+impl Ui {
+    /// A progress bar over `len` steps, drawn only on a terminal.
+    pub fn progress(&self, len: u64, what: &str) -> ProgressBar {
+        if self.quiet || !std::io::stderr().is_terminal() {
+            return ProgressBar::hidden();
+        }
+        let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} {elapsed_precise}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar.set_message(what.to_string());
+        bar
+    }
+
+    /// Prints a warning to stderr unless quiet.
+    pub fn warn(&self, msg: &str) {
+        if !self.quiet {
+            eprintln!("meshfilter: warning: {msg}");
+        }
+    }
+}
+
+/// Collects named durations and prints them with `-v`.
+pub struct Timings {
+    entries: Vec<(&'static str, Duration)>,
+    last: Instant,
+    enabled: bool,
+}
+
+impl Timings {
+    /// Starts the clock.
+    pub fn new(ui: &Ui) -> Self {
+        Self {
+            entries: Vec::new(),
+            last: Instant::now(),
+            enabled: ui.verbose,
+        }
+    }
+
+    /// Records the time since the previous mark under `name`.
+    pub fn mark(&mut self, name: &'static str) {
+        let now = Instant::now();
+        self.entries.push((name, now - self.last));
+        self.last = now;
+    }
+
+    /// Prints the breakdown to stderr when verbose.
+    pub fn report(&self) {
+        if !self.enabled {
+            return;
+        }
+        let total: Duration = self.entries.iter().map(|e| e.1).sum();
+        eprintln!("timing:");
+        for (name, d) in &self.entries {
+            eprintln!("  {name:<16} {:>10.3} ms", d.as_secs_f64() * 1e3);
+        }
+        eprintln!("  {:<16} {:>10.3} ms", "total", total.as_secs_f64() * 1e3);
+    }
+}
+
+/// Parses a `--format` value.
+pub fn parse_format(name: Option<&str>) -> Result<Option<Format>> {
+    match name {
+        None => Ok(None),
+        Some(n) => Format::from_name(n).map(Some).ok_or_else(|| {
+            usage(format!(
+                "unknown format {n:?} (expected obj, ply, off or stl)"
+            ))
+        }),
+    }
+}
+
+/// Reads a mesh, printing the reader's warnings.
+pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
+    let file = read_mesh(path, format)?;
+    for w in &file.warnings {
+        ui.warn(&format!("{}: {w}", path.display()));
+    }
+    Ok(file)
+}
+
+/// Refuses to write over an input unless `--force` was given.
+pub fn protect_inputs(output: &Path, inputs: &[&Path], force: bool) -> Result<()> {
+    for input in inputs {
+        if same_file(output, input) && !force {
+            return Err(usage(format!(
+                "output {} is the input file; pass --force to overwrite it",
+                output.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+/// Writes a mesh atomically.
+pub fn save(path: &Path, mesh: &meshfilter::Mesh, options: &WriteOptions) -> Result<()> {
+    write_mesh(path, mesh, options).with_context(|| "could not write the result".to_string())
+}

@@ -1,0 +1,214 @@
+//! Wavefront OBJ: `v` and `f` statements; everything else is skipped.
+//!
+//! Face corners may be `v`, `v/vt`, `v//vn` or `v/vt/vn`; only the position
+//! index is used (texture and normal indices do not change the topology).
+//! Negative indices count back from the last vertex read so far. Faces keep
+//! their degree (no triangulation). Written by a hand streaming parser rather
+//! than `tobj` because errors must name the line and the reader must be fast.
+
+use crate::error::{show, At, FormatError};
+use crate::text::{lines, parse_coordinate, parse_int, tokens, write_f64};
+use meshfilter::glam::DVec3;
+use meshfilter::{Mesh, MeshError};
+
+/// Parses an OBJ file's bytes into a mesh.
+pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
+    let mut positions: Vec<DVec3> = Vec::new();
+    let mut offsets: Vec<u32> = vec![0];
+    let mut indices: Vec<u32> = Vec::new();
+    // Faces that refer to vertices not yet read: checked at the end, with
+    // their line, since OBJ allows forward references.
+    let mut forward: Vec<(usize, usize, u64)> = Vec::new();
+    let mut saw_statement = false;
+    for (line_no, line) in lines(bytes) {
+        let mut toks = tokens(line);
+        let Some(kw) = toks.next() else { continue };
+        match kw {
+            b"v" => {
+                saw_statement = true;
+                let x = parse_coordinate(toks.next(), line_no, "an x coordinate")?;
+                let y = parse_coordinate(toks.next(), line_no, "a y coordinate")?;
+                let z = parse_coordinate(toks.next(), line_no, "a z coordinate")?;
+                positions.push(DVec3::new(x, y, z));
+            }
+            b"f" => {
+                saw_statement = true;
+                let face = offsets.len() - 1;
+                let start = indices.len();
+                let n = positions.len() as i64;
+                for tok in toks {
+                    let vtok = tok.split(|&b| b == b'/').next().unwrap_or(tok);
+                    let i = parse_int(vtok).ok_or_else(|| {
+                        FormatError::syntax(At::Line(line_no), "a vertex index", show(tok))
+                    })?;
+                    let idx = if i > 0 {
+                        i - 1
+                    } else if i < 0 {
+                        n + i
+                    } else {
+                        -1
+                    };
+                    if idx < 0 {
+                        return Err(FormatError::syntax(
+                            At::Line(line_no),
+                            format!("a vertex index in 1..={n} or -{n}..=-1"),
+                            show(tok),
+                        ));
+                    }
+                    if idx >= u32::MAX as i64 {
+                        return Err(FormatError::Mesh {
+                            at: Some(At::Line(line_no)),
+                            source: MeshError::IndexOutOfRange {
+                                face,
+                                index: i as u64,
+                                vertex_count: positions.len(),
+                            },
+                        });
+                    }
+                    if idx >= n {
+                        forward.push((line_no, face, idx as u64 + 1));
+                    }
+                    indices.push(idx as u32);
+                }
+                let corners = &indices[start..];
+                check_face(face, corners, line_no)?;
+                offsets.push(indices.len() as u32);
+            }
+            _ if kw.starts_with(b"#") => {}
+            _ => saw_statement = true,
+        }
+    }
+    if !saw_statement {
+        return Err(FormatError::syntax(
+            At::Line(1),
+            "OBJ statements (v, f)",
+            if bytes.is_empty() {
+                "an empty file".to_string()
+            } else {
+                "no statements".to_string()
+            },
+        ));
+    }
+    if let Some(&(line, face, index)) = forward.iter().find(|f| f.2 as usize > positions.len()) {
+        return Err(FormatError::Mesh {
+            at: Some(At::Line(line)),
+            source: MeshError::IndexOutOfRange {
+                face,
+                index,
+                vertex_count: positions.len(),
+            },
+        });
+    }
+    Mesh::new(positions, offsets, indices).map_err(|source| FormatError::Mesh { at: None, source })
+}
+
+/// Checks degree and repeated vertices of a face as it is read, so the error
+/// can name the line.
+pub(crate) fn check_face(face: usize, corners: &[u32], line: usize) -> Result<(), FormatError> {
+    let err = |source| FormatError::Mesh {
+        at: Some(At::Line(line)),
+        source,
+    };
+    if corners.len() < 3 {
+        return Err(err(MeshError::TooFewVertices {
+            face,
+            count: corners.len(),
+        }));
+    }
+    for (k, &i) in corners.iter().enumerate() {
+        if corners[k + 1..].contains(&i) {
+            return Err(err(MeshError::RepeatedVertex { face, vertex: i }));
+        }
+    }
+    Ok(())
+}
+
+/// Serialises a mesh as OBJ text, keeping vertex and face order.
+pub fn write(mesh: &Mesh) -> Vec<u8> {
+    let mut out = Vec::with_capacity(mesh.vertex_count() * 40 + mesh.face_indices().len() * 8);
+    out.extend_from_slice(b"# written by meshfilter\n");
+    for p in mesh.positions() {
+        out.extend_from_slice(b"v ");
+        write_f64(&mut out, p.x);
+        out.push(b' ');
+        write_f64(&mut out, p.y);
+        out.push(b' ');
+        write_f64(&mut out, p.z);
+        out.push(b'\n');
+    }
+    let mut buf = itoa_buf();
+    for face in mesh.faces() {
+        out.push(b'f');
+        for &v in face {
+            out.push(b' ');
+            out.extend_from_slice(fmt_u32(&mut buf, v + 1));
+        }
+        out.push(b'\n');
+    }
+    out
+}
+
+pub(crate) fn itoa_buf() -> [u8; 10] {
+    [0; 10]
+}
+
+/// Formats an unsigned integer without allocation.
+#[inline]
+pub(crate) fn fmt_u32(buf: &mut [u8; 10], mut v: u32) -> &[u8] {
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    &buf[i..]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn corner_forms_and_negative_indices() {
+        let src = b"# c\nv 0 0 0\nv 1 0 0\nvt 0 0\nvn 0 0 1\nv 0 1 0\nv 1 1 0\nf 1 2/1 3//1\nf -3/1/1 -1 -2\ng x\nusemtl m\n";
+        let m = read(src).unwrap();
+        assert_eq!(m.face_count(), 2);
+        assert_eq!(m.face(0), &[0, 1, 2]);
+        assert_eq!(m.face(1), &[1, 3, 2]);
+    }
+
+    #[test]
+    fn polygon_kept_and_round_trip() {
+        let src = b"v 0.1 0 0\nv 1 0 0\nv 1 1 1e-300\nv 0 1 0\nf 1 2 3 4\n";
+        let m = read(src).unwrap();
+        assert_eq!(m.face(0).len(), 4);
+        let back = read(&write(&m)).unwrap();
+        assert_eq!(back, m);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = read(b"v 0 0 0\nv 1 x 0\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "line 2: expected a y coordinate, found \"x\""
+        );
+        let e = read(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("line 4: face 0: vertex index 4 is out of range"),
+            "{e}"
+        );
+        let e = read(b"v 0 0 0\nv 1 0 0\nf 1 2\n").unwrap_err();
+        assert!(
+            e.to_string().contains("line 3: face 0: has 2 vertices"),
+            "{e}"
+        );
+        let e = read(b"v 0 nan 0\n").unwrap_err();
+        assert!(e.to_string().contains("finite"), "{e}");
+        assert!(read(b"").is_err());
+    }
+}
