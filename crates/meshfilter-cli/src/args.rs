@@ -56,6 +56,43 @@ Coordinates are written so that they read back bit-identical, except binary STL,
         after_help = "Examples:\n  meshfilter convert bunny.obj bunny.ply            # binary PLY\n  meshfilter convert bunny.obj bunny.ply --ascii\n  meshfilter convert part.stl part.off"
     )]
     Convert(ConvertArgs),
+    /// Write a built-in shape (torus, grid, icosphere, cube).
+    #[command(
+        long_about = "Write a built-in, deterministically generated shape: a torus of \
+RESOLUTION x RESOLUTION/2 vertices, a flat RESOLUTION x RESOLUTION grid with one boundary loop, \
+an icosphere subdivided RESOLUTION times (at most 9), or the cube as six quads.",
+        after_help = "Examples:\n  meshfilter generate torus -o torus.obj\n  meshfilter generate icosphere --resolution 5 -o sphere.ply"
+    )]
+    Generate(GenerateArgs),
+}
+
+/// Built-in shapes.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Shape {
+    /// Closed torus (genus 1).
+    Torus,
+    /// Flat square grid with a boundary.
+    Grid,
+    /// Subdivided icosahedron on the unit sphere.
+    Icosphere,
+    /// Cube made of six quads.
+    Cube,
+}
+
+/// `meshfilter generate`.
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    /// Which shape.
+    #[arg(value_enum)]
+    pub shape: Shape,
+    /// Output file.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Resolution: vertices along the long side (torus, grid) or subdivision level (icosphere).
+    #[arg(long, default_value_t = 64)]
+    pub resolution: usize,
+    #[command(flatten)]
+    pub out: OutputOptions,
 }
 
 /// Input file options shared by commands that read a mesh.

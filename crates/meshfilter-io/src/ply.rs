@@ -13,6 +13,7 @@ use crate::error::{show, At, FormatError};
 use crate::text::{parse_int, write_f64};
 use meshfilter::glam::DVec3;
 use meshfilter::{Mesh, MeshError};
+use rayon::prelude::*;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Scalar {
@@ -347,31 +348,18 @@ pub fn read(bytes: &[u8]) -> Result<PlyContent, FormatError> {
     }
     let has_normals = face_el.is_some_and(|f| (0..3).all(|a| roles[f].contains(&Role::Normal(a))));
 
+    let face_count = face_el.map_or(0, |f| header.elements[f].count);
     let mut sink = Sink {
         positions: Vec::with_capacity(header.elements[vertex_el].count.min(1 << 26)),
-        offsets: vec![0],
-        indices: Vec::new(),
+        offsets: Vec::with_capacity(face_count.min(1 << 26) + 1),
+        indices: Vec::with_capacity(3 * face_count.min(1 << 26)),
         normals: Vec::new(),
         want_normals: has_normals,
     };
+    sink.offsets.push(0);
     match header.encoding {
         Encoding::Binary { big } => read_binary(bytes, &header, &roles, big, &mut sink)?,
         Encoding::Ascii => read_ascii(bytes, &header, &roles, &mut sink)?,
-    }
-    let vertex_count = sink.positions.len();
-    for (f, w) in sink.offsets.windows(2).enumerate() {
-        for &i in &sink.indices[w[0] as usize..w[1] as usize] {
-            if i as usize >= vertex_count {
-                return Err(FormatError::Mesh {
-                    at: None,
-                    source: MeshError::IndexOutOfRange {
-                        face: f,
-                        index: i as u64,
-                        vertex_count,
-                    },
-                });
-            }
-        }
     }
     let mesh = Mesh::new(sink.positions, sink.offsets, sink.indices)
         .map_err(|source| FormatError::Mesh { at: None, source })?;
@@ -465,7 +453,7 @@ fn read_binary(
                     Property::List(..) => 0,
                 })
                 .sum();
-            let total = stride.checked_mul(el.count).unwrap_or(usize::MAX);
+            let total = stride.saturating_mul(el.count);
             if bytes.len().saturating_sub(pos) < total {
                 let done = (bytes.len() - pos) / stride.max(1);
                 return Err(truncated(
@@ -487,25 +475,46 @@ fn read_binary(
                         o += s.size();
                     }
                 }
-                for k in 0..el.count {
-                    let rec = &bytes[pos + k * stride..pos + (k + 1) * stride];
-                    let mut c = [0.0; 3];
-                    for a in 0..3 {
-                        c[a] = tys[a].decode(&rec[offs[a]..], big);
-                        if !c[a].is_finite() {
-                            return Err(check_coord(
-                                c[a],
-                                At::Byte((pos + k * stride + offs[a]) as u64),
-                                || format!("{} coordinate of vertex {k}", ["x", "y", "z"][a]),
-                            )
-                            .unwrap_err());
-                        }
-                    }
-                    sink.positions.push(DVec3::from_array(c));
+                let body = &bytes[pos..pos + total];
+                let decode = |rec: &[u8]| {
+                    DVec3::new(
+                        tys[0].decode(&rec[offs[0]..], big),
+                        tys[1].decode(&rec[offs[1]..], big),
+                        tys[2].decode(&rec[offs[2]..], big),
+                    )
+                };
+                sink.positions = body
+                    .par_chunks_exact(stride.max(1))
+                    .with_min_len(4096)
+                    .map(decode)
+                    .collect();
+                if let Some(k) = sink.positions.iter().position(|p| !p.is_finite()) {
+                    let c = sink.positions[k].to_array();
+                    let a = (0..3).find(|&a| !c[a].is_finite()).unwrap_or(0);
+                    return Err(check_coord(
+                        c[a],
+                        At::Byte((pos + k * stride + offs[a]) as u64),
+                        || format!("{} coordinate of vertex {k}", ["x", "y", "z"][a]),
+                    )
+                    .unwrap_err());
                 }
             }
             pos += total;
             continue;
+        }
+        if is_face && el.props.len() == 1 && !sink.want_normals {
+            if let Property::List(ct, it, _) = el.props[0] {
+                // Indices are checked here when the vertices came first (the
+                // usual order), otherwise by the mesh validation afterwards.
+                let vertices_first = header.elements[..ei].iter().any(|e| e.name == b"vertex");
+                let limit = if vertices_first {
+                    sink.positions.len() as i64
+                } else {
+                    u32::MAX as i64
+                };
+                pos = read_binary_faces(bytes, pos, el, (ct, it), big, limit, sink)?;
+                continue;
+            }
         }
         for k in 0..el.count {
             let start = sink.indices.len();
@@ -580,6 +589,130 @@ fn read_binary(
     Ok(())
 }
 
+/// The common face element, a single index list: a tight loop.
+fn read_binary_faces(
+    bytes: &[u8],
+    pos: usize,
+    el: &Element,
+    (ct, it): (Scalar, Scalar),
+    big: bool,
+    limit: i64,
+    sink: &mut Sink,
+) -> Result<usize, FormatError> {
+    let le_i32 = |b: &[u8]| i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as i64;
+    let le_u32 = |b: &[u8]| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as i64;
+    let u8_ = |b: &[u8]| b[0] as i64;
+    // Monomorphic loops for the layouts nearly every file uses.
+    match (ct, it, big) {
+        (Scalar::U8, Scalar::I32, false) => {
+            faces_loop(bytes, pos, el, (1, 4), u8_, le_i32, limit, sink)
+        }
+        (Scalar::U8, Scalar::U32, false) => {
+            faces_loop(bytes, pos, el, (1, 4), u8_, le_u32, limit, sink)
+        }
+        _ => faces_loop(
+            bytes,
+            pos,
+            el,
+            (ct.size(), it.size()),
+            |b| ct.decode_int(b, big),
+            |b| it.decode_int(b, big),
+            limit,
+            sink,
+        ),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn faces_loop(
+    bytes: &[u8],
+    mut pos: usize,
+    el: &Element,
+    (cs, is): (usize, usize),
+    count: impl Fn(&[u8]) -> i64 + Sync,
+    index: impl Fn(&[u8]) -> i64 + Sync,
+    limit: i64,
+    sink: &mut Sink,
+) -> Result<usize, FormatError> {
+    let vertex_count = sink.positions.len();
+    // All triangles, fixed-size records filling the rest of the file: decode
+    // and check in parallel. Any failure falls back to the serial loop below,
+    // which reports the first bad record precisely.
+    let rec = cs + 3 * is;
+    if bytes.len() - pos == el.count.saturating_mul(rec) && sink.indices.is_empty() {
+        let body = &bytes[pos..];
+        let mut indices = vec![0u32; 3 * el.count];
+        let ok = indices
+            .par_chunks_mut(3)
+            .zip(body.par_chunks_exact(rec))
+            .with_min_len(4096)
+            .all(|(out, r)| {
+                let (a, b, c) = (
+                    index(&r[cs..]),
+                    index(&r[cs + is..]),
+                    index(&r[cs + 2 * is..]),
+                );
+                out[0] = a as u32;
+                out[1] = b as u32;
+                out[2] = c as u32;
+                count(&r[..cs]) == 3
+                    && (0..limit).contains(&a)
+                    && (0..limit).contains(&b)
+                    && (0..limit).contains(&c)
+                    && a != b
+                    && b != c
+                    && a != c
+            });
+        if ok {
+            sink.indices = indices;
+            sink.offsets = (0..=el.count as u32).map(|k| 3 * k).collect();
+            return Ok(bytes.len());
+        }
+    }
+    for k in 0..el.count {
+        let rec_start = pos;
+        let Some(count_bytes) = bytes.get(pos..pos + cs) else {
+            return Err(truncated_at(bytes, pos, cs, el, k));
+        };
+        let n = count(count_bytes);
+        pos += cs;
+        let need = (n.max(0) as usize).saturating_mul(is);
+        let Some(list) = bytes.get(pos..pos.saturating_add(need)) else {
+            return Err(truncated_at(bytes, pos, need, el, k));
+        };
+        let start = sink.indices.len();
+        for (j, chunk) in list.chunks_exact(is).enumerate() {
+            let i = index(chunk);
+            if i < 0 || i >= limit {
+                return Err(FormatError::Mesh {
+                    at: Some(At::Byte((pos + j * is) as u64)),
+                    source: MeshError::IndexOutOfRange {
+                        face: k,
+                        index: i as u64,
+                        vertex_count,
+                    },
+                });
+            }
+            sink.indices.push(i as u32);
+        }
+        pos += need;
+        finish_face(sink, k, start, At::Byte(rec_start as u64))?;
+    }
+    Ok(pos)
+}
+
+fn truncated_at(bytes: &[u8], pos: usize, need: usize, el: &Element, k: usize) -> FormatError {
+    FormatError::syntax(
+        At::Byte(pos as u64),
+        format!("{need} more bytes of {}", element_label(el, k)),
+        format!(
+            "end of file ({} bytes left)",
+            bytes.len().saturating_sub(pos)
+        ),
+    )
+}
+
 fn read_ascii(
     bytes: &[u8],
     header: &Header,
@@ -617,7 +750,7 @@ fn read_ascii(
                         let v = parse_number(tok, *s, line, &what)?;
                         match r {
                             Role::Coord(a) => {
-                                vals[*a] = check_coord(v, At::Line(line), &what)?;
+                                vals[*a] = check_coord(v, At::Line(line), what)?;
                             }
                             Role::Normal(a) => vals[*a] = v,
                             _ => {}
@@ -692,12 +825,12 @@ fn parse_number(
     }
 }
 
+type LineTokens<'a> =
+    std::iter::Filter<std::slice::Split<'a, u8, fn(&u8) -> bool>, fn(&&'a [u8]) -> bool>;
+
 struct AsciiTokens<'a, I: Iterator<Item = (usize, &'a [u8])>> {
     lines: I,
-    current: Option<(
-        usize,
-        std::iter::Filter<std::slice::Split<'a, u8, fn(&u8) -> bool>, fn(&&'a [u8]) -> bool>,
-    )>,
+    current: Option<(usize, LineTokens<'a>)>,
     line_offset: usize,
     last_line: usize,
 }

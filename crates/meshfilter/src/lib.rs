@@ -27,6 +27,7 @@ pub mod error;
 pub mod geometry;
 pub mod graph;
 pub mod mesh;
+pub mod shapes;
 pub mod topology;
 
 pub use error::{Error, MeshError, Result};

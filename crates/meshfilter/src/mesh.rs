@@ -8,6 +8,7 @@
 
 use crate::error::MeshError;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// A polygon mesh with validated connectivity and finite coordinates.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,14 +67,35 @@ impl Mesh {
                 face_indices.len()
             )));
         }
+        if let Some(f) = face_offsets.windows(2).position(|w| w[1] < w[0]) {
+            return Err(MeshError::BadOffsets(format!(
+                "offset of face {f} decreases"
+            )));
+        }
+        // Validate faces in parallel; report the first bad face, as a serial
+        // scan would.
         let n = positions.len();
-        for (f, w) in face_offsets.windows(2).enumerate() {
-            if w[1] < w[0] {
-                return Err(MeshError::BadOffsets(format!(
-                    "offset of face {f} decreases"
-                )));
-            }
+        let face_ok = |w: &[u32]| {
             let face = &face_indices[w[0] as usize..w[1] as usize];
+            if let [a, b, c] = *face {
+                // Triangles, nearly every face: branch-free.
+                return ((a as usize) < n)
+                    & ((b as usize) < n)
+                    & ((c as usize) < n)
+                    & (a != b)
+                    & (b != c)
+                    & (a != c);
+            }
+            face.len() >= 3
+                && face.iter().all(|&i| (i as usize) < n)
+                && face
+                    .iter()
+                    .enumerate()
+                    .all(|(k, i)| !face[k + 1..].contains(i))
+        };
+        if let Some(f) = first_failing(face_offsets.len() - 1, |f| face_ok(&face_offsets[f..f + 2]))
+        {
+            let face = &face_indices[face_offsets[f] as usize..face_offsets[f + 1] as usize];
             validate_face(f, face, n)?;
         }
         Ok(Self {
@@ -209,7 +231,10 @@ impl Mesh {
 }
 
 fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
-    for (v, p) in positions.iter().enumerate() {
+    let Some(first_bad) = first_failing(positions.len(), |v| positions[v].is_finite()) else {
+        return Ok(());
+    };
+    for (v, p) in positions.iter().enumerate().skip(first_bad) {
         for (axis, value) in [('x', p.x), ('y', p.y), ('z', p.z)] {
             if !value.is_finite() {
                 return Err(MeshError::NonFiniteCoordinate {
@@ -221,6 +246,16 @@ fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
         }
     }
     Ok(())
+}
+
+/// The first index in `0..len` for which `ok` is false, checked in
+/// parallel over large chunks (per-item parallel iterators cost more than the
+/// check itself).
+fn first_failing(len: usize, ok: impl Fn(usize) -> bool + Sync) -> Option<usize> {
+    const CHUNK: usize = 1 << 16;
+    (0..len.div_ceil(CHUNK))
+        .into_par_iter()
+        .find_map_first(|c| (c * CHUNK..len.min((c + 1) * CHUNK)).find(|&i| !ok(i)))
 }
 
 /// Checks one face: degree ≥ 3, indices in range, no repeated vertex.

@@ -1,6 +1,7 @@
 //! One module per subcommand; `run` dispatches.
 
 mod convert;
+mod generate;
 mod info;
 
 use crate::args::{Cli, Command};
@@ -16,6 +17,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Info(a) => info::run(&ui, a),
         Command::Convert(a) => convert::run(&ui, a),
+        Command::Generate(a) => generate::run(&ui, a),
     }
 }
 

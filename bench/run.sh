@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Runs meshfilter and its peers (trimesh, Open3D, PyMeshLab) on the same
+# generated meshes in one run and prints medians and ratios.
+#   bench/run.sh [io|smooth|all]
+# Not part of CI: it installs Python packages and takes minutes.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ ! -x bench/.venv/bin/python ]; then
+  python3 -m venv bench/.venv
+  bench/.venv/bin/pip install -q numpy scipy trimesh open3d pymeshlab pillow networkx
+fi
+cargo build --release -q -p meshfilter-cli -p meshfilter-io --examples --bins
+mkdir -p bench/data
+# Open3D needs libusb at import time on Debian (apt-get install libusb-1.0-0).
+exec bench/.venv/bin/python bench/compare.py "$@"

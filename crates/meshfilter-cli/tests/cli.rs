@@ -1,0 +1,243 @@
+//! Tests that run the built `meshfilter` binary: exit codes, messages, files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn meshfilter(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_meshfilter"))
+        .args(args)
+        .output()
+        .expect("run meshfilter")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+/// Asserts exit code 1 and a one-line message naming the file and the problem.
+fn assert_bad_file(path: &Path, expected: &str) {
+    let o = meshfilter(&["info", path.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{}: {err}", path.display());
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains(&path.display().to_string()),
+        "message must name the file: {err}"
+    );
+    assert!(err.contains(expected), "expected {expected:?} in: {err}");
+}
+
+fn ply_binary(vertices: &[[f32; 3]], faces: &[&[i32]]) -> Vec<u8> {
+    let mut b = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        vertices.len(),
+        faces.len()
+    )
+    .into_bytes();
+    for v in vertices {
+        for c in v {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for f in faces {
+        b.push(f.len() as u8);
+        for i in *f {
+            b.extend_from_slice(&i.to_le_bytes());
+        }
+    }
+    b
+}
+
+const TRI: &[[f32; 3]] = &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+
+#[test]
+fn bad_files_give_exit_1_and_a_located_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        // Empty files.
+        ("empty.obj", vec![], "line 1: expected OBJ statements (v, f), found an empty file"),
+        ("empty.ply", vec![], "line 1: expected \"ply\", found an empty file"),
+        ("empty.off", vec![], "line 1: expected \"OFF\", found an empty file"),
+        ("empty.stl", vec![], "byte 0: expected an STL header, found an empty file"),
+        // Wrong or truncated headers.
+        ("wrong.ply", b"PLY\nformat ascii 1.0\n".to_vec(), "line 1: expected \"ply\", found \"PLY\""),
+        ("wrong.off", b"OF\n3 1 0\n".to_vec(), "line 1: expected \"OFF\", found \"OF\""),
+        ("header.ply", b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n".to_vec(), "line 5: expected end_header, found end of file"),
+        ("format.ply", b"ply\nformat binary_middle_endian 1.0\nend_header\n".to_vec(), "line 2: expected ascii, binary_little_endian or binary_big_endian, found \"binary_middle_endian\""),
+        ("header.stl", b"\x00\x01binary".to_vec(), "byte 8: expected an 84-byte binary STL header, found end of file after 8 bytes"),
+        ("counts.off", b"OFF\n".to_vec(), "line 2: expected vertex and face counts, found end of file"),
+        // Truncated binary bodies.
+        ("body.ply", { let mut b = ply_binary(TRI, &[&[0, 1, 2]]); b.truncate(b.len() - 2); b }, "byte 206: expected 12 more bytes of face 0 (of 1), found end of file"),
+        ("vbody.ply", { let mut b = ply_binary(TRI, &[&[0, 1, 2]]); b.truncate(b.len() - 20); b }, "expected 12 more bytes of vertex 2 (of 3), found end of file"),
+        ("body.stl", { let mut b = vec![0u8; 80]; b.extend_from_slice(&2u32.to_le_bytes()); b.extend_from_slice(&[0u8; 70]); b }, "byte 134: expected 50 bytes of triangle 1 (of 2), found end of file"),
+        // Non-numeric and NaN coordinates.
+        ("text.obj", b"v 0 0 0\nv 1 zero 0\n".to_vec(), "line 2: expected a y coordinate, found \"zero\""),
+        ("text.off", b"OFF\n3 1 0\n0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n".to_vec(), "line 4: expected a z coordinate, found \"x\""),
+        ("text.ply", b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 one 0\n".to_vec(), "line 8: expected a number for y of vertex 0 (of 1), found \"one\""),
+        ("nan.obj", b"v 0 0 0\nv 1 NaN 0\n".to_vec(), "line 2: expected a y coordinate (a finite number), found \"NaN\""),
+        ("nan.off", b"OFF\n3 1 0\n0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n".to_vec(), "line 4: expected a z coordinate (a finite number), found \"nan\""),
+        ("nan.ply", ply_binary(&[[0.0, 0.0, 0.0], [1.0, f32::NAN, 0.0], [0.0, 1.0, 0.0]], &[&[0, 1, 2]]), "expected a finite y coordinate of vertex 1, found NaN"),
+        ("nan.stl", b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 inf\nvertex 0 1 0\nendloop\nendfacet\nendsolid x\n".to_vec(), "line 5: expected a z coordinate (a finite number), found \"inf\""),
+        // Indices out of range.
+        ("range.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n".to_vec(), "line 4: face 0: vertex index 4 is out of range (the mesh has 3 vertices)"),
+        ("negative.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n".to_vec(), "line 4: expected a vertex index in 1..=3 or -3..=-1, found \"-4\""),
+        ("range.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n".to_vec(), "line 6: face 0: vertex index 3 is out of range (the mesh has 3 vertices)"),
+        ("range.ply", ply_binary(TRI, &[&[0, 1, 7]]), "face 0: vertex index 7 is out of range (the mesh has 3 vertices)"),
+        // Faces with two vertices.
+        ("two.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n".to_vec(), "line 4: face 0: has 2 vertices, a face needs at least 3"),
+        ("two.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n".to_vec(), "line 6: face 0: has 2 vertices, a face needs at least 3"),
+        ("two.ply", ply_binary(TRI, &[&[0, 1]]), "face 0: has 2 vertices, a face needs at least 3"),
+        // Repeated vertex in a face.
+        ("repeat.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 1\n".to_vec(), "line 4: face 0: vertex 0 appears more than once"),
+    ];
+    for (name, bytes, expected) in cases {
+        let p = write(d, name, &bytes);
+        assert_bad_file(&p, expected);
+    }
+}
+
+#[test]
+fn missing_file_and_unknown_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("nope.obj");
+    let o = meshfilter(&["info", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("nope.obj"), "{}", stderr(&o));
+    let q = write(dir.path(), "mesh.xyz", b"v 0 0 0\n");
+    let o = meshfilter(&["info", q.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("cannot tell the format"),
+        "{}",
+        stderr(&o)
+    );
+    // --input-format overrides the extension.
+    let r = write(
+        dir.path(),
+        "tri.txt",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    let o = meshfilter(&["info", r.to_str().unwrap(), "--input-format", "obj"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    assert_eq!(meshfilter(&["info"]).status.code(), Some(2));
+    assert_eq!(meshfilter(&["frobnicate"]).status.code(), Some(2));
+    assert_eq!(
+        meshfilter(&["info", "x.obj", "--input-format", "dwg"])
+            .status
+            .code(),
+        Some(2)
+    );
+    assert_eq!(meshfilter(&["--help"]).status.code(), Some(0));
+}
+
+#[test]
+fn convert_is_atomic_and_protects_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = write(
+        dir.path(),
+        "tri.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    let s = src.to_str().unwrap();
+    let out = dir.path().join("tri.ply");
+    let o = meshfilter(&["convert", s, out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(std::fs::read(&out)
+        .unwrap()
+        .starts_with(b"ply\nformat binary_little_endian"));
+    let o = meshfilter(&["convert", s, out.to_str().unwrap(), "--ascii"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(std::fs::read(&out)
+        .unwrap()
+        .starts_with(b"ply\nformat ascii"));
+    // No temporary files are left behind.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    // The input is never overwritten without --force.
+    let before = std::fs::read(&src).unwrap();
+    let o = meshfilter(&["convert", s, s]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--force"));
+    assert_eq!(std::fs::read(&src).unwrap(), before);
+    let o = meshfilter(&["convert", s, s, "--force"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // A failed read leaves an existing output untouched.
+    let bad = write(dir.path(), "bad.obj", b"v 0 0\n");
+    let kept = std::fs::read(&out).unwrap();
+    let o = meshfilter(&["convert", bad.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(std::fs::read(&out).unwrap(), kept);
+    // An unwritable destination is a runtime error naming it.
+    let o = meshfilter(&["convert", s, "/nonexistent-dir/x.ply"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("/nonexistent-dir/x.ply"));
+}
+
+#[test]
+fn info_matches_independent_counts() {
+    let golden: serde_json::Value =
+        serde_json::from_str(include_str!("golden/info_counts.json")).unwrap();
+    let root = meshfilter_testkit::shared_meshes();
+    let map = golden.as_object().unwrap();
+    assert!(map.len() >= 20);
+    for (rel, expected) in map {
+        let p = root.join(rel);
+        let o = meshfilter(&["info", "--json", p.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0), "{rel}: {}", stderr(&o));
+        let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        for key in [
+            "vertices",
+            "faces",
+            "edges",
+            "boundary_edges",
+            "singular_edges",
+            "components",
+        ] {
+            assert_eq!(got[key], expected[key], "{rel}: {key}");
+        }
+        for key in [
+            "regular_edges",
+            "boundary_loops",
+            "degenerate_faces",
+            "mean_edge_length",
+        ] {
+            assert!(!got[key].is_null(), "{rel}: missing {key}");
+        }
+    }
+}
+
+#[test]
+fn round_trip_through_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = meshfilter_testkit::mesh_path("models/suzanne.obj");
+    let chain = ["a.ply", "b.ply", "c.off", "d.obj"];
+    let mut prev = src.clone();
+    for (k, name) in chain.iter().enumerate() {
+        let next = dir.path().join(name);
+        let mut args = vec!["convert", prev.to_str().unwrap(), next.to_str().unwrap()];
+        if k == 1 {
+            args.push("--ascii");
+        }
+        let o = meshfilter(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        prev = next;
+    }
+    let a = meshfilter_io::read_mesh(&src, None).unwrap().mesh;
+    let b = meshfilter_io::read_mesh(&prev, None).unwrap().mesh;
+    assert_eq!(a, b);
+}

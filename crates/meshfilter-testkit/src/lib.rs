@@ -1,0 +1,98 @@
+//! Test helpers shared by meshfilter's crates.
+//!
+//! The real test meshes live outside the repository, in `../shared/meshes`
+//! beside the checkout (or wherever `MESHFILTER_SHARED_MESHES` points). Every
+//! test that needs them goes through [`shared_meshes`], which fails with a
+//! clear message when the folder is missing: a silently skipped test proves
+//! nothing.
+
+use meshfilter::Mesh;
+use std::path::{Path, PathBuf};
+
+/// The folder of shared test meshes.
+///
+/// # Panics
+/// When the folder does not exist, with instructions.
+pub fn shared_meshes() -> PathBuf {
+    let dir = match std::env::var_os("MESHFILTER_SHARED_MESHES") {
+        Some(d) => PathBuf::from(d),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes"),
+    };
+    if !dir.join("models").is_dir() {
+        panic!(
+            "the shared test meshes were not found at {} (expected a folder with models/ and \
+             denoising/); put the shared folder beside the checkout or set MESHFILTER_SHARED_MESHES",
+            dir.display()
+        );
+    }
+    dir.canonicalize().unwrap_or(dir)
+}
+
+/// Path of a shared mesh, e.g. `mesh_path("models/cow.obj")`.
+pub fn mesh_path(rel: &str) -> PathBuf {
+    let p = shared_meshes().join(rel);
+    assert!(p.is_file(), "shared mesh {} is missing", p.display());
+    p
+}
+
+/// Loads a shared mesh.
+pub fn load(rel: &str) -> Mesh {
+    let p = mesh_path(rel);
+    meshfilter_io::read_mesh(&p, None)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .mesh
+}
+
+/// Every mesh file under the shared folder, as paths relative to it, sorted.
+pub fn all_meshes() -> Vec<String> {
+    let root = shared_meshes();
+    let mut out = Vec::new();
+    for sub in ["models", "denoising"] {
+        collect(&root, &root.join(sub), &mut out);
+    }
+    out.sort();
+    assert!(!out.is_empty(), "no meshes under {}", root.display());
+    out
+}
+
+/// The meshes of `models/`, relative paths, sorted.
+pub fn models() -> Vec<String> {
+    all_meshes()
+        .into_iter()
+        .filter(|p| p.starts_with("models/"))
+        .collect()
+}
+
+/// The `(noisy, original)` pairs of `denoising/`, relative paths, sorted.
+pub fn denoising_pairs() -> Vec<(String, String)> {
+    let root = shared_meshes().join("denoising");
+    let mut dirs: Vec<_> = std::fs::read_dir(&root)
+        .unwrap_or_else(|e| panic!("{}: {e}", root.display()))
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_dir())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    dirs.sort();
+    dirs.into_iter()
+        .map(|d| {
+            (
+                format!("denoising/{d}/Noisy.obj"),
+                format!("denoising/{d}/Original.obj"),
+            )
+        })
+        .collect()
+}
+
+fn collect(root: &Path, dir: &Path, out: &mut Vec<String>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            collect(root, &p, out);
+        } else if meshfilter_io::Format::from_path(&p).is_some() {
+            out.push(p.strip_prefix(root).unwrap().to_string_lossy().into_owned());
+        }
+    }
+}

@@ -1,0 +1,3 @@
+//! Integration tests on the real meshes of `../shared/meshes` (one binary).
+
+mod io_roundtrip;

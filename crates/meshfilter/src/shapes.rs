@@ -1,0 +1,195 @@
+//! Generated meshes: deterministic shapes for tests, benchmarks and the demo.
+//!
+//! Each shape is built in code (no files), consistently oriented with
+//! outward normals. Sizes are exact functions of the parameters, so a bench
+//! on `torus(1000, 1000)` always means 10⁶ vertices and 2·10⁶ triangles.
+
+use crate::mesh::Mesh;
+use glam::DVec3;
+use std::f64::consts::TAU;
+
+/// A torus of `major × minor` vertices (major radius 1, minor radius 0.35),
+/// split into `2 · major · minor` triangles.
+///
+/// # Panics
+/// If `major < 3` or `minor < 3`.
+pub fn torus(major: usize, minor: usize) -> Mesh {
+    assert!(
+        major >= 3 && minor >= 3,
+        "a torus needs at least 3 × 3 vertices"
+    );
+    let (big_r, small_r) = (1.0, 0.35);
+    let mut p = Vec::with_capacity(major * minor);
+    for i in 0..major {
+        let u = TAU * i as f64 / major as f64;
+        for j in 0..minor {
+            let v = TAU * j as f64 / minor as f64;
+            let ring = big_r + small_r * v.cos();
+            p.push(DVec3::new(
+                ring * u.cos(),
+                ring * u.sin(),
+                small_r * v.sin(),
+            ));
+        }
+    }
+    let id = |i: usize, j: usize| ((i % major) * minor + (j % minor)) as u32;
+    let mut faces = Vec::with_capacity(2 * major * minor);
+    for i in 0..major {
+        for j in 0..minor {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            faces.push([a, b, c]);
+            faces.push([a, c, d]);
+        }
+    }
+    Mesh::from_faces(p, &faces).expect("torus is valid")
+}
+
+/// A flat `nx × ny`-vertex grid on the unit square in the z = 0 plane,
+/// triangulated, with one boundary loop.
+///
+/// # Panics
+/// If `nx < 2` or `ny < 2`.
+pub fn grid(nx: usize, ny: usize) -> Mesh {
+    assert!(nx >= 2 && ny >= 2, "a grid needs at least 2 × 2 vertices");
+    let mut p = Vec::with_capacity(nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            p.push(DVec3::new(
+                i as f64 / (nx - 1) as f64,
+                j as f64 / (ny - 1) as f64,
+                0.0,
+            ));
+        }
+    }
+    let id = |i: usize, j: usize| (j * nx + i) as u32;
+    let mut faces = Vec::new();
+    for j in 0..ny - 1 {
+        for i in 0..nx - 1 {
+            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            faces.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::from_faces(p, &faces).expect("grid is valid")
+}
+
+/// An icosphere: the icosahedron with each triangle split `level` times
+/// into four, vertices projected on the unit sphere.
+/// It has `10 · 4^level + 2` vertices.
+pub fn icosphere(level: u32) -> Mesh {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut p: Vec<DVec3> = [
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ]
+    .iter()
+    .map(|a| DVec3::from_array(*a).normalize())
+    .collect();
+    let mut faces: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..level {
+        let mut mid = std::collections::HashMap::new();
+        let mut midpoint = |a: u32, b: u32, p: &mut Vec<DVec3>| -> u32 {
+            let key = (a.min(b), a.max(b));
+            *mid.entry(key).or_insert_with(|| {
+                p.push(((p[a as usize] + p[b as usize]) * 0.5).normalize());
+                (p.len() - 1) as u32
+            })
+        };
+        let mut next = Vec::with_capacity(faces.len() * 4);
+        for [a, b, c] in faces {
+            let ab = midpoint(a, b, &mut p);
+            let bc = midpoint(b, c, &mut p);
+            let ca = midpoint(c, a, &mut p);
+            next.extend_from_slice(&[[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        faces = next;
+    }
+    Mesh::from_faces(p, &faces).expect("icosphere is valid")
+}
+
+/// The cube `[-1, 1]³` as six quads.
+pub fn cube() -> Mesh {
+    let p = (0..8)
+        .map(|i| {
+            DVec3::new(
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { -1.0 } else { 1.0 },
+            )
+        })
+        .collect();
+    let faces = [
+        [0u32, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    Mesh::from_faces(p, &faces).expect("cube is valid")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{face_centroids, face_normals};
+    use crate::topology::Topology;
+
+    fn outward(m: &Mesh) -> bool {
+        face_normals(m)
+            .iter()
+            .zip(face_centroids(m))
+            .all(|(n, c)| n.dot(c) > 0.0)
+    }
+
+    #[test]
+    fn shapes_are_closed_oriented_and_sized() {
+        let t = torus(12, 8);
+        let top = Topology::new(&t);
+        assert_eq!(t.vertex_count(), 96);
+        assert_eq!(top.euler_characteristic(), 0);
+        assert!(top.is_closed() && top.inconsistently_oriented_edges().is_empty());
+        let s = icosphere(2);
+        assert_eq!(s.vertex_count(), 162);
+        let top = Topology::new(&s);
+        assert_eq!(top.euler_characteristic(), 2);
+        assert!(outward(&s) && top.inconsistently_oriented_edges().is_empty());
+        let c = cube();
+        assert!(outward(&c));
+        assert_eq!(Topology::new(&c).euler_characteristic(), 2);
+        let g = grid(4, 3);
+        let top = Topology::new(&g);
+        assert_eq!(top.boundary_loops().node_count(), 1);
+        assert_eq!(top.boundary_loops().row(0).len(), 10);
+    }
+}
