@@ -23,11 +23,15 @@
 //! # Ok::<(), meshfilter::MeshError>(())
 //! ```
 
+pub mod constraints;
 pub mod error;
+pub mod filter;
 pub mod geometry;
 pub mod graph;
+pub mod laplacian;
 pub mod mesh;
 pub mod shapes;
+pub mod smooth;
 pub mod topology;
 
 pub use error::{Error, MeshError, Result};

@@ -1,0 +1,249 @@
+//! Constraints on smoothing: fixed vertices, boundary modes and creases
+//! (paper §1.2, §6; DESIGN.md §4).
+//!
+//! Constraints are imposed without changing the smoothing algorithm, by
+//! changing neighbourhoods (Taubin 1995, hierarchical smoothing):
+//!
+//! * a **fixed** vertex does not move (Δx_i := 0) but still acts as a
+//!   neighbour of others;
+//! * a **feature** vertex — on exactly two feature edges (crease edges, and
+//!   boundary edges in [`BoundaryMode::Curve`]) — uses only its two feature
+//!   neighbours, so it is smoothed as a point of a curve;
+//! * a **corner** — on one or three or more feature edges — is fixed;
+//! * in [`BoundaryMode::Project`] a boundary vertex's Laplacian is projected
+//!   on its vertex normal n_i, i.e. `W_ij = w_ij n_i n_iᵀ` (paper §6), which
+//!   removes the inward pull that shrinks boundaries.
+
+use crate::error::{invalid, Error, Result};
+use crate::geometry::{face_normals, vertex_normals};
+use crate::graph::Csr;
+use crate::mesh::Mesh;
+use crate::topology::Topology;
+use glam::DVec3;
+
+/// What boundary vertices do during vertex smoothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BoundaryMode {
+    /// Boundary vertices use all their neighbours, like interior ones.
+    #[default]
+    Free,
+    /// Boundary vertices do not move.
+    Fixed,
+    /// The Laplacian of a boundary vertex is projected on its vertex normal
+    /// (paper §6): the vertex moves only along the normal.
+    Project,
+    /// Boundary vertices are smoothed along their boundary neighbours only
+    /// (as curves); boundary corners (≠ 2 boundary edges) are fixed.
+    Curve,
+}
+
+/// The constraints of one smoothing run.
+#[derive(Debug, Clone, Default)]
+pub struct Constraints {
+    /// Vertices that must not move (by index).
+    pub fixed: Vec<bool>,
+    /// What boundary vertices do.
+    pub boundary: BoundaryMode,
+    /// Crease edges (by edge id of the [`Topology`]), possibly empty.
+    pub creases: Vec<bool>,
+}
+
+impl Constraints {
+    /// No constraints: every vertex free, boundary [`BoundaryMode::Free`].
+    pub fn none() -> Self {
+        Self::default()
+    }
+
+    /// Sets the boundary mode.
+    pub fn with_boundary(mut self, mode: BoundaryMode) -> Self {
+        self.boundary = mode;
+        self
+    }
+
+    /// Fixes the given vertices.
+    ///
+    /// # Errors
+    /// [`Error::IndexOutOfRange`] for an index ≥ `vertex_count`.
+    pub fn with_fixed(mut self, vertex_count: usize, vertices: &[usize]) -> Result<Self> {
+        if self.fixed.len() != vertex_count {
+            self.fixed = vec![false; vertex_count];
+        }
+        for &v in vertices {
+            if v >= vertex_count {
+                return Err(Error::IndexOutOfRange {
+                    what: "vertex",
+                    index: v,
+                    count: vertex_count,
+                });
+            }
+            self.fixed[v] = true;
+        }
+        Ok(self)
+    }
+
+    /// Tags crease edges (a mask over the topology's edges).
+    pub fn with_creases(mut self, creases: Vec<bool>) -> Self {
+        self.creases = creases;
+        self
+    }
+}
+
+/// Crease edges by dihedral angle: a regular edge is a crease when the angle
+/// between its two faces' normals exceeds `angle_degrees`. Edges next to a
+/// degenerate face (normal 0) are never creases.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] unless `0 ≤ angle_degrees ≤ 180`.
+pub fn creases_by_angle(mesh: &Mesh, topology: &Topology, angle_degrees: f64) -> Result<Vec<bool>> {
+    if !(0.0..=180.0).contains(&angle_degrees) {
+        return Err(invalid(
+            "crease angle",
+            format!("{angle_degrees}° is outside 0..=180"),
+        ));
+    }
+    let normals = face_normals(mesh);
+    let cos_limit = angle_degrees.to_radians().cos();
+    let ef = topology.edge_faces();
+    Ok((0..topology.edges().len())
+        .map(|e| {
+            let fs = ef.row(e);
+            if fs.len() != 2 {
+                return false;
+            }
+            let (a, b) = (normals[fs[0] as usize], normals[fs[1] as usize]);
+            a != DVec3::ZERO && b != DVec3::ZERO && a.dot(b) < cos_limit
+        })
+        .collect())
+}
+
+/// Crease edges from vertex pairs.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] naming the first pair that is not an edge.
+pub fn creases_from_pairs(topology: &Topology, pairs: &[(usize, usize)]) -> Result<Vec<bool>> {
+    let mut mask = vec![false; topology.edges().len()];
+    let n = topology.vertex_count();
+    for (k, &(a, b)) in pairs.iter().enumerate() {
+        let e = (a < n && b < n)
+            .then(|| topology.find_edge(a as u32, b as u32))
+            .flatten()
+            .ok_or_else(|| {
+                invalid(
+                    "crease edge",
+                    format!("pair {k} ({a}, {b}) is not an edge of the mesh"),
+                )
+            })?;
+        mask[e as usize] = true;
+    }
+    Ok(mask)
+}
+
+/// The neighbourhoods a vertex operator uses once constraints are applied.
+#[derive(Debug, Clone)]
+pub struct Neighbourhoods {
+    /// Restricted stars: the neighbours each vertex averages over.
+    pub graph: Csr,
+    /// Edge id of every entry of `graph` (aligned with its targets).
+    pub entry_edges: Vec<u32>,
+    /// Vertices that do not move: user-fixed, boundary-fixed, corners and
+    /// vertices with no neighbour.
+    pub fixed: Vec<bool>,
+    /// Vertices smoothed as curve points (feature neighbours only).
+    pub curve: Vec<bool>,
+    /// Per-vertex unit direction the Laplacian is projected on
+    /// ([`BoundaryMode::Project`]; `Some(0)` when the vertex normal is 0, so
+    /// the vertex stays); empty when no vertex is projected.
+    pub projection: Vec<Option<DVec3>>,
+}
+
+/// Applies `constraints` to the vertex graph of `mesh` (DESIGN.md §4).
+///
+/// # Errors
+/// [`Error::SizeMismatch`] when the fixed or crease masks do not match the mesh.
+pub fn neighbourhoods(
+    mesh: &Mesh,
+    topology: &Topology,
+    constraints: &Constraints,
+) -> Result<Neighbourhoods> {
+    let n = topology.vertex_count();
+    let ne = topology.edges().len();
+    if !constraints.fixed.is_empty() && constraints.fixed.len() != n {
+        return Err(Error::SizeMismatch {
+            what: "fixed-vertex mask",
+            found: constraints.fixed.len(),
+            expected: n,
+        });
+    }
+    if !constraints.creases.is_empty() && constraints.creases.len() != ne {
+        return Err(Error::SizeMismatch {
+            what: "crease-edge mask",
+            found: constraints.creases.len(),
+            expected: ne,
+        });
+    }
+    let ef = topology.edge_faces();
+    let is_feature = |e: usize| {
+        constraints.creases.get(e).copied().unwrap_or(false)
+            || (constraints.boundary == BoundaryMode::Curve && ef.degree(e) == 1)
+    };
+    let stars = topology.stars();
+    let star_edges = topology.star_edges();
+    let boundary = topology.boundary_vertices();
+
+    let mut fixed = vec![false; n];
+    let mut curve = vec![false; n];
+    let mut offsets = Vec::with_capacity(n + 1);
+    let mut targets = Vec::with_capacity(stars.nnz());
+    let mut entry_edges = Vec::with_capacity(stars.nnz());
+    offsets.push(0);
+    for v in 0..n {
+        let range = stars.row_range(v);
+        let features = range
+            .clone()
+            .filter(|&k| is_feature(star_edges[k] as usize))
+            .count();
+        let user_fixed = constraints.fixed.get(v).copied().unwrap_or(false);
+        let boundary_fixed = constraints.boundary == BoundaryMode::Fixed && boundary[v];
+        match features {
+            0 => {
+                for k in range {
+                    targets.push(stars.targets()[k]);
+                    entry_edges.push(star_edges[k]);
+                }
+            }
+            2 => {
+                curve[v] = true;
+                for k in range.filter(|&k| is_feature(star_edges[k] as usize)) {
+                    targets.push(stars.targets()[k]);
+                    entry_edges.push(star_edges[k]);
+                }
+            }
+            // Corners keep their full star (they act as neighbours only
+            // through other vertices' stars, so the list is irrelevant).
+            _ => {
+                fixed[v] = true;
+                for k in range {
+                    targets.push(stars.targets()[k]);
+                    entry_edges.push(star_edges[k]);
+                }
+            }
+        }
+        if user_fixed || boundary_fixed || stars.degree(v) == 0 {
+            fixed[v] = true;
+        }
+        offsets.push(targets.len());
+    }
+    let projection = if constraints.boundary == BoundaryMode::Project {
+        let vn = vertex_normals(topology, &face_normals(mesh));
+        (0..n).map(|v| boundary[v].then_some(vn[v])).collect()
+    } else {
+        Vec::new()
+    };
+    Ok(Neighbourhoods {
+        graph: Csr::from_parts(offsets, targets),
+        entry_edges,
+        fixed,
+        curve,
+        projection,
+    })
+}

@@ -1,0 +1,383 @@
+//! FIR filters: polynomials in K applied to a signal (paper §4–§5,
+//! DESIGN.md §3).
+//!
+//! A filter is either a **schedule** λ_0..λ_{N−1} evaluated in product form,
+//! `f(k) = Π_h (1 − λ_h k)` — Laplacian smoothing, Taubin λ|μ, any explicit
+//! list — or a **Chebyshev** expansion `f(k) = Σ_n c_n T_n(1 − k/2)`, the
+//! windowed-sinc low-pass of Taubin, Zhang & Golub (1996), evaluated with the
+//! three-term recurrence as VTK's vtkWindowedSincPolyDataFilter does. A step
+//! count always counts single Laplacian steps (10 Taubin steps = 5 λ|μ pairs).
+
+use crate::error::{invalid, Result};
+use std::f64::consts::PI;
+
+/// Window of the windowed-sinc filter, with `a = nπ/(N+1)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Window {
+    /// `0.54 + 0.46 cos a`.
+    Hamming,
+    /// `0.5 + 0.5 cos a`.
+    Hanning,
+    /// `0.42 + 0.5 cos a + 0.08 cos 2a`.
+    Blackman,
+    /// `0.355768 + 0.487396 cos a + 0.144232 cos 2a + 0.012604 cos 3a`
+    /// (VTK's default).
+    #[default]
+    Nuttall,
+}
+
+impl Window {
+    fn weight(self, n: usize, order: usize) -> f64 {
+        let a = n as f64 * PI / (order + 1) as f64;
+        match self {
+            Window::Hamming => 0.54 + 0.46 * a.cos(),
+            Window::Hanning => 0.5 + 0.5 * a.cos(),
+            Window::Blackman => 0.42 + 0.5 * a.cos() + 0.08 * (2.0 * a).cos(),
+            Window::Nuttall => {
+                0.355768
+                    + 0.487396 * a.cos()
+                    + 0.144232 * (2.0 * a).cos()
+                    + 0.012604 * (3.0 * a).cos()
+            }
+        }
+    }
+}
+
+/// The paper's Taubin parameters: λ = 0.6307, μ = −0.6732 (k_PB ≈ 0.1).
+pub const TAUBIN_LAMBDA: f64 = 0.6307;
+/// The paper's μ.
+pub const TAUBIN_MU: f64 = -0.6732;
+
+/// A polynomial filter of the operator K = I − W.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Filter {
+    /// Product form: one Laplacian step `x ← x + λ_h Δx` per entry.
+    Schedule(Vec<f64>),
+    /// Chebyshev form: coefficients `c_0..c_N` of `Σ c_n T_n(1 − k/2)`.
+    Chebyshev(Vec<f64>),
+}
+
+fn check_finite(name: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(name, format!("{v} is not a finite number")))
+    }
+}
+
+impl Filter {
+    /// Laplacian smoothing: `steps` steps of size λ, `0 < λ ≤ 1`
+    /// (transfer function `(1 − λk)^N`; it shrinks).
+    ///
+    /// # Errors
+    /// When λ is not in (0, 1].
+    pub fn laplacian(lambda: f64, steps: usize) -> Result<Self> {
+        check_finite("lambda", lambda)?;
+        if !(lambda > 0.0 && lambda <= 1.0) {
+            return Err(invalid(
+                "lambda",
+                format!("Laplacian smoothing needs 0 < lambda <= 1, got {lambda}"),
+            ));
+        }
+        Ok(Filter::Schedule(vec![lambda; steps]))
+    }
+
+    /// Taubin λ|μ smoothing: `steps` single steps alternating λ and μ,
+    /// starting with λ, with `λ > 0` and `μ < −λ`.
+    ///
+    /// # Errors
+    /// When λ ≤ 0 or μ ≥ −λ.
+    ///
+    /// # Examples
+    /// ```
+    /// use meshfilter::filter::Filter;
+    /// let f = Filter::taubin(0.6307, -0.6732, 10)?;
+    /// assert_eq!(f.step_count(), 10);
+    /// assert!((f.transfer(0.0) - 1.0).abs() < 1e-15);
+    /// // Pass band k_PB = 1/λ + 1/μ ≈ 0.1: f stays close to 1 there.
+    /// assert!((f.transfer(0.1) - 1.0).abs() < 0.01);
+    /// # Ok::<(), meshfilter::Error>(())
+    /// ```
+    pub fn taubin(lambda: f64, mu: f64, steps: usize) -> Result<Self> {
+        check_finite("lambda", lambda)?;
+        check_finite("mu", mu)?;
+        if lambda <= 0.0 {
+            return Err(invalid(
+                "lambda",
+                format!("Taubin smoothing needs lambda > 0, got {lambda}"),
+            ));
+        }
+        if mu >= -lambda {
+            return Err(invalid(
+                "mu",
+                format!(
+                    "Taubin smoothing needs mu < -lambda = {}, got {mu}",
+                    -lambda
+                ),
+            ));
+        }
+        Ok(Filter::Schedule(
+            (0..steps)
+                .map(|h| if h % 2 == 0 { lambda } else { mu })
+                .collect(),
+        ))
+    }
+
+    /// Taubin smoothing designed from λ and the pass-band frequency
+    /// `k_PB = 1/λ + 1/μ`, i.e. `μ = 1 / (k_PB − 1/λ)`.
+    ///
+    /// # Errors
+    /// When `k_PB ≤ 0`, λ ≤ 0, or the resulting μ is not below −λ.
+    pub fn taubin_pass_band(lambda: f64, pass_band: f64, steps: usize) -> Result<Self> {
+        check_finite("pass band", pass_band)?;
+        if pass_band <= 0.0 {
+            return Err(invalid(
+                "pass band",
+                format!("needs k_PB > 0, got {pass_band}"),
+            ));
+        }
+        Self::taubin(lambda, taubin_mu(lambda, pass_band)?, steps)
+    }
+
+    /// An explicit schedule of step sizes, applied in order.
+    ///
+    /// # Errors
+    /// When a value is not finite.
+    pub fn list(lambdas: Vec<f64>) -> Result<Self> {
+        for &l in &lambdas {
+            check_finite("lambdas", l)?;
+        }
+        Ok(Filter::Schedule(lambdas))
+    }
+
+    /// The windowed-sinc low-pass filter of degree `order` with pass band
+    /// `k_PB` (Taubin, Zhang & Golub 1996; VTK's defaults are order 20,
+    /// k_PB = 0.1, Nuttall). The shift σ is found by Newton's method so that
+    /// `f(k_PB) = 1` within 10⁻¹²; the coefficients are then divided by
+    /// `f(0) = Σ c_n` so that `f(0) = 1` exactly — constant signals and
+    /// translations are preserved. (VTK omits this normalisation, which lets
+    /// its filter scale a mesh slightly.)
+    ///
+    /// # Errors
+    /// When `order < 2` or `k_PB` is not in (0, 2).
+    pub fn windowed_sinc(pass_band: f64, order: usize, window: Window) -> Result<Self> {
+        check_finite("pass band", pass_band)?;
+        if !(pass_band > 0.0 && pass_band < 2.0) {
+            return Err(invalid(
+                "pass band",
+                format!("needs 0 < k_PB < 2, got {pass_band}"),
+            ));
+        }
+        if order < 2 {
+            return Err(invalid(
+                "steps",
+                format!("the windowed-sinc filter needs at least 2 steps, got {order}"),
+            ));
+        }
+        let theta_pb = (1.0 - 0.5 * pass_band).acos();
+        let w: Vec<f64> = (0..=order).map(|n| window.weight(n, order)).collect();
+        let coefficients = |sigma: f64| -> Vec<f64> {
+            let t = theta_pb + sigma;
+            (0..=order)
+                .map(|n| {
+                    if n == 0 {
+                        w[0] * t / PI
+                    } else {
+                        2.0 * w[n] * (n as f64 * t).sin() / (n as f64 * PI)
+                    }
+                })
+                .collect()
+        };
+        // Newton on g(σ) = f(k_PB; σ) − 1 from σ = 0, as VTK does, with the
+        // exact derivative ∂c_n/∂σ. (Solving for f(k_PB) = f(0) instead
+        // would admit the all-pass solution θ_pb + σ = π.)
+        let derivative = |sigma: f64| -> f64 {
+            let t = theta_pb + sigma;
+            let dc: Vec<f64> = (0..=order)
+                .map(|n| {
+                    if n == 0 {
+                        w[0] / PI
+                    } else {
+                        2.0 * w[n] * (n as f64 * t).cos() / PI
+                    }
+                })
+                .collect();
+            chebyshev_eval(&dc, pass_band)
+        };
+        let mut sigma = 0.0;
+        for _ in 0..100 {
+            let v = chebyshev_eval(&coefficients(sigma), pass_band) - 1.0;
+            if v.abs() < 1e-12 {
+                break;
+            }
+            let d = derivative(sigma);
+            if d == 0.0 || !d.is_finite() {
+                break;
+            }
+            sigma -= v / d;
+        }
+        let c = coefficients(sigma);
+        let f0: f64 = c.iter().sum();
+        if !(f0.is_finite() && f0.abs() > 1e-12) {
+            return Err(invalid(
+                "pass band",
+                "no windowed-sinc filter with f(0) != 0 exists for these parameters",
+            ));
+        }
+        Ok(Filter::Chebyshev(c.into_iter().map(|x| x / f0).collect()))
+    }
+
+    /// Number of single Laplacian steps (operator applications).
+    pub fn step_count(&self) -> usize {
+        match self {
+            Filter::Schedule(l) => l.len(),
+            Filter::Chebyshev(c) => c.len().saturating_sub(1),
+        }
+    }
+
+    /// The schedule, for product-form filters.
+    pub fn lambdas(&self) -> Option<&[f64]> {
+        match self {
+            Filter::Schedule(l) => Some(l),
+            Filter::Chebyshev(_) => None,
+        }
+    }
+
+    /// The transfer function `f(k)` for `k ∈ [0, 2]`.
+    pub fn transfer(&self, k: f64) -> f64 {
+        match self {
+            Filter::Schedule(l) => l.iter().map(|&lambda| 1.0 - lambda * k).product(),
+            Filter::Chebyshev(c) => chebyshev_eval(c, k),
+        }
+    }
+
+    /// The largest `|f(k)|` on [0, 2], sampled at 2001 points. Slightly above
+    /// 1 is normal (Taubin λ|μ peaks near 1.005 inside its pass band); well
+    /// above 1 (say 1.1) the filter amplifies some frequencies: an unstable
+    /// or enhancing filter.
+    pub fn max_gain(&self) -> f64 {
+        (0..=2000)
+            .map(|i| self.transfer(i as f64 * 1e-3).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// μ of a Taubin filter from λ and the pass band: `μ = 1 / (k_PB − 1/λ)`.
+///
+/// # Errors
+/// When λ ≤ 0 or `k_PB ≥ 1/λ` (no negative μ exists).
+pub fn taubin_mu(lambda: f64, pass_band: f64) -> Result<f64> {
+    check_finite("lambda", lambda)?;
+    if lambda <= 0.0 {
+        return Err(invalid("lambda", format!("needs lambda > 0, got {lambda}")));
+    }
+    if pass_band >= 1.0 / lambda {
+        return Err(invalid(
+            "pass band",
+            format!("needs k_PB < 1/lambda = {}, got {pass_band}", 1.0 / lambda),
+        ));
+    }
+    Ok(1.0 / (pass_band - 1.0 / lambda))
+}
+
+/// `Σ c_n T_n(1 − k/2)` by the Chebyshev recurrence.
+fn chebyshev_eval(c: &[f64], k: f64) -> f64 {
+    let t = 1.0 - 0.5 * k;
+    let (mut prev, mut cur) = (1.0, t);
+    let mut sum = c.first().copied().unwrap_or(0.0);
+    for (n, &cn) in c.iter().enumerate().skip(1) {
+        if n > 1 {
+            let next = 2.0 * t * cur - prev;
+            prev = cur;
+            cur = next;
+        }
+        sum += cn * cur;
+    }
+    sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_taubin_pass_band() {
+        let kpb = 1.0 / TAUBIN_LAMBDA + 1.0 / TAUBIN_MU;
+        assert!((kpb - 0.1).abs() < 0.002, "{kpb}");
+        let mu = taubin_mu(TAUBIN_LAMBDA, kpb).unwrap();
+        assert!((mu - TAUBIN_MU).abs() < 1e-12);
+    }
+
+    #[test]
+    fn f_of_zero_is_one() {
+        for f in [
+            Filter::laplacian(0.5, 7).unwrap(),
+            Filter::taubin(0.6307, -0.6732, 10).unwrap(),
+            Filter::list(vec![0.3, -0.2, 0.9]).unwrap(),
+            Filter::windowed_sinc(0.1, 20, Window::Nuttall).unwrap(),
+            Filter::windowed_sinc(0.05, 10, Window::Hamming).unwrap(),
+        ] {
+            assert!((f.transfer(0.0) - 1.0).abs() < 1e-14, "{f:?}");
+        }
+    }
+
+    #[test]
+    fn windowed_sinc_passes_pass_band_and_stops_high_frequencies() {
+        for window in [
+            Window::Hamming,
+            Window::Hanning,
+            Window::Blackman,
+            Window::Nuttall,
+        ] {
+            let f = Filter::windowed_sinc(0.1, 20, window).unwrap();
+            // f(k_PB) = 1 before normalising by f(0) ≈ 1.
+            assert!(
+                (f.transfer(0.1) - 1.0).abs() < 1e-2,
+                "{window:?}: {}",
+                f.transfer(0.1)
+            );
+            // VTK's design: the wider windows trade a wider transition band
+            // (Nuttall: f(1) ≈ 0.19) for less ripple; all stop by k = 1.5.
+            for k in [1.5, 2.0] {
+                assert!(
+                    f.transfer(k).abs() < 0.01,
+                    "{window:?}: f({k}) = {}",
+                    f.transfer(k)
+                );
+            }
+            assert!(f.max_gain() < 1.1);
+        }
+    }
+
+    #[test]
+    fn chebyshev_matches_cosine_definition() {
+        let c = [0.3, -0.2, 0.5, 0.1];
+        for k in [0.0, 0.37, 1.0, 1.9, 2.0] {
+            let theta = (1.0 - k / 2.0f64).acos();
+            let direct: f64 = c
+                .iter()
+                .enumerate()
+                .map(|(n, cn)| cn * (n as f64 * theta).cos())
+                .sum();
+            assert!((chebyshev_eval(&c, k) - direct).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn impossible_parameters_are_errors() {
+        assert!(Filter::laplacian(0.0, 3).is_err());
+        assert!(Filter::laplacian(-0.5, 3).is_err());
+        assert!(Filter::laplacian(1.5, 3).is_err());
+        assert!(Filter::laplacian(f64::NAN, 3).is_err());
+        assert!(Filter::taubin(0.5, -0.4, 3).is_err());
+        assert!(Filter::taubin(0.5, 0.6, 3).is_err());
+        assert!(Filter::taubin_pass_band(0.5, 2.5, 3).is_err());
+        assert!(Filter::windowed_sinc(0.1, 1, Window::Nuttall).is_err());
+        assert!(Filter::windowed_sinc(2.0, 10, Window::Nuttall).is_err());
+        assert!(Filter::list(vec![0.5, f64::INFINITY]).is_err());
+        // An unstable schedule is representable, and reports its gain.
+        assert!(Filter::list(vec![1.5; 4]).unwrap().max_gain() > 1.0);
+        // Taubin amplifies slightly inside the pass band (f ≈ 1.005 at most).
+        assert!(Filter::taubin(0.6307, -0.6732, 10).unwrap().max_gain() < 1.01);
+    }
+}

@@ -1,0 +1,448 @@
+//! The isotropic Laplacian `Δx_i = Σ_{j∈i*} w_ij (x_j − x_i)`,
+//! `w_ij = c_ij / Σ_j c_ij` (paper §3), with uniform, Fujiwara and Desbrun
+//! (cotangent) edge costs, linear (weights frozen from the input) or
+//! non-linear (recomputed from the current positions).
+//!
+//! Degenerate cases, all documented and tested, never NaN:
+//! * **negative cotangents** (obtuse triangles) are clamped to 0, so every
+//!   row of W is a convex combination and steps with 0 < λ ≤ 1 are stable;
+//! * **zero-length edges** get Fujiwara cost `1 / max(ℓ, 10⁻¹² ℓ̄)` (ℓ̄ the
+//!   mean edge length), a huge but finite weight;
+//! * a vertex whose costs sum to 0 (all cotangents clamped, degenerate
+//!   faces) falls back to **uniform** weights;
+//! * **isolated** vertices (no neighbour) do not move.
+//!
+//! Feature vertices smoothed as curves (see [`crate::constraints`]) use
+//! uniform weights for cotangent costs (cotangents are a surface notion) and
+//! 1/length for Fujiwara costs.
+
+use super::{par_fill, Smoother};
+use crate::constraints::{neighbourhoods, Constraints, Neighbourhoods};
+use crate::error::Result;
+use crate::geometry::{cotangent_weights, edge_lengths};
+use crate::graph::Csr;
+use crate::mesh::Mesh;
+use crate::topology::Topology;
+use glam::DVec3;
+
+/// Edge cost `c_ij` of the isotropic Laplacian.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EdgeCost {
+    /// `c_ij = 1`: `w_ij = 1 / |i*|` (Taubin's default).
+    #[default]
+    Uniform,
+    /// `c_ij = 1 / ‖x_j − x_i‖` (Fujiwara).
+    Fujiwara,
+    /// `c_ij = cot α_ij + cot β_ij`, clamped at 0 (Desbrun et al.).
+    Cotangent,
+}
+
+/// The isotropic Laplacian of a mesh's vertex graph under constraints.
+#[derive(Debug, Clone)]
+pub struct IsotropicLaplacian<'a> {
+    mesh: &'a Mesh,
+    topology: &'a Topology,
+    neighbourhoods: Neighbourhoods,
+    cost: EdgeCost,
+    nonlinear: bool,
+    weights: Vec<f64>,
+}
+
+impl<'a> IsotropicLaplacian<'a> {
+    /// Builds the operator with weights computed from the mesh's positions.
+    ///
+    /// # Errors
+    /// When the constraints do not match the mesh.
+    ///
+    /// # Examples
+    /// ```
+    /// use meshfilter::{shapes, Topology};
+    /// use meshfilter::constraints::Constraints;
+    /// use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
+    /// let mesh = shapes::icosphere(2);
+    /// let topology = Topology::new(&mesh);
+    /// let op = IsotropicLaplacian::new(&mesh, &topology, EdgeCost::Cotangent, &Constraints::none())?;
+    /// // Each row of W sums to 1.
+    /// let w = op.weights();
+    /// let row: f64 = op.graph().row_range(0).map(|k| w[k]).sum();
+    /// assert!((row - 1.0).abs() < 1e-12);
+    /// # Ok::<(), meshfilter::Error>(())
+    /// ```
+    pub fn new(
+        mesh: &'a Mesh,
+        topology: &'a Topology,
+        cost: EdgeCost,
+        constraints: &Constraints,
+    ) -> Result<Self> {
+        let neighbourhoods = neighbourhoods(mesh, topology, constraints)?;
+        let mut op = Self {
+            mesh,
+            topology,
+            neighbourhoods,
+            cost,
+            nonlinear: false,
+            weights: Vec::new(),
+        };
+        op.compute_weights(mesh.positions());
+        Ok(op)
+    }
+
+    /// Makes the operator non-linear: weights are recomputed from the current
+    /// positions between steps (no effect for uniform costs).
+    pub fn with_nonlinear(mut self, nonlinear: bool) -> Self {
+        self.nonlinear = nonlinear && self.cost != EdgeCost::Uniform;
+        self
+    }
+
+    /// The (restricted) neighbourhoods the operator averages over.
+    pub fn graph(&self) -> &Csr {
+        &self.neighbourhoods.graph
+    }
+
+    /// Normalised weights `w_ij`, aligned with `graph().targets()`.
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Vertices that do not move.
+    pub fn fixed(&self) -> &[bool] {
+        &self.neighbourhoods.fixed
+    }
+
+    /// The neighbourhoods after constraints.
+    pub fn neighbourhoods(&self) -> &Neighbourhoods {
+        &self.neighbourhoods
+    }
+
+    fn compute_weights(&mut self, positions: &[DVec3]) {
+        let nb = &self.neighbourhoods;
+        let graph = &nb.graph;
+        let edge_cost: Vec<f64> = match self.cost {
+            EdgeCost::Uniform => Vec::new(),
+            EdgeCost::Fujiwara => {
+                let lengths = edge_lengths(self.topology, positions);
+                let mean = lengths.iter().sum::<f64>() / lengths.len().max(1) as f64;
+                let floor = (1e-12 * mean).max(f64::MIN_POSITIVE);
+                lengths.iter().map(|&l| 1.0 / l.max(floor)).collect()
+            }
+            EdgeCost::Cotangent => cotangent_weights(self.mesh, self.topology, positions)
+                .into_iter()
+                .map(|c| c.max(0.0))
+                .collect(),
+        };
+        let mut weights = vec![0.0; graph.nnz()];
+        for v in 0..graph.node_count() {
+            let range = graph.row_range(v);
+            if range.is_empty() {
+                continue;
+            }
+            let cost_of = |k: usize| -> f64 {
+                match self.cost {
+                    EdgeCost::Uniform => 1.0,
+                    EdgeCost::Cotangent if nb.curve[v] => 1.0,
+                    _ => edge_cost[nb.entry_edges[k] as usize],
+                }
+            };
+            let total: f64 = range.clone().map(cost_of).sum();
+            if total > 0.0 && total.is_finite() {
+                for k in range {
+                    weights[k] = cost_of(k) / total;
+                }
+            } else {
+                let w = 1.0 / range.len() as f64;
+                for k in range {
+                    weights[k] = w;
+                }
+            }
+        }
+        self.weights = weights;
+    }
+
+    /// `Δx_i`, with the boundary projection of paper §6 when requested.
+    #[inline]
+    fn laplacian_at(&self, x: &[DVec3], i: usize) -> DVec3 {
+        let graph = &self.neighbourhoods.graph;
+        let range = graph.row_range(i);
+        let xi = x[i];
+        let targets = &graph.targets()[range.clone()];
+        let weights = &self.weights[range];
+        let mut d = DVec3::ZERO;
+        for (&j, &w) in targets.iter().zip(weights) {
+            d += w * (x[j as usize] - xi);
+        }
+        match self.neighbourhoods.projection.get(i) {
+            Some(Some(n)) => *n * n.dot(d),
+            _ => d,
+        }
+    }
+}
+
+impl Smoother for IsotropicLaplacian<'_> {
+    fn node_count(&self) -> usize {
+        self.neighbourhoods.fixed.len()
+    }
+
+    fn step(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
+        let fixed = &self.neighbourhoods.fixed;
+        par_fill(out, |i| {
+            if fixed[i] {
+                x[i]
+            } else {
+                x[i] + lambda * self.laplacian_at(x, i)
+            }
+        });
+    }
+
+    fn is_nonlinear(&self) -> bool {
+        self.nonlinear
+    }
+
+    fn refresh(&mut self, x: &[DVec3]) {
+        if self.nonlinear {
+            self.compute_weights(x);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::BoundaryMode;
+    use crate::filter::{Filter, Window};
+    use crate::shapes;
+    use crate::smooth::{apply_filter, LoopOptions};
+
+    fn run(op: &mut IsotropicLaplacian, x: &[DVec3], f: &Filter) -> Vec<DVec3> {
+        let mut y = x.to_vec();
+        apply_filter(op, &mut y, f, LoopOptions::default(), &mut |_| {}).unwrap();
+        y
+    }
+
+    fn max_diff(a: &[DVec3], b: &[DVec3]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| (*p - *q).length())
+            .fold(0.0, f64::max)
+    }
+
+    fn filters() -> Vec<Filter> {
+        vec![
+            Filter::laplacian(0.5, 5).unwrap(),
+            Filter::taubin(0.6307, -0.6732, 6).unwrap(),
+            Filter::list(vec![0.2, -0.3, 0.9]).unwrap(),
+            Filter::windowed_sinc(0.1, 10, Window::Nuttall).unwrap(),
+        ]
+    }
+
+    fn noisy_sphere() -> Mesh {
+        let m = shapes::icosphere(2);
+        let p = m
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| *p * (1.0 + 0.05 * ((i * 7919 % 13) as f64 / 13.0 - 0.5)))
+            .collect();
+        m.with_positions(p).unwrap()
+    }
+
+    #[test]
+    fn hand_worked_square() {
+        // Square split along 0–3; vertex 0 sees 1, 2, 3.
+        let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0)];
+        let m = Mesh::from_faces(p, &[[0u32, 1, 3], [0, 3, 2]]).unwrap();
+        let t = Topology::new(&m);
+        let op = IsotropicLaplacian::new(&m, &t, EdgeCost::Uniform, &Constraints::none()).unwrap();
+        let mut out = vec![DVec3::ZERO; 4];
+        op.step(m.positions(), 0.5, &mut out);
+        // Δx_0 = (x1 + x2 + x3)/3 − x0 = (2/3, 2/3, 0).
+        assert!((out[0] - DVec3::new(1.0 / 3.0, 1.0 / 3.0, 0.0)).length() < 1e-15);
+        // Vertex 1 sees 0 and 3: Δx_1 = ((0,0) + (1,1))/2 − (1,0) = (−0.5, 0.5).
+        assert!((out[1] - DVec3::new(0.75, 0.25, 0.0)).length() < 1e-15);
+        // Cotangent weights: edge 0–1 is opposite the 45° angle at 3 → cot 1;
+        // edge 0–3 is opposite two right angles → 0. So vertex 1 sees 0 and 3
+        // with costs cot(45°) (from face 013, angle at 3) and cot(45°) (angle at 0).
+        let op =
+            IsotropicLaplacian::new(&m, &t, EdgeCost::Cotangent, &Constraints::none()).unwrap();
+        let w = op.weights();
+        let r0 = op.graph().row_range(0);
+        let to3 = r0.clone().find(|&k| op.graph().targets()[k] == 3).unwrap();
+        assert_eq!(w[to3], 0.0);
+        assert!((w[r0].iter().sum::<f64>() - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn constant_signal_is_unchanged_and_translation_equivariant() {
+        let m = noisy_sphere();
+        let t = Topology::new(&m);
+        let shift = DVec3::new(3.0, -2.0, 1e3);
+        for cost in [EdgeCost::Uniform, EdgeCost::Fujiwara, EdgeCost::Cotangent] {
+            let mut op = IsotropicLaplacian::new(&m, &t, cost, &Constraints::none()).unwrap();
+            let constant = vec![DVec3::new(1.5, -2.0, 0.25); m.vertex_count()];
+            let moved: Vec<DVec3> = m.positions().iter().map(|p| *p + shift).collect();
+            for f in filters() {
+                let y = run(&mut op, &constant, &f);
+                assert!(max_diff(&y, &constant) < 1e-13, "{cost:?} {f:?}");
+                let a = run(&mut op, m.positions(), &f);
+                let b = run(&mut op, &moved, &f);
+                let back: Vec<DVec3> = b.iter().map(|p| *p - shift).collect();
+                assert!(max_diff(&a, &back) < 1e-10, "{cost:?} {f:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn linear_steps_commute() {
+        let m = noisy_sphere();
+        let t = Topology::new(&m);
+        for cost in [EdgeCost::Uniform, EdgeCost::Cotangent] {
+            let mut op = IsotropicLaplacian::new(&m, &t, cost, &Constraints::none()).unwrap();
+            let a = run(
+                &mut op,
+                m.positions(),
+                &Filter::list(vec![0.3, -0.5, 0.7, 0.2, -0.33]).unwrap(),
+            );
+            let b = run(
+                &mut op,
+                m.positions(),
+                &Filter::list(vec![-0.33, 0.7, 0.2, 0.3, -0.5]).unwrap(),
+            );
+            assert!(max_diff(&a, &b) < 1e-12, "{cost:?}: {}", max_diff(&a, &b));
+        }
+    }
+
+    #[test]
+    fn negative_cotangents_zero_edges_and_isolated_vertices_stay_finite() {
+        // A very obtuse triangle pair (negative cotangent), a zero-length edge
+        // (vertices 4 and 5 coincide) and an isolated vertex 6.
+        let p = vec![
+            DVec3::new(-1.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 0.05, 0.0),
+            DVec3::new(0.0, -0.05, 0.0),
+            DVec3::new(2.0, 1.0, 0.0),
+            DVec3::new(2.0, 1.0, 0.0),
+            DVec3::new(9.0, 9.0, 9.0),
+        ];
+        let m = Mesh::from_faces(p, &[[0u32, 3, 1], [0, 1, 2], [1, 4, 5], [1, 5, 2]]).unwrap();
+        let t = Topology::new(&m);
+        assert!(crate::geometry::cotangent_weights(&m, &t, m.positions())
+            .iter()
+            .any(|&c| c < 0.0));
+        for cost in [EdgeCost::Uniform, EdgeCost::Fujiwara, EdgeCost::Cotangent] {
+            for nonlinear in [false, true] {
+                let mut op = IsotropicLaplacian::new(&m, &t, cost, &Constraints::none())
+                    .unwrap()
+                    .with_nonlinear(nonlinear);
+                assert!(op.weights().iter().all(|w| w.is_finite() && *w >= 0.0));
+                for v in 0..6 {
+                    let s: f64 = op.graph().row_range(v).map(|k| op.weights()[k]).sum();
+                    assert!((s - 1.0).abs() < 1e-12, "{cost:?} vertex {v}: {s}");
+                }
+                let f = Filter::taubin(0.6307, -0.6732, 20).unwrap();
+                let y = run(&mut op, m.positions(), &f);
+                assert!(y.iter().all(|p| p.is_finite()));
+                assert_eq!(y[6], m.positions()[6], "isolated vertex moved");
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_and_boundary_modes() {
+        let g = shapes::grid(6, 6);
+        let bumped: Vec<DVec3> = g
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| *p + DVec3::new(0.0, 0.0, 0.1 * ((i * 31 % 7) as f64 - 3.0)))
+            .collect();
+        let m = g.with_positions(bumped).unwrap();
+        let t = Topology::new(&m);
+        let boundary = t.boundary_vertices();
+        let f = Filter::laplacian(0.5, 10).unwrap();
+        for filter in [
+            f.clone(),
+            Filter::windowed_sinc(0.1, 10, Window::Hanning).unwrap(),
+        ] {
+            let c = Constraints::none().with_boundary(BoundaryMode::Fixed);
+            let mut op = IsotropicLaplacian::new(&m, &t, EdgeCost::Uniform, &c).unwrap();
+            let y = run(&mut op, m.positions(), &filter);
+            for v in 0..m.vertex_count() {
+                if boundary[v] {
+                    assert_eq!(y[v], m.positions()[v]);
+                }
+            }
+        }
+        // Fixed vertices from a list.
+        let c = Constraints::none()
+            .with_fixed(m.vertex_count(), &[14, 15])
+            .unwrap();
+        let mut op = IsotropicLaplacian::new(&m, &t, EdgeCost::Fujiwara, &c).unwrap();
+        let y = run(&mut op, m.positions(), &f);
+        assert_eq!(y[14], m.positions()[14]);
+        assert_ne!(y[20], m.positions()[20]);
+        assert!(Constraints::none().with_fixed(3, &[3]).is_err());
+        // Curve: boundary vertices are smoothed along the boundary only, so
+        // their result does not depend on the interior vertices at all.
+        let c = Constraints::none().with_boundary(BoundaryMode::Curve);
+        let mut op = IsotropicLaplacian::new(&m, &t, EdgeCost::Cotangent, &c).unwrap();
+        let y = run(&mut op, m.positions(), &f);
+        let other: Vec<DVec3> = m
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(v, p)| {
+                if boundary[v] {
+                    *p
+                } else {
+                    *p + DVec3::splat(0.3)
+                }
+            })
+            .collect();
+        let z = run(&mut op, &other, &f);
+        for v in 0..m.vertex_count() {
+            if boundary[v] {
+                assert_eq!(y[v], z[v], "boundary vertex {v} depends on the interior");
+            }
+        }
+        // Topological corners (three crease edges, as on a cube) are fixed.
+        let cube = shapes::cube();
+        let ct = Topology::new(&cube);
+        let creases = crate::constraints::creases_by_angle(&cube, &ct, 30.0).unwrap();
+        assert!(creases.iter().all(|&c| c));
+        let c = Constraints::none().with_creases(creases);
+        let mut op = IsotropicLaplacian::new(&cube, &ct, EdgeCost::Uniform, &c).unwrap();
+        assert!(op.fixed().iter().all(|&f| f));
+        assert_eq!(run(&mut op, cube.positions(), &f), cube.positions());
+        // Project: boundary vertices move only along their vertex normal.
+        let c = Constraints::none().with_boundary(BoundaryMode::Project);
+        let mut op = IsotropicLaplacian::new(&m, &t, EdgeCost::Uniform, &c).unwrap();
+        let y = run(&mut op, m.positions(), &Filter::laplacian(0.5, 1).unwrap());
+        let normals = crate::geometry::vertex_normals(&t, &crate::geometry::face_normals(&m));
+        for v in 0..m.vertex_count() {
+            if boundary[v] {
+                let d = y[v] - m.positions()[v];
+                assert!(d.cross(normals[v]).length() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn nonlinear_weights_follow_the_signal() {
+        let m = noisy_sphere();
+        let t = Topology::new(&m);
+        let f = Filter::laplacian(0.5, 10).unwrap();
+        let mut lin =
+            IsotropicLaplacian::new(&m, &t, EdgeCost::Fujiwara, &Constraints::none()).unwrap();
+        let mut non = lin.clone().with_nonlinear(true);
+        assert!(non.is_nonlinear() && !lin.is_nonlinear());
+        let a = run(&mut lin, m.positions(), &f);
+        let b = run(&mut non, m.positions(), &f);
+        assert!(max_diff(&a, &b) > 1e-6);
+        // The windowed sinc refuses a non-linear operator.
+        let mut y = m.positions().to_vec();
+        let sinc = Filter::windowed_sinc(0.1, 10, Window::Nuttall).unwrap();
+        assert!(
+            apply_filter(&mut non, &mut y, &sinc, LoopOptions::default(), &mut |_| {}).is_err()
+        );
+    }
+}

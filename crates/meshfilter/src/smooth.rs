@@ -1,0 +1,158 @@
+//! The smoothing loop, written once for every operator (paper Fig. 4/5).
+//!
+//! [`run_schedule`] runs λ_0..λ_{N−1} over any [`Smoother`], refreshing a
+//! non-linear operator's weights every `refresh_every` steps;
+//! [`apply_filter`] also evaluates Chebyshev-form filters with the
+//! three-term recurrence, which needs only "take one step of size 1":
+//! `x̄ⁿ = 2x̄ⁿ⁻¹ − x̄ⁿ⁻² + Δx̄ⁿ⁻¹ = step(x̄ⁿ⁻¹, 1) + x̄ⁿ⁻¹ − x̄ⁿ⁻²`.
+
+use crate::error::{invalid, Error, Result};
+use crate::filter::Filter;
+use crate::laplacian::Smoother;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Options of the smoothing loop.
+#[derive(Debug, Clone, Copy)]
+pub struct LoopOptions {
+    /// A non-linear operator recomputes its weights before every
+    /// `refresh_every`-th step (1 = every step, as in the paper).
+    pub refresh_every: usize,
+}
+
+impl Default for LoopOptions {
+    fn default() -> Self {
+        Self { refresh_every: 1 }
+    }
+}
+
+/// Runs a product-form schedule: `x ← step(x, λ_h)` for each h in order.
+/// `progress` is called with the number of steps done after each step.
+///
+/// # Errors
+/// [`Error::SizeMismatch`] when `x` does not match the operator;
+/// [`Error::Numerical`] if a step produced a non-finite value.
+pub fn run_schedule<S: Smoother + ?Sized>(
+    op: &mut S,
+    x: &mut Vec<DVec3>,
+    lambdas: &[f64],
+    options: LoopOptions,
+    progress: &mut dyn FnMut(usize),
+) -> Result<()> {
+    check_len(op, x)?;
+    let mut next = vec![DVec3::ZERO; x.len()];
+    for (h, &lambda) in lambdas.iter().enumerate() {
+        if h > 0 && op.is_nonlinear() && h % options.refresh_every.max(1) == 0 {
+            op.refresh(x);
+        }
+        op.step(x, lambda, &mut next);
+        std::mem::swap(x, &mut next);
+        progress(h + 1);
+    }
+    check_finite(x)
+}
+
+/// Applies a filter to a signal: product form through [`run_schedule`],
+/// Chebyshev form through the three-term recurrence (linear operators only).
+///
+/// # Errors
+/// As [`run_schedule`]; [`Error::InvalidParameter`] for a Chebyshev filter
+/// on a non-linear operator.
+///
+/// # Examples
+/// ```
+/// use meshfilter::{shapes, Topology};
+/// use meshfilter::constraints::Constraints;
+/// use meshfilter::filter::Filter;
+/// use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
+/// use meshfilter::smooth::{apply_filter, LoopOptions};
+/// let mesh = shapes::icosphere(3);
+/// let topology = Topology::new(&mesh);
+/// let mut op = IsotropicLaplacian::new(&mesh, &topology, EdgeCost::Uniform, &Constraints::none())?;
+/// let mut x = mesh.positions().to_vec();
+/// apply_filter(&mut op, &mut x, &Filter::taubin(0.6307, -0.6732, 10)?, LoopOptions::default(), &mut |_| {})?;
+/// # Ok::<(), meshfilter::Error>(())
+/// ```
+pub fn apply_filter<S: Smoother + ?Sized>(
+    op: &mut S,
+    x: &mut Vec<DVec3>,
+    filter: &Filter,
+    options: LoopOptions,
+    progress: &mut dyn FnMut(usize),
+) -> Result<()> {
+    match filter {
+        Filter::Schedule(lambdas) => run_schedule(op, x, lambdas, options, progress),
+        Filter::Chebyshev(c) => {
+            if op.is_nonlinear() {
+                return Err(invalid(
+                    "filter",
+                    "the windowed-sinc filter needs a linear operator (drop --nonlinear)",
+                ));
+            }
+            check_len(op, x)?;
+            chebyshev(op, x, c, progress);
+            check_finite(x)
+        }
+    }
+}
+
+fn chebyshev<S: Smoother + ?Sized>(
+    op: &S,
+    x: &mut [DVec3],
+    c: &[f64],
+    progress: &mut dyn FnMut(usize),
+) {
+    let n = x.len();
+    if c.is_empty() {
+        return;
+    }
+    // The output Σ c_n x̄ⁿ is accumulated as x + Σ c_n (x̄ⁿ − x), equal since
+    // Σ c_n = f(0) = 1, so that fixed nodes (x̄ⁿ = x) stay bit-identical.
+    // x̄⁰ = x, x̄¹ = x + ½Δx.
+    let mut prev = x.to_vec();
+    let mut cur = vec![DVec3::ZERO; n];
+    let mut acc = vec![DVec3::ZERO; n];
+    if c.len() > 1 {
+        op.step(&prev, 0.5, &mut cur);
+        acc.par_iter_mut()
+            .zip(cur.par_iter().zip(x.par_iter()))
+            .for_each(|(a, (&p, &x0))| *a += c[1] * (p - x0));
+        progress(1);
+    }
+    let mut next = vec![DVec3::ZERO; n];
+    for (m, &cm) in c.iter().enumerate().skip(2) {
+        op.step(&cur, 1.0, &mut next);
+        next.par_iter_mut()
+            .zip(acc.par_iter_mut().zip(x.par_iter()))
+            .zip(cur.par_iter().zip(prev.par_iter()))
+            .with_min_len(2048)
+            .for_each(|((nx, (a, &x0)), (&cu, &pr))| {
+                *nx += cu - pr;
+                *a += cm * (*nx - x0);
+            });
+        std::mem::swap(&mut prev, &mut cur);
+        std::mem::swap(&mut cur, &mut next);
+        progress(m);
+    }
+    x.par_iter_mut().zip(&acc).for_each(|(p, &d)| *p += d);
+}
+
+fn check_len<S: Smoother + ?Sized>(op: &S, x: &[DVec3]) -> Result<()> {
+    if x.len() != op.node_count() {
+        return Err(Error::SizeMismatch {
+            what: "signal",
+            found: x.len(),
+            expected: op.node_count(),
+        });
+    }
+    Ok(())
+}
+
+fn check_finite(x: &[DVec3]) -> Result<()> {
+    match x.iter().position(|p| !p.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(Error::Numerical(format!(
+            "node {i} became non-finite; the schedule is unstable for this operator"
+        ))),
+    }
+}
