@@ -64,6 +64,151 @@ an icosphere subdivided RESOLUTION times (at most 9), or the cube as six quads."
         after_help = "Examples:\n  meshfilter generate torus -o torus.obj\n  meshfilter generate icosphere --resolution 5 -o sphere.ply"
     )]
     Generate(GenerateArgs),
+    /// Smooth vertex positions with a Laplacian filter (Laplacian, Taubin, windowed sinc, any schedule).
+    #[command(
+        long_about = "Smooth vertex positions with a polynomial filter of the Laplacian operator \
+(Taubin, paper sections 3-6). One step is x <- x + lambda * Laplacian(x), where the Laplacian of \
+vertex i is the weighted mean of its neighbours minus x_i.\n\n\
+Filters: 'laplacian' repeats one lambda (it shrinks the mesh); 'taubin' alternates lambda > 0 and \
+mu < -lambda, a low-pass filter that does not shrink (the default, with the paper's \
+lambda = 0.6307, mu = -0.6732, 10 steps); 'sinc' is the windowed-sinc low-pass filter of Taubin, \
+Zhang and Golub (VTK's vtkWindowedSincPolyDataFilter; default 20 steps, pass band 0.1, Nuttall \
+window); 'list' applies the step sizes given with --lambdas in order. --steps always counts \
+single Laplacian steps: 10 Taubin steps are 5 lambda|mu pairs.\n\n\
+Weights: 'uniform' (1/valence, the paper's default), 'fujiwara' (1/edge length) or 'cotan' \
+(cotangent weights, negative ones clamped to 0). They are computed once from the input unless \
+--nonlinear recomputes them from the current positions.\n\n\
+Constraints: --fix names vertices that do not move; --boundary chooses what boundary vertices do; \
+--crease-angle or --creases tag crease edges, along which vertices are smoothed as curves \
+(vertices on one or three or more creases do not move).",
+        after_help = "Examples:\n  meshfilter smooth noisy.obj -o smooth.obj                       # Taubin, paper defaults\n  meshfilter smooth scan.ply -o out.ply --filter laplacian --lambda 0.5 --steps 20\n  meshfilter smooth face.obj -o out.obj --boundary curve --weights cotan\n  meshfilter smooth part.obj -o out.obj --crease-angle 40 --filter sinc --pass-band 0.05"
+    )]
+    Smooth(SmoothArgs),
+}
+
+/// Edge weights of the isotropic Laplacian.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WeightsArg {
+    /// 1 / valence.
+    Uniform,
+    /// 1 / edge length (Fujiwara).
+    Fujiwara,
+    /// Cotangent weights (Desbrun et al.), negative ones clamped to 0.
+    Cotan,
+}
+
+/// Filter families.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FilterArg {
+    /// Repeated steps of one lambda.
+    Laplacian,
+    /// Alternating lambda and mu.
+    Taubin,
+    /// Windowed-sinc low-pass (Chebyshev form).
+    Sinc,
+    /// The step sizes given with --lambdas.
+    List,
+}
+
+/// Windows of the windowed-sinc filter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WindowArg {
+    /// Hamming window.
+    Hamming,
+    /// Hanning window.
+    Hanning,
+    /// Blackman window.
+    Blackman,
+    /// Nuttall window (VTK's default).
+    Nuttall,
+}
+
+/// Boundary handling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BoundaryArg {
+    /// Boundary vertices use all their neighbours.
+    Free,
+    /// Boundary vertices do not move.
+    Fixed,
+    /// Boundary Laplacians are projected on the vertex normal (paper section 6).
+    Project,
+    /// Boundary vertices are smoothed along the boundary only; corners are fixed.
+    Curve,
+}
+
+/// The filter options shared by `smooth` and `spectrum`.
+#[derive(Debug, Args, Clone)]
+pub struct FilterOptions {
+    /// Filter family.
+    #[arg(long, value_enum, default_value_t = FilterArg::Taubin)]
+    pub filter: FilterArg,
+    /// Step size lambda (laplacian: 0 < lambda <= 1; taubin: lambda > 0).
+    #[arg(long, default_value_t = meshfilter::filter::TAUBIN_LAMBDA, allow_hyphen_values = true)]
+    pub lambda: f64,
+    /// Taubin's mu (< -lambda) [default: -0.6732, or from --pass-band].
+    #[arg(long, allow_hyphen_values = true)]
+    pub mu: Option<f64>,
+    /// Pass-band frequency k_PB: taubin (mu = 1/(k_PB - 1/lambda)) or sinc [sinc default: 0.1].
+    #[arg(long = "pass-band", value_name = "K_PB")]
+    pub pass_band: Option<f64>,
+    /// Window of the sinc filter.
+    #[arg(long, value_enum, default_value_t = WindowArg::Nuttall)]
+    pub window: WindowArg,
+    /// Number of single Laplacian steps [default: 10; sinc: 20].
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Comma-separated step sizes for --filter list, e.g. 0.5,-0.53,0.5,-0.53.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "L1,L2,..."
+    )]
+    pub lambdas: Option<Vec<f64>>,
+}
+
+/// The operator options shared by `smooth` and `spectrum`.
+#[derive(Debug, Args, Clone)]
+pub struct OperatorOptions {
+    /// Edge weights of the Laplacian.
+    #[arg(long, value_enum, default_value_t = WeightsArg::Uniform)]
+    pub weights: WeightsArg,
+    /// Recompute the weights from the current positions during smoothing.
+    #[arg(long)]
+    pub nonlinear: bool,
+    /// With --nonlinear, recompute the weights every N steps.
+    #[arg(long = "refresh-every", value_name = "N", default_value_t = 1)]
+    pub refresh_every: usize,
+    /// What boundary vertices do.
+    #[arg(long, value_enum, default_value_t = BoundaryArg::Free)]
+    pub boundary: BoundaryArg,
+    /// File of vertex indices (0-based, one per line, '#' comments) that must not move.
+    #[arg(long, value_name = "FILE")]
+    pub fix: Option<PathBuf>,
+    /// Tag edges whose dihedral angle exceeds DEG degrees as creases.
+    #[arg(long = "crease-angle", value_name = "DEG")]
+    pub crease_angle: Option<f64>,
+    /// File of crease edges, one pair of 0-based vertex indices per line.
+    #[arg(long, value_name = "FILE")]
+    pub creases: Option<PathBuf>,
+}
+
+/// `meshfilter smooth`.
+#[derive(Debug, Args)]
+pub struct SmoothArgs {
+    /// The mesh to smooth.
+    pub input: PathBuf,
+    /// Where to write the result.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub filter: FilterOptions,
+    #[command(flatten)]
+    pub operator: OperatorOptions,
+    #[command(flatten)]
+    pub input_format: InputFormat,
+    #[command(flatten)]
+    pub out: OutputOptions,
 }
 
 /// Built-in shapes.

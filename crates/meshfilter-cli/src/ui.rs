@@ -2,7 +2,9 @@
 //! timing reports, and loading/saving meshes with the input-protection rule.
 
 use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use meshfilter_io::{read_mesh, write_mesh, Format, MeshFile, WriteOptions};
+use std::io::IsTerminal;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -33,6 +35,21 @@ pub struct Ui {
 }
 
 impl Ui {
+    /// A progress bar over `len` steps, drawn only on a terminal.
+    pub fn progress(&self, len: u64, what: &str) -> ProgressBar {
+        if self.quiet || !std::io::stderr().is_terminal() {
+            return ProgressBar::hidden();
+        }
+        let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} {elapsed_precise}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar.set_message(what.to_string());
+        bar
+    }
+
     /// Prints a warning to stderr unless quiet.
     pub fn warn(&self, msg: &str) {
         if !self.quiet {

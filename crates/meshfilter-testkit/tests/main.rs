@@ -1,3 +1,4 @@
 //! Integration tests on the real meshes of `../shared/meshes` (one binary).
 
 mod io_roundtrip;
+mod smoothing;

@@ -138,6 +138,42 @@ pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
     edge_lengths(topology, positions).iter().sum::<f64>() / n as f64
 }
 
+/// Signed volume enclosed by the faces, `Σ_f (1/6) Σ_fan p_0 · (p_k × p_{k+1})`
+/// (positive for a closed mesh with outward orientation; meaningful only for
+/// closed, consistently oriented meshes). Taken relative to the centroid of
+/// the positions for accuracy.
+pub fn signed_volume(mesh: &Mesh, positions: &[DVec3]) -> f64 {
+    let n = positions.len().max(1) as f64;
+    let c = positions.iter().sum::<DVec3>() / n;
+    (0..mesh.face_count())
+        .into_par_iter()
+        .map(|f| {
+            let face = mesh.face(f);
+            let p0 = positions[face[0] as usize] - c;
+            (1..face.len() - 1)
+                .map(|k| {
+                    let a = positions[face[k] as usize] - c;
+                    let b = positions[face[k + 1] as usize] - c;
+                    p0.dot(a.cross(b))
+                })
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / 6.0
+}
+
+/// Total length of the boundary edges.
+pub fn boundary_length(topology: &Topology, positions: &[DVec3]) -> f64 {
+    let ef = topology.edge_faces();
+    topology
+        .edges()
+        .iter()
+        .enumerate()
+        .filter(|(e, _)| ef.degree(*e) == 1)
+        .map(|(_, &[a, b])| (positions[a as usize] - positions[b as usize]).length())
+        .sum()
+}
+
 /// Cotangent of the angle at `apex` between the rays to `a` and `b`; 0 when
 /// the angle is degenerate (zero-length side or collinear points).
 #[inline]
@@ -226,6 +262,15 @@ mod tests {
         let c = cotangent(DVec3::X, DVec3::ZERO, DVec3::Y);
         assert!((c - 1.0).abs() < 1e-15);
         assert_eq!(cotangent(DVec3::ZERO, DVec3::ZERO, DVec3::Y), 0.0);
+    }
+
+    #[test]
+    fn cube_volume_and_square_boundary() {
+        let c = crate::shapes::cube();
+        assert!((signed_volume(&c, c.positions()) - 8.0).abs() < 1e-12);
+        let g = crate::shapes::grid(3, 3);
+        let t = Topology::new(&g);
+        assert!((boundary_length(&t, g.positions()) - 4.0).abs() < 1e-12);
     }
 
     #[test]

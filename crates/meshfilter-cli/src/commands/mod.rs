@@ -3,6 +3,7 @@
 mod convert;
 mod generate;
 mod info;
+mod smooth;
 
 use crate::args::{Cli, Command};
 use crate::ui::Ui;
@@ -18,6 +19,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Info(a) => info::run(&ui, a),
         Command::Convert(a) => convert::run(&ui, a),
         Command::Generate(a) => generate::run(&ui, a),
+        Command::Smooth(a) => smooth::run(&ui, a),
     }
 }
 
@@ -37,4 +39,24 @@ pub(crate) fn write_options(
         },
         face_normals: None,
     })
+}
+
+/// The start of every filter command: checks the output flags and that the
+/// output does not overwrite the input (unless `--force`), then loads the
+/// input. Returns the loaded file and the options to write the result with.
+pub(crate) fn open_input_output(
+    ui: &Ui,
+    input: &std::path::Path,
+    input_format: &crate::args::InputFormat,
+    output: &std::path::Path,
+    out: &crate::args::OutputOptions,
+) -> Result<(
+    meshfilter_io::MeshFile,
+    meshfilter_io::WriteOptions<'static>,
+)> {
+    let options = write_options(out)?;
+    crate::ui::protect_inputs(output, &[input], out.force)?;
+    let format = crate::ui::parse_format(input_format.input_format.as_deref())?;
+    let file = crate::ui::load(ui, input, format)?;
+    Ok((file, options))
 }

@@ -1,0 +1,218 @@
+//! `meshfilter smooth`: Laplacian-family filters of vertex positions.
+
+use crate::args::{
+    BoundaryArg, FilterArg, FilterOptions, OperatorOptions, SmoothArgs, WeightsArg, WindowArg,
+};
+use crate::ui::{save, usage, Timings, Ui};
+use anyhow::{Context, Result};
+use meshfilter::constraints::{creases_by_angle, creases_from_pairs, BoundaryMode, Constraints};
+use meshfilter::filter::{Filter, Window, TAUBIN_MU};
+use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
+use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::{Mesh, Topology};
+use std::path::Path;
+
+pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
+    let mut t = Timings::new(ui);
+    let filter = build_filter(&a.filter)?;
+    if a.operator.nonlinear && a.filter.filter == FilterArg::Sinc {
+        return Err(usage(
+            "--filter sinc needs a linear operator: drop --nonlinear",
+        ));
+    }
+    warn_gain(ui, &filter);
+    let (file, options) =
+        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
+    t.mark("load");
+    let mesh = file.mesh;
+    let topology = Topology::new(&mesh);
+    t.mark("topology");
+    let constraints = build_constraints(&mesh, &topology, &a.operator)?;
+    let mut op = IsotropicLaplacian::new(
+        &mesh,
+        &topology,
+        edge_cost(a.operator.weights),
+        &constraints,
+    )?
+    .with_nonlinear(a.operator.nonlinear);
+    t.mark("operator");
+    let mut x = mesh.positions().to_vec();
+    let bar = ui.progress(filter.step_count() as u64, "smoothing");
+    let loop_options = LoopOptions {
+        refresh_every: a.operator.refresh_every,
+    };
+    apply_filter(&mut op, &mut x, &filter, loop_options, &mut |k| {
+        bar.set_position(k as u64)
+    })?;
+    bar.finish_and_clear();
+    t.mark("steps");
+    let result = mesh
+        .with_positions(x)
+        .context("smoothing produced an invalid mesh")?;
+    save(&a.output, &result, &options)?;
+    t.mark("write");
+    t.report();
+    Ok(())
+}
+
+pub(crate) fn edge_cost(w: WeightsArg) -> EdgeCost {
+    match w {
+        WeightsArg::Uniform => EdgeCost::Uniform,
+        WeightsArg::Fujiwara => EdgeCost::Fujiwara,
+        WeightsArg::Cotan => EdgeCost::Cotangent,
+    }
+}
+
+/// Turns the filter flags into a [`Filter`], rejecting flags that do not
+/// apply to the chosen family (silently ignoring them would mislead).
+pub(crate) fn build_filter(f: &FilterOptions) -> Result<Filter> {
+    let reject = |flag: &str, present: bool| -> Result<()> {
+        if present {
+            Err(usage(
+                format!("{flag} does not apply to --filter {:?}", f.filter).to_lowercase(),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let wrap = |r: meshfilter::Result<Filter>| r.map_err(|e| usage(e.to_string()));
+    let steps = f.steps;
+    match f.filter {
+        FilterArg::Laplacian => {
+            reject("--mu", f.mu.is_some())?;
+            reject("--pass-band", f.pass_band.is_some())?;
+            reject("--lambdas", f.lambdas.is_some())?;
+            wrap(Filter::laplacian(f.lambda, steps.unwrap_or(10)))
+        }
+        FilterArg::Taubin => {
+            reject("--lambdas", f.lambdas.is_some())?;
+            let steps = steps.unwrap_or(10);
+            match (f.mu, f.pass_band) {
+                (Some(_), Some(_)) => Err(usage("give either --mu or --pass-band, not both")),
+                (None, Some(kpb)) => wrap(Filter::taubin_pass_band(f.lambda, kpb, steps)),
+                (mu, None) => wrap(Filter::taubin(f.lambda, mu.unwrap_or(TAUBIN_MU), steps)),
+            }
+        }
+        FilterArg::Sinc => {
+            reject("--mu", f.mu.is_some())?;
+            reject("--lambdas", f.lambdas.is_some())?;
+            let window = match f.window {
+                WindowArg::Hamming => Window::Hamming,
+                WindowArg::Hanning => Window::Hanning,
+                WindowArg::Blackman => Window::Blackman,
+                WindowArg::Nuttall => Window::Nuttall,
+            };
+            wrap(Filter::windowed_sinc(
+                f.pass_band.unwrap_or(0.1),
+                steps.unwrap_or(20),
+                window,
+            ))
+        }
+        FilterArg::List => {
+            reject("--mu", f.mu.is_some())?;
+            reject("--pass-band", f.pass_band.is_some())?;
+            reject("--steps", steps.is_some())?;
+            let lambdas = f
+                .lambdas
+                .clone()
+                .ok_or_else(|| usage("--filter list needs --lambdas L1,L2,..."))?;
+            wrap(Filter::list(lambdas))
+        }
+    }
+}
+
+/// Warns about a filter that amplifies some frequencies by more than 10 %.
+pub(crate) fn warn_gain(ui: &Ui, filter: &Filter) {
+    let gain = filter.max_gain();
+    if gain > 1.1 {
+        ui.warn(&format!(
+            "this filter amplifies some frequencies by up to {gain:.3}x (|f(k)| > 1 on [0, 2]): \
+             the result may be rough or blow up"
+        ));
+    }
+}
+
+/// Builds constraints from the operator flags.
+pub(crate) fn build_constraints(
+    mesh: &Mesh,
+    topology: &Topology,
+    o: &OperatorOptions,
+) -> Result<Constraints> {
+    if o.refresh_every == 0 {
+        return Err(usage("--refresh-every must be at least 1"));
+    }
+    let boundary = match o.boundary {
+        BoundaryArg::Free => BoundaryMode::Free,
+        BoundaryArg::Fixed => BoundaryMode::Fixed,
+        BoundaryArg::Project => BoundaryMode::Project,
+        BoundaryArg::Curve => BoundaryMode::Curve,
+    };
+    let mut c = Constraints::none().with_boundary(boundary);
+    if let Some(path) = &o.fix {
+        let ids = read_index_file(path, 1, mesh.vertex_count())?;
+        let ids: Vec<usize> = ids.into_iter().map(|v| v[0]).collect();
+        c = c.with_fixed(mesh.vertex_count(), &ids)?;
+    }
+    let mut creases = vec![false; topology.edges().len()];
+    if let Some(angle) = o.crease_angle {
+        let by_angle = creases_by_angle(mesh, topology, angle).map_err(|e| usage(e.to_string()))?;
+        creases.iter_mut().zip(by_angle).for_each(|(c, b)| *c |= b);
+    }
+    if let Some(path) = &o.creases {
+        let pairs: Vec<(usize, usize)> = read_index_file(path, 2, mesh.vertex_count())?
+            .into_iter()
+            .map(|v| (v[0], v[1]))
+            .collect();
+        let given =
+            creases_from_pairs(topology, &pairs).with_context(|| format!("{}", path.display()))?;
+        creases.iter_mut().zip(given).for_each(|(c, b)| *c |= b);
+    }
+    Ok(c.with_creases(creases))
+}
+
+/// Reads a text file of `per_line` 0-based vertex indices per line ('#'
+/// starts a comment), naming the file and line of any error.
+pub(crate) fn read_index_file(
+    path: &Path,
+    per_line: usize,
+    vertex_count: usize,
+) -> Result<Vec<Vec<usize>>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let content = line.split('#').next().unwrap_or("");
+        let toks: Vec<&str> = content.split_whitespace().collect();
+        if toks.is_empty() {
+            continue;
+        }
+        if toks.len() != per_line {
+            anyhow::bail!(
+                "{}: line {}: expected {per_line} vertex {}, found {:?}",
+                path.display(),
+                n + 1,
+                if per_line == 1 { "index" } else { "indices" },
+                content.trim()
+            );
+        }
+        let mut row = Vec::with_capacity(per_line);
+        for t in toks {
+            let v: usize = t.parse().map_err(|_| {
+                anyhow::anyhow!(
+                    "{}: line {}: expected a vertex index, found {t:?}",
+                    path.display(),
+                    n + 1
+                )
+            })?;
+            if v >= vertex_count {
+                anyhow::bail!(
+                    "{}: line {}: vertex index {v} is out of range (the mesh has {vertex_count} vertices)",
+                    path.display(),
+                    n + 1
+                );
+            }
+            row.push(v);
+        }
+        out.push(row);
+    }
+    Ok(out)
+}
