@@ -155,7 +155,7 @@ pub struct FilterOptions {
     #[arg(long, value_enum, default_value_t = WindowArg::Nuttall)]
     pub window: WindowArg,
     /// Number of single Laplacian steps [default: 10; sinc: 20].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub steps: Option<usize>,
     /// Comma-separated step sizes for --filter list, e.g. 0.5,-0.53,0.5,-0.53.
     #[arg(
