@@ -20,6 +20,8 @@ use crate::graph::Csr;
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 use glam::DVec3;
+use rayon::prelude::*;
+use std::borrow::Cow;
 
 /// What boundary vertices do during vertex smoothing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -139,12 +141,16 @@ pub fn creases_from_pairs(topology: &Topology, pairs: &[(usize, usize)]) -> Resu
 }
 
 /// The neighbourhoods a vertex operator uses once constraints are applied.
+/// Without creases or curve boundaries they are the topology's stars,
+/// borrowed, not copied.
 #[derive(Debug, Clone)]
-pub struct Neighbourhoods {
+pub struct Neighbourhoods<'a> {
     /// Restricted stars: the neighbours each vertex averages over.
-    pub graph: Csr,
-    /// Edge id of every entry of `graph` (aligned with its targets).
-    pub entry_edges: Vec<u32>,
+    pub graph: Cow<'a, Csr>,
+    /// Edge ids of the entries of `graph` when it is restricted (`None`: the
+    /// topology's star edges).
+    restricted_edges: Option<Vec<u32>>,
+    topology: &'a Topology,
     /// Vertices that do not move: user-fixed, boundary-fixed, corners and
     /// vertices with no neighbour.
     pub fixed: Vec<bool>,
@@ -160,13 +166,13 @@ pub struct Neighbourhoods {
 ///
 /// # Errors
 /// [`Error::SizeMismatch`] when the fixed or crease masks do not match the mesh.
-pub fn neighbourhoods(
+pub fn neighbourhoods<'a>(
     mesh: &Mesh,
-    topology: &Topology,
+    topology: &'a Topology,
     constraints: &Constraints,
-) -> Result<Neighbourhoods> {
+) -> Result<Neighbourhoods<'a>> {
     let n = topology.vertex_count();
-    let ne = topology.edges().len();
+
     if !constraints.fixed.is_empty() && constraints.fixed.len() != n {
         return Err(Error::SizeMismatch {
             what: "fixed-vertex mask",
@@ -174,11 +180,42 @@ pub fn neighbourhoods(
             expected: n,
         });
     }
-    if !constraints.creases.is_empty() && constraints.creases.len() != ne {
+    if !constraints.creases.is_empty() && constraints.creases.len() != topology.edges().len() {
         return Err(Error::SizeMismatch {
             what: "crease-edge mask",
             found: constraints.creases.len(),
-            expected: ne,
+            expected: topology.edges().len(),
+        });
+    }
+    let projection = if constraints.boundary == BoundaryMode::Project {
+        let vn = vertex_normals(topology, &face_normals(mesh));
+        let boundary = topology.boundary_vertices();
+        (0..n).map(|v| boundary[v].then_some(vn[v])).collect()
+    } else {
+        Vec::new()
+    };
+    let has_features = constraints.creases.iter().any(|&c| c)
+        || (constraints.boundary == BoundaryMode::Curve && !topology.is_closed());
+    if !has_features {
+        let stars = topology.stars();
+        let boundary = topology.boundary_vertices();
+        let boundary_fixed = constraints.boundary == BoundaryMode::Fixed;
+        let fixed = (0..n)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|v| {
+                constraints.fixed.get(v).copied().unwrap_or(false)
+                    || (boundary_fixed && boundary[v])
+                    || stars.degree(v) == 0
+            })
+            .collect();
+        return Ok(Neighbourhoods {
+            graph: Cow::Borrowed(stars),
+            restricted_edges: None,
+            topology,
+            fixed,
+            curve: vec![false; n],
+            projection,
         });
     }
     let ef = topology.edge_faces();
@@ -233,17 +270,22 @@ pub fn neighbourhoods(
         }
         offsets.push(targets.len());
     }
-    let projection = if constraints.boundary == BoundaryMode::Project {
-        let vn = vertex_normals(topology, &face_normals(mesh));
-        (0..n).map(|v| boundary[v].then_some(vn[v])).collect()
-    } else {
-        Vec::new()
-    };
     Ok(Neighbourhoods {
-        graph: Csr::from_parts(offsets, targets),
-        entry_edges,
+        graph: Cow::Owned(Csr::from_parts(offsets, targets)),
+        restricted_edges: Some(entry_edges),
+        topology,
         fixed,
         curve,
         projection,
     })
+}
+
+impl Neighbourhoods<'_> {
+    /// Edge id of every entry of `graph` (aligned with its targets).
+    pub fn entry_edges(&self) -> &[u32] {
+        match &self.restricted_edges {
+            Some(e) => e,
+            None => self.topology.star_edges(),
+        }
+    }
 }

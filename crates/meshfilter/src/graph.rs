@@ -39,6 +39,68 @@ impl Csr {
         Self { offsets, targets }
     }
 
+    /// Groups item indices by their source: row `v` lists, in increasing
+    /// order, the `k` with `sources[k] == v` (e.g. the corners of each
+    /// vertex). A parallel counting sort: each chunk of items counts its
+    /// sources, the counts are turned into per-chunk cursors, then every
+    /// chunk scatters its items in order, so the result is deterministic.
+    ///
+    /// # Panics
+    /// If a source is `>= node_count` (an internal invariant: callers pass
+    /// validated indices).
+    pub fn group_indices(node_count: usize, sources: &[u32]) -> Self {
+        use rayon::prelude::*;
+        let chunks = if sources.len() < 1 << 16 {
+            1
+        } else {
+            (2 * rayon::current_num_threads()).clamp(1, 16)
+        };
+        let chunk_len = sources.len().div_ceil(chunks).max(1);
+        let mut counts: Vec<Vec<u32>> = sources
+            .par_chunks(chunk_len)
+            .map(|chunk| {
+                let mut c = vec![0u32; node_count];
+                for &s in chunk {
+                    c[s as usize] += 1;
+                }
+                c
+            })
+            .collect();
+        // Offsets, and each chunk's count turned into its start cursor.
+        let mut offsets = vec![0usize; node_count + 1];
+        let mut total = 0usize;
+        for v in 0..node_count {
+            offsets[v] = total;
+            for c in counts.iter_mut() {
+                let k = c[v] as usize;
+                c[v] = total as u32;
+                total += k;
+            }
+        }
+        offsets[node_count] = total;
+        assert!(total <= u32::MAX as usize || counts.is_empty());
+        // Chunks write interleaved but distinct positions: relaxed atomic
+        // stores make that safe without locks.
+        use std::sync::atomic::{AtomicU32, Ordering};
+        let slots: Vec<AtomicU32> = (0..total)
+            .into_par_iter()
+            .map(|_| AtomicU32::new(0))
+            .collect();
+        sources
+            .par_chunks(chunk_len)
+            .zip(counts.par_iter_mut())
+            .enumerate()
+            .for_each(|(ci, (chunk, cursor))| {
+                for (k, &s) in chunk.iter().enumerate() {
+                    let slot = &mut cursor[s as usize];
+                    slots[*slot as usize].store((ci * chunk_len + k) as u32, Ordering::Relaxed);
+                    *slot += 1;
+                }
+            });
+        let targets = slots.into_par_iter().map(AtomicU32::into_inner).collect();
+        Self { offsets, targets }
+    }
+
     /// Builds a CSR directly from its arrays.
     ///
     /// # Panics

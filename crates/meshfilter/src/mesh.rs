@@ -9,13 +9,18 @@
 use crate::error::MeshError;
 use glam::DVec3;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// A polygon mesh with validated connectivity and finite coordinates.
+///
+/// The connectivity is shared (reference-counted): meshes made by
+/// [`Mesh::with_positions`] and the [`crate::Topology`] built from a mesh
+/// hold the same face arrays without copying them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
     positions: Vec<DVec3>,
-    face_offsets: Vec<u32>,
-    face_indices: Vec<u32>,
+    face_offsets: Arc<Vec<u32>>,
+    face_indices: Arc<Vec<u32>>,
 }
 
 impl Mesh {
@@ -100,8 +105,8 @@ impl Mesh {
         }
         Ok(Self {
             positions,
-            face_offsets,
-            face_indices,
+            face_offsets: Arc::new(face_offsets),
+            face_indices: Arc::new(face_indices),
         })
     }
 
@@ -169,6 +174,11 @@ impl Mesh {
     /// The flat list of face corners.
     pub fn face_indices(&self) -> &[u32] {
         &self.face_indices
+    }
+
+    /// The shared face arrays (offsets, indices).
+    pub(crate) fn shared_faces(&self) -> (Arc<Vec<u32>>, Arc<Vec<u32>>) {
+        (self.face_offsets.clone(), self.face_indices.clone())
     }
 
     /// True when every face is a triangle.

@@ -26,7 +26,9 @@ impl Default for LoopOptions {
     }
 }
 
-/// Runs a product-form schedule: `x ← step(x, λ_h)` for each h in order.
+/// Runs a product-form schedule: `x ← step(x, λ_h)` for each h in order. A
+/// non-linear operator is refreshed from the current `x` before steps
+/// 0, k, 2k, … (k = `refresh_every`).
 /// `progress` is called with the number of steps done after each step.
 ///
 /// # Errors
@@ -41,11 +43,17 @@ pub fn run_schedule<S: Smoother + ?Sized>(
 ) -> Result<()> {
     check_len(op, x)?;
     let mut next = vec![DVec3::ZERO; x.len()];
+    let every = options.refresh_every.max(1);
     for (h, &lambda) in lambdas.iter().enumerate() {
-        if h > 0 && op.is_nonlinear() && h % options.refresh_every.max(1) == 0 {
-            op.refresh(x);
+        let due = op.is_nonlinear() && h % every == 0;
+        if due && every == 1 {
+            op.refresh_and_step(x, lambda, &mut next);
+        } else {
+            if due {
+                op.refresh(x);
+            }
+            op.step(x, lambda, &mut next);
         }
-        op.step(x, lambda, &mut next);
         std::mem::swap(x, &mut next);
         progress(h + 1);
     }

@@ -8,13 +8,18 @@
 //! (paper §2, §8). Everything is stored in CSR form with per-entry edge ids so
 //! that weights and constraints can be attached to edges.
 //!
-//! Edges are found by sorting the face corners' vertex-pair keys in parallel;
-//! the rest is linear passes. Non-manifold vertices and inconsistently
-//! oriented edges are reported, never a reason to panic.
+//! Construction needs no global sort: every vertex gathers the (neighbour,
+//! face) pairs of its corners, in parallel, and sorts that short list. Edges
+//! are numbered by (lower vertex, higher vertex), so edge `e` of vertex `v`'s
+//! upper neighbours is `edge_start[v] + rank`. Boundary loops, components
+//! and non-manifold vertices are analyses that filters do not need: they are
+//! computed on first use. Non-manifold vertices and inconsistently oriented
+//! edges are reported, never a reason to panic.
 
 use crate::graph::Csr;
 use crate::mesh::Mesh;
 use rayon::prelude::*;
+use std::sync::{Arc, OnceLock};
 
 /// Class of an edge by its number of incident faces.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -32,187 +37,276 @@ pub enum EdgeKind {
 pub struct Topology {
     vertex_count: usize,
     face_count: usize,
+    face_offsets: Arc<Vec<u32>>,
+    corner_vertices: Arc<Vec<u32>>,
+    /// All faces are triangles: the face of corner `c` is `c / 3`.
+    triangles: bool,
+    corner_faces: OnceLock<Vec<u32>>,
+    vertex_corners: Csr,
+    stars: Csr,
+    boundary_vertices: Vec<bool>,
+    referenced_vertices: usize,
+    edge_data: OnceLock<EdgeData>,
+    star_edges: OnceLock<Vec<u32>>,
+    corner_edges: OnceLock<Vec<u32>>,
+    vertex_faces: OnceLock<Csr>,
+    dual: OnceLock<(Csr, Vec<u32>)>,
+    boundary_loops: OnceLock<(Csr, Vec<bool>)>,
+    components: OnceLock<(Vec<u32>, usize)>,
+    non_manifold_vertices: OnceLock<Vec<u32>>,
+}
+
+/// Everything indexed by edge id, built together on first use.
+#[derive(Debug, Clone)]
+struct EdgeData {
     edges: Vec<[u32; 2]>,
     edge_faces: Csr,
-    corner_edges: Vec<u32>,
-    corner_faces: Vec<u32>,
-    stars: Csr,
-    star_edges: Vec<u32>,
-    vertex_faces: Csr,
-    dual: Csr,
-    dual_edges: Vec<u32>,
-    boundary_vertices: Vec<bool>,
+    /// Per edge: bit 0 = its first face runs it from lower to higher vertex,
+    /// bit 1 = a regular edge whose two faces run it the same way.
+    edge_flags: Vec<u8>,
+    /// First edge id of each vertex's upper neighbours (length V + 1).
+    edge_start: Vec<usize>,
     boundary_faces: Vec<bool>,
-    boundary_loops: Csr,
-    closed_loops: Vec<bool>,
-    vertex_component: Vec<u32>,
-    component_count: usize,
-    referenced_vertices: usize,
-    non_manifold_vertices: Vec<u32>,
     inconsistent_edges: Vec<u32>,
 }
 
 /// Marks an unreferenced vertex in [`Topology::vertex_component`].
 pub const NO_COMPONENT: u32 = u32::MAX;
 
+/// Vertices per parallel work block.
+const BLOCK: usize = 2048;
+
+const FORWARD: u8 = 1;
+const INCONSISTENT: u8 = 2;
+
+/// One (neighbour, face) incidence seen from a vertex, `forward` when the
+/// face runs from the vertex to the neighbour.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Incidence {
+    neighbour: u32,
+    face: u32,
+    forward: bool,
+}
+
+/// Runs of equal neighbour in a sorted incidence list: one run per edge at
+/// the vertex, as long as the edge's face count.
+fn runs(buf: &[Incidence]) -> impl Iterator<Item = &[Incidence]> {
+    buf.chunk_by(|a, b| a.neighbour == b.neighbour)
+}
+
 impl Topology {
     /// Computes the topology of `mesh`. Never fails: a mesh is valid by
     /// construction, and non-manifold configurations are recorded.
+    ///
+    /// Only the vertex graph (stars) and boundary vertices are built here;
+    /// edge ids, the dual graph and the analyses are built on first use.
     pub fn new(mesh: &Mesh) -> Self {
-        let vertex_count = mesh.vertex_count();
-        let face_count = mesh.face_count();
-        let offsets = mesh.face_offsets();
+        let n = mesh.vertex_count();
+        let (face_offsets, corner_vertices) = mesh.shared_faces();
         let indices = mesh.face_indices();
-        let corners = indices.len();
-
-        // Face of every corner.
-        let mut corner_faces = vec![0u32; corners];
-        corner_faces
-            .par_chunks_mut(4096)
+        let vertex_corners = Csr::group_indices(n, indices);
+        let triangles = face_offsets
+            .par_iter()
             .enumerate()
-            .for_each(|(chunk, out)| {
-                let start = chunk * 4096;
-                // Binary search the face of the chunk's first corner, then walk.
-                let mut f = offsets.partition_point(|&o| o as usize <= start) - 1;
-                for (k, slot) in out.iter_mut().enumerate() {
-                    let c = start + k;
-                    while offsets[f + 1] as usize <= c {
-                        f += 1;
+            .all(|(f, &o)| o as usize == 3 * f);
+        let mut topology = Self {
+            vertex_count: n,
+            face_count: mesh.face_count(),
+            face_offsets,
+            corner_vertices,
+            triangles,
+            corner_faces: OnceLock::new(),
+            vertex_corners,
+            stars: Csr::default(),
+            boundary_vertices: Vec::new(),
+            referenced_vertices: 0,
+            edge_data: OnceLock::new(),
+            star_edges: OnceLock::new(),
+            corner_edges: OnceLock::new(),
+            vertex_faces: OnceLock::new(),
+            dual: OnceLock::new(),
+            boundary_loops: OnceLock::new(),
+            components: OnceLock::new(),
+            non_manifold_vertices: OnceLock::new(),
+        };
+
+        // Every vertex writes its sorted, unique neighbours into a scratch
+        // row of capacity 2 × its corners, then the rows are compacted.
+        let vc = &topology.vertex_corners;
+        let scratch_offsets: Vec<usize> = vc.offsets().iter().map(|&o| 2 * o).collect();
+        let mut scratch = vec![0u32; 2 * indices.len()];
+        let mut degree = vec![0usize; n];
+        let mut boundary_vertices = vec![false; n];
+        split_blocks(&mut scratch, &scratch_offsets)
+            .into_par_iter()
+            .zip(degree.par_chunks_mut(BLOCK))
+            .zip(boundary_vertices.par_chunks_mut(BLOCK))
+            .enumerate()
+            .for_each(|(b, ((rows, degree), boundary))| {
+                let mut buf = Vec::new();
+                let base = scratch_offsets[b * BLOCK];
+                for (k, v) in (b * BLOCK..((b + 1) * BLOCK).min(n)).enumerate() {
+                    topology.gather_neighbours(v, &mut buf);
+                    let row = &mut rows[scratch_offsets[v] - base..];
+                    for (r, run) in buf.chunk_by(|a, b| a == b).enumerate() {
+                        row[r] = run[0];
+                        degree[k] += 1;
+                        boundary[k] |= run.len() == 1;
                     }
-                    *slot = f as u32;
                 }
             });
-
-        // Key of the edge leaving each corner: (min << 32) | max, sorted with
-        // the corner index so that ties keep face order.
-        let next_corner = |c: usize| -> usize {
-            let f = corner_faces[c] as usize;
-            if c + 1 == offsets[f + 1] as usize {
-                offsets[f] as usize
-            } else {
-                c + 1
-            }
-        };
-        let mut keys: Vec<(u64, u32)> = (0..corners)
+        let star_offsets = prefix_sum(degree.iter().copied());
+        let mut star_targets = vec![0u32; star_offsets[n]];
+        split_blocks(&mut star_targets, &star_offsets)
             .into_par_iter()
-            .map(|c| {
-                let a = indices[c];
-                let b = indices[next_corner(c)];
-                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-                (((lo as u64) << 32) | hi as u64, c as u32)
-            })
-            .collect();
-        keys.par_sort_unstable();
+            .enumerate()
+            .for_each(|(b, out)| {
+                let base = star_offsets[b * BLOCK];
+                for v in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                    let (s, d) = (scratch_offsets[v], degree[v]);
+                    out[star_offsets[v] - base..star_offsets[v + 1] - base]
+                        .copy_from_slice(&scratch[s..s + d]);
+                }
+            });
+        drop(scratch);
+        topology.referenced_vertices = degree.par_iter().filter(|&&d| d > 0).count();
+        topology.stars = Csr::from_parts(star_offsets, star_targets);
+        topology.boundary_vertices = boundary_vertices;
+        topology
+    }
 
-        let mut edges: Vec<[u32; 2]> = Vec::with_capacity(corners / 2 + 1);
-        let mut edge_face_offsets: Vec<usize> = Vec::with_capacity(corners / 2 + 2);
-        let mut edge_face_list: Vec<u32> = Vec::with_capacity(corners);
-        let mut corner_edges = vec![0u32; corners];
-        let mut inconsistent_edges = Vec::new();
-        let mut k = 0;
-        while k < keys.len() {
-            let key = keys[k].0;
-            let mut end = k + 1;
-            while end < keys.len() && keys[end].0 == key {
-                end += 1;
-            }
-            let e = edges.len() as u32;
-            edges.push([(key >> 32) as u32, key as u32]);
-            edge_face_offsets.push(edge_face_list.len());
-            for &(_, c) in &keys[k..end] {
-                corner_edges[c as usize] = e;
-                edge_face_list.push(corner_faces[c as usize]);
-            }
-            if end - k == 2 {
-                // A consistently oriented pair of faces traverses the edge in
-                // opposite directions.
-                let forward = |c: u32| indices[c as usize] < indices[next_corner(c as usize)];
-                if forward(keys[k].1) == forward(keys[k + 1].1) {
-                    inconsistent_edges.push(e);
+    /// Face of corner `c`.
+    #[inline]
+    fn face_of(&self, c: usize) -> usize {
+        if self.triangles {
+            c / 3
+        } else {
+            self.corner_faces()[c] as usize
+        }
+    }
+
+    /// Face of corner `c` and the corners before and after it in that face.
+    #[inline]
+    fn corner_neighbours(&self, c: usize) -> (usize, usize, usize) {
+        let f = self.face_of(c);
+        let (lo, hi) = (
+            self.face_offsets[f] as usize,
+            self.face_offsets[f + 1] as usize,
+        );
+        let next = if c + 1 == hi { lo } else { c + 1 };
+        let prev = if c == lo { hi - 1 } else { c - 1 };
+        (f, prev, next)
+    }
+
+    /// The incidences of vertex `v` — (neighbour, face, direction) for both
+    /// face neighbours of each of its corners — sorted.
+    fn gather(&self, v: usize, buf: &mut Vec<Incidence>) {
+        let indices = &self.corner_vertices;
+        buf.clear();
+        for &c in self.vertex_corners.row(v) {
+            let (f, prev, next) = self.corner_neighbours(c as usize);
+            let face = f as u32;
+            buf.push(Incidence {
+                neighbour: indices[next],
+                face,
+                forward: true,
+            });
+            buf.push(Incidence {
+                neighbour: indices[prev],
+                face,
+                forward: false,
+            });
+        }
+        buf.sort_unstable();
+    }
+
+    /// The face neighbours of vertex `v`'s corners, sorted (each edge at `v`
+    /// appears once per incident face).
+    fn gather_neighbours(&self, v: usize, buf: &mut Vec<u32>) {
+        let indices = &self.corner_vertices;
+        buf.clear();
+        for &c in self.vertex_corners.row(v) {
+            let (_, prev, next) = self.corner_neighbours(c as usize);
+            buf.push(indices[next]);
+            buf.push(indices[prev]);
+        }
+        buf.sort_unstable();
+    }
+
+    /// Edge ids, edge faces and orientation flags. Edges are numbered by
+    /// (lower vertex, higher vertex): vertex `v`'s upper neighbours own ids
+    /// `edge_start[v]..edge_start[v + 1]`, so no global sort is needed.
+    fn edge_data(&self) -> &EdgeData {
+        self.edge_data.get_or_init(|| {
+            let n = self.vertex_count;
+            let stars = &self.stars;
+            let upper = |v: usize| {
+                let row = stars.row(v);
+                row.len() - row.partition_point(|&j| (j as usize) < v)
+            };
+            let upper_incidences: Vec<usize> = (0..n)
+                .into_par_iter()
+                .with_min_len(BLOCK)
+                .map_init(Vec::new, |buf, v| {
+                    self.gather(v, buf);
+                    buf.iter().filter(|i| i.neighbour as usize > v).count()
+                })
+                .collect();
+            let edge_start = prefix_sum((0..n).map(upper));
+            let incidence_start = prefix_sum(upper_incidences.into_iter());
+            let edge_count = edge_start[n];
+            let mut edges = vec![[0u32; 2]; edge_count];
+            let mut edge_flags = vec![0u8; edge_count];
+            let mut face_offsets = vec![0usize; edge_count + 1];
+            let mut face_list = vec![0u32; incidence_start[n]];
+            face_offsets[edge_count] = incidence_start[n];
+            split_blocks(&mut edges, &edge_start)
+                .into_par_iter()
+                .zip(split_blocks(&mut edge_flags, &edge_start))
+                .zip(split_blocks(&mut face_offsets[..edge_count], &edge_start))
+                .zip(split_blocks(&mut face_list, &incidence_start))
+                .enumerate()
+                .for_each(|(b, (((edge, flag), efo), efl))| {
+                    let mut buf = Vec::new();
+                    let (mut ke, mut kf) = (0, 0);
+                    for v in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                        self.gather(v, &mut buf);
+                        for run in runs(&buf).filter(|r| r[0].neighbour as usize > v) {
+                            edge[ke] = [v as u32, run[0].neighbour];
+                            efo[ke] = incidence_start[b * BLOCK] + kf;
+                            let mut fl = if run[0].forward { FORWARD } else { 0 };
+                            if run.len() == 2 && run[0].forward == run[1].forward {
+                                fl |= INCONSISTENT;
+                            }
+                            flag[ke] = fl;
+                            for inc in run {
+                                efl[kf] = inc.face;
+                                kf += 1;
+                            }
+                            ke += 1;
+                        }
+                    }
+                });
+            let edge_faces = Csr::from_parts(face_offsets, face_list);
+            let mut boundary_faces = vec![false; self.face_count];
+            for e in 0..edge_count {
+                if edge_faces.degree(e) == 1 {
+                    boundary_faces[edge_faces.row(e)[0] as usize] = true;
                 }
             }
-            k = end;
-        }
-        edge_face_offsets.push(edge_face_list.len());
-        drop(keys);
-        let edge_faces = Csr::from_parts(edge_face_offsets, edge_face_list);
-
-        // Stars: filling in edge order yields sorted neighbour lists.
-        let stars_pairs = || {
-            edges
-                .iter()
-                .enumerate()
-                .flat_map(|(e, &[a, b])| [(a, b, e as u32), (b, a, e as u32)])
-        };
-        let stars = Csr::from_pairs(vertex_count, || stars_pairs().map(|(a, b, _)| (a, b)));
-        let star_edges = {
-            let edge_csr = Csr::from_pairs(vertex_count, || stars_pairs().map(|(a, _, e)| (a, e)));
-            edge_csr.targets().to_vec()
-        };
-
-        let vertex_faces = Csr::from_pairs(vertex_count, || {
-            indices.iter().zip(&corner_faces).map(|(&v, &f)| (v, f))
-        });
-
-        let regular = |e: usize| edge_faces.degree(e) == 2;
-        let (dual, dual_edges) = dual_graph_over(&edge_faces, face_count, regular);
-
-        let mut boundary_vertices = vec![false; vertex_count];
-        let mut boundary_faces = vec![false; face_count];
-        for (e, &[a, b]) in edges.iter().enumerate() {
-            if edge_faces.degree(e) == 1 {
-                boundary_vertices[a as usize] = true;
-                boundary_vertices[b as usize] = true;
-                boundary_faces[edge_faces.row(e)[0] as usize] = true;
+            let inconsistent_edges = (0..edge_count as u32)
+                .into_par_iter()
+                .filter(|&e| edge_flags[e as usize] & INCONSISTENT != 0)
+                .collect();
+            EdgeData {
+                edges,
+                edge_faces,
+                edge_flags,
+                edge_start,
+                boundary_faces,
+                inconsistent_edges,
             }
-        }
-
-        let (boundary_loops, closed_loops) = trace_boundary_loops(
-            vertex_count,
-            &edges,
-            &edge_faces,
-            &stars,
-            &star_edges,
-            |e| {
-                // Orientation of a boundary edge as its only face runs it.
-                let f = edge_faces.row(e)[0] as usize;
-                let face = mesh.face(f);
-                let [a, b] = edges[e];
-                let pos = face.iter().position(|&v| v == a).unwrap_or(0);
-                face[(pos + 1) % face.len()] == b
-            },
-        );
-
-        let (vertex_component, component_count) = components(vertex_count, &edges, &vertex_faces);
-        let referenced_vertices = (0..vertex_count)
-            .filter(|&v| vertex_faces.degree(v) > 0)
-            .count();
-
-        let non_manifold_vertices =
-            find_non_manifold_vertices(&stars, &star_edges, &edge_faces, &vertex_faces);
-
-        Self {
-            vertex_count,
-            face_count,
-            edges,
-            edge_faces,
-            corner_edges,
-            corner_faces,
-            stars,
-            star_edges,
-            vertex_faces,
-            dual,
-            dual_edges,
-            boundary_vertices,
-            boundary_faces,
-            boundary_loops,
-            closed_loops,
-            vertex_component,
-            component_count,
-            referenced_vertices,
-            non_manifold_vertices,
-            inconsistent_edges,
-        }
+        })
     }
 
     /// Number of vertices of the mesh this topology was built from.
@@ -227,17 +321,17 @@ impl Topology {
 
     /// Unique edges as `[a, b]` with `a < b`, sorted.
     pub fn edges(&self) -> &[[u32; 2]] {
-        &self.edges
+        &self.edge_data().edges
     }
 
     /// Faces incident to each edge.
     pub fn edge_faces(&self) -> &Csr {
-        &self.edge_faces
+        &self.edge_data().edge_faces
     }
 
     /// Class of edge `e`.
     pub fn edge_kind(&self, e: usize) -> EdgeKind {
-        match self.edge_faces.degree(e) {
+        match self.edge_faces().degree(e) {
             1 => EdgeKind::Boundary,
             2 => EdgeKind::Regular,
             _ => EdgeKind::Singular,
@@ -247,7 +341,7 @@ impl Topology {
     /// Counts of (boundary, regular, singular) edges.
     pub fn edge_kind_counts(&self) -> (usize, usize, usize) {
         let mut c = (0, 0, 0);
-        for e in 0..self.edges.len() {
+        for e in 0..self.edges().len() {
             match self.edge_kind(e) {
                 EdgeKind::Boundary => c.0 += 1,
                 EdgeKind::Regular => c.1 += 1,
@@ -260,12 +354,37 @@ impl Topology {
     /// Edge id of the edge leaving each face corner (aligned with
     /// [`Mesh::face_indices`]): corner `k` of a face runs to corner `k + 1`.
     pub fn corner_edges(&self) -> &[u32] {
-        &self.corner_edges
+        self.corner_edges.get_or_init(|| {
+            let indices = &self.corner_vertices;
+            (0..indices.len())
+                .into_par_iter()
+                .with_min_len(8 * BLOCK)
+                .map(|c| {
+                    let (_, _, next) = self.corner_neighbours(c);
+                    self.edge_id(indices[c], indices[next])
+                })
+                .collect()
+        })
+    }
+
+    /// Id of the edge `{a, b}`, known to exist: `b`'s rank among `a`'s upper
+    /// neighbours (for `a < b`) added to `a`'s first edge id.
+    fn edge_id(&self, a: u32, b: u32) -> u32 {
+        let (lo, hi) = if a < b {
+            (a as usize, b)
+        } else {
+            (b as usize, a)
+        };
+        let start = &self.edge_data().edge_start;
+        let ids = start[lo]..start[lo + 1];
+        let upper = &self.stars.row(lo)[self.stars.degree(lo) - ids.len()..];
+        (ids.start + upper.binary_search(&hi).unwrap_or(0)) as u32
     }
 
     /// Face of each corner (aligned with [`Mesh::face_indices`]).
     pub fn corner_faces(&self) -> &[u32] {
-        &self.corner_faces
+        self.corner_faces
+            .get_or_init(|| corner_faces_of(&self.face_offsets, self.corner_vertices.len()))
     }
 
     /// The vertex graph: star `i*` of every vertex, sorted.
@@ -275,29 +394,60 @@ impl Topology {
 
     /// Edge id of every star entry (aligned with `stars().targets()`).
     pub fn star_edges(&self) -> &[u32] {
-        &self.star_edges
+        self.star_edges.get_or_init(|| {
+            let stars = &self.stars;
+            let mut out = vec![0u32; stars.nnz()];
+            split_blocks(&mut out, stars.offsets())
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(b, slots)| {
+                    let base = stars.offsets()[b * BLOCK];
+                    for v in b * BLOCK..((b + 1) * BLOCK).min(self.vertex_count) {
+                        for k in stars.row_range(v) {
+                            slots[k - base] = self.edge_id(v as u32, stars.targets()[k]);
+                        }
+                    }
+                });
+            out
+        })
     }
 
     /// Faces incident to each vertex.
     pub fn vertex_faces(&self) -> &Csr {
-        &self.vertex_faces
+        self.vertex_faces.get_or_init(|| {
+            let vc = &self.vertex_corners;
+            let faces = vc
+                .targets()
+                .par_iter()
+                .map(|&c| self.face_of(c as usize) as u32)
+                .collect();
+            Csr::from_parts(vc.offsets().to_vec(), faces)
+        })
     }
 
     /// The dual graph: faces joined across regular edges (paper §8).
     pub fn dual_graph(&self) -> &Csr {
-        &self.dual
+        &self.dual().0
+    }
+
+    fn dual(&self) -> &(Csr, Vec<u32>) {
+        self.dual.get_or_init(|| self.dual_graph_without(|_| false))
     }
 
     /// Edge id of every dual-graph entry (aligned with `dual_graph().targets()`).
     pub fn dual_edges(&self) -> &[u32] {
-        &self.dual_edges
+        &self.dual().1
     }
 
     /// The dual graph without the edges for which `cut(e)` is true (creases).
-    pub fn dual_graph_without(&self, cut: impl Fn(usize) -> bool) -> (Csr, Vec<u32>) {
-        dual_graph_over(&self.edge_faces, self.face_count, |e| {
-            self.edge_faces.degree(e) == 2 && !cut(e)
-        })
+    pub fn dual_graph_without(&self, cut: impl Fn(usize) -> bool + Sync) -> (Csr, Vec<u32>) {
+        dual_graph_over(
+            &self.face_offsets,
+            self.corner_edges(),
+            self.corner_faces(),
+            self.edge_faces(),
+            |e| self.edge_faces().degree(e) == 2 && !cut(e),
+        )
     }
 
     /// Whether each vertex touches a boundary edge.
@@ -307,7 +457,7 @@ impl Topology {
 
     /// Whether each face touches a boundary edge.
     pub fn boundary_faces(&self) -> &[bool] {
-        &self.boundary_faces
+        &self.edge_data().boundary_faces
     }
 
     /// True when the mesh has no boundary edge.
@@ -318,24 +468,41 @@ impl Topology {
     /// Boundary loops as vertex cycles (one CSR row per loop), oriented as
     /// the faces run them.
     pub fn boundary_loops(&self) -> &Csr {
-        &self.boundary_loops
+        &self.loops().0
     }
 
     /// Whether each boundary loop closes on itself (false only around
     /// non-manifold boundary vertices).
     pub fn closed_loops(&self) -> &[bool] {
-        &self.closed_loops
+        &self.loops().1
+    }
+
+    fn loops(&self) -> &(Csr, Vec<bool>) {
+        self.boundary_loops.get_or_init(|| {
+            trace_boundary_loops(
+                self.edges(),
+                self.edge_faces(),
+                &self.stars,
+                self.star_edges(),
+                |e| self.edge_data().edge_flags[e] & FORWARD != 0,
+            )
+        })
+    }
+
+    fn component_labels(&self) -> &(Vec<u32>, usize) {
+        self.components
+            .get_or_init(|| components(self.vertex_count, self.edges(), self.vertex_faces()))
     }
 
     /// Connected component of each vertex in the vertex graph, or
     /// [`NO_COMPONENT`] for a vertex no face uses.
     pub fn vertex_component(&self) -> &[u32] {
-        &self.vertex_component
+        &self.component_labels().0
     }
 
     /// Number of connected components (of vertices used by faces).
     pub fn component_count(&self) -> usize {
-        self.component_count
+        self.component_labels().1
     }
 
     /// Vertices used by at least one face.
@@ -345,50 +512,135 @@ impl Topology {
 
     /// Euler characteristic V − E + F, counting only referenced vertices.
     pub fn euler_characteristic(&self) -> i64 {
-        self.referenced_vertices as i64 - self.edges.len() as i64 + self.face_count as i64
+        self.referenced_vertices as i64 - self.edges().len() as i64 + self.face_count as i64
     }
 
     /// Vertices whose faces do not form one fan (bow-ties, singular edges).
     pub fn non_manifold_vertices(&self) -> &[u32] {
-        &self.non_manifold_vertices
+        self.non_manifold_vertices.get_or_init(|| {
+            find_non_manifold_vertices(
+                &self.stars,
+                self.star_edges(),
+                self.edge_faces(),
+                self.vertex_faces(),
+            )
+        })
     }
 
     /// Regular edges whose two faces run them in the same direction.
     pub fn inconsistently_oriented_edges(&self) -> &[u32] {
-        &self.inconsistent_edges
+        &self.edge_data().inconsistent_edges
     }
 
     /// Edge id joining `a` and `b`, if any (binary search in the sorted star).
     pub fn find_edge(&self, a: u32, b: u32) -> Option<u32> {
-        let row = self.stars.row(a as usize);
-        let pos = row.binary_search(&b).ok()?;
-        Some(self.star_edges[self.stars.row_range(a as usize).start + pos])
+        if a as usize >= self.vertex_count || b as usize >= self.vertex_count {
+            return None;
+        }
+        self.stars.row(a as usize).binary_search(&b).ok()?;
+        Some(self.edge_id(a, b))
     }
 }
 
+/// The dual graph over the edges `keep` accepts (each with exactly two
+/// faces): face `f`'s neighbours in corner order, with the edge crossed.
 fn dual_graph_over(
+    face_offsets: &[u32],
+    corner_edges: &[u32],
+    corner_faces: &[u32],
     edge_faces: &Csr,
-    face_count: usize,
-    keep: impl Fn(usize) -> bool,
+    keep: impl Fn(usize) -> bool + Sync,
 ) -> (Csr, Vec<u32>) {
-    let pairs = || {
-        (0..edge_faces.node_count())
-            .filter(|&e| keep(e))
-            .flat_map(|e| {
-                let fs = edge_faces.row(e);
-                [(fs[0], fs[1], e as u32), (fs[1], fs[0], e as u32)]
+    let face_count = face_offsets.len() - 1;
+    let corners = |f: usize| face_offsets[f] as usize..face_offsets[f + 1] as usize;
+    let offsets = prefix_sum(
+        (0..face_count)
+            .into_par_iter()
+            .map(|f| {
+                corners(f)
+                    .filter(|&c| keep(corner_edges[c] as usize))
+                    .count()
             })
-    };
-    let dual = Csr::from_pairs(face_count, || pairs().map(|(f, g, _)| (f, g)));
-    let edges = Csr::from_pairs(face_count, || pairs().map(|(f, _, e)| (f, e)));
-    (dual, edges.targets().to_vec())
+            .collect::<Vec<_>>()
+            .into_iter(),
+    );
+    let mut targets = vec![0u32; offsets[face_count]];
+    let mut crossed = vec![0u32; offsets[face_count]];
+    split_blocks(&mut targets, &offsets)
+        .into_par_iter()
+        .zip(split_blocks(&mut crossed, &offsets))
+        .enumerate()
+        .for_each(|(b, (t, x))| {
+            let mut k = 0;
+            for f in b * BLOCK..((b + 1) * BLOCK).min(face_count) {
+                for c in corners(f) {
+                    let e = corner_edges[c] as usize;
+                    if keep(e) {
+                        let fs = edge_faces.row(e);
+                        t[k] = if fs[0] == corner_faces[c] {
+                            fs[1]
+                        } else {
+                            fs[0]
+                        };
+                        x[k] = e as u32;
+                        k += 1;
+                    }
+                }
+            }
+        });
+    (Csr::from_parts(offsets, targets), crossed)
+}
+
+/// Face of every corner, in parallel: binary search the face of a chunk's
+/// first corner, then walk.
+fn corner_faces_of(offsets: &[u32], corners: usize) -> Vec<u32> {
+    let mut corner_faces = vec![0u32; corners];
+    corner_faces
+        .par_chunks_mut(4096)
+        .enumerate()
+        .for_each(|(chunk, out)| {
+            let start = chunk * 4096;
+            let mut f = offsets.partition_point(|&o| o as usize <= start) - 1;
+            for (k, slot) in out.iter_mut().enumerate() {
+                while offsets[f + 1] as usize <= start + k {
+                    f += 1;
+                }
+                *slot = f as u32;
+            }
+        });
+    corner_faces
+}
+
+/// `[0, a0, a0 + a1, …]`.
+fn prefix_sum(counts: impl Iterator<Item = usize>) -> Vec<usize> {
+    let mut out = Vec::with_capacity(counts.size_hint().0 + 1);
+    out.push(0);
+    let mut total = 0;
+    for c in counts {
+        total += c;
+        out.push(total);
+    }
+    out
+}
+
+/// Splits `data` into the slices owned by consecutive blocks of [`BLOCK`]
+/// nodes, where node `i` owns `data[offsets[i]..offsets[i + 1]]`.
+fn split_blocks<'a, T>(mut data: &'a mut [T], offsets: &[usize]) -> Vec<&'a mut [T]> {
+    let nodes = offsets.len() - 1;
+    let mut out = Vec::with_capacity(nodes.div_ceil(BLOCK));
+    for b in 0..nodes.div_ceil(BLOCK) {
+        let len = offsets[((b + 1) * BLOCK).min(nodes)] - offsets[b * BLOCK];
+        let (head, tail) = std::mem::take(&mut data).split_at_mut(len);
+        out.push(head);
+        data = tail;
+    }
+    out
 }
 
 /// Walks boundary edges into loops. At each vertex the walk prefers the
 /// boundary edge that leaves it in face orientation, then any unused one, so
 /// it terminates on any input.
 fn trace_boundary_loops(
-    vertex_count: usize,
     edges: &[[u32; 2]],
     edge_faces: &Csr,
     stars: &Csr,
@@ -400,7 +652,6 @@ fn trace_boundary_loops(
     let mut offsets = vec![0usize];
     let mut loop_vertices = Vec::new();
     let mut closed = Vec::new();
-    let _ = vertex_count;
     for e0 in 0..edges.len() {
         if !is_boundary(e0) || used[e0] {
             continue;

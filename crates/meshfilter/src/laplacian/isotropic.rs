@@ -6,8 +6,8 @@
 //! Degenerate cases, all documented and tested, never NaN:
 //! * **negative cotangents** (obtuse triangles) are clamped to 0, so every
 //!   row of W is a convex combination and steps with 0 < λ ≤ 1 are stable;
-//! * **zero-length edges** get Fujiwara cost `1 / max(ℓ, 10⁻¹² ℓ̄)` (ℓ̄ the
-//!   mean edge length), a huge but finite weight;
+//! * **zero-length edges** get Fujiwara cost `1 / max(ℓ, 10⁻¹⁵ d)` (d the
+//!   input's bounding-box diagonal), a huge but finite weight;
 //! * a vertex whose costs sum to 0 (all cotangents clamped, degenerate
 //!   faces) falls back to **uniform** weights;
 //! * **isolated** vertices (no neighbour) do not move.
@@ -15,15 +15,22 @@
 //! Feature vertices smoothed as curves (see [`crate::constraints`]) use
 //! uniform weights for cotangent costs (cotangents are a surface notion) and
 //! 1/length for Fujiwara costs.
+//!
+//! Speed: a step is one parallel pass over the CSR adjacency. Uniform weights
+//! are never stored (`w_ij = 1/|i*|`); non-linear Fujiwara weights are
+//! computed inside the step from the current positions whenever the loop
+//! refreshes every step (the paper's and Open3D's scheme), so that no weight
+//! array is written or read.
 
 use super::{par_fill, Smoother};
 use crate::constraints::{neighbourhoods, Constraints, Neighbourhoods};
 use crate::error::Result;
-use crate::geometry::{cotangent_weights, edge_lengths};
+use crate::geometry::cotangent_weights;
 use crate::graph::Csr;
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 use glam::DVec3;
+use std::sync::OnceLock;
 
 /// Edge cost `c_ij` of the isotropic Laplacian.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -42,10 +49,15 @@ pub enum EdgeCost {
 pub struct IsotropicLaplacian<'a> {
     mesh: &'a Mesh,
     topology: &'a Topology,
-    neighbourhoods: Neighbourhoods,
+    neighbourhoods: Neighbourhoods<'a>,
     cost: EdgeCost,
     nonlinear: bool,
-    weights: Vec<f64>,
+    /// Normalised weights aligned with the graph, computed on first use
+    /// (from the input positions) or by `refresh`; never for uniform costs.
+    weights: OnceLock<Vec<f64>>,
+    /// Floor of Fujiwara edge lengths: 10⁻¹⁵ × the input's bounding-box
+    /// diagonal.
+    length_floor: f64,
 }
 
 impl<'a> IsotropicLaplacian<'a> {
@@ -75,20 +87,20 @@ impl<'a> IsotropicLaplacian<'a> {
         constraints: &Constraints,
     ) -> Result<Self> {
         let neighbourhoods = neighbourhoods(mesh, topology, constraints)?;
-        let mut op = Self {
+        Ok(Self {
             mesh,
             topology,
             neighbourhoods,
             cost,
             nonlinear: false,
-            weights: Vec::new(),
-        };
-        op.compute_weights(mesh.positions());
-        Ok(op)
+            weights: OnceLock::new(),
+            length_floor: (1e-15 * mesh.bounding_box_diagonal()).max(f64::MIN_POSITIVE),
+        })
     }
 
     /// Makes the operator non-linear: weights are recomputed from the current
-    /// positions between steps (no effect for uniform costs).
+    /// positions before every step, or every `refresh_every` steps, the
+    /// first included (no effect for uniform costs).
     pub fn with_nonlinear(mut self, nonlinear: bool) -> Self {
         self.nonlinear = nonlinear && self.cost != EdgeCost::Uniform;
         self
@@ -99,9 +111,19 @@ impl<'a> IsotropicLaplacian<'a> {
         &self.neighbourhoods.graph
     }
 
-    /// Normalised weights `w_ij`, aligned with `graph().targets()`.
-    pub fn weights(&self) -> &[f64] {
-        &self.weights
+    /// Normalised weights `w_ij`, aligned with `graph().targets()` (uniform
+    /// weights, never stored, are materialised here).
+    pub fn weights(&self) -> std::borrow::Cow<'_, [f64]> {
+        if self.cost != EdgeCost::Uniform {
+            return std::borrow::Cow::Borrowed(self.stored_weights());
+        }
+        let g = self.graph();
+        let mut w = vec![0.0; g.nnz()];
+        for v in 0..g.node_count() {
+            let d = g.degree(v) as f64;
+            g.row_range(v).for_each(|k| w[k] = 1.0 / d);
+        }
+        std::borrow::Cow::Owned(w)
     }
 
     /// Vertices that do not move.
@@ -110,71 +132,149 @@ impl<'a> IsotropicLaplacian<'a> {
     }
 
     /// The neighbourhoods after constraints.
-    pub fn neighbourhoods(&self) -> &Neighbourhoods {
+    pub fn neighbourhoods(&self) -> &Neighbourhoods<'a> {
         &self.neighbourhoods
     }
 
-    fn compute_weights(&mut self, positions: &[DVec3]) {
+    /// The stored weights, computed from the input positions if no refresh
+    /// has set them.
+    fn stored_weights(&self) -> &[f64] {
+        self.weights
+            .get_or_init(|| self.compute_weights(self.mesh.positions()))
+    }
+
+    fn compute_weights(&self, positions: &[DVec3]) -> Vec<f64> {
         let nb = &self.neighbourhoods;
         let graph = &nb.graph;
-        let edge_cost: Vec<f64> = match self.cost {
-            EdgeCost::Uniform => Vec::new(),
-            EdgeCost::Fujiwara => {
-                let lengths = edge_lengths(self.topology, positions);
-                let mean = lengths.iter().sum::<f64>() / lengths.len().max(1) as f64;
-                let floor = (1e-12 * mean).max(f64::MIN_POSITIVE);
-                lengths.iter().map(|&l| 1.0 / l.max(floor)).collect()
-            }
+        let cotangents: Vec<f64> = match self.cost {
+            EdgeCost::Uniform => return Vec::new(),
+            EdgeCost::Fujiwara => Vec::new(),
             EdgeCost::Cotangent => cotangent_weights(self.mesh, self.topology, positions)
                 .into_iter()
                 .map(|c| c.max(0.0))
                 .collect(),
         };
+        let floor = self.length_floor;
+        let cost = self.cost;
+        let entry_edges = match cost {
+            EdgeCost::Cotangent => nb.entry_edges(),
+            _ => &[],
+        };
         let mut weights = vec![0.0; graph.nnz()];
-        for v in 0..graph.node_count() {
+        par_rows(graph, &mut weights, |v, row| {
             let range = graph.row_range(v);
-            if range.is_empty() {
-                continue;
-            }
             let cost_of = |k: usize| -> f64 {
-                match self.cost {
-                    EdgeCost::Uniform => 1.0,
+                match cost {
                     EdgeCost::Cotangent if nb.curve[v] => 1.0,
-                    _ => edge_cost[nb.entry_edges[k] as usize],
+                    EdgeCost::Cotangent => cotangents[entry_edges[k] as usize],
+                    _ => {
+                        let j = graph.targets()[k] as usize;
+                        1.0 / (positions[j] - positions[v]).length().max(floor)
+                    }
                 }
             };
             let total: f64 = range.clone().map(cost_of).sum();
             if total > 0.0 && total.is_finite() {
-                for k in range {
-                    weights[k] = cost_of(k) / total;
+                for (slot, k) in row.iter_mut().zip(range) {
+                    *slot = cost_of(k) / total;
                 }
             } else {
-                let w = 1.0 / range.len() as f64;
-                for k in range {
-                    weights[k] = w;
-                }
+                row.fill(1.0 / range.len().max(1) as f64);
             }
-        }
-        self.weights = weights;
+        });
+        weights
     }
 
-    /// `Δx_i`, with the boundary projection of paper §6 when requested.
+    /// `Δx_i` with weights from `how`, then the boundary projection of
+    /// paper §6 when requested.
     #[inline]
-    fn laplacian_at(&self, x: &[DVec3], i: usize) -> DVec3 {
+    fn laplacian_at(&self, x: &[DVec3], i: usize, how: WeightSource) -> DVec3 {
         let graph = &self.neighbourhoods.graph;
         let range = graph.row_range(i);
         let xi = x[i];
         let targets = &graph.targets()[range.clone()];
-        let weights = &self.weights[range];
-        let mut d = DVec3::ZERO;
-        for (&j, &w) in targets.iter().zip(weights) {
-            d += w * (x[j as usize] - xi);
-        }
+        let d = match how {
+            WeightSource::Uniform => {
+                let mut sum = DVec3::ZERO;
+                for &j in targets {
+                    sum += x[j as usize];
+                }
+                sum / targets.len().max(1) as f64 - xi
+            }
+            WeightSource::Stored => {
+                let mut d = DVec3::ZERO;
+                for (&j, &w) in targets.iter().zip(&self.stored_weights()[range]) {
+                    d += w * (x[j as usize] - xi);
+                }
+                d
+            }
+            // Σ c_ij (x_j − x_i) / Σ c_ij with c_ij = 1/‖x_j − x_i‖ from x
+            // itself: the refreshed Fujiwara weights, fused into the step.
+            WeightSource::FujiwaraOfX => {
+                let (mut d, mut total) = (DVec3::ZERO, 0.0);
+                for &j in targets {
+                    let e = x[j as usize] - xi;
+                    let c = 1.0 / e.length().max(self.length_floor);
+                    d += c * e;
+                    total += c;
+                }
+                if total > 0.0 && total.is_finite() {
+                    d / total
+                } else {
+                    // As in `compute_weights`: fall back to uniform weights.
+                    targets.iter().map(|&j| x[j as usize]).sum::<DVec3>()
+                        / targets.len().max(1) as f64
+                        - xi
+                }
+            }
+        };
         match self.neighbourhoods.projection.get(i) {
             Some(Some(n)) => *n * n.dot(d),
             _ => d,
         }
     }
+
+    fn step_with(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3], how: WeightSource) {
+        let fixed = &self.neighbourhoods.fixed;
+        par_fill(out, |i| {
+            if fixed[i] {
+                x[i]
+            } else {
+                x[i] + lambda * self.laplacian_at(x, i, how)
+            }
+        });
+    }
+}
+
+/// Where a step takes its weights from.
+#[derive(Clone, Copy)]
+enum WeightSource {
+    Uniform,
+    Stored,
+    FujiwaraOfX,
+}
+
+/// Calls `f(v, row)` in parallel for every node of `graph`, with `row` the
+/// node's slice of `data` (aligned with the graph's targets).
+fn par_rows(graph: &Csr, data: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {
+    use rayon::prelude::*;
+    const BLOCK: usize = 2048;
+    let n = graph.node_count();
+    let offsets = graph.offsets();
+    let mut blocks = Vec::with_capacity(n.div_ceil(BLOCK));
+    let mut rest = data;
+    for b in 0..n.div_ceil(BLOCK) {
+        let len = offsets[((b + 1) * BLOCK).min(n)] - offsets[b * BLOCK];
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(len);
+        blocks.push(head);
+        rest = tail;
+    }
+    blocks.into_par_iter().enumerate().for_each(|(b, block)| {
+        let base = offsets[b * BLOCK];
+        for v in b * BLOCK..((b + 1) * BLOCK).min(n) {
+            f(v, &mut block[offsets[v] - base..offsets[v + 1] - base]);
+        }
+    });
 }
 
 impl Smoother for IsotropicLaplacian<'_> {
@@ -183,14 +283,24 @@ impl Smoother for IsotropicLaplacian<'_> {
     }
 
     fn step(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
-        let fixed = &self.neighbourhoods.fixed;
-        par_fill(out, |i| {
-            if fixed[i] {
-                x[i]
-            } else {
-                x[i] + lambda * self.laplacian_at(x, i)
+        let how = if self.cost == EdgeCost::Uniform {
+            WeightSource::Uniform
+        } else {
+            WeightSource::Stored
+        };
+        self.step_with(x, lambda, out, how);
+    }
+
+    fn refresh_and_step(&mut self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
+        match (self.nonlinear, self.cost) {
+            // Fused: no weight array is written; a later plain step is never
+            // taken without another refresh (refresh_every = 1).
+            (true, EdgeCost::Fujiwara) => self.step_with(x, lambda, out, WeightSource::FujiwaraOfX),
+            _ => {
+                self.refresh(x);
+                self.step(x, lambda, out);
             }
-        });
+        }
     }
 
     fn is_nonlinear(&self) -> bool {
@@ -199,7 +309,7 @@ impl Smoother for IsotropicLaplacian<'_> {
 
     fn refresh(&mut self, x: &[DVec3]) {
         if self.nonlinear {
-            self.compute_weights(x);
+            self.weights = OnceLock::from(self.compute_weights(x));
         }
     }
 }

@@ -33,6 +33,15 @@ pub trait Smoother: Sync {
     /// Recomputes the weights from the current signal (non-linear operators;
     /// a no-op for linear ones).
     fn refresh(&mut self, _x: &[DVec3]) {}
+
+    /// `refresh(x)` then `step(x, lambda, out)`, used by the loop when the
+    /// weights are refreshed before every step. An operator may fuse the two
+    /// (compute each weight inside the step) as long as the result is the
+    /// same; its stored weights may then be stale until the next `refresh`.
+    fn refresh_and_step(&mut self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
+        self.refresh(x);
+        self.step(x, lambda, out);
+    }
 }
 
 /// Fills `out[i] = f(i)` in parallel, in chunks large enough that the

@@ -1,0 +1,76 @@
+//! Helper of `bench/compare.py`: times meshfilter's filters on a mesh file,
+//! in process (the file read is not timed; the operator build is).
+//!
+//! ```text
+//! time_filters JOB FILE [REPEATS]   # prints the median time in seconds
+//! ```
+//!
+//! Jobs: `taubin-uniform` (topology + uniform operator + 10 Taubin steps,
+//! trimesh's `filter_taubin` job) and `taubin-fujiwara` (the same with
+//! 1/edge-length weights recomputed before every step, Open3D's
+//! `filter_smooth_taubin` job).
+
+use meshfilter::constraints::Constraints;
+use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
+use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::{Mesh, Topology};
+use std::path::Path;
+use std::time::Instant;
+
+fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
+    let verbose = std::env::var_os("PROFILE").is_some();
+    let t = Instant::now();
+    let topology = Topology::new(mesh);
+    let t_topo = t.elapsed().as_secs_f64();
+    let constraints = Constraints::none();
+    let mut op = IsotropicLaplacian::new(mesh, &topology, cost, &constraints)
+        .expect("operator")
+        .with_nonlinear(nonlinear);
+    let t_op = t.elapsed().as_secs_f64();
+    let mut x = mesh.positions().to_vec();
+    let filter = Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 10).expect("filter");
+    apply_filter(
+        &mut op,
+        &mut x,
+        &filter,
+        LoopOptions::default(),
+        &mut |_| {},
+    )
+    .expect("smooth");
+    if verbose {
+        let t_all = t.elapsed().as_secs_f64();
+        eprintln!(
+            "topology {t_topo:.3} s, operator {:.3} s, steps {:.3} s",
+            t_op - t_topo,
+            t_all - t_op
+        );
+    }
+    x
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let (Some(job), Some(file)) = (args.get(1), args.get(2)) else {
+        eprintln!("usage: time_filters taubin-uniform|taubin-fujiwara FILE [REPEATS]");
+        std::process::exit(2);
+    };
+    let repeats: usize = args.get(3).map_or(5, |r| r.parse().expect("REPEATS"));
+    let mesh = meshfilter_io::read_mesh(Path::new(file), None)
+        .expect("read")
+        .mesh;
+    let mut times: Vec<f64> = (0..repeats)
+        .map(|_| {
+            let t = Instant::now();
+            let x = match job.as_str() {
+                "taubin-uniform" => taubin(&mesh, EdgeCost::Uniform, false),
+                "taubin-fujiwara" => taubin(&mesh, EdgeCost::Fujiwara, true),
+                other => panic!("unknown job {other}"),
+            };
+            std::hint::black_box(x);
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    println!("{}", times[times.len() / 2]);
+}
