@@ -53,18 +53,73 @@ def bench_io():
     return rows
 
 
+def bench_smooth():
+    """Operator build + 10 Taubin steps (lambda 0.6307, mu -0.6732) on the 1M-vertex torus.
+
+    trimesh's filter_taubin builds its equal-weight operator (meshfilter:
+    uniform weights); Open3D's filter_smooth_taubin recomputes 1/edge-length
+    weights before every step (meshfilter: --weights fujiwara --nonlinear);
+    Open3D counts lambda|mu pairs, so 5 iterations = 10 steps. Each peer
+    starts from a fresh mesh object so that nothing is cached, as meshfilter
+    builds its topology inside the timed job. The results are compared with
+    meshfilter's on a small mesh first, so that the jobs are the same.
+    """
+    import numpy as np
+    import open3d as o3d
+    import trimesh
+
+    tool = os.path.join(RELEASE, "examples", "time_filters")
+    cli = os.path.join(RELEASE, "meshfilter")
+    run([os.path.join(RELEASE, "examples", "time_io"), "generate", DATA])
+    path = os.path.join(DATA, "torus1m.ply")
+
+    # Same job? Compare on a small noisy sphere.
+    small = os.path.join(DATA, "sphere_small.ply")
+    run([cli, "generate", "icosphere", "--resolution", "4", "-o", small, "--force"])
+    noisy = trimesh.load(small, process=False, force="mesh")
+    rng = np.random.default_rng(1)
+    noisy.vertices = noisy.vertices + 0.01 * rng.standard_normal(noisy.vertices.shape)
+    noisy_path = os.path.join(DATA, "sphere_noisy.ply")
+    noisy.export(noisy_path)
+    noisy = trimesh.load(noisy_path, process=False, force="mesh")  # as stored (float32)
+    out = os.path.join(DATA, "sphere_out.ply")
+    checks = []
+    run([cli, "-q", "smooth", noisy_path, "-o", out, "--force"])
+    ours = trimesh.load(out, process=False, force="mesh").vertices
+    theirs = trimesh.smoothing.filter_taubin(noisy.copy(), lamb=0.6307, nu=0.6732, iterations=10).vertices
+    checks.append(("trimesh", np.abs(ours - theirs).max()))
+    run([cli, "-q", "smooth", noisy_path, "-o", out, "--force", "--weights", "fujiwara", "--nonlinear"])
+    ours = trimesh.load(out, process=False, force="mesh").vertices
+    om = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(noisy.vertices), o3d.utility.Vector3iVector(noisy.faces))
+    theirs = np.asarray(om.filter_smooth_taubin(number_of_iterations=5, lambda_filter=0.6307, mu=-0.6732).vertices)
+    checks.append(("Open3D", np.abs(ours - theirs).max()))
+    for name, diff in checks:
+        print(f"same job as {name}: max |difference| on a noisy icosphere = {diff:.2e}")
+
+    mesh = trimesh.load(path, process=False, force="mesh")
+    v, f = mesh.vertices.copy(), mesh.faces.copy()
+    rows = []
+    ours = float(run([tool, "taubin-uniform", path, str(REPEATS)]))
+    peer = median_time(
+        lambda: trimesh.smoothing.filter_taubin(trimesh.Trimesh(v.copy(), f, process=False), lamb=0.6307, nu=0.6732, iterations=10)
+    )
+    rows.append(("Taubin x10, uniform, 1M vertices", ours, peer, f"trimesh {trimesh.__version__}"))
+    ours = float(run([tool, "taubin-fujiwara", path, str(REPEATS)]))
+    vv, ff = o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f.astype(np.int32))
+    meshes = [o3d.geometry.TriangleMesh(vv, ff) for _ in range(REPEATS)]
+    it = iter(meshes)
+    peer = median_time(lambda: next(it).filter_smooth_taubin(number_of_iterations=5, lambda_filter=0.6307, mu=-0.6732))
+    rows.append(("Taubin x10, 1/length recomputed, 1M v", ours, peer, f"Open3D {o3d.__version__}"))
+    return rows
+
+
 def main():
     jobs = sys.argv[1:] or ["all"]
     rows = []
     if "io" in jobs or "all" in jobs:
         rows += bench_io()
     if "smooth" in jobs or "all" in jobs:
-        try:
-            from bench_smooth import bench_smooth
-        except ImportError:
-            bench_smooth = None
-        if bench_smooth:
-            rows += bench_smooth(RELEASE, DATA, median_time, run)
+        rows += bench_smooth()
     report(rows)
     with open(os.path.join(DATA, "results.json"), "w") as f:
         json.dump([dict(job=j, meshfilter=o, peer=p, tool=t) for j, o, p, t in rows], f, indent=1)

@@ -1,0 +1,58 @@
+//! Smoothing throughput on a generated 10⁶-vertex torus: topology, operator
+//! build and 10 Taubin steps (uniform weights; 1/edge-length weights
+//! recomputed before every step), and single steps. Run with
+//! `cargo bench -p meshfilter --bench smooth`.
+
+use meshfilter::constraints::Constraints;
+use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian, Smoother};
+use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::{shapes, Mesh, Topology};
+use std::sync::LazyLock;
+
+static TORUS: LazyLock<Mesh> = LazyLock::new(|| shapes::torus(1000, 1000));
+
+fn main() {
+    divan::main();
+}
+
+fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
+    let topology = Topology::new(mesh);
+    let c = Constraints::none();
+    let mut op = IsotropicLaplacian::new(mesh, &topology, cost, &c)
+        .unwrap()
+        .with_nonlinear(nonlinear);
+    let mut x = mesh.positions().to_vec();
+    let f = Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 10).unwrap();
+    apply_filter(&mut op, &mut x, &f, LoopOptions::default(), &mut |_| {}).unwrap();
+    x
+}
+
+#[divan::bench(sample_count = 10)]
+fn topology_1m(b: divan::Bencher) {
+    let mesh = &*TORUS;
+    b.bench(|| Topology::new(divan::black_box(mesh)));
+}
+
+#[divan::bench(sample_count = 10)]
+fn taubin10_uniform_1m(b: divan::Bencher) {
+    let mesh = &*TORUS;
+    b.bench(|| taubin(divan::black_box(mesh), EdgeCost::Uniform, false));
+}
+
+#[divan::bench(sample_count = 10)]
+fn taubin10_fujiwara_nonlinear_1m(b: divan::Bencher) {
+    let mesh = &*TORUS;
+    b.bench(|| taubin(divan::black_box(mesh), EdgeCost::Fujiwara, true));
+}
+
+#[divan::bench(args = [EdgeCost::Uniform, EdgeCost::Fujiwara, EdgeCost::Cotangent], sample_count = 20)]
+fn one_step_1m(b: divan::Bencher, cost: EdgeCost) {
+    let mesh = &*TORUS;
+    let topology = Topology::new(mesh);
+    let c = Constraints::none();
+    let op = IsotropicLaplacian::new(mesh, &topology, cost, &c).unwrap();
+    let mut out = vec![glam::DVec3::ZERO; mesh.vertex_count()];
+    op.step(mesh.positions(), 0.5, &mut out); // builds stored weights
+    b.bench_local(|| op.step(divan::black_box(mesh.positions()), 0.5, &mut out));
+}
