@@ -84,6 +84,27 @@ Constraints: --fix names vertices that do not move; --boundary chooses what boun
         after_help = "Examples:\n  meshfilter smooth noisy.obj -o smooth.obj                       # Taubin, paper defaults\n  meshfilter smooth scan.ply -o out.ply --filter laplacian --lambda 0.5 --steps 20\n  meshfilter smooth face.obj -o out.obj --boundary curve --weights cotan\n  meshfilter smooth part.obj -o out.obj --crease-angle 40 --filter sinc --pass-band 0.05"
     )]
     Smooth(SmoothArgs),
+    /// Filter the face normals on the unit sphere and write them (PLY, per-face nx ny nz).
+    #[command(
+        long_about = "Filter the face normals of a mesh on the unit sphere (Taubin, paper sections \
+8-9): each step rotates a face's normal towards the weighted mean m of its neighbours' normals, \
+n <- R(lambda n x m) n, with Rodrigues' rotation (eq. 17). Normals stay unit vectors. This is \
+the first phase of `meshfilter denoise`, and its options are the same.\n\n\
+The result is the input mesh, unchanged, written as PLY with the filtered normals as per-face \
+properties nx ny nz (readable by meshfilter, MeshLab, Open3D and trimesh). The mean and largest \
+angular change of the normals are printed.\n\n\
+Filters: 'laplacian' (the paper's Fig. 1 uses 4 steps with lambda = 0.5), 'taubin' (lambda and \
+mu < -lambda alternating), 'list' (--normal-lambdas). A rotation is clamped to 90 degrees when \
+|lambda| * |t| > 1 (t the tangent part of the mean), so any schedule is safe.\n\n\
+Weights: 'uniform' (the paper's), 'area' (neighbour's area) or 'bilateral' (Zheng et al. 2011: \
+area x exp(-|c_i - c_j|^2 / 2 sigma_c^2) x exp(-|n_i - n_j|^2 / 2 sigma_s^2), recomputed from \
+the current normals every step). Neighbours: faces sharing an edge (the paper's dual graph) or \
+a vertex. Crease edges are cut out of the neighbourhoods; fixed faces keep their normals \
+exactly. Degenerate faces (normal 0) take no part in their neighbours' means and get their \
+neighbours' mean direction.",
+        after_help = "Examples:\n  meshfilter normals noisy.obj -o normals.ply                      # 4 steps, lambda 0.5\n  meshfilter normals part.obj -o n.ply --crease-angle 40 --normal-steps 20\n  meshfilter normals scan.ply -o n.ply --normal-weights bilateral --normal-steps 20 --fix-faces boundary"
+    )]
+    Normals(NormalsArgs),
 }
 
 /// Edge weights of the isotropic Laplacian.
@@ -185,12 +206,8 @@ pub struct OperatorOptions {
     /// File of vertex indices (0-based, one per line, '#' comments) that must not move.
     #[arg(long, value_name = "FILE")]
     pub fix: Option<PathBuf>,
-    /// Tag edges whose dihedral angle exceeds DEG degrees as creases.
-    #[arg(long = "crease-angle", value_name = "DEG")]
-    pub crease_angle: Option<f64>,
-    /// File of crease edges, one pair of 0-based vertex indices per line.
-    #[arg(long, value_name = "FILE")]
-    pub creases: Option<PathBuf>,
+    #[command(flatten)]
+    pub creases: CreaseOptions,
 }
 
 /// `meshfilter smooth`.
@@ -205,6 +222,110 @@ pub struct SmoothArgs {
     pub filter: FilterOptions,
     #[command(flatten)]
     pub operator: OperatorOptions,
+    #[command(flatten)]
+    pub input_format: InputFormat,
+    #[command(flatten)]
+    pub out: OutputOptions,
+}
+
+/// Filters of face normals on the sphere (product form only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormalFilterArg {
+    /// Repeated steps of one lambda.
+    Laplacian,
+    /// Alternating lambda and mu.
+    Taubin,
+    /// The step sizes given with --normal-lambdas.
+    List,
+}
+
+/// Dual-graph weights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormalWeightsArg {
+    /// 1 / number of neighbours (the paper's).
+    Uniform,
+    /// Proportional to the neighbour's area.
+    Area,
+    /// Bilateral (Zheng et al. 2011), recomputed every step.
+    Bilateral,
+}
+
+/// Face neighbourhoods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NeighboursArg {
+    /// Faces sharing an edge (the dual graph).
+    Edge,
+    /// Faces sharing a vertex.
+    Vertex,
+}
+
+/// The normal-filtering options shared by `normals` and `denoise`.
+#[derive(Debug, Args, Clone)]
+pub struct NormalOptions {
+    /// Filter of the face normals.
+    #[arg(long = "normal-filter", value_enum, default_value_t = NormalFilterArg::Laplacian)]
+    pub normal_filter: NormalFilterArg,
+    /// Number of single normal steps.
+    #[arg(long = "normal-steps", default_value_t = 4, allow_hyphen_values = true)]
+    pub normal_steps: usize,
+    /// Step size lambda of the normal filter.
+    #[arg(
+        long = "normal-lambda",
+        default_value_t = 0.5,
+        allow_hyphen_values = true
+    )]
+    pub normal_lambda: f64,
+    /// Taubin's mu for the normal filter [default: from a pass band of 0.1].
+    #[arg(long = "normal-mu", allow_hyphen_values = true)]
+    pub normal_mu: Option<f64>,
+    /// Comma-separated step sizes for --normal-filter list.
+    #[arg(
+        long = "normal-lambdas",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "L1,L2,..."
+    )]
+    pub normal_lambdas: Option<Vec<f64>>,
+    /// Dual-graph weights.
+    #[arg(long = "normal-weights", value_enum, default_value_t = NormalWeightsArg::Uniform)]
+    pub normal_weights: NormalWeightsArg,
+    /// Spatial sigma of bilateral weights, in mesh units [default: mean distance between adjacent face centroids].
+    #[arg(long = "sigma-c", allow_hyphen_values = true)]
+    pub sigma_c: Option<f64>,
+    /// Range sigma of bilateral weights (on normal differences).
+    #[arg(long = "sigma-s", allow_hyphen_values = true, default_value_t = meshfilter::laplacian::sphere::DEFAULT_SIGMA_S)]
+    pub sigma_s: f64,
+    /// Which faces are neighbours.
+    #[arg(long, value_enum, default_value_t = NeighboursArg::Edge)]
+    pub neighbours: NeighboursArg,
+    /// Faces whose normals do not change: a file of 0-based face indices (one per line), or 'boundary'.
+    #[arg(long = "fix-faces", value_name = "FILE|boundary")]
+    pub fix_faces: Option<String>,
+}
+
+/// Crease options shared by the filtering commands.
+#[derive(Debug, Args, Clone)]
+pub struct CreaseOptions {
+    /// Tag edges whose dihedral angle exceeds DEG degrees as creases.
+    #[arg(long = "crease-angle", value_name = "DEG", allow_hyphen_values = true)]
+    pub crease_angle: Option<f64>,
+    /// File of crease edges, one pair of 0-based vertex indices per line.
+    #[arg(long, value_name = "FILE")]
+    pub creases: Option<PathBuf>,
+}
+
+/// `meshfilter normals`.
+#[derive(Debug, Args)]
+pub struct NormalsArgs {
+    /// The mesh whose face normals are filtered.
+    pub input: PathBuf,
+    /// Where to write the mesh with filtered face normals (.ply).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub normals: NormalOptions,
+    #[command(flatten)]
+    pub creases: CreaseOptions,
     #[command(flatten)]
     pub input_format: InputFormat,
     #[command(flatten)]

@@ -1,4 +1,5 @@
 //! Integration tests on the real meshes of `../shared/meshes` (one binary).
 
 mod io_roundtrip;
+mod normals;
 mod smoothing;

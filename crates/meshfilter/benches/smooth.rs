@@ -56,3 +56,34 @@ fn one_step_1m(b: divan::Bencher, cost: EdgeCost) {
     op.step(mesh.positions(), 0.5, &mut out); // builds stored weights
     b.bench_local(|| op.step(divan::black_box(mesh.positions()), 0.5, &mut out));
 }
+
+/// One sphere step over the 2·10⁶ faces of the torus (steps per second =
+/// 1 / time); bilateral includes its weight refresh, as every step does.
+#[divan::bench(args = ["uniform", "bilateral"], sample_count = 10)]
+fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
+    use meshfilter::laplacian::sphere::{
+        FaceConstraints, FaceNeighbours, NormalWeights, SphereLaplacian,
+    };
+    let mesh = &*TORUS;
+    let topology = Topology::new(mesh);
+    let w = match weights {
+        "uniform" => NormalWeights::Uniform,
+        _ => NormalWeights::Bilateral {
+            sigma_c: None,
+            sigma_s: 0.35,
+        },
+    };
+    let mut op = SphereLaplacian::new(
+        mesh,
+        &topology,
+        w,
+        FaceNeighbours::Edge,
+        &FaceConstraints::none(),
+    )
+    .unwrap();
+    let n = meshfilter::geometry::face_normals(mesh);
+    let mut out = vec![glam::DVec3::ZERO; n.len()];
+    b.bench_local(|| {
+        op.refresh_and_step(divan::black_box(&n), 0.5, &mut out);
+    });
+}

@@ -30,6 +30,7 @@ pub mod geometry;
 pub mod graph;
 pub mod laplacian;
 pub mod mesh;
+pub mod rotation;
 pub mod shapes;
 pub mod smooth;
 pub mod topology;

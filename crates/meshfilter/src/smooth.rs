@@ -91,10 +91,11 @@ pub fn apply_filter<S: Smoother + ?Sized>(
     match filter {
         Filter::Schedule(lambdas) => run_schedule(op, x, lambdas, options, progress),
         Filter::Chebyshev(c) => {
-            if op.is_nonlinear() {
+            if !op.has_linear_polynomials() {
                 return Err(invalid(
                     "filter",
-                    "the windowed-sinc filter needs a linear operator (drop --nonlinear)",
+                    "the windowed-sinc filter needs a linear operator on a linear signal \
+                     (drop --nonlinear; it has no analogue on the sphere)",
                 ));
             }
             check_len(op, x)?;

@@ -381,6 +381,11 @@ impl Topology {
         (ids.start + upper.binary_search(&hi).unwrap_or(0)) as u32
     }
 
+    /// The vertex cycle of face `f` (as in the mesh).
+    pub fn face_vertices(&self, f: usize) -> &[u32] {
+        &self.corner_vertices[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize]
+    }
+
     /// Face of each corner (aligned with [`Mesh::face_indices`]).
     pub fn corner_faces(&self) -> &[u32] {
         self.corner_faces

@@ -3,6 +3,8 @@
 mod convert;
 mod generate;
 mod info;
+mod normals;
+mod shared;
 mod smooth;
 
 use crate::args::{Cli, Command};
@@ -20,6 +22,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Convert(a) => convert::run(&ui, a),
         Command::Generate(a) => generate::run(&ui, a),
         Command::Smooth(a) => smooth::run(&ui, a),
+        Command::Normals(a) => normals::run(&ui, a),
     }
 }
 

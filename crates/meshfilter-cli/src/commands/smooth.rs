@@ -5,12 +5,11 @@ use crate::args::{
 };
 use crate::ui::{save, usage, Timings, Ui};
 use anyhow::{Context, Result};
-use meshfilter::constraints::{creases_by_angle, creases_from_pairs, BoundaryMode, Constraints};
+use meshfilter::constraints::{BoundaryMode, Constraints};
 use meshfilter::filter::{Filter, Window, TAUBIN_MU};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
 use meshfilter::smooth::{apply_filter, LoopOptions};
 use meshfilter::{Mesh, Topology};
-use std::path::Path;
 
 pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     let mut t = Timings::new(ui);
@@ -149,70 +148,10 @@ pub(crate) fn build_constraints(
     };
     let mut c = Constraints::none().with_boundary(boundary);
     if let Some(path) = &o.fix {
-        let ids = read_index_file(path, 1, mesh.vertex_count())?;
+        let ids = super::shared::read_index_file(path, 1, mesh.vertex_count(), "vertex")?;
         let ids: Vec<usize> = ids.into_iter().map(|v| v[0]).collect();
         c = c.with_fixed(mesh.vertex_count(), &ids)?;
     }
-    let mut creases = vec![false; topology.edges().len()];
-    if let Some(angle) = o.crease_angle {
-        let by_angle = creases_by_angle(mesh, topology, angle).map_err(|e| usage(e.to_string()))?;
-        creases.iter_mut().zip(by_angle).for_each(|(c, b)| *c |= b);
-    }
-    if let Some(path) = &o.creases {
-        let pairs: Vec<(usize, usize)> = read_index_file(path, 2, mesh.vertex_count())?
-            .into_iter()
-            .map(|v| (v[0], v[1]))
-            .collect();
-        let given =
-            creases_from_pairs(topology, &pairs).with_context(|| format!("{}", path.display()))?;
-        creases.iter_mut().zip(given).for_each(|(c, b)| *c |= b);
-    }
+    let creases = super::shared::build_creases(mesh, topology, &o.creases)?;
     Ok(c.with_creases(creases))
-}
-
-/// Reads a text file of `per_line` 0-based vertex indices per line ('#'
-/// starts a comment), naming the file and line of any error.
-pub(crate) fn read_index_file(
-    path: &Path,
-    per_line: usize,
-    vertex_count: usize,
-) -> Result<Vec<Vec<usize>>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    let mut out = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        let content = line.split('#').next().unwrap_or("");
-        let toks: Vec<&str> = content.split_whitespace().collect();
-        if toks.is_empty() {
-            continue;
-        }
-        if toks.len() != per_line {
-            anyhow::bail!(
-                "{}: line {}: expected {per_line} vertex {}, found {:?}",
-                path.display(),
-                n + 1,
-                if per_line == 1 { "index" } else { "indices" },
-                content.trim()
-            );
-        }
-        let mut row = Vec::with_capacity(per_line);
-        for t in toks {
-            let v: usize = t.parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "{}: line {}: expected a vertex index, found {t:?}",
-                    path.display(),
-                    n + 1
-                )
-            })?;
-            if v >= vertex_count {
-                anyhow::bail!(
-                    "{}: line {}: vertex index {v} is out of range (the mesh has {vertex_count} vertices)",
-                    path.display(),
-                    n + 1
-                );
-            }
-            row.push(v);
-        }
-        out.push(row);
-    }
-    Ok(out)
 }

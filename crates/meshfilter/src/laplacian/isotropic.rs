@@ -22,7 +22,7 @@
 //! refreshes every step (the paper's and Open3D's scheme), so that no weight
 //! array is written or read.
 
-use super::{par_fill, Smoother};
+use super::{par_fill, par_rows, Smoother};
 use crate::constraints::{neighbourhoods, Constraints, Neighbourhoods};
 use crate::error::Result;
 use crate::geometry::cotangent_weights;
@@ -252,29 +252,6 @@ enum WeightSource {
     Uniform,
     Stored,
     FujiwaraOfX,
-}
-
-/// Calls `f(v, row)` in parallel for every node of `graph`, with `row` the
-/// node's slice of `data` (aligned with the graph's targets).
-fn par_rows(graph: &Csr, data: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {
-    use rayon::prelude::*;
-    const BLOCK: usize = 2048;
-    let n = graph.node_count();
-    let offsets = graph.offsets();
-    let mut blocks = Vec::with_capacity(n.div_ceil(BLOCK));
-    let mut rest = data;
-    for b in 0..n.div_ceil(BLOCK) {
-        let len = offsets[((b + 1) * BLOCK).min(n)] - offsets[b * BLOCK];
-        let (head, tail) = std::mem::take(&mut rest).split_at_mut(len);
-        blocks.push(head);
-        rest = tail;
-    }
-    blocks.into_par_iter().enumerate().for_each(|(b, block)| {
-        let base = offsets[b * BLOCK];
-        for v in b * BLOCK..((b + 1) * BLOCK).min(n) {
-            f(v, &mut block[offsets[v] - base..offsets[v + 1] - base]);
-        }
-    });
 }
 
 impl Smoother for IsotropicLaplacian<'_> {

@@ -8,9 +8,12 @@
 //! that trait.
 
 pub mod isotropic;
+pub mod sphere;
 
 pub use isotropic::{EdgeCost, IsotropicLaplacian};
+pub use sphere::SphereLaplacian;
 
+use crate::graph::Csr;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -28,6 +31,14 @@ pub trait Smoother: Sync {
     /// between steps.
     fn is_nonlinear(&self) -> bool {
         false
+    }
+
+    /// True when the step is affine in the signal, `step(x, λ) = x + λ L x`,
+    /// so that polynomials in L (the Chebyshev form of the windowed-sinc
+    /// filter) can be evaluated with it. False for non-linear operators and
+    /// for the sphere, where a step is a rotation.
+    fn has_linear_polynomials(&self) -> bool {
+        !self.is_nonlinear()
     }
 
     /// Recomputes the weights from the current signal (non-linear operators;
@@ -51,4 +62,26 @@ pub(crate) fn par_fill(out: &mut [DVec3], f: impl Fn(usize) -> DVec3 + Sync) {
         .enumerate()
         .with_min_len(2048)
         .for_each(|(i, o)| *o = f(i));
+}
+
+/// Calls `f(v, row)` in parallel for every node of `graph`, with `row` the
+/// node's slice of `data` (aligned with the graph's targets).
+pub(crate) fn par_rows(graph: &Csr, data: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {
+    const BLOCK: usize = 2048;
+    let n = graph.node_count();
+    let offsets = graph.offsets();
+    let mut blocks = Vec::with_capacity(n.div_ceil(BLOCK));
+    let mut rest = data;
+    for b in 0..n.div_ceil(BLOCK) {
+        let len = offsets[((b + 1) * BLOCK).min(n)] - offsets[b * BLOCK];
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(len);
+        blocks.push(head);
+        rest = tail;
+    }
+    blocks.into_par_iter().enumerate().for_each(|(b, block)| {
+        let base = offsets[b * BLOCK];
+        for v in b * BLOCK..((b + 1) * BLOCK).min(n) {
+            f(v, &mut block[offsets[v] - base..offsets[v + 1] - base]);
+        }
+    });
 }

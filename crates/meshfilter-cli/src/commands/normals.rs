@@ -1,0 +1,56 @@
+//! `meshfilter normals`: face-normal filtering on the unit sphere.
+
+use super::shared::{angular_change, build_creases, normal_filter, sphere_operator};
+use crate::args::NormalsArgs;
+use crate::ui::{usage, Timings, Ui};
+use anyhow::Result;
+use meshfilter::geometry::face_normals;
+use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::Topology;
+use meshfilter_io::Format;
+
+pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
+    let mut t = Timings::new(ui);
+    let filter = normal_filter(&a.normals)?;
+    let format = match a.out.output_format.as_deref() {
+        Some(f) => crate::ui::parse_format(Some(f))?,
+        None => Format::from_path(&a.output),
+    };
+    if format != Some(Format::Ply) {
+        return Err(usage(format!(
+            "{}: face normals are written as PLY per-face properties nx ny nz: give a .ply output",
+            a.output.display()
+        )));
+    }
+    let (file, mut options) =
+        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
+    t.mark("load");
+    let mesh = file.mesh;
+    let topology = Topology::new(&mesh);
+    t.mark("topology");
+    let creases = build_creases(&mesh, &topology, &a.creases)?;
+    let mut op = sphere_operator(&mesh, &topology, &a.normals, creases)?;
+    t.mark("operator");
+    let before = face_normals(&mesh);
+    let mut n = before.clone();
+    let bar = ui.progress(filter.step_count() as u64, "filtering normals");
+    apply_filter(&mut op, &mut n, &filter, LoopOptions::default(), &mut |k| {
+        bar.set_position(k as u64)
+    })?;
+    bar.finish_and_clear();
+    t.mark("steps");
+    options.format = Some(Format::Ply);
+    options.face_normals = Some(&n);
+    crate::ui::save(&a.output, &mesh, &options)?;
+    t.mark("write");
+    let (mean, max) = angular_change(&before, &n);
+    if !ui.quiet {
+        println!(
+            "filtered {} face normals ({} steps): mean angular change {mean:.4}°, largest {max:.4}°",
+            n.len(),
+            filter.step_count()
+        );
+    }
+    t.report();
+    Ok(())
+}

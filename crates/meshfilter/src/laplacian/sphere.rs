@@ -1,0 +1,757 @@
+//! Face-normal filtering on the unit sphere (paper §8–§9, Fig. 7).
+//!
+//! Face normals are a signal on the dual graph. The sphere Laplacian step
+//! rotates each normal towards the weighted mean of its neighbours:
+//!
+//! ```text
+//! m_i = Σ_j w_ij n_j,   n_i ← R(λ n_i × m_i) n_i        (eq. 17, §9)
+//! ```
+//!
+//! Because ω = λ n_i × m_i is orthogonal to n_i, the rotation has the closed
+//! form `n_i ← c n_i + λ t_i` with `t_i = m_i − (m_i·n_i) n_i` (the tangent
+//! part of the mean) and `c = √(1 − λ²‖t_i‖²)`: unit length by construction,
+//! no matrix needed. It needs `|λ|·‖t_i‖ ≤ 1`, always true for |λ| ≤ 1
+//! because `‖m_i‖ ≤ 1`; for larger |λ| the rotation is **clamped to 90°**
+//! (`n_i ← sign(λ) t_i/‖t_i‖`), so every step is a rotation and never NaN.
+//! The result is renormalised to remove rounding drift.
+//!
+//! * **Degenerate faces** have normal exactly 0 (eq. 21). They take no part
+//!   in their neighbours' means (the weights are renormalised over non-zero
+//!   neighbours), and a zero normal is filled with its neighbours' mean
+//!   direction when that mean is non-zero.
+//! * **Fixed faces** keep their normals bit-for-bit.
+//! * **Creases** are cut out of the neighbourhoods, so normals do not diffuse
+//!   across them.
+//!
+//! Weights (dual-graph edge costs, normalised per face): uniform (the
+//! paper's), face area `A_j`, or bilateral (Zheng et al. 2011)
+//! `A_j · exp(−‖c_i − c_j‖²/2σ_c²) · exp(−‖n_i − n_j‖²/2σ_s²)`, non-linear:
+//! recomputed from the current normals. Neighbourhoods: faces sharing an
+//! edge (the dual graph) or faces sharing a vertex (a ring), in both cases
+//! without crossing a crease.
+
+use super::Smoother;
+use crate::error::{invalid, Error, Result};
+use crate::geometry::{face_areas, face_centroids, face_normals, normalize_or_zero};
+use crate::graph::Csr;
+use crate::mesh::Mesh;
+use crate::topology::Topology;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Default σ_s of the bilateral weights (Zheng et al. 2011).
+pub const DEFAULT_SIGMA_S: f64 = 0.35;
+
+/// Dual-graph edge costs of the sphere Laplacian.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum NormalWeights {
+    /// `w_ij = 1/|i*|` (the paper's).
+    #[default]
+    Uniform,
+    /// `w_ij ∝ A_j`, the neighbour's area.
+    Area,
+    /// `w_ij ∝ A_j exp(−‖c_i − c_j‖²/2σ_c²) exp(−‖n_i − n_j‖²/2σ_s²)`,
+    /// recomputed from the current normals (non-linear). `sigma_c: None`
+    /// means the mean distance between centroids of edge-adjacent faces.
+    Bilateral {
+        /// Spatial scale (in mesh units), or `None` for the default.
+        sigma_c: Option<f64>,
+        /// Range scale (on normal differences).
+        sigma_s: f64,
+    },
+}
+
+/// Which faces are neighbours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FaceNeighbours {
+    /// Faces sharing an edge: the paper's dual graph.
+    #[default]
+    Edge,
+    /// Faces sharing a vertex, reached around it without crossing a crease.
+    Vertex,
+}
+
+/// Constraints of normal filtering.
+#[derive(Debug, Clone, Default)]
+pub struct FaceConstraints {
+    /// Faces whose normals must not change (by face index); may be empty.
+    pub fixed: Vec<bool>,
+    /// Crease edges (by edge id), cut out of the neighbourhoods; may be empty.
+    pub creases: Vec<bool>,
+}
+
+impl FaceConstraints {
+    /// No constraints.
+    pub fn none() -> Self {
+        Self::default()
+    }
+
+    /// Fixes the listed faces.
+    ///
+    /// # Errors
+    /// [`Error::IndexOutOfRange`] for an index `>= face_count`.
+    pub fn with_fixed(mut self, face_count: usize, faces: &[usize]) -> Result<Self> {
+        if self.fixed.is_empty() {
+            self.fixed = vec![false; face_count];
+        }
+        for &f in faces {
+            if f >= face_count {
+                return Err(Error::IndexOutOfRange {
+                    what: "fixed face",
+                    index: f,
+                    count: face_count,
+                });
+            }
+            self.fixed[f] = true;
+        }
+        Ok(self)
+    }
+
+    /// Fixes every face that touches a boundary edge.
+    pub fn with_boundary_fixed(mut self, topology: &Topology) -> Self {
+        let boundary = topology.boundary_faces();
+        if self.fixed.is_empty() {
+            self.fixed = boundary.to_vec();
+        } else {
+            self.fixed
+                .iter_mut()
+                .zip(boundary)
+                .for_each(|(f, &b)| *f |= b);
+        }
+        self
+    }
+
+    /// Sets the crease-edge mask.
+    pub fn with_creases(mut self, creases: Vec<bool>) -> Self {
+        self.creases = creases;
+        self
+    }
+}
+
+/// The Laplacian of face normals on the unit sphere.
+#[derive(Debug, Clone)]
+pub struct SphereLaplacian {
+    graph: Csr,
+    fixed: Vec<bool>,
+    weights: NormalWeights,
+    areas: Vec<f64>,
+    /// Bilateral only: `A_j exp(−‖c_i − c_j‖²/2σ_c²)` per entry.
+    spatial: Vec<f64>,
+    /// Current per-entry costs (area or bilateral); empty for uniform.
+    costs: Vec<f64>,
+    sigma_c: f64,
+}
+
+impl SphereLaplacian {
+    /// Builds the operator for `mesh`'s faces. Bilateral weights start from
+    /// the mesh's own face normals (the loop refreshes them from the current
+    /// normals before every step).
+    ///
+    /// # Errors
+    /// [`Error::SizeMismatch`] when a mask does not match the mesh;
+    /// [`Error::InvalidParameter`] for a σ that is not positive and finite.
+    ///
+    /// # Examples
+    /// ```
+    /// use meshfilter::{shapes, Topology, geometry};
+    /// use meshfilter::filter::Filter;
+    /// use meshfilter::laplacian::sphere::{SphereLaplacian, NormalWeights, FaceNeighbours, FaceConstraints};
+    /// use meshfilter::smooth::{apply_filter, LoopOptions};
+    /// let mesh = shapes::icosphere(2);
+    /// let topology = Topology::new(&mesh);
+    /// let mut op = SphereLaplacian::new(&mesh, &topology, NormalWeights::Uniform,
+    ///     FaceNeighbours::Edge, &FaceConstraints::none())?;
+    /// let mut n = geometry::face_normals(&mesh);
+    /// apply_filter(&mut op, &mut n, &Filter::laplacian(0.5, 4)?, LoopOptions::default(), &mut |_| {})?;
+    /// assert!(n.iter().all(|v| (v.length() - 1.0).abs() < 1e-12));
+    /// # Ok::<(), meshfilter::Error>(())
+    /// ```
+    pub fn new(
+        mesh: &Mesh,
+        topology: &Topology,
+        weights: NormalWeights,
+        neighbours: FaceNeighbours,
+        constraints: &FaceConstraints,
+    ) -> Result<Self> {
+        let nf = mesh.face_count();
+        check_mask("fixed-face mask", &constraints.fixed, nf)?;
+        check_mask(
+            "crease-edge mask",
+            &constraints.creases,
+            topology.edges().len(),
+        )?;
+        let cut = |e: usize| constraints.creases.get(e).copied().unwrap_or(false);
+        let graph = neighbourhood_graph(topology, neighbours, &cut);
+        let fixed = if constraints.fixed.is_empty() {
+            vec![false; nf]
+        } else {
+            constraints.fixed.clone()
+        };
+        let mut op = Self {
+            graph,
+            fixed,
+            weights,
+            areas: Vec::new(),
+            spatial: Vec::new(),
+            costs: Vec::new(),
+            sigma_c: 0.0,
+        };
+        match weights {
+            NormalWeights::Uniform => {}
+            NormalWeights::Area => {
+                op.areas = face_areas(mesh);
+                op.costs = op.entry_map(|_, j| op.areas[j]);
+            }
+            NormalWeights::Bilateral { sigma_c, sigma_s } => {
+                if !(sigma_s > 0.0 && sigma_s.is_finite()) {
+                    return Err(invalid(
+                        "sigma_s",
+                        format!("must be positive and finite, got {sigma_s}"),
+                    ));
+                }
+                let centroids = face_centroids(mesh);
+                let sigma_c = match sigma_c {
+                    Some(s) if s > 0.0 && s.is_finite() => s,
+                    Some(s) => {
+                        return Err(invalid(
+                            "sigma_c",
+                            format!("must be positive and finite, got {s}"),
+                        ))
+                    }
+                    None => mean_adjacent_centroid_distance(topology, &centroids),
+                };
+                op.sigma_c = sigma_c;
+                let areas = face_areas(mesh);
+                let two_s2 = 2.0 * sigma_c * sigma_c;
+                op.spatial = op.entry_map(|i, j| {
+                    let d2 = (centroids[i] - centroids[j]).length_squared();
+                    // σ_c = 0 (all centroids coincide): the spatial term is 1.
+                    areas[j]
+                        * if two_s2 > 0.0 {
+                            (-d2 / two_s2).exp()
+                        } else {
+                            1.0
+                        }
+                });
+                op.refresh(&face_normals(mesh));
+            }
+        }
+        Ok(op)
+    }
+
+    /// The face neighbourhoods (after cutting creases).
+    pub fn graph(&self) -> &Csr {
+        &self.graph
+    }
+
+    /// Faces whose normals do not change.
+    pub fn fixed(&self) -> &[bool] {
+        &self.fixed
+    }
+
+    /// The spatial σ_c in use (bilateral weights; 0 otherwise).
+    pub fn sigma_c(&self) -> f64 {
+        self.sigma_c
+    }
+
+    /// `f(i, j)` for every entry `(i, j)` of the graph, in parallel.
+    fn entry_map(&self, f: impl Fn(usize, usize) -> f64 + Sync) -> Vec<f64> {
+        let g = &self.graph;
+        let mut out = vec![0.0; g.nnz()];
+        super::par_rows(g, &mut out, |i, row| {
+            for (o, &j) in row.iter_mut().zip(g.row(i)) {
+                *o = f(i, j as usize);
+            }
+        });
+        out
+    }
+
+    /// The rotated normal of face `i` for one step of size `lambda`.
+    #[inline]
+    fn step_at(&self, n: &[DVec3], i: usize, lambda: f64) -> DVec3 {
+        let ni = n[i];
+        if self.fixed[i] {
+            return ni;
+        }
+        let range = self.graph.row_range(i);
+        let targets = &self.graph.targets()[range.clone()];
+        let (mut m, mut total) = (DVec3::ZERO, 0.0);
+        for (k, &j) in targets.iter().enumerate() {
+            let nj = n[j as usize];
+            if nj != DVec3::ZERO {
+                let w = if self.costs.is_empty() {
+                    1.0
+                } else {
+                    self.costs[range.start + k]
+                };
+                m += w * nj;
+                total += w;
+            }
+        }
+        let m = if total > 0.0 && total.is_finite() {
+            m / total
+        } else {
+            DVec3::ZERO
+        };
+        if ni == DVec3::ZERO {
+            // A degenerate face takes its neighbours' mean direction.
+            return normalize_or_zero(m);
+        }
+        rotate_towards(ni, m, lambda)
+    }
+}
+
+/// One sphere step for a unit normal `n` towards the mean `m`: the closed
+/// form of `R(λ n × m) n`, clamped to a quarter turn when `|λ|‖t‖ > 1`.
+#[inline]
+pub fn rotate_towards(n: DVec3, m: DVec3, lambda: f64) -> DVec3 {
+    let t = m - m.dot(n) * n;
+    let s2 = lambda * lambda * t.length_squared();
+    let out = if s2 < 1.0 {
+        (1.0 - s2).sqrt() * n + lambda * t
+    } else {
+        lambda.signum() * t
+    };
+    let len = out.length();
+    if len > 0.0 && len.is_finite() {
+        out / len
+    } else {
+        n
+    }
+}
+
+impl Smoother for SphereLaplacian {
+    fn node_count(&self) -> usize {
+        self.fixed.len()
+    }
+
+    fn step(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
+        super::par_fill(out, |i| self.step_at(x, i, lambda));
+    }
+
+    fn is_nonlinear(&self) -> bool {
+        matches!(self.weights, NormalWeights::Bilateral { .. })
+    }
+
+    fn has_linear_polynomials(&self) -> bool {
+        false
+    }
+
+    fn refresh(&mut self, x: &[DVec3]) {
+        if let NormalWeights::Bilateral { sigma_s, .. } = self.weights {
+            // Range term from the current normals, times the fixed spatial term.
+            let two_s2 = 2.0 * sigma_s * sigma_s;
+            let g = &self.graph;
+            let mut costs = std::mem::take(&mut self.costs);
+            costs.resize(g.nnz(), 0.0);
+            super::par_rows(g, &mut costs, |i, row| {
+                let spatial = &self.spatial[g.row_range(i)];
+                for ((o, &j), &s) in row.iter_mut().zip(g.row(i)).zip(spatial) {
+                    *o = s * (-(x[i] - x[j as usize]).length_squared() / two_s2).exp();
+                }
+            });
+            self.costs = costs;
+        }
+    }
+}
+
+fn check_mask(what: &'static str, mask: &[bool], expected: usize) -> Result<()> {
+    if !mask.is_empty() && mask.len() != expected {
+        return Err(Error::SizeMismatch {
+            what,
+            found: mask.len(),
+            expected,
+        });
+    }
+    Ok(())
+}
+
+/// Mean distance between the centroids of faces that share a regular edge
+/// (0 when there is no such pair): the default σ_c of the bilateral weights.
+pub fn mean_adjacent_centroid_distance(topology: &Topology, centroids: &[DVec3]) -> f64 {
+    let dual = topology.dual_graph();
+    let (sum, count) = (0..dual.node_count())
+        .into_par_iter()
+        .map(|i| {
+            dual.row(i).iter().fold((0.0, 0usize), |(s, c), &j| {
+                (s + (centroids[i] - centroids[j as usize]).length(), c + 1)
+            })
+        })
+        .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    if count == 0 {
+        0.0
+    } else {
+        sum / count as f64
+    }
+}
+
+/// The face neighbourhoods: the dual graph without crease edges, or the
+/// vertex rings split into fans at creases.
+fn neighbourhood_graph(
+    topology: &Topology,
+    neighbours: FaceNeighbours,
+    cut: &(dyn Fn(usize) -> bool + Sync),
+) -> Csr {
+    match neighbours {
+        FaceNeighbours::Edge => topology.dual_graph_without(cut).0,
+        FaceNeighbours::Vertex => vertex_ring_graph(topology, cut),
+    }
+}
+
+/// Faces sharing a vertex with face i, where at each vertex only the faces
+/// of i's fan count: the faces reached around the vertex through regular,
+/// uncut edges (a crease, a boundary or a non-manifold junction separates
+/// fans).
+fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) -> Csr {
+    let vf = topology.vertex_faces();
+    let stars = topology.stars();
+    let star_edges = topology.star_edges();
+    let edge_faces = topology.edge_faces();
+    // Fan label of every (vertex, face) entry, aligned with vf's targets.
+    let mut fan = vec![0u32; vf.nnz()];
+    let offsets = vf.offsets();
+    let labels: Vec<Vec<u32>> = (0..vf.node_count())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|v| {
+            let faces = vf.row(v);
+            let mut parent: Vec<u32> = (0..faces.len() as u32).collect();
+            fn find(p: &mut [u32], mut x: u32) -> u32 {
+                while p[x as usize] != x {
+                    p[x as usize] = p[p[x as usize] as usize];
+                    x = p[x as usize];
+                }
+                x
+            }
+            for k in stars.row_range(v) {
+                let e = star_edges[k] as usize;
+                let fs = edge_faces.row(e);
+                if fs.len() != 2 || cut(e) {
+                    continue;
+                }
+                let a = faces.binary_search(&fs[0]).ok();
+                let b = faces.binary_search(&fs[1]).ok();
+                if let (Some(a), Some(b)) = (a, b) {
+                    let (ra, rb) = (find(&mut parent, a as u32), find(&mut parent, b as u32));
+                    parent[ra.max(rb) as usize] = ra.min(rb);
+                }
+            }
+            (0..faces.len() as u32)
+                .map(|k| find(&mut parent, k))
+                .collect()
+        })
+        .collect();
+    for (v, l) in labels.into_iter().enumerate() {
+        fan[offsets[v]..offsets[v + 1]].copy_from_slice(&l);
+    }
+    let rows: Vec<Vec<u32>> = (0..topology.face_count())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            let mut out = Vec::new();
+            for &v in topology.face_vertices(i) {
+                let v = v as usize;
+                let faces = vf.row(v);
+                let Ok(pos) = faces.binary_search(&(i as u32)) else {
+                    continue;
+                };
+                let label = fan[offsets[v] + pos];
+                for (k, &g) in faces.iter().enumerate() {
+                    if g as usize != i && fan[offsets[v] + k] == label {
+                        out.push(g);
+                    }
+                }
+            }
+            out.sort_unstable();
+            out.dedup();
+            out
+        })
+        .collect();
+    let mut offs = Vec::with_capacity(rows.len() + 1);
+    offs.push(0);
+    let mut targets = Vec::new();
+    for r in rows {
+        targets.extend_from_slice(&r);
+        offs.push(targets.len());
+    }
+    Csr::from_parts(offs, targets)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::creases_by_angle;
+    use crate::filter::Filter;
+    use crate::shapes;
+    use crate::smooth::{apply_filter, LoopOptions};
+
+    fn schedules() -> Vec<Filter> {
+        vec![
+            Filter::laplacian(0.5, 10).unwrap(),
+            Filter::laplacian(1.0, 7).unwrap(),
+            Filter::taubin(0.6307, -0.6732, 10).unwrap(),
+            Filter::list(vec![1.5, -2.0, 0.3]).unwrap(),
+        ]
+    }
+
+    fn all_weights() -> Vec<NormalWeights> {
+        vec![
+            NormalWeights::Uniform,
+            NormalWeights::Area,
+            NormalWeights::Bilateral {
+                sigma_c: None,
+                sigma_s: DEFAULT_SIGMA_S,
+            },
+        ]
+    }
+
+    fn filter(op: &mut SphereLaplacian, n: &[DVec3], f: &Filter) -> Vec<DVec3> {
+        let mut x = n.to_vec();
+        apply_filter(op, &mut x, f, LoopOptions::default(), &mut |_| {}).unwrap();
+        x
+    }
+
+    fn uniform_op(mesh: &Mesh, t: &Topology) -> SphereLaplacian {
+        SphereLaplacian::new(
+            mesh,
+            t,
+            NormalWeights::Uniform,
+            FaceNeighbours::Edge,
+            &FaceConstraints::none(),
+        )
+        .unwrap()
+    }
+
+    /// Deterministic pseudo-random numbers in [−1, 1).
+    fn noise(k: usize) -> f64 {
+        let mut z = (k as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    fn perturbed(normals: &[DVec3], amount: f64) -> Vec<DVec3> {
+        normals
+            .iter()
+            .enumerate()
+            .map(|(i, n)| {
+                let d = DVec3::new(noise(3 * i), noise(3 * i + 1), noise(3 * i + 2));
+                (*n + amount * d).normalize()
+            })
+            .collect()
+    }
+
+    fn mean_angle_deg(a: &[DVec3], b: &[DVec3]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| p.dot(*q).clamp(-1.0, 1.0).acos().to_degrees())
+            .sum::<f64>()
+            / a.len() as f64
+    }
+
+    #[test]
+    fn constant_field_is_unchanged_by_any_schedule() {
+        let mesh = shapes::grid(7, 6);
+        let t = Topology::new(&mesh);
+        let n = face_normals(&mesh);
+        for w in all_weights() {
+            for nb in [FaceNeighbours::Edge, FaceNeighbours::Vertex] {
+                let mut op =
+                    SphereLaplacian::new(&mesh, &t, w, nb, &FaceConstraints::none()).unwrap();
+                for f in schedules() {
+                    let out = filter(&mut op, &n, &f);
+                    for (a, b) in out.iter().zip(&n) {
+                        assert!((*a - *b).length() < 1e-15, "{w:?} {nb:?} {f:?}: {a:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn antipodal_neighbours_and_zero_normals_give_no_nan() {
+        // Two coplanar triangles with opposite orientation: antipodal normals.
+        let p = vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::Y,
+            -DVec3::Y,
+            DVec3::new(0.5, 0.0, 0.0),
+        ];
+        let mesh = Mesh::from_faces(p, &[[0u32, 1, 2], [0, 1, 3]]).unwrap();
+        let t = Topology::new(&mesh);
+        let n = face_normals(&mesh);
+        assert!((n[0] + n[1]).length() < 1e-15);
+        for w in all_weights() {
+            let mut op =
+                SphereLaplacian::new(&mesh, &t, w, FaceNeighbours::Edge, &FaceConstraints::none())
+                    .unwrap();
+            for f in schedules() {
+                let out = filter(&mut op, &n, &f);
+                assert!(
+                    out.iter()
+                        .all(|v| v.is_finite() && (v.length() - 1.0).abs() < 1e-12),
+                    "{w:?} {f:?}: {out:?}"
+                );
+            }
+        }
+        // A degenerate face (normal exactly 0) is filled from its neighbours
+        // and does not disturb them.
+        let mesh = shapes::grid(4, 4);
+        let mut p = mesh.positions().to_vec();
+        p[5] = p[4]; // collapses the faces on edge 4–5 to zero area
+        let mesh = mesh.with_positions(p).unwrap();
+        let t = Topology::new(&mesh);
+        let n = face_normals(&mesh);
+        let zero: Vec<usize> = (0..n.len()).filter(|&i| n[i] == DVec3::ZERO).collect();
+        assert!(!zero.is_empty());
+        let mut op = uniform_op(&mesh, &t);
+        let out = filter(&mut op, &n, &Filter::laplacian(0.5, 1).unwrap());
+        for &i in &zero {
+            assert!(
+                (out[i] - DVec3::Z).length() < 1e-12,
+                "face {i}: {:?}",
+                out[i]
+            );
+        }
+        for i in (0..n.len()).filter(|i| !zero.contains(i)) {
+            assert!((out[i] - n[i]).length() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn cube_with_creases_cut_keeps_its_normals_exactly() {
+        for mesh in [shapes::cube(), triangulated(&shapes::cube())] {
+            let t = Topology::new(&mesh);
+            let creases = creases_by_angle(&mesh, &t, 45.0).unwrap();
+            assert_eq!(creases.iter().filter(|&&c| c).count(), 12);
+            let c = FaceConstraints::none().with_creases(creases);
+            let n = face_normals(&mesh);
+            for w in all_weights() {
+                for nb in [FaceNeighbours::Edge, FaceNeighbours::Vertex] {
+                    let mut op = SphereLaplacian::new(&mesh, &t, w, nb, &c).unwrap();
+                    for f in [
+                        Filter::laplacian(0.5, 100).unwrap(),
+                        Filter::taubin(0.6307, -0.6732, 100).unwrap(),
+                    ] {
+                        assert_eq!(filter(&mut op, &n, &f), n, "{w:?} {nb:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    fn triangulated(m: &Mesh) -> Mesh {
+        let faces: Vec<[u32; 3]> = m
+            .faces()
+            .flat_map(|f| (1..f.len() - 1).map(move |k| [f[0], f[k], f[k + 1]]))
+            .collect();
+        Mesh::from_faces(m.positions().to_vec(), &faces).unwrap()
+    }
+
+    #[test]
+    fn noisy_sphere_normals_approach_the_truth_and_fixed_faces_stay() {
+        let mesh = shapes::icosphere(4);
+        let t = Topology::new(&mesh);
+        let truth = face_normals(&mesh);
+        let noisy = perturbed(&truth, 0.15);
+        let mut errors = vec![mean_angle_deg(&noisy, &truth)];
+        let op = uniform_op(&mesh, &t);
+        let mut x = noisy.clone();
+        let mut next = vec![DVec3::ZERO; x.len()];
+        for _ in 0..10 {
+            op.step(&x, 0.5, &mut next);
+            std::mem::swap(&mut x, &mut next);
+            errors.push(mean_angle_deg(&x, &truth));
+        }
+        assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
+        assert!(errors[10] < 0.5 * errors[0], "{errors:?}");
+        // Fixed faces: bit-for-bit.
+        let fixed: Vec<usize> = (0..truth.len()).step_by(7).collect();
+        let c = FaceConstraints::none()
+            .with_fixed(truth.len(), &fixed)
+            .unwrap();
+        for w in all_weights() {
+            let mut op = SphereLaplacian::new(&mesh, &t, w, FaceNeighbours::Vertex, &c).unwrap();
+            let out = filter(&mut op, &noisy, &Filter::taubin(0.5, -0.53, 20).unwrap());
+            for &f in &fixed {
+                assert_eq!(
+                    out[f].to_array().map(f64::to_bits),
+                    noisy[f].to_array().map(f64::to_bits)
+                );
+            }
+            assert_ne!(out[1], noisy[1]);
+        }
+    }
+
+    #[test]
+    fn small_rotations_agree_with_euclidean_step_and_normalisation() {
+        let mesh = shapes::icosphere(3);
+        let t = Topology::new(&mesh);
+        let n = perturbed(&face_normals(&mesh), 0.02);
+        let op = uniform_op(&mesh, &t);
+        for lambda in [0.05, 0.2, 0.5, -0.3] {
+            let mut out = vec![DVec3::ZERO; n.len()];
+            op.step(&n, lambda, &mut out);
+            for i in 0..n.len() {
+                let row = op.graph().row(i);
+                let m = row.iter().map(|&j| n[j as usize]).sum::<DVec3>() / row.len() as f64;
+                let euclid = (n[i] + lambda * (m - n[i])).normalize();
+                // Both step along t = m − (m·n)n; they differ at second order
+                // in λ: by ≤ λ²‖t‖(δ + ‖t‖²), δ = 1 − m·n (≈ ‖t‖²/2 for a
+                // smooth field).
+                let tt = m - m.dot(n[i]) * n[i];
+                let delta = 1.0 - m.dot(n[i]);
+                let bound = 1.5 * lambda * lambda * tt.length() * (delta + tt.length_squared());
+                assert!(
+                    (out[i] - euclid).length() <= bound + 1e-15,
+                    "λ {lambda}, face {i}: {:e} > {bound:e}",
+                    (out[i] - euclid).length()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn rejects_bad_sigmas_and_masks() {
+        let mesh = shapes::grid(3, 3);
+        let t = Topology::new(&mesh);
+        let c = FaceConstraints::none();
+        for (sc, ss) in [
+            (Some(-1.0), 0.35),
+            (None, 0.0),
+            (None, f64::NAN),
+            (Some(f64::INFINITY), 0.3),
+        ] {
+            let w = NormalWeights::Bilateral {
+                sigma_c: sc,
+                sigma_s: ss,
+            };
+            assert!(SphereLaplacian::new(&mesh, &t, w, FaceNeighbours::Edge, &c).is_err());
+        }
+        let bad = FaceConstraints {
+            fixed: vec![false; 3],
+            creases: Vec::new(),
+        };
+        assert!(SphereLaplacian::new(
+            &mesh,
+            &t,
+            NormalWeights::Uniform,
+            FaceNeighbours::Edge,
+            &bad
+        )
+        .is_err());
+        assert!(FaceConstraints::none().with_fixed(8, &[8]).is_err());
+    }
+
+    #[test]
+    fn windowed_sinc_is_rejected_on_the_sphere() {
+        let mesh = shapes::icosphere(1);
+        let t = Topology::new(&mesh);
+        let mut op = uniform_op(&mesh, &t);
+        let mut n = face_normals(&mesh);
+        let f = Filter::windowed_sinc(0.1, 10, crate::filter::Window::Nuttall).unwrap();
+        assert!(apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {}).is_err());
+    }
+}
