@@ -105,6 +105,46 @@ neighbours' mean direction.",
         after_help = "Examples:\n  meshfilter normals noisy.obj -o normals.ply                      # 4 steps, lambda 0.5\n  meshfilter normals part.obj -o n.ply --crease-angle 40 --normal-steps 20\n  meshfilter normals scan.ply -o n.ply --normal-weights bilateral --normal-steps 20 --fix-faces boundary"
     )]
     Normals(NormalsArgs),
+    /// Denoise with the paper's two-phase algorithm: filter face normals, then integrate them.
+    #[command(
+        long_about = "Denoise a mesh with the algorithm of Taubin's 'Linear Anisotropic Mesh \
+Filtering' (sections 7 and 10, Fig. 1): (1) filter the face normals on the unit sphere (as \
+`meshfilter normals`); (2) build the linear anisotropic Laplacian W_ij = C_ij / c_i, \
+C_ij = sum over the faces f on edge ij of n_f n_f^T, once from the filtered normals, and \
+filter the vertex positions with it. Phase 2 is descent on psi(X) = sum over faces and their \
+edges (n_f . (x_i - x_j))^2: vertices move only along their faces' normals, so the mesh \
+neither shrinks nor drifts tangentially.\n\n\
+--integrate solve minimises psi exactly (conjugate gradients) instead of taking \
+--vertex-steps steps, with a fidelity term epsilon * sum |x_i - x_i^0|^2 when nothing is \
+fixed; the iterations and the integrability residual psi/|X - mean|^2 are printed.\n\n\
+On an open mesh boundary faces and boundary vertices are fixed (--boundary free releases \
+them). --preset fig1 is the paper's Fig. 1: 4 normal steps and 10 vertex steps, all with \
+lambda = 0.5, uniform weights, boundary fixed; it is also the default.",
+        after_help = "Examples:\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral --normal-steps 20 --vertex-steps 10\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve"
+    )]
+    Denoise(DenoiseArgs),
+    /// Compare a result with a ground truth (same vertices and faces): normal error, distances, drift.
+    #[command(
+        long_about = "Compare a filtered mesh with its ground truth; both must have the same \
+vertex and face counts (they are matched by index). Reported: mean_angle_deg (mean angle \
+between matching face normals, degrees, unweighted), ev (E_v of Sun et al. 2007: \
+sqrt(sum A_i d_i^2 / sum A_i), d_i the exact distance from result vertex i to the truth surface, \
+A_i the area of the result's faces around i), ev_rel (ev / the truth's mean edge length), \
+mean_dist (plain mean of d_i), hausdorff (symmetric, vertex to surface), volume_change \
+(V_result / V_truth - 1, closed meshes only, else null) and tangential_rms (RMS of the part of \
+x_i - t_i tangent to the truth surface at the closest point).",
+        after_help = "Examples:\n  meshfilter compare clean.obj Original.obj\n  meshfilter compare clean.obj Original.obj --json | jq .mean_angle_deg"
+    )]
+    Compare(CompareArgs),
+    /// Add Gaussian noise to vertex positions (deterministic with --seed).
+    #[command(
+        long_about = "Add Gaussian noise of standard deviation SIGMA x the mean edge length to the \
+vertex positions, along the vertex normals (--direction normal, the default) or in random \
+directions (each coordinate, --direction random). --impulsive FRACTION moves only that fraction \
+of the vertices. The same --seed gives the same result.",
+        after_help = "Examples:\n  meshfilter noise bunny.obj -o noisy.obj --sigma 0.3\n  meshfilter noise part.obj -o noisy.obj --sigma 0.5 --impulsive 0.1 --seed 7"
+    )]
+    Noise(NoiseArgs),
 }
 
 /// Edge weights of the isotropic Laplacian.
@@ -326,6 +366,139 @@ pub struct NormalsArgs {
     pub normals: NormalOptions,
     #[command(flatten)]
     pub creases: CreaseOptions,
+    #[command(flatten)]
+    pub input_format: InputFormat,
+    #[command(flatten)]
+    pub out: OutputOptions,
+}
+
+/// Boundary handling of `denoise`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DenoiseBoundaryArg {
+    /// Boundary faces keep their normals and boundary vertices do not move.
+    Fixed,
+    /// Boundary faces and vertices are filtered like the others.
+    Free,
+}
+
+/// Phase-2 integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum IntegrateArg {
+    /// --vertex-steps steps of the anisotropic Laplacian (the paper).
+    Steps,
+    /// Minimise psi exactly (conjugate gradients).
+    Solve,
+}
+
+/// Presets of `denoise`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresetArg {
+    /// The paper's Fig. 1: 4 normal steps, 10 vertex steps, lambda 0.5, boundary fixed.
+    Fig1,
+}
+
+/// `meshfilter denoise`.
+#[derive(Debug, Args)]
+pub struct DenoiseArgs {
+    /// The noisy mesh.
+    pub input: PathBuf,
+    /// Where to write the result.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Start from a preset (explicit flags still apply on top of it).
+    #[arg(long, value_enum)]
+    pub preset: Option<PresetArg>,
+    #[command(flatten)]
+    pub normals: NormalOptions,
+    /// Filter of the vertex positions (phase 2).
+    #[arg(long = "vertex-filter", value_enum, default_value_t = NormalFilterArg::Laplacian)]
+    pub vertex_filter: NormalFilterArg,
+    /// Number of single vertex steps.
+    #[arg(
+        long = "vertex-steps",
+        default_value_t = 10,
+        allow_hyphen_values = true
+    )]
+    pub vertex_steps: usize,
+    /// Step size lambda of the vertex filter.
+    #[arg(
+        long = "vertex-lambda",
+        default_value_t = 0.5,
+        allow_hyphen_values = true
+    )]
+    pub vertex_lambda: f64,
+    /// Taubin's mu for the vertex filter [default: from a pass band of 0.1].
+    #[arg(long = "vertex-mu", allow_hyphen_values = true)]
+    pub vertex_mu: Option<f64>,
+    /// Comma-separated step sizes for --vertex-filter list.
+    #[arg(
+        long = "vertex-lambdas",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "L1,L2,..."
+    )]
+    pub vertex_lambdas: Option<Vec<f64>>,
+    /// File of vertex indices (0-based, one per line) that must not move.
+    #[arg(long, value_name = "FILE")]
+    pub fix: Option<PathBuf>,
+    /// Boundary handling on open meshes.
+    #[arg(long, value_enum, default_value_t = DenoiseBoundaryArg::Fixed)]
+    pub boundary: DenoiseBoundaryArg,
+    #[command(flatten)]
+    pub creases: CreaseOptions,
+    /// Phase-2 integration.
+    #[arg(long, value_enum, default_value_t = IntegrateArg::Steps)]
+    pub integrate: IntegrateArg,
+    /// Fidelity epsilon of --integrate solve [default: 1e-4 when no vertex is fixed, else 0].
+    #[arg(long, allow_hyphen_values = true)]
+    pub fidelity: Option<f64>,
+    #[command(flatten)]
+    pub input_format: InputFormat,
+    #[command(flatten)]
+    pub out: OutputOptions,
+}
+
+/// `meshfilter compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The filtered mesh.
+    pub result: PathBuf,
+    /// The ground truth (same vertex and face counts).
+    pub truth: PathBuf,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Noise directions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NoiseDirectionArg {
+    /// Along the vertex normal.
+    Normal,
+    /// Independent noise on each coordinate.
+    Random,
+}
+
+/// `meshfilter noise`.
+#[derive(Debug, Args)]
+pub struct NoiseArgs {
+    /// The clean mesh.
+    pub input: PathBuf,
+    /// Where to write the noisy mesh.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Standard deviation, in units of the mean edge length.
+    #[arg(long, allow_hyphen_values = true)]
+    pub sigma: f64,
+    /// Direction of the displacements.
+    #[arg(long, value_enum, default_value_t = NoiseDirectionArg::Normal)]
+    pub direction: NoiseDirectionArg,
+    /// Move only this fraction of the vertices (impulsive noise), in (0, 1].
+    #[arg(long, allow_hyphen_values = true)]
+    pub impulsive: Option<f64>,
+    /// Seed of the random numbers.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
     #[command(flatten)]
     pub input_format: InputFormat,
     #[command(flatten)]

@@ -24,12 +24,16 @@
 //! ```
 
 pub mod constraints;
+pub mod denoise;
 pub mod error;
 pub mod filter;
 pub mod geometry;
 pub mod graph;
+pub mod integrate;
 pub mod laplacian;
 pub mod mesh;
+pub mod metrics;
+pub mod noise;
 pub mod rotation;
 pub mod shapes;
 pub mod smooth;

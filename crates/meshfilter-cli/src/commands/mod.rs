@@ -1,8 +1,11 @@
 //! One module per subcommand; `run` dispatches.
 
+mod compare;
 mod convert;
+mod denoise;
 mod generate;
 mod info;
+mod noise;
 mod normals;
 mod shared;
 mod smooth;
@@ -23,6 +26,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Generate(a) => generate::run(&ui, a),
         Command::Smooth(a) => smooth::run(&ui, a),
         Command::Normals(a) => normals::run(&ui, a),
+        Command::Denoise(a) => denoise::run(&ui, a),
+        Command::Compare(a) => compare::run(&ui, a),
+        Command::Noise(a) => noise::run(&ui, a),
     }
 }
 

@@ -87,39 +87,56 @@ pub(crate) fn build_creases(
     Ok(creases)
 }
 
-/// The normal filter from `--normal-*` flags (product form only).
-pub(crate) fn normal_filter(o: &NormalOptions) -> Result<Filter> {
+/// A product-form filter from `--{prefix}-filter/-lambda/-mu/-steps/-lambdas`.
+pub(crate) fn product_filter(
+    prefix: &str,
+    kind: NormalFilterArg,
+    lambda: f64,
+    mu: Option<f64>,
+    steps: usize,
+    lambdas: &Option<Vec<f64>>,
+) -> Result<Filter> {
     let wrap = |r: meshfilter::Result<Filter>| r.map_err(|e| usage(e.to_string()));
-    let only_list = |present: bool, flag: &str| {
-        if present && o.normal_filter != NormalFilterArg::List {
-            Err(usage(format!(
-                "{flag} applies to --normal-filter list only"
-            )))
-        } else {
-            Ok(())
-        }
-    };
-    only_list(o.normal_lambdas.is_some(), "--normal-lambdas")?;
-    if o.normal_mu.is_some() && o.normal_filter != NormalFilterArg::Taubin {
-        return Err(usage("--normal-mu applies to --normal-filter taubin only"));
+    if lambdas.is_some() && kind != NormalFilterArg::List {
+        return Err(usage(format!(
+            "--{prefix}-lambdas applies to --{prefix}-filter list only"
+        )));
     }
-    match o.normal_filter {
-        NormalFilterArg::Laplacian => wrap(Filter::laplacian(o.normal_lambda, o.normal_steps)),
+    if mu.is_some() && kind != NormalFilterArg::Taubin {
+        return Err(usage(format!(
+            "--{prefix}-mu applies to --{prefix}-filter taubin only"
+        )));
+    }
+    match kind {
+        NormalFilterArg::Laplacian => wrap(Filter::laplacian(lambda, steps)),
         NormalFilterArg::Taubin => {
-            let mu = match o.normal_mu {
+            let mu = match mu {
                 Some(mu) => mu,
-                None => taubin_mu(o.normal_lambda, 0.1).map_err(|e| usage(e.to_string()))?,
+                None => taubin_mu(lambda, 0.1).map_err(|e| usage(e.to_string()))?,
             };
-            wrap(Filter::taubin(o.normal_lambda, mu, o.normal_steps))
+            wrap(Filter::taubin(lambda, mu, steps))
         }
         NormalFilterArg::List => {
-            let l = o
-                .normal_lambdas
-                .clone()
-                .ok_or_else(|| usage("--normal-filter list needs --normal-lambdas L1,L2,..."))?;
+            let l = lambdas.clone().ok_or_else(|| {
+                usage(format!(
+                    "--{prefix}-filter list needs --{prefix}-lambdas L1,L2,..."
+                ))
+            })?;
             wrap(Filter::list(l))
         }
     }
+}
+
+/// The normal filter from `--normal-*` flags (product form only).
+pub(crate) fn normal_filter(o: &NormalOptions) -> Result<Filter> {
+    product_filter(
+        "normal",
+        o.normal_filter,
+        o.normal_lambda,
+        o.normal_mu,
+        o.normal_steps,
+        &o.normal_lambdas,
+    )
 }
 
 /// The sphere operator from the `--normal-*`, `--neighbours`, `--fix-faces`
@@ -130,6 +147,13 @@ pub(crate) fn sphere_operator(
     o: &NormalOptions,
     creases: Vec<bool>,
 ) -> Result<SphereLaplacian> {
+    let (weights, neighbours) = normal_weights(o)?;
+    let c = face_constraints(mesh, topology, o, creases)?;
+    SphereLaplacian::new(mesh, topology, weights, neighbours, &c).map_err(|e| usage(e.to_string()))
+}
+
+/// Weights and neighbourhoods from `--normal-weights`, `--sigma-*`, `--neighbours`.
+pub(crate) fn normal_weights(o: &NormalOptions) -> Result<(NormalWeights, FaceNeighbours)> {
     let weights = match o.normal_weights {
         NormalWeightsArg::Uniform => NormalWeights::Uniform,
         NormalWeightsArg::Area => NormalWeights::Area,
@@ -147,6 +171,16 @@ pub(crate) fn sphere_operator(
         NeighboursArg::Edge => FaceNeighbours::Edge,
         NeighboursArg::Vertex => FaceNeighbours::Vertex,
     };
+    Ok((weights, neighbours))
+}
+
+/// Fixed faces (`--fix-faces`) and the crease cuts.
+pub(crate) fn face_constraints(
+    mesh: &Mesh,
+    topology: &Topology,
+    o: &NormalOptions,
+    creases: Vec<bool>,
+) -> Result<FaceConstraints> {
     let mut c = FaceConstraints::none().with_creases(creases);
     match o.fix_faces.as_deref() {
         None => {}
@@ -159,7 +193,7 @@ pub(crate) fn sphere_operator(
             c = c.with_fixed(mesh.face_count(), &ids)?;
         }
     }
-    SphereLaplacian::new(mesh, topology, weights, neighbours, &c).map_err(|e| usage(e.to_string()))
+    Ok(c)
 }
 
 /// Mean and largest angle in degrees between matching non-zero normals.

@@ -7,9 +7,11 @@
 //! current signal. The smoothing loop ([`crate::smooth`]) is written once over
 //! that trait.
 
+pub mod anisotropic;
 pub mod isotropic;
 pub mod sphere;
 
+pub use anisotropic::AnisotropicLaplacian;
 pub use isotropic::{EdgeCost, IsotropicLaplacian};
 pub use sphere::SphereLaplacian;
 

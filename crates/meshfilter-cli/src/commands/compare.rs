@@ -1,0 +1,39 @@
+//! `meshfilter compare`: quality metrics against a ground truth.
+
+use crate::args::CompareArgs;
+use crate::ui::{load, Ui};
+use anyhow::Result;
+use meshfilter::metrics::compare;
+
+pub fn run(ui: &Ui, a: CompareArgs) -> Result<()> {
+    let result = load(ui, &a.result, None)?.mesh;
+    let truth = load(ui, &a.truth, None)?.mesh;
+    let c = compare(&result, &truth)
+        .map_err(|e| anyhow::anyhow!("{} vs {}: {e}", a.result.display(), a.truth.display()))?;
+    if a.json {
+        let j = serde_json::json!({
+            "mean_angle_deg": c.mean_angle_deg,
+            "ev": c.ev,
+            "ev_rel": c.ev_rel,
+            "mean_dist": c.mean_dist,
+            "hausdorff": c.hausdorff,
+            "volume_change": c.volume_change,
+            "tangential_rms": c.tangential_rms,
+        });
+        println!("{}", serde_json::to_string_pretty(&j)?);
+    } else {
+        println!("mean normal angle error  {:.4}°", c.mean_angle_deg);
+        println!(
+            "E_v (area-weighted RMS)  {:.6e}  ({:.4} mean edge lengths)",
+            c.ev, c.ev_rel
+        );
+        println!("mean distance            {:.6e}", c.mean_dist);
+        println!("Hausdorff distance       {:.6e}", c.hausdorff);
+        match c.volume_change {
+            Some(v) => println!("volume change            {:+.4} %", 100.0 * v),
+            None => println!("volume change            n/a (open mesh)"),
+        }
+        println!("tangential drift (RMS)   {:.6e}", c.tangential_rms);
+    }
+    Ok(())
+}

@@ -1,0 +1,99 @@
+//! `meshfilter denoise`: the paper's two-phase algorithm.
+
+use super::shared::{
+    build_creases, face_constraints, normal_filter, normal_weights, product_filter, read_index_file,
+};
+use crate::args::{DenoiseArgs, DenoiseBoundaryArg, IntegrateArg};
+use crate::ui::{save, usage, Timings, Ui};
+use anyhow::{Context, Result};
+use meshfilter::denoise::{denoise, DenoiseOptions, Integration};
+use meshfilter::integrate::SolveOptions;
+use meshfilter::Topology;
+
+pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
+    let mut t = Timings::new(ui);
+    // --preset fig1 is the set of defaults of every flag below.
+    let _ = a.preset;
+    let normal_filter = normal_filter(&a.normals)?;
+    let vertex_filter = product_filter(
+        "vertex",
+        a.vertex_filter,
+        a.vertex_lambda,
+        a.vertex_mu,
+        a.vertex_steps,
+        &a.vertex_lambdas,
+    )?;
+    if a.fidelity.is_some() && a.integrate != IntegrateArg::Solve {
+        return Err(usage("--fidelity applies to --integrate solve only"));
+    }
+    let (file, options) =
+        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
+    t.mark("load");
+    let mesh = file.mesh;
+    let topology = Topology::new(&mesh);
+    t.mark("topology");
+    let creases = build_creases(&mesh, &topology, &a.creases)?;
+    let (weights, neighbours) = normal_weights(&a.normals)?;
+    let mut faces = face_constraints(&mesh, &topology, &a.normals, creases)?;
+    let mut fixed = vec![false; mesh.vertex_count()];
+    if a.boundary == DenoiseBoundaryArg::Fixed {
+        faces = faces.with_boundary_fixed(&topology);
+        fixed.copy_from_slice(topology.boundary_vertices());
+    }
+    if let Some(path) = &a.fix {
+        for v in read_index_file(path, 1, mesh.vertex_count(), "vertex")? {
+            fixed[v[0]] = true;
+        }
+    }
+    let any_fixed = fixed.iter().any(|&f| f);
+    let integration = match a.integrate {
+        IntegrateArg::Steps => Integration::Steps,
+        IntegrateArg::Solve => Integration::Solve(SolveOptions {
+            fidelity: a.fidelity.unwrap_or(if any_fixed { 0.0 } else { 1e-4 }),
+            ..SolveOptions::default()
+        }),
+    };
+    let options_d = DenoiseOptions {
+        normal_filter,
+        normal_weights: weights,
+        neighbours,
+        face_constraints: faces,
+        vertex_filter,
+        fixed_vertices: fixed,
+        integration,
+    };
+    let total = options_d.normal_filter.step_count() + options_d.vertex_filter.step_count();
+    let bar = ui.progress(total as u64, "denoising");
+    let normal_steps = options_d.normal_filter.step_count();
+    let out = denoise(&mesh, &topology, &options_d, &mut |phase, k| {
+        bar.set_position((if phase == 0 { k } else { normal_steps + k }) as u64)
+    })
+    .map_err(|e| match e {
+        meshfilter::Error::InvalidParameter { .. } => usage(e.to_string()),
+        e => anyhow::Error::new(e),
+    })?;
+    bar.finish_and_clear();
+    t.mark("filter");
+    let result = mesh
+        .with_positions(out.positions)
+        .context("denoising produced an invalid mesh")?;
+    save(&a.output, &result, &options)?;
+    t.mark("write");
+    if !ui.quiet {
+        println!(
+            "psi (eq. 22) against the filtered normals: {:.6e} -> {:.6e}",
+            out.psi_before, out.psi_after
+        );
+        if let Some(s) = out.solve {
+            println!(
+                "solve: {} conjugate-gradient iterations, relative residual {:.2e}{}, integrability psi/|X|^2 = {:.3e}",
+                s.iterations,
+                s.relative_residual,
+                if s.converged { "" } else { " (not converged)" },
+                s.integrability
+            );
+        }
+    }
+    t.report();
+    Ok(())
+}

@@ -1,0 +1,34 @@
+//! `meshfilter noise`: synthetic Gaussian noise.
+
+use crate::args::{NoiseArgs, NoiseDirectionArg};
+use crate::ui::{save, usage, Timings, Ui};
+use anyhow::Result;
+use meshfilter::noise::{add_noise, NoiseDirection};
+use meshfilter::Topology;
+
+pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
+    let mut t = Timings::new(ui);
+    if !(a.sigma >= 0.0 && a.sigma.is_finite()) {
+        return Err(usage(format!("--sigma must be >= 0, got {}", a.sigma)));
+    }
+    if let Some(f) = a.impulsive {
+        if !(f > 0.0 && f <= 1.0) {
+            return Err(usage(format!("--impulsive must be in (0, 1], got {f}")));
+        }
+    }
+    let (file, options) =
+        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
+    t.mark("load");
+    let mesh = file.mesh;
+    let topology = Topology::new(&mesh);
+    let direction = match a.direction {
+        NoiseDirectionArg::Normal => NoiseDirection::Normal,
+        NoiseDirectionArg::Random => NoiseDirection::Random,
+    };
+    let x = add_noise(&mesh, &topology, a.sigma, direction, a.impulsive, a.seed)?;
+    t.mark("noise");
+    save(&a.output, &mesh.with_positions(x)?, &options)?;
+    t.mark("write");
+    t.report();
+    Ok(())
+}

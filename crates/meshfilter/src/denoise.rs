@@ -1,0 +1,148 @@
+//! The paper's algorithm (§7, §10, Fig. 1; DESIGN.md §5): smoothing without
+//! shrinkage or tangential drift, in two phases.
+//!
+//! 1. Face normals are filtered on the unit sphere ([`SphereLaplacian`]),
+//!    with fixed faces and crease cuts.
+//! 2. The linear anisotropic weights `W_ij` are built **once** from the
+//!    filtered normals, and the vertex positions are filtered with them
+//!    ([`AnisotropicLaplacian`]) — a few steps of preconditioned descent on
+//!    ψ (the paper), or ψ minimised exactly ([`crate::integrate`]).
+//!
+//! Vertices move only along the normals of their faces, so flat parts
+//! cannot slide and nothing shrinks the way isotropic smoothing does.
+
+use crate::error::Result;
+use crate::filter::Filter;
+use crate::geometry::face_normals;
+use crate::integrate::{integrate, SolveOptions, SolveReport};
+use crate::laplacian::anisotropic::psi;
+use crate::laplacian::sphere::{FaceConstraints, FaceNeighbours, NormalWeights};
+use crate::laplacian::{AnisotropicLaplacian, SphereLaplacian};
+use crate::mesh::Mesh;
+use crate::smooth::{apply_filter, LoopOptions};
+use crate::topology::Topology;
+use glam::DVec3;
+
+/// How phase 2 turns normals into positions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integration {
+    /// Run the vertex filter with the anisotropic operator (the paper).
+    Steps,
+    /// Minimise ψ exactly by conjugate gradients.
+    Solve(SolveOptions),
+}
+
+/// Everything [`denoise`] needs.
+#[derive(Debug, Clone)]
+pub struct DenoiseOptions {
+    /// Phase 1 schedule (product form).
+    pub normal_filter: Filter,
+    /// Phase 1 dual-graph weights.
+    pub normal_weights: NormalWeights,
+    /// Phase 1 neighbourhoods.
+    pub neighbours: FaceNeighbours,
+    /// Fixed faces and crease cuts of phase 1.
+    pub face_constraints: FaceConstraints,
+    /// Phase 2 schedule (ignored by [`Integration::Solve`]).
+    pub vertex_filter: Filter,
+    /// Vertices that do not move (empty, or one flag per vertex).
+    pub fixed_vertices: Vec<bool>,
+    /// Steps or exact solve.
+    pub integration: Integration,
+}
+
+impl DenoiseOptions {
+    /// The paper's Fig. 1: 4 normal steps with λ = 0.5 (uniform weights,
+    /// edge neighbours), then 10 vertex steps with λ = 0.5; boundary faces
+    /// and boundary vertices fixed.
+    pub fn fig1(topology: &Topology) -> Self {
+        Self {
+            normal_filter: Filter::laplacian(0.5, 4).expect("valid"),
+            normal_weights: NormalWeights::Uniform,
+            neighbours: FaceNeighbours::Edge,
+            face_constraints: FaceConstraints::none().with_boundary_fixed(topology),
+            vertex_filter: Filter::laplacian(0.5, 10).expect("valid"),
+            fixed_vertices: topology.boundary_vertices().to_vec(),
+            integration: Integration::Steps,
+        }
+    }
+}
+
+/// What [`denoise`] produced.
+#[derive(Debug, Clone)]
+pub struct Denoised {
+    /// New vertex positions (same order).
+    pub positions: Vec<DVec3>,
+    /// The filtered face normals (phase 1).
+    pub normals: Vec<DVec3>,
+    /// ψ of the input positions against the filtered normals.
+    pub psi_before: f64,
+    /// ψ of the result against the filtered normals.
+    pub psi_after: f64,
+    /// The solver's report for [`Integration::Solve`].
+    pub solve: Option<SolveReport>,
+}
+
+/// Runs the two-phase algorithm. `progress(phase, steps_done)` is called
+/// after each step (phase 0: normals, 1: vertices).
+///
+/// # Errors
+/// Mask size mismatches, invalid schedules for the sphere (the windowed
+/// sinc) and non-finite results.
+///
+/// # Examples
+/// ```
+/// use meshfilter::{shapes, Topology};
+/// use meshfilter::denoise::{denoise, DenoiseOptions};
+/// let mesh = shapes::icosphere(3);
+/// let topology = Topology::new(&mesh);
+/// let out = denoise(&mesh, &topology, &DenoiseOptions::fig1(&topology), &mut |_, _| {})?;
+/// assert!(out.psi_after <= out.psi_before);
+/// # Ok::<(), meshfilter::Error>(())
+/// ```
+pub fn denoise(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Denoised> {
+    let mut normals = face_normals(mesh);
+    let mut sphere = SphereLaplacian::new(
+        mesh,
+        topology,
+        options.normal_weights,
+        options.neighbours,
+        &options.face_constraints,
+    )?;
+    apply_filter(
+        &mut sphere,
+        &mut normals,
+        &options.normal_filter,
+        LoopOptions::default(),
+        &mut |k| progress(0, k),
+    )?;
+    let mut op = AnisotropicLaplacian::new(topology, &normals, &options.fixed_vertices)?;
+    let mut x = mesh.positions().to_vec();
+    let psi_before = psi(topology, &normals, &x);
+    let solve = match options.integration {
+        Integration::Steps => {
+            apply_filter(
+                &mut op,
+                &mut x,
+                &options.vertex_filter,
+                LoopOptions::default(),
+                &mut |k| progress(1, k),
+            )?;
+            None
+        }
+        Integration::Solve(s) => Some(integrate(topology, &normals, &op, &mut x, s)?),
+    };
+    let psi_after = psi(topology, &normals, &x);
+    Ok(Denoised {
+        positions: x,
+        normals,
+        psi_before,
+        psi_after,
+        solve,
+    })
+}
