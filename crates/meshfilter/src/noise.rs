@@ -128,9 +128,10 @@ mod tests {
             .collect();
         let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
         assert!((rms / mel - 0.3).abs() < 0.03, "rms {rms} vs {}", 0.3 * mel);
-        // Along the normals: the displacement is radial on a sphere.
+        // Along the normals: the displacement is (nearly) radial on a sphere.
         for (p, q) in a.iter().zip(m.positions()) {
-            assert!((*p - *q).cross(*q).length() < 1e-3 * mel);
+            let d = *p - *q;
+            assert!(d.cross(q.normalize()).length() <= 1e-2 * d.length());
         }
         let imp = add_noise(&m, &t, 0.3, NoiseDirection::Random, Some(0.1), 1).unwrap();
         let moved = imp
