@@ -119,7 +119,9 @@ neither shrinks nor drifts tangentially.\n\n\
 fixed; the iterations and the integrability residual psi/|X - mean|^2 are printed.\n\n\
 On an open mesh boundary faces and boundary vertices are fixed (--boundary free releases \
 them). --preset fig1 is the paper's Fig. 1: 4 normal steps and 10 vertex steps, all with \
-lambda = 0.5, uniform weights, boundary fixed; it is also the default.",
+lambda = 0.5, uniform weights, boundary fixed. The defaults differ only in taking 10 normal \
+steps: on the four benchmark pairs of the quality report (README) they come within 15 % of the \
+best Taubin smoothing of a parameter grid, where 4 normal steps stay 20-55 % above it.",
         after_help = "Examples:\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral --normal-steps 20 --vertex-steps 10\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve"
     )]
     Denoise(DenoiseArgs),
@@ -305,9 +307,9 @@ pub struct NormalOptions {
     /// Filter of the face normals.
     #[arg(long = "normal-filter", value_enum, default_value_t = NormalFilterArg::Laplacian)]
     pub normal_filter: NormalFilterArg,
-    /// Number of single normal steps.
-    #[arg(long = "normal-steps", default_value_t = 4, allow_hyphen_values = true)]
-    pub normal_steps: usize,
+    /// Number of single normal steps [default: normals 4 (the paper's Fig. 1); denoise 10, or 4 with --preset fig1].
+    #[arg(long = "normal-steps", allow_hyphen_values = true)]
+    pub normal_steps: Option<usize>,
     /// Step size lambda of the normal filter.
     #[arg(
         long = "normal-lambda",

@@ -494,3 +494,149 @@ fn normals_writes_unit_face_normals_as_ply_and_keeps_fixed_faces() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("faces.txt: line 2"), "{}", stderr(&o));
 }
+
+#[test]
+fn noise_denoise_compare_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let clean = dir.path().join("clean.ply");
+    let noisy = dir.path().join("noisy.ply");
+    let out = dir.path().join("out.ply");
+    let p = |x: &PathBuf| x.to_str().unwrap().to_string();
+    let ok = |args: &[&str]| {
+        let o = meshfilter(args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    ok(&[
+        "generate",
+        "icosphere",
+        "--resolution",
+        "4",
+        "-o",
+        &p(&clean),
+    ]);
+    ok(&[
+        "noise",
+        &p(&clean),
+        "-o",
+        &p(&noisy),
+        "--sigma",
+        "0.3",
+        "--seed",
+        "4",
+    ]);
+    let again = dir.path().join("again.ply");
+    ok(&[
+        "noise",
+        &p(&clean),
+        "-o",
+        &p(&again),
+        "--sigma",
+        "0.3",
+        "--seed",
+        "4",
+    ]);
+    assert_eq!(
+        std::fs::read(&noisy).unwrap(),
+        std::fs::read(&again).unwrap(),
+        "--seed is deterministic"
+    );
+    let metric = |file: &PathBuf| -> serde_json::Value {
+        serde_json::from_str(&ok(&["compare", &p(file), &p(&clean), "--json"])).unwrap()
+    };
+    let before = metric(&noisy);
+    for key in [
+        "mean_angle_deg",
+        "ev",
+        "ev_rel",
+        "mean_dist",
+        "hausdorff",
+        "volume_change",
+        "tangential_rms",
+    ] {
+        assert!(before[key].is_number(), "{key} missing: {before}");
+    }
+    let text = ok(&["denoise", &p(&noisy), "-o", &p(&out)]);
+    assert!(text.contains("psi"), "{text}");
+    let after = metric(&out);
+    assert!(
+        after["mean_angle_deg"].as_f64().unwrap()
+            < 0.5 * before["mean_angle_deg"].as_f64().unwrap()
+    );
+    let text = ok(&[
+        "denoise",
+        &p(&noisy),
+        "-o",
+        &p(&out),
+        "--force",
+        "--integrate",
+        "solve",
+    ]);
+    assert!(
+        text.contains("conjugate-gradient iterations") && text.contains("integrability"),
+        "{text}"
+    );
+    ok(&[
+        "denoise",
+        &p(&noisy),
+        "-o",
+        &p(&out),
+        "--force",
+        "--preset",
+        "fig1",
+        "--normal-weights",
+        "bilateral",
+    ]);
+    // Errors.
+    let tetra = write(
+        dir.path(),
+        "t.off",
+        b"OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n",
+    );
+    let o = meshfilter(&["compare", &p(&tetra), &p(&clean)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("vertices"), "{}", stderr(&o));
+    for args in [
+        vec![
+            "noise",
+            &p(&clean),
+            "-o",
+            &p(&out),
+            "--force",
+            "--sigma",
+            "-1",
+        ],
+        vec![
+            "noise",
+            &p(&clean),
+            "-o",
+            &p(&out),
+            "--force",
+            "--sigma",
+            "0.1",
+            "--impulsive",
+            "1.5",
+        ],
+        vec![
+            "denoise",
+            &p(&noisy),
+            "-o",
+            &p(&out),
+            "--force",
+            "--fidelity",
+            "0.1",
+        ],
+        vec![
+            "denoise",
+            &p(&noisy),
+            "-o",
+            &p(&out),
+            "--force",
+            "--vertex-lambda",
+            "0",
+        ],
+    ] {
+        let o = meshfilter(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    }
+}

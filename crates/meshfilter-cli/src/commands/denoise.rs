@@ -3,7 +3,7 @@
 use super::shared::{
     build_creases, face_constraints, normal_filter, normal_weights, product_filter, read_index_file,
 };
-use crate::args::{DenoiseArgs, DenoiseBoundaryArg, IntegrateArg};
+use crate::args::{DenoiseArgs, DenoiseBoundaryArg, IntegrateArg, PresetArg};
 use crate::ui::{save, usage, Timings, Ui};
 use anyhow::{Context, Result};
 use meshfilter::denoise::{denoise, DenoiseOptions, Integration};
@@ -12,9 +12,12 @@ use meshfilter::Topology;
 
 pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
-    // --preset fig1 is the set of defaults of every flag below.
-    let _ = a.preset;
-    let normal_filter = normal_filter(&a.normals)?;
+    // The defaults are Fig. 1's except for 10 normal steps (see --help).
+    let default_normal_steps = match a.preset {
+        Some(PresetArg::Fig1) => 4,
+        None => 10,
+    };
+    let normal_filter = normal_filter(&a.normals, default_normal_steps)?;
     let vertex_filter = product_filter(
         "vertex",
         a.vertex_filter,

@@ -11,7 +11,7 @@ use meshfilter_io::Format;
 
 pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     let mut t = Timings::new(ui);
-    let filter = normal_filter(&a.normals)?;
+    let filter = normal_filter(&a.normals, 4)?;
     let format = match a.out.output_format.as_deref() {
         Some(f) => crate::ui::parse_format(Some(f))?,
         None => Format::from_path(&a.output),

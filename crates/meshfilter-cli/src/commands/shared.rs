@@ -128,13 +128,15 @@ pub(crate) fn product_filter(
 }
 
 /// The normal filter from `--normal-*` flags (product form only).
-pub(crate) fn normal_filter(o: &NormalOptions) -> Result<Filter> {
+/// (`default_steps` when `--normal-steps` is not given).
+pub(crate) fn normal_filter(o: &NormalOptions, default_steps: usize) -> Result<Filter> {
+    let steps = o.normal_steps.unwrap_or(default_steps);
     product_filter(
         "normal",
         o.normal_filter,
         o.normal_lambda,
         o.normal_mu,
-        o.normal_steps,
+        steps,
         &o.normal_lambdas,
     )
 }

@@ -1,0 +1,199 @@
+//! The paper's algorithm on real and generated meshes: exact integration,
+//! tangential drift, descent on ψ, robustness.
+
+use glam::DVec3;
+use meshfilter::constraints::Constraints;
+use meshfilter::denoise::{denoise, DenoiseOptions, Integration};
+use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::geometry::face_normals;
+use meshfilter::integrate::{integrate, SolveOptions};
+use meshfilter::laplacian::anisotropic::psi;
+use meshfilter::laplacian::sphere::{FaceConstraints, FaceNeighbours, NormalWeights};
+use meshfilter::laplacian::{AnisotropicLaplacian, EdgeCost, IsotropicLaplacian, Smoother};
+use meshfilter::metrics::compare;
+use meshfilter::noise::{add_noise, NoiseDirection};
+use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::{shapes, Mesh, Topology};
+use meshfilter_testkit::{load, models};
+
+fn options(normal_steps: usize, vertex_steps: usize) -> DenoiseOptions {
+    DenoiseOptions {
+        normal_filter: Filter::laplacian(0.5, normal_steps).unwrap(),
+        normal_weights: NormalWeights::Uniform,
+        neighbours: FaceNeighbours::Edge,
+        face_constraints: FaceConstraints::none(),
+        vertex_filter: Filter::laplacian(0.5, vertex_steps).unwrap(),
+        fixed_vertices: Vec::new(),
+        integration: Integration::Steps,
+    }
+}
+
+fn max_move(a: &[DVec3], b: &[DVec3]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (*p - *q).length())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn own_normals_are_integrated_exactly_on_every_triangle_model() {
+    let mut checked = 0;
+    for name in models() {
+        let mesh = load(&name);
+        let topology = Topology::new(&mesh);
+        let diag = mesh.bounding_box_diagonal();
+        let out = denoise(&mesh, &topology, &options(0, 50), &mut |_, _| {}).unwrap();
+        let moved = max_move(&out.positions, mesh.positions());
+        if mesh.is_triangle_mesh() {
+            assert!(
+                moved <= 1e-9 * diag,
+                "{name}: moved {moved:e} (diagonal {diag})"
+            );
+            checked += 1;
+        } else {
+            // Non-planar polygons are not exactly integrable: they move, but
+            // stay finite and close.
+            eprintln!(
+                "{name} (polygons): largest move {:.3e} of the diagonal",
+                moved / diag
+            );
+            assert!(moved.is_finite() && moved < 0.05 * diag, "{name}: {moved}");
+        }
+    }
+    assert!(checked >= 10, "only {checked} triangle meshes");
+}
+
+/// An irregularly tessellated clean sphere: icosphere vertices slid along
+/// the surface by up to 0.35 edge lengths, then put back on the sphere.
+fn irregular_sphere() -> Mesh {
+    let m = shapes::icosphere(4);
+    let t = Topology::new(&m);
+    let jitter = add_noise(&m, &t, 0.35, NoiseDirection::Random, None, 11).unwrap();
+    m.with_positions(jitter.into_iter().map(|p| p.normalize()).collect())
+        .unwrap()
+}
+
+fn taubin(mesh: &Mesh, steps: usize) -> Vec<DVec3> {
+    let t = Topology::new(mesh);
+    let c = Constraints::none();
+    let mut op = IsotropicLaplacian::new(mesh, &t, EdgeCost::Uniform, &c).unwrap();
+    let mut x = mesh.positions().to_vec();
+    let f = Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, steps).unwrap();
+    apply_filter(&mut op, &mut x, &f, LoopOptions::default(), &mut |_| {}).unwrap();
+    x
+}
+
+#[test]
+fn denoise_does_not_drift_tangentially_where_taubin_does() {
+    let clean = irregular_sphere();
+    let topology = Topology::new(&clean);
+    // On the clean surface.
+    let tau = clean.with_positions(taubin(&clean, 10)).unwrap();
+    let tau_drift = compare(&tau, &clean).unwrap().tangential_rms;
+    let den = denoise(&clean, &topology, &options(0, 10), &mut |_, _| {}).unwrap();
+    let den_drift = compare(&clean.with_positions(den.positions).unwrap(), &clean)
+        .unwrap()
+        .tangential_rms;
+    eprintln!("clean irregular sphere: tangential RMS drift Taubin x10 {tau_drift:.3e}, denoise {den_drift:.3e}");
+    assert!(tau_drift > 1e-4, "{tau_drift}");
+    assert!(den_drift <= 1e-9, "{den_drift}");
+    // With noise along the true normals, at about the same smoothing.
+    let noisy_x = add_noise(&clean, &topology, 0.3, NoiseDirection::Normal, None, 3).unwrap();
+    let noisy = clean.with_positions(noisy_x).unwrap();
+    let tau = noisy.with_positions(taubin(&noisy, 50)).unwrap();
+    let den = denoise(&noisy, &topology, &options(20, 20), &mut |_, _| {}).unwrap();
+    let den = noisy.with_positions(den.positions).unwrap();
+    let (ct, cd, cn) = (
+        compare(&tau, &clean).unwrap(),
+        compare(&den, &clean).unwrap(),
+        compare(&noisy, &clean).unwrap(),
+    );
+    eprintln!(
+        "noisy irregular sphere: mean angle error noisy {:.2}°, Taubin x50 {:.2}°, denoise 20+20 {:.2}°; \
+         tangential drift Taubin {:.3e}, denoise {:.3e}",
+        cn.mean_angle_deg, ct.mean_angle_deg, cd.mean_angle_deg, ct.tangential_rms, cd.tangential_rms
+    );
+    assert!(cd.mean_angle_deg < 0.5 * cn.mean_angle_deg);
+    assert!(
+        (cd.mean_angle_deg - ct.mean_angle_deg).abs() < 0.5 * ct.mean_angle_deg,
+        "not comparable smoothing"
+    );
+    assert!(
+        cd.tangential_rms <= 0.25 * ct.tangential_rms,
+        "{} vs {}",
+        cd.tangential_rms,
+        ct.tangential_rms
+    );
+}
+
+#[test]
+fn anisotropic_steps_descend_on_psi_and_the_solve_goes_lower() {
+    let mesh = load("denoising/Fandisk0.3/Noisy.obj");
+    let topology = Topology::new(&mesh);
+    let o = options(10, 0);
+    let normals = denoise(&mesh, &topology, &o, &mut |_, _| {})
+        .unwrap()
+        .normals;
+    let op = AnisotropicLaplacian::new(&topology, &normals, &[]).unwrap();
+    let mut x = mesh.positions().to_vec();
+    let mut next = x.clone();
+    let mut values = vec![psi(&topology, &normals, &x)];
+    for _ in 0..50 {
+        op.step(&x, 0.5, &mut next);
+        std::mem::swap(&mut x, &mut next);
+        values.push(psi(&topology, &normals, &x));
+    }
+    assert!(
+        values.windows(2).all(|w| w[1] <= w[0]),
+        "ψ not monotone: {values:?}"
+    );
+    let after10 = values[10];
+    let mut y = mesh.positions().to_vec();
+    let report = integrate(&topology, &normals, &op, &mut y, SolveOptions::default()).unwrap();
+    eprintln!(
+        "Fandisk0.3: ψ {:.4e} → 10 steps {:.4e} → 50 steps {:.4e}; solve {:.4e} in {} iterations (residual {:.1e}, ψ/|X|² {:.2e})",
+        values[0], after10, values[50], report.psi, report.iterations, report.relative_residual, report.integrability
+    );
+    assert!(report.psi < after10);
+    assert!(report.converged);
+}
+
+#[test]
+fn degenerate_isolated_and_non_manifold_inputs_give_finite_results() {
+    // Two squares sharing an edge with a third face on it (singular edge), a
+    // collapsed face, and an isolated vertex.
+    let p = vec![
+        DVec3::ZERO,
+        DVec3::X,
+        DVec3::new(1.0, 1.0, 0.1),
+        DVec3::Y,
+        DVec3::new(0.0, -1.0, 0.2),
+        DVec3::new(0.5, 0.3, 1.0),
+        DVec3::X,          // duplicate position → zero-area face
+        DVec3::splat(7.0), // isolated
+    ];
+    let faces: &[[u32; 3]] = &[[0, 1, 2], [0, 2, 3], [1, 0, 4], [0, 1, 5], [1, 6, 2]];
+    let mesh = Mesh::from_faces(p, faces).unwrap();
+    let topology = Topology::new(&mesh);
+    assert!(face_normals(&mesh).contains(&DVec3::ZERO));
+    for o in [
+        options(5, 5),
+        DenoiseOptions {
+            normal_weights: NormalWeights::Bilateral {
+                sigma_c: None,
+                sigma_s: 0.35,
+            },
+            ..options(5, 5)
+        },
+        DenoiseOptions {
+            integration: Integration::Solve(SolveOptions::default()),
+            ..options(5, 5)
+        },
+        DenoiseOptions::fig1(&topology),
+    ] {
+        let out = denoise(&mesh, &topology, &o, &mut |_, _| {}).unwrap();
+        assert!(out.positions.iter().all(|p| p.is_finite()));
+        assert!(out.normals.iter().all(|n| n.is_finite()));
+        assert_eq!(out.positions[7], DVec3::splat(7.0));
+    }
+}

@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""Quality report on ../shared/meshes/denoising (README table).
+
+    python3 scripts/quality_report.py [MESHFILTER_BINARY]
+
+For every noisy / ground-truth pair: the noisy input, the best of a small
+grid of Laplacian (lambda 0.5) and Taubin (paper's lambda|mu) smoothing, the
+paper's algorithm on a grid of normal x vertex steps (uniform weights), its
+defaults, Fig. 1, and bilateral normal weights with Zheng et al.'s schedule
+(20 normal steps, 10 vertex steps). Metric: mean face-normal angle error in
+degrees (`meshfilter compare`); E_v relative to the mean edge length in
+brackets. Uses only the meshfilter binary and the standard library.
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "target", "release", "meshfilter")
+DATA = os.environ.get("MESHFILTER_SHARED_MESHES", os.path.join(ROOT, "..", "shared", "meshes"))
+PAIRS = ["Fandisk0.3", "Block0.4", "SharpSphere0.3", "Twelve0.5Impulsive"]
+
+
+def mf(*args):
+    return subprocess.run([BIN, "-q", *args], check=True, capture_output=True, text=True).stdout
+
+
+def metrics(result, truth):
+    return json.loads(mf("compare", result, truth, "--json"))
+
+
+def best(noisy, truth, out, runs):
+    results = []
+    for label, args in runs:
+        mf(*args[0:1], noisy, "-o", out, "--force", *args[1:])
+        m = metrics(out, truth)
+        results.append((m["mean_angle_deg"], m["ev_rel"], label))
+    return min(results)
+
+
+def main():
+    tmp = tempfile.mkdtemp()
+    out = os.path.join(tmp, "out.obj")
+    rows = []
+    for pair in PAIRS:
+        noisy = os.path.join(DATA, "denoising", pair, "Noisy.obj")
+        truth = os.path.join(DATA, "denoising", pair, "Original.obj")
+        m = metrics(noisy, truth)
+        row = {"pair": pair, "noisy": (m["mean_angle_deg"], m["ev_rel"], "")}
+        steps = [2, 5, 10, 20]
+        row["laplacian"] = best(noisy, truth, out, [(f"{s} steps", ["smooth", "--filter", "laplacian", "--lambda", "0.5", "--steps", str(s)]) for s in steps])
+        row["taubin"] = best(noisy, truth, out, [(f"{s} steps", ["smooth", "--steps", str(s)]) for s in steps])
+        grid = [(f"{ns}+{vs}", ["denoise", "--normal-steps", str(ns), "--vertex-steps", str(vs)]) for ns in [4, 10, 20, 40] for vs in [10, 20]]
+        row["paper_grid"] = best(noisy, truth, out, grid)
+        row["defaults"] = best(noisy, truth, out, [("", ["denoise"])])
+        row["fig1"] = best(noisy, truth, out, [("", ["denoise", "--preset", "fig1"])])
+        row["bilateral"] = best(noisy, truth, out, [("", ["denoise", "--normal-weights", "bilateral", "--normal-steps", "20", "--vertex-steps", "10"])])
+        rows.append(row)
+        print(pair, "done", file=sys.stderr)
+    cols = ["noisy", "laplacian", "taubin", "paper_grid", "defaults", "fig1", "bilateral"]
+    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral 20+10"]
+    print("| pair | " + " | ".join(heads) + " |")
+    print("|---" * (len(cols) + 1) + "|")
+    for row in rows:
+        cells = []
+        for c in cols:
+            angle, ev, label = row[c]
+            cells.append(f"{angle:.2f}° ({ev:.3f})" + (f" [{label}]" if label else ""))
+        print(f"| {row['pair']} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
