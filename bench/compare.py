@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Side-by-side timings of meshfilter and peer tools, in one run.
 
-    bench/run.sh [io|smooth|all]
+    bench/run.sh [io|smooth|denoise|all]
 
 (run.sh creates bench/.venv with trimesh, Open3D and PyMeshLab from PyPI and
 builds meshfilter in release mode, then calls this script.) Every job is run
@@ -113,6 +113,30 @@ def bench_smooth():
     return rows
 
 
+def bench_denoise():
+    """The default denoise (10 normal + 10 vertex steps) against PyMeshLab's
+    two-step smoothing (normal smoothing + vertex fitting, its defaults), on
+    the 1M-vertex torus with noise."""
+    import pymeshlab
+
+    tool = os.path.join(RELEASE, "examples", "time_filters")
+    cli = os.path.join(RELEASE, "meshfilter")
+    run([os.path.join(RELEASE, "examples", "time_io"), "generate", DATA])
+    noisy = os.path.join(DATA, "torus1m_noisy.ply")
+    run([cli, "-q", "noise", os.path.join(DATA, "torus1m.ply"), "-o", noisy, "--sigma", "0.2", "--force"])
+    ours = float(run([tool, "denoise", noisy, str(REPEATS)]))
+
+    def peer():
+        ms = pymeshlab.MeshSet()
+        ms.load_new_mesh(noisy)
+        t = time.perf_counter()
+        ms.apply_coord_two_steps_smoothing()
+        return time.perf_counter() - t
+
+    times = sorted(peer() for _ in range(REPEATS))
+    return [("denoise default, 1M vertices", ours, times[len(times) // 2], "PyMeshLab two-step")]
+
+
 def main():
     jobs = sys.argv[1:] or ["all"]
     rows = []
@@ -120,6 +144,8 @@ def main():
         rows += bench_io()
     if "smooth" in jobs or "all" in jobs:
         rows += bench_smooth()
+    if "denoise" in jobs or "all" in jobs:
+        rows += bench_denoise()
     report(rows)
     with open(os.path.join(DATA, "results.json"), "w") as f:
         json.dump([dict(job=j, meshfilter=o, peer=p, tool=t) for j, o, p, t in rows], f, indent=1)

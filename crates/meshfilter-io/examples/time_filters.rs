@@ -6,9 +6,10 @@
 //! ```
 //!
 //! Jobs: `taubin-uniform` (topology + uniform operator + 10 Taubin steps,
-//! trimesh's `filter_taubin` job) and `taubin-fujiwara` (the same with
+//! trimesh's `filter_taubin` job), `taubin-fujiwara` (the same with
 //! 1/edge-length weights recomputed before every step, Open3D's
-//! `filter_smooth_taubin` job).
+//! `filter_smooth_taubin` job) and `denoise` (topology + the default
+//! `meshfilter denoise`: 10 normal steps, 10 anisotropic vertex steps).
 
 use meshfilter::constraints::Constraints;
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
@@ -52,7 +53,7 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (Some(job), Some(file)) = (args.get(1), args.get(2)) else {
-        eprintln!("usage: time_filters taubin-uniform|taubin-fujiwara FILE [REPEATS]");
+        eprintln!("usage: time_filters taubin-uniform|taubin-fujiwara|denoise FILE [REPEATS]");
         std::process::exit(2);
     };
     let repeats: usize = args.get(3).map_or(5, |r| r.parse().expect("REPEATS"));
@@ -65,6 +66,14 @@ fn main() {
             let x = match job.as_str() {
                 "taubin-uniform" => taubin(&mesh, EdgeCost::Uniform, false),
                 "taubin-fujiwara" => taubin(&mesh, EdgeCost::Fujiwara, true),
+                "denoise" => {
+                    let topology = Topology::new(&mesh);
+                    let mut o = meshfilter::denoise::DenoiseOptions::fig1(&topology);
+                    o.normal_filter = Filter::laplacian(0.5, 10).expect("filter");
+                    meshfilter::denoise::denoise(&mesh, &topology, &o, &mut |_, _| {})
+                        .expect("denoise")
+                        .positions
+                }
                 other => panic!("unknown job {other}"),
             };
             std::hint::black_box(x);
