@@ -121,7 +121,7 @@ On an open mesh boundary faces and boundary vertices are fixed (--boundary free 
 them). --preset fig1 is the paper's Fig. 1: 4 normal steps and 10 vertex steps, all with \
 lambda = 0.5, uniform weights, boundary fixed. The defaults differ only in taking 10 normal \
 steps: on the four benchmark pairs of the quality report (README) they come within 15 % of the \
-best Taubin smoothing of a parameter grid, where 4 normal steps stay 20-55 % above it.",
+best Taubin smoothing of a parameter grid, where 4 normal steps stay 28-42 % above it.",
         after_help = "Examples:\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral --normal-steps 20 --vertex-steps 10\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve"
     )]
     Denoise(DenoiseArgs),
