@@ -7,7 +7,8 @@ For every noisy / ground-truth pair: the noisy input, the best of a small
 grid of Laplacian (lambda 0.5) and Taubin (paper's lambda|mu) smoothing, the
 paper's algorithm on a grid of normal x vertex steps (uniform weights), its
 defaults, Fig. 1, and bilateral normal weights with Zheng et al.'s schedule
-(20 normal steps, 10 vertex steps). Metric: mean face-normal angle error in
+(bilateral weights, lambda = 1, faces sharing a vertex, 20 normal steps,
+10 vertex steps). Metric: mean face-normal angle error in
 degrees (`meshfilter compare`); E_v relative to the mean edge length in
 brackets. Uses only the meshfilter binary and the standard library.
 """
@@ -56,11 +57,11 @@ def main():
         row["paper_grid"] = best(noisy, truth, out, grid)
         row["defaults"] = best(noisy, truth, out, [("", ["denoise"])])
         row["fig1"] = best(noisy, truth, out, [("", ["denoise", "--preset", "fig1"])])
-        row["bilateral"] = best(noisy, truth, out, [("", ["denoise", "--normal-weights", "bilateral", "--normal-steps", "20", "--vertex-steps", "10"])])
+        row["bilateral"] = best(noisy, truth, out, [("", ["denoise", "--normal-weights", "bilateral", "--normal-lambda", "1", "--neighbours", "vertex", "--normal-steps", "20", "--vertex-steps", "10"])])
         rows.append(row)
         print(pair, "done", file=sys.stderr)
     cols = ["noisy", "laplacian", "taubin", "paper_grid", "defaults", "fig1", "bilateral"]
-    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral 20+10"]
+    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral (Zheng schedule)"]
     print("| pair | " + " | ".join(heads) + " |")
     print("|---" * (len(cols) + 1) + "|")
     for row in rows:

@@ -197,3 +197,86 @@ fn degenerate_isolated_and_non_manifold_inputs_give_finite_results() {
         assert_eq!(out.positions[7], DVec3::splat(7.0));
     }
 }
+
+#[test]
+fn bilateral_schedule_reaches_the_reference_quality() {
+    // Zheng et al. 2011's reference implementation, +10 %.
+    let targets = [
+        ("Fandisk0.3", 3.84),
+        ("Block0.4", 7.77),
+        ("SharpSphere0.3", 9.12),
+        ("Twelve0.5Impulsive", 7.61),
+    ];
+    for (pair, target) in targets {
+        let noisy = load(&format!("denoising/{pair}/Noisy.obj"));
+        let truth = load(&format!("denoising/{pair}/Original.obj"));
+        let topology = Topology::new(&noisy);
+        let o = DenoiseOptions {
+            normal_filter: Filter::laplacian(1.0, 20).unwrap(),
+            normal_weights: NormalWeights::Bilateral {
+                sigma_c: None,
+                sigma_s: 0.35,
+            },
+            neighbours: FaceNeighbours::Vertex,
+            face_constraints: FaceConstraints::none().with_boundary_fixed(&topology),
+            fixed_vertices: topology.boundary_vertices().to_vec(),
+            ..options(20, 10)
+        };
+        let out = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
+        let c = compare(&noisy.with_positions(out.positions).unwrap(), &truth).unwrap();
+        eprintln!(
+            "{pair}: bilateral mean angle error {:.2}° (target ≤ {target}°)",
+            c.mean_angle_deg
+        );
+        assert!(
+            c.mean_angle_deg <= target,
+            "{pair}: {:.3}° > {target}°",
+            c.mean_angle_deg
+        );
+    }
+}
+
+#[test]
+fn paper_algorithm_matches_the_best_taubin_smoothing_of_the_grid() {
+    for pair in [
+        "Fandisk0.3",
+        "Block0.4",
+        "SharpSphere0.3",
+        "Twelve0.5Impulsive",
+    ] {
+        let noisy = load(&format!("denoising/{pair}/Noisy.obj"));
+        let truth = load(&format!("denoising/{pair}/Original.obj"));
+        let topology = Topology::new(&noisy);
+        let error = |x: Vec<DVec3>| {
+            compare(&noisy.with_positions(x).unwrap(), &truth)
+                .unwrap()
+                .mean_angle_deg
+        };
+        let best_taubin = [2, 5, 10, 20]
+            .map(|s| error(taubin(&noisy, s)))
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        let run = |ns: usize, vs: usize| {
+            let o = DenoiseOptions {
+                face_constraints: FaceConstraints::none().with_boundary_fixed(&topology),
+                fixed_vertices: topology.boundary_vertices().to_vec(),
+                ..options(ns, vs)
+            };
+            error(
+                denoise(&noisy, &topology, &o, &mut |_, _| {})
+                    .unwrap()
+                    .positions,
+            )
+        };
+        let mut best_grid = f64::INFINITY;
+        for ns in [4, 10, 20, 40] {
+            for vs in [10, 20] {
+                best_grid = best_grid.min(run(ns, vs));
+            }
+        }
+        let defaults = run(10, 10);
+        eprintln!("{pair}: best Taubin {best_taubin:.2}°, paper best of grid {best_grid:.2}°, defaults {defaults:.2}°");
+        assert!(best_grid <= 1.10 * best_taubin, "{pair}");
+        assert!(defaults <= 1.15 * best_taubin, "{pair}");
+    }
+}
