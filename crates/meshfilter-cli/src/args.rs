@@ -147,6 +147,33 @@ of the vertices. The same --seed gives the same result.",
         after_help = "Examples:\n  meshfilter noise bunny.obj -o noisy.obj --sigma 0.3\n  meshfilter noise part.obj -o noisy.obj --sigma 0.5 --impulsive 0.1 --seed 7"
     )]
     Noise(NoiseArgs),
+    /// Render meshes side by side into a PNG (flat shading, shared framing).
+    #[command(
+        long_about = "Render one or more meshes side by side into a PNG image, flat-shaded like \
+the paper's figures: orthographic camera, light at the camera, no GPU. All panels share one \
+camera and one framing, so before/after pictures line up. Rendering is deterministic.\n\n\
+Decorations: --edges draws every edge; --fix marks vertices (red), --fix-faces colours faces \
+(blue), --crease-angle draws crease edges (orange), as in the paper's Fig. 1 and Fig. 9. \
+--color-by error --truth T colours each face by the angle between its normal and the truth's \
+normal (faces matched by index), with a colour bar from 0 to --error-max degrees. Meshes with \
+the same vertex count share one framing (--frame auto); different meshes are framed each on \
+its own.",
+        after_help = "Examples:\n  meshfilter render noisy.obj clean.obj -o compare.png --titles noisy,clean\n  meshfilter render out.obj -o err.png --color-by error --truth Original.obj --error-max 30\n  meshfilter render part.obj -o p.png --view side --edges --crease-angle 40"
+    )]
+    Render(RenderArgs),
+    /// Run the main job on a built-in noisy mesh: Laplacian, Taubin and the paper's algorithm, with a picture and metrics.
+    #[command(
+        long_about = "The main job on an embedded, deterministic example, no input file needed: \
+a bumpy open surface with irregular edge lengths and a boundary (in the spirit of the paper's \
+Fig. 1) gets Gaussian noise along its normals; it is then smoothed with 10 Laplacian steps, 10 \
+Taubin steps and the paper's algorithm (10 normal + 10 vertex steps), all with the boundary \
+fixed. Writes the meshes (OBJ), demo.png (noisy, Laplacian, Taubin, paper side by side, faces \
+coloured by normal error) and metrics.json to DIR, and prints the metrics against the clean \
+surface: mean normal angle error, E_v, volume change (of the volume under the terrain, down to \
+its lowest boundary point) and tangential drift.",
+        after_help = "Example:\n  meshfilter demo -o demo"
+    )]
+    Demo(DemoArgs),
 }
 
 /// Edge weights of the isotropic Laplacian.
@@ -505,6 +532,103 @@ pub struct NoiseArgs {
     pub input_format: InputFormat,
     #[command(flatten)]
     pub out: OutputOptions,
+}
+
+/// Named views of `render`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ViewArg {
+    /// Looking along -z.
+    Front,
+    /// Looking along -x.
+    Side,
+    /// Looking down -y.
+    Top,
+    /// From (1, 1, 1).
+    Iso,
+}
+
+/// Face colourings of `render`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ColorByArg {
+    /// Plain grey.
+    None,
+    /// Angle between the face normal and the truth's (needs --truth).
+    Error,
+}
+
+/// Framing of `render` panels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FrameArg {
+    /// Shared when all meshes have the same vertex count (before/after), else each.
+    Auto,
+    /// One camera framing for all panels.
+    Shared,
+    /// Each panel framed on its own mesh.
+    Each,
+}
+
+/// `meshfilter render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The meshes, one panel each, left to right.
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// The PNG to write.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Comma-separated panel titles [default: the file names].
+    #[arg(long, value_delimiter = ',')]
+    pub titles: Option<Vec<String>>,
+    /// Size of one panel, WIDTHxHEIGHT.
+    #[arg(long, default_value = "512x512")]
+    pub size: String,
+    /// Named camera direction.
+    #[arg(long, value_enum, default_value_t = ViewArg::Iso)]
+    pub view: ViewArg,
+    /// Camera azimuth in degrees (overrides --view, with --elevation).
+    #[arg(long, allow_hyphen_values = true)]
+    pub azimuth: Option<f64>,
+    /// Camera elevation in degrees (overrides --view, with --azimuth).
+    #[arg(long, allow_hyphen_values = true)]
+    pub elevation: Option<f64>,
+    /// Draw every edge.
+    #[arg(long)]
+    pub edges: bool,
+    /// Framing of the panels.
+    #[arg(long, value_enum, default_value_t = FrameArg::Auto)]
+    pub frame: FrameArg,
+    /// Mark these vertices (0-based indices, one per line) in red.
+    #[arg(long, value_name = "FILE")]
+    pub fix: Option<PathBuf>,
+    /// Colour these faces blue: a file of 0-based face indices, or 'boundary'.
+    #[arg(long = "fix-faces", value_name = "FILE|boundary")]
+    pub fix_faces: Option<String>,
+    /// Draw edges with a dihedral angle above DEG degrees in orange.
+    #[arg(long = "crease-angle", value_name = "DEG", allow_hyphen_values = true)]
+    pub crease_angle: Option<f64>,
+    /// Face colouring.
+    #[arg(long = "color-by", value_enum, default_value_t = ColorByArg::None)]
+    pub color_by: ColorByArg,
+    /// Ground truth for --color-by error (same faces as every input).
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
+    /// Angle in degrees shown as the top of the colour scale.
+    #[arg(long = "error-max", default_value_t = 30.0, allow_hyphen_values = true)]
+    pub error_max: f64,
+    /// Allow the output to replace an input file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `meshfilter demo`.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Folder for the meshes, demo.png and metrics.json (created if needed).
+    #[arg(short, long, default_value = "meshfilter-demo")]
+    pub output: PathBuf,
+    /// Size of one panel of demo.png, in pixels.
+    #[arg(long, default_value_t = 360)]
+    pub panel_size: usize,
 }
 
 /// Built-in shapes.

@@ -141,3 +141,19 @@ fn same_file(a: &Path, b: &Path) -> bool {
 pub fn save(path: &Path, mesh: &meshfilter::Mesh, options: &WriteOptions) -> Result<()> {
     write_mesh(path, mesh, options).with_context(|| "could not write the result".to_string())
 }
+
+/// Encodes an image as PNG and writes it atomically.
+pub fn save_png(path: &Path, image: &meshfilter::render::Image) -> Result<()> {
+    let mut bytes = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut bytes, image.width as u32, image.height as u32);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().context("PNG encoding")?;
+        writer
+            .write_image_data(&image.bytes())
+            .context("PNG encoding")?;
+    }
+    meshfilter_io::write_atomic(path, &bytes)
+        .with_context(|| "could not write the image".to_string())
+}

@@ -640,3 +640,139 @@ fn noise_denoise_compare_end_to_end() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// Decodes a PNG into (width, height, RGB bytes).
+fn read_png(path: &Path) -> (usize, usize, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (info.width as usize, info.height as usize, buf)
+}
+
+#[test]
+fn render_frames_every_model() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in meshfilter_testkit::models() {
+        let src = meshfilter_testkit::mesh_path(&name);
+        let out = dir.path().join("m.png");
+        let o = meshfilter(&[
+            "render",
+            src.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "160x184",
+            "--force",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
+        let (w, h, px) = read_png(&out);
+        assert_eq!((w, h), (160, 184));
+        // Below the title: the mesh covers a reasonable part and its
+        // bounding box spans most of the panel in one direction.
+        let (mut n, mut bbox) = (0usize, [w, h, 0, 0]);
+        for y in 24..h {
+            for x in 0..w {
+                let p = &px[3 * (y * w + x)..3 * (y * w + x) + 3];
+                if p != [255, 255, 255] {
+                    n += 1;
+                    bbox = [
+                        bbox[0].min(x),
+                        bbox[1].min(y),
+                        bbox[2].max(x),
+                        bbox[3].max(y),
+                    ];
+                }
+            }
+        }
+        let cover = n as f64 / (w * (h - 24)) as f64;
+        let span = ((bbox[2] - bbox[0]) as f64 / w as f64)
+            .max((bbox[3] - bbox[1]) as f64 / (h - 24) as f64);
+        assert!(cover > 0.08, "{name}: covers {cover:.3}");
+        assert!(span > 0.8 && span <= 1.0, "{name}: spans {span:.3}");
+    }
+}
+
+#[test]
+fn render_options_and_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = meshfilter_testkit::mesh_path("denoising/Fandisk0.3/Noisy.obj");
+    let b = meshfilter_testkit::mesh_path("denoising/Fandisk0.3/Original.obj");
+    let out = dir.path().join("x.png");
+    let o = meshfilter(&[
+        "render",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--titles",
+        "noisy,truth",
+        "--color-by",
+        "error",
+        "--truth",
+        b.to_str().unwrap(),
+        "--view",
+        "side",
+        "--edges",
+        "--crease-angle",
+        "40",
+        "--fix-faces",
+        "boundary",
+        "--size",
+        "200x150",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (w, h, _) = read_png(&out);
+    assert_eq!((w, h), (400, 150 + 40), "two panels and a colour bar");
+    for (args, expected) in [
+        (vec!["--size", "10x10"], "--size"),
+        (vec!["--titles", "one"], "titles"),
+        (vec!["--color-by", "error"], "--truth"),
+    ] {
+        let mut all = vec![
+            "render",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--force",
+        ];
+        all.extend_from_slice(&args);
+        let o = meshfilter(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
+    }
+    let o = meshfilter(&[
+        "render",
+        a.to_str().unwrap(),
+        "-o",
+        dir.path().join("x.jpg").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn demo_writes_picture_and_metrics_and_reproduces_the_claims() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("demo");
+    let t = std::time::Instant::now();
+    let o = meshfilter(&["demo", "-o", out.to_str().unwrap(), "--panel-size", "200"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(t.elapsed().as_secs() < 60);
+    let (w, h, _) = read_png(&out.join("demo.png"));
+    assert_eq!((w, h), (800, 240));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    let get = |method: &str, key: &str| m[method][key].as_f64().unwrap();
+    // Laplacian shrinks; Taubin keeps the volume but drifts tangentially;
+    // the paper's algorithm drifts least at comparable smoothness.
+    assert!(get("laplacian", "volume_change") < get("taubin", "volume_change") - 0.002);
+    assert!((get("taubin", "volume_change") - get("noisy", "volume_change")).abs() < 0.002);
+    assert!(get("taubin", "tangential_rms") > 2.0 * get("paper", "tangential_rms"));
+    assert!(get("laplacian", "tangential_rms") > 2.0 * get("paper", "tangential_rms"));
+    assert!(get("paper", "mean_angle_deg") <= get("taubin", "mean_angle_deg"));
+    for f in ["clean", "noisy", "laplacian", "taubin", "paper"] {
+        assert!(out.join(format!("{f}.obj")).exists());
+    }
+}

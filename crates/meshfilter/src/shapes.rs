@@ -72,6 +72,56 @@ pub fn grid(nx: usize, ny: usize) -> Mesh {
     Mesh::from_faces(p, &faces).expect("grid is valid")
 }
 
+/// An open, bumpy square patch with irregular edge lengths, in the spirit
+/// of the paper's Fig. 1: an `n × n` grid over [−1, 1]² whose spacing grows
+/// 3.5× from the centre outwards (x = u(0.55 + 0.45u²)), interior vertices
+/// jittered by up to a quarter of the local spacing (deterministically),
+/// lifted onto the smooth dome-shaped height field (y up)
+/// y = 0.5 (1 − (x² + z²)/2) + 0.25 exp(−((x − 0.3)² + (z + 0.2)²)/0.1).
+///
+/// # Panics
+/// If `n < 3`.
+pub fn bumpy_patch(n: usize) -> Mesh {
+    assert!(n >= 3, "a patch needs at least 3 × 3 vertices");
+    let map = |u: f64| u * (0.55 + 0.45 * u * u);
+    let hash = |k: usize| {
+        let mut z = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xA5A5_5A5A;
+        z = (z ^ (z >> 29)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z ^= z >> 32;
+        (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let step = 2.0 / (n - 1) as f64;
+    let mut p = Vec::with_capacity(n * n);
+    for j in 0..n {
+        for i in 0..n {
+            let (mut u, mut v) = (-1.0 + i as f64 * step, -1.0 + j as f64 * step);
+            if i > 0 && i + 1 < n && j > 0 && j + 1 < n {
+                u += 0.5 * step * hash(2 * (j * n + i));
+                v += 0.5 * step * hash(2 * (j * n + i) + 1);
+            }
+            let (x, z) = (map(u), map(v));
+            let y = 0.5 * (1.0 - 0.5 * (x * x + z * z))
+                + 0.25 * (-((x - 0.3).powi(2) + (z + 0.2).powi(2)) / 0.1).exp();
+            p.push(DVec3::new(x, y, z));
+        }
+    }
+    let id = |i: usize, j: usize| (j * n + i) as u32;
+    let mut faces = Vec::new();
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            // Wound so that the normals point up (+y).
+            if (i + j) % 2 == 0 {
+                faces.push([id(i, j), id(i + 1, j + 1), id(i + 1, j)]);
+                faces.push([id(i, j), id(i, j + 1), id(i + 1, j + 1)]);
+            } else {
+                faces.push([id(i, j), id(i, j + 1), id(i + 1, j)]);
+                faces.push([id(i + 1, j), id(i, j + 1), id(i + 1, j + 1)]);
+            }
+        }
+    }
+    Mesh::from_faces(p, &faces).expect("patch is valid")
+}
+
 /// An icosphere: the icosahedron with each triangle split `level` times
 /// into four, vertices projected on the unit sphere.
 /// It has `10 · 4^level + 2` vertices.
@@ -191,5 +241,24 @@ mod tests {
         let top = Topology::new(&g);
         assert_eq!(top.boundary_loops().node_count(), 1);
         assert_eq!(top.boundary_loops().row(0).len(), 10);
+    }
+}
+
+#[cfg(test)]
+mod patch_tests {
+    use super::*;
+
+    #[test]
+    fn bumpy_patch_is_an_upward_terrain_with_one_boundary() {
+        let m = bumpy_patch(10);
+        let t = crate::Topology::new(&m);
+        assert_eq!(t.boundary_loops().node_count(), 1);
+        assert!(t.inconsistently_oriented_edges().is_empty());
+        assert!(crate::geometry::face_normals(&m).iter().all(|n| n.y > 0.0));
+        let l = crate::geometry::edge_lengths(&t, m.positions());
+        let (lo, hi) = l
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        assert!(hi > 3.0 * lo, "irregular edge lengths: {lo}..{hi}");
     }
 }

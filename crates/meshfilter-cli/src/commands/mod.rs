@@ -2,11 +2,13 @@
 
 mod compare;
 mod convert;
+mod demo;
 mod denoise;
 mod generate;
 mod info;
 mod noise;
 mod normals;
+mod render;
 mod shared;
 mod smooth;
 
@@ -29,6 +31,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Denoise(a) => denoise::run(&ui, a),
         Command::Compare(a) => compare::run(&ui, a),
         Command::Noise(a) => noise::run(&ui, a),
+        Command::Render(a) => render::run(&ui, a),
+        Command::Demo(a) => demo::run(&ui, a),
     }
 }
 
