@@ -24,8 +24,13 @@
 //! normal is not orthogonal to every edge), so they move a little even with
 //! their own normals.
 //!
-//! Weights are stored as 6 numbers per directed edge (xx, yy, zz, xy, xz,
-//! yz), aligned with the topology's stars; a step is one parallel pass.
+//! Storage: instead of the 6 numbers of `C_ij` per directed edge (288 MB
+//! for a 10⁶-vertex mesh, more memory traffic per step than everything
+//! else), every star entry stores the (at most two) faces of its edge, and
+//! `C_ij d = Σ_f n_f (n_f · d)` is applied from the face normals inside the
+//! step. Exactly the same operator, ¼ of the memory, no build pass; edges
+//! with three or more faces (non-manifold) fall back to the edge's face
+//! list. A step is one parallel pass.
 
 use super::{par_fill, Smoother};
 use crate::error::{Error, Result};
@@ -37,22 +42,20 @@ use rayon::prelude::*;
 /// A symmetric 3×3 matrix as (xx, yy, zz, xy, xz, yz).
 pub type Sym3 = [f64; 6];
 
-/// `M v` for a symmetric `M`.
-#[inline]
-pub fn sym_mul(m: &Sym3, v: DVec3) -> DVec3 {
-    DVec3::new(
-        m[0] * v.x + m[3] * v.y + m[4] * v.z,
-        m[3] * v.x + m[1] * v.y + m[5] * v.z,
-        m[4] * v.x + m[5] * v.y + m[2] * v.z,
-    )
-}
+/// Marks a star entry whose edge has more than two faces (see `entry_faces`).
+const MANY: u32 = u32::MAX;
+/// Marks "no second face" (boundary edge).
+const NONE: u32 = u32::MAX - 1;
 
 /// The linear anisotropic Laplacian built once from a face-normal field.
 #[derive(Debug, Clone)]
 pub struct AnisotropicLaplacian<'a> {
+    topology: &'a Topology,
     graph: &'a Csr,
-    /// `C_ij` per star entry (not normalised).
-    costs: Vec<Sym3>,
+    normals: Vec<DVec3>,
+    /// Per star entry: the faces of its edge, `[f, NONE]` on a boundary
+    /// edge, `[MANY, e]` for an edge `e` with three or more faces.
+    entry_faces: Vec<[u32; 2]>,
     /// `1 / c_i` per vertex (0 for a vertex without faces).
     inv_c: Vec<f64>,
     fixed: Vec<bool>,
@@ -100,22 +103,15 @@ impl<'a> AnisotropicLaplacian<'a> {
         let graph = topology.stars();
         let star_edges = topology.star_edges();
         let edge_faces = topology.edge_faces();
-        let mut costs = vec![[0.0; 6]; graph.nnz()];
-        costs
-            .par_iter_mut()
-            .enumerate()
+        let entry_faces: Vec<[u32; 2]> = star_edges
+            .par_iter()
             .with_min_len(4096)
-            .for_each(|(k, c)| {
-                for &f in edge_faces.row(star_edges[k] as usize) {
-                    let m = face_normals[f as usize];
-                    c[0] += m.x * m.x;
-                    c[1] += m.y * m.y;
-                    c[2] += m.z * m.z;
-                    c[3] += m.x * m.y;
-                    c[4] += m.x * m.z;
-                    c[5] += m.y * m.z;
-                }
-            });
+            .map(|&e| match edge_faces.row(e as usize) {
+                [f] => [*f, NONE],
+                [f, g] => [*f, *g],
+                _ => [MANY, e],
+            })
+            .collect();
         let inv_c: Vec<f64> = (0..n)
             .into_par_iter()
             .with_min_len(4096)
@@ -135,8 +131,10 @@ impl<'a> AnisotropicLaplacian<'a> {
             .map(|v| fixed.get(v).copied().unwrap_or(false) || inv_c[v] == 0.0)
             .collect();
         Ok(Self {
+            topology,
             graph,
-            costs,
+            normals: face_normals.to_vec(),
+            entry_faces,
             inv_c,
             fixed,
         })
@@ -152,9 +150,36 @@ impl<'a> AnisotropicLaplacian<'a> {
         self.graph
     }
 
-    /// `C_ij` per star entry (`W_ij = C_ij / c_i`).
-    pub fn costs(&self) -> &[Sym3] {
-        &self.costs
+    /// `C_ij` of star entry `k` (`W_ij = C_ij / c_i`), as (xx, yy, zz, xy,
+    /// xz, yz).
+    pub fn cost(&self, k: usize) -> Sym3 {
+        let mut c = [0.0; 6];
+        self.for_faces(k, |m| {
+            c[0] += m.x * m.x;
+            c[1] += m.y * m.y;
+            c[2] += m.z * m.z;
+            c[3] += m.x * m.y;
+            c[4] += m.x * m.z;
+            c[5] += m.y * m.z;
+        });
+        c
+    }
+
+    /// Calls `f(n_f)` for the faces of star entry `k`'s edge.
+    #[inline]
+    fn for_faces(&self, k: usize, mut f: impl FnMut(DVec3)) {
+        match self.entry_faces[k] {
+            [MANY, e] => {
+                for &g in self.topology.edge_faces().row(e as usize) {
+                    f(self.normals[g as usize]);
+                }
+            }
+            [a, NONE] => f(self.normals[a as usize]),
+            [a, b] => {
+                f(self.normals[a as usize]);
+                f(self.normals[b as usize]);
+            }
+        }
     }
 
     /// `1 / c_i` per vertex.
@@ -169,11 +194,10 @@ impl<'a> AnisotropicLaplacian<'a> {
         let range = self.graph.row_range(i);
         let xi = x[i];
         let mut d = DVec3::ZERO;
-        for (&j, c) in self.graph.targets()[range.clone()]
-            .iter()
-            .zip(&self.costs[range])
-        {
-            d += sym_mul(c, x[j as usize] - xi);
+        for (k, &j) in range.clone().zip(&self.graph.targets()[range]) {
+            let e = x[j as usize] - xi;
+            // C_ij e = Σ_f n_f (n_f · e).
+            self.for_faces(k, |m| d += m * m.dot(e));
         }
         d
     }

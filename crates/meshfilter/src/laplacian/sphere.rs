@@ -13,7 +13,7 @@
 //! no matrix needed. It needs `|λ|·‖t_i‖ ≤ 1`, always true for |λ| ≤ 1
 //! because `‖m_i‖ ≤ 1`; for larger |λ| the rotation is **clamped to 90°**
 //! (`n_i ← sign(λ) t_i/‖t_i‖`), so every step is a rotation and never NaN.
-//! The result is renormalised to remove rounding drift.
+//! The result is renormalised (one Newton step) to remove rounding drift.
 //!
 //! * **Degenerate faces** have normal exactly 0 (eq. 21). They take no part
 //!   in their neighbours' means (the weights are renormalised over non-zero
@@ -276,20 +276,25 @@ impl SphereLaplacian {
         let range = self.graph.row_range(i);
         let targets = &self.graph.targets()[range.clone()];
         let (mut m, mut total) = (DVec3::ZERO, 0.0);
-        for (k, &j) in targets.iter().enumerate() {
-            let nj = n[j as usize];
-            if nj != DVec3::ZERO {
-                let w = if self.costs.is_empty() {
-                    1.0
-                } else {
-                    self.costs[range.start + k]
-                };
-                m += w * nj;
-                total += w;
+        if self.costs.is_empty() {
+            // Uniform: a zero normal adds nothing to the sum, only the count
+            // must skip it.
+            for &j in targets {
+                let nj = n[j as usize];
+                m += nj;
+                total += f64::from(u8::from(nj != DVec3::ZERO));
+            }
+        } else {
+            for (&j, &w) in targets.iter().zip(&self.costs[range]) {
+                let nj = n[j as usize];
+                if nj != DVec3::ZERO {
+                    m += w * nj;
+                    total += w;
+                }
             }
         }
         let m = if total > 0.0 && total.is_finite() {
-            m / total
+            m * (1.0 / total)
         } else {
             DVec3::ZERO
         };
@@ -312,9 +317,13 @@ pub fn rotate_towards(n: DVec3, m: DVec3, lambda: f64) -> DVec3 {
     } else {
         lambda.signum() * t
     };
-    let len = out.length();
-    if len > 0.0 && len.is_finite() {
-        out / len
+    // |out| = 1 up to rounding: one Newton step of 1/√(|out|²) removes the
+    // rounding drift without a square root or a division.
+    let len2 = out.length_squared();
+    if (len2 - 1.0).abs() < 1e-6 {
+        out * (1.5 - 0.5 * len2)
+    } else if len2 > 0.0 && len2.is_finite() {
+        out / len2.sqrt()
     } else {
         n
     }
