@@ -174,6 +174,29 @@ its lowest boundary point) and tangential drift.",
         after_help = "Example:\n  meshfilter demo -o demo"
     )]
     Demo(DemoArgs),
+    /// The Fourier view: eigenvalues of K, a filter's transfer function, integrability of normals.
+    #[command(
+        long_about = "The Fourier view of Laplacian smoothing (paper sections 4, 5, 10). K = I - W \
+is the operator a smoothing step applies (x <- x - lambda K x); for symmetric edge costs it is \
+similar to the symmetric D^1/2 K D^-1/2, whose eigenvalues k_i in [0, 2] are the mesh's natural \
+frequencies. A filter scales the eigenvector of k_i by f(k_i).\n\n\
+Meshes with at most 6000 free vertices get all eigenvalues (dense solver); larger ones, or \
+--modes M, get the M lowest (or --highest) by Lanczos. Fixed vertices (--boundary fixed, --fix) \
+are removed (Dirichlet conditions). --operator anisotropic uses the 3V x 3V anisotropic \
+Laplacian built from the mesh's face normals.\n\n\
+--plot FILE.svg draws (a) the eigenvalue distribution on [0, 2], (b) the transfer function f(k) \
+of the filter given with the smoothing flags (default: Taubin, the paper's) with the \
+eigenvalues marked, and (c) the energy of the position signal per frequency band before and \
+after the filter (dense case). --json prints one object with `eigenvalues` (ascending) and \
+`transfer` (f at those eigenvalues).\n\n\
+--normals [FILE] reports instead how integrable a face-normal field is (section 10): the \
+mesh's own normals, or per-face normals nx ny nz from a PLY (as written by `meshfilter \
+normals`). Small meshes: the smallest singular values of the system n_f . (x_i - x_j) = 0 over \
+face edges (three are translations; an integrable field has a fourth zero). Large meshes: the \
+residual psi(X)/|X - mean|^2 of the least-squares solution.",
+        after_help = "Examples:\n  meshfilter spectrum knight.off --plot spectrum.svg\n  meshfilter spectrum knight.off --json --filter laplacian --lambda 0.5 --steps 10 | jq .transfer\n  meshfilter spectrum bunny.obj --modes 20 --weights cotan\n  meshfilter spectrum knight.off --normals filtered.ply"
+    )]
+    Spectrum(SpectrumArgs),
 }
 
 /// Edge weights of the isotropic Laplacian.
@@ -629,6 +652,47 @@ pub struct DemoArgs {
     /// Size of one panel of demo.png, in pixels.
     #[arg(long, default_value_t = 360)]
     pub panel_size: usize,
+}
+
+/// Operators of `spectrum`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SpectrumOperatorArg {
+    /// The isotropic Laplacian of --weights.
+    Isotropic,
+    /// The anisotropic Laplacian from the mesh's face normals (3V x 3V).
+    Anisotropic,
+}
+
+/// `meshfilter spectrum`.
+#[derive(Debug, Args)]
+pub struct SpectrumArgs {
+    /// The mesh.
+    pub input: PathBuf,
+    /// Which operator.
+    #[arg(long, value_enum, default_value_t = SpectrumOperatorArg::Isotropic)]
+    pub operator: SpectrumOperatorArg,
+    /// Number of eigenvalues by Lanczos [default: all (dense) up to 6000 free vertices, else 20].
+    #[arg(long)]
+    pub modes: Option<usize>,
+    /// With Lanczos, the highest eigenvalues instead of the lowest.
+    #[arg(long)]
+    pub highest: bool,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the spectrum, transfer function and band energies into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Integrability of a face-normal field: the mesh's own (no value) or from a PLY with per-face normals.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]
+    pub normals: Option<String>,
+    #[command(flatten)]
+    pub filter: FilterOptions,
+    #[command(flatten)]
+    pub operator_options: OperatorOptions,
+    /// Allow the plot to replace an input file.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Built-in shapes.

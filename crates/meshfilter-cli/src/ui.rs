@@ -157,3 +157,19 @@ pub fn save_png(path: &Path, image: &meshfilter::render::Image) -> Result<()> {
     meshfilter_io::write_atomic(path, &bytes)
         .with_context(|| "could not write the image".to_string())
 }
+
+/// A usage error unless `path` ends in `.ext` (any case).
+pub fn require_extension(path: &Path, ext: &str, what: &str) -> Result<()> {
+    let found = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if found.as_deref() == Some(ext) {
+        Ok(())
+    } else {
+        Err(usage(format!(
+            "{}: {what}: give a .{ext} file",
+            path.display()
+        )))
+    }
+}

@@ -4,3 +4,4 @@ mod denoise;
 mod io_roundtrip;
 mod normals;
 mod smoothing;
+mod spectrum;

@@ -141,10 +141,13 @@ pub fn integrate(
         })
         .collect();
     let b_norm = dot(&r, &r).sqrt();
+    // A right-hand side at rounding level (the normals are already
+    // integrable) needs no iterations.
+    let scale: f64 = x.par_iter().map(|p| p.length_squared()).sum::<f64>().sqrt();
     let mut u = vec![DVec3::ZERO; n];
     let mut iterations = 0;
     let mut rel = 0.0;
-    if b_norm > 0.0 {
+    if b_norm > 1e-14 * scale {
         let mut z = vec![DVec3::ZERO; n];
         precondition(&r, &mut z);
         let mut p = z.clone();

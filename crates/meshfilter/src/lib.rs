@@ -38,9 +38,11 @@ pub mod render;
 pub mod rotation;
 pub mod shapes;
 pub mod smooth;
+pub mod spectral;
 pub mod topology;
 
 pub use error::{Error, MeshError, Result};
+pub use faer;
 pub use glam;
 pub use graph::Csr;
 pub use mesh::Mesh;

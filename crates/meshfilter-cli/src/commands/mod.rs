@@ -11,6 +11,7 @@ mod normals;
 mod render;
 mod shared;
 mod smooth;
+mod spectrum;
 
 use crate::args::{Cli, Command};
 use crate::ui::Ui;
@@ -33,6 +34,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Noise(a) => noise::run(&ui, a),
         Command::Render(a) => render::run(&ui, a),
         Command::Demo(a) => demo::run(&ui, a),
+        Command::Spectrum(a) => spectrum::run(&ui, a),
     }
 }
 

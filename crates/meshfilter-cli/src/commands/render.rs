@@ -2,7 +2,7 @@
 
 use super::shared::read_index_file;
 use crate::args::{ColorByArg, FrameArg, RenderArgs, ViewArg};
-use crate::ui::{load, protect_inputs, save_png, usage, Ui};
+use crate::ui::{load, protect_inputs, require_extension, save_png, usage, Ui};
 use anyhow::Result;
 use meshfilter::constraints::creases_by_angle;
 use meshfilter::geometry::face_normals;
@@ -76,18 +76,7 @@ pub fn run(ui: &Ui, a: RenderArgs) -> Result<()> {
             )));
         }
     }
-    if a.output
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-        != Some("png")
-    {
-        return Err(usage(format!(
-            "{}: the output must be a .png file",
-            a.output.display()
-        )));
-    }
+    require_extension(&a.output, "png", "the image is written as PNG")?;
     let inputs: Vec<&Path> = a.inputs.iter().map(|p| p.as_path()).collect();
     protect_inputs(&a.output, &inputs, a.force)?;
     let meshes: Vec<Mesh> = a

@@ -1,0 +1,416 @@
+//! `meshfilter spectrum`: eigenvalues of K, transfer functions, band
+//! energies and the integrability of normal fields.
+
+use super::shared::read_index_file;
+use crate::args::{BoundaryArg, SpectrumArgs, SpectrumOperatorArg, WeightsArg};
+use crate::ui::{load, protect_inputs, require_extension, usage, Ui};
+use anyhow::{Context, Result};
+use meshfilter::filter::Filter;
+use meshfilter::geometry::face_normals;
+use meshfilter::integrate::{integrate, SolveOptions};
+use meshfilter::laplacian::{AnisotropicLaplacian, EdgeCost};
+use meshfilter::spectral::{
+    dense_eigen, integrability_singular_values, lanczos, End, SymmetricMatrix, DENSE_LIMIT,
+};
+use meshfilter::{Mesh, Topology};
+use std::path::Path;
+
+/// Number of frequency bands of the energy plot.
+const BANDS: usize = 20;
+
+pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
+    let mesh = load(ui, &a.input, None)?.mesh;
+    let topology = Topology::new(&mesh);
+    if let Some(source) = &a.normals {
+        return integrability(ui, &a, &mesh, &topology, source);
+    }
+    let o = &a.operator_options;
+    if o.nonlinear {
+        return Err(usage(
+            "spectrum is defined for linear operators: drop --nonlinear",
+        ));
+    }
+    if matches!(o.boundary, BoundaryArg::Project | BoundaryArg::Curve)
+        || o.creases.crease_angle.is_some()
+        || o.creases.creases.is_some()
+    {
+        return Err(usage(
+            "spectrum supports --boundary free or fixed and --fix (projected boundaries and creases make K non-symmetric)",
+        ));
+    }
+    if let Some(plot) = &a.plot {
+        require_extension(plot, "svg", "the plot is written as SVG")?;
+        protect_inputs(plot, &[&a.input], a.force)?;
+    }
+    if a.modes == Some(0) {
+        return Err(usage("--modes must be at least 1"));
+    }
+    let filter = super::smooth::build_filter(&a.filter)?;
+    let mut fixed = vec![false; mesh.vertex_count()];
+    if o.boundary == BoundaryArg::Fixed {
+        fixed.copy_from_slice(topology.boundary_vertices());
+    }
+    if let Some(path) = &o.fix {
+        for v in read_index_file(path, 1, mesh.vertex_count(), "vertex")? {
+            fixed[v[0]] = true;
+        }
+    }
+    let k = match a.operator {
+        SpectrumOperatorArg::Isotropic => {
+            let cost = match o.weights {
+                WeightsArg::Uniform => EdgeCost::Uniform,
+                WeightsArg::Fujiwara => EdgeCost::Fujiwara,
+                WeightsArg::Cotan => EdgeCost::Cotangent,
+            };
+            SymmetricMatrix::isotropic(&mesh, &topology, cost, &fixed)?
+        }
+        SpectrumOperatorArg::Anisotropic => {
+            let op = AnisotropicLaplacian::new(&topology, &face_normals(&mesh), &fixed)?;
+            SymmetricMatrix::anisotropic(&op)
+        }
+    };
+    let dense = a.modes.is_none() && k.size() <= DENSE_LIMIT;
+    let (eigenvalues, vectors, method, converged) = if dense {
+        let (s, u) = dense_eigen(&k, a.plot.is_some())?;
+        (s, u, "dense", true)
+    } else {
+        let m = a.modes.unwrap_or(20);
+        let end = if a.highest { End::Highest } else { End::Lowest };
+        // Memory: at most ~2·10⁸ numbers of Krylov basis.
+        let max_dim = (200_000_000 / k.size().max(1)).clamp(m + 1, 40 * m + 100);
+        let r = lanczos(&k, m, end, 1e-9, max_dim)?;
+        if !r.converged {
+            ui.warn(&format!(
+                "Lanczos did not converge in {} iterations: the values are approximate",
+                r.iterations
+            ));
+        }
+        (r.values, None, "lanczos", r.converged)
+    };
+    let transfer: Vec<f64> = eigenvalues.iter().map(|&x| filter.transfer(x)).collect();
+    let anisotropic = a.operator == SpectrumOperatorArg::Anisotropic;
+    let energy = vectors
+        .as_ref()
+        .map(|u| band_energies(&k, u, &eigenvalues, &mesh, &filter, anisotropic));
+    if a.json {
+        let mut j = serde_json::json!({
+            "size": k.size(),
+            "method": method,
+            "converged": converged,
+            "eigenvalues": eigenvalues,
+            "transfer": transfer,
+        });
+        if let Some((before, after)) = &energy {
+            j["band_energy_before"] = serde_json::json!(before);
+            j["band_energy_after"] = serde_json::json!(after);
+        }
+        println!("{}", serde_json::to_string(&j)?);
+    } else if !ui.quiet {
+        let zeros = eigenvalues.iter().filter(|&&x| x.abs() < 1e-9).count();
+        println!(
+            "{} eigenvalues of a {}×{} operator ({method}):",
+            eigenvalues.len(),
+            k.size(),
+            k.size()
+        );
+        println!(
+            "  range [{:.6e}, {:.6e}], {zeros} (near) zero",
+            eigenvalues.first().copied().unwrap_or(0.0),
+            eigenvalues.last().copied().unwrap_or(0.0)
+        );
+        let show = |xs: &[f64]| {
+            xs.iter()
+                .map(|x| format!("{x:.6}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let n = eigenvalues.len().min(8);
+        println!("  lowest:  {}", show(&eigenvalues[..n]));
+        println!("  highest: {}", show(&eigenvalues[eigenvalues.len() - n..]));
+        println!(
+            "  filter: max |f(k)| on [0, 2] = {:.4}, f at the highest eigenvalue = {:.4e}",
+            filter.max_gain(),
+            transfer.last().copied().unwrap_or(1.0)
+        );
+    }
+    if let Some(path) = &a.plot {
+        let svg = plot(&eigenvalues, &filter, energy.as_ref(), method)?;
+        meshfilter_io::write_atomic(path, svg.as_bytes()).context("could not write the plot")?;
+    }
+    Ok(())
+}
+
+/// Energy of the position signal per band of [0, 2], before and after the
+/// filter: Σ over eigenvectors in the band of the squared coefficients of
+/// the three coordinates (isotropic) or of the 3V signal (anisotropic).
+fn band_energies(
+    k: &SymmetricMatrix,
+    u: &meshfilter::faer::Mat<f64>,
+    eig: &[f64],
+    mesh: &Mesh,
+    filter: &Filter,
+    anisotropic: bool,
+) -> (Vec<f64>, Vec<f64>) {
+    let p = mesh.positions();
+    // Signals: one per coordinate on vertex rows, or the 3V signal.
+    let signals: Vec<Vec<f64>> = if !anisotropic {
+        (0..3)
+            .map(|t| {
+                k.rows
+                    .iter()
+                    .zip(&k.row_scale)
+                    .map(|(&v, s)| s * p[v][t])
+                    .collect()
+            })
+            .collect()
+    } else {
+        vec![k
+            .rows
+            .iter()
+            .zip(&k.row_scale)
+            .map(|(&r, s)| s * p[r / 3][r % 3])
+            .collect()]
+    };
+    let (mut before, mut after) = (vec![0.0; BANDS], vec![0.0; BANDS]);
+    for (i, &lambda) in eig.iter().enumerate() {
+        let band = ((lambda.clamp(0.0, 2.0) / 2.0 * BANDS as f64) as usize).min(BANDS - 1);
+        let c2: f64 = signals
+            .iter()
+            .map(|y| (0..y.len()).map(|r| u[(r, i)] * y[r]).sum::<f64>().powi(2))
+            .sum();
+        before[band] += c2;
+        after[band] += c2 * filter.transfer(lambda).powi(2);
+    }
+    (before, after)
+}
+
+fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("plot: {e:?}")
+}
+
+fn plot(
+    eig: &[f64],
+    filter: &Filter,
+    energy: Option<&(Vec<f64>, Vec<f64>)>,
+    method: &str,
+) -> Result<String> {
+    use plotters::prelude::*;
+    let mut svg = String::new();
+    let panels = if energy.is_some() { 3 } else { 2 };
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 330 * panels)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let areas = root.split_evenly((panels as usize, 1));
+        // (a) Eigenvalue distribution.
+        let bins = 40;
+        let mut counts = vec![0usize; bins];
+        for &x in eig {
+            counts[((x.clamp(0.0, 2.0) / 2.0 * bins as f64) as usize).min(bins - 1)] += 1;
+        }
+        let top = *counts.iter().max().unwrap_or(&1) as f64 * 1.1 + 1.0;
+        let mut c = ChartBuilder::on(&areas[0])
+            .caption(
+                format!("(a) eigenvalues of K ({} values, {method})", eig.len()),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..2f64, 0f64..top)
+            .map_err(plot_error)?;
+        c.configure_mesh()
+            .x_desc("frequency k")
+            .y_desc("count")
+            .draw()
+            .map_err(plot_error)?;
+        c.draw_series(counts.iter().enumerate().map(|(i, &n)| {
+            let x0 = 2.0 * i as f64 / bins as f64;
+            Rectangle::new(
+                [(x0, 0.0), (x0 + 2.0 / bins as f64, n as f64)],
+                BLUE.mix(0.6).filled(),
+            )
+        }))
+        .map_err(plot_error)?
+        .label("eigenvalues per bin")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], BLUE.mix(0.6).filled()));
+        c.configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_error)?;
+        // (b) Transfer function with the eigenvalues marked.
+        let curve: Vec<(f64, f64)> = (0..=400)
+            .map(|i| (i as f64 / 200.0, filter.transfer(i as f64 / 200.0)))
+            .collect();
+        let (lo, hi) = curve
+            .iter()
+            .fold((0f64, 1f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let mut c = ChartBuilder::on(&areas[1])
+            .caption(
+                format!("(b) transfer function f(k), {} steps", filter.step_count()),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..2f64, (lo - 0.05)..(hi + 0.05))
+            .map_err(plot_error)?;
+        c.configure_mesh()
+            .x_desc("frequency k")
+            .y_desc("f(k)")
+            .draw()
+            .map_err(plot_error)?;
+        c.draw_series(LineSeries::new(curve, RED.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("f(k)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+        c.draw_series(
+            eig.iter()
+                .map(|&k| Circle::new((k, filter.transfer(k)), 2, BLUE.filled())),
+        )
+        .map_err(plot_error)?
+        .label("mesh eigenvalues")
+        .legend(|(x, y)| Circle::new((x + 10, y), 3, BLUE.filled()));
+        c.configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(plot_error)?;
+        // (c) Band energies before / after.
+        if let Some((before, after)) = energy {
+            let positive = before.iter().chain(after).filter(|&&x| x > 0.0);
+            let min = positive
+                .clone()
+                .fold(f64::INFINITY, |a, &b| a.min(b))
+                .max(1e-30);
+            let max = positive.fold(0f64, |a, &b| a.max(b)).max(min * 10.0);
+            let mut c = ChartBuilder::on(&areas[2])
+                .caption(
+                    "(c) energy of the vertex positions per frequency band",
+                    ("sans-serif", 20),
+                )
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0f64..2f64, (min / 2.0..max * 2.0).log_scale())
+                .map_err(plot_error)?;
+            c.configure_mesh()
+                .x_desc("frequency k")
+                .y_desc("energy")
+                .draw()
+                .map_err(plot_error)?;
+            let w = 2.0 / BANDS as f64;
+            let bar = |values: &Vec<f64>, offset: f64, color: RGBColor| {
+                values
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &v)| v > 0.0)
+                    .map(move |(i, &v)| {
+                        let x0 = i as f64 * w + offset * w;
+                        Rectangle::new([(x0, min / 2.0), (x0 + 0.45 * w, v)], color.filled())
+                    })
+                    .collect::<Vec<_>>()
+            };
+            c.draw_series(bar(before, 0.05, RGBColor(90, 90, 200)))
+                .map_err(plot_error)?
+                .label("before")
+                .legend(|(x, y)| {
+                    Rectangle::new(
+                        [(x, y - 5), (x + 15, y + 5)],
+                        RGBColor(90, 90, 200).filled(),
+                    )
+                });
+            c.draw_series(bar(after, 0.5, RGBColor(220, 110, 40)))
+                .map_err(plot_error)?
+                .label("after the filter")
+                .legend(|(x, y)| {
+                    Rectangle::new(
+                        [(x, y - 5), (x + 15, y + 5)],
+                        RGBColor(220, 110, 40).filled(),
+                    )
+                });
+            c.configure_series_labels()
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .draw()
+                .map_err(plot_error)?;
+        }
+        root.present().map_err(plot_error)?;
+    }
+    Ok(svg)
+}
+
+/// `--normals`: how far a face-normal field is from integrable.
+fn integrability(
+    ui: &Ui,
+    a: &SpectrumArgs,
+    mesh: &Mesh,
+    topology: &Topology,
+    source: &str,
+) -> Result<()> {
+    let normals = if source.is_empty() {
+        face_normals(mesh)
+    } else {
+        let file = load(ui, Path::new(source), None)?;
+        let n = file.face_normals.ok_or_else(|| {
+            anyhow::anyhow!("{source}: no per-face normals (PLY face properties nx ny nz)")
+        })?;
+        if n.len() != mesh.face_count() {
+            anyhow::bail!(
+                "{source}: {} face normals, but {} has {} faces",
+                n.len(),
+                a.input.display(),
+                mesh.face_count()
+            );
+        }
+        n
+    };
+    let small = 3 * mesh.vertex_count() <= DENSE_LIMIT;
+    let mut json = serde_json::json!({ "faces": mesh.face_count() });
+    if small {
+        let s = integrability_singular_values(mesh, &normals)?;
+        let largest = s.first().copied().unwrap_or(0.0);
+        let mut ascending = s.clone();
+        ascending.reverse();
+        // Three translations are always in the null space.
+        let fourth = ascending.get(3).copied().unwrap_or(0.0);
+        let relative = if largest > 0.0 { fourth / largest } else { 0.0 };
+        json["smallest_singular_values"] = serde_json::json!(&ascending[..ascending.len().min(8)]);
+        json["largest_singular_value"] = serde_json::json!(largest);
+        json["integrability"] = serde_json::json!(relative);
+        if !a.json && !ui.quiet {
+            let rows: usize = mesh.faces().map(|f| f.len() - 1).sum();
+            println!(
+                "singular values of the {rows}×{} integrability system: smallest {:?}",
+                3 * mesh.vertex_count(),
+                &ascending[..ascending.len().min(6)]
+            );
+            println!("fourth smallest / largest = {relative:.3e} (three are translations; ≈ 0 when the normals are integrable)");
+        }
+    } else {
+        let op = AnisotropicLaplacian::new(topology, &normals, &[])?;
+        let mut x = mesh.positions().to_vec();
+        let report = integrate(
+            topology,
+            &normals,
+            &op,
+            &mut x,
+            SolveOptions {
+                fidelity: 1e-8,
+                ..SolveOptions::default()
+            },
+        )?;
+        json["integrability"] = serde_json::json!(report.integrability);
+        json["iterations"] = serde_json::json!(report.iterations);
+        if !a.json && !ui.quiet {
+            println!(
+                "least-squares integration: psi(X)/|X - mean|^2 = {:.3e} after {} iterations (≈ 0 when the normals are integrable)",
+                report.integrability, report.iterations
+            );
+        }
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&json)?);
+    }
+    Ok(())
+}

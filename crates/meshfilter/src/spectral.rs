@@ -1,0 +1,481 @@
+//! The Fourier view of mesh smoothing (paper §4, §5, §10; DESIGN.md §3).
+//!
+//! For symmetric edge costs `c_ij`, `K = I − W` with `W = D⁻¹C` is similar
+//! to the symmetric `K̃ = D^{1/2} K D^{−1/2} = I − D^{−1/2} C D^{−1/2}`, whose
+//! eigenvectors are orthogonal: the natural frequencies `k_i ∈ [0, 2]` of the
+//! mesh and its Fourier basis. A filter `f(K)` scales each eigenvector by
+//! `f(k_i)`. Fixed vertices are removed (Dirichlet conditions): the matrix is
+//! the block over the free vertices. The anisotropic operator gives the
+//! 3V × 3V analogue with 3×3 blocks `C_ij / √(c_i c_j)`.
+//!
+//! Eigenvalues: all of them by a dense solver (faer) for small meshes, or
+//! the lowest / highest M by Lanczos with full reorthogonalisation (tested
+//! against the dense solver). Integrability (§10): the singular values of
+//! the system `n_fᵀ (x_i − x_j) = 0` over face edges.
+
+use crate::error::{invalid, Error, Result};
+use crate::graph::Csr;
+use crate::laplacian::AnisotropicLaplacian;
+use crate::mesh::Mesh;
+use faer::{Mat, Side};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// A sparse symmetric matrix in CSR form (full pattern, both triangles).
+#[derive(Debug, Clone)]
+pub struct SymmetricMatrix {
+    offsets: Vec<usize>,
+    cols: Vec<u32>,
+    vals: Vec<f64>,
+    /// Original index (vertex, or 3·vertex + axis) of every row.
+    pub rows: Vec<usize>,
+    /// `√c_i` of every row: a signal x has Fourier coefficients
+    /// `u_iᵀ (row_scale ∘ x)` in the eigenvectors `u_i` of `K̃`.
+    pub row_scale: Vec<f64>,
+}
+
+impl SymmetricMatrix {
+    /// Size of the matrix.
+    pub fn size(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// `K̃ = I − D^{−1/2} C D^{−1/2}` of a graph with symmetric edge costs
+    /// (`costs` aligned with `graph`'s targets, `c_ij = c_ji ≥ 0`), over the
+    /// nodes that are not `fixed` and have a positive cost sum.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite cost.
+    pub fn from_graph(graph: &Csr, costs: &[f64], fixed: &[bool]) -> Result<Self> {
+        if let Some(c) = costs.iter().find(|c| !(c.is_finite() && **c >= 0.0)) {
+            return Err(invalid(
+                "edge cost",
+                format!("must be finite and ≥ 0, got {c}"),
+            ));
+        }
+        let n = graph.node_count();
+        let degree: Vec<f64> = (0..n)
+            .map(|v| graph.row_range(v).map(|k| costs[k]).sum())
+            .collect();
+        let keep: Vec<bool> = (0..n)
+            .map(|v| degree[v] > 0.0 && !fixed.get(v).copied().unwrap_or(false))
+            .collect();
+        let mut index = vec![u32::MAX; n];
+        let rows: Vec<usize> = (0..n).filter(|&v| keep[v]).collect();
+        for (r, &v) in rows.iter().enumerate() {
+            index[v] = r as u32;
+        }
+        let (mut offsets, mut cols, mut vals) = (vec![0], Vec::new(), Vec::new());
+        for &v in &rows {
+            let mut row: Vec<(u32, f64)> = vec![(index[v], 1.0)];
+            for k in graph.row_range(v) {
+                let j = graph.targets()[k] as usize;
+                if keep[j] && costs[k] > 0.0 {
+                    row.push((index[j], -costs[k] / (degree[v] * degree[j]).sqrt()));
+                }
+            }
+            row.sort_by_key(|e| e.0);
+            for (c, x) in row {
+                cols.push(c);
+                vals.push(x);
+            }
+            offsets.push(cols.len());
+        }
+        let row_scale = rows.iter().map(|&v| degree[v].sqrt()).collect();
+        Ok(Self {
+            offsets,
+            cols,
+            vals,
+            rows,
+            row_scale,
+        })
+    }
+
+    /// `K̃` of the isotropic Laplacian with symmetric edge costs: uniform
+    /// (1), Fujiwara (1/length, floored at 10⁻¹⁵ × the bounding-box
+    /// diagonal) or cotangent (clamped at 0) — the operators of
+    /// [`crate::laplacian::IsotropicLaplacian`] without creases or projected
+    /// boundaries — over the vertices that are not `fixed`.
+    ///
+    /// # Errors
+    /// As [`SymmetricMatrix::from_graph`].
+    pub fn isotropic(
+        mesh: &Mesh,
+        topology: &crate::Topology,
+        cost: crate::laplacian::EdgeCost,
+        fixed: &[bool],
+    ) -> Result<Self> {
+        use crate::laplacian::EdgeCost;
+        let g = topology.stars();
+        let p = mesh.positions();
+        let costs: Vec<f64> = match cost {
+            EdgeCost::Uniform => vec![1.0; g.nnz()],
+            EdgeCost::Fujiwara => {
+                let floor = (1e-15 * mesh.bounding_box_diagonal()).max(f64::MIN_POSITIVE);
+                (0..g.node_count())
+                    .flat_map(|v| g.row(v).iter().map(move |&j| (v, j as usize)))
+                    .map(|(v, j)| 1.0 / (p[v] - p[j]).length().max(floor))
+                    .collect()
+            }
+            EdgeCost::Cotangent => {
+                let cot = crate::geometry::cotangent_weights(mesh, topology, p);
+                topology
+                    .star_edges()
+                    .iter()
+                    .map(|&e| cot[e as usize].max(0.0))
+                    .collect()
+            }
+        };
+        Self::from_graph(g, &costs, fixed)
+    }
+
+    /// The symmetrised 3V × 3V anisotropic `K̃` with blocks
+    /// `K̃_ii = Σ_j C_ij / c_i`, `K̃_ij = −C_ij / √(c_i c_j)`, over free vertices.
+    pub fn anisotropic(op: &AnisotropicLaplacian) -> Self {
+        let graph = op.graph();
+        let inv_c = op.inverse_valence();
+        let fixed = op.fixed();
+        let n = graph.node_count();
+        let mut index = vec![u32::MAX; n];
+        let free: Vec<usize> = (0..n).filter(|&v| !fixed[v]).collect();
+        for (r, &v) in free.iter().enumerate() {
+            index[v] = r as u32;
+        }
+        let (mut offsets, mut cols, mut vals, mut rows) =
+            (vec![0], Vec::new(), Vec::new(), Vec::new());
+        let mut row_scale = Vec::new();
+        let sym = |c: &[f64; 6], a: usize, b: usize| -> f64 {
+            // (xx, yy, zz, xy, xz, yz)
+            match (a.min(b), a.max(b)) {
+                (0, 0) => c[0],
+                (1, 1) => c[1],
+                (2, 2) => c[2],
+                (0, 1) => c[3],
+                (0, 2) => c[4],
+                _ => c[5],
+            }
+        };
+        for &v in &free {
+            let mut sum = [0.0; 6];
+            let mut blocks: Vec<(u32, [f64; 6])> = Vec::new();
+            for k in graph.row_range(v) {
+                let c = op.cost(k);
+                for t in 0..6 {
+                    sum[t] += c[t];
+                }
+                let j = graph.targets()[k] as usize;
+                if !fixed[j] {
+                    let s = -(inv_c[v] * inv_c[j]).sqrt();
+                    blocks.push((index[j], c.map(|x| x * s)));
+                }
+            }
+            blocks.push((index[v], sum.map(|x| x * inv_c[v])));
+            blocks.sort_by_key(|b| b.0);
+            for a in 0..3 {
+                for (j, c) in &blocks {
+                    for b in 0..3 {
+                        cols.push(3 * j + b as u32);
+                        vals.push(sym(c, a, b));
+                    }
+                }
+                offsets.push(cols.len());
+                rows.push(3 * v + a);
+                row_scale.push((1.0 / inv_c[v]).sqrt());
+            }
+        }
+        Self {
+            offsets,
+            cols,
+            vals,
+            rows,
+            row_scale,
+        }
+    }
+
+    /// `y = K̃ x`, in parallel over rows.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        y.par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(r, out)| {
+                let range = self.offsets[r]..self.offsets[r + 1];
+                *out = self.cols[range.clone()]
+                    .iter()
+                    .zip(&self.vals[range])
+                    .map(|(&c, &v)| v * x[c as usize])
+                    .sum();
+            });
+    }
+
+    /// The dense matrix (small sizes only).
+    pub fn to_dense(&self) -> Mat<f64> {
+        let n = self.size();
+        let mut m = Mat::zeros(n, n);
+        for r in 0..n {
+            for k in self.offsets[r]..self.offsets[r + 1] {
+                m[(r, self.cols[k] as usize)] = self.vals[k];
+            }
+        }
+        m
+    }
+}
+
+/// Largest size [`dense_eigen`] accepts.
+pub const DENSE_LIMIT: usize = 6000;
+
+/// All eigenvalues (ascending) and, if asked, orthonormal eigenvectors (as
+/// columns) of a matrix of size at most [`DENSE_LIMIT`].
+///
+/// # Errors
+/// [`Error::InvalidParameter`] above the size limit; [`Error::Numerical`] if
+/// the solver fails.
+pub fn dense_eigen(k: &SymmetricMatrix, vectors: bool) -> Result<(Vec<f64>, Option<Mat<f64>>)> {
+    if k.size() > DENSE_LIMIT {
+        return Err(invalid(
+            "matrix size",
+            format!(
+                "{} is above the dense limit {DENSE_LIMIT}: use Lanczos (--modes M)",
+                k.size()
+            ),
+        ));
+    }
+    let m = k.to_dense();
+    if vectors {
+        let evd = m
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|e| Error::Numerical(format!("eigen-decomposition: {e:?}")))?;
+        let s: Vec<f64> = evd.S().column_vector().iter().copied().collect();
+        Ok((s, Some(evd.U().to_owned())))
+    } else {
+        let s = m
+            .self_adjoint_eigenvalues(Side::Lower)
+            .map_err(|e| Error::Numerical(format!("eigenvalues: {e:?}")))?;
+        Ok((s, None))
+    }
+}
+
+/// Which end of the spectrum [`lanczos`] computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum End {
+    /// The smallest eigenvalues (low frequencies).
+    Lowest,
+    /// The largest eigenvalues (high frequencies).
+    Highest,
+}
+
+/// What [`lanczos`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LanczosResult {
+    /// The eigenvalues, ascending.
+    pub values: Vec<f64>,
+    /// Whether every residual bound met the tolerance.
+    pub converged: bool,
+    /// Krylov dimension used.
+    pub iterations: usize,
+}
+
+/// The `m` lowest or highest eigenvalues of `k` (spectrum in [0, 2]) by
+/// Lanczos with full reorthogonalisation. Single-vector Lanczos finds a
+/// multiple eigenvalue once (symmetric meshes have many); the dense solver
+/// lists multiplicities. Convergence is checked with the
+/// residual bound `β_j |s_ji| ≤ tol` every few iterations; the Krylov
+/// dimension is capped by `max_dim` (memory: `max_dim × size` numbers).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for `m = 0`; [`Error::Numerical`] if the small
+/// tridiagonal eigenproblem fails.
+pub fn lanczos(
+    k: &SymmetricMatrix,
+    m: usize,
+    end: End,
+    tol: f64,
+    max_dim: usize,
+) -> Result<LanczosResult> {
+    let n = k.size();
+    if m == 0 {
+        return Err(invalid("modes", "must be at least 1"));
+    }
+    let m = m.min(n);
+    if n == 0 {
+        return Ok(LanczosResult {
+            values: Vec::new(),
+            converged: true,
+            iterations: 0,
+        });
+    }
+    let max_dim = max_dim.clamp(m.min(n), n);
+    // For the lowest end, iterate with B = 2I − K so the wanted values are
+    // the largest (fastest Lanczos convergence at the extremes either way).
+    let sign = if end == End::Lowest { -1.0 } else { 1.0 };
+    let apply = |x: &[f64], y: &mut [f64]| {
+        k.apply(x, y);
+        if end == End::Lowest {
+            y.par_iter_mut().zip(x).for_each(|(a, b)| *a = 2.0 * b - *a);
+        }
+    };
+    let dot = |a: &[f64], b: &[f64]| -> f64 { a.par_iter().zip(b).map(|(x, y)| x * y).sum() };
+    let mut q: Vec<Vec<f64>> = Vec::new();
+    let mut v: Vec<f64> = (0..n)
+        .map(|i| 1.0 + 0.5 * ((i as f64 * 12.9898).sin() * 43758.5453).fract())
+        .collect();
+    let norm = dot(&v, &v).sqrt();
+    v.iter_mut().for_each(|x| *x /= norm);
+    let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let mut w = vec![0.0; n];
+    let ritz = |alpha: &[f64], beta: &[f64]| -> Result<(Vec<f64>, Vec<f64>)> {
+        let j = alpha.len();
+        let t = Mat::from_fn(j, j, |r, c| {
+            if r == c {
+                alpha[r]
+            } else if r + 1 == c || c + 1 == r {
+                beta[r.min(c)]
+            } else {
+                0.0
+            }
+        });
+        let evd = t
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|e| Error::Numerical(format!("Lanczos: {e:?}")))?;
+        let s: Vec<f64> = evd.S().column_vector().iter().copied().collect();
+        let last: Vec<f64> = (0..j).map(|i| evd.U()[(j - 1, i)]).collect();
+        Ok((s, last))
+    };
+    loop {
+        q.push(v.clone());
+        apply(&v, &mut w);
+        let a = dot(&w, &v);
+        alpha.push(a);
+        // Full reorthogonalisation (twice is enough).
+        for _ in 0..2 {
+            for qi in &q {
+                let c = dot(&w, qi);
+                w.par_iter_mut().zip(qi).for_each(|(x, y)| *x -= c * y);
+            }
+        }
+        let b = dot(&w, &w).sqrt();
+        let j = alpha.len();
+        let exhausted = b < 1e-14 || j >= max_dim;
+        if exhausted || (j >= m && j % 5 == 0) {
+            let (s, last) = ritz(&alpha, &beta)?;
+            // Wanted: the m largest Ritz values of the iterated operator.
+            let wanted = j.saturating_sub(m)..j;
+            let ok = wanted.clone().all(|i| (b * last[i]).abs() <= tol);
+            if ok || exhausted {
+                let mut values: Vec<f64> = s[wanted]
+                    .iter()
+                    .map(|&x| if sign < 0.0 { 2.0 - x } else { x })
+                    .collect();
+                values.sort_by(f64::total_cmp);
+                return Ok(LanczosResult {
+                    values,
+                    converged: ok || b < 1e-14,
+                    iterations: j,
+                });
+            }
+        }
+        beta.push(b);
+        v = w.iter().map(|x| x / b).collect();
+    }
+}
+
+/// Singular values (descending) of the integrability system: one row
+/// `n_fᵀ (x_a − x_b)` per face edge except the last of each face (the edges
+/// of a face sum to zero), over all 3V coordinates. The three smallest are
+/// translations; an integrable field has a fourth zero one (the mesh itself).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] when the system is larger than
+/// [`DENSE_LIMIT`] columns; [`Error::Numerical`] if the SVD fails.
+pub fn integrability_singular_values(mesh: &Mesh, normals: &[DVec3]) -> Result<Vec<f64>> {
+    let cols = 3 * mesh.vertex_count();
+    if cols > DENSE_LIMIT {
+        return Err(invalid(
+            "mesh size",
+            format!("3V = {cols} is above the dense limit {DENSE_LIMIT}"),
+        ));
+    }
+    let rows: usize = mesh.faces().map(|f| f.len() - 1).sum();
+    let mut u = Mat::<f64>::zeros(rows, cols);
+    let mut r = 0;
+    for (f, face) in mesh.faces().enumerate() {
+        let nf = normals[f];
+        for k in 0..face.len() - 1 {
+            let (a, b) = (face[k] as usize, face[k + 1] as usize);
+            for t in 0..3 {
+                u[(r, 3 * a + t)] += nf[t];
+                u[(r, 3 * b + t)] -= nf[t];
+            }
+            r += 1;
+        }
+    }
+    u.singular_values()
+        .map_err(|e| Error::Numerical(format!("SVD: {e:?}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cycle(n: usize) -> Csr {
+        Csr::from_pairs(n, || {
+            (0..n as u32)
+                .flat_map(move |i| [(i, (i + 1) % n as u32), (i, (i + n as u32 - 1) % n as u32)])
+        })
+    }
+
+    #[test]
+    fn cycle_graph_matches_the_analytic_spectrum() {
+        for n in [5, 12, 31] {
+            let g = cycle(n);
+            let k = SymmetricMatrix::from_graph(&g, &vec![1.0; g.nnz()], &[]).unwrap();
+            let (s, _) = dense_eigen(&k, false).unwrap();
+            let mut expected: Vec<f64> = (0..n)
+                .map(|j| 1.0 - (std::f64::consts::TAU * j as f64 / n as f64).cos())
+                .collect();
+            expected.sort_by(f64::total_cmp);
+            for (a, b) in s.iter().zip(&expected) {
+                assert!((a - b).abs() < 1e-12, "n = {n}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn lanczos_matches_dense_on_both_ends() {
+        // Symmetric meshes have multiple eigenvalues, which single-vector
+        // Lanczos finds once each: break the symmetry with 1/length costs
+        // of a jittered torus.
+        let m = crate::shapes::torus(24, 16);
+        let t = crate::Topology::new(&m);
+        let p: Vec<DVec3> = m
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(i, q)| {
+                *q + 0.05
+                    * DVec3::new(
+                        (i as f64 * 1.7).sin(),
+                        (i as f64 * 2.3).cos(),
+                        (i as f64 * 0.9).sin(),
+                    )
+            })
+            .collect();
+        let g = t.stars();
+        let costs: Vec<f64> = (0..g.node_count())
+            .flat_map(|v| g.row(v).iter().map(move |&j| (v, j as usize)))
+            .map(|(v, j)| 1.0 / (p[v] - p[j]).length())
+            .collect();
+        let k = SymmetricMatrix::from_graph(g, &costs, &[]).unwrap();
+        let (dense, _) = dense_eigen(&k, false).unwrap();
+        for end in [End::Lowest, End::Highest] {
+            let r = lanczos(&k, 8, end, 1e-10, 384).unwrap();
+            assert!(r.converged, "{end:?}");
+            let reference = match end {
+                End::Lowest => &dense[..8],
+                End::Highest => &dense[dense.len() - 8..],
+            };
+            for (a, b) in r.values.iter().zip(reference) {
+                assert!((a - b).abs() < 1e-8, "{end:?}: {a} vs {b}");
+            }
+        }
+    }
+}
