@@ -184,7 +184,7 @@ Meshes with at most 6000 free vertices get all eigenvalues (dense solver); large
 --modes M, get the M lowest (or --highest) by Lanczos. Fixed vertices (--boundary fixed, --fix) \
 are removed (Dirichlet conditions). --operator anisotropic uses the 3V x 3V anisotropic \
 Laplacian built from the mesh's face normals.\n\n\
---plot FILE.svg draws (a) the eigenvalue distribution on [0, 2], (b) the transfer function f(k) \
+--plot FILE.svg or FILE.png draws (a) the eigenvalue distribution on [0, 2], (b) the transfer function f(k) \
 of the filter given with the smoothing flags (default: Taubin, the paper's) with the \
 eigenvalues marked, and (c) the energy of the position signal per frequency band before and \
 after the filter (dense case). --json prints one object with `eigenvalues` (ascending) and \
@@ -680,8 +680,8 @@ pub struct SpectrumArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// Draw the spectrum, transfer function and band energies into this SVG file.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Draw the spectrum, transfer function and band energies into this SVG or PNG file.
+    #[arg(long, value_name = "FILE.svg|FILE.png")]
     pub plot: Option<PathBuf>,
     /// Integrability of a face-normal field: the mesh's own (no value) or from a PLY with per-face normals.
     #[arg(long, value_name = "FILE", num_args = 0..=1, default_missing_value = "")]

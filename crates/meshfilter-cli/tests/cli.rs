@@ -833,10 +833,17 @@ fn spectrum_json_plot_and_errors() {
     let o = meshfilter(&["spectrum", k, "--normals", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(j["integrability"].as_f64().unwrap() < 1e-10);
+    let png = dir.path().join("s.png");
+    let o = meshfilter(&["spectrum", k, "--plot", png.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (w, h, px) = read_png(&png);
+    assert_eq!((w, h), (900, 990));
+    let drawn = px.chunks(3).filter(|p| p != &[255, 255, 255]).count();
+    assert!(drawn > w * h / 50, "the PNG plot is blank");
     for args in [
         vec!["--boundary", "curve"],
         vec!["--nonlinear"],
-        vec!["--plot", "x.png"],
+        vec!["--plot", "x.jpg"],
         vec!["--modes", "0"],
     ] {
         let mut all = vec!["spectrum", k];

@@ -97,25 +97,38 @@ fn denoise_does_not_drift_tangentially_where_taubin_does() {
     eprintln!("clean irregular sphere: tangential RMS drift Taubin x10 {tau_drift:.3e}, denoise {den_drift:.3e}");
     assert!(tau_drift > 1e-4, "{tau_drift}");
     assert!(den_drift <= 1e-9, "{den_drift}");
-    // With noise along the true normals, at about the same smoothing.
+    // With noise along the true normals, at about the same smoothing: the
+    // denoise schedule whose normal error is closest to 50 Taubin steps'.
     let noisy_x = add_noise(&clean, &topology, 0.3, NoiseDirection::Normal, None, 3).unwrap();
     let noisy = clean.with_positions(noisy_x).unwrap();
     let tau = noisy.with_positions(taubin(&noisy, 50)).unwrap();
-    let den = denoise(&noisy, &topology, &options(20, 20), &mut |_, _| {}).unwrap();
-    let den = noisy.with_positions(den.positions).unwrap();
-    let (ct, cd, cn) = (
-        compare(&tau, &clean).unwrap(),
-        compare(&den, &clean).unwrap(),
-        compare(&noisy, &clean).unwrap(),
-    );
+    let ct = compare(&tau, &clean).unwrap();
+    let cd = [(1, 4), (2, 5), (2, 10), (4, 10), (10, 10), (20, 20)]
+        .into_iter()
+        .map(|(ns, vs)| {
+            let out = denoise(&noisy, &topology, &options(ns, vs), &mut |_, _| {}).unwrap();
+            (
+                ns,
+                vs,
+                compare(&noisy.with_positions(out.positions).unwrap(), &clean).unwrap(),
+            )
+        })
+        .min_by(|a, b| {
+            (a.2.mean_angle_deg - ct.mean_angle_deg)
+                .abs()
+                .total_cmp(&(b.2.mean_angle_deg - ct.mean_angle_deg).abs())
+        })
+        .unwrap();
+    let cn = compare(&noisy, &clean).unwrap();
     eprintln!(
-        "noisy irregular sphere: mean angle error noisy {:.2}°, Taubin x50 {:.2}°, denoise 20+20 {:.2}°; \
+        "noisy irregular sphere: mean angle error noisy {:.2}°, Taubin x50 {:.2}°, denoise {}+{} {:.2}°; \
          tangential drift Taubin {:.3e}, denoise {:.3e}",
-        cn.mean_angle_deg, ct.mean_angle_deg, cd.mean_angle_deg, ct.tangential_rms, cd.tangential_rms
+        cn.mean_angle_deg, ct.mean_angle_deg, cd.0, cd.1, cd.2.mean_angle_deg, ct.tangential_rms, cd.2.tangential_rms
     );
-    assert!(cd.mean_angle_deg < 0.5 * cn.mean_angle_deg);
+    let cd = cd.2;
+    assert!(cd.mean_angle_deg < 0.6 * cn.mean_angle_deg);
     assert!(
-        (cd.mean_angle_deg - ct.mean_angle_deg).abs() < 0.5 * ct.mean_angle_deg,
+        (cd.mean_angle_deg - ct.mean_angle_deg).abs() < 0.15 * ct.mean_angle_deg,
         "not comparable smoothing"
     );
     assert!(

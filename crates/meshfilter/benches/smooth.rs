@@ -87,3 +87,30 @@ fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
         op.refresh_and_step(divan::black_box(&n), 0.5, &mut out);
     });
 }
+
+/// The full default `denoise` (topology, 10 sphere steps, anisotropic
+/// weights, 10 vertex steps) on the noisy 10⁶-vertex torus.
+#[divan::bench(sample_count = 5)]
+fn denoise_default_1m(b: divan::Bencher) {
+    use meshfilter::denoise::{denoise, DenoiseOptions};
+    let mesh = &*TORUS;
+    let topology = Topology::new(mesh);
+    let noisy = meshfilter::noise::add_noise(
+        mesh,
+        &topology,
+        0.2,
+        meshfilter::noise::NoiseDirection::Normal,
+        None,
+        1,
+    )
+    .unwrap();
+    let noisy = mesh.with_positions(noisy).unwrap();
+    b.bench(|| {
+        let topology = Topology::new(&noisy);
+        let mut o = DenoiseOptions::fig1(&topology);
+        o.normal_filter = Filter::laplacian(0.5, 10).unwrap();
+        denoise(&noisy, &topology, &o, &mut |_, _| {})
+            .unwrap()
+            .positions
+    });
+}

@@ -39,7 +39,9 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
         ));
     }
     if let Some(plot) = &a.plot {
-        require_extension(plot, "svg", "the plot is written as SVG")?;
+        if require_extension(plot, "svg", "").is_err() {
+            require_extension(plot, "png", "the plot is written as SVG or PNG")?;
+        }
         protect_inputs(plot, &[&a.input], a.force)?;
     }
     if a.modes == Some(0) {
@@ -134,8 +136,8 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
         );
     }
     if let Some(path) = &a.plot {
-        let svg = plot(&eigenvalues, &filter, energy.as_ref(), method)?;
-        meshfilter_io::write_atomic(path, svg.as_bytes()).context("could not write the plot")?;
+        let bytes = plot_file(path, &eigenvalues, &filter, energy.as_ref(), method)?;
+        meshfilter_io::write_atomic(path, &bytes).context("could not write the plot")?;
     }
     Ok(())
 }
@@ -188,17 +190,72 @@ fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow::anyhow!("plot: {e:?}")
 }
 
-fn plot(
+/// The plot as SVG text or PNG bytes, by the file's extension.
+fn plot_file(
+    path: &Path,
     eig: &[f64],
     filter: &Filter,
     energy: Option<&(Vec<f64>, Vec<f64>)>,
     method: &str,
-) -> Result<String> {
+) -> Result<Vec<u8>> {
     use plotters::prelude::*;
-    let mut svg = String::new();
-    let panels = if energy.is_some() { 3 } else { 2 };
+    let panels: u32 = if energy.is_some() { 3 } else { 2 };
+    let size = (900, 330 * panels);
+    // Both backends lay out text with the embedded DejaVu Sans (plotters'
+    // ab_glyph font table): no system fonts are needed.
+    static FONT: std::sync::Once = std::sync::Once::new();
+    FONT.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+    });
+    if path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+        == Some("svg")
     {
-        let root = SVGBackend::with_string(&mut svg, (900, 330 * panels)).into_drawing_area();
+        let mut svg = String::new();
+        draw(
+            SVGBackend::with_string(&mut svg, size).into_drawing_area(),
+            panels,
+            eig,
+            filter,
+            energy,
+            method,
+        )?;
+        return Ok(svg.into_bytes());
+    }
+    let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    draw(
+        BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area(),
+        panels,
+        eig,
+        filter,
+        energy,
+        method,
+    )?;
+    let image = meshfilter::render::Image {
+        width: size.0 as usize,
+        height: size.1 as usize,
+        pixels: rgb.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+    };
+    crate::ui::encode_png(&image)
+}
+
+fn draw<DB: plotters::prelude::DrawingBackend>(
+    root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    panels: u32,
+    eig: &[f64],
+    filter: &Filter,
+    energy: Option<&(Vec<f64>, Vec<f64>)>,
+    method: &str,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    {
         root.fill(&WHITE).map_err(plot_error)?;
         let areas = root.split_evenly((panels as usize, 1));
         // (a) Eigenvalue distribution.
@@ -297,6 +354,7 @@ fn plot(
             c.configure_mesh()
                 .x_desc("frequency k")
                 .y_desc("energy")
+                .y_label_formatter(&|v| format!("{v:.0e}"))
                 .draw()
                 .map_err(plot_error)?;
             let w = 2.0 / BANDS as f64;
@@ -337,7 +395,7 @@ fn plot(
         }
         root.present().map_err(plot_error)?;
     }
-    Ok(svg)
+    Ok(())
 }
 
 /// `--normals`: how far a face-normal field is from integrable.
