@@ -852,3 +852,61 @@ fn spectrum_json_plot_and_errors() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn every_command_handles_meshes_without_faces_and_single_triangles() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = write(
+        dir.path(),
+        "empty.off",
+        b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n",
+    );
+    let tri = write(
+        dir.path(),
+        "tri.off",
+        b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    );
+    for f in [&empty, &tri] {
+        let f = f.to_str().unwrap();
+        let o = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+        let runs: Vec<Vec<String>> = vec![
+            vec!["smooth".into(), f.into(), "-o".into(), o("s.off")],
+            vec!["normals".into(), f.into(), "-o".into(), o("n.ply")],
+            vec!["denoise".into(), f.into(), "-o".into(), o("d.off")],
+            vec![
+                "denoise".into(),
+                f.into(),
+                "-o".into(),
+                o("d.off"),
+                "--integrate".into(),
+                "solve".into(),
+            ],
+            vec!["spectrum".into(), f.into(), "--json".into()],
+            vec!["spectrum".into(), f.into(), "--normals".into()],
+            vec!["render".into(), f.into(), "-o".into(), o("r.png")],
+            vec!["compare".into(), f.into(), f.into(), "--json".into()],
+            vec![
+                "noise".into(),
+                f.into(),
+                "-o".into(),
+                o("z.off"),
+                "--sigma".into(),
+                "0.1".into(),
+            ],
+        ];
+        for mut args in runs {
+            args.push("--force".into());
+            if args[0] == "spectrum" || args[0] == "compare" {
+                args.pop();
+            }
+            let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+            let out = meshfilter(&refs);
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+            assert!(
+                !String::from_utf8_lossy(&out.stdout).contains("NaN"),
+                "{args:?}"
+            );
+        }
+    }
+}

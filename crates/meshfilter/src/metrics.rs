@@ -62,7 +62,8 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         .filter(|(a, b)| a.length_squared() > 0.0 && b.length_squared() > 0.0)
         .map(|(a, b)| angle_between(*a, *b).to_degrees())
         .collect();
-    let mean_angle_deg = angles.iter().sum::<f64>() / angles.len().max(1) as f64;
+    // `+ 0.0`: an empty sum is −0.0, printed as "-0".
+    let mean_angle_deg = angles.iter().sum::<f64>() / angles.len().max(1) as f64 + 0.0;
 
     let truth_tree = TriangleTree::new(truth);
     let result_tree = TriangleTree::new(result);
