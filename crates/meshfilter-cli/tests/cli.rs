@@ -303,38 +303,31 @@ fn smooth_fixed_vertices_do_not_move_and_bad_fix_files_are_located() {
         assert_eq!(a.positions()[v], b.positions()[v], "vertex {v} moved");
     }
     assert_ne!(a.positions()[1], b.positions()[1]);
-    let bad = write(dir.path(), "bad.txt", b"0\n1\n99999999\n");
-    let o = meshfilter(&[
-        "smooth",
-        src.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--force",
-        "--fix",
-        bad.to_str().unwrap(),
-    ]);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("bad.txt") && err.contains("line 3") && err.contains("out of range"),
-        "{err}"
-    );
-    let junk = write(dir.path(), "junk.txt", b"0\nseven\n");
-    let o = meshfilter(&[
-        "smooth",
-        src.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--force",
-        "--fix",
-        junk.to_str().unwrap(),
-    ]);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("junk.txt") && err.contains("line 2") && err.contains("\"seven\""),
-        "{err}"
-    );
+    for (name, text, expected) in [
+        (
+            "bad.txt",
+            &b"0\n1\n99999999\n"[..],
+            ["line 3", "out of range"],
+        ),
+        ("junk.txt", &b"0\nseven\n"[..], ["line 2", "\"seven\""]),
+    ] {
+        let file = write(dir.path(), name, text);
+        let o = meshfilter(&[
+            "smooth",
+            src.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--force",
+            "--fix",
+            file.to_str().unwrap(),
+        ]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(name) && expected.iter().all(|e| err.contains(e)),
+            "{err}"
+        );
+    }
 }
 
 #[test]

@@ -191,14 +191,14 @@ pub fn render(panels: &[Panel], options: &RenderOptions) -> Image {
     };
     let shared = fit(screen_box(panels.iter().map(|p| p.mesh), right, up));
     for (k, panel) in panels.iter().enumerate() {
-        let (lo, _) = screen_box(std::iter::once(panel.mesh), right, up);
-        if !lo[0].is_finite() {
+        let own = screen_box(std::iter::once(panel.mesh), right, up);
+        if !own.0[0].is_finite() {
             continue;
         }
         let (scale, centre) = if options.shared_framing {
             shared
         } else {
-            fit(screen_box(std::iter::once(panel.mesh), right, up))
+            fit(own)
         };
         let x0 = (k * w) as f64;
         let project = |q: DVec3| -> DVec3 {

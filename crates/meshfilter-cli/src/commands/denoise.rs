@@ -8,7 +8,6 @@ use crate::ui::{save, usage, Timings, Ui};
 use anyhow::{Context, Result};
 use meshfilter::denoise::{denoise, DenoiseOptions, Integration};
 use meshfilter::integrate::SolveOptions;
-use meshfilter::Topology;
 
 pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
@@ -29,12 +28,8 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     if a.fidelity.is_some() && a.integrate != IntegrateArg::Solve {
         return Err(usage("--fidelity applies to --integrate solve only"));
     }
-    let (file, options) =
-        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
-    t.mark("load");
-    let mesh = file.mesh;
-    let topology = Topology::new(&mesh);
-    t.mark("topology");
+    let (mesh, topology, options) =
+        super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
     let creases = build_creases(&mesh, &topology, &a.creases)?;
     let (weights, neighbours) = normal_weights(&a.normals)?;
     let mut faces = face_constraints(&mesh, &topology, &a.normals, creases)?;

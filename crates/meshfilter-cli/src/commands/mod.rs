@@ -75,3 +75,24 @@ pub(crate) fn open_input_output(
     let file = crate::ui::load(ui, input, format)?;
     Ok((file, options))
 }
+
+/// [`open_input_output`] for commands that filter a mesh: also builds its
+/// topology, marking `load` and `topology` in the timings.
+pub(crate) fn open_filter_job(
+    ui: &Ui,
+    t: &mut crate::ui::Timings,
+    input: &std::path::Path,
+    input_format: &crate::args::InputFormat,
+    output: &std::path::Path,
+    out: &crate::args::OutputOptions,
+) -> Result<(
+    meshfilter::Mesh,
+    meshfilter::Topology,
+    meshfilter_io::WriteOptions<'static>,
+)> {
+    let (file, options) = open_input_output(ui, input, input_format, output, out)?;
+    t.mark("load");
+    let topology = meshfilter::Topology::new(&file.mesh);
+    t.mark("topology");
+    Ok((file.mesh, topology, options))
+}

@@ -4,7 +4,6 @@ use crate::args::{NoiseArgs, NoiseDirectionArg};
 use crate::ui::{save, usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::noise::{add_noise, NoiseDirection};
-use meshfilter::Topology;
 
 pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
@@ -16,11 +15,8 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
             return Err(usage(format!("--impulsive must be in (0, 1], got {f}")));
         }
     }
-    let (file, options) =
-        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
-    t.mark("load");
-    let mesh = file.mesh;
-    let topology = Topology::new(&mesh);
+    let (mesh, topology, options) =
+        super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
     let direction = match a.direction {
         NoiseDirectionArg::Normal => NoiseDirection::Normal,
         NoiseDirectionArg::Random => NoiseDirection::Random,

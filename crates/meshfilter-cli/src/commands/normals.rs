@@ -6,7 +6,6 @@ use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::geometry::face_normals;
 use meshfilter::smooth::{apply_filter, LoopOptions};
-use meshfilter::Topology;
 use meshfilter_io::Format;
 
 pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
@@ -22,12 +21,8 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
             a.output.display()
         )));
     }
-    let (file, mut options) =
-        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
-    t.mark("load");
-    let mesh = file.mesh;
-    let topology = Topology::new(&mesh);
-    t.mark("topology");
+    let (mesh, topology, mut options) =
+        super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
     let creases = build_creases(&mesh, &topology, &a.creases)?;
     let mut op = sphere_operator(&mesh, &topology, &a.normals, creases)?;
     t.mark("operator");

@@ -20,12 +20,8 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
         ));
     }
     warn_gain(ui, &filter);
-    let (file, options) =
-        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
-    t.mark("load");
-    let mesh = file.mesh;
-    let topology = Topology::new(&mesh);
-    t.mark("topology");
+    let (mesh, topology, options) =
+        super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
     let constraints = build_constraints(&mesh, &topology, &a.operator)?;
     let mut op = IsotropicLaplacian::new(
         &mesh,

@@ -243,6 +243,35 @@ fn plot_file(
     crate::ui::encode_png(&image)
 }
 
+/// A chart on one panel of the plot: caption, margins, label areas.
+fn panel<'a, 'b, DB: plotters::prelude::DrawingBackend>(
+    area: &'a plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    caption: impl AsRef<str>,
+    y_label_area: u32,
+) -> plotters::prelude::ChartBuilder<'a, 'b, DB> {
+    let mut b = plotters::prelude::ChartBuilder::on(area);
+    b.caption(caption, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(y_label_area);
+    b
+}
+
+/// The series legend of a chart, on a white box.
+fn legend<'a, DB: plotters::prelude::DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    c: &mut plotters::prelude::ChartContext<'a, DB, CT>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    use plotters::prelude::*;
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error)
+}
+
 fn draw<DB: plotters::prelude::DrawingBackend>(
     root: plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
     panels: u32,
@@ -265,16 +294,13 @@ where
             counts[((x.clamp(0.0, 2.0) / 2.0 * bins as f64) as usize).min(bins - 1)] += 1;
         }
         let top = *counts.iter().max().unwrap_or(&1) as f64 * 1.1 + 1.0;
-        let mut c = ChartBuilder::on(&areas[0])
-            .caption(
-                format!("(a) eigenvalues of K ({} values, {method})", eig.len()),
-                ("sans-serif", 20),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..2f64, 0f64..top)
-            .map_err(plot_error)?;
+        let mut c = panel(
+            &areas[0],
+            format!("(a) eigenvalues of K ({} values, {method})", eig.len()),
+            60,
+        )
+        .build_cartesian_2d(0f64..2f64, 0f64..top)
+        .map_err(plot_error)?;
         c.configure_mesh()
             .x_desc("frequency k")
             .y_desc("count")
@@ -290,11 +316,7 @@ where
         .map_err(plot_error)?
         .label("eigenvalues per bin")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], BLUE.mix(0.6).filled()));
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_error)?;
+        legend(&mut c)?;
         // (b) Transfer function with the eigenvalues marked.
         let curve: Vec<(f64, f64)> = (0..=400)
             .map(|i| (i as f64 / 200.0, filter.transfer(i as f64 / 200.0)))
@@ -302,16 +324,13 @@ where
         let (lo, hi) = curve
             .iter()
             .fold((0f64, 1f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
-        let mut c = ChartBuilder::on(&areas[1])
-            .caption(
-                format!("(b) transfer function f(k), {} steps", filter.step_count()),
-                ("sans-serif", 20),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..2f64, (lo - 0.05)..(hi + 0.05))
-            .map_err(plot_error)?;
+        let mut c = panel(
+            &areas[1],
+            format!("(b) transfer function f(k), {} steps", filter.step_count()),
+            60,
+        )
+        .build_cartesian_2d(0f64..2f64, (lo - 0.05)..(hi + 0.05))
+        .map_err(plot_error)?;
         c.configure_mesh()
             .x_desc("frequency k")
             .y_desc("f(k)")
@@ -328,11 +347,7 @@ where
         .map_err(plot_error)?
         .label("mesh eigenvalues")
         .legend(|(x, y)| Circle::new((x + 10, y), 3, BLUE.filled()));
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_error)?;
+        legend(&mut c)?;
         // (c) Band energies before / after.
         if let Some((before, after)) = energy {
             let positive = before.iter().chain(after).filter(|&&x| x > 0.0);
@@ -341,16 +356,13 @@ where
                 .fold(f64::INFINITY, |a, &b| a.min(b))
                 .max(1e-30);
             let max = positive.fold(0f64, |a, &b| a.max(b)).max(min * 10.0);
-            let mut c = ChartBuilder::on(&areas[2])
-                .caption(
-                    "(c) energy of the vertex positions per frequency band",
-                    ("sans-serif", 20),
-                )
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(70)
-                .build_cartesian_2d(0f64..2f64, (min / 2.0..max * 2.0).log_scale())
-                .map_err(plot_error)?;
+            let mut c = panel(
+                &areas[2],
+                "(c) energy of the vertex positions per frequency band",
+                70,
+            )
+            .build_cartesian_2d(0f64..2f64, (min / 2.0..max * 2.0).log_scale())
+            .map_err(plot_error)?;
             c.configure_mesh()
                 .x_desc("frequency k")
                 .y_desc("energy")
@@ -387,11 +399,7 @@ where
                         RGBColor(220, 110, 40).filled(),
                     )
                 });
-            c.configure_series_labels()
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .draw()
-                .map_err(plot_error)?;
+            legend(&mut c)?;
         }
         root.present().map_err(plot_error)?;
     }

@@ -134,7 +134,6 @@ pub struct SphereLaplacian {
     graph: Csr,
     fixed: Vec<bool>,
     weights: NormalWeights,
-    areas: Vec<f64>,
     /// Bilateral only: `A_j exp(−‖c_i − c_j‖²/2σ_c²)` per entry.
     spatial: Vec<f64>,
     /// Current per-entry costs (area or bilateral); empty for uniform.
@@ -191,7 +190,6 @@ impl SphereLaplacian {
             graph,
             fixed,
             weights,
-            areas: Vec::new(),
             spatial: Vec::new(),
             costs: Vec::new(),
             sigma_c: 0.0,
@@ -199,8 +197,8 @@ impl SphereLaplacian {
         match weights {
             NormalWeights::Uniform => {}
             NormalWeights::Area => {
-                op.areas = face_areas(mesh);
-                op.costs = op.entry_map(|_, j| op.areas[j]);
+                let areas = face_areas(mesh);
+                op.costs = op.entry_map(|_, j| areas[j]);
             }
             NormalWeights::Bilateral { sigma_c, sigma_s } => {
                 if !(sigma_s > 0.0 && sigma_s.is_finite()) {
