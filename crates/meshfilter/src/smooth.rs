@@ -28,8 +28,11 @@ impl Default for LoopOptions {
 
 /// Runs a product-form schedule: `x ← step(x, λ_h)` for each h in order. A
 /// non-linear operator is refreshed from the current `x` before steps
-/// 0, k, 2k, … (k = `refresh_every`).
-/// `progress` is called with the number of steps done after each step.
+/// 0, k, 2k, … (k = `refresh_every`). Consecutive steps are handed to the
+/// operator two at a time ([`Smoother::fused_pair`]) when it can take them
+/// in one pass; the result is the same.
+/// `progress` is called with the number of steps done after each step or
+/// fused pair.
 ///
 /// # Errors
 /// [`Error::SizeMismatch`] when `x` does not match the operator;
@@ -44,18 +47,32 @@ pub fn run_schedule<S: Smoother + ?Sized>(
     check_len(op, x)?;
     let mut next = vec![DVec3::ZERO; x.len()];
     let every = options.refresh_every.max(1);
-    for (h, &lambda) in lambdas.iter().enumerate() {
-        let due = op.is_nonlinear() && h % every == 0;
-        if due && every == 1 {
-            op.refresh_and_step(x, lambda, &mut next);
-        } else {
-            if due {
-                op.refresh(x);
-            }
-            op.step(x, lambda, &mut next);
+    let nonlinear = op.is_nonlinear();
+    // Refreshing before every step is left to the operator, which may fuse
+    // it into the step; sparser refreshes are done here.
+    let refresh_each = nonlinear && every == 1;
+    let mut h = 0;
+    while h < lambdas.len() {
+        if nonlinear && !refresh_each && h % every == 0 {
+            op.refresh(x);
         }
+        // Steps h and h + 1 may run as one fused pass unless a sparse
+        // refresh falls between them.
+        let pair = h + 1 < lambdas.len() && (refresh_each || !nonlinear || (h + 1) % every != 0);
+        let taken =
+            if pair && op.fused_pair(x, [lambdas[h], lambdas[h + 1]], refresh_each, &mut next) {
+                2
+            } else {
+                if refresh_each {
+                    op.refresh_and_step(x, lambdas[h], &mut next);
+                } else {
+                    op.step(x, lambdas[h], &mut next);
+                }
+                1
+            };
         std::mem::swap(x, &mut next);
-        progress(h + 1);
+        h += taken;
+        progress(h);
     }
     check_finite(x)
 }

@@ -8,8 +8,10 @@
 //! (paper §2, §8). Everything is stored in CSR form with per-entry edge ids so
 //! that weights and constraints can be attached to edges.
 //!
-//! Construction needs no global sort: every vertex gathers the (neighbour,
-//! face) pairs of its corners, in parallel, and sorts that short list. Edges
+//! Construction needs no global sort: one parallel scatter hands every
+//! vertex the face neighbours of its corners, and each vertex sorts that
+//! short list (the stars); edge data gathers (neighbour, face) pairs the
+//! same way on first use. Edges
 //! are numbered by (lower vertex, higher vertex), so edge `e` of vertex `v`'s
 //! upper neighbours is `edge_start[v] + rank`. Boundary loops, components
 //! and non-manifold vertices are analyses that filters do not need: they are
@@ -42,10 +44,11 @@ pub struct Topology {
     /// All faces are triangles: the face of corner `c` is `c / 3`.
     triangles: bool,
     corner_faces: OnceLock<Vec<u32>>,
-    vertex_corners: Csr,
+    vertex_corners: OnceLock<Csr>,
     stars: Csr,
     boundary_vertices: Vec<bool>,
     referenced_vertices: usize,
+    far_star_entries: usize,
     edge_data: OnceLock<EdgeData>,
     star_edges: OnceLock<Vec<u32>>,
     corner_edges: OnceLock<Vec<u32>>,
@@ -72,6 +75,11 @@ struct EdgeData {
 
 /// Marks an unreferenced vertex in [`Topology::vertex_component`].
 pub const NO_COMPONENT: u32 = u32::MAX;
+
+/// Star entries joining vertices at least this far apart in index are
+/// counted by [`Topology::far_star_entries`]: a measure of how local the
+/// vertex order is, which decides whether cache-blocked smoothing pays off.
+pub const LOCALITY_SPAN: usize = 2048;
 
 /// Vertices per parallel work block.
 const BLOCK: usize = 2048;
@@ -103,23 +111,29 @@ impl Topology {
     pub fn new(mesh: &Mesh) -> Self {
         let n = mesh.vertex_count();
         let (face_offsets, corner_vertices) = mesh.shared_faces();
-        let indices = mesh.face_indices();
-        let vertex_corners = Csr::group_indices(n, indices);
         let triangles = face_offsets
             .par_iter()
             .enumerate()
             .all(|(f, &o)| o as usize == 3 * f);
-        let mut topology = Self {
+        let (stars, boundary_vertices, far_star_entries) =
+            build_stars(n, &face_offsets, &corner_vertices);
+        let referenced_vertices = (0..n)
+            .into_par_iter()
+            .with_min_len(BLOCK)
+            .filter(|&v| stars.degree(v) > 0)
+            .count();
+        Self {
             vertex_count: n,
             face_count: mesh.face_count(),
             face_offsets,
             corner_vertices,
             triangles,
             corner_faces: OnceLock::new(),
-            vertex_corners,
-            stars: Csr::default(),
-            boundary_vertices: Vec::new(),
-            referenced_vertices: 0,
+            vertex_corners: OnceLock::new(),
+            stars,
+            boundary_vertices,
+            referenced_vertices,
+            far_star_entries,
             edge_data: OnceLock::new(),
             star_edges: OnceLock::new(),
             corner_edges: OnceLock::new(),
@@ -128,51 +142,13 @@ impl Topology {
             boundary_loops: OnceLock::new(),
             components: OnceLock::new(),
             non_manifold_vertices: OnceLock::new(),
-        };
+        }
+    }
 
-        // Every vertex writes its sorted, unique neighbours into a scratch
-        // row of capacity 2 × its corners, then the rows are compacted.
-        let vc = &topology.vertex_corners;
-        let scratch_offsets: Vec<usize> = vc.offsets().iter().map(|&o| 2 * o).collect();
-        let mut scratch = vec![0u32; 2 * indices.len()];
-        let mut degree = vec![0usize; n];
-        let mut boundary_vertices = vec![false; n];
-        split_blocks(&mut scratch, &scratch_offsets)
-            .into_par_iter()
-            .zip(degree.par_chunks_mut(BLOCK))
-            .zip(boundary_vertices.par_chunks_mut(BLOCK))
-            .enumerate()
-            .for_each(|(b, ((rows, degree), boundary))| {
-                let mut buf = Vec::new();
-                let base = scratch_offsets[b * BLOCK];
-                for (k, v) in (b * BLOCK..((b + 1) * BLOCK).min(n)).enumerate() {
-                    topology.gather_neighbours(v, &mut buf);
-                    let row = &mut rows[scratch_offsets[v] - base..];
-                    for (r, run) in buf.chunk_by(|a, b| a == b).enumerate() {
-                        row[r] = run[0];
-                        degree[k] += 1;
-                        boundary[k] |= run.len() == 1;
-                    }
-                }
-            });
-        let star_offsets = prefix_sum(degree.iter().copied());
-        let mut star_targets = vec![0u32; star_offsets[n]];
-        split_blocks(&mut star_targets, &star_offsets)
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(b, out)| {
-                let base = star_offsets[b * BLOCK];
-                for v in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                    let (s, d) = (scratch_offsets[v], degree[v]);
-                    out[star_offsets[v] - base..star_offsets[v + 1] - base]
-                        .copy_from_slice(&scratch[s..s + d]);
-                }
-            });
-        drop(scratch);
-        topology.referenced_vertices = degree.par_iter().filter(|&&d| d > 0).count();
-        topology.stars = Csr::from_parts(star_offsets, star_targets);
-        topology.boundary_vertices = boundary_vertices;
-        topology
+    /// The corners of every vertex, in increasing order.
+    fn vertex_corners(&self) -> &Csr {
+        self.vertex_corners
+            .get_or_init(|| Csr::group_indices(self.vertex_count, &self.corner_vertices))
     }
 
     /// Face of corner `c`.
@@ -203,7 +179,7 @@ impl Topology {
     fn gather(&self, v: usize, buf: &mut Vec<Incidence>) {
         let indices = &self.corner_vertices;
         buf.clear();
-        for &c in self.vertex_corners.row(v) {
+        for &c in self.vertex_corners().row(v) {
             let (f, prev, next) = self.corner_neighbours(c as usize);
             let face = f as u32;
             buf.push(Incidence {
@@ -216,19 +192,6 @@ impl Topology {
                 face,
                 forward: false,
             });
-        }
-        buf.sort_unstable();
-    }
-
-    /// The face neighbours of vertex `v`'s corners, sorted (each edge at `v`
-    /// appears once per incident face).
-    fn gather_neighbours(&self, v: usize, buf: &mut Vec<u32>) {
-        let indices = &self.corner_vertices;
-        buf.clear();
-        for &c in self.vertex_corners.row(v) {
-            let (_, prev, next) = self.corner_neighbours(c as usize);
-            buf.push(indices[next]);
-            buf.push(indices[prev]);
         }
         buf.sort_unstable();
     }
@@ -392,6 +355,13 @@ impl Topology {
             .get_or_init(|| corner_faces_of(&self.face_offsets, self.corner_vertices.len()))
     }
 
+    /// Number of star entries `(i, j)` with `|i − j| ≥` [`LOCALITY_SPAN`]:
+    /// near 0 for a mesh whose vertex order is spatially coherent (grids,
+    /// most generated and scanned meshes), near `nnz` for a shuffled one.
+    pub fn far_star_entries(&self) -> usize {
+        self.far_star_entries
+    }
+
     /// The vertex graph: star `i*` of every vertex, sorted.
     pub fn stars(&self) -> &Csr {
         &self.stars
@@ -420,7 +390,7 @@ impl Topology {
     /// Faces incident to each vertex.
     pub fn vertex_faces(&self) -> &Csr {
         self.vertex_faces.get_or_init(|| {
-            let vc = &self.vertex_corners;
+            let vc = self.vertex_corners();
             let faces = vc
                 .targets()
                 .par_iter()
@@ -594,6 +564,183 @@ fn dual_graph_over(
             }
         });
     (Csr::from_parts(offsets, targets), crossed)
+}
+
+/// Stars (sorted, unique neighbours) and boundary flags of every vertex.
+///
+/// One counting-sort scatter writes, for every corner, the two face
+/// neighbours of its vertex (the next and the previous vertex of the face)
+/// into that vertex's row; each row is then sorted and deduplicated on its
+/// own. A neighbour seen once lies across a boundary edge (one incident
+/// face), and the unique values form the star. Faces are split into one
+/// chunk per thread: each chunk counts its corners per vertex, the counts
+/// become per-chunk cursors, and the chunks scatter in parallel into
+/// disjoint slots. Rows are sorted afterwards, so the result does not depend
+/// on the chunking.
+///
+/// Fresh memory is expensive (every new page is a kernel fault), so the
+/// stars are compacted inside the scatter array and the scatter offsets
+/// become the star offsets.
+fn build_stars(n: usize, face_offsets: &[u32], corners: &[u32]) -> (Csr, Vec<bool>, usize) {
+    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+    let faces = face_offsets.len() - 1;
+    let chunks = if corners.len() < 1 << 16 {
+        1
+    } else {
+        rayon::current_num_threads().clamp(1, 16)
+    };
+    assert!(
+        2 * corners.len() <= u32::MAX as usize,
+        "too many face corners"
+    );
+    // Face ranges with about equal corner counts.
+    let bounds: Vec<usize> = (0..=chunks)
+        .map(|c| {
+            let target = corners.len() * c / chunks;
+            face_offsets
+                .partition_point(|&o| (o as usize) < target)
+                .min(faces)
+        })
+        .collect();
+    let chunk_faces = |c: usize| bounds[c]..bounds[c + 1];
+    let mut cursors: Vec<Vec<u32>> = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let mut count = vec![0u32; n];
+            let range = chunk_faces(c);
+            let lo = face_offsets[range.start] as usize;
+            let hi = face_offsets[range.end] as usize;
+            for &v in &corners[lo..hi] {
+                count[v as usize] += 1;
+            }
+            count
+        })
+        .collect();
+
+    // Row v holds two entries per corner of v. Counts become row offsets
+    // and per-chunk cursors, block by block in parallel.
+    let blocks = n.div_ceil(BLOCK);
+    let block_entries: Vec<usize> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let range = b * BLOCK..((b + 1) * BLOCK).min(n);
+            2 * cursors
+                .iter()
+                .map(|c| c[range.clone()].iter().map(|&k| k as usize).sum::<usize>())
+                .sum::<usize>()
+        })
+        .collect();
+    let block_starts = prefix_sum(block_entries.into_iter());
+    let mut row_offsets = vec![0usize; n + 1];
+    row_offsets[n] = block_starts[blocks];
+    let mut cursor_blocks: Vec<Vec<&mut [u32]>> =
+        (0..blocks).map(|_| Vec::with_capacity(chunks)).collect();
+    for cursor in cursors.iter_mut() {
+        for (b, part) in cursor.chunks_mut(BLOCK).enumerate() {
+            cursor_blocks[b].push(part);
+        }
+    }
+    row_offsets[..n]
+        .par_chunks_mut(BLOCK)
+        .zip(cursor_blocks)
+        .enumerate()
+        .for_each(|(b, (offsets, mut parts))| {
+            let mut total = block_starts[b];
+            for (k, offset) in offsets.iter_mut().enumerate() {
+                *offset = total;
+                for part in parts.iter_mut() {
+                    let count = part[k] as usize;
+                    part[k] = total as u32;
+                    total += 2 * count;
+                }
+            }
+        });
+
+    let mut entries = vec![0u32; row_offsets[n]];
+    {
+        // SAFETY: AtomicU32 has the same size, alignment and bit validity as
+        // u32, and `entries` is exclusively borrowed for the lifetime of the
+        // view. Chunks write distinct slots; relaxed stores suffice because
+        // the parallel join below orders them before any read.
+        let slots: &[AtomicU32] =
+            unsafe { &*(entries.as_mut_slice() as *mut [u32] as *const [AtomicU32]) };
+        cursors.par_iter_mut().enumerate().for_each(|(c, cursor)| {
+            for f in chunk_faces(c) {
+                let face = &corners[face_offsets[f] as usize..face_offsets[f + 1] as usize];
+                let m = face.len();
+                for (k, &v) in face.iter().enumerate() {
+                    let next = face[if k + 1 == m { 0 } else { k + 1 }];
+                    let prev = face[if k == 0 { m - 1 } else { k - 1 }];
+                    let slot = &mut cursor[v as usize];
+                    slots[*slot as usize].store(next, Relaxed);
+                    slots[*slot as usize + 1].store(prev, Relaxed);
+                    *slot += 2;
+                }
+            }
+        });
+    }
+
+    // Sort and deduplicate every row, compacting each block's stars to the
+    // start of the block's slice; the first cursor array is reused for the
+    // degrees.
+    let mut boundary = vec![false; n];
+    let degree = &mut cursors[0];
+    let block_len: Vec<(usize, usize)> = split_blocks(&mut entries, &row_offsets)
+        .into_par_iter()
+        .zip(degree.par_chunks_mut(BLOCK))
+        .zip(boundary.par_chunks_mut(BLOCK))
+        .enumerate()
+        .map(|(b, ((rows, degree), boundary))| {
+            let base = row_offsets[b * BLOCK];
+            let (mut out, mut far) = (0, 0);
+            for (k, v) in (b * BLOCK..((b + 1) * BLOCK).min(n)).enumerate() {
+                let (lo, hi) = (row_offsets[v] - base, row_offsets[v + 1] - base);
+                rows[lo..hi].sort_unstable();
+                let first = out;
+                let mut i = lo;
+                while i < hi {
+                    let value = rows[i];
+                    let mut j = i + 1;
+                    while j < hi && rows[j] == value {
+                        j += 1;
+                    }
+                    boundary[k] |= j - i == 1;
+                    far += usize::from((value as usize).abs_diff(v) >= LOCALITY_SPAN);
+                    // out <= i: the write never overtakes the read.
+                    rows[out] = value;
+                    out += 1;
+                    i = j;
+                }
+                degree[k] = (out - first) as u32;
+            }
+            (out, far)
+        })
+        .collect();
+    let far_entries = block_len.iter().map(|&(_, far)| far).sum();
+    let block_len: Vec<usize> = block_len.into_iter().map(|(len, _)| len).collect();
+
+    // Star offsets overwrite the row offsets; blocks then move left into
+    // place, in order, so a move never overwrites data still to be moved.
+    let dest_starts = prefix_sum(block_len.iter().copied());
+    row_offsets[..n]
+        .par_chunks_mut(BLOCK)
+        .zip(degree.par_chunks(BLOCK))
+        .enumerate()
+        .for_each(|(b, (offsets, degree))| {
+            let mut total = dest_starts[b];
+            for (offset, &d) in offsets.iter_mut().zip(degree) {
+                *offset = total;
+                total += d as usize;
+            }
+        });
+    row_offsets[n] = dest_starts[blocks];
+    for b in 0..blocks {
+        let src = block_starts[b];
+        entries.copy_within(src..src + block_len[b], dest_starts[b]);
+    }
+    entries.truncate(dest_starts[blocks]);
+    entries.shrink_to_fit();
+    (Csr::from_parts(row_offsets, entries), boundary, far_entries)
 }
 
 /// Face of every corner, in parallel: binary search the face of a chunk's

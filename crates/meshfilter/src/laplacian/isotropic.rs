@@ -22,6 +22,7 @@
 //! refreshes every step (the paper's and Open3D's scheme), so that no weight
 //! array is written or read.
 
+use super::pipeline::{self, RowStep, Signal};
 use super::{par_fill, par_rows, Smoother};
 use crate::constraints::{neighbourhoods, Constraints, Neighbourhoods};
 use crate::error::Result;
@@ -185,73 +186,170 @@ impl<'a> IsotropicLaplacian<'a> {
         weights
     }
 
-    /// `Δx_i` with weights from `how`, then the boundary projection of
-    /// paper §6 when requested.
-    #[inline]
-    fn laplacian_at(&self, x: &[DVec3], i: usize, how: WeightSource) -> DVec3 {
-        let graph = &self.neighbourhoods.graph;
-        let range = graph.row_range(i);
-        let xi = x[i];
-        let targets = &graph.targets()[range.clone()];
-        let d = match how {
-            WeightSource::Uniform => {
-                let mut sum = DVec3::ZERO;
-                for &j in targets {
-                    sum += x[j as usize];
-                }
-                sum / targets.len().max(1) as f64 - xi
-            }
-            WeightSource::Stored => {
-                let mut d = DVec3::ZERO;
-                for (&j, &w) in targets.iter().zip(&self.stored_weights()[range]) {
-                    d += w * (x[j as usize] - xi);
-                }
-                d
-            }
-            // Σ c_ij (x_j − x_i) / Σ c_ij with c_ij = 1/‖x_j − x_i‖ from x
-            // itself: the refreshed Fujiwara weights, fused into the step.
-            WeightSource::FujiwaraOfX => {
-                let (mut d, mut total) = (DVec3::ZERO, 0.0);
-                for &j in targets {
-                    let e = x[j as usize] - xi;
-                    let c = 1.0 / e.length().max(self.length_floor);
-                    d += c * e;
-                    total += c;
-                }
-                if total > 0.0 && total.is_finite() {
-                    d / total
-                } else {
-                    // As in `compute_weights`: fall back to uniform weights.
-                    targets.iter().map(|&j| x[j as usize]).sum::<DVec3>()
-                        / targets.len().max(1) as f64
-                        - xi
-                }
-            }
-        };
-        match self.neighbourhoods.projection.get(i) {
-            Some(Some(n)) => *n * n.dot(d),
-            _ => d,
+    /// The arrays a step reads, borrowed once per step.
+    fn kernel(&self) -> Kernel<'_> {
+        let graph: &Csr = &self.neighbourhoods.graph;
+        Kernel {
+            offsets: graph.offsets(),
+            targets: graph.targets(),
+            fixed: &self.neighbourhoods.fixed,
+            projection: &self.neighbourhoods.projection,
         }
     }
 
-    fn step_with(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3], how: WeightSource) {
-        let fixed = &self.neighbourhoods.fixed;
-        par_fill(out, |i| {
-            if fixed[i] {
-                x[i]
-            } else {
-                x[i] + lambda * self.laplacian_at(x, i, how)
-            }
-        });
+    fn step_with<R: RowStep>(&self, rows: R, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
+        par_fill(out, |i| rows.row(x, lambda, i));
+    }
+
+    /// Both steps of a fused pair with the same row kernel.
+    fn pair_with<R: RowStep>(&self, rows: R, x: &[DVec3], l: [f64; 2], out: &mut [DVec3]) {
+        pipeline::fused_pair(&rows, x, l[0], l[1], out);
     }
 }
 
-/// Where a step takes its weights from.
+/// The arrays of one step: adjacency, fixed vertices, boundary projection.
 #[derive(Clone, Copy)]
-enum WeightSource {
-    Uniform,
-    Stored,
-    FujiwaraOfX,
+struct Kernel<'k> {
+    offsets: &'k [usize],
+    targets: &'k [u32],
+    fixed: &'k [bool],
+    projection: &'k [Option<DVec3>],
+}
+
+impl Kernel<'_> {
+    /// `x_i + λ Δx_i` from the Laplacian `d = Δx_i` computed by `laplacian`
+    /// from the row's neighbours, with the boundary projection of paper §6
+    /// (`W_ij = w_ij n_i n_iᵀ`) when requested; fixed vertices keep `x_i`.
+    #[inline(always)]
+    fn row<S: Signal + ?Sized>(
+        &self,
+        x: &S,
+        lambda: f64,
+        i: usize,
+        laplacian: impl FnOnce(std::ops::Range<usize>, &[u32], DVec3) -> DVec3,
+    ) -> DVec3 {
+        let xi = x.at(i);
+        if self.fixed[i] {
+            return xi;
+        }
+        let range = self.offsets[i]..self.offsets[i + 1];
+        let d = laplacian(range.clone(), &self.targets[range], xi);
+        let d = match self.projection.get(i) {
+            Some(Some(n)) => *n * n.dot(d),
+            _ => d,
+        };
+        xi + lambda * d
+    }
+}
+
+/// Uniform weights `w_ij = 1/|i*|`, never stored.
+#[derive(Clone, Copy)]
+struct UniformRows<'k>(Kernel<'k>);
+
+impl RowStep for UniformRows<'_> {
+    #[inline]
+    fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
+        self.0.row(x, lambda, i, |_, targets, xi| {
+            let mut sum = DVec3::ZERO;
+            for &j in targets {
+                sum += x.at(j as usize);
+            }
+            sum / targets.len().max(1) as f64 - xi
+        })
+    }
+}
+
+/// Weights from the stored array, aligned with the adjacency.
+#[derive(Clone, Copy)]
+struct StoredRows<'k> {
+    kernel: Kernel<'k>,
+    weights: &'k [f64],
+}
+
+impl RowStep for StoredRows<'_> {
+    #[inline]
+    fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
+        self.kernel.row(x, lambda, i, |range, targets, xi| {
+            let mut d = DVec3::ZERO;
+            for (&j, &w) in targets.iter().zip(&self.weights[range]) {
+                d += w * (x.at(j as usize) - xi);
+            }
+            d
+        })
+    }
+}
+
+/// Neighbours per vector group in [`FujiwaraRows`].
+const LANES: usize = 2;
+
+/// `live_k / √max(l2_k, floor2)` for both lanes: one SSE2 square root and
+/// one division for two edges (the step's bottleneck; the compiler does not
+/// vectorise it on its own).
+#[inline(always)]
+fn inverse_lengths(l2: [f64; LANES], live: [f64; LANES], floor2: f64) -> [f64; LANES] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            _mm_cvtsd_f64, _mm_div_pd, _mm_max_pd, _mm_set1_pd, _mm_set_pd, _mm_sqrt_pd,
+            _mm_unpackhi_pd,
+        };
+        // SAFETY: SSE2 is part of the x86_64 baseline; these intrinsics only
+        // compute on registers.
+        unsafe {
+            let lengths = _mm_sqrt_pd(_mm_max_pd(_mm_set_pd(l2[1], l2[0]), _mm_set1_pd(floor2)));
+            let c = _mm_div_pd(_mm_set_pd(live[1], live[0]), lengths);
+            [_mm_cvtsd_f64(c), _mm_cvtsd_f64(_mm_unpackhi_pd(c, c))]
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [0, 1].map(|k| live[k] / l2[k].max(floor2).sqrt())
+    }
+}
+
+/// Fujiwara weights recomputed from the signal itself inside the step:
+/// `Δx_i = Σ c_ij (x_j − x_i) / Σ c_ij` with `c_ij = 1/‖x_j − x_i‖` — the
+/// refreshed non-linear operator, with no weight array written or read.
+#[derive(Clone, Copy)]
+struct FujiwaraRows<'k> {
+    kernel: Kernel<'k>,
+    length_floor: f64,
+}
+
+impl RowStep for FujiwaraRows<'_> {
+    #[inline]
+    fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
+        self.kernel.row(x, lambda, i, |_, targets, xi| {
+            // Lanes of LANES neighbours at a time, so that the square roots
+            // and divisions run as vector instructions; a short last group
+            // is padded with lanes of weight 0.
+            let floor2 = self.length_floor * self.length_floor;
+            let (mut d, mut total) = (DVec3::ZERO, 0.0);
+            for group in targets.chunks(LANES) {
+                let mut e = [DVec3::ZERO; LANES];
+                let mut l2 = [1.0; LANES];
+                let mut live = [0.0; LANES];
+                for (k, &j) in group.iter().enumerate() {
+                    e[k] = x.at(j as usize) - xi;
+                    l2[k] = e[k].length_squared();
+                    live[k] = 1.0;
+                }
+                let c = inverse_lengths(l2, live, floor2);
+                for k in 0..LANES {
+                    d += c[k] * e[k];
+                    total += c[k];
+                }
+            }
+            if total > 0.0 && total.is_finite() {
+                d / total
+            } else {
+                // As in `compute_weights`: fall back to uniform weights.
+                targets.iter().map(|&j| x.at(j as usize)).sum::<DVec3>()
+                    / targets.len().max(1) as f64
+                    - xi
+            }
+        })
+    }
 }
 
 impl Smoother for IsotropicLaplacian<'_> {
@@ -260,24 +358,61 @@ impl Smoother for IsotropicLaplacian<'_> {
     }
 
     fn step(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
-        let how = if self.cost == EdgeCost::Uniform {
-            WeightSource::Uniform
-        } else {
-            WeightSource::Stored
-        };
-        self.step_with(x, lambda, out, how);
+        let kernel = self.kernel();
+        match self.cost {
+            EdgeCost::Uniform => self.step_with(UniformRows(kernel), x, lambda, out),
+            _ => {
+                let weights = self.stored_weights();
+                self.step_with(StoredRows { kernel, weights }, x, lambda, out);
+            }
+        }
     }
 
     fn refresh_and_step(&mut self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
         match (self.nonlinear, self.cost) {
             // Fused: no weight array is written; a later plain step is never
             // taken without another refresh (refresh_every = 1).
-            (true, EdgeCost::Fujiwara) => self.step_with(x, lambda, out, WeightSource::FujiwaraOfX),
+            (true, EdgeCost::Fujiwara) => {
+                let rows = FujiwaraRows {
+                    kernel: self.kernel(),
+                    length_floor: self.length_floor,
+                };
+                self.step_with(rows, x, lambda, out);
+            }
             _ => {
                 self.refresh(x);
                 self.step(x, lambda, out);
             }
         }
+    }
+
+    fn fused_pair(&mut self, x: &[DVec3], l: [f64; 2], refresh: bool, out: &mut [DVec3]) -> bool {
+        let stars = self.topology.stars();
+        if !pipeline::worth_fusing(self.topology.far_star_entries(), stars.nnz()) {
+            return false;
+        }
+        let kernel = self.kernel();
+        match (refresh, self.cost) {
+            (true, EdgeCost::Fujiwara) if self.nonlinear => {
+                let length_floor = self.length_floor;
+                self.pair_with(
+                    FujiwaraRows {
+                        kernel,
+                        length_floor,
+                    },
+                    x,
+                    l,
+                    out,
+                );
+            }
+            (true, _) => return false,
+            (false, EdgeCost::Uniform) => self.pair_with(UniformRows(kernel), x, l, out),
+            (false, _) => {
+                let weights = self.stored_weights();
+                self.pair_with(StoredRows { kernel, weights }, x, l, out);
+            }
+        }
+        true
     }
 
     fn is_nonlinear(&self) -> bool {
@@ -330,6 +465,55 @@ mod tests {
             .map(|(i, p)| *p * (1.0 + 0.05 * ((i * 7919 % 13) as f64 / 13.0 - 0.5)))
             .collect();
         m.with_positions(p).unwrap()
+    }
+
+    /// The loop's fused λ|μ pairs give exactly the steps taken one by one,
+    /// for every weight source and constraint kind, on a mesh large enough
+    /// for several pipeline parts and with "far" edges (the torus wraps
+    /// around, joining the first and last rings).
+    #[test]
+    fn fused_pairs_equal_single_steps() {
+        let m = shapes::torus(120, 500);
+        let t = Topology::new(&m);
+        assert!(t.far_star_entries() > 0);
+        assert!(pipeline::worth_fusing(
+            t.far_star_entries(),
+            t.stars().nnz()
+        ));
+        let mut fixed = vec![false; m.vertex_count()];
+        fixed.iter_mut().step_by(97).for_each(|f| *f = true);
+        let constrained = Constraints {
+            fixed,
+            ..Constraints::none()
+        };
+        let lambdas = [0.6307, -0.6732, 0.6307, -0.6732, 0.5];
+        for c in [Constraints::none(), constrained] {
+            for (cost, nonlinear) in [
+                (EdgeCost::Uniform, false),
+                (EdgeCost::Cotangent, false),
+                (EdgeCost::Fujiwara, true),
+            ] {
+                let mut op = IsotropicLaplacian::new(&m, &t, cost, &c)
+                    .unwrap()
+                    .with_nonlinear(nonlinear);
+                let mut fused = m.positions().to_vec();
+                crate::smooth::run_schedule(
+                    &mut op,
+                    &mut fused,
+                    &lambdas,
+                    LoopOptions::default(),
+                    &mut |_| {},
+                )
+                .unwrap();
+                let mut single = m.positions().to_vec();
+                let mut next = single.clone();
+                for &l in &lambdas {
+                    op.refresh_and_step(&single, l, &mut next);
+                    std::mem::swap(&mut single, &mut next);
+                }
+                assert_eq!(fused, single, "{cost:?}");
+            }
+        }
     }
 
     #[test]

@@ -9,6 +9,7 @@
 
 pub mod anisotropic;
 pub mod isotropic;
+pub(crate) mod pipeline;
 pub mod sphere;
 
 pub use anisotropic::AnisotropicLaplacian;
@@ -54,6 +55,21 @@ pub trait Smoother: Sync {
     fn refresh_and_step(&mut self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
         self.refresh(x);
         self.step(x, lambda, out);
+    }
+
+    /// Two steps in one pass, `out = step(step(x, λ₁), λ₂)`, with the
+    /// weights refreshed from the signal before each of them when `refresh`
+    /// is true. Returns false, leaving `out` untouched, when the operator
+    /// cannot fuse them; the loop then takes the steps one by one. An
+    /// operator that fuses must give exactly the result of the two steps.
+    fn fused_pair(
+        &mut self,
+        _x: &[DVec3],
+        _lambdas: [f64; 2],
+        _refresh: bool,
+        _out: &mut [DVec3],
+    ) -> bool {
+        false
     }
 }
 
