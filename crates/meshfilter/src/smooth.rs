@@ -175,7 +175,11 @@ fn check_len<S: Smoother + ?Sized>(op: &S, x: &[DVec3]) -> Result<()> {
 }
 
 fn check_finite(x: &[DVec3]) -> Result<()> {
-    match x.iter().position(|p| !p.is_finite()) {
+    match x
+        .par_iter()
+        .with_min_len(4096)
+        .position_first(|p| !p.is_finite())
+    {
         None => Ok(()),
         Some(i) => Err(Error::Numerical(format!(
             "node {i} became non-finite; the schedule is unstable for this operator"

@@ -217,6 +217,15 @@ struct Kernel<'k> {
 }
 
 impl Kernel<'_> {
+    /// Smallest and largest vertex row `i` reads.
+    #[inline]
+    fn span(&self, i: usize) -> (usize, usize) {
+        let row = &self.targets[self.offsets[i]..self.offsets[i + 1]];
+        row.iter().fold((i, i), |(lo, hi), &j| {
+            (lo.min(j as usize), hi.max(j as usize))
+        })
+    }
+
     /// `x_i + λ Δx_i` from the Laplacian `d = Δx_i` computed by `laplacian`
     /// from the row's neighbours, with the boundary projection of paper §6
     /// (`W_ij = w_ij n_i n_iᵀ`) when requested; fixed vertices keep `x_i`.
@@ -247,6 +256,10 @@ impl Kernel<'_> {
 struct UniformRows<'k>(Kernel<'k>);
 
 impl RowStep for UniformRows<'_> {
+    fn span(&self, i: usize) -> (usize, usize) {
+        self.0.span(i)
+    }
+
     #[inline]
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
         self.0.row(x, lambda, i, |_, targets, xi| {
@@ -254,7 +267,7 @@ impl RowStep for UniformRows<'_> {
             for &j in targets {
                 sum += x.at(j as usize);
             }
-            sum / targets.len().max(1) as f64 - xi
+            sum * (1.0 / targets.len().max(1) as f64) - xi
         })
     }
 }
@@ -267,6 +280,10 @@ struct StoredRows<'k> {
 }
 
 impl RowStep for StoredRows<'_> {
+    fn span(&self, i: usize) -> (usize, usize) {
+        self.kernel.span(i)
+    }
+
     #[inline]
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
         self.kernel.row(x, lambda, i, |range, targets, xi| {
@@ -279,32 +296,14 @@ impl RowStep for StoredRows<'_> {
     }
 }
 
-/// Neighbours per vector group in [`FujiwaraRows`].
-const LANES: usize = 2;
+/// Rows with at most this many neighbours take the lane-wise path of
+/// [`FujiwaraRows`].
+const LANES: usize = 8;
 
-/// `live_k / √max(l2_k, floor2)` for both lanes: one SSE2 square root and
-/// one division for two edges (the step's bottleneck; the compiler does not
-/// vectorise it on its own).
+/// `Σ v_k` as a balanced tree (a fixed order, vectorisable).
 #[inline(always)]
-fn inverse_lengths(l2: [f64; LANES], live: [f64; LANES], floor2: f64) -> [f64; LANES] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{
-            _mm_cvtsd_f64, _mm_div_pd, _mm_max_pd, _mm_set1_pd, _mm_set_pd, _mm_sqrt_pd,
-            _mm_unpackhi_pd,
-        };
-        // SAFETY: SSE2 is part of the x86_64 baseline; these intrinsics only
-        // compute on registers.
-        unsafe {
-            let lengths = _mm_sqrt_pd(_mm_max_pd(_mm_set_pd(l2[1], l2[0]), _mm_set1_pd(floor2)));
-            let c = _mm_div_pd(_mm_set_pd(live[1], live[0]), lengths);
-            [_mm_cvtsd_f64(c), _mm_cvtsd_f64(_mm_unpackhi_pd(c, c))]
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        [0, 1].map(|k| live[k] / l2[k].max(floor2).sqrt())
-    }
+fn tree_sum(v: [f64; LANES]) -> f64 {
+    ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))
 }
 
 /// Fujiwara weights recomputed from the signal itself inside the step:
@@ -317,37 +316,65 @@ struct FujiwaraRows<'k> {
 }
 
 impl RowStep for FujiwaraRows<'_> {
+    fn span(&self, i: usize) -> (usize, usize) {
+        self.kernel.span(i)
+    }
+
     #[inline]
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
         self.kernel.row(x, lambda, i, |_, targets, xi| {
-            // Lanes of LANES neighbours at a time, so that the square roots
-            // and divisions run as vector instructions; a short last group
-            // is padded with lanes of weight 0.
-            let floor2 = self.length_floor * self.length_floor;
-            let (mut d, mut total) = (DVec3::ZERO, 0.0);
-            for group in targets.chunks(LANES) {
-                let mut e = [DVec3::ZERO; LANES];
-                let mut l2 = [1.0; LANES];
-                let mut live = [0.0; LANES];
-                for (k, &j) in group.iter().enumerate() {
-                    e[k] = x.at(j as usize) - xi;
-                    l2[k] = e[k].length_squared();
-                    live[k] = 1.0;
-                }
-                let c = inverse_lengths(l2, live, floor2);
-                for k in 0..LANES {
-                    d += c[k] * e[k];
-                    total += c[k];
-                }
-            }
-            if total > 0.0 && total.is_finite() {
-                d / total
-            } else {
-                // As in `compute_weights`: fall back to uniform weights.
+            let floor = self.length_floor;
+            let uniform = || {
+                // As in `compute_weights`: costs summing to 0 or overflowing
+                // fall back to uniform weights.
                 targets.iter().map(|&j| x.at(j as usize)).sum::<DVec3>()
                     / targets.len().max(1) as f64
                     - xi
+            };
+            let normalised = |d: DVec3, total: f64| {
+                if total > 0.0 && total.is_finite() {
+                    d * (1.0 / total)
+                } else {
+                    uniform()
+                }
+            };
+            // Rows of up to LANES neighbours run lane-wise over arrays
+            // (structure of arrays), which the compiler turns into vector
+            // square roots and divisions, the cost of this step; unused
+            // lanes carry weight 0.
+            let floor2 = floor * floor;
+            // (floor2 underflows only for meshes smaller than 1e-139.)
+            if targets.len() <= LANES && floor2 >= f64::MIN_POSITIVE {
+                let (mut ex, mut ey, mut ez) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+                let mut live = [0.0; LANES];
+                for (k, &j) in targets.iter().enumerate() {
+                    let e = x.at(j as usize) - xi;
+                    (ex[k], ey[k], ez[k], live[k]) = (e.x, e.y, e.z, 1.0);
+                }
+                let mut c = [0.0; LANES];
+                for k in 0..LANES {
+                    let l2 = ex[k] * ex[k] + ey[k] * ey[k] + ez[k] * ez[k];
+                    let l2 = if l2 > floor2 { l2 } else { floor2 };
+                    c[k] = live[k] / l2.sqrt();
+                }
+                let dot = |a: &[f64; LANES]| {
+                    let mut p = [0.0; LANES];
+                    for k in 0..LANES {
+                        p[k] = c[k] * a[k];
+                    }
+                    tree_sum(p)
+                };
+                let d = DVec3::new(dot(&ex), dot(&ey), dot(&ez));
+                return normalised(d, tree_sum(c));
             }
+            let (mut d, mut total) = (DVec3::ZERO, 0.0);
+            for &j in targets {
+                let e = x.at(j as usize) - xi;
+                let c = 1.0 / e.length().max(floor);
+                d += c * e;
+                total += c;
+            }
+            normalised(d, total)
         })
     }
 }

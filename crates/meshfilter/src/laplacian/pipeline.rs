@@ -42,6 +42,19 @@ impl Signal for [DVec3] {
 pub(crate) trait RowStep: Sync {
     /// Row `i` of a step of size `lambda` applied to `x`.
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3;
+
+    /// The smallest and largest node row `i` reads (`i` included).
+    fn span(&self, i: usize) -> (usize, usize);
+}
+
+/// The ring alone, for rows whose every neighbour is stored in it.
+struct Ring<'a>(&'a [DVec3; RING]);
+
+impl Signal for Ring<'_> {
+    #[inline(always)]
+    fn at(&self, j: usize) -> DVec3 {
+        self.0[j & MASK]
+    }
 }
 
 /// `y = step(x, λ₁)` seen through the ring: rows `lo..hi` are stored, any
@@ -61,8 +74,18 @@ impl<R: RowStep> Signal for Window<'_, R> {
         if j >= self.lo && j < self.hi {
             self.ring[j & MASK]
         } else {
-            self.op.row(self.x, self.lambda, j)
+            self.recompute(j)
         }
+    }
+}
+
+impl<R: RowStep> Window<'_, R> {
+    /// `y_j` of a far neighbour, recomputed from `x` (rare; kept out of
+    /// line so the common path stays small).
+    #[cold]
+    #[inline(never)]
+    fn recompute(&self, j: usize) -> DVec3 {
+        self.op.row(self.x, self.lambda, j)
     }
 }
 
@@ -83,31 +106,63 @@ pub(crate) fn fused_pair<R: RowStep>(op: &R, x: &[DVec3], l1: f64, l2: f64, out:
     out.par_chunks_mut(part_len).enumerate().for_each_init(
         || Box::new([DVec3::ZERO; RING]),
         |ring, (p, out)| {
-            let start = p * part_len;
-            let end = start + out.len();
-            let first = start.saturating_sub(HALO);
-            let mut hi = first;
-            for a in (start..end).step_by(BLOCK) {
-                let b = (a + BLOCK).min(end);
-                let want = (b + HALO).min(n);
-                while hi < want {
-                    ring[hi & MASK] = op.row(x, l1, hi);
-                    hi += 1;
-                }
-                let window = Window {
-                    ring,
-                    lo: first.max(hi.saturating_sub(RING)),
-                    hi,
-                    x,
-                    op,
-                    lambda: l1,
-                };
-                for (i, slot) in (a..b).zip(&mut out[a - start..b - start]) {
-                    *slot = op.row(&window, l2, i);
-                }
-            }
+            let part = Part {
+                op,
+                x,
+                lambdas: [l1, l2],
+                start: p * part_len,
+            };
+            part.run(ring, out);
         },
     );
+}
+
+/// One contiguous part of the rows of a fused pair.
+struct Part<'a, R> {
+    op: &'a R,
+    x: &'a [DVec3],
+    lambdas: [f64; 2],
+    start: usize,
+}
+
+impl<R: RowStep> Part<'_, R> {
+    /// Rows `start..start + out.len()` of `z`, block by block, with `y`
+    /// in `ring`.
+    #[inline]
+    fn run(&self, ring: &mut [DVec3; RING], out: &mut [DVec3]) {
+        let (op, x, [l1, l2], start) = (self.op, self.x, self.lambdas, self.start);
+        let n = x.len();
+        let end = start + out.len();
+        let first = start.saturating_sub(HALO);
+        let mut hi = first;
+        for a in (start..end).step_by(BLOCK) {
+            let b = (a + BLOCK).min(end);
+            let want = (b + HALO).min(n);
+            while hi < want {
+                ring[hi & MASK] = op.row(x, l1, hi);
+                hi += 1;
+            }
+            let window = Window {
+                ring,
+                lo: first.max(hi.saturating_sub(RING)),
+                hi,
+                x,
+                op,
+                lambda: l1,
+            };
+            // Rows inside the ring read it directly: the fallback's call,
+            // even never taken, would slow the common path.
+            let ring = Ring(window.ring);
+            for (i, slot) in (a..b).zip(&mut out[a - start..b - start]) {
+                let (first, last) = op.span(i);
+                *slot = if first >= window.lo && last < window.hi {
+                    op.row(&ring, l2, i)
+                } else {
+                    op.row(&window, l2, i)
+                };
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -146,6 +201,12 @@ mod tests {
             let nb = self.neighbours(i);
             let mean = nb.iter().map(|&j| x.at(j)).sum::<DVec3>() / nb.len() as f64;
             x.at(i) + lambda * (mean - x.at(i))
+        }
+
+        fn span(&self, i: usize) -> (usize, usize) {
+            let nb = self.neighbours(i);
+            let lo = nb.iter().copied().fold(i, usize::min);
+            (lo, nb.iter().copied().fold(i, usize::max))
         }
     }
 
