@@ -114,9 +114,12 @@ C_ij = sum over the faces f on edge ij of n_f n_f^T, once from the filtered norm
 filter the vertex positions with it. Phase 2 is descent on psi(X) = sum over faces and their \
 edges (n_f . (x_i - x_j))^2: vertices move only along their faces' normals, so the mesh \
 neither shrinks nor drifts tangentially.\n\n\
---integrate solve minimises psi exactly (conjugate gradients) instead of taking \
---vertex-steps steps, with a fidelity term epsilon * sum |x_i - x_i^0|^2 when nothing is \
-fixed; the iterations and the integrability residual psi/|X - mean|^2 are printed.\n\n\
+--integrate solve minimises psi + epsilon * sum |x_i - x_i^0|^2 exactly (conjugate \
+gradients) instead of taking --vertex-steps steps; the iterations and the integrability \
+residual psi/|X - mean|^2 are printed. The fidelity epsilon (--fidelity, default 0.3) keeps \
+the surface near the input as the paper's few steps do: filtered normals are never exactly \
+integrable, and with a tiny epsilon the minimiser wanders (Fandisk0.3 with 1e-4: faces fold, \
+the volume grows 29 %).\n\n\
 On an open mesh boundary faces and boundary vertices are fixed (--boundary free releases \
 them). --preset fig1 is the paper's Fig. 1: 4 normal steps and 10 vertex steps, all with \
 lambda = 0.5, uniform weights, boundary fixed. The defaults differ only in taking 10 normal \
@@ -501,7 +504,7 @@ pub struct DenoiseArgs {
     /// Phase-2 integration.
     #[arg(long, value_enum, default_value_t = IntegrateArg::Steps)]
     pub integrate: IntegrateArg,
-    /// Fidelity epsilon of --integrate solve [default: 1e-4 when no vertex is fixed, else 0].
+    /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
     #[arg(long, allow_hyphen_values = true)]
     pub fidelity: Option<f64>,
     #[command(flatten)]

@@ -109,7 +109,11 @@ fn missing_file_and_unknown_extension() {
     let p = dir.path().join("nope.obj");
     let o = meshfilter(&["info", p.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("nope.obj"), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("nope.obj"), "{err}");
+    // The operating system's reason, once (not repeated by the error chain).
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
     let q = write(dir.path(), "mesh.xyz", b"v 0 0 0\n");
     let o = meshfilter(&["info", q.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));

@@ -117,14 +117,10 @@ impl fmt::Display for Error {
     }
 }
 
-impl std::error::Error for Error {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match &self.kind {
-            ErrorKind::Io(e) => Some(e),
-            _ => None,
-        }
-    }
-}
+/// The message already contains the operating system's reason, so no
+/// `source` is reported: error chains (`{:#}` in anyhow) would repeat it.
+/// The `std::io::Error` itself stays available in [`Error::kind`].
+impl std::error::Error for Error {}
 
 /// Shows a token from a file safely: printable, quoted, at most 40 bytes.
 pub(crate) fn show(token: &[u8]) -> String {

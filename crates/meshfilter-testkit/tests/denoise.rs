@@ -293,3 +293,43 @@ fn paper_algorithm_matches_the_best_taubin_smoothing_of_the_grid() {
         assert!(defaults <= 1.15 * best_taubin, "{pair}");
     }
 }
+
+/// The exact solve with its default fidelity stays as close to the truth
+/// as the paper's 10 steps on every benchmark pair, keeps the volume, and
+/// converges quickly. (With ε = 10⁻⁴ the minimiser wandered off: on
+/// Fandisk0.3 the volume grew 29 % and the normal error reached 44°.)
+#[test]
+fn default_solve_matches_the_steps_on_the_benchmark_pairs() {
+    for name in [
+        "Fandisk0.3",
+        "Block0.4",
+        "SharpSphere0.3",
+        "Twelve0.5Impulsive",
+    ] {
+        let noisy = load(&format!("denoising/{name}/Noisy.obj"));
+        let truth = load(&format!("denoising/{name}/Original.obj"));
+        let topology = Topology::new(&noisy);
+        let mut o = options(10, 10);
+        let steps = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
+        o.integration = Integration::Solve(SolveOptions::default());
+        let solved = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
+        let report = solved.solve.unwrap();
+        let error = |p: Vec<DVec3>| compare(&noisy.with_positions(p).unwrap(), &truth).unwrap();
+        let (a, b) = (error(steps.positions), error(solved.positions));
+        eprintln!(
+            "{name}: steps {:.3}°, solve {:.3}° in {} iterations, volume change {:+.3} %",
+            a.mean_angle_deg,
+            b.mean_angle_deg,
+            report.iterations,
+            b.volume_change.unwrap() * 100.0
+        );
+        assert!(
+            report.converged && report.iterations < 500,
+            "{name}: {report:?}"
+        );
+        assert!(b.mean_angle_deg <= 1.03 * a.mean_angle_deg, "{name}");
+        let volume = b.volume_change.unwrap();
+        assert!(volume.abs() < 0.01, "{name}: {volume}");
+        assert!(solved.psi_after < steps.psi_before, "{name}");
+    }
+}

@@ -15,8 +15,14 @@
 //! space of L_C (translations, sliding within flat regions), so even with
 //! ε = 0 the solution moves vertices only as much as the normals require —
 //! no tangential drift. ε > 0 (a dimensionless fidelity, C_ij being
-//! dimensionless) makes the system definite; it is needed only when nothing
-//! is fixed, and then small values (10⁻⁴) barely change the result.
+//! dimensionless) makes the system definite, and it matters beyond that:
+//! filtered normals are never exactly integrable, and the exact minimiser
+//! of ψ alone may lie far from the input, with folded faces (Fandisk0.3 and
+//! ε = 10⁻⁴: volume +29 %, mean normal error 44° against 9.6° for the
+//! paper's 10 steps). The default ε = 0.3 — a vertex's C has trace ≈ 2 per
+//! edge, so this is a few percent of its stiffness — keeps the solution as
+//! close to the input as the paper's few steps (within 3 % of their error on
+//! the four benchmark pairs) and converges in about 100 iterations.
 
 use crate::error::{invalid, Error, Result};
 use crate::laplacian::anisotropic::{psi, AnisotropicLaplacian};
@@ -38,7 +44,7 @@ pub struct SolveOptions {
 impl Default for SolveOptions {
     fn default() -> Self {
         Self {
-            fidelity: 1e-4,
+            fidelity: 0.3,
             tolerance: 1e-10,
             max_iterations: 5000,
         }

@@ -43,11 +43,10 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
             fixed[v[0]] = true;
         }
     }
-    let any_fixed = fixed.iter().any(|&f| f);
     let integration = match a.integrate {
         IntegrateArg::Steps => Integration::Steps,
         IntegrateArg::Solve => Integration::Solve(SolveOptions {
-            fidelity: a.fidelity.unwrap_or(if any_fixed { 0.0 } else { 1e-4 }),
+            fidelity: a.fidelity.unwrap_or(SolveOptions::default().fidelity),
             ..SolveOptions::default()
         }),
     };
