@@ -298,7 +298,9 @@ pub struct OperatorOptions {
     /// What boundary vertices do.
     #[arg(long, value_enum, default_value_t = BoundaryArg::Free)]
     pub boundary: BoundaryArg,
-    /// File of vertex indices (0-based, one per line, '#' comments) that must not move.
+    /// Vertices that must not move: a text file of 0-based indices (one per line, '#'
+    /// comments), or a mesh file (OBJ/PLY/OFF/STL, e.g. a selection saved from MeshLab)
+    /// whose vertices are matched by position.
     #[arg(long, value_name = "FILE")]
     pub fix: Option<PathBuf>,
     #[command(flatten)]
@@ -493,7 +495,8 @@ pub struct DenoiseArgs {
         value_name = "L1,L2,..."
     )]
     pub vertex_lambdas: Option<Vec<f64>>,
-    /// File of vertex indices (0-based, one per line) that must not move.
+    /// Vertices that must not move: a text file of 0-based indices (one per line), or a
+    /// mesh file (OBJ/PLY/OFF/STL) whose vertices are matched by position.
     #[arg(long, value_name = "FILE")]
     pub fix: Option<PathBuf>,
     /// Boundary handling on open meshes.
@@ -623,7 +626,8 @@ pub struct RenderArgs {
     /// Framing of the panels.
     #[arg(long, value_enum, default_value_t = FrameArg::Auto)]
     pub frame: FrameArg,
-    /// Mark these vertices (0-based indices, one per line) in red.
+    /// Mark these vertices in red: 0-based indices, one per line, or a mesh file whose
+    /// vertices are matched by position.
     #[arg(long, value_name = "FILE")]
     pub fix: Option<PathBuf>,
     /// Colour these faces blue: a file of 0-based face indices, or 'boundary'.

@@ -335,6 +335,60 @@ fn smooth_fixed_vertices_do_not_move_and_bad_fix_files_are_located() {
 }
 
 #[test]
+fn fix_accepts_a_selection_mesh_matched_by_position() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = meshfilter_testkit::mesh_path("models/face.obj");
+    let a = meshfilter_io::read_mesh(&src, None).unwrap().mesh;
+    // A selection as MeshLab would save it: a separate point set (here PLY,
+    // float32 like most exports) holding some of the mesh's vertices.
+    let chosen = [3usize, 40, 41, 300];
+    let mut text = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
+        chosen.len()
+    );
+    for &v in &chosen {
+        let p = a.positions()[v].as_vec3();
+        text += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    let selection = write(dir.path(), "selection.ply", text.as_bytes());
+    let out = dir.path().join("s.obj");
+    let b = smooth_cli(
+        &src,
+        &out,
+        &[
+            "--fix",
+            selection.to_str().unwrap(),
+            "--filter",
+            "laplacian",
+        ],
+    );
+    for v in chosen {
+        assert_eq!(a.positions()[v], b.positions()[v], "vertex {v} moved");
+    }
+    let moved = (0..a.vertex_count())
+        .filter(|&v| a.positions()[v] != b.positions()[v])
+        .count();
+    assert!(moved + chosen.len() >= a.vertex_count() - 5, "{moved}");
+    // A point that is not on the mesh is named with its file and index.
+    let stray = write(dir.path(), "stray.obj", b"v 0 0 0\nv 1000 1000 1000\n");
+    let o = meshfilter(&[
+        "smooth",
+        src.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--force",
+        "--fix",
+        stray.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("stray.obj") && err.contains("not a vertex of the mesh"),
+        "{err}"
+    );
+}
+
+#[test]
 fn smooth_rejects_impossible_parameters() {
     let dir = tempfile::tempdir().unwrap();
     let src = meshfilter_testkit::mesh_path("models/face.obj");

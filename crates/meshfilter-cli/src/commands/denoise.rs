@@ -1,7 +1,8 @@
 //! `meshfilter denoise`: the paper's two-phase algorithm.
 
 use super::shared::{
-    build_creases, face_constraints, normal_filter, normal_weights, product_filter, read_index_file,
+    build_creases, face_constraints, normal_filter, normal_weights, product_filter,
+    read_fixed_vertices,
 };
 use crate::args::{DenoiseArgs, DenoiseBoundaryArg, IntegrateArg, PresetArg};
 use crate::ui::{save, usage, Timings, Ui};
@@ -39,8 +40,8 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         fixed.copy_from_slice(topology.boundary_vertices());
     }
     if let Some(path) = &a.fix {
-        for v in read_index_file(path, 1, mesh.vertex_count(), "vertex")? {
-            fixed[v[0]] = true;
+        for v in read_fixed_vertices(path, &mesh)? {
+            fixed[v] = true;
         }
     }
     let integration = match a.integrate {

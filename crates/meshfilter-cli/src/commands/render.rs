@@ -1,6 +1,6 @@
 //! `meshfilter render`: meshes side by side in a PNG.
 
-use super::shared::read_index_file;
+use super::shared::{read_fixed_vertices, read_index_file};
 use crate::args::{ColorByArg, FrameArg, RenderArgs, ViewArg};
 use crate::ui::{load, protect_inputs, require_extension, save_png, usage, Ui};
 use anyhow::Result;
@@ -134,8 +134,8 @@ pub fn run(ui: &Ui, a: RenderArgs) -> Result<()> {
             }
         }
         if let Some(path) = &a.fix {
-            for v in read_index_file(path, 1, mesh.vertex_count(), "vertex")? {
-                panel.marked_vertices.push((v[0], [220, 30, 30]));
+            for v in read_fixed_vertices(path, mesh)? {
+                panel.marked_vertices.push((v, [220, 30, 30]));
             }
         }
         if let Some(angle) = a.crease_angle {

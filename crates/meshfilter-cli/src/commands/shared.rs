@@ -61,6 +61,89 @@ pub(crate) fn read_index_file(
     Ok(out)
 }
 
+/// The vertices named by a `--fix` file: a text file of 0-based indices
+/// (as [`read_index_file`]), or a mesh file (OBJ, PLY, OFF, STL) — e.g. a
+/// selection saved as its own layer in MeshLab — whose vertices are matched
+/// to the mesh's by position, within 10⁻⁶ of the mesh's bounding-box
+/// diagonal; every mesh vertex at a matched position is named.
+pub(crate) fn read_fixed_vertices(path: &Path, mesh: &Mesh) -> Result<Vec<usize>> {
+    if meshfilter_io::Format::from_path(path).is_none() {
+        let rows = read_index_file(path, 1, mesh.vertex_count(), "vertex")?;
+        return Ok(rows.into_iter().map(|v| v[0]).collect());
+    }
+    let selection = meshfilter_io::read_mesh(path, None)?.mesh;
+    let tolerance = 1e-6 * mesh.bounding_box_diagonal();
+    let grid = PositionGrid::new(mesh.positions(), tolerance);
+    let mut out = Vec::new();
+    for (k, p) in selection.positions().iter().enumerate() {
+        let before = out.len();
+        grid.matches(*p, &mut out);
+        if out.len() == before {
+            anyhow::bail!(
+                "{}: vertex {k} ({}, {}, {}) of the selection is not a vertex of the mesh \
+                 (none within {tolerance:.3e}, 1e-6 of its bounding-box diagonal)",
+                path.display(),
+                p.x,
+                p.y,
+                p.z
+            );
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
+}
+
+/// Mesh vertices hashed by position into cells as wide as the matching
+/// tolerance, so a query looks at its cell and the 26 around it.
+struct PositionGrid<'a> {
+    positions: &'a [glam::DVec3],
+    tolerance: f64,
+    cells: std::collections::HashMap<[i64; 3], Vec<u32>>,
+}
+
+impl<'a> PositionGrid<'a> {
+    fn new(positions: &'a [glam::DVec3], tolerance: f64) -> Self {
+        let mut grid = Self {
+            positions,
+            tolerance,
+            cells: std::collections::HashMap::new(),
+        };
+        for (v, p) in positions.iter().enumerate() {
+            grid.cells.entry(grid.cell(*p)).or_default().push(v as u32);
+        }
+        grid
+    }
+
+    /// The cell of `p`; with a zero tolerance (a mesh of one point) the
+    /// exact coordinates.
+    fn cell(&self, p: glam::DVec3) -> [i64; 3] {
+        if self.tolerance > 0.0 {
+            (p / self.tolerance).floor().as_i64vec3().to_array()
+        } else {
+            p.to_array().map(|c| c.to_bits() as i64)
+        }
+    }
+
+    /// Pushes every vertex within the tolerance of `p`.
+    fn matches(&self, p: glam::DVec3, out: &mut Vec<usize>) {
+        let c = self.cell(p);
+        let reach: i64 = if self.tolerance > 0.0 { 1 } else { 0 };
+        for dx in -reach..=reach {
+            for dy in -reach..=reach {
+                for dz in -reach..=reach {
+                    let key = [c[0] + dx, c[1] + dy, c[2] + dz];
+                    for &v in self.cells.get(&key).into_iter().flatten() {
+                        if (self.positions[v as usize] - p).length() <= self.tolerance {
+                            out.push(v as usize);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// The crease-edge mask from `--crease-angle` and `--creases` (their union).
 pub(crate) fn build_creases(
     mesh: &Mesh,

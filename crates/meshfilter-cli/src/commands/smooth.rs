@@ -144,8 +144,7 @@ pub(crate) fn build_constraints(
     };
     let mut c = Constraints::none().with_boundary(boundary);
     if let Some(path) = &o.fix {
-        let ids = super::shared::read_index_file(path, 1, mesh.vertex_count(), "vertex")?;
-        let ids: Vec<usize> = ids.into_iter().map(|v| v[0]).collect();
+        let ids = super::shared::read_fixed_vertices(path, mesh)?;
         c = c.with_fixed(mesh.vertex_count(), &ids)?;
     }
     let creases = super::shared::build_creases(mesh, topology, &o.creases)?;

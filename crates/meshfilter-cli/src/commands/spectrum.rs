@@ -1,7 +1,7 @@
 //! `meshfilter spectrum`: eigenvalues of K, transfer functions, band
 //! energies and the integrability of normal fields.
 
-use super::shared::read_index_file;
+use super::shared::read_fixed_vertices;
 use crate::args::{BoundaryArg, SpectrumArgs, SpectrumOperatorArg, WeightsArg};
 use crate::ui::{load, protect_inputs, require_extension, usage, Ui};
 use anyhow::{Context, Result};
@@ -53,8 +53,8 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
         fixed.copy_from_slice(topology.boundary_vertices());
     }
     if let Some(path) = &o.fix {
-        for v in read_index_file(path, 1, mesh.vertex_count(), "vertex")? {
-            fixed[v[0]] = true;
+        for v in read_fixed_vertices(path, &mesh)? {
+            fixed[v] = true;
         }
     }
     let k = match a.operator {
