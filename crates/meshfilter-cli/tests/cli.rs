@@ -291,6 +291,22 @@ fn smooth_defaults_are_the_papers_taubin_filter() {
     assert_eq!(cli.face_indices(), mesh.face_indices());
 }
 
+/// Runs `smooth --fix fix`, asserts exit 1, returns the message.
+fn smooth_fix_fails(src: &Path, out: &Path, fix: &Path) -> String {
+    let o = meshfilter(&[
+        "smooth",
+        src.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--force",
+        "--fix",
+        fix.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    err
+}
+
 #[test]
 fn smooth_fixed_vertices_do_not_move_and_bad_fix_files_are_located() {
     let dir = tempfile::tempdir().unwrap();
@@ -316,17 +332,7 @@ fn smooth_fixed_vertices_do_not_move_and_bad_fix_files_are_located() {
         ("junk.txt", &b"0\nseven\n"[..], ["line 2", "\"seven\""]),
     ] {
         let file = write(dir.path(), name, text);
-        let o = meshfilter(&[
-            "smooth",
-            src.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--force",
-            "--fix",
-            file.to_str().unwrap(),
-        ]);
-        let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(1), "{err}");
+        let err = smooth_fix_fails(&src, &out, &file);
         assert!(
             err.contains(name) && expected.iter().all(|e| err.contains(e)),
             "{err}"
@@ -371,17 +377,7 @@ fn fix_accepts_a_selection_mesh_matched_by_position() {
     assert!(moved + chosen.len() >= a.vertex_count() - 5, "{moved}");
     // A point that is not on the mesh is named with its file and index.
     let stray = write(dir.path(), "stray.obj", b"v 0 0 0\nv 1000 1000 1000\n");
-    let o = meshfilter(&[
-        "smooth",
-        src.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--force",
-        "--fix",
-        stray.to_str().unwrap(),
-    ]);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    let err = smooth_fix_fails(&src, &out, &stray);
     assert!(
         err.contains("stray.obj") && err.contains("not a vertex of the mesh"),
         "{err}"
