@@ -14,7 +14,7 @@
 use meshfilter::constraints::Constraints;
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{Mesh, Topology};
 use std::path::Path;
 use std::time::Instant;
@@ -29,11 +29,10 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
         .expect("operator")
         .with_nonlinear(nonlinear);
     let t_op = t.elapsed().as_secs_f64();
-    let mut x = mesh.positions().to_vec();
     let filter = Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 10).expect("filter");
-    apply_filter(
+    let x = filtered(
         &mut op,
-        &mut x,
+        mesh.positions(),
         &filter,
         LoopOptions::default(),
         &mut |_| {},

@@ -6,7 +6,7 @@
 use meshfilter::constraints::Constraints;
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian, Smoother};
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{shapes, Mesh, Topology};
 use std::sync::LazyLock;
 
@@ -22,10 +22,15 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
     let mut op = IsotropicLaplacian::new(mesh, &topology, cost, &c)
         .unwrap()
         .with_nonlinear(nonlinear);
-    let mut x = mesh.positions().to_vec();
     let f = Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 10).unwrap();
-    apply_filter(&mut op, &mut x, &f, LoopOptions::default(), &mut |_| {}).unwrap();
-    x
+    filtered(
+        &mut op,
+        mesh.positions(),
+        &f,
+        LoopOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap()
 }
 
 #[divan::bench(sample_count = 10)]
@@ -55,6 +60,24 @@ fn one_step_1m(b: divan::Bencher, cost: EdgeCost) {
     let mut out = vec![glam::DVec3::ZERO; mesh.vertex_count()];
     op.step(mesh.positions(), 0.5, &mut out); // builds stored weights
     b.bench_local(|| op.step(divan::black_box(mesh.positions()), 0.5, &mut out));
+}
+
+/// One fused λ|μ pair (two steps in one cache-blocked pass); Fujiwara
+/// weights recomputed before each of the two steps.
+#[divan::bench(args = [EdgeCost::Uniform, EdgeCost::Fujiwara], sample_count = 20)]
+fn fused_pair_1m(b: divan::Bencher, cost: EdgeCost) {
+    let mesh = &*TORUS;
+    let topology = Topology::new(mesh);
+    let c = Constraints::none();
+    let nonlinear = cost == EdgeCost::Fujiwara;
+    let mut op = IsotropicLaplacian::new(mesh, &topology, cost, &c)
+        .unwrap()
+        .with_nonlinear(nonlinear);
+    let mut out = vec![glam::DVec3::ZERO; mesh.vertex_count()];
+    b.bench_local(|| {
+        let x = divan::black_box(mesh.positions());
+        assert!(op.fused_pair(x, [TAUBIN_LAMBDA, TAUBIN_MU], nonlinear, &mut out));
+    });
 }
 
 /// One sphere step over the 2·10⁶ faces of the torus (steps per second =

@@ -122,6 +122,44 @@ pub fn apply_filter<S: Smoother + ?Sized>(
     }
 }
 
+/// [`apply_filter`] on a copy of `signal`, returned: the usual way to smooth
+/// a mesh's positions. The copy is made in parallel (on a large mesh,
+/// touching fresh memory from one thread costs as much as a smoothing step).
+///
+/// # Errors
+/// As [`apply_filter`].
+///
+/// # Examples
+/// ```
+/// use meshfilter::{shapes, Topology};
+/// use meshfilter::constraints::Constraints;
+/// use meshfilter::filter::Filter;
+/// use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
+/// use meshfilter::smooth::{filtered, LoopOptions};
+/// let mesh = shapes::icosphere(3);
+/// let topology = Topology::new(&mesh);
+/// let mut op = IsotropicLaplacian::new(&mesh, &topology, EdgeCost::Uniform, &Constraints::none())?;
+/// let taubin = Filter::taubin(0.6307, -0.6732, 10)?;
+/// let smoothed = filtered(&mut op, mesh.positions(), &taubin, LoopOptions::default(), &mut |_| {})?;
+/// assert_eq!(smoothed.len(), mesh.vertex_count());
+/// # Ok::<(), meshfilter::Error>(())
+/// ```
+pub fn filtered<S: Smoother + ?Sized>(
+    op: &mut S,
+    signal: &[DVec3],
+    filter: &Filter,
+    options: LoopOptions,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Vec<DVec3>> {
+    const CHUNK: usize = 1 << 14;
+    let mut x = vec![DVec3::ZERO; signal.len()];
+    x.par_chunks_mut(CHUNK)
+        .zip(signal.par_chunks(CHUNK))
+        .for_each(|(to, from)| to.copy_from_slice(from));
+    apply_filter(op, &mut x, filter, options, progress)?;
+    Ok(x)
+}
+
 fn chebyshev<S: Smoother + ?Sized>(
     op: &S,
     x: &mut [DVec3],
@@ -175,11 +213,11 @@ fn check_len<S: Smoother + ?Sized>(op: &S, x: &[DVec3]) -> Result<()> {
 }
 
 fn check_finite(x: &[DVec3]) -> Result<()> {
-    match x
-        .par_iter()
-        .with_min_len(4096)
-        .position_first(|p| !p.is_finite())
-    {
+    // A parallel scan for any bad value (the common answer is "none"),
+    // then the first one, sequentially, for the message.
+    let bad = |p: &DVec3| !p.is_finite();
+    let any_bad = x.par_chunks(1 << 14).any(|c| c.iter().any(bad));
+    match any_bad.then(|| x.iter().position(bad)).flatten() {
         None => Ok(()),
         Some(i) => Err(Error::Numerical(format!(
             "node {i} became non-finite; the schedule is unstable for this operator"

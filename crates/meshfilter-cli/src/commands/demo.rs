@@ -11,7 +11,7 @@ use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
 use meshfilter::metrics::compare;
 use meshfilter::noise::{add_noise, NoiseDirection};
 use meshfilter::render::{render, with_color_bar, Panel, RenderOptions, View};
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{shapes, Mesh, Topology};
 
 /// Volume under a terrain (y up) down to the plane y = min y of the fixed
@@ -41,9 +41,13 @@ fn volume_under(mesh: &Mesh, topology: &Topology) -> f64 {
 fn isotropic(mesh: &Mesh, topology: &Topology, filter: &Filter) -> Result<Vec<DVec3>> {
     let c = Constraints::none().with_boundary(BoundaryMode::Fixed);
     let mut op = IsotropicLaplacian::new(mesh, topology, EdgeCost::Uniform, &c)?;
-    let mut x = mesh.positions().to_vec();
-    apply_filter(&mut op, &mut x, filter, LoopOptions::default(), &mut |_| {})?;
-    Ok(x)
+    Ok(filtered(
+        &mut op,
+        mesh.positions(),
+        filter,
+        LoopOptions::default(),
+        &mut |_| {},
+    )?)
 }
 
 pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use meshfilter::constraints::{BoundaryMode, Constraints};
 use meshfilter::filter::{Filter, Window, TAUBIN_MU};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{Mesh, Topology};
 
 pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
@@ -31,12 +31,11 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     )?
     .with_nonlinear(a.operator.nonlinear);
     t.mark("operator");
-    let mut x = mesh.positions().to_vec();
     let bar = ui.progress(filter.step_count() as u64, "smoothing");
     let loop_options = LoopOptions {
         refresh_every: a.operator.refresh_every,
     };
-    apply_filter(&mut op, &mut x, &filter, loop_options, &mut |k| {
+    let x = filtered(&mut op, mesh.positions(), &filter, loop_options, &mut |k| {
         bar.set_position(k as u64)
     })?;
     bar.finish_and_clear();

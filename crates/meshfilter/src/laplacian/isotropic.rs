@@ -229,7 +229,7 @@ impl Kernel<'_> {
     /// `x_i + λ Δx_i` from the Laplacian `d = Δx_i` computed by `laplacian`
     /// from the row's neighbours, with the boundary projection of paper §6
     /// (`W_ij = w_ij n_i n_iᵀ`) when requested; fixed vertices keep `x_i`.
-    #[inline(always)]
+    #[inline]
     fn row<S: Signal + ?Sized>(
         &self,
         x: &S,
