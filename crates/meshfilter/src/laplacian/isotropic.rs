@@ -543,6 +543,58 @@ mod tests {
         }
     }
 
+    /// A shuffled vertex order has mostly far edges: the operator declines
+    /// to fuse (the loop then takes single steps), with the same result as
+    /// the unshuffled mesh, permuted.
+    #[test]
+    fn shuffled_order_is_not_fused_and_gives_the_same_result() {
+        let m = shapes::torus(60, 80);
+        let n = m.vertex_count();
+        // A fixed pseudo-random permutation: new index of old vertex v.
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&v| (v * 7919 + 13) % 104_729);
+        let mut new_of = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_of[old] = new as u32;
+        }
+        let positions: Vec<DVec3> = order.iter().map(|&old| m.positions()[old]).collect();
+        let faces: Vec<[u32; 3]> = m
+            .face_indices()
+            .chunks(3)
+            .map(|f| {
+                [
+                    new_of[f[0] as usize],
+                    new_of[f[1] as usize],
+                    new_of[f[2] as usize],
+                ]
+            })
+            .collect();
+        let shuffled = Mesh::from_faces(positions, &faces).unwrap();
+        let t = Topology::new(&shuffled);
+        assert!(!pipeline::worth_fusing(
+            t.far_star_entries(),
+            t.stars().nnz()
+        ));
+        let mut op =
+            IsotropicLaplacian::new(&shuffled, &t, EdgeCost::Uniform, &Constraints::none())
+                .unwrap();
+        let mut out = vec![DVec3::ZERO; n];
+        assert!(!op.fused_pair(shuffled.positions(), [0.6, -0.6], false, &mut out));
+        let f = Filter::taubin(0.6307, -0.6732, 4).unwrap();
+        let a = run(&mut op, shuffled.positions(), &f);
+        let t0 = Topology::new(&m);
+        let mut op0 =
+            IsotropicLaplacian::new(&m, &t0, EdgeCost::Uniform, &Constraints::none()).unwrap();
+        let b = run(&mut op0, m.positions(), &f);
+        for (old, p) in b.iter().enumerate() {
+            // Same neighbours, summed in another order: equal to rounding.
+            assert!(
+                (a[new_of[old] as usize] - *p).length() < 1e-14,
+                "vertex {old}"
+            );
+        }
+    }
+
     #[test]
     fn hand_worked_square() {
         // Square split along 0–3; vertex 0 sees 1, 2, 3.
