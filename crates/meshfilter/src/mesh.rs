@@ -226,10 +226,12 @@ impl Mesh {
     /// Axis-aligned bounding box `(min, max)` of all vertices; `None` when empty.
     pub fn bounding_box(&self) -> Option<(DVec3, DVec3)> {
         let first = *self.positions.first()?;
+        let join = |(lo, hi): (DVec3, DVec3), (a, b): (DVec3, DVec3)| (lo.min(a), hi.max(b));
         Some(
             self.positions
-                .iter()
-                .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))),
+                .par_chunks(1 << 14)
+                .map(|c| c.iter().fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))))
+                .reduce(|| (first, first), join),
         )
     }
 
