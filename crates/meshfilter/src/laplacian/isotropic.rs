@@ -343,8 +343,9 @@ impl RowStep for FujiwaraRows<'_> {
             // square roots and divisions, the cost of this step; unused
             // lanes carry weight 0.
             let floor2 = floor * floor;
-            // (floor2 underflows only for meshes smaller than 1e-139.)
-            if targets.len() <= LANES && floor2 >= f64::MIN_POSITIVE {
+            // floor² leaves the normal range only for meshes smaller than
+            // 1e-139 or larger than 1e169; they take the per-edge path.
+            if targets.len() <= LANES && floor2.is_normal() {
                 let (mut ex, mut ey, mut ez) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
                 let mut live = [0.0; LANES];
                 for (k, &j) in targets.iter().enumerate() {
