@@ -230,7 +230,10 @@ impl Mesh {
         Some(
             self.positions
                 .par_chunks(1 << 14)
-                .map(|c| c.iter().fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))))
+                .map(|c| {
+                    c.iter()
+                        .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+                })
                 .reduce(|| (first, first), join),
         )
     }
