@@ -3,9 +3,11 @@
 //! A step `y_i = x_i + λ Δx_i` needs only the star of `i`, so
 //! `z = step(step(x, λ₁), λ₂)` can be computed block by block: the
 //! intermediate `y` lives in a small ring buffer covering the rows near the
-//! current block and never goes to main memory. On a 10⁶-vertex mesh a step
-//! is bound by memory traffic (positions, adjacency, output), so fusing the
-//! λ|μ pair of a Taubin step nearly halves its time.
+//! current block and never goes to main memory, and the adjacency of a row
+//! is still in cache when its second step reads it. On a 10⁶-vertex mesh
+//! this saves about a fifth of a uniform λ|μ pair (10.4 ms against 13 ms for
+//! two separate steps on the 2-core reference machine): the rest of a step
+//! is arithmetic, not memory traffic.
 //!
 //! Correctness never depends on the vertex order: a neighbour outside the
 //! ring's window (a "far" edge) has its `y` recomputed on the fly from `x`.
