@@ -263,13 +263,19 @@ impl RowStep for UniformRows<'_> {
     #[inline]
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
         self.0.row(x, lambda, i, |_, targets, xi| {
-            let mut sum = DVec3::ZERO;
-            for &j in targets {
-                sum += x.at(j as usize);
-            }
-            sum * (1.0 / targets.len().max(1) as f64) - xi
+            uniform_laplacian(x, targets, xi)
         })
     }
+}
+
+/// `Δx_i` with uniform weights: the mean of the neighbours minus `x_i`.
+#[inline(always)]
+fn uniform_laplacian<S: Signal + ?Sized>(x: &S, targets: &[u32], xi: DVec3) -> DVec3 {
+    let mut sum = DVec3::ZERO;
+    for &j in targets {
+        sum += x.at(j as usize);
+    }
+    sum * (1.0 / targets.len().max(1) as f64) - xi
 }
 
 /// Weights from the stored array, aligned with the adjacency.
@@ -324,18 +330,13 @@ impl RowStep for FujiwaraRows<'_> {
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
         self.kernel.row(x, lambda, i, |_, targets, xi| {
             let floor = self.length_floor;
-            let uniform = || {
-                // As in `compute_weights`: costs summing to 0 or overflowing
-                // fall back to uniform weights.
-                targets.iter().map(|&j| x.at(j as usize)).sum::<DVec3>()
-                    / targets.len().max(1) as f64
-                    - xi
-            };
+            // As in `compute_weights`: costs summing to 0 or overflowing
+            // fall back to uniform weights.
             let normalised = |d: DVec3, total: f64| {
                 if total > 0.0 && total.is_finite() {
                     d * (1.0 / total)
                 } else {
-                    uniform()
+                    uniform_laplacian(x, targets, xi)
                 }
             };
             // Rows of up to LANES neighbours run lane-wise over arrays
