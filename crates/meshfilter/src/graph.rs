@@ -50,13 +50,14 @@ impl Csr {
     /// validated indices).
     pub fn group_indices(node_count: usize, sources: &[u32]) -> Self {
         use rayon::prelude::*;
+        use std::sync::atomic::Ordering::Relaxed;
         let chunks = if sources.len() < 1 << 16 {
             1
         } else {
             (2 * rayon::current_num_threads()).clamp(1, 16)
         };
         let chunk_len = sources.len().div_ceil(chunks).max(1);
-        let mut counts: Vec<Vec<u32>> = sources
+        let mut cursors: Vec<Vec<u32>> = sources
             .par_chunks(chunk_len)
             .map(|chunk| {
                 let mut c = vec![0u32; node_count];
@@ -66,38 +67,20 @@ impl Csr {
                 c
             })
             .collect();
-        // Offsets, and each chunk's count turned into its start cursor.
-        let mut offsets = vec![0usize; node_count + 1];
-        let mut total = 0usize;
-        for v in 0..node_count {
-            offsets[v] = total;
-            for c in counts.iter_mut() {
-                let k = c[v] as usize;
-                c[v] = total as u32;
-                total += k;
-            }
-        }
-        offsets[node_count] = total;
-        assert!(total <= u32::MAX as usize || counts.is_empty());
-        // Chunks write interleaved but distinct positions: relaxed atomic
-        // stores make that safe without locks.
-        use std::sync::atomic::{AtomicU32, Ordering};
-        let slots: Vec<AtomicU32> = (0..total)
-            .into_par_iter()
-            .map(|_| AtomicU32::new(0))
-            .collect();
+        let offsets = counts_to_cursors(&mut cursors, node_count, 1);
+        let mut targets = vec![0u32; offsets[node_count]];
+        let slots = atomic_view(&mut targets);
         sources
             .par_chunks(chunk_len)
-            .zip(counts.par_iter_mut())
+            .zip(cursors.par_iter_mut())
             .enumerate()
             .for_each(|(ci, (chunk, cursor))| {
                 for (k, &s) in chunk.iter().enumerate() {
                     let slot = &mut cursor[s as usize];
-                    slots[*slot as usize].store((ci * chunk_len + k) as u32, Ordering::Relaxed);
+                    slots[*slot as usize].store((ci * chunk_len + k) as u32, Relaxed);
                     *slot += 1;
                 }
             });
-        let targets = slots.into_par_iter().map(AtomicU32::into_inner).collect();
         Self { offsets, targets }
     }
 
@@ -155,6 +138,76 @@ impl Csr {
     }
 }
 
+/// The counting-sort step shared by parallel CSR builds: `counts[c][v]` is
+/// the number of items of chunk `c` whose source is `v`, each taking
+/// `per_item` slots. Returns the row offsets (length `node_count + 1`) and
+/// turns every count into that chunk's first slot in row `v`, so chunks can
+/// then scatter in parallel into disjoint slots, in a deterministic order.
+/// Runs block by block in parallel.
+///
+/// # Panics
+/// If the slots do not fit `u32` cursors (an internal limit of 2³² entries).
+pub(crate) fn counts_to_cursors(
+    counts: &mut [Vec<u32>],
+    node_count: usize,
+    per_item: usize,
+) -> Vec<usize> {
+    use rayon::prelude::*;
+    const BLOCK: usize = 2048;
+    let blocks = node_count.div_ceil(BLOCK);
+    let block_len = |b: usize| b * BLOCK..((b + 1) * BLOCK).min(node_count);
+    let block_slots: Vec<usize> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let total: usize = counts
+                .iter()
+                .map(|c| c[block_len(b)].iter().map(|&k| k as usize).sum::<usize>())
+                .sum();
+            per_item * total
+        })
+        .collect();
+    let mut block_starts = Vec::with_capacity(blocks + 1);
+    let mut total = 0usize;
+    for len in block_slots {
+        block_starts.push(total);
+        total += len;
+    }
+    assert!(total <= u32::MAX as usize, "too many CSR entries");
+    let mut offsets = vec![0usize; node_count + 1];
+    offsets[node_count] = total;
+    let mut count_blocks: Vec<Vec<&mut [u32]>> = (0..blocks).map(|_| Vec::new()).collect();
+    for count in counts.iter_mut() {
+        for (b, part) in count.chunks_mut(BLOCK).enumerate() {
+            count_blocks[b].push(part);
+        }
+    }
+    offsets[..node_count]
+        .par_chunks_mut(BLOCK)
+        .zip(count_blocks)
+        .enumerate()
+        .for_each(|(b, (offsets, mut parts))| {
+            let mut slot = block_starts[b];
+            for (k, offset) in offsets.iter_mut().enumerate() {
+                *offset = slot;
+                for part in parts.iter_mut() {
+                    let count = part[k] as usize;
+                    part[k] = slot as u32;
+                    slot += per_item * count;
+                }
+            }
+        });
+    offsets
+}
+
+/// `data` viewed as atomics, so that the chunks of a parallel scatter can
+/// write their distinct slots without locks (relaxed stores compile to
+/// plain stores; the join that ends the scatter orders them before reads).
+pub(crate) fn atomic_view(data: &mut [u32]) -> &[std::sync::atomic::AtomicU32] {
+    // SAFETY: AtomicU32 has the same size, alignment and bit validity as
+    // u32, and `data` stays exclusively borrowed while the view lives.
+    unsafe { &*(data as *mut [u32] as *const [std::sync::atomic::AtomicU32]) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,5 +221,22 @@ mod tests {
         assert_eq!(g.row(2), &[9]);
         assert_eq!(g.row(3), &[] as &[u32]);
         assert_eq!(g.nnz(), 4);
+    }
+
+    #[test]
+    fn group_indices_lists_items_in_order_across_chunks() {
+        // Enough items for several parallel chunks.
+        let n = 1000;
+        let sources: Vec<u32> = (0..200_000u64)
+            .map(|k| ((k * 7919 + 3) % n) as u32)
+            .collect();
+        let g = Csr::group_indices(n as usize, &sources);
+        assert_eq!(g.nnz(), sources.len());
+        for v in 0..n as usize {
+            let expected: Vec<u32> = (0..sources.len() as u32)
+                .filter(|&k| sources[k as usize] as usize == v)
+                .collect();
+            assert_eq!(g.row(v), &expected[..], "row {v}");
+        }
     }
 }

@@ -18,7 +18,7 @@
 //! computed on first use. Non-manifold vertices and inconsistently oriented
 //! edges are reported, never a reason to panic.
 
-use crate::graph::Csr;
+use crate::graph::{atomic_view, counts_to_cursors, Csr};
 use crate::mesh::Mesh;
 use rayon::prelude::*;
 use std::sync::{Arc, OnceLock};
@@ -582,7 +582,7 @@ fn dual_graph_over(
 /// stars are compacted inside the scatter array and the scatter offsets
 /// become the star offsets.
 fn build_stars(n: usize, face_offsets: &[u32], corners: &[u32]) -> (Csr, Vec<bool>, usize) {
-    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+    use std::sync::atomic::Ordering::Relaxed;
     let faces = face_offsets.len() - 1;
     let chunks = if corners.len() < 1 << 16 {
         1
@@ -617,53 +617,14 @@ fn build_stars(n: usize, face_offsets: &[u32], corners: &[u32]) -> (Csr, Vec<boo
         })
         .collect();
 
-    // Row v holds two entries per corner of v. Counts become row offsets
-    // and per-chunk cursors, block by block in parallel.
+    // Row v holds two entries per corner of v.
+    let mut row_offsets = counts_to_cursors(&mut cursors, n, 2);
     let blocks = n.div_ceil(BLOCK);
-    let block_entries: Vec<usize> = (0..blocks)
-        .into_par_iter()
-        .map(|b| {
-            let range = b * BLOCK..((b + 1) * BLOCK).min(n);
-            2 * cursors
-                .iter()
-                .map(|c| c[range.clone()].iter().map(|&k| k as usize).sum::<usize>())
-                .sum::<usize>()
-        })
-        .collect();
-    let block_starts = prefix_sum(block_entries.into_iter());
-    let mut row_offsets = vec![0usize; n + 1];
-    row_offsets[n] = block_starts[blocks];
-    let mut cursor_blocks: Vec<Vec<&mut [u32]>> =
-        (0..blocks).map(|_| Vec::with_capacity(chunks)).collect();
-    for cursor in cursors.iter_mut() {
-        for (b, part) in cursor.chunks_mut(BLOCK).enumerate() {
-            cursor_blocks[b].push(part);
-        }
-    }
-    row_offsets[..n]
-        .par_chunks_mut(BLOCK)
-        .zip(cursor_blocks)
-        .enumerate()
-        .for_each(|(b, (offsets, mut parts))| {
-            let mut total = block_starts[b];
-            for (k, offset) in offsets.iter_mut().enumerate() {
-                *offset = total;
-                for part in parts.iter_mut() {
-                    let count = part[k] as usize;
-                    part[k] = total as u32;
-                    total += 2 * count;
-                }
-            }
-        });
+    let block_starts: Vec<usize> = (0..blocks).map(|b| row_offsets[b * BLOCK]).collect();
 
     let mut entries = vec![0u32; row_offsets[n]];
     {
-        // SAFETY: AtomicU32 has the same size, alignment and bit validity as
-        // u32, and `entries` is exclusively borrowed for the lifetime of the
-        // view. Chunks write distinct slots; relaxed stores suffice because
-        // the parallel join below orders them before any read.
-        let slots: &[AtomicU32] =
-            unsafe { &*(entries.as_mut_slice() as *mut [u32] as *const [AtomicU32]) };
+        let slots = atomic_view(&mut entries);
         cursors.par_iter_mut().enumerate().for_each(|(c, cursor)| {
             for f in chunk_faces(c) {
                 let face = &corners[face_offsets[f] as usize..face_offsets[f + 1] as usize];
