@@ -370,35 +370,27 @@ where
                 .draw()
                 .map_err(plot_error)?;
             let w = 2.0 / BANDS as f64;
-            let bar = |values: &Vec<f64>, offset: f64, color: RGBColor| {
-                values
+            // Two bars per band: before at the left of the band, after at
+            // its middle.
+            for (values, offset, color, label) in [
+                (before, 0.05, RGBColor(90, 90, 200), "before"),
+                (after, 0.5, RGBColor(220, 110, 40), "after the filter"),
+            ] {
+                let bars = values
                     .iter()
                     .enumerate()
                     .filter(|(_, &v)| v > 0.0)
-                    .map(move |(i, &v)| {
+                    .map(|(i, &v)| {
                         let x0 = i as f64 * w + offset * w;
                         Rectangle::new([(x0, min / 2.0), (x0 + 0.45 * w, v)], color.filled())
-                    })
-                    .collect::<Vec<_>>()
-            };
-            c.draw_series(bar(before, 0.05, RGBColor(90, 90, 200)))
-                .map_err(plot_error)?
-                .label("before")
-                .legend(|(x, y)| {
-                    Rectangle::new(
-                        [(x, y - 5), (x + 15, y + 5)],
-                        RGBColor(90, 90, 200).filled(),
-                    )
-                });
-            c.draw_series(bar(after, 0.5, RGBColor(220, 110, 40)))
-                .map_err(plot_error)?
-                .label("after the filter")
-                .legend(|(x, y)| {
-                    Rectangle::new(
-                        [(x, y - 5), (x + 15, y + 5)],
-                        RGBColor(220, 110, 40).filled(),
-                    )
-                });
+                    });
+                c.draw_series(bars)
+                    .map_err(plot_error)?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 15, y + 5)], color.filled())
+                    });
+            }
             legend(&mut c)?;
         }
         root.present().map_err(plot_error)?;
