@@ -1,6 +1,7 @@
 //! Smoothing throughput on a generated 10⁶-vertex torus: topology, operator
 //! build and 10 Taubin steps (uniform weights; 1/edge-length weights
-//! recomputed before every step), and single steps. Run with
+//! recomputed before every step), and single steps; the topology also on an
+//! open grid and on the torus in shuffled order (scan-like). Run with
 //! `cargo bench -p meshfilter --bench smooth`.
 
 use meshfilter::constraints::Constraints;
@@ -11,6 +12,44 @@ use meshfilter::{shapes, Mesh, Topology};
 use std::sync::LazyLock;
 
 static TORUS: LazyLock<Mesh> = LazyLock::new(|| shapes::torus(1000, 1000));
+/// An open mesh of the same size (boundary edges on its four sides).
+static GRID: LazyLock<Mesh> = LazyLock::new(|| shapes::grid(1000, 1000));
+/// The torus with its vertices and faces in a pseudo-random order, as in
+/// many scanned meshes: the stars' rows are no longer all alike.
+static SHUFFLED: LazyLock<Mesh> = LazyLock::new(|| {
+    let torus = &*TORUS;
+    let n = torus.vertex_count();
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = |bound: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % bound as u64) as usize
+    };
+    for i in (1..n).rev() {
+        order.swap(i, next(i + 1));
+    }
+    let mut new_index = vec![0u32; n];
+    for (new, &old) in order.iter().enumerate() {
+        new_index[old] = new as u32;
+    }
+    let positions = order.iter().map(|&old| torus.positions()[old]).collect();
+    let mut faces: Vec<Vec<u32>> = (0..torus.face_count())
+        .map(|f| {
+            torus
+                .face(f)
+                .iter()
+                .map(|&v| new_index[v as usize])
+                .collect()
+        })
+        .collect();
+    for i in (1..faces.len()).rev() {
+        let j = next(i + 1);
+        faces.swap(i, j);
+    }
+    Mesh::from_faces(positions, &faces).unwrap()
+});
 
 fn main() {
     divan::main();
@@ -36,6 +75,18 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
 #[divan::bench(sample_count = 10)]
 fn topology_1m(b: divan::Bencher) {
     let mesh = &*TORUS;
+    b.bench(|| Topology::new(divan::black_box(mesh)));
+}
+
+#[divan::bench(sample_count = 10)]
+fn topology_open_1m(b: divan::Bencher) {
+    let mesh = &*GRID;
+    b.bench(|| Topology::new(divan::black_box(mesh)));
+}
+
+#[divan::bench(sample_count = 10)]
+fn topology_shuffled_1m(b: divan::Bencher) {
+    let mesh = &*SHUFFLED;
     b.bench(|| Topology::new(divan::black_box(mesh)));
 }
 

@@ -566,270 +566,59 @@ fn dual_graph_over(
     (Csr::from_parts(offsets, targets), crossed)
 }
 
-/// Stars (sorted, unique neighbours), boundary flags and the number of far
-/// star entries of every vertex.
+/// Stars (sorted, unique neighbours) and boundary flags of every vertex.
 ///
-/// Closed or open meshes whose edges have at most one face on each side
-/// (manifold, consistently oriented) take [`stars_from_directed_edges`];
-/// any other mesh [`stars_from_face_neighbours`]. Both give the same result.
-fn build_stars(n: usize, face_offsets: &[u32], corners: &[u32]) -> (Csr, Vec<bool>, usize) {
-    assert!(
-        2 * corners.len() <= u32::MAX as usize,
-        "too many face corners"
-    );
-    let chunks = CornerChunks::new(n, face_offsets, corners);
-    stars_from_directed_edges(&chunks).unwrap_or_else(|| stars_from_face_neighbours(&chunks))
-}
-
-/// Faces split into one chunk per thread with about equal corner counts: the
-/// input of a parallel counting sort of the corners by vertex.
-struct CornerChunks<'a> {
-    n: usize,
-    face_offsets: &'a [u32],
-    corners: &'a [u32],
-    bounds: Vec<usize>,
-}
-
-impl<'a> CornerChunks<'a> {
-    fn new(n: usize, face_offsets: &'a [u32], corners: &'a [u32]) -> Self {
-        let faces = face_offsets.len() - 1;
-        let chunks = if corners.len() < 1 << 16 {
-            1
-        } else {
-            rayon::current_num_threads().clamp(1, 16)
-        };
-        let bounds: Vec<usize> = (0..=chunks)
-            .map(|c| {
-                let target = corners.len() * c / chunks;
-                face_offsets
-                    .partition_point(|&o| (o as usize) < target)
-                    .min(faces)
-            })
-            .collect();
-        Self {
-            n,
-            face_offsets,
-            corners,
-            bounds,
-        }
-    }
-
-    /// Calls `visit(cursor, v, next, prev)` for every corner of chunk `c`, in
-    /// face order: `v` is the corner's vertex, `next` and `prev` its face
-    /// neighbours.
-    #[inline]
-    fn for_each_corner(&self, c: usize, mut visit: impl FnMut(u32, u32, u32)) {
-        for f in self.bounds[c]..self.bounds[c + 1] {
-            let face =
-                &self.corners[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize];
-            let m = face.len();
-            for (k, &v) in face.iter().enumerate() {
-                let next = face[if k + 1 == m { 0 } else { k + 1 }];
-                let prev = face[if k == 0 { m - 1 } else { k - 1 }];
-                visit(v, next, prev);
-            }
-        }
-    }
-
-    /// Row offsets for `per_corner` slots per corner of each vertex, and
-    /// every chunk's cursors into them: each chunk counts its corners per
-    /// vertex, and the counts become cursors.
-    fn cursors(&self, per_corner: usize) -> (Vec<Vec<u32>>, Vec<usize>) {
-        let n = self.n;
-        let mut cursors: Vec<Vec<u32>> = (0..self.bounds.len() - 1)
-            .into_par_iter()
-            .map(|c| {
-                let mut count = vec![0u32; n];
-                let lo = self.face_offsets[self.bounds[c]] as usize;
-                let hi = self.face_offsets[self.bounds[c + 1]] as usize;
-                for &v in &self.corners[lo..hi] {
-                    count[v as usize] += 1;
-                }
-                count
-            })
-            .collect();
-        let offsets = counts_to_cursors(&mut cursors, n, per_corner);
-        (cursors, offsets)
-    }
-}
-
-/// Stars of a mesh whose every directed face edge `v → w` is unique: `v`'s
-/// star is then the set of its corners' next vertices, plus, across a
-/// boundary edge, the vertices `u` with an edge `u → v` but none `v → u`.
-///
-/// One entry per corner is scattered (half the memory of
-/// [`stars_from_face_neighbours`]) and every row is sorted. A row with a
-/// repeated entry means a singular or inconsistently oriented edge: `None`,
-/// and the caller takes the general path. Then the entries are checked for
-/// their reverse: if all have one, the mesh is closed and the stars are
-/// complete. Otherwise the missing reverses (boundary edges) are inserted.
-fn stars_from_directed_edges(chunks: &CornerChunks) -> Option<(Csr, Vec<bool>, usize)> {
-    use std::sync::atomic::Ordering::Relaxed;
-    let n = chunks.n;
-    let (mut cursors, mut offsets) = chunks.cursors(1);
-    let mut entries = vec![0u32; offsets[n]];
-    {
-        let slots = atomic_view(&mut entries);
-        cursors.par_iter_mut().enumerate().for_each(|(c, cursor)| {
-            chunks.for_each_corner(c, |v, next, _| {
-                let slot = &mut cursor[v as usize];
-                slots[*slot as usize].store(next, Relaxed);
-                *slot += 1;
-            });
-        });
-    }
-    drop(cursors);
-    let far = |v: usize, row: &[u32]| {
-        row.iter()
-            .filter(|&&w| (w as usize).abs_diff(v) >= LOCALITY_SPAN)
-            .count()
-    };
-    let sorted: Option<usize> = split_blocks(&mut entries, &offsets)
-        .into_par_iter()
-        .enumerate()
-        .map(|(b, rows)| {
-            let base = offsets[b * BLOCK];
-            let mut far_entries = 0;
-            for v in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                let row = &mut rows[offsets[v] - base..offsets[v + 1] - base];
-                sort_short(row);
-                if row.windows(2).any(|p| p[0] == p[1]) {
-                    return None;
-                }
-                far_entries += far(v, row);
-            }
-            Some(far_entries)
-        })
-        .sum();
-    let mut far_entries = sorted?;
-    let row = |v: usize| &entries[offsets[v]..offsets[v + 1]];
-    // Branch-free membership test: rows are short.
-    let has = |v: usize, w: u32| row(v).iter().fold(false, |found, &x| found | (x == w));
-    // Pairs v < w with both v → w and w → v, found from the lower end (the
-    // upper part of a sorted row). They cover all entries exactly when every
-    // entry has its reverse.
-    let pairs: usize = (0..n)
-        .into_par_iter()
-        .with_min_len(BLOCK)
-        .map(|v| {
-            let row = row(v);
-            // Branch-free split (a binary search would mispredict).
-            let lower = row.iter().map(|&w| usize::from((w as usize) < v)).sum();
-            let upper = &row[lower..];
-            upper
-                .iter()
-                .map(|&w| usize::from(has(w as usize, v as u32)))
-                .sum::<usize>()
-        })
-        .sum();
-    let mut boundary = vec![false; n];
-    if 2 * pairs == entries.len() {
-        return Some((Csr::from_parts(offsets, entries), boundary, far_entries));
-    }
-
-    // Boundary edges: (u, v) with u → v but no v → u; u is added to v's star.
-    let mut missing: Vec<(u32, u32)> = (0..n)
-        .into_par_iter()
-        .with_min_len(BLOCK)
-        .flat_map_iter(|u| {
-            row(u)
-                .iter()
-                .filter(move |&&v| !has(v as usize, u as u32))
-                .map(move |&v| (v, u as u32))
-        })
-        .collect();
-    missing.par_sort_unstable();
-    for &(v, u) in &missing {
-        boundary[v as usize] = true;
-        boundary[u as usize] = true;
-        far_entries += usize::from((v as usize).abs_diff(u as usize) >= LOCALITY_SPAN);
-    }
-    // Merge the insertions into the rows in place, from the last row back:
-    // a row only moves right, past data already moved.
-    let old_len = entries.len();
-    entries.resize(old_len + missing.len(), 0);
-    let mut shift = missing.len();
-    let mut pending = missing.as_slice();
-    for v in (0..n).rev() {
-        if shift == 0 {
-            break;
-        }
-        let split = pending.partition_point(|&(w, _)| (w as usize) < v);
-        let (rest, inserted) = pending.split_at(split);
-        pending = rest;
-        let (lo, hi) = (offsets[v], offsets[v + 1]);
-        let mut out = hi + shift;
-        let (mut i, mut k) = (hi, inserted.len());
-        while k > 0 {
-            out -= 1;
-            if i > lo && entries[i - 1] > inserted[k - 1].1 {
-                i -= 1;
-                entries[out] = entries[i];
-            } else {
-                k -= 1;
-                entries[out] = inserted[k].1;
-            }
-        }
-        shift -= inserted.len();
-        // The rest of the row moves by the remaining shift as a block.
-        entries.copy_within(lo..i, lo + shift);
-        offsets[v + 1] += shift + inserted.len();
-    }
-    Some((Csr::from_parts(offsets, entries), boundary, far_entries))
-}
-
-/// Sorts a star row. Rows of up to 8 entries (almost all of them) go
-/// through a branch-free 19-comparator sorting network (Knuth, TAOCP 5.3.4),
-/// padded with `u32::MAX`: typical rows of 5–7 entries in random order
-/// would make an insertion sort mispredict on most comparisons.
-#[inline]
-fn sort_short(row: &mut [u32]) {
-    if row.len() > 8 {
-        row.sort_unstable();
-        return;
-    }
-    let len = row.len();
-    let mut lanes = [u32::MAX; 8];
-    for (k, lane) in lanes.iter_mut().enumerate().take(len) {
-        *lane = row[k];
-    }
-    // Compare-exchanges written out (a loop over a table is not unrolled),
-    // one line per layer of the network.
-    macro_rules! exchange {
-        ($(($a:literal, $b:literal)),*) => {$({
-            let (lo, hi) = (lanes[$a].min(lanes[$b]), lanes[$a].max(lanes[$b]));
-            (lanes[$a], lanes[$b]) = (lo, hi);
-        })*};
-    }
-    exchange!((0, 2), (1, 3), (4, 6), (5, 7));
-    exchange!((0, 4), (1, 5), (2, 6), (3, 7));
-    exchange!((0, 1), (2, 3), (4, 5), (6, 7));
-    exchange!((2, 4), (3, 5));
-    exchange!((1, 4), (3, 6));
-    exchange!((1, 2), (3, 4), (5, 6));
-    for (slot, &lane) in row.iter_mut().zip(&lanes) {
-        *slot = lane;
-    }
-}
-
-/// Stars of any mesh. One counting-sort scatter writes, for every corner,
-/// the two face neighbours of its vertex (the next and the previous vertex
-/// of the face) into that vertex's row; each row is then sorted and
-/// deduplicated on its own. A neighbour seen once lies across a boundary
-/// edge (one incident face), and the unique values form the star. Faces
-/// are split into one chunk per thread: each chunk counts its corners per
-/// vertex, the counts become per-chunk cursors, and the chunks scatter in
-/// parallel into disjoint slots. Rows are sorted afterwards, so the result
-/// does not depend on the chunking.
+/// One counting-sort scatter writes, for every corner, the two face
+/// neighbours of its vertex (the next and the previous vertex of the face)
+/// into that vertex's row; each row is then sorted and deduplicated on its
+/// own. A neighbour seen once lies across a boundary edge (one incident
+/// face), and the unique values form the star. Faces are split into one
+/// chunk per thread: each chunk counts its corners per vertex, the counts
+/// become per-chunk cursors, and the chunks scatter in parallel into
+/// disjoint slots. Rows are sorted afterwards, so the result does not depend
+/// on the chunking.
 ///
 /// Fresh memory is expensive (every new page is a kernel fault), so the
 /// stars are compacted inside the scatter array and the scatter offsets
 /// become the star offsets.
-fn stars_from_face_neighbours(chunks: &CornerChunks) -> (Csr, Vec<bool>, usize) {
+fn build_stars(n: usize, face_offsets: &[u32], corners: &[u32]) -> (Csr, Vec<bool>, usize) {
     use std::sync::atomic::Ordering::Relaxed;
-    let n = chunks.n;
+    let faces = face_offsets.len() - 1;
+    let chunks = if corners.len() < 1 << 16 {
+        1
+    } else {
+        rayon::current_num_threads().clamp(1, 16)
+    };
+    assert!(
+        2 * corners.len() <= u32::MAX as usize,
+        "too many face corners"
+    );
+    // Face ranges with about equal corner counts.
+    let bounds: Vec<usize> = (0..=chunks)
+        .map(|c| {
+            let target = corners.len() * c / chunks;
+            face_offsets
+                .partition_point(|&o| (o as usize) < target)
+                .min(faces)
+        })
+        .collect();
+    let chunk_faces = |c: usize| bounds[c]..bounds[c + 1];
+    let mut cursors: Vec<Vec<u32>> = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let mut count = vec![0u32; n];
+            let range = chunk_faces(c);
+            let lo = face_offsets[range.start] as usize;
+            let hi = face_offsets[range.end] as usize;
+            for &v in &corners[lo..hi] {
+                count[v as usize] += 1;
+            }
+            count
+        })
+        .collect();
+
     // Row v holds two entries per corner of v.
-    let (mut cursors, mut row_offsets) = chunks.cursors(2);
+    let mut row_offsets = counts_to_cursors(&mut cursors, n, 2);
     let blocks = n.div_ceil(BLOCK);
     let block_starts: Vec<usize> = (0..blocks).map(|b| row_offsets[b * BLOCK]).collect();
 
@@ -837,12 +626,18 @@ fn stars_from_face_neighbours(chunks: &CornerChunks) -> (Csr, Vec<bool>, usize) 
     {
         let slots = atomic_view(&mut entries);
         cursors.par_iter_mut().enumerate().for_each(|(c, cursor)| {
-            chunks.for_each_corner(c, |v, next, prev| {
-                let slot = &mut cursor[v as usize];
-                slots[*slot as usize].store(next, Relaxed);
-                slots[*slot as usize + 1].store(prev, Relaxed);
-                *slot += 2;
-            });
+            for f in chunk_faces(c) {
+                let face = &corners[face_offsets[f] as usize..face_offsets[f + 1] as usize];
+                let m = face.len();
+                for (k, &v) in face.iter().enumerate() {
+                    let next = face[if k + 1 == m { 0 } else { k + 1 }];
+                    let prev = face[if k == 0 { m - 1 } else { k - 1 }];
+                    let slot = &mut cursor[v as usize];
+                    slots[*slot as usize].store(next, Relaxed);
+                    slots[*slot as usize + 1].store(prev, Relaxed);
+                    *slot += 2;
+                }
+            }
         });
     }
 
@@ -1197,81 +992,5 @@ mod tests {
         assert_eq!(t.component_count(), 1);
         assert_eq!(t.vertex_component()[2], NO_COMPONENT);
         assert_eq!(t.referenced_vertex_count(), 3);
-    }
-
-    /// Both star builders on the faces of `mesh`: the directed-edge path,
-    /// when it applies, must give exactly the general path's result.
-    fn check_star_paths(mesh: &Mesh) -> bool {
-        let (offsets, corners) = mesh.shared_faces();
-        let chunks = CornerChunks::new(mesh.vertex_count(), &offsets, &corners);
-        let (general, general_boundary, general_far) = stars_from_face_neighbours(&chunks);
-        let Some((fast, boundary, far)) = stars_from_directed_edges(&chunks) else {
-            return false;
-        };
-        for v in 0..mesh.vertex_count() {
-            assert_eq!(fast.row(v), general.row(v), "star of {v}");
-        }
-        assert_eq!(boundary, general_boundary);
-        assert_eq!(far, general_far);
-        true
-    }
-
-    /// Deterministic pseudo-random faces kept out of `faces`.
-    fn drop_faces(mesh: &Mesh, keep: impl Fn(usize) -> bool) -> Mesh {
-        let faces: Vec<Vec<u32>> = (0..mesh.face_count())
-            .filter(|&f| keep(f))
-            .map(|f| mesh.face(f).to_vec())
-            .collect();
-        Mesh::from_faces(mesh.positions().to_vec(), &faces).unwrap()
-    }
-
-    #[test]
-    fn directed_edge_stars_match_the_general_path() {
-        // Closed (several chunks: more than 2^16 corners), open, with holes
-        // and bowtie vertices, polygons, and a far-indexed torus.
-        let torus = crate::shapes::torus(300, 40);
-        assert!(torus.face_count() * 3 >= 1 << 16);
-        assert!(check_star_paths(&torus));
-        assert!(check_star_paths(&crate::shapes::icosphere(3)));
-        assert!(check_star_paths(&crate::shapes::grid(7, 5)));
-        assert!(check_star_paths(&crate::shapes::cube()));
-        let holes = drop_faces(&torus, |f| (f * 2654435761) % 97 > 11);
-        assert!(check_star_paths(&holes));
-        let sparse = drop_faces(&crate::shapes::icosphere(4), |f| (f * 40503) % 7 > 2);
-        assert!(check_star_paths(&sparse));
-        let square = Mesh::from_faces(grid_positions(3), &[vec![0u32, 1, 4, 3], vec![1, 2, 5, 4]]);
-        assert!(check_star_paths(&square.unwrap()));
-    }
-
-    #[test]
-    fn sorting_network_sorts_every_zero_one_input() {
-        // The 0-1 principle: a comparator network that sorts all 0-1 inputs
-        // sorts every input.
-        for len in 0..=8 {
-            for bits in 0u32..1 << len {
-                let mut row: Vec<u32> = (0..len).map(|k| (bits >> k) & 1).collect();
-                let mut expected = row.clone();
-                expected.sort_unstable();
-                sort_short(&mut row);
-                assert_eq!(row, expected);
-            }
-        }
-        let mut long = [9u32, 3, 7, 1, 8, 2, 6, 4, 5, 0];
-        sort_short(&mut long);
-        assert_eq!(long, [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]);
-    }
-
-    #[test]
-    fn singular_or_flipped_edges_take_the_general_path() {
-        let p = grid_positions(3);
-        // Three faces on edge 0-1.
-        let fin = Mesh::from_faces(p.clone(), &[[0u32, 1, 3], [1, 0, 4], [0, 1, 5]]).unwrap();
-        assert!(!check_star_paths(&fin));
-        // Two faces traversing edge 0-4 the same way.
-        let flipped = Mesh::from_faces(p, &[[0u32, 4, 3], [0, 4, 1]]).unwrap();
-        assert!(!check_star_paths(&flipped));
-        let t = Topology::new(&flipped);
-        assert_eq!(t.stars().row(0), &[1, 3, 4]);
-        assert_eq!(t.stars().row(4), &[0, 1, 3]);
     }
 }
