@@ -48,6 +48,21 @@ pub enum MeshError {
         /// The value found.
         value: f64,
     },
+    /// A coordinate is so large that squared areas would overflow.
+    #[error(
+        "vertex {vertex}: coordinate {axis} is {value:e}, beyond the supported ±{limit:e} \
+         (squared face areas would overflow): rescale the mesh"
+    )]
+    CoordinateOutOfRange {
+        /// Vertex index.
+        vertex: usize,
+        /// Axis name, `x`, `y` or `z`.
+        axis: char,
+        /// The value found.
+        value: f64,
+        /// The largest magnitude accepted, [`crate::mesh::MAX_COORDINATE`].
+        limit: f64,
+    },
     /// The mesh is larger than the 32-bit indices used internally.
     #[error("{what}: {count} is more than the supported maximum of {max}")]
     TooLarge {

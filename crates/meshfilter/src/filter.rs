@@ -57,6 +57,22 @@ pub enum Filter {
     Chebyshev(Vec<f64>),
 }
 
+/// Largest step count of any filter: 10⁷ steps, hours on a 10⁶-vertex mesh
+/// and far past where any filter of the family has converged. The schedule
+/// is stored, so an absurd count must be refused, not allocated.
+pub const MAX_STEPS: usize = 10_000_000;
+
+fn check_steps(steps: usize) -> Result<()> {
+    if steps <= MAX_STEPS {
+        Ok(())
+    } else {
+        Err(invalid(
+            "steps",
+            format!("at most {MAX_STEPS} steps are supported, got {steps}"),
+        ))
+    }
+}
+
 fn check_finite(name: &'static str, v: f64) -> Result<()> {
     if v.is_finite() {
         Ok(())
@@ -70,8 +86,9 @@ impl Filter {
     /// (transfer function `(1 − λk)^N`; it shrinks).
     ///
     /// # Errors
-    /// When λ is not in (0, 1].
+    /// When λ is not in (0, 1], or `steps` exceeds [`MAX_STEPS`].
     pub fn laplacian(lambda: f64, steps: usize) -> Result<Self> {
+        check_steps(steps)?;
         check_finite("lambda", lambda)?;
         if !(lambda > 0.0 && lambda <= 1.0) {
             return Err(invalid(
@@ -86,7 +103,7 @@ impl Filter {
     /// starting with λ, with `λ > 0` and `μ < −λ`.
     ///
     /// # Errors
-    /// When λ ≤ 0 or μ ≥ −λ.
+    /// When λ ≤ 0 or μ ≥ −λ, or `steps` exceeds [`MAX_STEPS`].
     ///
     /// # Examples
     /// ```
@@ -99,6 +116,7 @@ impl Filter {
     /// # Ok::<(), meshfilter::Error>(())
     /// ```
     pub fn taubin(lambda: f64, mu: f64, steps: usize) -> Result<Self> {
+        check_steps(steps)?;
         check_finite("lambda", lambda)?;
         check_finite("mu", mu)?;
         if lambda <= 0.0 {
@@ -142,8 +160,9 @@ impl Filter {
     /// An explicit schedule of step sizes, applied in order.
     ///
     /// # Errors
-    /// When a value is not finite.
+    /// When a value is not finite, or there are more than [`MAX_STEPS`].
     pub fn list(lambdas: Vec<f64>) -> Result<Self> {
+        check_steps(lambdas.len())?;
         for &l in &lambdas {
             check_finite("lambdas", l)?;
         }
@@ -159,8 +178,9 @@ impl Filter {
     /// its filter scale a mesh slightly.)
     ///
     /// # Errors
-    /// When `order < 2` or `k_PB` is not in (0, 2).
+    /// When `order < 2` or above [`MAX_STEPS`], or `k_PB` is not in (0, 2).
     pub fn windowed_sinc(pass_band: f64, order: usize, window: Window) -> Result<Self> {
+        check_steps(order)?;
         check_finite("pass band", pass_band)?;
         if !(pass_band > 0.0 && pass_band < 2.0) {
             return Err(invalid(
@@ -299,6 +319,16 @@ fn chebyshev_eval(c: &[f64], k: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn absurd_step_counts_are_refused_not_allocated() {
+        let too_many = MAX_STEPS + 1;
+        assert!(Filter::laplacian(0.5, MAX_STEPS).is_ok());
+        assert!(Filter::laplacian(0.5, usize::MAX).is_err());
+        assert!(Filter::taubin(0.6307, -0.6732, too_many).is_err());
+        assert!(Filter::taubin_pass_band(0.6307, 0.1, too_many).is_err());
+        assert!(Filter::windowed_sinc(0.1, too_many, Window::Nuttall).is_err());
+    }
 
     #[test]
     fn paper_taubin_pass_band() {

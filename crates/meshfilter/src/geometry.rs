@@ -246,12 +246,17 @@ mod tests {
 
     #[test]
     fn tiny_and_huge_faces_have_unit_normals() {
-        for s in [1e-160, 1e-100, 1e150] {
+        for s in [1e-160, 1e-100, crate::mesh::MAX_COORDINATE] {
             let p = vec![DVec3::ZERO, DVec3::X * s, DVec3::Y * s];
             let m = Mesh::from_faces(p, &[[0u32, 1, 2]]).unwrap();
             let n = face_normals(&m)[0];
             assert!((n - DVec3::Z).length() < 1e-15, "scale {s}: {n}");
         }
+        // Beyond what a mesh accepts, the rescaling fallback still works on
+        // raw positions whose area vector's squared length overflows.
+        let p = [DVec3::ZERO, DVec3::X * 1e150, DVec3::Y * 1e150];
+        let n = face_normal(&p, &[0, 1, 2]);
+        assert!((n - DVec3::Z).length() < 1e-15, "{n}");
     }
 
     #[test]

@@ -245,8 +245,16 @@ impl Mesh {
     }
 }
 
+/// Largest coordinate magnitude a mesh may have. Areas and normal lengths
+/// are squared (fourth powers of coordinates, times small constants), so
+/// beyond about 1e77 they overflow to infinity and every normal, cotangent
+/// and volume would be NaN; 1e75 leaves a margin and is far beyond any real
+/// unit (a light year is 1e16 m).
+pub const MAX_COORDINATE: f64 = 1e75;
+
 fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
-    let Some(first_bad) = first_failing(positions.len(), |v| positions[v].is_finite()) else {
+    let in_range = |p: DVec3| p.is_finite() && p.abs().max_element() <= MAX_COORDINATE;
+    let Some(first_bad) = first_failing(positions.len(), |v| in_range(positions[v])) else {
         return Ok(());
     };
     for (v, p) in positions.iter().enumerate().skip(first_bad) {
@@ -258,14 +266,19 @@ fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
                     value,
                 });
             }
+            if value.abs() > MAX_COORDINATE {
+                return Err(MeshError::CoordinateOutOfRange {
+                    vertex: v,
+                    axis,
+                    value,
+                    limit: MAX_COORDINATE,
+                });
+            }
         }
     }
     Ok(())
 }
 
-/// The first index in `0..len` for which `ok` is false, checked in
-/// parallel over large chunks (per-item parallel iterators cost more than the
-/// check itself).
 fn first_failing(len: usize, ok: impl Fn(usize) -> bool + Sync) -> Option<usize> {
     const CHUNK: usize = 1 << 16;
     (0..len.div_ceil(CHUNK))
@@ -302,6 +315,24 @@ pub(crate) fn validate_face(f: usize, face: &[u32], vertex_count: usize) -> Resu
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn coordinates_beyond_the_supported_range_are_rejected() {
+        let tri = [[0u32, 1, 2]];
+        let at = |x: f64| vec![DVec3::ZERO, DVec3::new(x, 0.0, 0.0), DVec3::Y];
+        assert!(Mesh::from_faces(at(MAX_COORDINATE), &tri).is_ok());
+        let err = Mesh::from_faces(at(-1e76), &tri).unwrap_err();
+        assert!(matches!(
+            err,
+            MeshError::CoordinateOutOfRange {
+                vertex: 1,
+                axis: 'x',
+                ..
+            }
+        ));
+        let mesh = Mesh::from_faces(at(1.0), &tri).unwrap();
+        assert!(mesh.with_positions(at(1e80)).is_err());
+    }
 
     fn tri() -> Vec<DVec3> {
         vec![DVec3::ZERO, DVec3::X, DVec3::Y]

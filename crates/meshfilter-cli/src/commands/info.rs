@@ -59,13 +59,11 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
             .map(|(k, v)| format!("{k}-gons: {v}"))
             .collect();
         let bbox = bbox.map_or("empty".to_string(), |(lo, hi)| {
-            format!(
-                "[{:.6}, {:.6}, {:.6}] .. [{:.6}, {:.6}, {:.6}]",
-                lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
-            )
+            let [a, b, c, d, e, f] = [lo.x, lo.y, lo.z, hi.x, hi.y, hi.z].map(quantity);
+            format!("[{a}, {b}, {c}] .. [{d}, {e}, {f}]")
         });
         format!(
-            "file                   {}\nvertices               {}\nfaces                  {}\nedges                  {}\n  boundary             {}\n  regular              {}\n  singular             {}\nboundary loops         {}\ncomponents             {}\nEuler characteristic   {}\nisolated vertices      {}\nnon-manifold vertices  {}\ninconsistent edges     {}\ndegenerate faces       {}\nface degrees           {}\nbounding box           {}\nmean edge length       {:.6}\n",
+            "file                   {}\nvertices               {}\nfaces                  {}\nedges                  {}\n  boundary             {}\n  regular              {}\n  singular             {}\nboundary loops         {}\ncomponents             {}\nEuler characteristic   {}\nisolated vertices      {}\nnon-manifold vertices  {}\ninconsistent edges     {}\ndegenerate faces       {}\nface degrees           {}\nbounding box           {}\nmean edge length       {}\n",
             a.mesh.display(),
             mesh.vertex_count(),
             mesh.face_count(),
@@ -82,7 +80,7 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
             degenerate,
             degrees.join(", "),
             bbox,
-            mean_edge
+            quantity(mean_edge)
         )
     };
     // A closed pipe (e.g. `| head`) is not an error.
@@ -92,4 +90,14 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
     }
     t.report();
     Ok(())
+}
+
+/// A length or coordinate for the text report: six decimals in everyday ranges,
+/// scientific notation for very large or very small magnitudes.
+fn quantity(value: f64) -> String {
+    if value != 0.0 && !(1e-4..1e7).contains(&value.abs()) {
+        format!("{value:.6e}")
+    } else {
+        format!("{value:.6}")
+    }
 }
