@@ -30,7 +30,8 @@ impl Mesh {
     /// # Errors
     /// A [`MeshError`] naming the first offending face or vertex: an index out
     /// of range, a face with fewer than 3 vertices, a vertex repeated inside a
-    /// face, a non-finite coordinate, or malformed offsets.
+    /// face, a coordinate that is not finite or beyond [`MAX_COORDINATE`], or
+    /// malformed offsets.
     ///
     /// # Examples
     /// ```
@@ -189,7 +190,8 @@ impl Mesh {
     /// Returns a copy of this mesh with new positions (same connectivity).
     ///
     /// # Errors
-    /// [`MeshError::BadOffsets`] if the count differs, or a non-finite coordinate.
+    /// [`MeshError::BadOffsets`] if the count differs, or a coordinate that is
+    /// not finite or beyond [`MAX_COORDINATE`].
     pub fn with_positions(&self, positions: Vec<DVec3>) -> Result<Self, MeshError> {
         if positions.len() != self.positions.len() {
             return Err(MeshError::BadOffsets(format!(
@@ -206,7 +208,7 @@ impl Mesh {
         })
     }
 
-    /// Replaces the positions in place, checking count and finiteness.
+    /// Replaces the positions in place, checking count and coordinates.
     ///
     /// # Errors
     /// As [`Mesh::with_positions`].
@@ -279,6 +281,9 @@ fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
     Ok(())
 }
 
+/// The first index in `0..len` for which `ok` is false, checked in
+/// parallel over large chunks (per-item parallel iterators cost more than the
+/// check itself).
 fn first_failing(len: usize, ok: impl Fn(usize) -> bool + Sync) -> Option<usize> {
     const CHUNK: usize = 1 << 16;
     (0..len.div_ceil(CHUNK))
