@@ -37,9 +37,20 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
                 let start = indices.len();
                 let n = positions.len() as i64;
                 for tok in toks {
-                    let vtok = tok.split(|&b| b == b'/').next().unwrap_or(tok);
-                    let i = parse_int(vtok).ok_or_else(|| {
-                        FormatError::syntax(At::Line(line_no), "a vertex index", show(tok))
+                    // v, v/vt, v//vn or v/vt/vn: only v is used, the
+                    // texture and normal references must still be integers.
+                    let mut parts = tok.split(|&b| b == b'/');
+                    let vtok = parts.next().unwrap_or(tok);
+                    let rest: Vec<&[u8]> = parts.collect();
+                    let well_formed = rest.len() <= 2
+                        && rest.iter().all(|p| p.is_empty() || parse_int(p).is_some())
+                        && !(rest.len() == 1 && rest[0].is_empty());
+                    let i = parse_int(vtok).filter(|_| well_formed).ok_or_else(|| {
+                        FormatError::syntax(
+                            At::Line(line_no),
+                            "a vertex reference (v, v/vt, v//vn or v/vt/vn)",
+                            show(tok),
+                        )
                     })?;
                     let idx = if i > 0 {
                         i - 1
@@ -210,5 +221,20 @@ mod tests {
         let e = read(b"v 0 nan 0\n").unwrap_err();
         assert!(e.to_string().contains("finite"), "{e}");
         assert!(read(b"").is_err());
+        for bad in ["1/2/3/4", "1/", "1/x", "1//y"] {
+            let src = format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nf {bad} 2 3\n");
+            let e = read(src.as_bytes()).unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!("line 4: expected a vertex reference (v, v/vt, v//vn or v/vt/vn), found \"{bad}\"")
+            );
+        }
+    }
+
+    /// A UTF-8 byte-order mark before the first statement is skipped.
+    #[test]
+    fn byte_order_mark_is_skipped() {
+        let m = read(b"\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        assert_eq!((m.vertex_count(), m.face_count()), (3, 1));
     }
 }

@@ -789,6 +789,10 @@ fn read_ascii(
                     }
                 }
             }
+            // One element per line: a value left on the line means the
+            // line does not match the header (and would be misread as the
+            // start of the next element).
+            toks.end_of_record(&|| element_label(el, k))?;
             if is_vertex {
                 sink.positions.push(DVec3::from_array(vals));
             } else if is_face {
@@ -836,6 +840,23 @@ struct AsciiTokens<'a, I: Iterator<Item = (usize, &'a [u8])>> {
 }
 
 impl<'a, I: Iterator<Item = (usize, &'a [u8])>> AsciiTokens<'a, I> {
+    /// Fails if the current line holds another value after `what`'s.
+    fn end_of_record(&mut self, what: &dyn Fn() -> String) -> Result<(), FormatError> {
+        if let Some((line, it)) = &mut self.current {
+            if let Some(t) = it.next() {
+                return Err(FormatError::syntax(
+                    At::Line(*line),
+                    format!(
+                        "the end of the line after the values of {} declared by the header",
+                        what()
+                    ),
+                    show(t),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn next_token(&mut self, what: &dyn Fn() -> String) -> Result<(usize, &'a [u8]), FormatError> {
         loop {
             if let Some((line, it)) = &mut self.current {
@@ -1012,6 +1033,15 @@ mod tests {
         let bad = good.replace("3 0 3 4", "2 0 3");
         assert!(
             e(bad.as_bytes()).contains("has 2 vertices"),
+            "{}",
+            e(bad.as_bytes())
+        );
+        // A value left over on a line: the line does not match the header.
+        let bad = good.replace("-2.0 0.5 7.25", "-2.0 0.5 7.25 1");
+        assert!(
+            e(bad.as_bytes()).contains(
+                "line 15: expected the end of the line after the values of vertex 4 (of 5) declared by the header, found \"1\""
+            ),
             "{}",
             e(bad.as_bytes())
         );

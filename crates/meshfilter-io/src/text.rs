@@ -10,6 +10,9 @@ use crate::error::{show, At, FormatError};
 /// Iterates over the lines of `bytes` as `(line_number, line)` with the line
 /// ending (`\n` or `\r\n`) removed.
 pub(crate) fn lines(bytes: &[u8]) -> impl Iterator<Item = (usize, &[u8])> {
+    // A UTF-8 byte-order mark (written by some Windows editors) is not
+    // part of the first line.
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     bytes
         .split(|&b| b == b'\n')
         .enumerate()
