@@ -124,6 +124,14 @@ fn missing_file_and_unknown_extension() {
         "{}",
         stderr(&o)
     );
+    // A directory, or a missing file without an extension, is reported as
+    // such (not as an unknown format).
+    let o = meshfilter(&["info", dir.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("directory"), "{}", stderr(&o));
+    let o = meshfilter(&["info", dir.path().join("nothing").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("os error"), "{}", stderr(&o));
     // --input-format overrides the extension.
     let r = write(
         dir.path(),

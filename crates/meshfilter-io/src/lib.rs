@@ -91,7 +91,7 @@ fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> 
     format.or_else(|| Format::from_path(path)).ok_or_else(|| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::UnknownFormat(
-            "cannot tell the format from the extension (expected .obj, .ply, .off or .stl; or name it with --format)"
+            "cannot tell the format from the extension (expected .obj, .ply, .off or .stl; or name the format: --input-format or --output-format on the command line)"
                 .into(),
         ),
     })
@@ -102,11 +102,13 @@ fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> 
 /// # Errors
 /// [`Error`] with the path and the line or byte of the problem.
 pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error> {
-    let format = resolve_format(path, format)?;
+    // Read first: a missing file or a directory is reported as such, not
+    // as a name without a known extension.
     let bytes = std::fs::read(path).map_err(|e| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Io(e),
     })?;
+    let format = resolve_format(path, format)?;
     parse_mesh(&bytes, format).map_err(|e| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Format(e),

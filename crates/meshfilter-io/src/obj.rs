@@ -89,12 +89,14 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
             _ => saw_statement = true,
         }
     }
-    if !saw_statement {
+    if !saw_statement || positions.is_empty() {
         return Err(FormatError::syntax(
             At::Line(1),
             "OBJ statements (v, f)",
             if bytes.is_empty() {
                 "an empty file".to_string()
+            } else if saw_statement {
+                "no vertex (v) statement".to_string()
             } else {
                 "no statements".to_string()
             },
@@ -221,6 +223,11 @@ mod tests {
         let e = read(b"v 0 nan 0\n").unwrap_err();
         assert!(e.to_string().contains("finite"), "{e}");
         assert!(read(b"").is_err());
+        // Not an OBJ file: unknown statements only.
+        assert_eq!(
+            read(b"1\n2\nabc\n").unwrap_err().to_string(),
+            "line 1: expected OBJ statements (v, f), found no vertex (v) statement"
+        );
         for bad in ["1/2/3/4", "1/", "1/x", "1//y"] {
             let src = format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nf {bad} 2 3\n");
             let e = read(src.as_bytes()).unwrap_err();
