@@ -7,7 +7,7 @@
 //! than `tobj` because errors must name the line and the reader must be fast.
 
 use crate::error::{show, At, FormatError};
-use crate::text::{lines, parse_coordinate, parse_int, tokens, write_f64};
+use crate::text::{lines, parse_coordinate, parse_int, tokens, write_point};
 use meshfilter::glam::DVec3;
 use meshfilter::{Mesh, MeshError};
 
@@ -82,7 +82,7 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
                     indices.push(idx as u32);
                 }
                 let corners = &indices[start..];
-                check_face(face, corners, line_no)?;
+                check_face(face, corners, At::Line(line_no))?;
                 offsets.push(indices.len() as u32);
             }
             _ if kw.starts_with(b"#") => {}
@@ -115,11 +115,11 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
     Mesh::new(positions, offsets, indices).map_err(|source| FormatError::Mesh { at: None, source })
 }
 
-/// Checks degree and repeated vertices of a face as it is read, so the error
-/// can name the line.
-pub(crate) fn check_face(face: usize, corners: &[u32], line: usize) -> Result<(), FormatError> {
+/// Checks degree and repeated vertices of a face as it is read (OBJ, OFF,
+/// PLY), so the error can name the line or byte.
+pub(crate) fn check_face(face: usize, corners: &[u32], at: At) -> Result<(), FormatError> {
     let err = |source| FormatError::Mesh {
-        at: Some(At::Line(line)),
+        at: Some(at),
         source,
     };
     if corners.len() < 3 {
@@ -142,12 +142,7 @@ pub fn write(mesh: &Mesh) -> Vec<u8> {
     out.extend_from_slice(b"# written by meshfilter\n");
     for p in mesh.positions() {
         out.extend_from_slice(b"v ");
-        write_f64(&mut out, p.x);
-        out.push(b' ');
-        write_f64(&mut out, p.y);
-        out.push(b' ');
-        write_f64(&mut out, p.z);
-        out.push(b'\n');
+        write_point(&mut out, *p);
     }
     let mut buf = itoa_buf();
     for face in mesh.faces() {

@@ -8,7 +8,7 @@
 
 use crate::error::{show, At, FormatError};
 use crate::obj::{check_face, fmt_u32, itoa_buf};
-use crate::text::{lines, parse_coordinate, parse_count, parse_int, tokens, write_f64};
+use crate::text::{lines, parse_coordinate, parse_count, parse_int, tokens, write_point};
 use meshfilter::glam::DVec3;
 use meshfilter::{Mesh, MeshError};
 
@@ -116,7 +116,7 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
             }
             indices.push(i as u32);
         }
-        check_face(f, &indices[start..], n)?;
+        check_face(f, &indices[start..], At::Line(n))?;
         offsets.push(indices.len() as u32);
     }
     Mesh::new(positions, offsets, indices).map_err(|source| FormatError::Mesh { at: None, source })
@@ -129,12 +129,7 @@ pub fn write(mesh: &Mesh) -> Vec<u8> {
         format!("OFF\n{} {} 0\n", mesh.vertex_count(), mesh.face_count()).as_bytes(),
     );
     for p in mesh.positions() {
-        write_f64(&mut out, p.x);
-        out.push(b' ');
-        write_f64(&mut out, p.y);
-        out.push(b' ');
-        write_f64(&mut out, p.z);
-        out.push(b'\n');
+        write_point(&mut out, *p);
     }
     let mut buf = itoa_buf();
     for face in mesh.faces() {

@@ -10,7 +10,7 @@
 //! straight pass over the buffer.
 
 use crate::error::{show, At, FormatError};
-use crate::text::{parse_int, write_f64};
+use crate::text::{parse_int, write_f64, write_point};
 use meshfilter::glam::DVec3;
 use meshfilter::{Mesh, MeshError};
 use rayon::prelude::*;
@@ -382,28 +382,16 @@ fn element_label(e: &Element, k: usize) -> String {
 }
 
 fn finish_face(sink: &mut Sink, face: usize, start: usize, at: At) -> Result<(), FormatError> {
-    let corners = &sink.indices[start..];
-    let err = |source| FormatError::Mesh {
-        at: Some(at),
-        source,
-    };
-    if corners.len() < 3 {
-        return Err(err(MeshError::TooFewVertices {
-            face,
-            count: corners.len(),
-        }));
-    }
-    for (k, &i) in corners.iter().enumerate() {
-        if corners[k + 1..].contains(&i) {
-            return Err(err(MeshError::RepeatedVertex { face, vertex: i }));
-        }
-    }
+    crate::obj::check_face(face, &sink.indices[start..], at)?;
     if sink.indices.len() >= u32::MAX as usize {
-        return Err(err(MeshError::TooLarge {
-            what: "face corners",
-            count: sink.indices.len(),
-            max: u32::MAX as usize - 1,
-        }));
+        return Err(FormatError::Mesh {
+            at: Some(at),
+            source: MeshError::TooLarge {
+                what: "face corners",
+                count: sink.indices.len(),
+                max: u32::MAX as usize - 1,
+            },
+        });
     }
     sink.offsets.push(sink.indices.len() as u32);
     Ok(())
@@ -926,12 +914,7 @@ pub fn write(mesh: &Mesh, binary: bool, face_normals: Option<&[DVec3]>) -> Vec<u
         }
     } else {
         for p in mesh.positions() {
-            write_f64(&mut out, p.x);
-            out.push(b' ');
-            write_f64(&mut out, p.y);
-            out.push(b' ');
-            write_f64(&mut out, p.z);
-            out.push(b'\n');
+            write_point(&mut out, *p);
         }
         let mut buf = crate::obj::itoa_buf();
         for (f, face) in mesh.faces().enumerate() {

@@ -84,6 +84,17 @@ pub(crate) fn parse_count(
     }
 }
 
+/// Writes `x y z` and a newline, each coordinate in shortest round-trip
+/// form (the vertex line of OBJ, OFF and ascii PLY, after any keyword).
+pub(crate) fn write_point(out: &mut Vec<u8>, p: glam::DVec3) {
+    write_f64(out, p.x);
+    out.push(b' ');
+    write_f64(out, p.y);
+    out.push(b' ');
+    write_f64(out, p.z);
+    out.push(b'\n');
+}
+
 /// Writes `v` in shortest round-trip form (exponent notation for very large
 /// or small magnitudes), so it reads back bit-identical.
 #[inline]
