@@ -303,13 +303,55 @@ impl RowStep for StoredRows<'_> {
 }
 
 /// Rows with at most this many neighbours take the lane-wise path of
-/// [`FujiwaraRows`].
+/// [`FujiwaraRows`]; rows of up to [`SHORT_LANES`] (most vertices of a
+/// triangle mesh have 6 neighbours) use fewer lanes, so no square root or
+/// division is spent on empty lanes.
 const LANES: usize = 8;
+/// Lanes of the short path.
+const SHORT_LANES: usize = 6;
 
-/// `Σ v_k` as a balanced tree (a fixed order, vectorisable).
+/// `Σ v_k` as a balanced tree over 6 or 8 lanes (a fixed order,
+/// vectorisable).
 #[inline(always)]
-fn tree_sum(v: [f64; LANES]) -> f64 {
-    ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))
+fn tree_sum<const N: usize>(v: [f64; N]) -> f64 {
+    let head = (v[0] + v[1]) + (v[2] + v[3]);
+    match N {
+        6 => head + (v[4] + v[5]),
+        _ => head + ((v[4] + v[5]) + (v[6] + v[7])),
+    }
+}
+
+/// `[Σ c_k e_k.x, Σ c_k e_k.y, Σ c_k e_k.z, Σ c_k]` over a row of at most
+/// `N` neighbours, `c_k = 1/sqrt(max(‖e_k‖², floor²))`, lane-wise over
+/// arrays (structure of arrays), which the compiler turns into vector square
+/// roots and divisions, the cost of this step; unused lanes carry weight 0.
+#[inline(always)]
+fn fujiwara_lanes<const N: usize, S: Signal + ?Sized>(
+    x: &S,
+    targets: &[u32],
+    xi: DVec3,
+    floor2: f64,
+) -> [f64; 4] {
+    let (mut ex, mut ey, mut ez) = ([0.0; N], [0.0; N], [0.0; N]);
+    let mut live = [0.0; N];
+    for (k, &j) in targets.iter().enumerate() {
+        let e = x.at(j as usize) - xi;
+        (ex[k], ey[k], ez[k], live[k]) = (e.x, e.y, e.z, 1.0);
+    }
+    let mut c = [0.0; N];
+    for k in 0..N {
+        let l2 = ex[k] * ex[k] + ey[k] * ey[k] + ez[k] * ez[k];
+        let l2 = if l2 > floor2 { l2 } else { floor2 };
+        c[k] = live[k] / l2.sqrt();
+    }
+    let dot = |a: &[f64; N]| {
+        let mut p = [0.0; N];
+        for k in 0..N {
+            p[k] = c[k] * a[k];
+        }
+        tree_sum(p)
+    };
+    [dot(&ex), dot(&ey), dot(&ez), tree_sum(c)]
 }
 
 /// Fujiwara weights recomputed from the signal itself inside the step:
@@ -339,35 +381,16 @@ impl RowStep for FujiwaraRows<'_> {
                     uniform_laplacian(x, targets, xi)
                 }
             };
-            // Rows of up to LANES neighbours run lane-wise over arrays
-            // (structure of arrays), which the compiler turns into vector
-            // square roots and divisions, the cost of this step; unused
-            // lanes carry weight 0.
             let floor2 = floor * floor;
             // floor² leaves the normal range only for meshes smaller than
             // 1e-139 or larger than 1e169; they take the per-edge path.
             if targets.len() <= LANES && floor2.is_normal() {
-                let (mut ex, mut ey, mut ez) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-                let mut live = [0.0; LANES];
-                for (k, &j) in targets.iter().enumerate() {
-                    let e = x.at(j as usize) - xi;
-                    (ex[k], ey[k], ez[k], live[k]) = (e.x, e.y, e.z, 1.0);
-                }
-                let mut c = [0.0; LANES];
-                for k in 0..LANES {
-                    let l2 = ex[k] * ex[k] + ey[k] * ey[k] + ez[k] * ez[k];
-                    let l2 = if l2 > floor2 { l2 } else { floor2 };
-                    c[k] = live[k] / l2.sqrt();
-                }
-                let dot = |a: &[f64; LANES]| {
-                    let mut p = [0.0; LANES];
-                    for k in 0..LANES {
-                        p[k] = c[k] * a[k];
-                    }
-                    tree_sum(p)
+                let [dx, dy, dz, total] = if targets.len() <= SHORT_LANES {
+                    fujiwara_lanes::<SHORT_LANES, S>(x, targets, xi, floor2)
+                } else {
+                    fujiwara_lanes::<LANES, S>(x, targets, xi, floor2)
                 };
-                let d = DVec3::new(dot(&ex), dot(&ey), dot(&ez));
-                return normalised(d, tree_sum(c));
+                return normalised(DVec3::new(dx, dy, dz), total);
             }
             let (mut d, mut total) = (DVec3::ZERO, 0.0);
             for &j in targets {
@@ -776,6 +799,47 @@ mod tests {
                 assert!(d.cross(normals[v]).length() < 1e-12);
             }
         }
+    }
+
+    /// The fused non-linear Fujiwara step (6 and 8 lanes, or per edge for
+    /// longer rows) equals a refresh of the stored weights followed by a
+    /// step, on wheels whose centres have 3 to 12 neighbours.
+    #[test]
+    fn fused_fujiwara_rows_equal_stored_weights_for_every_row_length() {
+        let (mut p, mut faces) = (Vec::new(), Vec::new());
+        for (w, n) in [3u32, 4, 5, 6, 7, 8, 9, 12].into_iter().enumerate() {
+            let centre = p.len() as u32;
+            p.push(DVec3::new(10.0 * w as f64, 0.1 * n as f64, 0.0));
+            for k in 0..n {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                let r = 1.0 + 0.3 * ((k * 7 + n) % 5) as f64;
+                p.push(DVec3::new(
+                    10.0 * w as f64 + r * a.cos(),
+                    r * a.sin(),
+                    0.2 * k as f64,
+                ));
+                faces.push([centre, centre + 1 + k, centre + 1 + (k + 1) % n]);
+            }
+        }
+        let m = Mesh::from_faces(p, &faces).unwrap();
+        let t = Topology::new(&m);
+        let x = m.positions();
+        let mut op = IsotropicLaplacian::new(&m, &t, EdgeCost::Fujiwara, &Constraints::none())
+            .unwrap()
+            .with_nonlinear(true);
+        let mut fused = vec![DVec3::ZERO; x.len()];
+        op.refresh_and_step(x, 0.6307, &mut fused);
+        op.refresh(x);
+        let mut stored = vec![DVec3::ZERO; x.len()];
+        op.step(x, 0.6307, &mut stored);
+        for v in 0..x.len() {
+            assert!(
+                (fused[v] - stored[v]).length() < 1e-13,
+                "vertex {v} (degree {})",
+                t.stars().degree(v)
+            );
+        }
+        assert!(max_diff(&fused, x) > 0.1);
     }
 
     #[test]
