@@ -118,7 +118,7 @@ pub enum Error {
     Numerical(String),
 }
 
-/// Result with the library's [`Error`].
+/// Result with the library's [`Error`](enum@Error).
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// Shorthand to build an [`Error::InvalidParameter`].

@@ -8,7 +8,7 @@
 //! ```
 //!
 //! with cos α = √(1 − ‖ω‖²) (eq. 17). The second form has no 0/0 at ω = 0.
-//! The inverse (eq. 18) reads ω off the skew-symmetric part: R − Rᵀ = 2[ω]×.
+//! The inverse (eq. 18) reads ω off the skew-symmetric part: R − Rᵀ = 2\[ω\]×.
 //! The sphere Laplacian step `n ← R(λ n × m) n` (§9) rotates n by exactly
 //! this kind of rotation; its closed form lives in
 //! [`crate::laplacian::sphere`].
