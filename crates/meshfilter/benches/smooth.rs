@@ -1,7 +1,8 @@
 //! Smoothing throughput on a generated 10⁶-vertex torus: topology, operator
 //! build and 10 Taubin steps (uniform weights; 1/edge-length weights
 //! recomputed before every step), and single steps; the topology also on an
-//! open grid and on the torus in shuffled order (scan-like). Run with
+//! open grid, and the topology and the uniform job on the torus in shuffled
+//! order (scan-like). Run with
 //! `cargo bench -p meshfilter --bench smooth`.
 
 use meshfilter::constraints::Constraints;
@@ -93,6 +94,12 @@ fn topology_shuffled_1m(b: divan::Bencher) {
 #[divan::bench(sample_count = 10)]
 fn taubin10_uniform_1m(b: divan::Bencher) {
     let mesh = &*TORUS;
+    b.bench(|| taubin(divan::black_box(mesh), EdgeCost::Uniform, false));
+}
+
+#[divan::bench(sample_count = 10)]
+fn taubin10_uniform_shuffled_1m(b: divan::Bencher) {
+    let mesh = &*SHUFFLED;
     b.bench(|| taubin(divan::black_box(mesh), EdgeCost::Uniform, false));
 }
 
