@@ -121,11 +121,14 @@ the surface near the input as the paper's few steps do: filtered normals are nev
 integrable, and with a tiny epsilon the minimiser wanders (Fandisk0.3 with 1e-4: faces fold, \
 the volume grows 29 %).\n\n\
 On an open mesh boundary faces and boundary vertices are fixed (--boundary free releases \
-them). --preset fig1 is the paper's Fig. 1: 4 normal steps and 10 vertex steps, all with \
+them). A noisy boundary then stays noisy: --presmooth-boundary STEPS first smooths the boundary \
+curves alone, along their boundary neighbours (paper section 11, Fig. 10: 2 Laplacian or 2 \
+Taubin steps, --presmooth-filter), vertices where loops meet and --fix vertices held still. \
+--preset fig1 is the paper's Fig. 1: 4 normal steps and 10 vertex steps, all with \
 lambda = 0.5, uniform weights, boundary fixed. The defaults differ only in taking 10 normal \
 steps: on the four benchmark pairs of the quality report (README) they come within 15 % of the \
 best Taubin smoothing of a parameter grid, where 4 normal steps stay 28-42 % above it.",
-        after_help = "Examples:\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral --normal-steps 20 --vertex-steps 10\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve"
+        after_help = "Examples:\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral --normal-steps 20 --vertex-steps 10\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2 --presmooth-filter taubin"
     )]
     Denoise(DenoiseArgs),
     /// Compare a result with a ground truth (same vertices and faces): normal error, distances, drift.
@@ -438,6 +441,15 @@ pub enum DenoiseBoundaryArg {
     Free,
 }
 
+/// Filters of the boundary pre-smoothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresmoothFilterArg {
+    /// Laplacian steps, lambda 0.5 (Fig. 10 C).
+    Laplacian,
+    /// Taubin steps, lambda 0.6307, mu -0.6732 (Fig. 10 D: shrinks the loops less).
+    Taubin,
+}
+
 /// Phase-2 integration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum IntegrateArg {
@@ -502,6 +514,13 @@ pub struct DenoiseArgs {
     /// Boundary handling on open meshes.
     #[arg(long, value_enum, default_value_t = DenoiseBoundaryArg::Fixed)]
     pub boundary: DenoiseBoundaryArg,
+    /// Smooth the boundary curves first with this many steps along the boundary (paper Fig. 10;
+    /// 0: off).
+    #[arg(long = "presmooth-boundary", value_name = "STEPS", default_value_t = 0)]
+    pub presmooth_boundary: usize,
+    /// Filter of --presmooth-boundary [default: laplacian].
+    #[arg(long = "presmooth-filter", value_enum)]
+    pub presmooth_filter: Option<PresmoothFilterArg>,
     #[command(flatten)]
     pub creases: CreaseOptions,
     /// Phase-2 integration.

@@ -968,3 +968,78 @@ fn every_command_handles_meshes_without_faces_and_single_triangles() {
         }
     }
 }
+
+/// `denoise --presmooth-boundary`: the boundary of a grid with in-plane
+/// noise gets shorter (the noise is smoothed away along the boundary), the
+/// interior is denoised as before, and the flags are checked.
+#[test]
+fn denoise_presmooths_the_boundary_on_request() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    for args in [
+        vec![
+            "generate",
+            "grid",
+            "--resolution",
+            "30",
+            "-o",
+            &p("grid.obj"),
+        ],
+        vec![
+            "noise",
+            &p("grid.obj"),
+            "-o",
+            &p("noisy.obj"),
+            "--sigma",
+            "0.3",
+            "--direction",
+            "random",
+        ],
+    ] {
+        let o = meshfilter(&args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+    }
+    let boundary_length = |path: &str| {
+        let m = meshfilter_io::read_mesh(Path::new(path), None)
+            .unwrap()
+            .mesh;
+        let t = meshfilter::Topology::new(&m);
+        meshfilter::geometry::boundary_length(&t, m.positions())
+    };
+    let noisy = p("noisy.obj");
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = vec!["denoise", noisy.as_str(), "-o", out, "-q"];
+        args.extend_from_slice(extra);
+        meshfilter(&args)
+    };
+    assert_eq!(run(&p("plain.obj"), &[]).status.code(), Some(0));
+    for filter in ["laplacian", "taubin"] {
+        let o = run(
+            &p("pre.obj"),
+            &[
+                "--presmooth-boundary",
+                "2",
+                "--presmooth-filter",
+                filter,
+                "--force",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let (plain, pre) = (
+            boundary_length(&p("plain.obj")),
+            boundary_length(&p("pre.obj")),
+        );
+        // The clean grid's boundary is 4 units long.
+        assert!(
+            (pre - 4.0).abs() < 0.5 * (plain - 4.0).abs(),
+            "{filter}: boundary length {pre} vs {plain} without pre-smoothing"
+        );
+    }
+    let o = run(&p("x.obj"), &["--presmooth-filter", "taubin"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--presmooth-boundary"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -3,8 +3,11 @@
 
 use glam::DVec3;
 use meshfilter::constraints::Constraints;
-use meshfilter::denoise::{denoise, DenoiseOptions, Integration};
+use meshfilter::denoise::{
+    denoise, presmooth_boundary, BoundaryPresmoothing, DenoiseOptions, Integration,
+};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::geometry::boundary_length;
 use meshfilter::geometry::face_normals;
 use meshfilter::integrate::{integrate, SolveOptions};
 use meshfilter::laplacian::anisotropic::psi;
@@ -25,6 +28,7 @@ fn options(normal_steps: usize, vertex_steps: usize) -> DenoiseOptions {
         vertex_filter: Filter::laplacian(0.5, vertex_steps).unwrap(),
         fixed_vertices: Vec::new(),
         integration: Integration::Steps,
+        boundary_presmoothing: None,
     }
 }
 
@@ -332,4 +336,69 @@ fn default_solve_matches_the_steps_on_the_benchmark_pairs() {
         assert!(volume.abs() < 0.01, "{name}: {volume}");
         assert!(solved.psi_after < steps.psi_before, "{name}");
     }
+}
+
+/// Paper Fig. 10: with boundary vertices fixed, a noisy boundary stays as
+/// long as it was noisy; pre-smoothing the boundary curves (2 Laplacian or
+/// 2 Taubin steps) brings its length back towards the clean one, moves no
+/// interior vertex before phase 1, and keeps pinned vertices.
+#[test]
+fn boundary_presmoothing_recovers_the_boundary_length() {
+    let clean = load("models/face.obj");
+    let topology = Topology::new(&clean);
+    let noisy_positions =
+        add_noise(&clean, &topology, 0.3, NoiseDirection::Random, None, 7).unwrap();
+    let noisy = clean.with_positions(noisy_positions).unwrap();
+    let boundary = topology.boundary_vertices();
+    let l_clean = boundary_length(&topology, clean.positions());
+    let error = |x: &[DVec3]| (boundary_length(&topology, x) / l_clean - 1.0).abs();
+    let fig1 = DenoiseOptions::fig1(&topology);
+    let plain = denoise(&noisy, &topology, &fig1, &mut |_, _| {}).unwrap();
+    let e_plain = error(&plain.positions);
+    let pin = (0..clean.vertex_count()).find(|&v| boundary[v]).unwrap();
+    let mut pinned = vec![false; clean.vertex_count()];
+    pinned[pin] = true;
+    for filter in [
+        Filter::laplacian(0.5, 2).unwrap(),
+        Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 2).unwrap(),
+    ] {
+        let p = BoundaryPresmoothing {
+            filter,
+            pinned: pinned.clone(),
+        };
+        let pre = presmooth_boundary(&noisy, &topology, &p).unwrap();
+        for v in 0..clean.vertex_count() {
+            if !boundary[v] || v == pin {
+                assert_eq!(pre[v], noisy.positions()[v], "vertex {v} moved");
+            }
+        }
+        let o = DenoiseOptions {
+            boundary_presmoothing: Some(p),
+            ..fig1.clone()
+        };
+        let out = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
+        // Boundary vertices keep their pre-smoothed positions in phase 2.
+        for v in (0..clean.vertex_count()).filter(|&v| boundary[v]) {
+            assert_eq!(out.positions[v], pre[v]);
+        }
+        let e = error(&out.positions);
+        eprintln!("face.obj boundary length error: fixed {e_plain:.4}, pre-smoothed {e:.4}");
+        assert!(e < 0.5 * e_plain, "pre-smoothed {e} vs fixed {e_plain}");
+    }
+    // A closed mesh has no boundary to smooth; a wrong pin mask is refused.
+    let sphere = shapes::icosphere(2);
+    let st = Topology::new(&sphere);
+    let p = BoundaryPresmoothing {
+        filter: Filter::laplacian(0.5, 2).unwrap(),
+        pinned: Vec::new(),
+    };
+    assert_eq!(
+        presmooth_boundary(&sphere, &st, &p).unwrap(),
+        sphere.positions()
+    );
+    let bad = BoundaryPresmoothing {
+        pinned: vec![false; 3],
+        ..p
+    };
+    assert!(presmooth_boundary(&sphere, &st, &bad).is_err());
 }

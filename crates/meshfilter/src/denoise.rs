@@ -10,16 +10,22 @@
 //!
 //! Vertices move only along the normals of their faces, so flat parts
 //! cannot slide and nothing shrinks the way isotropic smoothing does.
+//!
+//! With boundary vertices held fixed, a noisy boundary stays noisy; the
+//! paper's §11 (Fig. 10) pre-smooths the boundary curves first, with a few
+//! Laplacian or Taubin steps along the boundary loops
+//! ([`BoundaryPresmoothing`], [`presmooth_boundary`]).
 
-use crate::error::Result;
+use crate::constraints::{BoundaryMode, Constraints};
+use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::geometry::face_normals;
 use crate::integrate::{integrate, SolveOptions, SolveReport};
 use crate::laplacian::anisotropic::psi;
 use crate::laplacian::sphere::{FaceConstraints, FaceNeighbours, NormalWeights};
-use crate::laplacian::{AnisotropicLaplacian, SphereLaplacian};
+use crate::laplacian::{AnisotropicLaplacian, EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use crate::mesh::Mesh;
-use crate::smooth::{apply_filter, LoopOptions};
+use crate::smooth::{apply_filter, filtered, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
 
@@ -49,6 +55,23 @@ pub struct DenoiseOptions {
     pub fixed_vertices: Vec<bool>,
     /// Steps or exact solve.
     pub integration: Integration,
+    /// Smooth the boundary curves before phase 1 (paper Fig. 10); `None`
+    /// in the paper's Fig. 1.
+    pub boundary_presmoothing: Option<BoundaryPresmoothing>,
+}
+
+/// Pre-smoothing of boundary curves (paper §11, Fig. 10): boundary vertices
+/// are smoothed as curves, along their boundary neighbours only (uniform
+/// weights), while every other vertex stays put; vertices where boundary
+/// loops meet (not exactly two boundary neighbours) do not move either.
+#[derive(Debug, Clone)]
+pub struct BoundaryPresmoothing {
+    /// The schedule along the boundary (the paper shows 2 Laplacian steps
+    /// and 2 Taubin steps).
+    pub filter: Filter,
+    /// Boundary vertices that must not move during the pre-smoothing
+    /// either (one flag per vertex, or empty).
+    pub pinned: Vec<bool>,
 }
 
 impl DenoiseOptions {
@@ -64,6 +87,7 @@ impl DenoiseOptions {
             vertex_filter: Filter::laplacian(0.5, 10).expect("valid"),
             fixed_vertices: topology.boundary_vertices().to_vec(),
             integration: Integration::Steps,
+            boundary_presmoothing: None,
         }
     }
 }
@@ -75,7 +99,8 @@ pub struct Denoised {
     pub positions: Vec<DVec3>,
     /// The filtered face normals (phase 1).
     pub normals: Vec<DVec3>,
-    /// ψ of the input positions against the filtered normals.
+    /// ψ, against the filtered normals, of the positions phase 2 starts
+    /// from (the input's, or the boundary-presmoothed ones).
     pub psi_before: f64,
     /// ψ of the result against the filtered normals.
     pub psi_after: f64,
@@ -106,6 +131,14 @@ pub fn denoise(
     options: &DenoiseOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Denoised> {
+    let presmoothed;
+    let mesh = match &options.boundary_presmoothing {
+        Some(p) => {
+            presmoothed = mesh.with_positions(presmooth_boundary(mesh, topology, p)?)?;
+            &presmoothed
+        }
+        None => mesh,
+    };
     let mut normals = face_normals(mesh);
     let mut sphere = SphereLaplacian::new(
         mesh,
@@ -145,4 +178,59 @@ pub fn denoise(
         psi_after,
         solve,
     })
+}
+
+/// The positions after smoothing the boundary curves of `mesh` with
+/// `p.filter`, every interior and pinned vertex held fixed (see
+/// [`BoundaryPresmoothing`]). A closed mesh comes back unchanged.
+///
+/// # Errors
+/// A pin mask of the wrong length; a non-finite result.
+///
+/// # Examples
+/// ```
+/// use meshfilter::{geometry::boundary_length, shapes, Topology};
+/// use meshfilter::denoise::{presmooth_boundary, BoundaryPresmoothing};
+/// use meshfilter::filter::Filter;
+/// let mesh = shapes::grid(8, 8);
+/// let topology = Topology::new(&mesh);
+/// let p = BoundaryPresmoothing { filter: Filter::laplacian(0.5, 2)?, pinned: Vec::new() };
+/// let x = presmooth_boundary(&mesh, &topology, &p)?;
+/// // A square's sides are already straight: only its corners round off.
+/// assert!(boundary_length(&topology, &x) < boundary_length(&topology, mesh.positions()));
+/// # Ok::<(), meshfilter::Error>(())
+/// ```
+pub fn presmooth_boundary(
+    mesh: &Mesh,
+    topology: &Topology,
+    p: &BoundaryPresmoothing,
+) -> Result<Vec<DVec3>> {
+    let n = mesh.vertex_count();
+    if !p.pinned.is_empty() && p.pinned.len() != n {
+        return Err(Error::SizeMismatch {
+            what: "pinned vertices",
+            found: p.pinned.len(),
+            expected: n,
+        });
+    }
+    let boundary = topology.boundary_vertices();
+    if !boundary.contains(&true) {
+        return Ok(mesh.positions().to_vec());
+    }
+    let fixed = (0..n)
+        .map(|v| !boundary[v] || p.pinned.get(v).copied().unwrap_or(false))
+        .collect();
+    let constraints = Constraints {
+        fixed,
+        ..Constraints::none()
+    }
+    .with_boundary(BoundaryMode::Curve);
+    let mut op = IsotropicLaplacian::new(mesh, topology, EdgeCost::Uniform, &constraints)?;
+    filtered(
+        &mut op,
+        mesh.positions(),
+        &p.filter,
+        LoopOptions::default(),
+        &mut |_| {},
+    )
 }

@@ -4,10 +4,11 @@ use super::shared::{
     build_creases, face_constraints, normal_filter, normal_weights, product_filter,
     read_fixed_vertices,
 };
-use crate::args::{DenoiseArgs, DenoiseBoundaryArg, IntegrateArg, PresetArg};
+use crate::args::{DenoiseArgs, DenoiseBoundaryArg, IntegrateArg, PresetArg, PresmoothFilterArg};
 use crate::ui::{save, usage, Timings, Ui};
 use anyhow::{Context, Result};
-use meshfilter::denoise::{denoise, DenoiseOptions, Integration};
+use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions, Integration};
+use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::integrate::SolveOptions;
 
 pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
@@ -29,6 +30,18 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     if a.fidelity.is_some() && a.integrate != IntegrateArg::Solve {
         return Err(usage("--fidelity applies to --integrate solve only"));
     }
+    if a.presmooth_filter.is_some() && a.presmooth_boundary == 0 {
+        return Err(usage(
+            "--presmooth-filter needs --presmooth-boundary STEPS (a number of steps > 0)",
+        ));
+    }
+    let presmooth_filter = match (a.presmooth_boundary, a.presmooth_filter) {
+        (0, _) => None,
+        (steps, Some(PresmoothFilterArg::Taubin)) => Some(
+            Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, steps).map_err(|e| usage(e.to_string()))?,
+        ),
+        (steps, _) => Some(Filter::laplacian(0.5, steps).map_err(|e| usage(e.to_string()))?),
+    };
     let (mesh, topology, options) =
         super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
     let creases = build_creases(&mesh, &topology, &a.creases)?;
@@ -39,9 +52,11 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         faces = faces.with_boundary_fixed(&topology);
         fixed.copy_from_slice(topology.boundary_vertices());
     }
+    let mut pinned = vec![false; mesh.vertex_count()];
     if let Some(path) = &a.fix {
         for v in read_fixed_vertices(path, &mesh)? {
             fixed[v] = true;
+            pinned[v] = true;
         }
     }
     let integration = match a.integrate {
@@ -59,6 +74,8 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         vertex_filter,
         fixed_vertices: fixed,
         integration,
+        boundary_presmoothing: presmooth_filter
+            .map(|filter| BoundaryPresmoothing { filter, pinned }),
     };
     let total = options_d.normal_filter.step_count() + options_d.vertex_filter.step_count();
     let bar = ui.progress(total as u64, "denoising");
