@@ -519,7 +519,7 @@ pub struct DenoiseArgs {
     #[arg(long = "presmooth-boundary", value_name = "STEPS", default_value_t = 0)]
     pub presmooth_boundary: usize,
     /// Filter of --presmooth-boundary [default: laplacian].
-    #[arg(long = "presmooth-filter", value_enum)]
+    #[arg(long = "presmooth-filter", value_enum, value_name = "FILTER")]
     pub presmooth_filter: Option<PresmoothFilterArg>,
     #[command(flatten)]
     pub creases: CreaseOptions,
