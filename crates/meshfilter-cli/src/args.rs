@@ -131,6 +131,24 @@ best Taubin smoothing of a parameter grid, where 4 normal steps stay 28-42 % abo
         after_help = "Examples:\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral --normal-steps 20 --vertex-steps 10\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2 --presmooth-filter taubin"
     )]
     Denoise(DenoiseArgs),
+    /// Move the vertices so that the faces follow given normals (shape design by editing normals)
+    #[command(
+        long_about = "Integrate a face-normal field into vertex positions (paper section 10, phase 2 \
+of `denoise` alone): the linear anisotropic Laplacian is built once from the given normals and the \
+positions are moved with it, so that every face turns towards its normal while vertices move only \
+along the normals of their faces. This is shape design by editing normals: write the normals with \
+`meshfilter normals` (or any PLY with per-face nx ny nz for the same faces), change some, and \
+integrate. Normals that are not unit length are normalised; zero normals constrain nothing.\n\n\
+The default minimises psi(X) + epsilon * sum |x_i - x_i^0|^2 exactly (--integrate solve, \
+conjugate gradients; --fidelity epsilon, default 0.3, keeps the surface near the start: a \
+hand-edited field is rarely exactly integrable). With vertices held by --fix (or a fixed boundary), \
+--fidelity 0 gives the exact least-squares shape. --integrate steps takes --steps steps of size \
+--lambda instead, as the paper's phase 2 does. The residual psi before and after and, for solve, the \
+integrability psi/|X - mean|^2 are printed (about 0 when the normals are integrable).\n\n\
+On an open mesh boundary vertices are fixed (--boundary free releases them).",
+        after_help = "Examples:\n  meshfilter normals part.obj -o n.ply --normal-steps 0         # the mesh's own normals, to edit\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj --fix anchors.txt --fidelity 0\n  meshfilter integrate noisy.obj --normals filtered.ply -o out.obj --integrate steps --steps 10"
+    )]
+    Integrate(IntegrateArgs),
     /// Compare a result with a ground truth (same vertices and faces): normal error, distances, drift.
     #[command(
         long_about = "Compare a filtered mesh with its ground truth; both must have the same \
@@ -432,7 +450,7 @@ pub struct NormalsArgs {
     pub out: OutputOptions,
 }
 
-/// Boundary handling of `denoise`.
+/// Boundary handling of `denoise` and `integrate`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum DenoiseBoundaryArg {
     /// Boundary faces keep their normals and boundary vertices do not move.
@@ -453,7 +471,7 @@ pub enum PresmoothFilterArg {
 /// Phase-2 integration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum IntegrateArg {
-    /// --vertex-steps steps of the anisotropic Laplacian (the paper).
+    /// A number of steps of the anisotropic Laplacian (the paper's phase 2).
     Steps,
     /// Minimise psi exactly (conjugate gradients).
     Solve,
@@ -529,6 +547,43 @@ pub struct DenoiseArgs {
     /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
     #[arg(long, allow_hyphen_values = true)]
     pub fidelity: Option<f64>,
+    #[command(flatten)]
+    pub input_format: InputFormat,
+    #[command(flatten)]
+    pub out: OutputOptions,
+}
+
+/// `meshfilter integrate`.
+#[derive(Debug, Args)]
+pub struct IntegrateArgs {
+    /// The mesh: its positions are the starting point.
+    pub input: PathBuf,
+    /// Where to write the result.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Per-face normals: a PLY with face properties nx ny nz for the input's faces, as written by
+    /// `meshfilter normals` [default: the normals stored in INPUT, if it is such a PLY].
+    #[arg(long, value_name = "FILE")]
+    pub normals: Option<PathBuf>,
+    /// How to integrate.
+    #[arg(long, value_enum, default_value_t = IntegrateArg::Solve)]
+    pub integrate: IntegrateArg,
+    /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
+    #[arg(long, allow_hyphen_values = true)]
+    pub fidelity: Option<f64>,
+    /// Number of steps of --integrate steps [default: 10].
+    #[arg(long, allow_hyphen_values = true)]
+    pub steps: Option<usize>,
+    /// Step size of --integrate steps [default: 0.5].
+    #[arg(long, allow_hyphen_values = true)]
+    pub lambda: Option<f64>,
+    /// Vertices that must not move: a text file of 0-based indices (one per line), or a
+    /// mesh file (OBJ/PLY/OFF/STL) whose vertices are matched by position.
+    #[arg(long, value_name = "FILE")]
+    pub fix: Option<PathBuf>,
+    /// Boundary handling on open meshes.
+    #[arg(long, value_enum, default_value_t = DenoiseBoundaryArg::Fixed)]
+    pub boundary: DenoiseBoundaryArg,
     #[command(flatten)]
     pub input_format: InputFormat,
     #[command(flatten)]

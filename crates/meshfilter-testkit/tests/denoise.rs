@@ -4,7 +4,8 @@
 use glam::DVec3;
 use meshfilter::constraints::Constraints;
 use meshfilter::denoise::{
-    denoise, presmooth_boundary, BoundaryPresmoothing, DenoiseOptions, Integration,
+    denoise, integrate_normals, presmooth_boundary, BoundaryPresmoothing, DenoiseOptions,
+    Integration,
 };
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::geometry::boundary_length;
@@ -401,4 +402,109 @@ fn boundary_presmoothing_recovers_the_boundary_length() {
         ..p
     };
     assert!(presmooth_boundary(&sphere, &st, &bad).is_err());
+}
+
+/// Shape design by normals: the face normals of an ellipsoid (the sphere
+/// squashed to half its height), integrated from the sphere with its poles
+/// held, turn the sphere's faces towards them; its own normals leave a mesh
+/// unchanged; bad normal fields are refused.
+#[test]
+fn integrating_edited_normals_moves_faces_towards_them() {
+    let sphere = shapes::icosphere(3);
+    let topology = Topology::new(&sphere);
+    let squash = DVec3::new(1.0, 1.0, 0.5);
+    let ellipsoid = sphere
+        .with_positions(sphere.positions().iter().map(|p| *p * squash).collect())
+        .unwrap();
+    let target = face_normals(&ellipsoid);
+    let angle = |x: &[DVec3]| {
+        let n = face_normals(&sphere.with_positions(x.to_vec()).unwrap());
+        n.iter()
+            .zip(&target)
+            .map(|(a, b)| a.dot(*b).clamp(-1.0, 1.0).acos().to_degrees())
+            .sum::<f64>()
+            / n.len() as f64
+    };
+    // Hold the two poles (the extreme z vertices) so the scale is fixed.
+    let z = |v: usize| sphere.positions()[v].z;
+    let top = (0..sphere.vertex_count())
+        .max_by(|&a, &b| z(a).total_cmp(&z(b)))
+        .unwrap();
+    let bottom = (0..sphere.vertex_count())
+        .min_by(|&a, &b| z(a).total_cmp(&z(b)))
+        .unwrap();
+    let mut fixed = vec![false; sphere.vertex_count()];
+    fixed[top] = true;
+    fixed[bottom] = true;
+    let steps = Filter::laplacian(0.5, 10).unwrap();
+    let solve = Integration::Solve(SolveOptions {
+        fidelity: 0.0,
+        ..SolveOptions::default()
+    });
+    let before = angle(sphere.positions());
+    let out = integrate_normals(
+        &sphere,
+        &topology,
+        &target,
+        &fixed,
+        &steps,
+        solve,
+        &mut |_| {},
+    )
+    .unwrap();
+    let after = angle(&out.positions);
+    eprintln!("mean angle to the ellipsoid's normals: {before:.2}° -> {after:.2}°");
+    assert!(after < 0.1 * before, "{before} -> {after}");
+    assert!(out.psi_after < 1e-3 * out.psi_before);
+    assert_eq!(out.positions[top], sphere.positions()[top]);
+    // Non-unit normals are normalised: scaling the field changes nothing.
+    let scaled: Vec<DVec3> = target.iter().map(|n| 3.0 * *n).collect();
+    let again = integrate_normals(
+        &sphere,
+        &topology,
+        &scaled,
+        &fixed,
+        &steps,
+        solve,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(max_move(&again.positions, &out.positions) < 1e-9);
+    // A mesh's own normals: nothing to do.
+    let own = face_normals(&sphere);
+    let same = integrate_normals(
+        &sphere,
+        &topology,
+        &own,
+        &[],
+        &steps,
+        Integration::Steps,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(max_move(&same.positions, sphere.positions()) < 1e-12);
+    // Wrong count, NaN.
+    assert!(integrate_normals(
+        &sphere,
+        &topology,
+        &own[1..],
+        &[],
+        &steps,
+        Integration::Steps,
+        &mut |_| {}
+    )
+    .is_err());
+    let mut bad = own.clone();
+    bad[5] = DVec3::new(f64::NAN, 0.0, 1.0);
+    let e = integrate_normals(
+        &sphere,
+        &topology,
+        &bad,
+        &[],
+        &steps,
+        Integration::Steps,
+        &mut |_| {},
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("face 5"), "{e}");
 }

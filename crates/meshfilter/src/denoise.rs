@@ -154,26 +154,120 @@ pub fn denoise(
         LoopOptions::default(),
         &mut |k| progress(0, k),
     )?;
-    let mut op = AnisotropicLaplacian::new(topology, &normals, &options.fixed_vertices)?;
+    let phase2 = integrate_normals(
+        mesh,
+        topology,
+        &normals,
+        &options.fixed_vertices,
+        &options.vertex_filter,
+        options.integration,
+        &mut |k| progress(1, k),
+    )?;
+    Ok(Denoised {
+        positions: phase2.positions,
+        normals,
+        psi_before: phase2.psi_before,
+        psi_after: phase2.psi_after,
+        solve: phase2.solve,
+    })
+}
+
+/// What [`integrate_normals`] produced.
+#[derive(Debug, Clone)]
+pub struct Integrated {
+    /// New vertex positions (same order).
+    pub positions: Vec<DVec3>,
+    /// ψ of the starting positions against the normals.
+    pub psi_before: f64,
+    /// ψ of the result against the normals.
+    pub psi_after: f64,
+    /// The solver's report for [`Integration::Solve`].
+    pub solve: Option<SolveReport>,
+}
+
+/// Phase 2 alone (§10): moves the vertices of `mesh` so that its faces
+/// follow the face normals `normals` — the linear anisotropic operator is
+/// built from them once, then `vertex_filter` runs with it, or ψ is
+/// minimised exactly. This is shape design by editing normals: change some
+/// faces' normals (e.g. in the PLY written by `meshfilter normals`) and
+/// integrate. Non-unit normals are normalised; zero normals (degenerate
+/// faces) constrain nothing. `progress` is called after each step.
+///
+/// # Errors
+/// A normal count that is not the face count, a non-finite normal (naming
+/// the face), a fixed mask of the wrong length, non-finite results.
+///
+/// # Examples
+/// ```
+/// use meshfilter::{shapes, Topology};
+/// use meshfilter::denoise::{integrate_normals, Integration};
+/// use meshfilter::filter::Filter;
+/// use meshfilter::geometry::face_normals;
+/// use meshfilter::integrate::SolveOptions;
+/// // The normals of a sphere, integrated from a noisy start.
+/// let sphere = shapes::icosphere(2);
+/// let topology = Topology::new(&sphere);
+/// let target = face_normals(&sphere);
+/// let start: Vec<_> = sphere.positions().iter().enumerate()
+///     .map(|(i, p)| *p * (1.0 + 0.05 * ((i % 7) as f64 - 3.0) / 3.0)).collect();
+/// let noisy = sphere.with_positions(start)?;
+/// let out = integrate_normals(&noisy, &topology, &target, &[], &Filter::laplacian(0.5, 10)?,
+///     Integration::Solve(SolveOptions::default()), &mut |_| {})?;
+/// assert!(out.psi_after < 0.01 * out.psi_before);
+/// # Ok::<(), meshfilter::Error>(())
+/// ```
+pub fn integrate_normals(
+    mesh: &Mesh,
+    topology: &Topology,
+    normals: &[DVec3],
+    fixed: &[bool],
+    vertex_filter: &Filter,
+    integration: Integration,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Integrated> {
+    if normals.len() != mesh.face_count() {
+        return Err(Error::SizeMismatch {
+            what: "face normals",
+            found: normals.len(),
+            expected: mesh.face_count(),
+        });
+    }
+    if let Some(f) = normals.iter().position(|n| !n.is_finite()) {
+        return Err(Error::Numerical(format!(
+            "face {f} has a non-finite normal {}",
+            normals[f]
+        )));
+    }
+    // Unit normals (phase 1's) are used as they are, others normalised.
+    let unit: Vec<DVec3> = normals
+        .iter()
+        .map(|&n| {
+            if (n.length_squared() - 1.0).abs() <= 1e-12 {
+                n
+            } else {
+                n.normalize_or_zero()
+            }
+        })
+        .collect();
+    let mut op = AnisotropicLaplacian::new(topology, &unit, fixed)?;
     let mut x = mesh.positions().to_vec();
-    let psi_before = psi(topology, &normals, &x);
-    let solve = match options.integration {
+    let psi_before = psi(topology, &unit, &x);
+    let solve = match integration {
         Integration::Steps => {
             apply_filter(
                 &mut op,
                 &mut x,
-                &options.vertex_filter,
+                vertex_filter,
                 LoopOptions::default(),
-                &mut |k| progress(1, k),
+                progress,
             )?;
             None
         }
-        Integration::Solve(s) => Some(integrate(topology, &normals, &op, &mut x, s)?),
+        Integration::Solve(s) => Some(integrate(topology, &unit, &op, &mut x, s)?),
     };
-    let psi_after = psi(topology, &normals, &x);
-    Ok(Denoised {
+    let psi_after = psi(topology, &unit, &x);
+    Ok(Integrated {
         positions: x,
-        normals,
         psi_before,
         psi_after,
         solve,

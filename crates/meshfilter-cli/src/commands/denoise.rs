@@ -1,18 +1,18 @@
 //! `meshfilter denoise`: the paper's two-phase algorithm.
 
 use super::shared::{
-    build_creases, face_constraints, normal_filter, normal_weights, product_filter,
-    read_fixed_vertices,
+    build_creases, face_constraints, integration, normal_filter, normal_weights,
+    parameter_errors_as_usage, print_integration_report, product_filter, read_fixed_vertices,
 };
-use crate::args::{DenoiseArgs, DenoiseBoundaryArg, IntegrateArg, PresetArg, PresmoothFilterArg};
+use crate::args::{DenoiseArgs, DenoiseBoundaryArg, PresetArg, PresmoothFilterArg};
 use crate::ui::{save, usage, Timings, Ui};
 use anyhow::{Context, Result};
-use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions, Integration};
+use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
-use meshfilter::integrate::SolveOptions;
 
 pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
+    let integration = integration(a.integrate, a.fidelity)?;
     // The defaults are Fig. 1's except for 10 normal steps (see --help).
     let default_normal_steps = match a.preset {
         Some(PresetArg::Fig1) => 4,
@@ -27,9 +27,6 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         a.vertex_steps,
         &a.vertex_lambdas,
     )?;
-    if a.fidelity.is_some() && a.integrate != IntegrateArg::Solve {
-        return Err(usage("--fidelity applies to --integrate solve only"));
-    }
     if a.presmooth_filter.is_some() && a.presmooth_boundary == 0 {
         return Err(usage(
             "--presmooth-filter needs --presmooth-boundary STEPS (a number of steps > 0)",
@@ -59,13 +56,6 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
             pinned[v] = true;
         }
     }
-    let integration = match a.integrate {
-        IntegrateArg::Steps => Integration::Steps,
-        IntegrateArg::Solve => Integration::Solve(SolveOptions {
-            fidelity: a.fidelity.unwrap_or(SolveOptions::default().fidelity),
-            ..SolveOptions::default()
-        }),
-    };
     let options_d = DenoiseOptions {
         normal_filter,
         normal_weights: weights,
@@ -83,10 +73,7 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let out = denoise(&mesh, &topology, &options_d, &mut |phase, k| {
         bar.set_position((if phase == 0 { k } else { normal_steps + k }) as u64)
     })
-    .map_err(|e| match e {
-        meshfilter::Error::InvalidParameter { .. } => usage(e.to_string()),
-        e => anyhow::Error::new(e),
-    })?;
+    .map_err(parameter_errors_as_usage)?;
     bar.finish_and_clear();
     t.mark("filter");
     let result = mesh
@@ -95,19 +82,12 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     save(&a.output, &result, &options)?;
     t.mark("write");
     if !ui.quiet {
-        println!(
-            "psi (eq. 22) against the filtered normals: {:.6e} -> {:.6e}",
-            out.psi_before, out.psi_after
+        print_integration_report(
+            "the filtered normals",
+            out.psi_before,
+            out.psi_after,
+            out.solve,
         );
-        if let Some(s) = out.solve {
-            println!(
-                "solve: {} conjugate-gradient iterations, relative residual {:.2e}{}, integrability psi/|X|^2 = {:.3e}",
-                s.iterations,
-                s.relative_residual,
-                if s.converged { "" } else { " (not converged)" },
-                s.integrability
-            );
-        }
     }
     t.report();
     Ok(())

@@ -6,6 +6,7 @@ mod demo;
 mod denoise;
 mod generate;
 mod info;
+mod integrate;
 mod noise;
 mod normals;
 mod render;
@@ -30,6 +31,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Smooth(a) => smooth::run(&ui, a),
         Command::Normals(a) => normals::run(&ui, a),
         Command::Denoise(a) => denoise::run(&ui, a),
+        Command::Integrate(a) => integrate::run(&ui, a),
         Command::Compare(a) => compare::run(&ui, a),
         Command::Noise(a) => noise::run(&ui, a),
         Command::Render(a) => render::run(&ui, a),

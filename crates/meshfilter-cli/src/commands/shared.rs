@@ -1,5 +1,6 @@
 //! Pieces shared by the filtering commands: index files, creases, the
-//! sphere filter and its constraints, the angular change report.
+//! sphere filter and its constraints, the angular change report, phase-2
+//! integration options and report.
 
 use crate::args::{CreaseOptions, NeighboursArg, NormalFilterArg, NormalOptions, NormalWeightsArg};
 use crate::ui::usage;
@@ -293,4 +294,50 @@ pub(crate) fn angular_change(a: &[glam::DVec3], b: &[glam::DVec3]) -> (f64, f64)
         }
     }
     (if n > 0 { sum / n as f64 } else { 0.0 }, max)
+}
+
+/// The phase-2 integration of `--integrate` and `--fidelity`.
+pub(crate) fn integration(
+    arg: crate::args::IntegrateArg,
+    fidelity: Option<f64>,
+) -> Result<meshfilter::denoise::Integration> {
+    use meshfilter::denoise::Integration;
+    use meshfilter::integrate::SolveOptions;
+    match arg {
+        crate::args::IntegrateArg::Steps if fidelity.is_some() => {
+            Err(usage("--fidelity applies to --integrate solve only"))
+        }
+        crate::args::IntegrateArg::Steps => Ok(Integration::Steps),
+        crate::args::IntegrateArg::Solve => Ok(Integration::Solve(SolveOptions {
+            fidelity: fidelity.unwrap_or(SolveOptions::default().fidelity),
+            ..SolveOptions::default()
+        })),
+    }
+}
+
+/// A library error as a usage error (exit 2) when a parameter was at fault.
+pub(crate) fn parameter_errors_as_usage(e: meshfilter::Error) -> anyhow::Error {
+    match e {
+        meshfilter::Error::InvalidParameter { .. } => usage(e.to_string()),
+        e => anyhow::Error::new(e),
+    }
+}
+
+/// Prints ψ before and after phase 2 and the solver's report.
+pub(crate) fn print_integration_report(
+    against: &str,
+    psi_before: f64,
+    psi_after: f64,
+    solve: Option<meshfilter::integrate::SolveReport>,
+) {
+    println!("psi (eq. 22) against {against}: {psi_before:.6e} -> {psi_after:.6e}");
+    if let Some(s) = solve {
+        println!(
+            "solve: {} conjugate-gradient iterations, relative residual {:.2e}{}, integrability psi/|X|^2 = {:.3e}",
+            s.iterations,
+            s.relative_residual,
+            if s.converged { "" } else { " (not converged)" },
+            s.integrability
+        );
+    }
 }

@@ -1,0 +1,92 @@
+//! `meshfilter integrate`: phase 2 of the paper's algorithm alone — vertex
+//! positions whose faces follow a given face-normal field (shape design by
+//! editing normals).
+
+use super::shared::{
+    integration, parameter_errors_as_usage, print_integration_report, read_fixed_vertices,
+};
+use crate::args::{DenoiseBoundaryArg, IntegrateArg, IntegrateArgs};
+use crate::ui::{load, save, usage, Timings, Ui};
+use anyhow::{Context, Result};
+use meshfilter::denoise::integrate_normals;
+use meshfilter::filter::Filter;
+
+pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
+    let mut t = Timings::new(ui);
+    let integration = integration(a.integrate, a.fidelity)?;
+    if (a.steps.is_some() || a.lambda.is_some()) && a.integrate != IntegrateArg::Steps {
+        return Err(usage(
+            "--steps and --lambda apply to --integrate steps only",
+        ));
+    }
+    let filter = Filter::laplacian(a.lambda.unwrap_or(0.5), a.steps.unwrap_or(10))
+        .map_err(|e| usage(e.to_string()))?;
+    if let Some(path) = &a.normals {
+        crate::ui::protect_inputs(&a.output, &[path.as_path()], a.out.force)?;
+    }
+    let (file, options) =
+        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
+    let mesh = file.mesh;
+    let normals = match &a.normals {
+        Some(path) => {
+            let other = load(ui, path, None)?;
+            let n = other.face_normals.ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: no per-face normals (PLY face properties nx ny nz, as written by `meshfilter normals`)",
+                    path.display()
+                )
+            })?;
+            if n.len() != mesh.face_count() {
+                anyhow::bail!(
+                    "{}: {} face normals, but {} has {} faces",
+                    path.display(),
+                    n.len(),
+                    a.input.display(),
+                    mesh.face_count()
+                );
+            }
+            n
+        }
+        None => file.face_normals.ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: no per-face normals in the input: give --normals FILE (a PLY with face properties nx ny nz, e.g. from `meshfilter normals`)",
+                a.input.display()
+            )
+        })?,
+    };
+    t.mark("load");
+    let topology = meshfilter::Topology::new(&mesh);
+    t.mark("topology");
+    let mut fixed = vec![false; mesh.vertex_count()];
+    if a.boundary == DenoiseBoundaryArg::Fixed {
+        fixed.copy_from_slice(topology.boundary_vertices());
+    }
+    if let Some(path) = &a.fix {
+        for v in read_fixed_vertices(path, &mesh)? {
+            fixed[v] = true;
+        }
+    }
+    let bar = ui.progress(filter.step_count() as u64, "integrating");
+    let out = integrate_normals(
+        &mesh,
+        &topology,
+        &normals,
+        &fixed,
+        &filter,
+        integration,
+        &mut |k| bar.set_position(k as u64),
+    )
+    .map_err(parameter_errors_as_usage)?;
+    bar.finish_and_clear();
+    t.mark("integrate");
+    let result = mesh
+        .with_positions(out.positions)
+        .context("integration produced an invalid mesh")?;
+    save(&a.output, &result, &options)?;
+    t.mark("write");
+    if !ui.quiet {
+        print_integration_report("the normals", out.psi_before, out.psi_after, out.solve);
+    }
+    t.report();
+    Ok(())
+}
