@@ -141,12 +141,13 @@ along the normals of their faces. This is shape design by editing normals: write
 integrate. Normals that are not unit length are normalised; zero normals constrain nothing.\n\n\
 The default minimises psi(X) + epsilon * sum |x_i - x_i^0|^2 exactly (--integrate solve, \
 conjugate gradients; --fidelity epsilon, default 0.3, keeps the surface near the start: a \
-hand-edited field is rarely exactly integrable). With vertices held by --fix (or a fixed boundary), \
---fidelity 0 gives the exact least-squares shape. --integrate steps takes --steps steps of size \
+hand-edited field is rarely exactly integrable); a small one (0.01) lets the shape follow the \
+normals closely. psi only sees motion along the normals, so with --fidelity 0 the tangential \
+positions are left free and the solver may stop unconverged. --integrate steps takes --steps steps of size \
 --lambda instead, as the paper's phase 2 does. The residual psi before and after and, for solve, the \
 integrability psi/|X - mean|^2 are printed (about 0 when the normals are integrable).\n\n\
 On an open mesh boundary vertices are fixed (--boundary free releases them).",
-        after_help = "Examples:\n  meshfilter normals part.obj -o n.ply --normal-steps 0         # the mesh's own normals, to edit\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj --fix anchors.txt --fidelity 0\n  meshfilter integrate noisy.obj --normals filtered.ply -o out.obj --integrate steps --steps 10"
+        after_help = "Examples:\n  meshfilter normals part.obj -o n.ply --normal-steps 0         # the mesh's own normals, to edit\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj --fix anchors.txt --fidelity 0.01\n  meshfilter integrate noisy.obj --normals filtered.ply -o out.obj --integrate steps --steps 10"
     )]
     Integrate(IntegrateArgs),
     /// Compare a result with a ground truth (same vertices and faces): normal error, distances, drift.
