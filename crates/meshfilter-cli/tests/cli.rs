@@ -1144,6 +1144,30 @@ fn integrate_follows_the_given_normals() {
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("face normals, but"), "{}", stderr(&o));
+    // A non-finite normal in the file is named with the file and face.
+    ok(&["normals", &p("small.ply"), "-o", &p("nan.ply"), "--ascii"]);
+    let text = std::fs::read_to_string(p("nan.ply")).unwrap();
+    let body = text.find("end_header\n").unwrap() + "end_header\n".len();
+    let vertices: usize = text
+        .lines()
+        .find_map(|l| l.strip_prefix("element vertex "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let mut lines: Vec<String> = text[body..].lines().map(String::from).collect();
+    let mut face: Vec<String> = lines[vertices + 2].split(' ').map(String::from).collect();
+    let last = face.len() - 1;
+    face[last] = "nan".into();
+    lines[vertices + 2] = face.join(" ");
+    let bad = format!("{}{}\n", &text[..body], lines.join("\n"));
+    std::fs::write(p("nan.ply"), bad).unwrap();
+    let o = meshfilter(&["integrate", &p("nan.ply"), "-o", &p("c.ply")]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("nan.ply: face 2 has a non-finite normal"),
+        "{}",
+        stderr(&o)
+    );
     let (smooth, c) = (p("smooth.ply"), p("c.ply"));
     for flags in [
         vec!["--fidelity", "0.1", "--integrate", "steps"],

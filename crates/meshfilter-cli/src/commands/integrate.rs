@@ -54,6 +54,16 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
             )
         })?,
     };
+    let source = a.normals.as_deref().unwrap_or(&a.input);
+    if let Some(f) = normals.iter().position(|n| !n.is_finite()) {
+        anyhow::bail!(
+            "{}: face {f} has a non-finite normal ({}, {}, {})",
+            source.display(),
+            normals[f].x,
+            normals[f].y,
+            normals[f].z
+        );
+    }
     t.mark("load");
     let topology = meshfilter::Topology::new(&mesh);
     t.mark("topology");
