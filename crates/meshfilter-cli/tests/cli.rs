@@ -1168,6 +1168,10 @@ fn integrate_follows_the_given_normals() {
         "{}",
         stderr(&o)
     );
+    // spectrum --normals reads the field the same way (it printed NaN).
+    let o = meshfilter(&["spectrum", &p("small.ply"), "--normals", &p("nan.ply")]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("non-finite normal"), "{}", stderr(&o));
     let (smooth, c) = (p("smooth.ply"), p("c.ply"));
     for flags in [
         vec!["--fidelity", "0.1", "--integrate", "steps"],

@@ -3,10 +3,11 @@
 //! editing normals).
 
 use super::shared::{
-    integration, parameter_errors_as_usage, print_integration_report, read_fixed_vertices,
+    check_finite_normals, integration, parameter_errors_as_usage, print_integration_report,
+    read_face_normals, read_fixed_vertices,
 };
 use crate::args::{DenoiseBoundaryArg, IntegrateArg, IntegrateArgs};
-use crate::ui::{load, save, usage, Timings, Ui};
+use crate::ui::{save, usage, Timings, Ui};
 use anyhow::{Context, Result};
 use meshfilter::denoise::integrate_normals;
 use meshfilter::filter::Filter;
@@ -28,42 +29,18 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
         super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
     let mesh = file.mesh;
     let normals = match &a.normals {
-        Some(path) => {
-            let other = load(ui, path, None)?;
-            let n = other.face_normals.ok_or_else(|| {
+        Some(path) => read_face_normals(ui, path, &mesh, &a.input)?,
+        None => {
+            let n = file.face_normals.ok_or_else(|| {
                 anyhow::anyhow!(
-                    "{}: no per-face normals (PLY face properties nx ny nz, as written by `meshfilter normals`)",
-                    path.display()
+                    "{}: no per-face normals in the input: give --normals FILE (a PLY with face properties nx ny nz, e.g. from `meshfilter normals`)",
+                    a.input.display()
                 )
             })?;
-            if n.len() != mesh.face_count() {
-                anyhow::bail!(
-                    "{}: {} face normals, but {} has {} faces",
-                    path.display(),
-                    n.len(),
-                    a.input.display(),
-                    mesh.face_count()
-                );
-            }
+            check_finite_normals(&a.input, &n)?;
             n
         }
-        None => file.face_normals.ok_or_else(|| {
-            anyhow::anyhow!(
-                "{}: no per-face normals in the input: give --normals FILE (a PLY with face properties nx ny nz, e.g. from `meshfilter normals`)",
-                a.input.display()
-            )
-        })?,
     };
-    let source = a.normals.as_deref().unwrap_or(&a.input);
-    if let Some(f) = normals.iter().position(|n| !n.is_finite()) {
-        anyhow::bail!(
-            "{}: face {f} has a non-finite normal ({}, {}, {})",
-            source.display(),
-            normals[f].x,
-            normals[f].y,
-            normals[f].z
-        );
-    }
     t.mark("load");
     let topology = meshfilter::Topology::new(&mesh);
     t.mark("topology");

@@ -341,3 +341,46 @@ pub(crate) fn print_integration_report(
         );
     }
 }
+
+/// Per-face normals stored in `path` (PLY face properties nx ny nz), for
+/// the faces of `mesh` (read from `mesh_path`): their count must match and
+/// every normal be finite.
+pub(crate) fn read_face_normals(
+    ui: &crate::ui::Ui,
+    path: &Path,
+    mesh: &Mesh,
+    mesh_path: &Path,
+) -> Result<Vec<glam::DVec3>> {
+    let file = crate::ui::load(ui, path, None)?;
+    let normals = file.face_normals.ok_or_else(|| {
+        anyhow::anyhow!(
+            "{}: no per-face normals (PLY face properties nx ny nz, as written by `meshfilter normals`)",
+            path.display()
+        )
+    })?;
+    if normals.len() != mesh.face_count() {
+        anyhow::bail!(
+            "{}: {} face normals, but {} has {} faces",
+            path.display(),
+            normals.len(),
+            mesh_path.display(),
+            mesh.face_count()
+        );
+    }
+    check_finite_normals(path, &normals)?;
+    Ok(normals)
+}
+
+/// Fails, naming `source` and the face, on a non-finite normal.
+pub(crate) fn check_finite_normals(source: &Path, normals: &[glam::DVec3]) -> Result<()> {
+    match normals.iter().position(|n| !n.is_finite()) {
+        Some(f) => anyhow::bail!(
+            "{}: face {f} has a non-finite normal ({}, {}, {})",
+            source.display(),
+            normals[f].x,
+            normals[f].y,
+            normals[f].z
+        ),
+        None => Ok(()),
+    }
+}

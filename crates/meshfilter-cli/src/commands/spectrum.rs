@@ -409,19 +409,7 @@ fn integrability(
     let normals = if source.is_empty() {
         face_normals(mesh)
     } else {
-        let file = load(ui, Path::new(source), None)?;
-        let n = file.face_normals.ok_or_else(|| {
-            anyhow::anyhow!("{source}: no per-face normals (PLY face properties nx ny nz)")
-        })?;
-        if n.len() != mesh.face_count() {
-            anyhow::bail!(
-                "{source}: {} face normals, but {} has {} faces",
-                n.len(),
-                a.input.display(),
-                mesh.face_count()
-            );
-        }
-        n
+        super::shared::read_face_normals(ui, Path::new(source), mesh, &a.input)?
     };
     let small = 3 * mesh.vertex_count() <= DENSE_LIMIT;
     let mut json = serde_json::json!({ "faces": mesh.face_count() });
