@@ -964,10 +964,10 @@ fn every_command_handles_meshes_without_faces_and_single_triangles() {
             let out = meshfilter(&refs);
             let err = stderr(&out);
             assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
-            assert!(
-                !String::from_utf8_lossy(&out.stdout).contains("NaN"),
-                "{args:?}"
-            );
+            let stdout = String::from_utf8_lossy(&out.stdout);
+            assert!(!stdout.contains("NaN"), "{args:?}");
+            // An empty f64 sum is −0.0: it must not reach the reports.
+            assert!(!stdout.contains("-0.0"), "{args:?}: {stdout}");
         }
     }
 }

@@ -86,13 +86,14 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         })
         .collect();
     let n = per_vertex.len().max(1) as f64;
-    let area_sum: f64 = per_vertex.iter().map(|p| p.1).sum();
+    // fold from +0.0: an empty f64 sum is −0.0, which would print as "-0".
+    let area_sum: f64 = per_vertex.iter().fold(0.0, |s, p| s + p.1);
     let ev = if area_sum > 0.0 {
         (per_vertex.iter().map(|p| p.1 * p.0 * p.0).sum::<f64>() / area_sum).sqrt()
     } else {
         0.0
     };
-    let mean_dist = per_vertex.iter().map(|p| p.0).sum::<f64>() / n;
+    let mean_dist = per_vertex.iter().fold(0.0, |s, p| s + p.0) / n;
     let forward = per_vertex.iter().map(|p| p.0).fold(0.0, f64::max);
     let backward = used
         .par_iter()
@@ -101,7 +102,7 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
             (t - result_tree.closest(t).0).length()
         })
         .reduce(|| 0.0, f64::max);
-    let tangential_rms = (per_vertex.iter().map(|p| p.2).sum::<f64>() / n).sqrt();
+    let tangential_rms = (per_vertex.iter().fold(0.0, |s, p| s + p.2) / n).sqrt();
     let truth_topology = Topology::new(truth);
     let mel = mean_edge_length(&truth_topology, truth.positions());
     let volume_change = (truth_topology.is_closed() && truth.face_count() > 0).then(|| {

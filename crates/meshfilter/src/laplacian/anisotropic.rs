@@ -236,5 +236,7 @@ pub fn psi(topology: &Topology, face_normals: &[DVec3], x: &[DVec3]) -> f64 {
                 .map(|&f| face_normals[f as usize].dot(d).powi(2))
                 .sum::<f64>()
         })
-        .sum()
+        .sum::<f64>()
+        // An empty f64 sum is −0.0; ψ ≥ 0 is reported as +0.0.
+        + 0.0
 }
