@@ -15,7 +15,8 @@ family of G. Taubin: isotropic and anisotropic Laplacian operators, FIR filters 
 Taubin lambda|mu smoothing, face-normal filtering on the unit sphere and integration of the \
 filtered normals back into vertex positions.\n\n\
 Meshes are read and written as OBJ, PLY (ascii or binary), OFF or STL, chosen by file \
-extension. Vertex and face order are always kept, so results can be compared with a ground \
+extension (or by --input-format / --output-format); an input named - is read from standard \
+input. Vertex and face order are always kept, so results can be compared with a ground \
 truth by index. Outputs are written atomically, and an input file is never overwritten \
 unless --force is given.\n\n\
 Exit status: 0 on success, 1 on a runtime error (unreadable or malformed file, invalid \

@@ -108,17 +108,40 @@ pub fn parse_format(name: Option<&str>) -> Result<Option<Format>> {
     }
 }
 
-/// Reads a mesh, printing the reader's warnings.
+/// True for the path `-`, which names standard input.
+fn is_stdio(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// Reads a mesh, printing the reader's warnings. `-` reads standard input
+/// (the format must then be named).
 pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
-    let file = read_mesh(path, format)?;
+    let file = if is_stdio(path) {
+        let format = format.ok_or_else(|| {
+            usage("reading a mesh from standard input (-) needs --input-format obj|ply|off|stl")
+        })?;
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes)
+            .context("could not read standard input")?;
+        meshfilter_io::parse_mesh(&bytes, format)
+            .map_err(|e| anyhow::anyhow!("standard input: {e}"))?
+    } else {
+        read_mesh(path, format)?
+    };
     for w in &file.warnings {
         ui.warn(&format!("{}: {w}", path.display()));
     }
     Ok(file)
 }
 
-/// Refuses to write over an input unless `--force` was given.
+/// Refuses to write over an input unless `--force` was given, and to write
+/// to standard output.
 pub fn protect_inputs(output: &Path, inputs: &[&Path], force: bool) -> Result<()> {
+    if is_stdio(output) {
+        return Err(usage(
+            "meshes are not written to standard output (-): give a file name for -o",
+        ));
+    }
     for input in inputs {
         if same_file(output, input) && !force {
             return Err(usage(format!(
@@ -137,8 +160,14 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Writes a mesh atomically.
+/// Writes a mesh atomically. Standard output (`-`) is refused: the reports
+/// go there, and a pipe cannot be written atomically.
 pub fn save(path: &Path, mesh: &meshfilter::Mesh, options: &WriteOptions) -> Result<()> {
+    if is_stdio(path) {
+        return Err(usage(
+            "meshes are not written to standard output (-): give a file name for -o",
+        ));
+    }
     write_mesh(path, mesh, options).with_context(|| "could not write the result".to_string())
 }
 

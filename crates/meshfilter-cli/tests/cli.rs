@@ -139,6 +139,30 @@ fn missing_file_and_unknown_extension() {
     let o = meshfilter(&["info", dir.path().join("nothing").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("os error"), "{}", stderr(&o));
+    // `-` reads standard input (with --input-format); `-o -` is refused
+    // up front instead of creating a file named "-".
+    let tri = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let mut child = Command::new(env!("CARGO_BIN_EXE_meshfilter"))
+        .args(["info", "-", "--input-format", "obj"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::io::Write::write_all(&mut child.stdin.take().unwrap(), tri).unwrap();
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("faces                  1"));
+    let o = meshfilter(&["info", "-"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--input-format"), "{}", stderr(&o));
+    let r0 = write(dir.path(), "t.obj", tri);
+    let o = Command::new(env!("CARGO_BIN_EXE_meshfilter"))
+        .current_dir(dir.path())
+        .args(["smooth", r0.to_str().unwrap(), "-o", "-"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!dir.path().join("-").exists());
     // --input-format overrides the extension.
     let r = write(
         dir.path(),
