@@ -41,6 +41,12 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     };
     let (mesh, topology, options) =
         super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
+    if presmooth_filter.is_some() && topology.is_closed() {
+        ui.warn(&format!(
+            "{}: the mesh is closed, --presmooth-boundary has no boundary to smooth",
+            a.input.display()
+        ));
+    }
     let creases = build_creases(&mesh, &topology, &a.creases)?;
     let (weights, neighbours) = normal_weights(&a.normals)?;
     let mut faces = face_constraints(&mesh, &topology, &a.normals, creases)?;
