@@ -5,3 +5,4 @@ mod io_roundtrip;
 mod normals;
 mod smoothing;
 mod spectrum;
+mod topology;

@@ -17,40 +17,7 @@ static TORUS: LazyLock<Mesh> = LazyLock::new(|| shapes::torus(1000, 1000));
 static GRID: LazyLock<Mesh> = LazyLock::new(|| shapes::grid(1000, 1000));
 /// The torus with its vertices and faces in a pseudo-random order, as in
 /// many scanned meshes: the stars' rows are no longer all alike.
-static SHUFFLED: LazyLock<Mesh> = LazyLock::new(|| {
-    let torus = &*TORUS;
-    let n = torus.vertex_count();
-    let mut order: Vec<usize> = (0..n).collect();
-    let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-    let mut next = |bound: usize| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed % bound as u64) as usize
-    };
-    for i in (1..n).rev() {
-        order.swap(i, next(i + 1));
-    }
-    let mut new_index = vec![0u32; n];
-    for (new, &old) in order.iter().enumerate() {
-        new_index[old] = new as u32;
-    }
-    let positions = order.iter().map(|&old| torus.positions()[old]).collect();
-    let mut faces: Vec<Vec<u32>> = (0..torus.face_count())
-        .map(|f| {
-            torus
-                .face(f)
-                .iter()
-                .map(|&v| new_index[v as usize])
-                .collect()
-        })
-        .collect();
-    for i in (1..faces.len()).rev() {
-        let j = next(i + 1);
-        faces.swap(i, j);
-    }
-    Mesh::from_faces(positions, &faces).unwrap()
-});
+static SHUFFLED: LazyLock<Mesh> = LazyLock::new(|| shapes::shuffled(&TORUS, 0));
 
 fn main() {
     divan::main();

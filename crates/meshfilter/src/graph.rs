@@ -152,6 +152,17 @@ pub(crate) fn counts_to_cursors(
     node_count: usize,
     per_item: usize,
 ) -> Vec<usize> {
+    counts_to_cursors_with_spare(counts, node_count, per_item, 0)
+}
+
+/// [`counts_to_cursors`] with `spare` more slots at the end of every row
+/// (left for the caller to fill).
+pub(crate) fn counts_to_cursors_with_spare(
+    counts: &mut [Vec<u32>],
+    node_count: usize,
+    per_item: usize,
+    spare: usize,
+) -> Vec<usize> {
     use rayon::prelude::*;
     const BLOCK: usize = 2048;
     let blocks = node_count.div_ceil(BLOCK);
@@ -163,7 +174,7 @@ pub(crate) fn counts_to_cursors(
                 .iter()
                 .map(|c| c[block_len(b)].iter().map(|&k| k as usize).sum::<usize>())
                 .sum();
-            per_item * total
+            per_item * total + spare * block_len(b).len()
         })
         .collect();
     let mut block_starts = Vec::with_capacity(blocks + 1);
@@ -194,6 +205,7 @@ pub(crate) fn counts_to_cursors(
                     part[k] = slot as u32;
                     slot += per_item * count;
                 }
+                slot += spare;
             }
         });
     offsets

@@ -209,6 +209,48 @@ pub fn cube() -> Mesh {
     Mesh::from_faces(p, &faces).expect("cube is valid")
 }
 
+/// `mesh` with its vertices and faces renumbered in a pseudo-random order
+/// (deterministic for a `seed`), corners kept in their cyclic order: the
+/// same surface as many scanned or merged files store it. For tests of order
+/// independence and for benchmarks.
+///
+/// # Examples
+/// ```
+/// use meshfilter::shapes;
+/// let torus = shapes::torus(12, 8);
+/// let scrambled = shapes::shuffled(&torus, 7);
+/// assert_eq!(scrambled.vertex_count(), torus.vertex_count());
+/// assert_ne!(scrambled.positions(), torus.positions());
+/// ```
+pub fn shuffled(mesh: &Mesh, seed: u64) -> Mesh {
+    let n = mesh.vertex_count();
+    // xorshift64; the state must not be 0.
+    let mut state = seed ^ 0x9E37_79B9_7F4A_7C15;
+    let mut next = |bound: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % bound as u64) as usize
+    };
+    let mut order: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        order.swap(i, next(i + 1));
+    }
+    let mut new_index = vec![0u32; n];
+    for (new, &old) in order.iter().enumerate() {
+        new_index[old] = new as u32;
+    }
+    let positions = order.iter().map(|&old| mesh.positions()[old]).collect();
+    let mut faces: Vec<Vec<u32>> = mesh
+        .faces()
+        .map(|f| f.iter().map(|&v| new_index[v as usize]).collect())
+        .collect();
+    for i in (1..faces.len()).rev() {
+        faces.swap(i, next(i + 1));
+    }
+    Mesh::from_faces(positions, &faces).expect("a renumbering of a valid mesh is valid")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
