@@ -19,6 +19,17 @@ static GRID: LazyLock<Mesh> = LazyLock::new(|| shapes::grid(1000, 1000));
 /// many scanned meshes: the stars' rows are no longer all alike.
 static SHUFFLED: LazyLock<Mesh> = LazyLock::new(|| shapes::shuffled(&TORUS, 0));
 
+/// The torus with one face flipped: two edges become inconsistently
+/// oriented, and the stars take the general builder after the
+/// one-entry-per-corner one gives up.
+static FLIPPED: LazyLock<Mesh> = LazyLock::new(|| {
+    let torus = &*TORUS;
+    let mut faces: Vec<Vec<u32>> = torus.faces().map(<[u32]>::to_vec).collect();
+    let middle = faces.len() / 2;
+    faces[middle].reverse();
+    Mesh::from_faces(torus.positions().to_vec(), &faces).unwrap()
+});
+
 fn main() {
     divan::main();
 }
@@ -49,6 +60,12 @@ fn topology_1m(b: divan::Bencher) {
 #[divan::bench(sample_count = 10)]
 fn topology_open_1m(b: divan::Bencher) {
     let mesh = &*GRID;
+    b.bench(|| Topology::new(divan::black_box(mesh)));
+}
+
+#[divan::bench(sample_count = 10)]
+fn topology_flipped_face_1m(b: divan::Bencher) {
+    let mesh = &*FLIPPED;
     b.bench(|| Topology::new(divan::black_box(mesh)));
 }
 

@@ -727,7 +727,8 @@ fn stars_from_next_vertices(chunks: &CornerChunks) -> Option<(Csr, Vec<bool>, us
     chunks.scatter(&mut cursors, &mut entries, |next, _| [next]);
 
     // Every edge u → j needs j → u; a missing one makes u a boundary
-    // vertex and goes into j's spare slot.
+    // vertex and goes into j's spare slot. (Repeated edges are found when
+    // the rows are sorted: checking here costs a fifth of the build.)
     let mut leaves_boundary = vec![false; n];
     let complete = {
         let slots = atomic_view(&mut entries);
