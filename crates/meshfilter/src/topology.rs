@@ -764,15 +764,16 @@ fn stars_from_next_vertices(chunks: &CornerChunks) -> Option<(Csr, Vec<bool>, us
     // compact each block's stars to the start of the block's slice.
     let blocks = n.div_ceil(BLOCK);
     let block_starts: Vec<usize> = (0..blocks).map(|b| row_offsets[b * BLOCK]).collect();
-    let mut boundary = vec![false; n];
+    // A vertex is on the boundary when an edge leaves it or enters it
+    // without a reverse: `leaves_boundary` becomes the boundary flags.
+    let mut boundary = leaves_boundary;
     let degree = &mut cursors[0];
     let block_len: Option<Vec<(usize, usize)>> = split_blocks(&mut entries, &row_offsets)
         .into_par_iter()
         .zip(degree.par_chunks_mut(BLOCK))
         .zip(boundary.par_chunks_mut(BLOCK))
-        .zip(leaves_boundary.par_chunks(BLOCK))
         .enumerate()
-        .map(|(b, (((rows, degree), boundary), leaves))| {
+        .map(|(b, ((rows, degree), boundary))| {
             let base = row_offsets[b * BLOCK];
             let (mut out, mut far) = (0, 0);
             for (k, v) in (b * BLOCK..((b + 1) * BLOCK).min(n)).enumerate() {
@@ -781,7 +782,7 @@ fn stars_from_next_vertices(chunks: &CornerChunks) -> Option<(Csr, Vec<bool>, us
                 if !entered {
                     hi -= 1;
                 }
-                boundary[k] = leaves[k] || entered;
+                boundary[k] |= entered;
                 rows[lo..hi].sort_unstable();
                 if rows[lo..hi].windows(2).any(|w| w[0] == w[1]) {
                     return None;

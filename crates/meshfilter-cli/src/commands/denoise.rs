@@ -1,8 +1,8 @@
 //! `meshfilter denoise`: the paper's two-phase algorithm.
 
 use super::shared::{
-    build_creases, face_constraints, integration, normal_filter, normal_weights,
-    parameter_errors_as_usage, print_integration_report, product_filter, read_fixed_vertices,
+    build_creases, face_constraints, fixed_and_pinned, integration, normal_filter, normal_weights,
+    parameter_errors_as_usage, print_integration_report, product_filter,
 };
 use crate::args::{DenoiseArgs, DenoiseBoundaryArg, PresetArg, PresmoothFilterArg};
 use crate::ui::{save, usage, Timings, Ui};
@@ -50,18 +50,11 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let creases = build_creases(&mesh, &topology, &a.creases)?;
     let (weights, neighbours) = normal_weights(&a.normals)?;
     let mut faces = face_constraints(&mesh, &topology, &a.normals, creases)?;
-    let mut fixed = vec![false; mesh.vertex_count()];
-    if a.boundary == DenoiseBoundaryArg::Fixed {
+    let boundary_fixed = a.boundary == DenoiseBoundaryArg::Fixed;
+    if boundary_fixed {
         faces = faces.with_boundary_fixed(&topology);
-        fixed.copy_from_slice(topology.boundary_vertices());
     }
-    let mut pinned = vec![false; mesh.vertex_count()];
-    if let Some(path) = &a.fix {
-        for v in read_fixed_vertices(path, &mesh)? {
-            fixed[v] = true;
-            pinned[v] = true;
-        }
-    }
+    let (fixed, pinned) = fixed_and_pinned(&mesh, &topology, boundary_fixed, a.fix.as_deref())?;
     let options_d = DenoiseOptions {
         normal_filter,
         normal_weights: weights,

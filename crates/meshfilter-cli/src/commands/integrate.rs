@@ -3,8 +3,8 @@
 //! editing normals).
 
 use super::shared::{
-    check_finite_normals, integration, parameter_errors_as_usage, print_integration_report,
-    read_face_normals, read_fixed_vertices,
+    check_finite_normals, fixed_and_pinned, integration, parameter_errors_as_usage,
+    print_integration_report, read_face_normals,
 };
 use crate::args::{DenoiseBoundaryArg, IntegrateArg, IntegrateArgs};
 use crate::ui::{save, usage, Timings, Ui};
@@ -44,15 +44,12 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     t.mark("load");
     let topology = meshfilter::Topology::new(&mesh);
     t.mark("topology");
-    let mut fixed = vec![false; mesh.vertex_count()];
-    if a.boundary == DenoiseBoundaryArg::Fixed {
-        fixed.copy_from_slice(topology.boundary_vertices());
-    }
-    if let Some(path) = &a.fix {
-        for v in read_fixed_vertices(path, &mesh)? {
-            fixed[v] = true;
-        }
-    }
+    let (fixed, _) = fixed_and_pinned(
+        &mesh,
+        &topology,
+        a.boundary == DenoiseBoundaryArg::Fixed,
+        a.fix.as_deref(),
+    )?;
     let bar = ui.progress(filter.step_count() as u64, "integrating");
     let out = integrate_normals(
         &mesh,

@@ -384,3 +384,26 @@ pub(crate) fn check_finite_normals(source: &Path, normals: &[glam::DVec3]) -> Re
         None => Ok(()),
     }
 }
+
+/// The vertices phase 2 holds fixed: the boundary when `boundary_fixed`,
+/// and those of the `--fix` file. Returns `(fixed, pinned)`, `pinned` the
+/// `--fix` vertices alone.
+pub(crate) fn fixed_and_pinned(
+    mesh: &Mesh,
+    topology: &Topology,
+    boundary_fixed: bool,
+    fix: Option<&Path>,
+) -> Result<(Vec<bool>, Vec<bool>)> {
+    let mut fixed = vec![false; mesh.vertex_count()];
+    if boundary_fixed {
+        fixed.copy_from_slice(topology.boundary_vertices());
+    }
+    let mut pinned = vec![false; mesh.vertex_count()];
+    if let Some(path) = fix {
+        for v in read_fixed_vertices(path, mesh)? {
+            fixed[v] = true;
+            pinned[v] = true;
+        }
+    }
+    Ok((fixed, pinned))
+}
