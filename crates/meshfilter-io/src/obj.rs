@@ -2,7 +2,9 @@
 //!
 //! Face corners may be `v`, `v/vt`, `v//vn` or `v/vt/vn`; only the position
 //! index is used (texture and normal indices do not change the topology).
-//! Negative indices count back from the last vertex read so far. Faces keep
+//! Negative indices count back from the last vertex read so far. A line
+//! ending in `\` continues on the next one (the format's line continuation,
+//! written by some exporters for long faces). Faces keep
 //! their degree (no triangulation). Written by a hand streaming parser rather
 //! than `tobj` because errors must name the line and the reader must be fast.
 
@@ -10,6 +12,33 @@ use crate::error::{show, At, FormatError};
 use crate::text::{lines, parse_coordinate, parse_int, tokens, write_point};
 use meshfilter::glam::DVec3;
 use meshfilter::{Mesh, MeshError};
+use std::borrow::Cow;
+
+/// The statements of an OBJ file with their first line's number: lines,
+/// with a line that ends in `\` joined to the next (a comment never
+/// continues). Only joined statements are copied.
+fn statements(bytes: &[u8]) -> impl Iterator<Item = (usize, Cow<'_, [u8]>)> {
+    let mut lines = lines(bytes);
+    std::iter::from_fn(move || {
+        let (n, first) = lines.next()?;
+        let continued = |l: &[u8]| l.strip_suffix(b"\\").map(<[u8]>::to_vec);
+        let comment = || tokens(first).next().is_some_and(|t| t.starts_with(b"#"));
+        let Some(mut joined) = continued(first).filter(|_| !comment()) else {
+            return Some((n, Cow::Borrowed(first)));
+        };
+        for (_, l) in lines.by_ref() {
+            joined.push(b' ');
+            match l.strip_suffix(b"\\") {
+                Some(head) => joined.extend_from_slice(head),
+                None => {
+                    joined.extend_from_slice(l);
+                    break;
+                }
+            }
+        }
+        Some((n, Cow::Owned(joined)))
+    })
+}
 
 /// Parses an OBJ file's bytes into a mesh.
 pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
@@ -20,8 +49,8 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
     // their line, since OBJ allows forward references.
     let mut forward: Vec<(usize, usize, u64)> = Vec::new();
     let mut saw_statement = false;
-    for (line_no, line) in lines(bytes) {
-        let mut toks = tokens(line);
+    for (line_no, line) in statements(bytes) {
+        let mut toks = tokens(&line);
         let Some(kw) = toks.next() else { continue };
         match kw {
             b"v" => {
@@ -231,6 +260,18 @@ mod tests {
                 format!("line 4: expected a vertex reference (v, v/vt, v//vn or v/vt/vn), found \"{bad}\"")
             );
         }
+    }
+
+    /// `\` at the end of a line continues the statement; errors name the
+    /// statement's first line; a comment does not continue.
+    #[test]
+    fn line_continuation() {
+        let text = b"# a comment \\\nv 0 0 \\\n 0\nv 1 0 0\nv 0 1 0\nf 1 \\\n2 \\\n3\nv 0 0\n";
+        let e = read(text).err().unwrap().to_string();
+        assert_eq!(e, "line 9: expected a z coordinate, found end of line");
+        let m = read(&text[..text.len() - 6]).unwrap();
+        assert_eq!(m.vertex_count(), 3);
+        assert_eq!(m.face(0), &[0, 1, 2]);
     }
 
     /// A UTF-8 byte-order mark before the first statement is skipped.

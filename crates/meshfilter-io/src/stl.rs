@@ -73,18 +73,60 @@ impl Merger {
     }
 }
 
+/// An ascii STL keyword, matched without regard to case (some exporters
+/// write `FACET NORMAL`, `SOLID`).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Keyword {
+    Solid,
+    Facet,
+    Outer,
+    Vertex,
+    EndLoop,
+    EndFacet,
+    EndSolid,
+}
+
+impl Keyword {
+    fn of(token: &[u8]) -> Option<Self> {
+        const ALL: [(&[u8], Keyword); 7] = [
+            (b"vertex", Keyword::Vertex),
+            (b"facet", Keyword::Facet),
+            (b"outer", Keyword::Outer),
+            (b"endloop", Keyword::EndLoop),
+            (b"endfacet", Keyword::EndFacet),
+            (b"solid", Keyword::Solid),
+            (b"endsolid", Keyword::EndSolid),
+        ];
+        ALL.iter()
+            .find(|(name, _)| token.eq_ignore_ascii_case(name))
+            .map(|&(_, k)| k)
+    }
+}
+
 fn looks_ascii(bytes: &[u8]) -> bool {
-    if !bytes.starts_with(b"solid") {
+    // Leading blank lines or indentation are allowed before `solid`.
+    let start = bytes
+        .iter()
+        .position(|b| !b.is_ascii_whitespace())
+        .unwrap_or(bytes.len());
+    let body = &bytes[start..];
+    if tokens(&body[..body.len().min(256)])
+        .next()
+        .and_then(Keyword::of)
+        != Some(Keyword::Solid)
+    {
         return false;
     }
     // Some binary files start their 80-byte header with "solid" too: an
     // ascii file has "facet" or "endsolid" as its next keyword.
-    let after_first_line = bytes
+    let after_first_line = body
         .iter()
         .position(|&b| b == b'\n')
-        .map_or(&[][..], |p| &bytes[p + 1..]);
-    let next = tokens(&after_first_line[..after_first_line.len().min(200)]).next();
-    matches!(next, Some(b"facet") | Some(b"endsolid"))
+        .map_or(&[][..], |p| &body[p + 1..]);
+    let next = tokens(&after_first_line[..after_first_line.len().min(200)])
+        .next()
+        .and_then(Keyword::of);
+    matches!(next, Some(Keyword::Facet) | Some(Keyword::EndSolid))
         || (bytes.len() < 84
             || 84 + 50 * u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as u64
                 != bytes.len() as u64)
@@ -157,8 +199,9 @@ fn read_ascii(bytes: &[u8]) -> Result<StlContent, FormatError> {
     for (n, l) in lines(bytes) {
         last = n;
         let mut t = tokens(l);
-        match t.next() {
-            Some(b"vertex") => {
+        let Some(first) = t.next() else { continue };
+        match Keyword::of(first) {
+            Some(Keyword::Vertex) => {
                 if in_facet.is_none() {
                     return Err(FormatError::syntax(At::Line(n), "\"facet\"", "\"vertex\""));
                 }
@@ -167,8 +210,8 @@ fn read_ascii(bytes: &[u8]) -> Result<StlContent, FormatError> {
                 let z = parse_coordinate(t.next(), n, "a z coordinate")?;
                 corners.push(DVec3::new(x, y, z));
             }
-            Some(b"facet") => in_facet = Some(n),
-            Some(b"endfacet") => {
+            Some(Keyword::Facet) => in_facet = Some(n),
+            Some(Keyword::EndFacet) => {
                 if corners.len() != 3 {
                     return Err(FormatError::syntax(
                         At::Line(n),
@@ -180,12 +223,12 @@ fn read_ascii(bytes: &[u8]) -> Result<StlContent, FormatError> {
                 corners.clear();
                 in_facet = None;
             }
-            Some(b"solid") | Some(b"outer") | Some(b"endloop") | Some(b"endsolid") | None => {}
-            Some(other) => {
+            Some(Keyword::Solid | Keyword::Outer | Keyword::EndLoop | Keyword::EndSolid) => {}
+            None => {
                 return Err(FormatError::syntax(
                     At::Line(n),
                     "an STL keyword",
-                    show(other),
+                    show(first),
                 ))
             }
         }
@@ -270,6 +313,16 @@ mod tests {
             assert_eq!(back.mesh, tetra());
             assert_eq!(back.dropped_triangles, 0);
         }
+    }
+
+    /// Indentation before `solid` and upper-case keywords (old exporters)
+    /// still read as ascii.
+    #[test]
+    fn indented_upper_case_ascii() {
+        let text = "\n  SOLID part\n FACET NORMAL 0 0 1\n OUTER LOOP\n VERTEX 0 0 0\n VERTEX 1 0 0\n VERTEX 0 1 0\n ENDLOOP\n ENDFACET\nENDSOLID part\n";
+        let back = read(text.as_bytes()).unwrap();
+        assert_eq!(back.mesh.vertex_count(), 3);
+        assert_eq!(back.mesh.face_count(), 1);
     }
 
     #[test]
