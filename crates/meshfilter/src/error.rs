@@ -6,6 +6,23 @@
 
 use thiserror::Error;
 
+/// A number as a person writes it in a message: `1e300`, `-2.5e-9`, not
+/// three hundred digits or a string of zeros; ordinary magnitudes as
+/// Rust prints them (`0.6307`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v.abs()) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
 /// Why a mesh could not be built: every variant names the element at fault.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -126,5 +143,23 @@ pub(crate) fn invalid(name: &'static str, reason: impl Into<String>) -> Error {
     Error::InvalidParameter {
         name,
         reason: reason.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Num;
+
+    #[test]
+    fn numbers_in_messages_stay_short() {
+        let shown = |v: f64| Num(v).to_string();
+        assert_eq!(shown(-1e300), "-1e300");
+        assert_eq!(shown(2.5e-9), "2.5e-9");
+        assert_eq!(shown(0.6307), "0.6307");
+        assert_eq!(shown(-0.6732), "-0.6732");
+        assert_eq!(shown(1234.5), "1234.5");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(f64::NEG_INFINITY), "-inf");
     }
 }

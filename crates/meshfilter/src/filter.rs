@@ -8,7 +8,7 @@
 //! three-term recurrence as VTK's vtkWindowedSincPolyDataFilter does. A step
 //! count always counts single Laplacian steps (10 Taubin steps = 5 λ|μ pairs).
 
-use crate::error::{invalid, Result};
+use crate::error::{invalid, Num, Result};
 use std::f64::consts::PI;
 
 /// Window of the windowed-sinc filter, with `a = nπ/(N+1)`.
@@ -93,7 +93,10 @@ impl Filter {
         if !(lambda > 0.0 && lambda <= 1.0) {
             return Err(invalid(
                 "lambda",
-                format!("Laplacian smoothing needs 0 < lambda <= 1, got {lambda}"),
+                format!(
+                    "Laplacian smoothing needs 0 < lambda <= 1, got {}",
+                    Num(lambda)
+                ),
             ));
         }
         Ok(Filter::Schedule(vec![lambda; steps]))
@@ -122,15 +125,16 @@ impl Filter {
         if lambda <= 0.0 {
             return Err(invalid(
                 "lambda",
-                format!("Taubin smoothing needs lambda > 0, got {lambda}"),
+                format!("Taubin smoothing needs lambda > 0, got {}", Num(lambda)),
             ));
         }
         if mu >= -lambda {
             return Err(invalid(
                 "mu",
                 format!(
-                    "Taubin smoothing needs mu < -lambda = {}, got {mu}",
-                    -lambda
+                    "Taubin smoothing needs mu < -lambda = {}, got {}",
+                    Num(-lambda),
+                    Num(mu)
                 ),
             ));
         }
@@ -151,7 +155,7 @@ impl Filter {
         if pass_band <= 0.0 {
             return Err(invalid(
                 "pass band",
-                format!("needs k_PB > 0, got {pass_band}"),
+                format!("needs k_PB > 0, got {}", Num(pass_band)),
             ));
         }
         Self::taubin(lambda, taubin_mu(lambda, pass_band)?, steps)
@@ -185,7 +189,7 @@ impl Filter {
         if !(pass_band > 0.0 && pass_band < 2.0) {
             return Err(invalid(
                 "pass band",
-                format!("needs 0 < k_PB < 2, got {pass_band}"),
+                format!("needs 0 < k_PB < 2, got {}", Num(pass_band)),
             ));
         }
         if order < 2 {
@@ -289,12 +293,19 @@ impl Filter {
 pub fn taubin_mu(lambda: f64, pass_band: f64) -> Result<f64> {
     check_finite("lambda", lambda)?;
     if lambda <= 0.0 {
-        return Err(invalid("lambda", format!("needs lambda > 0, got {lambda}")));
+        return Err(invalid(
+            "lambda",
+            format!("needs lambda > 0, got {}", Num(lambda)),
+        ));
     }
     if pass_band >= 1.0 / lambda {
         return Err(invalid(
             "pass band",
-            format!("needs k_PB < 1/lambda = {}, got {pass_band}", 1.0 / lambda),
+            format!(
+                "needs k_PB < 1/lambda = {}, got {}",
+                Num(1.0 / lambda),
+                Num(pass_band)
+            ),
         ));
     }
     Ok(1.0 / (pass_band - 1.0 / lambda))

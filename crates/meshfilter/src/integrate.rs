@@ -24,7 +24,7 @@
 //! close to the input as the paper's few steps (within 3 % of their error on
 //! the four benchmark pairs) and converges in about 100 iterations.
 
-use crate::error::{invalid, Error, Result};
+use crate::error::{invalid, Error, Num, Result};
 use crate::laplacian::anisotropic::{psi, AnisotropicLaplacian};
 use crate::topology::Topology;
 use glam::DVec3;
@@ -100,7 +100,7 @@ pub fn integrate(
     if !(eps >= 0.0 && eps.is_finite()) {
         return Err(invalid(
             "fidelity",
-            format!("must be ≥ 0 and finite, got {eps}"),
+            format!("must be ≥ 0 and finite, got {}", Num(eps)),
         ));
     }
     if !(options.tolerance > 0.0 && options.tolerance.is_finite()) {

@@ -6,7 +6,7 @@
 //! seed and the vertex index, so the result does not depend on threads)
 //! and the Box–Muller transform.
 
-use crate::error::{invalid, Result};
+use crate::error::{invalid, Num, Result};
 use crate::geometry::{face_normals, mean_edge_length, vertex_normals};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
@@ -59,14 +59,14 @@ pub fn add_noise(
     if !(sigma >= 0.0 && sigma.is_finite()) {
         return Err(invalid(
             "sigma",
-            format!("must be ≥ 0 and finite, got {sigma}"),
+            format!("must be ≥ 0 and finite, got {}", Num(sigma)),
         ));
     }
     if let Some(f) = impulsive {
         if !(f > 0.0 && f <= 1.0) {
             return Err(invalid(
                 "impulsive fraction",
-                format!("must be in (0, 1], got {f}"),
+                format!("must be in (0, 1], got {}", Num(f)),
             ));
         }
     }

@@ -13,7 +13,7 @@
 //! against the dense solver). Integrability (§10): the singular values of
 //! the system `n_fᵀ (x_i − x_j) = 0` over face edges.
 
-use crate::error::{invalid, Error, Result};
+use crate::error::{invalid, Error, Num, Result};
 use crate::graph::Csr;
 use crate::laplacian::AnisotropicLaplacian;
 use crate::mesh::Mesh;
@@ -50,7 +50,7 @@ impl SymmetricMatrix {
         if let Some(c) = costs.iter().find(|c| !(c.is_finite() && **c >= 0.0)) {
             return Err(invalid(
                 "edge cost",
-                format!("must be finite and ≥ 0, got {c}"),
+                format!("must be finite and ≥ 0, got {}", Num(*c)),
             ));
         }
         let n = graph.node_count();

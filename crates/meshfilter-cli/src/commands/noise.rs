@@ -3,16 +3,20 @@
 use crate::args::{NoiseArgs, NoiseDirectionArg};
 use crate::ui::{save, usage, Timings, Ui};
 use anyhow::Result;
+use meshfilter::error::Num;
 use meshfilter::noise::{add_noise, NoiseDirection};
 
 pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
     if !(a.sigma >= 0.0 && a.sigma.is_finite()) {
-        return Err(usage(format!("--sigma must be >= 0, got {}", a.sigma)));
+        return Err(usage(format!("--sigma must be >= 0, got {}", Num(a.sigma))));
     }
     if let Some(f) = a.impulsive {
         if !(f > 0.0 && f <= 1.0) {
-            return Err(usage(format!("--impulsive must be in (0, 1], got {f}")));
+            return Err(usage(format!(
+                "--impulsive must be in (0, 1], got {}",
+                Num(f)
+            )));
         }
     }
     let (mesh, topology, options) =

@@ -31,7 +31,7 @@
 //! without crossing a crease.
 
 use super::Smoother;
-use crate::error::{invalid, Error, Result};
+use crate::error::{invalid, Error, Num, Result};
 use crate::geometry::{face_areas, face_centroids, face_normals, normalize_or_zero};
 use crate::graph::Csr;
 use crate::mesh::Mesh;
@@ -204,7 +204,7 @@ impl SphereLaplacian {
                 if !(sigma_s > 0.0 && sigma_s.is_finite()) {
                     return Err(invalid(
                         "sigma_s",
-                        format!("must be positive and finite, got {sigma_s}"),
+                        format!("must be positive and finite, got {}", Num(sigma_s)),
                     ));
                 }
                 let centroids = face_centroids(mesh);
@@ -213,7 +213,7 @@ impl SphereLaplacian {
                     Some(s) => {
                         return Err(invalid(
                             "sigma_c",
-                            format!("must be positive and finite, got {s}"),
+                            format!("must be positive and finite, got {}", Num(s)),
                         ))
                     }
                     None => mean_adjacent_centroid_distance(topology, &centroids),
