@@ -134,13 +134,29 @@ pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
     Ok(file)
 }
 
-/// Refuses to write over an input unless `--force` was given, and to write
-/// to standard output.
+/// Checked before any work, so that a long job never ends on an output it
+/// cannot write: refuses to write over an input unless `--force` was
+/// given, to standard output, onto a directory, or into a directory that
+/// does not exist.
 pub fn protect_inputs(output: &Path, inputs: &[&Path], force: bool) -> Result<()> {
     if is_stdio(output) {
         return Err(usage(
             "meshes are not written to standard output (-): give a file name for -o",
         ));
+    }
+    if output.is_dir() {
+        return Err(usage(format!(
+            "output {} is a directory: give a file name",
+            output.display()
+        )));
+    }
+    let parent = output.parent().filter(|p| !p.as_os_str().is_empty());
+    if let Some(dir) = parent.filter(|d| !d.is_dir()) {
+        anyhow::bail!(
+            "cannot write {}: the directory {} does not exist",
+            output.display(),
+            dir.display()
+        );
     }
     for input in inputs {
         if same_file(output, input) && !force {

@@ -233,6 +233,51 @@ fn convert_is_atomic_and_protects_inputs() {
     assert!(stderr(&o).contains("/nonexistent-dir/x.ply"));
 }
 
+/// A directory, an unknown extension or a missing directory as output is
+/// reported before the input is even read (so a long job never ends on an
+/// output it cannot write): here the input is malformed, and the message
+/// is still about the output.
+#[test]
+fn outputs_are_checked_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad_input = write(dir.path(), "bad.obj", b"v 0 0\n");
+    let input = bad_input.to_str().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let unknown = dir.path().join("out.xyz");
+    let missing = dir.path().join("no-such-dir").join("out.obj");
+    let cases: [(&str, i32, &str); 3] = [
+        (d, 2, "is a directory"),
+        (unknown.to_str().unwrap(), 2, "--output-format"),
+        (missing.to_str().unwrap(), 1, "does not exist"),
+    ];
+    for (output, code, expected) in cases {
+        for args in [
+            vec!["smooth", input, "-o", output],
+            vec!["denoise", input, "-o", output],
+            vec!["generate", "cube", "-o", output],
+        ] {
+            let o = meshfilter(&args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+            assert!(
+                err.contains(output) && err.contains(expected),
+                "{args:?}: {err}"
+            );
+        }
+    }
+    // --output-format makes any name writable.
+    let plain = dir.path().join("result");
+    run_ok(&[
+        "generate",
+        "cube",
+        "-o",
+        plain.to_str().unwrap(),
+        "--output-format",
+        "off",
+    ]);
+    assert!(std::fs::read(&plain).unwrap().starts_with(b"OFF"));
+}
+
 #[test]
 fn info_matches_independent_counts() {
     let golden: serde_json::Value =

@@ -18,12 +18,14 @@ pub fn run(_ui: &Ui, a: GenerateArgs) -> Result<()> {
             "--resolution {n} is out of range for this shape (expected {lo}..={hi})"
         )));
     }
+    protect_inputs(&a.output, &[], a.out.force)?;
+    let options = super::write_options(&a.out)?;
+    super::require_known_format(&a.output, &options)?;
     let mesh = match a.shape {
         Shape::Torus => shapes::torus(n, n / 2),
         Shape::Grid => shapes::grid(n, n),
         Shape::Icosphere => shapes::icosphere(n as u32),
         Shape::Cube => shapes::cube(),
     };
-    protect_inputs(&a.output, &[], a.out.force)?;
-    save(&a.output, &mesh, &super::write_options(&a.out)?)
+    save(&a.output, &mesh, &options)
 }

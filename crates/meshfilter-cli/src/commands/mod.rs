@@ -58,6 +58,21 @@ pub(crate) fn write_options(
     })
 }
 
+/// A usage error, before any work, when the output's format is neither
+/// given nor told by its extension.
+pub(crate) fn require_known_format(
+    output: &std::path::Path,
+    options: &meshfilter_io::WriteOptions,
+) -> Result<()> {
+    if options.format.is_none() && meshfilter_io::Format::from_path(output).is_none() {
+        return Err(crate::ui::usage(format!(
+            "{}: cannot tell the output format from the extension: use .obj, .ply, .off or .stl, or give --output-format",
+            output.display()
+        )));
+    }
+    Ok(())
+}
+
 /// The start of every filter command: checks the output flags and that the
 /// output does not overwrite the input (unless `--force`), then loads the
 /// input. Returns the loaded file and the options to write the result with.
@@ -73,6 +88,7 @@ pub(crate) fn open_input_output(
 )> {
     let options = write_options(out)?;
     crate::ui::protect_inputs(output, &[input], out.force)?;
+    require_known_format(output, &options)?;
     let format = crate::ui::parse_format(input_format.input_format.as_deref())?;
     let file = crate::ui::load(ui, input, format)?;
     Ok((file, options))
