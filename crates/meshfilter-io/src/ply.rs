@@ -383,13 +383,13 @@ fn element_label(e: &Element, k: usize) -> String {
 
 fn finish_face(sink: &mut Sink, face: usize, start: usize, at: At) -> Result<(), FormatError> {
     crate::obj::check_face(face, &sink.indices[start..], at)?;
-    if sink.indices.len() >= u32::MAX as usize {
+    if sink.indices.len() > meshfilter::mesh::MAX_CORNERS {
         return Err(FormatError::Mesh {
             at: Some(at),
             source: MeshError::TooLarge {
                 what: "face corners",
                 count: sink.indices.len(),
-                max: u32::MAX as usize - 1,
+                max: meshfilter::mesh::MAX_CORNERS,
             },
         });
     }

@@ -11,6 +11,11 @@ use glam::DVec3;
 use rayon::prelude::*;
 use std::sync::Arc;
 
+/// Most face corners a mesh may have: the topology scatters two entries
+/// per corner into arrays indexed by `u32` (about 2.1 · 10⁹ corners, 716
+/// million triangles).
+pub const MAX_CORNERS: usize = (u32::MAX / 2) as usize;
+
 /// A polygon mesh with validated connectivity and finite coordinates.
 ///
 /// The connectivity is shared (reference-counted): meshes made by
@@ -56,11 +61,11 @@ impl Mesh {
                 max: u32::MAX as usize - 1,
             });
         }
-        if face_indices.len() >= u32::MAX as usize {
+        if face_indices.len() > MAX_CORNERS {
             return Err(MeshError::TooLarge {
                 what: "face corners",
                 count: face_indices.len(),
-                max: u32::MAX as usize - 1,
+                max: MAX_CORNERS,
             });
         }
         validate_positions(&positions)?;
@@ -125,13 +130,14 @@ impl Mesh {
         offsets.push(0u32);
         for f in faces {
             indices.extend_from_slice(f.as_ref());
-            offsets.push(
-                u32::try_from(indices.len()).map_err(|_| MeshError::TooLarge {
+            if indices.len() > MAX_CORNERS {
+                return Err(MeshError::TooLarge {
                     what: "face corners",
                     count: indices.len(),
-                    max: u32::MAX as usize - 1,
-                })?,
-            );
+                    max: MAX_CORNERS,
+                });
+            }
+            offsets.push(indices.len() as u32);
         }
         Self::new(positions, offsets, indices)
     }

@@ -576,10 +576,8 @@ fn dual_graph_over(
 /// same result (tested), and the first gives up (`None`) as soon as it
 /// meets a configuration it does not handle.
 fn build_stars(n: usize, face_offsets: &[u32], corners: &[u32]) -> (Csr, Vec<bool>, usize) {
-    assert!(
-        2 * corners.len() <= u32::MAX as usize,
-        "too many face corners"
-    );
+    // Guaranteed by `Mesh::new`: entry indices fit in u32.
+    debug_assert!(corners.len() <= crate::mesh::MAX_CORNERS);
     let chunks = CornerChunks::new(n, face_offsets, corners);
     if scrambled(face_offsets, corners) {
         return stars_from_face_neighbours(&chunks);
