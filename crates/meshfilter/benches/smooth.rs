@@ -2,12 +2,13 @@
 //! build and 10 Taubin steps (uniform weights; 1/edge-length weights
 //! recomputed before every step), and single steps; the topology also on an
 //! open grid, and the topology and the uniform job on the torus in shuffled
-//! order (scan-like). Run with
+//! order (scan-like), also renumbered for locality as the CLI does. Run with
 //! `cargo bench -p meshfilter --bench smooth`.
 
 use meshfilter::constraints::Constraints;
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian, Smoother};
+use meshfilter::reorder::Reordering;
 use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{shapes, Mesh, Topology};
 use std::sync::LazyLock;
@@ -85,6 +86,37 @@ fn taubin10_uniform_1m(b: divan::Bencher) {
 fn taubin10_uniform_shuffled_1m(b: divan::Bencher) {
     let mesh = &*SHUFFLED;
     b.bench(|| taubin(divan::black_box(mesh), EdgeCost::Uniform, false));
+}
+
+/// The shuffled torus renumbered along a Morton curve: neighbours are
+/// near in index but, unlike the generated torus, rows do not all look
+/// alike (as in real meshes).
+static REORDERED: LazyLock<Mesh> = LazyLock::new(|| Reordering::spatial(&SHUFFLED).0);
+
+#[divan::bench(sample_count = 10)]
+fn topology_reordered_1m(b: divan::Bencher) {
+    let mesh = &*REORDERED;
+    b.bench(|| Topology::new(divan::black_box(mesh)));
+}
+
+/// Renumbering the shuffled torus along a Morton curve (what the CLI does
+/// to meshes whose order has no locality).
+#[divan::bench(sample_count = 10)]
+fn reorder_shuffled_1m(b: divan::Bencher) {
+    let mesh = &*SHUFFLED;
+    b.bench(|| Reordering::spatial(divan::black_box(mesh)));
+}
+
+/// The shuffled torus's uniform job as the CLI runs it: renumbered, then
+/// topology, operator and 10 Taubin steps, then the result put back in the
+/// input order.
+#[divan::bench(sample_count = 10)]
+fn taubin10_uniform_shuffled_reordered_1m(b: divan::Bencher) {
+    let mesh = &*SHUFFLED;
+    b.bench(|| {
+        let (internal, order) = Reordering::for_locality(divan::black_box(mesh)).unwrap();
+        order.vertices_to_input(&taubin(&internal, EdgeCost::Uniform, false))
+    });
 }
 
 #[divan::bench(sample_count = 10)]

@@ -133,6 +133,13 @@ pub enum Error {
     /// A computation produced a non-finite value (a bug or an unstable parameter).
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// A filter's signal became non-finite at a node (a vertex, or a face
+    /// for normal filtering): the schedule is unstable for the operator.
+    #[error("numerical failure: node {node} became non-finite; the schedule is unstable for this operator")]
+    NonFiniteNode {
+        /// The first node, in the order the filter ran on.
+        node: usize,
+    },
 }
 
 /// Result with the library's [`Error`](enum@Error).

@@ -35,6 +35,7 @@ pub mod mesh;
 pub mod metrics;
 pub mod noise;
 pub mod render;
+pub mod reorder;
 pub mod rotation;
 pub mod shapes;
 pub mod smooth;

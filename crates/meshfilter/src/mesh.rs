@@ -142,6 +142,24 @@ impl Mesh {
         Self::new(positions, offsets, indices)
     }
 
+    /// A mesh from parts known to be valid: a renumbering of a valid mesh
+    /// (see [`crate::reorder`]), so nothing is checked again.
+    pub(crate) fn renumbered(
+        positions: Vec<DVec3>,
+        face_offsets: Vec<u32>,
+        face_indices: Vec<u32>,
+    ) -> Self {
+        debug_assert_eq!(
+            *face_offsets.last().unwrap_or(&0) as usize,
+            face_indices.len()
+        );
+        Self {
+            positions,
+            face_offsets: Arc::new(face_offsets),
+            face_indices: Arc::new(face_indices),
+        }
+    }
+
     /// Number of vertices (including unreferenced ones).
     pub fn vertex_count(&self) -> usize {
         self.positions.len()

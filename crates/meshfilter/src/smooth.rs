@@ -36,7 +36,7 @@ impl Default for LoopOptions {
 ///
 /// # Errors
 /// [`Error::SizeMismatch`] when `x` does not match the operator;
-/// [`Error::Numerical`] if a step produced a non-finite value.
+/// [`Error::NonFiniteNode`] if a step produced a non-finite value.
 pub fn run_schedule<S: Smoother + ?Sized>(
     op: &mut S,
     x: &mut Vec<DVec3>,
@@ -219,8 +219,6 @@ fn check_finite(x: &[DVec3]) -> Result<()> {
     let any_bad = x.par_chunks(1 << 14).any(|c| c.iter().any(bad));
     match any_bad.then(|| x.iter().position(bad)).flatten() {
         None => Ok(()),
-        Some(i) => Err(Error::Numerical(format!(
-            "node {i} became non-finite; the schedule is unstable for this operator"
-        ))),
+        Some(node) => Err(Error::NonFiniteNode { node }),
     }
 }

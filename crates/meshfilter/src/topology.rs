@@ -591,7 +591,7 @@ fn build_stars(n: usize, face_offsets: &[u32], corners: &[u32]) -> (Csr, Vec<boo
 /// every neighbour; in such an order each read misses the cache and that
 /// path is slower than the general one (1.6× on a shuffled 10⁶-vertex
 /// torus), which reads rows only in order.
-fn scrambled(face_offsets: &[u32], corners: &[u32]) -> bool {
+pub(crate) fn scrambled(face_offsets: &[u32], corners: &[u32]) -> bool {
     const SAMPLES: usize = 4096;
     const SPAN: u32 = 1 << 16;
     let faces = face_offsets.len() - 1;
@@ -738,7 +738,11 @@ fn stars_from_next_vertices(chunks: &CornerChunks) -> Option<(Csr, Vec<bool>, us
                 for (k, u) in (b * BLOCK..((b + 1) * BLOCK).min(n)).enumerate() {
                     for s in own(u) {
                         let j = slots[s].load(Relaxed) as usize;
-                        let back = own(j).any(|t| slots[t].load(Relaxed) == u as u32);
+                        // Branch-free: where u sits in j's row varies from
+                        // row to row in real meshes.
+                        let back = own(j).fold(false, |found, t| {
+                            found | (slots[t].load(Relaxed) == u as u32)
+                        });
                         if !back {
                             flags[k] = true;
                             let spare = &slots[row_offsets[j + 1] - 1];

@@ -6,7 +6,7 @@ use super::shared::{
 };
 use crate::args::{DenoiseArgs, DenoiseBoundaryArg, PresetArg, PresmoothFilterArg};
 use crate::ui::{save, usage, Timings, Ui};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 
@@ -39,22 +39,30 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         ),
         (steps, _) => Some(Filter::laplacian(0.5, steps).map_err(|e| usage(e.to_string()))?),
     };
-    let (mesh, topology, options) =
-        super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
+    let (job, options) = super::open_filter_job(
+        ui,
+        &mut t,
+        &a.input,
+        &a.input_format,
+        &a.output,
+        &a.out,
+        true,
+    )?;
+    let topology = &job.topology;
     if presmooth_filter.is_some() && topology.is_closed() {
         ui.warn(&format!(
             "{}: the mesh is closed, --presmooth-boundary has no boundary to smooth",
             a.input.display()
         ));
     }
-    let creases = build_creases(&mesh, &topology, &a.creases)?;
+    let creases = build_creases(&job, &a.creases)?;
     let (weights, neighbours) = normal_weights(&a.normals)?;
-    let mut faces = face_constraints(&mesh, &topology, &a.normals, creases)?;
+    let mut faces = face_constraints(&job, &a.normals, creases)?;
     let boundary_fixed = a.boundary == DenoiseBoundaryArg::Fixed;
     if boundary_fixed {
-        faces = faces.with_boundary_fixed(&topology);
+        faces = faces.with_boundary_fixed(topology);
     }
-    let (fixed, pinned) = fixed_and_pinned(&mesh, &topology, boundary_fixed, a.fix.as_deref())?;
+    let (fixed, pinned) = fixed_and_pinned(&job, boundary_fixed, a.fix.as_deref())?;
     let options_d = DenoiseOptions {
         normal_filter,
         normal_weights: weights,
@@ -69,15 +77,13 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let total = options_d.normal_filter.step_count() + options_d.vertex_filter.step_count();
     let bar = ui.progress(total as u64, "denoising");
     let normal_steps = options_d.normal_filter.step_count();
-    let out = denoise(&mesh, &topology, &options_d, &mut |phase, k| {
+    let out = denoise(job.mesh(), topology, &options_d, &mut |phase, k| {
         bar.set_position((if phase == 0 { k } else { normal_steps + k }) as u64)
     })
-    .map_err(parameter_errors_as_usage)?;
+    .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
     bar.finish_and_clear();
     t.mark("filter");
-    let result = mesh
-        .with_positions(out.positions)
-        .context("denoising produced an invalid mesh")?;
+    let result = job.result(out.positions, "denoising")?;
     save(&a.output, &result, &options)?;
     t.mark("write");
     if !ui.quiet {

@@ -2,13 +2,14 @@
 //! positions whose faces follow a given face-normal field (shape design by
 //! editing normals).
 
+use super::job::Job;
 use super::shared::{
     check_finite_normals, fixed_and_pinned, integration, parameter_errors_as_usage,
     print_integration_report, read_face_normals,
 };
 use crate::args::{DenoiseBoundaryArg, IntegrateArg, IntegrateArgs};
 use crate::ui::{save, usage, Timings, Ui};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use meshfilter::denoise::integrate_normals;
 use meshfilter::filter::Filter;
 
@@ -42,30 +43,27 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
         }
     };
     t.mark("load");
-    let topology = meshfilter::Topology::new(&mesh);
-    t.mark("topology");
+    let job = Job::new(ui, &mut t, mesh, true);
+    let normals = job.face_values_in(normals);
     let (fixed, _) = fixed_and_pinned(
-        &mesh,
-        &topology,
+        &job,
         a.boundary == DenoiseBoundaryArg::Fixed,
         a.fix.as_deref(),
     )?;
     let bar = ui.progress(filter.step_count() as u64, "integrating");
     let out = integrate_normals(
-        &mesh,
-        &topology,
+        job.mesh(),
+        &job.topology,
         &normals,
         &fixed,
         &filter,
         integration,
         &mut |k| bar.set_position(k as u64),
     )
-    .map_err(parameter_errors_as_usage)?;
+    .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
     bar.finish_and_clear();
     t.mark("integrate");
-    let result = mesh
-        .with_positions(out.positions)
-        .context("integration produced an invalid mesh")?;
+    let result = job.result(out.positions, "integration")?;
     save(&a.output, &result, &options)?;
     t.mark("write");
     if !ui.quiet {

@@ -7,6 +7,7 @@ mod denoise;
 mod generate;
 mod info;
 mod integrate;
+mod job;
 mod noise;
 mod normals;
 mod render;
@@ -94,8 +95,10 @@ pub(crate) fn open_input_output(
     Ok((file, options))
 }
 
-/// [`open_input_output`] for commands that filter a mesh: also builds its
-/// topology, marking `load` and `topology` in the timings.
+/// [`open_input_output`] for commands that filter a mesh: also renumbers
+/// it for locality when that pays and `reorder` allows it (see
+/// [`job::Job`]), and builds its topology, marking `load`, `reorder` and
+/// `topology` in the timings.
 pub(crate) fn open_filter_job(
     ui: &Ui,
     t: &mut crate::ui::Timings,
@@ -103,14 +106,9 @@ pub(crate) fn open_filter_job(
     input_format: &crate::args::InputFormat,
     output: &std::path::Path,
     out: &crate::args::OutputOptions,
-) -> Result<(
-    meshfilter::Mesh,
-    meshfilter::Topology,
-    meshfilter_io::WriteOptions<'static>,
-)> {
+    reorder: bool,
+) -> Result<(job::Job, meshfilter_io::WriteOptions<'static>)> {
     let (file, options) = open_input_output(ui, input, input_format, output, out)?;
     t.mark("load");
-    let topology = meshfilter::Topology::new(&file.mesh);
-    t.mark("topology");
-    Ok((file.mesh, topology, options))
+    Ok((job::Job::new(ui, t, file.mesh, reorder), options))
 }

@@ -19,13 +19,22 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
             )));
         }
     }
-    let (mesh, topology, options) =
-        super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
+    let (job, options) = super::open_filter_job(
+        ui,
+        &mut t,
+        &a.input,
+        &a.input_format,
+        &a.output,
+        &a.out,
+        false,
+    )?;
+    // Not renumbered: the noise of each vertex follows the input's order.
+    let (mesh, topology) = (&job.input, &job.topology);
     let direction = match a.direction {
         NoiseDirectionArg::Normal => NoiseDirection::Normal,
         NoiseDirectionArg::Random => NoiseDirection::Random,
     };
-    let x = add_noise(&mesh, &topology, a.sigma, direction, a.impulsive, a.seed)?;
+    let x = add_noise(mesh, topology, a.sigma, direction, a.impulsive, a.seed)?;
     t.mark("noise");
     save(&a.output, &mesh.with_positions(x)?, &options)?;
     t.mark("write");

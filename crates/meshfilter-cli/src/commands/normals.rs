@@ -21,22 +21,31 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
             a.output.display()
         )));
     }
-    let (mesh, topology, mut options) =
-        super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
-    let creases = build_creases(&mesh, &topology, &a.creases)?;
-    let mut op = sphere_operator(&mesh, &topology, &a.normals, creases)?;
+    let (job, mut options) = super::open_filter_job(
+        ui,
+        &mut t,
+        &a.input,
+        &a.input_format,
+        &a.output,
+        &a.out,
+        true,
+    )?;
+    let creases = build_creases(&job, &a.creases)?;
+    let mut op = sphere_operator(&job, &a.normals, creases)?;
     t.mark("operator");
-    let before = face_normals(&mesh);
+    let before = face_normals(job.mesh());
     let mut n = before.clone();
     let bar = ui.progress(filter.step_count() as u64, "filtering normals");
     apply_filter(&mut op, &mut n, &filter, LoopOptions::default(), &mut |k| {
         bar.set_position(k as u64)
-    })?;
+    })
+    .map_err(|e| job.error(e))?;
     bar.finish_and_clear();
     t.mark("steps");
+    let n = job.face_values_out(n);
     options.format = Some(Format::Ply);
     options.face_normals = Some(&n);
-    crate::ui::save(&a.output, &mesh, &options)?;
+    crate::ui::save(&a.output, &job.input, &options)?;
     t.mark("write");
     let (mean, max) = angular_change(&before, &n);
     if !ui.quiet {

@@ -2,6 +2,7 @@
 //! sphere filter and its constraints, the angular change report, phase-2
 //! integration options and report.
 
+use super::job::Job;
 use crate::args::{CreaseOptions, NeighboursArg, NormalFilterArg, NormalOptions, NormalWeightsArg};
 use crate::ui::usage;
 use anyhow::{Context, Result};
@@ -10,7 +11,7 @@ use meshfilter::filter::{taubin_mu, Filter};
 use meshfilter::laplacian::sphere::{
     FaceConstraints, FaceNeighbours, NormalWeights, SphereLaplacian,
 };
-use meshfilter::{Mesh, Topology};
+use meshfilter::Mesh;
 use std::path::Path;
 
 /// Reads a text file of `per_line` 0-based indices per line ('#' starts a
@@ -145,12 +146,10 @@ impl<'a> PositionGrid<'a> {
     }
 }
 
-/// The crease-edge mask from `--crease-angle` and `--creases` (their union).
-pub(crate) fn build_creases(
-    mesh: &Mesh,
-    topology: &Topology,
-    o: &CreaseOptions,
-) -> Result<Vec<bool>> {
+/// The crease-edge mask of the job's topology from `--crease-angle` and
+/// `--creases` (their union; the file names input vertices).
+pub(crate) fn build_creases(job: &Job, o: &CreaseOptions) -> Result<Vec<bool>> {
+    let (mesh, topology) = (job.mesh(), &job.topology);
     if o.crease_angle.is_none() && o.creases.is_none() {
         return Ok(Vec::new());
     }
@@ -162,7 +161,10 @@ pub(crate) fn build_creases(
     if let Some(path) = &o.creases {
         let pairs: Vec<(usize, usize)> = read_index_file(path, 2, mesh.vertex_count(), "vertex")?
             .into_iter()
-            .map(|v| (v[0], v[1]))
+            .map(|v| {
+                let v = job.vertex_ids(v);
+                (v[0], v[1])
+            })
             .collect();
         let given =
             creases_from_pairs(topology, &pairs).with_context(|| format!("{}", path.display()))?;
@@ -225,17 +227,17 @@ pub(crate) fn normal_filter(o: &NormalOptions, default_steps: usize) -> Result<F
     )
 }
 
-/// The sphere operator from the `--normal-*`, `--neighbours`, `--fix-faces`
-/// flags and a crease mask.
+/// The sphere operator of the job's mesh from the `--normal-*`,
+/// `--neighbours`, `--fix-faces` flags and a crease mask.
 pub(crate) fn sphere_operator(
-    mesh: &Mesh,
-    topology: &Topology,
+    job: &Job,
     o: &NormalOptions,
     creases: Vec<bool>,
 ) -> Result<SphereLaplacian> {
     let (weights, neighbours) = normal_weights(o)?;
-    let c = face_constraints(mesh, topology, o, creases)?;
-    SphereLaplacian::new(mesh, topology, weights, neighbours, &c).map_err(|e| usage(e.to_string()))
+    let c = face_constraints(job, o, creases)?;
+    SphereLaplacian::new(job.mesh(), &job.topology, weights, neighbours, &c)
+        .map_err(|e| usage(e.to_string()))
 }
 
 /// Weights and neighbourhoods from `--normal-weights`, `--sigma-*`, `--neighbours`.
@@ -260,23 +262,23 @@ pub(crate) fn normal_weights(o: &NormalOptions) -> Result<(NormalWeights, FaceNe
     Ok((weights, neighbours))
 }
 
-/// Fixed faces (`--fix-faces`) and the crease cuts.
+/// Fixed faces (`--fix-faces`, a file of input faces) and the crease cuts.
 pub(crate) fn face_constraints(
-    mesh: &Mesh,
-    topology: &Topology,
+    job: &Job,
     o: &NormalOptions,
     creases: Vec<bool>,
 ) -> Result<FaceConstraints> {
+    let faces = job.mesh().face_count();
     let mut c = FaceConstraints::none().with_creases(creases);
     match o.fix_faces.as_deref() {
         None => {}
-        Some("boundary") => c = c.with_boundary_fixed(topology),
+        Some("boundary") => c = c.with_boundary_fixed(&job.topology),
         Some(file) => {
-            let ids: Vec<usize> = read_index_file(Path::new(file), 1, mesh.face_count(), "face")?
+            let ids: Vec<usize> = read_index_file(Path::new(file), 1, faces, "face")?
                 .into_iter()
                 .map(|v| v[0])
                 .collect();
-            c = c.with_fixed(mesh.face_count(), &ids)?;
+            c = c.with_fixed(faces, &job.face_ids(ids))?;
         }
     }
     Ok(c)
@@ -385,22 +387,22 @@ pub(crate) fn check_finite_normals(source: &Path, normals: &[glam::DVec3]) -> Re
     }
 }
 
-/// The vertices phase 2 holds fixed: the boundary when `boundary_fixed`,
-/// and those of the `--fix` file. Returns `(fixed, pinned)`, `pinned` the
-/// `--fix` vertices alone.
+/// The vertices of the job's mesh phase 2 holds fixed: the boundary when
+/// `boundary_fixed`, and those of the `--fix` file. Returns `(fixed,
+/// pinned)`, `pinned` the `--fix` vertices alone.
 pub(crate) fn fixed_and_pinned(
-    mesh: &Mesh,
-    topology: &Topology,
+    job: &Job,
     boundary_fixed: bool,
     fix: Option<&Path>,
 ) -> Result<(Vec<bool>, Vec<bool>)> {
-    let mut fixed = vec![false; mesh.vertex_count()];
+    let n = job.mesh().vertex_count();
+    let mut fixed = vec![false; n];
     if boundary_fixed {
-        fixed.copy_from_slice(topology.boundary_vertices());
+        fixed.copy_from_slice(job.topology.boundary_vertices());
     }
-    let mut pinned = vec![false; mesh.vertex_count()];
+    let mut pinned = vec![false; n];
     if let Some(path) = fix {
-        for v in read_fixed_vertices(path, mesh)? {
+        for v in job.vertex_ids(read_fixed_vertices(path, &job.input)?) {
             fixed[v] = true;
             pinned[v] = true;
         }

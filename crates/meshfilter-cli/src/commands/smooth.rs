@@ -1,15 +1,15 @@
 //! `meshfilter smooth`: Laplacian-family filters of vertex positions.
 
+use super::job::Job;
 use crate::args::{
     BoundaryArg, FilterArg, FilterOptions, OperatorOptions, SmoothArgs, WeightsArg, WindowArg,
 };
 use crate::ui::{save, usage, Timings, Ui};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use meshfilter::constraints::{BoundaryMode, Constraints};
 use meshfilter::filter::{Filter, Window, TAUBIN_MU};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
 use meshfilter::smooth::{filtered, LoopOptions};
-use meshfilter::{Mesh, Topology};
 
 pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     let mut t = Timings::new(ui);
@@ -20,12 +20,20 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
         ));
     }
     warn_gain(ui, &filter);
-    let (mesh, topology, options) =
-        super::open_filter_job(ui, &mut t, &a.input, &a.input_format, &a.output, &a.out)?;
-    let constraints = build_constraints(&mesh, &topology, &a.operator)?;
+    let (job, options) = super::open_filter_job(
+        ui,
+        &mut t,
+        &a.input,
+        &a.input_format,
+        &a.output,
+        &a.out,
+        true,
+    )?;
+    let constraints = build_constraints(&job, &a.operator)?;
+    let mesh = job.mesh();
     let mut op = IsotropicLaplacian::new(
-        &mesh,
-        &topology,
+        mesh,
+        &job.topology,
         edge_cost(a.operator.weights),
         &constraints,
     )?
@@ -37,12 +45,11 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     };
     let x = filtered(&mut op, mesh.positions(), &filter, loop_options, &mut |k| {
         bar.set_position(k as u64)
-    })?;
+    })
+    .map_err(|e| job.error(e))?;
     bar.finish_and_clear();
     t.mark("steps");
-    let result = mesh
-        .with_positions(x)
-        .context("smoothing produced an invalid mesh")?;
+    let result = job.result(x, "smoothing")?;
     save(&a.output, &result, &options)?;
     t.mark("write");
     t.report();
@@ -126,12 +133,8 @@ pub(crate) fn warn_gain(ui: &Ui, filter: &Filter) {
     }
 }
 
-/// Builds constraints from the operator flags.
-pub(crate) fn build_constraints(
-    mesh: &Mesh,
-    topology: &Topology,
-    o: &OperatorOptions,
-) -> Result<Constraints> {
+/// Builds constraints on the job's mesh from the operator flags.
+pub(crate) fn build_constraints(job: &Job, o: &OperatorOptions) -> Result<Constraints> {
     if o.refresh_every == 0 {
         return Err(usage("--refresh-every must be at least 1"));
     }
@@ -143,9 +146,9 @@ pub(crate) fn build_constraints(
     };
     let mut c = Constraints::none().with_boundary(boundary);
     if let Some(path) = &o.fix {
-        let ids = super::shared::read_fixed_vertices(path, mesh)?;
-        c = c.with_fixed(mesh.vertex_count(), &ids)?;
+        let ids = job.vertex_ids(super::shared::read_fixed_vertices(path, &job.input)?);
+        c = c.with_fixed(job.mesh().vertex_count(), &ids)?;
     }
-    let creases = super::shared::build_creases(mesh, topology, &o.creases)?;
+    let creases = super::shared::build_creases(job, &o.creases)?;
     Ok(c.with_creases(creases))
 }

@@ -1,0 +1,120 @@
+//! The mesh a filter command works on: as read, and as the filters see it.
+//!
+//! A large mesh stored in an order with no locality (a scan, a merged
+//! export) is renumbered along a space-filling curve before its topology is
+//! built ([`meshfilter::reorder`]): every pass over it then reads memory
+//! near the previous one, which makes `denoise` about 3× and `smooth` about
+//! 1.5× faster on such files. Everything the user sees stays in the input's
+//! order: indices read from files (`--fix`, `--creases`, `--fix-faces`),
+//! per-face normals read from files, and every output. The functions here
+//! are the only crossings between the two numberings.
+
+use crate::ui::{Timings, Ui};
+use anyhow::{Context, Result};
+use meshfilter::reorder::Reordering;
+use meshfilter::{Mesh, Topology};
+
+/// A filter command's mesh and its topology (see the module docs).
+pub(crate) struct Job {
+    /// The mesh as read; its vertex and face order is the output's.
+    pub input: Mesh,
+    /// The renumbered mesh and its renumbering, when the input's order has
+    /// no locality.
+    renumbered: Option<(Mesh, Reordering)>,
+    /// The topology of [`Job::mesh`].
+    pub topology: Topology,
+}
+
+impl Job {
+    /// Renumbers `input` when that pays (and `reorder` allows it), then
+    /// builds the topology; marks `reorder` (when done) and `topology`.
+    pub fn new(ui: &Ui, t: &mut Timings, input: Mesh, reorder: bool) -> Self {
+        let renumbered = if reorder {
+            Reordering::for_locality(&input)
+        } else {
+            None
+        };
+        if renumbered.is_some() {
+            t.mark("reorder");
+            if ui.verbose {
+                eprintln!(
+                    "meshfilter: the vertex order has no locality: filtering in a spatial order \
+                     (results are written in the input's order)"
+                );
+            }
+        }
+        let topology = Topology::new(renumbered.as_ref().map_or(&input, |(m, _)| m));
+        t.mark("topology");
+        Self {
+            input,
+            renumbered,
+            topology,
+        }
+    }
+
+    /// The mesh the filters run on.
+    pub fn mesh(&self) -> &Mesh {
+        self.renumbered.as_ref().map_or(&self.input, |(m, _)| m)
+    }
+
+    fn order(&self) -> Option<&Reordering> {
+        self.renumbered.as_ref().map(|(_, o)| o)
+    }
+
+    /// Input vertex indices as indices of [`Job::mesh`].
+    pub fn vertex_ids(&self, ids: Vec<usize>) -> Vec<usize> {
+        match self.order() {
+            Some(o) => ids.into_iter().map(|v| o.vertex_from_input(v)).collect(),
+            None => ids,
+        }
+    }
+
+    /// Input face indices as indices of [`Job::mesh`].
+    pub fn face_ids(&self, ids: Vec<usize>) -> Vec<usize> {
+        match self.order() {
+            Some(o) => ids.into_iter().map(|f| o.face_from_input(f)).collect(),
+            None => ids,
+        }
+    }
+
+    /// Per-face values in the input's order, in the order of [`Job::mesh`].
+    pub fn face_values_in<T: Copy + Send + Sync>(&self, values: Vec<T>) -> Vec<T> {
+        match self.order() {
+            Some(o) => o.faces_from_input(&values),
+            None => values,
+        }
+    }
+
+    /// Per-face values of [`Job::mesh`] in the input's order.
+    pub fn face_values_out<T: Copy + Send + Sync>(&self, values: Vec<T>) -> Vec<T> {
+        match self.order() {
+            Some(o) => o.faces_to_input(&values),
+            None => values,
+        }
+    }
+
+    /// The input mesh with the positions computed on [`Job::mesh`].
+    pub fn result(&self, positions: Vec<glam::DVec3>, what: &str) -> Result<Mesh> {
+        let positions = match self.order() {
+            Some(o) => o.vertices_to_input(&positions),
+            None => positions,
+        };
+        self.input
+            .with_positions(positions)
+            .with_context(|| format!("{what} produced an invalid mesh"))
+    }
+
+    /// A library error, with any node index it names put in the input's
+    /// numbering (or left out, when the node's kind is unknown).
+    pub fn error(&self, e: meshfilter::Error) -> meshfilter::Error {
+        match e {
+            meshfilter::Error::NonFiniteNode { .. } if self.order().is_some() => {
+                meshfilter::Error::Numerical(
+                    "the signal became non-finite; the schedule is unstable for this operator"
+                        .into(),
+                )
+            }
+            e => e,
+        }
+    }
+}
