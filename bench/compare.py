@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Side-by-side timings of meshfilter and peer tools, in one run.
 
-    bench/run.sh [io|smooth|denoise|all]
+    bench/run.sh [io|smooth|denoise|shuffled|all]
 
 (run.sh creates bench/.venv with trimesh, Open3D and PyMeshLab from PyPI and
 builds meshfilter in release mode, then calls this script.) Every job is run
@@ -113,6 +113,58 @@ def bench_smooth():
     return rows
 
 
+def shuffled_torus():
+    """The 1M-vertex torus with its vertices and faces in random order, as
+    in many scanned meshes (written once)."""
+    import numpy as np
+    import trimesh
+
+    run([os.path.join(RELEASE, "examples", "time_io"), "generate", DATA])
+    path = os.path.join(DATA, "torus1m_shuffled.ply")
+    if not os.path.exists(path):
+        m = trimesh.load(os.path.join(DATA, "torus1m.ply"), process=False, force="mesh")
+        rng = np.random.default_rng(0)
+        order = rng.permutation(len(m.vertices))
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        faces = rank[m.faces][rng.permutation(len(m.faces))]
+        trimesh.Trimesh(m.vertices[order], faces, process=False).export(path)
+    return path
+
+
+def bench_shuffled():
+    """The uniform Taubin job and the default denoise on the torus in random
+    order: meshfilter renumbers it for locality (timed) and puts the result
+    back in the input order; the peers run on it as stored."""
+    import pymeshlab
+    import trimesh
+
+    tool = os.path.join(RELEASE, "examples", "time_filters")
+    path = shuffled_torus()
+    mesh = trimesh.load(path, process=False, force="mesh")
+    v, f = mesh.vertices.copy(), mesh.faces.copy()
+    rows = []
+    ours = float(run([tool, "taubin-uniform-reordered", path, str(REPEATS)]))
+    peer = median_time(
+        lambda: trimesh.smoothing.filter_taubin(trimesh.Trimesh(v.copy(), f, process=False), lamb=0.6307, nu=0.6732, iterations=10)
+    )
+    rows.append(("Taubin x10, uniform, random order", ours, peer, f"trimesh {trimesh.__version__}"))
+    noisy = os.path.join(DATA, "torus1m_shuffled_noisy.ply")
+    run([os.path.join(RELEASE, "meshfilter"), "-q", "noise", path, "-o", noisy, "--sigma", "0.2", "--force"])
+    ours = float(run([tool, "denoise-reordered", noisy, str(REPEATS)]))
+
+    def peer_denoise():
+        ms = pymeshlab.MeshSet()
+        ms.load_new_mesh(noisy)
+        t = time.perf_counter()
+        ms.apply_coord_two_steps_smoothing()
+        return time.perf_counter() - t
+
+    times = sorted(peer_denoise() for _ in range(REPEATS))
+    rows.append(("denoise default, random order", ours, times[len(times) // 2], "PyMeshLab two-step"))
+    return rows
+
+
 def bench_denoise():
     """The default denoise (10 normal + 10 vertex steps) against PyMeshLab's
     two-step smoothing (normal smoothing + vertex fitting, its defaults), on
@@ -146,6 +198,8 @@ def main():
         rows += bench_smooth()
     if "denoise" in jobs or "all" in jobs:
         rows += bench_denoise()
+    if "shuffled" in jobs or "all" in jobs:
+        rows += bench_shuffled()
     report(rows)
     with open(os.path.join(DATA, "results.json"), "w") as f:
         json.dump([dict(job=j, meshfilter=o, peer=p, tool=t) for j, o, p, t in rows], f, indent=1)

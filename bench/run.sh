@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs meshfilter and its peers (trimesh, Open3D, PyMeshLab) on the same
 # generated meshes in one run and prints medians and ratios.
-#   bench/run.sh [io|smooth|all]
+#   bench/run.sh [io|smooth|denoise|shuffled|all]
 # Not part of CI: it installs Python packages and takes minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -10,10 +10,14 @@
 //! 1/edge-length weights recomputed before every step, Open3D's
 //! `filter_smooth_taubin` job) and `denoise` (topology + the default
 //! `meshfilter denoise`: 10 normal steps, 10 anisotropic vertex steps).
+//! `taubin-uniform-reordered` and `denoise-reordered` first renumber a
+//! mesh stored in an order with no locality, as the CLI does, and put the
+//! result back in the input's order (both timed).
 
 use meshfilter::constraints::Constraints;
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
+use meshfilter::reorder::Reordering;
 use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{Mesh, Topology};
 use std::path::Path;
@@ -49,10 +53,20 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
     x
 }
 
+/// Topology + the default `meshfilter denoise`.
+fn denoise(mesh: &Mesh) -> Vec<glam::DVec3> {
+    let topology = Topology::new(mesh);
+    let mut o = meshfilter::denoise::DenoiseOptions::fig1(&topology);
+    o.normal_filter = Filter::laplacian(0.5, 10).expect("filter");
+    meshfilter::denoise::denoise(mesh, &topology, &o, &mut |_, _| {})
+        .expect("denoise")
+        .positions
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (Some(job), Some(file)) = (args.get(1), args.get(2)) else {
-        eprintln!("usage: time_filters taubin-uniform|taubin-fujiwara|denoise FILE [REPEATS]");
+        eprintln!("usage: time_filters taubin-uniform|taubin-fujiwara|denoise|taubin-uniform-reordered|denoise-reordered FILE [REPEATS]");
         std::process::exit(2);
     };
     let repeats: usize = args.get(3).map_or(5, |r| r.parse().expect("REPEATS"));
@@ -65,13 +79,17 @@ fn main() {
             let x = match job.as_str() {
                 "taubin-uniform" => taubin(&mesh, EdgeCost::Uniform, false),
                 "taubin-fujiwara" => taubin(&mesh, EdgeCost::Fujiwara, true),
-                "denoise" => {
-                    let topology = Topology::new(&mesh);
-                    let mut o = meshfilter::denoise::DenoiseOptions::fig1(&topology);
-                    o.normal_filter = Filter::laplacian(0.5, 10).expect("filter");
-                    meshfilter::denoise::denoise(&mesh, &topology, &o, &mut |_, _| {})
-                        .expect("denoise")
-                        .positions
+                "denoise" => denoise(&mesh),
+                "taubin-uniform-reordered" | "denoise-reordered" => {
+                    let Some((internal, order)) = Reordering::for_locality(&mesh) else {
+                        panic!("{file}: the order has locality, nothing to renumber");
+                    };
+                    let x = if job == "denoise-reordered" {
+                        denoise(&internal)
+                    } else {
+                        taubin(&internal, EdgeCost::Uniform, false)
+                    };
+                    order.vertices_to_input(&x)
                 }
                 other => panic!("unknown job {other}"),
             };
