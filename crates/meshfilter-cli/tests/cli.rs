@@ -278,6 +278,74 @@ fn outputs_are_checked_before_any_work() {
     assert!(std::fs::read(&plain).unwrap().starts_with(b"OFF"));
 }
 
+/// A filtered OBJ keeps the input's texture coordinates, normals, groups
+/// and materials (only `v` coordinates change), with a warning that `vn`
+/// are stale; a PLY output says what it cannot keep.
+#[test]
+fn obj_attributes_survive_filtering() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("mtllib m.mtl\no cap\n");
+    // A bumpy 5 × 5 grid, one texture coordinate per vertex.
+    for j in 0..5 {
+        for i in 0..5 {
+            let z = if (i + j) % 2 == 0 { 0.1 } else { 0.0 };
+            text += &format!("v {i} {j} {z}\nvt {} {}\n", i as f64 / 4.0, j as f64 / 4.0);
+        }
+    }
+    text += "vn 0 0 1\nusemtl skin\ns 1\n";
+    for j in 0..4 {
+        for i in 0..4 {
+            let v = |a: usize, b: usize| {
+                let k = 5 * b + a + 1;
+                format!("{k}/{k}/1")
+            };
+            text += &format!("f {} {} {}\n", v(i, j), v(i + 1, j), v(i + 1, j + 1));
+            text += &format!("f {} {} {}\n", v(i, j), v(i + 1, j + 1), v(i, j + 1));
+        }
+    }
+    let src = write(dir.path(), "cap.obj", text.as_bytes());
+    let out = dir.path().join("smooth.obj");
+    for command in ["smooth", "denoise", "noise"] {
+        let mut args = vec![
+            command,
+            src.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--force",
+        ];
+        if command == "noise" {
+            args.extend(["--sigma", "0.1"]);
+        }
+        let o = meshfilter(&args);
+        assert_eq!(o.status.code(), Some(0), "{command}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("vertex normals (vn) are written unchanged"),
+            "{}",
+            stderr(&o)
+        );
+        let written = std::fs::read_to_string(&out).unwrap();
+        let keep = |l: &&str| !l.starts_with("v ");
+        let (a, b): (Vec<&str>, Vec<&str>) = (
+            text.lines().filter(keep).collect(),
+            written.lines().filter(keep).collect(),
+        );
+        assert_eq!(a, b, "{command}: every line but the v lines is kept");
+        let moved = written
+            .lines()
+            .zip(text.lines())
+            .filter(|(w, t)| w.starts_with("v ") && w != t)
+            .count();
+        assert!(moved > 0, "{command}: no vertex moved");
+        // The result reads back as a mesh with the same faces.
+        let back = meshfilter_io::read_mesh(&out, None).unwrap().mesh;
+        assert_eq!(back.face_count(), 32);
+    }
+    let ply = dir.path().join("smooth.ply");
+    let o = meshfilter(&["smooth", src.to_str().unwrap(), "-o", ply.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stderr(&o).contains("are not written to"), "{}", stderr(&o));
+}
+
 #[test]
 fn info_matches_independent_counts() {
     let golden: serde_json::Value =

@@ -93,6 +93,7 @@ fn write_mesh(dir: &Path, name: &str, mesh: &Mesh) -> PathBuf {
         format: None,
         encoding: meshfilter_io::Encoding::Binary,
         face_normals: None,
+        layout: None,
     };
     meshfilter_io::write_mesh(&path, mesh, &options).unwrap();
     path

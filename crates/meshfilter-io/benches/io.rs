@@ -12,6 +12,7 @@ fn options(format: Format) -> WriteOptions<'static> {
         format: Some(format),
         encoding: Encoding::Binary,
         face_normals: None,
+        layout: None,
     }
 }
 

@@ -25,6 +25,7 @@ fn main() {
                     format: None,
                     encoding,
                     face_normals: None,
+                    layout: None,
                 };
                 write_mesh(&dir.join(name), &mesh, &options).expect("write");
             }

@@ -85,6 +85,10 @@ pub struct MeshFile {
     pub warnings: Vec<String>,
     /// The format the file was read as.
     pub format: Format,
+    /// An OBJ file's own text when it holds more than `v` and `f`
+    /// (texture coordinates, normals, groups, materials): pass it in
+    /// [`WriteOptions::layout`] to write a filtered mesh with all of it.
+    pub obj_layout: Option<obj::ObjLayout>,
 }
 
 fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> {
@@ -121,8 +125,13 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
 /// [`FormatError`] with the line or byte of the problem.
 pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError> {
     let mut warnings = Vec::new();
+    let mut obj_layout = None;
     let (mesh, face_normals) = match format {
-        Format::Obj => (obj::read(bytes)?, None),
+        Format::Obj => {
+            let (mesh, layout) = obj::read_with_layout(bytes)?;
+            obj_layout = layout;
+            (mesh, None)
+        }
         Format::Off => (off::read(bytes)?, None),
         Format::Ply => {
             let c = ply::read(bytes)?;
@@ -144,6 +153,7 @@ pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError>
         face_normals,
         warnings,
         format,
+        obj_layout,
     })
 }
 
@@ -168,6 +178,10 @@ pub struct WriteOptions<'a> {
     pub encoding: Encoding,
     /// Per-face normals to store (PLY only: face properties `nx ny nz`).
     pub face_normals: Option<&'a [DVec3]>,
+    /// Write an OBJ in the layout of the file it was read from (its other
+    /// statements kept, the `v` coordinates replaced); OBJ only, and the
+    /// mesh must fit it ([`obj::ObjLayout::fits`]).
+    pub layout: Option<&'a obj::ObjLayout>,
 }
 
 /// Serialises a mesh to bytes.
@@ -193,6 +207,9 @@ pub fn serialize_mesh(
             ));
         }
     }
+    if options.layout.is_some() && format != Format::Obj {
+        return Err("an OBJ layout can only be written as OBJ".into());
+    }
     Ok(match format {
         Format::Obj | Format::Off if options.encoding == Encoding::Binary => {
             return Err(format!(
@@ -200,7 +217,11 @@ pub fn serialize_mesh(
                 format.extension().to_uppercase()
             ))
         }
-        Format::Obj => obj::write(mesh),
+        Format::Obj => match options.layout {
+            Some(layout) if layout.fits(mesh) => obj::write_in_layout(mesh, layout),
+            Some(_) => return Err("the mesh does not fit the OBJ layout it was given".into()),
+            None => obj::write(mesh),
+        },
         Format::Off => off::write(mesh),
         Format::Ply => ply::write(mesh, binary, options.face_normals),
         Format::Stl => stl::write(mesh, binary),

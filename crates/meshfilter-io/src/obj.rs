@@ -42,6 +42,63 @@ fn statements(bytes: &[u8]) -> impl Iterator<Item = (usize, Cow<'_, [u8]>)> {
 
 /// Parses an OBJ file's bytes into a mesh.
 pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
+    read_with_layout(bytes).map(|(mesh, _)| mesh)
+}
+
+/// An OBJ file's own text, kept when it holds more than `v` and `f`
+/// statements (texture coordinates, normals, groups, materials, vertex
+/// colours, corner references like `v/vt`), so that a filtered mesh can be
+/// written back in it: every `v` statement's coordinates are replaced and
+/// every other byte is kept ([`write_in_layout`]).
+#[derive(Debug, Clone)]
+pub struct ObjLayout {
+    source: Vec<u8>,
+    /// Byte range of the x, y, z tokens of each `v` statement.
+    coordinates: Vec<(usize, usize)>,
+    faces: usize,
+    has_normals: bool,
+}
+
+impl ObjLayout {
+    /// True when `mesh` has the layout's vertex and face counts (a mesh
+    /// filtered from the file it was read from).
+    pub fn fits(&self, mesh: &Mesh) -> bool {
+        mesh.vertex_count() == self.coordinates.len() && mesh.face_count() == self.faces
+    }
+
+    /// True when the file has vertex normals (`vn`): written back as they
+    /// are, they no longer match moved vertices.
+    pub fn has_normals(&self) -> bool {
+        self.has_normals
+    }
+}
+
+/// The file's text with every `v` statement's coordinates replaced by
+/// `mesh`'s positions (shortest round-trip form), all else byte for byte.
+///
+/// # Panics
+/// When the layout does not fit the mesh ([`ObjLayout::fits`]).
+pub fn write_in_layout(mesh: &Mesh, layout: &ObjLayout) -> Vec<u8> {
+    assert!(layout.fits(mesh), "the mesh does not fit the OBJ layout");
+    let mut out = Vec::with_capacity(layout.source.len() + layout.source.len() / 4);
+    let mut at = 0;
+    for (p, &(start, end)) in mesh.positions().iter().zip(&layout.coordinates) {
+        out.extend_from_slice(&layout.source[at..start]);
+        write_point(&mut out, *p);
+        out.pop(); // the newline: the rest of the line follows
+        at = end;
+    }
+    out.extend_from_slice(&layout.source[at..]);
+    out
+}
+
+/// [`read`], and the file's [`ObjLayout`] when it has statements beyond
+/// plain `v` and `f` and no `v` statement continued across lines.
+pub fn read_with_layout(bytes: &[u8]) -> Result<(Mesh, Option<ObjLayout>), FormatError> {
+    let mut coordinates: Vec<(usize, usize)> = Vec::new();
+    // Whether there is anything to keep, and whether the layout can keep it.
+    let (mut extra, mut keepable, mut has_normals) = (false, true, false);
+    let offset_of = |tok: &[u8]| tok.as_ptr() as usize - bytes.as_ptr() as usize;
     let mut positions: Vec<DVec3> = Vec::new();
     let mut offsets: Vec<u32> = vec![0];
     let mut indices: Vec<u32> = Vec::new();
@@ -55,10 +112,18 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
         match kw {
             b"v" => {
                 saw_statement = true;
-                let x = parse_coordinate(toks.next(), line_no, "an x coordinate")?;
-                let y = parse_coordinate(toks.next(), line_no, "a y coordinate")?;
-                let z = parse_coordinate(toks.next(), line_no, "a z coordinate")?;
+                let (tx, ty, tz) = (toks.next(), toks.next(), toks.next());
+                let x = parse_coordinate(tx, line_no, "an x coordinate")?;
+                let y = parse_coordinate(ty, line_no, "a y coordinate")?;
+                let z = parse_coordinate(tz, line_no, "a z coordinate")?;
                 positions.push(DVec3::new(x, y, z));
+                extra |= toks.next().is_some();
+                match (&line, tx, tz) {
+                    (Cow::Borrowed(_), Some(tx), Some(tz)) => {
+                        coordinates.push((offset_of(tx), offset_of(tz) + tz.len()));
+                    }
+                    _ => keepable = false,
+                }
             }
             b"f" => {
                 saw_statement = true;
@@ -68,6 +133,7 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
                 for tok in toks {
                     // v, v/vt, v//vn or v/vt/vn: only v is used, the
                     // texture and normal references must still be integers.
+                    extra |= tok.contains(&b'/');
                     let mut parts = tok.split(|&b| b == b'/');
                     let vtok = parts.next().unwrap_or(tok);
                     let rest: Vec<&[u8]> = parts.collect();
@@ -115,7 +181,11 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
                 offsets.push(indices.len() as u32);
             }
             _ if kw.starts_with(b"#") => {}
-            _ => saw_statement = true,
+            _ => {
+                saw_statement = true;
+                extra = true;
+                has_normals |= kw == b"vn";
+            }
         }
     }
     if !saw_statement || positions.is_empty() {
@@ -141,7 +211,16 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
             },
         });
     }
-    Mesh::new(positions, offsets, indices).map_err(|source| FormatError::Mesh { at: None, source })
+    let faces = offsets.len() - 1;
+    let mesh = Mesh::new(positions, offsets, indices)
+        .map_err(|source| FormatError::Mesh { at: None, source })?;
+    let layout = (extra && keepable).then(|| ObjLayout {
+        source: bytes.to_vec(),
+        coordinates,
+        faces,
+        has_normals,
+    });
+    Ok((mesh, layout))
 }
 
 /// Checks degree and repeated vertices of a face as it is read (OBJ, OFF,
@@ -272,6 +351,48 @@ mod tests {
         let m = read(&text[..text.len() - 6]).unwrap();
         assert_eq!(m.vertex_count(), 3);
         assert_eq!(m.face(0), &[0, 1, 2]);
+    }
+
+    /// A file with more than `v` and `f` keeps its layout: written back
+    /// with new positions, every other byte is the input's (vertex colours
+    /// after the coordinates included); plain files and files with a
+    /// continued `v` statement have none.
+    #[test]
+    fn layout_keeps_everything_but_the_coordinates() {
+        let text = "\u{feff}mtllib a.mtl\ng part\nv 0 0 0 1 0 0\nv 1 0 0\n  v\t0 1 0 # tip\nvt 0.5 0.5\nvn 0 0 1\nusemtl m\nf 1/1/1 2/1/1 3/1/1\n";
+        let (mesh, layout) = read_with_layout(text.as_bytes()).unwrap();
+        let layout = layout.unwrap();
+        assert!(layout.has_normals());
+        let moved = mesh
+            .with_positions(vec![
+                DVec3::new(0.5, -1.0, 2.0),
+                DVec3::X,
+                DVec3::new(1e-30, 0.25, 3.0),
+            ])
+            .unwrap();
+        let out = String::from_utf8(write_in_layout(&moved, &layout)).unwrap();
+        assert_eq!(
+            out,
+            "\u{feff}mtllib a.mtl\ng part\nv 0.5 -1.0 2.0 1 0 0\nv 1.0 0.0 0.0\n  v\t1e-30 0.25 3.0 # tip\nvt 0.5 0.5\nvn 0 0 1\nusemtl m\nf 1/1/1 2/1/1 3/1/1\n"
+        );
+        assert_eq!(read(out.as_bytes()).unwrap(), moved);
+        let plain = b"v 0 0 0\nv 1 0 0\nv 0 1 0\n# c\nf 1 2 3\n";
+        assert!(read_with_layout(plain).unwrap().1.is_none());
+        let continued = b"g a\nv 0 0 \\\n0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        assert!(read_with_layout(continued).unwrap().1.is_none());
+        assert!(
+            read_with_layout(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n")
+                .unwrap()
+                .1
+                .is_some()
+        );
+        // A mesh of another size does not fit.
+        let bigger = Mesh::from_faces(
+            vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
+            &[[0u32, 1, 2]],
+        )
+        .unwrap();
+        assert!(layout.fits(&moved) && !layout.fits(&bigger));
     }
 
     /// A UTF-8 byte-order mark before the first statement is skipped.

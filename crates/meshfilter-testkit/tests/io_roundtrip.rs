@@ -9,6 +9,7 @@ fn through(mesh: &meshfilter::Mesh, format: Format, encoding: Encoding) -> meshf
         format: Some(format),
         encoding,
         face_normals: None,
+        layout: None,
     };
     let bytes = serialize_mesh(mesh, format, &options).unwrap();
     parse_mesh(&bytes, format).unwrap().mesh

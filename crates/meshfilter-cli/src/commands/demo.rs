@@ -100,6 +100,7 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
         format: None,
         encoding: meshfilter_io::Encoding::Default,
         face_normals: None,
+        layout: None,
     };
     save(&a.output.join("clean.obj"), &clean, &write_options)?;
     for (name, mesh) in results {

@@ -84,7 +84,11 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     bar.finish_and_clear();
     t.mark("filter");
     let result = job.result(out.positions, "denoising")?;
-    save(&a.output, &result, &options)?;
+    save(
+        &a.output,
+        &result,
+        &job.write_options(ui, &a.input, &a.output, &options),
+    )?;
     t.mark("write");
     if !ui.quiet {
         print_integration_report(

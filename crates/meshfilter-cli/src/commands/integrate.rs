@@ -26,13 +26,12 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     if let Some(path) = &a.normals {
         crate::ui::protect_inputs(&a.output, &[path.as_path()], a.out.force)?;
     }
-    let (file, options) =
+    let (mut file, options) =
         super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
-    let mesh = file.mesh;
     let normals = match &a.normals {
-        Some(path) => read_face_normals(ui, path, &mesh, &a.input)?,
+        Some(path) => read_face_normals(ui, path, &file.mesh, &a.input)?,
         None => {
-            let n = file.face_normals.ok_or_else(|| {
+            let n = file.face_normals.take().ok_or_else(|| {
                 anyhow::anyhow!(
                     "{}: no per-face normals in the input: give --normals FILE (a PLY with face properties nx ny nz, e.g. from `meshfilter normals`)",
                     a.input.display()
@@ -43,7 +42,7 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
         }
     };
     t.mark("load");
-    let job = Job::new(ui, &mut t, mesh, true);
+    let job = Job::new(ui, &mut t, file, true);
     let normals = job.face_values_in(normals);
     let (fixed, _) = fixed_and_pinned(
         &job,
@@ -64,7 +63,11 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     bar.finish_and_clear();
     t.mark("integrate");
     let result = job.result(out.positions, "integration")?;
-    save(&a.output, &result, &options)?;
+    save(
+        &a.output,
+        &result,
+        &job.write_options(ui, &a.input, &a.output, &options),
+    )?;
     t.mark("write");
     if !ui.quiet {
         print_integration_report("the normals", out.psi_before, out.psi_after, out.solve);

@@ -13,11 +13,16 @@ use crate::ui::{Timings, Ui};
 use anyhow::{Context, Result};
 use meshfilter::reorder::Reordering;
 use meshfilter::{Mesh, Topology};
+use meshfilter_io::obj::ObjLayout;
+use meshfilter_io::{Format, MeshFile, WriteOptions};
+use std::path::Path;
 
 /// A filter command's mesh and its topology (see the module docs).
 pub(crate) struct Job {
     /// The mesh as read; its vertex and face order is the output's.
     pub input: Mesh,
+    /// The input's own OBJ text, when it has more than `v` and `f`.
+    layout: Option<ObjLayout>,
     /// The renumbered mesh and its renumbering, when the input's order has
     /// no locality.
     renumbered: Option<(Mesh, Reordering)>,
@@ -28,7 +33,8 @@ pub(crate) struct Job {
 impl Job {
     /// Renumbers `input` when that pays (and `reorder` allows it), then
     /// builds the topology; marks `reorder` (when done) and `topology`.
-    pub fn new(ui: &Ui, t: &mut Timings, input: Mesh, reorder: bool) -> Self {
+    pub fn new(ui: &Ui, t: &mut Timings, file: MeshFile, reorder: bool) -> Self {
+        let input = file.mesh;
         let renumbered = if reorder {
             Reordering::for_locality(&input)
         } else {
@@ -47,8 +53,45 @@ impl Job {
         t.mark("topology");
         Self {
             input,
+            layout: file.obj_layout,
             renumbered,
             topology,
+        }
+    }
+
+    /// `options` for writing a result to `output`: an OBJ result of an
+    /// OBJ input with more than `v` and `f` is written in the input's
+    /// layout (texture coordinates, normals, groups, materials kept, only
+    /// the coordinates replaced). Warns about what cannot be kept: stale
+    /// `vn` normals, or those statements when the output is not OBJ.
+    pub fn write_options<'a>(
+        &'a self,
+        ui: &Ui,
+        input: &Path,
+        output: &Path,
+        options: &WriteOptions<'a>,
+    ) -> WriteOptions<'a> {
+        let Some(layout) = &self.layout else {
+            return options.clone();
+        };
+        let format = options.format.or_else(|| Format::from_path(output));
+        if format != Some(Format::Obj) {
+            ui.warn(&format!(
+                "{}: its texture coordinates, normals, groups and materials are not written to {}: use an .obj output to keep them",
+                input.display(),
+                output.display()
+            ));
+            return options.clone();
+        }
+        if layout.has_normals() {
+            ui.warn(&format!(
+                "{}: its vertex normals (vn) are written unchanged and no longer match the moved vertices",
+                input.display()
+            ));
+        }
+        WriteOptions {
+            layout: Some(layout),
+            ..options.clone()
         }
     }
 

@@ -56,6 +56,7 @@ pub(crate) fn write_options(
             Encoding::Default
         },
         face_normals: None,
+        layout: None,
     })
 }
 
@@ -110,5 +111,5 @@ pub(crate) fn open_filter_job(
 ) -> Result<(job::Job, meshfilter_io::WriteOptions<'static>)> {
     let (file, options) = open_input_output(ui, input, input_format, output, out)?;
     t.mark("load");
-    Ok((job::Job::new(ui, t, file.mesh, reorder), options))
+    Ok((job::Job::new(ui, t, file, reorder), options))
 }

@@ -36,6 +36,7 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     };
     let x = add_noise(mesh, topology, a.sigma, direction, a.impulsive, a.seed)?;
     t.mark("noise");
+    let options = job.write_options(ui, &a.input, &a.output, &options);
     save(&a.output, &mesh.with_positions(x)?, &options)?;
     t.mark("write");
     t.report();

@@ -50,7 +50,11 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     bar.finish_and_clear();
     t.mark("steps");
     let result = job.result(x, "smoothing")?;
-    save(&a.output, &result, &options)?;
+    save(
+        &a.output,
+        &result,
+        &job.write_options(ui, &a.input, &a.output, &options),
+    )?;
     t.mark("write");
     t.report();
     Ok(())
