@@ -346,6 +346,43 @@ fn obj_attributes_survive_filtering() {
     assert!(stderr(&o).contains("are not written to"), "{}", stderr(&o));
 }
 
+/// What a PLY holds beyond positions and faces (colours, an edge element)
+/// is named in a warning when a result is written, never dropped silently.
+#[test]
+fn dropped_ply_properties_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
+                property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 2\n\
+                property list uchar int vertex_indices\nelement edge 1\nproperty int vertex1\nproperty int vertex2\n\
+                end_header\n0 0 0 255 0 0\n1 0 0 0 255 0\n1 1 0 0 0 255\n0 1 0 9 9 9\n3 0 1 2\n3 0 2 3\n0 2\n";
+    let src = write(dir.path(), "coloured.ply", text.as_bytes());
+    let s = src.to_str().unwrap();
+    let out = dir.path().join("out.ply");
+    for args in [
+        vec!["smooth", s, "-o", out.to_str().unwrap(), "--force"],
+        vec!["convert", s, out.to_str().unwrap(), "--force"],
+    ] {
+        let o = meshfilter(&args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("vertex red, vertex green, vertex blue, element edge"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+    // A plain PLY gives no such warning.
+    let plain = dir.path().join("plain.ply");
+    run_ok(&["convert", s, plain.to_str().unwrap(), "-q"]);
+    let o = meshfilter(&[
+        "smooth",
+        plain.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--force",
+    ]);
+    assert!(!stderr(&o).contains("not written"), "{}", stderr(&o));
+}
+
 #[test]
 fn info_matches_independent_counts() {
     let golden: serde_json::Value =

@@ -89,6 +89,9 @@ pub struct MeshFile {
     /// (texture coordinates, normals, groups, materials): pass it in
     /// [`WriteOptions::layout`] to write a filtered mesh with all of it.
     pub obj_layout: Option<obj::ObjLayout>,
+    /// What a PLY file holds beyond positions, faces and face normals
+    /// ("vertex red", "element edge"): not kept when the mesh is written.
+    pub skipped: Vec<String>,
 }
 
 fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> {
@@ -126,6 +129,7 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
 pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError> {
     let mut warnings = Vec::new();
     let mut obj_layout = None;
+    let mut skipped = Vec::new();
     let (mesh, face_normals) = match format {
         Format::Obj => {
             let (mesh, layout) = obj::read_with_layout(bytes)?;
@@ -135,6 +139,7 @@ pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError>
         Format::Off => (off::read(bytes)?, None),
         Format::Ply => {
             let c = ply::read(bytes)?;
+            skipped = c.skipped;
             (c.mesh, c.face_normals)
         }
         Format::Stl => {
@@ -154,6 +159,7 @@ pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError>
         warnings,
         format,
         obj_layout,
+        skipped,
     })
 }
 

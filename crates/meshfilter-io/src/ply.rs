@@ -277,6 +277,9 @@ pub struct PlyContent {
     pub mesh: Mesh,
     /// Per-face `nx ny nz`, when the file has them.
     pub face_normals: Option<Vec<DVec3>>,
+    /// What the file holds beyond positions, faces and face normals
+    /// ("vertex red", "face flags", "element edge"), in header order.
+    pub skipped: Vec<String>,
 }
 
 /// Parses a PLY file's bytes.
@@ -363,9 +366,26 @@ pub fn read(bytes: &[u8]) -> Result<PlyContent, FormatError> {
     }
     let mesh = Mesh::new(sink.positions, sink.offsets, sink.indices)
         .map_err(|source| FormatError::Mesh { at: None, source })?;
+    let mut skipped = Vec::new();
+    for (e, roles) in header.elements.iter().zip(&roles) {
+        let name = String::from_utf8_lossy(&e.name);
+        if e.count == 0 {
+            continue;
+        }
+        if e.name != b"vertex" && e.name != b"face" {
+            skipped.push(format!("element {name}"));
+            continue;
+        }
+        for (p, role) in e.props.iter().zip(roles) {
+            if *role == Role::Skip || (matches!(role, Role::Normal(_)) && !has_normals) {
+                skipped.push(format!("{name} {}", String::from_utf8_lossy(p.name())));
+            }
+        }
+    }
     Ok(PlyContent {
         mesh,
         face_normals: has_normals.then_some(sink.normals),
+        skipped,
     })
 }
 

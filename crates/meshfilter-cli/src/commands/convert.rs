@@ -9,6 +9,13 @@ pub fn run(ui: &Ui, a: ConvertArgs) -> Result<()> {
     let (file, options) =
         super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
     t.mark("load");
+    super::job::warn_dropped(ui, &a.input, &a.output, &file.skipped);
+    if file.obj_layout.is_some() {
+        ui.warn(&format!(
+            "{}: its texture coordinates, normals, groups and materials are not converted",
+            a.input.display()
+        ));
+    }
     save(&a.output, &file.mesh, &options)?;
     t.mark("write");
     t.report();

@@ -23,6 +23,8 @@ pub(crate) struct Job {
     pub input: Mesh,
     /// The input's own OBJ text, when it has more than `v` and `f`.
     layout: Option<ObjLayout>,
+    /// What a PLY input holds that is not written back.
+    skipped: Vec<String>,
     /// The renumbered mesh and its renumbering, when the input's order has
     /// no locality.
     renumbered: Option<(Mesh, Reordering)>,
@@ -54,9 +56,15 @@ impl Job {
         Self {
             input,
             layout: file.obj_layout,
+            skipped: file.skipped,
             renumbered,
             topology,
         }
+    }
+
+    /// Warns that what a PLY input holds beyond the mesh is not written.
+    pub fn warn_dropped(&self, ui: &Ui, input: &Path, output: &Path) {
+        warn_dropped(ui, input, output, &self.skipped);
     }
 
     /// `options` for writing a result to `output`: an OBJ result of an
@@ -71,6 +79,7 @@ impl Job {
         output: &Path,
         options: &WriteOptions<'a>,
     ) -> WriteOptions<'a> {
+        warn_dropped(ui, input, output, &self.skipped);
         let Some(layout) = &self.layout else {
             return options.clone();
         };
@@ -159,5 +168,18 @@ impl Job {
             }
             e => e,
         }
+    }
+}
+
+/// Warns that the PLY properties and elements in `skipped` (see
+/// [`MeshFile::skipped`]) are not written to `output`.
+pub(crate) fn warn_dropped(ui: &Ui, input: &Path, output: &Path, skipped: &[String]) {
+    if !skipped.is_empty() {
+        ui.warn(&format!(
+            "{}: not written to {}: {} (meshfilter keeps positions, faces and, from `normals`, face normals)",
+            input.display(),
+            output.display(),
+            skipped.join(", ")
+        ));
     }
 }

@@ -45,6 +45,7 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     let n = job.face_values_out(n);
     options.format = Some(Format::Ply);
     options.face_normals = Some(&n);
+    job.warn_dropped(ui, &a.input, &a.output);
     crate::ui::save(&a.output, &job.input, &options)?;
     t.mark("write");
     let (mean, max) = angular_change(&before, &n);
