@@ -85,13 +85,52 @@ pub struct MeshFile {
     pub warnings: Vec<String>,
     /// The format the file was read as.
     pub format: Format,
-    /// An OBJ file's own text when it holds more than `v` and `f`
-    /// (texture coordinates, normals, groups, materials): pass it in
+    /// The file's own contents when it holds more than the mesh (an OBJ's
+    /// texture coordinates, normals, groups, materials; a binary PLY's
+    /// vertex colours, other properties and elements): pass it in
     /// [`WriteOptions::layout`] to write a filtered mesh with all of it.
-    pub obj_layout: Option<obj::ObjLayout>,
+    pub layout: Option<Layout>,
     /// What a PLY file holds beyond positions, faces and face normals
-    /// ("vertex red", "element edge"): not kept when the mesh is written.
+    /// ("vertex red", "element edge"): lost when the mesh is written
+    /// without its `layout`.
     pub skipped: Vec<String>,
+}
+
+/// A file's own contents, to write a filtered mesh back into (see
+/// [`MeshFile::layout`]).
+#[derive(Debug, Clone)]
+pub enum Layout {
+    /// An OBJ file's text.
+    Obj(obj::ObjLayout),
+    /// A binary PLY file's bytes.
+    Ply(ply::PlyLayout),
+}
+
+impl Layout {
+    /// The format the layout writes.
+    pub fn format(&self) -> Format {
+        match self {
+            Layout::Obj(_) => Format::Obj,
+            Layout::Ply(_) => Format::Ply,
+        }
+    }
+
+    /// True when `mesh` has the layout's vertex and face counts.
+    pub fn fits(&self, mesh: &Mesh) -> bool {
+        match self {
+            Layout::Obj(l) => l.fits(mesh),
+            Layout::Ply(l) => l.fits(mesh),
+        }
+    }
+
+    /// True when the file has vertex normals, which a layout writes back
+    /// unchanged (and so no longer matching moved vertices).
+    pub fn has_vertex_normals(&self) -> bool {
+        match self {
+            Layout::Obj(l) => l.has_normals(),
+            Layout::Ply(l) => l.has_vertex_normals(),
+        }
+    }
 }
 
 fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> {
@@ -128,18 +167,19 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
 /// [`FormatError`] with the line or byte of the problem.
 pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError> {
     let mut warnings = Vec::new();
-    let mut obj_layout = None;
+    let mut layout = None;
     let mut skipped = Vec::new();
     let (mesh, face_normals) = match format {
         Format::Obj => {
-            let (mesh, layout) = obj::read_with_layout(bytes)?;
-            obj_layout = layout;
+            let (mesh, obj) = obj::read_with_layout(bytes)?;
+            layout = obj.map(Layout::Obj);
             (mesh, None)
         }
         Format::Off => (off::read(bytes)?, None),
         Format::Ply => {
             let c = ply::read(bytes)?;
             skipped = c.skipped;
+            layout = c.layout.map(Layout::Ply);
             (c.mesh, c.face_normals)
         }
         Format::Stl => {
@@ -158,7 +198,7 @@ pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError>
         face_normals,
         warnings,
         format,
-        obj_layout,
+        layout,
         skipped,
     })
 }
@@ -184,10 +224,10 @@ pub struct WriteOptions<'a> {
     pub encoding: Encoding,
     /// Per-face normals to store (PLY only: face properties `nx ny nz`).
     pub face_normals: Option<&'a [DVec3]>,
-    /// Write an OBJ in the layout of the file it was read from (its other
-    /// statements kept, the `v` coordinates replaced); OBJ only, and the
-    /// mesh must fit it ([`obj::ObjLayout::fits`]).
-    pub layout: Option<&'a obj::ObjLayout>,
+    /// Write into the layout of the file the mesh was read from (all else
+    /// it holds kept, the coordinates replaced): the format must be the
+    /// layout's, and the mesh must fit it ([`Layout::fits`]).
+    pub layout: Option<&'a Layout>,
 }
 
 /// Serialises a mesh to bytes.
@@ -213,8 +253,21 @@ pub fn serialize_mesh(
             ));
         }
     }
-    if options.layout.is_some() && format != Format::Obj {
-        return Err("an OBJ layout can only be written as OBJ".into());
+    if let Some(layout) = options.layout {
+        if layout.format() != format {
+            return Err(format!(
+                "the input's {} layout cannot be written as {}",
+                layout.format().extension().to_uppercase(),
+                format.extension().to_uppercase()
+            ));
+        }
+        if !layout.fits(mesh) {
+            return Err("the mesh does not fit the layout it was given".into());
+        }
+        return Ok(match layout {
+            Layout::Obj(l) => obj::write_in_layout(mesh, l),
+            Layout::Ply(l) => ply::write_in_layout(mesh, l),
+        });
     }
     Ok(match format {
         Format::Obj | Format::Off if options.encoding == Encoding::Binary => {
@@ -223,11 +276,7 @@ pub fn serialize_mesh(
                 format.extension().to_uppercase()
             ))
         }
-        Format::Obj => match options.layout {
-            Some(layout) if layout.fits(mesh) => obj::write_in_layout(mesh, layout),
-            Some(_) => return Err("the mesh does not fit the OBJ layout it was given".into()),
-            None => obj::write(mesh),
-        },
+        Format::Obj => obj::write(mesh),
         Format::Off => off::write(mesh),
         Format::Ply => ply::write(mesh, binary, options.face_normals),
         Format::Stl => stl::write(mesh, binary),

@@ -278,8 +278,77 @@ pub struct PlyContent {
     /// Per-face `nx ny nz`, when the file has them.
     pub face_normals: Option<Vec<DVec3>>,
     /// What the file holds beyond positions, faces and face normals
-    /// ("vertex red", "face flags", "element edge"), in header order.
+    /// ("vertex red", "face flags", "element edge"), in header order
+    /// (kept by `layout`, when there is one and it is used).
     pub skipped: Vec<String>,
+    /// The file's own bytes, when it is binary and its vertices carry more
+    /// than x, y, z (colours, quality, normals): see [`write_in_layout`].
+    pub layout: Option<PlyLayout>,
+}
+
+/// Where a binary PLY's fixed-size vertex records and their x, y, z are.
+#[derive(Debug, Clone, Copy)]
+struct VertexBlock {
+    start: usize,
+    stride: usize,
+    offsets: [usize; 3],
+    types: [Scalar; 3],
+    big: bool,
+}
+
+/// A binary PLY file's own bytes, kept so that a filtered mesh can be
+/// written back with every other property and element of the file
+/// (colours, quality, texture coordinates, edges): only the x, y, z of
+/// each vertex are replaced, in the file's own type (a `float` file stays
+/// `float`).
+#[derive(Debug, Clone)]
+pub struct PlyLayout {
+    source: Vec<u8>,
+    block: VertexBlock,
+    vertices: usize,
+    faces: usize,
+    has_vertex_normals: bool,
+}
+
+impl PlyLayout {
+    /// True when `mesh` has the layout's vertex and face counts.
+    pub fn fits(&self, mesh: &Mesh) -> bool {
+        mesh.vertex_count() == self.vertices && mesh.face_count() == self.faces
+    }
+
+    /// True when the vertices carry normals (`nx ny nz`): written back as
+    /// they are, they no longer match moved vertices.
+    pub fn has_vertex_normals(&self) -> bool {
+        self.has_vertex_normals
+    }
+}
+
+/// The file's bytes with each vertex's x, y, z replaced by `mesh`'s
+/// positions, in the file's types and byte order.
+///
+/// # Panics
+/// When the layout does not fit the mesh ([`PlyLayout::fits`]).
+pub fn write_in_layout(mesh: &Mesh, layout: &PlyLayout) -> Vec<u8> {
+    assert!(layout.fits(mesh), "the mesh does not fit the PLY layout");
+    let b = layout.block;
+    let mut out = layout.source.clone();
+    let records = &mut out[b.start..b.start + b.stride * layout.vertices];
+    records
+        .par_chunks_exact_mut(b.stride.max(1))
+        .zip(mesh.positions().par_iter())
+        .with_min_len(4096)
+        .for_each(|(rec, p)| {
+            for (a, v) in p.to_array().into_iter().enumerate() {
+                let at = &mut rec[b.offsets[a]..];
+                match (b.types[a], b.big) {
+                    (Scalar::F32, false) => at[..4].copy_from_slice(&(v as f32).to_le_bytes()),
+                    (Scalar::F32, true) => at[..4].copy_from_slice(&(v as f32).to_be_bytes()),
+                    (_, false) => at[..8].copy_from_slice(&v.to_le_bytes()),
+                    (_, true) => at[..8].copy_from_slice(&v.to_be_bytes()),
+                }
+            }
+        });
+    out
 }
 
 /// Parses a PLY file's bytes.
@@ -353,6 +422,7 @@ pub fn read(bytes: &[u8]) -> Result<PlyContent, FormatError> {
 
     let face_count = face_el.map_or(0, |f| header.elements[f].count);
     let mut sink = Sink {
+        vertex_block: None,
         positions: Vec::with_capacity(header.elements[vertex_el].count.min(1 << 26)),
         offsets: Vec::with_capacity(face_count.min(1 << 26) + 1),
         indices: Vec::with_capacity(3 * face_count.min(1 << 26)),
@@ -382,14 +452,30 @@ pub fn read(bytes: &[u8]) -> Result<PlyContent, FormatError> {
             }
         }
     }
+    // A binary file whose vertex records carry more than floating-point
+    // x, y, z can be written back in its own layout.
+    let layout = sink
+        .vertex_block
+        .filter(|b| b.types.iter().all(|t| !t.is_integer()))
+        .filter(|_| !skipped.is_empty() && !has_normals)
+        .map(|block| PlyLayout {
+            source: bytes.to_vec(),
+            block,
+            vertices: mesh.vertex_count(),
+            faces: mesh.face_count(),
+            has_vertex_normals: skipped.iter().any(|s| s == "vertex nx"),
+        });
     Ok(PlyContent {
         mesh,
         face_normals: has_normals.then_some(sink.normals),
         skipped,
+        layout,
     })
 }
 
 struct Sink {
+    /// Where the vertex records are, when they have a fixed size (binary).
+    vertex_block: Option<VertexBlock>,
     positions: Vec<DVec3>,
     offsets: Vec<u32>,
     indices: Vec<u32>,
@@ -483,6 +569,13 @@ fn read_binary(
                         o += s.size();
                     }
                 }
+                sink.vertex_block = Some(VertexBlock {
+                    start: pos,
+                    stride,
+                    offsets: offs,
+                    types: tys,
+                    big,
+                });
                 let body = &bytes[pos..pos + total];
                 let decode = |rec: &[u8]| {
                     DVec3::new(

@@ -10,7 +10,7 @@ pub fn run(ui: &Ui, a: ConvertArgs) -> Result<()> {
         super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
     t.mark("load");
     super::job::warn_dropped(ui, &a.input, &a.output, &file.skipped);
-    if file.obj_layout.is_some() {
+    if let Some(meshfilter_io::Layout::Obj(_)) = file.layout {
         ui.warn(&format!(
             "{}: its texture coordinates, normals, groups and materials are not converted",
             a.input.display()

@@ -13,16 +13,15 @@ use crate::ui::{Timings, Ui};
 use anyhow::{Context, Result};
 use meshfilter::reorder::Reordering;
 use meshfilter::{Mesh, Topology};
-use meshfilter_io::obj::ObjLayout;
-use meshfilter_io::{Format, MeshFile, WriteOptions};
+use meshfilter_io::{Encoding, Format, Layout, MeshFile, WriteOptions};
 use std::path::Path;
 
 /// A filter command's mesh and its topology (see the module docs).
 pub(crate) struct Job {
     /// The mesh as read; its vertex and face order is the output's.
     pub input: Mesh,
-    /// The input's own OBJ text, when it has more than `v` and `f`.
-    layout: Option<ObjLayout>,
+    /// The input's own contents, when it holds more than the mesh.
+    layout: Option<Layout>,
     /// What a PLY input holds that is not written back.
     skipped: Vec<String>,
     /// The renumbered mesh and its renumbering, when the input's order has
@@ -55,7 +54,7 @@ impl Job {
         t.mark("topology");
         Self {
             input,
-            layout: file.obj_layout,
+            layout: file.layout,
             skipped: file.skipped,
             renumbered,
             topology,
@@ -67,11 +66,13 @@ impl Job {
         warn_dropped(ui, input, output, &self.skipped);
     }
 
-    /// `options` for writing a result to `output`: an OBJ result of an
-    /// OBJ input with more than `v` and `f` is written in the input's
-    /// layout (texture coordinates, normals, groups, materials kept, only
-    /// the coordinates replaced). Warns about what cannot be kept: stale
-    /// `vn` normals, or those statements when the output is not OBJ.
+    /// `options` for writing a result to `output`: a result in the
+    /// input's format is written in the input's layout when it has one
+    /// (an OBJ's texture coordinates, normals, groups and materials, a
+    /// binary PLY's vertex colours and other properties and elements kept;
+    /// only the coordinates replaced). Warns about what cannot be kept:
+    /// stale vertex normals, or all of it when the output is in another
+    /// format (or ascii PLY).
     pub fn write_options<'a>(
         &'a self,
         ui: &Ui,
@@ -79,22 +80,25 @@ impl Job {
         output: &Path,
         options: &WriteOptions<'a>,
     ) -> WriteOptions<'a> {
-        warn_dropped(ui, input, output, &self.skipped);
-        let Some(layout) = &self.layout else {
+        let format = options.format.or_else(|| Format::from_path(output));
+        let usable = self.layout.as_ref().filter(|l| {
+            Some(l.format()) == format
+                && !(l.format() == Format::Ply && options.encoding == Encoding::Ascii)
+        });
+        let Some(layout) = usable else {
+            warn_dropped(ui, input, output, &self.skipped);
+            if let Some(Layout::Obj(_)) = self.layout {
+                ui.warn(&format!(
+                    "{}: its texture coordinates, normals, groups and materials are not written to {}: use an .obj output to keep them",
+                    input.display(),
+                    output.display()
+                ));
+            }
             return options.clone();
         };
-        let format = options.format.or_else(|| Format::from_path(output));
-        if format != Some(Format::Obj) {
+        if layout.has_vertex_normals() {
             ui.warn(&format!(
-                "{}: its texture coordinates, normals, groups and materials are not written to {}: use an .obj output to keep them",
-                input.display(),
-                output.display()
-            ));
-            return options.clone();
-        }
-        if layout.has_normals() {
-            ui.warn(&format!(
-                "{}: its vertex normals (vn) are written unchanged and no longer match the moved vertices",
+                "{}: its vertex normals are written unchanged and no longer match the moved vertices",
                 input.display()
             ));
         }
