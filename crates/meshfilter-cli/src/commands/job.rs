@@ -3,8 +3,8 @@
 //! A large mesh stored in an order with no locality (a scan, a merged
 //! export) is renumbered along a space-filling curve before its topology is
 //! built ([`meshfilter::reorder`]): every pass over it then reads memory
-//! near the previous one, which makes `denoise` about 3× and `smooth` about
-//! 1.5× faster on such files. Everything the user sees stays in the input's
+//! near the previous one, which makes `denoise` about 3× faster on such
+//! files (`smooth`, a few passes only, about 10 %). Everything the user sees stays in the input's
 //! order: indices read from files (`--fix`, `--creases`, `--fix-faces`),
 //! per-face normals read from files, and every output. The functions here
 //! are the only crossings between the two numberings.
@@ -160,8 +160,9 @@ impl Job {
             .with_context(|| format!("{what} produced an invalid mesh"))
     }
 
-    /// A library error, with any node index it names put in the input's
-    /// numbering (or left out, when the node's kind is unknown).
+    /// A library error fit to show: when the mesh was renumbered, a node
+    /// index (of the renumbered mesh, a vertex or a face) is left out
+    /// rather than shown in the wrong numbering.
     pub fn error(&self, e: meshfilter::Error) -> meshfilter::Error {
         match e {
             meshfilter::Error::NonFiniteNode { .. } if self.order().is_some() => {
