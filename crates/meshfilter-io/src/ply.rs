@@ -1093,9 +1093,41 @@ mod tests {
         for i in [0u32, 1, 2] {
             b.extend_from_slice(&i.to_be_bytes());
         }
-        let m = read(&b).unwrap().mesh;
+        let content = read(&b).unwrap();
+        let m = content.mesh;
         assert_eq!(m.positions()[2], DVec3::new(0.0, 1.0, 0.5));
         assert_eq!(m.face(0), &[0, 1, 2]);
+        assert_eq!(content.skipped, ["vertex red", "face flags"]);
+
+        // Written back in its layout: x, y, z replaced (as big-endian
+        // float, between the colours), every other byte kept.
+        let layout = content.layout.unwrap();
+        assert!(!layout.has_vertex_normals());
+        let moved = m
+            .with_positions(vec![
+                DVec3::new(0.25, -2.0, 8.0),
+                DVec3::new(1.0, 0.5, 0.0),
+                DVec3::new(1.0 / 3.0, 1.0, 0.5),
+            ])
+            .unwrap();
+        let out = write_in_layout(&moved, &layout);
+        assert_eq!(out.len(), b.len());
+        let back = read(&out).unwrap().mesh;
+        for (p, q) in back.positions().iter().zip(moved.positions()) {
+            assert_eq!(*p, q.as_vec3().as_dvec3());
+        }
+        let changed: Vec<usize> = (0..b.len()).filter(|&i| b[i] != out[i]).collect();
+        let body = b.len() - 3 * 13 - 15;
+        for i in changed {
+            let in_record = (i - body) % 13;
+            assert!(
+                i >= body && i < body + 39 && in_record != 4,
+                "byte {i} changed"
+            );
+        }
+        // A file with nothing beyond x, y, z and faces keeps no layout.
+        let plain = write(&m, true, None);
+        assert!(read(&plain).unwrap().layout.is_none());
     }
 
     #[test]
