@@ -1119,11 +1119,8 @@ mod tests {
         let changed: Vec<usize> = (0..b.len()).filter(|&i| b[i] != out[i]).collect();
         let body = b.len() - 3 * 13 - 15;
         for i in changed {
-            let in_record = (i - body) % 13;
-            assert!(
-                i >= body && i < body + 39 && in_record != 4,
-                "byte {i} changed"
-            );
+            assert!((body..body + 39).contains(&i), "byte {i} changed");
+            assert_ne!((i - body) % 13, 4, "the colour of a vertex changed");
         }
         // A file with nothing beyond x, y, z and faces keeps no layout.
         let plain = write(&m, true, None);
