@@ -34,6 +34,32 @@ def run(cmd):
     return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
 
 
+def trimesh_taubin_time(v, f):
+    """Median time of trimesh's filter_taubin (10 steps, the paper's
+    lambda|mu), each run on a fresh mesh object so that nothing is cached."""
+    import trimesh
+
+    return median_time(
+        lambda: trimesh.smoothing.filter_taubin(trimesh.Trimesh(v.copy(), f, process=False), lamb=0.6307, nu=0.6732, iterations=10)
+    )
+
+
+def pymeshlab_two_step_time(path):
+    """Median time of PyMeshLab's two-step smoothing (its defaults) on the
+    mesh in `path`, loading not timed."""
+    import pymeshlab
+
+    def once():
+        ms = pymeshlab.MeshSet()
+        ms.load_new_mesh(path)
+        t = time.perf_counter()
+        ms.apply_coord_two_steps_smoothing()
+        return time.perf_counter() - t
+
+    times = sorted(once() for _ in range(REPEATS))
+    return times[len(times) // 2]
+
+
 def report(rows):
     print(f"{'job':<38}{'meshfilter':>12}{'peer':>12}{'ratio':>9}  peer tool")
     for job, ours, peer, tool in rows:
@@ -100,9 +126,7 @@ def bench_smooth():
     v, f = mesh.vertices.copy(), mesh.faces.copy()
     rows = []
     ours = float(run([tool, "taubin-uniform", path, str(REPEATS)]))
-    peer = median_time(
-        lambda: trimesh.smoothing.filter_taubin(trimesh.Trimesh(v.copy(), f, process=False), lamb=0.6307, nu=0.6732, iterations=10)
-    )
+    peer = trimesh_taubin_time(v, f)
     rows.append(("Taubin x10, uniform, 1M vertices", ours, peer, f"trimesh {trimesh.__version__}"))
     ours = float(run([tool, "taubin-fujiwara", path, str(REPEATS)]))
     vv, ff = o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f.astype(np.int32))
@@ -136,7 +160,6 @@ def bench_shuffled():
     """The uniform Taubin job and the default denoise on the torus in random
     order: meshfilter renumbers it for locality (timed) and puts the result
     back in the input order; the peers run on it as stored."""
-    import pymeshlab
     import trimesh
 
     tool = os.path.join(RELEASE, "examples", "time_filters")
@@ -145,23 +168,12 @@ def bench_shuffled():
     v, f = mesh.vertices.copy(), mesh.faces.copy()
     rows = []
     ours = float(run([tool, "taubin-uniform-reordered", path, str(REPEATS)]))
-    peer = median_time(
-        lambda: trimesh.smoothing.filter_taubin(trimesh.Trimesh(v.copy(), f, process=False), lamb=0.6307, nu=0.6732, iterations=10)
-    )
+    peer = trimesh_taubin_time(v, f)
     rows.append(("Taubin x10, uniform, random order", ours, peer, f"trimesh {trimesh.__version__}"))
     noisy = os.path.join(DATA, "torus1m_shuffled_noisy.ply")
     run([os.path.join(RELEASE, "meshfilter"), "-q", "noise", path, "-o", noisy, "--sigma", "0.2", "--force"])
     ours = float(run([tool, "denoise-reordered", noisy, str(REPEATS)]))
-
-    def peer_denoise():
-        ms = pymeshlab.MeshSet()
-        ms.load_new_mesh(noisy)
-        t = time.perf_counter()
-        ms.apply_coord_two_steps_smoothing()
-        return time.perf_counter() - t
-
-    times = sorted(peer_denoise() for _ in range(REPEATS))
-    rows.append(("denoise default, random order", ours, times[len(times) // 2], "PyMeshLab two-step"))
+    rows.append(("denoise default, random order", ours, pymeshlab_two_step_time(noisy), "PyMeshLab two-step"))
     return rows
 
 
@@ -169,24 +181,13 @@ def bench_denoise():
     """The default denoise (10 normal + 10 vertex steps) against PyMeshLab's
     two-step smoothing (normal smoothing + vertex fitting, its defaults), on
     the 1M-vertex torus with noise."""
-    import pymeshlab
-
     tool = os.path.join(RELEASE, "examples", "time_filters")
     cli = os.path.join(RELEASE, "meshfilter")
     run([os.path.join(RELEASE, "examples", "time_io"), "generate", DATA])
     noisy = os.path.join(DATA, "torus1m_noisy.ply")
     run([cli, "-q", "noise", os.path.join(DATA, "torus1m.ply"), "-o", noisy, "--sigma", "0.2", "--force"])
     ours = float(run([tool, "denoise", noisy, str(REPEATS)]))
-
-    def peer():
-        ms = pymeshlab.MeshSet()
-        ms.load_new_mesh(noisy)
-        t = time.perf_counter()
-        ms.apply_coord_two_steps_smoothing()
-        return time.perf_counter() - t
-
-    times = sorted(peer() for _ in range(REPEATS))
-    return [("denoise default, 1M vertices", ours, times[len(times) // 2], "PyMeshLab two-step")]
+    return [("denoise default, 1M vertices", ours, pymeshlab_two_step_time(noisy), "PyMeshLab two-step")]
 
 
 def main():

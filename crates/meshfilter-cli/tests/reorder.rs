@@ -163,76 +163,55 @@ fn jobs_give_the_same_result_in_any_stored_order() {
     let fixed_faces = [3usize, 4000, 100_000];
     let ff_o = write_lines(d, "ff_o.txt", &fixed_faces.map(|f| vec![f]));
     let ff_s = write_lines(d, "ff_s.txt", &fixed_faces.map(|f| vec![face_rank[f]]));
-    let p = |x: &PathBuf| x.to_str().unwrap().to_owned();
+    // The files each placeholder stands for, in the generated and the
+    // shuffled order.
+    let files = [
+        ("FIX", &fix_o, &fix_s),
+        ("CREASES", &creases_o, &creases_s),
+        ("FACES", &ff_o, &ff_s),
+    ];
+    let fill = |flags: &[&str], shuffled: bool| -> Vec<String> {
+        flags
+            .iter()
+            .map(|&f| match files.iter().find(|(name, ..)| *name == f) {
+                Some((_, o, s)) => (if shuffled { s } else { o }).to_str().unwrap().to_owned(),
+                None => f.to_owned(),
+            })
+            .collect()
+    };
 
     let diagonal = t.ordered.bounding_box_diagonal();
-    let smooth_jobs: [(&str, Vec<String>, Vec<String>, f64); 4] = [
-        ("smooth", vec![], vec![], 1e-12),
+    let jobs: [(&str, &[&str], f64); 4] = [
+        ("smooth", &[], 1e-12),
         (
             "smooth",
-            [
+            &[
                 "--weights",
                 "fujiwara",
                 "--nonlinear",
                 "--boundary",
                 "fixed",
                 "--fix",
-            ]
-            .map(String::from)
-            .into_iter()
-            .chain([p(&fix_o)])
-            .collect(),
-            [
-                "--weights",
-                "fujiwara",
-                "--nonlinear",
-                "--boundary",
-                "fixed",
-                "--fix",
-            ]
-            .map(String::from)
-            .into_iter()
-            .chain([p(&fix_s)])
-            .collect(),
+                "FIX",
+            ],
             1e-12,
         ),
         (
             "smooth",
-            ["--weights", "cotan", "--boundary", "curve", "--creases"]
-                .map(String::from)
-                .into_iter()
-                .chain([p(&creases_o)])
-                .collect(),
-            ["--weights", "cotan", "--boundary", "curve", "--creases"]
-                .map(String::from)
-                .into_iter()
-                .chain([p(&creases_s)])
-                .collect(),
+            &[
+                "--weights",
+                "cotan",
+                "--boundary",
+                "curve",
+                "--creases",
+                "CREASES",
+            ],
             1e-12,
         ),
-        (
-            "denoise",
-            ["--fix-faces", "FILE", "--fix"]
-                .map(String::from)
-                .into_iter()
-                .chain([p(&fix_o)])
-                .collect(),
-            ["--fix-faces", "FILE", "--fix"]
-                .map(String::from)
-                .into_iter()
-                .chain([p(&fix_s)])
-                .collect(),
-            1e-7,
-        ),
+        ("denoise", &["--fix-faces", "FACES", "--fix", "FIX"], 1e-7),
     ];
-    for (k, (command, extra_o, extra_s, tolerance)) in smooth_jobs.into_iter().enumerate() {
-        let fill = |extra: Vec<String>, ff: &PathBuf| -> Vec<String> {
-            extra
-                .into_iter()
-                .map(|a| if a == "FILE" { p(ff) } else { a })
-                .collect()
-        };
-        let (extra_o, extra_s) = (fill(extra_o, &ff_o), fill(extra_s, &ff_s));
+    for (k, (command, flags, tolerance)) in jobs.into_iter().enumerate() {
+        let (extra_o, extra_s) = (fill(flags, false), fill(flags, true));
         let out_o = d.join(format!("out{k}_o.ply"));
         let out_s = d.join(format!("out{k}_s.ply"));
         let mut args_o = vec![command, o, "-o", out_o.to_str().unwrap()];
@@ -254,7 +233,7 @@ fn jobs_give_the_same_result_in_any_stored_order() {
             "{command} {k}: results differ by {gap:e}"
         );
         // Fixed vertices did not move, in either order.
-        if extra_o.iter().any(|a| a == "--fix") {
+        if flags.contains(&"--fix") {
             for &v in &fixed {
                 assert_eq!(ro.positions()[v], t.ordered.positions()[v]);
                 assert_eq!(rs.positions()[rank[v]], t.shuffled.positions()[rank[v]]);

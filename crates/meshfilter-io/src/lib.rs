@@ -155,7 +155,7 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
         kind: ErrorKind::Io(e),
     })?;
     let format = resolve_format(path, format)?;
-    parse_mesh(&bytes, format).map_err(|e| Error {
+    parse(std::borrow::Cow::Owned(bytes), format).map_err(|e| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Format(e),
     })
@@ -166,24 +166,30 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
 /// # Errors
 /// [`FormatError`] with the line or byte of the problem.
 pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError> {
+    parse(std::borrow::Cow::Borrowed(bytes), format)
+}
+
+/// [`parse_mesh`]; a layout takes the bytes, moved when they are owned
+/// (a file read whole) rather than copied.
+fn parse(bytes: std::borrow::Cow<'_, [u8]>, format: Format) -> Result<MeshFile, FormatError> {
     let mut warnings = Vec::new();
     let mut layout = None;
     let mut skipped = Vec::new();
     let (mesh, face_normals) = match format {
         Format::Obj => {
-            let (mesh, obj) = obj::read_with_layout(bytes)?;
+            let (mesh, obj) = obj::read_layout_without_source(&bytes)?;
             layout = obj.map(Layout::Obj);
             (mesh, None)
         }
-        Format::Off => (off::read(bytes)?, None),
+        Format::Off => (off::read(&bytes)?, None),
         Format::Ply => {
-            let c = ply::read(bytes)?;
+            let c = ply::read_layout_without_source(&bytes)?;
             skipped = c.skipped;
             layout = c.layout.map(Layout::Ply);
             (c.mesh, c.face_normals)
         }
         Format::Stl => {
-            let c = stl::read(bytes)?;
+            let c = stl::read(&bytes)?;
             if c.dropped_triangles > 0 {
                 warnings.push(format!(
                     "dropped {} triangles whose corners coincide after merging vertices",
@@ -193,6 +199,10 @@ pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError>
             (c.mesh, None)
         }
     };
+    let layout = layout.map(|l| match l {
+        Layout::Obj(l) => Layout::Obj(l.with_source(bytes.into_owned())),
+        Layout::Ply(l) => Layout::Ply(l.with_source(bytes.into_owned())),
+    });
     Ok(MeshFile {
         mesh,
         face_normals,

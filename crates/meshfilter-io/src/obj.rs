@@ -60,6 +60,11 @@ pub struct ObjLayout {
 }
 
 impl ObjLayout {
+    /// The layout with the text it was read from.
+    pub(crate) fn with_source(self, source: Vec<u8>) -> Self {
+        Self { source, ..self }
+    }
+
     /// True when `mesh` has the layout's vertex and face counts (a mesh
     /// filtered from the file it was read from).
     pub fn fits(&self, mesh: &Mesh) -> bool {
@@ -95,6 +100,15 @@ pub fn write_in_layout(mesh: &Mesh, layout: &ObjLayout) -> Vec<u8> {
 /// [`read`], and the file's [`ObjLayout`] when it has statements beyond
 /// plain `v` and `f` and no `v` statement continued across lines.
 pub fn read_with_layout(bytes: &[u8]) -> Result<(Mesh, Option<ObjLayout>), FormatError> {
+    let (mesh, layout) = read_layout_without_source(bytes)?;
+    Ok((mesh, layout.map(|l| l.with_source(bytes.to_vec()))))
+}
+
+/// [`read_with_layout`] with the layout's text left empty, for a caller
+/// that owns the file's bytes and moves them in ([`ObjLayout::with_source`]).
+pub(crate) fn read_layout_without_source(
+    bytes: &[u8],
+) -> Result<(Mesh, Option<ObjLayout>), FormatError> {
     let mut coordinates: Vec<(usize, usize)> = Vec::new();
     // Whether there is anything to keep, and whether the layout can keep it.
     let (mut extra, mut keepable, mut has_normals) = (false, true, false);
@@ -215,7 +229,7 @@ pub fn read_with_layout(bytes: &[u8]) -> Result<(Mesh, Option<ObjLayout>), Forma
     let mesh = Mesh::new(positions, offsets, indices)
         .map_err(|source| FormatError::Mesh { at: None, source })?;
     let layout = (extra && keepable).then(|| ObjLayout {
-        source: bytes.to_vec(),
+        source: Vec::new(),
         coordinates,
         faces,
         has_normals,

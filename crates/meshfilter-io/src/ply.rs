@@ -316,6 +316,11 @@ impl PlyLayout {
         mesh.vertex_count() == self.vertices && mesh.face_count() == self.faces
     }
 
+    /// The layout with the bytes it was read from.
+    pub(crate) fn with_source(self, source: Vec<u8>) -> Self {
+        Self { source, ..self }
+    }
+
     /// True when the vertices carry normals (`nx ny nz`): written back as
     /// they are, they no longer match moved vertices.
     pub fn has_vertex_normals(&self) -> bool {
@@ -353,6 +358,14 @@ pub fn write_in_layout(mesh: &Mesh, layout: &PlyLayout) -> Vec<u8> {
 
 /// Parses a PLY file's bytes.
 pub fn read(bytes: &[u8]) -> Result<PlyContent, FormatError> {
+    let mut content = read_layout_without_source(bytes)?;
+    content.layout = content.layout.map(|l| l.with_source(bytes.to_vec()));
+    Ok(content)
+}
+
+/// [`read`] with the layout's bytes left empty, for a caller that owns the
+/// file's bytes and moves them in ([`PlyLayout::with_source`]).
+pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, FormatError> {
     let header = parse_header(bytes)?;
     let vertex_el = header
         .elements
@@ -459,7 +472,7 @@ pub fn read(bytes: &[u8]) -> Result<PlyContent, FormatError> {
         .filter(|b| b.types.iter().all(|t| !t.is_integer()))
         .filter(|_| !skipped.is_empty() && !has_normals)
         .map(|block| PlyLayout {
-            source: bytes.to_vec(),
+            source: Vec::new(),
             block,
             vertices: mesh.vertex_count(),
             faces: mesh.face_count(),

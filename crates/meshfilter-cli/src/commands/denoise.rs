@@ -5,7 +5,7 @@ use super::shared::{
     parameter_errors_as_usage, print_integration_report, product_filter,
 };
 use crate::args::{DenoiseArgs, DenoiseBoundaryArg, PresetArg, PresmoothFilterArg};
-use crate::ui::{save, usage, Timings, Ui};
+use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
@@ -83,11 +83,13 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
     bar.finish_and_clear();
     t.mark("filter");
-    let result = job.result(out.positions, "denoising")?;
-    save(
+    job.save(
+        ui,
+        &a.input,
         &a.output,
-        &result,
-        &job.write_options(ui, &a.input, &a.output, &options),
+        out.positions,
+        &options,
+        "denoising",
     )?;
     t.mark("write");
     if !ui.quiet {

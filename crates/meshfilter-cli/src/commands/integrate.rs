@@ -8,7 +8,7 @@ use super::shared::{
     print_integration_report, read_face_normals,
 };
 use crate::args::{DenoiseBoundaryArg, IntegrateArg, IntegrateArgs};
-use crate::ui::{save, usage, Timings, Ui};
+use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::integrate_normals;
 use meshfilter::filter::Filter;
@@ -62,11 +62,13 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
     bar.finish_and_clear();
     t.mark("integrate");
-    let result = job.result(out.positions, "integration")?;
-    save(
+    job.save(
+        ui,
+        &a.input,
         &a.output,
-        &result,
-        &job.write_options(ui, &a.input, &a.output, &options),
+        out.positions,
+        &options,
+        "integration",
     )?;
     t.mark("write");
     if !ui.quiet {

@@ -73,7 +73,7 @@ impl Job {
     /// only the coordinates replaced). Warns about what cannot be kept:
     /// stale vertex normals, or all of it when the output is in another
     /// format (or ascii PLY).
-    pub fn write_options<'a>(
+    fn write_options<'a>(
         &'a self,
         ui: &Ui,
         input: &Path,
@@ -149,15 +149,32 @@ impl Job {
         }
     }
 
-    /// The input mesh with the positions computed on [`Job::mesh`].
-    pub fn result(&self, positions: Vec<glam::DVec3>, what: &str) -> Result<Mesh> {
+    /// Writes the input mesh with the positions computed on [`Job::mesh`]
+    /// (by `what`, for the message if they make an invalid mesh) to
+    /// `output`, in the input's layout when it has one
+    /// ([`Job::write_options`]).
+    pub fn save(
+        &self,
+        ui: &Ui,
+        input: &Path,
+        output: &Path,
+        positions: Vec<glam::DVec3>,
+        options: &WriteOptions,
+        what: &str,
+    ) -> Result<()> {
         let positions = match self.order() {
             Some(o) => o.vertices_to_input(&positions),
             None => positions,
         };
-        self.input
+        let result = self
+            .input
             .with_positions(positions)
-            .with_context(|| format!("{what} produced an invalid mesh"))
+            .with_context(|| format!("{what} produced an invalid mesh"))?;
+        crate::ui::save(
+            output,
+            &result,
+            &self.write_options(ui, input, output, options),
+        )
     }
 
     /// A library error fit to show: when the mesh was renumbered, a node

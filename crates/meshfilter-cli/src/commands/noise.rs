@@ -1,7 +1,7 @@
 //! `meshfilter noise`: synthetic Gaussian noise.
 
 use crate::args::{NoiseArgs, NoiseDirectionArg};
-use crate::ui::{save, usage, Timings, Ui};
+use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::error::Num;
 use meshfilter::noise::{add_noise, NoiseDirection};
@@ -36,8 +36,7 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     };
     let x = add_noise(mesh, topology, a.sigma, direction, a.impulsive, a.seed)?;
     t.mark("noise");
-    let options = job.write_options(ui, &a.input, &a.output, &options);
-    save(&a.output, &mesh.with_positions(x)?, &options)?;
+    job.save(ui, &a.input, &a.output, x, &options, "noise")?;
     t.mark("write");
     t.report();
     Ok(())

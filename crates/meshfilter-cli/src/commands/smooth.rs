@@ -4,7 +4,7 @@ use super::job::Job;
 use crate::args::{
     BoundaryArg, FilterArg, FilterOptions, OperatorOptions, SmoothArgs, WeightsArg, WindowArg,
 };
-use crate::ui::{save, usage, Timings, Ui};
+use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::constraints::{BoundaryMode, Constraints};
 use meshfilter::filter::{Filter, Window, TAUBIN_MU};
@@ -49,12 +49,7 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     .map_err(|e| job.error(e))?;
     bar.finish_and_clear();
     t.mark("steps");
-    let result = job.result(x, "smoothing")?;
-    save(
-        &a.output,
-        &result,
-        &job.write_options(ui, &a.input, &a.output, &options),
-    )?;
+    job.save(ui, &a.input, &a.output, x, &options, "smoothing")?;
     t.mark("write");
     t.report();
     Ok(())
