@@ -3,13 +3,13 @@
 
 For closed, consistently oriented meshes, trimesh's equal-weight operator is
 the paper's uniform Laplacian, so meshfilter must agree to 1e-9. Writes raw
-little-endian float64 positions (V x 3) to crates/meshfilter-testkit/tests/golden/
-as trimesh_<mesh>_<filter>.f64, read by tests/trimesh_golden.rs.
+little-endian float64 positions (V x 3) to crates/meshfilter/tests/golden/
+as trimesh_<mesh>_<filter>.f64, read by crates/meshfilter/tests/real_meshes/smoothing.rs.
 
-Meshes are read by trimesh from the shared folder (these three have no
+Meshes are read by trimesh from tests/data/meshes (these three have no
 texture coordinates, so trimesh keeps the file's vertex order).
 
-Usage: bench/.venv/bin/python scripts/golden_trimesh.py [SHARED_MESHES_DIR]
+Usage: bench/.venv/bin/python scripts/golden_trimesh.py [MESH_DIR]
 """
 import os
 import sys
@@ -24,10 +24,10 @@ MESHES = ["fandisk", "cow", "spot"]
 
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
-    shared = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "..", "shared", "meshes")
-    out = os.path.join(here, "..", "crates", "meshfilter-testkit", "tests", "golden")
+    meshes = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "tests", "data", "meshes")
+    out = os.path.join(here, "..", "crates", "meshfilter", "tests", "golden")
     for name in MESHES:
-        path = os.path.join(shared, "models", name + ".obj")
+        path = os.path.join(meshes, "models", name + ".obj")
         for filt in ["laplacian", "taubin"]:
             # Strip texture coordinates so trimesh keeps one vertex per `v`.
             with open(path) as f:

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent topology counts for every mesh in ../shared/meshes.
+"""Independent topology counts for every mesh in tests/data/meshes.
 
 Writes crates/meshfilter-cli/tests/golden/info_counts.json, which the CLI
 test `info_matches_independent_counts` compares with `meshfilter info --json`.
@@ -11,7 +11,7 @@ counts are then computed by trimesh (triangle meshes: edges_unique,
 group_rows, graph.connected_components) or, for polygon meshes, which trimesh
 would triangulate, by numpy on the polygon edge list.
 
-Usage: bench/.venv/bin/python scripts/independent_counts.py [SHARED_MESHES_DIR]
+Usage: bench/.venv/bin/python scripts/independent_counts.py [MESH_DIR]
 """
 import json
 import os
@@ -89,12 +89,12 @@ def counts(verts, faces):
 
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
-    shared = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "..", "shared", "meshes")
+    meshes = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "tests", "data", "meshes")
     result = {}
-    for root, _, files in sorted(os.walk(shared)):
+    for root, _, files in sorted(os.walk(meshes)):
         for name in sorted(files):
             path = os.path.join(root, name)
-            rel = os.path.relpath(path, shared)
+            rel = os.path.relpath(path, meshes)
             if name.endswith(".obj"):
                 v, f = read_obj(path)
             elif name.endswith(".off"):

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Quality report on ../shared/meshes/denoising (README table).
+"""Quality report on tests/data/meshes/denoising (README table).
 
     python3 scripts/quality_report.py [MESHFILTER_BINARY]
 
@@ -20,7 +20,7 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "target", "release", "meshfilter")
-DATA = os.environ.get("MESHFILTER_SHARED_MESHES", os.path.join(ROOT, "..", "shared", "meshes"))
+DATA = os.environ.get("MESHFILTER_MESHES", os.path.join(ROOT, "tests", "data", "meshes"))
 PAIRS = ["Fandisk0.3", "Block0.4", "SharpSphere0.3", "Twelve0.5Impulsive"]
 
 

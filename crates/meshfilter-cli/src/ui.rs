@@ -126,12 +126,24 @@ pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
         meshfilter_io::parse_mesh(&bytes, format)
             .map_err(|e| anyhow::anyhow!("standard input: {e}"))?
     } else {
-        read_mesh(path, format)?
+        read_mesh(path, format).map_err(name_format_flag)?
     };
     for w in &file.warnings {
         ui.warn(&format!("{}: {w}", path.display()));
     }
     Ok(file)
+}
+
+/// The library's "name the format" becomes the flag that names it.
+fn name_format_flag(e: meshfilter_io::Error) -> anyhow::Error {
+    match e.kind {
+        meshfilter_io::ErrorKind::UnknownFormat(_) => anyhow::anyhow!(
+            "{}: cannot tell the format from the extension (expected .obj, .ply, .off or .stl; \
+             or name the format: --input-format on the command line)",
+            e.path.display()
+        ),
+        _ => e.into(),
+    }
 }
 
 /// Checked before any work, so that a long job never ends on an output it

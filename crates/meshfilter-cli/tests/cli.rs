@@ -485,7 +485,7 @@ fn binary_ply_properties_survive_filtering() {
 fn info_matches_independent_counts() {
     let golden: serde_json::Value =
         serde_json::from_str(include_str!("golden/info_counts.json")).unwrap();
-    let root = meshfilter_testkit::shared_meshes();
+    let root = meshfilter_testkit::test_meshes();
     let map = golden.as_object().unwrap();
     assert!(map.len() >= 20);
     for (rel, expected) in map {

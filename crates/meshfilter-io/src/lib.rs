@@ -137,7 +137,7 @@ fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> 
     format.or_else(|| Format::from_path(path)).ok_or_else(|| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::UnknownFormat(
-            "cannot tell the format from the extension (expected .obj, .ply, .off or .stl; or name the format: --input-format or --output-format on the command line)"
+            "cannot tell the format from the extension (expected .obj, .ply, .off or .stl; or name the format)"
                 .into(),
         ),
     })

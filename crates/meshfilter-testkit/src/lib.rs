@@ -1,41 +1,39 @@
-//! Test helpers shared by meshfilter's crates.
+//! Test helpers shared by meshfilter's crates: the one way to find and load
+//! the real test meshes.
 //!
-//! The real test meshes live outside the repository, in `../shared/meshes`
-//! beside the checkout (or wherever `MESHFILTER_SHARED_MESHES` points). Every
-//! test that needs them goes through [`shared_meshes`], which fails with a
-//! clear message when the folder is missing: a silently skipped test proves
-//! nothing.
+//! The meshes live in the repository, in `tests/data/meshes` (with a
+//! provenance and licence table in its README), so a fresh clone tests with
+//! nothing beside it. Every test that needs them goes through
+//! [`test_meshes`], which fails with a clear message when the folder is
+//! missing: a silently skipped test proves nothing.
 
 use meshfilter::Mesh;
 use std::path::{Path, PathBuf};
 
-/// The folder of shared test meshes.
+/// The folder of test meshes, `tests/data/meshes` in the repository.
 ///
 /// # Panics
-/// When the folder does not exist, with instructions.
-pub fn shared_meshes() -> PathBuf {
-    let dir = match std::env::var_os("MESHFILTER_SHARED_MESHES") {
-        Some(d) => PathBuf::from(d),
-        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes"),
-    };
+/// When the folder does not exist (a damaged checkout).
+pub fn test_meshes() -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/meshes");
     if !dir.join("models").is_dir() {
         panic!(
-            "the shared test meshes were not found at {} (expected a folder with models/ and \
-             denoising/); put the shared folder beside the checkout or set MESHFILTER_SHARED_MESHES",
+            "the test meshes were not found at {} (expected a folder with models/ and \
+             denoising/, carried by the repository)",
             dir.display()
         );
     }
     dir.canonicalize().unwrap_or(dir)
 }
 
-/// Path of a shared mesh, e.g. `mesh_path("models/cow.obj")`.
+/// Path of a test mesh, e.g. `mesh_path("models/cow.obj")`.
 pub fn mesh_path(rel: &str) -> PathBuf {
-    let p = shared_meshes().join(rel);
-    assert!(p.is_file(), "shared mesh {} is missing", p.display());
+    let p = test_meshes().join(rel);
+    assert!(p.is_file(), "test mesh {} is missing", p.display());
     p
 }
 
-/// Loads a shared mesh.
+/// Loads a test mesh.
 pub fn load(rel: &str) -> Mesh {
     let p = mesh_path(rel);
     meshfilter_io::read_mesh(&p, None)
@@ -43,9 +41,9 @@ pub fn load(rel: &str) -> Mesh {
         .mesh
 }
 
-/// Every mesh file under the shared folder, as paths relative to it, sorted.
+/// Every mesh file under the test mesh folder, as paths relative to it, sorted.
 pub fn all_meshes() -> Vec<String> {
-    let root = shared_meshes();
+    let root = test_meshes();
     let mut out = Vec::new();
     for sub in ["models", "denoising"] {
         collect(&root, &root.join(sub), &mut out);
@@ -65,7 +63,7 @@ pub fn models() -> Vec<String> {
 
 /// The `(noisy, original)` pairs of `denoising/`, relative paths, sorted.
 pub fn denoising_pairs() -> Vec<(String, String)> {
-    let root = shared_meshes().join("denoising");
+    let root = test_meshes().join("denoising");
     let mut dirs: Vec<_> = std::fs::read_dir(&root)
         .unwrap_or_else(|e| panic!("{}: {e}", root.display()))
         .filter_map(|e| e.ok())

@@ -112,7 +112,7 @@ pub fn apply_filter<S: Smoother + ?Sized>(
                 return Err(invalid(
                     "filter",
                     "the windowed-sinc filter needs a linear operator on a linear signal \
-                     (drop --nonlinear; it has no analogue on the sphere)",
+                     (a non-linear operator, or normals on the sphere, have no Chebyshev form)",
                 ));
             }
             check_len(op, x)?;

@@ -234,7 +234,7 @@ pub fn dense_eigen(k: &SymmetricMatrix, vectors: bool) -> Result<(Vec<f64>, Opti
         return Err(invalid(
             "matrix size",
             format!(
-                "{} is above the dense limit {DENSE_LIMIT}: use Lanczos (--modes M)",
+                "{} is above the dense limit {DENSE_LIMIT}: compute a few modes with Lanczos instead",
                 k.size()
             ),
         ));

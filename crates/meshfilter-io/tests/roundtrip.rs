@@ -1,5 +1,5 @@
 //! Round trips through every format keep positions bit-identical and faces
-//! identical, on every shared mesh.
+//! identical, on every test mesh.
 
 use meshfilter_io::{parse_mesh, serialize_mesh, Encoding, Format, WriteOptions};
 use meshfilter_testkit::{all_meshes, load};

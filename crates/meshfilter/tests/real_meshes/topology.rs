@@ -1,5 +1,5 @@
 //! The vertex stars and boundary flags of `Topology` against a brute-force
-//! computation, on every shared mesh and on shuffled copies (so that both
+//! computation, on every test mesh and on shuffled copies (so that both
 //! star builders, the one-entry-per-corner one and the general one, are
 //! checked on real data).
 

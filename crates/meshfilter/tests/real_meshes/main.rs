@@ -1,0 +1,7 @@
+//! Library integration tests on the real meshes of `tests/data/meshes` (one binary).
+
+mod denoise;
+mod normals;
+mod smoothing;
+mod spectrum;
+mod topology;
