@@ -1,5 +1,5 @@
 //! Constraints on smoothing: fixed vertices, boundary modes and creases
-//! (paper §1.2, §6; DESIGN.md §4).
+//! (paper §1.2, §6; docs/DESIGN.md §4).
 //!
 //! Constraints are imposed without changing the smoothing algorithm, by
 //! changing neighbourhoods (Taubin 1995, hierarchical smoothing):
@@ -162,7 +162,7 @@ pub struct Neighbourhoods<'a> {
     pub projection: Vec<Option<DVec3>>,
 }
 
-/// Applies `constraints` to the vertex graph of `mesh` (DESIGN.md §4).
+/// Applies `constraints` to the vertex graph of `mesh` (docs/DESIGN.md §4).
 ///
 /// # Errors
 /// [`Error::SizeMismatch`] when the fixed or crease masks do not match the mesh.

@@ -1,4 +1,4 @@
-//! The paper's algorithm (§7, §10, Fig. 1; DESIGN.md §5): smoothing without
+//! The paper's algorithm (§7, §10, Fig. 1; docs/DESIGN.md §5): smoothing without
 //! shrinkage or tangential drift, in two phases.
 //!
 //! 1. Face normals are filtered on the unit sphere ([`SphereLaplacian`]),

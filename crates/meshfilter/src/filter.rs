@@ -1,5 +1,5 @@
 //! FIR filters: polynomials in K applied to a signal (paper §4–§5,
-//! DESIGN.md §3).
+//! docs/DESIGN.md §3).
 //!
 //! A filter is either a **schedule** λ_0..λ_{N−1} evaluated in product form,
 //! `f(k) = Π_h (1 − λ_h k)` — Laplacian smoothing, Taubin λ|μ, any explicit

@@ -1,5 +1,5 @@
 //! Geometric quantities computed from positions: normals, areas, centroids,
-//! edge lengths and cotangent weights (DESIGN.md §1, paper eq. 21).
+//! edge lengths and cotangent weights (docs/DESIGN.md §1, paper eq. 21).
 //!
 //! No NaN ever leaves this module: a degenerate face (zero area vector) has
 //! normal exactly 0 (paper eq. 21), a vertex whose face normals cancel has

@@ -2,7 +2,7 @@
 //!
 //! Node `i`'s neighbours are `targets[offsets[i]..offsets[i + 1]]`. Weights of
 //! an operator live in flat arrays aligned with `targets`, so a Laplacian step
-//! is a single pass over memory (DESIGN.md §7).
+//! is a single pass over memory (docs/DESIGN.md §7).
 
 /// A directed graph (or any one-to-many relation) in CSR form.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]

@@ -36,7 +36,6 @@ pub mod metrics;
 pub mod noise;
 pub mod render;
 pub mod reorder;
-pub mod rotation;
 pub mod shapes;
 pub mod smooth;
 pub mod spectral;

@@ -1,6 +1,6 @@
 //! The polygon mesh: f64 vertex positions and faces stored compactly.
 //!
-//! Faces are cycles of vertex indices of any degree ≥ 3 (DESIGN.md §1). They
+//! Faces are cycles of vertex indices of any degree ≥ 3 (docs/DESIGN.md §1). They
 //! are stored as one flat index array plus an offsets array (CSR), never as
 //! `Vec<Vec<_>>`: face `f` is `indices[offsets[f]..offsets[f + 1]]`.
 //! Construction validates everything a filter relies on, so the algorithms

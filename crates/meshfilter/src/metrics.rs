@@ -1,5 +1,5 @@
 //! Quality of a filtered mesh against a ground truth with the same vertices
-//! and faces (DESIGN.md §6): normal error, vertex-to-surface distances,
+//! and faces (docs/DESIGN.md §6): normal error, vertex-to-surface distances,
 //! Hausdorff distance, volume change and tangential drift.
 //!
 //! Distances to a surface are exact point-to-triangle distances (polygons

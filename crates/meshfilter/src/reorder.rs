@@ -6,7 +6,7 @@
 //! locality (scanners, merged parts, shuffled exports) nearly every one
 //! misses it, and the same filter runs several times slower: measured on a
 //! 10⁶-vertex torus in random order, `meshfilter smooth` took 2.1× and
-//! `meshfilter denoise` 3.5× as long as in its generated order (DESIGN.md
+//! `meshfilter denoise` 3.5× as long as in its generated order (docs/DESIGN.md
 //! §7 reports the same on a 2.2M-vertex scan).
 //!
 //! [`Reordering::spatial`] renumbers the vertices along a Morton (Z-order)

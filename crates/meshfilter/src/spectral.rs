@@ -1,4 +1,4 @@
-//! The Fourier view of mesh smoothing (paper §4, §5, §10; DESIGN.md §3).
+//! The Fourier view of mesh smoothing (paper §4, §5, §10; docs/DESIGN.md §3).
 //!
 //! For symmetric edge costs `c_ij`, `K = I − W` with `W = D⁻¹C` is similar
 //! to the symmetric `K̃ = D^{1/2} K D^{−1/2} = I − D^{−1/2} C D^{−1/2}`, whose

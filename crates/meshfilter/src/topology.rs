@@ -1,5 +1,5 @@
 //! Mesh topology, computed once: edges, edge classes, stars, dual graph,
-//! boundary loops, components and manifoldness reports (DESIGN.md §1).
+//! boundary loops, components and manifoldness reports (docs/DESIGN.md §1).
 //!
 //! An edge is an unordered vertex pair consecutive in some face; it is
 //! *boundary* (1 incident face), *regular* (2) or *singular* (≥ 3). The

@@ -1,5 +1,5 @@
 //! Laplacian operators: `Δx_i = Σ_j W_ij (x_j − x_i)`, `K = I − W`
-//! (paper §3, §6, §7; DESIGN.md §2).
+//! (paper §3, §6, §7; docs/DESIGN.md §2).
 //!
 //! Every operator — isotropic on the vertex graph, anisotropic (3×3 weights),
 //! or on the unit sphere for face normals — implements [`Smoother`]: it can

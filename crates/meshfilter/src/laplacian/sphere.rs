@@ -557,6 +557,45 @@ mod tests {
             / a.len() as f64
     }
 
+    /// Rodrigues' rotation `R(ω)` with `‖ω‖ = sin α` (paper eq. 17), built
+    /// as a matrix: `I + [ω]× + [ω]×² / (1 + cos α)`, a reference for the
+    /// closed form of [`rotate_towards`].
+    fn rodrigues(omega: DVec3) -> glam::DMat3 {
+        let s2 = omega.length_squared().min(1.0);
+        let omega = if omega.length_squared() > 1.0 {
+            omega.normalize()
+        } else {
+            omega
+        };
+        let w = glam::DMat3::from_cols(
+            DVec3::new(0.0, omega.z, -omega.y),
+            DVec3::new(-omega.z, 0.0, omega.x),
+            DVec3::new(omega.y, -omega.x, 0.0),
+        );
+        glam::DMat3::IDENTITY + w + (w * w) * (1.0 / (1.0 + (1.0 - s2).sqrt()))
+    }
+
+    #[test]
+    fn closed_form_step_is_the_rodrigues_rotation_of_the_paper() {
+        // §9: n ← R(λ n × m) n, for means of any length and both signs of λ.
+        let n = DVec3::new(0.2, -0.4, 0.9).normalize();
+        for k in 0..60 {
+            let t = k as f64 * 0.37;
+            let m = DVec3::new(t.cos(), t.sin(), 0.5 * (2.0 * t).cos()) * (0.2 + 0.03 * k as f64);
+            for lambda in [0.5, 0.6307, -0.6732, 1.0] {
+                let omega = lambda * n.cross(m);
+                if omega.length_squared() >= 1.0 {
+                    continue; // beyond a quarter turn the step is clamped
+                }
+                let expected = rodrigues(omega) * n;
+                let got = rotate_towards(n, m, lambda);
+                assert!((got - expected).length() < 1e-14, "k {k} λ {lambda}: {got} vs {expected}");
+            }
+        }
+        let r = rodrigues(DVec3::ZERO);
+        assert_eq!(r, glam::DMat3::IDENTITY);
+    }
+
     #[test]
     fn constant_field_is_unchanged_by_any_schedule() {
         let mesh = shapes::grid(7, 6);
