@@ -220,6 +220,47 @@ pub(crate) fn atomic_view(data: &mut [u32]) -> &[std::sync::atomic::AtomicU32] {
     unsafe { &*(data as *mut [u32] as *const [std::sync::atomic::AtomicU32]) }
 }
 
+/// Disjoint sets over `0..n` (union-find with path halving), the one
+/// used for components, fans around a vertex and manifoldness checks.
+///
+/// A union keeps the smaller root, so every set's root is its smallest
+/// member: labels read off with [`UnionFind::find`] do not depend on the
+/// order of the unions.
+#[derive(Debug, Clone)]
+pub struct UnionFind {
+    parent: Vec<u32>,
+}
+
+impl UnionFind {
+    /// `n` singleton sets.
+    pub fn new(n: usize) -> Self {
+        Self {
+            parent: (0..n as u32).collect(),
+        }
+    }
+
+    /// The root (smallest member) of `x`'s set.
+    pub fn find(&mut self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            let p = self.parent[x as usize];
+            self.parent[x as usize] = self.parent[p as usize];
+            x = p;
+        }
+        x
+    }
+
+    /// Joins the sets of `a` and `b`; true when they were different.
+    pub fn union(&mut self, a: u32, b: u32) -> bool {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra == rb {
+            return false;
+        }
+        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+        self.parent[hi as usize] = lo;
+        true
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

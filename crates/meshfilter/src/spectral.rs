@@ -24,8 +24,9 @@ use rayon::prelude::*;
 /// A sparse symmetric matrix in CSR form (full pattern, both triangles).
 #[derive(Debug, Clone)]
 pub struct SymmetricMatrix {
-    offsets: Vec<usize>,
-    cols: Vec<u32>,
+    /// The sparsity pattern: row `r`'s columns are `pattern.row(r)`.
+    pattern: Csr,
+    /// The entries, aligned with `pattern`'s targets.
     vals: Vec<f64>,
     /// Original index (vertex, or 3·vertex + axis) of every row.
     pub rows: Vec<usize>,
@@ -37,7 +38,7 @@ pub struct SymmetricMatrix {
 impl SymmetricMatrix {
     /// Size of the matrix.
     pub fn size(&self) -> usize {
-        self.offsets.len() - 1
+        self.pattern.node_count()
     }
 
     /// `K̃ = I − D^{−1/2} C D^{−1/2}` of a graph with symmetric edge costs
@@ -83,8 +84,7 @@ impl SymmetricMatrix {
         }
         let row_scale = rows.iter().map(|&v| degree[v].sqrt()).collect();
         Ok(Self {
-            offsets,
-            cols,
+            pattern: Csr::from_parts(offsets, cols),
             vals,
             rows,
             row_scale,
@@ -184,8 +184,7 @@ impl SymmetricMatrix {
             }
         }
         Self {
-            offsets,
-            cols,
+            pattern: Csr::from_parts(offsets, cols),
             vals,
             rows,
             row_scale,
@@ -198,8 +197,10 @@ impl SymmetricMatrix {
             .enumerate()
             .with_min_len(1024)
             .for_each(|(r, out)| {
-                let range = self.offsets[r]..self.offsets[r + 1];
-                *out = self.cols[range.clone()]
+                let range = self.pattern.row_range(r);
+                *out = self
+                    .pattern
+                    .row(r)
                     .iter()
                     .zip(&self.vals[range])
                     .map(|(&c, &v)| v * x[c as usize])
@@ -212,8 +213,8 @@ impl SymmetricMatrix {
         let n = self.size();
         let mut m = Mat::zeros(n, n);
         for r in 0..n {
-            for k in self.offsets[r]..self.offsets[r + 1] {
-                m[(r, self.cols[k] as usize)] = self.vals[k];
+            for k in self.pattern.row_range(r) {
+                m[(r, self.pattern.targets()[k] as usize)] = self.vals[k];
             }
         }
         m

@@ -33,7 +33,7 @@
 use super::Smoother;
 use crate::error::{invalid, Error, Num, Result};
 use crate::geometry::{face_areas, face_centroids, face_normals, normalize_or_zero};
-use crate::graph::Csr;
+use crate::graph::{Csr, UnionFind};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 use glam::DVec3;
@@ -422,14 +422,7 @@ fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) 
         .with_min_len(1024)
         .map(|v| {
             let faces = vf.row(v);
-            let mut parent: Vec<u32> = (0..faces.len() as u32).collect();
-            fn find(p: &mut [u32], mut x: u32) -> u32 {
-                while p[x as usize] != x {
-                    p[x as usize] = p[p[x as usize] as usize];
-                    x = p[x as usize];
-                }
-                x
-            }
+            let mut sets = UnionFind::new(faces.len());
             for k in stars.row_range(v) {
                 let e = star_edges[k] as usize;
                 let fs = edge_faces.row(e);
@@ -439,13 +432,10 @@ fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) 
                 let a = faces.binary_search(&fs[0]).ok();
                 let b = faces.binary_search(&fs[1]).ok();
                 if let (Some(a), Some(b)) = (a, b) {
-                    let (ra, rb) = (find(&mut parent, a as u32), find(&mut parent, b as u32));
-                    parent[ra.max(rb) as usize] = ra.min(rb);
+                    sets.union(a as u32, b as u32);
                 }
             }
-            (0..faces.len() as u32)
-                .map(|k| find(&mut parent, k))
-                .collect()
+            (0..faces.len() as u32).map(|k| sets.find(k)).collect()
         })
         .collect();
     for (v, l) in labels.into_iter().enumerate() {
@@ -589,7 +579,10 @@ mod tests {
                 }
                 let expected = rodrigues(omega) * n;
                 let got = rotate_towards(n, m, lambda);
-                assert!((got - expected).length() < 1e-14, "k {k} λ {lambda}: {got} vs {expected}");
+                assert!(
+                    (got - expected).length() < 1e-14,
+                    "k {k} λ {lambda}: {got} vs {expected}"
+                );
             }
         }
         let r = rodrigues(DVec3::ZERO);

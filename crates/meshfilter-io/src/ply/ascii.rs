@@ -1,0 +1,177 @@
+//! The ascii PLY body: token by token, errors naming the line.
+
+use super::*;
+
+pub(super) fn read_ascii(
+    bytes: &[u8],
+    header: &Header,
+    roles: &[Vec<Role>],
+    sink: &mut Sink,
+) -> Result<(), FormatError> {
+    let body = &bytes[header.body.min(bytes.len())..];
+    let mut toks = AsciiTokens {
+        lines: crate::text::lines(body),
+        current: None,
+        line_offset: header.body_line - 1,
+        last_line: header.body_line,
+    };
+    for (ei, el) in header.elements.iter().enumerate() {
+        let is_vertex = el.name == b"vertex";
+        let is_face = el.name == b"face";
+        for k in 0..el.count {
+            let start = sink.indices.len();
+            let mut vals = [0.0; 3];
+            let mut first_line = 0;
+            for (pi, (p, r)) in el.props.iter().zip(&roles[ei]).enumerate() {
+                let what = || {
+                    format!(
+                        "{} of {}",
+                        String::from_utf8_lossy(p.name()),
+                        element_label(el, k)
+                    )
+                };
+                match p {
+                    Property::Scalar(s, _) => {
+                        let (line, tok) = toks.next_token(&what)?;
+                        if pi == 0 {
+                            first_line = line;
+                        }
+                        let v = parse_number(tok, *s, line, &what)?;
+                        match r {
+                            Role::Coord(a) => {
+                                vals[*a] = check_coord(v, At::Line(line), what)?;
+                            }
+                            Role::Normal(a) => vals[*a] = v,
+                            _ => {}
+                        }
+                    }
+                    Property::List(ct, it, _) => {
+                        let (line, tok) = toks.next_token(&what)?;
+                        if pi == 0 {
+                            first_line = line;
+                        }
+                        let n = parse_number(tok, *ct, line, &|| format!("length of {}", what()))?;
+                        if n < 0.0 {
+                            return Err(FormatError::syntax(
+                                At::Line(line),
+                                format!("a length of {}", what()),
+                                show(tok),
+                            ));
+                        }
+                        for _ in 0..n as usize {
+                            let (line, tok) = toks.next_token(&what)?;
+                            let v = parse_number(tok, *it, line, &what)?;
+                            if *r == Role::Indices {
+                                if v < 0.0 || v >= u32::MAX as f64 {
+                                    return Err(FormatError::Mesh {
+                                        at: Some(At::Line(line)),
+                                        source: MeshError::IndexOutOfRange {
+                                            face: k,
+                                            index: v as i64 as u64,
+                                            vertex_count: sink.positions.len(),
+                                        },
+                                    });
+                                }
+                                sink.indices.push(v as u32);
+                            }
+                        }
+                    }
+                }
+            }
+            // One element per line: a value left on the line means the
+            // line does not match the header (and would be misread as the
+            // start of the next element).
+            toks.end_of_record(&|| element_label(el, k))?;
+            if is_vertex {
+                sink.positions.push(DVec3::from_array(vals));
+            } else if is_face {
+                finish_face(sink, k, start, At::Line(first_line))?;
+                if sink.want_normals {
+                    sink.normals.push(DVec3::from_array(vals));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+pub(super) fn parse_number(
+    tok: &[u8],
+    s: Scalar,
+    line: usize,
+    what: &dyn Fn() -> String,
+) -> Result<f64, FormatError> {
+    let bad = || {
+        FormatError::syntax(
+            At::Line(line),
+            format!("a number for {}", what()),
+            show(tok),
+        )
+    };
+    if s.is_integer() {
+        parse_int(tok).map(|v| v as f64).ok_or_else(bad)
+    } else {
+        std::str::from_utf8(tok)
+            .ok()
+            .and_then(|t| t.parse::<f64>().ok())
+            .ok_or_else(bad)
+    }
+}
+
+pub(super) type LineTokens<'a> =
+    std::iter::Filter<std::slice::Split<'a, u8, fn(&u8) -> bool>, fn(&&'a [u8]) -> bool>;
+
+pub(super) struct AsciiTokens<'a, I: Iterator<Item = (usize, &'a [u8])>> {
+    pub(super) lines: I,
+    pub(super) current: Option<(usize, LineTokens<'a>)>,
+    pub(super) line_offset: usize,
+    pub(super) last_line: usize,
+}
+
+impl<'a, I: Iterator<Item = (usize, &'a [u8])>> AsciiTokens<'a, I> {
+    /// Fails if the current line holds another value after `what`'s.
+    pub(super) fn end_of_record(&mut self, what: &dyn Fn() -> String) -> Result<(), FormatError> {
+        if let Some((line, it)) = &mut self.current {
+            if let Some(t) = it.next() {
+                return Err(FormatError::syntax(
+                    At::Line(*line),
+                    format!(
+                        "the end of the line after the values of {} declared by the header",
+                        what()
+                    ),
+                    show(t),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn next_token(
+        &mut self,
+        what: &dyn Fn() -> String,
+    ) -> Result<(usize, &'a [u8]), FormatError> {
+        loop {
+            if let Some((line, it)) = &mut self.current {
+                if let Some(t) = it.next() {
+                    return Ok((*line, t));
+                }
+            }
+            match self.lines.next() {
+                Some((l, text)) => {
+                    let line = l + self.line_offset;
+                    self.last_line = line;
+                    let ws: fn(&u8) -> bool = |b| b.is_ascii_whitespace();
+                    let ne: fn(&&[u8]) -> bool = |t| !t.is_empty();
+                    self.current = Some((line, text.split(ws).filter(ne)));
+                }
+                None => {
+                    return Err(FormatError::syntax(
+                        At::Line(self.last_line),
+                        what(),
+                        "end of file",
+                    ));
+                }
+            }
+        }
+    }
+}
