@@ -333,19 +333,12 @@ pub struct OperatorOptions {
 /// `meshfilter smooth`.
 #[derive(Debug, Args)]
 pub struct SmoothArgs {
-    /// The mesh to smooth.
-    pub input: PathBuf,
-    /// Where to write the result.
-    #[arg(short, long)]
-    pub output: PathBuf,
     #[command(flatten)]
     pub filter: FilterOptions,
     #[command(flatten)]
     pub operator: OperatorOptions,
     #[command(flatten)]
-    pub input_format: InputFormat,
-    #[command(flatten)]
-    pub out: OutputOptions,
+    pub files: FileArgs,
 }
 
 /// Filters of face normals on the sphere (product form only).
@@ -437,19 +430,12 @@ pub struct CreaseOptions {
 /// `meshfilter normals`.
 #[derive(Debug, Args)]
 pub struct NormalsArgs {
-    /// The mesh whose face normals are filtered.
-    pub input: PathBuf,
-    /// Where to write the mesh with filtered face normals (.ply).
-    #[arg(short, long)]
-    pub output: PathBuf,
     #[command(flatten)]
     pub normals: NormalOptions,
     #[command(flatten)]
     pub creases: CreaseOptions,
     #[command(flatten)]
-    pub input_format: InputFormat,
-    #[command(flatten)]
-    pub out: OutputOptions,
+    pub files: FileArgs,
 }
 
 /// Boundary handling of `denoise` and `integrate`.
@@ -489,11 +475,6 @@ pub enum PresetArg {
 /// `meshfilter denoise`.
 #[derive(Debug, Args)]
 pub struct DenoiseArgs {
-    /// The noisy mesh.
-    pub input: PathBuf,
-    /// Where to write the result.
-    #[arg(short, long)]
-    pub output: PathBuf,
     /// Start from a preset (explicit flags still apply on top of it).
     #[arg(long, value_enum)]
     pub preset: Option<PresetArg>,
@@ -550,19 +531,12 @@ pub struct DenoiseArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub fidelity: Option<f64>,
     #[command(flatten)]
-    pub input_format: InputFormat,
-    #[command(flatten)]
-    pub out: OutputOptions,
+    pub files: FileArgs,
 }
 
 /// `meshfilter integrate`.
 #[derive(Debug, Args)]
 pub struct IntegrateArgs {
-    /// The mesh: its positions are the starting point.
-    pub input: PathBuf,
-    /// Where to write the result.
-    #[arg(short, long)]
-    pub output: PathBuf,
     /// Per-face normals: a PLY with face properties nx ny nz for the input's faces, as written by
     /// `meshfilter normals` [default: the normals stored in INPUT, if it is such a PLY].
     #[arg(long, value_name = "FILE")]
@@ -587,9 +561,7 @@ pub struct IntegrateArgs {
     #[arg(long, value_enum, default_value_t = DenoiseBoundaryArg::Fixed)]
     pub boundary: DenoiseBoundaryArg,
     #[command(flatten)]
-    pub input_format: InputFormat,
-    #[command(flatten)]
-    pub out: OutputOptions,
+    pub files: FileArgs,
 }
 
 /// `meshfilter compare`.
@@ -616,11 +588,6 @@ pub enum NoiseDirectionArg {
 /// `meshfilter noise`.
 #[derive(Debug, Args)]
 pub struct NoiseArgs {
-    /// The clean mesh.
-    pub input: PathBuf,
-    /// Where to write the noisy mesh.
-    #[arg(short, long)]
-    pub output: PathBuf,
     /// Standard deviation, in units of the mean edge length.
     #[arg(long, allow_hyphen_values = true)]
     pub sigma: f64,
@@ -634,9 +601,7 @@ pub struct NoiseArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     #[command(flatten)]
-    pub input_format: InputFormat,
-    #[command(flatten)]
-    pub out: OutputOptions,
+    pub files: FileArgs,
 }
 
 /// Named views of `render`.
@@ -803,6 +768,24 @@ pub struct GenerateArgs {
     /// Resolution: vertices along the long side (torus, grid) or subdivision level (icosphere).
     #[arg(long, default_value_t = 64)]
     pub resolution: usize,
+    #[command(flatten)]
+    pub out: OutputOptions,
+}
+
+/// The files of a command that reads one mesh and writes one: the input,
+/// the output and how to read and write them.
+#[derive(Debug, Args)]
+#[command(next_help_heading = "Files")]
+pub struct FileArgs {
+    /// The mesh to read (OBJ, PLY, OFF or STL by extension; - reads standard input, with
+    /// --input-format).
+    pub input: PathBuf,
+    /// Where to write the result (format from the extension). Written atomically; never the
+    /// input unless --force is given.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub input_format: InputFormat,
     #[command(flatten)]
     pub out: OutputOptions,
 }

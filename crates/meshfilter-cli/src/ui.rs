@@ -200,14 +200,14 @@ pub fn save(path: &Path, mesh: &meshfilter::Mesh, options: &WriteOptions) -> Res
 }
 
 /// Encodes an image as PNG and writes it atomically.
-pub fn save_png(path: &Path, image: &meshfilter::render::Image) -> Result<()> {
+pub fn save_png(path: &Path, image: &meshfilter_render::Image) -> Result<()> {
     let bytes = encode_png(image)?;
     meshfilter_io::write_atomic(path, &bytes)
         .with_context(|| "could not write the image".to_string())
 }
 
 /// Encodes an RGB image as PNG.
-pub fn encode_png(image: &meshfilter::render::Image) -> Result<Vec<u8>> {
+pub fn encode_png(image: &meshfilter_render::Image) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
     {
         let mut encoder = png::Encoder::new(&mut bytes, image.width as u32, image.height as u32);

@@ -221,9 +221,66 @@ pub fn cotangent_weights(mesh: &Mesh, topology: &Topology, positions: &[DVec3]) 
     w
 }
 
+/// Volume under a terrain (a height field, y up) down to the plane
+/// `y = y₀`, the lowest boundary vertex: Σ_f (area of f projected on the xz
+/// plane) × (mean height of f above y₀), the divergence theorem with the
+/// field (0, y − y₀, 0). Polygons are fanned from their first corner. The
+/// volume change of an open patch with a fixed boundary (the demo's
+/// shrinkage measure); 0 for a mesh without boundary vertices.
+pub fn volume_under_terrain(mesh: &Mesh, topology: &Topology) -> f64 {
+    let p = mesh.positions();
+    let y0 = p
+        .iter()
+        .zip(topology.boundary_vertices())
+        .filter(|(_, &b)| b)
+        .map(|(q, _)| q.y)
+        .fold(f64::INFINITY, f64::min);
+    if !y0.is_finite() {
+        return 0.0;
+    }
+    mesh.faces()
+        .map(|f| {
+            (1..f.len() - 1)
+                .map(|k| {
+                    let (a, b, c) = (p[f[0] as usize], p[f[k] as usize], p[f[k + 1] as usize]);
+                    let projected = (b - a).cross(c - a).y / 2.0;
+                    projected * ((a.y + b.y + c.y) / 3.0 - y0)
+                })
+                .sum::<f64>()
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn volume_under_a_pyramid_terrain_is_a_third_of_base_times_height() {
+        // Unit square base at y = 0 (the boundary), apex at height 1 above
+        // its centre: V = 1/3 · 1 · 1. Faces wound so that normals point up.
+        let p = vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 1.0),
+            DVec3::new(0.0, 0.0, 1.0),
+            DVec3::new(0.5, 1.0, 0.5),
+        ];
+        let faces = [[0u32, 4, 1], [1, 4, 2], [2, 4, 3], [3, 4, 0]];
+        let mesh = Mesh::from_faces(p, &faces).unwrap();
+        let topology = Topology::new(&mesh);
+        let v = volume_under_terrain(&mesh, &topology);
+        assert!((v.abs() - 1.0 / 3.0).abs() < 1e-15, "{v}");
+        // Translated along y, the volume above the lowest boundary vertex
+        // is the same.
+        let moved: Vec<DVec3> = mesh
+            .positions()
+            .iter()
+            .map(|q| *q + DVec3::Y * 5.0)
+            .collect();
+        let mesh2 = Mesh::from_faces(moved, &faces).unwrap();
+        assert!((volume_under_terrain(&mesh2, &topology) - v).abs() < 1e-14);
+    }
 
     #[test]
     fn newell_normal_of_planar_quad_and_degenerate_face() {

@@ -34,7 +34,6 @@ pub mod laplacian;
 pub mod mesh;
 pub mod metrics;
 pub mod noise;
-pub mod render;
 pub mod reorder;
 pub mod shapes;
 pub mod smooth;

@@ -328,10 +328,45 @@ impl TriangleTree {
     }
 }
 
+/// Mean and largest angle in degrees between matching non-zero vectors of
+/// `a` and `b` (normals before and after a filter); pairs with a zero
+/// vector are left out, and (0, 0) is returned when none is left.
+///
+/// Shapes: `a` and `b` have the same length (extra entries of the longer
+/// are ignored).
+pub fn angular_change(a: &[DVec3], b: &[DVec3]) -> (f64, f64) {
+    let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0usize);
+    for (p, q) in a.iter().zip(b) {
+        if p.length_squared() > 0.0 && q.length_squared() > 0.0 {
+            let angle = p.dot(*q).clamp(-1.0, 1.0).acos().to_degrees();
+            sum += angle;
+            max = max.max(angle);
+            n += 1;
+        }
+    }
+    (if n > 0 { sum / n as f64 } else { 0.0 }, max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::shapes;
+
+    #[test]
+    fn angular_change_of_hand_picked_normals() {
+        let a = [DVec3::Z, DVec3::Z, DVec3::ZERO, DVec3::X];
+        let b = [
+            DVec3::Z,
+            DVec3::X,
+            DVec3::Y,
+            DVec3::new(1.0, 1.0, 0.0).normalize(),
+        ];
+        // 0° and 90° and 45°; the zero normal is left out.
+        let (mean, max) = angular_change(&a, &b);
+        assert!((mean - 45.0).abs() < 1e-12, "{mean}");
+        assert!((max - 90.0).abs() < 1e-12, "{max}");
+        assert_eq!(angular_change(&[DVec3::ZERO], &[DVec3::Z]), (0.0, 0.0));
+    }
 
     #[test]
     fn closest_point_regions() {

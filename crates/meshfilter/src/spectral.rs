@@ -33,6 +33,9 @@ pub struct SymmetricMatrix {
     /// `√c_i` of every row: a signal x has Fourier coefficients
     /// `u_iᵀ (row_scale ∘ x)` in the eigenvectors `u_i` of `K̃`.
     pub row_scale: Vec<f64>,
+    /// True when rows are (vertex, axis) pairs, `3·vertex + axis` (the
+    /// anisotropic operator), false when they are vertices.
+    per_axis: bool,
 }
 
 impl SymmetricMatrix {
@@ -86,6 +89,7 @@ impl SymmetricMatrix {
         Ok(Self {
             pattern: Csr::from_parts(offsets, cols),
             vals,
+            per_axis: false,
             rows,
             row_scale,
         })
@@ -186,6 +190,7 @@ impl SymmetricMatrix {
         Self {
             pattern: Csr::from_parts(offsets, cols),
             vals,
+            per_axis: true,
             rows,
             row_scale,
         }
@@ -411,6 +416,96 @@ pub fn integrability_singular_values(mesh: &Mesh, normals: &[DVec3]) -> Result<V
     }
     u.singular_values()
         .map_err(|e| Error::Numerical(format!("SVD: {e:?}")))
+}
+
+/// Energy of a position signal per band of the spectrum's range [0, 2],
+/// before and after `filter`: for each of `bands` equal bands, Σ over the
+/// eigenvectors whose eigenvalue k lies in it of the squared Fourier
+/// coefficients (paper §4: x = Σ ξ_i u_i), and the same weighted by
+/// f(k)² (the filter's transfer function, §5). An isotropic `k` (one row
+/// per vertex) takes the three coordinates as three signals; an
+/// anisotropic one (a row per vertex and axis) the 3V signal.
+///
+/// Shapes: `u` has one column per entry of `eigenvalues` and `k.size()`
+/// rows; `positions` has one entry per vertex of the mesh `k` came from.
+pub fn band_energies(
+    k: &SymmetricMatrix,
+    u: &Mat<f64>,
+    eigenvalues: &[f64],
+    positions: &[DVec3],
+    filter: &crate::filter::Filter,
+    bands: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let p = positions;
+    let per_axis = k.per_axis;
+    // Signals: one per coordinate on vertex rows, or the 3V signal.
+    let signals: Vec<Vec<f64>> = if !per_axis {
+        (0..3)
+            .map(|t| {
+                k.rows
+                    .iter()
+                    .zip(&k.row_scale)
+                    .map(|(&v, s)| s * p[v][t])
+                    .collect()
+            })
+            .collect()
+    } else {
+        vec![k
+            .rows
+            .iter()
+            .zip(&k.row_scale)
+            .map(|(&r, s)| s * p[r / 3][r % 3])
+            .collect()]
+    };
+    let bands = bands.max(1);
+    let (mut before, mut after) = (vec![0.0; bands], vec![0.0; bands]);
+    for (i, &lambda) in eigenvalues.iter().enumerate() {
+        let band = ((lambda.clamp(0.0, 2.0) / 2.0 * bands as f64) as usize).min(bands - 1);
+        let c2: f64 = signals
+            .iter()
+            .map(|y| (0..y.len()).map(|r| u[(r, i)] * y[r]).sum::<f64>().powi(2))
+            .sum();
+        before[band] += c2;
+        after[band] += c2 * filter.transfer(lambda).powi(2);
+    }
+    (before, after)
+}
+
+/// How far a face-normal field is from integrable, from the singular
+/// values of its integrability system ([`integrability_singular_values`]).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct IntegrabilitySpectrum {
+    /// The singular values, ascending.
+    pub ascending: Vec<f64>,
+    /// The largest singular value.
+    pub largest: f64,
+    /// The fourth smallest over the largest: three singular values are
+    /// always zero (translations), and an integrable field has a fourth
+    /// (the mesh itself), so this is ≈ 0 exactly when the normals are
+    /// integrable.
+    pub ratio: f64,
+}
+
+/// [`integrability_singular_values`] and the ratio that says how far the
+/// field is from integrable.
+///
+/// Shapes: `normals` has one entry per face.
+///
+/// # Errors
+/// As [`integrability_singular_values`].
+pub fn integrability_spectrum(mesh: &Mesh, normals: &[DVec3]) -> Result<IntegrabilitySpectrum> {
+    let s = integrability_singular_values(mesh, normals)?;
+    let largest = s.first().copied().unwrap_or(0.0);
+    let mut ascending = s;
+    ascending.reverse();
+    let fourth = ascending.get(3).copied().unwrap_or(0.0);
+    let ratio = if largest > 0.0 { fourth / largest } else { 0.0 };
+    Ok(IntegrabilitySpectrum {
+        ascending,
+        largest,
+        ratio,
+    })
 }
 
 #[cfg(test)]

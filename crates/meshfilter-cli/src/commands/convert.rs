@@ -6,8 +6,7 @@ use anyhow::Result;
 
 pub fn run(ui: &Ui, a: ConvertArgs) -> Result<()> {
     let mut t = Timings::new(ui);
-    let (file, options) =
-        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
+    let (file, options) = super::job::open_files(ui, &a.input, &a.input_format, &a.output, &a.out)?;
     t.mark("load");
     super::job::warn_dropped(ui, &a.input, &a.output, &file.skipped);
     if let Some(meshfilter_io::Layout::Obj(_)) = file.layout {

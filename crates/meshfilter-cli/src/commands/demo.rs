@@ -10,33 +10,9 @@ use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
 use meshfilter::metrics::compare;
 use meshfilter::noise::{add_noise, NoiseDirection};
-use meshfilter::render::{render, with_color_bar, Panel, RenderOptions, View};
 use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{shapes, Mesh, Topology};
-
-/// Volume under a terrain (y up) down to the plane y = min y of the fixed
-/// boundary: Σ_f (area of f projected on xz) × (mean height of f), the
-/// divergence theorem with the field (0, y − y₀, 0).
-fn volume_under(mesh: &Mesh, topology: &Topology) -> f64 {
-    let p = mesh.positions();
-    let y0 = p
-        .iter()
-        .zip(topology.boundary_vertices())
-        .filter(|(_, &b)| b)
-        .map(|(q, _)| q.y)
-        .fold(f64::INFINITY, f64::min);
-    mesh.faces()
-        .map(|f| {
-            (1..f.len() - 1)
-                .map(|k| {
-                    let (a, b, c) = (p[f[0] as usize], p[f[k] as usize], p[f[k + 1] as usize]);
-                    let projected = (b - a).cross(c - a).y / 2.0;
-                    projected * ((a.y + b.y + c.y) / 3.0 - y0)
-                })
-                .sum::<f64>()
-        })
-        .sum()
-}
+use meshfilter_render::{error_colors, render, with_color_bar, Panel, RenderOptions, View};
 
 fn isotropic(mesh: &Mesh, topology: &Topology, filter: &Filter) -> Result<Vec<DVec3>> {
     let c = Constraints::none().with_boundary(BoundaryMode::Fixed);
@@ -81,7 +57,7 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     options.normal_filter = Filter::laplacian(0.5, 10)?;
     let paper =
         noisy.with_positions(denoise(&noisy, &topology, &options, &mut |_, _| {})?.positions)?;
-    let v0 = volume_under(&clean, &topology);
+    let v0 = meshfilter::geometry::volume_under_terrain(&clean, &topology);
     let results = [
         ("noisy", &noisy),
         ("laplacian", &laplacian),
@@ -105,7 +81,7 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     save(&a.output.join("clean.obj"), &clean, &write_options)?;
     for (name, mesh) in results {
         let c = compare(mesh, &clean)?;
-        let dv = volume_under(mesh, &topology) / v0 - 1.0;
+        let dv = meshfilter::geometry::volume_under_terrain(mesh, &topology) / v0 - 1.0;
         if !ui.quiet {
             println!(
                 "{name:<10} {:>15.3} {:>12.4e} {:>13.2}% {:>16.4e}",
@@ -135,7 +111,7 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     .into_iter()
     .map(|(title, mesh)| {
         let mut p = Panel::new(mesh, title);
-        p.face_colors = Some(super::render::error_colors(mesh, &clean, 30.0));
+        p.face_colors = Some(error_colors(mesh, &clean, 30.0));
         p
     })
     .collect();

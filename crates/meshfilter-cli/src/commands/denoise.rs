@@ -39,20 +39,12 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         ),
         (steps, _) => Some(Filter::laplacian(0.5, steps).map_err(|e| usage(e.to_string()))?),
     };
-    let (job, options) = super::open_filter_job(
-        ui,
-        &mut t,
-        &a.input,
-        &a.input_format,
-        &a.output,
-        &a.out,
-        true,
-    )?;
+    let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true)?;
     let topology = &job.topology;
     if presmooth_filter.is_some() && topology.is_closed() {
         ui.warn(&format!(
             "{}: the mesh is closed, --presmooth-boundary has no boundary to smooth",
-            a.input.display()
+            a.files.input.display()
         ));
     }
     let creases = build_creases(&job, &a.creases)?;
@@ -85,8 +77,8 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     t.mark("filter");
     job.save(
         ui,
-        &a.input,
-        &a.output,
+        &a.files.input,
+        &a.files.output,
         out.positions,
         &options,
         "denoising",

@@ -19,8 +19,8 @@ pub fn run(_ui: &Ui, a: GenerateArgs) -> Result<()> {
         )));
     }
     protect_inputs(&a.output, &[], a.out.force)?;
-    let options = super::write_options(&a.out)?;
-    super::require_known_format(&a.output, &options)?;
+    let options = super::job::write_options(&a.out)?;
+    super::job::require_known_format(&a.output, &options)?;
     let mesh = match a.shape {
         Shape::Torus => shapes::torus(n, n / 2),
         Shape::Grid => shapes::grid(n, n),

@@ -24,20 +24,19 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     let filter = Filter::laplacian(a.lambda.unwrap_or(0.5), a.steps.unwrap_or(10))
         .map_err(|e| usage(e.to_string()))?;
     if let Some(path) = &a.normals {
-        crate::ui::protect_inputs(&a.output, &[path.as_path()], a.out.force)?;
+        crate::ui::protect_inputs(&a.files.output, &[path.as_path()], a.files.out.force)?;
     }
-    let (mut file, options) =
-        super::open_input_output(ui, &a.input, &a.input_format, &a.output, &a.out)?;
+    let (mut file, options) = super::job::open(ui, &a.files)?;
     let normals = match &a.normals {
-        Some(path) => read_face_normals(ui, path, &file.mesh, &a.input)?,
+        Some(path) => read_face_normals(ui, path, &file.mesh, &a.files.input)?,
         None => {
             let n = file.face_normals.take().ok_or_else(|| {
                 anyhow::anyhow!(
                     "{}: no per-face normals in the input: give --normals FILE (a PLY with face properties nx ny nz, e.g. from `meshfilter normals`)",
-                    a.input.display()
+                    a.files.input.display()
                 )
             })?;
-            check_finite_normals(&a.input, &n)?;
+            check_finite_normals(&a.files.input, &n)?;
             n
         }
     };
@@ -64,8 +63,8 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     t.mark("integrate");
     job.save(
         ui,
-        &a.input,
-        &a.output,
+        &a.files.input,
+        &a.files.output,
         out.positions,
         &options,
         "integration",

@@ -8,7 +8,12 @@
 //! order: indices read from files (`--fix`, `--creases`, `--fix-faces`),
 //! per-face normals read from files, and every output. The functions here
 //! are the only crossings between the two numberings.
+//!
+//! This is also the one place that owns a command's files: output checks
+//! before any work ([`open_files`], [`require_known_format`]), the write
+//! options from the output flags, and writing the result ([`Job::save`]).
 
+use crate::args::{FileArgs, InputFormat, OutputOptions};
 use crate::ui::{Timings, Ui};
 use anyhow::{Context, Result};
 use meshfilter::reorder::Reordering;
@@ -34,6 +39,19 @@ pub(crate) struct Job {
 impl Job {
     /// Renumbers `input` when that pays (and `reorder` allows it), then
     /// builds the topology; marks `reorder` (when done) and `topology`.
+    /// Opens a filter command's files ([`open`]), then renumbers and
+    /// builds the topology as [`Job::new`] does; marks `load` too.
+    pub fn open(
+        ui: &Ui,
+        t: &mut Timings,
+        files: &FileArgs,
+        reorder: bool,
+    ) -> Result<(Self, WriteOptions<'static>)> {
+        let (file, options) = open(ui, files)?;
+        t.mark("load");
+        Ok((Self::new(ui, t, file, reorder), options))
+    }
+
     pub fn new(ui: &Ui, t: &mut Timings, file: MeshFile, reorder: bool) -> Self {
         let input = file.mesh;
         let renumbered = if reorder {
@@ -204,4 +222,61 @@ pub(crate) fn warn_dropped(ui: &Ui, input: &Path, output: &Path, skipped: &[Stri
             skipped.join(", ")
         ));
     }
+}
+
+/// Builds write options from the shared output flags.
+pub(crate) fn write_options(out: &OutputOptions) -> Result<WriteOptions<'static>> {
+    Ok(WriteOptions {
+        format: crate::ui::parse_format(out.output_format.as_deref())?,
+        encoding: if out.ascii {
+            Encoding::Ascii
+        } else if out.binary {
+            Encoding::Binary
+        } else {
+            Encoding::Default
+        },
+        face_normals: None,
+        layout: None,
+    })
+}
+
+/// A usage error, before any work, when the output's format is neither
+/// given nor told by its extension.
+pub(crate) fn require_known_format(output: &Path, options: &WriteOptions) -> Result<()> {
+    if options.format.is_none() && Format::from_path(output).is_none() {
+        return Err(crate::ui::usage(format!(
+            "{}: cannot tell the output format from the extension: use .obj, .ply, .off or .stl, or give --output-format",
+            output.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The start of every filter command: checks the output flags and that the
+/// output does not overwrite the input (unless `--force`), then loads the
+/// input. Returns the loaded file and the options to write the result with.
+pub(crate) fn open_files(
+    ui: &Ui,
+    input: &Path,
+    input_format: &InputFormat,
+    output: &Path,
+    out: &OutputOptions,
+) -> Result<(MeshFile, WriteOptions<'static>)> {
+    let options = write_options(out)?;
+    crate::ui::protect_inputs(output, &[input], out.force)?;
+    require_known_format(output, &options)?;
+    let format = crate::ui::parse_format(input_format.input_format.as_deref())?;
+    let file = crate::ui::load(ui, input, format)?;
+    Ok((file, options))
+}
+
+/// [`open_files`] for the files of a [`FileArgs`].
+pub(crate) fn open(ui: &Ui, files: &FileArgs) -> Result<(MeshFile, WriteOptions<'static>)> {
+    open_files(
+        ui,
+        &files.input,
+        &files.input_format,
+        &files.output,
+        &files.out,
+    )
 }

@@ -19,15 +19,7 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
             )));
         }
     }
-    let (job, options) = super::open_filter_job(
-        ui,
-        &mut t,
-        &a.input,
-        &a.input_format,
-        &a.output,
-        &a.out,
-        false,
-    )?;
+    let (job, options) = super::job::Job::open(ui, &mut t, &a.files, false)?;
     // Not renumbered: the noise of each vertex follows the input's order.
     let (mesh, topology) = (&job.input, &job.topology);
     let direction = match a.direction {
@@ -36,7 +28,7 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     };
     let x = add_noise(mesh, topology, a.sigma, direction, a.impulsive, a.seed)?;
     t.mark("noise");
-    job.save(ui, &a.input, &a.output, x, &options, "noise")?;
+    job.save(ui, &a.files.input, &a.files.output, x, &options, "noise")?;
     t.mark("write");
     t.report();
     Ok(())

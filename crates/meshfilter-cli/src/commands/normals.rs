@@ -1,35 +1,28 @@
 //! `meshfilter normals`: face-normal filtering on the unit sphere.
 
-use super::shared::{angular_change, build_creases, normal_filter, sphere_operator};
+use super::shared::{build_creases, normal_filter, sphere_operator};
 use crate::args::NormalsArgs;
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::geometry::face_normals;
+use meshfilter::metrics::angular_change;
 use meshfilter::smooth::{apply_filter, LoopOptions};
 use meshfilter_io::Format;
 
 pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     let mut t = Timings::new(ui);
     let filter = normal_filter(&a.normals, 4)?;
-    let format = match a.out.output_format.as_deref() {
+    let format = match a.files.out.output_format.as_deref() {
         Some(f) => crate::ui::parse_format(Some(f))?,
-        None => Format::from_path(&a.output),
+        None => Format::from_path(&a.files.output),
     };
     if format != Some(Format::Ply) {
         return Err(usage(format!(
             "{}: face normals are written as PLY per-face properties nx ny nz: give a .ply output",
-            a.output.display()
+            a.files.output.display()
         )));
     }
-    let (job, mut options) = super::open_filter_job(
-        ui,
-        &mut t,
-        &a.input,
-        &a.input_format,
-        &a.output,
-        &a.out,
-        true,
-    )?;
+    let (job, mut options) = super::job::Job::open(ui, &mut t, &a.files, true)?;
     let creases = build_creases(&job, &a.creases)?;
     let mut op = sphere_operator(&job, &a.normals, creases)?;
     t.mark("operator");
@@ -45,8 +38,8 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     let n = job.face_values_out(n);
     options.format = Some(Format::Ply);
     options.face_normals = Some(&n);
-    job.warn_dropped(ui, &a.input, &a.output);
-    crate::ui::save(&a.output, &job.input, &options)?;
+    job.warn_dropped(ui, &a.files.input, &a.files.output);
+    crate::ui::save(&a.files.output, &job.input, &options)?;
     t.mark("write");
     let (mean, max) = angular_change(&before, &n);
     if !ui.quiet {

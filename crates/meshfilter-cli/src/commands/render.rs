@@ -5,10 +5,8 @@ use crate::args::{ColorByArg, FrameArg, RenderArgs, ViewArg};
 use crate::ui::{load, protect_inputs, require_extension, save_png, usage, Ui};
 use anyhow::Result;
 use meshfilter::constraints::creases_by_angle;
-use meshfilter::geometry::face_normals;
-use meshfilter::metrics::angle_between;
-use meshfilter::render::{error_color, render, with_color_bar, Panel, RenderOptions, View};
 use meshfilter::{Mesh, Topology};
+use meshfilter_render::{error_colors, render, with_color_bar, Panel, RenderOptions, View};
 use std::path::Path;
 
 /// Parses `WIDTHxHEIGHT`.
@@ -27,21 +25,6 @@ pub(crate) fn parse_size(s: &str) -> Result<(usize, usize)> {
         return Err(bad());
     }
     Ok((w, h))
-}
-
-/// Face colours by normal error against `truth`, scaled to `max_deg`.
-pub(crate) fn error_colors(mesh: &Mesh, truth: &Mesh, max_deg: f64) -> Vec<[u8; 3]> {
-    let (a, b) = (face_normals(mesh), face_normals(truth));
-    a.iter()
-        .zip(&b)
-        .map(|(p, q)| {
-            if p.length_squared() > 0.0 && q.length_squared() > 0.0 {
-                error_color(angle_between(*p, *q).to_degrees() / max_deg)
-            } else {
-                [128, 128, 128]
-            }
-        })
-        .collect()
 }
 
 pub fn run(ui: &Ui, a: RenderArgs) -> Result<()> {

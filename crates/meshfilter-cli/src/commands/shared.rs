@@ -1,16 +1,21 @@
-//! Pieces shared by the filtering commands: index files, creases, the
-//! sphere filter and its constraints, the angular change report, phase-2
-//! integration options and report.
+//! Pieces shared by the filtering commands, from flags to library values:
+//! index files, creases, vertex filters, weights and constraints, the
+//! sphere filter and its constraints, phase-2 integration options and
+//! report.
 
 use super::job::Job;
-use crate::args::{CreaseOptions, NeighboursArg, NormalFilterArg, NormalOptions, NormalWeightsArg};
-use crate::ui::usage;
+use crate::args::{
+    BoundaryArg, CreaseOptions, FilterArg, FilterOptions, NeighboursArg, NormalFilterArg,
+    NormalOptions, NormalWeightsArg, OperatorOptions, WeightsArg, WindowArg,
+};
+use crate::ui::{usage, Ui};
 use anyhow::{Context, Result};
-use meshfilter::constraints::{creases_by_angle, creases_from_pairs};
-use meshfilter::filter::{taubin_mu, Filter};
+use meshfilter::constraints::{creases_by_angle, creases_from_pairs, BoundaryMode, Constraints};
+use meshfilter::filter::{taubin_mu, Filter, Window, TAUBIN_MU};
 use meshfilter::laplacian::sphere::{
     FaceConstraints, FaceNeighbours, NormalWeights, SphereLaplacian,
 };
+use meshfilter::laplacian::EdgeCost;
 use meshfilter::Mesh;
 use std::path::Path;
 
@@ -284,20 +289,6 @@ pub(crate) fn face_constraints(
     Ok(c)
 }
 
-/// Mean and largest angle in degrees between matching non-zero normals.
-pub(crate) fn angular_change(a: &[glam::DVec3], b: &[glam::DVec3]) -> (f64, f64) {
-    let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0usize);
-    for (p, q) in a.iter().zip(b) {
-        if p.length_squared() > 0.0 && q.length_squared() > 0.0 {
-            let angle = p.dot(*q).clamp(-1.0, 1.0).acos().to_degrees();
-            sum += angle;
-            max = max.max(angle);
-            n += 1;
-        }
-    }
-    (if n > 0 { sum / n as f64 } else { 0.0 }, max)
-}
-
 /// The phase-2 integration of `--integrate` and `--fidelity`.
 pub(crate) fn integration(
     arg: crate::args::IntegrateArg,
@@ -408,4 +399,102 @@ pub(crate) fn fixed_and_pinned(
         }
     }
     Ok((fixed, pinned))
+}
+
+/// The edge costs of `--weights`.
+pub(crate) fn edge_cost(w: WeightsArg) -> EdgeCost {
+    match w {
+        WeightsArg::Uniform => EdgeCost::Uniform,
+        WeightsArg::Fujiwara => EdgeCost::Fujiwara,
+        WeightsArg::Cotan => EdgeCost::Cotangent,
+    }
+}
+
+/// Turns the filter flags into a [`Filter`], rejecting flags that do not
+/// apply to the chosen family (silently ignoring them would mislead).
+pub(crate) fn build_filter(f: &FilterOptions) -> Result<Filter> {
+    let reject = |flag: &str, present: bool| -> Result<()> {
+        if present {
+            Err(usage(
+                format!("{flag} does not apply to --filter {:?}", f.filter).to_lowercase(),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let wrap = |r: meshfilter::Result<Filter>| r.map_err(|e| usage(e.to_string()));
+    let steps = f.steps;
+    match f.filter {
+        FilterArg::Laplacian => {
+            reject("--mu", f.mu.is_some())?;
+            reject("--pass-band", f.pass_band.is_some())?;
+            reject("--lambdas", f.lambdas.is_some())?;
+            wrap(Filter::laplacian(f.lambda, steps.unwrap_or(10)))
+        }
+        FilterArg::Taubin => {
+            reject("--lambdas", f.lambdas.is_some())?;
+            let steps = steps.unwrap_or(10);
+            match (f.mu, f.pass_band) {
+                (Some(_), Some(_)) => Err(usage("give either --mu or --pass-band, not both")),
+                (None, Some(kpb)) => wrap(Filter::taubin_pass_band(f.lambda, kpb, steps)),
+                (mu, None) => wrap(Filter::taubin(f.lambda, mu.unwrap_or(TAUBIN_MU), steps)),
+            }
+        }
+        FilterArg::Sinc => {
+            reject("--mu", f.mu.is_some())?;
+            reject("--lambdas", f.lambdas.is_some())?;
+            let window = match f.window {
+                WindowArg::Hamming => Window::Hamming,
+                WindowArg::Hanning => Window::Hanning,
+                WindowArg::Blackman => Window::Blackman,
+                WindowArg::Nuttall => Window::Nuttall,
+            };
+            wrap(Filter::windowed_sinc(
+                f.pass_band.unwrap_or(0.1),
+                steps.unwrap_or(20),
+                window,
+            ))
+        }
+        FilterArg::List => {
+            reject("--mu", f.mu.is_some())?;
+            reject("--pass-band", f.pass_band.is_some())?;
+            reject("--steps", steps.is_some())?;
+            let lambdas = f
+                .lambdas
+                .clone()
+                .ok_or_else(|| usage("--filter list needs --lambdas L1,L2,..."))?;
+            wrap(Filter::list(lambdas))
+        }
+    }
+}
+
+/// Warns about a filter that amplifies some frequencies by more than 10 %.
+pub(crate) fn warn_gain(ui: &Ui, filter: &Filter) {
+    let gain = filter.max_gain();
+    if gain > 1.1 {
+        ui.warn(&format!(
+            "this filter amplifies some frequencies by up to {gain:.3}x (|f(k)| > 1 on [0, 2]): \
+             the result may be rough or blow up"
+        ));
+    }
+}
+
+/// Builds constraints on the job's mesh from the operator flags.
+pub(crate) fn build_constraints(job: &Job, o: &OperatorOptions) -> Result<Constraints> {
+    if o.refresh_every == 0 {
+        return Err(usage("--refresh-every must be at least 1"));
+    }
+    let boundary = match o.boundary {
+        BoundaryArg::Free => BoundaryMode::Free,
+        BoundaryArg::Fixed => BoundaryMode::Fixed,
+        BoundaryArg::Project => BoundaryMode::Project,
+        BoundaryArg::Curve => BoundaryMode::Curve,
+    };
+    let mut c = Constraints::none().with_boundary(boundary);
+    if let Some(path) = &o.fix {
+        let ids = job.vertex_ids(read_fixed_vertices(path, &job.input)?);
+        c = c.with_fixed(job.mesh().vertex_count(), &ids)?;
+    }
+    let creases = build_creases(job, &o.creases)?;
+    Ok(c.with_creases(creases))
 }

@@ -10,7 +10,8 @@ use meshfilter::geometry::face_normals;
 use meshfilter::integrate::{integrate, SolveOptions};
 use meshfilter::laplacian::{AnisotropicLaplacian, EdgeCost};
 use meshfilter::spectral::{
-    dense_eigen, integrability_singular_values, lanczos, End, SymmetricMatrix, DENSE_LIMIT,
+    band_energies, dense_eigen, integrability_spectrum, lanczos, End, IntegrabilitySpectrum,
+    SymmetricMatrix, DENSE_LIMIT,
 };
 use meshfilter::{Mesh, Topology};
 use std::path::Path;
@@ -47,7 +48,7 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
     if a.modes == Some(0) {
         return Err(usage("--modes must be at least 1"));
     }
-    let filter = super::smooth::build_filter(&a.filter)?;
+    let filter = super::shared::build_filter(&a.filter)?;
     let mut fixed = vec![false; mesh.vertex_count()];
     if o.boundary == BoundaryArg::Fixed {
         fixed.copy_from_slice(topology.boundary_vertices());
@@ -90,10 +91,9 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
         (r.values, None, "lanczos", r.converged)
     };
     let transfer: Vec<f64> = eigenvalues.iter().map(|&x| filter.transfer(x)).collect();
-    let anisotropic = a.operator == SpectrumOperatorArg::Anisotropic;
     let energy = vectors
         .as_ref()
-        .map(|u| band_energies(&k, u, &eigenvalues, &mesh, &filter, anisotropic));
+        .map(|u| band_energies(&k, u, &eigenvalues, mesh.positions(), &filter, BANDS));
     if a.json {
         let mut j = serde_json::json!({
             "size": k.size(),
@@ -140,50 +140,6 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
         meshfilter_io::write_atomic(path, &bytes).context("could not write the plot")?;
     }
     Ok(())
-}
-
-/// Energy of the position signal per band of [0, 2], before and after the
-/// filter: Σ over eigenvectors in the band of the squared coefficients of
-/// the three coordinates (isotropic) or of the 3V signal (anisotropic).
-fn band_energies(
-    k: &SymmetricMatrix,
-    u: &meshfilter::faer::Mat<f64>,
-    eig: &[f64],
-    mesh: &Mesh,
-    filter: &Filter,
-    anisotropic: bool,
-) -> (Vec<f64>, Vec<f64>) {
-    let p = mesh.positions();
-    // Signals: one per coordinate on vertex rows, or the 3V signal.
-    let signals: Vec<Vec<f64>> = if !anisotropic {
-        (0..3)
-            .map(|t| {
-                k.rows
-                    .iter()
-                    .zip(&k.row_scale)
-                    .map(|(&v, s)| s * p[v][t])
-                    .collect()
-            })
-            .collect()
-    } else {
-        vec![k
-            .rows
-            .iter()
-            .zip(&k.row_scale)
-            .map(|(&r, s)| s * p[r / 3][r % 3])
-            .collect()]
-    };
-    let (mut before, mut after) = (vec![0.0; BANDS], vec![0.0; BANDS]);
-    for (i, &lambda) in eig.iter().enumerate() {
-        let band = ((lambda.clamp(0.0, 2.0) / 2.0 * BANDS as f64) as usize).min(BANDS - 1);
-        let c2: f64 = signals
-            .iter()
-            .map(|y| (0..y.len()).map(|r| u[(r, i)] * y[r]).sum::<f64>().powi(2))
-            .sum();
-        before[band] += c2;
-        after[band] += c2 * filter.transfer(lambda).powi(2);
-    }
-    (before, after)
 }
 
 fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
@@ -235,7 +191,7 @@ fn plot_file(
         energy,
         method,
     )?;
-    let image = meshfilter::render::Image {
+    let image = meshfilter_render::Image {
         width: size.0 as usize,
         height: size.1 as usize,
         pixels: rgb.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
@@ -414,13 +370,12 @@ fn integrability(
     let small = 3 * mesh.vertex_count() <= DENSE_LIMIT;
     let mut json = serde_json::json!({ "faces": mesh.face_count() });
     if small {
-        let s = integrability_singular_values(mesh, &normals)?;
-        let largest = s.first().copied().unwrap_or(0.0);
-        let mut ascending = s.clone();
-        ascending.reverse();
-        // Three translations are always in the null space.
-        let fourth = ascending.get(3).copied().unwrap_or(0.0);
-        let relative = if largest > 0.0 { fourth / largest } else { 0.0 };
+        let IntegrabilitySpectrum {
+            ascending,
+            largest,
+            ratio: relative,
+            ..
+        } = integrability_spectrum(mesh, &normals)?;
         json["smallest_singular_values"] = serde_json::json!(&ascending[..ascending.len().min(8)]);
         json["largest_singular_value"] = serde_json::json!(largest);
         json["integrability"] = serde_json::json!(relative);

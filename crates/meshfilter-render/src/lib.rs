@@ -6,10 +6,13 @@
 //! with the light at the camera (two-sided); an f64 depth buffer; optional
 //! edge overlay, coloured faces, marked vertices and highlighted edges;
 //! titles in an 8×8 bitmap font. Encoding the image (PNG) is the caller's
-//! job: the library does no I/O.
+//! job: the crate does no I/O.
+//!
+//! A crate of its own, so that the algorithm crate `meshfilter` carries no
+//! picture code (like pmp's `pmp_vis` beside `pmp`).
 
-use crate::mesh::Mesh;
 use glam::DVec3;
+use meshfilter::Mesh;
 
 /// An RGB image, row-major from the top-left corner.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -235,7 +238,7 @@ fn draw_panel(
     let h = image.height;
     let mut depth = vec![f64::NEG_INFINITY; w * h];
     let screen: Vec<DVec3> = mesh.positions().iter().map(|&q| project(q)).collect();
-    let normals = crate::geometry::face_normals(mesh);
+    let normals = meshfilter::geometry::face_normals(mesh);
     for (f, face) in mesh.faces().enumerate() {
         let shade = 0.25 + 0.75 * normals[f].dot(towards_camera).abs();
         let base = panel
@@ -385,6 +388,28 @@ pub fn draw_text(image: &mut Image, x: i64, y: i64, text: &str, color: [u8; 3], 
     }
 }
 
+/// Face colours by normal error against `truth`: the angle between each
+/// face's normal and the truth's, through [`error_color`] scaled so that
+/// `max_deg` degrees is red. Faces without a normal (degenerate, in either
+/// mesh) are grey.
+///
+/// Shapes: `mesh` and `truth` have the same faces; the result has one
+/// colour per face.
+pub fn error_colors(mesh: &Mesh, truth: &Mesh, max_deg: f64) -> Vec<[u8; 3]> {
+    use meshfilter::geometry::face_normals;
+    let (a, b) = (face_normals(mesh), face_normals(truth));
+    a.iter()
+        .zip(&b)
+        .map(|(p, q)| {
+            if p.length_squared() > 0.0 && q.length_squared() > 0.0 {
+                error_color(meshfilter::metrics::angle_between(*p, *q).to_degrees() / max_deg)
+            } else {
+                [128, 128, 128]
+            }
+        })
+        .collect()
+}
+
 /// A blue → green → yellow → red colour map of `t` in [0, 1] (clamped).
 pub fn error_color(t: f64) -> [u8; 3] {
     let t = if t.is_finite() {
@@ -438,7 +463,7 @@ pub fn with_color_bar(image: &Image, min_label: &str, max_label: &str) -> Image 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shapes;
+    use meshfilter::shapes;
 
     fn coverage(img: &Image, x0: usize, x1: usize) -> (f64, [usize; 4]) {
         let (mut n, mut bbox) = (0, [usize::MAX, usize::MAX, 0, 0]);
