@@ -89,12 +89,8 @@ fn two_orders() -> TwoOrders {
 
 fn write_mesh(dir: &Path, name: &str, mesh: &Mesh) -> PathBuf {
     let path = dir.join(name);
-    let options = meshfilter_io::WriteOptions {
-        format: None,
-        encoding: meshfilter_io::Encoding::Binary,
-        face_normals: None,
-        layout: None,
-    };
+    let options =
+        meshfilter_io::WriteOptions::default().with_encoding(meshfilter_io::Encoding::Binary);
     meshfilter_io::write_mesh(&path, mesh, &options).unwrap();
     path
 }

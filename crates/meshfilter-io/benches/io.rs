@@ -8,12 +8,9 @@ fn main() {
 }
 
 fn options(format: Format) -> WriteOptions<'static> {
-    WriteOptions {
-        format: Some(format),
-        encoding: Encoding::Binary,
-        face_normals: None,
-        layout: None,
-    }
+    WriteOptions::default()
+        .with_format(format)
+        .with_encoding(Encoding::Binary)
 }
 
 fn bytes_of(format: Format) -> Vec<u8> {

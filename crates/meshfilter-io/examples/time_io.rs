@@ -21,12 +21,7 @@ fn main() {
                 ("torus1m.ply", Encoding::Binary),
                 ("torus1m.obj", Encoding::Ascii),
             ] {
-                let options = WriteOptions {
-                    format: None,
-                    encoding,
-                    face_normals: None,
-                    layout: None,
-                };
+                let options = WriteOptions::default().with_encoding(encoding);
                 write_mesh(&dir.join(name), &mesh, &options).expect("write");
             }
         }

@@ -163,6 +163,8 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
 
 /// Parses a mesh from bytes in a known format.
 ///
+/// Shapes: `bytes` is a whole file.
+///
 /// # Errors
 /// [`FormatError`] with the line or byte of the problem.
 pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError> {
@@ -225,8 +227,10 @@ pub enum Encoding {
     Binary,
 }
 
-/// How to write a mesh.
+/// How to write a mesh (default: the format from the extension, its
+/// default encoding, no face normals, no layout).
 #[derive(Debug, Clone, Default)]
+#[non_exhaustive]
 pub struct WriteOptions<'a> {
     /// Format; `None` takes it from the extension.
     pub format: Option<Format>,
@@ -238,6 +242,32 @@ pub struct WriteOptions<'a> {
     /// it holds kept, the coordinates replaced): the format must be the
     /// layout's, and the mesh must fit it ([`Layout::fits`]).
     pub layout: Option<&'a Layout>,
+}
+
+impl<'a> WriteOptions<'a> {
+    /// Writes this format, whatever the extension.
+    pub fn with_format(mut self, format: Format) -> Self {
+        self.format = Some(format);
+        self
+    }
+
+    /// Writes text or binary (PLY, STL).
+    pub fn with_encoding(mut self, encoding: Encoding) -> Self {
+        self.encoding = encoding;
+        self
+    }
+
+    /// Stores per-face normals (PLY only).
+    pub fn with_face_normals(mut self, normals: &'a [DVec3]) -> Self {
+        self.face_normals = Some(normals);
+        self
+    }
+
+    /// Writes into the layout of the file the mesh was read from.
+    pub fn with_layout(mut self, layout: &'a Layout) -> Self {
+        self.layout = Some(layout);
+        self
+    }
 }
 
 /// Serialises a mesh to bytes.
@@ -309,6 +339,8 @@ pub fn write_mesh(path: &Path, mesh: &Mesh, options: &WriteOptions) -> Result<()
 /// Writes bytes to `path` through a temporary file in the same folder, then
 /// renames it over `path`: readers never see a half-written file, and an
 /// existing file is replaced only once the new one is complete.
+///
+/// Shapes: `bytes` is the whole file to write.
 ///
 /// # Errors
 /// [`Error`] naming the path.

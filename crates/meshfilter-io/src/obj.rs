@@ -41,6 +41,8 @@ fn statements(bytes: &[u8]) -> impl Iterator<Item = (usize, Cow<'_, [u8]>)> {
 }
 
 /// Parses an OBJ file's bytes into a mesh.
+///
+/// Shapes: `bytes` is a whole file.
 pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
     read_with_layout(bytes).map(|(mesh, _)| mesh)
 }
@@ -99,6 +101,8 @@ pub fn write_in_layout(mesh: &Mesh, layout: &ObjLayout) -> Vec<u8> {
 
 /// [`read`], and the file's [`ObjLayout`] when it has statements beyond
 /// plain `v` and `f` and no `v` statement continued across lines.
+///
+/// Shapes: `bytes` is a whole file.
 pub fn read_with_layout(bytes: &[u8]) -> Result<(Mesh, Option<ObjLayout>), FormatError> {
     let (mesh, layout) = read_layout_without_source(bytes)?;
     Ok((mesh, layout.map(|l| l.with_source(bytes.to_vec()))))

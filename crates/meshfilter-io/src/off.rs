@@ -13,6 +13,8 @@ use meshfilter::glam::DVec3;
 use meshfilter::{Mesh, MeshError};
 
 /// Parses an OFF file's bytes.
+///
+/// Shapes: `bytes` is a whole file.
 pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
     // Content lines: comments stripped, blank lines dropped.
     let mut content = lines(bytes).filter_map(|(n, l)| {

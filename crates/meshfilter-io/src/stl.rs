@@ -133,6 +133,8 @@ fn looks_ascii(bytes: &[u8]) -> bool {
 }
 
 /// Parses an STL file's bytes (ascii or binary, detected).
+///
+/// Shapes: `bytes` is a whole file.
 pub fn read(bytes: &[u8]) -> Result<StlContent, FormatError> {
     if bytes.is_empty() {
         return Err(FormatError::syntax(

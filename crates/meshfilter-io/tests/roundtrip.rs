@@ -5,12 +5,9 @@ use meshfilter_io::{parse_mesh, serialize_mesh, Encoding, Format, WriteOptions};
 use meshfilter_testkit::{all_meshes, load};
 
 fn through(mesh: &meshfilter::Mesh, format: Format, encoding: Encoding) -> meshfilter::Mesh {
-    let options = WriteOptions {
-        format: Some(format),
-        encoding,
-        face_normals: None,
-        layout: None,
-    };
+    let options = WriteOptions::default()
+        .with_format(format)
+        .with_encoding(encoding);
     let bytes = serialize_mesh(mesh, format, &options).unwrap();
     parse_mesh(&bytes, format).unwrap().mesh
 }

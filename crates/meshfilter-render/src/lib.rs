@@ -127,8 +127,10 @@ impl<'a> Panel<'a> {
     }
 }
 
-/// Options of [`render`].
+/// Options of [`render`] (defaults: 512 × 512 panels, the iso view, no
+/// edges, shared framing).
 #[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
 pub struct RenderOptions {
     /// Size of one panel in pixels.
     pub panel_width: usize,
@@ -178,6 +180,8 @@ const TITLE_HEIGHT: usize = 24;
 
 /// Renders the panels side by side, with one shared framing or each framed
 /// on its own mesh.
+///
+/// Shapes: `panels` side by side, left to right; the image is `panels.len() × panel_width` wide.
 pub fn render(panels: &[Panel], options: &RenderOptions) -> Image {
     let (w, h) = (
         options.panel_width.max(16),

@@ -158,9 +158,8 @@ fn fused_pair_1m(b: divan::Bencher, cost: EdgeCost) {
 /// 1 / time); bilateral includes its weight refresh, as every step does.
 #[divan::bench(args = ["uniform", "bilateral"], sample_count = 10)]
 fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
-    use meshfilter::laplacian::sphere::{
-        FaceConstraints, FaceNeighbours, NormalWeights, SphereLaplacian,
-    };
+    use meshfilter::constraints::FaceConstraints;
+    use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, SphereLaplacian};
     let mesh = &*TORUS;
     let topology = Topology::new(mesh);
     let w = match weights {

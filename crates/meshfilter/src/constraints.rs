@@ -39,8 +39,10 @@ pub enum BoundaryMode {
     Curve,
 }
 
-/// The constraints of one smoothing run.
+/// The constraints of one smoothing run (default: none, every vertex free,
+/// boundary [`BoundaryMode::Free`]).
 #[derive(Debug, Clone, Default)]
+#[non_exhaustive]
 pub struct Constraints {
     /// Vertices that must not move (by index).
     pub fixed: Vec<bool>,
@@ -64,22 +66,12 @@ impl Constraints {
 
     /// Fixes the given vertices.
     ///
+    /// Shapes: `vertices` are indices below `vertex_count`.
+    ///
     /// # Errors
     /// [`Error::IndexOutOfRange`] for an index ≥ `vertex_count`.
     pub fn with_fixed(mut self, vertex_count: usize, vertices: &[usize]) -> Result<Self> {
-        if self.fixed.len() != vertex_count {
-            self.fixed = vec![false; vertex_count];
-        }
-        for &v in vertices {
-            if v >= vertex_count {
-                return Err(Error::IndexOutOfRange {
-                    what: "vertex",
-                    index: v,
-                    count: vertex_count,
-                });
-            }
-            self.fixed[v] = true;
-        }
+        mark_fixed(&mut self.fixed, vertex_count, vertices, "vertex")?;
         Ok(self)
     }
 
@@ -88,6 +80,87 @@ impl Constraints {
         self.creases = creases;
         self
     }
+}
+
+/// The constraints of normal filtering (the sphere Laplacian, phase 1 of
+/// [`crate::denoise`]): fixed faces and crease cuts, built and checked as
+/// [`Constraints`] are.
+///
+/// Default: none.
+#[derive(Debug, Clone, Default)]
+#[non_exhaustive]
+pub struct FaceConstraints {
+    /// Faces whose normals must not change (by face index); may be empty.
+    pub fixed: Vec<bool>,
+    /// Crease edges (by edge id), cut out of the neighbourhoods; may be empty.
+    pub creases: Vec<bool>,
+}
+
+impl FaceConstraints {
+    /// No constraints.
+    pub fn none() -> Self {
+        Self::default()
+    }
+
+    /// Fixes the listed faces.
+    ///
+    /// Shapes: `faces` are indices below `face_count`.
+    ///
+    /// # Errors
+    /// [`Error::IndexOutOfRange`] for an index `>= face_count`.
+    pub fn with_fixed(mut self, face_count: usize, faces: &[usize]) -> Result<Self> {
+        mark_fixed(&mut self.fixed, face_count, faces, "fixed face")?;
+        Ok(self)
+    }
+
+    /// Fixes every face that touches a boundary edge.
+    pub fn with_boundary_fixed(mut self, topology: &Topology) -> Self {
+        let boundary = topology.boundary_faces();
+        if self.fixed.len() != boundary.len() {
+            self.fixed = boundary.to_vec();
+        } else {
+            self.fixed
+                .iter_mut()
+                .zip(boundary)
+                .for_each(|(f, &b)| *f |= b);
+        }
+        self
+    }
+
+    /// Sets the crease-edge mask.
+    pub fn with_creases(mut self, creases: Vec<bool>) -> Self {
+        self.creases = creases;
+        self
+    }
+}
+
+/// Sets `mask[k]` for every listed index, first making `mask` one flag
+/// per element (all clear) unless it already is: the one check both
+/// constraint builders make.
+///
+/// # Errors
+/// [`Error::IndexOutOfRange`] (naming `what`) for an index `>= count`;
+/// nothing is marked then.
+fn mark_fixed(
+    mask: &mut Vec<bool>,
+    count: usize,
+    indices: &[usize],
+    what: &'static str,
+) -> Result<()> {
+    if let Some(&bad) = indices.iter().find(|&&k| k >= count) {
+        return Err(Error::IndexOutOfRange {
+            what,
+            index: bad,
+            count,
+        });
+    }
+    if mask.len() != count {
+        *mask = vec![false; count];
+    }
+    for &k in indices {
+        mask[k] = true;
+    }
+    Ok(())
 }
 
 /// Crease edges by dihedral angle: a regular edge is a crease when the angle
@@ -119,6 +192,8 @@ pub fn creases_by_angle(mesh: &Mesh, topology: &Topology, angle_degrees: f64) ->
 }
 
 /// Crease edges from vertex pairs.
+///
+/// Shapes: `pairs` are vertex index pairs; the result has one flag per edge of `topology`.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] naming the first pair that is not an edge.

@@ -5,8 +5,8 @@
 //!    with fixed faces and crease cuts.
 //! 2. The linear anisotropic weights `W_ij` are built **once** from the
 //!    filtered normals, and the vertex positions are filtered with them
-//!    ([`AnisotropicLaplacian`]) — a few steps of preconditioned descent on
-//!    ψ (the paper), or ψ minimised exactly ([`crate::integrate`]).
+//!    ([`AnisotropicLaplacian`](crate::laplacian::AnisotropicLaplacian)) — a few steps of preconditioned descent on
+//!    ψ (the paper), or ψ minimised exactly: both in [`crate::integrate`].
 //!
 //! Vertices move only along the normals of their faces, so flat parts
 //! cannot slide and nothing shrinks the way isotropic smoothing does.
@@ -16,30 +16,26 @@
 //! Laplacian or Taubin steps along the boundary loops
 //! ([`BoundaryPresmoothing`], [`presmooth_boundary`]).
 
+use crate::constraints::FaceConstraints;
 use crate::constraints::{BoundaryMode, Constraints};
 use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::geometry::face_normals;
-use crate::integrate::{integrate, SolveOptions, SolveReport};
-use crate::laplacian::anisotropic::psi;
-use crate::laplacian::sphere::{FaceConstraints, FaceNeighbours, NormalWeights};
-use crate::laplacian::{AnisotropicLaplacian, EdgeCost, IsotropicLaplacian, SphereLaplacian};
+use crate::integrate::{integrate_normals, Integration, SolveReport};
+use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
+use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use crate::mesh::Mesh;
 use crate::smooth::{apply_filter, filtered, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
 
-/// How phase 2 turns normals into positions.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Integration {
-    /// Run the vertex filter with the anisotropic operator (the paper).
-    Steps,
-    /// Minimise ψ exactly by conjugate gradients.
-    Solve(SolveOptions),
-}
-
-/// Everything [`denoise`] needs.
+/// Everything [`denoise`] needs. Default ([`DenoiseOptions::new`] with the
+/// paper's Fig. 1 schedules): 4 normal steps λ = 0.5 with uniform weights
+/// over edge neighbours, 10 vertex steps λ = 0.5, no constraints, steps
+/// (not the exact solve), no boundary pre-smoothing. [`DenoiseOptions::fig1`]
+/// adds Fig. 1's fixed boundary.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct DenoiseOptions {
     /// Phase 1 schedule (product form).
     pub normal_filter: Filter,
@@ -65,6 +61,7 @@ pub struct DenoiseOptions {
 /// weights), while every other vertex stays put; vertices where boundary
 /// loops meet (not exactly two boundary neighbours) do not move either.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct BoundaryPresmoothing {
     /// The schedule along the boundary (the paper shows 2 Laplacian steps
     /// and 2 Taubin steps).
@@ -74,7 +71,48 @@ pub struct BoundaryPresmoothing {
     pub pinned: Vec<bool>,
 }
 
+impl BoundaryPresmoothing {
+    /// Pre-smoothing with `filter`, no vertex pinned.
+    pub fn new(filter: Filter) -> Self {
+        Self {
+            filter,
+            pinned: Vec::new(),
+        }
+    }
+
+    /// Pins boundary vertices (one flag per vertex).
+    pub fn with_pinned(mut self, pinned: Vec<bool>) -> Self {
+        self.pinned = pinned;
+        self
+    }
+}
+
+impl Default for DenoiseOptions {
+    fn default() -> Self {
+        Self::new(
+            Filter::laplacian(0.5, 4).expect("valid"),
+            Filter::laplacian(0.5, 10).expect("valid"),
+        )
+    }
+}
+
 impl DenoiseOptions {
+    /// The two schedules, everything else as in [`Default`]: uniform
+    /// weights over edge neighbours, no constraints, steps, no
+    /// pre-smoothing.
+    pub fn new(normal_filter: Filter, vertex_filter: Filter) -> Self {
+        Self {
+            normal_filter,
+            normal_weights: NormalWeights::Uniform,
+            neighbours: FaceNeighbours::Edge,
+            face_constraints: FaceConstraints::none(),
+            vertex_filter,
+            fixed_vertices: Vec::new(),
+            integration: Integration::Steps,
+            boundary_presmoothing: None,
+        }
+    }
+
     /// The paper's Fig. 1: 4 normal steps with λ = 0.5 (uniform weights,
     /// edge neighbours), then 10 vertex steps with λ = 0.5; boundary faces
     /// and boundary vertices fixed.
@@ -172,108 +210,6 @@ pub fn denoise(
     })
 }
 
-/// What [`integrate_normals`] produced.
-#[derive(Debug, Clone)]
-pub struct Integrated {
-    /// New vertex positions (same order).
-    pub positions: Vec<DVec3>,
-    /// ψ of the starting positions against the normals.
-    pub psi_before: f64,
-    /// ψ of the result against the normals.
-    pub psi_after: f64,
-    /// The solver's report for [`Integration::Solve`].
-    pub solve: Option<SolveReport>,
-}
-
-/// Phase 2 alone (§10): moves the vertices of `mesh` so that its faces
-/// follow the face normals `normals` — the linear anisotropic operator is
-/// built from them once, then `vertex_filter` runs with it, or ψ is
-/// minimised exactly. This is shape design by editing normals: change some
-/// faces' normals (e.g. in the PLY written by `meshfilter normals`) and
-/// integrate. Non-unit normals are normalised; zero normals (degenerate
-/// faces) constrain nothing. `progress` is called after each step.
-///
-/// # Errors
-/// A normal count that is not the face count, a non-finite normal (naming
-/// the face), a fixed mask of the wrong length, non-finite results.
-///
-/// # Examples
-/// ```
-/// use meshfilter::{shapes, Topology};
-/// use meshfilter::denoise::{integrate_normals, Integration};
-/// use meshfilter::filter::Filter;
-/// use meshfilter::geometry::face_normals;
-/// use meshfilter::integrate::SolveOptions;
-/// // The normals of a sphere, integrated from a noisy start.
-/// let sphere = shapes::icosphere(2);
-/// let topology = Topology::new(&sphere);
-/// let target = face_normals(&sphere);
-/// let start: Vec<_> = sphere.positions().iter().enumerate()
-///     .map(|(i, p)| *p * (1.0 + 0.05 * ((i % 7) as f64 - 3.0) / 3.0)).collect();
-/// let noisy = sphere.with_positions(start)?;
-/// let out = integrate_normals(&noisy, &topology, &target, &[], &Filter::laplacian(0.5, 10)?,
-///     Integration::Solve(SolveOptions::default()), &mut |_| {})?;
-/// assert!(out.psi_after < 0.01 * out.psi_before);
-/// # Ok::<(), meshfilter::Error>(())
-/// ```
-pub fn integrate_normals(
-    mesh: &Mesh,
-    topology: &Topology,
-    normals: &[DVec3],
-    fixed: &[bool],
-    vertex_filter: &Filter,
-    integration: Integration,
-    progress: &mut dyn FnMut(usize),
-) -> Result<Integrated> {
-    if normals.len() != mesh.face_count() {
-        return Err(Error::SizeMismatch {
-            what: "face normals",
-            found: normals.len(),
-            expected: mesh.face_count(),
-        });
-    }
-    if let Some(f) = normals.iter().position(|n| !n.is_finite()) {
-        return Err(Error::Numerical(format!(
-            "face {f} has a non-finite normal {}",
-            normals[f]
-        )));
-    }
-    // Unit normals (phase 1's) are used as they are, others normalised.
-    let unit: Vec<DVec3> = normals
-        .iter()
-        .map(|&n| {
-            if (n.length_squared() - 1.0).abs() <= 1e-12 {
-                n
-            } else {
-                n.normalize_or_zero()
-            }
-        })
-        .collect();
-    let mut op = AnisotropicLaplacian::new(topology, &unit, fixed)?;
-    let mut x = mesh.positions().to_vec();
-    let psi_before = psi(topology, &unit, &x);
-    let solve = match integration {
-        Integration::Steps => {
-            apply_filter(
-                &mut op,
-                &mut x,
-                vertex_filter,
-                LoopOptions::default(),
-                progress,
-            )?;
-            None
-        }
-        Integration::Solve(s) => Some(integrate(topology, &unit, &op, &mut x, s)?),
-    };
-    let psi_after = psi(topology, &unit, &x);
-    Ok(Integrated {
-        positions: x,
-        psi_before,
-        psi_after,
-        solve,
-    })
-}
-
 /// The positions after smoothing the boundary curves of `mesh` with
 /// `p.filter`, every interior and pinned vertex held fixed (see
 /// [`BoundaryPresmoothing`]). A closed mesh comes back unchanged.
@@ -288,7 +224,7 @@ pub fn integrate_normals(
 /// use meshfilter::filter::Filter;
 /// let mesh = shapes::grid(8, 8);
 /// let topology = Topology::new(&mesh);
-/// let p = BoundaryPresmoothing { filter: Filter::laplacian(0.5, 2)?, pinned: Vec::new() };
+/// let p = BoundaryPresmoothing::new(Filter::laplacian(0.5, 2)?);
 /// let x = presmooth_boundary(&mesh, &topology, &p)?;
 /// // A square's sides are already straight: only its corners round off.
 /// assert!(boundary_length(&topology, &x) < boundary_length(&topology, mesh.positions()));

@@ -14,6 +14,8 @@ use rayon::prelude::*;
 /// products of consecutive corners, taken relative to the first corner for
 /// accuracy far from the origin. Its length is the polygon's area (exact
 /// for planar polygons), its direction the normal.
+///
+/// Shapes: `positions` per vertex; `face` is one face's vertex cycle (indices into `positions`).
 #[inline]
 pub fn area_vector(positions: &[DVec3], face: &[u32]) -> DVec3 {
     let o = positions[face[0] as usize];
@@ -48,6 +50,8 @@ pub fn normalize_or_zero(v: DVec3) -> DVec3 {
 }
 
 /// Unit normal of one face (0 when degenerate).
+///
+/// Shapes: `positions` per vertex; `face` is one face's vertex cycle (indices into `positions`).
 #[inline]
 pub fn face_normal(positions: &[DVec3], face: &[u32]) -> DVec3 {
     normalize_or_zero(area_vector(positions, face))
@@ -59,6 +63,8 @@ pub fn face_normals(mesh: &Mesh) -> Vec<DVec3> {
 }
 
 /// Face normals of `mesh`'s faces with other `positions` (same vertex count).
+///
+/// Shapes: `positions` has one entry per vertex of `mesh`; the result one per face.
 pub fn face_normals_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<DVec3> {
     (0..mesh.face_count())
         .into_par_iter()
@@ -72,6 +78,8 @@ pub fn face_areas(mesh: &Mesh) -> Vec<f64> {
 }
 
 /// Face areas with other `positions`.
+///
+/// Shapes: `positions` has one entry per vertex of `mesh`; the result one per face.
 pub fn face_areas_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<f64> {
     (0..mesh.face_count())
         .into_par_iter()
@@ -85,6 +93,8 @@ pub fn face_centroids(mesh: &Mesh) -> Vec<DVec3> {
 }
 
 /// Face centroids with other `positions`.
+///
+/// Shapes: `positions` has one entry per vertex of `mesh`; the result one per face.
 pub fn face_centroids_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<DVec3> {
     (0..mesh.face_count())
         .into_par_iter()
@@ -105,6 +115,8 @@ pub fn degenerate_faces(mesh: &Mesh) -> Vec<bool> {
 
 /// Vertex normals: the normalised sum of the incident unit face normals, 0
 /// when that sum is 0 or the vertex has no face.
+///
+/// Shapes: `face_normals` has one entry per face; the result one per vertex.
 pub fn vertex_normals(topology: &Topology, face_normals: &[DVec3]) -> Vec<DVec3> {
     let vf = topology.vertex_faces();
     (0..topology.vertex_count())
@@ -121,6 +133,8 @@ pub fn vertex_normals(topology: &Topology, face_normals: &[DVec3]) -> Vec<DVec3>
 }
 
 /// Length of every edge of `topology`.
+///
+/// Shapes: `positions` has one entry per vertex; the result one per edge of `topology`.
 pub fn edge_lengths(topology: &Topology, positions: &[DVec3]) -> Vec<f64> {
     topology
         .edges()
@@ -130,6 +144,8 @@ pub fn edge_lengths(topology: &Topology, positions: &[DVec3]) -> Vec<f64> {
 }
 
 /// Mean edge length (0 when there are no edges).
+///
+/// Shapes: `positions` has one entry per vertex.
 pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
     let n = topology.edges().len();
     if n == 0 {
@@ -142,6 +158,8 @@ pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
 /// (positive for a closed mesh with outward orientation; meaningful only for
 /// closed, consistently oriented meshes). Taken relative to the centroid of
 /// the positions for accuracy.
+///
+/// Shapes: `positions` has one entry per vertex of `mesh`.
 pub fn signed_volume(mesh: &Mesh, positions: &[DVec3]) -> f64 {
     let n = positions.len().max(1) as f64;
     let c = positions.iter().sum::<DVec3>() / n;
@@ -163,6 +181,8 @@ pub fn signed_volume(mesh: &Mesh, positions: &[DVec3]) -> f64 {
 }
 
 /// Total length of the boundary edges.
+///
+/// Shapes: `positions` has one entry per vertex.
 pub fn boundary_length(topology: &Topology, positions: &[DVec3]) -> f64 {
     let ef = topology.edge_faces();
     topology
@@ -195,6 +215,8 @@ pub fn cotangent(apex: DVec3, a: DVec3, b: DVec3) -> f64 {
 /// for a polygon it is taken at the face centroid (the polygon split into a
 /// fan around its centroid). May be negative on obtuse triangles; a
 /// degenerate angle contributes 0.
+///
+/// Shapes: `positions` has one entry per vertex of `mesh`; the result one per edge of `topology`.
 pub fn cotangent_weights(mesh: &Mesh, topology: &Topology, positions: &[DVec3]) -> Vec<f64> {
     let mut w = vec![0.0; topology.edges().len()];
     let corner_edges = topology.corner_edges();

@@ -45,6 +45,8 @@ impl Csr {
     /// sources, the counts are turned into per-chunk cursors, then every
     /// chunk scatters its items in order, so the result is deterministic.
     ///
+    /// Shapes: `sources` has one entry per item, each `< node_count`; the result has `node_count` rows.
+    ///
     /// # Panics
     /// If a source is `>= node_count` (an internal invariant: callers pass
     /// validated indices).

@@ -1,6 +1,20 @@
-//! Exact integration of a face-normal field (beyond the paper; §10, eq. 22).
+//! Integration of a face-normal field into vertex positions (paper §10,
+//! eq. 22): moving the vertices so that every edge is orthogonal to its
+//! faces' normals, i.e. reducing
 //!
-//! Instead of a few anisotropic steps, minimise
+//! ```text
+//! ψ(X) = Σ_f Σ_{(i,j) ∈ ∂f} (n_fᵀ (x_i − x_j))²
+//! ```
+//!
+//! This is the one meaning of "integrate" in meshfilter: phase 2 of the
+//! paper's algorithm ([`crate::denoise`]) and shape design by editing
+//! normals both call [`integrate_normals`], in one of two ways
+//! ([`Integration`]):
+//!
+//! * **Steps** (the paper): a vertex filter run with the linear
+//!   anisotropic Laplacian built once from the normals
+//!   ([`AnisotropicLaplacian`]), a few steps of preconditioned descent on ψ.
+//! * **Solve** (beyond the paper): [`minimise_psi`] minimises
 //!
 //! ```text
 //! ψ(X) + ε Σ_i ‖x_i − x_i⁰‖²
@@ -25,13 +39,18 @@
 //! the four benchmark pairs) and converges in about 100 iterations.
 
 use crate::error::{invalid, Error, Num, Result};
-use crate::laplacian::anisotropic::{psi, AnisotropicLaplacian};
+use crate::filter::Filter;
+use crate::laplacian::AnisotropicLaplacian;
+use crate::mesh::Mesh;
+use crate::smooth::{apply_filter, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// Options of [`integrate`].
+/// Options of [`minimise_psi`] (defaults: ε = 0.3, tolerance 10⁻¹⁰, 5000
+/// iterations).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct SolveOptions {
     /// ε, the weight of Σ‖x_i − x_i⁰‖² (dimensionless, ≥ 0).
     pub fidelity: f64,
@@ -51,19 +70,58 @@ impl Default for SolveOptions {
     }
 }
 
-/// What [`integrate`] did.
+impl SolveOptions {
+    /// Sets ε, the weight of Σ‖x_i − x_i⁰‖² (dimensionless, ≥ 0).
+    pub fn with_fidelity(mut self, fidelity: f64) -> Self {
+        self.fidelity = fidelity;
+        self
+    }
+
+    /// Sets the relative residual at which the iteration stops.
+    pub fn with_tolerance(mut self, tolerance: f64) -> Self {
+        self.tolerance = tolerance;
+        self
+    }
+
+    /// Sets the iteration limit.
+    pub fn with_max_iterations(mut self, max_iterations: usize) -> Self {
+        self.max_iterations = max_iterations;
+        self
+    }
+}
+
+/// How [`minimise_psi`]'s iteration ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Convergence {
+    /// The relative residual reached the tolerance.
+    Converged,
+    /// The iteration limit came first: the result is the last iterate.
+    IterationLimit,
+    /// The search direction fell into the null space of the system (only
+    /// with ε = 0): what is left of the residual cannot be reduced.
+    Stalled,
+}
+
+/// What [`minimise_psi`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveReport {
     /// CG iterations.
     pub iterations: usize,
     /// ‖r‖ / ‖b‖ at the end (0 when b = 0).
     pub relative_residual: f64,
-    /// Whether the tolerance was reached.
-    pub converged: bool,
+    /// How the iteration ended.
+    pub outcome: Convergence,
     /// ψ(X) at the solution.
     pub psi: f64,
     /// The integrability residual ψ(X) / Σ‖x_i − x̄‖² (§10), scale-free.
     pub integrability: f64,
+}
+
+impl SolveReport {
+    /// True when the tolerance was reached ([`Convergence::Converged`]).
+    pub fn converged(&self) -> bool {
+        self.outcome == Convergence::Converged
+    }
 }
 
 fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
@@ -77,11 +135,13 @@ fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
 /// Moves `x` (starting at X⁰) to the minimiser of ψ(X) + ε Σ‖x_i − x_i⁰‖²
 /// with `op`'s fixed vertices held.
 ///
+/// Shapes: `face_normals` has one entry per face, `x` one per vertex (`op`'s node count).
+///
 /// # Errors
 /// [`Error::SizeMismatch`] when `x` does not match; [`Error::InvalidParameter`]
 /// for a negative or non-finite ε or tolerance; [`Error::Numerical`] if the
 /// iteration produced a non-finite value.
-pub fn integrate(
+pub fn minimise_psi(
     topology: &Topology,
     face_normals: &[DVec3],
     op: &AnisotropicLaplacian,
@@ -194,13 +254,158 @@ pub fn integrate(
     Ok(SolveReport {
         iterations,
         relative_residual: rel,
-        converged: rel <= options.tolerance,
+        outcome: if rel <= options.tolerance {
+            Convergence::Converged
+        } else if iterations >= options.max_iterations {
+            Convergence::IterationLimit
+        } else {
+            Convergence::Stalled
+        },
         psi: psi_value,
         integrability: integrability(psi_value, x),
     })
 }
 
+/// `ψ(X) = Σ_f Σ_{(i,j) ∈ ∂f} (n_fᵀ (x_i − x_j))²` (eq. 22): zero exactly
+/// when every edge is orthogonal to its faces' normals.
+///
+/// Shapes: `face_normals` has one entry per face, `x` one per vertex.
+pub fn psi(topology: &Topology, face_normals: &[DVec3], x: &[DVec3]) -> f64 {
+    let edges = topology.edges();
+    let edge_faces = topology.edge_faces();
+    (0..edges.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|e| {
+            let [a, b] = edges[e];
+            let d = x[a as usize] - x[b as usize];
+            edge_faces
+                .row(e)
+                .iter()
+                .map(|&f| face_normals[f as usize].dot(d).powi(2))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        // An empty f64 sum is −0.0; ψ ≥ 0 is reported as +0.0.
+        + 0.0
+}
+
+/// How phase 2 turns normals into positions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integration {
+    /// Run the vertex filter with the anisotropic operator (the paper).
+    Steps,
+    /// Minimise ψ exactly by conjugate gradients.
+    Solve(SolveOptions),
+}
+
+/// What [`integrate_normals`] produced.
+#[derive(Debug, Clone)]
+pub struct Integrated {
+    /// New vertex positions (same order).
+    pub positions: Vec<DVec3>,
+    /// ψ of the starting positions against the normals.
+    pub psi_before: f64,
+    /// ψ of the result against the normals.
+    pub psi_after: f64,
+    /// The solver's report for [`Integration::Solve`].
+    pub solve: Option<SolveReport>,
+}
+
+/// Phase 2 alone (§10): moves the vertices of `mesh` so that its faces
+/// follow the face normals `normals` — the linear anisotropic operator is
+/// built from them once, then `vertex_filter` runs with it, or ψ is
+/// minimised exactly. This is shape design by editing normals: change some
+/// faces' normals (e.g. in the PLY written by `meshfilter normals`) and
+/// integrate. Non-unit normals are normalised; zero normals (degenerate
+/// faces) constrain nothing. `progress` is called after each step.
+///
+/// Shapes: `normals` has one entry per face; `fixed` is empty or has one flag per vertex.
+///
+/// # Errors
+/// A normal count that is not the face count, a non-finite normal (naming
+/// the face), a fixed mask of the wrong length, non-finite results.
+///
+/// # Examples
+/// ```
+/// use meshfilter::{shapes, Topology};
+/// use meshfilter::integrate::{integrate_normals, Integration};
+/// use meshfilter::filter::Filter;
+/// use meshfilter::geometry::face_normals;
+/// use meshfilter::integrate::SolveOptions;
+/// // The normals of a sphere, integrated from a noisy start.
+/// let sphere = shapes::icosphere(2);
+/// let topology = Topology::new(&sphere);
+/// let target = face_normals(&sphere);
+/// let start: Vec<_> = sphere.positions().iter().enumerate()
+///     .map(|(i, p)| *p * (1.0 + 0.05 * ((i % 7) as f64 - 3.0) / 3.0)).collect();
+/// let noisy = sphere.with_positions(start)?;
+/// let out = integrate_normals(&noisy, &topology, &target, &[], &Filter::laplacian(0.5, 10)?,
+///     Integration::Solve(SolveOptions::default()), &mut |_| {})?;
+/// assert!(out.psi_after < 0.01 * out.psi_before);
+/// # Ok::<(), meshfilter::Error>(())
+/// ```
+pub fn integrate_normals(
+    mesh: &Mesh,
+    topology: &Topology,
+    normals: &[DVec3],
+    fixed: &[bool],
+    vertex_filter: &Filter,
+    integration: Integration,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Integrated> {
+    if normals.len() != mesh.face_count() {
+        return Err(Error::SizeMismatch {
+            what: "face normals",
+            found: normals.len(),
+            expected: mesh.face_count(),
+        });
+    }
+    if let Some(f) = normals.iter().position(|n| !n.is_finite()) {
+        return Err(Error::Numerical(format!(
+            "face {f} has a non-finite normal {}",
+            normals[f]
+        )));
+    }
+    // Unit normals (phase 1's) are used as they are, others normalised.
+    let unit: Vec<DVec3> = normals
+        .iter()
+        .map(|&n| {
+            if (n.length_squared() - 1.0).abs() <= 1e-12 {
+                n
+            } else {
+                n.normalize_or_zero()
+            }
+        })
+        .collect();
+    let mut op = AnisotropicLaplacian::new(topology, &unit, fixed)?;
+    let mut x = mesh.positions().to_vec();
+    let psi_before = psi(topology, &unit, &x);
+    let solve = match integration {
+        Integration::Steps => {
+            apply_filter(
+                &mut op,
+                &mut x,
+                vertex_filter,
+                LoopOptions::default(),
+                progress,
+            )?;
+            None
+        }
+        Integration::Solve(s) => Some(minimise_psi(topology, &unit, &op, &mut x, s)?),
+    };
+    let psi_after = psi(topology, &unit, &x);
+    Ok(Integrated {
+        positions: x,
+        psi_before,
+        psi_after,
+        solve,
+    })
+}
+
 /// `ψ / Σ‖x_i − x̄‖²`, 0 for a mesh of one point.
+///
+/// Shapes: `x` has one entry per vertex.
 pub fn integrability(psi_value: f64, x: &[DVec3]) -> f64 {
     if x.is_empty() {
         return 0.0;

@@ -119,6 +119,8 @@ impl Mesh {
     /// Builds a mesh from positions and a list of faces (convenience for tests
     /// and small meshes).
     ///
+    /// Shapes: `positions` one per vertex; `faces` one `[u32; K]` per face (for mixed face sizes use [`Mesh::new`]).
+    ///
     /// # Errors
     /// As [`Mesh::new`].
     pub fn from_faces<F: AsRef<[u32]>>(

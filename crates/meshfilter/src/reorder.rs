@@ -252,6 +252,8 @@ impl Reordering {
 
     /// Per-vertex values of the internal mesh in the input's vertex order.
     ///
+    /// Shapes: `internal` has one entry per vertex, in the internal order.
+    ///
     /// # Panics
     /// When `internal` does not have one value per vertex.
     pub fn vertices_to_input<T: Copy + Send + Sync>(&self, internal: &[T]) -> Vec<T> {
@@ -260,6 +262,8 @@ impl Reordering {
     }
 
     /// Per-vertex values in the input's order, in the internal order.
+    ///
+    /// Shapes: `input` has one entry per vertex, in the input's order.
     ///
     /// # Panics
     /// When `input` does not have one value per vertex.
@@ -270,6 +274,8 @@ impl Reordering {
 
     /// Per-face values of the internal mesh in the input's face order.
     ///
+    /// Shapes: `internal` has one entry per face, in the internal order.
+    ///
     /// # Panics
     /// When `internal` does not have one value per face.
     pub fn faces_to_input<T: Copy + Send + Sync>(&self, internal: &[T]) -> Vec<T> {
@@ -278,6 +284,8 @@ impl Reordering {
     }
 
     /// Per-face values in the input's order, in the internal order.
+    ///
+    /// Shapes: `input` has one entry per face, in the input's order.
     ///
     /// # Panics
     /// When `input` does not have one value per face.

@@ -12,8 +12,9 @@ use crate::laplacian::Smoother;
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// Options of the smoothing loop.
+/// Options of the smoothing loop (default: refresh every step).
 #[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
 pub struct LoopOptions {
     /// A non-linear operator recomputes its weights before every
     /// `refresh_every`-th step (1 = every step, as in the paper).
@@ -26,6 +27,14 @@ impl Default for LoopOptions {
     }
 }
 
+impl LoopOptions {
+    /// Refreshes a non-linear operator before every `k`-th step.
+    pub fn with_refresh_every(mut self, k: usize) -> Self {
+        self.refresh_every = k;
+        self
+    }
+}
+
 /// Runs a product-form schedule: `x ← step(x, λ_h)` for each h in order. A
 /// non-linear operator is refreshed from the current `x` before steps
 /// 0, k, 2k, … (k = `refresh_every`). Consecutive steps are handed to the
@@ -33,6 +42,8 @@ impl Default for LoopOptions {
 /// in one pass; the result is the same.
 /// `progress` is called with the number of steps done after each step or
 /// fused pair.
+///
+/// Shapes: `x` has one entry per node of `op` (vertices, or faces for normals); `lambdas` are the steps in order.
 ///
 /// # Errors
 /// [`Error::SizeMismatch`] when `x` does not match the operator;
@@ -80,6 +91,8 @@ pub fn run_schedule<S: Smoother + ?Sized>(
 /// Applies a filter to a signal: product form through [`run_schedule`],
 /// Chebyshev form through the three-term recurrence (linear operators only).
 ///
+/// Shapes: `x` has one entry per node of `op` (vertices, or faces for normals).
+///
 /// # Errors
 /// As [`run_schedule`]; [`Error::InvalidParameter`] for a Chebyshev filter
 /// on a non-linear operator.
@@ -126,6 +139,8 @@ pub fn apply_filter<S: Smoother + ?Sized>(
 /// a mesh's positions. The copy is made in parallel (on a large mesh,
 /// touching fresh memory from one thread costs as much as a smoothing step).
 ///
+/// Shapes: `signal` has one entry per node of `op`; so has the result.
+///
 /// # Errors
 /// As [`apply_filter`].
 ///
@@ -158,6 +173,56 @@ pub fn filtered<S: Smoother + ?Sized>(
         .for_each(|(to, from)| to.copy_from_slice(from));
     apply_filter(op, &mut x, filter, options, progress)?;
     Ok(x)
+}
+
+/// Taubin λ|μ smoothing of `mesh`'s positions in one call: `steps` single
+/// steps (`steps / 2` λ|μ pairs) with the paper's λ = 0.6307, μ = −0.6732,
+/// uniform weights and no constraints. Returns the new positions, in the
+/// mesh's vertex order. For weights, constraints or other schedules, build
+/// an [`IsotropicLaplacian`](crate::laplacian::IsotropicLaplacian) and call
+/// [`filtered`].
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for more than [`crate::filter::MAX_STEPS`]
+/// steps.
+///
+/// # Examples
+/// ```
+/// use meshfilter::{shapes, smooth};
+/// let mesh = shapes::icosphere(3);
+/// let smoothed = smooth::taubin(&mesh, 10)?;
+/// assert_eq!(smoothed.len(), mesh.vertex_count());
+/// # Ok::<(), meshfilter::Error>(())
+/// ```
+pub fn taubin(mesh: &crate::Mesh, steps: usize) -> Result<Vec<DVec3>> {
+    use crate::filter::{TAUBIN_LAMBDA, TAUBIN_MU};
+    isotropic(mesh, &Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, steps)?)
+}
+
+/// Laplacian smoothing (`steps` steps of size `lambda`, which shrinks the
+/// mesh: paper §4) of `mesh`'s positions in one call, uniform weights and
+/// no constraints. Returns the new positions.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a λ outside (0, 1], or
+/// too many steps.
+pub fn laplacian(mesh: &crate::Mesh, lambda: f64, steps: usize) -> Result<Vec<DVec3>> {
+    isotropic(mesh, &Filter::laplacian(lambda, steps)?)
+}
+
+/// `filter` with the uniform isotropic Laplacian of `mesh`, unconstrained.
+fn isotropic(mesh: &crate::Mesh, filter: &Filter) -> Result<Vec<DVec3>> {
+    use crate::constraints::Constraints;
+    use crate::laplacian::{EdgeCost, IsotropicLaplacian};
+    let topology = crate::Topology::new(mesh);
+    let mut op = IsotropicLaplacian::new(mesh, &topology, EdgeCost::Uniform, &Constraints::none())?;
+    filtered(
+        &mut op,
+        mesh.positions(),
+        filter,
+        LoopOptions::default(),
+        &mut |_| {},
+    )
 }
 
 fn chebyshev<S: Smoother + ?Sized>(
@@ -220,5 +285,45 @@ fn check_finite(x: &[DVec3]) -> Result<()> {
     match any_bad.then(|| x.iter().position(bad)).flatten() {
         None => Ok(()),
         Some(node) => Err(Error::NonFiniteNode { node }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::Constraints;
+    use crate::filter::{TAUBIN_LAMBDA, TAUBIN_MU};
+    use crate::laplacian::{EdgeCost, IsotropicLaplacian};
+    use crate::{shapes, Topology};
+
+    #[test]
+    fn one_call_taubin_is_the_explicit_filter_and_translation_equivariant() {
+        let mesh = shapes::torus(24, 12);
+        let topology = Topology::new(&mesh);
+        let mut op =
+            IsotropicLaplacian::new(&mesh, &topology, EdgeCost::Uniform, &Constraints::none())
+                .unwrap();
+        let f = Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 10).unwrap();
+        let explicit = filtered(
+            &mut op,
+            mesh.positions(),
+            &f,
+            LoopOptions::default(),
+            &mut |_| {},
+        )
+        .unwrap();
+        assert_eq!(taubin(&mesh, 10).unwrap(), explicit);
+        let t = DVec3::new(3.0, -2.0, 0.5);
+        let moved = mesh
+            .with_positions(mesh.positions().iter().map(|p| *p + t).collect())
+            .unwrap();
+        for (a, b) in taubin(&moved, 10).unwrap().iter().zip(&explicit) {
+            assert!((*a - t - *b).length() < 1e-12);
+        }
+        // Laplacian steps shrink a torus; λ = 0 is refused.
+        let shrunk = laplacian(&mesh, 0.5, 10).unwrap();
+        let radius = |x: &[DVec3]| x.iter().map(|p| p.length()).sum::<f64>() / x.len() as f64;
+        assert!(radius(&shrunk) < radius(mesh.positions()));
+        assert!(laplacian(&mesh, 0.0, 10).is_err());
     }
 }

@@ -48,6 +48,8 @@ impl SymmetricMatrix {
     /// (`costs` aligned with `graph`'s targets, `c_ij = c_ji ≥ 0`), over the
     /// nodes that are not `fixed` and have a positive cost sum.
     ///
+    /// Shapes: `costs` is aligned with `graph`'s targets; `fixed` is empty or has one flag per node.
+    ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite cost.
     pub fn from_graph(graph: &Csr, costs: &[f64], fixed: &[bool]) -> Result<Self> {
@@ -101,6 +103,8 @@ impl SymmetricMatrix {
     /// [`crate::laplacian::IsotropicLaplacian`] without creases or projected
     /// boundaries — over the vertices that are not `fixed`.
     ///
+    /// Shapes: `fixed` is empty or has one flag per vertex.
+    ///
     /// # Errors
     /// As [`SymmetricMatrix::from_graph`].
     pub fn isotropic(
@@ -109,24 +113,27 @@ impl SymmetricMatrix {
         cost: crate::laplacian::EdgeCost,
         fixed: &[bool],
     ) -> Result<Self> {
+        use crate::laplacian::isotropic::{
+            clamped_cotangent_costs, fujiwara_cost, fujiwara_length_floor,
+        };
         use crate::laplacian::EdgeCost;
         let g = topology.stars();
         let p = mesh.positions();
         let costs: Vec<f64> = match cost {
             EdgeCost::Uniform => vec![1.0; g.nnz()],
             EdgeCost::Fujiwara => {
-                let floor = (1e-15 * mesh.bounding_box_diagonal()).max(f64::MIN_POSITIVE);
+                let floor = fujiwara_length_floor(mesh);
                 (0..g.node_count())
                     .flat_map(|v| g.row(v).iter().map(move |&j| (v, j as usize)))
-                    .map(|(v, j)| 1.0 / (p[v] - p[j]).length().max(floor))
+                    .map(|(v, j)| fujiwara_cost(p[j] - p[v], floor))
                     .collect()
             }
             EdgeCost::Cotangent => {
-                let cot = crate::geometry::cotangent_weights(mesh, topology, p);
+                let cot = clamped_cotangent_costs(mesh, topology, p);
                 topology
                     .star_edges()
                     .iter()
-                    .map(|&e| cot[e as usize].max(0.0))
+                    .map(|&e| cot[e as usize])
                     .collect()
             }
         };
@@ -197,6 +204,8 @@ impl SymmetricMatrix {
     }
 
     /// `y = K̃ x`, in parallel over rows.
+    ///
+    /// Shapes: `x` and `y` have [`SymmetricMatrix::size`] entries.
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
         y.par_iter_mut()
             .enumerate()
@@ -388,6 +397,8 @@ pub fn lanczos(
 /// `n_fᵀ (x_a − x_b)` per face edge except the last of each face (the edges
 /// of a face sum to zero), over all 3V coordinates. The three smallest are
 /// translations; an integrable field has a fourth zero one (the mesh itself).
+///
+/// Shapes: `normals` has one entry per face.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] when the system is larger than

@@ -72,12 +72,7 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
             "method", "normal error °", "E_v", "volume change", "tangential drift"
         );
     }
-    let write_options = meshfilter_io::WriteOptions {
-        format: None,
-        encoding: meshfilter_io::Encoding::Default,
-        face_normals: None,
-        layout: None,
-    };
+    let write_options = meshfilter_io::WriteOptions::default();
     save(&a.output.join("clean.obj"), &clean, &write_options)?;
     for (name, mesh) in results {
         let c = compare(mesh, &clean)?;
@@ -115,16 +110,15 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
         p
     })
     .collect();
-    let render_options = RenderOptions {
-        panel_width: a.panel_size,
-        panel_height: a.panel_size,
-        view: View {
-            azimuth: 30.0,
-            elevation: 30.0,
-        },
-        edges: false,
-        shared_framing: true,
+    let mut render_options = RenderOptions::default();
+    render_options.panel_width = a.panel_size;
+    render_options.panel_height = a.panel_size;
+    render_options.view = View {
+        azimuth: 30.0,
+        elevation: 30.0,
     };
+    render_options.edges = false;
+    render_options.shared_framing = true;
     let image = with_color_bar(&render(&panels, &render_options), "0°", "30° normal error");
     save_png(&a.output.join("demo.png"), &image)?;
     let text = serde_json::to_string_pretty(&serde_json::Value::Object(json))?;

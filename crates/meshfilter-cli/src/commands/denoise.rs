@@ -55,17 +55,14 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         faces = faces.with_boundary_fixed(topology);
     }
     let (fixed, pinned) = fixed_and_pinned(&job, boundary_fixed, a.fix.as_deref())?;
-    let options_d = DenoiseOptions {
-        normal_filter,
-        normal_weights: weights,
-        neighbours,
-        face_constraints: faces,
-        vertex_filter,
-        fixed_vertices: fixed,
-        integration,
-        boundary_presmoothing: presmooth_filter
-            .map(|filter| BoundaryPresmoothing { filter, pinned }),
-    };
+    let mut options_d = DenoiseOptions::new(normal_filter, vertex_filter);
+    options_d.normal_weights = weights;
+    options_d.neighbours = neighbours;
+    options_d.face_constraints = faces;
+    options_d.fixed_vertices = fixed;
+    options_d.integration = integration;
+    options_d.boundary_presmoothing =
+        presmooth_filter.map(|filter| BoundaryPresmoothing::new(filter).with_pinned(pinned));
     let total = options_d.normal_filter.step_count() + options_d.vertex_filter.step_count();
     let bar = ui.progress(total as u64, "denoising");
     let normal_steps = options_d.normal_filter.step_count();

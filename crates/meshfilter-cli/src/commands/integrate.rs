@@ -10,8 +10,8 @@ use super::shared::{
 use crate::args::{DenoiseBoundaryArg, IntegrateArg, IntegrateArgs};
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
-use meshfilter::denoise::integrate_normals;
 use meshfilter::filter::Filter;
+use meshfilter::integrate::integrate_normals;
 
 pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     let mut t = Timings::new(ui);

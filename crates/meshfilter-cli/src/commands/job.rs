@@ -120,10 +120,7 @@ impl Job {
                 input.display()
             ));
         }
-        WriteOptions {
-            layout: Some(layout),
-            ..options.clone()
-        }
+        options.clone().with_layout(layout)
     }
 
     /// The mesh the filters run on.
@@ -226,18 +223,15 @@ pub(crate) fn warn_dropped(ui: &Ui, input: &Path, output: &Path, skipped: &[Stri
 
 /// Builds write options from the shared output flags.
 pub(crate) fn write_options(out: &OutputOptions) -> Result<WriteOptions<'static>> {
-    Ok(WriteOptions {
-        format: crate::ui::parse_format(out.output_format.as_deref())?,
-        encoding: if out.ascii {
-            Encoding::Ascii
-        } else if out.binary {
-            Encoding::Binary
-        } else {
-            Encoding::Default
-        },
-        face_normals: None,
-        layout: None,
-    })
+    let mut options = WriteOptions::default().with_encoding(if out.ascii {
+        Encoding::Ascii
+    } else if out.binary {
+        Encoding::Binary
+    } else {
+        Encoding::Default
+    });
+    options.format = crate::ui::parse_format(out.output_format.as_deref())?;
+    Ok(options)
 }
 
 /// A usage error, before any work, when the output's format is neither

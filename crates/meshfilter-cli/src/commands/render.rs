@@ -141,13 +141,12 @@ pub fn run(ui: &Ui, a: RenderArgs) -> Result<()> {
             .windows(2)
             .all(|m| m[0].vertex_count() == m[1].vertex_count()),
     };
-    let options = RenderOptions {
-        panel_width: w,
-        panel_height: h,
-        view,
-        edges: a.edges,
-        shared_framing,
-    };
+    let mut options = RenderOptions::default();
+    options.panel_width = w;
+    options.panel_height = h;
+    options.view = view;
+    options.edges = a.edges;
+    options.shared_framing = shared_framing;
     let mut image = render(&panels, &options);
     if a.color_by == ColorByArg::Error {
         image = with_color_bar(&image, "0°", &format!("{}° normal error", a.error_max));

@@ -10,11 +10,10 @@ use crate::args::{
 };
 use crate::ui::{usage, Ui};
 use anyhow::{Context, Result};
+use meshfilter::constraints::FaceConstraints;
 use meshfilter::constraints::{creases_by_angle, creases_from_pairs, BoundaryMode, Constraints};
 use meshfilter::filter::{taubin_mu, Filter, Window, TAUBIN_MU};
-use meshfilter::laplacian::sphere::{
-    FaceConstraints, FaceNeighbours, NormalWeights, SphereLaplacian,
-};
+use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, SphereLaplacian};
 use meshfilter::laplacian::EdgeCost;
 use meshfilter::Mesh;
 use std::path::Path;
@@ -293,18 +292,18 @@ pub(crate) fn face_constraints(
 pub(crate) fn integration(
     arg: crate::args::IntegrateArg,
     fidelity: Option<f64>,
-) -> Result<meshfilter::denoise::Integration> {
-    use meshfilter::denoise::Integration;
+) -> Result<meshfilter::integrate::Integration> {
+    use meshfilter::integrate::Integration;
     use meshfilter::integrate::SolveOptions;
     match arg {
         crate::args::IntegrateArg::Steps if fidelity.is_some() => {
             Err(usage("--fidelity applies to --integrate solve only"))
         }
         crate::args::IntegrateArg::Steps => Ok(Integration::Steps),
-        crate::args::IntegrateArg::Solve => Ok(Integration::Solve(SolveOptions {
-            fidelity: fidelity.unwrap_or(SolveOptions::default().fidelity),
-            ..SolveOptions::default()
-        })),
+        crate::args::IntegrateArg::Solve => Ok(Integration::Solve(
+            SolveOptions::default()
+                .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity)),
+        )),
     }
 }
 
@@ -329,7 +328,7 @@ pub(crate) fn print_integration_report(
             "solve: {} conjugate-gradient iterations, relative residual {:.2e}{}, integrability psi/|X|^2 = {:.3e}",
             s.iterations,
             s.relative_residual,
-            if s.converged { "" } else { " (not converged)" },
+            if s.converged() { "" } else { " (not converged)" },
             s.integrability
         );
     }

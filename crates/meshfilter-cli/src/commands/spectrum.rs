@@ -7,7 +7,7 @@ use crate::ui::{load, protect_inputs, require_extension, usage, Ui};
 use anyhow::{Context, Result};
 use meshfilter::filter::Filter;
 use meshfilter::geometry::face_normals;
-use meshfilter::integrate::{integrate, SolveOptions};
+use meshfilter::integrate::{minimise_psi, SolveOptions};
 use meshfilter::laplacian::{AnisotropicLaplacian, EdgeCost};
 use meshfilter::spectral::{
     band_energies, dense_eigen, integrability_spectrum, lanczos, End, IntegrabilitySpectrum,
@@ -391,15 +391,12 @@ fn integrability(
     } else {
         let op = AnisotropicLaplacian::new(topology, &normals, &[])?;
         let mut x = mesh.positions().to_vec();
-        let report = integrate(
+        let report = minimise_psi(
             topology,
             &normals,
             &op,
             &mut x,
-            SolveOptions {
-                fidelity: 1e-8,
-                ..SolveOptions::default()
-            },
+            SolveOptions::default().with_fidelity(1e-8),
         )?;
         json["integrability"] = serde_json::json!(report.integrability);
         json["iterations"] = serde_json::json!(report.iterations);

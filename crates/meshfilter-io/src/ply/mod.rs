@@ -58,6 +58,8 @@ pub struct PlyContent {
 }
 
 /// Parses a PLY file's bytes.
+///
+/// Shapes: `bytes` is a whole file.
 pub fn read(bytes: &[u8]) -> Result<PlyContent, FormatError> {
     let mut content = read_layout_without_source(bytes)?;
     content.layout = content.layout.map(|l| l.with_source(bytes.to_vec()));

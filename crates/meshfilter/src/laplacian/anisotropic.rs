@@ -67,6 +67,8 @@ impl<'a> AnisotropicLaplacian<'a> {
     /// one flag per vertex) marks vertices that do not move; vertices with
     /// no face never move.
     ///
+    /// Shapes: `face_normals` has one entry per face; `fixed` is empty or has one flag per vertex.
+    ///
     /// # Errors
     /// [`Error::SizeMismatch`] when `face_normals` or `fixed` does not match.
     ///
@@ -189,6 +191,8 @@ impl<'a> AnisotropicLaplacian<'a> {
 
     /// `Σ_j C_ij (x_j − x_i)` at vertex `i` (the unnormalised Laplacian,
     /// −½ the gradient of ψ).
+    ///
+    /// Shapes: `x` has one entry per vertex; `i` is a vertex.
     #[inline]
     pub fn cost_laplacian_at(&self, x: &[DVec3], i: usize) -> DVec3 {
         let range = self.graph.row_range(i);
@@ -217,26 +221,4 @@ impl Smoother for AnisotropicLaplacian<'_> {
             }
         });
     }
-}
-
-/// `ψ(X) = Σ_f Σ_{(i,j) ∈ ∂f} (n_fᵀ (x_i − x_j))²` (eq. 22): zero exactly
-/// when every edge is orthogonal to its faces' normals.
-pub fn psi(topology: &Topology, face_normals: &[DVec3], x: &[DVec3]) -> f64 {
-    let edges = topology.edges();
-    let edge_faces = topology.edge_faces();
-    (0..edges.len())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|e| {
-            let [a, b] = edges[e];
-            let d = x[a as usize] - x[b as usize];
-            edge_faces
-                .row(e)
-                .iter()
-                .map(|&f| face_normals[f as usize].dot(d).powi(2))
-                .sum::<f64>()
-        })
-        .sum::<f64>()
-        // An empty f64 sum is −0.0; ψ ≥ 0 is reported as +0.0.
-        + 0.0
 }

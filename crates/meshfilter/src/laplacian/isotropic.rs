@@ -45,6 +45,32 @@ pub enum EdgeCost {
     Cotangent,
 }
 
+/// The shortest edge length Fujiwara costs see, `10⁻¹⁵ ×` the bounding-box
+/// diagonal (at least the smallest normal f64): coincident vertices get a
+/// large finite cost instead of 1/0. The one definition, for the smoother
+/// and the spectral matrix alike.
+pub fn fujiwara_length_floor(mesh: &Mesh) -> f64 {
+    (1e-15 * mesh.bounding_box_diagonal()).max(f64::MIN_POSITIVE)
+}
+
+/// Fujiwara's cost `c_ij = 1 / max(‖e‖, floor)` of the edge vector `e`.
+#[inline]
+pub fn fujiwara_cost(e: DVec3, floor: f64) -> f64 {
+    1.0 / e.length().max(floor)
+}
+
+/// Cotangent costs `cot α_ij + cot β_ij` per edge of `topology` at
+/// `positions`, clamped at 0 (negative ones, across obtuse angles, would
+/// make the operator indefinite).
+///
+/// Shapes: `positions` has one entry per vertex; the result one per edge.
+pub fn clamped_cotangent_costs(mesh: &Mesh, topology: &Topology, positions: &[DVec3]) -> Vec<f64> {
+    cotangent_weights(mesh, topology, positions)
+        .into_iter()
+        .map(|c| c.max(0.0))
+        .collect()
+}
+
 /// The isotropic Laplacian of a mesh's vertex graph under constraints.
 #[derive(Debug, Clone)]
 pub struct IsotropicLaplacian<'a> {
@@ -95,7 +121,7 @@ impl<'a> IsotropicLaplacian<'a> {
             cost,
             nonlinear: false,
             weights: OnceLock::new(),
-            length_floor: (1e-15 * mesh.bounding_box_diagonal()).max(f64::MIN_POSITIVE),
+            length_floor: fujiwara_length_floor(mesh),
         })
     }
 
@@ -150,10 +176,7 @@ impl<'a> IsotropicLaplacian<'a> {
         let cotangents: Vec<f64> = match self.cost {
             EdgeCost::Uniform => return Vec::new(),
             EdgeCost::Fujiwara => Vec::new(),
-            EdgeCost::Cotangent => cotangent_weights(self.mesh, self.topology, positions)
-                .into_iter()
-                .map(|c| c.max(0.0))
-                .collect(),
+            EdgeCost::Cotangent => clamped_cotangent_costs(self.mesh, self.topology, positions),
         };
         let floor = self.length_floor;
         let cost = self.cost;
@@ -170,7 +193,7 @@ impl<'a> IsotropicLaplacian<'a> {
                     EdgeCost::Cotangent => cotangents[entry_edges[k] as usize],
                     _ => {
                         let j = graph.targets()[k] as usize;
-                        1.0 / (positions[j] - positions[v]).length().max(floor)
+                        fujiwara_cost(positions[j] - positions[v], floor)
                     }
                 }
             };
@@ -395,7 +418,7 @@ impl RowStep for FujiwaraRows<'_> {
             let (mut d, mut total) = (DVec3::ZERO, 0.0);
             for &j in targets {
                 let e = x.at(j as usize) - xi;
-                let c = 1.0 / e.length().max(floor);
+                let c = fujiwara_cost(e, floor);
                 d += c * e;
                 total += c;
             }

@@ -31,6 +31,7 @@
 //! without crossing a crease.
 
 use super::Smoother;
+use crate::constraints::FaceConstraints;
 use crate::error::{invalid, Error, Num, Result};
 use crate::geometry::{face_areas, face_centroids, face_normals, normalize_or_zero};
 use crate::graph::{Csr, UnionFind};
@@ -71,63 +72,6 @@ pub enum FaceNeighbours {
     Vertex,
 }
 
-/// Constraints of normal filtering.
-#[derive(Debug, Clone, Default)]
-pub struct FaceConstraints {
-    /// Faces whose normals must not change (by face index); may be empty.
-    pub fixed: Vec<bool>,
-    /// Crease edges (by edge id), cut out of the neighbourhoods; may be empty.
-    pub creases: Vec<bool>,
-}
-
-impl FaceConstraints {
-    /// No constraints.
-    pub fn none() -> Self {
-        Self::default()
-    }
-
-    /// Fixes the listed faces.
-    ///
-    /// # Errors
-    /// [`Error::IndexOutOfRange`] for an index `>= face_count`.
-    pub fn with_fixed(mut self, face_count: usize, faces: &[usize]) -> Result<Self> {
-        if self.fixed.is_empty() {
-            self.fixed = vec![false; face_count];
-        }
-        for &f in faces {
-            if f >= face_count {
-                return Err(Error::IndexOutOfRange {
-                    what: "fixed face",
-                    index: f,
-                    count: face_count,
-                });
-            }
-            self.fixed[f] = true;
-        }
-        Ok(self)
-    }
-
-    /// Fixes every face that touches a boundary edge.
-    pub fn with_boundary_fixed(mut self, topology: &Topology) -> Self {
-        let boundary = topology.boundary_faces();
-        if self.fixed.is_empty() {
-            self.fixed = boundary.to_vec();
-        } else {
-            self.fixed
-                .iter_mut()
-                .zip(boundary)
-                .for_each(|(f, &b)| *f |= b);
-        }
-        self
-    }
-
-    /// Sets the crease-edge mask.
-    pub fn with_creases(mut self, creases: Vec<bool>) -> Self {
-        self.creases = creases;
-        self
-    }
-}
-
 /// The Laplacian of face normals on the unit sphere.
 #[derive(Debug, Clone)]
 pub struct SphereLaplacian {
@@ -154,7 +98,8 @@ impl SphereLaplacian {
     /// ```
     /// use meshfilter::{shapes, Topology, geometry};
     /// use meshfilter::filter::Filter;
-    /// use meshfilter::laplacian::sphere::{SphereLaplacian, NormalWeights, FaceNeighbours, FaceConstraints};
+    /// use meshfilter::constraints::FaceConstraints;
+    /// use meshfilter::laplacian::sphere::{SphereLaplacian, NormalWeights, FaceNeighbours};
     /// use meshfilter::smooth::{apply_filter, LoopOptions};
     /// let mesh = shapes::icosphere(2);
     /// let topology = Topology::new(&mesh);
@@ -375,6 +320,8 @@ fn check_mask(what: &'static str, mask: &[bool], expected: usize) -> Result<()> 
 
 /// Mean distance between the centroids of faces that share a regular edge
 /// (0 when there is no such pair): the default σ_c of the bilateral weights.
+///
+/// Shapes: `centroids` has one entry per face.
 pub fn mean_adjacent_centroid_distance(topology: &Topology, centroids: &[DVec3]) -> f64 {
     let dual = topology.dual_graph();
     let (sum, count) = (0..dual.node_count())

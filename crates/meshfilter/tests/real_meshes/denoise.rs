@@ -3,16 +3,15 @@
 
 use glam::DVec3;
 use meshfilter::constraints::Constraints;
-use meshfilter::denoise::{
-    denoise, integrate_normals, presmooth_boundary, BoundaryPresmoothing, DenoiseOptions,
-    Integration,
-};
+use meshfilter::constraints::FaceConstraints;
+use meshfilter::denoise::{denoise, presmooth_boundary, BoundaryPresmoothing, DenoiseOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::geometry::boundary_length;
 use meshfilter::geometry::face_normals;
-use meshfilter::integrate::{integrate, SolveOptions};
-use meshfilter::laplacian::anisotropic::psi;
-use meshfilter::laplacian::sphere::{FaceConstraints, FaceNeighbours, NormalWeights};
+use meshfilter::integrate::{
+    integrate_normals, minimise_psi, psi, Convergence, Integration, SolveOptions,
+};
+use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use meshfilter::laplacian::{AnisotropicLaplacian, EdgeCost, IsotropicLaplacian, Smoother};
 use meshfilter::metrics::compare;
 use meshfilter::noise::{add_noise, NoiseDirection};
@@ -21,16 +20,10 @@ use meshfilter::{shapes, Mesh, Topology};
 use meshfilter_testkit::{load, models};
 
 fn options(normal_steps: usize, vertex_steps: usize) -> DenoiseOptions {
-    DenoiseOptions {
-        normal_filter: Filter::laplacian(0.5, normal_steps).unwrap(),
-        normal_weights: NormalWeights::Uniform,
-        neighbours: FaceNeighbours::Edge,
-        face_constraints: FaceConstraints::none(),
-        vertex_filter: Filter::laplacian(0.5, vertex_steps).unwrap(),
-        fixed_vertices: Vec::new(),
-        integration: Integration::Steps,
-        boundary_presmoothing: None,
-    }
+    DenoiseOptions::new(
+        Filter::laplacian(0.5, normal_steps).unwrap(),
+        Filter::laplacian(0.5, vertex_steps).unwrap(),
+    )
 }
 
 fn max_move(a: &[DVec3], b: &[DVec3]) -> f64 {
@@ -167,13 +160,13 @@ fn anisotropic_steps_descend_on_psi_and_the_solve_goes_lower() {
     );
     let after10 = values[10];
     let mut y = mesh.positions().to_vec();
-    let report = integrate(&topology, &normals, &op, &mut y, SolveOptions::default()).unwrap();
+    let report = minimise_psi(&topology, &normals, &op, &mut y, SolveOptions::default()).unwrap();
     eprintln!(
         "Fandisk0.3: ψ {:.4e} → 10 steps {:.4e} → 50 steps {:.4e}; solve {:.4e} in {} iterations (residual {:.1e}, ψ/|X|² {:.2e})",
         values[0], after10, values[50], report.psi, report.iterations, report.relative_residual, report.integrability
     );
     assert!(report.psi < after10);
-    assert!(report.converged);
+    assert_eq!(report.outcome, Convergence::Converged);
 }
 
 #[test]
@@ -196,16 +189,18 @@ fn degenerate_isolated_and_non_manifold_inputs_give_finite_results() {
     assert!(face_normals(&mesh).contains(&DVec3::ZERO));
     for o in [
         options(5, 5),
-        DenoiseOptions {
-            normal_weights: NormalWeights::Bilateral {
+        {
+            let mut o = options(5, 5);
+            o.normal_weights = NormalWeights::Bilateral {
                 sigma_c: None,
                 sigma_s: 0.35,
-            },
-            ..options(5, 5)
+            };
+            o
         },
-        DenoiseOptions {
-            integration: Integration::Solve(SolveOptions::default()),
-            ..options(5, 5)
+        {
+            let mut o = options(5, 5);
+            o.integration = Integration::Solve(SolveOptions::default());
+            o
         },
         DenoiseOptions::fig1(&topology),
     ] {
@@ -229,17 +224,15 @@ fn bilateral_schedule_reaches_the_reference_quality() {
         let noisy = load(&format!("denoising/{pair}/Noisy.obj"));
         let truth = load(&format!("denoising/{pair}/Original.obj"));
         let topology = Topology::new(&noisy);
-        let o = DenoiseOptions {
-            normal_filter: Filter::laplacian(1.0, 20).unwrap(),
-            normal_weights: NormalWeights::Bilateral {
-                sigma_c: None,
-                sigma_s: 0.35,
-            },
-            neighbours: FaceNeighbours::Vertex,
-            face_constraints: FaceConstraints::none().with_boundary_fixed(&topology),
-            fixed_vertices: topology.boundary_vertices().to_vec(),
-            ..options(20, 10)
+        let mut o = options(20, 10);
+        o.normal_filter = Filter::laplacian(1.0, 20).unwrap();
+        o.normal_weights = NormalWeights::Bilateral {
+            sigma_c: None,
+            sigma_s: 0.35,
         };
+        o.neighbours = FaceNeighbours::Vertex;
+        o.face_constraints = FaceConstraints::none().with_boundary_fixed(&topology);
+        o.fixed_vertices = topology.boundary_vertices().to_vec();
         let out = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
         let c = compare(&noisy.with_positions(out.positions).unwrap(), &truth).unwrap();
         eprintln!(
@@ -275,11 +268,9 @@ fn paper_algorithm_matches_the_best_taubin_smoothing_of_the_grid() {
             .into_iter()
             .fold(f64::INFINITY, f64::min);
         let run = |ns: usize, vs: usize| {
-            let o = DenoiseOptions {
-                face_constraints: FaceConstraints::none().with_boundary_fixed(&topology),
-                fixed_vertices: topology.boundary_vertices().to_vec(),
-                ..options(ns, vs)
-            };
+            let mut o = options(ns, vs);
+            o.face_constraints = FaceConstraints::none().with_boundary_fixed(&topology);
+            o.fixed_vertices = topology.boundary_vertices().to_vec();
             error(
                 denoise(&noisy, &topology, &o, &mut |_, _| {})
                     .unwrap()
@@ -329,7 +320,7 @@ fn default_solve_matches_the_steps_on_the_benchmark_pairs() {
             b.volume_change.unwrap() * 100.0
         );
         assert!(
-            report.converged && report.iterations < 500,
+            report.converged() && report.iterations < 500,
             "{name}: {report:?}"
         );
         assert!(b.mean_angle_deg <= 1.03 * a.mean_angle_deg, "{name}");
@@ -363,20 +354,15 @@ fn boundary_presmoothing_recovers_the_boundary_length() {
         Filter::laplacian(0.5, 2).unwrap(),
         Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 2).unwrap(),
     ] {
-        let p = BoundaryPresmoothing {
-            filter,
-            pinned: pinned.clone(),
-        };
+        let p = BoundaryPresmoothing::new(filter).with_pinned(pinned.clone());
         let pre = presmooth_boundary(&noisy, &topology, &p).unwrap();
         for v in 0..clean.vertex_count() {
             if !boundary[v] || v == pin {
                 assert_eq!(pre[v], noisy.positions()[v], "vertex {v} moved");
             }
         }
-        let o = DenoiseOptions {
-            boundary_presmoothing: Some(p),
-            ..fig1.clone()
-        };
+        let mut o = fig1.clone();
+        o.boundary_presmoothing = Some(p);
         let out = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
         // Boundary vertices keep their pre-smoothed positions in phase 2.
         for v in (0..clean.vertex_count()).filter(|&v| boundary[v]) {
@@ -389,18 +375,12 @@ fn boundary_presmoothing_recovers_the_boundary_length() {
     // A closed mesh has no boundary to smooth; a wrong pin mask is refused.
     let sphere = shapes::icosphere(2);
     let st = Topology::new(&sphere);
-    let p = BoundaryPresmoothing {
-        filter: Filter::laplacian(0.5, 2).unwrap(),
-        pinned: Vec::new(),
-    };
+    let p = BoundaryPresmoothing::new(Filter::laplacian(0.5, 2).unwrap());
     assert_eq!(
         presmooth_boundary(&sphere, &st, &p).unwrap(),
         sphere.positions()
     );
-    let bad = BoundaryPresmoothing {
-        pinned: vec![false; 3],
-        ..p
-    };
+    let bad = p.with_pinned(vec![false; 3]);
     assert!(presmooth_boundary(&sphere, &st, &bad).is_err());
 }
 
@@ -437,10 +417,7 @@ fn integrating_edited_normals_moves_faces_towards_them() {
     fixed[top] = true;
     fixed[bottom] = true;
     let steps = Filter::laplacian(0.5, 10).unwrap();
-    let solve = Integration::Solve(SolveOptions {
-        fidelity: 0.0,
-        ..SolveOptions::default()
-    });
+    let solve = Integration::Solve(SolveOptions::default().with_fidelity(0.0));
     let before = angle(sphere.positions());
     let out = integrate_normals(
         &sphere,

@@ -1,9 +1,10 @@
 //! Face-normal filtering on the unit sphere, on real meshes.
 
+use meshfilter::constraints::FaceConstraints;
 use meshfilter::filter::Filter;
 use meshfilter::geometry::face_normals;
 use meshfilter::laplacian::sphere::{
-    FaceConstraints, FaceNeighbours, NormalWeights, SphereLaplacian, DEFAULT_SIGMA_S,
+    FaceNeighbours, NormalWeights, SphereLaplacian, DEFAULT_SIGMA_S,
 };
 use meshfilter::smooth::{apply_filter, LoopOptions};
 use meshfilter::Topology;
