@@ -94,3 +94,57 @@ fn collect(root: &Path, dir: &Path, out: &mut Vec<String>) {
         }
     }
 }
+
+/// The oracle for malformed input, shared by the fuzz targets (`fuzz/`)
+/// and the in-CI mutation test: reads `bytes` as `format` and, when the
+/// reader accepts them, checks what a caller relies on: finite positions,
+/// a topology that builds and whose analyses run, and a result that
+/// writes and reads back to the same mesh. A reader that panics, or
+/// accepts what breaks these, fails the check (by panicking).
+pub fn check_reader(bytes: &[u8], format: meshfilter_io::Format) {
+    if let Ok(file) = meshfilter_io::parse_mesh(bytes, format) {
+        check_mesh(&file.mesh);
+        let options = meshfilter_io::WriteOptions::default().with_format(format);
+        if let Ok(out) = meshfilter_io::serialize_mesh(&file.mesh, format, &options) {
+            let back = meshfilter_io::parse_mesh(&out, format)
+                .unwrap_or_else(|e| panic!("a written {format:?} file does not read back: {e}"));
+            // STL stores triangles only: vertices no face uses are not
+            // written, so only OBJ, PLY and OFF keep the vertex count.
+            if format != meshfilter_io::Format::Stl {
+                assert_eq!(
+                    back.mesh.vertex_count(),
+                    file.mesh.vertex_count(),
+                    "vertex count changed in a {format:?} round trip"
+                );
+            }
+            assert_eq!(back.mesh.face_count(), file.mesh.face_count());
+        }
+    }
+}
+
+/// Checks a valid mesh the way every filter uses it: finite coordinates,
+/// the topology and its analyses (stars, edges, dual graph, loops,
+/// components, manifoldness) built without a panic and consistent.
+pub fn check_mesh(mesh: &Mesh) {
+    assert!(
+        mesh.positions().iter().all(|p| p.is_finite()),
+        "a mesh was accepted with a non-finite coordinate"
+    );
+    let t = meshfilter::Topology::new(mesh);
+    let stars = t.stars();
+    for v in 0..mesh.vertex_count() {
+        assert!(
+            stars.row(v).windows(2).all(|w| w[0] < w[1]),
+            "star {v} not sorted and unique"
+        );
+    }
+    let (b, r, s) = t.edge_kind_counts();
+    assert_eq!(b + r + s, t.edges().len());
+    let _ = (t.dual_graph(), t.boundary_loops(), t.component_count());
+    let _ = (t.non_manifold_vertices(), t.inconsistently_oriented_edges());
+    let normals = meshfilter::geometry::face_normals(mesh);
+    assert!(
+        normals.iter().all(|n| n.is_finite()),
+        "a non-finite face normal"
+    );
+}

@@ -36,8 +36,9 @@ pub(super) fn read_binary(
                 })
                 .sum();
             let total = stride.saturating_mul(el.count);
-            if bytes.len().saturating_sub(pos) < total {
-                let done = (bytes.len() - pos) / stride.max(1);
+            let left = bytes.len().saturating_sub(pos);
+            if left < total {
+                let done = left / stride.max(1);
                 return Err(truncated(
                     pos + done * stride,
                     stride,
@@ -112,7 +113,7 @@ pub(super) fn read_binary(
             for (p, r) in el.props.iter().zip(&roles[ei]) {
                 match p {
                     Property::Scalar(s, _) => {
-                        if bytes.len() - pos < s.size() {
+                        if bytes.len().saturating_sub(pos) < s.size() {
                             return Err(truncated(pos, s.size(), element_label(el, k)));
                         }
                         match r {
@@ -128,7 +129,7 @@ pub(super) fn read_binary(
                         pos += s.size();
                     }
                     Property::List(ct, it, _) => {
-                        if bytes.len() - pos < ct.size() {
+                        if bytes.len().saturating_sub(pos) < ct.size() {
                             return Err(truncated(pos, ct.size(), element_label(el, k)));
                         }
                         let n = ct.decode_int(&bytes[pos..], big);
@@ -142,7 +143,7 @@ pub(super) fn read_binary(
                         pos += ct.size();
                         let n = n as usize;
                         let need = n * it.size();
-                        if bytes.len() - pos < need {
+                        if bytes.len().saturating_sub(pos) < need {
                             return Err(truncated(pos, need, element_label(el, k)));
                         }
                         if *r == Role::Indices {
@@ -229,7 +230,7 @@ pub(super) fn faces_loop(
     // and check in parallel. Any failure falls back to the serial loop below,
     // which reports the first bad record precisely.
     let rec = cs + 3 * is;
-    if bytes.len() - pos == el.count.saturating_mul(rec) && sink.indices.is_empty() {
+    if bytes.len().saturating_sub(pos) == el.count.saturating_mul(rec) && sink.indices.is_empty() {
         let body = &bytes[pos..];
         let mut indices = vec![0u32; 3 * el.count];
         let ok = indices

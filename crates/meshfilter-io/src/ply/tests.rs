@@ -127,3 +127,14 @@ fn errors() {
         e(bad.as_bytes())
     );
 }
+
+#[test]
+fn binary_header_ending_at_end_of_file_is_an_error_not_a_panic() {
+    // Found by the mutation test: `end_header` without its newline put
+    // the body start past the end of the file, and the size check
+    // underflowed.
+    let bytes = b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty double x\n\
+property double y\nproperty double z\nelement face 2\nproperty list uchar int vertex_indices\n\
+end_header";
+    assert!(read(bytes).is_err());
+}
