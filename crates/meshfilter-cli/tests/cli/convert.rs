@@ -1,0 +1,71 @@
+//! `meshfilter convert`: atomic writes, protected inputs, round trips.
+
+use crate::common::*;
+
+#[test]
+fn convert_is_atomic_and_protects_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = write(
+        dir.path(),
+        "tri.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    let s = src.to_str().unwrap();
+    let out = dir.path().join("tri.ply");
+    let o = meshfilter(&["convert", s, out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(std::fs::read(&out)
+        .unwrap()
+        .starts_with(b"ply\nformat binary_little_endian"));
+    let o = meshfilter(&["convert", s, out.to_str().unwrap(), "--ascii"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(std::fs::read(&out)
+        .unwrap()
+        .starts_with(b"ply\nformat ascii"));
+    // No temporary files are left behind.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    // The input is never overwritten without --force.
+    let before = std::fs::read(&src).unwrap();
+    let o = meshfilter(&["convert", s, s]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--force"));
+    assert_eq!(std::fs::read(&src).unwrap(), before);
+    let o = meshfilter(&["convert", s, s, "--force"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // A failed read leaves an existing output untouched.
+    let bad = write(dir.path(), "bad.obj", b"v 0 0\n");
+    let kept = std::fs::read(&out).unwrap();
+    let o = meshfilter(&["convert", bad.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(std::fs::read(&out).unwrap(), kept);
+    // An unwritable destination is a runtime error naming it.
+    let o = meshfilter(&["convert", s, "/nonexistent-dir/x.ply"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("/nonexistent-dir/x.ply"));
+}
+
+#[test]
+fn round_trip_through_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = meshfilter_testkit::mesh_path("models/suzanne.obj");
+    let chain = ["a.ply", "b.ply", "c.off", "d.obj"];
+    let mut prev = src.clone();
+    for (k, name) in chain.iter().enumerate() {
+        let next = dir.path().join(name);
+        let mut args = vec!["convert", prev.to_str().unwrap(), next.to_str().unwrap()];
+        if k == 1 {
+            args.push("--ascii");
+        }
+        let o = meshfilter(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        prev = next;
+    }
+    let a = meshfilter_io::read_mesh(&src, None).unwrap().mesh;
+    let b = meshfilter_io::read_mesh(&prev, None).unwrap().mesh;
+    assert_eq!(a, b);
+}

@@ -1,0 +1,16 @@
+//! Tests that run the built `meshfilter` binary: exit codes, messages,
+//! files. One test binary, one module per command (like ripgrep's
+//! `tests/`), sharing the helpers of `common`.
+
+mod common;
+mod convert;
+mod demo;
+mod denoise;
+mod errors;
+mod info;
+mod integrate;
+mod layouts;
+mod normals;
+mod render;
+mod smooth;
+mod spectrum;
