@@ -1,0 +1,680 @@
+"""meshfilter: Laplacian and linear anisotropic mesh filtering on numpy arrays.
+
+After G. Taubin, *Linear Anisotropic Mesh Filtering* (IBM Research Report
+RC22213, 2001): Taubin lambda|mu smoothing without shrinkage, face normals
+filtered on the unit sphere, and the paper's two-phase denoiser (filter the
+normals, then integrate them with the anisotropic Laplacian) that removes
+noise without shrinking the mesh or sliding vertices along it.
+
+Meshes are arrays:
+
+* ``vertices``: an ``(n, 3)`` float64 array. A C-contiguous float64 array is
+  read in place (no conversion copy); any other dtype or layout is converted
+  once.
+* ``faces``: an ``(m, k)`` integer array for meshes whose faces all have k
+  corners (triangles: k = 3), or a pair ``(offsets, indices)`` for polygon
+  meshes of mixed sizes: face ``f`` is ``indices[offsets[f]:offsets[f + 1]]``
+  and ``offsets`` has ``m + 1`` entries starting at 0.
+
+Results are new arrays in the input's vertex order; the input is never
+modified unless an ``out=`` array is given. The work runs in Rust with the
+GIL released. Impossible parameters and bad arrays raise ``ValueError`` with
+the command line's message; unreadable files raise :class:`MeshFormatError`
+(a ``ValueError``) naming the file and line or byte; I/O failures raise
+``OSError``.
+
+>>> import numpy as np, meshfilter
+>>> v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+>>> f = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
+>>> meshfilter.smooth(v, f).shape
+(4, 3)
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from ._core import MeshFormatError
+
+__all__ = [
+    "MeshFormatError",
+    "smooth",
+    "normals",
+    "denoise",
+    "integrate",
+    "noise",
+    "compare",
+    "spectrum",
+    "transfer",
+    "info",
+    "read",
+    "write",
+    "render",
+    "from_trimesh",
+    "to_trimesh",
+    "from_open3d",
+    "to_open3d",
+    "from_pyvista",
+    "to_pyvista",
+    "Faces",
+]
+
+#: Faces: an ``(m, k)`` integer array, or ``(offsets, indices)``.
+Faces = Union[np.ndarray, Tuple[np.ndarray, np.ndarray], Sequence[Sequence[int]]]
+Path = Union[str, "os.PathLike[str]"]
+
+_U32_MAX = np.iinfo(np.uint32).max
+
+
+def _vertices(v: Any, name: str = "vertices") -> np.ndarray:
+    """An ``(n, 3)`` C-contiguous float64 view of ``v`` (the same object when it
+    already is one: no copy)."""
+    a = np.ascontiguousarray(v, dtype=np.float64)
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise ValueError(f"{name} must be an (n, 3) array, got shape {a.shape}")
+    return a
+
+
+def _indices(a: Any, what: str) -> np.ndarray:
+    a = np.asarray(a)
+    if a.size and not np.issubdtype(a.dtype, np.integer):
+        if np.issubdtype(a.dtype, np.floating) and np.all(np.isfinite(a)) and np.all(a == np.round(a)):
+            a = a.astype(np.int64)
+        else:
+            raise ValueError(f"{what} must be integers, got dtype {a.dtype}")
+    if a.size:
+        lo, hi = int(a.min()), int(a.max())
+        if lo < 0:
+            bad = int(np.argmax(a.ravel() < 0))
+            raise ValueError(f"{what}: entry {bad} is {lo}, indices must be >= 0")
+        if hi > _U32_MAX:
+            raise ValueError(f"{what}: index {hi} is out of range (the maximum is {_U32_MAX})")
+    return np.ascontiguousarray(a, dtype=np.uint32).ravel()
+
+
+def _faces(faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
+    """``(offsets, indices)`` as uint32 from either face form."""
+    if isinstance(faces, tuple) and len(faces) == 2 and np.ndim(faces[0]) == 1 and np.ndim(faces[1]) == 1:
+        offsets = _indices(faces[0], "face offsets")
+        indices = _indices(faces[1], "face indices")
+        return offsets, indices
+    f = np.asarray(faces)
+    if f.ndim != 2:
+        raise ValueError(
+            f"faces must be an (m, k) integer array or a pair (offsets, indices), got shape {f.shape}"
+        )
+    m, k = f.shape
+    offsets = np.arange(0, m * k + 1, k, dtype=np.uint32) if k > 0 else np.zeros(m + 1, np.uint32)
+    return offsets, _indices(f, "faces")
+
+
+def _mesh(vertices: Any, faces: Faces) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    v = _vertices(vertices)
+    o, i = _faces(faces)
+    return v, o, i
+
+
+def _mask(sel: Any, count: int, what: str) -> Optional[np.ndarray]:
+    """A boolean mask from a mask or an index array (``None`` stays ``None``)."""
+    if sel is None:
+        return None
+    a = np.asarray(sel)
+    if a.dtype == np.bool_:
+        if a.shape != (count,):
+            raise ValueError(f"{what} mask has shape {a.shape}, expected ({count},)")
+        return np.ascontiguousarray(a)
+    idx = _indices(a, what).astype(np.int64)
+    if idx.size and idx.max() >= count:
+        raise ValueError(f"{what} index {int(idx.max())} is out of range (there are {count})")
+    m = np.zeros(count, dtype=np.bool_)
+    m[idx] = True
+    return m
+
+
+def _creases(creases: Any) -> Optional[np.ndarray]:
+    if creases is None:
+        return None
+    c = np.asarray(creases)
+    if c.ndim != 2 or c.shape[1] != 2:
+        raise ValueError(f"creases must be a (k, 2) array of vertex pairs, got shape {c.shape}")
+    return np.ascontiguousarray(_indices(c, "creases").reshape(-1, 2), dtype=np.uint64)
+
+
+def _fixed_faces(fix_faces: Any, face_count: int) -> Tuple[Optional[np.ndarray], bool]:
+    if isinstance(fix_faces, str):
+        if fix_faces != "boundary":
+            raise ValueError(f"fix_faces must be 'boundary', a mask or face indices, got {fix_faces!r}")
+        return None, True
+    return _mask(fix_faces, face_count, "fix_faces"), False
+
+
+def _out(out: Optional[np.ndarray], n: int) -> Optional[np.ndarray]:
+    if out is None:
+        return None
+    if not isinstance(out, np.ndarray) or out.dtype != np.float64 or out.shape != (n, 3) or not out.flags.writeable:
+        raise ValueError(f"out must be a writeable ({n}, 3) float64 array")
+    return out
+
+
+def smooth(
+    vertices: Any,
+    faces: Faces,
+    *,
+    filter: str = "taubin",
+    lambda_: Optional[float] = None,
+    lam: Optional[float] = None,
+    mu: Optional[float] = None,
+    pass_band: Optional[float] = None,
+    window: str = "nuttall",
+    steps: Optional[int] = None,
+    lambdas: Optional[Sequence[float]] = None,
+    weights: str = "uniform",
+    nonlinear: bool = False,
+    refresh_every: int = 1,
+    boundary: str = "free",
+    fixed: Any = None,
+    crease_angle: Optional[float] = None,
+    creases: Any = None,
+    out: Optional[np.ndarray] = None,
+) -> np.ndarray:
+    """Smooth vertex positions with a polynomial filter of the Laplacian
+    (paper sections 3-6); ``meshfilter smooth`` on the command line.
+
+    One step is ``x <- x + lambda * L(x)``, ``L(x)_i`` the weighted mean of the
+    neighbours of vertex i minus ``x_i``.
+
+    Parameters
+    ----------
+    filter : {'taubin', 'laplacian', 'sinc', 'list'}, default 'taubin'
+        'taubin' alternates lambda > 0 and mu < -lambda, a low-pass filter
+        that does not shrink (the paper's lambda = 0.6307, mu = -0.6732);
+        'laplacian' repeats one lambda (it shrinks); 'sinc' is the
+        windowed-sinc low-pass filter (Taubin, Zhang, Golub 1996; VTK's
+        vtkWindowedSincPolyDataFilter); 'list' applies ``lambdas`` in order.
+    lambda_, lam : float, default 0.6307
+        Step size lambda (either name).
+    mu : float, optional
+        Taubin's mu [default: -0.6732, or from ``pass_band``].
+    pass_band : float, optional
+        Pass-band frequency k_PB in (0, 2): Taubin's mu from
+        1/lambda + 1/mu = k_PB, or the sinc filter's cut-off [default 0.1].
+    window : {'nuttall', 'hamming', 'hanning', 'blackman'}, default 'nuttall'
+        Window of the sinc filter.
+    steps : int, optional
+        Number of single Laplacian steps [default: 10; 20 for 'sinc']; 10
+        Taubin steps are 5 lambda|mu pairs.
+    lambdas : sequence of float, optional
+        The step sizes of ``filter='list'``.
+    weights : {'uniform', 'fujiwara', 'cotan'}, default 'uniform'
+        Neighbour weights: 1/valence (the paper's), 1/edge length, or
+        cotangent weights with negative ones clamped to 0.
+    nonlinear : bool, default False
+        Recompute the weights from the current positions every
+        ``refresh_every`` steps.
+    boundary : {'free', 'fixed', 'project', 'curve'}, default 'free'
+        Boundary vertices: filtered like the others, not moved, moved along
+        their normal only (paper section 6), or smoothed along the boundary.
+    fixed : bool mask (n,) or index array, optional
+        Vertices that do not move.
+    crease_angle : float, optional
+        Edges whose dihedral angle exceeds this many degrees are creases,
+        along which vertices are smoothed as curves.
+    creases : (k, 2) int array, optional
+        Crease edges as vertex pairs (added to ``crease_angle``'s).
+    out : (n, 3) float64 array, optional
+        Write the result here instead of a new array.
+
+    Returns
+    -------
+    (n, 3) float64 array of new positions, in the input's vertex order.
+    """
+    if lambda_ is not None and lam is not None and lambda_ != lam:
+        raise ValueError("give lambda_ or lam, not both")
+    v, o, i = _mesh(vertices, faces)
+    return _core.smooth(
+        v, o, i,
+        filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
+        window=window, steps=steps, lambdas=None if lambdas is None else [float(x) for x in lambdas],
+        weights=weights, nonlinear=nonlinear, refresh_every=int(refresh_every), boundary=boundary,
+        fixed=_mask(fixed, len(v), "fixed"), crease_angle=crease_angle, creases=_creases(creases),
+        out=_out(out, len(v)),
+    )
+
+
+def normals(
+    vertices: Any,
+    faces: Faces,
+    *,
+    normal_filter: str = "laplacian",
+    normal_steps: int = 4,
+    normal_lambda: float = 0.5,
+    normal_mu: Optional[float] = None,
+    normal_lambdas: Optional[Sequence[float]] = None,
+    normal_weights: str = "uniform",
+    sigma_c: Optional[float] = None,
+    sigma_s: Optional[float] = None,
+    neighbours: str = "edge",
+    fix_faces: Any = None,
+    crease_angle: Optional[float] = None,
+    creases: Any = None,
+) -> np.ndarray:
+    """Filter the face normals on the unit sphere (paper sections 8-9);
+    ``meshfilter normals``.
+
+    Each step rotates a face's normal towards the mean of its neighbours'
+    (Rodrigues, eq. 17), so normals stay unit length.
+
+    Parameters
+    ----------
+    normal_filter : {'laplacian', 'taubin', 'list'}, default 'laplacian'
+    normal_steps : int, default 4
+        Single steps (the paper's Fig. 1).
+    normal_lambda : float, default 0.5
+    normal_mu : float, optional
+        Taubin's mu [default: from a pass band of 0.1].
+    normal_lambdas : sequence of float, optional
+        Steps of ``normal_filter='list'``.
+    normal_weights : {'uniform', 'area', 'bilateral'}, default 'uniform'
+        Uniform (the paper's), by neighbour area, or bilateral (Zheng et al.
+        2011), recomputed every step.
+    sigma_c : float, optional
+        Bilateral spatial sigma, in mesh units [default: the mean distance of
+        adjacent face centroids].
+    sigma_s : float, optional
+        Bilateral range sigma on normal differences [default 0.35].
+    neighbours : {'edge', 'vertex'}, default 'edge'
+        Faces sharing an edge (the dual graph) or a vertex.
+    fix_faces : 'boundary', bool mask (m,) or index array, optional
+        Faces whose normals do not change.
+    crease_angle, creases
+        Crease edges cut out of the neighbourhoods (as in :func:`smooth`).
+
+    Returns
+    -------
+    (m, 3) float64 array of unit face normals (0 for degenerate faces).
+    """
+    v, o, i = _mesh(vertices, faces)
+    ff, fb = _fixed_faces(fix_faces, len(o) - 1)
+    return _core.normals(
+        v, o, i,
+        normal_filter=normal_filter, normal_steps=int(normal_steps), normal_lambda=float(normal_lambda),
+        normal_mu=normal_mu, normal_lambdas=None if normal_lambdas is None else [float(x) for x in normal_lambdas],
+        normal_weights=normal_weights, sigma_c=sigma_c, sigma_s=sigma_s, neighbours=neighbours,
+        fixed_faces=ff, fix_boundary_faces=fb, crease_angle=crease_angle, creases=_creases(creases),
+    )
+
+
+def denoise(
+    vertices: Any,
+    faces: Faces,
+    *,
+    preset: Optional[str] = None,
+    normal_filter: str = "laplacian",
+    normal_steps: Optional[int] = None,
+    normal_lambda: float = 0.5,
+    normal_mu: Optional[float] = None,
+    normal_lambdas: Optional[Sequence[float]] = None,
+    normal_weights: str = "uniform",
+    sigma_c: Optional[float] = None,
+    sigma_s: Optional[float] = None,
+    neighbours: str = "edge",
+    fix_faces: Any = None,
+    vertex_filter: str = "laplacian",
+    vertex_steps: int = 10,
+    vertex_lambda: float = 0.5,
+    vertex_mu: Optional[float] = None,
+    vertex_lambdas: Optional[Sequence[float]] = None,
+    fixed: Any = None,
+    boundary: str = "fixed",
+    presmooth_boundary: int = 0,
+    presmooth_filter: Optional[str] = None,
+    crease_angle: Optional[float] = None,
+    creases: Any = None,
+    integrate: str = "steps",
+    fidelity: Optional[float] = None,
+    out: Optional[np.ndarray] = None,
+) -> np.ndarray:
+    """Denoise with the paper's two-phase algorithm (Fig. 1); ``meshfilter
+    denoise``: filter the face normals on the sphere, then move the vertices
+    so that the faces follow them (the linear anisotropic Laplacian, eq. 13).
+    Vertices move only along their faces' normals: no shrinkage, no
+    tangential drift.
+
+    Parameters
+    ----------
+    preset : {'fig1'}, optional
+        The paper's Fig. 1: 4 normal steps (explicit arguments still apply).
+    normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas,
+    normal_weights, sigma_c, sigma_s, neighbours, fix_faces
+        Phase 1, as in :func:`normals` [default: 10 normal steps of 0.5].
+    vertex_filter : {'laplacian', 'taubin', 'list'}, default 'laplacian'
+    vertex_steps : int, default 10
+    vertex_lambda : float, default 0.5
+    vertex_mu, vertex_lambdas
+        Phase 2's schedule.
+    fixed : bool mask (n,) or index array, optional
+        Vertices that do not move.
+    boundary : {'fixed', 'free'}, default 'fixed'
+        Boundary faces keep their normals and boundary vertices do not move,
+        or both are filtered like the others.
+    presmooth_boundary : int, default 0
+        Smooth the boundary curves first with this many steps (Fig. 10).
+    presmooth_filter : {'laplacian', 'taubin'}, optional
+        Filter of ``presmooth_boundary`` [default 'laplacian', lambda 0.5].
+    crease_angle, creases
+        Crease edges (as in :func:`smooth`).
+    integrate : {'steps', 'solve'}, default 'steps'
+        Phase 2 as the paper's vertex steps, or psi (eq. 22) minimised
+        exactly by conjugate gradients.
+    fidelity : float, optional
+        Epsilon of ``integrate='solve'`` (dimensionless, >= 0) [default 0.3].
+    out : (n, 3) float64 array, optional
+
+    Returns
+    -------
+    (n, 3) float64 array of denoised positions.
+    """
+    v, o, i = _mesh(vertices, faces)
+    ff, fb = _fixed_faces(fix_faces, len(o) - 1)
+    return _core.denoise(
+        v, o, i,
+        preset=preset, normal_filter=normal_filter,
+        normal_steps=None if normal_steps is None else int(normal_steps), normal_lambda=float(normal_lambda),
+        normal_mu=normal_mu, normal_lambdas=None if normal_lambdas is None else [float(x) for x in normal_lambdas],
+        normal_weights=normal_weights, sigma_c=sigma_c, sigma_s=sigma_s, neighbours=neighbours,
+        fixed_faces=ff, fix_boundary_faces=fb, vertex_filter=vertex_filter, vertex_steps=int(vertex_steps),
+        vertex_lambda=float(vertex_lambda), vertex_mu=vertex_mu,
+        vertex_lambdas=None if vertex_lambdas is None else [float(x) for x in vertex_lambdas],
+        fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, presmooth_boundary=int(presmooth_boundary),
+        presmooth_filter=presmooth_filter, crease_angle=crease_angle, creases=_creases(creases),
+        integrate=integrate, fidelity=fidelity, out=_out(out, len(v)),
+    )
+
+
+def integrate(
+    vertices: Any,
+    faces: Faces,
+    normals: Any,
+    *,
+    integrate: str = "solve",
+    fidelity: Optional[float] = None,
+    steps: Optional[int] = None,
+    lambda_: Optional[float] = None,
+    lam: Optional[float] = None,
+    fixed: Any = None,
+    boundary: str = "fixed",
+    out: Optional[np.ndarray] = None,
+) -> np.ndarray:
+    """Move the vertices so that the faces follow the given normals (shape
+    design by editing normals, paper section 12); ``meshfilter integrate``.
+
+    Parameters
+    ----------
+    normals : (m, 3) float array
+        One normal per face; non-unit ones are normalised, zero ones
+        constrain nothing, non-finite ones are an error.
+    integrate : {'solve', 'steps'}, default 'solve'
+        Minimise psi + epsilon * sum |x_i - x_i^0|^2 exactly, or take
+        ``steps`` anisotropic Laplacian steps of size ``lambda_``.
+    fidelity : float, optional
+        Epsilon of 'solve' (dimensionless, >= 0) [default 0.3].
+    steps : int, optional
+        Steps of 'steps' [default 10].
+    lambda_, lam : float, optional
+        Step size of 'steps' [default 0.5].
+    fixed : bool mask (n,) or index array, optional
+    boundary : {'fixed', 'free'}, default 'fixed'
+    out : (n, 3) float64 array, optional
+
+    Returns
+    -------
+    (n, 3) float64 array of new positions.
+    """
+    v, o, i = _mesh(vertices, faces)
+    n = _vertices(normals, "normals")
+    if len(n) != len(o) - 1:
+        raise ValueError(f"normals has {len(n)} rows, the mesh has {len(o) - 1} faces")
+    return _core.integrate(
+        v, o, i, n, integrate=integrate, fidelity=fidelity,
+        steps=None if steps is None else int(steps),
+        lam=lambda_ if lambda_ is not None else lam,
+        fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, out=_out(out, len(v)),
+    )
+
+
+def noise(
+    vertices: Any,
+    faces: Faces,
+    *,
+    sigma: float,
+    direction: str = "normal",
+    impulsive: Optional[float] = None,
+    seed: int = 1,
+) -> np.ndarray:
+    """Add Gaussian noise to vertex positions, deterministic for a seed;
+    ``meshfilter noise``.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation, in units of the mean edge length.
+    direction : {'normal', 'random'}, default 'normal'
+        Along the vertex normal, or independently on each coordinate.
+    impulsive : float, optional
+        Noise only this fraction of the vertices (in (0, 1]).
+    seed : int, default 1
+    """
+    v, o, i = _mesh(vertices, faces)
+    return _core.noise(v, o, i, sigma=float(sigma), direction=direction, impulsive=impulsive, seed=int(seed))
+
+
+def compare(vertices: Any, faces: Faces, truth: Any) -> Dict[str, Optional[float]]:
+    """Compare a result with a ground truth of the same vertices and faces;
+    ``meshfilter compare --json`` (the same keys).
+
+    Returns a dict: ``mean_angle_deg`` (mean face-normal angle error, degrees),
+    ``ev`` (area-weighted RMS vertex-to-surface distance, Sun et al. 2007),
+    ``ev_rel`` (ev / mean edge length of the truth), ``mean_dist``,
+    ``hausdorff``, ``volume_change`` (None for open meshes) and
+    ``tangential_rms`` (drift along the truth surface).
+    """
+    v, o, i = _mesh(vertices, faces)
+    return dict(_core.compare(v, o, i, _vertices(truth, "truth")))
+
+
+def info(vertices: Any, faces: Faces) -> Dict[str, Any]:
+    """Size, topology and geometry of a mesh (the keys of ``meshfilter info
+    --json`` that do not concern the file)."""
+    v, o, i = _mesh(vertices, faces)
+    return dict(_core.info(v, o, i))
+
+
+def spectrum(
+    vertices: Any,
+    faces: Faces,
+    *,
+    weights: str = "uniform",
+    modes: Optional[int] = None,
+    highest: bool = False,
+    vectors: bool = False,
+    fixed: Any = None,
+) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
+    """Eigenvalues (frequencies, in [0, 2]) of the symmetrised Laplacian K of
+    the vertex graph (paper sections 4-5); ``meshfilter spectrum``.
+
+    All of them (dense) for small meshes, or ``modes`` of the lowest (or
+    ``highest``) by Lanczos. With ``vectors=True`` (dense only), also the
+    orthonormal eigenvectors as columns of an (n_free, n_eig) array, whose
+    rows are the non-fixed vertices in order.
+    """
+    v, o, i = _mesh(vertices, faces)
+    values, vecs, _rows = _core.spectrum(
+        v, o, i, weights=weights, modes=modes, highest=highest, vectors=vectors,
+        fixed=_mask(fixed, len(v), "fixed"),
+    )
+    if vectors:
+        if vecs is None:
+            raise ValueError("eigenvectors are computed for the dense case only: leave modes unset")
+        return values, vecs
+    return values
+
+
+def transfer(
+    k: Any,
+    *,
+    filter: str = "taubin",
+    lambda_: Optional[float] = None,
+    lam: Optional[float] = None,
+    mu: Optional[float] = None,
+    pass_band: Optional[float] = None,
+    window: str = "nuttall",
+    steps: Optional[int] = None,
+    lambdas: Optional[Sequence[float]] = None,
+) -> np.ndarray:
+    """The transfer function f(k) of a filter (the arguments of
+    :func:`smooth`) at frequencies ``k`` in [0, 2]: how much of each
+    frequency a smoothing run keeps (paper section 5)."""
+    kk = np.ascontiguousarray(np.ravel(k), dtype=np.float64)
+    return _core.transfer(
+        kk, filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
+        window=window, steps=steps, lambdas=None if lambdas is None else [float(x) for x in lambdas],
+    ).reshape(np.shape(k))
+
+
+def read(path: Path, format: Optional[str] = None) -> Tuple[np.ndarray, Faces]:
+    """Read a mesh file (OBJ, PLY ascii/binary, OFF, STL) with meshfilter's
+    readers: ``(vertices, faces)``, faces ``(m, k)`` when every face has k
+    corners, else ``(offsets, indices)``. Vertex and face order are kept.
+    Raises :class:`MeshFormatError` naming the file and line or byte."""
+    v, o, i, _n = _core.read(os.fspath(path), format)
+    return v, _faces_out(o, i)
+
+
+def _faces_out(o: np.ndarray, i: np.ndarray) -> Faces:
+    m = len(o) - 1
+    if m > 0:
+        sizes = np.diff(o)
+        if np.all(sizes == sizes[0]):
+            return i.astype(np.int64).reshape(m, int(sizes[0]))
+    elif m == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    return o.astype(np.int64), i.astype(np.int64)
+
+
+def write(
+    path: Path,
+    vertices: Any,
+    faces: Faces,
+    *,
+    format: Optional[str] = None,
+    binary: Optional[bool] = None,
+    face_normals: Any = None,
+) -> None:
+    """Write a mesh atomically (temporary file + rename) as OBJ, PLY, OFF or
+    STL (from the extension, or ``format``). ``binary`` chooses PLY/STL
+    encoding [default binary]; ``face_normals`` (m, 3) are stored as PLY face
+    properties nx ny nz."""
+    v, o, i = _mesh(vertices, faces)
+    n = None if face_normals is None else _vertices(face_normals, "face_normals")
+    _core.write(os.fspath(path), v, o, i, format=format, binary=binary, face_normals=n)
+
+
+def render(
+    meshes: Sequence[Tuple[Any, Faces]],
+    *,
+    size: Tuple[int, int] = (512, 512),
+    azimuth: float = 45.0,
+    elevation: float = 35.264389682754654,
+    edges: bool = False,
+    titles: Optional[Sequence[str]] = None,
+    truth: Any = None,
+    error_max: float = 30.0,
+) -> np.ndarray:
+    """Render meshes side by side, flat shaded, into an RGB image
+    ``(height, width * len(meshes), 3)`` uint8; ``meshfilter render``.
+
+    ``size`` is one panel's (width, height). With ``truth`` (the clean
+    vertices), faces are coloured by normal error from blue (0 degrees) to red
+    (``error_max`` degrees).
+    """
+    arrays = [_mesh(v, f) for v, f in meshes]
+    return _core.render(
+        arrays, width=int(size[0]), height=int(size[1]), azimuth=float(azimuth),
+        elevation=float(elevation), edges=edges, titles=list(titles or []),
+        truth=None if truth is None else _vertices(truth, "truth"), error_max=float(error_max),
+    )
+
+
+# Interop: each imports its library only when called.
+
+
+def from_trimesh(mesh: Any) -> Tuple[np.ndarray, np.ndarray]:
+    """``(vertices, faces)`` of a ``trimesh.Trimesh`` (its arrays, in order)."""
+    return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
+
+
+def to_trimesh(vertices: Any, faces: Faces) -> Any:
+    """A ``trimesh.Trimesh`` with these arrays, not processed (no merging or
+    reordering of vertices). Polygon faces are fanned into triangles."""
+    import trimesh
+
+    return trimesh.Trimesh(vertices=np.asarray(vertices, dtype=np.float64), faces=_triangles(faces), process=False)
+
+
+def from_open3d(mesh: Any) -> Tuple[np.ndarray, np.ndarray]:
+    """``(vertices, faces)`` of an ``open3d.geometry.TriangleMesh``."""
+    return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.triangles, dtype=np.int64)
+
+
+def to_open3d(vertices: Any, faces: Faces) -> Any:
+    """An ``open3d.geometry.TriangleMesh`` with these arrays (polygons fanned)."""
+    import open3d as o3d
+
+    m = o3d.geometry.TriangleMesh()
+    m.vertices = o3d.utility.Vector3dVector(np.asarray(vertices, dtype=np.float64))
+    m.triangles = o3d.utility.Vector3iVector(_triangles(faces).astype(np.int32))
+    return m
+
+
+def from_pyvista(mesh: Any) -> Tuple[np.ndarray, Faces]:
+    """``(vertices, faces)`` of a ``pyvista.PolyData`` (polygons kept as
+    ``(offsets, indices)`` when their sizes differ)."""
+    cells = np.asarray(mesh.faces, dtype=np.int64)
+    offsets = [0]
+    indices: List[int] = []
+    k = 0
+    while k < len(cells):
+        n = int(cells[k])
+        indices.extend(cells[k + 1:k + 1 + n].tolist())
+        offsets.append(len(indices))
+        k += n + 1
+    o, i = np.array(offsets, np.int64), np.array(indices, np.int64)
+    return np.asarray(mesh.points, dtype=np.float64), _faces_out(o, i)
+
+
+def to_pyvista(vertices: Any, faces: Faces) -> Any:
+    """A ``pyvista.PolyData`` with these vertices and faces (any sizes)."""
+    import pyvista as pv
+
+    o, i = _faces(faces)
+    cells: List[int] = []
+    for f in range(len(o) - 1):
+        cells.append(int(o[f + 1] - o[f]))
+        cells.extend(i[o[f]:o[f + 1]].tolist())
+    return pv.PolyData(np.asarray(vertices, dtype=np.float64), np.array(cells, dtype=np.int64))
+
+
+def _triangles(faces: Faces) -> np.ndarray:
+    o, i = _faces(faces)
+    if len(o) > 1 and np.all(np.diff(o) == 3):
+        return i.astype(np.int64).reshape(-1, 3)
+    tris = []
+    for f in range(len(o) - 1):
+        c = i[o[f]:o[f + 1]]
+        for k in range(1, len(c) - 1):
+            tris.append((c[0], c[k], c[k + 1]))
+    return np.array(tris, dtype=np.int64).reshape(-1, 3)

@@ -1,0 +1,109 @@
+"""Batch runs of one filter over many mesh files on Dask.
+
+``map_files`` submits one task per file; each task reads, filters and
+writes its own file (so no mesh crosses the network: only paths and the
+report row do), and a bad file only fails its own row. Works with any
+``distributed.Client``: a laptop's ``LocalCluster`` or a cluster's
+scheduler address. Needs the optional extra ``meshfilter[dask]``.
+
+>>> from distributed import Client, LocalCluster          # doctest: +SKIP
+>>> rows = map_files(glob.glob("scans/*.ply"), "clean/", operation="denoise",
+...                  client=Client(LocalCluster(n_workers=2)))  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from typing import Any, Dict, Iterable, List, Optional, Union
+
+OPERATIONS = ("smooth", "denoise", "normals", "noise")
+
+
+def process_file(input: str, output: str, operation: str = "denoise", **options: Any) -> Dict[str, Any]:
+    """Reads ``input``, runs ``operation`` with ``options`` and writes
+    ``output`` atomically (a temporary file renamed into place: a killed task
+    leaves no half-written output). Returns the report row; never raises for
+    a bad file (its row names the error)."""
+    import meshfilter
+
+    start = time.perf_counter()
+    row: Dict[str, Any] = {"input": input, "output": output, "vertices": None, "seconds": None, "error": None}
+    try:
+        if operation not in OPERATIONS:
+            raise ValueError(f"unknown operation {operation!r} (expected one of {', '.join(OPERATIONS)})")
+        v, f = meshfilter.read(input)
+        row["vertices"] = int(len(v))
+        if operation == "normals":
+            n = meshfilter.normals(v, f, **options)
+            meshfilter.write(output, v, f, face_normals=n)
+        else:
+            x = getattr(meshfilter, operation)(v, f, **options)
+            meshfilter.write(output, x, f)
+    except Exception as e:  # noqa: BLE001 - the row carries every failure
+        row["error"] = f"{type(e).__name__}: {e}"
+    row["seconds"] = time.perf_counter() - start
+    return row
+
+
+def _output_path(input: str, output_dir: str, operation: str) -> str:
+    name = os.path.basename(input)
+    if operation == "normals":
+        name = os.path.splitext(name)[0] + ".ply"
+    return os.path.join(output_dir, name)
+
+
+def map_files(
+    inputs: Iterable[Union[str, "os.PathLike[str]"]],
+    output_dir: Union[str, "os.PathLike[str]"],
+    operation: str = "denoise",
+    client: Optional[Any] = None,
+    **options: Any,
+) -> Any:
+    """Runs ``operation`` (``'denoise'``, ``'smooth'``, ``'normals'`` or
+    ``'noise'``, with ``options`` as keyword arguments of that function) over
+    every file of ``inputs`` as Dask tasks, writing each result to
+    ``output_dir`` under the input's file name (``normals``: a ``.ply``).
+
+    ``client`` is a ``distributed.Client`` [default: the current one, or a new
+    local cluster]. Returns one row per input, in order, with ``input``,
+    ``output``, ``vertices``, ``seconds`` and ``error`` (``None`` when the file
+    was processed): a pandas ``DataFrame`` when pandas is installed, else a
+    list of dicts. A file whose task was lost with its worker is retried by
+    Dask; one that cannot be processed gets an error row, and the others go
+    on.
+    """
+    from distributed import Client, get_client
+
+    files = [os.fspath(p) for p in inputs]
+    out_dir = os.fspath(output_dir)
+    os.makedirs(out_dir, exist_ok=True)
+    own_client = None
+    if client is None:
+        try:
+            client = get_client()
+        except ValueError:
+            own_client = client = Client(processes=True)
+    try:
+        futures = [
+            client.submit(
+                process_file, f, _output_path(f, out_dir, operation), operation,
+                pure=False, retries=2, **options,
+            )
+            for f in files
+        ]
+        rows: List[Dict[str, Any]] = []
+        for f, fut in zip(files, futures):
+            try:
+                rows.append(fut.result())
+            except Exception as e:  # noqa: BLE001 - e.g. a worker killed too often
+                rows.append({"input": f, "output": _output_path(f, out_dir, operation), "vertices": None,
+                             "seconds": None, "error": f"{type(e).__name__}: {e}"})
+    finally:
+        if own_client is not None:
+            own_client.close()
+    try:
+        import pandas as pd
+    except ImportError:
+        return rows
+    return pd.DataFrame(rows, columns=["input", "output", "vertices", "seconds", "error"])

@@ -1,0 +1,960 @@
+//! `meshfilter._core`: the Python extension module, thin glue between numpy
+//! arrays and the meshfilter library.
+//!
+//! Every function takes the mesh as three arrays, as the Python layer
+//! (`meshfilter/__init__.py`) normalises them: vertices `(n, 3)` float64,
+//! face offsets `(m + 1,)` and corner indices, both uint32. Positions are
+//! read straight from the array's buffer when it is C-contiguous. Parameters
+//! arrive already named and defaulted as on the command line; the same
+//! library calls as the CLI's are made with them, so results are the same
+//! bits. Work runs with the GIL released (`Python::detach`). Library errors
+//! become `ValueError` (parameters, arrays, meshes), `MeshFormatError` (a
+//! `ValueError` for unreadable files) or `OSError`.
+
+use meshfilter::constraints::{
+    creases_by_angle, creases_from_pairs, BoundaryMode, Constraints, FaceConstraints,
+};
+use meshfilter::denoise::{denoise as run_denoise, BoundaryPresmoothing, DenoiseOptions};
+use meshfilter::filter::{taubin_mu, Filter, Window, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::glam::DVec3;
+use meshfilter::integrate::{integrate_normals, Integration, SolveOptions};
+use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, DEFAULT_SIGMA_S};
+use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
+use meshfilter::smooth::{apply_filter, filtered, LoopOptions};
+use meshfilter::{Mesh, Topology};
+use numpy::{
+    IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+pyo3::create_exception!(
+    _core,
+    MeshFormatError,
+    PyValueError,
+    "A mesh file that cannot be read: the message names the file and the line or byte."
+);
+
+/// A library error as the Python exception a caller expects.
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn io_error(e: meshfilter_io::Error) -> PyErr {
+    match e.kind {
+        meshfilter_io::ErrorKind::Io(_) => PyOSError::new_err(e.to_string()),
+        meshfilter_io::ErrorKind::Format(_) => MeshFormatError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// Positions from an `(n, 3)` float64 array, read in place when contiguous.
+fn positions(v: &PyReadonlyArray2<f64>) -> PyResult<Vec<DVec3>> {
+    let shape = v.shape();
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(PyValueError::new_err(format!(
+            "vertices must be an (n, 3) array, got shape {shape:?}"
+        )));
+    }
+    Ok(match v.as_slice() {
+        Ok(flat) => flat
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0], c[1], c[2]))
+            .collect(),
+        Err(_) => v
+            .as_array()
+            .rows()
+            .into_iter()
+            .map(|r| DVec3::new(r[0], r[1], r[2]))
+            .collect(),
+    })
+}
+
+fn u32s(a: &PyReadonlyArray1<u32>) -> Vec<u32> {
+    match a.as_slice() {
+        Ok(s) => s.to_vec(),
+        Err(_) => a.as_array().iter().copied().collect(),
+    }
+}
+
+/// The mesh of the three arrays (validated: indices, finite coordinates).
+fn mesh(
+    v: &PyReadonlyArray2<f64>,
+    offsets: &PyReadonlyArray1<u32>,
+    indices: &PyReadonlyArray1<u32>,
+) -> PyResult<Mesh> {
+    Mesh::new(positions(v)?, u32s(offsets), u32s(indices)).map_err(value_error)
+}
+
+fn array_n3<'py>(py: Python<'py>, x: Vec<DVec3>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = x.len();
+    let flat: Vec<f64> = x.into_iter().flat_map(|p| p.to_array()).collect();
+    flat.into_pyarray(py).reshape([n, 3])
+}
+
+/// Copies `x` into a caller's `(n, 3)` float64 `out` array.
+fn write_out(out: &Bound<'_, PyArray2<f64>>, x: &[DVec3]) -> PyResult<()> {
+    let mut rw = out.readwrite();
+    let mut a = rw.as_array_mut();
+    if a.shape() != [x.len(), 3] {
+        return Err(PyValueError::new_err(format!(
+            "out must have shape ({}, 3), got {:?}",
+            x.len(),
+            a.shape()
+        )));
+    }
+    for (mut row, p) in a.rows_mut().into_iter().zip(x) {
+        row[0] = p.x;
+        row[1] = p.y;
+        row[2] = p.z;
+    }
+    Ok(())
+}
+
+fn result<'py>(
+    py: Python<'py>,
+    x: Vec<DVec3>,
+    out: Option<Bound<'py, PyArray2<f64>>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    match out {
+        Some(o) => {
+            write_out(&o, &x)?;
+            Ok(o.into_any())
+        }
+        None => Ok(array_n3(py, x)?.into_any()),
+    }
+}
+
+fn mask(m: Option<PyReadonlyArray1<bool>>, len: usize, what: &str) -> PyResult<Vec<bool>> {
+    match m {
+        None => Ok(Vec::new()),
+        Some(a) => {
+            let v: Vec<bool> = a.as_array().iter().copied().collect();
+            if v.len() != len {
+                return Err(PyValueError::new_err(format!(
+                    "{what} has {} entries, expected {len}",
+                    v.len()
+                )));
+            }
+            Ok(v)
+        }
+    }
+}
+
+/// The crease-edge mask from a dihedral angle and/or explicit vertex pairs
+/// (their union), as `--crease-angle` and `--creases` give it.
+fn creases(
+    mesh: &Mesh,
+    topology: &Topology,
+    crease_angle: Option<f64>,
+    pairs: Option<PyReadonlyArray2<u64>>,
+) -> PyResult<Vec<bool>> {
+    if crease_angle.is_none() && pairs.is_none() {
+        return Ok(Vec::new());
+    }
+    let mut c = vec![false; topology.edges().len()];
+    if let Some(angle) = crease_angle {
+        let by = creases_by_angle(mesh, topology, angle).map_err(value_error)?;
+        c.iter_mut().zip(by).for_each(|(c, b)| *c |= b);
+    }
+    if let Some(p) = pairs {
+        let a = p.as_array();
+        if a.ncols() != 2 {
+            return Err(PyValueError::new_err("creases must be a (k, 2) array of vertex pairs"));
+        }
+        let pairs: Vec<(usize, usize)> = a
+            .rows()
+            .into_iter()
+            .map(|r| (r[0] as usize, r[1] as usize))
+            .collect();
+        let given = creases_from_pairs(topology, &pairs).map_err(value_error)?;
+        c.iter_mut().zip(given).for_each(|(c, b)| *c |= b);
+    }
+    Ok(c)
+}
+
+/// A product-form schedule (`laplacian`, `taubin` or `list`), as the CLI's
+/// `--normal-*` and `--vertex-*` flags build it (μ from a pass band of 0.1
+/// when not given).
+fn product_filter(
+    kind: &str,
+    lambda: f64,
+    mu: Option<f64>,
+    steps: usize,
+    lambdas: Option<Vec<f64>>,
+    prefix: &str,
+) -> PyResult<Filter> {
+    if lambdas.is_some() && kind != "list" {
+        return Err(PyValueError::new_err(format!(
+            "{prefix}lambdas applies to {prefix}filter='list' only"
+        )));
+    }
+    if mu.is_some() && kind != "taubin" {
+        return Err(PyValueError::new_err(format!(
+            "{prefix}mu applies to {prefix}filter='taubin' only"
+        )));
+    }
+    match kind {
+        "laplacian" => Filter::laplacian(lambda, steps),
+        "taubin" => {
+            let mu = match mu {
+                Some(m) => m,
+                None => taubin_mu(lambda, 0.1).map_err(value_error)?,
+            };
+            Filter::taubin(lambda, mu, steps)
+        }
+        "list" => Filter::list(lambdas.ok_or_else(|| {
+            PyValueError::new_err(format!("{prefix}filter='list' needs {prefix}lambdas"))
+        })?),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "unknown {prefix}filter {other:?} (expected 'laplacian', 'taubin' or 'list')"
+            )))
+        }
+    }
+    .map_err(value_error)
+}
+
+/// The vertex filter of `smooth`, as `--filter` and its flags build it.
+#[allow(clippy::too_many_arguments)]
+fn smooth_filter(
+    filter: &str,
+    lambda: Option<f64>,
+    mu: Option<f64>,
+    pass_band: Option<f64>,
+    window: &str,
+    steps: Option<usize>,
+    lambdas: Option<Vec<f64>>,
+) -> PyResult<Filter> {
+    let reject = |name: &str, present: bool| -> PyResult<()> {
+        if present {
+            Err(PyValueError::new_err(format!(
+                "{name} does not apply to filter={filter:?}"
+            )))
+        } else {
+            Ok(())
+        }
+    };
+    let lambda = lambda.unwrap_or(TAUBIN_LAMBDA);
+    match filter {
+        "laplacian" => {
+            reject("mu", mu.is_some())?;
+            reject("pass_band", pass_band.is_some())?;
+            reject("lambdas", lambdas.is_some())?;
+            Filter::laplacian(lambda, steps.unwrap_or(10)).map_err(value_error)
+        }
+        "taubin" => {
+            reject("lambdas", lambdas.is_some())?;
+            let steps = steps.unwrap_or(10);
+            match (mu, pass_band) {
+                (Some(_), Some(_)) => Err(PyValueError::new_err(
+                    "give either mu or pass_band, not both",
+                )),
+                (None, Some(kpb)) => {
+                    Filter::taubin_pass_band(lambda, kpb, steps).map_err(value_error)
+                }
+                (mu, None) => {
+                    Filter::taubin(lambda, mu.unwrap_or(TAUBIN_MU), steps).map_err(value_error)
+                }
+            }
+        }
+        "sinc" => {
+            reject("mu", mu.is_some())?;
+            reject("lambdas", lambdas.is_some())?;
+            let window = match window {
+                "hamming" => Window::Hamming,
+                "hanning" => Window::Hanning,
+                "blackman" => Window::Blackman,
+                "nuttall" => Window::Nuttall,
+                w => {
+                    return Err(PyValueError::new_err(format!(
+                        "unknown window {w:?} (expected hamming, hanning, blackman or nuttall)"
+                    )))
+                }
+            };
+            Filter::windowed_sinc(pass_band.unwrap_or(0.1), steps.unwrap_or(20), window)
+                .map_err(value_error)
+        }
+        "list" => {
+            reject("mu", mu.is_some())?;
+            reject("pass_band", pass_band.is_some())?;
+            reject("steps", steps.is_some())?;
+            Filter::list(
+                lambdas.ok_or_else(|| PyValueError::new_err("filter='list' needs lambdas"))?,
+            )
+            .map_err(value_error)
+        }
+        other => Err(PyValueError::new_err(format!(
+            "unknown filter {other:?} (expected 'laplacian', 'taubin', 'sinc' or 'list')"
+        ))),
+    }
+}
+
+fn edge_cost(weights: &str) -> PyResult<EdgeCost> {
+    match weights {
+        "uniform" => Ok(EdgeCost::Uniform),
+        "fujiwara" => Ok(EdgeCost::Fujiwara),
+        "cotan" => Ok(EdgeCost::Cotangent),
+        w => Err(PyValueError::new_err(format!(
+            "unknown weights {w:?} (expected 'uniform', 'fujiwara' or 'cotan')"
+        ))),
+    }
+}
+
+/// Weights and neighbourhoods of normal filtering.
+fn normal_weights(
+    weights: &str,
+    sigma_c: Option<f64>,
+    sigma_s: Option<f64>,
+    neighbours: &str,
+) -> PyResult<(NormalWeights, FaceNeighbours)> {
+    let w = match weights {
+        "uniform" => NormalWeights::Uniform,
+        "area" => NormalWeights::Area,
+        "bilateral" => NormalWeights::Bilateral {
+            sigma_c,
+            sigma_s: sigma_s.unwrap_or(DEFAULT_SIGMA_S),
+        },
+        w => {
+            return Err(PyValueError::new_err(format!(
+                "unknown normal_weights {w:?} (expected 'uniform', 'area' or 'bilateral')"
+            )))
+        }
+    };
+    if weights != "bilateral" && sigma_c.is_some() {
+        return Err(PyValueError::new_err(
+            "sigma_c applies to normal_weights='bilateral' only",
+        ));
+    }
+    let n = match neighbours {
+        "edge" => FaceNeighbours::Edge,
+        "vertex" => FaceNeighbours::Vertex,
+        n => {
+            return Err(PyValueError::new_err(format!(
+                "unknown neighbours {n:?} (expected 'edge' or 'vertex')"
+            )))
+        }
+    };
+    Ok((w, n))
+}
+
+/// Fixed faces: a mask, and/or every boundary face.
+fn face_constraints(
+    topology: &Topology,
+    fixed_faces: Vec<bool>,
+    boundary_faces: bool,
+    creases: Vec<bool>,
+) -> FaceConstraints {
+    let ids: Vec<usize> = (0..fixed_faces.len()).filter(|&f| fixed_faces[f]).collect();
+    let mut c = FaceConstraints::none().with_creases(creases);
+    if !fixed_faces.is_empty() {
+        c = c
+            .with_fixed(topology.face_count(), &ids)
+            .expect("indices from a mask of the right length");
+    }
+    if boundary_faces {
+        c = c.with_boundary_fixed(topology);
+    }
+    c
+}
+
+fn integration(kind: &str, fidelity: Option<f64>) -> PyResult<Integration> {
+    match kind {
+        "steps" if fidelity.is_some() => Err(PyValueError::new_err(
+            "fidelity applies to integrate='solve' only",
+        )),
+        "steps" => Ok(Integration::Steps),
+        "solve" => Ok(Integration::Solve(
+            SolveOptions::default().with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity)),
+        )),
+        k => Err(PyValueError::new_err(format!(
+            "unknown integrate {k:?} (expected 'steps' or 'solve')"
+        ))),
+    }
+}
+
+/// Fixed vertices of `denoise` / `integrate`: the boundary (when fixed) and
+/// the given mask; the mask alone is pinned through boundary pre-smoothing.
+fn fixed_and_pinned(topology: &Topology, boundary: &str, fixed: Vec<bool>) -> PyResult<(Vec<bool>, Vec<bool>)> {
+    let n = topology.vertex_count();
+    let boundary_fixed = match boundary {
+        "fixed" => true,
+        "free" => false,
+        b => {
+            return Err(PyValueError::new_err(format!(
+                "unknown boundary {b:?} (expected 'fixed' or 'free')"
+            )))
+        }
+    };
+    let mut all = vec![false; n];
+    if boundary_fixed {
+        all.copy_from_slice(topology.boundary_vertices());
+    }
+    let mut pinned = vec![false; n];
+    for (v, &f) in fixed.iter().enumerate() {
+        if f {
+            all[v] = true;
+            pinned[v] = true;
+        }
+    }
+    Ok((all, pinned))
+}
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, *, filter, lam, mu, pass_band, window, steps, lambdas, weights, nonlinear, refresh_every, boundary, fixed, crease_angle, creases, out))]
+#[allow(clippy::too_many_arguments)]
+fn smooth<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+    filter: &str,
+    lam: Option<f64>,
+    mu: Option<f64>,
+    pass_band: Option<f64>,
+    window: &str,
+    steps: Option<usize>,
+    lambdas: Option<Vec<f64>>,
+    weights: &str,
+    nonlinear: bool,
+    refresh_every: usize,
+    boundary: &str,
+    fixed: Option<PyReadonlyArray1<bool>>,
+    crease_angle: Option<f64>,
+    creases: Option<PyReadonlyArray2<u64>>,
+    out: Option<Bound<'py, PyArray2<f64>>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let f = smooth_filter(filter, lam, mu, pass_band, window, steps, lambdas)?;
+    if nonlinear && filter == "sinc" {
+        return Err(PyValueError::new_err(
+            "filter='sinc' needs a linear operator: drop nonlinear",
+        ));
+    }
+    if refresh_every == 0 {
+        return Err(PyValueError::new_err("refresh_every must be at least 1"));
+    }
+    let cost = edge_cost(weights)?;
+    let mode = match boundary {
+        "free" => BoundaryMode::Free,
+        "fixed" => BoundaryMode::Fixed,
+        "project" => BoundaryMode::Project,
+        "curve" => BoundaryMode::Curve,
+        b => {
+            return Err(PyValueError::new_err(format!(
+                "unknown boundary {b:?} (expected 'free', 'fixed', 'project' or 'curve')"
+            )))
+        }
+    };
+    let m = mesh(&v, &offsets, &indices)?;
+    let fixed = mask(fixed, m.vertex_count(), "fixed")?;
+    let topology = Topology::new(&m);
+    let creases = self::creases(&m, &topology, crease_angle, creases)?;
+    let x = py
+        .detach(|| {
+            let mut c = Constraints::none().with_boundary(mode);
+            let ids: Vec<usize> = (0..fixed.len()).filter(|&i| fixed[i]).collect();
+            if !ids.is_empty() {
+                c = c.with_fixed(m.vertex_count(), &ids)?;
+            }
+            let c = c.with_creases(creases);
+            let mut op = IsotropicLaplacian::new(&m, &topology, cost, &c)?.with_nonlinear(nonlinear);
+            let options = LoopOptions::default().with_refresh_every(refresh_every);
+            filtered(&mut op, m.positions(), &f, options, &mut |_| {})
+        })
+        .map_err(value_error)?;
+    result(py, x, out)
+}
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, *, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, neighbours, fixed_faces, fix_boundary_faces, crease_angle, creases))]
+#[allow(clippy::too_many_arguments)]
+fn normals<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+    normal_filter: &str,
+    normal_steps: usize,
+    normal_lambda: f64,
+    normal_mu: Option<f64>,
+    normal_lambdas: Option<Vec<f64>>,
+    normal_weights: &str,
+    sigma_c: Option<f64>,
+    sigma_s: Option<f64>,
+    neighbours: &str,
+    fixed_faces: Option<PyReadonlyArray1<bool>>,
+    fix_boundary_faces: bool,
+    crease_angle: Option<f64>,
+    creases: Option<PyReadonlyArray2<u64>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let f = product_filter(normal_filter, normal_lambda, normal_mu, normal_steps, normal_lambdas, "normal_")?;
+    let (w, nb) = self::normal_weights(normal_weights, sigma_c, sigma_s, neighbours)?;
+    let m = mesh(&v, &offsets, &indices)?;
+    let fixed_faces = mask(fixed_faces, m.face_count(), "fixed_faces")?;
+    let topology = Topology::new(&m);
+    let creases = self::creases(&m, &topology, crease_angle, creases)?;
+    let c = face_constraints(&topology, fixed_faces, fix_boundary_faces, creases);
+    let n = py
+        .detach(|| {
+            let mut op = SphereLaplacian::new(&m, &topology, w, nb, &c)?;
+            let mut n = meshfilter::geometry::face_normals(&m);
+            apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {})?;
+            Ok::<_, meshfilter::Error>(n)
+        })
+        .map_err(value_error)?;
+    Ok(array_n3(py, n)?.into_any())
+}
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, *, preset, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, neighbours, fixed_faces, fix_boundary_faces, vertex_filter, vertex_steps, vertex_lambda, vertex_mu, vertex_lambdas, fixed, boundary, presmooth_boundary, presmooth_filter, crease_angle, creases, integrate, fidelity, out))]
+#[allow(clippy::too_many_arguments)]
+fn denoise<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+    preset: Option<&str>,
+    normal_filter: &str,
+    normal_steps: Option<usize>,
+    normal_lambda: f64,
+    normal_mu: Option<f64>,
+    normal_lambdas: Option<Vec<f64>>,
+    normal_weights: &str,
+    sigma_c: Option<f64>,
+    sigma_s: Option<f64>,
+    neighbours: &str,
+    fixed_faces: Option<PyReadonlyArray1<bool>>,
+    fix_boundary_faces: bool,
+    vertex_filter: &str,
+    vertex_steps: usize,
+    vertex_lambda: f64,
+    vertex_mu: Option<f64>,
+    vertex_lambdas: Option<Vec<f64>>,
+    fixed: Option<PyReadonlyArray1<bool>>,
+    boundary: &str,
+    presmooth_boundary: usize,
+    presmooth_filter: Option<&str>,
+    crease_angle: Option<f64>,
+    creases: Option<PyReadonlyArray2<u64>>,
+    integrate: &str,
+    fidelity: Option<f64>,
+    out: Option<Bound<'py, PyArray2<f64>>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let integration = self::integration(integrate, fidelity)?;
+    // The defaults are Fig. 1's except for 10 normal steps, as on the CLI.
+    let default_steps = match preset {
+        None => 10,
+        Some("fig1") => 4,
+        Some(p) => return Err(PyValueError::new_err(format!("unknown preset {p:?} (expected 'fig1')"))),
+    };
+    let nf = product_filter(
+        normal_filter,
+        normal_lambda,
+        normal_mu,
+        normal_steps.unwrap_or(default_steps),
+        normal_lambdas,
+        "normal_",
+    )?;
+    let vf = product_filter(vertex_filter, vertex_lambda, vertex_mu, vertex_steps, vertex_lambdas, "vertex_")?;
+    if presmooth_filter.is_some() && presmooth_boundary == 0 {
+        return Err(PyValueError::new_err(
+            "presmooth_filter needs presmooth_boundary (a number of steps > 0)",
+        ));
+    }
+    let pre = match (presmooth_boundary, presmooth_filter) {
+        (0, _) => None,
+        (s, Some("taubin")) => Some(Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, s).map_err(value_error)?),
+        (s, None | Some("laplacian")) => Some(Filter::laplacian(0.5, s).map_err(value_error)?),
+        (_, Some(p)) => {
+            return Err(PyValueError::new_err(format!(
+                "unknown presmooth_filter {p:?} (expected 'laplacian' or 'taubin')"
+            )))
+        }
+    };
+    let (w, nb) = self::normal_weights(normal_weights, sigma_c, sigma_s, neighbours)?;
+    let m = mesh(&v, &offsets, &indices)?;
+    let fixed_faces = mask(fixed_faces, m.face_count(), "fixed_faces")?;
+    let fixed = mask(fixed, m.vertex_count(), "fixed")?;
+    let topology = Topology::new(&m);
+    let creases = self::creases(&m, &topology, crease_angle, creases)?;
+    let boundary_fixed = boundary == "fixed";
+    let faces = face_constraints(&topology, fixed_faces, fix_boundary_faces || boundary_fixed, creases);
+    let (fixed, pinned) = fixed_and_pinned(&topology, boundary, fixed)?;
+    let mut o = DenoiseOptions::new(nf, vf);
+    o.normal_weights = w;
+    o.neighbours = nb;
+    o.face_constraints = faces;
+    o.fixed_vertices = fixed;
+    o.integration = integration;
+    o.boundary_presmoothing = pre.map(|f| BoundaryPresmoothing::new(f).with_pinned(pinned));
+    let x = py
+        .detach(|| run_denoise(&m, &topology, &o, &mut |_, _| {}))
+        .map_err(value_error)?
+        .positions;
+    result(py, x, out)
+}
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, normals, *, integrate, fidelity, steps, lam, fixed, boundary, out))]
+#[allow(clippy::too_many_arguments)]
+fn integrate<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+    normals: PyReadonlyArray2<f64>,
+    integrate: &str,
+    fidelity: Option<f64>,
+    steps: Option<usize>,
+    lam: Option<f64>,
+    fixed: Option<PyReadonlyArray1<bool>>,
+    boundary: &str,
+    out: Option<Bound<'py, PyArray2<f64>>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let integration = self::integration(integrate, fidelity)?;
+    if (steps.is_some() || lam.is_some()) && integrate != "steps" {
+        return Err(PyValueError::new_err(
+            "steps and lam apply to integrate='steps' only",
+        ));
+    }
+    let f = Filter::laplacian(lam.unwrap_or(0.5), steps.unwrap_or(10)).map_err(value_error)?;
+    let m = mesh(&v, &offsets, &indices)?;
+    let n = positions(&normals).map_err(|_| {
+        PyValueError::new_err(format!("normals must be an ({}, 3) array", m.face_count()))
+    })?;
+    if let Some(f) = n.iter().position(|q| !q.is_finite()) {
+        return Err(PyValueError::new_err(format!("face {f}: the normal {} is not finite", n[f])));
+    }
+    let fixed = mask(fixed, m.vertex_count(), "fixed")?;
+    let topology = Topology::new(&m);
+    let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
+    let x = py
+        .detach(|| integrate_normals(&m, &topology, &n, &fixed, &f, integration, &mut |_| {}))
+        .map_err(value_error)?
+        .positions;
+    result(py, x, out)
+}
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, *, sigma, direction, impulsive, seed))]
+#[allow(clippy::too_many_arguments)]
+fn noise<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+    sigma: f64,
+    direction: &str,
+    impulsive: Option<f64>,
+    seed: u64,
+) -> PyResult<Bound<'py, PyAny>> {
+    use meshfilter::noise::{add_noise, NoiseDirection};
+    let d = match direction {
+        "normal" => NoiseDirection::Normal,
+        "random" => NoiseDirection::Random,
+        d => {
+            return Err(PyValueError::new_err(format!(
+                "unknown direction {d:?} (expected 'normal' or 'random')"
+            )))
+        }
+    };
+    let m = mesh(&v, &offsets, &indices)?;
+    let topology = Topology::new(&m);
+    let x = py
+        .detach(|| add_noise(&m, &topology, sigma, d, impulsive, seed))
+        .map_err(value_error)?;
+    Ok(array_n3(py, x)?.into_any())
+}
+
+#[pyfunction]
+fn compare<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+    truth: PyReadonlyArray2<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = mesh(&v, &offsets, &indices)?;
+    let t = m.with_positions(positions(&truth)?).map_err(value_error)?;
+    let c = py
+        .detach(|| meshfilter::metrics::compare(&m, &t))
+        .map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("mean_angle_deg", c.mean_angle_deg)?;
+    d.set_item("ev", c.ev)?;
+    d.set_item("ev_rel", c.ev_rel)?;
+    d.set_item("mean_dist", c.mean_dist)?;
+    d.set_item("hausdorff", c.hausdorff)?;
+    d.set_item("volume_change", c.volume_change)?;
+    d.set_item("tangential_rms", c.tangential_rms)?;
+    Ok(d)
+}
+
+#[pyfunction]
+fn info<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = mesh(&v, &offsets, &indices)?;
+    let t = Topology::new(&m);
+    let (b, r, s) = t.edge_kind_counts();
+    let d = PyDict::new(py);
+    d.set_item("vertices", m.vertex_count())?;
+    d.set_item("faces", m.face_count())?;
+    d.set_item("edges", t.edges().len())?;
+    d.set_item("boundary_edges", b)?;
+    d.set_item("regular_edges", r)?;
+    d.set_item("singular_edges", s)?;
+    d.set_item("boundary_loops", t.boundary_loops().node_count())?;
+    d.set_item("components", t.component_count())?;
+    d.set_item("euler_characteristic", t.euler_characteristic())?;
+    d.set_item("isolated_vertices", m.vertex_count() - t.referenced_vertex_count())?;
+    d.set_item("non_manifold_vertices", t.non_manifold_vertices().len())?;
+    d.set_item("inconsistent_edges", t.inconsistently_oriented_edges().len())?;
+    let degenerate = meshfilter::geometry::face_normals(&m)
+        .iter()
+        .filter(|n| **n == DVec3::ZERO)
+        .count();
+    d.set_item("degenerate_faces", degenerate)?;
+    d.set_item("bounding_box_diagonal", m.bounding_box_diagonal())?;
+    d.set_item(
+        "mean_edge_length",
+        meshfilter::geometry::mean_edge_length(&t, m.positions()),
+    )?;
+    d.set_item("closed", t.is_closed())?;
+    Ok(d)
+}
+
+type ReadResult<'py> = (
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Option<Bound<'py, PyAny>>,
+);
+
+#[pyfunction]
+#[pyo3(signature = (path, format=None))]
+fn read<'py>(py: Python<'py>, path: std::path::PathBuf, format: Option<&str>) -> PyResult<ReadResult<'py>> {
+    let format = parse_format(format)?;
+    let file = py
+        .detach(|| meshfilter_io::read_mesh(&path, format))
+        .map_err(io_error)?;
+    let m = file.mesh;
+    let offsets = m.face_offsets().to_vec().into_pyarray(py).into_any();
+    let indices = m.face_indices().to_vec().into_pyarray(py).into_any();
+    let normals = match file.face_normals {
+        Some(n) => Some(array_n3(py, n)?.into_any()),
+        None => None,
+    };
+    Ok((array_n3(py, m.positions().to_vec())?.into_any(), offsets, indices, normals))
+}
+
+fn parse_format(format: Option<&str>) -> PyResult<Option<meshfilter_io::Format>> {
+    match format {
+        None => Ok(None),
+        Some(f) => meshfilter_io::Format::from_name(f).map(Some).ok_or_else(|| {
+            PyValueError::new_err(format!("unknown format {f:?} (expected obj, ply, off or stl)"))
+        }),
+    }
+}
+
+#[pyfunction]
+#[pyo3(signature = (path, v, offsets, indices, *, format=None, binary=None, face_normals=None))]
+#[allow(clippy::too_many_arguments)]
+fn write(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+    format: Option<&str>,
+    binary: Option<bool>,
+    face_normals: Option<PyReadonlyArray2<f64>>,
+) -> PyResult<()> {
+    use meshfilter_io::{Encoding, Format, WriteOptions};
+    let format = parse_format(format)?;
+    if format.is_none() && Format::from_path(&path).is_none() {
+        return Err(PyValueError::new_err(format!(
+            "{}: cannot tell the output format from the extension: use .obj, .ply, .off or .stl, or give format",
+            path.display()
+        )));
+    }
+    let m = mesh(&v, &offsets, &indices)?;
+    let normals = match face_normals {
+        Some(n) => Some(positions(&n)?),
+        None => None,
+    };
+    let encoding = match binary {
+        None => Encoding::Default,
+        Some(true) => Encoding::Binary,
+        Some(false) => Encoding::Ascii,
+    };
+    py.detach(|| {
+        let mut o = WriteOptions::default().with_encoding(encoding);
+        o.format = format;
+        if let Some(n) = &normals {
+            o = o.with_face_normals(n);
+        }
+        meshfilter_io::write_mesh(&path, &m, &o)
+    })
+    .map_err(io_error)
+}
+
+#[pyfunction]
+#[pyo3(signature = (meshes, *, width, height, azimuth, elevation, edges, titles, truth, error_max))]
+#[allow(clippy::too_many_arguments)]
+fn render<'py>(
+    py: Python<'py>,
+    meshes: Vec<(PyReadonlyArray2<f64>, PyReadonlyArray1<u32>, PyReadonlyArray1<u32>)>,
+    width: usize,
+    height: usize,
+    azimuth: f64,
+    elevation: f64,
+    edges: bool,
+    titles: Vec<String>,
+    truth: Option<PyReadonlyArray2<f64>>,
+    error_max: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    use meshfilter_render::{error_colors, render as draw, Panel, RenderOptions, View};
+    if !(32..=8192).contains(&width) || !(32..=8192).contains(&height) {
+        return Err(PyValueError::new_err("size must be between 32 and 8192 pixels each way"));
+    }
+    if meshes.is_empty() {
+        return Err(PyValueError::new_err("render needs at least one mesh"));
+    }
+    if !(error_max > 0.0 && error_max.is_finite()) {
+        return Err(PyValueError::new_err("error_max must be positive and finite"));
+    }
+    let ms: Vec<Mesh> = meshes
+        .iter()
+        .map(|(v, o, i)| mesh(v, o, i))
+        .collect::<PyResult<_>>()?;
+    let truths: Option<Vec<Mesh>> = match truth {
+        None => None,
+        Some(t) => {
+            let t = positions(&t)?;
+            Some(
+                ms.iter()
+                    .map(|m| m.with_positions(t.clone()))
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| {
+                        PyValueError::new_err("truth must have the vertices of every mesh rendered")
+                    })?,
+            )
+        }
+    };
+    let same = ms.iter().all(|m| m.vertex_count() == ms[0].vertex_count());
+    let image = py.detach(|| {
+        let panels: Vec<Panel> = ms
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let mut p = Panel::new(m, titles.get(k).cloned().unwrap_or_default());
+                if let Some(t) = &truths {
+                    p.face_colors = Some(error_colors(m, &t[k], error_max));
+                }
+                p
+            })
+            .collect();
+        let mut o = RenderOptions::default();
+        o.panel_width = width;
+        o.panel_height = height;
+        o.view = View { azimuth, elevation };
+        o.edges = edges;
+        o.shared_framing = same;
+        draw(&panels, &o)
+    });
+    let (w, h) = (image.width, image.height);
+    let flat: Vec<u8> = image.pixels.into_iter().flatten().collect();
+    Ok(flat.into_pyarray(py).reshape([h, w, 3])?.into_any())
+}
+
+#[pyfunction]
+#[pyo3(signature = (k, *, filter, lam, mu, pass_band, window, steps, lambdas))]
+#[allow(clippy::too_many_arguments)]
+fn transfer<'py>(
+    py: Python<'py>,
+    k: PyReadonlyArray1<f64>,
+    filter: &str,
+    lam: Option<f64>,
+    mu: Option<f64>,
+    pass_band: Option<f64>,
+    window: &str,
+    steps: Option<usize>,
+    lambdas: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let f = smooth_filter(filter, lam, mu, pass_band, window, steps, lambdas)?;
+    let out: Vec<f64> = k.as_array().iter().map(|&x| f.transfer(x)).collect();
+    Ok(out.into_pyarray(py).into_any())
+}
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, *, weights, modes, highest, vectors, fixed))]
+#[allow(clippy::too_many_arguments)]
+fn spectrum<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<u32>,
+    weights: &str,
+    modes: Option<usize>,
+    highest: bool,
+    vectors: bool,
+    fixed: Option<PyReadonlyArray1<bool>>,
+) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>, Vec<usize>)> {
+    use meshfilter::spectral::{dense_eigen, lanczos, End, SymmetricMatrix, DENSE_LIMIT};
+    let cost = edge_cost(weights)?;
+    let m = mesh(&v, &offsets, &indices)?;
+    let fixed = mask(fixed, m.vertex_count(), "fixed")?;
+    let topology = Topology::new(&m);
+    let k = SymmetricMatrix::isotropic(&m, &topology, cost, &fixed).map_err(value_error)?;
+    let rows = k.rows.clone();
+    let (values, vecs) = py
+        .detach(|| {
+            if modes.is_none() && k.size() <= DENSE_LIMIT {
+                dense_eigen(&k, vectors)
+            } else {
+                let end = if highest { End::Highest } else { End::Lowest };
+                let r = lanczos(&k, modes.unwrap_or(20), end, 1e-10, 900)?;
+                Ok((r.values, None))
+            }
+        })
+        .map_err(value_error)?;
+    let values = values.into_pyarray(py).into_any();
+    let vecs = match vecs {
+        Some(u) => {
+            let (r, c) = (u.nrows(), u.ncols());
+            let mut flat = Vec::with_capacity(r * c);
+            for i in 0..r {
+                for j in 0..c {
+                    flat.push(u[(i, j)]);
+                }
+            }
+            Some(flat.into_pyarray(py).reshape([r, c])?.into_any())
+        }
+        None => None,
+    };
+    Ok((values, vecs, rows))
+}
+
+/// The extension module.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("MeshFormatError", m.py().get_type::<MeshFormatError>())?;
+    m.add_function(wrap_pyfunction!(smooth, m)?)?;
+    m.add_function(wrap_pyfunction!(normals, m)?)?;
+    m.add_function(wrap_pyfunction!(denoise, m)?)?;
+    m.add_function(wrap_pyfunction!(integrate, m)?)?;
+    m.add_function(wrap_pyfunction!(noise, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(info, m)?)?;
+    m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_function(wrap_pyfunction!(write, m)?)?;
+    m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(transfer, m)?)?;
+    m.add_function(wrap_pyfunction!(spectrum, m)?)?;
+    Ok(())
+}

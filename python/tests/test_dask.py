@@ -1,0 +1,105 @@
+"""Batch runs on Dask: a bad file gives one error row and the others go
+on; a worker killed mid-batch still leaves every file processed or
+reported, none half-written."""
+
+import os
+import shutil
+
+import numpy as np
+import pytest
+
+import meshfilter
+from conftest import MESHES
+
+distributed = pytest.importorskip("distributed")
+from meshfilter.dask import map_files  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, silence_logs=40)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def make_inputs(folder, count=20, bad=(7,)):
+    src = [MESHES / "models" / n for n in ["bumpy.off", "cube.off", "cylinder.obj", "decimated-knight.off"]]
+    paths = []
+    for k in range(count):
+        if k in bad:
+            p = folder / f"m{k:02d}.obj"
+            p.write_text("v 0 0 0\nv 1 0 0\nf 1 2 3\n")  # index 3 of 2 vertices
+        else:
+            s = src[k % len(src)]
+            p = folder / f"m{k:02d}{s.suffix}"
+            shutil.copy(s, p)
+        paths.append(str(p))
+    return paths
+
+
+def rows_of(table):
+    return table.to_dict("records") if hasattr(table, "to_dict") else table
+
+
+def test_bad_file_gives_one_error_row_and_nineteen_results(client, tmp_path):
+    inputs = make_inputs(tmp_path / "in" if (tmp_path / "in").mkdir() is None else tmp_path)
+    rows = rows_of(map_files(inputs, tmp_path / "out", operation="denoise", client=client))
+    assert [r["input"] for r in rows] == inputs
+    errors = [r for r in rows if r["error"]]
+    assert len(errors) == 1 and "m07.obj" in errors[0]["input"] and "out of range" in errors[0]["error"]
+    for r in rows:
+        if r["error"] is None:
+            v, f = meshfilter.read(r["input"])
+            got, _ = meshfilter.read(r["output"])
+            assert np.array_equal(got, meshfilter.denoise(v, f))
+            assert r["vertices"] == len(v) and r["seconds"] >= 0
+
+
+def test_options_reach_the_filter(client, tmp_path):
+    (tmp_path / "in").mkdir()
+    inputs = make_inputs(tmp_path / "in", count=3, bad=())
+    rows = rows_of(map_files(inputs, tmp_path / "out", operation="smooth", client=client, steps=4, lam=0.5))
+    for r in rows:
+        v, f = meshfilter.read(r["input"])
+        got, _ = meshfilter.read(r["output"])
+        assert np.array_equal(got, meshfilter.smooth(v, f, steps=4, lam=0.5))
+
+
+def test_killing_a_worker_mid_batch_loses_nothing(client, tmp_path):
+    (tmp_path / "in").mkdir()
+    inputs = make_inputs(tmp_path / "in", count=20, bad=())
+    # Heavier work per file, so that the kill lands while tasks run.
+    futures_done = []
+
+    def kill_one(dask_worker):  # runs on a worker
+        os._exit(1)
+
+    import threading
+
+    def killer():
+        import time
+
+        time.sleep(0.5)
+        workers = list(client.scheduler_info()["workers"])
+        try:
+            client.run(kill_one, workers=workers[:1], wait=False)
+        except Exception:
+            pass
+        futures_done.append(True)
+
+    t = threading.Thread(target=killer)
+    t.start()
+    rows = rows_of(map_files(inputs, tmp_path / "out", operation="denoise", client=client,
+                             normal_steps=200, vertex_steps=50))
+    t.join()
+    assert futures_done
+    assert len(rows) == 20
+    for r in rows:
+        assert r["error"] is None, r
+        assert os.path.exists(r["output"])
+        meshfilter.read(r["output"])  # complete, readable files only
+    leftovers = [n for n in os.listdir(tmp_path / "out") if not n.startswith("m")]
+    assert leftovers == []  # no temporary files left behind

@@ -1,0 +1,117 @@
+"""The Python functions return exactly the CLI's result (the same bits) for
+the same mesh and parameters, on every model the CLI tests use."""
+
+import numpy as np
+import pytest
+
+import meshfilter
+from conftest import MESHES, model_paths
+
+MODELS = model_paths()
+PAIRS = [MESHES / "denoising" / "Fandisk0.3" / "Noisy.obj"]
+
+
+def ids(paths):
+    return [p.name for p in paths]
+
+
+def cli_positions(cli, tmp_path, *args):
+    out = tmp_path / "out.ply"
+    r = cli(*args, "-o", out, "--binary")
+    assert r.returncode == 0, r.stderr
+    v, _ = meshfilter.read(out)
+    return v
+
+
+@pytest.mark.parametrize("path", MODELS + PAIRS, ids=ids(MODELS + PAIRS))
+def test_smooth_and_denoise_defaults(cli, tmp_path, path):
+    v, f = meshfilter.read(path)
+    assert np.array_equal(meshfilter.smooth(v, f), cli_positions(cli, tmp_path, "smooth", path))
+    assert np.array_equal(meshfilter.denoise(v, f), cli_positions(cli, tmp_path, "denoise", path))
+
+
+@pytest.mark.parametrize("path", MODELS, ids=ids(MODELS))
+def test_normals_default(cli, tmp_path, path):
+    v, f = meshfilter.read(path)
+    out = tmp_path / "n.ply"
+    r = cli("normals", path, "-o", out)
+    assert r.returncode == 0, r.stderr
+    _, _, _, n = meshfilter._core.read(str(out))
+    assert n is not None
+    assert np.array_equal(meshfilter.normals(v, f), n)
+
+
+@pytest.mark.parametrize("path", MODELS, ids=ids(MODELS))
+def test_integrate_filtered_normals(cli, tmp_path, path):
+    v, f = meshfilter.read(path)
+    normals_file = tmp_path / "n.ply"
+    assert cli("normals", path, "-o", normals_file).returncode == 0
+    _, _, _, n = meshfilter._core.read(str(normals_file))
+    expected = cli_positions(cli, tmp_path, "integrate", path, "--normals", normals_file)
+    assert np.array_equal(meshfilter.integrate(v, f, n), expected)
+
+
+CASES = [
+    (dict(filter="laplacian", lam=0.5, steps=7, weights="fujiwara", boundary="fixed"),
+     ["--filter", "laplacian", "--lambda", "0.5", "--steps", "7", "--weights", "fujiwara", "--boundary", "fixed"]),
+    (dict(weights="cotan", nonlinear=True, crease_angle=40.0),
+     ["--weights", "cotan", "--nonlinear", "--crease-angle", "40"]),
+    (dict(filter="sinc", steps=8, boundary="project"), ["--filter", "sinc", "--steps", "8", "--boundary", "project"]),
+    (dict(filter="taubin", pass_band=0.05, boundary="curve"), ["--pass-band", "0.05", "--boundary", "curve"]),
+]
+
+
+@pytest.mark.parametrize("kwargs,flags", CASES)
+@pytest.mark.parametrize("name", ["face.obj", "horse_quad.obj", "camelhead.off"])
+def test_smooth_with_flags(cli, tmp_path, name, kwargs, flags):
+    path = MESHES / "models" / name
+    v, f = meshfilter.read(path)
+    assert np.array_equal(meshfilter.smooth(v, f, **kwargs), cli_positions(cli, tmp_path, "smooth", path, *flags))
+
+
+DENOISE_CASES = [
+    (dict(normal_weights="bilateral", normal_steps=20, vertex_steps=10),
+     ["--normal-weights", "bilateral", "--normal-steps", "20", "--vertex-steps", "10"]),
+    (dict(integrate="solve", crease_angle=50.0), ["--integrate", "solve", "--crease-angle", "50"]),
+    (dict(preset="fig1"), ["--preset", "fig1"]),
+    (dict(presmooth_boundary=2, presmooth_filter="taubin", boundary="fixed"),
+     ["--presmooth-boundary", "2", "--presmooth-filter", "taubin"]),
+    (dict(neighbours="vertex", normal_filter="taubin", normal_lambda=0.6),
+     ["--neighbours", "vertex", "--normal-filter", "taubin", "--normal-lambda", "0.6"]),
+]
+
+
+@pytest.mark.parametrize("kwargs,flags", DENOISE_CASES)
+@pytest.mark.parametrize("name", ["face.obj", "fandisk.obj"])
+def test_denoise_with_flags(cli, tmp_path, name, kwargs, flags, monkeypatch):
+    path = MESHES / "models" / name
+    v, f = meshfilter.read(path)
+    assert np.array_equal(meshfilter.denoise(v, f, **kwargs), cli_positions(cli, tmp_path, "denoise", path, *flags))
+
+
+def test_fixed_vertices_as_mask_or_indices_match_fix_file(cli, tmp_path):
+    path = MESHES / "models" / "bumpy.off"
+    v, f = meshfilter.read(path)
+    idx = np.arange(0, len(v), 7)
+    fix = tmp_path / "fix.txt"
+    fix.write_text("\n".join(map(str, idx)) + "\n")
+    expected = cli_positions(cli, tmp_path, "smooth", path, "--fix", fix)
+    mask = np.zeros(len(v), bool)
+    mask[idx] = True
+    assert np.array_equal(meshfilter.smooth(v, f, fixed=idx), expected)
+    assert np.array_equal(meshfilter.smooth(v, f, fixed=mask), expected)
+    assert np.array_equal(meshfilter.smooth(v, f, fixed=idx)[idx], v[idx])
+
+
+def test_noise_and_compare_match_the_cli(cli, tmp_path):
+    import json
+
+    path = MESHES / "models" / "spot.obj"
+    v, f = meshfilter.read(path)
+    noisy = meshfilter.noise(v, f, sigma=0.3, seed=5)
+    assert np.array_equal(noisy, cli_positions(cli, tmp_path, "noise", path, "--sigma", "0.3", "--seed", "5"))
+    noisy_file = tmp_path / "noisy.ply"
+    meshfilter.write(noisy_file, noisy, f)
+    r = cli("compare", "--json", noisy_file, path)
+    assert r.returncode == 0, r.stderr
+    assert meshfilter.compare(noisy, f, v) == json.loads(r.stdout)
