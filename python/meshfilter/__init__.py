@@ -96,20 +96,35 @@ def _indices(a: Any, what: str) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.uint32).ravel()
 
 
+def _corners(a: Any, what: str) -> np.ndarray:
+    """Corner indices as a flat int64 array (no copy when they already are
+    C-contiguous int64); the range is checked in Rust, in the same pass as
+    the conversion."""
+    a = np.asarray(a)
+    if a.size and not np.issubdtype(a.dtype, np.integer):
+        if np.issubdtype(a.dtype, np.floating) and np.all(np.isfinite(a)) and np.all(a == np.round(a)):
+            a = a.astype(np.int64)
+        else:
+            raise ValueError(f"{what} must be integers, got dtype {a.dtype}")
+    if a.dtype == np.uint64 and a.size and int(a.max()) > _U32_MAX:
+        raise ValueError(f"{what}: index {int(a.max())} is out of range (the maximum is {_U32_MAX})")
+    return np.ascontiguousarray(a, dtype=np.int64).ravel()
+
+
 def _faces(faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
-    """``(offsets, indices)`` as uint32 from either face form."""
+    """``(offsets, indices)``, uint32 and int64, from either face form."""
     if isinstance(faces, tuple) and len(faces) == 2 and np.ndim(faces[0]) == 1 and np.ndim(faces[1]) == 1:
-        offsets = _indices(faces[0], "face offsets")
-        indices = _indices(faces[1], "face indices")
-        return offsets, indices
+        return _indices(faces[0], "face offsets"), _corners(faces[1], "face indices")
     f = np.asarray(faces)
     if f.ndim != 2:
         raise ValueError(
             f"faces must be an (m, k) integer array or a pair (offsets, indices), got shape {f.shape}"
         )
     m, k = f.shape
+    if m * k > _U32_MAX:
+        raise ValueError(f"faces: {m * k} corners is more than the supported {_U32_MAX}")
     offsets = np.arange(0, m * k + 1, k, dtype=np.uint32) if k > 0 else np.zeros(m + 1, np.uint32)
-    return offsets, _indices(f, "faces")
+    return offsets, _corners(f, "faces")
 
 
 def _mesh(vertices: Any, faces: Faces) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

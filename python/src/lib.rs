@@ -23,11 +23,13 @@ use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use meshfilter::smooth::{apply_filter, filtered, LoopOptions};
 use meshfilter::{Mesh, Topology};
 use numpy::{
-    IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+    IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rayon::prelude::*;
 
 pyo3::create_exception!(
     _core,
@@ -58,8 +60,11 @@ fn positions(v: &PyReadonlyArray2<f64>) -> PyResult<Vec<DVec3>> {
         )));
     }
     Ok(match v.as_slice() {
+        // In parallel: on a large mesh, fresh memory costs as much as the
+        // copy itself (page faults), and both cores can take them.
         Ok(flat) => flat
-            .chunks_exact(3)
+            .par_chunks_exact(3)
+            .with_min_len(1 << 14)
             .map(|c| DVec3::new(c[0], c[1], c[2]))
             .collect(),
         Err(_) => v
@@ -78,19 +83,60 @@ fn u32s(a: &PyReadonlyArray1<u32>) -> Vec<u32> {
     }
 }
 
+/// Corner indices as u32, checked in the same pass: a negative index or one
+/// beyond u32 is an error naming its position (`Mesh::new` then checks them
+/// against the vertex count, naming the face).
+fn corner_indices(a: &PyReadonlyArray1<i64>) -> PyResult<Vec<u32>> {
+    let convert = |k: usize, i: i64| {
+        u32::try_from(i).map_err(|_| {
+            PyValueError::new_err(format!(
+                "face indices: entry {k} is {i}, indices must be between 0 and {}",
+                u32::MAX - 1
+            ))
+        })
+    };
+    match a.as_slice() {
+        Ok(s) => s
+            .par_iter()
+            .with_min_len(1 << 15)
+            .enumerate()
+            .map(|(k, &i)| convert(k, i))
+            .collect(),
+        Err(_) => a
+            .as_array()
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| convert(k, i))
+            .collect(),
+    }
+}
+
 /// The mesh of the three arrays (validated: indices, finite coordinates).
 fn mesh(
     v: &PyReadonlyArray2<f64>,
     offsets: &PyReadonlyArray1<u32>,
-    indices: &PyReadonlyArray1<u32>,
+    indices: &PyReadonlyArray1<i64>,
 ) -> PyResult<Mesh> {
-    Mesh::new(positions(v)?, u32s(offsets), u32s(indices)).map_err(value_error)
+    Mesh::new(positions(v)?, u32s(offsets), corner_indices(indices)?).map_err(value_error)
 }
 
+/// An `(n, 3)` array that takes over `x`'s buffer (no copy).
 fn array_n3<'py>(py: Python<'py>, x: Vec<DVec3>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let n = x.len();
-    let flat: Vec<f64> = x.into_iter().flat_map(|p| p.to_array()).collect();
+    let flat = flatten(x);
     flat.into_pyarray(py).reshape([n, 3])
+}
+
+/// `x` as its `3 n` coordinates, in place.
+fn flatten(x: Vec<DVec3>) -> Vec<f64> {
+    // DVec3 is `#[repr(C)] { x, y, z: f64 }`: 24 bytes, 8-aligned, no padding.
+    const _: () = assert!(std::mem::size_of::<DVec3>() == 3 * std::mem::size_of::<f64>());
+    const _: () = assert!(std::mem::align_of::<DVec3>() == std::mem::align_of::<f64>());
+    let mut x = std::mem::ManuallyDrop::new(x);
+    let (ptr, len, cap) = (x.as_mut_ptr(), x.len(), x.capacity());
+    // SAFETY: same allocation, element layout of three f64s, lengths and
+    // capacity scaled by 3; the original Vec is never dropped.
+    unsafe { Vec::from_raw_parts(ptr.cast::<f64>(), 3 * len, 3 * cap) }
 }
 
 /// Copies `x` into a caller's `(n, 3)` float64 `out` array.
@@ -161,7 +207,9 @@ fn creases(
     if let Some(p) = pairs {
         let a = p.as_array();
         if a.ncols() != 2 {
-            return Err(PyValueError::new_err("creases must be a (k, 2) array of vertex pairs"));
+            return Err(PyValueError::new_err(
+                "creases must be a (k, 2) array of vertex pairs",
+            ));
         }
         let pairs: Vec<(usize, usize)> = a
             .rows()
@@ -366,7 +414,8 @@ fn integration(kind: &str, fidelity: Option<f64>) -> PyResult<Integration> {
         )),
         "steps" => Ok(Integration::Steps),
         "solve" => Ok(Integration::Solve(
-            SolveOptions::default().with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity)),
+            SolveOptions::default()
+                .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity)),
         )),
         k => Err(PyValueError::new_err(format!(
             "unknown integrate {k:?} (expected 'steps' or 'solve')"
@@ -376,7 +425,11 @@ fn integration(kind: &str, fidelity: Option<f64>) -> PyResult<Integration> {
 
 /// Fixed vertices of `denoise` / `integrate`: the boundary (when fixed) and
 /// the given mask; the mask alone is pinned through boundary pre-smoothing.
-fn fixed_and_pinned(topology: &Topology, boundary: &str, fixed: Vec<bool>) -> PyResult<(Vec<bool>, Vec<bool>)> {
+fn fixed_and_pinned(
+    topology: &Topology,
+    boundary: &str,
+    fixed: Vec<bool>,
+) -> PyResult<(Vec<bool>, Vec<bool>)> {
     let n = topology.vertex_count();
     let boundary_fixed = match boundary {
         "fixed" => true,
@@ -408,7 +461,7 @@ fn smooth<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
     filter: &str,
     lam: Option<f64>,
     mu: Option<f64>,
@@ -458,7 +511,8 @@ fn smooth<'py>(
                 c = c.with_fixed(m.vertex_count(), &ids)?;
             }
             let c = c.with_creases(creases);
-            let mut op = IsotropicLaplacian::new(&m, &topology, cost, &c)?.with_nonlinear(nonlinear);
+            let mut op =
+                IsotropicLaplacian::new(&m, &topology, cost, &c)?.with_nonlinear(nonlinear);
             let options = LoopOptions::default().with_refresh_every(refresh_every);
             filtered(&mut op, m.positions(), &f, options, &mut |_| {})
         })
@@ -473,7 +527,7 @@ fn normals<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
     normal_filter: &str,
     normal_steps: usize,
     normal_lambda: f64,
@@ -488,7 +542,14 @@ fn normals<'py>(
     crease_angle: Option<f64>,
     creases: Option<PyReadonlyArray2<u64>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let f = product_filter(normal_filter, normal_lambda, normal_mu, normal_steps, normal_lambdas, "normal_")?;
+    let f = product_filter(
+        normal_filter,
+        normal_lambda,
+        normal_mu,
+        normal_steps,
+        normal_lambdas,
+        "normal_",
+    )?;
     let (w, nb) = self::normal_weights(normal_weights, sigma_c, sigma_s, neighbours)?;
     let m = mesh(&v, &offsets, &indices)?;
     let fixed_faces = mask(fixed_faces, m.face_count(), "fixed_faces")?;
@@ -513,7 +574,7 @@ fn denoise<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
     preset: Option<&str>,
     normal_filter: &str,
     normal_steps: Option<usize>,
@@ -546,7 +607,11 @@ fn denoise<'py>(
     let default_steps = match preset {
         None => 10,
         Some("fig1") => 4,
-        Some(p) => return Err(PyValueError::new_err(format!("unknown preset {p:?} (expected 'fig1')"))),
+        Some(p) => {
+            return Err(PyValueError::new_err(format!(
+                "unknown preset {p:?} (expected 'fig1')"
+            )))
+        }
     };
     let nf = product_filter(
         normal_filter,
@@ -556,7 +621,14 @@ fn denoise<'py>(
         normal_lambdas,
         "normal_",
     )?;
-    let vf = product_filter(vertex_filter, vertex_lambda, vertex_mu, vertex_steps, vertex_lambdas, "vertex_")?;
+    let vf = product_filter(
+        vertex_filter,
+        vertex_lambda,
+        vertex_mu,
+        vertex_steps,
+        vertex_lambdas,
+        "vertex_",
+    )?;
     if presmooth_filter.is_some() && presmooth_boundary == 0 {
         return Err(PyValueError::new_err(
             "presmooth_filter needs presmooth_boundary (a number of steps > 0)",
@@ -564,7 +636,9 @@ fn denoise<'py>(
     }
     let pre = match (presmooth_boundary, presmooth_filter) {
         (0, _) => None,
-        (s, Some("taubin")) => Some(Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, s).map_err(value_error)?),
+        (s, Some("taubin")) => {
+            Some(Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, s).map_err(value_error)?)
+        }
         (s, None | Some("laplacian")) => Some(Filter::laplacian(0.5, s).map_err(value_error)?),
         (_, Some(p)) => {
             return Err(PyValueError::new_err(format!(
@@ -579,7 +653,12 @@ fn denoise<'py>(
     let topology = Topology::new(&m);
     let creases = self::creases(&m, &topology, crease_angle, creases)?;
     let boundary_fixed = boundary == "fixed";
-    let faces = face_constraints(&topology, fixed_faces, fix_boundary_faces || boundary_fixed, creases);
+    let faces = face_constraints(
+        &topology,
+        fixed_faces,
+        fix_boundary_faces || boundary_fixed,
+        creases,
+    );
     let (fixed, pinned) = fixed_and_pinned(&topology, boundary, fixed)?;
     let mut o = DenoiseOptions::new(nf, vf);
     o.normal_weights = w;
@@ -602,7 +681,7 @@ fn integrate<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
     normals: PyReadonlyArray2<f64>,
     integrate: &str,
     fidelity: Option<f64>,
@@ -624,7 +703,10 @@ fn integrate<'py>(
         PyValueError::new_err(format!("normals must be an ({}, 3) array", m.face_count()))
     })?;
     if let Some(f) = n.iter().position(|q| !q.is_finite()) {
-        return Err(PyValueError::new_err(format!("face {f}: the normal {} is not finite", n[f])));
+        return Err(PyValueError::new_err(format!(
+            "face {f}: the normal {} is not finite",
+            n[f]
+        )));
     }
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
     let topology = Topology::new(&m);
@@ -643,7 +725,7 @@ fn noise<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
     sigma: f64,
     direction: &str,
     impulsive: Option<f64>,
@@ -672,7 +754,7 @@ fn compare<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
     truth: PyReadonlyArray2<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = mesh(&v, &offsets, &indices)?;
@@ -696,7 +778,7 @@ fn info<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = mesh(&v, &offsets, &indices)?;
     let t = Topology::new(&m);
@@ -711,9 +793,15 @@ fn info<'py>(
     d.set_item("boundary_loops", t.boundary_loops().node_count())?;
     d.set_item("components", t.component_count())?;
     d.set_item("euler_characteristic", t.euler_characteristic())?;
-    d.set_item("isolated_vertices", m.vertex_count() - t.referenced_vertex_count())?;
+    d.set_item(
+        "isolated_vertices",
+        m.vertex_count() - t.referenced_vertex_count(),
+    )?;
     d.set_item("non_manifold_vertices", t.non_manifold_vertices().len())?;
-    d.set_item("inconsistent_edges", t.inconsistently_oriented_edges().len())?;
+    d.set_item(
+        "inconsistent_edges",
+        t.inconsistently_oriented_edges().len(),
+    )?;
     let degenerate = meshfilter::geometry::face_normals(&m)
         .iter()
         .filter(|n| **n == DVec3::ZERO)
@@ -728,6 +816,10 @@ fn info<'py>(
     Ok(d)
 }
 
+/// Eigenvalues, eigenvectors (dense only) and the vertex of each row.
+type SpectrumResult<'py> = (Bound<'py, PyAny>, Option<Bound<'py, PyAny>>, Vec<usize>);
+
+/// Positions, face offsets, corner indices and per-face normals of a file.
 type ReadResult<'py> = (
     Bound<'py, PyAny>,
     Bound<'py, PyAny>,
@@ -737,7 +829,11 @@ type ReadResult<'py> = (
 
 #[pyfunction]
 #[pyo3(signature = (path, format=None))]
-fn read<'py>(py: Python<'py>, path: std::path::PathBuf, format: Option<&str>) -> PyResult<ReadResult<'py>> {
+fn read<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    format: Option<&str>,
+) -> PyResult<ReadResult<'py>> {
     let format = parse_format(format)?;
     let file = py
         .detach(|| meshfilter_io::read_mesh(&path, format))
@@ -749,15 +845,24 @@ fn read<'py>(py: Python<'py>, path: std::path::PathBuf, format: Option<&str>) ->
         Some(n) => Some(array_n3(py, n)?.into_any()),
         None => None,
     };
-    Ok((array_n3(py, m.positions().to_vec())?.into_any(), offsets, indices, normals))
+    Ok((
+        array_n3(py, m.positions().to_vec())?.into_any(),
+        offsets,
+        indices,
+        normals,
+    ))
 }
 
 fn parse_format(format: Option<&str>) -> PyResult<Option<meshfilter_io::Format>> {
     match format {
         None => Ok(None),
-        Some(f) => meshfilter_io::Format::from_name(f).map(Some).ok_or_else(|| {
-            PyValueError::new_err(format!("unknown format {f:?} (expected obj, ply, off or stl)"))
-        }),
+        Some(f) => meshfilter_io::Format::from_name(f)
+            .map(Some)
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "unknown format {f:?} (expected obj, ply, off or stl)"
+                ))
+            }),
     }
 }
 
@@ -769,7 +874,7 @@ fn write(
     path: std::path::PathBuf,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
     format: Option<&str>,
     binary: Option<bool>,
     face_normals: Option<PyReadonlyArray2<f64>>,
@@ -808,7 +913,11 @@ fn write(
 #[allow(clippy::too_many_arguments)]
 fn render<'py>(
     py: Python<'py>,
-    meshes: Vec<(PyReadonlyArray2<f64>, PyReadonlyArray1<u32>, PyReadonlyArray1<u32>)>,
+    meshes: Vec<(
+        PyReadonlyArray2<f64>,
+        PyReadonlyArray1<u32>,
+        PyReadonlyArray1<i64>,
+    )>,
     width: usize,
     height: usize,
     azimuth: f64,
@@ -820,13 +929,17 @@ fn render<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     use meshfilter_render::{error_colors, render as draw, Panel, RenderOptions, View};
     if !(32..=8192).contains(&width) || !(32..=8192).contains(&height) {
-        return Err(PyValueError::new_err("size must be between 32 and 8192 pixels each way"));
+        return Err(PyValueError::new_err(
+            "size must be between 32 and 8192 pixels each way",
+        ));
     }
     if meshes.is_empty() {
         return Err(PyValueError::new_err("render needs at least one mesh"));
     }
     if !(error_max > 0.0 && error_max.is_finite()) {
-        return Err(PyValueError::new_err("error_max must be positive and finite"));
+        return Err(PyValueError::new_err(
+            "error_max must be positive and finite",
+        ));
     }
     let ms: Vec<Mesh> = meshes
         .iter()
@@ -898,13 +1011,13 @@ fn spectrum<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: PyReadonlyArray1<u32>,
-    indices: PyReadonlyArray1<u32>,
+    indices: PyReadonlyArray1<i64>,
     weights: &str,
     modes: Option<usize>,
     highest: bool,
     vectors: bool,
     fixed: Option<PyReadonlyArray1<bool>>,
-) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>, Vec<usize>)> {
+) -> PyResult<SpectrumResult<'py>> {
     use meshfilter::spectral::{dense_eigen, lanczos, End, SymmetricMatrix, DENSE_LIMIT};
     let cost = edge_cost(weights)?;
     let m = mesh(&v, &offsets, &indices)?;

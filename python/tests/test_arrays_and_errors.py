@@ -76,7 +76,7 @@ def test_constant_signal_and_translation_equivariance():
     [
         (lambda: meshfilter.smooth(np.zeros((4, 2)), TET_F), r"\(n, 3\)"),
         (lambda: meshfilter.smooth(TET_V, TET_F + 10), "out of range"),
-        (lambda: meshfilter.smooth(TET_V, TET_F - 1), ">= 0"),
+        (lambda: meshfilter.smooth(TET_V, TET_F - 1), "between 0 and"),
         (lambda: meshfilter.smooth(np.where(TET_V == 1, np.nan, TET_V), TET_F), "finite"),
         (lambda: meshfilter.smooth(TET_V, TET_F, filter="laplacian", lam=0.0), "lambda"),
         (lambda: meshfilter.smooth(TET_V, TET_F, filter="box"), "unknown filter"),

@@ -1,0 +1,72 @@
+#!/usr/bin/env python3
+"""Python overhead and trimesh side by side, on a 10^6-vertex torus.
+
+Times, in one run (medians of REPEATS):
+  * the Rust library: `time_filters taubin-uniform` (topology + uniform
+    operator + 10 Taubin steps, in process, the file read not timed);
+  * `meshfilter.smooth(v, f)` with defaults (the same job, from numpy
+    arrays: mesh construction included);
+  * `trimesh.smoothing.filter_taubin` on the same arrays (10 single steps,
+    the same lambda and mu);
+and prints the ratios. Needs the package installed (scripts/test.sh builds
+it into target/pyenv) and a release build of the example:
+
+  cargo build --release -p meshfilter-io --example time_filters
+  target/pyenv/bin/python bench/python_overhead.py [RESOLUTION] [REPEATS]
+"""
+
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import meshfilter
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+resolution = sys.argv[1] if len(sys.argv) > 1 else "1415"
+repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 5
+
+
+def median_time(f, n):
+    times = []
+    for _ in range(n):
+        t = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+with tempfile.TemporaryDirectory() as d:
+    path = os.path.join(d, "torus.ply")
+    cli = os.path.join(ROOT, "target", "release", "meshfilter")
+    subprocess.run([cli, "-q", "generate", "torus", "--resolution", resolution, "-o", path], check=True)
+    v, f = meshfilter.read(path)
+    print(f"torus: {len(v)} vertices, {len(f)} faces")
+    example = os.path.join(ROOT, "target", "release", "examples", "time_filters")
+    rust = float(subprocess.run([example, "taubin-uniform", path, str(repeats)], check=True,
+                                capture_output=True, text=True).stdout.split()[0])
+    py = median_time(lambda: meshfilter.smooth(v, f), repeats)
+    ours = meshfilter.smooth(v, f)
+    try:
+        import trimesh
+
+        def run_trimesh():
+            m = trimesh.Trimesh(vertices=v, faces=f, process=False)
+            trimesh.smoothing.filter_taubin(m, lamb=0.6307, nu=0.6732, iterations=10)
+            return m.vertices
+
+        theirs = run_trimesh()
+        same = float(np.abs(np.asarray(theirs) - ours).max())
+        tm = median_time(run_trimesh, max(1, min(repeats, 3)))
+    except ImportError:
+        tm, same = None, None
+
+print(f"Rust library (time_filters taubin-uniform): {rust * 1e3:8.1f} ms")
+print(f"meshfilter.smooth(v, f) from Python:        {py * 1e3:8.1f} ms   Python/Rust = {py / rust:.3f}")
+if tm is not None:
+    print(f"trimesh.smoothing.filter_taubin:            {tm * 1e3:8.1f} ms   trimesh/meshfilter = {tm / py:.1f}x"
+          f"   (max difference {same:.2e})")

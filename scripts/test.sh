@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The test command (README; .ci/run calls it): the Rust tests, then the
+# Python package built into a local virtual environment (target/pyenv, from
+# the registry) and its tests, which compare it with the CLI just built.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo test --workspace
+cargo build -p meshfilter-cli
+venv=target/pyenv
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/pip" install -q --disable-pip-version-check -r python/requirements-test.txt
+VIRTUAL_ENV="$PWD/$venv" CARGO_TARGET_DIR="$PWD/target/python" \
+    "$venv/bin/maturin" develop --release -q -m python/Cargo.toml
+# One thread, as the CLI comparison needs bit-identical sums (bilateral
+# weights and the exact solve sum in parallel).
+RAYON_NUM_THREADS=1 MESHFILTER_BIN="$PWD/target/debug/meshfilter" \
+    "$venv/bin/python" -m pytest python/tests -q
