@@ -223,6 +223,58 @@ residual psi(X)/|X - mean|^2 of the least-squares solution.",
         after_help = "Examples:\n  meshfilter spectrum knight.off --plot spectrum.svg\n  meshfilter spectrum knight.off --json --filter laplacian --lambda 0.5 --steps 10 | jq .transfer\n  meshfilter spectrum bunny.obj --modes 20 --weights cotan\n  meshfilter spectrum knight.off --normals filtered.ply"
     )]
     Spectrum(SpectrumArgs),
+    /// Run one filter over many mesh files on all cores, with a JSON-lines report.
+    #[command(
+        long_about = "Run one filter (smooth, denoise, normals, noise or integrate) over many mesh \
+files, several at a time on all cores. Each file is read, filtered with the flags given after \
+--op's flags and written to OUTDIR under its own name (normals: as .ply), atomically. A file \
+that cannot be processed does not stop the others.\n\n\
+Inputs are files, folders (every .obj, .ply, .off and .stl file in them, not recursive) or \
+patterns with * and ? in the file name. One JSON object per input is printed to standard \
+output, in input order: input, output, vertices, seconds, error (null on success). The exit \
+status is 1 when any file failed. The Python package offers the same on a Dask cluster \
+(meshfilter.dask.map_files).",
+        after_help = "Examples:\n  meshfilter batch scans/ -o clean/ --op denoise\n  meshfilter batch 'scans/*.ply' -o out/ --op smooth -- --steps 20 --weights fujiwara\n  meshfilter batch a.obj b.obj -o out/ --op denoise -- --integrate solve | jq -c 'select(.error)'"
+    )]
+    Batch(BatchArgs),
+}
+
+/// `meshfilter batch`.
+#[derive(Debug, Args)]
+pub struct BatchArgs {
+    /// Input files, folders or file-name patterns (* and ?).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// The folder the results are written to (created when missing).
+    #[arg(short, long, value_name = "OUTDIR")]
+    pub output: PathBuf,
+    /// The command to run on every file.
+    #[arg(long, value_enum, default_value_t = BatchOp::Denoise)]
+    pub op: BatchOp,
+    /// Files processed at the same time [default: the number of cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Replace existing outputs.
+    #[arg(long)]
+    pub force: bool,
+    /// The command's own flags, after `--` (as `meshfilter OP --help` lists them).
+    #[arg(last = true, value_name = "FLAGS")]
+    pub flags: Vec<String>,
+}
+
+/// The commands `batch` can run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BatchOp {
+    /// `meshfilter smooth`.
+    Smooth,
+    /// `meshfilter denoise`.
+    Denoise,
+    /// `meshfilter normals` (outputs are .ply).
+    Normals,
+    /// `meshfilter noise`.
+    Noise,
+    /// `meshfilter integrate` (the normals stored in each input PLY).
+    Integrate,
 }
 
 /// Edge weights of the isotropic Laplacian.

@@ -1,5 +1,6 @@
 //! One module per subcommand; `run` dispatches.
 
+mod batch;
 mod compare;
 mod convert;
 mod demo;
@@ -38,5 +39,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Render(a) => render::run(&ui, a),
         Command::Demo(a) => demo::run(&ui, a),
         Command::Spectrum(a) => spectrum::run(&ui, a),
+        Command::Batch(a) => batch::run(&ui, a),
     }
 }

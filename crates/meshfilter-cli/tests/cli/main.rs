@@ -2,6 +2,7 @@
 //! files. One test binary, one module per command (like ripgrep's
 //! `tests/`), sharing the helpers of `common`.
 
+mod batch;
 mod common;
 mod convert;
 mod demo;

@@ -1,0 +1,69 @@
+//! `meshfilter batch`: every file processed or reported, results identical
+//! to the single command's, one JSON line per input.
+
+use crate::common::*;
+use std::path::Path;
+
+#[test]
+fn batch_reports_every_file_and_matches_the_single_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in");
+    std::fs::create_dir(&input).unwrap();
+    let models = meshfilter_testkit::test_meshes().join("models");
+    for name in ["bumpy.off", "cube.off", "cylinder.obj"] {
+        std::fs::copy(models.join(name), input.join(name)).unwrap();
+    }
+    write(&input, "bad.obj", b"v 0 0 0\nf 1 2 3\n");
+    let out = dir.path().join("out");
+    let o = meshfilter(&[
+        "batch",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--op",
+        "smooth",
+        "--",
+        "--steps",
+        "6",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        let name = Path::new(r["input"].as_str().unwrap()).file_name().unwrap();
+        if name == "bad.obj" {
+            assert!(r["error"].as_str().unwrap().contains("line 2"), "{r}");
+            assert!(!out.join(name).exists());
+            continue;
+        }
+        assert!(r["error"].is_null(), "{r}");
+        let single = dir.path().join(name);
+        run_ok(&[
+            "smooth",
+            r["input"].as_str().unwrap(),
+            "-o",
+            single.to_str().unwrap(),
+            "--steps",
+            "6",
+        ]);
+        assert_eq!(
+            std::fs::read(out.join(name)).unwrap(),
+            std::fs::read(&single).unwrap()
+        );
+        assert!(r["vertices"].as_u64().unwrap() > 0);
+    }
+    // Flags that the command does not take: a usage error before any work.
+    let o = meshfilter(&[
+        "batch",
+        input.to_str().unwrap(),
+        "-o",
+        dir.path().join("x").to_str().unwrap(),
+        "--",
+        "--no-such-flag",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!dir.path().join("x").join("cube.off").exists());
+}
