@@ -3,7 +3,8 @@
 
 Times, in one run (medians of REPEATS):
   * the Rust library: `time_filters taubin-uniform` (topology + uniform
-    operator + 10 Taubin steps, in process, the file read not timed);
+    operator + 10 Taubin steps, in process, the file read not timed), and
+    `taubin-uniform-arrays` (the same with `Mesh::new` from arrays timed);
   * `meshfilter.smooth(v, f)` with defaults (the same job, from numpy
     arrays: mesh construction included);
   * `trimesh.smoothing.filter_taubin` on the same arrays (10 single steps,
@@ -47,8 +48,12 @@ with tempfile.TemporaryDirectory() as d:
     v, f = meshfilter.read(path)
     print(f"torus: {len(v)} vertices, {len(f)} faces")
     example = os.path.join(ROOT, "target", "release", "examples", "time_filters")
-    rust = float(subprocess.run([example, "taubin-uniform", path, str(repeats)], check=True,
-                                capture_output=True, text=True).stdout.split()[0])
+    def rust_job(job):
+        return float(subprocess.run([example, job, path, str(repeats)], check=True,
+                                    capture_output=True, text=True).stdout.split()[0])
+
+    rust = rust_job("taubin-uniform")
+    rust_arrays = rust_job("taubin-uniform-arrays")
     py = median_time(lambda: meshfilter.smooth(v, f), repeats)
     ours = meshfilter.smooth(v, f)
     try:
@@ -65,8 +70,10 @@ with tempfile.TemporaryDirectory() as d:
     except ImportError:
         tm, same = None, None
 
-print(f"Rust library (time_filters taubin-uniform): {rust * 1e3:8.1f} ms")
-print(f"meshfilter.smooth(v, f) from Python:        {py * 1e3:8.1f} ms   Python/Rust = {py / rust:.3f}")
+print(f"Rust library, from a Mesh (taubin-uniform):          {rust * 1e3:8.1f} ms")
+print(f"Rust library, Mesh::new included (taubin-uniform-arrays): {rust_arrays * 1e3:8.1f} ms")
+print(f"meshfilter.smooth(v, f) from Python:                 {py * 1e3:8.1f} ms"
+      f"   Python/Rust = {py / rust:.3f} (from a Mesh), {py / rust_arrays:.3f} (Mesh::new included)")
 if tm is not None:
-    print(f"trimesh.smoothing.filter_taubin:            {tm * 1e3:8.1f} ms   trimesh/meshfilter = {tm / py:.1f}x"
+    print(f"trimesh.smoothing.filter_taubin:                     {tm * 1e3:8.1f} ms   trimesh/meshfilter = {tm / py:.1f}x"
           f"   (max difference {same:.2e})")

@@ -10,6 +10,10 @@
 //! 1/edge-length weights recomputed before every step, Open3D's
 //! `filter_smooth_taubin` job) and `denoise` (topology + the default
 //! `meshfilter denoise`: 10 normal steps, 10 anisotropic vertex steps).
+//! `taubin-uniform-arrays` is `taubin-uniform` from arrays already in
+//! memory: `Mesh::new` (validation) is timed too, on vectors moved in, as a
+//! Rust caller holding its own arrays would build the mesh (the Python
+//! binding's job, minus its copies out of numpy).
 //! `taubin-uniform-reordered` and `denoise-reordered` first renumber a
 //! mesh stored in an order with no locality, as the CLI does, and put the
 //! result back in the input's order (both timed).
@@ -66,7 +70,7 @@ fn denoise(mesh: &Mesh) -> Vec<glam::DVec3> {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (Some(job), Some(file)) = (args.get(1), args.get(2)) else {
-        eprintln!("usage: time_filters taubin-uniform|taubin-fujiwara|denoise|taubin-uniform-reordered|denoise-reordered FILE [REPEATS]");
+        eprintln!("usage: time_filters taubin-uniform|taubin-uniform-arrays|taubin-fujiwara|denoise|taubin-uniform-reordered|denoise-reordered FILE [REPEATS]");
         std::process::exit(2);
     };
     let repeats: usize = args.get(3).map_or(5, |r| r.parse().expect("REPEATS"));
@@ -75,9 +79,21 @@ fn main() {
         .mesh;
     let mut times: Vec<f64> = (0..repeats)
         .map(|_| {
+            let arrays = (job == "taubin-uniform-arrays").then(|| {
+                (
+                    mesh.positions().to_vec(),
+                    mesh.face_offsets().to_vec(),
+                    mesh.face_indices().to_vec(),
+                )
+            });
             let t = Instant::now();
             let x = match job.as_str() {
                 "taubin-uniform" => taubin(&mesh, EdgeCost::Uniform, false),
+                "taubin-uniform-arrays" => {
+                    let (p, o, i) = arrays.expect("arrays");
+                    let built = Mesh::new(p, o, i).expect("mesh");
+                    taubin(&built, EdgeCost::Uniform, false)
+                }
                 "taubin-fujiwara" => taubin(&mesh, EdgeCost::Fujiwara, true),
                 "denoise" => denoise(&mesh),
                 "taubin-uniform-reordered" | "denoise-reordered" => {
