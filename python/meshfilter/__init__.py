@@ -111,8 +111,10 @@ def _corners(a: Any, what: str) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.int64).ravel()
 
 
-def _faces(faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
-    """``(offsets, indices)``, uint32 and int64, from either face form."""
+def _faces(faces: Faces) -> Tuple[Union[int, np.ndarray], np.ndarray]:
+    """The faces for the extension: ``(k, indices)`` for an ``(m, k)`` array
+    (the offsets are built in Rust), or ``(offsets, indices)`` as uint32
+    and int64."""
     if isinstance(faces, tuple) and len(faces) == 2 and np.ndim(faces[0]) == 1 and np.ndim(faces[1]) == 1:
         return _indices(faces[0], "face offsets"), _corners(faces[1], "face indices")
     f = np.asarray(faces)
@@ -123,11 +125,23 @@ def _faces(faces: Faces) -> Tuple[np.ndarray, np.ndarray]:
     m, k = f.shape
     if m * k > _U32_MAX:
         raise ValueError(f"faces: {m * k} corners is more than the supported {_U32_MAX}")
-    offsets = np.arange(0, m * k + 1, k, dtype=np.uint32) if k > 0 else np.zeros(m + 1, np.uint32)
-    return offsets, _corners(f, "faces")
+    if k == 0:
+        return np.zeros(m + 1, np.uint32), np.zeros(0, np.int64)
+    return k, _corners(f, "faces")
 
 
-def _mesh(vertices: Any, faces: Faces) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _offsets(o: Union[int, np.ndarray], i: np.ndarray) -> np.ndarray:
+    """Explicit face offsets from either form of :func:`_faces`."""
+    if isinstance(o, int):
+        return np.arange(0, len(i) + 1, o, dtype=np.int64)
+    return o.astype(np.int64)
+
+
+def _face_count(o: Union[int, np.ndarray], i: np.ndarray) -> int:
+    return len(i) // o if isinstance(o, int) else len(o) - 1
+
+
+def _mesh(vertices: Any, faces: Faces) -> Tuple[np.ndarray, Union[int, np.ndarray], np.ndarray]:
     v = _vertices(vertices)
     o, i = _faces(faces)
     return v, o, i
@@ -313,7 +327,7 @@ def normals(
     (m, 3) float64 array of unit face normals (0 for degenerate faces).
     """
     v, o, i = _mesh(vertices, faces)
-    ff, fb = _fixed_faces(fix_faces, len(o) - 1)
+    ff, fb = _fixed_faces(fix_faces, _face_count(o, i))
     return _core.normals(
         v, o, i,
         normal_filter=normal_filter, normal_steps=int(normal_steps), normal_lambda=float(normal_lambda),
@@ -394,7 +408,7 @@ def denoise(
     (n, 3) float64 array of denoised positions.
     """
     v, o, i = _mesh(vertices, faces)
-    ff, fb = _fixed_faces(fix_faces, len(o) - 1)
+    ff, fb = _fixed_faces(fix_faces, _face_count(o, i))
     return _core.denoise(
         v, o, i,
         preset=preset, normal_filter=normal_filter,
@@ -451,8 +465,8 @@ def integrate(
     """
     v, o, i = _mesh(vertices, faces)
     n = _vertices(normals, "normals")
-    if len(n) != len(o) - 1:
-        raise ValueError(f"normals has {len(n)} rows, the mesh has {len(o) - 1} faces")
+    if len(n) != _face_count(o, i):
+        raise ValueError(f"normals has {len(n)} rows, the mesh has {_face_count(o, i)} faces")
     return _core.integrate(
         v, o, i, n, integrate=integrate, fidelity=fidelity,
         steps=None if steps is None else int(steps),
@@ -675,7 +689,8 @@ def to_pyvista(vertices: Any, faces: Faces) -> Any:
     """A ``pyvista.PolyData`` with these vertices and faces (any sizes)."""
     import pyvista as pv
 
-    o, i = _faces(faces)
+    k, i = _faces(faces)
+    o = _offsets(k, i)
     cells: List[int] = []
     for f in range(len(o) - 1):
         cells.append(int(o[f + 1] - o[f]))
@@ -684,7 +699,8 @@ def to_pyvista(vertices: Any, faces: Faces) -> Any:
 
 
 def _triangles(faces: Faces) -> np.ndarray:
-    o, i = _faces(faces)
+    k, i = _faces(faces)
+    o = _offsets(k, i)
     if len(o) > 1 and np.all(np.diff(o) == 3):
         return i.astype(np.int64).reshape(-1, 3)
     tris = []

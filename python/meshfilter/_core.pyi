@@ -1,7 +1,7 @@
 # Type stub of the extension module meshfilter._core (Rust, pyo3). The
 # public, documented API is meshfilter/__init__.py, which normalises arrays
 # (vertices (n, 3) float64, face offsets and indices uint32) and defaults.
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -12,17 +12,17 @@ I64 = npt.NDArray[np.int64]
 
 class MeshFormatError(ValueError): ...
 
-def smooth(v: F64, offsets: U32, indices: I64, *, filter: str, lam: Optional[float], mu: Optional[float],
+def smooth(v: F64, offsets: Union[int, U32], indices: I64, *, filter: str, lam: Optional[float], mu: Optional[float],
            pass_band: Optional[float], window: str, steps: Optional[int], lambdas: Optional[List[float]],
            weights: str, nonlinear: bool, refresh_every: int, boundary: str,
            fixed: Optional[npt.NDArray[np.bool_]], crease_angle: Optional[float],
            creases: Optional[npt.NDArray[np.uint64]], out: Optional[F64]) -> F64: ...
-def normals(v: F64, offsets: U32, indices: I64, *, normal_filter: str, normal_steps: int, normal_lambda: float,
+def normals(v: F64, offsets: Union[int, U32], indices: I64, *, normal_filter: str, normal_steps: int, normal_lambda: float,
             normal_mu: Optional[float], normal_lambdas: Optional[List[float]], normal_weights: str,
             sigma_c: Optional[float], sigma_s: Optional[float], neighbours: str,
             fixed_faces: Optional[npt.NDArray[np.bool_]], fix_boundary_faces: bool,
             crease_angle: Optional[float], creases: Optional[npt.NDArray[np.uint64]]) -> F64: ...
-def denoise(v: F64, offsets: U32, indices: I64, *, preset: Optional[str], normal_filter: str,
+def denoise(v: F64, offsets: Union[int, U32], indices: I64, *, preset: Optional[str], normal_filter: str,
             normal_steps: Optional[int], normal_lambda: float, normal_mu: Optional[float],
             normal_lambdas: Optional[List[float]], normal_weights: str, sigma_c: Optional[float],
             sigma_s: Optional[float], neighbours: str, fixed_faces: Optional[npt.NDArray[np.bool_]],
@@ -32,19 +32,19 @@ def denoise(v: F64, offsets: U32, indices: I64, *, preset: Optional[str], normal
             presmooth_filter: Optional[str], crease_angle: Optional[float],
             creases: Optional[npt.NDArray[np.uint64]], integrate: str, fidelity: Optional[float],
             out: Optional[F64]) -> F64: ...
-def integrate(v: F64, offsets: U32, indices: I64, normals: F64, *, integrate: str, fidelity: Optional[float],
+def integrate(v: F64, offsets: Union[int, U32], indices: I64, normals: F64, *, integrate: str, fidelity: Optional[float],
               steps: Optional[int], lam: Optional[float], fixed: Optional[npt.NDArray[np.bool_]],
               boundary: str, out: Optional[F64]) -> F64: ...
-def noise(v: F64, offsets: U32, indices: I64, *, sigma: float, direction: str, impulsive: Optional[float],
+def noise(v: F64, offsets: Union[int, U32], indices: I64, *, sigma: float, direction: str, impulsive: Optional[float],
           seed: int) -> F64: ...
-def compare(v: F64, offsets: U32, indices: I64, truth: F64) -> Dict[str, Optional[float]]: ...
-def info(v: F64, offsets: U32, indices: I64) -> Dict[str, Any]: ...
+def compare(v: F64, offsets: Union[int, U32], indices: I64, truth: F64) -> Dict[str, Optional[float]]: ...
+def info(v: F64, offsets: Union[int, U32], indices: I64) -> Dict[str, Any]: ...
 def read(path: str, format: Optional[str] = None) -> Tuple[F64, U32, U32, Optional[F64]]: ...
-def write(path: str, v: F64, offsets: U32, indices: I64, *, format: Optional[str] = None,
+def write(path: str, v: F64, offsets: Union[int, U32], indices: I64, *, format: Optional[str] = None,
           binary: Optional[bool] = None, face_normals: Optional[F64] = None) -> None: ...
-def render(meshes: List[Tuple[F64, U32, I64]], *, width: int, height: int, azimuth: float, elevation: float,
+def render(meshes: List[Tuple[F64, Union[int, U32], I64]], *, width: int, height: int, azimuth: float, elevation: float,
            edges: bool, titles: List[str], truth: Optional[F64], error_max: float) -> npt.NDArray[np.uint8]: ...
 def transfer(k: F64, *, filter: str, lam: Optional[float], mu: Optional[float], pass_band: Optional[float],
              window: str, steps: Optional[int], lambdas: Optional[List[float]]) -> F64: ...
-def spectrum(v: F64, offsets: U32, indices: I64, *, weights: str, modes: Optional[int], highest: bool,
+def spectrum(v: F64, offsets: Union[int, U32], indices: I64, *, weights: str, modes: Optional[int], highest: bool,
              vectors: bool, fixed: Optional[npt.NDArray[np.bool_]]) -> Tuple[F64, Optional[F64], List[int]]: ...

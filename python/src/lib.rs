@@ -83,6 +83,25 @@ fn u32s(a: &PyReadonlyArray1<u32>) -> Vec<u32> {
     }
 }
 
+/// Face offsets: an array, or `k` for faces of `k` corners each (built here,
+/// in parallel, instead of as a second array in Python).
+fn face_offsets(offsets: &Bound<'_, PyAny>, corners: usize) -> PyResult<Vec<u32>> {
+    if let Ok(k) = offsets.extract::<usize>() {
+        if k == 0 || !corners.is_multiple_of(k) {
+            return Err(PyValueError::new_err(format!(
+                "{corners} corners do not make faces of {k}"
+            )));
+        }
+        return Ok((0..corners / k + 1)
+            .into_par_iter()
+            .with_min_len(1 << 15)
+            .map(|f| (f * k) as u32)
+            .collect());
+    }
+    let a: PyReadonlyArray1<u32> = offsets.extract()?;
+    Ok(u32s(&a))
+}
+
 /// Corner indices as u32, checked in the same pass: a negative index or one
 /// beyond u32 is an error naming its position (`Mesh::new` then checks them
 /// against the vertex count, naming the face).
@@ -114,10 +133,12 @@ fn corner_indices(a: &PyReadonlyArray1<i64>) -> PyResult<Vec<u32>> {
 /// The mesh of the three arrays (validated: indices, finite coordinates).
 fn mesh(
     v: &PyReadonlyArray2<f64>,
-    offsets: &PyReadonlyArray1<u32>,
+    offsets: &Bound<'_, PyAny>,
     indices: &PyReadonlyArray1<i64>,
 ) -> PyResult<Mesh> {
-    Mesh::new(positions(v)?, u32s(offsets), corner_indices(indices)?).map_err(value_error)
+    let indices = corner_indices(indices)?;
+    let offsets = face_offsets(offsets, indices.len())?;
+    Mesh::new(positions(v)?, offsets, indices).map_err(value_error)
 }
 
 /// An `(n, 3)` array that takes over `x`'s buffer (no copy).
@@ -460,7 +481,7 @@ fn fixed_and_pinned(
 fn smooth<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     filter: &str,
     lam: Option<f64>,
@@ -526,7 +547,7 @@ fn smooth<'py>(
 fn normals<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     normal_filter: &str,
     normal_steps: usize,
@@ -573,7 +594,7 @@ fn normals<'py>(
 fn denoise<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     preset: Option<&str>,
     normal_filter: &str,
@@ -680,7 +701,7 @@ fn denoise<'py>(
 fn integrate<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     normals: PyReadonlyArray2<f64>,
     integrate: &str,
@@ -724,7 +745,7 @@ fn integrate<'py>(
 fn noise<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     sigma: f64,
     direction: &str,
@@ -753,7 +774,7 @@ fn noise<'py>(
 fn compare<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     truth: PyReadonlyArray2<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -777,7 +798,7 @@ fn compare<'py>(
 fn info<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = mesh(&v, &offsets, &indices)?;
@@ -869,11 +890,11 @@ fn parse_format(format: Option<&str>) -> PyResult<Option<meshfilter_io::Format>>
 #[pyfunction]
 #[pyo3(signature = (path, v, offsets, indices, *, format=None, binary=None, face_normals=None))]
 #[allow(clippy::too_many_arguments)]
-fn write(
-    py: Python<'_>,
+fn write<'py>(
+    py: Python<'py>,
     path: std::path::PathBuf,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     format: Option<&str>,
     binary: Option<bool>,
@@ -915,7 +936,7 @@ fn render<'py>(
     py: Python<'py>,
     meshes: Vec<(
         PyReadonlyArray2<f64>,
-        PyReadonlyArray1<u32>,
+        Bound<'py, PyAny>,
         PyReadonlyArray1<i64>,
     )>,
     width: usize,
@@ -1010,7 +1031,7 @@ fn transfer<'py>(
 fn spectrum<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
-    offsets: PyReadonlyArray1<u32>,
+    offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     weights: &str,
     modes: Option<usize>,
