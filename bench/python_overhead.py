@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Python overhead and trimesh side by side, on a 10^6-vertex torus.
 
-Times, in one run (medians of REPEATS):
+Times, in one run (REPEATS rounds, Rust and Python alternating; medians):
   * the Rust library: `time_filters taubin-uniform` (topology + uniform
     operator + 10 Taubin steps, in process, the file read not timed), and
     `taubin-uniform-arrays` (the same with `Mesh::new` from arrays timed);
@@ -49,12 +49,22 @@ with tempfile.TemporaryDirectory() as d:
     print(f"torus: {len(v)} vertices, {len(f)} faces")
     example = os.path.join(ROOT, "target", "release", "examples", "time_filters")
     def rust_job(job):
-        return float(subprocess.run([example, job, path, str(repeats)], check=True,
+        return float(subprocess.run([example, job, path, "3"], check=True,
                                     capture_output=True, text=True).stdout.split()[0])
 
-    rust = rust_job("taubin-uniform")
-    rust_arrays = rust_job("taubin-uniform-arrays")
-    py = median_time(lambda: meshfilter.smooth(v, f), repeats)
+    # The machine's speed drifts: Rust and Python alternate, three runs
+    # each per round, and the ratio is taken round by round.
+    rounds = []
+    for _ in range(repeats):
+        r = rust_job("taubin-uniform")
+        ra = rust_job("taubin-uniform-arrays")
+        p = median_time(lambda: meshfilter.smooth(v, f), 3)
+        rounds.append((r, ra, p))
+    rust = statistics.median(r for r, _, _ in rounds)
+    rust_arrays = statistics.median(ra for _, ra, _ in rounds)
+    py = statistics.median(p for _, _, p in rounds)
+    ratio = statistics.median(p / r for r, _, p in rounds)
+    ratio_arrays = statistics.median(p / ra for _, ra, p in rounds)
     ours = meshfilter.smooth(v, f)
     try:
         import trimesh
@@ -73,7 +83,8 @@ with tempfile.TemporaryDirectory() as d:
 print(f"Rust library, from a Mesh (taubin-uniform):          {rust * 1e3:8.1f} ms")
 print(f"Rust library, Mesh::new included (taubin-uniform-arrays): {rust_arrays * 1e3:8.1f} ms")
 print(f"meshfilter.smooth(v, f) from Python:                 {py * 1e3:8.1f} ms"
-      f"   Python/Rust = {py / rust:.3f} (from a Mesh), {py / rust_arrays:.3f} (Mesh::new included)")
+      f"   Python/Rust = {ratio:.3f} (from a Mesh), {ratio_arrays:.3f} (Mesh::new included),"
+      f" medians of {repeats} rounds")
 if tm is not None:
     print(f"trimesh.smoothing.filter_taubin:                     {tm * 1e3:8.1f} ms   trimesh/meshfilter = {tm / py:.1f}x"
           f"   (max difference {same:.2e})")

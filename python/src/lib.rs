@@ -104,29 +104,41 @@ fn face_offsets(offsets: &Bound<'_, PyAny>, corners: usize) -> PyResult<Vec<u32>
 
 /// Corner indices as u32, checked in the same pass: a negative index or one
 /// beyond u32 is an error naming its position (`Mesh::new` then checks them
-/// against the vertex count, naming the face).
+/// against the vertex count, naming the face). Chunks convert in parallel
+/// into one zeroed buffer (rayon's collect of `Result`s gathers lists of
+/// vectors, three times slower here).
 fn corner_indices(a: &PyReadonlyArray1<i64>) -> PyResult<Vec<u32>> {
-    let convert = |k: usize, i: i64| {
-        u32::try_from(i).map_err(|_| {
-            PyValueError::new_err(format!(
-                "face indices: entry {k} is {i}, indices must be between 0 and {}",
-                u32::MAX - 1
-            ))
-        })
+    const CHUNK: usize = 1 << 16;
+    let owned;
+    let s: &[i64] = match a.as_slice() {
+        Ok(s) => s,
+        Err(_) => {
+            owned = a.as_array().iter().copied().collect::<Vec<i64>>();
+            &owned
+        }
     };
-    match a.as_slice() {
-        Ok(s) => s
-            .par_iter()
-            .with_min_len(1 << 15)
-            .enumerate()
-            .map(|(k, &i)| convert(k, i))
-            .collect(),
-        Err(_) => a
-            .as_array()
-            .iter()
-            .enumerate()
-            .map(|(k, &i)| convert(k, i))
-            .collect(),
+    let mut out = vec![0u32; s.len()];
+    let bad = out
+        .par_chunks_mut(CHUNK)
+        .zip(s.par_chunks(CHUNK))
+        .enumerate()
+        .filter_map(|(c, (dst, src))| {
+            for (k, (d, &i)) in dst.iter_mut().zip(src).enumerate() {
+                match u32::try_from(i) {
+                    Ok(v) => *d = v,
+                    Err(_) => return Some(c * CHUNK + k),
+                }
+            }
+            None
+        })
+        .min();
+    match bad {
+        None => Ok(out),
+        Some(k) => Err(PyValueError::new_err(format!(
+            "face indices: entry {k} is {}, indices must be between 0 and {}",
+            s[k],
+            u32::MAX - 1
+        ))),
     }
 }
 
