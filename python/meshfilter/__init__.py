@@ -602,14 +602,20 @@ def write(
     format: Optional[str] = None,
     binary: Optional[bool] = None,
     face_normals: Any = None,
+    like: Optional[Path] = None,
 ) -> None:
     """Write a mesh atomically (temporary file + rename) as OBJ, PLY, OFF or
     STL (from the extension, or ``format``). ``binary`` chooses PLY/STL
     encoding [default binary]; ``face_normals`` (m, 3) are stored as PLY face
-    properties nx ny nz."""
+    properties nx ny nz. ``like`` names the file the mesh was read from: what
+    it holds beyond positions and faces (OBJ texture coordinates, normals,
+    groups and materials; binary PLY colours and other properties and
+    elements) is kept around the new coordinates, as the CLI keeps it, when
+    the output has the same format and the same vertices and faces."""
     v, o, i = _mesh(vertices, faces)
     n = None if face_normals is None else _vertices(face_normals, "face_normals")
-    _core.write(os.fspath(path), v, o, i, format=format, binary=binary, face_normals=n)
+    _core.write(os.fspath(path), v, o, i, format=format, binary=binary, face_normals=n,
+                like=None if like is None else os.fspath(like))
 
 
 def render(

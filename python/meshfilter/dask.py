@@ -39,7 +39,7 @@ def process_file(input: str, output: str, operation: str = "denoise", **options:
             meshfilter.write(output, v, f, face_normals=n)
         else:
             x = getattr(meshfilter, operation)(v, f, **options)
-            meshfilter.write(output, x, f)
+            meshfilter.write(output, x, f, like=input)  # attributes kept, as the CLI keeps them
     except Exception as e:  # noqa: BLE001 - the row carries every failure
         row["error"] = f"{type(e).__name__}: {e}"
     row["seconds"] = time.perf_counter() - start

@@ -900,7 +900,7 @@ fn parse_format(format: Option<&str>) -> PyResult<Option<meshfilter_io::Format>>
 }
 
 #[pyfunction]
-#[pyo3(signature = (path, v, offsets, indices, *, format=None, binary=None, face_normals=None))]
+#[pyo3(signature = (path, v, offsets, indices, *, format=None, binary=None, face_normals=None, like=None))]
 #[allow(clippy::too_many_arguments)]
 fn write<'py>(
     py: Python<'py>,
@@ -911,6 +911,7 @@ fn write<'py>(
     format: Option<&str>,
     binary: Option<bool>,
     face_normals: Option<PyReadonlyArray2<f64>>,
+    like: Option<std::path::PathBuf>,
 ) -> PyResult<()> {
     use meshfilter_io::{Encoding, Format, WriteOptions};
     let format = parse_format(format)?;
@@ -931,10 +932,27 @@ fn write<'py>(
         Some(false) => Encoding::Ascii,
     };
     py.detach(|| {
+        // `like`: the file the mesh came from; what it holds beyond the mesh
+        // (OBJ texture coordinates, normals, groups; PLY colours and other
+        // properties) is written back around the new coordinates, as the CLI
+        // does, when the output is in its format and the mesh still fits it.
+        let source = match &like {
+            Some(p) => Some(meshfilter_io::read_mesh(p, None)?),
+            None => None,
+        };
+        let target = format.or_else(|| Format::from_path(&path));
+        let layout = source.as_ref().and_then(|f| f.layout.as_ref()).filter(|l| {
+            Some(l.format()) == target
+                && l.fits(&m)
+                && !(l.format() == Format::Ply && encoding == Encoding::Ascii)
+        });
         let mut o = WriteOptions::default().with_encoding(encoding);
         o.format = format;
         if let Some(n) = &normals {
             o = o.with_face_normals(n);
+        }
+        if let Some(l) = layout {
+            o = o.with_layout(l);
         }
         meshfilter_io::write_mesh(&path, &m, &o)
     })

@@ -144,3 +144,20 @@ def test_info_spectrum_transfer_render():
     img = meshfilter.render([(v, faces), (meshfilter.smooth(v, faces), faces)], size=(64, 64), truth=v)
     assert img.shape == (64, 128, 3) and img.dtype == np.uint8
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 4
+
+
+def test_write_like_keeps_the_inputs_attributes_as_the_cli_does(cli, tmp_path):
+    src = tmp_path / "tex.obj"
+    src.write_text(
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 0.3\n"
+        "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\ng part\nusemtl red\n"
+        "f 1/1 2/2 5/5\nf 2/2 3/3 5/5\nf 3/3 4/4 5/5\nf 4/4 1/1 5/5\n"
+    )
+    v, f = meshfilter.read(src)
+    x = meshfilter.smooth(v, f, boundary="fixed")
+    ours = tmp_path / "ours.obj"
+    meshfilter.write(ours, x, f, like=src)
+    theirs = tmp_path / "theirs.obj"
+    assert cli("smooth", src, "-o", theirs, "--boundary", "fixed").returncode == 0
+    assert ours.read_bytes() == theirs.read_bytes()
+    assert b"vt 0.5 0.5" in ours.read_bytes() and b"usemtl red" in ours.read_bytes()
