@@ -9,7 +9,7 @@ Times, in one run (REPEATS rounds, Rust and Python alternating; medians):
     arrays: mesh construction included);
   * `trimesh.smoothing.filter_taubin` on the same arrays (10 single steps,
     the same lambda and mu);
-and prints the ratios. Needs the package installed (scripts/test.sh builds
+and prints the ratios. Needs the package installed (scripts/test-python.sh builds
 it into target/pyenv) and a release build of the example:
 
   cargo build --release -p meshfilter-io --example time_filters

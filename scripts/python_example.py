@@ -3,7 +3,7 @@
 denoised with meshfilter, rendered side by side (faces coloured by normal
 error against the clean part) into docs/python.png.
 
-  target/pyenv/bin/python scripts/python_example.py   # after scripts/test.sh
+  target/pyenv/bin/python scripts/python_example.py   # after scripts/test-python.sh
 """
 
 import os

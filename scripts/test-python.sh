@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The test command (README; .ci/run calls it): the Rust tests, then the
-# Python package built into a local virtual environment (target/pyenv, from
-# the registry) and its tests, which compare it with the CLI just built.
+# The Python half of the test command (README: `cargo test --workspace &&
+# scripts/test-python.sh`; .ci/run runs exactly that): the Python package
+# built into a local virtual environment (target/pyenv, from the registry)
+# and its tests, which compare it with the CLI binary.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --workspace
 cargo build -p meshfilter-cli
 venv=target/pyenv
 if [ ! -x "$venv/bin/python" ]; then
