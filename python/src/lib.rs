@@ -15,7 +15,7 @@ use meshfilter::constraints::{
     creases_by_angle, creases_from_pairs, BoundaryMode, Constraints, FaceConstraints,
 };
 use meshfilter::denoise::{denoise as run_denoise, BoundaryPresmoothing, DenoiseOptions};
-use meshfilter::filter::{taubin_mu, Filter, Window, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::filter::{Filter, ProductKind, Window, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::glam::DVec3;
 use meshfilter::integrate::{integrate_normals, Integration, SolveOptions};
 use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, DEFAULT_SIGMA_S};
@@ -276,25 +276,22 @@ fn product_filter(
             "{prefix}mu applies to {prefix}filter='taubin' only"
         )));
     }
-    match kind {
-        "laplacian" => Filter::laplacian(lambda, steps),
-        "taubin" => {
-            let mu = match mu {
-                Some(m) => m,
-                None => taubin_mu(lambda, 0.1).map_err(value_error)?,
-            };
-            Filter::taubin(lambda, mu, steps)
+    let kind = match kind {
+        "laplacian" => ProductKind::Laplacian,
+        "taubin" => ProductKind::Taubin,
+        "list" if lambdas.is_none() => {
+            return Err(PyValueError::new_err(format!(
+                "{prefix}filter='list' needs {prefix}lambdas"
+            )))
         }
-        "list" => Filter::list(lambdas.ok_or_else(|| {
-            PyValueError::new_err(format!("{prefix}filter='list' needs {prefix}lambdas"))
-        })?),
+        "list" => ProductKind::List,
         other => {
             return Err(PyValueError::new_err(format!(
                 "unknown {prefix}filter {other:?} (expected 'laplacian', 'taubin' or 'list')"
             )))
         }
-    }
-    .map_err(value_error)
+    };
+    Filter::product(kind, lambda, mu, steps, lambdas).map_err(value_error)
 }
 
 /// The vertex filter of `smooth`, as `--filter` and its flags build it.
@@ -456,14 +453,13 @@ fn integration(kind: &str, fidelity: Option<f64>) -> PyResult<Integration> {
     }
 }
 
-/// Fixed vertices of `denoise` / `integrate`: the boundary (when fixed) and
-/// the given mask; the mask alone is pinned through boundary pre-smoothing.
+/// Fixed and pinned vertices of `denoise` / `integrate`
+/// ([`meshfilter::denoise::fixed_and_pinned`]) from `boundary` and a mask.
 fn fixed_and_pinned(
     topology: &Topology,
     boundary: &str,
     fixed: Vec<bool>,
 ) -> PyResult<(Vec<bool>, Vec<bool>)> {
-    let n = topology.vertex_count();
     let boundary_fixed = match boundary {
         "fixed" => true,
         "free" => false,
@@ -473,18 +469,8 @@ fn fixed_and_pinned(
             )))
         }
     };
-    let mut all = vec![false; n];
-    if boundary_fixed {
-        all.copy_from_slice(topology.boundary_vertices());
-    }
-    let mut pinned = vec![false; n];
-    for (v, &f) in fixed.iter().enumerate() {
-        if f {
-            all[v] = true;
-            pinned[v] = true;
-        }
-    }
-    Ok((all, pinned))
+    let ids: Vec<usize> = (0..fixed.len()).filter(|&v| fixed[v]).collect();
+    meshfilter::denoise::fixed_and_pinned(topology, boundary_fixed, &ids).map_err(value_error)
 }
 
 #[pyfunction]

@@ -210,6 +210,43 @@ pub fn denoise(
     })
 }
 
+/// The fixed and the pinned vertices of [`denoise`] and
+/// [`crate::integrate::integrate_normals`]: every boundary vertex when the
+/// boundary is held (`boundary_fixed`), and the `fixed` ones; those alone
+/// are pinned, i.e. held by the boundary pre-smoothing too
+/// ([`BoundaryPresmoothing::pinned`]). The one definition, for the CLI and
+/// the bindings.
+///
+/// Shapes: `fixed` are vertex indices; both masks have one flag per vertex.
+///
+/// # Errors
+/// [`Error::IndexOutOfRange`] for an index `>= topology.vertex_count()`.
+pub fn fixed_and_pinned(
+    topology: &Topology,
+    boundary_fixed: bool,
+    fixed: &[usize],
+) -> Result<(Vec<bool>, Vec<bool>)> {
+    let n = topology.vertex_count();
+    let mut all = if boundary_fixed {
+        topology.boundary_vertices().to_vec()
+    } else {
+        vec![false; n]
+    };
+    let mut pinned = vec![false; n];
+    for &v in fixed {
+        if v >= n {
+            return Err(Error::IndexOutOfRange {
+                what: "vertex",
+                index: v,
+                count: n,
+            });
+        }
+        all[v] = true;
+        pinned[v] = true;
+    }
+    Ok((all, pinned))
+}
+
 /// The positions after smoothing the boundary curves of `mesh` with
 /// `p.filter`, every interior and pinned vertex held fixed (see
 /// [`BoundaryPresmoothing`]). A closed mesh comes back unchanged.

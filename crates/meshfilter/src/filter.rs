@@ -81,6 +81,17 @@ fn check_finite(name: &'static str, v: f64) -> Result<()> {
     }
 }
 
+/// The product-form families of [`Filter::product`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProductKind {
+    /// Repeated steps of one λ.
+    Laplacian,
+    /// Alternating λ and μ.
+    Taubin,
+    /// Given step sizes.
+    List,
+}
+
 impl Filter {
     /// Laplacian smoothing: `steps` steps of size λ, `0 < λ ≤ 1`
     /// (transfer function `(1 − λk)^N`; it shrinks).
@@ -171,6 +182,38 @@ impl Filter {
             check_finite("lambdas", l)?;
         }
         Ok(Filter::Schedule(lambdas))
+    }
+
+    /// A product-form schedule of the normal and vertex filters of
+    /// [`crate::denoise`]: `steps` of `lambda` ([`ProductKind::Laplacian`]),
+    /// `steps` alternating `lambda` and `mu` ([`ProductKind::Taubin`]; `mu`
+    /// defaults to the one of a pass band of 0.1, [`taubin_mu`]), or the
+    /// given `lambdas` ([`ProductKind::List`], which ignores the others).
+    /// The one place these defaults live, for the CLI and the bindings.
+    ///
+    /// # Errors
+    /// As the constructor of the kind; [`crate::Error::InvalidParameter`]
+    /// for a list without step sizes.
+    pub fn product(
+        kind: ProductKind,
+        lambda: f64,
+        mu: Option<f64>,
+        steps: usize,
+        lambdas: Option<Vec<f64>>,
+    ) -> Result<Self> {
+        match kind {
+            ProductKind::Laplacian => Self::laplacian(lambda, steps),
+            ProductKind::Taubin => {
+                let mu = match mu {
+                    Some(mu) => mu,
+                    None => taubin_mu(lambda, 0.1)?,
+                };
+                Self::taubin(lambda, mu, steps)
+            }
+            ProductKind::List => Self::list(
+                lambdas.ok_or_else(|| invalid("lambdas", "a list filter needs step sizes"))?,
+            ),
+        }
     }
 
     /// The windowed-sinc low-pass filter of degree `order` with pass band

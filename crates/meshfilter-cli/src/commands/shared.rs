@@ -12,7 +12,7 @@ use crate::ui::{usage, Ui};
 use anyhow::{Context, Result};
 use meshfilter::constraints::FaceConstraints;
 use meshfilter::constraints::{creases_by_angle, creases_from_pairs, BoundaryMode, Constraints};
-use meshfilter::filter::{taubin_mu, Filter, Window, TAUBIN_MU};
+use meshfilter::filter::{Filter, ProductKind, Window, TAUBIN_MU};
 use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, SphereLaplacian};
 use meshfilter::laplacian::EdgeCost;
 use meshfilter::Mesh;
@@ -197,24 +197,19 @@ pub(crate) fn product_filter(
             "--{prefix}-mu applies to --{prefix}-filter taubin only"
         )));
     }
-    match kind {
-        NormalFilterArg::Laplacian => wrap(Filter::laplacian(lambda, steps)),
-        NormalFilterArg::Taubin => {
-            let mu = match mu {
-                Some(mu) => mu,
-                None => taubin_mu(lambda, 0.1).map_err(|e| usage(e.to_string()))?,
-            };
-            wrap(Filter::taubin(lambda, mu, steps))
-        }
+    let kind = match kind {
+        NormalFilterArg::Laplacian => ProductKind::Laplacian,
+        NormalFilterArg::Taubin => ProductKind::Taubin,
         NormalFilterArg::List => {
-            let l = lambdas.clone().ok_or_else(|| {
-                usage(format!(
+            if lambdas.is_none() {
+                return Err(usage(format!(
                     "--{prefix}-filter list needs --{prefix}-lambdas L1,L2,..."
-                ))
-            })?;
-            wrap(Filter::list(l))
+                )));
+            }
+            ProductKind::List
         }
-    }
+    };
+    wrap(Filter::product(kind, lambda, mu, steps, lambdas.clone()))
 }
 
 /// The normal filter from `--normal-*` flags (product form only).
@@ -385,19 +380,15 @@ pub(crate) fn fixed_and_pinned(
     boundary_fixed: bool,
     fix: Option<&Path>,
 ) -> Result<(Vec<bool>, Vec<bool>)> {
-    let n = job.mesh().vertex_count();
-    let mut fixed = vec![false; n];
-    if boundary_fixed {
-        fixed.copy_from_slice(job.topology.boundary_vertices());
-    }
-    let mut pinned = vec![false; n];
-    if let Some(path) = fix {
-        for v in job.vertex_ids(read_fixed_vertices(path, &job.input)?) {
-            fixed[v] = true;
-            pinned[v] = true;
-        }
-    }
-    Ok((fixed, pinned))
+    let ids = match fix {
+        Some(path) => job.vertex_ids(read_fixed_vertices(path, &job.input)?),
+        None => Vec::new(),
+    };
+    Ok(meshfilter::denoise::fixed_and_pinned(
+        &job.topology,
+        boundary_fixed,
+        &ids,
+    )?)
 }
 
 /// The edge costs of `--weights`.
