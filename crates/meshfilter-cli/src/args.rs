@@ -30,6 +30,10 @@ pub struct Cli {
     /// Print a timing breakdown (load, topology, operator, steps, write) to stderr.
     #[arg(short, long, global = true)]
     pub verbose: bool,
+    /// Refuse a filter job whose estimated memory exceeds SIZE (512M, 16G;
+    /// binary units) [default: the memory available when the job starts].
+    #[arg(long, global = true, value_name = "SIZE", value_parser = crate::memory::parse_size)]
+    pub max_memory: Option<u64>,
     /// The command to run.
     #[command(subcommand)]
     pub command: Command,

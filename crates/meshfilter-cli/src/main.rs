@@ -4,6 +4,8 @@
 
 mod args;
 mod commands;
+mod memory;
+mod signals;
 mod ui;
 
 use clap::Parser;
@@ -21,6 +23,7 @@ fn main() -> ExitCode {
             };
         }
     };
+    signals::install();
     match commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -32,6 +32,8 @@ pub struct Ui {
     pub quiet: bool,
     /// Print a timing breakdown.
     pub verbose: bool,
+    /// `--max-memory`: the limit of [`crate::memory::check`].
+    pub max_memory: Option<u64>,
 }
 
 impl Ui {
@@ -173,19 +175,44 @@ pub fn protect_inputs(output: &Path, inputs: &[&Path], force: bool) -> Result<()
     for input in inputs {
         if same_file(output, input) && !force {
             return Err(usage(format!(
-                "output {} is the input file; pass --force to overwrite it",
-                output.display()
+                "output {} is the input file{}; pass --force to overwrite it",
+                output.display(),
+                if is_stdio(input) {
+                    " (standard input reads it)"
+                } else {
+                    ""
+                }
             )));
         }
     }
+    // A folder without write permission (or a full, read-only disk) is
+    // found now, not after the work.
+    meshfilter_io::check_writable(output).map_err(|e| anyhow::anyhow!("cannot write {e}"))?;
     Ok(())
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
+/// True when writing `output` would replace the file `input` is: the same
+/// device and inode (hard links and symbolic links included), where `-`
+/// is whatever file standard input was redirected from.
+fn same_file(output: &Path, input: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(out) = std::fs::metadata(output) else {
+        return false;
+    };
+    let input = if is_stdio(input) {
+        stdin_metadata()
+    } else {
+        std::fs::metadata(input).ok()
+    };
+    input.is_some_and(|i| i.dev() == out.dev() && i.ino() == out.ino())
+}
+
+/// The metadata of the file behind standard input (a redirected file, a
+/// pipe or a terminal).
+fn stdin_metadata() -> Option<std::fs::Metadata> {
+    use std::os::fd::AsFd;
+    let fd = std::io::stdin().as_fd().try_clone_to_owned().ok()?;
+    std::fs::File::from(fd).metadata().ok()
 }
 
 /// Writes a mesh atomically. Standard output (`-`) is refused: the reports

@@ -304,6 +304,11 @@ pub fn serialize_mesh(
         if !layout.fits(mesh) {
             return Err("the mesh does not fit the layout it was given".into());
         }
+        if let Layout::Ply(l) = layout {
+            if l.stores_f32() {
+                check_f32_range(mesh, "this PLY file's 32-bit float x, y, z (write ascii PLY to keep 64-bit coordinates)")?;
+            }
+        }
         return Ok(match layout {
             Layout::Obj(l) => obj::write_in_layout(mesh, l),
             Layout::Ply(l) => ply::write_in_layout(mesh, l),
@@ -319,8 +324,32 @@ pub fn serialize_mesh(
         Format::Obj => obj::write(mesh),
         Format::Off => off::write(mesh),
         Format::Ply => ply::write(mesh, binary, options.face_normals),
-        Format::Stl => stl::write(mesh, binary),
+        Format::Stl => {
+            if binary {
+                check_f32_range(mesh, "binary STL's 32-bit floats (write ascii STL, PLY, OBJ or OFF to keep 64-bit coordinates)")?;
+            }
+            stl::write(mesh, binary)
+        }
     })
+}
+
+/// Refuses a mesh with a coordinate that a 32-bit float cannot hold (it
+/// would be written as ±inf), naming the first such vertex, the value and
+/// `target`, the type that cannot hold it.
+fn check_f32_range(mesh: &Mesh, target: &str) -> Result<(), String> {
+    let beyond = mesh.positions().iter().enumerate().find_map(|(v, p)| {
+        p.to_array()
+            .into_iter()
+            .find(|c| !(*c as f32).is_finite())
+            .map(|c| (v, c))
+    });
+    match beyond {
+        None => Ok(()),
+        Some((v, c)) => Err(format!(
+            "vertex {v}: coordinate {c:e} is beyond the range ±{:e} of {target}",
+            f32::MAX
+        )),
+    }
 }
 
 /// Writes a mesh to `path` atomically (temporary file + rename).
@@ -349,23 +378,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         path: path.to_path_buf(),
         kind: ErrorKind::Io(e),
     };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path.file_name().ok_or_else(|| {
-        err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "the output path names no file",
-        ))
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
+    let (dir, name) = folder_and_name(path).map_err(err)?;
+    let (tmp, mut f) = create_temporary(&dir, &name).map_err(err)?;
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
         drop(f);
@@ -373,7 +388,101 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     })();
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
+        forget_temporary(&tmp);
         return Err(err(e));
     }
+    forget_temporary(&tmp);
     Ok(())
+}
+
+/// Checks that [`write_atomic`] can write `path`, before a long job: creates
+/// and removes a temporary file next to it.
+///
+/// # Errors
+/// [`Error`] naming the path (a folder without write permission, a
+/// read-only or full disk, a name that is not a file).
+pub fn check_writable(path: &Path) -> Result<(), Error> {
+    let err = |e: std::io::Error| Error {
+        path: path.to_path_buf(),
+        kind: ErrorKind::Io(e),
+    };
+    let (dir, name) = folder_and_name(path).map_err(err)?;
+    let (tmp, f) = create_temporary(&dir, &name).map_err(err)?;
+    drop(f);
+    let removed = std::fs::remove_file(&tmp);
+    forget_temporary(&tmp);
+    removed.map_err(err)
+}
+
+/// The folder `path` is in (`.` for a bare name) and its file name.
+fn folder_and_name(path: &Path) -> std::io::Result<(PathBuf, String)> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path.file_name().ok_or_else(|| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "the output path names no file",
+        )
+    })?;
+    Ok((dir, name.to_string_lossy().into_owned()))
+}
+
+/// Temporary files being written by [`write_atomic`], so that a signal
+/// handler can remove them ([`remove_temporary_files`]); `true` once that
+/// happened (the process is exiting: no new temporary file).
+static TEMPORARIES: std::sync::Mutex<(Vec<PathBuf>, bool)> =
+    std::sync::Mutex::new((Vec::new(), false));
+
+/// Creates `.NAME.<pid>.<n>.tmp` in `dir` with `O_EXCL` (never opening a
+/// file some other writer, or a dead process with the same pid, left),
+/// and registers it. Both happen under the registry's lock, so a signal
+/// handler sees every temporary file that exists.
+fn create_temporary(dir: &Path, name: &str) -> std::io::Result<(PathBuf, std::fs::File)> {
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let mut registry = lock_temporaries();
+    if registry.1 {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::Interrupted,
+            "interrupted by a signal",
+        ));
+    }
+    loop {
+        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let tmp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => {
+                registry.0.push(tmp.clone());
+                return Ok((tmp, f));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+fn lock_temporaries() -> std::sync::MutexGuard<'static, (Vec<PathBuf>, bool)> {
+    TEMPORARIES.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn forget_temporary(tmp: &Path) {
+    lock_temporaries().0.retain(|t| t != tmp);
+}
+
+/// Removes every temporary file [`write_atomic`] is writing at this moment
+/// (for a handler of SIGINT / SIGTERM that exits the process next: the
+/// interrupted writes leave nothing behind, and their outputs keep their
+/// old contents). A write that already renamed its file is complete and
+/// not touched.
+pub fn remove_temporary_files() {
+    let mut registry = lock_temporaries();
+    registry.1 = true;
+    for tmp in registry.0.drain(..) {
+        let _ = std::fs::remove_file(tmp);
+    }
 }

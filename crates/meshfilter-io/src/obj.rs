@@ -184,7 +184,7 @@ pub(crate) fn read_layout_without_source(
                             at: Some(At::Line(line_no)),
                             source: MeshError::IndexOutOfRange {
                                 face,
-                                index: i as u64,
+                                index: i,
                                 vertex_count: positions.len(),
                             },
                         });
@@ -224,7 +224,7 @@ pub(crate) fn read_layout_without_source(
             at: Some(At::Line(line)),
             source: MeshError::IndexOutOfRange {
                 face,
-                index,
+                index: index as i64,
                 vertex_count: positions.len(),
             },
         });

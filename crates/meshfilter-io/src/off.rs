@@ -111,7 +111,7 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
                     at: Some(At::Line(n)),
                     source: MeshError::IndexOutOfRange {
                         face: f,
-                        index: i as u64,
+                        index: i,
                         vertex_count: nv,
                     },
                 });

@@ -6,6 +6,7 @@
 //! bit-identical. Integers are parsed by hand (the hot path of face lists).
 
 use crate::error::{show, At, FormatError};
+use meshfilter::mesh::MAX_COORDINATE;
 
 /// Iterates over the lines of `bytes` as `(line_number, line)` with the line
 /// ending (`\n` or `\r\n`) removed.
@@ -45,7 +46,22 @@ pub(crate) fn parse_coordinate(
             show(tok),
         ));
     }
+    if !in_coordinate_range(v) {
+        return Err(FormatError::syntax(
+            At::Line(line),
+            format!("{what} within the supported ±{MAX_COORDINATE:e}"),
+            show(tok),
+        ));
+    }
     Ok(v)
+}
+
+/// True for a finite coordinate within ±[`MAX_COORDINATE`], the range a
+/// mesh accepts: every reader checks it where it reads the value, so the
+/// error names the line or byte.
+#[inline]
+pub(crate) fn in_coordinate_range(v: f64) -> bool {
+    v.is_finite() && v.abs() <= MAX_COORDINATE
 }
 
 /// Parses a signed decimal integer.

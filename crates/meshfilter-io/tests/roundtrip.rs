@@ -68,3 +68,46 @@ fn ascii_stl_round_trip_keeps_triangle_meshes() {
         }
     }
 }
+
+/// A value the format's type cannot hold is refused before anything is
+/// written, naming the vertex and the range (it would be written as inf).
+#[test]
+fn writers_refuse_coordinates_their_32_bit_floats_cannot_hold() {
+    let tri = [[0u32, 1, 2]];
+    let huge = meshfilter::Mesh::from_faces(
+        vec![
+            glam::DVec3::ZERO,
+            glam::DVec3::Y,
+            glam::DVec3::new(0.0, 0.0, -4e38),
+        ],
+        &tri,
+    )
+    .unwrap();
+    let stl = WriteOptions::default().with_encoding(Encoding::Binary);
+    let err = serialize_mesh(&huge, Format::Stl, &stl).unwrap_err();
+    assert!(err.contains("vertex 2") && err.contains("-4e38"), "{err}");
+    // Doubles hold it: ascii STL, PLY (double), OBJ, OFF.
+    let ascii = WriteOptions::default().with_encoding(Encoding::Ascii);
+    assert!(serialize_mesh(&huge, Format::Stl, &ascii).is_ok());
+    for f in [Format::Ply, Format::Obj, Format::Off] {
+        let bytes = serialize_mesh(&huge, f, &WriteOptions::default()).unwrap();
+        assert_eq!(parse_mesh(&bytes, f).unwrap().mesh.positions()[2].z, -4e38);
+    }
+    // A binary PLY of floats, written back in its own layout.
+    let mut ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+    for v in [[0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] {
+        v.iter()
+            .for_each(|c| ply.extend_from_slice(&c.to_le_bytes()));
+        ply.push(200);
+    }
+    ply.push(3);
+    [0i32, 1, 2]
+        .iter()
+        .for_each(|i| ply.extend_from_slice(&i.to_le_bytes()));
+    let file = parse_mesh(&ply, Format::Ply).unwrap();
+    let layout = file.layout.as_ref().expect("a binary PLY keeps its layout");
+    let with_layout = WriteOptions::default().with_layout(layout);
+    let err = serialize_mesh(&huge, Format::Ply, &with_layout).unwrap_err();
+    assert!(err.contains("vertex 2") && err.contains("float"), "{err}");
+    assert!(serialize_mesh(&file.mesh, Format::Ply, &with_layout).is_ok());
+}

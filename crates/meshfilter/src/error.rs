@@ -35,7 +35,7 @@ pub enum MeshError {
         /// Face index.
         face: usize,
         /// The offending vertex index.
-        index: u64,
+        index: i64,
         /// Number of vertices in the mesh.
         vertex_count: usize,
     },
@@ -78,6 +78,17 @@ pub enum MeshError {
         /// The value found.
         value: f64,
         /// The largest magnitude accepted, [`crate::mesh::MAX_COORDINATE`].
+        limit: f64,
+    },
+    /// The mesh is so small that squared areas would underflow.
+    #[error(
+        "the mesh is {extent:e} across, below the supported minimum size {limit:e} \
+         (squared face areas would underflow and weights lose their digits): rescale the mesh"
+    )]
+    TooSmall {
+        /// Largest side of the bounding box.
+        extent: f64,
+        /// The smallest size accepted, [`crate::mesh::MIN_EXTENT`].
         limit: f64,
     },
     /// The mesh is larger than the 32-bit indices used internally.

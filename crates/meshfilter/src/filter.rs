@@ -81,6 +81,41 @@ fn check_finite(name: &'static str, v: f64) -> Result<()> {
     }
 }
 
+/// Refuses a schedule whose gain overflows a double at some frequency of
+/// (0, 1): `|f(k)| = Π |1 − λ_i k| > f64::MAX`. Every mesh has frequencies
+/// there (the eigenvalues of the uniform `K = I − W` average 1), and
+/// rounding errors are present at every frequency, so such a filter is
+/// certain to turn the positions into infinities: an impossible parameter,
+/// not a numerical accident. `Σ ln|1 − λ_i k|` is evaluated on 64
+/// frequencies, once per distinct step size (so the check itself cannot
+/// overflow and costs little for long schedules).
+fn check_gain(name: &'static str, schedule: &[f64]) -> Result<()> {
+    let mut distinct: std::collections::HashMap<u64, usize> = Default::default();
+    for l in schedule {
+        *distinct.entry(l.to_bits()).or_default() += 1;
+    }
+    let worst = (0..64)
+        .map(|j| {
+            let k = (j as f64 + 0.5) / 64.0;
+            distinct
+                .iter()
+                .map(|(l, &n)| n as f64 * (1.0 - f64::from_bits(*l) * k).abs().ln())
+                .sum::<f64>()
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    if worst > f64::MAX.ln() {
+        return Err(invalid(
+            name,
+            format!(
+                "the filter amplifies some frequencies by about 10^{:.0}, beyond any \
+                 double: the positions would overflow",
+                worst / std::f64::consts::LN_10
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The product-form families of [`Filter::product`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ProductKind {
@@ -149,11 +184,11 @@ impl Filter {
                 ),
             ));
         }
-        Ok(Filter::Schedule(
-            (0..steps)
-                .map(|h| if h % 2 == 0 { lambda } else { mu })
-                .collect(),
-        ))
+        let schedule: Vec<f64> = (0..steps)
+            .map(|h| if h % 2 == 0 { lambda } else { mu })
+            .collect();
+        check_gain("mu", &schedule)?;
+        Ok(Filter::Schedule(schedule))
     }
 
     /// Taubin smoothing designed from λ and the pass-band frequency
@@ -181,6 +216,7 @@ impl Filter {
         for &l in &lambdas {
             check_finite("lambdas", l)?;
         }
+        check_gain("lambdas", &lambdas)?;
         Ok(Filter::Schedule(lambdas))
     }
 

@@ -6,6 +6,7 @@
 //! normal 0, and a cotangent of a zero-area angle contributes 0.
 
 use crate::mesh::Mesh;
+use crate::reduce::sum_by;
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -163,21 +164,17 @@ pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
 pub fn signed_volume(mesh: &Mesh, positions: &[DVec3]) -> f64 {
     let n = positions.len().max(1) as f64;
     let c = positions.iter().sum::<DVec3>() / n;
-    (0..mesh.face_count())
-        .into_par_iter()
-        .map(|f| {
-            let face = mesh.face(f);
-            let p0 = positions[face[0] as usize] - c;
-            (1..face.len() - 1)
-                .map(|k| {
-                    let a = positions[face[k] as usize] - c;
-                    let b = positions[face[k + 1] as usize] - c;
-                    p0.dot(a.cross(b))
-                })
-                .sum::<f64>()
-        })
-        .sum::<f64>()
-        / 6.0
+    sum_by(mesh.face_count(), |f| {
+        let face = mesh.face(f);
+        let p0 = positions[face[0] as usize] - c;
+        (1..face.len() - 1)
+            .map(|k| {
+                let a = positions[face[k] as usize] - c;
+                let b = positions[face[k + 1] as usize] - c;
+                p0.dot(a.cross(b))
+            })
+            .sum::<f64>()
+    }) / 6.0
 }
 
 /// Total length of the boundary edges.
@@ -325,10 +322,17 @@ mod tests {
 
     #[test]
     fn tiny_and_huge_faces_have_unit_normals() {
-        for s in [1e-160, 1e-100, crate::mesh::MAX_COORDINATE] {
+        for s in [crate::mesh::MIN_EXTENT, 1.0, crate::mesh::MAX_COORDINATE] {
             let p = vec![DVec3::ZERO, DVec3::X * s, DVec3::Y * s];
             let m = Mesh::from_faces(p, &[[0u32, 1, 2]]).unwrap();
             let n = face_normals(&m)[0];
+            assert!((n - DVec3::Z).length() < 1e-15, "scale {s}: {n}");
+        }
+        // Faces far smaller than a mesh accepts (a sliver inside a normal
+        // mesh) still get unit normals, by the rescaling fallback.
+        for s in [1e-160, 1e-100] {
+            let p = [DVec3::ZERO, DVec3::X * s, DVec3::Y * s];
+            let n = face_normal(&p, &[0, 1, 2]);
             assert!((n - DVec3::Z).length() < 1e-15, "scale {s}: {n}");
         }
         // Beyond what a mesh accepts, the rescaling fallback still works on

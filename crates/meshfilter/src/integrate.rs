@@ -42,6 +42,7 @@ use crate::error::{invalid, Error, Num, Result};
 use crate::filter::Filter;
 use crate::laplacian::AnisotropicLaplacian;
 use crate::mesh::Mesh;
+use crate::reduce::sum_by;
 use crate::smooth::{apply_filter, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
@@ -124,12 +125,9 @@ impl SolveReport {
     }
 }
 
+/// Σ aᵢ·bᵢ, in a fixed order (the same bits on any number of threads).
 fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
-    a.par_iter()
-        .zip(b)
-        .with_min_len(4096)
-        .map(|(p, q)| p.dot(*q))
-        .sum()
+    sum_by(a.len().min(b.len()), |i| a[i].dot(b[i]))
 }
 
 /// Moves `x` (starting at X⁰) to the minimiser of ψ(X) + ε Σ‖x_i − x_i⁰‖²
@@ -209,7 +207,7 @@ pub fn minimise_psi(
     let b_norm = dot(&r, &r).sqrt();
     // A right-hand side at rounding level (the normals are already
     // integrable) needs no iterations.
-    let scale: f64 = x.par_iter().map(|p| p.length_squared()).sum::<f64>().sqrt();
+    let scale: f64 = dot(x, x).sqrt();
     let mut u = vec![DVec3::ZERO; n];
     let mut iterations = 0;
     let mut rel = 0.0;
@@ -273,21 +271,15 @@ pub fn minimise_psi(
 pub fn psi(topology: &Topology, face_normals: &[DVec3], x: &[DVec3]) -> f64 {
     let edges = topology.edges();
     let edge_faces = topology.edge_faces();
-    (0..edges.len())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|e| {
-            let [a, b] = edges[e];
-            let d = x[a as usize] - x[b as usize];
-            edge_faces
-                .row(e)
-                .iter()
-                .map(|&f| face_normals[f as usize].dot(d).powi(2))
-                .sum::<f64>()
-        })
-        .sum::<f64>()
-        // An empty f64 sum is −0.0; ψ ≥ 0 is reported as +0.0.
-        + 0.0
+    sum_by(edges.len(), |e| {
+        let [a, b] = edges[e];
+        let d = x[a as usize] - x[b as usize];
+        edge_faces
+            .row(e)
+            .iter()
+            .map(|&f| face_normals[f as usize].dot(d).powi(2))
+            .sum::<f64>()
+    })
 }
 
 /// How phase 2 turns normals into positions.

@@ -34,6 +34,7 @@ pub mod laplacian;
 pub mod mesh;
 pub mod metrics;
 pub mod noise;
+pub mod reduce;
 pub mod reorder;
 pub mod shapes;
 pub mod smooth;

@@ -69,6 +69,7 @@ impl Mesh {
             });
         }
         validate_positions(&positions)?;
+        validate_extent(&positions)?;
         if face_offsets.first() != Some(&0) {
             return Err(MeshError::BadOffsets("must start with 0".into()));
         }
@@ -253,17 +254,7 @@ impl Mesh {
 
     /// Axis-aligned bounding box `(min, max)` of all vertices; `None` when empty.
     pub fn bounding_box(&self) -> Option<(DVec3, DVec3)> {
-        let first = *self.positions.first()?;
-        let join = |(lo, hi): (DVec3, DVec3), (a, b): (DVec3, DVec3)| (lo.min(a), hi.max(b));
-        Some(
-            self.positions
-                .par_chunks(1 << 14)
-                .map(|c| {
-                    c.iter()
-                        .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
-                })
-                .reduce(|| (first, first), join),
-        )
+        bounds(&self.positions)
     }
 
     /// Length of the bounding-box diagonal (0 for an empty mesh).
@@ -272,6 +263,31 @@ impl Mesh {
             .map_or(0.0, |(lo, hi)| (hi - lo).length())
     }
 }
+
+/// Axis-aligned bounds `(min, max)` of `positions`; `None` when empty.
+/// (Minimum and maximum are exact, so the parallel order does not matter.)
+fn bounds(positions: &[DVec3]) -> Option<(DVec3, DVec3)> {
+    let first = *positions.first()?;
+    let join = |(lo, hi): (DVec3, DVec3), (a, b): (DVec3, DVec3)| (lo.min(a), hi.max(b));
+    Some(
+        positions
+            .par_chunks(1 << 14)
+            .map(|c| {
+                c.iter()
+                    .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+            })
+            .reduce(|| (first, first), join),
+    )
+}
+
+/// Smallest size (largest side of the bounding box) a mesh may have, unless
+/// all its vertices coincide. Cotangents, areas and normal weights square
+/// areas, that is fourth powers of lengths: at a mesh size of 1e-60 with
+/// faces a million times smaller still, those stay above 1e-264, far from
+/// the double underflow at 2e-308 where they lose their digits (below a mesh
+/// size of about 1e-78 they are wrong by percents). No physical unit comes
+/// near: the Planck length is 1.6e-35 m.
+pub const MIN_EXTENT: f64 = 1e-60;
 
 /// Largest coordinate magnitude a mesh may have. Areas and normal lengths
 /// are squared (fourth powers of coordinates, times small constants), so
@@ -307,6 +323,19 @@ fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
     Ok(())
 }
 
+/// Refuses a mesh smaller than [`MIN_EXTENT`] whose vertices do not all
+/// coincide.
+fn validate_extent(positions: &[DVec3]) -> Result<(), MeshError> {
+    let extent = bounds(positions).map_or(0.0, |(lo, hi)| (hi - lo).max_element());
+    if extent > 0.0 && extent < MIN_EXTENT {
+        return Err(MeshError::TooSmall {
+            extent,
+            limit: MIN_EXTENT,
+        });
+    }
+    Ok(())
+}
+
 /// The first index in `0..len` for which `ok` is false, checked in
 /// parallel over large chunks (per-item parallel iterators cost more than the
 /// check itself).
@@ -329,7 +358,7 @@ pub(crate) fn validate_face(f: usize, face: &[u32], vertex_count: usize) -> Resu
         if i as usize >= vertex_count {
             return Err(MeshError::IndexOutOfRange {
                 face: f,
-                index: i as u64,
+                index: i as i64,
                 vertex_count,
             });
         }
@@ -363,6 +392,21 @@ mod tests {
         ));
         let mesh = Mesh::from_faces(at(1.0), &tri).unwrap();
         assert!(mesh.with_positions(at(1e80)).is_err());
+    }
+
+    #[test]
+    fn meshes_smaller_than_the_supported_size_are_rejected() {
+        let tri = [[0u32, 1, 2]];
+        let scaled = |s: f64| vec![DVec3::ZERO, DVec3::X * s, DVec3::Y * s];
+        assert!(Mesh::from_faces(scaled(MIN_EXTENT), &tri).is_ok());
+        let err = Mesh::from_faces(scaled(1e-80), &tri).unwrap_err();
+        assert!(matches!(err, MeshError::TooSmall { extent, .. } if extent == 1e-80));
+        assert!(err.to_string().contains("1e-60"), "{err}");
+        // Far from the origin, the size is what counts, not the coordinates.
+        let far = vec![DVec3::splat(1e-90), DVec3::X, DVec3::Y];
+        assert!(Mesh::from_faces(far, &tri).is_ok());
+        // All vertices at one point: no size, accepted (every face degenerate).
+        assert!(Mesh::from_faces(vec![DVec3::ONE; 3], &tri).is_ok());
     }
 
     fn tri() -> Vec<DVec3> {

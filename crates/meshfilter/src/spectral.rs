@@ -17,6 +17,7 @@ use crate::error::{invalid, Error, Num, Result};
 use crate::graph::Csr;
 use crate::laplacian::AnisotropicLaplacian;
 use crate::mesh::Mesh;
+use crate::reduce::sum_by;
 use faer::{Mat, Side};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -328,7 +329,8 @@ pub fn lanczos(
             y.par_iter_mut().zip(x).for_each(|(a, b)| *a = 2.0 * b - *a);
         }
     };
-    let dot = |a: &[f64], b: &[f64]| -> f64 { a.par_iter().zip(b).map(|(x, y)| x * y).sum() };
+    // Fixed-order sums: the same Ritz values on any number of threads.
+    let dot = |a: &[f64], b: &[f64]| -> f64 { sum_by(a.len(), |i| a[i] * b[i]) };
     let mut q: Vec<Vec<f64>> = Vec::new();
     let mut v: Vec<f64> = (0..n)
         .map(|i| 1.0 + 0.5 * ((i as f64 * 12.9898).sin() * 43758.5453).fract())

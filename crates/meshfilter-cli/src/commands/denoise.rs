@@ -39,7 +39,7 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         ),
         (steps, _) => Some(Filter::laplacian(0.5, steps).map_err(|e| usage(e.to_string()))?),
     };
-    let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true)?;
+    let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::DENOISE)?;
     let topology = &job.topology;
     if presmooth_filter.is_some() && topology.is_closed() {
         ui.warn(&format!(

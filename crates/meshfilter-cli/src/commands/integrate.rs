@@ -41,7 +41,7 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
         }
     };
     t.mark("load");
-    let job = Job::new(ui, &mut t, file, true);
+    let job = Job::new(ui, &mut t, file, true, crate::memory::DENOISE)?;
     let normals = job.face_values_in(normals);
     let (fixed, _) = fixed_and_pinned(
         &job,

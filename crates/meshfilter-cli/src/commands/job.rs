@@ -14,6 +14,7 @@
 //! options from the output flags, and writing the result ([`Job::save`]).
 
 use crate::args::{FileArgs, InputFormat, OutputOptions};
+use crate::memory::Cost;
 use crate::ui::{Timings, Ui};
 use anyhow::{Context, Result};
 use meshfilter::reorder::Reordering;
@@ -46,13 +47,24 @@ impl Job {
         t: &mut Timings,
         files: &FileArgs,
         reorder: bool,
+        cost: Cost,
     ) -> Result<(Self, WriteOptions<'static>)> {
         let (file, options) = open(ui, files)?;
         t.mark("load");
-        Ok((Self::new(ui, t, file, reorder), options))
+        Ok((Self::new(ui, t, file, reorder, cost)?, options))
     }
 
-    pub fn new(ui: &Ui, t: &mut Timings, file: MeshFile, reorder: bool) -> Self {
+    /// Refuses a mesh whose estimated memory for the job (`cost`) exceeds
+    /// the limit ([`crate::memory::check`]) before any of the job's own
+    /// allocations.
+    pub fn new(
+        ui: &Ui,
+        t: &mut Timings,
+        file: MeshFile,
+        reorder: bool,
+        cost: Cost,
+    ) -> Result<Self> {
+        crate::memory::check(ui.max_memory, &file.mesh, cost)?;
         let input = file.mesh;
         let renumbered = if reorder {
             Reordering::for_locality(&input)
@@ -70,13 +82,13 @@ impl Job {
         }
         let topology = Topology::new(renumbered.as_ref().map_or(&input, |(m, _)| m));
         t.mark("topology");
-        Self {
+        Ok(Self {
             input,
             layout: file.layout,
             skipped: file.skipped,
             renumbered,
             topology,
-        }
+        })
     }
 
     /// Warns that what a PLY input holds beyond the mesh is not written.

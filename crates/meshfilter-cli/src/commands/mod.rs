@@ -25,6 +25,7 @@ pub fn run(cli: Cli) -> Result<()> {
     let ui = Ui {
         quiet: cli.quiet,
         verbose: cli.verbose,
+        max_memory: cli.max_memory,
     };
     match cli.command {
         Command::Info(a) => info::run(&ui, a),

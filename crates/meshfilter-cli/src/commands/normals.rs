@@ -22,7 +22,8 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
             a.files.output.display()
         )));
     }
-    let (job, mut options) = super::job::Job::open(ui, &mut t, &a.files, true)?;
+    let (job, mut options) =
+        super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::NORMALS)?;
     let creases = build_creases(&job, &a.creases)?;
     let mut op = sphere_operator(&job, &a.normals, creases)?;
     t.mark("operator");

@@ -462,8 +462,13 @@ pub(crate) fn build_filter(f: &FilterOptions) -> Result<Filter> {
 pub(crate) fn warn_gain(ui: &Ui, filter: &Filter) {
     let gain = filter.max_gain();
     if gain > 1.1 {
+        let gain = if gain < 1e6 {
+            format!("{gain:.3}")
+        } else {
+            format!("{gain:.3e}")
+        };
         ui.warn(&format!(
-            "this filter amplifies some frequencies by up to {gain:.3}x (|f(k)| > 1 on [0, 2]): \
+            "this filter amplifies some frequencies by up to {gain}x (|f(k)| > 1 on [0, 2]): \
              the result may be rough or blow up"
         ));
     }

@@ -33,7 +33,7 @@ fn bad_files_give_exit_1_and_a_located_message() {
         ("nan.ply", ply_binary(&[[0.0, 0.0, 0.0], [1.0, f32::NAN, 0.0], [0.0, 1.0, 0.0]], &[&[0, 1, 2]]), "expected a finite y coordinate of vertex 1, found NaN"),
         ("nan.stl", b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 inf\nvertex 0 1 0\nendloop\nendfacet\nendsolid x\n".to_vec(), "line 5: expected a z coordinate (a finite number), found \"inf\""),
         // Coordinates whose squared areas would overflow.
-        ("huge.obj", b"v 0 0 0\nv 0 -2e300 0\nv 0 1 0\nf 1 2 3\n".to_vec(), "vertex 1: coordinate y is -2e300, beyond the supported ±1e75 (squared face areas would overflow): rescale the mesh"),
+        ("huge.obj", b"v 0 0 0\nv 0 -2e300 0\nv 0 1 0\nf 1 2 3\n".to_vec(), "line 2: expected a y coordinate within the supported ±1e75, found \"-2e300\""),
         // Indices out of range.
         ("range.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n".to_vec(), "line 4: face 0: vertex index 4 is out of range (the mesh has 3 vertices)"),
         ("negative.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n".to_vec(), "line 4: expected a vertex index in 1..=3 or -3..=-1, found \"-4\""),

@@ -12,6 +12,8 @@ mod info;
 mod integrate;
 mod layouts;
 mod normals;
+mod reliability;
 mod render;
 mod smooth;
 mod spectrum;
+mod threads;

@@ -9,6 +9,7 @@ pub(super) fn read_ascii(
     sink: &mut Sink,
 ) -> Result<(), FormatError> {
     let body = &bytes[header.body.min(bytes.len())..];
+    check_counts_fit(body, header)?;
     let mut toks = AsciiTokens {
         lines: crate::text::lines(body),
         current: None,
@@ -18,6 +19,12 @@ pub(super) fn read_ascii(
     for (ei, el) in header.elements.iter().enumerate() {
         let is_vertex = el.name == b"vertex";
         let is_face = el.name == b"face";
+        if el.props.is_empty() && !is_vertex && !is_face {
+            // Holds nothing and takes no bytes: skipped at once, whatever
+            // its count.
+            continue;
+        }
+        let limit = index_limit(header, ei, sink) as f64;
         for k in 0..el.count {
             let start = sink.indices.len();
             let mut vals = [0.0; 3];
@@ -62,12 +69,12 @@ pub(super) fn read_ascii(
                             let (line, tok) = toks.next_token(&what)?;
                             let v = parse_number(tok, *it, line, &what)?;
                             if *r == Role::Indices {
-                                if v < 0.0 || v >= u32::MAX as f64 {
+                                if v < 0.0 || v >= limit {
                                     return Err(FormatError::Mesh {
                                         at: Some(At::Line(line)),
                                         source: MeshError::IndexOutOfRange {
                                             face: k,
-                                            index: v as i64 as u64,
+                                            index: v as i64,
                                             vertex_count: sink.positions.len(),
                                         },
                                     });
@@ -90,6 +97,31 @@ pub(super) fn read_ascii(
                     sink.normals.push(DVec3::from_array(vals));
                 }
             }
+        }
+    }
+    Ok(())
+}
+
+/// Each element with properties takes at least one line of its own, so
+/// the header's counts cannot exceed the body's lines: checked up front,
+/// naming the `element` line whose count does not fit, rather than found
+/// after looping over billions of missing elements.
+fn check_counts_fit(body: &[u8], header: &Header) -> Result<(), FormatError> {
+    let lines = body.iter().filter(|&&b| b == b'\n').count()
+        + usize::from(body.last().is_some_and(|&b| b != b'\n'));
+    let mut needed = 0usize;
+    for el in header.elements.iter().filter(|e| !e.props.is_empty()) {
+        needed = needed.saturating_add(el.count);
+        if needed > lines {
+            return Err(FormatError::syntax(
+                At::Line(el.line),
+                format!(
+                    "an element count that fits the file ({} line{} of data for all elements)",
+                    lines,
+                    if lines == 1 { "" } else { "s" }
+                ),
+                format!("element {} {}", String::from_utf8_lossy(&el.name), el.count),
+            ));
         }
     }
     Ok(())

@@ -78,9 +78,14 @@ pub(super) fn read_binary(
                     .with_min_len(4096)
                     .map(decode)
                     .collect();
-                if let Some(k) = sink.positions.iter().position(|p| !p.is_finite()) {
+                let ok = |v: &f64| crate::text::in_coordinate_range(*v);
+                if let Some(k) = sink
+                    .positions
+                    .iter()
+                    .position(|p| !p.to_array().iter().all(ok))
+                {
                     let c = sink.positions[k].to_array();
-                    let a = (0..3).find(|&a| !c[a].is_finite()).unwrap_or(0);
+                    let a = (0..3).find(|&a| !ok(&c[a])).unwrap_or(0);
                     return Err(check_coord(
                         c[a],
                         At::Byte((pos + k * stride + offs[a]) as u64),
@@ -96,16 +101,12 @@ pub(super) fn read_binary(
             if let Property::List(ct, it, _) = el.props[0] {
                 // Indices are checked here when the vertices came first (the
                 // usual order), otherwise by the mesh validation afterwards.
-                let vertices_first = header.elements[..ei].iter().any(|e| e.name == b"vertex");
-                let limit = if vertices_first {
-                    sink.positions.len() as i64
-                } else {
-                    u32::MAX as i64
-                };
+                let limit = index_limit(header, ei, sink);
                 pos = read_binary_faces(bytes, pos, el, (ct, it), big, limit, sink)?;
                 continue;
             }
         }
+        let limit = index_limit(header, ei, sink);
         for k in 0..el.count {
             let start = sink.indices.len();
             let rec_start = pos;
@@ -149,12 +150,12 @@ pub(super) fn read_binary(
                         if *r == Role::Indices {
                             for j in 0..n {
                                 let i = it.decode_int(&bytes[pos + j * it.size()..], big);
-                                if i < 0 || i >= u32::MAX as i64 {
+                                if i < 0 || i >= limit {
                                     return Err(FormatError::Mesh {
                                         at: Some(At::Byte((pos + j * it.size()) as u64)),
                                         source: MeshError::IndexOutOfRange {
                                             face: k,
-                                            index: i as u64,
+                                            index: i,
                                             vertex_count: sink.positions.len(),
                                         },
                                     });
@@ -279,7 +280,7 @@ pub(super) fn faces_loop(
                     at: Some(At::Byte((pos + j * is) as u64)),
                     source: MeshError::IndexOutOfRange {
                         face: k,
-                        index: i as u64,
+                        index: i,
                         vertex_count,
                     },
                 });

@@ -112,6 +112,8 @@ pub(super) struct Element {
     pub(super) name: Vec<u8>,
     pub(super) count: usize,
     pub(super) props: Vec<Property>,
+    /// 1-based line of the header's `element` line.
+    pub(super) line: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -197,6 +199,7 @@ pub(super) fn parse_header(bytes: &[u8]) -> Result<Header, FormatError> {
                     name: name.to_vec(),
                     count: count as usize,
                     props: Vec::new(),
+                    line: line_no,
                 });
             }
             b"property" => {

@@ -38,6 +38,11 @@ impl PlyLayout {
         Self { source, ..self }
     }
 
+    /// True when any of x, y, z is stored as a 32-bit `float`.
+    pub(crate) fn stores_f32(&self) -> bool {
+        self.block.types.contains(&Scalar::F32)
+    }
+
     /// True when the vertices carry normals (`nx ny nz`): written back as
     /// they are, they no longer match moved vertices.
     pub fn has_vertex_normals(&self) -> bool {

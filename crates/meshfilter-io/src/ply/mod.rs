@@ -80,7 +80,7 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
     for e in &header.elements {
         if e.name == b"tristrips" {
             return Err(FormatError::Unsupported {
-                at: At::Line(2),
+                at: At::Line(e.line),
                 what: "element tristrips".into(),
             });
         }
@@ -118,7 +118,7 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
     for axis in 0..3 {
         if !roles[vertex_el].contains(&Role::Coord(axis)) {
             return Err(FormatError::syntax(
-                At::Line(2),
+                At::Line(header.elements[vertex_el].line),
                 format!("a vertex property {}", ["x", "y", "z"][axis]),
                 "none in the header",
             ));
@@ -128,7 +128,7 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
     if let Some(f) = face_el {
         if !roles[f].contains(&Role::Indices) {
             return Err(FormatError::syntax(
-                At::Line(2),
+                At::Line(header.elements[f].line),
                 "a face property list vertex_indices with an integer index type",
                 "none in the header",
             ));
@@ -219,9 +219,31 @@ fn finish_face(sink: &mut Sink, face: usize, start: usize, at: At) -> Result<(),
     Ok(())
 }
 
+/// The bound vertex indices of element `ei` must stay below, checked
+/// where they are read so that the error names the line or byte: the
+/// vertex count when the vertices came first (the usual order), otherwise
+/// the 32-bit limit (the mesh validation checks the rest afterwards).
+fn index_limit(header: &Header, ei: usize, sink: &Sink) -> i64 {
+    if header.elements[..ei].iter().any(|e| e.name == b"vertex") {
+        sink.positions.len() as i64
+    } else {
+        u32::MAX as i64
+    }
+}
+
 fn check_coord(v: f64, at: At, what: impl Fn() -> String) -> Result<f64, FormatError> {
-    if v.is_finite() {
+    if crate::text::in_coordinate_range(v) {
         Ok(v)
+    } else if v.is_finite() {
+        Err(FormatError::syntax(
+            at,
+            format!(
+                "{} within the supported ±{:e}",
+                what(),
+                meshfilter::mesh::MAX_COORDINATE
+            ),
+            format!("{v:e}"),
+        ))
     } else {
         Err(FormatError::syntax(
             at,

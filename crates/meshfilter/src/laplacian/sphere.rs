@@ -36,6 +36,7 @@ use crate::error::{invalid, Error, Num, Result};
 use crate::geometry::{face_areas, face_centroids, face_normals, normalize_or_zero};
 use crate::graph::{Csr, UnionFind};
 use crate::mesh::Mesh;
+use crate::reduce::sum_by;
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -324,14 +325,13 @@ fn check_mask(what: &'static str, mask: &[bool], expected: usize) -> Result<()> 
 /// Shapes: `centroids` has one entry per face.
 pub fn mean_adjacent_centroid_distance(topology: &Topology, centroids: &[DVec3]) -> f64 {
     let dual = topology.dual_graph();
-    let (sum, count) = (0..dual.node_count())
-        .into_par_iter()
-        .map(|i| {
-            dual.row(i).iter().fold((0.0, 0usize), |(s, c), &j| {
-                (s + (centroids[i] - centroids[j as usize]).length(), c + 1)
-            })
-        })
-        .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let count = dual.nnz();
+    let sum: f64 = sum_by(dual.node_count(), |i| {
+        dual.row(i)
+            .iter()
+            .map(|&j| (centroids[i] - centroids[j as usize]).length())
+            .fold(0.0, |s, d| s + d)
+    });
     if count == 0 {
         0.0
     } else {

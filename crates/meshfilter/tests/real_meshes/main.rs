@@ -2,6 +2,7 @@
 
 mod denoise;
 mod normals;
+mod scale;
 mod smoothing;
 mod spectrum;
 mod topology;

@@ -1,0 +1,152 @@
+//! The memory a filter command will need, estimated from the mesh's size
+//! and checked against what the machine has before the work allocates it:
+//! a mesh too large for the machine is refused with the estimate, instead
+//! of swapping for minutes or being killed by the kernel halfway.
+//!
+//! The per-element costs are the peak resident sizes measured on 1M- and
+//! 4M-vertex tori (`bench/memory.sh`), rounded up by about a quarter. They
+//! are per "element" = vertex + face corner (a triangle mesh has about 7
+//! per vertex), so polygon meshes are covered too.
+
+use anyhow::Result;
+use meshfilter::Mesh;
+
+/// Bytes per element (vertex + face corner) of a command's peak memory.
+#[derive(Debug, Clone, Copy)]
+pub struct Cost(pub u64);
+
+/// `smooth` (cotangent weights: measured 229 / 201 B per vertex).
+pub const SMOOTH: Cost = Cost(40);
+/// `normals` (sphere filter on the faces).
+pub const NORMALS: Cost = Cost(40);
+/// `denoise` and `integrate` (the exact solve: 349 / 338 B per vertex).
+pub const DENOISE: Cost = Cost(64);
+/// `noise` (positions, normals and a copy).
+pub const NOISE: Cost = Cost(24);
+
+/// Refuses `mesh` when `cost` for it exceeds the limit: `--max-memory`
+/// when given, otherwise the memory available now (see [`available`]).
+pub fn check(limit: Option<u64>, mesh: &Mesh, cost: Cost) -> Result<()> {
+    let elements = (mesh.vertex_count() + mesh.face_indices().len()) as u64;
+    let estimate = elements.saturating_mul(cost.0);
+    let (limit, source) = match limit {
+        Some(l) => (l, "the --max-memory limit"),
+        None => match available() {
+            Some(a) => (a, "the memory available"),
+            None => return Ok(()),
+        },
+    };
+    if estimate > limit {
+        anyhow::bail!(
+            "this mesh ({} vertices, {} faces) needs about {} of memory, more than {source} ({}): \
+             use a machine with more memory, or raise the limit with --max-memory SIZE (e.g. --max-memory {})",
+            mesh.vertex_count(),
+            mesh.face_count(),
+            show_size(estimate),
+            show_size(limit),
+            show_size(estimate.next_multiple_of(1 << 30)),
+        );
+    }
+    Ok(())
+}
+
+/// Memory available to this process now: `MemAvailable` of
+/// `/proc/meminfo`, or less when a cgroup limit (a container) is lower.
+/// `None` when neither can be read (then nothing is refused).
+pub fn available() -> Option<u64> {
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok();
+    let mem = meminfo.as_deref().and_then(|m| {
+        m.lines()
+            .find_map(|l| l.strip_prefix("MemAvailable:"))
+            .and_then(|v| v.trim().strip_suffix("kB"))
+            .and_then(|v| v.trim().parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    });
+    let read = |p: &str| -> Option<u64> { std::fs::read_to_string(p).ok()?.trim().parse().ok() };
+    let cgroup = read("/sys/fs/cgroup/memory.max")
+        .map(|max| max.saturating_sub(read("/sys/fs/cgroup/memory.current").unwrap_or(0)));
+    match (mem, cgroup) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Parses a size for `--max-memory`: bytes, or a number with K, M, G or T
+/// (powers of 1024; `GB`, `GiB` and lower case accepted too).
+pub fn parse_size(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (number, unit) = t.split_at(split);
+    let value: f64 = number
+        .parse()
+        .map_err(|_| format!("expected a size such as 512M or 16G, got {text:?}"))?;
+    let shift = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 0,
+        "k" | "kb" | "kib" => 10,
+        "m" | "mb" | "mib" => 20,
+        "g" | "gb" | "gib" => 30,
+        "t" | "tb" | "tib" => 40,
+        _ => {
+            return Err(format!(
+                "unknown size unit {unit:?} in {text:?} (use K, M, G or T)"
+            ))
+        }
+    };
+    let bytes = value * (1u64 << shift) as f64;
+    if !(bytes.is_finite() && bytes >= 1.0 && bytes < u64::MAX as f64) {
+        return Err(format!("{text:?} is not a usable memory size"));
+    }
+    Ok(bytes as u64)
+}
+
+/// A size in binary units, three significant digits.
+pub fn show_size(bytes: u64) -> String {
+    let units = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = bytes as f64;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < units.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{bytes} B")
+    } else {
+        format!("{v:.1} {}", units[u])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_in_binary_units() {
+        assert_eq!(parse_size("512M"), Ok(512 << 20));
+        assert_eq!(parse_size("16G"), Ok(16 << 30));
+        assert_eq!(parse_size("1.5GiB"), Ok(3 << 29));
+        assert_eq!(parse_size("4096"), Ok(4096));
+        assert!(parse_size("lots").is_err());
+        assert!(parse_size("-1G").is_err());
+        assert!(parse_size("0").is_err());
+        assert!(parse_size("12Q").is_err());
+    }
+
+    #[test]
+    fn sizes_show_in_binary_units() {
+        assert_eq!(show_size(512), "512 B");
+        assert_eq!(show_size(3 << 29), "1.5 GiB");
+    }
+
+    #[test]
+    fn a_mesh_beyond_the_limit_is_refused_with_the_estimate() {
+        let mesh = meshfilter::shapes::torus(64, 32);
+        assert!(check(Some(1 << 30), &mesh, DENOISE).is_ok());
+        let err = check(Some(1000), &mesh, DENOISE).unwrap_err().to_string();
+        assert!(
+            err.contains("--max-memory") && err.contains("needs about"),
+            "{err}"
+        );
+    }
+}

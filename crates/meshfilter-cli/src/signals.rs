@@ -1,0 +1,25 @@
+//! SIGINT, SIGTERM and SIGHUP: remove the temporary files of the writes in
+//! progress, then exit with the conventional status 128 + signal number
+//! (130 for Ctrl-C, 143 for `kill`). An output is replaced only by an
+//! atomic rename, so an interrupted run leaves every output as it was and
+//! no `.NAME.<pid>.<n>.tmp` behind.
+
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+use signal_hook::iterator::Signals;
+
+/// Starts the thread that waits for the signals. Without it (if the
+/// handlers cannot be installed) the default action still stops the
+/// process; only the temporary-file cleanup is lost, so that is not fatal.
+pub fn install() {
+    let Ok(mut signals) = Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    let _ = std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                meshfilter_io::remove_temporary_files();
+                std::process::exit(128 + signal);
+            }
+        });
+}

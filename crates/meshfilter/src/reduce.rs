@@ -1,0 +1,98 @@
+//! Parallel sums whose result does not depend on the number of threads.
+//!
+//! A rayon `sum()` adds partial sums in an order decided by work stealing,
+//! so the last bits of a floating-point total change with the thread count
+//! and from run to run. Every command must write the same bytes on any
+//! number of threads, so every floating-point reduction in the library goes
+//! through [`fixed_order_sum`]: the index range is cut into chunks of a
+//! fixed length ([`CHUNK`]), each chunk is summed sequentially (in parallel
+//! with the others), and the partial sums are added in chunk order. The
+//! association tree is a function of the length alone.
+
+use rayon::prelude::*;
+use std::ops::{Add, Range};
+
+/// Length of the chunks summed sequentially: long enough that the per-chunk
+/// overhead is negligible, short enough to spread over the threads.
+pub const CHUNK: usize = 4096;
+
+/// Σ over `0..len` of the chunk sums `chunk_sum(range)`, associated in a
+/// fixed order: ((c₀ + c₁) + c₂) + … with cₖ = `chunk_sum(k·CHUNK..)`.
+///
+/// `chunk_sum` must sum its range sequentially. The empty sum is
+/// `T::default()` (+0.0 for `f64`).
+pub fn fixed_order_sum<T, F>(len: usize, chunk_sum: F) -> T
+where
+    T: Send + Default + Add<Output = T>,
+    F: Fn(Range<usize>) -> T + Sync,
+{
+    let chunks = len.div_ceil(CHUNK);
+    if chunks <= 1 {
+        return T::default() + chunk_sum(0..len);
+    }
+    let partials: Vec<T> = (0..chunks)
+        .into_par_iter()
+        .map(|c| chunk_sum(c * CHUNK..((c + 1) * CHUNK).min(len)))
+        .collect();
+    partials.into_iter().fold(T::default(), |a, b| a + b)
+}
+
+/// Σ over `0..len` of `term(i)`, in the fixed order of [`fixed_order_sum`].
+pub fn sum_by<T, F>(len: usize, term: F) -> T
+where
+    T: Send + Default + Add<Output = T>,
+    F: Fn(usize) -> T + Sync,
+{
+    fixed_order_sum(len, |range| range.fold(T::default(), |s, i| s + term(i)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Terms whose floating-point sum depends strongly on the association.
+    fn term(i: usize) -> f64 {
+        let x = (i as f64 * 0.618_033_988_749_895).fract();
+        if i % 3 == 0 {
+            x * 1e16
+        } else {
+            -x * 1e-3
+        }
+    }
+
+    #[test]
+    fn same_bits_on_any_number_of_threads() {
+        let n = 1_000_003;
+        let sums: Vec<u64> = [1, 2, 3, 7]
+            .iter()
+            .map(|&threads| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                pool.install(|| sum_by(n, term).to_bits())
+            })
+            .collect();
+        assert!(sums.windows(2).all(|w| w[0] == w[1]), "{sums:?}");
+    }
+
+    #[test]
+    fn equals_the_chunked_sequential_sum() {
+        let n = 3 * CHUNK + 17;
+        let mut expected = 0.0;
+        for c in 0..n.div_ceil(CHUNK) {
+            let mut s = 0.0;
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                s += term(i);
+            }
+            expected += s;
+        }
+        assert_eq!(sum_by(n, term).to_bits(), (expected + 0.0f64).to_bits());
+    }
+
+    #[test]
+    fn empty_sum_is_positive_zero() {
+        let s: f64 = sum_by(0, |_| -1.0);
+        assert_eq!(s.to_bits(), 0.0f64.to_bits());
+    }
+}
