@@ -14,9 +14,11 @@ when:
   * the second run (another thread count) does not write the same bytes and
     the same exit code.
 
-usage: bench/soak.py [--jobs N] [--seed S] [--bin PATH] [--keep DIR]
+usage: bench/soak.py [--jobs N] [--seed S] [--bin PATH] [--keep DIR] [--verbose]
 Prints one line per failure and a summary: jobs, exit codes, failures.
 Not part of CI (it takes about 15 minutes for 1,000 jobs on 2 cores).
+The trimesh check needs `pip install trimesh pillow` (Pillow for OBJ
+materials); without trimesh it is skipped and the summary says so.
 """
 
 import argparse
@@ -27,9 +29,11 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+BIN = str(ROOT / "target" / "release" / "meshfilter")
 MESHES = ROOT / "tests" / "data" / "meshes"
 
 try:
@@ -88,12 +92,14 @@ def job(rng, mesh, nverts, work):
     m = str(mesh)
     if cmd == "smooth":
         kind = pick(rng, "laplacian", "taubin", "sinc")
-        args = ["smooth", m, "--filter", kind, "--steps", str(rng.randint(0, 60))]
+        args = ["smooth", m, "--filter", kind]
         if kind == "laplacian":
             args += ["--lambda", str(round(rng.uniform(0.05, 1.0), 3))]
         if kind == "sinc":
             args += ["--pass-band", str(round(rng.uniform(0.01, 1.5), 3)),
                      "--steps", str(rng.randint(2, 40))]
+        else:
+            args += ["--steps", str(rng.randint(0, 60))]
         args += ["--weights", pick(rng, "uniform", "fujiwara", "cotan")]
         args += ["--boundary", pick(rng, "free", "fixed", "project", "curve")]
         if kind != "sinc" and rng.random() < 0.2:
@@ -114,8 +120,15 @@ def job(rng, mesh, nverts, work):
         out = work / "normals.ply"
         return ["normals", m] + normal_flags(rng) + ["-o", str(out)], out
     if cmd == "integrate":
-        args = ["integrate", m, "--integrate", pick(rng, "steps", "solve")]
-        if rng.random() < 0.5:
+        # Normals to integrate: the input's own, filtered (made before the job).
+        normals = work / "given-normals.ply"
+        made = subprocess.run([BIN, "-q", "normals", m, "--normal-steps", str(rng.randint(0, 20)),
+                               "-o", str(normals)], capture_output=True)
+        if made.returncode != 0:
+            return ["info", m], None
+        mode = pick(rng, "steps", "solve")
+        args = ["integrate", m, "--normals", str(normals), "--integrate", mode]
+        if mode == "steps" and rng.random() < 0.5:
             args += ["--steps", str(rng.randint(0, 50))]
         args += ["--boundary", pick(rng, "fixed", "free")]
         return args + ["-o", str(out)], out
@@ -136,11 +149,13 @@ def job(rng, mesh, nverts, work):
         return ["info", m] + (["--json"] if rng.random() < 0.5 else []), None
     if cmd == "compare":
         return ["compare", m, m, "--json"], None
-    # spectrum: small meshes only (a dense or Lanczos eigenproblem)
-    if nverts > 8000:
+    # spectrum: small meshes only (a dense or Lanczos eigenproblem of V or
+    # 3V unknowns takes minutes beyond a few thousand)
+    anisotropic = rng.random() < 0.3
+    if nverts > (1000 if anisotropic else 3000):
         return ["info", m, "--json"], None
     args = ["spectrum", m, "--modes", str(rng.randint(1, 6)), "--json"]
-    if rng.random() < 0.3:
+    if anisotropic:
         args += ["--operator", "anisotropic"]
     return args, None
 
@@ -150,8 +165,26 @@ def run(binary, args, threads):
     return subprocess.run([binary, "-q"] + args, capture_output=True, env=env, timeout=600)
 
 
-def check_output(binary, out, expected_vertices):
-    """Problems with an output mesh file (empty list when fine)."""
+def trimesh_load(path):
+    return trimesh.load(str(path), force="mesh", process=False)
+
+
+def trimesh_vertices(path):
+    return len(trimesh_load(path).vertices)
+
+
+def mixed_degrees(path, binary):
+    out = subprocess.run([binary, "info", str(path), "--json"], capture_output=True, text=True)
+    return out.returncode == 0 and len(json.loads(out.stdout)["face_degrees"]) > 1
+
+
+LIMITATIONS = {}
+
+
+def check_output(binary, out, expected_vertices, source):
+    """Problems with an output mesh file (empty list when fine). trimesh
+    splits OBJ vertices by texture coordinate, so an output in the input's
+    format is compared with trimesh's reading of the input."""
     problems = []
     data = out.read_bytes()
     if out.suffix in (".obj", ".off") or b"format ascii" in data[:300] or data[:5] == b"solid":
@@ -171,14 +204,34 @@ def check_output(binary, out, expected_vertices):
     elif out.suffix != ".stl" and n != expected_vertices:
         problems.append(f"{out.name}: {n} vertices, expected {expected_vertices}")
     if trimesh is not None:
+        # An output in the input's format that keeps the input's layout
+        # (OBJ texture coordinates) is split by trimesh as the input is.
+        allowed = {expected_vertices}
+        if out.suffix == source.suffix:
+            allowed.add(trimesh_vertices(source))
         try:
-            t = trimesh.load(str(out), force="mesh", process=False)
-            if not np.isfinite(np.asarray(t.vertices)).all():
-                problems.append(f"trimesh reads non-finite vertices in {out.name}")
-            if out.suffix != ".stl" and len(t.vertices) != expected_vertices:
-                problems.append(f"trimesh reads {len(t.vertices)} vertices in {out.name}")
+            t = trimesh_load(out)
         except Exception as e:  # noqa: BLE001 - any failure to read is the finding
-            problems.append(f"trimesh cannot read {out.name}: {e}")
+            if not mixed_degrees(out, binary):
+                problems.append(f"trimesh cannot read {out.name}: {e}")
+                return problems
+            # trimesh cannot read faces of mixed degrees in binary PLY ("PLY
+            # is unexpected length", mikedh/trimesh#2147) nor in OFF (with
+            # numpy 2): it reads the same mesh re-encoded as ascii PLY.
+            key = f"trimesh cannot read mixed face degrees in {out.suffix}: {str(e)[:60]}"
+            LIMITATIONS[key] = LIMITATIONS.get(key, 0) + 1
+            ascii_copy = out.with_name("ascii-" + out.stem + ".ply")
+            subprocess.run([binary, "-q", "convert", str(out), str(ascii_copy), "--ascii"], check=True)
+            allowed = {expected_vertices}
+            try:
+                t = trimesh_load(ascii_copy)
+            except Exception as e2:  # noqa: BLE001
+                problems.append(f"trimesh cannot read {out.name} even as ascii PLY: {e2}")
+                return problems
+        if not np.isfinite(np.asarray(t.vertices)).all():
+            problems.append(f"trimesh reads non-finite vertices in {out.name}")
+        if out.suffix != ".stl" and len(t.vertices) not in allowed:
+            problems.append(f"trimesh reads {len(t.vertices)} vertices in {out.name}, expected {sorted(allowed)}")
     return problems
 
 
@@ -188,9 +241,12 @@ def main():
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--bin", default=str(ROOT / "target" / "release" / "meshfilter"))
     ap.add_argument("--keep", help="copy the inputs of failing jobs here")
+    ap.add_argument("--verbose", action="store_true", help="print every job and its time")
     a = ap.parse_args()
     if not Path(a.bin).exists():
         sys.exit(f"{a.bin} not found: cargo build --release")
+    global BIN
+    BIN = a.bin
     rng = random.Random(a.seed)
     files = meshes()
     counts = {p: vertex_count(p, a.bin) for p in files}
@@ -198,6 +254,7 @@ def main():
     failures = []
     for i in range(a.jobs):
         mesh = rng.choice(files)
+        started = time.time()
         with tempfile.TemporaryDirectory() as d:
             work = Path(d)
             args, out = job(rng, mesh, counts[mesh], work)
@@ -221,7 +278,7 @@ def main():
                 if first_bytes is None:
                     problems.append("exit 0 but no output")
                 else:
-                    problems += check_output(a.bin, out, counts[mesh])
+                    problems += check_output(a.bin, out, counts[mesh], mesh)
             if out is not None and out.exists():
                 out.unlink()
             r2 = run(a.bin, args, t2)
@@ -233,6 +290,9 @@ def main():
             leftovers = [p.name for p in work.iterdir() if p.name.endswith(".tmp")]
             if leftovers:
                 problems.append(f"temporary files left: {leftovers}")
+            if a.verbose:
+                print(f"job {i} ({time.time() - started:.1f} s): exit {r1.returncode}: meshfilter {' '.join(args)}",
+                      file=sys.stderr, flush=True)
             if problems:
                 failures.append((args, problems))
                 print(f"FAIL job {i}: meshfilter {' '.join(args)}: {'; '.join(problems)}", flush=True)
@@ -247,6 +307,7 @@ def main():
         "exit_codes": {str(k): v for k, v in sorted(codes.items())},
         "failures": len(failures),
         "checked_by_trimesh": trimesh is not None,
+        "known_peer_limitations": LIMITATIONS,
     }
     print(json.dumps(summary))
     sys.exit(1 if failures else 0)

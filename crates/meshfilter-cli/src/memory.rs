@@ -15,14 +15,16 @@ use meshfilter::Mesh;
 #[derive(Debug, Clone, Copy)]
 pub struct Cost(pub u64);
 
-/// `smooth` (cotangent weights: measured 229 / 201 B per vertex).
-pub const SMOOTH: Cost = Cost(40);
-/// `normals` (sphere filter on the faces).
-pub const NORMALS: Cost = Cost(40);
-/// `denoise` and `integrate` (the exact solve: 349 / 338 B per vertex).
-pub const DENOISE: Cost = Cost(64);
-/// `noise` (positions, normals and a copy).
-pub const NOISE: Cost = Cost(24);
+/// `smooth` (cotangent weights, the largest: measured 66 / 59 B per element
+/// on 1M / 4M vertices).
+pub const SMOOTH: Cost = Cost(84);
+/// `normals` (measured 81 / 74).
+pub const NORMALS: Cost = Cost(104);
+/// `denoise` and `integrate` (bilateral weights, the largest: measured 110 /
+/// 108; the exact solve 101 / 99).
+pub const DENOISE: Cost = Cost(140);
+/// `noise` (measured 52 / 48).
+pub const NOISE: Cost = Cost(66);
 
 /// Refuses `mesh` when `cost` for it exceeds the limit: `--max-memory`
 /// when given, otherwise the memory available now (see [`available`]).

@@ -273,7 +273,23 @@ pub(crate) fn open_files(
     require_known_format(output, &options)?;
     let format = crate::ui::parse_format(input_format.input_format.as_deref())?;
     let file = crate::ui::load(ui, input, format)?;
+    require_faces(input, &file.mesh)?;
     Ok((file, options))
+}
+
+/// Refuses a mesh without faces (a point cloud): every filter works on a
+/// surface's faces or edges, so running would change nothing and say
+/// nothing.
+pub(crate) fn require_faces(input: &Path, mesh: &Mesh) -> Result<()> {
+    if mesh.face_count() == 0 {
+        anyhow::bail!(
+            "{}: no faces: meshfilter filters surfaces, and this file holds {} points and no face \
+             (a point cloud; reconstruct a surface first)",
+            input.display(),
+            mesh.vertex_count()
+        );
+    }
+    Ok(())
 }
 
 /// [`open_files`] for the files of a [`FileArgs`].

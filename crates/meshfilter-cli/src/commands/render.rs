@@ -65,7 +65,11 @@ pub fn run(ui: &Ui, a: RenderArgs) -> Result<()> {
     let meshes: Vec<Mesh> = a
         .inputs
         .iter()
-        .map(|p| load(ui, p, None).map(|f| f.mesh))
+        .map(|p| {
+            let mesh = load(ui, p, None)?.mesh;
+            super::job::require_faces(p, &mesh)?;
+            Ok(mesh)
+        })
         .collect::<Result<_>>()?;
     let truth = match &a.truth {
         Some(t) => Some(load(ui, t, None)?.mesh),

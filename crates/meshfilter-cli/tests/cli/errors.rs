@@ -220,6 +220,12 @@ fn every_command_handles_meshes_without_faces_and_single_triangles() {
             let refs: Vec<&str> = args.iter().map(String::as_str).collect();
             let out = meshfilter(&refs);
             let err = stderr(&out);
+            if f.ends_with("empty.off") && !["spectrum", "compare"].contains(&refs[0]) {
+                // A filter of a mesh without faces is an error, not a no-op.
+                assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+                assert!(err.contains("no faces"), "{args:?}: {err}");
+                continue;
+            }
             assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
             let stdout = String::from_utf8_lossy(&out.stdout);
             assert!(!stdout.contains("NaN"), "{args:?}");
@@ -227,4 +233,38 @@ fn every_command_handles_meshes_without_faces_and_single_triangles() {
             assert!(!stdout.contains("-0.0"), "{args:?}: {stdout}");
         }
     }
+}
+
+#[test]
+fn a_point_cloud_is_an_error_for_every_filter() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = write(
+        dir.path(),
+        "points.ply",
+        b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
+    );
+    let s = src.to_str().unwrap();
+    let out = dir.path().join("out.ply");
+    let o = out.to_str().unwrap();
+    let png = dir.path().join("out.png");
+    for args in [
+        vec!["smooth", s, "-o", o],
+        vec!["normals", s, "-o", o],
+        vec!["denoise", s, "-o", o],
+        vec!["integrate", s, "-o", o],
+        vec!["noise", s, "--sigma", "0.1", "-o", o],
+        vec!["render", s, "-o", png.to_str().unwrap()],
+    ] {
+        let r = meshfilter(&args);
+        let err = stderr(&r);
+        assert_eq!(r.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains("points.ply: no faces: meshfilter filters surfaces"),
+            "{err}"
+        );
+        assert!(!out.exists() && !png.exists());
+    }
+    // Reading it is fine.
+    let r = meshfilter(&["info", s]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
 }

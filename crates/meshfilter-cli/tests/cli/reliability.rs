@@ -352,3 +352,35 @@ fn standard_input_or_a_hard_link_is_never_overwritten_without_force() {
     let o = meshfilter(&["smooth", link.to_str().unwrap(), "-o", i, "--force"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+#[test]
+fn a_job_beyond_the_memory_limit_is_refused_with_an_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = meshfilter_testkit::mesh_path("models/suzanne.obj");
+    let out = dir.path().join("out.ply");
+    let (s, o) = (src.to_str().unwrap(), out.to_str().unwrap());
+    let normals = dir.path().join("normals.ply");
+    let n = normals.to_str().unwrap();
+    super::common::run_ok(&["normals", s, "-o", n]);
+    for cmd in ["smooth", "denoise", "normals", "integrate", "noise"] {
+        let mut args = vec![cmd, s, "-o", o, "--max-memory", "64K"];
+        if cmd == "integrate" {
+            args.extend(["--normals", n]);
+        }
+        if cmd == "noise" {
+            args.extend(["--sigma", "0.1"]);
+        }
+        let r = meshfilter(&args);
+        let err = stderr(&r);
+        assert_eq!(r.status.code(), Some(1), "{cmd}: {err}");
+        assert!(
+            err.contains("needs about") && err.contains("--max-memory"),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+    let r = meshfilter(&["smooth", s, "-o", o, "--max-memory", "1G"]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    let r = meshfilter(&["smooth", s, "-o", o, "--max-memory", "lots", "--force"]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+}
