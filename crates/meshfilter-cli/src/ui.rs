@@ -140,9 +140,9 @@ pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
 fn name_format_flag(e: meshfilter_io::Error) -> anyhow::Error {
     match e.kind {
         meshfilter_io::ErrorKind::UnknownFormat(_) => anyhow::anyhow!(
-            "{}: cannot tell the format from the extension (expected .obj, .ply, .off or .stl; \
-             or name the format: --input-format on the command line)",
-            e.path.display()
+            "{}: {} (or name the format with --input-format)",
+            e.path.display(),
+            meshfilter_io::unsupported_extension(&e.path)
         ),
         _ => e.into(),
     }

@@ -46,8 +46,13 @@ pub enum Format {
 }
 
 impl Format {
-    /// The format named by a file's extension (case-insensitive).
+    /// The format named by a file's extension (case-insensitive); for a
+    /// gzip-compressed file (`.obj.gz`) the extension before `.gz`.
     pub fn from_path(path: &Path) -> Option<Self> {
+        let path = match is_gzip(path) {
+            true => Path::new(path.file_stem()?),
+            false => path,
+        };
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         Self::from_name(&ext)
     }
@@ -72,6 +77,53 @@ impl Format {
             Format::Stl => "stl",
         }
     }
+}
+
+/// True when `path` names a gzip-compressed file (`.gz`, any case): read
+/// and written through gzip by [`read_mesh`] and [`write_mesh`].
+pub fn is_gzip(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gz"))
+}
+
+/// Largest ratio of decompressed to compressed size accepted: meshes
+/// compress 2–10×, so a larger ratio is a decompression bomb, refused
+/// before it fills the memory.
+pub const MAX_GZIP_RATIO: u64 = 100;
+
+/// Decompresses a whole gzip file (concatenated members included).
+///
+/// # Errors
+/// A message for corrupt data or a ratio beyond [`MAX_GZIP_RATIO`].
+pub fn gunzip(compressed: &[u8]) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let limit = (compressed.len() as u64)
+        .saturating_mul(MAX_GZIP_RATIO)
+        .max(1 << 20);
+    let mut out = Vec::with_capacity(compressed.len().saturating_mul(4));
+    let mut reader = flate2::read::MultiGzDecoder::new(compressed).take(limit + 1);
+    reader
+        .read_to_end(&mut out)
+        .map_err(|e| format!("not valid gzip data: {e}"))?;
+    if out.len() as u64 > limit {
+        return Err(format!(
+            "decompresses to more than {MAX_GZIP_RATIO} times its size (a decompression bomb?)"
+        ));
+    }
+    Ok(out)
+}
+
+/// Compresses bytes as one gzip member (level 6, gzip's default).
+pub fn gzip(bytes: &[u8]) -> Vec<u8> {
+    use std::io::Write;
+    let mut enc = flate2::write::GzEncoder::new(
+        Vec::with_capacity(bytes.len() / 3),
+        flate2::Compression::new(6),
+    );
+    // Writing to a Vec cannot fail.
+    enc.write_all(bytes).expect("gzip into memory");
+    enc.finish().expect("gzip into memory")
 }
 
 /// A mesh read from a file, with what else the file carried.
@@ -133,14 +185,38 @@ impl Layout {
     }
 }
 
-fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> {
-    format.or_else(|| Format::from_path(path)).ok_or_else(|| Error {
-        path: path.to_path_buf(),
-        kind: ErrorKind::UnknownFormat(
-            "cannot tell the format from the extension (expected .obj, .ply, .off or .stl; or name the format)"
-                .into(),
+/// The formats meshfilter reads and writes, as a user types them.
+pub const SUPPORTED: &str = ".obj, .ply, .off and .stl, each also gzip-compressed (.obj.gz, ...)";
+
+/// Why `path`'s extension names no format: "format .xyz is not supported"
+/// or "no extension", and the list of what is.
+pub fn unsupported_extension(path: &Path) -> String {
+    let inner = if is_gzip(path) {
+        path.file_stem().map(Path::new)
+    } else {
+        Some(path)
+    };
+    match inner.and_then(|p| p.extension()) {
+        Some(ext) => format!(
+            "format .{} is not supported: meshfilter reads and writes {SUPPORTED}",
+            ext.to_string_lossy()
         ),
-    })
+        None => format!(
+            "the name has no extension to tell the format: meshfilter reads and writes {SUPPORTED}"
+        ),
+    }
+}
+
+fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> {
+    format
+        .or_else(|| Format::from_path(path))
+        .ok_or_else(|| Error {
+            path: path.to_path_buf(),
+            kind: ErrorKind::UnknownFormat(format!(
+                "{} (or name the format)",
+                unsupported_extension(path)
+            )),
+        })
 }
 
 /// Reads a mesh from `path`, in `format` or the one its extension names.
@@ -155,6 +231,14 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
         kind: ErrorKind::Io(e),
     })?;
     let format = resolve_format(path, format)?;
+    let bytes = if is_gzip(path) {
+        gunzip(&bytes).map_err(|s| Error {
+            path: path.to_path_buf(),
+            kind: ErrorKind::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, s)),
+        })?
+    } else {
+        bytes
+    };
     parse(std::borrow::Cow::Owned(bytes), format).map_err(|e| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Format(e),
@@ -362,6 +446,9 @@ pub fn write_mesh(path: &Path, mesh: &Mesh, options: &WriteOptions) -> Result<()
         path: path.to_path_buf(),
         kind: ErrorKind::CannotWrite(s),
     })?;
+    if is_gzip(path) {
+        return write_atomic(path, &gzip(&bytes));
+    }
     write_atomic(path, &bytes)
 }
 

@@ -111,3 +111,59 @@ fn writers_refuse_coordinates_their_32_bit_floats_cannot_hold() {
     assert!(err.contains("vertex 2") && err.contains("float"), "{err}");
     assert!(serialize_mesh(&file.mesh, Format::Ply, &with_layout).is_ok());
 }
+
+/// `.gz` files are read and written through gzip: the decompressed bytes
+/// are exactly those of the plain file, so positions read back
+/// bit-identical and a layout keeps every other byte.
+#[test]
+fn gzip_files_round_trip_exactly_on_every_test_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in all_meshes() {
+        let path = meshfilter_testkit::mesh_path(&name);
+        let plain = meshfilter_io::read_mesh(&path, None).unwrap();
+        let ext = path.extension().unwrap().to_str().unwrap().to_string();
+        // The input compressed as a user would (gzip of the file's bytes).
+        let gz = dir.path().join(format!("in.{ext}.gz"));
+        std::fs::write(&gz, meshfilter_io::gzip(&std::fs::read(&path).unwrap())).unwrap();
+        let read = meshfilter_io::read_mesh(&gz, None).unwrap();
+        assert_eq!(read.mesh.positions(), plain.mesh.positions(), "{name}");
+        assert_eq!(
+            read.mesh.face_indices(),
+            plain.mesh.face_indices(),
+            "{name}"
+        );
+        // Written back in its layout (when it has one): the same bytes as
+        // the plain write, compressed.
+        let mut options = WriteOptions::default();
+        if let Some(l) = &read.layout {
+            options = options.with_layout(l);
+        }
+        let out_gz = dir.path().join(format!("out.{ext}.gz"));
+        let out = dir.path().join(format!("out.{ext}"));
+        meshfilter_io::write_mesh(&out_gz, &read.mesh, &options).unwrap();
+        meshfilter_io::write_mesh(&out, &read.mesh, &options).unwrap();
+        let unzipped = meshfilter_io::gunzip(&std::fs::read(&out_gz).unwrap()).unwrap();
+        assert_eq!(unzipped, std::fs::read(&out).unwrap(), "{name}");
+    }
+}
+
+#[test]
+fn corrupt_gzip_and_decompression_bombs_are_refused_with_the_file_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.obj.gz");
+    std::fs::write(&bad, b"\x1f\x8bnot really gzip").unwrap();
+    let err = meshfilter_io::read_mesh(&bad, None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("bad.obj.gz") && err.contains("gzip"), "{err}");
+    // 64 MiB of spaces compress about 1000-fold.
+    let bomb = dir.path().join("bomb.obj.gz");
+    std::fs::write(&bomb, meshfilter_io::gzip(&vec![b' '; 64 << 20])).unwrap();
+    let err = meshfilter_io::read_mesh(&bomb, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bomb.obj.gz") && err.contains("decompression bomb"),
+        "{err}"
+    );
+}

@@ -251,8 +251,9 @@ pub(crate) fn write_options(out: &OutputOptions) -> Result<WriteOptions<'static>
 pub(crate) fn require_known_format(output: &Path, options: &WriteOptions) -> Result<()> {
     if options.format.is_none() && Format::from_path(output).is_none() {
         return Err(crate::ui::usage(format!(
-            "{}: cannot tell the output format from the extension: use .obj, .ply, .off or .stl, or give --output-format",
-            output.display()
+            "{}: {} (or name the format with --output-format)",
+            output.display(),
+            meshfilter_io::unsupported_extension(output)
         )));
     }
     Ok(())

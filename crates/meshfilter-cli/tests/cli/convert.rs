@@ -69,3 +69,25 @@ fn round_trip_through_the_cli() {
     let b = meshfilter_io::read_mesh(&prev, None).unwrap().mesh;
     assert_eq!(a, b);
 }
+
+#[test]
+fn gzip_inputs_and_outputs_by_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = meshfilter_testkit::mesh_path("models/spot.obj");
+    let gz = dir.path().join("spot.obj.gz");
+    std::fs::write(&gz, meshfilter_io::gzip(&std::fs::read(&src).unwrap())).unwrap();
+    let plain = dir.path().join("plain.obj");
+    let packed = dir.path().join("packed.obj.gz");
+    for out in [&plain, &packed] {
+        let o = run_ok(&["smooth", gz.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let _ = o;
+    }
+    // The compressed result is the plain result, compressed (texture
+    // coordinates and groups of the OBJ kept in both).
+    let unzipped = meshfilter_io::gunzip(&std::fs::read(&packed).unwrap()).unwrap();
+    assert_eq!(unzipped, std::fs::read(&plain).unwrap());
+    assert!(String::from_utf8_lossy(&unzipped).contains("\nvt "));
+    let info = run_ok(&["info", packed.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&info).unwrap();
+    assert_eq!(v["vertices"], 2930, "{info}");
+}
