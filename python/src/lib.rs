@@ -927,11 +927,10 @@ fn write<'py>(
             None => None,
         };
         let target = format.or_else(|| Format::from_path(&path));
-        let layout = source.as_ref().and_then(|f| f.layout.as_ref()).filter(|l| {
-            Some(l.format()) == target
-                && l.fits(&m)
-                && !(l.format() == Format::Ply && encoding == Encoding::Ascii)
-        });
+        let layout = source
+            .as_ref()
+            .and_then(|f| f.layout.as_ref())
+            .filter(|l| l.usable_for(target, encoding) && l.fits(&m));
         let mut o = WriteOptions::default().with_encoding(encoding);
         o.format = format;
         if let Some(n) = &normals {

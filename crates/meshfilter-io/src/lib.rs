@@ -183,6 +183,20 @@ impl Layout {
             Layout::Ply(l) => l.has_vertex_normals(),
         }
     }
+
+    /// True when a result written as `format` with `encoding` can be
+    /// written in this layout: the same format, and for PLY the same
+    /// encoding (or the default, which then keeps the file's).
+    pub fn usable_for(&self, format: Option<Format>, encoding: Encoding) -> bool {
+        if Some(self.format()) != format {
+            return false;
+        }
+        match (self, encoding) {
+            (Layout::Ply(_), Encoding::Default) | (Layout::Obj(_), _) => true,
+            (Layout::Ply(l), Encoding::Ascii) => l.is_ascii(),
+            (Layout::Ply(l), Encoding::Binary) => !l.is_ascii(),
+        }
+    }
 }
 
 /// The formats meshfilter reads and writes, as a user types them.

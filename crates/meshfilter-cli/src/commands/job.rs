@@ -111,10 +111,10 @@ impl Job {
         options: &WriteOptions<'a>,
     ) -> WriteOptions<'a> {
         let format = options.format.or_else(|| Format::from_path(output));
-        let usable = self.layout.as_ref().filter(|l| {
-            Some(l.format()) == format
-                && !(l.format() == Format::Ply && options.encoding == Encoding::Ascii)
-        });
+        let usable = self
+            .layout
+            .as_ref()
+            .filter(|l| l.usable_for(format, options.encoding));
         let Some(layout) = usable else {
             warn_dropped(ui, input, output, &self.skipped);
             if let Some(Layout::Obj(_)) = self.layout {

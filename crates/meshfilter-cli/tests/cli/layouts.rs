@@ -71,7 +71,8 @@ fn obj_attributes_survive_filtering() {
 }
 
 /// What a PLY holds beyond positions and faces (colours, an edge element)
-/// is named in a warning when a result is written, never dropped silently.
+/// is named in a warning when a result is written without it (in another
+/// encoding, or by `convert`), never dropped silently.
 #[test]
 fn dropped_ply_properties_are_named() {
     let dir = tempfile::tempdir().unwrap();
@@ -83,7 +84,14 @@ fn dropped_ply_properties_are_named() {
     let s = src.to_str().unwrap();
     let out = dir.path().join("out.ply");
     for args in [
-        vec!["smooth", s, "-o", out.to_str().unwrap(), "--force"],
+        vec![
+            "smooth",
+            s,
+            "-o",
+            out.to_str().unwrap(),
+            "--force",
+            "--binary",
+        ],
         vec!["convert", s, out.to_str().unwrap(), "--force"],
     ] {
         let o = meshfilter(&args);
@@ -202,5 +210,66 @@ fn binary_ply_properties_survive_filtering() {
         stderr(&o).contains("vertex red, vertex green, vertex blue, element edge"),
         "{}",
         stderr(&o)
+    );
+}
+
+/// An ascii PLY whose vertices carry colours is written back in its own
+/// text: the header, the faces and the other elements byte for byte, each
+/// vertex line with its colours and the new coordinates (the same values
+/// as a plain result, bit for bit).
+#[test]
+fn ascii_ply_properties_survive_filtering() {
+    let dir = tempfile::tempdir().unwrap();
+    let header =
+        "ply\nformat ascii 1.0\ncomment from a scanner\nelement vertex 5\nproperty float x\n\
+                  property float y\nproperty float z\nproperty uchar red\nproperty uchar green\n\
+                  property uchar blue\nelement face 4\nproperty list uchar int vertex_indices\n\
+                  element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n";
+    let vertices = [
+        "0 0 0 255 0 0",
+        "1 0 0 0 255 0",
+        "1 1 0 0 0 255",
+        "0  1 0 9 9 9",
+        "0.5 0.5 0.3 1 2 3",
+    ];
+    let rest = "3 0 1 4\n3 1 2 4\n3 2 3 4\n3 3 0 4\n0 2\n";
+    let text = format!("{header}{}\n{rest}", vertices.join("\n"));
+    let src = write(dir.path(), "coloured.ply", text.as_bytes());
+    let s = src.to_str().unwrap();
+    let out = dir.path().join("out.ply");
+    let o = meshfilter(&["smooth", s, "-o", out.to_str().unwrap(), "--steps", "4"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("not written"), "{}", stderr(&o));
+    let written = String::from_utf8(std::fs::read(&out).unwrap()).unwrap();
+    assert!(written.starts_with(header), "{written}");
+    assert!(written.ends_with(rest), "{written}");
+    let lines: Vec<&str> = written[header.len()..].lines().take(5).collect();
+    for (line, before) in lines.iter().zip(vertices) {
+        let (new, old): (Vec<&str>, Vec<&str>) = (
+            line.split(' ').collect(),
+            before.split_whitespace().collect(),
+        );
+        assert_eq!(new.len(), 6, "{line}");
+        assert_eq!(new[3..], old[3..], "colours kept: {line}");
+    }
+    // The coordinates are exactly those of a plain (binary double) result.
+    let plain = dir.path().join("plain.ply");
+    let o = meshfilter(&[
+        "smooth",
+        s,
+        "-o",
+        plain.to_str().unwrap(),
+        "--steps",
+        "4",
+        "-q",
+        "--binary",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let kept = meshfilter_io::read_mesh(&out, None).unwrap();
+    let exact = meshfilter_io::read_mesh(&plain, None).unwrap();
+    assert_eq!(kept.mesh.positions(), exact.mesh.positions());
+    assert!(
+        kept.layout.is_some(),
+        "the result is itself written back in its layout"
     );
 }

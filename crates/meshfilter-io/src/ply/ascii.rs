@@ -16,9 +16,17 @@ pub(super) fn read_ascii(
         line_offset: header.body_line - 1,
         last_line: header.body_line,
     };
+    let offset = |tok: &[u8]| tok.as_ptr() as usize - bytes.as_ptr() as usize;
     for (ei, el) in header.elements.iter().enumerate() {
         let is_vertex = el.name == b"vertex";
         let is_face = el.name == b"face";
+        // Where the vertex records are, to write a result back in the
+        // file's own text (only when each record is a fixed list of
+        // scalars, so that x, y, z are at fixed token positions).
+        let track =
+            is_vertex && el.count > 0 && el.props.iter().all(|p| matches!(p, Property::Scalar(..)));
+        let mut first_token = None;
+        let mut last_token = None;
         if el.props.is_empty() && !is_vertex && !is_face {
             // Holds nothing and takes no bytes: skipped at once, whatever
             // its count.
@@ -42,6 +50,10 @@ pub(super) fn read_ascii(
                         let (line, tok) = toks.next_token(&what)?;
                         if pi == 0 {
                             first_line = line;
+                        }
+                        if track {
+                            first_token.get_or_insert(offset(tok));
+                            last_token = Some(offset(tok) + tok.len());
                         }
                         let v = parse_number(tok, *s, line, &what)?;
                         match r {
@@ -98,8 +110,50 @@ pub(super) fn read_ascii(
                 }
             }
         }
+        if let (Some(first), Some(last)) = (first_token, last_token) {
+            sink.ascii_vertices = Some(ascii_vertex_span(
+                bytes, header, el, first, last, &roles[ei],
+            ));
+        }
     }
     Ok(())
+}
+
+/// The vertex records' lines `[start, end)` (from the start of the first
+/// record's line to the end of the last one's, its newline included) and
+/// where x, y, z are among each record's tokens.
+fn ascii_vertex_span(
+    bytes: &[u8],
+    header: &Header,
+    el: &Element,
+    first: usize,
+    last: usize,
+    roles: &[Role],
+) -> AsciiVertices {
+    let body = header.body.min(bytes.len());
+    let start = bytes[body..first]
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(body, |i| body + i + 1);
+    let end = bytes[last..]
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(bytes.len(), |i| last + i + 1);
+    let mut coords = [0usize; 3];
+    let mut types = [Scalar::F64; 3];
+    for (k, (p, r)) in el.props.iter().zip(roles).enumerate() {
+        if let (Role::Coord(a), Property::Scalar(s, _)) = (r, p) {
+            coords[*a] = k;
+            types[*a] = *s;
+        }
+    }
+    AsciiVertices {
+        start,
+        end,
+        tokens_per_record: el.props.len(),
+        coords,
+        types,
+    }
 }
 
 /// Each element with properties takes at least one line of its own, so

@@ -10,8 +10,8 @@
 //! straight pass over the buffer.
 //!
 //! Files: `header.rs` (the header), `ascii.rs` and `binary.rs` (the body),
-//! `write.rs` (writing), `layout.rs` (a binary file's bytes kept for
-//! writing back); this file reads a whole file through them.
+//! `write.rs` (writing), `layout.rs` (a file's bytes kept for writing
+//! back); this file reads a whole file through them.
 
 mod ascii;
 mod binary;
@@ -139,6 +139,7 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
     let face_count = face_el.map_or(0, |f| header.elements[f].count);
     let mut sink = Sink {
         vertex_block: None,
+        ascii_vertices: None,
         positions: Vec::with_capacity(header.elements[vertex_el].count.min(1 << 26)),
         offsets: Vec::with_capacity(face_count.min(1 << 26) + 1),
         indices: Vec::with_capacity(3 * face_count.min(1 << 26)),
@@ -168,15 +169,18 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
             }
         }
     }
-    // A binary file whose vertex records carry more than floating-point
-    // x, y, z can be written back in its own layout.
-    let layout = sink
-        .vertex_block
-        .filter(|b| b.types.iter().all(|t| !t.is_integer()))
+    // A file that carries more than floating-point x, y, z and faces can
+    // be written back in its own layout.
+    let records = match (sink.vertex_block, sink.ascii_vertices) {
+        (Some(b), _) if b.types.iter().all(|t| !t.is_integer()) => Some(Records::Binary(b)),
+        (_, Some(a)) if a.types.iter().all(|t| !t.is_integer()) => Some(Records::Ascii(a)),
+        _ => None,
+    };
+    let layout = records
         .filter(|_| !skipped.is_empty() && !has_normals)
-        .map(|block| PlyLayout {
+        .map(|records| PlyLayout {
             source: Vec::new(),
-            block,
+            records,
             vertices: mesh.vertex_count(),
             faces: mesh.face_count(),
             has_vertex_normals: skipped.iter().any(|s| s == "vertex nx"),
@@ -192,6 +196,8 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
 struct Sink {
     /// Where the vertex records are, when they have a fixed size (binary).
     vertex_block: Option<VertexBlock>,
+    /// Where the vertex records are in an ascii file.
+    ascii_vertices: Option<AsciiVertices>,
     positions: Vec<DVec3>,
     offsets: Vec<u32>,
     indices: Vec<u32>,
