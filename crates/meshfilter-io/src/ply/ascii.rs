@@ -77,9 +77,13 @@ pub(super) fn read_ascii(
                                 show(tok),
                             ));
                         }
+                        let mut strip = Vec::new();
                         for _ in 0..n as usize {
                             let (line, tok) = toks.next_token(&what)?;
                             let v = parse_number(tok, *it, line, &what)?;
+                            if *r == Role::Strip {
+                                strip.push(v as i64);
+                            }
                             if *r == Role::Indices {
                                 if v < 0.0 || v >= limit {
                                     return Err(FormatError::Mesh {
@@ -93,6 +97,9 @@ pub(super) fn read_ascii(
                                 }
                                 sink.indices.push(v as u32);
                             }
+                        }
+                        if *r == Role::Strip {
+                            push_strips(sink, &strip, limit as i64, At::Line(line))?;
                         }
                     }
                 }

@@ -163,6 +163,12 @@ pub(super) fn read_binary(
                                 sink.indices.push(i as u32);
                             }
                         }
+                        if *r == Role::Strip {
+                            let strip: Vec<i64> = (0..n)
+                                .map(|j| it.decode_int(&bytes[pos + j * it.size()..], big))
+                                .collect();
+                            push_strips(sink, &strip, limit, At::Byte(rec_start as u64))?;
+                        }
                         pos += need;
                     }
                 }

@@ -2,7 +2,9 @@
 //!
 //! Reads the `vertex` element's `x y z` (any numeric type; float and double
 //! in practice) and the `face` element's `vertex_indices` (or
-//! `vertex_index`) list with any integer count and index types. Other
+//! `vertex_index`) list with any integer count and index types, or the
+//! triangle strips of a `tristrips` element (as several classic Stanford
+//! scans are stored), read as triangles. Other
 //! properties and elements are skipped; per-face `nx ny nz`, when present,
 //! are returned as face normals (the form `meshfilter normals` writes).
 //! Written by hand rather than with `ply-rs-bw` so that errors carry the
@@ -40,6 +42,9 @@ enum Role {
     Coord(usize),
     Normal(usize),
     Indices,
+    /// The index list of a `tristrips` element: triangle strips, -1
+    /// restarting a strip.
+    Strip,
 }
 
 /// Parsed content: mesh plus optional per-face normals.
@@ -77,14 +82,6 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
         .ok_or_else(|| {
             FormatError::syntax(At::Line(2), "an element vertex", "none in the header")
         })?;
-    for e in &header.elements {
-        if e.name == b"tristrips" {
-            return Err(FormatError::Unsupported {
-                at: At::Line(e.line),
-                what: "element tristrips".into(),
-            });
-        }
-    }
     // Roles of each element's properties.
     let roles: Vec<Vec<Role>> = header
         .elements
@@ -103,6 +100,11 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
                         if (n == b"vertex_indices" || n == b"vertex_index") && it.is_integer() =>
                     {
                         Role::Indices
+                    }
+                    (b"tristrips", Property::List(_, it, n))
+                        if (n == b"vertex_indices" || n == b"vertex_index") && it.is_integer() =>
+                    {
+                        Role::Strip
                     }
                     (b"face", Property::Scalar(_, n)) => match n.as_slice() {
                         b"nx" => Role::Normal(0),
@@ -159,7 +161,7 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
         if e.count == 0 {
             continue;
         }
-        if e.name != b"vertex" && e.name != b"face" {
+        if e.name != b"vertex" && e.name != b"face" && e.name != b"tristrips" {
             skipped.push(format!("element {name}"));
             continue;
         }
@@ -222,6 +224,40 @@ fn finish_face(sink: &mut Sink, face: usize, start: usize, at: At) -> Result<(),
         });
     }
     sink.offsets.push(sink.indices.len() as u32);
+    Ok(())
+}
+
+/// Appends the triangles of a `tristrips` index list: each strip (the list
+/// split at -1) `s0 s1 s2 s3 …` gives `(s0 s1 s2)`, `(s2 s1 s3)`,
+/// `(s2 s3 s4)`, … — every other triangle reversed, so that all keep the
+/// strip's orientation. Triangles with a repeated vertex (the degenerate
+/// ones that join strips) are dropped. `at` locates the element's record.
+fn push_strips(sink: &mut Sink, list: &[i64], limit: i64, at: At) -> Result<(), FormatError> {
+    for strip in list.split(|&i| i == -1) {
+        if let Some(&bad) = strip.iter().find(|&&i| i < 0 || i >= limit) {
+            return Err(FormatError::Mesh {
+                at: Some(at),
+                source: MeshError::IndexOutOfRange {
+                    face: sink.offsets.len() - 1,
+                    index: bad,
+                    vertex_count: sink.positions.len(),
+                },
+            });
+        }
+        for k in 2..strip.len() {
+            let (a, b, c) = if k % 2 == 0 {
+                (strip[k - 2], strip[k - 1], strip[k])
+            } else {
+                (strip[k - 1], strip[k - 2], strip[k])
+            };
+            if a == b || b == c || a == c {
+                continue;
+            }
+            sink.indices.extend([a as u32, b as u32, c as u32]);
+            let face = sink.offsets.len() - 1;
+            finish_face(sink, face, sink.indices.len() - 3, at)?;
+        }
+    }
     Ok(())
 }
 

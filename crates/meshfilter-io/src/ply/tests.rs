@@ -138,3 +138,76 @@ property double y\nproperty double z\nelement face 2\nproperty list uchar int ve
 end_header";
     assert!(read(bytes).is_err());
 }
+
+/// A 2 × 3 grid of vertices as two triangle strips joined by a restart:
+/// `0 1 2 3` (two triangles) and `2 2 2 3 4 5`, whose two repeated
+/// vertices make degenerate triangles (dropped) that keep the parity, as
+/// strip joins do: two more triangles.
+const STRIP_VERTICES: [[f32; 3]; 6] = [
+    [0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [1.0, 0.0, 0.0],
+    [1.0, 1.0, 0.0],
+    [2.0, 0.0, 0.0],
+    [2.0, 1.0, 0.0],
+];
+const STRIP: [i32; 11] = [0, 1, 2, 3, -1, 2, 2, 2, 3, 4, 5];
+
+fn expected_strip_faces() -> Vec<Vec<u32>> {
+    // Even positions as given, odd ones with the first two swapped.
+    vec![vec![0, 1, 2], vec![2, 1, 3], vec![2, 3, 4], vec![4, 3, 5]]
+}
+
+#[test]
+fn tristrips_are_read_as_consistently_oriented_triangles() {
+    let header = |enc: &str| {
+        format!("ply\nformat {enc} 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n")
+    };
+    let mut ascii = header("ascii");
+    for v in STRIP_VERTICES {
+        ascii.push_str(&format!("{} {} {}\n", v[0], v[1], v[2]));
+    }
+    ascii.push_str(&format!(
+        "{} {}\n",
+        STRIP.len(),
+        STRIP.map(|i| i.to_string()).join(" ")
+    ));
+    let mut big = header("binary_big_endian").into_bytes();
+    for c in STRIP_VERTICES.iter().flatten() {
+        big.extend_from_slice(&c.to_be_bytes());
+    }
+    big.extend_from_slice(&(STRIP.len() as i32).to_be_bytes());
+    for i in STRIP {
+        big.extend_from_slice(&i.to_be_bytes());
+    }
+    for bytes in [ascii.into_bytes(), big] {
+        let c = read(&bytes).unwrap();
+        let faces: Vec<Vec<u32>> = c.mesh.faces().map(|f| f.to_vec()).collect();
+        assert_eq!(faces, expected_strip_faces());
+        // Every triangle faces the same way (-z for this winding).
+        let n: Vec<f64> = c
+            .mesh
+            .faces()
+            .map(|f| meshfilter::geometry::face_normal(c.mesh.positions(), f).z)
+            .collect();
+        assert!(n.iter().all(|z| *z == n[0] && z.abs() == 1.0), "{n:?}");
+        assert!(
+            !c.skipped.iter().any(|s| s.contains("tristrips")),
+            "{:?}",
+            c.skipped
+        );
+    }
+}
+
+#[test]
+fn a_strip_index_out_of_range_names_its_line() {
+    let text = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2 9\n";
+    let e = match read(text.as_bytes()) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("index 9 of 3 vertices was accepted"),
+    };
+    assert!(
+        e.starts_with("line 13:") && e.contains("vertex index 9"),
+        "{e}"
+    );
+}
