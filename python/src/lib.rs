@@ -789,6 +789,8 @@ fn compare<'py>(
     d.set_item("hausdorff", c.hausdorff)?;
     d.set_item("volume_change", c.volume_change)?;
     d.set_item("tangential_rms", c.tangential_rms)?;
+    d.set_item("flipped_faces", c.flipped_faces)?;
+    d.set_item("degenerate_faces", c.degenerate_faces)?;
     Ok(d)
 }
 

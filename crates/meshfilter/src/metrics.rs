@@ -1,6 +1,8 @@
 //! Quality of a filtered mesh against a ground truth with the same vertices
 //! and faces (docs/DESIGN.md §6): normal error, vertex-to-surface distances,
-//! Hausdorff distance, volume change and tangential drift.
+//! Hausdorff distance, volume change, tangential drift and flipped faces;
+//! and what a filter did to its input ([`change`]): moved vertices, flipped
+//! and collapsed faces, volume change, escape from the bounding box.
 //!
 //! Distances to a surface are exact point-to-triangle distances (polygons
 //! are split into fans) found through a bounding-volume hierarchy, queried
@@ -34,6 +36,128 @@ pub struct Comparison {
     /// RMS over vertices of the part of `x_i − t_i` tangent to the truth
     /// surface at the point closest to `x_i`.
     pub tangential_rms: f64,
+    /// Faces of the result whose normal is more than 90° from the truth's.
+    pub flipped_faces: usize,
+    /// Faces of the result with a zero area vector.
+    pub degenerate_faces: usize,
+}
+
+/// What a filter did to a mesh ([`change`]); the facts a one-line summary
+/// and its warnings are made of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct Change {
+    /// Vertices whose position changed.
+    pub moved: usize,
+    /// Largest vertex displacement, in mean edge lengths of the input.
+    pub max_displacement: f64,
+    /// Faces the filter flipped: the normal turned by more than 90° from
+    /// the input's and also points away from the mean input normal of the
+    /// face and its edge neighbours (a face that noise had flipped and the
+    /// filter turned back is not counted).
+    pub flipped_faces: usize,
+    /// Faces left with (almost) no area: at most 10⁻¹⁰ of the input's
+    /// mean face area, where they had more.
+    pub collapsed_faces: usize,
+    /// `V(after)/V(before) − 1` for closed meshes, `None` otherwise.
+    pub volume_change: Option<f64>,
+    /// How far the result leaves the input's bounding box, in diagonals of
+    /// that box (0 when it stays inside).
+    pub escape: f64,
+}
+
+/// Faces whose normal turned by more than 90° between `before` and `after`
+/// (faces with a zero normal on either side are not counted).
+///
+/// Shapes: `before` and `after` have one normal per face.
+pub fn flipped_faces(before: &[DVec3], after: &[DVec3]) -> usize {
+    before
+        .par_iter()
+        .zip(after)
+        .filter(|(a, b)| a.dot(**b) < 0.0)
+        .count()
+}
+
+/// Faces flipped from `before` to `after` that also point away from the
+/// mean `before` normal of the face and its edge neighbours.
+fn created_flips(topology: &Topology, before: &[DVec3], after: &[DVec3]) -> usize {
+    if before.len() != topology.face_count() || after.len() != before.len() {
+        return 0;
+    }
+    let dual = topology.dual_graph();
+    (0..before.len())
+        .into_par_iter()
+        .filter(|&f| {
+            let local = before[f]
+                + dual
+                    .row(f)
+                    .iter()
+                    .map(|&g| before[g as usize])
+                    .sum::<DVec3>();
+            before[f].dot(after[f]) < 0.0 && local.dot(after[f]) < 0.0
+        })
+        .count()
+}
+
+/// What moving `mesh`'s vertices to `after` did ([`Change`]).
+///
+/// Shapes: `after` has one position per vertex of `mesh`; `topology` is
+/// `mesh`'s.
+pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
+    let before = mesh.positions();
+    let moved = before.par_iter().zip(after).filter(|(a, b)| a != b).count();
+    let edge = mean_edge_length(topology, before);
+    let max_move = before
+        .par_iter()
+        .zip(after)
+        .map(|(a, b)| (*a - *b).length())
+        .reduce(|| 0.0, f64::max);
+    let moved_mesh = mesh.with_positions(after.to_vec()).ok();
+    let (n0, n1) = match &moved_mesh {
+        Some(m) => (face_normals(mesh), face_normals(m)),
+        None => (Vec::new(), Vec::new()),
+    };
+    let (a0, a1) = match &moved_mesh {
+        Some(m) => (face_areas(mesh), face_areas(m)),
+        None => (Vec::new(), Vec::new()),
+    };
+    let mean_area = a0.iter().sum::<f64>() / a0.len().max(1) as f64;
+    let floor = 1e-10 * mean_area;
+    let collapsed_faces = a0
+        .iter()
+        .zip(&a1)
+        .filter(|(a, b)| **a > floor && **b <= floor)
+        .count();
+    let volume_change = match &moved_mesh {
+        Some(m) if topology.is_closed() && mesh.face_count() > 0 => {
+            let v0 = signed_volume(mesh, before);
+            (v0 != 0.0).then(|| signed_volume(m, after) / v0 - 1.0)
+        }
+        _ => None,
+    };
+    let escape = match (mesh.bounding_box(), after.is_empty()) {
+        (Some((lo, hi)), false) => {
+            let diag = (hi - lo).length();
+            let out = after
+                .par_iter()
+                .map(|p| (lo - *p).max(*p - hi).max(DVec3::ZERO).length())
+                .reduce(|| 0.0, f64::max);
+            if diag > 0.0 {
+                out / diag
+            } else {
+                0.0
+            }
+        }
+        _ => 0.0,
+    };
+    Change {
+        moved,
+        max_displacement: if edge > 0.0 { max_move / edge } else { 0.0 },
+        flipped_faces: created_flips(topology, &n0, &n1),
+        collapsed_faces,
+        volume_change,
+        escape,
+    }
 }
 
 /// Compares `result` with `truth` (same vertex count and faces).
@@ -121,6 +245,8 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         hausdorff: forward.max(backward),
         volume_change,
         tangential_rms,
+        flipped_faces: flipped_faces(&nr, &nt),
+        degenerate_faces: nr.iter().filter(|n| **n == DVec3::ZERO).count(),
     })
 }
 

@@ -19,6 +19,8 @@ pub fn run(ui: &Ui, a: CompareArgs) -> Result<()> {
             "hausdorff": c.hausdorff,
             "volume_change": c.volume_change,
             "tangential_rms": c.tangential_rms,
+            "flipped_faces": c.flipped_faces,
+            "degenerate_faces": c.degenerate_faces,
         });
         println!("{}", serde_json::to_string_pretty(&j)?);
     } else {
@@ -34,6 +36,14 @@ pub fn run(ui: &Ui, a: CompareArgs) -> Result<()> {
             None => println!("volume change            n/a (open mesh)"),
         }
         println!("tangential drift (RMS)   {:.6e}", c.tangential_rms);
+        println!(
+            "flipped faces            {} (normal more than 90° from the truth's)",
+            c.flipped_faces
+        );
+        println!(
+            "degenerate faces         {} (zero area)",
+            c.degenerate_faces
+        );
     }
     Ok(())
 }

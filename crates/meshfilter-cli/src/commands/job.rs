@@ -189,6 +189,7 @@ impl Job {
         options: &WriteOptions,
         what: &str,
     ) -> Result<()> {
+        let change = meshfilter::metrics::change(self.mesh(), &self.topology, &positions);
         let positions = match self.order() {
             Some(o) => o.vertices_to_input(&positions),
             None => positions,
@@ -201,7 +202,9 @@ impl Job {
             output,
             &result,
             &self.write_options(ui, input, output, options),
-        )
+        )?;
+        report_change(ui, &change, self.mesh(), what);
+        Ok(())
     }
 
     /// A library error fit to show: when the mesh was renumbered, a node
@@ -222,6 +225,44 @@ impl Job {
 
 /// Warns that the PLY properties and elements in `skipped` (see
 /// [`MeshFile::skipped`]) are not written to `output`.
+/// The one-line summary of what a filter did (standard output, unless
+/// `-q`) and the warnings that must not go unnoticed: flipped faces, a
+/// collapsed mesh, a result far outside the input's bounding box.
+fn report_change(ui: &Ui, c: &meshfilter::metrics::Change, mesh: &Mesh, what: &str) {
+    if ui.quiet {
+        return;
+    }
+    let vertices = mesh.vertex_count();
+    let volume = c
+        .volume_change
+        .map_or(String::new(), |v| format!("; volume {:+.3} %", 100.0 * v));
+    println!(
+        "{what}: {} of {vertices} vertices moved, at most {:.3} mean edge lengths; {} faces flipped{volume}",
+        c.moved, c.max_displacement, c.flipped_faces
+    );
+    if c.flipped_faces > 0 {
+        ui.warn(&format!(
+            "{what} flipped {} faces (their normal turned by more than 90°), typically slivers on a thin \
+             rim or a sharp fold: fewer or smaller steps, --boundary fixed, or --integrate solve may avoid it",
+            c.flipped_faces
+        ));
+    }
+    if c.collapsed_faces * 2 > mesh.face_count().max(1) {
+        ui.warn(&format!(
+            "{what} collapsed the mesh: {} faces have (almost) no area left: use fewer steps or a filter \
+             that does not shrink (--filter taubin or sinc)",
+            c.collapsed_faces
+        ));
+    }
+    if c.escape > 1.0 {
+        ui.warn(&format!(
+            "the result reaches {:.1} bounding-box diagonals outside the input's box: the filter is \
+             unstable for this mesh (check |f(k)| with `meshfilter spectrum`)",
+            c.escape
+        ));
+    }
+}
+
 pub(crate) fn warn_dropped(ui: &Ui, input: &Path, output: &Path, skipped: &[String]) {
     if !skipped.is_empty() {
         ui.warn(&format!(
