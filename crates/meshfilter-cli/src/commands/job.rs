@@ -240,6 +240,11 @@ fn report_change(ui: &Ui, c: &meshfilter::metrics::Change, mesh: &Mesh, what: &s
         "{what}: {} of {vertices} vertices moved, at most {:.3} mean edge lengths; {} faces flipped{volume}",
         c.moved, c.max_displacement, c.flipped_faces
     );
+    if what == "noise" {
+        // Noise is meant to roughen: the summary says what it did, no
+        // warning suggests filter settings.
+        return;
+    }
     if c.flipped_faces > 0 {
         ui.warn(&format!(
             "{what} flipped {} faces (their normal turned by more than 90°), typically slivers on a thin \
