@@ -475,7 +475,10 @@ pub struct NormalOptions {
 /// Crease options shared by the filtering commands.
 #[derive(Debug, Args, Clone)]
 pub struct CreaseOptions {
-    /// Tag edges whose dihedral angle exceeds DEG degrees as creases.
+    /// Tag edges whose dihedral angle exceeds DEG degrees as creases. The
+    /// angles are measured on face normals pre-filtered by 20 bilateral
+    /// sphere steps, so that noise is not taken for creases; the number of
+    /// crease edges found is reported.
     #[arg(long = "crease-angle", value_name = "DEG", allow_hyphen_values = true)]
     pub crease_angle: Option<f64>,
     /// File of crease edges, one pair of 0-based vertex indices per line.

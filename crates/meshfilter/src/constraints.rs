@@ -163,9 +163,41 @@ fn mark_fixed(
     Ok(())
 }
 
+/// Sphere steps of [`crease_normals`]: enough to take the noise of a scan
+/// out of the dihedral angles, few enough to keep a crease's.
+pub const CREASE_PREFILTER_STEPS: usize = 20;
+
+/// The face normals creases are detected on: the mesh's face normals after
+/// [`CREASE_PREFILTER_STEPS`] steps of bilateral normal filtering (each
+/// normal replaced by its edge neighbours' mean, weighted by area, distance
+/// and normal similarity; Zheng et al. 2011). On a noisy mesh the raw
+/// dihedral angles are mostly noise, so thresholding them marks the noise
+/// as creases; the bilateral range kernel removes the noise and keeps the
+/// large angles of real creases.
+pub fn crease_normals(mesh: &Mesh, topology: &Topology) -> Result<Vec<DVec3>> {
+    use crate::laplacian::sphere::{
+        FaceNeighbours, NormalWeights, SphereLaplacian, DEFAULT_SIGMA_S,
+    };
+    let mut op = SphereLaplacian::new(
+        mesh,
+        topology,
+        NormalWeights::Bilateral {
+            sigma_c: None,
+            sigma_s: DEFAULT_SIGMA_S,
+        },
+        FaceNeighbours::Edge,
+        &FaceConstraints::none(),
+    )?;
+    let filter = crate::filter::Filter::laplacian(1.0, CREASE_PREFILTER_STEPS)?;
+    let normals = face_normals(mesh);
+    crate::smooth::filtered(&mut op, &normals, &filter, Default::default(), &mut |_| {})
+}
+
 /// Crease edges by dihedral angle: a regular edge is a crease when the angle
-/// between its two faces' normals exceeds `angle_degrees`. Edges next to a
-/// degenerate face (normal 0) are never creases.
+/// between its two faces' normals exceeds `angle_degrees`, measured on the
+/// pre-filtered normals of [`crease_normals`] (so that noise is not taken
+/// for creases). Edges next to a degenerate face (normal 0) are never
+/// creases.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] unless `0 ≤ angle_degrees ≤ 180`.
@@ -176,7 +208,7 @@ pub fn creases_by_angle(mesh: &Mesh, topology: &Topology, angle_degrees: f64) ->
             format!("{angle_degrees}° is outside 0..=180"),
         ));
     }
-    let normals = face_normals(mesh);
+    let normals = crease_normals(mesh, topology)?;
     let cos_limit = angle_degrees.to_radians().cos();
     let ef = topology.edge_faces();
     Ok((0..topology.edges().len())

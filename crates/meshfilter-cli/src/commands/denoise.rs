@@ -47,7 +47,7 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
             a.files.input.display()
         ));
     }
-    let creases = build_creases(&job, &a.creases)?;
+    let creases = build_creases(ui, &job, &a.creases)?;
     let (weights, neighbours) = normal_weights(&a.normals)?;
     let mut faces = face_constraints(&job, &a.normals, creases)?;
     let boundary_fixed = a.boundary == DenoiseBoundaryArg::Fixed;

@@ -24,7 +24,7 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     }
     let (job, mut options) =
         super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::NORMALS)?;
-    let creases = build_creases(&job, &a.creases)?;
+    let creases = build_creases(ui, &job, &a.creases)?;
     let mut op = sphere_operator(&job, &a.normals, creases)?;
     t.mark("operator");
     let before = face_normals(job.mesh());

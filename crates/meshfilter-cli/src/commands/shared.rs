@@ -152,7 +152,7 @@ impl<'a> PositionGrid<'a> {
 
 /// The crease-edge mask of the job's topology from `--crease-angle` and
 /// `--creases` (their union; the file names input vertices).
-pub(crate) fn build_creases(job: &Job, o: &CreaseOptions) -> Result<Vec<bool>> {
+pub(crate) fn build_creases(ui: &Ui, job: &Job, o: &CreaseOptions) -> Result<Vec<bool>> {
     let (mesh, topology) = (job.mesh(), &job.topology);
     if o.crease_angle.is_none() && o.creases.is_none() {
         return Ok(Vec::new());
@@ -173,6 +173,19 @@ pub(crate) fn build_creases(job: &Job, o: &CreaseOptions) -> Result<Vec<bool>> {
         let given =
             creases_from_pairs(topology, &pairs).with_context(|| format!("{}", path.display()))?;
         creases.iter_mut().zip(given).for_each(|(c, b)| *c |= b);
+    }
+    if !ui.quiet {
+        let found = creases.iter().filter(|&&c| c).count();
+        let how =
+            match o.crease_angle {
+                Some(angle) => format!(
+                " (dihedral angle above {angle}° on normals pre-filtered by {} bilateral steps{})",
+                meshfilter::constraints::CREASE_PREFILTER_STEPS,
+                if o.creases.is_some() { ", and the file's" } else { "" }
+            ),
+                None => " (from the file)".into(),
+            };
+        println!("creases: {found} of {} edges{how}", creases.len());
     }
     Ok(creases)
 }
@@ -475,7 +488,7 @@ pub(crate) fn warn_gain(ui: &Ui, filter: &Filter) {
 }
 
 /// Builds constraints on the job's mesh from the operator flags.
-pub(crate) fn build_constraints(job: &Job, o: &OperatorOptions) -> Result<Constraints> {
+pub(crate) fn build_constraints(ui: &Ui, job: &Job, o: &OperatorOptions) -> Result<Constraints> {
     if o.refresh_every == 0 {
         return Err(usage("--refresh-every must be at least 1"));
     }
@@ -490,6 +503,6 @@ pub(crate) fn build_constraints(job: &Job, o: &OperatorOptions) -> Result<Constr
         let ids = job.vertex_ids(read_fixed_vertices(path, &job.input)?);
         c = c.with_fixed(job.mesh().vertex_count(), &ids)?;
     }
-    let creases = build_creases(job, &o.creases)?;
+    let creases = build_creases(ui, job, &o.creases)?;
     Ok(c.with_creases(creases))
 }

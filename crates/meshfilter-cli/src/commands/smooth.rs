@@ -17,7 +17,7 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     }
     warn_gain(ui, &filter);
     let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::SMOOTH)?;
-    let constraints = build_constraints(&job, &a.operator)?;
+    let constraints = build_constraints(ui, &job, &a.operator)?;
     let mesh = job.mesh();
     let mut op = IsotropicLaplacian::new(
         mesh,
