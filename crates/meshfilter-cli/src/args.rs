@@ -25,14 +25,14 @@ mesh), 2 on a usage error (unknown flag, impossible parameter).",
 )]
 pub struct Cli {
     /// Print nothing but errors (no progress bars, no warnings).
-    #[arg(short, long, global = true)]
+    #[arg(short, long, global = true, display_order = 1000)]
     pub quiet: bool,
     /// Print a timing breakdown (load, topology, operator, steps, write) to stderr.
-    #[arg(short, long, global = true)]
+    #[arg(short, long, global = true, display_order = 1001)]
     pub verbose: bool,
     /// Refuse a filter job whose estimated memory exceeds SIZE (512M, 16G;
     /// binary units) [default: the memory available when the job starts].
-    #[arg(long, global = true, value_name = "SIZE", value_parser = crate::memory::parse_size)]
+    #[arg(long, global = true, value_name = "SIZE", value_parser = crate::memory::parse_size, display_order = 1002)]
     pub max_memory: Option<u64>,
     /// The command to run.
     #[command(subcommand)]
@@ -335,10 +335,10 @@ pub enum BoundaryArg {
 #[derive(Debug, Args, Clone)]
 pub struct FilterOptions {
     /// Filter family.
-    #[arg(long, value_enum, default_value_t = FilterArg::Taubin)]
+    #[arg(short, long, value_enum, default_value_t = FilterArg::Taubin)]
     pub filter: FilterArg,
     /// Step size lambda (laplacian: 0 < lambda <= 1; taubin: lambda > 0).
-    #[arg(long, default_value_t = meshfilter::filter::TAUBIN_LAMBDA, allow_hyphen_values = true)]
+    #[arg(short, long, default_value_t = meshfilter::filter::TAUBIN_LAMBDA, allow_hyphen_values = true)]
     pub lambda: f64,
     /// Taubin's mu (< -lambda) [default: -0.6732, or from --pass-band].
     #[arg(long, allow_hyphen_values = true)]
@@ -349,8 +349,14 @@ pub struct FilterOptions {
     /// Window of the sinc filter.
     #[arg(long, value_enum, default_value_t = WindowArg::Nuttall)]
     pub window: WindowArg,
-    /// Number of single Laplacian steps [default: 10; sinc: 20].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Number of single Laplacian steps [default: 10; sinc: 20]
+    /// (--iterations, as MeshLab calls them).
+    #[arg(
+        short = 'n',
+        long,
+        visible_alias = "iterations",
+        allow_hyphen_values = true
+    )]
     pub steps: Option<usize>,
     /// Comma-separated step sizes for --filter list, e.g. 0.5,-0.53,0.5,-0.53.
     #[arg(
@@ -366,7 +372,7 @@ pub struct FilterOptions {
 #[derive(Debug, Args, Clone)]
 pub struct OperatorOptions {
     /// Edge weights of the Laplacian.
-    #[arg(long, value_enum, default_value_t = WeightsArg::Uniform)]
+    #[arg(short, long, value_enum, default_value_t = WeightsArg::Uniform)]
     pub weights: WeightsArg,
     /// Recompute the weights from the current positions during smoothing.
     #[arg(long)]
@@ -404,7 +410,8 @@ pub enum NormalFilterArg {
     Laplacian,
     /// Alternating lambda and mu.
     Taubin,
-    /// The step sizes given with --normal-lambdas.
+    /// The step sizes given with --normal-lambdas or --vertex-lambdas (the
+    /// flag of the same phase).
     List,
 }
 
@@ -607,10 +614,15 @@ pub struct IntegrateArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub fidelity: Option<f64>,
     /// Number of steps of --integrate steps [default: 10].
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(
+        short = 'n',
+        long,
+        visible_alias = "iterations",
+        allow_hyphen_values = true
+    )]
     pub steps: Option<usize>,
     /// Step size of --integrate steps [default: 0.5].
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(short, long, allow_hyphen_values = true)]
     pub lambda: Option<f64>,
     /// Vertices that must not move: a text file of 0-based indices (one per line), or a
     /// mesh file (OBJ/PLY/OFF/STL) whose vertices are matched by position.

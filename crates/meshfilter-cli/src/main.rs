@@ -12,6 +12,9 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    if let Some(code) = help_of_unknown_command() {
+        return code;
+    }
     let cli = match args::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -32,4 +35,56 @@ fn main() -> ExitCode {
             ExitCode::from(if usage { 2 } else { 1 })
         }
     }
+}
+
+/// `meshfilter help smoth`: clap's `help` subcommand reports an unknown
+/// name without the suggestion it gives for `meshfilter smoth`; this gives
+/// it (exit 2).
+fn help_of_unknown_command() -> Option<ExitCode> {
+    use clap::CommandFactory;
+    let argv: Vec<String> = std::env::args().skip(1).collect();
+    let name = match argv.as_slice() {
+        [help, name, ..] if help == "help" => name,
+        _ => return None,
+    };
+    let command = args::Cli::command();
+    let names: Vec<String> = command
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect();
+    if names.iter().any(|n| n == name) || name.starts_with('-') {
+        return None;
+    }
+    let closest = names
+        .iter()
+        .map(|n| (edit_distance(n, name), n))
+        .min()
+        .filter(|(d, _)| *d <= 2 + name.len() / 4)
+        .map(|(_, n)| n);
+    match closest {
+        Some(n) => eprintln!(
+            "meshfilter: error: no command '{name}'; did you mean '{n}'? (meshfilter help {n})"
+        ),
+        None => eprintln!(
+            "meshfilter: error: no command '{name}'; the commands are: {}",
+            names.join(", ")
+        ),
+    }
+    Some(ExitCode::from(2))
+}
+
+/// Levenshtein distance between two short words.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
 }
