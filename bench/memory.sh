@@ -7,7 +7,7 @@
 # usage: bench/memory.sh [MESHFILTER_BINARY]   (default: a release build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=${1:-target/release/meshfilter}
+bin=${1:-${CARGO_TARGET_DIR:-target}/release/meshfilter}
 if [ $# -eq 0 ]; then cargo build --release -q; fi
 command -v /usr/bin/time >/dev/null || { echo "needs GNU time (apt install time)" >&2; exit 1; }
 dir=$(mktemp -d)

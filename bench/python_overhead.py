@@ -28,6 +28,8 @@ import numpy as np
 import meshfilter
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Cargo's output folder: target/, or CARGO_TARGET_DIR when set.
+TARGET = os.path.join(ROOT, os.environ.get("CARGO_TARGET_DIR", "target"))
 resolution = sys.argv[1] if len(sys.argv) > 1 else "1415"
 repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 5
 
@@ -43,11 +45,11 @@ def median_time(f, n):
 
 with tempfile.TemporaryDirectory() as d:
     path = os.path.join(d, "torus.ply")
-    cli = os.path.join(ROOT, "target", "release", "meshfilter")
+    cli = os.path.join(TARGET, "release", "meshfilter")
     subprocess.run([cli, "-q", "generate", "torus", "--resolution", resolution, "-o", path], check=True)
     v, f = meshfilter.read(path)
     print(f"torus: {len(v)} vertices, {len(f)} faces")
-    example = os.path.join(ROOT, "target", "release", "examples", "time_filters")
+    example = os.path.join(TARGET, "release", "examples", "time_filters")
     def rust_job(job):
         return float(subprocess.run([example, job, path, "3"], check=True,
                                     capture_output=True, text=True).stdout.split()[0])

@@ -33,7 +33,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-BIN = str(ROOT / "target" / "release" / "meshfilter")
+# Cargo's output folder: target/, or CARGO_TARGET_DIR when set.
+TARGET = ROOT / os.environ.get("CARGO_TARGET_DIR", "target")
+BIN = str(TARGET / "release" / "meshfilter")
 MESHES = ROOT / "tests" / "data" / "meshes"
 
 try:
@@ -239,7 +241,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--jobs", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=2026)
-    ap.add_argument("--bin", default=str(ROOT / "target" / "release" / "meshfilter"))
+    ap.add_argument("--bin", default=BIN)
     ap.add_argument("--keep", help="copy the inputs of failing jobs here")
     ap.add_argument("--verbose", action="store_true", help="print every job and its time")
     a = ap.parse_args()

@@ -13,7 +13,7 @@
 # scheduling.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-bin="$(realpath "${1:-$root/target/release/meshfilter}")"
+bin="$(realpath "${1:-${CARGO_TARGET_DIR:-$root/target}/release/meshfilter}")"
 meshes="$(realpath "${2:-$root/tests/data/meshes}")"
 export RAYON_NUM_THREADS=1
 work="$(mktemp -d)"

@@ -19,7 +19,9 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CLI = os.path.join(ROOT, "target", "release", "meshfilter")
+# Cargo's output folder: target/, or CARGO_TARGET_DIR when set.
+TARGET = os.path.join(ROOT, os.environ.get("CARGO_TARGET_DIR", "target"))
+CLI = os.path.join(TARGET, "release", "meshfilter")
 
 
 def run(*args):
@@ -28,7 +30,9 @@ def run(*args):
 
 
 def main():
-    out_dir = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "target", "design")
+    if not os.path.exists(CLI):
+        sys.exit(f"{CLI} not found: build it first with `cargo build --release`")
+    out_dir = sys.argv[1] if len(sys.argv) > 1 else os.path.join(TARGET, "design")
     os.makedirs(out_dir, exist_ok=True)
     p = lambda name: os.path.join(out_dir, name)
     run("generate", "grid", "--resolution", "60", "-o", p("flat.ply"), "--ascii", "--force")

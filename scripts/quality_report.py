@@ -19,7 +19,9 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "target", "release", "meshfilter")
+# Cargo's output folder: target/, or CARGO_TARGET_DIR when set.
+TARGET = os.path.join(ROOT, os.environ.get("CARGO_TARGET_DIR", "target"))
+BIN = sys.argv[1] if len(sys.argv) > 1 else os.path.join(TARGET, "release", "meshfilter")
 DATA = os.environ.get("MESHFILTER_MESHES", os.path.join(ROOT, "tests", "data", "meshes"))
 PAIRS = ["Fandisk0.3", "Block0.4", "SharpSphere0.3", "Twelve0.5Impulsive"]
 

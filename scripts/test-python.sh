@@ -6,14 +6,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build -p meshfilter-cli
+# Cargo's output folder: target/, or CARGO_TARGET_DIR when set.
+target_dir=$(realpath -m "${CARGO_TARGET_DIR:-target}")
 venv=target/pyenv
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/pip" install -q --disable-pip-version-check -r python/requirements-test.txt
-VIRTUAL_ENV="$PWD/$venv" CARGO_TARGET_DIR="$PWD/target/python" \
+VIRTUAL_ENV="$PWD/$venv" CARGO_TARGET_DIR="$target_dir/python" \
     "$venv/bin/maturin" develop --release -q -m python/Cargo.toml
-# One thread, as the CLI comparison needs bit-identical sums (bilateral
-# weights and the exact solve sum in parallel).
-RAYON_NUM_THREADS=1 MESHFILTER_BIN="$PWD/target/debug/meshfilter" \
+# On all threads: results do not depend on the thread count, so the
+# comparisons with the CLI are bit-exact anyway.
+MESHFILTER_BIN="$target_dir/debug/meshfilter" \
     "$venv/bin/python" -m pytest python/tests -q
