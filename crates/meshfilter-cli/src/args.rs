@@ -86,7 +86,7 @@ Weights: 'uniform' (1/valence, the paper's default), 'fujiwara' (1/edge length) 
 Constraints: --fix names vertices that do not move; --boundary chooses what boundary vertices do; \
 --crease-angle or --creases tag crease edges, along which vertices are smoothed as curves \
 (vertices on one or three or more creases do not move).",
-        after_help = "Examples:\n  meshfilter smooth noisy.obj -o smooth.obj                       # Taubin, paper defaults\n  meshfilter smooth scan.ply -o out.ply --filter laplacian --lambda 0.5 --steps 20\n  meshfilter smooth face.obj -o out.obj --boundary curve --weights cotan\n  meshfilter smooth part.obj -o out.obj --crease-angle 40 --filter sinc --pass-band 0.05"
+        after_help = "Examples (Taubin with the paper's defaults; Laplacian; cotangent weights; creases):\n  meshfilter smooth noisy.obj -o smooth.obj\n  meshfilter smooth scan.ply -o out.ply -f laplacian -l 0.5 -n 20\n  meshfilter smooth face.obj -o out.obj --boundary curve -w cotan\n  meshfilter smooth part.obj -o out.obj --crease-angle 40 -f sinc"
     )]
     Smooth(SmoothArgs),
     /// Filter the face normals on the unit sphere and write them (PLY, per-face nx ny nz).
@@ -107,7 +107,7 @@ the current normals every step). Neighbours: faces sharing an edge (the paper's 
 a vertex. Crease edges are cut out of the neighbourhoods; fixed faces keep their normals \
 exactly. Degenerate faces (normal 0) take no part in their neighbours' means and get their \
 neighbours' mean direction.",
-        after_help = "Examples:\n  meshfilter normals noisy.obj -o normals.ply                      # 4 steps, lambda 0.5\n  meshfilter normals part.obj -o n.ply --crease-angle 40 --normal-steps 20\n  meshfilter normals scan.ply -o n.ply --normal-weights bilateral --normal-steps 20 --fix-faces boundary"
+        after_help = "Examples (4 steps of lambda 0.5; creases; bilateral weights):\n  meshfilter normals noisy.obj -o normals.ply\n  meshfilter normals part.obj -o n.ply --crease-angle 40 --normal-steps 20\n  meshfilter normals scan.ply -o n.ply --normal-weights bilateral"
     )]
     Normals(NormalsArgs),
     /// Denoise with the paper's two-phase algorithm: filter face normals, then integrate them.
@@ -133,7 +133,7 @@ Taubin steps, --presmooth-filter), vertices where loops meet and --fix vertices 
 lambda = 0.5, uniform weights, boundary fixed. The defaults differ only in taking 10 normal \
 steps: on the four benchmark pairs of the quality report (README) they come within 15 % of the \
 best Taubin smoothing of a parameter grid, where 4 normal steps stay 28-42 % above it.",
-        after_help = "Examples:\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral --normal-steps 20 --vertex-steps 10\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2 --presmooth-filter taubin"
+        after_help = "Examples (defaults; bilateral normal weights; creases and the exact solve; Fig. 10):\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2"
     )]
     Denoise(DenoiseArgs),
     /// Move the vertices so that the faces follow given normals (shape design by editing normals)
@@ -152,7 +152,7 @@ positions are left free and the solver may stop unconverged. --integrate steps t
 --lambda instead, as the paper's phase 2 does. The residual psi before and after and, for solve, the \
 integrability psi/|X - mean|^2 are printed (about 0 when the normals are integrable).\n\n\
 On an open mesh boundary vertices are fixed (--boundary free releases them).",
-        after_help = "Examples:\n  meshfilter normals part.obj -o n.ply --normal-steps 0         # the mesh's own normals, to edit\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj --fix anchors.txt --fidelity 0.01\n  meshfilter integrate noisy.obj --normals filtered.ply -o out.obj --integrate steps --steps 10"
+        after_help = "Examples (the mesh's own normals, to edit; the shape that follows the edited ones,\nexactly or with vertices held and a fidelity term; 10 anisotropic steps):\n  meshfilter normals part.obj -o edited.ply --normal-steps 0\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj\n  meshfilter integrate part.obj --normals edited.ply -o s.obj --fix fix.txt\n  meshfilter integrate noisy.obj --normals n.ply -o out.obj --integrate steps"
     )]
     Integrate(IntegrateArgs),
     /// Compare a result with a ground truth (same vertices and faces): normal error, distances, drift.
@@ -188,7 +188,7 @@ Decorations: --edges draws every edge; --fix marks vertices (red), --fix-faces c
 normal (faces matched by index), with a colour bar from 0 to --error-max degrees. Meshes with \
 the same vertex count share one framing (--frame auto); different meshes are framed each on \
 its own.",
-        after_help = "Examples:\n  meshfilter render noisy.obj clean.obj -o compare.png --titles noisy,clean\n  meshfilter render out.obj -o err.png --color-by error --truth Original.obj --error-max 30\n  meshfilter render part.obj -o p.png --view side --edges --crease-angle 40"
+        after_help = "Examples:\n  meshfilter render noisy.obj clean.obj -o compare.png --titles noisy,clean\n  meshfilter render out.obj -o err.png --color-by error --truth Original.obj\n  meshfilter render part.obj -o p.png --view side --edges --crease-angle 40"
     )]
     Render(RenderArgs),
     /// Run the main job on a built-in noisy mesh: Laplacian, Taubin and the paper's algorithm, with a picture and metrics.
@@ -224,7 +224,7 @@ mesh's own normals, or per-face normals nx ny nz from a PLY (as written by `mesh
 normals`). Small meshes: the smallest singular values of the system n_f . (x_i - x_j) = 0 over \
 face edges (three are translations; an integrable field has a fourth zero). Large meshes: the \
 residual psi(X)/|X - mean|^2 of the least-squares solution.",
-        after_help = "Examples:\n  meshfilter spectrum knight.off --plot spectrum.svg\n  meshfilter spectrum knight.off --json --filter laplacian --lambda 0.5 --steps 10 | jq .transfer\n  meshfilter spectrum bunny.obj --modes 20 --weights cotan\n  meshfilter spectrum knight.off --normals filtered.ply"
+        after_help = "Examples:\n  meshfilter spectrum knight.off --plot spectrum.svg\n  meshfilter spectrum knight.off --json -f laplacian -n 10 | jq .transfer\n  meshfilter spectrum bunny.obj --modes 20 --weights cotan\n  meshfilter spectrum knight.off --normals filtered.ply"
     )]
     Spectrum(SpectrumArgs),
     /// Run one filter over many mesh files on all cores, with a JSON-lines report.
@@ -238,7 +238,7 @@ patterns with * and ? in the file name. One JSON object per input is printed to 
 output, in input order: input, output, vertices, seconds, error (null on success). The exit \
 status is 1 when any file failed. The Python package offers the same on a Dask cluster \
 (meshfilter.dask.map_files).",
-        after_help = "Examples:\n  meshfilter batch scans/ -o clean/ --op denoise\n  meshfilter batch 'scans/*.ply' -o out/ --op smooth -- --steps 20 --weights fujiwara\n  meshfilter batch a.obj b.obj -o out/ --op denoise -- --integrate solve | jq -c 'select(.error)'"
+        after_help = "Examples (a folder; a pattern, with flags for the filter; the failures only):\n  meshfilter batch scans/ -o clean/ --op denoise\n  meshfilter batch 'scans/*.ply' -o out/ --op smooth -- -n 20 -w fujiwara\n  meshfilter batch a.obj b.obj -o out/ --op denoise | jq -c 'select(.error)\'"
     )]
     Batch(BatchArgs),
 }

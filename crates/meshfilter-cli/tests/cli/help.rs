@@ -97,3 +97,106 @@ fn option_help_names_the_right_flags_and_globals_come_last() {
     let quiet = smooth.find("-q, --quiet").unwrap();
     assert!(own < quiet, "-q is listed before the command's own options");
 }
+
+/// The example lines of every command's `--help`, in order.
+fn examples() -> Vec<String> {
+    let commands = [
+        "info",
+        "convert",
+        "generate",
+        "smooth",
+        "normals",
+        "denoise",
+        "integrate",
+        "compare",
+        "noise",
+        "render",
+        "spectrum",
+        "batch",
+        "demo",
+    ];
+    let mut out = Vec::new();
+    for c in commands {
+        let help = run_ok(&[c, "--help"]);
+        let start = help
+            .find("\nExample")
+            .unwrap_or_else(|| panic!("{c} --help has no examples"));
+        for line in help[start..].lines().skip(1) {
+            if let Some(cmd) = line.strip_prefix("  meshfilter ") {
+                out.push(cmd.to_string());
+            } else if !line.trim().is_empty() && !line.starts_with("exactly") {
+                // Anything else in the section would be a wrapped command.
+                assert!(
+                    !line.starts_with(' ') || line.trim_start().starts_with('#'),
+                    "{c}: an example line is wrapped or not a command: {line:?}"
+                );
+            }
+        }
+    }
+    out
+}
+
+/// Every example is one line of at most 78 characters (so an 80-column
+/// terminal never wraps it) and runs as printed, in a folder holding the
+/// files it names (copies of a small mesh, its normals, an index file).
+#[test]
+fn every_help_example_is_one_line_and_runs_as_printed() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let src = meshfilter_testkit::mesh_path("models/suzanne.obj");
+    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_meshfilter"));
+    let at = |name: &str| d.join(name).to_str().unwrap().to_string();
+    for name in [
+        "bunny.obj",
+        "noisy.obj",
+        "face.obj",
+        "part.obj",
+        "scan.obj",
+        "a.obj",
+        "b.obj",
+        "clean.obj",
+        "Original.obj",
+        "out.obj",
+    ] {
+        std::fs::copy(&src, d.join(name)).unwrap();
+    }
+    let s = at("part.obj");
+    run_ok(&["convert", &s, &at("scan.ply"), "-q"]);
+    run_ok(&["convert", &s, &at("part.stl"), "-q"]);
+    run_ok(&["convert", &s, &at("knight.off"), "-q"]);
+    for n in ["n.ply", "filtered.ply", "edited.ply"] {
+        run_ok(&["normals", &s, "-o", &at(n), "-q"]);
+    }
+    std::fs::write(d.join("fix.txt"), "0\n1\n2\n").unwrap();
+    std::fs::create_dir(d.join("scans")).unwrap();
+    for n in ["scans/one.ply", "scans/two.ply"] {
+        run_ok(&["convert", &s, &at(n), "-q"]);
+    }
+    let has_jq = std::process::Command::new("jq")
+        .arg("--version")
+        .output()
+        .is_ok();
+    let path = format!(
+        "{}:{}",
+        bin.parent().unwrap().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let all = examples();
+    assert!(all.len() >= 30, "{} examples", all.len());
+    for example in all {
+        let line = format!("meshfilter {example}");
+        assert!(line.len() + 2 <= 78, "longer than 78 columns: {line}");
+        // Without jq, the part before the pipe.
+        let runnable = match line.split_once(" | jq") {
+            Some((head, _)) if !has_jq => head.to_string(),
+            _ => line.clone(),
+        };
+        let o = std::process::Command::new("bash")
+            .args(["-o", "pipefail", "-c", &runnable])
+            .current_dir(d)
+            .env("PATH", &path)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{line}: {}", stderr(&o));
+    }
+}
