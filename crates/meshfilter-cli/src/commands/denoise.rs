@@ -39,6 +39,14 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         ),
         (steps, _) => Some(Filter::laplacian(0.5, steps).map_err(|e| usage(e.to_string()))?),
     };
+    super::job::protect_other_inputs(
+        &a.files,
+        &[
+            a.fix.as_deref(),
+            a.creases.creases.as_deref(),
+            a.normals.fix_faces.as_deref().map(std::path::Path::new),
+        ],
+    )?;
     let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::DENOISE)?;
     let topology = &job.topology;
     if presmooth_filter.is_some() && topology.is_closed() {

@@ -23,9 +23,7 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     }
     let filter = Filter::laplacian(a.lambda.unwrap_or(0.5), a.steps.unwrap_or(10))
         .map_err(|e| usage(e.to_string()))?;
-    if let Some(path) = &a.normals {
-        crate::ui::protect_inputs(&a.files.output, &[path.as_path()], a.files.out.force)?;
-    }
+    super::job::protect_other_inputs(&a.files, &[a.normals.as_deref(), a.fix.as_deref()])?;
     let (mut file, options) = super::job::open(ui, &a.files)?;
     let normals = match &a.normals {
         Some(path) => read_face_normals(ui, path, &file.mesh, &a.files.input)?,

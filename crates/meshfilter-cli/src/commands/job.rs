@@ -339,6 +339,19 @@ pub(crate) fn require_faces(input: &Path, mesh: &Mesh) -> Result<()> {
     Ok(())
 }
 
+/// Refuses an output that would replace one of a command's other input
+/// files (`--fix`, `--creases`, `--fix-faces`; `None` and the word
+/// `boundary` are skipped), as for the mesh itself ([`open_files`]).
+pub(crate) fn protect_other_inputs(files: &FileArgs, others: &[Option<&Path>]) -> Result<()> {
+    let others: Vec<&Path> = others
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|p| p.as_os_str() != "boundary")
+        .collect();
+    crate::ui::protect_inputs(&files.output, &others, files.out.force)
+}
+
 /// [`open_files`] for the files of a [`FileArgs`].
 pub(crate) fn open(ui: &Ui, files: &FileArgs) -> Result<(MeshFile, WriteOptions<'static>)> {
     open_files(

@@ -22,6 +22,13 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
             a.files.output.display()
         )));
     }
+    super::job::protect_other_inputs(
+        &a.files,
+        &[
+            a.creases.creases.as_deref(),
+            a.normals.fix_faces.as_deref().map(std::path::Path::new),
+        ],
+    )?;
     let (job, mut options) =
         super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::NORMALS)?;
     let creases = build_creases(ui, &job, &a.creases)?;

@@ -16,6 +16,13 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
         ));
     }
     warn_gain(ui, &filter);
+    super::job::protect_other_inputs(
+        &a.files,
+        &[
+            a.operator.fix.as_deref(),
+            a.operator.creases.creases.as_deref(),
+        ],
+    )?;
     let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::SMOOTH)?;
     let constraints = build_constraints(ui, &job, &a.operator)?;
     let mesh = job.mesh();

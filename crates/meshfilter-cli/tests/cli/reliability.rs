@@ -384,3 +384,30 @@ fn a_job_beyond_the_memory_limit_is_refused_with_an_estimate() {
     let r = meshfilter(&["smooth", s, "-o", o, "--max-memory", "lots", "--force"]);
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
 }
+
+#[test]
+fn an_output_over_any_other_input_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = meshfilter_testkit::mesh_path("models/suzanne.obj");
+    let s = src.to_str().unwrap();
+    // A --fix file that is itself a mesh (its vertices are matched by
+    // position), and a normals file for integrate.
+    let fix = dir.path().join("anchors.ply");
+    super::common::run_ok(&["convert", s, fix.to_str().unwrap(), "-q"]);
+    let normals = dir.path().join("normals.ply");
+    super::common::run_ok(&["normals", s, "-o", normals.to_str().unwrap(), "-q"]);
+    let (f, n) = (fix.to_str().unwrap(), normals.to_str().unwrap());
+    let before = std::fs::read(&fix).unwrap();
+    for args in [
+        vec!["smooth", s, "--fix", f, "-o", f],
+        vec!["denoise", s, "--fix", f, "-o", f],
+        vec!["integrate", s, "--normals", n, "--fix", f, "-o", f],
+        vec!["integrate", s, "--normals", n, "-o", n],
+    ] {
+        let o = meshfilter(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("is the input file"), "{err}");
+    }
+    assert_eq!(std::fs::read(&fix).unwrap(), before);
+}
