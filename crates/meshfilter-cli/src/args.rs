@@ -14,8 +14,8 @@ use std::path::PathBuf;
 family of G. Taubin: isotropic and anisotropic Laplacian operators, FIR filters such as \
 Taubin lambda|mu smoothing, face-normal filtering on the unit sphere and integration of the \
 filtered normals back into vertex positions.\n\n\
-Meshes are read and written as OBJ, PLY (ascii or binary), OFF or STL, chosen by file \
-extension (or by --input-format / --output-format); an input named - is read from standard \
+Meshes are read and written as OBJ, PLY (ascii or binary), OFF, STL or glTF (.gltf, .glb), \
+each optionally gzip-compressed (.obj.gz), chosen by file extension (or by --input-format / --output-format); an input named - is read from standard \
 input. Vertex and face order are always kept, so results can be compared with a ground \
 truth by index. Outputs are written atomically, and an input file is never overwritten \
 unless --force is given.\n\n\
@@ -53,11 +53,12 @@ a face; unreferenced vertices are reported separately as isolated vertices.",
         after_help = "Examples:\n  meshfilter info bunny.obj\n  meshfilter info scan.ply --json | jq .boundary_loops"
     )]
     Info(InfoArgs),
-    /// Convert a mesh between OBJ, PLY, OFF and STL.
+    /// Convert a mesh between OBJ, PLY, OFF, STL and glTF.
     #[command(
-        long_about = "Convert a mesh between OBJ, PLY, OFF and STL, keeping vertex and face order. \
-Coordinates are written so that they read back bit-identical, except binary STL, which stores \
-32-bit floats. STL input is merged into shared vertices by exact position.",
+        long_about = "Convert a mesh between OBJ, PLY, OFF, STL and glTF (.gltf, .glb), keeping vertex \
+and face order. Coordinates are written so that they read back bit-identical, except binary STL \
+and glTF, which store 32-bit floats. STL corners, and glTF vertices split at texture seams, are \
+merged into shared vertices by exact position.",
         after_help = "Examples:\n  meshfilter convert bunny.obj bunny.ply            # binary PLY\n  meshfilter convert bunny.obj bunny.ply --ascii\n  meshfilter convert part.stl part.off"
     )]
     Convert(ConvertArgs),
@@ -848,7 +849,7 @@ pub struct GenerateArgs {
 #[derive(Debug, Args)]
 #[command(next_help_heading = "Files")]
 pub struct FileArgs {
-    /// The mesh to read (OBJ, PLY, OFF or STL by extension; - reads standard input, with
+    /// The mesh to read (OBJ, PLY, OFF, STL, glTF by extension; - reads standard input, with
     /// --input-format).
     pub input: PathBuf,
     /// Where to write the result (format from the extension). Written atomically; never the

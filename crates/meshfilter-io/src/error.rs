@@ -15,6 +15,17 @@ pub enum At {
     Line(usize),
     /// 0-based byte offset in a binary file.
     Byte(u64),
+    /// A place in a glTF JSON document: `accessors[3]` (`array`,
+    /// `index`), `meshes[0].primitives[1]` (with `inner`); the document
+    /// itself when `array` is empty.
+    Json {
+        /// Top-level array (`accessors`, `meshes`, ...).
+        array: &'static str,
+        /// Index in it.
+        index: u32,
+        /// A nested array and index (`primitives`, 1).
+        inner: Option<(&'static str, u32)>,
+    },
 }
 
 impl fmt::Display for At {
@@ -22,6 +33,18 @@ impl fmt::Display for At {
         match self {
             At::Line(l) => write!(f, "line {l}"),
             At::Byte(b) => write!(f, "byte {b}"),
+            At::Json { array: "", .. } => f.write_str("the JSON document"),
+            At::Json {
+                array,
+                index,
+                inner,
+            } => {
+                write!(f, "{array}[{index}]")?;
+                match inner {
+                    Some((name, i)) => write!(f, ".{name}[{i}]"),
+                    None => Ok(()),
+                }
+            }
         }
     }
 }

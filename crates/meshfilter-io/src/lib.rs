@@ -19,6 +19,7 @@
 //! ```
 
 pub mod error;
+pub mod gltf;
 pub mod obj;
 pub mod off;
 pub mod ply;
@@ -43,6 +44,10 @@ pub enum Format {
     Off,
     /// Stereolithography.
     Stl,
+    /// glTF 2.0 JSON (`.gltf`).
+    Gltf,
+    /// glTF 2.0 binary container (`.glb`).
+    Glb,
 }
 
 impl Format {
@@ -64,6 +69,8 @@ impl Format {
             "ply" => Format::Ply,
             "off" => Format::Off,
             "stl" => Format::Stl,
+            "gltf" => Format::Gltf,
+            "glb" => Format::Glb,
             _ => return None,
         })
     }
@@ -75,6 +82,8 @@ impl Format {
             Format::Ply => "ply",
             Format::Off => "off",
             Format::Stl => "stl",
+            Format::Gltf => "gltf",
+            Format::Glb => "glb",
         }
     }
 }
@@ -154,8 +163,10 @@ pub struct MeshFile {
 pub enum Layout {
     /// An OBJ file's text.
     Obj(obj::ObjLayout),
-    /// A binary PLY file's bytes.
+    /// A PLY file's bytes.
     Ply(ply::PlyLayout),
+    /// A glTF document and its buffers.
+    Gltf(gltf::GltfLayout),
 }
 
 impl Layout {
@@ -164,6 +175,8 @@ impl Layout {
         match self {
             Layout::Obj(_) => Format::Obj,
             Layout::Ply(_) => Format::Ply,
+            Layout::Gltf(l) if l.is_binary() => Format::Glb,
+            Layout::Gltf(_) => Format::Gltf,
         }
     }
 
@@ -172,6 +185,7 @@ impl Layout {
         match self {
             Layout::Obj(l) => l.fits(mesh),
             Layout::Ply(l) => l.fits(mesh),
+            Layout::Gltf(l) => l.fits(mesh),
         }
     }
 
@@ -181,6 +195,7 @@ impl Layout {
         match self {
             Layout::Obj(l) => l.has_normals(),
             Layout::Ply(l) => l.has_vertex_normals(),
+            Layout::Gltf(l) => l.has_vertex_normals(),
         }
     }
 
@@ -192,7 +207,7 @@ impl Layout {
             return false;
         }
         match (self, encoding) {
-            (Layout::Ply(_), Encoding::Default) | (Layout::Obj(_), _) => true,
+            (Layout::Ply(_), Encoding::Default) | (Layout::Obj(_) | Layout::Gltf(_), _) => true,
             (Layout::Ply(l), Encoding::Ascii) => l.is_ascii(),
             (Layout::Ply(l), Encoding::Binary) => !l.is_ascii(),
         }
@@ -200,7 +215,8 @@ impl Layout {
 }
 
 /// The formats meshfilter reads and writes, as a user types them.
-pub const SUPPORTED: &str = ".obj, .ply, .off and .stl, each also gzip-compressed (.obj.gz, ...)";
+pub const SUPPORTED: &str =
+    ".obj, .ply, .off, .stl, .gltf and .glb, each also gzip-compressed (.obj.gz, ...)";
 
 /// Why `path`'s extension names no format: "format .xyz is not supported"
 /// or "no extension", and the list of what is.
@@ -253,7 +269,7 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
     } else {
         bytes
     };
-    parse(std::borrow::Cow::Owned(bytes), format).map_err(|e| Error {
+    parse(std::borrow::Cow::Owned(bytes), format, path.parent()).map_err(|e| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Format(e),
     })
@@ -266,12 +282,17 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
 /// # Errors
 /// [`FormatError`] with the line or byte of the problem.
 pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError> {
-    parse(std::borrow::Cow::Borrowed(bytes), format)
+    parse(std::borrow::Cow::Borrowed(bytes), format, None)
 }
 
 /// [`parse_mesh`]; a layout takes the bytes, moved when they are owned
-/// (a file read whole) rather than copied.
-fn parse(bytes: std::borrow::Cow<'_, [u8]>, format: Format) -> Result<MeshFile, FormatError> {
+/// (a file read whole) rather than copied. `folder` is where a `.gltf`
+/// file's other buffer files are.
+fn parse(
+    bytes: std::borrow::Cow<'_, [u8]>,
+    format: Format,
+    folder: Option<&Path>,
+) -> Result<MeshFile, FormatError> {
     let mut warnings = Vec::new();
     let mut layout = None;
     let mut skipped = Vec::new();
@@ -298,10 +319,24 @@ fn parse(bytes: std::borrow::Cow<'_, [u8]>, format: Format) -> Result<MeshFile, 
             }
             (c.mesh, None)
         }
+        Format::Gltf | Format::Glb => {
+            let folder = folder.map(|f| {
+                if f.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    f
+                }
+            });
+            let c = gltf::read(&bytes, folder)?;
+            warnings = c.warnings;
+            layout = Some(Layout::Gltf(c.layout));
+            (c.mesh, None)
+        }
     };
     let layout = layout.map(|l| match l {
         Layout::Obj(l) => Layout::Obj(l.with_source(bytes.into_owned())),
         Layout::Ply(l) => Layout::Ply(l.with_source(bytes.into_owned())),
+        Layout::Gltf(l) => Layout::Gltf(l),
     });
     Ok(MeshFile {
         mesh,
@@ -407,13 +442,17 @@ pub fn serialize_mesh(
                 check_f32_range(mesh, "this PLY file's 32-bit float x, y, z (write ascii PLY to keep 64-bit coordinates)")?;
             }
         }
+        if let Layout::Gltf(_) = layout {
+            check_f32_range(mesh, "glTF's 32-bit float positions")?;
+        }
         return Ok(match layout {
             Layout::Obj(l) => obj::write_in_layout(mesh, l),
             Layout::Ply(l) => ply::write_in_layout(mesh, l),
+            Layout::Gltf(l) => gltf::write_in_layout(mesh, l),
         });
     }
     Ok(match format {
-        Format::Obj | Format::Off if options.encoding == Encoding::Binary => {
+        Format::Obj | Format::Off | Format::Gltf if options.encoding == Encoding::Binary => {
             return Err(format!(
                 "{} has no binary encoding",
                 format.extension().to_uppercase()
@@ -427,6 +466,10 @@ pub fn serialize_mesh(
                 check_f32_range(mesh, "binary STL's 32-bit floats (write ascii STL, PLY, OBJ or OFF to keep 64-bit coordinates)")?;
             }
             stl::write(mesh, binary)
+        }
+        Format::Gltf | Format::Glb => {
+            check_f32_range(mesh, "glTF's 32-bit float positions")?;
+            gltf::write(mesh, format == Format::Glb)
         }
     })
 }

@@ -118,7 +118,9 @@ fn seeds(format: Format) -> Vec<Vec<u8>> {
             if format == Format::Obj && encoding == Encoding::Binary {
                 continue;
             }
-            if format == Format::Off && encoding == Encoding::Binary {
+            if matches!(format, Format::Off | Format::Gltf | Format::Glb)
+                && encoding == Encoding::Binary
+            {
                 continue;
             }
             let options = WriteOptions::default()
@@ -168,4 +170,14 @@ fn off_mutants() {
 #[test]
 fn stl_mutants() {
     run(Format::Stl, 0x571);
+}
+
+#[test]
+fn gltf_mutants() {
+    run(Format::Gltf, 0x917f);
+}
+
+#[test]
+fn glb_mutants() {
+    run(Format::Glb, 0x91b);
 }

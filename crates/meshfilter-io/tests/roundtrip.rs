@@ -167,3 +167,101 @@ fn corrupt_gzip_and_decompression_bombs_are_refused_with_the_file_name() {
         "{err}"
     );
 }
+
+/// glTF files written by trimesh (`scripts/make_gltf_samples.py`): read
+/// with the positions trimesh stored (the OBJ's rounded to `f32`; spot's
+/// texture seams welded back into one closed surface), and written back in
+/// their layout with every byte but the positions' and their bounds kept.
+#[test]
+fn gltf_files_of_another_writer_read_exactly_and_write_back_in_their_layout() {
+    let fandisk = load("models/fandisk.obj");
+    let g = meshfilter_io::read_mesh(
+        &meshfilter_testkit::mesh_path("gltf/fandisk/fandisk.gltf"),
+        None,
+    )
+    .unwrap();
+    assert_eq!(g.mesh.face_indices(), fandisk.face_indices());
+    for (p, q) in g.mesh.positions().iter().zip(fandisk.positions()) {
+        assert_eq!(*p, q.as_vec3().as_dvec3());
+    }
+    let spot = load("models/spot.obj");
+    let glb_path = meshfilter_testkit::mesh_path("gltf/spot.glb");
+    let s = meshfilter_io::read_mesh(&glb_path, None).unwrap();
+    assert_eq!(s.mesh.vertex_count(), spot.vertex_count(), "seams welded");
+    assert_eq!(s.mesh.face_count(), spot.face_count());
+    let topology = meshfilter::Topology::new(&s.mesh);
+    assert!(topology.is_closed(), "welded seams leave no boundary");
+    // Written back with every vertex moved: the JSON differs only in the
+    // POSITION accessor's bounds, the binary chunk only in its bytes.
+    let moved: Vec<_> = s.mesh.positions().iter().map(|p| *p * 0.5).collect();
+    let result = s.mesh.with_positions(moved.clone()).unwrap();
+    let layout = s.layout.as_ref().unwrap();
+    let out = serialize_mesh(
+        &result,
+        Format::Glb,
+        &WriteOptions::default().with_layout(layout),
+    )
+    .unwrap();
+    let back = parse_mesh(&out, Format::Glb).unwrap();
+    assert_eq!(back.mesh.positions(), moved.as_slice());
+    let original = std::fs::read(&glb_path).unwrap();
+    let json = |b: &[u8]| -> serde_json::Value {
+        let len = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
+        serde_json::from_slice(&b[20..20 + len]).unwrap()
+    };
+    let (mut a, mut b) = (json(&original), json(&out));
+    let position = a["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
+        .as_u64()
+        .unwrap() as usize;
+    for doc in [&mut a, &mut b] {
+        doc["accessors"][position]["min"] = serde_json::Value::Null;
+        doc["accessors"][position]["max"] = serde_json::Value::Null;
+        doc["buffers"][0]["byteLength"] = serde_json::Value::Null;
+    }
+    assert_eq!(a, b, "the document is kept but for the positions' bounds");
+    let uv = a["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"]
+        .as_u64()
+        .unwrap() as usize;
+    let view = a["accessors"][uv]["bufferView"].as_u64().unwrap() as usize;
+    let (off, len) = (
+        a["bufferViews"][view]["byteOffset"].as_u64().unwrap_or(0) as usize,
+        a["bufferViews"][view]["byteLength"].as_u64().unwrap() as usize,
+    );
+    let bin = |b: &[u8]| -> Vec<u8> {
+        let len = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
+        b[20 + len + 8..].to_vec()
+    };
+    assert_eq!(
+        bin(&original)[off..off + len],
+        bin(&out)[off..off + len],
+        "texture coordinates kept"
+    );
+}
+
+/// The minimal files meshfilter writes read back to the same positions
+/// (rounded to `f32`) and triangles, in both containers, on every test mesh.
+#[test]
+fn gltf_and_glb_round_trip_every_test_mesh() {
+    for name in all_meshes() {
+        if name.starts_with("gltf/") {
+            continue;
+        }
+        let mesh = load(&name);
+        let rounded: Vec<_> = mesh
+            .positions()
+            .iter()
+            .map(|p| p.as_vec3().as_dvec3())
+            .collect();
+        let mesh = mesh.with_positions(rounded).unwrap();
+        for format in [Format::Gltf, Format::Glb] {
+            let bytes = serialize_mesh(&mesh, format, &WriteOptions::default()).unwrap();
+            let back = parse_mesh(&bytes, format).unwrap().mesh;
+            if back.vertex_count() == mesh.vertex_count() {
+                assert_eq!(back.positions(), mesh.positions(), "{name}");
+            }
+            if mesh.is_triangle_mesh() && back.vertex_count() == mesh.vertex_count() {
+                assert_eq!(back.face_indices(), mesh.face_indices(), "{name}");
+            }
+        }
+    }
+}

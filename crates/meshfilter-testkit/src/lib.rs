@@ -110,14 +110,19 @@ pub fn check_reader(bytes: &[u8], format: meshfilter_io::Format) {
                 .unwrap_or_else(|e| panic!("a written {format:?} file does not read back: {e}"));
             // STL stores triangles only: vertices no face uses are not
             // written, so only OBJ, PLY and OFF keep the vertex count.
-            if format != meshfilter_io::Format::Stl {
+            // glTF stores triangles (polygons become fans) and 32-bit
+            // positions, welded when equal: counts may change.
+            use meshfilter_io::Format::{Glb, Gltf, Stl};
+            if !matches!(format, Stl | Gltf | Glb) {
                 assert_eq!(
                     back.mesh.vertex_count(),
                     file.mesh.vertex_count(),
                     "vertex count changed in a {format:?} round trip"
                 );
             }
-            assert_eq!(back.mesh.face_count(), file.mesh.face_count());
+            if !matches!(format, Gltf | Glb) {
+                assert_eq!(back.mesh.face_count(), file.mesh.face_count());
+            }
         }
     }
 }

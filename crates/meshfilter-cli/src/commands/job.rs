@@ -124,6 +124,14 @@ impl Job {
                     output.display()
                 ));
             }
+            if let Some(Layout::Gltf(l)) = &self.layout {
+                ui.warn(&format!(
+                    "{}: its scene, nodes, materials and other attributes are not written to {}: use a .{} output to keep them",
+                    input.display(),
+                    output.display(),
+                    if l.is_binary() { "glb" } else { "gltf" }
+                ));
+            }
             return options.clone();
         };
         if layout.has_vertex_normals() {

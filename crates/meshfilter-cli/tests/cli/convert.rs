@@ -91,3 +91,42 @@ fn gzip_inputs_and_outputs_by_extension() {
     let v: serde_json::Value = serde_json::from_str(&info).unwrap();
     assert_eq!(v["vertices"], 2930, "{info}");
 }
+
+/// glTF in and out: a trimesh-made GLB smoothed into GLB keeps its
+/// layout and stays closed along its texture seams; a .gltf with buffers in
+/// other files is read beside it and written self-contained; converting
+/// to another format names what is lost.
+#[test]
+fn gltf_and_glb_through_the_filters() {
+    let dir = tempfile::tempdir().unwrap();
+    let glb = meshfilter_testkit::mesh_path("gltf/spot.glb");
+    let out = dir.path().join("spot.glb");
+    let o = meshfilter(&["smooth", glb.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("2930 of 2930 vertices moved"));
+    let info = run_ok(&["info", out.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&info).unwrap();
+    assert_eq!(v["boundary_edges"], 0, "seams stay closed: {info}");
+    // An external-buffer .gltf, written as one file.
+    let gltf = meshfilter_testkit::mesh_path("gltf/fandisk/fandisk.gltf");
+    let moved = dir.path().join("fandisk.gltf");
+    run_ok(&[
+        "denoise",
+        gltf.to_str().unwrap(),
+        "-o",
+        moved.to_str().unwrap(),
+        "-q",
+    ]);
+    let text = std::fs::read_to_string(&moved).unwrap();
+    assert!(text.contains("data:application/octet-stream;base64,"));
+    assert!(!text.contains("gltf_buffer_0.bin"));
+    run_ok(&["info", moved.to_str().unwrap()]);
+    // To OBJ: a warning names what is not kept.
+    let obj = dir.path().join("spot.obj");
+    let o = meshfilter(&["smooth", glb.to_str().unwrap(), "-o", obj.to_str().unwrap()]);
+    assert!(
+        stderr(&o).contains("scene, nodes, materials"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -67,8 +67,9 @@ fn missing_file_and_unknown_extension() {
     let o = meshfilter(&["info", q.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        stderr(&o)
-            .contains("is not supported: meshfilter reads and writes .obj, .ply, .off and .stl"),
+        stderr(&o).contains(
+            "is not supported: meshfilter reads and writes .obj, .ply, .off, .stl, .gltf"
+        ),
         "{}",
         stderr(&o)
     );

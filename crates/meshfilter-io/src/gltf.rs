@@ -1,0 +1,699 @@
+//! glTF 2.0: `.gltf` (JSON, buffers embedded as `data:` URIs or in files
+//! beside it) and `.glb` (the binary container).
+//!
+//! Reading takes every triangle primitive (`mode` 4, and strips and fans
+//! as triangles) of every mesh, in order. glTF splits a vertex wherever
+//! its texture coordinates or normals differ (seams), and primitives may
+//! share a vertex buffer or not; so vertices at exactly the same position
+//! are welded into one mesh vertex (filtering a seam would otherwise tear
+//! it open), and each is written back to all its copies. Positions are the meshes' own coordinates: node transforms
+//! and the scene are not applied (they are kept when a result is written
+//! back). Points and lines are skipped with a warning.
+//!
+//! A result in the input's format is written back in its layout
+//! ([`GltfLayout`]): the same JSON (scene, nodes, materials, textures,
+//! other attributes) and buffers, with each `POSITION` accessor's values
+//! and its `min`/`max` replaced. Otherwise a minimal file is written: one
+//! mesh, one triangle primitive (polygons as fans), `f32` positions and
+//! `u32` indices. glTF stores positions as 32-bit floats.
+//!
+//! Errors name where in the document they are (`meshes[0].primitives[1]`)
+//! or the byte of the container, with the JSON parser's line for syntax.
+
+use crate::error::{At, FormatError};
+use meshfilter::glam::DVec3;
+use meshfilter::Mesh;
+use serde_json::{json, Value};
+use std::collections::HashMap;
+use std::path::Path;
+
+const GLB_MAGIC: &[u8; 4] = b"glTF";
+const CHUNK_JSON: u32 = 0x4E4F_534A;
+const CHUNK_BIN: u32 = 0x004E_4942;
+const FLOAT: u64 = 5126;
+
+/// What a glTF file holds besides the mesh, kept to write a result back
+/// into: the document, its buffers, and where each `POSITION` accessor's
+/// vertices are in the mesh.
+#[derive(Debug, Clone)]
+pub struct GltfLayout {
+    doc: Value,
+    buffers: Vec<Vec<u8>>,
+    glb: bool,
+    /// Each `POSITION` accessor and the mesh vertex of each of its elements.
+    positions: Vec<(usize, Vec<u32>)>,
+    vertices: usize,
+    faces: usize,
+    has_normals: bool,
+}
+
+impl GltfLayout {
+    /// True when `mesh` has the layout's vertex and face counts.
+    pub fn fits(&self, mesh: &Mesh) -> bool {
+        mesh.vertex_count() == self.vertices && mesh.face_count() == self.faces
+    }
+
+    /// True when a primitive has `NORMAL`s, written back unchanged.
+    pub fn has_vertex_normals(&self) -> bool {
+        self.has_normals
+    }
+
+    /// True for a `.glb` file.
+    pub fn is_binary(&self) -> bool {
+        self.glb
+    }
+}
+
+/// The mesh of a glTF file, its layout and warnings.
+pub struct GltfContent {
+    /// Vertices of every position accessor, faces of every primitive.
+    pub mesh: Mesh,
+    /// The document and buffers, to write a result back.
+    pub layout: GltfLayout,
+    /// What was skipped.
+    pub warnings: Vec<String>,
+}
+
+/// `array[index]` of the document.
+fn at(array: &'static str, index: usize) -> At {
+    At::Json {
+        array,
+        index: index as u32,
+        inner: None,
+    }
+}
+
+/// `meshes[m].primitives[p]`.
+fn primitive(m: usize, p: usize) -> At {
+    At::Json {
+        array: "meshes",
+        index: m as u32,
+        inner: Some(("primitives", p as u32)),
+    }
+}
+
+/// The document itself.
+const DOCUMENT: At = At::Json {
+    array: "",
+    index: 0,
+    inner: None,
+};
+
+fn bad(at: At, expected: impl Into<String>, found: impl Into<String>) -> FormatError {
+    FormatError::syntax(at, expected, found)
+}
+
+/// Splits a GLB container into its JSON and its binary chunk.
+fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), FormatError> {
+    let word = |o: usize| -> Option<u32> {
+        bytes
+            .get(o..o + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let truncated = |o: usize, what: &str| {
+        FormatError::syntax(At::Byte(o as u64), what.to_string(), "end of file")
+    };
+    if word(4) != Some(2) {
+        return Err(FormatError::syntax(
+            At::Byte(4),
+            "glTF container version 2",
+            format!("{:?}", word(4)),
+        ));
+    }
+    let total = (word(8).ok_or_else(|| truncated(8, "the file length"))? as usize).min(bytes.len());
+    let mut pos = 12;
+    let (mut json, mut bin) = (None, None);
+    while pos + 8 <= total {
+        let len = word(pos).unwrap_or(0) as usize;
+        let kind = word(pos + 4).unwrap_or(0);
+        let start = pos + 8;
+        let end = start
+            .checked_add(len)
+            .filter(|&e| e <= bytes.len())
+            .ok_or_else(|| truncated(start, &format!("{len} bytes of a chunk")))?;
+        match kind {
+            CHUNK_JSON if json.is_none() => json = Some(&bytes[start..end]),
+            CHUNK_BIN if bin.is_none() => bin = Some(&bytes[start..end]),
+            _ => {}
+        }
+        pos = end;
+    }
+    let json = json.ok_or_else(|| FormatError::syntax(At::Byte(12), "a JSON chunk", "none"))?;
+    Ok((json, bin))
+}
+
+/// Decodes standard base64 (padding optional, no whitespace).
+fn base64_decode(text: &str) -> Option<Vec<u8>> {
+    let value = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let bytes = text.trim_end_matches('=').as_bytes();
+    let mut out = Vec::with_capacity(bytes.len() * 3 / 4);
+    for chunk in bytes.chunks(4) {
+        let mut acc = 0u32;
+        for (k, &c) in chunk.iter().enumerate() {
+            acc |= value(c)? << (18 - 6 * k);
+        }
+        let n = match chunk.len() {
+            4 => 3,
+            3 => 2,
+            2 => 1,
+            _ => return None,
+        };
+        out.extend_from_slice(&acc.to_be_bytes()[1..1 + n]);
+    }
+    Some(out)
+}
+
+/// Encodes standard base64 with padding.
+fn base64_encode(bytes: &[u8]) -> String {
+    const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(ABC[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// The document and its buffers. `base` is the folder of a `.gltf` file,
+/// for buffers stored beside it (`None`: such a buffer is an error).
+fn load(bytes: &[u8], base: Option<&Path>) -> Result<(Value, Vec<Vec<u8>>, bool), FormatError> {
+    let glb = bytes.starts_with(GLB_MAGIC);
+    let (json, bin) = if glb {
+        split_glb(bytes)?
+    } else {
+        (bytes, None)
+    };
+    let doc: Value = serde_json::from_slice(json).map_err(|e| {
+        FormatError::syntax(At::Line(e.line()), "a glTF JSON document", e.to_string())
+    })?;
+    if !doc.is_object() {
+        return Err(bad(DOCUMENT, "a JSON object", "another value"));
+    }
+    let mut buffers = Vec::new();
+    for (i, b) in array(&doc, "buffers").iter().enumerate() {
+        let path = at("buffers", i);
+        let length = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let data = match b.get("uri").and_then(Value::as_str) {
+            None => bin
+                .filter(|_| i == 0)
+                .map(<[u8]>::to_vec)
+                .ok_or_else(|| bad(path, "a uri, or the GLB binary chunk", "neither"))?,
+            Some(uri) if uri.starts_with("data:") => {
+                let payload = uri.split_once(",").map_or("", |(_, p)| p);
+                base64_decode(payload)
+                    .ok_or_else(|| bad(path, "base64 data in its data: uri", "invalid base64"))?
+            }
+            Some(uri) => {
+                let Some(dir) = base else {
+                    return Err(FormatError::Unsupported {
+                        at: path,
+                        what: format!("a buffer in another file ({uri}) without the file's folder"),
+                    });
+                };
+                let file = dir.join(uri);
+                std::fs::read(&file).map_err(|e| {
+                    bad(
+                        path,
+                        format!("the buffer file {}", file.display()),
+                        e.to_string(),
+                    )
+                })?
+            }
+        };
+        if data.len() < length {
+            return Err(bad(
+                path,
+                format!("{length} bytes"),
+                format!("{} bytes", data.len()),
+            ));
+        }
+        buffers.push(data);
+    }
+    Ok((doc, buffers, glb))
+}
+
+fn array<'a>(doc: &'a Value, key: &str) -> &'a [Value] {
+    doc.get(key)
+        .and_then(Value::as_array)
+        .map_or(&[], Vec::as_slice)
+}
+
+fn index_of(v: &Value, key: &str) -> Option<usize> {
+    v.get(key).and_then(Value::as_u64).map(|i| i as usize)
+}
+
+/// Where an accessor's elements are: buffer, first byte, stride, count,
+/// component type and components per element.
+struct Span {
+    buffer: usize,
+    start: usize,
+    stride: usize,
+    count: usize,
+    component: u64,
+    width: usize,
+}
+
+fn span(doc: &Value, buffers: &[Vec<u8>], accessor: usize) -> Result<Span, FormatError> {
+    let path = at("accessors", accessor);
+    let a = array(doc, "accessors")
+        .get(accessor)
+        .ok_or_else(|| bad(path, "an accessor", "no such index"))?;
+    if a.get("sparse").is_some() {
+        return Err(FormatError::Unsupported {
+            at: path,
+            what: "a sparse accessor".into(),
+        });
+    }
+    let component = a.get("componentType").and_then(Value::as_u64).unwrap_or(0);
+    let size = match component {
+        5120 | 5121 => 1,
+        5122 | 5123 => 2,
+        5125 | 5126 => 4,
+        c => return Err(bad(path, "a componentType of glTF", c.to_string())),
+    };
+    let width = match a.get("type").and_then(Value::as_str) {
+        Some("SCALAR") => 1,
+        Some("VEC2") => 2,
+        Some("VEC3") => 3,
+        Some("VEC4") => 4,
+        t => return Err(bad(path, "a type SCALAR or VEC2..4", format!("{t:?}"))),
+    };
+    let count = a.get("count").and_then(Value::as_u64).unwrap_or(0) as usize;
+    let view_index = index_of(a, "bufferView").ok_or_else(|| FormatError::Unsupported {
+        at: path,
+        what: "an accessor without a bufferView".into(),
+    })?;
+    let vpath = at("bufferViews", view_index);
+    let view = array(doc, "bufferViews")
+        .get(view_index)
+        .ok_or_else(|| bad(path, "a bufferView that exists", view_index.to_string()))?;
+    let buffer = index_of(view, "buffer").unwrap_or(usize::MAX);
+    let data = buffers
+        .get(buffer)
+        .ok_or_else(|| bad(vpath, "a buffer that exists", buffer.to_string()))?;
+    let view_start = index_of(view, "byteOffset").unwrap_or(0);
+    let view_len = index_of(view, "byteLength").unwrap_or(0);
+    let element = size * width;
+    let stride = index_of(view, "byteStride").unwrap_or(element).max(element);
+    let start = view_start.saturating_add(index_of(a, "byteOffset").unwrap_or(0));
+    let end = if count == 0 {
+        start
+    } else {
+        start
+            .saturating_add(stride.saturating_mul(count - 1))
+            .saturating_add(element)
+    };
+    if end > view_start.saturating_add(view_len) || end > data.len() {
+        return Err(bad(
+            path,
+            format!("{count} elements inside its bufferView and buffer"),
+            "an accessor that runs past them",
+        ));
+    }
+    Ok(Span {
+        buffer,
+        start,
+        stride,
+        count,
+        component,
+        width,
+    })
+}
+
+fn read_scalar(data: &[u8], component: u64) -> u64 {
+    match component {
+        5121 => data[0] as u64,
+        5123 => u16::from_le_bytes([data[0], data[1]]) as u64,
+        _ => u32::from_le_bytes([data[0], data[1], data[2], data[3]]) as u64,
+    }
+}
+
+/// Reads a glTF or GLB file's bytes (`base`: the folder of a `.gltf`, for
+/// buffers in other files).
+pub fn read(bytes: &[u8], base: Option<&Path>) -> Result<GltfContent, FormatError> {
+    let (doc, buffers, glb) = load(bytes, base)?;
+    let mut positions: Vec<DVec3> = Vec::new();
+    let mut welded: HashMap<[u64; 3], u32> = HashMap::new();
+    let mut accessors: Vec<(usize, Vec<u32>)> = Vec::new();
+    let mut offsets = vec![0u32];
+    let mut indices: Vec<u32> = Vec::new();
+    let mut warnings = Vec::new();
+    let mut has_normals = false;
+    let mut skipped = 0usize;
+    for (m, mesh) in array(&doc, "meshes").iter().enumerate() {
+        for (p, prim) in array(mesh, "primitives").iter().enumerate() {
+            let path = primitive(m, p);
+            let mode = prim.get("mode").and_then(Value::as_u64).unwrap_or(4);
+            let attrs = prim.get("attributes");
+            let Some(pos) = attrs.and_then(|a| index_of(a, "POSITION")) else {
+                skipped += 1;
+                continue;
+            };
+            if !(4..=6).contains(&mode) {
+                skipped += 1;
+                continue;
+            }
+            has_normals |= attrs.is_some_and(|a| a.get("NORMAL").is_some());
+            let known = accessors.iter().position(|a| a.0 == pos);
+            let which = match known {
+                Some(k) => k,
+                None => {
+                    let s = span(&doc, &buffers, pos)?;
+                    if s.component != FLOAT || s.width != 3 {
+                        return Err(FormatError::Unsupported {
+                            at: path,
+                            what: "POSITION that is not float VEC3 (a quantized mesh)".into(),
+                        });
+                    }
+                    let data = &buffers[s.buffer];
+                    let mut map = Vec::with_capacity(s.count);
+                    for k in 0..s.count {
+                        let o = s.start + k * s.stride;
+                        let c = |i: usize| {
+                            f32::from_le_bytes(data[o + 4 * i..o + 4 * i + 4].try_into().unwrap())
+                                as f64
+                        };
+                        let v = DVec3::new(c(0), c(1), c(2));
+                        if !v.is_finite() {
+                            return Err(FormatError::syntax(
+                                at("accessors", pos),
+                                format!("a finite position {k}"),
+                                format!("{v}"),
+                            ));
+                        }
+                        let key = v.to_array().map(f64::to_bits);
+                        let next = positions.len() as u32;
+                        let id = *welded.entry(key).or_insert(next);
+                        if id == next {
+                            positions.push(v);
+                        }
+                        map.push(id);
+                    }
+                    accessors.push((pos, map));
+                    accessors.len() - 1
+                }
+            };
+            let map = &accessors[which].1;
+            let count = map.len();
+            let list: Vec<u64> = match index_of(prim, "indices") {
+                Some(ia) => {
+                    let s = span(&doc, &buffers, ia)?;
+                    if s.width != 1 || ![5121, 5123, 5125].contains(&s.component) {
+                        return Err(bad(
+                            at("accessors", ia),
+                            "unsigned SCALAR indices",
+                            "another type",
+                        ));
+                    }
+                    let data = &buffers[s.buffer];
+                    (0..s.count)
+                        .map(|k| read_scalar(&data[s.start + k * s.stride..], s.component))
+                        .collect()
+                }
+                None => (0..count as u64).collect(),
+            };
+            if let Some(&i) = list.iter().find(|&&i| i as usize >= count) {
+                return Err(FormatError::Mesh {
+                    at: Some(path),
+                    source: meshfilter::MeshError::IndexOutOfRange {
+                        face: offsets.len() - 1,
+                        index: i as i64,
+                        vertex_count: count,
+                    },
+                });
+            }
+            let mut push = |a: u64, b: u64, c: u64| {
+                let [a, b, c] = [a, b, c].map(|i| map[i as usize]);
+                // A triangle whose corners were welded together is dropped.
+                if a != b && b != c && a != c {
+                    indices.extend([a, b, c]);
+                    offsets.push(indices.len() as u32);
+                }
+            };
+            match mode {
+                4 => list.chunks_exact(3).for_each(|t| push(t[0], t[1], t[2])),
+                5 => (2..list.len()).for_each(|k| {
+                    if k % 2 == 0 {
+                        push(list[k - 2], list[k - 1], list[k])
+                    } else {
+                        push(list[k - 1], list[k - 2], list[k])
+                    }
+                }),
+                _ => (2..list.len()).for_each(|k| push(list[0], list[k - 1], list[k])),
+            }
+        }
+    }
+    if skipped > 0 {
+        warnings.push(format!(
+            "skipped {skipped} primitives that are not triangles (points, lines) or have no POSITION"
+        ));
+    }
+    let mesh = Mesh::new(positions, offsets, indices)
+        .map_err(|source| FormatError::Mesh { at: None, source })?;
+    let layout = GltfLayout {
+        doc,
+        buffers,
+        glb,
+        positions: accessors,
+        vertices: mesh.vertex_count(),
+        faces: mesh.face_count(),
+        has_normals,
+    };
+    Ok(GltfContent {
+        mesh,
+        layout,
+        warnings,
+    })
+}
+
+/// Serialises a document and its buffers as GLB (buffer 0 in the binary
+/// chunk) or as `.gltf` JSON with every buffer embedded as a `data:` URI.
+fn container(mut doc: Value, buffers: &[Vec<u8>], glb: bool) -> Vec<u8> {
+    if let Some(list) = doc.get_mut("buffers").and_then(Value::as_array_mut) {
+        for (i, b) in list.iter_mut().enumerate() {
+            let data = &buffers[i];
+            b["byteLength"] = json!(data.len());
+            if glb && i == 0 {
+                if let Some(o) = b.as_object_mut() {
+                    o.remove("uri");
+                }
+            } else {
+                b["uri"] = json!(format!(
+                    "data:application/octet-stream;base64,{}",
+                    base64_encode(data)
+                ));
+            }
+        }
+    }
+    let text = serde_json::to_vec(&doc).expect("a JSON value serialises");
+    if !glb {
+        return text;
+    }
+    let pad = |v: &mut Vec<u8>, fill: u8| {
+        while v.len() % 4 != 0 {
+            v.push(fill);
+        }
+    };
+    let mut json_chunk = text;
+    pad(&mut json_chunk, b' ');
+    let mut bin = buffers.first().cloned().unwrap_or_default();
+    pad(&mut bin, 0);
+    let total = 12 + 8 + json_chunk.len() + if buffers.is_empty() { 0 } else { 8 + bin.len() };
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(GLB_MAGIC);
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json_chunk.len() as u32).to_le_bytes());
+    out.extend_from_slice(&CHUNK_JSON.to_le_bytes());
+    out.extend_from_slice(&json_chunk);
+    if !buffers.is_empty() {
+        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+        out.extend_from_slice(&CHUNK_BIN.to_le_bytes());
+        out.extend_from_slice(&bin);
+    }
+    out
+}
+
+/// `min` and `max` of positions, as glTF requires them for `POSITION`.
+fn bounds(points: &[DVec3]) -> (Value, Value) {
+    let (lo, hi) = points.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| {
+            (
+                lo.min(p.as_vec3().as_dvec3()),
+                hi.max(p.as_vec3().as_dvec3()),
+            )
+        },
+    );
+    let v = |p: DVec3| json!([p.x as f32, p.y as f32, p.z as f32]);
+    if points.is_empty() {
+        (json!([0.0, 0.0, 0.0]), json!([0.0, 0.0, 0.0]))
+    } else {
+        (v(lo), v(hi))
+    }
+}
+
+/// The file of the layout with every `POSITION` accessor's values (and
+/// `min`/`max`) replaced by `mesh`'s positions.
+///
+/// # Panics
+/// When the layout does not fit the mesh ([`GltfLayout::fits`]).
+pub fn write_in_layout(mesh: &Mesh, layout: &GltfLayout) -> Vec<u8> {
+    assert!(layout.fits(mesh), "the mesh does not fit the glTF layout");
+    let mut doc = layout.doc.clone();
+    let mut buffers = layout.buffers.clone();
+    for (accessor, map) in &layout.positions {
+        let accessor = *accessor;
+        // The layout was read from this document: the span is valid.
+        let s = span(&layout.doc, &layout.buffers, accessor).expect("a span checked on reading");
+        let points: Vec<DVec3> = map.iter().map(|&v| mesh.positions()[v as usize]).collect();
+        let data = &mut buffers[s.buffer];
+        for (k, p) in points.iter().enumerate() {
+            let o = s.start + k * s.stride;
+            for (i, c) in p.to_array().into_iter().enumerate() {
+                data[o + 4 * i..o + 4 * i + 4].copy_from_slice(&(c as f32).to_le_bytes());
+            }
+        }
+        let (lo, hi) = bounds(&points);
+        doc["accessors"][accessor]["min"] = lo;
+        doc["accessors"][accessor]["max"] = hi;
+    }
+    container(doc, &buffers, layout.glb)
+}
+
+/// A minimal glTF (or GLB) file of `mesh`: one mesh with one triangle
+/// primitive (polygons as fans), `f32` positions and `u32` indices, one
+/// node, one scene.
+pub fn write(mesh: &Mesh, glb: bool) -> Vec<u8> {
+    let p = mesh.positions();
+    let mut buffer = Vec::with_capacity(12 * p.len() + 12 * mesh.face_count());
+    for v in p {
+        for c in v.to_array() {
+            buffer.extend_from_slice(&(c as f32).to_le_bytes());
+        }
+    }
+    let positions_len = buffer.len();
+    let mut triangles = 0usize;
+    for f in mesh.faces() {
+        for k in 1..f.len() - 1 {
+            for i in [f[0], f[k], f[k + 1]] {
+                buffer.extend_from_slice(&i.to_le_bytes());
+            }
+            triangles += 1;
+        }
+    }
+    let (lo, hi) = bounds(p);
+    let doc = json!({
+        "asset": { "version": "2.0", "generator": "meshfilter" },
+        "scene": 0,
+        "scenes": [ { "nodes": [0] } ],
+        "nodes": [ { "mesh": 0 } ],
+        "meshes": [ { "primitives": [ { "attributes": { "POSITION": 0 }, "indices": 1, "mode": 4 } ] } ],
+        "accessors": [
+            { "bufferView": 0, "componentType": FLOAT, "count": p.len(), "type": "VEC3", "min": lo, "max": hi },
+            { "bufferView": 1, "componentType": 5125, "count": 3 * triangles, "type": "SCALAR" }
+        ],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": positions_len, "target": 34962 },
+            { "buffer": 0, "byteOffset": positions_len, "byteLength": buffer.len() - positions_len, "target": 34963 }
+        ],
+        "buffers": [ { "byteLength": buffer.len() } ]
+    });
+    container(doc, &[buffer], glb)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_round_trips() {
+        for n in 0..10 {
+            let data: Vec<u8> = (0..n).map(|i| (i * 37 + 11) as u8).collect();
+            assert_eq!(base64_decode(&base64_encode(&data)).unwrap(), data);
+        }
+        assert_eq!(base64_encode(b"Man"), "TWFu");
+        assert_eq!(base64_encode(b"Ma"), "TWE=");
+        assert!(base64_decode("T$Fu").is_none());
+    }
+
+    fn quad_and_triangle() -> Mesh {
+        Mesh::from_faces(
+            vec![
+                DVec3::ZERO,
+                DVec3::X,
+                DVec3::new(1.0, 1.0, 0.0),
+                DVec3::Y,
+                DVec3::new(0.5, 0.5, 1.0),
+            ],
+            &[vec![0u32, 1, 2, 3], vec![0, 1, 4]],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn minimal_files_read_back_as_fans_in_both_containers() {
+        let m = quad_and_triangle();
+        for glb in [false, true] {
+            let c = read(&write(&m, glb), None).unwrap();
+            assert_eq!(c.mesh.positions(), m.positions());
+            let faces: Vec<Vec<u32>> = c.mesh.faces().map(<[u32]>::to_vec).collect();
+            assert_eq!(faces, vec![vec![0, 1, 2], vec![0, 2, 3], vec![0, 1, 4]]);
+            assert_eq!(c.layout.is_binary(), glb);
+        }
+    }
+
+    #[test]
+    fn a_layout_keeps_the_document_and_replaces_positions_and_bounds() {
+        let m = quad_and_triangle();
+        let mut doc: Value = serde_json::from_slice(&write(&m, false)).unwrap();
+        doc["nodes"][0]["name"] = json!("kept");
+        doc["materials"] = json!([{ "name": "paint" }]);
+        let bytes = serde_json::to_vec(&doc).unwrap();
+        let c = read(&bytes, None).unwrap();
+        let moved: Vec<DVec3> = m.positions().iter().map(|p| *p * 2.0).collect();
+        let out = write_in_layout(&c.mesh.with_positions(moved.clone()).unwrap(), &c.layout);
+        let back: Value = serde_json::from_slice(&out).unwrap();
+        assert_eq!(back["nodes"][0]["name"], "kept");
+        assert_eq!(back["materials"][0]["name"], "paint");
+        assert_eq!(back["accessors"][0]["max"], json!([2.0, 2.0, 2.0]));
+        assert_eq!(read(&out, None).unwrap().mesh.positions(), moved.as_slice());
+    }
+
+    #[test]
+    fn malformed_files_are_located_errors() {
+        let m = quad_and_triangle();
+        let mut doc: Value = serde_json::from_slice(&write(&m, false)).unwrap();
+        doc["accessors"][1]["count"] = json!(1000);
+        let e = read(&serde_json::to_vec(&doc).unwrap(), None)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("accessors[1]"), "{e}");
+        let e = read(b"{ \"asset\": ", None).err().unwrap().to_string();
+        assert!(e.starts_with("line 1:"), "{e}");
+        let glb = write(&m, true);
+        let e = read(&glb[..40], None).err().unwrap().to_string();
+        assert!(e.starts_with("byte "), "{e}");
+    }
+}
