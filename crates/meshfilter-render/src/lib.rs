@@ -440,12 +440,64 @@ pub fn error_color(t: f64) -> [u8; 3] {
 /// Appends a horizontal colour bar labelled from 0 to `max_label` below the
 /// image (a new image, 40 pixels taller).
 pub fn with_color_bar(image: &Image, min_label: &str, max_label: &str) -> Image {
+    with_color_bar_of(image, min_label, max_label, error_color)
+}
+
+/// Blue (−1) through white (0) to red (+1): signed values such as a
+/// displacement along the normal (non-finite or beyond ±1 saturates).
+pub fn diverging_color(t: f64) -> [u8; 3] {
+    let t = if t.is_finite() {
+        t.clamp(-1.0, 1.0)
+    } else {
+        1.0
+    };
+    let mix = |a: f64, b: f64, w: f64| (a + (b - a) * w).round() as u8;
+    if t < 0.0 {
+        let w = -t;
+        [
+            mix(245.0, 40.0, w),
+            mix(245.0, 90.0, w),
+            mix(245.0, 200.0, w),
+        ]
+    } else {
+        [
+            mix(245.0, 205.0, t),
+            mix(245.0, 40.0, t),
+            mix(245.0, 40.0, t),
+        ]
+    }
+}
+
+/// The images one above the other (the widest sets the width).
+pub fn stack(images: &[Image]) -> Image {
+    let width = images.iter().map(|i| i.width).max().unwrap_or(0);
+    let height = images.iter().map(|i| i.height).sum();
+    let mut out = Image::new(width, height, BACKGROUND);
+    let mut y0 = 0;
+    for img in images {
+        for y in 0..img.height {
+            let row = &img.pixels[y * img.width..(y + 1) * img.width];
+            out.pixels[(y0 + y) * width..(y0 + y) * width + img.width].copy_from_slice(row);
+        }
+        y0 += img.height;
+    }
+    out
+}
+
+/// [`with_color_bar`] with another colour map (`color` of 0..1 along the
+/// bar, left to right).
+pub fn with_color_bar_of(
+    image: &Image,
+    min_label: &str,
+    max_label: &str,
+    color: impl Fn(f64) -> [u8; 3],
+) -> Image {
     let mut out = Image::new(image.width, image.height + 40, BACKGROUND);
     out.pixels[..image.pixels.len()].copy_from_slice(&image.pixels);
     let (x0, x1) = (image.width / 8, image.width * 7 / 8);
     let y0 = image.height + 6;
     for x in x0..x1 {
-        let c = error_color((x - x0) as f64 / (x1 - x0).max(1) as f64);
+        let c = color((x - x0) as f64 / (x1 - x0).max(1) as f64);
         for y in y0..y0 + 14 {
             out.put(x as i64, y as i64, c);
         }

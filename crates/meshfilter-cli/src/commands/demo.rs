@@ -1,4 +1,11 @@
 //! `meshfilter demo`: the main job on a built-in example, no input needed.
+//!
+//! The picture shows what the paper shows, one row per quantity, each
+//! panel titled with its number: the normal error (how smooth), the
+//! displacement along the clean surface's normal (blue where the surface
+//! sank: Laplacian shrinkage) and the displacement tangent to it (drift:
+//! Taubin slides vertices along the surface, the paper's algorithm moves
+//! them along the filtered normals only).
 
 use crate::args::DemoArgs;
 use crate::ui::{save, save_png, Ui};
@@ -12,7 +19,10 @@ use meshfilter::metrics::compare;
 use meshfilter::noise::{add_noise, NoiseDirection};
 use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{shapes, Mesh, Topology};
-use meshfilter_render::{error_colors, render, with_color_bar, Panel, RenderOptions, View};
+use meshfilter_render::{
+    diverging_color, error_color, error_colors, render, stack, with_color_bar, with_color_bar_of,
+    Panel, RenderOptions, View,
+};
 
 fn isotropic(mesh: &Mesh, topology: &Topology, filter: &Filter) -> Result<Vec<DVec3>> {
     let c = Constraints::none().with_boundary(BoundaryMode::Fixed);
@@ -58,13 +68,21 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     let paper =
         noisy.with_positions(denoise(&noisy, &topology, &options, &mut |_, _| {})?.positions)?;
     let v0 = meshfilter::geometry::volume_under_terrain(&clean, &topology);
-    let results = [
-        ("noisy", &noisy),
-        ("laplacian", &laplacian),
-        ("taubin", &taubin),
-        ("paper", &paper),
-    ];
     let mut json = serde_json::Map::new();
+    json.insert(
+        "parameters".into(),
+        serde_json::json!({
+            "mesh": { "shape": "bumpy_patch", "resolution": 64, "vertices": clean.vertex_count(),
+                      "faces": clean.face_count(), "boundary": "fixed" },
+            "noise": { "sigma_mean_edge_lengths": 0.35, "direction": "normal", "seed": 1,
+                       "boundary_vertices": "clean" },
+            "laplacian": { "lambda": TAUBIN_LAMBDA, "steps": steps, "weights": "uniform" },
+            "taubin": { "lambda": TAUBIN_LAMBDA, "mu": TAUBIN_MU, "steps": steps, "weights": "uniform" },
+            "paper": { "normal_filter": "laplacian", "normal_lambda": 0.5, "normal_steps": 10,
+                       "vertex_filter": "laplacian", "vertex_lambda": 0.5, "vertex_steps": 10,
+                       "boundary": "fixed" },
+        }),
+    );
     if !ui.quiet {
         println!("demo: bumpy patch, {} vertices, {} faces, boundary fixed; noise 0.35 mean edge lengths along the normals", clean.vertex_count(), clean.face_count());
         println!(
@@ -74,16 +92,44 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     }
     let write_options = meshfilter_io::WriteOptions::default();
     save(&a.output.join("clean.obj"), &clean, &write_options)?;
-    for (name, mesh) in results {
+    // Displacements from the clean surface: along its vertex normals, and
+    // tangent to it, in mean edge lengths.
+    let normals = meshfilter::geometry::vertex_normals(
+        &topology,
+        &meshfilter::geometry::face_normals(&clean),
+    );
+    let edge = meshfilter::geometry::mean_edge_length(&topology, clean.positions());
+    let split = |mesh: &Mesh| -> (Vec<f64>, Vec<f64>) {
+        mesh.positions()
+            .iter()
+            .zip(clean.positions())
+            .zip(&normals)
+            .map(|((x, t), n)| {
+                let d = *x - *t;
+                let along = d.dot(*n);
+                (along / edge, (d - along * *n).length() / edge)
+            })
+            .unzip()
+    };
+    let per_face = |values: &[f64]| -> Vec<f64> {
+        clean
+            .faces()
+            .map(|f| f.iter().map(|&v| values[v as usize]).sum::<f64>() / f.len() as f64)
+            .collect()
+    };
+    let mut rows: [Vec<Panel>; 3] = Default::default();
+    for (name, title, mesh) in [
+        ("noisy", "noisy", &noisy),
+        ("laplacian", "Laplacian", &laplacian),
+        ("taubin", "Taubin", &taubin),
+        ("paper", "paper", &paper),
+    ] {
         let c = compare(mesh, &clean)?;
-        let dv = meshfilter::geometry::volume_under_terrain(mesh, &topology) / v0 - 1.0;
+        let dv = 100.0 * (meshfilter::geometry::volume_under_terrain(mesh, &topology) / v0 - 1.0);
         if !ui.quiet {
             println!(
                 "{name:<10} {:>15.3} {:>12.4e} {:>13.2}% {:>16.4e}",
-                c.mean_angle_deg,
-                c.ev,
-                100.0 * dv,
-                c.tangential_rms
+                c.mean_angle_deg, c.ev, dv, c.tangential_rms
             );
         }
         json.insert(
@@ -91,25 +137,36 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
             serde_json::json!({
                 "mean_angle_deg": c.mean_angle_deg,
                 "ev": c.ev,
-                "volume_change": dv,
+                "ev_rel": c.ev_rel,
+                "mean_dist": c.mean_dist,
+                "hausdorff": c.hausdorff,
+                "volume_change_percent": dv,
                 "tangential_rms": c.tangential_rms,
             }),
         );
         save(&a.output.join(format!("{name}.obj")), mesh, &write_options)?;
-    }
-    let panels: Vec<Panel> = [
-        ("noisy", &noisy),
-        ("Laplacian", &laplacian),
-        ("Taubin", &taubin),
-        ("paper", &paper),
-    ]
-    .into_iter()
-    .map(|(title, mesh)| {
-        let mut p = Panel::new(mesh, title);
+        let (along, tangent) = split(mesh);
+        let mut p = Panel::new(mesh, &format!("{title} {:.1} deg", c.mean_angle_deg));
         p.face_colors = Some(error_colors(mesh, &clean, 30.0));
-        p
-    })
-    .collect();
+        rows[0].push(p);
+        let mut p = Panel::new(mesh, &format!("{title} {dv:+.2}% vol"));
+        p.face_colors = Some(
+            per_face(&along)
+                .iter()
+                .map(|&s| diverging_color(s / 0.3))
+                .collect(),
+        );
+        rows[1].push(p);
+        let drift = c.tangential_rms / edge;
+        let mut p = Panel::new(mesh, &format!("{title} drift {drift:.3}"));
+        p.face_colors = Some(
+            per_face(&tangent)
+                .iter()
+                .map(|&t| error_color(t / 0.3))
+                .collect(),
+        );
+        rows[2].push(p);
+    }
     let mut render_options = RenderOptions::default();
     render_options.panel_width = a.panel_size;
     render_options.panel_height = a.panel_size;
@@ -119,7 +176,25 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     };
     render_options.edges = false;
     render_options.shared_framing = true;
-    let image = with_color_bar(&render(&panels, &render_options), "0°", "30° normal error");
+    let image = stack(&[
+        with_color_bar(
+            &render(&rows[0], &render_options),
+            "0 deg",
+            "30 deg normal error",
+        ),
+        with_color_bar_of(
+            &render(&rows[1], &render_options),
+            "-0.3 sank",
+            "+0.3 rose (along the normal, edge lengths)",
+            |t| diverging_color(2.0 * t - 1.0),
+        ),
+        with_color_bar_of(
+            &render(&rows[2], &render_options),
+            "0",
+            "0.3 drift (tangent, edge lengths)",
+            error_color,
+        ),
+    ]);
     save_png(&a.output.join("demo.png"), &image)?;
     let text = serde_json::to_string_pretty(&serde_json::Value::Object(json))?;
     meshfilter_io::write_atomic(&a.output.join("metrics.json"), text.as_bytes())?;
