@@ -146,10 +146,10 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
         );
         save(&a.output.join(format!("{name}.obj")), mesh, &write_options)?;
         let (along, tangent) = split(mesh);
-        let mut p = Panel::new(mesh, &format!("{title} {:.1} deg", c.mean_angle_deg));
+        let mut p = Panel::new(mesh, format!("{title} {:.1} deg", c.mean_angle_deg));
         p.face_colors = Some(error_colors(mesh, &clean, 30.0));
         rows[0].push(p);
-        let mut p = Panel::new(mesh, &format!("{title} {dv:+.2}% vol"));
+        let mut p = Panel::new(mesh, format!("{title} {dv:+.2}% vol"));
         p.face_colors = Some(
             per_face(&along)
                 .iter()
@@ -158,7 +158,7 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
         );
         rows[1].push(p);
         let drift = c.tangential_rms / edge;
-        let mut p = Panel::new(mesh, &format!("{title} drift {drift:.3}"));
+        let mut p = Panel::new(mesh, format!("{title} drift {drift:.3}"));
         p.face_colors = Some(
             per_face(&tangent)
                 .iter()
