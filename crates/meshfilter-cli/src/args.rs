@@ -132,8 +132,9 @@ curves alone, along their boundary neighbours (paper section 11, Fig. 10: 2 Lapl
 Taubin steps, --presmooth-filter), vertices where loops meet and --fix vertices held still. \
 --preset fig1 is the paper's Fig. 1: 4 normal steps and 10 vertex steps, all with \
 lambda = 0.5, uniform weights, boundary fixed. The defaults differ only in taking 10 normal \
-steps: on the four benchmark pairs of the quality report (README) they come within 15 % of the \
-best Taubin smoothing of a parameter grid, where 4 normal steps stay 28-42 % above it.",
+steps: on the four benchmark pairs of the quality report (README) they come within 2-8 % of the \
+best Taubin smoothing of a parameter grid on three and beat it on the fourth (Twelve0.5Impulsive), \
+where 4 normal steps stay 28-42 % above it.",
         after_help = "Examples (defaults; bilateral normal weights; creases and the exact solve; Fig. 10):\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2"
     )]
     Denoise(DenoiseArgs),
