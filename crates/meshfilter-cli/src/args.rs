@@ -47,7 +47,7 @@ pub enum Command {
         long_about = "Report a mesh's size, topology and geometry: vertex, face and edge counts; \
 boundary, regular (two faces) and singular (three or more faces) edges; boundary loops; \
 connected components; non-manifold vertices; inconsistently oriented edges; degenerate \
-(zero-area) faces; the histogram of face degrees; the bounding box and the mean edge length.\n\n\
+(zero-area) faces; folded faces (normal more than 90 degrees from their neighbours'); the histogram of face degrees; the bounding box and the mean edge length.\n\n\
 Components are the connected components of the vertex graph, counting only vertices used by \
 a face; unreferenced vertices are reported separately as isolated vertices.",
         after_help = "Examples:\n  meshfilter info bunny.obj\n  meshfilter info scan.ply --json | jq .boundary_loops"

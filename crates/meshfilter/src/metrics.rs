@@ -78,6 +78,25 @@ pub fn flipped_faces(before: &[DVec3], after: &[DVec3]) -> usize {
         .count()
 }
 
+/// Folded faces: faces whose normal is more than 90° from the sum of their
+/// edge neighbours' normals (a face turned over against the surface around
+/// it, or a fold). Faces with a zero normal or no neighbour are not counted.
+///
+/// Shapes: `normals` has one entry per face of `topology`'s mesh.
+pub fn folded_faces(topology: &Topology, normals: &[DVec3]) -> usize {
+    if normals.len() != topology.face_count() {
+        return 0;
+    }
+    let dual = topology.dual_graph();
+    (0..normals.len())
+        .into_par_iter()
+        .filter(|&f| {
+            let around: DVec3 = dual.row(f).iter().map(|&g| normals[g as usize]).sum();
+            normals[f].dot(around) < 0.0
+        })
+        .count()
+}
+
 /// Faces flipped from `before` to `after` that also point away from the
 /// mean `before` normal of the face and its edge neighbours.
 fn created_flips(topology: &Topology, before: &[DVec3], after: &[DVec3]) -> usize {
@@ -476,6 +495,16 @@ pub fn angular_change(a: &[DVec3], b: &[DVec3]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_face_turned_over_is_folded() {
+        let cube = crate::shapes::icosphere(1);
+        let t = Topology::new(&cube);
+        let mut n = face_normals(&cube);
+        assert_eq!(folded_faces(&t, &n), 0);
+        n[3] = -n[3];
+        assert_eq!(folded_faces(&t, &n), 1);
+    }
     use crate::shapes;
 
     #[test]

@@ -16,10 +16,12 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
     let topo = Topology::new(mesh);
     t.mark("topology");
     let (boundary, regular, singular) = topo.edge_kind_counts();
-    let degenerate = geometry::face_normals(mesh)
+    let normals = geometry::face_normals(mesh);
+    let degenerate = normals
         .iter()
         .filter(|n| **n == meshfilter::glam::DVec3::ZERO)
         .count();
+    let folded = meshfilter::metrics::folded_faces(&topo, &normals);
     let mut degrees: BTreeMap<usize, usize> = BTreeMap::new();
     for f in mesh.faces() {
         *degrees.entry(f.len()).or_default() += 1;
@@ -44,6 +46,7 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
         "non_manifold_vertices": topo.non_manifold_vertices().len(),
         "inconsistent_edges": topo.inconsistently_oriented_edges().len(),
         "degenerate_faces": degenerate,
+        "folded_faces": folded,
         "face_degrees": degrees.iter().map(|(k, v)| (k.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
         "bounding_box": bbox.map(|(lo, hi)| json!({"min": lo.to_array(), "max": hi.to_array()})),
         "bounding_box_diagonal": mesh.bounding_box_diagonal(),
@@ -63,7 +66,7 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
             format!("[{a}, {b}, {c}] .. [{d}, {e}, {f}]")
         });
         format!(
-            "file                   {}\nvertices               {}\nfaces                  {}\nedges                  {}\n  boundary             {}\n  regular              {}\n  singular             {}\nboundary loops         {}\ncomponents             {}\nEuler characteristic   {}\nisolated vertices      {}\nnon-manifold vertices  {}\ninconsistent edges     {}\ndegenerate faces       {}\nface degrees           {}\nbounding box           {}\nmean edge length       {}\n",
+            "file                   {}\nvertices               {}\nfaces                  {}\nedges                  {}\n  boundary             {}\n  regular              {}\n  singular             {}\nboundary loops         {}\ncomponents             {}\nEuler characteristic   {}\nisolated vertices      {}\nnon-manifold vertices  {}\ninconsistent edges     {}\ndegenerate faces       {}\nfolded faces           {}\nface degrees           {}\nbounding box           {}\nmean edge length       {}\n",
             a.mesh.display(),
             mesh.vertex_count(),
             mesh.face_count(),
@@ -78,6 +81,7 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
             topo.non_manifold_vertices().len(),
             topo.inconsistently_oriented_edges().len(),
             degenerate,
+            folded,
             degrees.join(", "),
             bbox,
             quantity(mean_edge)

@@ -34,3 +34,17 @@ fn info_matches_independent_counts() {
         }
     }
 }
+
+/// Folded faces: turned over against their neighbours. None on a clean
+/// CAD model, some on its noisy copy (noise turns slivers over).
+#[test]
+fn info_counts_folded_faces() {
+    let count = |rel: &str| {
+        let p = meshfilter_testkit::mesh_path(rel);
+        let got: serde_json::Value =
+            serde_json::from_str(&run_ok(&["info", "--json", p.to_str().unwrap()])).unwrap();
+        got["folded_faces"].as_u64().unwrap()
+    };
+    assert_eq!(count("denoising/Fandisk0.3/Original.obj"), 0);
+    assert!(count("denoising/Fandisk0.3/Noisy.obj") > 0);
+}
