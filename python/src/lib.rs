@@ -823,11 +823,13 @@ fn info<'py>(
         "inconsistent_edges",
         t.inconsistently_oriented_edges().len(),
     )?;
-    let degenerate = meshfilter::geometry::face_normals(&m)
-        .iter()
-        .filter(|n| **n == DVec3::ZERO)
-        .count();
+    let normals = meshfilter::geometry::face_normals(&m);
+    let degenerate = normals.iter().filter(|n| **n == DVec3::ZERO).count();
     d.set_item("degenerate_faces", degenerate)?;
+    d.set_item(
+        "folded_faces",
+        meshfilter::metrics::folded_faces(&t, &normals),
+    )?;
     d.set_item("bounding_box_diagonal", m.bounding_box_diagonal())?;
     d.set_item(
         "mean_edge_length",
