@@ -38,6 +38,8 @@ const FLOAT: u64 = 5126;
 #[derive(Debug, Clone)]
 pub struct GltfLayout {
     doc: Value,
+    /// The JSON as it was in the file, patched in place when written back.
+    text: Vec<u8>,
     buffers: Vec<Vec<u8>>,
     glb: bool,
     /// Each `POSITION` accessor and the mesh vertex of each of its elements.
@@ -196,7 +198,11 @@ fn base64_encode(bytes: &[u8]) -> String {
 
 /// The document and its buffers. `base` is the folder of a `.gltf` file,
 /// for buffers stored beside it (`None`: such a buffer is an error).
-fn load(bytes: &[u8], base: Option<&Path>) -> Result<(Value, Vec<Vec<u8>>, bool), FormatError> {
+/// A document as read: the JSON value, its text, its buffers, and whether
+/// it came in a GLB container.
+type Loaded = (Value, Vec<u8>, Vec<Vec<u8>>, bool);
+
+fn load(bytes: &[u8], base: Option<&Path>) -> Result<Loaded, FormatError> {
     let glb = bytes.starts_with(GLB_MAGIC);
     let (json, bin) = if glb {
         split_glb(bytes)?
@@ -249,7 +255,7 @@ fn load(bytes: &[u8], base: Option<&Path>) -> Result<(Value, Vec<Vec<u8>>, bool)
         }
         buffers.push(data);
     }
-    Ok((doc, buffers, glb))
+    Ok((doc, json.to_vec(), buffers, glb))
 }
 
 fn array<'a>(doc: &'a Value, key: &str) -> &'a [Value] {
@@ -351,7 +357,7 @@ fn read_scalar(data: &[u8], component: u64) -> u64 {
 /// Reads a glTF or GLB file's bytes (`base`: the folder of a `.gltf`, for
 /// buffers in other files).
 pub fn read(bytes: &[u8], base: Option<&Path>) -> Result<GltfContent, FormatError> {
-    let (doc, buffers, glb) = load(bytes, base)?;
+    let (doc, text, buffers, glb) = load(bytes, base)?;
     let mut positions: Vec<DVec3> = Vec::new();
     let mut welded: HashMap<[u64; 3], u32> = HashMap::new();
     let mut accessors: Vec<(usize, Vec<u32>)> = Vec::new();
@@ -472,6 +478,7 @@ pub fn read(bytes: &[u8], base: Option<&Path>) -> Result<GltfContent, FormatErro
         .map_err(|source| FormatError::Mesh { at: None, source })?;
     let layout = GltfLayout {
         doc,
+        text,
         buffers,
         glb,
         positions: accessors,
@@ -509,6 +516,12 @@ fn container(mut doc: Value, buffers: &[Vec<u8>], glb: bool) -> Vec<u8> {
     if !glb {
         return text;
     }
+    glb_container(text, buffers.first().map(Vec::as_slice))
+}
+
+/// The GLB container of a JSON text and an optional binary chunk, each
+/// padded to 4 bytes (the JSON with spaces, the binary with zeros).
+fn glb_container(text: Vec<u8>, bin: Option<&[u8]>) -> Vec<u8> {
     let pad = |v: &mut Vec<u8>, fill: u8| {
         while v.len() % 4 != 0 {
             v.push(fill);
@@ -516,9 +529,9 @@ fn container(mut doc: Value, buffers: &[Vec<u8>], glb: bool) -> Vec<u8> {
     };
     let mut json_chunk = text;
     pad(&mut json_chunk, b' ');
-    let mut bin = buffers.first().cloned().unwrap_or_default();
-    pad(&mut bin, 0);
-    let total = 12 + 8 + json_chunk.len() + if buffers.is_empty() { 0 } else { 8 + bin.len() };
+    let mut chunk = bin.map(<[u8]>::to_vec).unwrap_or_default();
+    pad(&mut chunk, 0);
+    let total = 12 + 8 + json_chunk.len() + if bin.is_none() { 0 } else { 8 + chunk.len() };
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(GLB_MAGIC);
     out.extend_from_slice(&2u32.to_le_bytes());
@@ -526,12 +539,142 @@ fn container(mut doc: Value, buffers: &[Vec<u8>], glb: bool) -> Vec<u8> {
     out.extend_from_slice(&(json_chunk.len() as u32).to_le_bytes());
     out.extend_from_slice(&CHUNK_JSON.to_le_bytes());
     out.extend_from_slice(&json_chunk);
-    if !buffers.is_empty() {
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    if bin.is_some() {
+        out.extend_from_slice(&(chunk.len() as u32).to_le_bytes());
         out.extend_from_slice(&CHUNK_BIN.to_le_bytes());
-        out.extend_from_slice(&bin);
+        out.extend_from_slice(&chunk);
     }
     out
+}
+
+/// A step of a path into a JSON document.
+enum Key<'a> {
+    Name(&'a str),
+    Index(usize),
+}
+
+fn skip_ws(t: &[u8], mut i: usize) -> usize {
+    while i < t.len() && t[i].is_ascii_whitespace() {
+        i += 1;
+    }
+    i
+}
+
+/// The end of the JSON value starting at `i` (a string, a number, a
+/// literal, or a whole object or array).
+fn value_end(t: &[u8], i: usize) -> Option<usize> {
+    let string_end = |mut j: usize| -> Option<usize> {
+        j += 1;
+        while j < t.len() {
+            match t[j] {
+                b'\\' => j += 2,
+                b'"' => return Some(j + 1),
+                _ => j += 1,
+            }
+        }
+        None
+    };
+    match *t.get(i)? {
+        b'"' => string_end(i),
+        b'{' | b'[' => {
+            let mut depth = 0usize;
+            let mut j = i;
+            while j < t.len() {
+                match t[j] {
+                    b'"' => {
+                        j = string_end(j)?;
+                        continue;
+                    }
+                    b'{' | b'[' => depth += 1,
+                    b'}' | b']' => {
+                        depth -= 1;
+                        if depth == 0 {
+                            return Some(j + 1);
+                        }
+                    }
+                    _ => {}
+                }
+                j += 1;
+            }
+            None
+        }
+        _ => {
+            let mut j = i;
+            while j < t.len() && !b",}] \t\r\n".contains(&t[j]) {
+                j += 1;
+            }
+            Some(j)
+        }
+    }
+}
+
+/// The byte range of the value at `path` in the JSON text `t`, found
+/// without re-serialising anything (so a written-back document keeps its
+/// own bytes everywhere else).
+fn find_value(t: &[u8], path: &[Key]) -> Option<std::ops::Range<usize>> {
+    let mut i = skip_ws(t, 0);
+    for key in path {
+        match key {
+            Key::Name(name) => {
+                if t.get(i) != Some(&b'{') {
+                    return None;
+                }
+                i += 1;
+                loop {
+                    i = skip_ws(t, i);
+                    if t.get(i) != Some(&b'"') {
+                        return None;
+                    }
+                    let end = value_end(t, i)?;
+                    let found = &t[i + 1..end - 1] == name.as_bytes();
+                    i = skip_ws(t, end);
+                    if t.get(i) != Some(&b':') {
+                        return None;
+                    }
+                    i = skip_ws(t, i + 1);
+                    if found {
+                        break;
+                    }
+                    i = skip_ws(t, value_end(t, i)?);
+                    if t.get(i) != Some(&b',') {
+                        return None;
+                    }
+                    i += 1;
+                }
+            }
+            Key::Index(k) => {
+                if t.get(i) != Some(&b'[') {
+                    return None;
+                }
+                i += 1;
+                for _ in 0..*k {
+                    i = skip_ws(t, i);
+                    i = skip_ws(t, value_end(t, i)?);
+                    if t.get(i) != Some(&b',') {
+                        return None;
+                    }
+                    i += 1;
+                }
+                i = skip_ws(t, i);
+            }
+        }
+    }
+    Some(i..value_end(t, i)?)
+}
+
+/// `text` with each `(path, new value)` replaced, or `None` when a path is
+/// not in it.
+fn patch(text: &[u8], edits: &[(Vec<Key>, String)]) -> Option<Vec<u8>> {
+    let mut spans: Vec<(std::ops::Range<usize>, &str)> = Vec::new();
+    for (path, value) in edits {
+        spans.push((find_value(text, path)?, value));
+    }
+    spans.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
+    let mut out = text.to_vec();
+    for (range, value) in spans {
+        out.splice(range, value.bytes());
+    }
+    Some(out)
 }
 
 /// `min` and `max` of positions, as glTF requires them for `POSITION`.
@@ -562,6 +705,7 @@ pub fn write_in_layout(mesh: &Mesh, layout: &GltfLayout) -> Vec<u8> {
     assert!(layout.fits(mesh), "the mesh does not fit the glTF layout");
     let mut doc = layout.doc.clone();
     let mut buffers = layout.buffers.clone();
+    let mut edits: Vec<(Vec<Key>, String)> = Vec::new();
     for (accessor, map) in &layout.positions {
         let accessor = *accessor;
         // The layout was read from this document: the span is valid.
@@ -575,10 +719,51 @@ pub fn write_in_layout(mesh: &Mesh, layout: &GltfLayout) -> Vec<u8> {
             }
         }
         let (lo, hi) = bounds(&points);
+        edits.push((
+            vec![
+                Key::Name("accessors"),
+                Key::Index(accessor),
+                Key::Name("min"),
+            ],
+            lo.to_string(),
+        ));
+        edits.push((
+            vec![
+                Key::Name("accessors"),
+                Key::Index(accessor),
+                Key::Name("max"),
+            ],
+            hi.to_string(),
+        ));
         doc["accessors"][accessor]["min"] = lo;
         doc["accessors"][accessor]["max"] = hi;
     }
-    container(doc, &buffers, layout.glb)
+    // Buffers outside the GLB chunk are (re)embedded: their bytes changed,
+    // or lived in other files.
+    // Buffer 0 of a GLB without a uri is the binary chunk.
+    let in_chunk = |i: usize| layout.glb && i == 0 && layout.doc["buffers"][0].get("uri").is_none();
+    for (i, data) in buffers.iter().enumerate() {
+        if !in_chunk(i) {
+            let uri = format!(
+                "data:application/octet-stream;base64,{}",
+                base64_encode(data)
+            );
+            edits.push((
+                vec![Key::Name("buffers"), Key::Index(i), Key::Name("uri")],
+                Value::String(uri).to_string(),
+            ));
+        }
+    }
+    // The file's own JSON text with only those values replaced; a document
+    // where they cannot be found (a POSITION without min/max) is rewritten.
+    match patch(&layout.text, &edits) {
+        Some(text) if layout.glb => glb_container(
+            text,
+            buffers.first().filter(|_| in_chunk(0)).map(Vec::as_slice),
+        ),
+        Some(text) => text,
+        None => container(doc, &buffers, layout.glb),
+    }
 }
 
 /// A minimal glTF (or GLB) file of `mesh`: one mesh with one triangle
@@ -678,6 +863,39 @@ mod tests {
         assert_eq!(back["materials"][0]["name"], "paint");
         assert_eq!(back["accessors"][0]["max"], json!([2.0, 2.0, 2.0]));
         assert_eq!(read(&out, None).unwrap().mesh.positions(), moved.as_slice());
+    }
+
+    /// The GLB JSON chunk of `bytes`.
+    fn json_chunk(bytes: &[u8]) -> Vec<u8> {
+        split_glb(bytes).unwrap().0.to_vec()
+    }
+
+    /// A trimesh-made GLB written back: its JSON text is the file's own,
+    /// byte for byte, but for the POSITION accessor's min and max.
+    #[test]
+    fn a_layout_keeps_the_json_bytes_but_for_the_position_bounds() {
+        let path = meshfilter_testkit::mesh_path("gltf/spot.glb");
+        let original = std::fs::read(&path).unwrap();
+        let c = read(&original, None).unwrap();
+        let moved: Vec<DVec3> = c.mesh.positions().iter().map(|p| *p * 0.5).collect();
+        let out = write_in_layout(&c.mesh.with_positions(moved).unwrap(), &c.layout);
+        let (a, b) = (json_chunk(&original), json_chunk(&out));
+        let position = c.layout.positions[0].0;
+        // Put the original bounds back into the written text.
+        let restore: Vec<(Vec<Key>, String)> = ["min", "max"]
+            .into_iter()
+            .map(|k| {
+                let path = || vec![Key::Name("accessors"), Key::Index(position), Key::Name(k)];
+                let r = find_value(&a, &path()).unwrap();
+                (path(), String::from_utf8(a[r].to_vec()).unwrap())
+            })
+            .collect();
+        let restored = patch(&b, &restore).unwrap();
+        let trim = |v: &[u8]| {
+            v.strip_suffix(b" ")
+                .map_or(v.to_vec(), |t| t.trim_ascii_end().to_vec())
+        };
+        assert_eq!(trim(&restored), trim(&a));
     }
 
     #[test]
