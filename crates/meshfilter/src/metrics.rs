@@ -87,14 +87,20 @@ pub fn folded_faces(topology: &Topology, normals: &[DVec3]) -> usize {
     if normals.len() != topology.face_count() {
         return 0;
     }
-    let dual = topology.dual_graph();
     (0..normals.len())
         .into_par_iter()
-        .filter(|&f| {
-            let around: DVec3 = dual.row(f).iter().map(|&g| normals[g as usize]).sum();
-            normals[f].dot(around) < 0.0
-        })
+        .filter(|&f| normals[f].dot(neighbour_normals(topology, normals, f)) < 0.0)
         .count()
+}
+
+/// Σ of the normals of face `f`'s edge neighbours.
+fn neighbour_normals(topology: &Topology, normals: &[DVec3], f: usize) -> DVec3 {
+    topology
+        .dual_graph()
+        .row(f)
+        .iter()
+        .map(|&g| normals[g as usize])
+        .sum()
 }
 
 /// Faces flipped from `before` to `after` that also point away from the
@@ -103,16 +109,10 @@ fn created_flips(topology: &Topology, before: &[DVec3], after: &[DVec3]) -> usiz
     if before.len() != topology.face_count() || after.len() != before.len() {
         return 0;
     }
-    let dual = topology.dual_graph();
     (0..before.len())
         .into_par_iter()
         .filter(|&f| {
-            let local = before[f]
-                + dual
-                    .row(f)
-                    .iter()
-                    .map(|&g| before[g as usize])
-                    .sum::<DVec3>();
+            let local = before[f] + neighbour_normals(topology, before, f);
             before[f].dot(after[f]) < 0.0 && local.dot(after[f]) < 0.0
         })
         .count()
