@@ -120,8 +120,8 @@ C_ij = sum over the faces f on edge ij of n_f n_f^T, once from the filtered norm
 filter the vertex positions with it. Phase 2 is descent on psi(X) = sum over faces and their \
 edges (n_f . (x_i - x_j))^2: vertices move only along their faces' normals, so the mesh \
 neither shrinks nor drifts tangentially.\n\n\
---integrate solve minimises psi + epsilon * sum |x_i - x_i^0|^2 exactly (conjugate \
-gradients) instead of taking --vertex-steps steps; the iterations and the integrability \
+--integrate solve minimises psi + epsilon * sum |x_i - x_i^0|^2 exactly (--solver: sparse \
+Cholesky or conjugate gradients) instead of taking --vertex-steps steps; the iterations and the integrability \
 residual psi/|X - mean|^2 are printed. The fidelity epsilon (--fidelity, default 0.3) keeps \
 the surface near the input as the paper's few steps do: filtered normals are never exactly \
 integrable, and with a tiny epsilon the minimiser wanders (Fandisk0.3 with 1e-4: faces fold, \
@@ -146,11 +146,17 @@ positions are moved with it, so that every face turns towards its normal while v
 along the normals of their faces. This is shape design by editing normals: write the normals with \
 `meshfilter normals` (or any PLY with per-face nx ny nz for the same faces), change some, and \
 integrate. Normals that are not unit length are normalised; zero normals constrain nothing.\n\n\
-The default minimises psi(X) + epsilon * sum |x_i - x_i^0|^2 exactly (--integrate solve, \
-conjugate gradients; --fidelity epsilon, default 0.3, keeps the surface near the start: a \
-hand-edited field is rarely exactly integrable); a small one (0.01) lets the shape follow the \
-normals closely. psi only sees motion along the normals, so with --fidelity 0 the tangential \
-positions are left free and the solver may stop unconverged. --integrate steps takes --steps steps of size \
+The default minimises psi(X) + epsilon * sum |x_i - x_i^0|^2 exactly (--integrate solve; \
+--fidelity epsilon, default 0.3, keeps the surface near the start: a hand-edited field is \
+rarely exactly integrable); a small one (0.01) lets the shape follow the normals closely, and \
+--fidelity 0 goes all the way to the minimiser of psi however far it is from the start (shape \
+design: hold a few vertices with --fix). psi only sees motion along the normals, so tangential \
+positions move only as the normals require.\n\n\
+--solver auto (the default) factorises the system (sparse Cholesky, a few iterations) when \
+--fidelity is below 0.01 and the factor fits in half the memory (the factor takes about 5 KB per \
+vertex at 45k vertices, 9 KB at 1M), and runs Jacobi-preconditioned conjugate gradients \
+otherwise: at fidelity 0.3 they converge in about 75 iterations on any mesh, at fidelity 0 they \
+need tens of thousands on a large one. --integrate steps takes --steps steps of size \
 --lambda instead, as the paper's phase 2 does. The residual psi before and after and, for solve, the \
 integrability psi/|X - mean|^2 are printed (about 0 when the normals are integrable).\n\n\
 On an open mesh boundary vertices are fixed (--boundary free releases them).",
@@ -529,8 +535,19 @@ pub enum PresmoothFilterArg {
 pub enum IntegrateArg {
     /// A number of steps of the anisotropic Laplacian (the paper's phase 2).
     Steps,
-    /// Minimise psi exactly (conjugate gradients).
+    /// Minimise psi exactly (sparse Cholesky or conjugate gradients: --solver).
     Solve,
+}
+
+/// The linear solver of `--integrate solve`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Cholesky for --fidelity below 0.01 when the factor fits in half the memory, else cg.
+    Auto,
+    /// A sparse Cholesky factorisation: a few iterations, memory for the factor.
+    Cholesky,
+    /// Jacobi-preconditioned conjugate gradients: no extra memory, many iterations at low fidelity.
+    Cg,
 }
 
 /// Presets of `denoise`.
@@ -598,6 +615,9 @@ pub struct DenoiseArgs {
     /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
     #[arg(long, allow_hyphen_values = true)]
     pub fidelity: Option<f64>,
+    /// Linear solver of --integrate solve.
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
     #[command(flatten)]
     pub files: FileArgs,
 }
@@ -615,6 +635,9 @@ pub struct IntegrateArgs {
     /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
     #[arg(long, allow_hyphen_values = true)]
     pub fidelity: Option<f64>,
+    /// Linear solver of --integrate solve.
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
     /// Number of steps of --integrate steps [default: 10].
     #[arg(
         short = 'n',

@@ -296,22 +296,37 @@ pub(crate) fn face_constraints(
     Ok(c)
 }
 
-/// The phase-2 integration of `--integrate` and `--fidelity`.
+/// The phase-2 integration of `--integrate`, `--fidelity` and `--solver`.
+/// The Cholesky factor may take half of the memory limit (`--max-memory`,
+/// or the memory available): the other half is the mesh's and the
+/// solver's vectors.
 pub(crate) fn integration(
+    ui: &crate::ui::Ui,
     arg: crate::args::IntegrateArg,
     fidelity: Option<f64>,
+    solver: Option<crate::args::SolverArg>,
 ) -> Result<meshfilter::integrate::Integration> {
-    use meshfilter::integrate::Integration;
-    use meshfilter::integrate::SolveOptions;
+    use crate::args::SolverArg;
+    use meshfilter::integrate::{Integration, SolveMethod, SolveOptions};
     match arg {
-        crate::args::IntegrateArg::Steps if fidelity.is_some() => {
-            Err(usage("--fidelity applies to --integrate solve only"))
-        }
-        crate::args::IntegrateArg::Steps => Ok(Integration::Steps),
-        crate::args::IntegrateArg::Solve => Ok(Integration::Solve(
-            SolveOptions::default()
-                .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity)),
+        crate::args::IntegrateArg::Steps if fidelity.is_some() || solver.is_some() => Err(usage(
+            "--fidelity and --solver apply to --integrate solve only",
         )),
+        crate::args::IntegrateArg::Steps => Ok(Integration::Steps),
+        crate::args::IntegrateArg::Solve => {
+            let method = match solver.unwrap_or(SolverArg::Auto) {
+                SolverArg::Auto => SolveMethod::Auto,
+                SolverArg::Cholesky => SolveMethod::Cholesky,
+                SolverArg::Cg => SolveMethod::ConjugateGradient,
+            };
+            let mut options = SolveOptions::default()
+                .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity))
+                .with_method(method);
+            if let Some(limit) = ui.max_memory.or_else(crate::memory::available) {
+                options = options.with_max_factor_bytes(limit / 2);
+            }
+            Ok(Integration::Solve(options))
+        }
     }
 }
 
@@ -332,8 +347,15 @@ pub(crate) fn print_integration_report(
 ) {
     println!("psi (eq. 22) against {against}: {psi_before:.6e} -> {psi_after:.6e}");
     if let Some(s) = solve {
+        let method = match s.method {
+            meshfilter::integrate::SolveMethod::Cholesky => format!(
+                "sparse Cholesky ({} MB factor) and",
+                s.factor_bytes.div_ceil(1 << 20)
+            ),
+            _ => "Jacobi-preconditioned".to_string(),
+        };
         println!(
-            "solve: {} conjugate-gradient iterations, relative residual {:.2e}{}, integrability psi/|X|^2 = {:.3e}",
+            "solve: {method} {} conjugate-gradient iterations, relative residual {:.2e}{}, integrability psi/|X|^2 = {:.3e}",
             s.iterations,
             s.relative_residual,
             if s.converged() { "" } else { " (not converged)" },

@@ -4,5 +4,6 @@ mod denoise;
 mod normals;
 mod scale;
 mod smoothing;
+mod solve;
 mod spectrum;
 mod topology;

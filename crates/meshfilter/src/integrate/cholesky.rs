@@ -1,0 +1,377 @@
+//! The exact integration by a sparse Cholesky factorisation (faer): the
+//! 3V×3V system of [`super::minimise_psi`], assembled from the anisotropic
+//! Laplacian's 3×3 edge weights `C_ij`, factorised, and used as the
+//! preconditioner of the CG loop (see [`super::solve`] for why that gives
+//! the same solution as the matrix-free iteration).
+//!
+//! The analysis (pattern, fill-reducing ordering, symbolic factor) depends
+//! only on the connectivity and on which vertices are fixed, so a
+//! [`PsiSolver`] is built once and reused for every new normal field on
+//! the same mesh (shape design: edit normals, re-solve): only the numeric
+//! factorisation is repeated. The ordering is AMD on the vertex graph,
+//! expanded to the three coordinates of each vertex: nine times fewer
+//! entries to order than the scalar matrix, and each vertex's 3×3 block
+//! stays together in the supernodes.
+//!
+//! The symbolic analysis knows the factor's exact size before any numeric
+//! work ([`PsiSolver::factor_bytes`]); [`super::SolveMethod::Auto`] falls
+//! back to CG when it is over the limit. On a triangle mesh the factor is
+//! about 260 B per vertex at 10⁴ vertices and grows like log V (nested
+//! dissection of a planar graph).
+
+use super::solve::{check_shapes, minimise_with, SolveOptions, SolveReport};
+use crate::error::{Error, Result};
+use crate::laplacian::anisotropic::Sym3;
+use crate::laplacian::AnisotropicLaplacian;
+use crate::topology::Topology;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
+use faer::sparse::linalg::amd;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, Mat, Par, Side};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Marks a fixed vertex in the vertex → block map.
+const FIXED: u32 = u32::MAX;
+
+/// δ, the regularisation `δ·c_i` added to the diagonal of the factorised
+/// matrix so that it is definite when ε = 0 (relative to the stiffness
+/// `c_i`, so scale-free). The PCG iteration on top removes its effect.
+const DELTA: f64 = 1e-10;
+
+/// faer runs sequentially here: its parallel factorisation was no faster
+/// on 2 cores (1.05 s against 0.98 s on a 45k-vertex torus) and its
+/// result depends on the thread count, which meshfilter's never does.
+const PAR: Par = Par::Seq;
+
+/// The symbolic analysis of ψ's system on one connectivity and fixed set,
+/// reused by every [`PsiSolver::solve`].
+#[derive(Debug)]
+pub struct PsiSolver {
+    fixed: Vec<bool>,
+    /// Vertex → its block (free vertex index), or [`FIXED`].
+    block_of: Vec<u32>,
+    /// Block → vertex.
+    vertex_of: Vec<u32>,
+    /// Per block: the star entries `k` of its free neighbours with a larger
+    /// block index, sorted by that index (the blocks below the diagonal).
+    lower_ptr: Vec<usize>,
+    lower: Vec<u32>,
+    /// The lower triangle's pattern, column by column (three columns per
+    /// block: the block's own lower 3×3 part, then three rows per
+    /// neighbour).
+    col_ptr: Vec<u32>,
+    row_idx: Vec<u32>,
+    symbolic: SymbolicCholesky<u32>,
+}
+
+impl PsiSolver {
+    /// Analyses the system of `op`'s connectivity and fixed vertices.
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] when the system is too large for 32-bit indices
+    /// or the analysis fails.
+    pub fn new(op: &AnisotropicLaplacian) -> Result<Self> {
+        let fixed = op.fixed().to_vec();
+        let graph = op.graph();
+        let mut block_of = vec![FIXED; fixed.len()];
+        let mut vertex_of = Vec::new();
+        for (v, &f) in fixed.iter().enumerate() {
+            if !f {
+                block_of[v] = vertex_of.len() as u32;
+                vertex_of.push(v as u32);
+            }
+        }
+        let m = vertex_of.len();
+        if 3 * m as u64 >= u32::MAX as u64 {
+            return Err(Error::Numerical(format!(
+                "{m} free vertices are too many for the direct solver"
+            )));
+        }
+        let mut lower_ptr = Vec::with_capacity(m + 1);
+        lower_ptr.push(0);
+        let mut lower = Vec::new();
+        for &v in &vertex_of {
+            let b = block_of[v as usize];
+            let start = lower.len();
+            for (k, &j) in graph
+                .row_range(v as usize)
+                .zip(&graph.targets()[graph.row_range(v as usize)])
+            {
+                let c = block_of[j as usize];
+                if c != FIXED && c > b {
+                    lower.push(k as u32);
+                }
+            }
+            let target = |k: &u32| block_of[graph.targets()[*k as usize] as usize];
+            lower[start..].sort_unstable_by_key(target);
+            lower_ptr.push(lower.len());
+        }
+        let too_large = || Error::Numerical("the system is too large for the direct solver".into());
+        let nnz = 6 * m + 9 * lower.len();
+        if nnz as u64 >= u32::MAX as u64 {
+            return Err(too_large());
+        }
+        let neighbour = |k: u32| block_of[graph.targets()[k as usize] as usize];
+        let mut col_ptr = Vec::with_capacity(3 * m + 1);
+        let mut row_idx = Vec::with_capacity(nnz);
+        col_ptr.push(0u32);
+        for b in 0..m {
+            let row = &lower[lower_ptr[b]..lower_ptr[b + 1]];
+            for a in 0..3 {
+                row_idx.extend((a..3).map(|r| (3 * b + r) as u32));
+                for &k in row {
+                    let c = 3 * neighbour(k);
+                    row_idx.extend([c, c + 1, c + 2]);
+                }
+                col_ptr.push(row_idx.len() as u32);
+            }
+        }
+        // AMD on the block graph, expanded to coordinates.
+        let mut block_ptr = Vec::with_capacity(m + 1);
+        let mut block_idx = Vec::with_capacity(m + lower.len());
+        block_ptr.push(0u32);
+        for b in 0..m {
+            block_idx.push(b as u32);
+            block_idx.extend(
+                lower[lower_ptr[b]..lower_ptr[b + 1]]
+                    .iter()
+                    .map(|&k| neighbour(k)),
+            );
+            block_ptr.push(block_idx.len() as u32);
+        }
+        let analysis =
+            |e: faer::sparse::FaerError| Error::Numerical(format!("direct solver analysis: {e:?}"));
+        let mut perm = vec![0u32; m];
+        let mut perm_inv = vec![0u32; m];
+        if m > 0 {
+            let pattern = SymbolicSparseColMatRef::new_checked(m, m, &block_ptr, None, &block_idx);
+            let mut buffer = MemBuffer::try_new(amd::order_scratch::<u32>(m, block_idx.len()))
+                .map_err(|_| too_large())?;
+            amd::order(
+                &mut perm,
+                &mut perm_inv,
+                pattern,
+                amd::Control::default(),
+                MemStack::new(&mut buffer),
+            )
+            .map_err(analysis)?;
+        }
+        drop((block_ptr, block_idx));
+        let forward: Vec<u32> = perm
+            .iter()
+            .flat_map(|&p| [3 * p, 3 * p + 1, 3 * p + 2])
+            .collect();
+        let mut inverse = vec![0u32; 3 * m];
+        for (i, &f) in forward.iter().enumerate() {
+            inverse[f as usize] = i as u32;
+        }
+        let pattern = SymbolicSparseColMatRef::new_checked(3 * m, 3 * m, &col_ptr, None, &row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            pattern,
+            Side::Lower,
+            SymmetricOrdering::Custom(PermRef::new_checked(&forward, &inverse, 3 * m)),
+            Default::default(),
+        )
+        .map_err(analysis)?;
+        Ok(Self {
+            fixed,
+            block_of,
+            vertex_of,
+            lower_ptr,
+            lower,
+            col_ptr,
+            row_idx,
+            symbolic,
+        })
+    }
+
+    /// Bytes of the numeric factor (known exactly from the analysis).
+    pub fn factor_bytes(&self) -> u64 {
+        self.symbolic.len_val() as u64 * std::mem::size_of::<f64>() as u64
+    }
+
+    /// Free vertices (the system has three unknowns per free vertex).
+    pub fn free_vertex_count(&self) -> usize {
+        self.vertex_of.len()
+    }
+
+    /// Moves `x` (starting at X⁰) to the minimiser of ψ(X) + ε Σ‖x_i − x_i⁰‖²
+    /// for `op`'s normals (see [`super::minimise_psi`]): a numeric
+    /// factorisation on the kept analysis, then PCG with it (one or two
+    /// iterations when the factor is of the system itself). `op` must have
+    /// the connectivity and fixed vertices this solver was built with; its
+    /// normals may differ from call to call.
+    ///
+    /// Shapes: `face_normals` has one entry per face, `x` one per vertex.
+    ///
+    /// # Errors
+    /// As [`super::minimise_psi`]; [`Error::InvalidParameter`] when `op`
+    /// does not match the analysis; [`Error::Numerical`] when the factor
+    /// does not fit in memory.
+    pub fn solve(
+        &self,
+        topology: &Topology,
+        face_normals: &[DVec3],
+        op: &AnisotropicLaplacian,
+        x: &mut [DVec3],
+        options: SolveOptions,
+    ) -> Result<SolveReport> {
+        check_shapes(op, x)?;
+        options.validate()?;
+        if op.fixed() != self.fixed.as_slice() {
+            return Err(crate::error::invalid(
+                "operator",
+                "its fixed vertices differ from the ones the solver was built for",
+            ));
+        }
+        let factor = self.factorise(op, options.fidelity)?;
+        let mut precondition = self.preconditioner(&factor)?;
+        minimise_with(
+            topology,
+            face_normals,
+            op,
+            x,
+            options,
+            Some((&mut precondition, self.factor_bytes())),
+        )
+    }
+
+    /// The numeric factor of `L_C + εI + δ·diag(c)` for `op`'s normals.
+    fn factorise(&self, op: &AnisotropicLaplacian, eps: f64) -> Result<Vec<f64>> {
+        let values = self.assemble(op, eps);
+        let m3 = 3 * self.vertex_of.len();
+        let matrix = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(m3, m3, &self.col_ptr, None, &self.row_idx),
+            &values,
+        );
+        let mut factor = Vec::new();
+        factor
+            .try_reserve_exact(self.symbolic.len_val())
+            .map_err(|_| self.out_of_memory())?;
+        factor.resize(self.symbolic.len_val(), 0.0);
+        let mut buffer = MemBuffer::try_new(
+            self.symbolic
+                .factorize_numeric_llt_scratch::<f64>(PAR, Default::default()),
+        )
+        .map_err(|_| self.out_of_memory())?;
+        self.symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut factor,
+                matrix,
+                Side::Lower,
+                LltRegularization::default(),
+                PAR,
+                MemStack::new(&mut buffer),
+                Default::default(),
+            )
+            .map_err(|e| Error::Numerical(format!("Cholesky factorisation failed: {e:?}")))?;
+        Ok(factor)
+    }
+
+    fn out_of_memory(&self) -> Error {
+        Error::Numerical(format!(
+            "the direct solver's factor ({} MB) does not fit in memory",
+            self.factor_bytes() >> 20
+        ))
+    }
+
+    /// `z = P⁻¹ r` on the free vertices by two triangular solves with
+    /// `factor` (zero on the fixed ones).
+    fn preconditioner<'s>(
+        &'s self,
+        factor: &'s [f64],
+    ) -> Result<impl FnMut(&[DVec3], &mut [DVec3]) -> Result<()> + 's> {
+        let llt = LltRef::new(&self.symbolic, factor);
+        let m3 = 3 * self.vertex_of.len();
+        let mut rhs = Mat::<f64>::zeros(m3, 1);
+        let mut buffer = MemBuffer::try_new(self.symbolic.solve_in_place_scratch::<f64>(1, PAR))
+            .map_err(|_| self.out_of_memory())?;
+        Ok(move |r: &[DVec3], z: &mut [DVec3]| -> Result<()> {
+            for (b, &v) in self.vertex_of.iter().enumerate() {
+                let p = r[v as usize];
+                rhs[(3 * b, 0)] = p.x;
+                rhs[(3 * b + 1, 0)] = p.y;
+                rhs[(3 * b + 2, 0)] = p.z;
+            }
+            llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), PAR, MemStack::new(&mut buffer));
+            z.par_iter_mut()
+                .zip(&self.block_of)
+                .with_min_len(4096)
+                .for_each(|(zi, &b)| {
+                    *zi = if b == FIXED {
+                        DVec3::ZERO
+                    } else {
+                        let b = b as usize;
+                        DVec3::new(rhs[(3 * b, 0)], rhs[(3 * b + 1, 0)], rhs[(3 * b + 2, 0)])
+                    }
+                });
+            Ok(())
+        })
+    }
+
+    /// The lower triangle's values of `L_C + εI + δ·diag(c)` on the free
+    /// vertices, in the analysed pattern (block b's three columns are one
+    /// contiguous run, filled in parallel).
+    fn assemble(&self, op: &AnisotropicLaplacian, eps: f64) -> Vec<f64> {
+        let mut values = vec![0.0; self.row_idx.len()];
+        let mut runs: Vec<&mut [f64]> = Vec::with_capacity(self.vertex_of.len());
+        let mut rest = values.as_mut_slice();
+        for b in 0..self.vertex_of.len() {
+            let len = (self.col_ptr[3 * b + 3] - self.col_ptr[3 * b]) as usize;
+            let (run, tail) = rest.split_at_mut(len);
+            runs.push(run);
+            rest = tail;
+        }
+        let graph = op.graph();
+        let inv_c = op.inverse_valence();
+        runs.into_par_iter()
+            .with_min_len(1024)
+            .enumerate()
+            .for_each(|(b, run)| {
+                let v = self.vertex_of[b] as usize;
+                // Diagonal block: Σ_j C_ij (fixed neighbours included: their
+                // u_j = 0) + (ε + δ c_i) I.
+                let mut d: Sym3 = [0.0; 6];
+                for k in graph.row_range(v) {
+                    for (s, c) in d.iter_mut().zip(op.cost(k)) {
+                        *s += c;
+                    }
+                }
+                let shift = eps + DELTA / inv_c[v];
+                let [xx, yy, zz, xy, xz, yz] = d;
+                let below = &self.lower[self.lower_ptr[b]..self.lower_ptr[b + 1]];
+                let costs = || below.iter().map(|&k| op.cost(k as usize));
+                let mut out = run.iter_mut();
+                let mut put = |value: f64| *out.next().expect("pattern length") = value;
+                // Column 3b: rows 3b..3b+2, then each neighbour's x, y, z rows.
+                put(xx + shift);
+                put(xy);
+                put(xz);
+                for c in costs() {
+                    put(-c[0]);
+                    put(-c[3]);
+                    put(-c[4]);
+                }
+                put(yy + shift);
+                put(yz);
+                for c in costs() {
+                    put(-c[3]);
+                    put(-c[1]);
+                    put(-c[5]);
+                }
+                put(zz + shift);
+                for c in costs() {
+                    put(-c[4]);
+                    put(-c[5]);
+                    put(-c[2]);
+                }
+            });
+        values
+    }
+}

@@ -1,0 +1,354 @@
+//! The exact minimisation of ψ(X) + ε Σ‖x_i − x_i⁰‖² (see the module
+//! [`crate::integrate`]): its options, its report, and the one
+//! preconditioned conjugate-gradient loop that both methods run.
+//!
+//! The system is `A u = b` with `A = P (L_C + εI) P` and
+//! `b = −P L_C X⁰` on the free vertices (P zeroes the fixed ones). The two
+//! methods differ only in the preconditioner:
+//!
+//! * [`SolveMethod::ConjugateGradient`]: Jacobi, `1 / (c_i + ε)` — no extra
+//!   memory, but the iteration count grows with the mesh (3,471 on
+//!   Fandisk0.3 with ε = 10⁻⁴, tens of thousands on 10⁶ vertices).
+//! * [`SolveMethod::Cholesky`]: a sparse Cholesky factor of
+//!   `A + δ·diag(c_i)` ([`PsiSolver`]). With ε > 0 it is `A` itself up to
+//!   δ = 10⁻¹⁰ and CG stops after one or two iterations; with ε = 0 the
+//!   system is singular (translations and sliding within flat regions cost
+//!   nothing), and δ makes the factor exist. PCG started from u = 0 then
+//!   stays in `diag(c)⁻¹ range(A)`, so it converges to the same
+//!   minimum-norm solution as the Jacobi iteration — the one that moves
+//!   vertices only as much as the normals require — in a few iterations
+//!   instead of thousands.
+
+use super::cholesky::PsiSolver;
+use super::{integrability, psi};
+use crate::error::{invalid, Error, Num, Result};
+use crate::laplacian::AnisotropicLaplacian;
+use crate::reduce::sum_by;
+use crate::topology::Topology;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// From this fidelity up, [`SolveMethod::Auto`] runs CG: the Jacobi
+/// iteration's condition number is about 2/ε whatever the mesh size, so it
+/// converges in a bounded number of iterations (75 at ε = 0.3, 349 at
+/// ε = 0.01 on a 45k-vertex torus), and at ε = 0.01 it takes about as long
+/// as the factorisation (0.91 s against 1.07 s). Below it, the iteration
+/// count grows with the mesh (38,389 at ε = 0 on the same torus: 47.6 s
+/// against the direct solver's 1.08 s).
+pub const AUTO_CG_FIDELITY: f64 = 0.01;
+
+/// How [`minimise_psi`] solves its linear system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolveMethod {
+    /// Cholesky when ε < [`AUTO_CG_FIDELITY`] and the factor fits in
+    /// [`SolveOptions::max_factor_bytes`] (measured exactly by the symbolic
+    /// analysis, before any numeric work), conjugate gradients otherwise.
+    Auto,
+    /// A sparse Cholesky factorisation (faer, AMD ordering) as the
+    /// preconditioner of CG: converges in a few iterations.
+    Cholesky,
+    /// Jacobi-preconditioned CG, matrix-free: no memory beyond a few
+    /// vectors, many iterations on large meshes.
+    ConjugateGradient,
+}
+
+impl SolveMethod {
+    /// The name used by the CLI and the reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolveMethod::Auto => "auto",
+            SolveMethod::Cholesky => "cholesky",
+            SolveMethod::ConjugateGradient => "cg",
+        }
+    }
+}
+
+/// Options of [`minimise_psi`] (defaults: ε = 0.3, tolerance 10⁻¹⁰, 5000
+/// iterations, method [`SolveMethod::Auto`] with a 4 GiB factor limit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct SolveOptions {
+    /// ε, the weight of Σ‖x_i − x_i⁰‖² (dimensionless, ≥ 0).
+    pub fidelity: f64,
+    /// Stop when ‖r‖ ≤ tolerance · ‖b‖.
+    pub tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// How the system is solved.
+    pub method: SolveMethod,
+    /// [`SolveMethod::Auto`] uses Cholesky only when its factor takes at
+    /// most this many bytes.
+    pub max_factor_bytes: u64,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        Self {
+            fidelity: 0.3,
+            tolerance: 1e-10,
+            max_iterations: 5000,
+            method: SolveMethod::Auto,
+            max_factor_bytes: 4 << 30,
+        }
+    }
+}
+
+impl SolveOptions {
+    /// Sets ε, the weight of Σ‖x_i − x_i⁰‖² (dimensionless, ≥ 0).
+    pub fn with_fidelity(mut self, fidelity: f64) -> Self {
+        self.fidelity = fidelity;
+        self
+    }
+
+    /// Sets the relative residual at which the iteration stops.
+    pub fn with_tolerance(mut self, tolerance: f64) -> Self {
+        self.tolerance = tolerance;
+        self
+    }
+
+    /// Sets the iteration limit.
+    pub fn with_max_iterations(mut self, max_iterations: usize) -> Self {
+        self.max_iterations = max_iterations;
+        self
+    }
+
+    /// Sets the method.
+    pub fn with_method(mut self, method: SolveMethod) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Sets the factor size up to which [`SolveMethod::Auto`] factorises.
+    pub fn with_max_factor_bytes(mut self, bytes: u64) -> Self {
+        self.max_factor_bytes = bytes;
+        self
+    }
+
+    pub(super) fn validate(&self) -> Result<()> {
+        if !(self.fidelity >= 0.0 && self.fidelity.is_finite()) {
+            return Err(invalid(
+                "fidelity",
+                format!("must be ≥ 0 and finite, got {}", Num(self.fidelity)),
+            ));
+        }
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return Err(invalid("tolerance", "must be positive and finite"));
+        }
+        Ok(())
+    }
+}
+
+/// How [`minimise_psi`]'s iteration ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Convergence {
+    /// The relative residual reached the tolerance.
+    Converged,
+    /// The iteration limit came first: the result is the last iterate.
+    IterationLimit,
+    /// The search direction fell into the null space of the system (only
+    /// with ε = 0): what is left of the residual cannot be reduced.
+    Stalled,
+}
+
+/// What [`minimise_psi`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveReport {
+    /// CG iterations.
+    pub iterations: usize,
+    /// ‖r‖ / ‖b‖ at the end (0 when b = 0).
+    pub relative_residual: f64,
+    /// How the iteration ended.
+    pub outcome: Convergence,
+    /// ψ(X) at the solution.
+    pub psi: f64,
+    /// The integrability residual ψ(X) / Σ‖x_i − x̄‖² (§10), scale-free.
+    pub integrability: f64,
+    /// The method that ran ([`SolveMethod::Cholesky`] or
+    /// [`SolveMethod::ConjugateGradient`], never `Auto`).
+    pub method: SolveMethod,
+    /// Bytes of the Cholesky factor (0 for CG).
+    pub factor_bytes: u64,
+}
+
+impl SolveReport {
+    /// True when the tolerance was reached ([`Convergence::Converged`]).
+    pub fn converged(&self) -> bool {
+        self.outcome == Convergence::Converged
+    }
+}
+
+/// Σ aᵢ·bᵢ, in a fixed order (the same bits on any number of threads).
+fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
+    sum_by(a.len().min(b.len()), |i| a[i].dot(b[i]))
+}
+
+/// Moves `x` (starting at X⁰) to the minimiser of ψ(X) + ε Σ‖x_i − x_i⁰‖²
+/// with `op`'s fixed vertices held, by `options.method` (for repeated
+/// solves on one connectivity, keep a [`PsiSolver`] instead).
+///
+/// Shapes: `face_normals` has one entry per face, `x` one per vertex (`op`'s node count).
+///
+/// # Errors
+/// [`Error::SizeMismatch`] when `x` does not match; [`Error::InvalidParameter`]
+/// for a negative or non-finite ε or tolerance; [`Error::Numerical`] if the
+/// iteration produced a non-finite value.
+pub fn minimise_psi(
+    topology: &Topology,
+    face_normals: &[DVec3],
+    op: &AnisotropicLaplacian,
+    x: &mut [DVec3],
+    options: SolveOptions,
+) -> Result<SolveReport> {
+    check_shapes(op, x)?;
+    options.validate()?;
+    let solver = match options.method {
+        SolveMethod::ConjugateGradient => None,
+        SolveMethod::Cholesky => Some(PsiSolver::new(op)?),
+        SolveMethod::Auto if options.fidelity >= AUTO_CG_FIDELITY => None,
+        SolveMethod::Auto => {
+            let solver = PsiSolver::new(op)?;
+            (solver.factor_bytes() <= options.max_factor_bytes).then_some(solver)
+        }
+    };
+    match solver {
+        Some(solver) => solver.solve(topology, face_normals, op, x, options),
+        None => minimise_with(topology, face_normals, op, x, options, None),
+    }
+}
+
+pub(super) fn check_shapes(op: &AnisotropicLaplacian, x: &[DVec3]) -> Result<()> {
+    if x.len() != op.fixed().len() {
+        return Err(Error::SizeMismatch {
+            what: "positions",
+            found: x.len(),
+            expected: op.fixed().len(),
+        });
+    }
+    Ok(())
+}
+
+/// A preconditioner `z = M⁻¹ r` of the free vertices' system.
+pub(super) type Preconditioner<'a> = dyn FnMut(&[DVec3], &mut [DVec3]) -> Result<()> + 'a;
+
+/// The PCG loop, with the Jacobi preconditioner when `factor` is `None`.
+/// `x` and the options are checked by the callers.
+pub(super) fn minimise_with(
+    topology: &Topology,
+    face_normals: &[DVec3],
+    op: &AnisotropicLaplacian,
+    x: &mut [DVec3],
+    options: SolveOptions,
+    factor: Option<(&mut Preconditioner, u64)>,
+) -> Result<SolveReport> {
+    let n = x.len();
+    let eps = options.fidelity;
+    let fixed = op.fixed();
+    let inv_c = op.inverse_valence();
+    // A u = P (L_C + εI) P u; L_C u = −cost_laplacian(u).
+    let apply = |u: &[DVec3], out: &mut [DVec3]| {
+        out.par_iter_mut()
+            .enumerate()
+            .with_min_len(2048)
+            .for_each(|(i, o)| {
+                *o = if fixed[i] {
+                    DVec3::ZERO
+                } else {
+                    eps * u[i] - op.cost_laplacian_at(u, i)
+                }
+            });
+    };
+    let mut jacobi = |r: &[DVec3], out: &mut [DVec3]| -> Result<()> {
+        out.par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(i, o)| {
+                // 1/(c_i + ε) with c_i = 1/inv_c.
+                *o = if fixed[i] || inv_c[i] == 0.0 {
+                    DVec3::ZERO
+                } else {
+                    r[i] / (1.0 / inv_c[i] + eps)
+                }
+            });
+        Ok(())
+    };
+    let (method, factor_bytes) = match &factor {
+        Some((_, bytes)) => (SolveMethod::Cholesky, *bytes),
+        None => (SolveMethod::ConjugateGradient, 0),
+    };
+    let precondition: &mut Preconditioner = match factor {
+        Some((p, _)) => p,
+        None => &mut jacobi,
+    };
+    // b = P cost_laplacian(X⁰).
+    let mut r: Vec<DVec3> = (0..n)
+        .into_par_iter()
+        .with_min_len(2048)
+        .map(|i| {
+            if fixed[i] {
+                DVec3::ZERO
+            } else {
+                op.cost_laplacian_at(x, i)
+            }
+        })
+        .collect();
+    let b_norm = dot(&r, &r).sqrt();
+    // A right-hand side at rounding level (the normals are already
+    // integrable) needs no iterations.
+    let scale: f64 = dot(x, x).sqrt();
+    let mut u = vec![DVec3::ZERO; n];
+    let mut iterations = 0;
+    let mut rel = 0.0;
+    if b_norm > 1e-14 * scale {
+        let mut z = vec![DVec3::ZERO; n];
+        precondition(&r, &mut z)?;
+        let mut p = z.clone();
+        let mut ap = vec![DVec3::ZERO; n];
+        let mut rz = dot(&r, &z);
+        rel = dot(&r, &r).sqrt() / b_norm;
+        while iterations < options.max_iterations && rel > options.tolerance {
+            apply(&p, &mut ap);
+            let pap = dot(&p, &ap);
+            if pap.is_nan() || pap <= 0.0 {
+                break; // p in the null space: nothing left to reduce
+            }
+            let alpha = rz / pap;
+            u.par_iter_mut()
+                .zip(&p)
+                .for_each(|(ui, pi)| *ui += alpha * *pi);
+            r.par_iter_mut()
+                .zip(&ap)
+                .for_each(|(ri, api)| *ri -= alpha * *api);
+            iterations += 1;
+            rel = dot(&r, &r).sqrt() / b_norm;
+            precondition(&r, &mut z)?;
+            let rz_new = dot(&r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            p.par_iter_mut()
+                .zip(&z)
+                .for_each(|(pi, zi)| *pi = *zi + beta * *pi);
+        }
+    }
+    x.par_iter_mut().zip(&u).for_each(|(xi, ui)| *xi += *ui);
+    if x.iter().any(|p| !p.is_finite()) {
+        return Err(Error::Numerical(
+            "integration produced a non-finite position".into(),
+        ));
+    }
+    let psi_value = psi(topology, face_normals, x);
+    Ok(SolveReport {
+        iterations,
+        relative_residual: rel,
+        outcome: if rel <= options.tolerance {
+            Convergence::Converged
+        } else if iterations >= options.max_iterations {
+            Convergence::IterationLimit
+        } else {
+            Convergence::Stalled
+        },
+        psi: psi_value,
+        integrability: integrability(psi_value, x),
+        method,
+        factor_bytes,
+    })
+}
