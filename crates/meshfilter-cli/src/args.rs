@@ -176,6 +176,23 @@ x_i - t_i tangent to the truth surface at the closest point).",
         after_help = "Examples:\n  meshfilter compare clean.obj Original.obj\n  meshfilter compare clean.obj Original.obj --json | jq .mean_angle_deg"
     )]
     Compare(CompareArgs),
+    /// Refine the connectivity: linear triangle quadrisection, or the linear split into quads.
+    #[command(
+        long_about = "Refine the connectivity without moving anything (paper section 12, Fig. 11: \
+designing piecewise smooth shapes by alternating refinement and smoothing). A triangle mesh gets \
+linear triangle quadrisection: a vertex at the midpoint of every edge, each triangle split into \
+four. A mesh with any other face gets the linear split into quads: a vertex at every edge \
+midpoint and every face centroid, a k-gon split into k quads (a mixed mesh becomes all quads). \
+Each level turns V vertices, E edges and F triangles into V + E vertices and 4F triangles.\n\n\
+Old vertices keep their positions and their indices (0..V), so a --fix file of the input still \
+names them; edge midpoints follow in edge order. Creases (--crease-angle, --creases) and fixed \
+vertices (--fix) are carried to the new mesh and written with --write-creases and --write-fix, \
+in the formats --creases and --fix read: both halves of a crease edge stay creases, a fixed \
+vertex stays fixed. Boundaries carry over by themselves. Vertex attributes of the input are not \
+written (the new vertices have none).",
+        after_help = "Examples (the paper's Fig. 11: two levels, then smooth the normals and integrate):\n  meshfilter subdivide coarse.obj -o fine.obj --levels 2\n  meshfilter denoise fine.obj -o smooth.obj --normal-filter taubin --normal-steps 10\n  meshfilter subdivide part.obj -o fine.obj --crease-angle 40 --write-creases fine.creases"
+    )]
+    Subdivide(SubdivideArgs),
     /// Add Gaussian noise to vertex positions (deterministic with --seed).
     #[command(
         long_about = "Add Gaussian noise of standard deviation SIGMA x the mean edge length to the \
@@ -696,6 +713,29 @@ pub struct NoiseArgs {
     /// Seed of the random numbers.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    #[command(flatten)]
+    pub files: FileArgs,
+}
+
+/// `meshfilter subdivide`.
+#[derive(Debug, Args)]
+pub struct SubdivideArgs {
+    /// Number of levels (each multiplies the face count by 4 for triangles).
+    #[arg(long, default_value_t = 1)]
+    pub levels: usize,
+    #[command(flatten)]
+    pub creases: CreaseOptions,
+    /// Vertices to carry as fixed: a text file of 0-based indices, or a mesh file whose vertices
+    /// are matched by position (as --fix of the filter commands).
+    #[arg(long, value_name = "FILE")]
+    pub fix: Option<PathBuf>,
+    /// Write the carried crease edges here (pairs of vertex indices of the output, as --creases
+    /// reads them).
+    #[arg(long = "write-creases", value_name = "FILE")]
+    pub write_creases: Option<PathBuf>,
+    /// Write the carried fixed vertices here (indices of the output, as --fix reads them).
+    #[arg(long = "write-fix", value_name = "FILE")]
+    pub write_fix: Option<PathBuf>,
     #[command(flatten)]
     pub files: FileArgs,
 }

@@ -23,6 +23,9 @@ pub const NORMALS: Cost = Cost(104);
 /// `denoise` and `integrate` (bilateral weights, the largest: measured 110 /
 /// 108; the exact solve 101 / 99).
 pub const DENOISE: Cost = Cost(140);
+/// `subdivide`, per element of the *result* (measured 25 B: one level from
+/// 557k to 2.2M vertices in 397 MB).
+pub const SUBDIVIDE: Cost = Cost(32);
 /// `noise` (measured 52 / 48).
 pub const NOISE: Cost = Cost(66);
 

@@ -39,6 +39,7 @@ pub mod reorder;
 pub mod shapes;
 pub mod smooth;
 pub mod spectral;
+pub mod subdivide;
 pub mod topology;
 
 pub use error::{Error, MeshError, Result};

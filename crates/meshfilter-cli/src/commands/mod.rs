@@ -15,6 +15,7 @@ mod render;
 mod shared;
 mod smooth;
 mod spectrum;
+mod subdivide;
 
 use crate::args::{Cli, Command};
 use crate::ui::Ui;
@@ -36,6 +37,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Denoise(a) => denoise::run(&ui, a),
         Command::Integrate(a) => integrate::run(&ui, a),
         Command::Compare(a) => compare::run(&ui, a),
+        Command::Subdivide(a) => subdivide::run(&ui, a),
         Command::Noise(a) => noise::run(&ui, a),
         Command::Render(a) => render::run(&ui, a),
         Command::Demo(a) => demo::run(&ui, a),

@@ -17,4 +17,5 @@ mod reliability;
 mod render;
 mod smooth;
 mod spectrum;
+mod subdivide;
 mod threads;
