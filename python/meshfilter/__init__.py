@@ -46,6 +46,7 @@ __all__ = [
     "normals",
     "denoise",
     "integrate",
+    "subdivide",
     "noise",
     "compare",
     "spectrum",
@@ -365,6 +366,8 @@ def denoise(
     creases: Any = None,
     integrate: str = "steps",
     fidelity: Optional[float] = None,
+    solver: str = "auto",
+    rigidity: Optional[float] = None,
     out: Optional[np.ndarray] = None,
 ) -> np.ndarray:
     """Denoise with the paper's two-phase algorithm (Fig. 1); ``meshfilter
@@ -398,9 +401,9 @@ def denoise(
         Crease edges (as in :func:`smooth`).
     integrate : {'steps', 'solve'}, default 'steps'
         Phase 2 as the paper's vertex steps, or psi (eq. 22) minimised
-        exactly by conjugate gradients.
-    fidelity : float, optional
-        Epsilon of ``integrate='solve'`` (dimensionless, >= 0) [default 0.3].
+        exactly.
+    fidelity, solver, rigidity
+        Options of ``integrate='solve'``, as in :func:`integrate`.
     out : (n, 3) float64 array, optional
 
     Returns
@@ -420,7 +423,7 @@ def denoise(
         vertex_lambdas=None if vertex_lambdas is None else [float(x) for x in vertex_lambdas],
         fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, presmooth_boundary=int(presmooth_boundary),
         presmooth_filter=presmooth_filter, crease_angle=crease_angle, creases=_creases(creases),
-        integrate=integrate, fidelity=fidelity, out=_out(out, len(v)),
+        integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity, out=_out(out, len(v)),
     )
 
 
@@ -431,6 +434,8 @@ def integrate(
     *,
     integrate: str = "solve",
     fidelity: Optional[float] = None,
+    solver: str = "auto",
+    rigidity: Optional[float] = None,
     steps: Optional[int] = None,
     lambda_: Optional[float] = None,
     lam: Optional[float] = None,
@@ -450,7 +455,15 @@ def integrate(
         Minimise psi + epsilon * sum |x_i - x_i^0|^2 exactly, or take
         ``steps`` anisotropic Laplacian steps of size ``lambda_``.
     fidelity : float, optional
-        Epsilon of 'solve' (dimensionless, >= 0) [default 0.3].
+        Epsilon of 'solve' (dimensionless, >= 0) [default 0.3]; 0 goes to
+        the exact minimiser however far it is (shape design).
+    solver : {'auto', 'cholesky', 'cg'}, default 'auto'
+        Linear solver of 'solve': a sparse Cholesky factorisation (a few
+        iterations) or Jacobi-preconditioned conjugate gradients; 'auto'
+        factorises below fidelity 0.01 when the factor fits.
+    rigidity : float, optional
+        Eta of 'solve': weight of keeping each face's edges, turned to follow
+        its new normal [default 0.01 with fidelity 0, else 0].
     steps : int, optional
         Steps of 'steps' [default 10].
     lambda_, lam : float, optional
@@ -468,11 +481,29 @@ def integrate(
     if len(n) != _face_count(o, i):
         raise ValueError(f"normals has {len(n)} rows, the mesh has {_face_count(o, i)} faces")
     return _core.integrate(
-        v, o, i, n, integrate=integrate, fidelity=fidelity,
+        v, o, i, n, integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity,
         steps=None if steps is None else int(steps),
         lam=lambda_ if lambda_ is not None else lam,
         fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, out=_out(out, len(v)),
     )
+
+
+def subdivide(vertices: Any, faces: Faces, levels: int = 1) -> Tuple[np.ndarray, Faces]:
+    """Refine the connectivity without moving anything; ``meshfilter
+    subdivide`` (paper section 12, Fig. 11). A triangle mesh gets linear
+    triangle quadrisection (a vertex at every edge midpoint, each triangle
+    split into four); any other mesh the linear split into quads (edge
+    midpoints and face centroids). Old vertices keep their positions and
+    indices (the first n rows), so index sets of the input (fixed vertices)
+    still name them.
+
+    Returns
+    -------
+    ``(vertices, faces)`` of the refined mesh.
+    """
+    v, o, i = _mesh(vertices, faces)
+    nv, no, ni = _core.subdivide(v, o, i, levels=int(levels))
+    return nv, _faces_out(no, ni)
 
 
 def noise(

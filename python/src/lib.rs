@@ -17,7 +17,7 @@ use meshfilter::constraints::{
 use meshfilter::denoise::{denoise as run_denoise, BoundaryPresmoothing, DenoiseOptions};
 use meshfilter::filter::{Filter, ProductKind, Window, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::glam::DVec3;
-use meshfilter::integrate::{integrate_normals, Integration, SolveOptions};
+use meshfilter::integrate::{integrate_normals, Integration, SolveMethod, SolveOptions};
 use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, DEFAULT_SIGMA_S};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use meshfilter::smooth::{apply_filter, filtered, LoopOptions};
@@ -437,16 +437,37 @@ fn face_constraints(
     c
 }
 
-fn integration(kind: &str, fidelity: Option<f64>) -> PyResult<Integration> {
+fn integration(
+    kind: &str,
+    fidelity: Option<f64>,
+    solver: &str,
+    rigidity: Option<f64>,
+) -> PyResult<Integration> {
+    let method = match solver {
+        "auto" => SolveMethod::Auto,
+        "cholesky" => SolveMethod::Cholesky,
+        "cg" => SolveMethod::ConjugateGradient,
+        s => {
+            return Err(PyValueError::new_err(format!(
+                "unknown solver {s:?} (expected 'auto', 'cholesky' or 'cg')"
+            )))
+        }
+    };
     match kind {
-        "steps" if fidelity.is_some() => Err(PyValueError::new_err(
-            "fidelity applies to integrate='solve' only",
-        )),
+        "steps" if fidelity.is_some() || rigidity.is_some() || solver != "auto" => Err(
+            PyValueError::new_err("fidelity, solver and rigidity apply to integrate='solve' only"),
+        ),
         "steps" => Ok(Integration::Steps),
-        "solve" => Ok(Integration::Solve(
-            SolveOptions::default()
-                .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity)),
-        )),
+        "solve" => {
+            let mut options = SolveOptions::default()
+                .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity))
+                .with_default_rigidity()
+                .with_method(method);
+            if let Some(eta) = rigidity {
+                options = options.with_rigidity(eta);
+            }
+            Ok(Integration::Solve(options))
+        }
         k => Err(PyValueError::new_err(format!(
             "unknown integrate {k:?} (expected 'steps' or 'solve')"
         ))),
@@ -587,7 +608,7 @@ fn normals<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, *, preset, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, neighbours, fixed_faces, fix_boundary_faces, vertex_filter, vertex_steps, vertex_lambda, vertex_mu, vertex_lambdas, fixed, boundary, presmooth_boundary, presmooth_filter, crease_angle, creases, integrate, fidelity, out))]
+#[pyo3(signature = (v, offsets, indices, *, preset, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, neighbours, fixed_faces, fix_boundary_faces, vertex_filter, vertex_steps, vertex_lambda, vertex_mu, vertex_lambdas, fixed, boundary, presmooth_boundary, presmooth_filter, crease_angle, creases, integrate, fidelity, solver, rigidity, out))]
 #[allow(clippy::too_many_arguments)]
 fn denoise<'py>(
     py: Python<'py>,
@@ -619,9 +640,11 @@ fn denoise<'py>(
     creases: Option<PyReadonlyArray2<u64>>,
     integrate: &str,
     fidelity: Option<f64>,
+    solver: &str,
+    rigidity: Option<f64>,
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let integration = self::integration(integrate, fidelity)?;
+    let integration = self::integration(integrate, fidelity, solver, rigidity)?;
     // The defaults are Fig. 1's except for 10 normal steps, as on the CLI.
     let default_steps = match preset {
         None => 10,
@@ -694,7 +717,7 @@ fn denoise<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, normals, *, integrate, fidelity, steps, lam, fixed, boundary, out))]
+#[pyo3(signature = (v, offsets, indices, normals, *, integrate, fidelity, solver, rigidity, steps, lam, fixed, boundary, out))]
 #[allow(clippy::too_many_arguments)]
 fn integrate<'py>(
     py: Python<'py>,
@@ -704,13 +727,15 @@ fn integrate<'py>(
     normals: PyReadonlyArray2<f64>,
     integrate: &str,
     fidelity: Option<f64>,
+    solver: &str,
+    rigidity: Option<f64>,
     steps: Option<usize>,
     lam: Option<f64>,
     fixed: Option<PyReadonlyArray1<bool>>,
     boundary: &str,
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let integration = self::integration(integrate, fidelity)?;
+    let integration = self::integration(integrate, fidelity, solver, rigidity)?;
     if (steps.is_some() || lam.is_some()) && integrate != "steps" {
         return Err(PyValueError::new_err(
             "steps and lam apply to integrate='steps' only",
@@ -735,6 +760,36 @@ fn integrate<'py>(
         .map_err(value_error)?
         .positions;
     result(py, x, out)
+}
+
+/// Positions, face offsets and face indices of a mesh built in Rust.
+type MeshArrays<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>);
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, *, levels))]
+fn subdivide<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: Bound<'py, PyAny>,
+    indices: PyReadonlyArray1<i64>,
+    levels: usize,
+) -> PyResult<MeshArrays<'py>> {
+    if levels > 8 {
+        return Err(PyValueError::new_err(format!(
+            "levels {levels} is more than 8 (each level multiplies the faces by 4)"
+        )));
+    }
+    let m = mesh(&v, &offsets, &indices)?;
+    let s = py
+        .detach(|| meshfilter::subdivide::subdivide(&m, levels))
+        .map_err(value_error)?;
+    let offsets = s.mesh.face_offsets().to_vec().into_pyarray(py).into_any();
+    let indices = s.mesh.face_indices().to_vec().into_pyarray(py).into_any();
+    Ok((
+        array_n3(py, s.mesh.positions().to_vec())?.into_any(),
+        offsets,
+        indices,
+    ))
 }
 
 #[pyfunction]
@@ -1102,6 +1157,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(denoise, m)?)?;
     m.add_function(wrap_pyfunction!(integrate, m)?)?;
     m.add_function(wrap_pyfunction!(noise, m)?)?;
+    m.add_function(wrap_pyfunction!(subdivide, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(info, m)?)?;
     m.add_function(wrap_pyfunction!(read, m)?)?;

@@ -115,3 +115,37 @@ def test_noise_and_compare_match_the_cli(cli, tmp_path):
     r = cli("compare", "--json", noisy_file, path)
     assert r.returncode == 0, r.stderr
     assert meshfilter.compare(noisy, f, v) == json.loads(r.stdout)
+
+
+@pytest.mark.parametrize("path", MODELS[:2], ids=ids(MODELS[:2]))
+def test_integrate_design_options_match_the_cli(cli, tmp_path, path):
+    v, f = meshfilter.read(path)
+    normals_file = tmp_path / "n.ply"
+    assert cli("normals", path, "-o", normals_file).returncode == 0
+    _, _, _, n = meshfilter._core.read(str(normals_file))
+    for flags, kwargs in [
+        (["--fidelity", "0.001", "--solver", "cholesky"], dict(fidelity=0.001, solver="cholesky")),
+        (["--fidelity", "0.3", "--solver", "cg", "--rigidity", "0.1"], dict(fidelity=0.3, solver="cg", rigidity=0.1)),
+    ]:
+        expected = cli_positions(cli, tmp_path, "integrate", path, "--normals", normals_file, *flags)
+        assert np.array_equal(meshfilter.integrate(v, f, n, **kwargs), expected)
+    # The two solvers reach the same minimiser.
+    a = meshfilter.integrate(v, f, n, fidelity=0.01, solver="cholesky")
+    b = meshfilter.integrate(v, f, n, fidelity=0.01, solver="cg")
+    assert np.abs(a - b).max() < 1e-7 * np.ptp(v, axis=0).max()
+    with pytest.raises(ValueError, match="unknown solver"):
+        meshfilter.integrate(v, f, n, solver="lu")
+
+
+@pytest.mark.parametrize("path", MODELS[:3], ids=ids(MODELS[:3]))
+def test_subdivide_matches_the_cli(cli, tmp_path, path):
+    v, f = meshfilter.read(path)
+    out = tmp_path / "fine.ply"
+    assert cli("subdivide", path, "-o", out, "--levels", "2").returncode == 0
+    ev, ef = meshfilter.read(out)
+    sv, sf = meshfilter.subdivide(v, f, levels=2)
+    assert np.array_equal(sv, ev)
+    assert np.array_equal(np.asarray(sf), np.asarray(ef))
+    assert np.array_equal(sv[: len(v)], v)
+    with pytest.raises(ValueError, match="more than 8"):
+        meshfilter.subdivide(v, f, levels=9)

@@ -150,8 +150,12 @@ The default minimises psi(X) + epsilon * sum |x_i - x_i^0|^2 exactly (--integrat
 --fidelity epsilon, default 0.3, keeps the surface near the start: a hand-edited field is \
 rarely exactly integrable); a small one (0.01) lets the shape follow the normals closely, and \
 --fidelity 0 goes all the way to the minimiser of psi however far it is from the start (shape \
-design: hold a few vertices with --fix). psi only sees motion along the normals, so tangential \
-positions move only as the normals require.\n\n\
+design: hold a few vertices with --fix). psi only sees the edges' components along the normals, \
+so on its own it leaves the size of the faces free (a strip of faces with one normal can be any \
+width); --rigidity eta adds eta * sum over faces of |edge - R_f edge^0|^2, R_f the smallest \
+rotation taking the face's starting normal to its target, so that faces keep their own edges, \
+turned: with --fidelity 0 it defaults to 0.01, and a flat grid given the normals of a half \
+cylinder lands on the cylinder (within 2e-4 of its diagonal).\n\n\
 --solver auto (the default) factorises the system (sparse Cholesky, a few iterations) when \
 --fidelity is below 0.01 and the factor fits in half the memory (the factor takes about 5 KB per \
 vertex at 45k vertices, 9 KB at 1M), and runs Jacobi-preconditioned conjugate gradients \
@@ -635,6 +639,10 @@ pub struct DenoiseArgs {
     /// Linear solver of --integrate solve.
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
+    /// Rigidity eta of --integrate solve (>= 0): weight of keeping each face's own edges, turned
+    /// to follow its new normal [default: 0.01 with --fidelity 0, else 0].
+    #[arg(long, allow_hyphen_values = true)]
+    pub rigidity: Option<f64>,
     #[command(flatten)]
     pub files: FileArgs,
 }
@@ -655,6 +663,10 @@ pub struct IntegrateArgs {
     /// Linear solver of --integrate solve.
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
+    /// Rigidity eta of --integrate solve (>= 0): weight of keeping each face's own edges, turned
+    /// to follow its new normal [default: 0.01 with --fidelity 0, else 0].
+    #[arg(long, allow_hyphen_values = true)]
+    pub rigidity: Option<f64>,
     /// Number of steps of --integrate steps [default: 10].
     #[arg(
         short = 'n',

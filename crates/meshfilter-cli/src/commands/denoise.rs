@@ -12,7 +12,7 @@ use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 
 pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
-    let integration = integration(ui, a.integrate, a.fidelity, a.solver)?;
+    let integration = integration(ui, a.integrate, a.fidelity, a.solver, a.rigidity)?;
     // The defaults are Fig. 1's except for 10 normal steps (see --help).
     let default_normal_steps = match a.preset {
         Some(PresetArg::Fig1) => 4,

@@ -15,7 +15,7 @@ use meshfilter::integrate::integrate_normals;
 
 pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     let mut t = Timings::new(ui);
-    let integration = integration(ui, a.integrate, a.fidelity, a.solver)?;
+    let integration = integration(ui, a.integrate, a.fidelity, a.solver, a.rigidity)?;
     if (a.steps.is_some() || a.lambda.is_some()) && a.integrate != IntegrateArg::Steps {
         return Err(usage(
             "--steps and --lambda apply to --integrate steps only",

@@ -305,13 +305,18 @@ pub(crate) fn integration(
     arg: crate::args::IntegrateArg,
     fidelity: Option<f64>,
     solver: Option<crate::args::SolverArg>,
+    rigidity: Option<f64>,
 ) -> Result<meshfilter::integrate::Integration> {
     use crate::args::SolverArg;
     use meshfilter::integrate::{Integration, SolveMethod, SolveOptions};
     match arg {
-        crate::args::IntegrateArg::Steps if fidelity.is_some() || solver.is_some() => Err(usage(
-            "--fidelity and --solver apply to --integrate solve only",
-        )),
+        crate::args::IntegrateArg::Steps
+            if fidelity.is_some() || solver.is_some() || rigidity.is_some() =>
+        {
+            Err(usage(
+                "--fidelity, --solver and --rigidity apply to --integrate solve only",
+            ))
+        }
         crate::args::IntegrateArg::Steps => Ok(Integration::Steps),
         crate::args::IntegrateArg::Solve => {
             let method = match solver.unwrap_or(SolverArg::Auto) {
@@ -321,7 +326,11 @@ pub(crate) fn integration(
             };
             let mut options = SolveOptions::default()
                 .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity))
+                .with_default_rigidity()
                 .with_method(method);
+            if let Some(eta) = rigidity {
+                options = options.with_rigidity(eta);
+            }
             if let Some(limit) = ui.max_memory.or_else(crate::memory::available) {
                 options = options.with_max_factor_bytes(limit / 2);
             }

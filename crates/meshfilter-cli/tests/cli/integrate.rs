@@ -139,3 +139,152 @@ fn integrate_follows_the_given_normals() {
         assert_eq!(meshfilter(&args).status.code(), Some(2), "{flags:?}");
     }
 }
+
+/// Shape design far from the start (§12): a flat grid given other normals
+/// and integrated with --fidelity 0 (the exact minimiser, rigidity 0.01 by
+/// default) lands on the analytic shape.
+#[test]
+fn integrate_with_fidelity_zero_bends_a_flat_grid_onto_the_analytic_shape() {
+    use meshfilter::glam::DVec3;
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    run_ok(&[
+        "generate",
+        "grid",
+        "--resolution",
+        "41",
+        "-o",
+        &p("flat.ply"),
+    ]);
+    let flat = meshfilter_io::read_mesh(Path::new(&p("flat.ply")), None)
+        .unwrap()
+        .mesh;
+    let write_normals = |name: &str, normals: &[DVec3]| {
+        let options = meshfilter_io::WriteOptions::default().with_face_normals(normals);
+        meshfilter_io::write_mesh(Path::new(&p(name)), &flat, &options).unwrap();
+    };
+    let read = |name: &str| {
+        meshfilter_io::read_mesh(Path::new(&p(name)), None)
+            .unwrap()
+            .mesh
+    };
+
+    // A half cylinder of radius 1/π along y: x ∈ [0, 1] bends to θ = πx,
+    // the side x = 0 (on the axis line z = 0) held.
+    let r = 1.0 / std::f64::consts::PI;
+    let bend = |q: DVec3| DVec3::new(r * (q.x / r).sin(), q.y, r * (1.0 - (q.x / r).cos()));
+    let cylinder = flat
+        .with_positions(flat.positions().iter().map(|&q| bend(q)).collect())
+        .unwrap();
+    write_normals(
+        "cylinder.ply",
+        &meshfilter::geometry::face_normals(&cylinder),
+    );
+    let side: String = (0..flat.vertex_count())
+        .filter(|&v| flat.positions()[v].x == 0.0)
+        .map(|v| format!("{v}\n"))
+        .collect();
+    std::fs::write(p("side.txt"), side).unwrap();
+    let out = run_ok(&[
+        "integrate",
+        &p("flat.ply"),
+        "--normals",
+        &p("cylinder.ply"),
+        "--fix",
+        &p("side.txt"),
+        "--fidelity",
+        "0",
+        "--boundary",
+        "free",
+        "-o",
+        &p("bent.ply"),
+    ]);
+    assert!(
+        out.contains("sparse Cholesky") && !out.contains("not converged"),
+        "{out}"
+    );
+    let bent = read("bent.ply");
+    let diagonal = cylinder.bounding_box_diagonal();
+    let off_surface = bent
+        .positions()
+        .iter()
+        .map(|q| ((q.x * q.x + (q.z - r) * (q.z - r)).sqrt() - r).abs())
+        .fold(0.0, f64::max);
+    let off_target = bent
+        .positions()
+        .iter()
+        .zip(cylinder.positions())
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "half cylinder: {:.2e} of the diagonal off the surface, {:.2e} off the analytic vertex",
+        off_surface / diagonal,
+        off_target / diagonal
+    );
+    assert!(off_surface <= 0.005 * diagonal && off_target <= 0.005 * diagonal);
+    // ψ alone (--rigidity 0) has a whole family of minimisers: it does
+    // not find the cylinder, which is why the default keeps the edges.
+    run_ok(&[
+        "integrate",
+        &p("flat.ply"),
+        "--normals",
+        &p("cylinder.ply"),
+        "--fix",
+        &p("side.txt"),
+        "--fidelity",
+        "0",
+        "--rigidity",
+        "0",
+        "--boundary",
+        "free",
+        "-o",
+        &p("loose.ply"),
+    ]);
+    let loose = read("loose.ply");
+    let off = loose
+        .positions()
+        .iter()
+        .map(|q| ((q.x * q.x + (q.z - r) * (q.z - r)).sqrt() - r).abs())
+        .fold(0.0, f64::max);
+    assert!(off > 0.1 * diagonal, "{off}");
+
+    // The Gaussian bump of scripts/design_example.py, boundary fixed.
+    let (cx, cy, amplitude, s) = (0.5, 0.5, 0.15, 0.12);
+    let height =
+        |x: f64, y: f64| amplitude * (-((x - cx).powi(2) + (y - cy).powi(2)) / (2.0 * s * s)).exp();
+    let bump: Vec<DVec3> = flat
+        .faces()
+        .map(|f| {
+            let c = f
+                .iter()
+                .map(|&i| flat.positions()[i as usize])
+                .sum::<DVec3>()
+                / f.len() as f64;
+            let z = height(c.x, c.y);
+            DVec3::new(z * (c.x - cx) / (s * s), z * (c.y - cy) / (s * s), 1.0).normalize()
+        })
+        .collect();
+    write_normals("bump.ply", &bump);
+    let out = run_ok(&[
+        "integrate",
+        &p("flat.ply"),
+        "--normals",
+        &p("bump.ply"),
+        "--fidelity",
+        "0",
+        "-o",
+        &p("dome.ply"),
+    ]);
+    assert!(!out.contains("not converged"), "{out}");
+    let dome = read("dome.ply");
+    let worst = dome
+        .positions()
+        .iter()
+        .map(|q| (q.z - height(q.x, q.y)).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "bump: height within {:.2e} of the diagonal",
+        worst / flat.bounding_box_diagonal()
+    );
+    assert!(worst <= 0.01 * flat.bounding_box_diagonal());
+}

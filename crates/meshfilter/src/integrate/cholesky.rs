@@ -230,7 +230,7 @@ impl PsiSolver {
                 "its fixed vertices differ from the ones the solver was built for",
             ));
         }
-        let factor = self.factorise(op, options.fidelity)?;
+        let factor = self.factorise(topology, op, options)?;
         let mut precondition = self.preconditioner(&factor)?;
         minimise_with(
             topology,
@@ -243,8 +243,13 @@ impl PsiSolver {
     }
 
     /// The numeric factor of `L_C + εI + δ·diag(c)` for `op`'s normals.
-    fn factorise(&self, op: &AnisotropicLaplacian, eps: f64) -> Result<Vec<f64>> {
-        let values = self.assemble(op, eps);
+    fn factorise(
+        &self,
+        topology: &Topology,
+        op: &AnisotropicLaplacian,
+        options: SolveOptions,
+    ) -> Result<Vec<f64>> {
+        let values = self.assemble(topology, op, options);
         let m3 = 3 * self.vertex_of.len();
         let matrix = SparseColMatRef::new(
             SymbolicSparseColMatRef::new_checked(m3, m3, &self.col_ptr, None, &self.row_idx),
@@ -315,10 +320,19 @@ impl PsiSolver {
         })
     }
 
-    /// The lower triangle's values of `L_C + εI + δ·diag(c)` on the free
-    /// vertices, in the analysed pattern (block b's three columns are one
-    /// contiguous run, filled in parallel).
-    fn assemble(&self, op: &AnisotropicLaplacian, eps: f64) -> Vec<f64> {
+    /// The lower triangle's values of `L_C + εI + η L_w + δ·diag(c)` on the
+    /// free vertices, in the analysed pattern (block b's three columns are
+    /// one contiguous run, filled in parallel).
+    fn assemble(
+        &self,
+        topology: &Topology,
+        op: &AnisotropicLaplacian,
+        options: SolveOptions,
+    ) -> Vec<f64> {
+        let (eps, eta) = (options.fidelity, options.rigidity);
+        let edge_faces = topology.edge_faces();
+        let star_edges = topology.star_edges();
+        let w = |k: usize| eta * edge_faces.degree(star_edges[k] as usize) as f64;
         let mut values = vec![0.0; self.row_idx.len()];
         let mut runs: Vec<&mut [f64]> = Vec::with_capacity(self.vertex_of.len());
         let mut rest = values.as_mut_slice();
@@ -338,15 +352,27 @@ impl PsiSolver {
                 // Diagonal block: Σ_j C_ij (fixed neighbours included: their
                 // u_j = 0) + (ε + δ c_i) I.
                 let mut d: Sym3 = [0.0; 6];
+                let mut rigid = 0.0;
                 for k in graph.row_range(v) {
                     for (s, c) in d.iter_mut().zip(op.cost(k)) {
                         *s += c;
                     }
+                    rigid += w(k);
                 }
-                let shift = eps + DELTA / inv_c[v];
+                let shift = eps + rigid + DELTA / inv_c[v];
                 let [xx, yy, zz, xy, xz, yz] = d;
                 let below = &self.lower[self.lower_ptr[b]..self.lower_ptr[b + 1]];
-                let costs = || below.iter().map(|&k| op.cost(k as usize));
+                // −C_ij − η w_ij I below the diagonal.
+                let costs = || {
+                    below.iter().map(|&k| {
+                        let mut c = op.cost(k as usize);
+                        let r = w(k as usize);
+                        c[0] += r;
+                        c[1] += r;
+                        c[2] += r;
+                        c
+                    })
+                };
                 let mut out = run.iter_mut();
                 let mut put = |value: f64| *out.next().expect("pattern length") = value;
                 // Column 3b: rows 3b..3b+2, then each neighbour's x, y, z rows.

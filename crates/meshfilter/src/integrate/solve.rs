@@ -37,6 +37,12 @@ use rayon::prelude::*;
 /// against the direct solver's 1.08 s).
 pub const AUTO_CG_FIDELITY: f64 = 0.01;
 
+/// The rigidity η of [`SolveOptions::with_default_rigidity`] at ε = 0: the
+/// Gaussian-bump design example lands within 0.54 % of the diagonal of the
+/// analytic surface with it (0.63 % at 0.1, 0.92 % at 0.001), a half
+/// cylinder within 0.013 %.
+pub const DESIGN_RIGIDITY: f64 = 0.01;
+
 /// How [`minimise_psi`] solves its linear system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolveMethod {
@@ -79,6 +85,14 @@ pub struct SolveOptions {
     /// [`SolveMethod::Auto`] uses Cholesky only when its factor takes at
     /// most this many bytes.
     pub max_factor_bytes: u64,
+    /// η, the weight of the rotated-edge term `Σ_f Σ_{(i,j)∈∂f} ‖(x_i −
+    /// x_j) − R_f (x⁰_i − x⁰_j)‖²` (dimensionless, ≥ 0), R_f the smallest
+    /// rotation taking face f's normal at the start to its target: faces
+    /// keep their own size and shape, turned to follow their new normals.
+    /// ψ alone leaves the sizes free (a strip of faces with one normal can
+    /// be any width), so shape design from a distant start with ε = 0
+    /// needs η > 0 (e.g. 0.01) to be well posed.
+    pub rigidity: f64,
 }
 
 impl Default for SolveOptions {
@@ -89,6 +103,7 @@ impl Default for SolveOptions {
             max_iterations: 5000,
             method: SolveMethod::Auto,
             max_factor_bytes: 4 << 30,
+            rigidity: 0.0,
         }
     }
 }
@@ -112,6 +127,23 @@ impl SolveOptions {
         self
     }
 
+    /// The rigidity used when the caller gives none: [`DESIGN_RIGIDITY`]
+    /// when ε = 0 (ψ alone leaves face sizes free), else 0.
+    pub fn with_default_rigidity(self) -> Self {
+        let eta = if self.fidelity == 0.0 {
+            DESIGN_RIGIDITY
+        } else {
+            0.0
+        };
+        self.with_rigidity(eta)
+    }
+
+    /// Sets η, the weight of the rotated-edge term ([`SolveOptions::rigidity`]).
+    pub fn with_rigidity(mut self, rigidity: f64) -> Self {
+        self.rigidity = rigidity;
+        self
+    }
+
     /// Sets the method.
     pub fn with_method(mut self, method: SolveMethod) -> Self {
         self.method = method;
@@ -129,6 +161,12 @@ impl SolveOptions {
             return Err(invalid(
                 "fidelity",
                 format!("must be ≥ 0 and finite, got {}", Num(self.fidelity)),
+            ));
+        }
+        if !(self.rigidity >= 0.0 && self.rigidity.is_finite()) {
+            return Err(invalid(
+                "rigidity",
+                format!("must be ≥ 0 and finite, got {}", Num(self.rigidity)),
             ));
         }
         if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
@@ -244,7 +282,8 @@ pub(super) fn minimise_with(
     let eps = options.fidelity;
     let fixed = op.fixed();
     let inv_c = op.inverse_valence();
-    // A u = P (L_C + εI) P u; L_C u = −cost_laplacian(u).
+    let rigidity = Rigidity::new(topology, face_normals, x, options.rigidity);
+    // A u = P (L_C + εI + η L_w) P u; L_C u = −cost_laplacian(u).
     let apply = |u: &[DVec3], out: &mut [DVec3]| {
         out.par_iter_mut()
             .enumerate()
@@ -253,7 +292,7 @@ pub(super) fn minimise_with(
                 *o = if fixed[i] {
                     DVec3::ZERO
                 } else {
-                    eps * u[i] - op.cost_laplacian_at(u, i)
+                    eps * u[i] - op.cost_laplacian_at(u, i) + rigidity.apply_at(topology, u, i)
                 }
             });
     };
@@ -262,11 +301,11 @@ pub(super) fn minimise_with(
             .enumerate()
             .with_min_len(4096)
             .for_each(|(i, o)| {
-                // 1/(c_i + ε) with c_i = 1/inv_c.
+                // 1/(c_i + ε + η w_i) with c_i = 1/inv_c.
                 *o = if fixed[i] || inv_c[i] == 0.0 {
                     DVec3::ZERO
                 } else {
-                    r[i] / (1.0 / inv_c[i] + eps)
+                    r[i] / (1.0 / inv_c[i] + eps + rigidity.diagonal_at(topology, i))
                 }
             });
         Ok(())
@@ -279,7 +318,7 @@ pub(super) fn minimise_with(
         Some((p, _)) => p,
         None => &mut jacobi,
     };
-    // b = P cost_laplacian(X⁰).
+    // b = P (cost_laplacian(X⁰) + η Σ g).
     let mut r: Vec<DVec3> = (0..n)
         .into_par_iter()
         .with_min_len(2048)
@@ -287,7 +326,7 @@ pub(super) fn minimise_with(
             if fixed[i] {
                 DVec3::ZERO
             } else {
-                op.cost_laplacian_at(x, i)
+                op.cost_laplacian_at(x, i) + rigidity.rhs_at(topology, x, i)
             }
         })
         .collect();
@@ -351,4 +390,114 @@ pub(super) fn minimise_with(
         method,
         factor_bytes,
     })
+}
+
+/// The rotated-edge term `η Σ_f Σ_{(i,j)∈∂f} ‖(x_i − x_j) − R_f (x⁰_i −
+/// x⁰_j)‖²`, R_f the smallest rotation taking face f's normal at the start
+/// X⁰ to its target normal.
+///
+/// ψ only sees the components of the edges along the normals, so the
+/// normals alone leave the sizes of the faces free: a strip of faces with
+/// one normal (a cylinder's) can be any width, and normals that are not
+/// exactly integrable pull the exact minimiser of ψ far from any useful
+/// shape (a bump's normals on a flat grid with its boundary fixed: 37
+/// units of tangential motion on a unit grid). With η > 0 every face
+/// keeps its own edges, turned to follow its new normal: the design case
+/// of §12 where the start is far from the result (a flat grid bent into a
+/// half cylinder lands on the cylinder) is well posed with ε = 0.
+/// Its normal-equation part is `η L_w u = η Σ g`, with `L_w` the graph
+/// Laplacian weighted by the number of faces on each edge and
+/// `g = (R_f − I)(x⁰_i − x⁰_j)`.
+pub(super) struct Rigidity {
+    eta: f64,
+    /// R_f per face (empty when η = 0).
+    rotations: Vec<glam::DMat3>,
+}
+
+impl Rigidity {
+    pub(super) fn new(topology: &Topology, target: &[DVec3], x0: &[DVec3], eta: f64) -> Self {
+        if eta == 0.0 {
+            return Self {
+                eta,
+                rotations: Vec::new(),
+            };
+        }
+        let rotations = (0..topology.face_count())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|f| {
+                let corners = topology.face_vertices(f);
+                // Newell's normal of the start.
+                let mut n = DVec3::ZERO;
+                for (k, &a) in corners.iter().enumerate() {
+                    let b = corners[(k + 1) % corners.len()];
+                    n += x0[a as usize].cross(x0[b as usize]);
+                }
+                let (from, to) = (n.normalize_or_zero(), target[f].normalize_or_zero());
+                if from == DVec3::ZERO || to == DVec3::ZERO {
+                    glam::DMat3::IDENTITY
+                } else {
+                    glam::DMat3::from_quat(glam::DQuat::from_rotation_arc(from, to))
+                }
+            })
+            .collect();
+        Self { eta, rotations }
+    }
+
+    /// `η Σ_j w_ij (u_i − u_j)` at vertex `i`.
+    #[inline]
+    pub(super) fn apply_at(&self, topology: &Topology, u: &[DVec3], i: usize) -> DVec3 {
+        if self.eta == 0.0 {
+            return DVec3::ZERO;
+        }
+        let (stars, star_edges, edge_faces) = (
+            topology.stars(),
+            topology.star_edges(),
+            topology.edge_faces(),
+        );
+        let mut d = DVec3::ZERO;
+        for k in stars.row_range(i) {
+            let j = stars.targets()[k] as usize;
+            d += edge_faces.degree(star_edges[k] as usize) as f64 * (u[i] - u[j]);
+        }
+        self.eta * d
+    }
+
+    /// `η Σ_j w_ij`, the diagonal of `η L_w` at vertex `i`.
+    #[inline]
+    pub(super) fn diagonal_at(&self, topology: &Topology, i: usize) -> f64 {
+        if self.eta == 0.0 {
+            return 0.0;
+        }
+        let (stars, star_edges, edge_faces) = (
+            topology.stars(),
+            topology.star_edges(),
+            topology.edge_faces(),
+        );
+        let w: usize = stars
+            .row_range(i)
+            .map(|k| edge_faces.degree(star_edges[k] as usize))
+            .sum();
+        self.eta * w as f64
+    }
+
+    /// `η Σ_j Σ_{f ∈ F_ij} (R_f − I)(x⁰_i − x⁰_j)` at vertex `i`.
+    fn rhs_at(&self, topology: &Topology, x0: &[DVec3], i: usize) -> DVec3 {
+        if self.eta == 0.0 {
+            return DVec3::ZERO;
+        }
+        let (stars, star_edges, edge_faces) = (
+            topology.stars(),
+            topology.star_edges(),
+            topology.edge_faces(),
+        );
+        let mut g = DVec3::ZERO;
+        for k in stars.row_range(i) {
+            let e = x0[i] - x0[stars.targets()[k] as usize];
+            for &f in edge_faces.row(star_edges[k] as usize) {
+                g += self.rotations[f as usize] * e - e;
+            }
+        }
+        self.eta * g
+    }
 }
