@@ -254,8 +254,17 @@ fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> 
 /// # Errors
 /// [`Error`] with the path and the line or byte of the problem.
 pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error> {
-    // Read first: a missing file or a directory is reported as such, not
-    // as a name without a known extension.
+    let (bytes, format) = read_file(path, format)?;
+    parse(std::borrow::Cow::Owned(bytes), format, path.parent()).map_err(|e| Error {
+        path: path.to_path_buf(),
+        kind: ErrorKind::Format(e),
+    })
+}
+
+/// A file's bytes (decompressed when gzip) and its format. The file is
+/// read first: a missing file or a directory is reported as such, not as a
+/// name without a known extension.
+fn read_file(path: &Path, format: Option<Format>) -> Result<(Vec<u8>, Format), Error> {
     let bytes = std::fs::read(path).map_err(|e| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Io(e),
@@ -269,7 +278,21 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
     } else {
         bytes
     };
-    parse(std::borrow::Cow::Owned(bytes), format, path.parent()).map_err(|e| Error {
+    Ok((bytes, format))
+}
+
+/// The per-vertex normals stored in a PLY file (`vertex` properties `nx ny
+/// nz`, gzip-compressed or not), or `None` when the file has none or is
+/// not a PLY file (the other formats' normals are per corner or absent).
+///
+/// # Errors
+/// As [`read_mesh`]: the file cannot be read or is malformed.
+pub fn read_vertex_normals(path: &Path) -> Result<Option<Vec<DVec3>>, Error> {
+    let (bytes, format) = read_file(path, None)?;
+    if format != Format::Ply {
+        return Ok(None);
+    }
+    ply::read_vertex_normals(&bytes).map_err(|e| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Format(e),
     })

@@ -74,6 +74,32 @@ pub fn read(bytes: &[u8]) -> Result<PlyContent, FormatError> {
 /// [`read`] with the layout's bytes left empty, for a caller that owns the
 /// file's bytes and moves them in ([`PlyLayout::with_source`]).
 pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, FormatError> {
+    read_with_coordinates(bytes, [b"x".as_slice(), b"y", b"z"])
+}
+
+/// The vertex normals (`vertex` properties `nx ny nz`) of a PLY file, or
+/// `None` when its vertices have none. The file is parsed as for the mesh
+/// with `nx ny nz` read in place of `x y z`, so every check and error
+/// message is the mesh reader's.
+pub fn read_vertex_normals(bytes: &[u8]) -> Result<Option<Vec<DVec3>>, FormatError> {
+    let header = parse_header(bytes)?;
+    let has = header.elements.iter().any(|e| {
+        e.name == b"vertex"
+            && [b"nx", b"ny", b"nz"].iter().all(|n| {
+                e.props
+                    .iter()
+                    .any(|p| matches!(p, Property::Scalar(_, name) if name == n))
+            })
+    });
+    if !has {
+        return Ok(None);
+    }
+    let content = read_with_coordinates(bytes, [b"nx".as_slice(), b"ny", b"nz"])?;
+    Ok(Some(content.mesh.positions().to_vec()))
+}
+
+/// The reader, taking the vertex coordinates from the properties `names`.
+fn read_with_coordinates(bytes: &[u8], names: [&[u8]; 3]) -> Result<PlyContent, FormatError> {
     let header = parse_header(bytes)?;
     let vertex_el = header
         .elements
@@ -90,12 +116,12 @@ pub(crate) fn read_layout_without_source(bytes: &[u8]) -> Result<PlyContent, For
             e.props
                 .iter()
                 .map(|p| match (e.name.as_slice(), p) {
-                    (b"vertex", Property::Scalar(_, n)) => match n.as_slice() {
-                        b"x" => Role::Coord(0),
-                        b"y" => Role::Coord(1),
-                        b"z" => Role::Coord(2),
-                        _ => Role::Skip,
-                    },
+                    (b"vertex", Property::Scalar(_, n)) => {
+                        match names.iter().position(|c| n.as_slice() == *c) {
+                            Some(axis) => Role::Coord(axis),
+                            None => Role::Skip,
+                        }
+                    }
                     (b"face", Property::List(_, it, n))
                         if (n == b"vertex_indices" || n == b"vertex_index") && it.is_integer() =>
                     {
