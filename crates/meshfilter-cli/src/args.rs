@@ -163,7 +163,16 @@ otherwise: at fidelity 0.3 they converge in about 75 iterations on any mesh, at 
 need tens of thousands on a large one. --integrate steps takes --steps steps of size \
 --lambda instead, as the paper's phase 2 does. The residual psi before and after and, for solve, the \
 integrability psi/|X - mean|^2 are printed (about 0 when the normals are integrable).\n\n\
-On an open mesh boundary vertices are fixed (--boundary free releases them).",
+On an open mesh boundary vertices are fixed (--boundary free releases them).\n\n\
+--vertex-normals FILE integrates normals given at the vertices (section 12, \"vertex normal \
+fields\"): the dual mesh (a vertex at every face centroid, a face around every interior vertex; \
+see `meshfilter dual`) gets them as its face normals and is integrated as above; the vertices \
+are then recovered by dual mesh resampling (Taubin 2001): the positions that make every dual \
+vertex the centroid of its face, in least squares, by a sparse Cholesky factorisation. Boundary \
+and --fix vertices keep their positions (they have no dual face), and so do the dual vertices of \
+faces touching them. Where the centroid system is singular (a regular quad torus, a \
+triangulation with every valence even) this is reported and the undetermined patterns are taken \
+from the input (regularisation weight 1e-3).",
         after_help = "Examples (the mesh's own normals, to edit; the shape that follows the edited ones,\nexactly or with vertices held and a fidelity term; 10 anisotropic steps):\n  meshfilter normals part.obj -o edited.ply --normal-steps 0\n  meshfilter integrate part.obj --normals edited.ply -o shaped.obj\n  meshfilter integrate part.obj --normals edited.ply -o s.obj --fix fix.txt\n  meshfilter integrate noisy.obj --normals n.ply -o out.obj --integrate steps"
     )]
     Integrate(IntegrateArgs),
@@ -180,6 +189,17 @@ x_i - t_i tangent to the truth surface at the closest point).",
         after_help = "Examples:\n  meshfilter compare clean.obj Original.obj\n  meshfilter compare clean.obj Original.obj --json | jq .mean_angle_deg"
     )]
     Compare(CompareArgs),
+    /// Write the dual mesh: a vertex at every face centroid, a face around every interior vertex.
+    #[command(
+        long_about = "Write the dual mesh (paper section 12; Taubin, Dual Mesh Resampling, 2001): one \
+vertex per face, at its centroid, in face order; one face per interior manifold vertex, the cycle \
+of its faces' centroids in the mesh's orientation (so it faces the way the vertex does), in vertex \
+order. Boundary and non-manifold vertices have no dual face; their count is reported. The dual of \
+a closed triangle mesh is a mesh of polygons (mostly hexagons), of a cube an octahedron. \
+`integrate --vertex-normals` works on this mesh.",
+        after_help = "Examples:\n  meshfilter dual bunny.obj -o bunny-dual.ply\n  meshfilter dual cube.off -o octahedron.off"
+    )]
+    Dual(DualArgs),
     /// Refine the connectivity: linear triangle quadrisection, or the linear split into quads.
     #[command(
         long_about = "Refine the connectivity without moving anything (paper section 12, Fig. 11: \
@@ -654,6 +674,15 @@ pub struct IntegrateArgs {
     /// `meshfilter normals` [default: the normals stored in INPUT, if it is such a PLY].
     #[arg(long, value_name = "FILE")]
     pub normals: Option<PathBuf>,
+    /// Per-vertex normals instead (paper section 12): a PLY with vertex properties nx ny nz for
+    /// the input's vertices, or `input` for the input's own (a PLY's). Integrated through the
+    /// dual mesh and recovered by dual mesh resampling.
+    #[arg(
+        long = "vertex-normals",
+        value_name = "FILE|input",
+        conflicts_with = "normals"
+    )]
+    pub vertex_normals: Option<PathBuf>,
     /// How to integrate.
     #[arg(long, value_enum, default_value_t = IntegrateArg::Solve)]
     pub integrate: IntegrateArg,
@@ -725,6 +754,13 @@ pub struct NoiseArgs {
     /// Seed of the random numbers.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    #[command(flatten)]
+    pub files: FileArgs,
+}
+
+/// `meshfilter dual`.
+#[derive(Debug, Args)]
+pub struct DualArgs {
     #[command(flatten)]
     pub files: FileArgs,
 }

@@ -25,6 +25,7 @@
 
 pub mod constraints;
 pub mod denoise;
+pub mod dual;
 pub mod error;
 pub mod filter;
 pub mod geometry;

@@ -5,6 +5,7 @@ mod compare;
 mod convert;
 mod demo;
 mod denoise;
+mod dual;
 mod generate;
 mod info;
 mod integrate;
@@ -37,6 +38,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Denoise(a) => denoise::run(&ui, a),
         Command::Integrate(a) => integrate::run(&ui, a),
         Command::Compare(a) => compare::run(&ui, a),
+        Command::Dual(a) => dual::run(&ui, a),
         Command::Subdivide(a) => subdivide::run(&ui, a),
         Command::Noise(a) => noise::run(&ui, a),
         Command::Render(a) => render::run(&ui, a),

@@ -288,3 +288,140 @@ fn integrate_with_fidelity_zero_bends_a_flat_grid_onto_the_analytic_shape() {
     );
     assert!(worst <= 0.01 * flat.bounding_box_diagonal());
 }
+
+/// An ASCII PLY of `mesh` with per-vertex normals.
+fn ply_with_vertex_normals(mesh: &meshfilter::Mesh, normals: &[meshfilter::glam::DVec3]) -> String {
+    let mut s = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty double x\nproperty double y\nproperty double z\n\
+         property double nx\nproperty double ny\nproperty double nz\nelement face {}\n\
+         property list uchar int vertex_indices\nend_header\n",
+        mesh.vertex_count(),
+        mesh.face_count()
+    );
+    for (p, n) in mesh.positions().iter().zip(normals) {
+        s += &format!(
+            "{:?} {:?} {:?} {:?} {:?} {:?}\n",
+            p.x, p.y, p.z, n.x, n.y, n.z
+        );
+    }
+    for f in mesh.faces() {
+        s += &format!(
+            "{} {}\n",
+            f.len(),
+            f.iter()
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+    }
+    s
+}
+
+/// `integrate --vertex-normals` and `dual`: the clean sphere's vertex
+/// normals bring a noisy sphere closer to it; bad normal files are clear
+/// errors.
+#[test]
+fn integrate_vertex_normals_through_the_dual_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    run_ok(&[
+        "generate",
+        "icosphere",
+        "--resolution",
+        "3",
+        "-o",
+        &p("s.ply"),
+    ]);
+    run_ok(&[
+        "noise",
+        &p("s.ply"),
+        "-o",
+        &p("noisy.ply"),
+        "--sigma",
+        "0.3",
+    ]);
+    let read = |name: &str| {
+        meshfilter_io::read_mesh(Path::new(&p(name)), None)
+            .unwrap()
+            .mesh
+    };
+    let (clean, noisy) = (read("s.ply"), read("noisy.ply"));
+    let normals: Vec<_> = clean.positions().iter().map(|q| q.normalize()).collect();
+    std::fs::write(p("noisy_vn.ply"), ply_with_vertex_normals(&noisy, &normals)).unwrap();
+    let out = run_ok(&[
+        "integrate",
+        &p("noisy_vn.ply"),
+        "--vertex-normals",
+        "input",
+        "-o",
+        &p("out.ply"),
+    ]);
+    assert!(out.contains("dual mesh: 642 faces"), "{out}");
+    let compare = |name: &str| -> f64 {
+        let o = run_ok(&["compare", &p(name), &p("s.ply"), "--json"]);
+        let v: serde_json::Value = serde_json::from_str(&o).unwrap();
+        v["mean_angle_deg"].as_f64().unwrap()
+    };
+    let (before, after) = (compare("noisy.ply"), compare("out.ply"));
+    assert!(after < 0.5 * before, "{before} -> {after}");
+    // The same normals from a separate file.
+    run_ok(&[
+        "integrate",
+        &p("noisy.ply"),
+        "--vertex-normals",
+        &p("noisy_vn.ply"),
+        "-o",
+        &p("out2.ply"),
+    ]);
+    assert_eq!(read("out2.ply").positions(), read("out.ply").positions());
+    // Errors: no vertex normals, a count mismatch.
+    let o = meshfilter(&[
+        "integrate",
+        &p("noisy.ply"),
+        "--vertex-normals",
+        "input",
+        "-o",
+        &p("x.ply"),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("no per-vertex normals"),
+        "{}",
+        stderr(&o)
+    );
+    run_ok(&[
+        "generate",
+        "icosphere",
+        "--resolution",
+        "1",
+        "-o",
+        &p("small.ply"),
+    ]);
+    let small = read("small.ply");
+    let n: Vec<_> = small.positions().iter().map(|q| q.normalize()).collect();
+    std::fs::write(p("small_vn.ply"), ply_with_vertex_normals(&small, &n)).unwrap();
+    let o = meshfilter(&[
+        "integrate",
+        &p("noisy.ply"),
+        "--vertex-normals",
+        &p("small_vn.ply"),
+        "-o",
+        &p("x.ply"),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("42 vertex normals, but"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("x.ply").exists());
+    // The dual of the cube is an octahedron.
+    let cube = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/meshes/models/cube.off"
+    );
+    let out = run_ok(&["dual", cube, "-o", &p("octahedron.off")]);
+    assert!(out.contains("6 vertices (one per face), 8 faces"), "{out}");
+    let octahedron = read("octahedron.off");
+    assert!(octahedron.faces().all(|f| f.len() == 3));
+}

@@ -1,6 +1,7 @@
 //! Library integration tests on the real meshes of `tests/data/meshes` (one binary).
 
 mod denoise;
+mod dual;
 mod normals;
 mod scale;
 mod smoothing;
