@@ -47,6 +47,7 @@ __all__ = [
     "denoise",
     "integrate",
     "subdivide",
+    "dual",
     "noise",
     "compare",
     "spectrum",
@@ -432,6 +433,7 @@ def integrate(
     faces: Faces,
     normals: Any,
     *,
+    at: str = "faces",
     integrate: str = "solve",
     fidelity: Optional[float] = None,
     solver: str = "auto",
@@ -448,9 +450,13 @@ def integrate(
 
     Parameters
     ----------
-    normals : (m, 3) float array
-        One normal per face; non-unit ones are normalised, zero ones
-        constrain nothing, non-finite ones are an error.
+    normals : (m, 3) or (n, 3) float array
+        One normal per face (``at='faces'``) or per vertex (``at='vertices'``);
+        non-unit ones are normalised, zero ones constrain nothing, non-finite
+        ones are an error.
+    at : {'faces', 'vertices'}, default 'faces'
+        Vertex normals are integrated through the dual mesh and recovered by
+        dual mesh resampling (paper section 12; see :func:`dual`).
     integrate : {'solve', 'steps'}, default 'solve'
         Minimise psi + epsilon * sum |x_i - x_i^0|^2 exactly, or take
         ``steps`` anisotropic Laplacian steps of size ``lambda_``.
@@ -478,10 +484,13 @@ def integrate(
     """
     v, o, i = _mesh(vertices, faces)
     n = _vertices(normals, "normals")
-    if len(n) != _face_count(o, i):
-        raise ValueError(f"normals has {len(n)} rows, the mesh has {_face_count(o, i)} faces")
+    if at not in ("faces", "vertices"):
+        raise ValueError(f"unknown at {at!r} (expected 'faces' or 'vertices')")
+    count, what = (len(v), "vertices") if at == "vertices" else (_face_count(o, i), "faces")
+    if len(n) != count:
+        raise ValueError(f"normals has {len(n)} rows, the mesh has {count} {what}")
     return _core.integrate(
-        v, o, i, n, integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity,
+        v, o, i, n, at=at, integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity,
         steps=None if steps is None else int(steps),
         lam=lambda_ if lambda_ is not None else lam,
         fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, out=_out(out, len(v)),
@@ -504,6 +513,21 @@ def subdivide(vertices: Any, faces: Faces, levels: int = 1) -> Tuple[np.ndarray,
     v, o, i = _mesh(vertices, faces)
     nv, no, ni = _core.subdivide(v, o, i, levels=int(levels))
     return nv, _faces_out(no, ni)
+
+
+def dual(vertices: Any, faces: Faces) -> Tuple[np.ndarray, Faces, np.ndarray]:
+    """The dual mesh; ``meshfilter dual``: a vertex at every face centroid (in
+    face order), a face around every interior manifold vertex (the cycle of
+    its faces' centroids, oriented like the vertex).
+
+    Returns
+    -------
+    ``(vertices, faces, primal_vertex)``: ``primal_vertex[k]`` is the vertex
+    dual face ``k`` stands for.
+    """
+    v, o, i = _mesh(vertices, faces)
+    (dv, do, di), primal = _core.dual(v, o, i)
+    return dv, _faces_out(do, di), primal.astype(np.int64)
 
 
 def noise(

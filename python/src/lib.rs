@@ -717,7 +717,7 @@ fn denoise<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, normals, *, integrate, fidelity, solver, rigidity, steps, lam, fixed, boundary, out))]
+#[pyo3(signature = (v, offsets, indices, normals, *, at, integrate, fidelity, solver, rigidity, steps, lam, fixed, boundary, out))]
 #[allow(clippy::too_many_arguments)]
 fn integrate<'py>(
     py: Python<'py>,
@@ -725,6 +725,7 @@ fn integrate<'py>(
     offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     normals: PyReadonlyArray2<f64>,
+    at: &str,
     integrate: &str,
     fidelity: Option<f64>,
     solver: &str,
@@ -743,27 +744,75 @@ fn integrate<'py>(
     }
     let f = Filter::laplacian(lam.unwrap_or(0.5), steps.unwrap_or(10)).map_err(value_error)?;
     let m = mesh(&v, &offsets, &indices)?;
-    let n = positions(&normals).map_err(|_| {
-        PyValueError::new_err(format!("normals must be an ({}, 3) array", m.face_count()))
-    })?;
-    if let Some(f) = n.iter().position(|q| !q.is_finite()) {
+    let (count, element) = match at {
+        "faces" => (m.face_count(), "face"),
+        "vertices" => (m.vertex_count(), "vertex"),
+        a => {
+            return Err(PyValueError::new_err(format!(
+                "unknown at {a:?} (expected 'faces' or 'vertices')"
+            )))
+        }
+    };
+    let n = positions(&normals)
+        .map_err(|_| PyValueError::new_err(format!("normals must be an ({count}, 3) array")))?;
+    if let Some(k) = n.iter().position(|q| !q.is_finite()) {
         return Err(PyValueError::new_err(format!(
-            "face {f}: the normal {} is not finite",
-            n[f]
+            "{element} {k}: the normal {} is not finite",
+            n[k]
         )));
     }
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
     let topology = Topology::new(&m);
     let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
     let x = py
-        .detach(|| integrate_normals(&m, &topology, &n, &fixed, &f, integration, &mut |_| {}))
-        .map_err(value_error)?
-        .positions;
+        .detach(|| {
+            if at == "vertices" {
+                meshfilter::dual::integrate_vertex_normals(
+                    &m,
+                    &topology,
+                    &n,
+                    &fixed,
+                    &f,
+                    integration,
+                    &mut |_| {},
+                )
+                .map(|o| o.positions)
+            } else {
+                integrate_normals(&m, &topology, &n, &fixed, &f, integration, &mut |_| {})
+                    .map(|o| o.positions)
+            }
+        })
+        .map_err(value_error)?;
     result(py, x, out)
 }
 
 /// Positions, face offsets and face indices of a mesh built in Rust.
 type MeshArrays<'py> = (Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>);
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices))]
+fn dual<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: Bound<'py, PyAny>,
+    indices: PyReadonlyArray1<i64>,
+) -> PyResult<(MeshArrays<'py>, Bound<'py, PyAny>)> {
+    let m = mesh(&v, &offsets, &indices)?;
+    let d = py
+        .detach(|| meshfilter::dual::dual_mesh(&m, &Topology::new(&m)))
+        .map_err(value_error)?;
+    let offsets = d.mesh.face_offsets().to_vec().into_pyarray(py).into_any();
+    let indices = d.mesh.face_indices().to_vec().into_pyarray(py).into_any();
+    let primal = d.primal_vertex.into_pyarray(py).into_any();
+    Ok((
+        (
+            array_n3(py, d.mesh.positions().to_vec())?.into_any(),
+            offsets,
+            indices,
+        ),
+        primal,
+    ))
+}
 
 #[pyfunction]
 #[pyo3(signature = (v, offsets, indices, *, levels))]
@@ -1158,6 +1207,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(integrate, m)?)?;
     m.add_function(wrap_pyfunction!(noise, m)?)?;
     m.add_function(wrap_pyfunction!(subdivide, m)?)?;
+    m.add_function(wrap_pyfunction!(dual, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(info, m)?)?;
     m.add_function(wrap_pyfunction!(read, m)?)?;

@@ -149,3 +149,30 @@ def test_subdivide_matches_the_cli(cli, tmp_path, path):
     assert np.array_equal(sv[: len(v)], v)
     with pytest.raises(ValueError, match="more than 8"):
         meshfilter.subdivide(v, f, levels=9)
+
+
+def test_vertex_normals_and_dual_match_the_cli(cli, tmp_path):
+    path = MESHES / "models" / "cube.off"
+    v, f = meshfilter.read(path)
+    out = tmp_path / "dual.ply"
+    assert cli("dual", path, "-o", out).returncode == 0
+    ev, ef = meshfilter.read(out)
+    dv, df, primal = meshfilter.dual(v, f)
+    assert np.array_equal(dv, ev) and np.array_equal(np.asarray(df), np.asarray(ef))
+    assert sorted(primal.tolist()) == list(range(8))
+    # The cube's own corner directions as vertex normals, written as a PLY.
+    n = v - v.mean(axis=0)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    ply = tmp_path / "vn.ply"
+    header = (
+        "ply\nformat ascii 1.0\nelement vertex 8\nproperty double x\nproperty double y\nproperty double z\n"
+        "property double nx\nproperty double ny\nproperty double nz\n"
+        f"element face {len(f)}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    rows = [" ".join(repr(float(c)) for c in (*p, *q)) for p, q in zip(v, n)]
+    faces = [" ".join(str(int(c)) for c in [len(face), *face]) for face in f]
+    ply.write_text(header + "\n".join(rows + faces) + "\n")
+    expected = cli_positions(cli, tmp_path, "integrate", path, "--vertex-normals", ply)
+    assert np.array_equal(meshfilter.integrate(v, f, n, at="vertices"), expected)
+    with pytest.raises(ValueError, match="unknown at"):
+        meshfilter.integrate(v, f, n, at="edges")

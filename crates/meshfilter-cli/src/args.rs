@@ -249,8 +249,15 @@ Taubin steps and the paper's algorithm (10 normal + 10 vertex steps), all with t
 fixed. Writes the meshes (OBJ), demo.png (noisy, Laplacian, Taubin, paper side by side, faces \
 coloured by normal error) and metrics.json to DIR, and prints the metrics against the clean \
 surface: mean normal angle error, E_v, volume change (of the volume under the terrain, down to \
-its lowest boundary point) and tangential drift.",
-        after_help = "Example:\n  meshfilter demo -o demo"
+its lowest boundary point) and tangential drift.\n\n\
+--figure N reproduces a figure of the paper instead, on built-in meshes: 1 (smoothing without \
+tangential drift: noisy patch, its normals after 4 sphere steps, the result after 10 anisotropic \
+vertex steps), 2 (Laplacian vs Taubin smoothing of a noisy torus: shrinkage), 10 (pre-smoothing \
+of noisy boundary curves: fixed boundary, 2 Laplacian or 2 Taubin steps along it first) or 11 \
+(design by subdivision: a coarse cube, two quadrisections, then 10 Taubin or 10 Laplacian steps \
+on the face normals and 10 anisotropic vertex steps). Each writes figureN.png and figureN.json \
+(parameters and per-panel metrics).",
+        after_help = "Examples:\n  meshfilter demo -o demo\n  meshfilter demo --figure 11 -o figures"
     )]
     Demo(DemoArgs),
     /// The Fourier view: eigenvalues of K, a filter's transfer function, integrability of normals.
@@ -884,6 +891,10 @@ pub struct DemoArgs {
     /// Size of one panel of demo.png, in pixels.
     #[arg(long, default_value_t = 360)]
     pub panel_size: usize,
+    /// Reproduce one of the paper's figures instead (1, 2, 10 or 11): figureN.png and
+    /// figureN.json in the folder.
+    #[arg(long, value_name = "N")]
+    pub figure: Option<u32>,
 }
 
 /// Operators of `spectrum`.

@@ -40,6 +40,9 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     if !(64..=2048).contains(&a.panel_size) {
         return Err(crate::ui::usage("--panel-size must be between 64 and 2048"));
     }
+    if let Some(n) = a.figure {
+        return super::figures::run(ui, n, &a.output, a.panel_size);
+    }
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("{}: cannot create the folder", a.output.display()))?;
     let clean = shapes::bumpy_patch(64);

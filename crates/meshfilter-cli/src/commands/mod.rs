@@ -6,6 +6,7 @@ mod convert;
 mod demo;
 mod denoise;
 mod dual;
+mod figures;
 mod generate;
 mod info;
 mod integrate;

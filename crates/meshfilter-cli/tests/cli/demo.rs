@@ -33,3 +33,49 @@ fn demo_writes_picture_and_metrics_and_reproduces_the_claims() {
         assert!(out.join(format!("{f}.obj")).exists());
     }
 }
+
+/// `demo --figure N`: each of the paper's figures is one command writing a
+/// picture and its metrics; the numbers show what the figure shows.
+#[test]
+fn demo_figures_write_pictures_and_metrics() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    for n in ["1", "2", "10", "11"] {
+        run_ok(&["demo", "--figure", n, "-o", out, "--panel-size", "96"]);
+        let (w, h, _) = read_png(&dir.path().join(format!("figure{n}.png")));
+        assert!(w >= 3 * 96 && h >= 96, "{n}: {w}x{h}");
+    }
+    let json = |n: &str| -> serde_json::Value {
+        let text = std::fs::read_to_string(dir.path().join(format!("figure{n}.json"))).unwrap();
+        serde_json::from_str(&text).unwrap()
+    };
+    let f1 = json("1");
+    let angle = |v: &serde_json::Value, k: &str| v["panels"][k]["mean_angle_deg"].as_f64().unwrap();
+    assert!(angle(&f1, "C result") < 0.5 * angle(&f1, "A noisy"));
+    assert!(f1["panels"]["C result"]["tangential_rms"].as_f64().unwrap() < 0.01);
+    // Fig. 2: Laplacian smoothing shrinks, Taubin's does not.
+    let f2 = json("2");
+    let dv = |k: &str| f2["panels"][k]["volume_change_percent"].as_f64().unwrap();
+    assert!(
+        dv("B Laplacian") < -10.0 && dv("C Taubin").abs() < 2.0,
+        "{f2}"
+    );
+    // Fig. 10: pre-smoothing brings the noisy boundary closer to the clean one.
+    let f10 = json("10");
+    let bd = |k: &str| {
+        f10["panels"][k]["boundary_error_mean_edge_lengths"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(bd("C 2 Lapl.") < bd("B fixed") && bd("D 2 Taubin") < bd("B fixed"));
+    // Fig. 11: 98 vertices and 192 faces after two quadrisections of the
+    // triangulated cube; Laplacian normals round it more than Taubin's.
+    let f11 = json("11");
+    let p = &f11["panels"];
+    assert_eq!(p["B 2 quadrisections"]["faces"], 192);
+    assert_eq!(p["B 2 quadrisections"]["vertices"], 98);
+    let round = |k: &str| p[k]["roundness_min_over_max_radius"].as_f64().unwrap();
+    assert!(round("D Laplacian normals") > round("C Taubin normals"));
+    let o = meshfilter(&["demo", "--figure", "3", "-o", out]);
+    assert_eq!(o.status.code(), Some(2));
+}
