@@ -3,6 +3,9 @@
 //! row, shared framing, titled with what each shows) and a JSON file with
 //! the parameters and the metrics of every panel.
 //!
+//! Every panel's mesh is written too (`figureN-a.ply`, …), so that the CLI
+//! commands the README gives for a figure can be checked against it.
+//!
 //! * Fig. 1: smoothing without tangential drift — (A) a noisy bumpy patch
 //!   with irregular edge lengths, (B) its face normals after 4 isotropic
 //!   Laplacian steps on the sphere (λ = 0.5, boundary faces fixed), shown
@@ -89,6 +92,19 @@ pub fn run(ui: &Ui, figure: u32, dir: &Path, panel_size: usize) -> Result<()> {
     }
     let png = dir.join(format!("figure{figure}.png"));
     save_png(&png, &image)?;
+    // Each panel's mesh, to start from or compare with (binary PLY: exact).
+    let binary = meshfilter_io::WriteOptions::default();
+    let mut meshes = Vec::new();
+    for s in &panels {
+        let letter = s.key.chars().next().unwrap_or('x').to_ascii_lowercase();
+        let path = dir.join(format!("figure{figure}-{letter}.ply"));
+        crate::ui::save(&path, &s.mesh, &binary)?;
+        meshes.push(
+            path.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        );
+    }
     let mut metrics = serde_json::Map::new();
     for s in &panels {
         metrics.insert(s.key.clone(), s.metrics.clone());
@@ -101,7 +117,17 @@ pub fn run(ui: &Ui, figure: u32, dir: &Path, panel_size: usize) -> Result<()> {
         for s in &panels {
             println!("  {:<22} {}", s.key, s.metrics);
         }
-        println!("wrote {} and {}", png.display(), path.display());
+        println!(
+            "wrote {}, {} and {} in {}",
+            png.file_name()
+                .map(|n| n.to_string_lossy())
+                .unwrap_or_default(),
+            path.file_name()
+                .map(|n| n.to_string_lossy())
+                .unwrap_or_default(),
+            meshes.join(", "),
+            dir.display()
+        );
     }
     Ok(())
 }

@@ -78,4 +78,39 @@ fn demo_figures_write_pictures_and_metrics() {
     assert!(round("D Laplacian normals") > round("C Taubin normals"));
     let o = meshfilter(&["demo", "--figure", "3", "-o", out]);
     assert_eq!(o.status.code(), Some(2));
+    // Fig. 11 as the README's pair of commands, from the written coarse mesh.
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    run_ok(&[
+        "subdivide",
+        &p("figure11-a.ply"),
+        "-o",
+        &p("fine.ply"),
+        "--levels",
+        "2",
+    ]);
+    run_ok(&[
+        "denoise",
+        &p("fine.ply"),
+        "-o",
+        &p("c.ply"),
+        "--normal-filter",
+        "taubin",
+        "--normal-lambda",
+        "0.6307",
+        "--normal-mu",
+        "-0.6732",
+    ]);
+    let read = |name: &str| {
+        meshfilter_io::read_mesh(std::path::Path::new(&p(name)), None)
+            .unwrap()
+            .mesh
+    };
+    assert_eq!(
+        read("fine.ply").positions(),
+        read("figure11-b.ply").positions()
+    );
+    assert_eq!(
+        read("c.ply").positions(),
+        read("figure11-c.ply").positions()
+    );
 }
