@@ -23,7 +23,10 @@ use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let vertices: f64 = args.get(1).and_then(|a| a.parse().ok()).expect("usage: time_solve VERTICES [FIDELITY] [RIGIDITY] [CG_BUDGET]");
+    let vertices: f64 = args
+        .get(1)
+        .and_then(|a| a.parse().ok())
+        .expect("usage: time_solve VERTICES [FIDELITY] [RIGIDITY] [CG_BUDGET]");
     let fidelity: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(0.0);
     let rigidity: Option<f64> = args.get(3).and_then(|a| a.parse().ok());
     let budget: f64 = args.get(4).and_then(|a| a.parse().ok()).unwrap_or(10.0);
@@ -53,10 +56,15 @@ fn main() {
     let solver = PsiSolver::new(&op).unwrap();
     let analysis = t.elapsed().as_secs_f64();
     let mut x = start.clone();
-    let first = solver.solve(&topology, &normals, &op, &mut x, options).unwrap();
+    let first = solver
+        .solve(&topology, &normals, &op, &mut x, options)
+        .unwrap();
     let direct = t.elapsed().as_secs_f64();
     println!("factor_mb {}", solver.factor_bytes() >> 20);
-    println!("factor_bytes_per_vertex {}", solver.factor_bytes() / n as u64);
+    println!(
+        "factor_bytes_per_vertex {}",
+        solver.factor_bytes() / n as u64
+    );
     println!("analysis_s {analysis:.3}");
     println!("first_solve_s {:.3}", direct - analysis);
     println!("direct_total_s {direct:.3}");
@@ -67,33 +75,61 @@ fn main() {
     let edited: Vec<_> = normals
         .iter()
         .enumerate()
-        .map(|(f, m)| if f < normals.len() / 50 { turn * *m } else { *m })
+        .map(|(f, m)| {
+            if f < normals.len() / 50 {
+                turn * *m
+            } else {
+                *m
+            }
+        })
         .collect();
     let op2 = AnisotropicLaplacian::new(&topology, &edited, &fixed).unwrap();
     let mut y = start.clone();
     let t2 = Instant::now();
-    let second = solver.solve(&topology, &edited, &op2, &mut y, options).unwrap();
+    let second = solver
+        .solve(&topology, &edited, &op2, &mut y, options)
+        .unwrap();
     let again = t2.elapsed().as_secs_f64();
     println!("second_solve_s {again:.3}");
     println!("second_iterations {}", second.iterations);
     println!("second_over_first {:.3}", again / direct);
     drop(solver);
     // CG: the time per iteration, then as many as the budget allows.
-    let cg = options.with_method(SolveMethod::ConjugateGradient).with_tolerance(first.relative_residual.max(1e-10));
+    let cg = options
+        .with_method(SolveMethod::ConjugateGradient)
+        .with_tolerance(first.relative_residual.max(1e-10));
     let mut z = start.clone();
     let t3 = Instant::now();
-    minimise_psi(&topology, &normals, &op, &mut z, cg.with_max_iterations(200)).unwrap();
+    minimise_psi(
+        &topology,
+        &normals,
+        &op,
+        &mut z,
+        cg.with_max_iterations(200),
+    )
+    .unwrap();
     let per_iteration = t3.elapsed().as_secs_f64() / 200.0;
     // Iteration times vary: allow 1.5× the budget's estimate, then report
     // the time it took.
     let allowed = (1.5 * (budget * direct) / per_iteration).max(200.0) as usize;
     let mut z = start;
     let t4 = Instant::now();
-    let report = minimise_psi(&topology, &normals, &op, &mut z, cg.with_max_iterations(allowed)).unwrap();
+    let report = minimise_psi(
+        &topology,
+        &normals,
+        &op,
+        &mut z,
+        cg.with_max_iterations(allowed),
+    )
+    .unwrap();
     let cg_time = t4.elapsed().as_secs_f64();
     println!("cg_iterations {}", report.iterations);
     println!("cg_s {cg_time:.3}");
     println!("cg_residual {:.3e}", report.relative_residual);
     println!("cg_converged {}", report.converged());
-    println!("cg_over_direct {}{:.1}", if report.converged() { "" } else { ">" }, cg_time / direct);
+    println!(
+        "cg_over_direct {}{:.1}",
+        if report.converged() { "" } else { ">" },
+        cg_time / direct
+    );
 }

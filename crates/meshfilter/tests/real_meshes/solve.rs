@@ -116,3 +116,55 @@ fn one_analysis_serves_new_normals_and_refuses_another_fixed_set() {
         .unwrap_err();
     assert!(err.to_string().contains("fixed vertices differ"), "{err}");
 }
+
+#[test]
+fn the_direct_solver_handles_degenerate_and_tiny_systems() {
+    use meshfilter::glam::DVec3;
+    use meshfilter::Mesh;
+    // Two squares sharing an edge with a third face on it (singular edge),
+    // a collapsed face, an isolated vertex; then a single triangle; then a
+    // mesh whose every vertex is fixed.
+    let p = vec![
+        DVec3::ZERO,
+        DVec3::X,
+        DVec3::new(1.0, 1.0, 0.1),
+        DVec3::Y,
+        DVec3::new(0.0, -1.0, 0.2),
+        DVec3::new(0.5, 0.3, 1.0),
+        DVec3::X,
+        DVec3::splat(7.0),
+    ];
+    let faces: &[[u32; 3]] = &[[0, 1, 2], [0, 2, 3], [1, 0, 4], [0, 1, 5], [1, 6, 2]];
+    let cases = [
+        (Mesh::from_faces(p, faces).unwrap(), false),
+        (
+            Mesh::from_faces(vec![DVec3::ZERO, DVec3::X, DVec3::Y], &[[0u32, 1, 2]]).unwrap(),
+            false,
+        ),
+        (meshfilter::shapes::icosphere(1), true),
+    ];
+    for (mesh, all_fixed) in cases {
+        let topology = Topology::new(&mesh);
+        let normals: Vec<DVec3> = face_normals(&mesh)
+            .iter()
+            .map(|n| (*n + 0.3 * DVec3::X).normalize_or_zero())
+            .collect();
+        let fixed = if all_fixed {
+            vec![true; mesh.vertex_count()]
+        } else {
+            Vec::new()
+        };
+        let op = AnisotropicLaplacian::new(&topology, &normals, &fixed).unwrap();
+        for fidelity in [0.0, 0.3] {
+            let mut x = mesh.positions().to_vec();
+            let options = SolveOptions::default()
+                .with_fidelity(fidelity)
+                .with_method(SolveMethod::Cholesky);
+            let report = minimise_psi(&topology, &normals, &op, &mut x, options).unwrap();
+            assert!(x.iter().all(|p| p.is_finite()), "{report:?}");
+            if all_fixed {
+                assert_eq!(x, mesh.positions());
+            }
+        }
+    }
+}
