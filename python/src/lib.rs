@@ -458,16 +458,9 @@ fn integration(
             PyValueError::new_err("fidelity, solver and rigidity apply to integrate='solve' only"),
         ),
         "steps" => Ok(Integration::Steps),
-        "solve" => {
-            let mut options = SolveOptions::default()
-                .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity))
-                .with_default_rigidity()
-                .with_method(method);
-            if let Some(eta) = rigidity {
-                options = options.with_rigidity(eta);
-            }
-            Ok(Integration::Solve(options))
-        }
+        "solve" => Ok(Integration::Solve(SolveOptions::with_choices(
+            fidelity, rigidity, method,
+        ))),
         k => Err(PyValueError::new_err(format!(
             "unknown integrate {k:?} (expected 'steps' or 'solve')"
         ))),

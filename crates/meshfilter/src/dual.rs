@@ -354,19 +354,7 @@ pub fn integrate_vertex_normals(
     integration: Integration,
     progress: &mut dyn FnMut(usize),
 ) -> Result<VertexIntegrated> {
-    if normals.len() != mesh.vertex_count() {
-        return Err(Error::SizeMismatch {
-            what: "vertex normals",
-            found: normals.len(),
-            expected: mesh.vertex_count(),
-        });
-    }
-    if let Some(v) = normals.iter().position(|n| !n.is_finite()) {
-        return Err(Error::Numerical(format!(
-            "vertex {v} has a non-finite normal {}",
-            normals[v]
-        )));
-    }
+    crate::integrate::check_normal_field(normals, mesh.vertex_count(), "vertex")?;
     let dual = dual_mesh(mesh, topology)?;
     let dual_topology = Topology::new(&dual.mesh);
     let dual_normals: Vec<DVec3> = dual

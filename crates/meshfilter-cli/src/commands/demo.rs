@@ -10,31 +10,14 @@
 use crate::args::DemoArgs;
 use crate::ui::{save, save_png, Ui};
 use anyhow::{Context, Result};
-use glam::DVec3;
-use meshfilter::constraints::{BoundaryMode, Constraints};
 use meshfilter::denoise::{denoise, DenoiseOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
-use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
 use meshfilter::metrics::compare;
-use meshfilter::noise::{add_noise, NoiseDirection};
-use meshfilter::smooth::{filtered, LoopOptions};
-use meshfilter::{shapes, Mesh, Topology};
+use meshfilter::Mesh;
 use meshfilter_render::{
     diverging_color, error_color, error_colors, render, stack, with_color_bar, with_color_bar_of,
     Panel, RenderOptions, View,
 };
-
-fn isotropic(mesh: &Mesh, topology: &Topology, filter: &Filter) -> Result<Vec<DVec3>> {
-    let c = Constraints::none().with_boundary(BoundaryMode::Fixed);
-    let mut op = IsotropicLaplacian::new(mesh, topology, EdgeCost::Uniform, &c)?;
-    Ok(filtered(
-        &mut op,
-        mesh.positions(),
-        filter,
-        LoopOptions::default(),
-        &mut |_| {},
-    )?)
-}
 
 pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     if !(64..=2048).contains(&a.panel_size) {
@@ -45,27 +28,16 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     }
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("{}: cannot create the folder", a.output.display()))?;
-    let clean = shapes::bumpy_patch(64);
-    let topology = Topology::new(&clean);
     // Noise on the interior only: the boundary is fixed and clean (Fig. 1).
-    let mut x = add_noise(&clean, &topology, 0.35, NoiseDirection::Normal, None, 1)?;
-    for (v, &b) in topology.boundary_vertices().iter().enumerate() {
-        if b {
-            x[v] = clean.positions()[v];
-        }
-    }
-    let noisy = clean.with_positions(x)?;
+    let (clean, topology, noisy) = super::figures::noisy_patch()?;
     let steps = 10;
-    let laplacian = noisy.with_positions(isotropic(
-        &noisy,
-        &topology,
-        &Filter::laplacian(TAUBIN_LAMBDA, steps)?,
-    )?)?;
-    let taubin = noisy.with_positions(isotropic(
+    let isotropic = super::figures::isotropic;
+    let laplacian = isotropic(&noisy, &topology, &Filter::laplacian(TAUBIN_LAMBDA, steps)?)?;
+    let taubin = isotropic(
         &noisy,
         &topology,
         &Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, steps)?,
-    )?)?;
+    )?;
     let mut options = DenoiseOptions::fig1(&topology);
     options.normal_filter = Filter::laplacian(0.5, 10)?;
     let paper =

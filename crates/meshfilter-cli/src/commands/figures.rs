@@ -175,7 +175,10 @@ fn shown_against(mesh: Mesh, clean: &Mesh, title: &str) -> Result<Shown> {
     })
 }
 
-fn figure_1() -> Result<Figure> {
+/// The paper's Fig. 1 input, shared with `demo`: a 64 × 64 bumpy patch
+/// (clean, its topology) and a copy with noise of 0.35 mean edge lengths
+/// along the normals on the interior (seed 1), the boundary clean.
+pub(super) fn noisy_patch() -> Result<(Mesh, Topology, Mesh)> {
     let clean = shapes::bumpy_patch(64);
     let topology = Topology::new(&clean);
     let mut x = add_noise(&clean, &topology, 0.35, NoiseDirection::Normal, None, 1)?;
@@ -185,6 +188,11 @@ fn figure_1() -> Result<Figure> {
         }
     }
     let noisy = clean.with_positions(x)?;
+    Ok((clean, topology, noisy))
+}
+
+fn figure_1() -> Result<Figure> {
+    let (clean, topology, noisy) = noisy_patch()?;
     let options = DenoiseOptions::fig1(&topology);
     let out = denoise(&noisy, &topology, &options, &mut |_, _| {})?;
     // (B): the filtered normals, shown as their angle to the clean ones.
@@ -223,7 +231,9 @@ fn figure_1() -> Result<Figure> {
     ))
 }
 
-fn isotropic(mesh: &Mesh, topology: &Topology, filter: &Filter) -> Result<Mesh> {
+/// `mesh` after `filter` with the uniform isotropic Laplacian, boundary
+/// fixed (shared with `demo`).
+pub(super) fn isotropic(mesh: &Mesh, topology: &Topology, filter: &Filter) -> Result<Mesh> {
     let c = Constraints::none().with_boundary(BoundaryMode::Fixed);
     let mut op = IsotropicLaplacian::new(mesh, topology, EdgeCost::Uniform, &c)?;
     let x = filtered(

@@ -324,13 +324,7 @@ pub(crate) fn integration(
                 SolverArg::Cholesky => SolveMethod::Cholesky,
                 SolverArg::Cg => SolveMethod::ConjugateGradient,
             };
-            let mut options = SolveOptions::default()
-                .with_fidelity(fidelity.unwrap_or(SolveOptions::default().fidelity))
-                .with_default_rigidity()
-                .with_method(method);
-            if let Some(eta) = rigidity {
-                options = options.with_rigidity(eta);
-            }
+            let mut options = SolveOptions::with_choices(fidelity, rigidity, method);
             if let Some(limit) = ui.max_memory.or_else(crate::memory::available) {
                 options = options.with_max_factor_bytes(limit / 2);
             }

@@ -138,19 +138,7 @@ pub fn integrate_normals(
     integration: Integration,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Integrated> {
-    if normals.len() != mesh.face_count() {
-        return Err(Error::SizeMismatch {
-            what: "face normals",
-            found: normals.len(),
-            expected: mesh.face_count(),
-        });
-    }
-    if let Some(f) = normals.iter().position(|n| !n.is_finite()) {
-        return Err(Error::Numerical(format!(
-            "face {f} has a non-finite normal {}",
-            normals[f]
-        )));
-    }
+    check_normal_field(normals, mesh.face_count(), "face")?;
     // Unit normals (phase 1's) are used as they are, others normalised.
     let unit: Vec<DVec3> = normals
         .iter()
@@ -185,6 +173,29 @@ pub fn integrate_normals(
         psi_after,
         solve,
     })
+}
+
+/// Refuses a normal field of the wrong length (`count` per `element`,
+/// "face" or "vertex") or with a non-finite normal, naming the element.
+pub(crate) fn check_normal_field(normals: &[DVec3], count: usize, element: &str) -> Result<()> {
+    if normals.len() != count {
+        return Err(Error::SizeMismatch {
+            what: if element == "face" {
+                "face normals"
+            } else {
+                "vertex normals"
+            },
+            found: normals.len(),
+            expected: count,
+        });
+    }
+    if let Some(k) = normals.iter().position(|n| !n.is_finite()) {
+        return Err(Error::Numerical(format!(
+            "{element} {k} has a non-finite normal {}",
+            normals[k]
+        )));
+    }
+    Ok(())
 }
 
 /// `ψ / Σ‖x_i − x̄‖²`, 0 for a mesh of one point.

@@ -138,6 +138,20 @@ impl SolveOptions {
         self.with_rigidity(eta)
     }
 
+    /// The options a user's choices give, the defaults filling what is
+    /// not chosen (the rigidity as [`SolveOptions::with_default_rigidity`]):
+    /// what the CLI and the Python package both build.
+    pub fn with_choices(fidelity: Option<f64>, rigidity: Option<f64>, method: SolveMethod) -> Self {
+        let options = Self::default()
+            .with_fidelity(fidelity.unwrap_or(Self::default().fidelity))
+            .with_default_rigidity()
+            .with_method(method);
+        match rigidity {
+            Some(eta) => options.with_rigidity(eta),
+            None => options,
+        }
+    }
+
     /// Sets η, the weight of the rotated-edge term ([`SolveOptions::rigidity`]).
     pub fn with_rigidity(mut self, rigidity: f64) -> Self {
         self.rigidity = rigidity;
