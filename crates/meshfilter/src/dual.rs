@@ -42,9 +42,10 @@ use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::integrate::{integrate_normals, Integration, SolveReport};
 use crate::mesh::Mesh;
+use crate::sparse::SparseLlt;
 use crate::topology::Topology;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::{linalg::solvers::Solve, Mat, Side};
+use faer::sparse::Triplet;
+use faer::Mat;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -245,14 +246,10 @@ pub fn resample_primal(mesh: &Mesh, dual: &[DVec3], fixed: &[bool]) -> Result<Re
         }
         d
     };
-    let factor = |shift: f64| -> Result<faer::sparse::linalg::solvers::Llt<u32, f64>> {
+    let factor = |shift: f64| -> Result<SparseLlt> {
         let mut all = triplets.clone();
         all.extend((0..m as u32).map(|a| Triplet::new(a, a, shift * diagonal[a as usize])));
-        let matrix = SparseColMat::<u32, f64>::try_new_from_triplets(m, m, &all)
-            .map_err(|e| Error::Numerical(format!("centroid system: {e:?}")))?;
-        matrix
-            .sp_cholesky(Side::Lower)
-            .map_err(|e| Error::Numerical(format!("centroid system factorisation: {e:?}")))
+        SparseLlt::new(m, &all)
     };
     // A tiny shift makes the factor exist even when AᵀA is singular; the
     // smallest eigenvalue of the scaled system then shows whether it is.
@@ -272,9 +269,9 @@ pub fn resample_primal(mesh: &Mesh, dual: &[DVec3], fixed: &[bool]) -> Result<Re
         b[(a, 1)] = r.y;
         b[(a, 2)] = r.z;
     }
-    let solution = llt.solve(&b);
+    llt.solve_in_place(b.as_mut());
     for (a, &v) in vertex_of.iter().enumerate() {
-        positions[v] = DVec3::new(solution[(a, 0)], solution[(a, 1)], solution[(a, 2)]);
+        positions[v] = DVec3::new(b[(a, 0)], b[(a, 1)], b[(a, 2)]);
     }
     if positions.iter().any(|p| !p.is_finite()) {
         return Err(Error::Numerical(
@@ -291,10 +288,7 @@ pub fn resample_primal(mesh: &Mesh, dual: &[DVec3], fixed: &[bool]) -> Result<Re
 /// The smallest eigenvalue of `D^{-1/2} N D^{-1/2}` by inverse iteration
 /// with the factor of `N` (+ a negligible shift): 30 steps from a fixed
 /// start, enough to tell 10⁻⁸ from a healthy 10⁻³.
-fn smallest_eigenvalue(
-    llt: &faer::sparse::linalg::solvers::Llt<u32, f64>,
-    diagonal: &[f64],
-) -> f64 {
+fn smallest_eigenvalue(llt: &SparseLlt, diagonal: &[f64]) -> f64 {
     let m = diagonal.len();
     let scale: Vec<f64> = diagonal.iter().map(|d| d.sqrt()).collect();
     // y = D^{1/2} x is the scaled vector; iterate x ← N⁻¹ D x.
@@ -305,8 +299,8 @@ fn smallest_eigenvalue(
         if norm == 0.0 || !norm.is_finite() {
             return 0.0;
         }
-        let x = Mat::<f64>::from_fn(m, 1, |i, _| y[(i, 0)] / norm * scale[i]);
-        let z = llt.solve(&x);
+        let mut z = Mat::<f64>::from_fn(m, 1, |i, _| y[(i, 0)] / norm * scale[i]);
+        llt.solve_in_place(z.as_mut());
         let next = Mat::<f64>::from_fn(m, 1, |i, _| z[(i, 0)] * scale[i]);
         // Rayleigh quotient of the inverse: yᵀ S⁻¹ y / yᵀy with S the scaled system.
         let dot: f64 = (0..m).map(|i| next[(i, 0)] * y[(i, 0)] / norm).sum();

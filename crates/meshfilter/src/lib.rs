@@ -39,6 +39,7 @@ pub mod reduce;
 pub mod reorder;
 pub mod shapes;
 pub mod smooth;
+pub mod sparse;
 pub mod spectral;
 pub mod subdivide;
 pub mod topology;

@@ -20,8 +20,7 @@ pub fn run(ui: &Ui, a: DualArgs) -> Result<()> {
     if !ui.quiet {
         let without = job.input.vertex_count() - dual.mesh.face_count();
         println!(
-            "{}: {} vertices (one per face), {} faces (one per interior vertex; {without} boundary, non-manifold or isolated vertices have none)",
-            a.files.output.display(),
+            "dual mesh: {} vertices (one per face), {} faces (one per interior vertex; {without} boundary, non-manifold or isolated vertices have none)",
             dual.mesh.vertex_count(),
             dual.mesh.face_count()
         );

@@ -71,8 +71,7 @@ pub fn run(ui: &Ui, a: SubdivideArgs) -> Result<()> {
     save(&a.files.output, &result.mesh, &options)?;
     if !ui.quiet {
         println!(
-            "{}: {} levels, {} -> {v} vertices, {} -> {f} faces{}",
-            a.files.output.display(),
+            "subdivide: {} levels, {} -> {v} vertices, {} -> {f} faces{}",
             a.levels,
             job.input.vertex_count(),
             job.input.face_count(),

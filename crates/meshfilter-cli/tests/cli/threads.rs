@@ -107,6 +107,23 @@ fn every_filter_writes_the_same_bytes_on_1_2_and_3_threads() {
                 "OUT",
             ],
         ),
+        (
+            "integrate-cholesky",
+            &[
+                "integrate",
+                m,
+                "--normals",
+                n,
+                "--fidelity",
+                "0",
+                "--solver",
+                "cholesky",
+                "-o",
+                "OUT",
+            ],
+        ),
+        ("dual", &["dual", m, "-o", "OUT"]),
+        ("subdivide", &["subdivide", m, "--levels", "1", "-o", "OUT"]),
         ("spectrum", &["spectrum", m, "--modes", "4", "--json"]),
         (
             "spectrum-anisotropic",
