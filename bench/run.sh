@@ -2,6 +2,7 @@
 # Runs meshfilter and its peers (trimesh, Open3D, PyMeshLab) on the same
 # generated meshes in one run and prints medians and ratios.
 #   bench/run.sh [io|smooth|denoise|shuffled|all]
+#   bench/run.sh spectrum      (bench/spectrum.py: against scipy's eigsh)
 # Not part of CI: it installs Python packages and takes minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,4 +13,7 @@ fi
 cargo build --release -q -p meshfilter-cli -p meshfilter-io --examples --bins
 mkdir -p bench/data
 # Open3D needs libusb at import time on Debian (apt-get install libusb-1.0-0).
+if [ "${1:-}" = spectrum ]; then
+  exec bench/.venv/bin/python bench/spectrum.py
+fi
 exec bench/.venv/bin/python bench/compare.py "$@"

@@ -290,12 +290,26 @@ pub struct LanczosResult {
     pub iterations: usize,
 }
 
+/// The shift of the shift-invert iteration for the lowest eigenvalues:
+/// `(K̃ + σI)⁻¹` is positive definite (K̃ ≥ 0) and its largest eigenvalues
+/// `1/(λ + σ)` are the wanted ones, well separated (λ = 0 and λ = σ differ
+/// by a factor 2 in the inverted spectrum).
+pub const SHIFT: f64 = 1e-3;
+
 /// The `m` lowest or highest eigenvalues of `k` (spectrum in [0, 2]) by
-/// Lanczos with full reorthogonalisation. Single-vector Lanczos finds a
-/// multiple eigenvalue once (symmetric meshes have many); the dense solver
-/// lists multiplicities. Convergence is checked with the
-/// residual bound `β_j |s_ji| ≤ tol` every few iterations; the Krylov
-/// dimension is capped by `max_dim` (memory: `max_dim × size` numbers).
+/// Lanczos with full reorthogonalisation. The lowest are computed by
+/// shift-invert: Lanczos on `(K̃ + σI)⁻¹` ([`SHIFT`]), applied by two
+/// triangular solves with a sparse Cholesky factor ([`crate::sparse`]):
+/// the low modes of a large mesh are clustered near 0, where plain Lanczos
+/// needs hundreds of iterations (and did not converge in 900 on a 50k-vertex
+/// scan), and come out in a few dozen. If the factor cannot be built (out of
+/// memory), plain Lanczos on `2I − K̃` is used. The highest are computed on
+/// `K̃` itself. Single-vector Lanczos finds a multiple eigenvalue once
+/// (symmetric meshes have many); the dense solver lists multiplicities.
+/// Convergence is checked with the residual bound every few iterations,
+/// converted to the eigenvalue's own units (tolerance `tol` on λ); the
+/// Krylov dimension is capped by `max_dim` (memory: `max_dim × size`
+/// numbers).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for `m = 0`; [`Error::Numerical`] if the small
@@ -311,7 +325,6 @@ pub fn lanczos(
     if m == 0 {
         return Err(invalid("modes", "must be at least 1"));
     }
-    let m = m.min(n);
     if n == 0 {
         return Ok(LanczosResult {
             values: Vec::new(),
@@ -319,16 +332,70 @@ pub fn lanczos(
             iterations: 0,
         });
     }
-    let max_dim = max_dim.clamp(m.min(n), n);
-    // For the lowest end, iterate with B = 2I − K so the wanted values are
-    // the largest (fastest Lanczos convergence at the extremes either way).
-    let sign = if end == End::Lowest { -1.0 } else { 1.0 };
-    let apply = |x: &[f64], y: &mut [f64]| {
-        k.apply(x, y);
-        if end == End::Lowest {
-            y.par_iter_mut().zip(x).for_each(|(a, b)| *a = 2.0 * b - *a);
+    match end {
+        End::Highest => largest(n, |x, y| k.apply(x, y), m, |_| tol, max_dim, |t| t),
+        End::Lowest => match k.shifted_factor(SHIFT) {
+            Ok(factor) => {
+                let apply = |x: &[f64], y: &mut [f64]| {
+                    let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| x[i]);
+                    factor.solve_in_place(rhs.as_mut());
+                    y.iter_mut().enumerate().for_each(|(i, v)| *v = rhs[(i, 0)]);
+                };
+                // θ = 1/(λ + σ): δλ ≈ δθ / θ².
+                largest(
+                    n,
+                    apply,
+                    m,
+                    |theta| tol * theta * theta,
+                    max_dim,
+                    |theta| 1.0 / theta - SHIFT,
+                )
+            }
+            Err(_) => {
+                let apply = |x: &[f64], y: &mut [f64]| {
+                    k.apply(x, y);
+                    y.par_iter_mut().zip(x).for_each(|(a, b)| *a = 2.0 * b - *a);
+                };
+                largest(n, apply, m, |_| tol, max_dim, |t| 2.0 - t)
+            }
+        },
+    }
+}
+
+impl SymmetricMatrix {
+    /// The sparse Cholesky factor of `K̃ + σI`.
+    fn shifted_factor(&self, shift: f64) -> Result<crate::sparse::SparseLlt> {
+        let mut lower = Vec::with_capacity(self.vals.len() / 2 + self.size());
+        for r in 0..self.size() {
+            for k in self.pattern.row_range(r) {
+                let c = self.pattern.targets()[k] as usize;
+                if c <= r {
+                    let v = self.vals[k] + if c == r { shift } else { 0.0 };
+                    lower.push(faer::sparse::Triplet::new(r as u32, c as u32, v));
+                }
+            }
+            // A row without its diagonal entry still gets the shift.
+            if !self.pattern.row(r).contains(&(r as u32)) {
+                lower.push(faer::sparse::Triplet::new(r as u32, r as u32, shift));
+            }
         }
-    };
+        crate::sparse::SparseLlt::new(self.size(), &lower)
+    }
+}
+
+/// The `m` largest eigenvalues of the symmetric operator `apply` (size
+/// `n`), mapped by `to_value`; a Ritz value `θ` has converged when its
+/// residual bound is at most `tolerance(θ)`.
+fn largest(
+    n: usize,
+    apply: impl Fn(&[f64], &mut [f64]),
+    m: usize,
+    tolerance: impl Fn(f64) -> f64,
+    max_dim: usize,
+    to_value: impl Fn(f64) -> f64,
+) -> Result<LanczosResult> {
+    let m = m.min(n);
+    let max_dim = max_dim.clamp(m.min(n), n);
     // Fixed-order sums: the same Ritz values on any number of threads.
     let dot = |a: &[f64], b: &[f64]| -> f64 { sum_by(a.len(), |i| a[i] * b[i]) };
     let mut q: Vec<Vec<f64>> = Vec::new();
@@ -374,14 +441,13 @@ pub fn lanczos(
         let exhausted = b < 1e-14 || j >= max_dim;
         if exhausted || (j >= m && j % 5 == 0) {
             let (s, last) = ritz(&alpha, &beta)?;
-            // Wanted: the m largest Ritz values of the iterated operator.
+            // Wanted: the m largest Ritz values.
             let wanted = j.saturating_sub(m)..j;
-            let ok = wanted.clone().all(|i| (b * last[i]).abs() <= tol);
+            let ok = wanted
+                .clone()
+                .all(|i| (b * last[i]).abs() <= tolerance(s[i]));
             if ok || exhausted {
-                let mut values: Vec<f64> = s[wanted]
-                    .iter()
-                    .map(|&x| if sign < 0.0 { 2.0 - x } else { x })
-                    .collect();
+                let mut values: Vec<f64> = s[wanted].iter().map(|&x| to_value(x)).collect();
                 values.sort_by(f64::total_cmp);
                 return Ok(LanczosResult {
                     values,

@@ -73,9 +73,9 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
         }
     };
     let dense = a.modes.is_none() && k.size() <= DENSE_LIMIT;
-    let (eigenvalues, vectors, method, converged) = if dense {
+    let (eigenvalues, vectors, method, converged, iterations) = if dense {
         let (s, u) = dense_eigen(&k, a.plot.is_some())?;
-        (s, u, "dense", true)
+        (s, u, "dense", true, 0)
     } else {
         let m = a.modes.unwrap_or(20);
         let end = if a.highest { End::Highest } else { End::Lowest };
@@ -88,7 +88,12 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
                 r.iterations
             ));
         }
-        (r.values, None, "lanczos", r.converged)
+        let method = if end == End::Lowest {
+            "shift-invert lanczos"
+        } else {
+            "lanczos"
+        };
+        (r.values, None, method, r.converged, r.iterations)
     };
     let transfer: Vec<f64> = eigenvalues.iter().map(|&x| filter.transfer(x)).collect();
     let energy = vectors
@@ -99,6 +104,7 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
             "size": k.size(),
             "method": method,
             "converged": converged,
+            "iterations": iterations,
             "eigenvalues": eigenvalues,
             "transfer": transfer,
         });

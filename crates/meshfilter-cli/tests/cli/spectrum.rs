@@ -53,7 +53,8 @@ fn spectrum_json_plot_and_errors() {
     }
     let o = meshfilter(&["spectrum", k, "--modes", "5", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(j["method"], "lanczos");
+    assert_eq!(j["method"], "shift-invert lanczos");
+    assert!(j["iterations"].as_u64().unwrap() > 0);
     assert_eq!(j["eigenvalues"].as_array().unwrap().len(), 5);
     let o = meshfilter(&["spectrum", k, "--normals", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
