@@ -8,6 +8,7 @@
 //! are split into fans) found through a bounding-volume hierarchy, queried
 //! in parallel.
 
+pub use crate::closest::{closest_point_on_triangle, Closest, TriangleTree};
 use crate::error::{Error, Result};
 use crate::geometry::{face_areas, face_normals, mean_edge_length, signed_volume};
 use crate::mesh::Mesh;
@@ -208,11 +209,23 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
     // `+ 0.0`: an empty sum is −0.0, printed as "-0".
     let mean_angle_deg = angles.iter().sum::<f64>() / angles.len().max(1) as f64 + 0.0;
 
-    let truth_tree = TriangleTree::new(truth);
-    let result_tree = TriangleTree::new(result);
+    // The closest point to a vertex is usually on the faces around the
+    // matching vertex of the other mesh: that candidate starts each query.
+    let truth_topology = Topology::new(truth);
+    let truth_tree = TriangleTree::new(truth, &nt);
+    let result_tree = TriangleTree::new(result, &nr);
     let topology = Topology::new(result);
     let areas = face_areas(result);
     let vf = topology.vertex_faces();
+    let truth_vf = truth_topology.vertex_faces();
+    let nearest = |tree: &TriangleTree, mesh: &Mesh, faces: &[u32], p: DVec3| -> Closest {
+        let hint = tree.closest_on_faces(mesh, faces, p);
+        tree.closest(p, hint).unwrap_or(Closest {
+            point: p,
+            normal: DVec3::ZERO,
+            distance_squared: 0.0,
+        })
+    };
     let used: Vec<usize> = (0..result.vertex_count())
         .filter(|&v| vf.degree(v) > 0)
         .collect();
@@ -220,11 +233,11 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         .par_iter()
         .map(|&v| {
             let x = result.positions()[v];
-            let (q, normal) = truth_tree.closest(x);
-            let d = (x - q).length();
+            let c = nearest(&truth_tree, truth, truth_vf.row(v), x);
+            let d = (x - c.point).length();
             let a: f64 = vf.row(v).iter().map(|&f| areas[f as usize]).sum();
             let disp = x - truth.positions()[v];
-            let tangential = disp - disp.dot(normal) * normal;
+            let tangential = disp - disp.dot(c.normal) * c.normal;
             (d, a, tangential.length_squared())
         })
         .collect();
@@ -242,11 +255,10 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         .par_iter()
         .map(|&v| {
             let t = truth.positions()[v];
-            (t - result_tree.closest(t).0).length()
+            (t - nearest(&result_tree, result, vf.row(v), t).point).length()
         })
         .reduce(|| 0.0, f64::max);
     let tangential_rms = (per_vertex.iter().fold(0.0, |s, p| s + p.2) / n).sqrt();
-    let truth_topology = Topology::new(truth);
     let mel = mean_edge_length(&truth_topology, truth.positions());
     let volume_change = (truth_topology.is_closed() && truth.face_count() > 0).then(|| {
         let v0 = signed_volume(truth, truth.positions());
@@ -273,204 +285,6 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
 /// π (atan2 of |a × b| and a · b, not acos of a rounded cosine).
 pub fn angle_between(a: DVec3, b: DVec3) -> f64 {
     a.cross(b).length().atan2(a.dot(b))
-}
-
-/// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision
-/// Detection §5.1.5): by Voronoi regions, no division by a zero area.
-pub fn closest_point_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return a + v * ab;
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return a + w * ac;
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return b + w * (c - b);
-    }
-    let denom = va + vb + vc;
-    if denom == 0.0 || !denom.is_finite() {
-        // Degenerate triangle: the closest of its three edges.
-        return [(a, b), (b, c), (c, a)]
-            .into_iter()
-            .map(|(s, t)| closest_point_on_segment(p, s, t))
-            .min_by(|x, y| {
-                (*x - p)
-                    .length_squared()
-                    .total_cmp(&(*y - p).length_squared())
-            })
-            .unwrap_or(a);
-    }
-    let (v, w) = (vb / denom, vc / denom);
-    a + ab * v + ac * w
-}
-
-fn closest_point_on_segment(p: DVec3, a: DVec3, b: DVec3) -> DVec3 {
-    let ab = b - a;
-    let l2 = ab.length_squared();
-    if l2 == 0.0 {
-        return a;
-    }
-    a + ab * ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
-}
-
-/// A bounding-volume hierarchy over a mesh's triangles (polygons as fans)
-/// for closest-point queries.
-pub struct TriangleTree {
-    triangles: Vec<[DVec3; 3]>,
-    normals: Vec<DVec3>,
-    nodes: Vec<Node>,
-}
-
-struct Node {
-    lo: DVec3,
-    hi: DVec3,
-    /// Leaf: `start..start + count` in `triangles`; inner: children at
-    /// `start` and `start + 1`... stored as (left, right) indices.
-    start: u32,
-    count: u32,
-    right: u32,
-}
-
-const LEAF: usize = 4;
-
-impl TriangleTree {
-    /// Builds the tree (median splits along the longest axis).
-    pub fn new(mesh: &Mesh) -> Self {
-        let p = mesh.positions();
-        let normals_f = face_normals(mesh);
-        let mut tris = Vec::with_capacity(mesh.face_indices().len());
-        for (f, face) in mesh.faces().enumerate() {
-            for k in 1..face.len() - 1 {
-                let t = [
-                    p[face[0] as usize],
-                    p[face[k] as usize],
-                    p[face[k + 1] as usize],
-                ];
-                let n = (t[1] - t[0]).cross(t[2] - t[0]);
-                let n = if n.length_squared() > 0.0 {
-                    n.normalize()
-                } else {
-                    normals_f[f]
-                };
-                tris.push((t, n));
-            }
-        }
-        let mut tree = Self {
-            triangles: Vec::new(),
-            normals: Vec::new(),
-            nodes: Vec::new(),
-        };
-        if !tris.is_empty() {
-            let len = tris.len();
-            tree.build(&mut tris, 0, len);
-        }
-        let (t, n): (Vec<_>, Vec<_>) = tris.into_iter().unzip();
-        tree.triangles = t;
-        tree.normals = n;
-        tree
-    }
-
-    fn build(&mut self, tris: &mut [([DVec3; 3], DVec3)], start: usize, end: usize) -> usize {
-        let slice = &mut tris[start..end];
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for (t, _) in slice.iter() {
-            for q in t {
-                lo = lo.min(*q);
-                hi = hi.max(*q);
-            }
-        }
-        let id = self.nodes.len();
-        self.nodes.push(Node {
-            lo,
-            hi,
-            start: start as u32,
-            count: (end - start) as u32,
-            right: 0,
-        });
-        if end - start <= LEAF {
-            return id;
-        }
-        let ext = hi - lo;
-        let axis = if ext.x >= ext.y && ext.x >= ext.z {
-            0
-        } else if ext.y >= ext.z {
-            1
-        } else {
-            2
-        };
-        let key = |t: &([DVec3; 3], DVec3)| (t.0[0] + t.0[1] + t.0[2])[axis];
-        let mid = (end - start) / 2;
-        slice.select_nth_unstable_by(mid, |a, b| key(a).total_cmp(&key(b)));
-        self.nodes[id].count = 0;
-        self.build(tris, start, start + mid);
-        let right = self.build(tris, start + mid, end);
-        self.nodes[id].right = right as u32;
-        id
-    }
-
-    /// The closest point of the surface to `p` and the normal of the
-    /// triangle it lies on (`(p, 0)` for an empty tree).
-    pub fn closest(&self, p: DVec3) -> (DVec3, DVec3) {
-        if self.nodes.is_empty() {
-            return (p, DVec3::ZERO);
-        }
-        let box_dist2 = |n: &Node| {
-            let d = (n.lo - p).max(DVec3::ZERO).max(p - n.hi);
-            d.length_squared()
-        };
-        let mut best = (f64::INFINITY, p, DVec3::ZERO);
-        let mut stack = vec![0usize];
-        while let Some(id) = stack.pop() {
-            let node = &self.nodes[id];
-            if box_dist2(node) >= best.0 {
-                continue;
-            }
-            if node.count > 0 {
-                let s = node.start as usize;
-                for k in s..s + node.count as usize {
-                    let [a, b, c] = self.triangles[k];
-                    let q = closest_point_on_triangle(p, a, b, c);
-                    let d2 = (q - p).length_squared();
-                    if d2 < best.0 {
-                        best = (d2, q, self.normals[k]);
-                    }
-                }
-            } else {
-                let (l, r) = (id + 1, node.right as usize);
-                let (dl, dr) = (box_dist2(&self.nodes[l]), box_dist2(&self.nodes[r]));
-                // Visit the nearer child first (pushed last).
-                if dl < dr {
-                    stack.push(r);
-                    stack.push(l);
-                } else {
-                    stack.push(l);
-                    stack.push(r);
-                }
-            }
-        }
-        (best.1, best.2)
-    }
 }
 
 /// Mean and largest angle in degrees between matching non-zero vectors of
@@ -521,54 +335,6 @@ mod tests {
         assert!((mean - 45.0).abs() < 1e-12, "{mean}");
         assert!((max - 90.0).abs() < 1e-12, "{max}");
         assert_eq!(angular_change(&[DVec3::ZERO], &[DVec3::Z]), (0.0, 0.0));
-    }
-
-    #[test]
-    fn closest_point_regions() {
-        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
-        let q = closest_point_on_triangle(DVec3::new(0.2, 0.2, 5.0), a, b, c);
-        assert!((q - DVec3::new(0.2, 0.2, 0.0)).length() < 1e-15);
-        assert_eq!(
-            closest_point_on_triangle(DVec3::new(-1.0, -1.0, 0.0), a, b, c),
-            a
-        );
-        assert_eq!(
-            closest_point_on_triangle(DVec3::new(2.0, -0.5, 1.0), a, b, c),
-            b
-        );
-        assert_eq!(
-            closest_point_on_triangle(DVec3::new(0.5, -3.0, 0.0), a, b, c),
-            DVec3::new(0.5, 0.0, 0.0)
-        );
-        let q = closest_point_on_triangle(DVec3::new(1.0, 1.0, 0.0), a, b, c);
-        assert!((q - DVec3::new(0.5, 0.5, 0.0)).length() < 1e-15);
-        // Degenerate triangle: a segment.
-        let q = closest_point_on_triangle(DVec3::new(0.5, 1.0, 0.0), a, b, b);
-        assert!((q - DVec3::new(0.5, 0.0, 0.0)).length() < 1e-15);
-    }
-
-    #[test]
-    fn tree_matches_brute_force() {
-        let mesh = shapes::torus(24, 12);
-        let tree = TriangleTree::new(&mesh);
-        for k in 0..200 {
-            let t = k as f64 * 0.137;
-            let p = DVec3::new(3.0 * t.cos(), 2.5 * (1.7 * t).sin(), (0.9 * t).cos());
-            let brute = mesh
-                .faces()
-                .map(|f| {
-                    let q = closest_point_on_triangle(
-                        p,
-                        mesh.positions()[f[0] as usize],
-                        mesh.positions()[f[1] as usize],
-                        mesh.positions()[f[2] as usize],
-                    );
-                    (q - p).length()
-                })
-                .fold(f64::INFINITY, f64::min);
-            let (q, _) = tree.closest(p);
-            assert!(((q - p).length() - brute).abs() < 1e-12, "query {k}");
-        }
     }
 
     #[test]
