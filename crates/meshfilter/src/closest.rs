@@ -265,6 +265,19 @@ impl<'a> TriangleTree<'a> {
     }
 }
 
+/// The next representable `f32` above (`up`) or below `y` (finite `y`;
+/// `f32::next_up` needs a newer Rust than the crate's minimum).
+fn next_f32(y: f32, up: bool) -> f32 {
+    if y == 0.0 {
+        let tiny = f32::from_bits(1);
+        return if up { tiny } else { -tiny };
+    }
+    let bits = y.to_bits();
+    // Away from zero: one more in magnitude; towards zero: one less.
+    let away = (y > 0.0) == up;
+    f32::from_bits(if away { bits + 1 } else { bits - 1 })
+}
+
 /// Builds the subtree over `triangles` (the slice of the whole array that
 /// starts at index `offset`) into `nodes` (exactly its node range, the
 /// root first; `base` is the root's index in the whole tree).
@@ -287,7 +300,7 @@ fn build(
     let down = |x: f64| {
         let y = x as f32;
         if y as f64 > x {
-            y.next_down()
+            next_f32(y, false)
         } else {
             y
         }
@@ -295,7 +308,7 @@ fn build(
     let up = |x: f64| {
         let y = x as f32;
         if (y as f64) < x {
-            y.next_up()
+            next_f32(y, true)
         } else {
             y
         }
@@ -426,6 +439,14 @@ mod tests {
                 (d.distance_squared.sqrt() - brute).abs() < 1e-12,
                 "hinted query {k}"
             );
+        }
+    }
+
+    #[test]
+    fn boxes_round_outwards() {
+        for y in [1.0f32, -1.0, 0.0, 3.5e-20, -7.25e10] {
+            assert!(next_f32(y, true) > y && next_f32(y, false) < y, "{y}");
+            assert_eq!(next_f32(next_f32(y, true), false), y);
         }
     }
 

@@ -211,13 +211,13 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
 
     // The closest point to a vertex is usually on the faces around the
     // matching vertex of the other mesh: that candidate starts each query.
-    let truth_topology = Topology::new(truth);
+    // No Topology: the faces around each vertex and the edge summary are
+    // all compare needs of one, at a fraction of its memory.
     let truth_tree = TriangleTree::new(truth, &nt);
     let result_tree = TriangleTree::new(result, &nr);
-    let topology = Topology::new(result);
     let areas = face_areas(result);
-    let vf = topology.vertex_faces();
-    let truth_vf = truth_topology.vertex_faces();
+    let vf = &vertex_face_lists(result);
+    let truth_vf = &vertex_face_lists(truth);
     let nearest = |tree: &TriangleTree, mesh: &Mesh, faces: &[u32], p: DVec3| -> Closest {
         let hint = tree.closest_on_faces(mesh, faces, p);
         tree.closest(p, hint).unwrap_or(Closest {
@@ -259,8 +259,8 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         })
         .reduce(|| 0.0, f64::max);
     let tangential_rms = (per_vertex.iter().fold(0.0, |s, p| s + p.2) / n).sqrt();
-    let mel = mean_edge_length(&truth_topology, truth.positions());
-    let volume_change = (truth_topology.is_closed() && truth.face_count() > 0).then(|| {
+    let (mel, closed) = edge_summary(truth);
+    let volume_change = (closed && truth.face_count() > 0).then(|| {
         let v0 = signed_volume(truth, truth.positions());
         if v0 != 0.0 {
             signed_volume(result, result.positions()) / v0 - 1.0
@@ -279,6 +279,48 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         flipped_faces: flipped_faces(&nr, &nt),
         degenerate_faces: nr.iter().filter(|n| **n == DVec3::ZERO).count(),
     })
+}
+
+/// The faces around each vertex (a CSR row per vertex, faces ascending).
+fn vertex_face_lists(mesh: &Mesh) -> crate::graph::Csr {
+    let n = mesh.vertex_count();
+    let mut offsets = vec![0usize; n + 1];
+    for &v in mesh.face_indices() {
+        offsets[v as usize + 1] += 1;
+    }
+    for v in 0..n {
+        offsets[v + 1] += offsets[v];
+    }
+    let mut next = offsets.clone();
+    let mut faces = vec![0u32; mesh.face_indices().len()];
+    for (f, face) in mesh.faces().enumerate() {
+        for &v in face {
+            faces[next[v as usize]] = f as u32;
+            next[v as usize] += 1;
+        }
+    }
+    crate::graph::Csr::from_parts(offsets, faces)
+}
+
+/// The mean length of the mesh's edges (each counted once) and whether it
+/// is closed (no edge with a single face), as the topology defines them.
+fn edge_summary(mesh: &Mesh) -> (f64, bool) {
+    let mut keys: Vec<u64> = mesh
+        .faces()
+        .flat_map(|f| (0..f.len()).map(move |k| (f[k], f[(k + 1) % f.len()])))
+        .filter(|(a, b)| a != b)
+        .map(|(a, b)| ((a.min(b) as u64) << 32) | a.max(b) as u64)
+        .collect();
+    keys.par_sort_unstable();
+    let p = mesh.positions();
+    let (mut sum, mut count, mut closed) = (0.0, 0usize, true);
+    for run in keys.chunk_by(|x, y| x == y) {
+        let (a, b) = ((run[0] >> 32) as usize, (run[0] & 0xffff_ffff) as usize);
+        sum += (p[a] - p[b]).length();
+        count += 1;
+        closed &= run.len() != 1;
+    }
+    (if count > 0 { sum / count as f64 } else { 0.0 }, closed)
 }
 
 /// The angle between two non-zero vectors in radians, accurate near 0 and
