@@ -10,7 +10,7 @@
 
 pub use crate::closest::{closest_point_on_triangle, Closest, TriangleTree};
 use crate::error::{Error, Result};
-use crate::geometry::{face_areas, face_normals, mean_edge_length, signed_volume};
+use crate::geometry::{area_vector, face_areas, face_normals, mean_edge_length, signed_volume};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 use glam::DVec3;
@@ -200,24 +200,24 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         });
     }
     let (nr, nt) = (face_normals(result), face_normals(truth));
-    let angles: Vec<f64> = nr
-        .par_iter()
+    // In face order, without a vector of angles: the same sum as before.
+    let (angle_sum, counted) = nr
+        .iter()
         .zip(&nt)
         .filter(|(a, b)| a.length_squared() > 0.0 && b.length_squared() > 0.0)
-        .map(|(a, b)| angle_between(*a, *b).to_degrees())
-        .collect();
+        .fold((0.0, 0usize), |(s, c), (a, b)| {
+            (s + angle_between(*a, *b).to_degrees(), c + 1)
+        });
     // `+ 0.0`: an empty sum is −0.0, printed as "-0".
-    let mean_angle_deg = angles.iter().sum::<f64>() / angles.len().max(1) as f64 + 0.0;
+    let mean_angle_deg = angle_sum / counted.max(1) as f64 + 0.0;
 
     // The closest point to a vertex is usually on the faces around the
     // matching vertex of the other mesh: that candidate starts each query.
     // No Topology: the faces around each vertex and the edge summary are
     // all compare needs of one, at a fraction of its memory.
-    let truth_tree = TriangleTree::new(truth, &nt);
-    let result_tree = TriangleTree::new(result, &nr);
-    let areas = face_areas(result);
+    // One tree at a time (each is freed before the next is built): the
+    // truth surface from the result's vertices, then the other way.
     let vf = &vertex_face_lists(result);
-    let truth_vf = &vertex_face_lists(truth);
     let nearest = |tree: &TriangleTree, mesh: &Mesh, faces: &[u32], p: DVec3| -> Closest {
         let hint = tree.closest_on_faces(mesh, faces, p);
         tree.closest(p, hint).unwrap_or(Closest {
@@ -226,16 +226,37 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
             distance_squared: 0.0,
         })
     };
-    let used: Vec<usize> = (0..result.vertex_count())
-        .filter(|&v| vf.degree(v) > 0)
+    let used: Vec<u32> = (0..result.vertex_count() as u32)
+        .filter(|&v| vf.degree(v as usize) > 0)
         .collect();
+    let backward = {
+        let result_tree = TriangleTree::new(result, &nr);
+        used.par_iter()
+            .map(|&v| {
+                let v = v as usize;
+                let t = truth.positions()[v];
+                (t - nearest(&result_tree, result, vf.row(v), t).point).length()
+            })
+            .reduce(|| 0.0, f64::max)
+    };
+    let flipped = flipped_faces(&nr, &nt);
+    let degenerate = nr.iter().filter(|n| **n == DVec3::ZERO).count();
+    drop(nr);
+    let truth_tree = TriangleTree::new(truth, &nt);
+    let truth_vf = &vertex_face_lists(truth);
     let per_vertex: Vec<(f64, f64, f64)> = used
         .par_iter()
         .map(|&v| {
+            let v = v as usize;
             let x = result.positions()[v];
             let c = nearest(&truth_tree, truth, truth_vf.row(v), x);
             let d = (x - c.point).length();
-            let a: f64 = vf.row(v).iter().map(|&f| areas[f as usize]).sum();
+            // The areas of the faces around v (computed here: no array).
+            let a: f64 = vf
+                .row(v)
+                .iter()
+                .map(|&f| area_vector(result.positions(), result.face(f as usize)).length())
+                .sum();
             let disp = x - truth.positions()[v];
             let tangential = disp - disp.dot(c.normal) * c.normal;
             (d, a, tangential.length_squared())
@@ -251,13 +272,6 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
     };
     let mean_dist = per_vertex.iter().fold(0.0, |s, p| s + p.0) / n;
     let forward = per_vertex.iter().map(|p| p.0).fold(0.0, f64::max);
-    let backward = used
-        .par_iter()
-        .map(|&v| {
-            let t = truth.positions()[v];
-            (t - nearest(&result_tree, result, vf.row(v), t).point).length()
-        })
-        .reduce(|| 0.0, f64::max);
     let tangential_rms = (per_vertex.iter().fold(0.0, |s, p| s + p.2) / n).sqrt();
     let (mel, closed) = edge_summary(truth);
     let volume_change = (closed && truth.face_count() > 0).then(|| {
@@ -276,8 +290,8 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         hausdorff: forward.max(backward),
         volume_change,
         tangential_rms,
-        flipped_faces: flipped_faces(&nr, &nt),
-        degenerate_faces: nr.iter().filter(|n| **n == DVec3::ZERO).count(),
+        flipped_faces: flipped,
+        degenerate_faces: degenerate,
     })
 }
 
