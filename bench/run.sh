@@ -3,6 +3,7 @@
 # generated meshes in one run and prints medians and ratios.
 #   bench/run.sh [io|smooth|denoise|shuffled|all]
 #   bench/run.sh spectrum      (bench/spectrum.py: against scipy's eigsh)
+#   bench/run.sh distance      (bench/distance.py: compare against Open3D)
 # Not part of CI: it installs Python packages and takes minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +14,8 @@ fi
 cargo build --release -q -p meshfilter-cli -p meshfilter-io --examples --bins
 mkdir -p bench/data
 # Open3D needs libusb at import time on Debian (apt-get install libusb-1.0-0).
-if [ "${1:-}" = spectrum ]; then
-  exec bench/.venv/bin/python bench/spectrum.py
-fi
+case "${1:-}" in
+  spectrum) exec bench/.venv/bin/python bench/spectrum.py ;;
+  distance) exec bench/.venv/bin/python bench/distance.py ;;
+esac
 exec bench/.venv/bin/python bench/compare.py "$@"
