@@ -383,6 +383,36 @@ impl SymmetricMatrix {
     }
 }
 
+/// `w ← w − Q Qᵀ w` for the basis `q`, in two passes over row blocks of
+/// [`crate::reduce::CHUNK`] (all the coefficients at once, then all the
+/// updates: two parallel passes instead of two per basis vector), the
+/// coefficients summed over the blocks in a fixed order.
+fn project_out(q: &[Vec<f64>], w: &mut [f64]) {
+    use crate::reduce::CHUNK;
+    let n = w.len();
+    let blocks = n.div_ceil(CHUNK);
+    let partial: Vec<Vec<f64>> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let rows = b * CHUNK..(b * CHUNK + CHUNK).min(n);
+            q.iter()
+                .map(|qi| rows.clone().map(|i| qi[i] * w[i]).sum::<f64>())
+                .collect()
+        })
+        .collect();
+    let coefficients: Vec<f64> = (0..q.len())
+        .map(|k| partial.iter().fold(0.0, |s, p| s + p[k]))
+        .collect();
+    w.par_chunks_mut(CHUNK).enumerate().for_each(|(b, block)| {
+        let start = b * CHUNK;
+        for (qi, &c) in q.iter().zip(&coefficients) {
+            for (x, y) in block.iter_mut().zip(&qi[start..]) {
+                *x -= c * y;
+            }
+        }
+    });
+}
+
 /// The `m` largest eigenvalues of the symmetric operator `apply` (size
 /// `n`), mapped by `to_value`; a Ritz value `θ` has converged when its
 /// residual bound is at most `tolerance(θ)`.
@@ -429,14 +459,16 @@ fn largest(
         apply(&v, &mut w);
         let a = dot(&w, &v);
         alpha.push(a);
-        // Full reorthogonalisation (twice is enough).
-        for _ in 0..2 {
-            for qi in &q {
-                let c = dot(&w, qi);
-                w.par_iter_mut().zip(qi).for_each(|(x, y)| *x -= c * y);
-            }
+        // Full reorthogonalisation: classical Gram–Schmidt, repeated only
+        // when it removed most of w (the criterion of Daniel, Gragg,
+        // Kaufman and Stewart: then rounding may have left a component).
+        let before = dot(&w, &w).sqrt();
+        project_out(&q, &mut w);
+        let mut b = dot(&w, &w).sqrt();
+        if b < std::f64::consts::FRAC_1_SQRT_2 * before {
+            project_out(&q, &mut w);
+            b = dot(&w, &w).sqrt();
         }
-        let b = dot(&w, &w).sqrt();
         let j = alpha.len();
         let exhausted = b < 1e-14 || j >= max_dim;
         if exhausted || (j >= m && j % 5 == 0) {

@@ -20,7 +20,9 @@ use std::path::Path;
 const BANDS: usize = 20;
 
 pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
+    let mut t = crate::ui::Timings::new(ui);
     let mesh = load(ui, &a.input, None)?.mesh;
+    t.mark("load");
     let topology = Topology::new(&mesh);
     if let Some(source) = &a.normals {
         return integrability(ui, &a, &mesh, &topology, source);
@@ -72,6 +74,7 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
             SymmetricMatrix::anisotropic(&op)
         }
     };
+    t.mark("matrix");
     let dense = a.modes.is_none() && k.size() <= DENSE_LIMIT;
     let (eigenvalues, vectors, method, converged, iterations) = if dense {
         let (s, u) = dense_eigen(&k, a.plot.is_some())?;
@@ -95,6 +98,7 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
         };
         (r.values, None, method, r.converged, r.iterations)
     };
+    t.mark("eigenvalues");
     let transfer: Vec<f64> = eigenvalues.iter().map(|&x| filter.transfer(x)).collect();
     let energy = vectors
         .as_ref()
@@ -144,7 +148,9 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
     if let Some(path) = &a.plot {
         let bytes = plot_file(path, &eigenvalues, &filter, energy.as_ref(), method)?;
         meshfilter_io::write_atomic(path, &bytes).context("could not write the plot")?;
+        t.mark("plot");
     }
+    t.report();
     Ok(())
 }
 
