@@ -45,7 +45,10 @@ mod cholesky;
 mod solve;
 
 pub use cholesky::PsiSolver;
-pub use solve::{minimise_psi, Convergence, SolveMethod, SolveOptions, SolveReport};
+pub use solve::{
+    minimise_psi, Convergence, SolveMethod, SolveOptions, SolveReport, AUTO_CG_FIDELITY,
+    DESIGN_RIGIDITY,
+};
 
 use crate::error::{Error, Result};
 use crate::filter::Filter;
