@@ -769,7 +769,7 @@ fn integrate<'py>(
                     integration,
                     &mut |_| {},
                 )
-                .map(|o| o.positions)
+                .map(|o| o.resampled.positions)
             } else {
                 integrate_normals(&m, &topology, &n, &fixed, &f, integration, &mut |_| {})
                     .map(|o| o.positions)

@@ -201,22 +201,9 @@ impl<'a> TriangleTree<'a> {
             if node.count > 0 {
                 let s = node.start as usize;
                 for t in &self.triangles[s..s + node.count as usize] {
-                    let [a, b, c] = self.corners(t);
-                    let q = closest_point_on_triangle(p, a, b, c);
-                    let d2 = (q - p).length_squared();
-                    if d2 < bound {
-                        bound = d2;
-                        let n = (b - a).cross(c - a);
-                        let normal = if n.length_squared() > 0.0 {
-                            n.normalize()
-                        } else {
-                            self.face_normals[t.face as usize]
-                        };
-                        best = Some(Closest {
-                            point: q,
-                            normal,
-                            distance_squared: d2,
-                        });
+                    if let Some(c) = self.candidate(t, p, bound) {
+                        bound = c.distance_squared;
+                        best = Some(c);
                     }
                 }
             } else {
@@ -243,25 +230,37 @@ impl<'a> TriangleTree<'a> {
                     corners: [face[0], face[k], face[k + 1]],
                     face: f,
                 };
-                let [a, b, c] = self.corners(&t);
-                let q = closest_point_on_triangle(p, a, b, c);
-                let d2 = (q - p).length_squared();
-                if best.is_none_or(|b| d2 < b.distance_squared) {
-                    let n = (b - a).cross(c - a);
-                    let normal = if n.length_squared() > 0.0 {
-                        n.normalize()
-                    } else {
-                        self.face_normals[f as usize]
-                    };
-                    best = Some(Closest {
-                        point: q,
-                        normal,
-                        distance_squared: d2,
-                    });
+                let bound = best.map_or(f64::INFINITY, |b| b.distance_squared);
+                if let Some(c) = self.candidate(&t, p, bound) {
+                    best = Some(c);
                 }
             }
         }
         best
+    }
+
+    /// The closest point of triangle `t` to `p`, if nearer than `bound`
+    /// (squared), with the triangle's normal (the face's own for a
+    /// degenerate triangle).
+    #[inline]
+    fn candidate(&self, t: &Triangle, p: DVec3, bound: f64) -> Option<Closest> {
+        let [a, b, c] = self.corners(t);
+        let q = closest_point_on_triangle(p, a, b, c);
+        let d2 = (q - p).length_squared();
+        if d2 >= bound {
+            return None;
+        }
+        let n = (b - a).cross(c - a);
+        let normal = if n.length_squared() > 0.0 {
+            n.normalize()
+        } else {
+            self.face_normals[t.face as usize]
+        };
+        Some(Closest {
+            point: q,
+            normal,
+            distance_squared: d2,
+        })
     }
 }
 

@@ -40,7 +40,7 @@
 
 use crate::error::{Error, Result};
 use crate::filter::Filter;
-use crate::integrate::{integrate_normals, Integration, SolveReport};
+use crate::integrate::{integrate_normals, Integrated, Integration};
 use crate::mesh::Mesh;
 use crate::sparse::SparseLlt;
 use crate::topology::Topology;
@@ -313,16 +313,12 @@ fn smallest_eigenvalue(llt: &SparseLlt, diagonal: &[f64]) -> f64 {
 /// What [`integrate_vertex_normals`] produced.
 #[derive(Debug, Clone)]
 pub struct VertexIntegrated {
-    /// New primal vertex positions.
-    pub positions: Vec<DVec3>,
-    /// ψ of the dual mesh against the normals, before and after.
-    pub psi_before: f64,
-    /// ψ after.
-    pub psi_after: f64,
-    /// The dual solve's report for [`Integration::Solve`].
-    pub solve: Option<SolveReport>,
-    /// The resampling's findings.
-    pub resampling: Resampled,
+    /// The primal result: new vertex positions and the resampling's
+    /// findings.
+    pub resampled: Resampled,
+    /// The dual mesh's integration: its moved vertices, ψ against the
+    /// normals before and after, the solver's report.
+    pub dual: Integrated,
     /// Dual faces (interior vertices whose normals were used).
     pub dual_faces: usize,
 }
@@ -372,13 +368,9 @@ pub fn integrate_vertex_normals(
         integration,
         progress,
     )?;
-    let resampling = resample_primal(mesh, &moved.positions, fixed)?;
     Ok(VertexIntegrated {
-        positions: resampling.positions.clone(),
-        psi_before: moved.psi_before,
-        psi_after: moved.psi_after,
-        solve: moved.solve,
-        resampling,
+        resampled: resample_primal(mesh, &moved.positions, fixed)?,
+        dual: moved,
         dual_faces: dual.mesh.face_count(),
     })
 }

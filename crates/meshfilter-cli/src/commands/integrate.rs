@@ -140,12 +140,12 @@ fn run_vertex_normals(
     .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
     bar.finish_and_clear();
     t.mark("integrate");
-    if out.resampling.rank_deficient {
+    if out.resampled.rank_deficient {
         ui.warn(&format!(
             "{}: the centroid system of dual mesh resampling is singular (smallest eigenvalue {:.1e}): \
              the patterns it cannot determine are taken from the input (regularisation weight {})",
             a.files.input.display(),
-            out.resampling.smallest_eigenvalue,
+            out.resampled.smallest_eigenvalue,
             meshfilter::dual::REGULARISATION
         ));
     }
@@ -153,7 +153,7 @@ fn run_vertex_normals(
         ui,
         &a.files.input,
         &a.files.output,
-        out.positions,
+        out.resampled.positions,
         &options,
         "integration",
     )?;
@@ -166,9 +166,9 @@ fn run_vertex_normals(
         );
         print_integration_report(
             "the vertex normals (on the dual mesh)",
-            out.psi_before,
-            out.psi_after,
-            out.solve,
+            out.dual.psi_before,
+            out.dual.psi_after,
+            out.dual.solve,
         );
     }
     t.report();

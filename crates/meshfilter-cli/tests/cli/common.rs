@@ -21,6 +21,13 @@ pub fn run_ok(args: &[&str]) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// Reads a mesh file the tests wrote, panicking with the reader's error.
+pub fn read_mesh(path: impl AsRef<Path>) -> meshfilter::Mesh {
+    meshfilter_io::read_mesh(path.as_ref(), None)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .mesh
+}
+
 pub fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, bytes).unwrap();

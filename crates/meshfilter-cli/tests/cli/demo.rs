@@ -100,11 +100,7 @@ fn demo_figures_write_pictures_and_metrics() {
         "--normal-mu",
         "-0.6732",
     ]);
-    let read = |name: &str| {
-        meshfilter_io::read_mesh(std::path::Path::new(&p(name)), None)
-            .unwrap()
-            .mesh
-    };
+    let read = |name: &str| read_mesh(p(name));
     assert_eq!(
         read("fine.ply").positions(),
         read("figure11-b.ply").positions()

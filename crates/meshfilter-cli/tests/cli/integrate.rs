@@ -156,18 +156,12 @@ fn integrate_with_fidelity_zero_bends_a_flat_grid_onto_the_analytic_shape() {
         "-o",
         &p("flat.ply"),
     ]);
-    let flat = meshfilter_io::read_mesh(Path::new(&p("flat.ply")), None)
-        .unwrap()
-        .mesh;
+    let flat = read_mesh(p("flat.ply"));
     let write_normals = |name: &str, normals: &[DVec3]| {
         let options = meshfilter_io::WriteOptions::default().with_face_normals(normals);
         meshfilter_io::write_mesh(Path::new(&p(name)), &flat, &options).unwrap();
     };
-    let read = |name: &str| {
-        meshfilter_io::read_mesh(Path::new(&p(name)), None)
-            .unwrap()
-            .mesh
-    };
+    let read = |name: &str| read_mesh(p(name));
 
     // A half cylinder of radius 1/π along y: x ∈ [0, 1] bends to θ = πx,
     // the side x = 0 (on the axis line z = 0) held.
@@ -340,11 +334,7 @@ fn integrate_vertex_normals_through_the_dual_mesh() {
         "--sigma",
         "0.3",
     ]);
-    let read = |name: &str| {
-        meshfilter_io::read_mesh(Path::new(&p(name)), None)
-            .unwrap()
-            .mesh
-    };
+    let read = |name: &str| read_mesh(p(name));
     let (clean, noisy) = (read("s.ply"), read("noisy.ply"));
     let normals: Vec<_> = clean.positions().iter().map(|q| q.normalize()).collect();
     std::fs::write(p("noisy_vn.ply"), ply_with_vertex_normals(&noisy, &normals)).unwrap();

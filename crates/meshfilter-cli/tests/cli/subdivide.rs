@@ -3,12 +3,6 @@
 
 use crate::common::*;
 
-fn read(path: &str) -> meshfilter::Mesh {
-    meshfilter_io::read_mesh(std::path::Path::new(path), None)
-        .unwrap()
-        .mesh
-}
-
 #[test]
 fn subdivide_counts_positions_and_carried_sets() {
     let dir = tempfile::tempdir().unwrap();
@@ -34,7 +28,7 @@ fn subdivide_counts_positions_and_carried_sets() {
         out.contains("12 -> 162 vertices, 20 -> 320 faces (triangles)"),
         "{out}"
     );
-    let (ico, fine) = (read(&p("ico.ply")), read(&p("ico2.ply")));
+    let (ico, fine) = (read_mesh(p("ico.ply")), read_mesh(p("ico2.ply")));
     assert_eq!((fine.vertex_count(), fine.face_count()), (162, 320));
     assert_eq!(&fine.positions()[..12], ico.positions());
     // Every level-one vertex is the exact midpoint of two original ones.
@@ -48,7 +42,7 @@ fn subdivide_counts_positions_and_carried_sets() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../tests/data/meshes/models/cube.off"
     );
-    let c = read(cube);
+    let c = read_mesh(cube);
     let f0 = c.face(0);
     let (a, b) = (f0[0], f0[1]);
     std::fs::write(p("crease.txt"), format!("{a} {b}\n")).unwrap();
@@ -76,7 +70,7 @@ fn subdivide_counts_positions_and_carried_sets() {
     let creases = std::fs::read_to_string(p("c2.txt")).unwrap();
     let pairs: Vec<&str> = creases.lines().filter(|l| !l.starts_with('#')).collect();
     assert_eq!(pairs.len(), 4, "{creases}");
-    let fine = read(&p("cube2.off"));
+    let fine = read_mesh(p("cube2.off"));
     let (pa, pb) = (c.positions()[a as usize], c.positions()[b as usize]);
     for pair in &pairs {
         for v in pair.split_whitespace() {
@@ -106,7 +100,7 @@ fn subdivide_counts_positions_and_carried_sets() {
         "--fix",
         &p("f2.txt"),
     ]);
-    assert_eq!(read(&p("s.off")).positions()[3], fine.positions()[3]);
+    assert_eq!(read_mesh(p("s.off")).positions()[3], fine.positions()[3]);
 }
 
 #[test]

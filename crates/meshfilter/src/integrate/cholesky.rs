@@ -19,20 +19,18 @@
 //! about 260 B per vertex at 10⁴ vertices and grows like log V (nested
 //! dissection of a planar graph).
 
-use super::solve::{check_shapes, minimise_with, SolveOptions, SolveReport};
+use super::solve::{check_shapes, edge_weight, minimise_with, SolveOptions, SolveReport};
 use crate::error::{Error, Result};
 use crate::laplacian::anisotropic::Sym3;
 use crate::laplacian::AnisotropicLaplacian;
+use crate::sparse;
 use crate::topology::Topology;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::PermRef;
 use faer::sparse::linalg::amd;
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
-};
+use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, Mat, Par, Side};
+use faer::Mat;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -43,11 +41,6 @@ const FIXED: u32 = u32::MAX;
 /// matrix so that it is definite when ε = 0 (relative to the stiffness
 /// `c_i`, so scale-free). The PCG iteration on top removes its effect.
 const DELTA: f64 = 1e-10;
-
-/// faer runs sequentially here: its parallel factorisation was no faster
-/// on 2 cores (1.05 s against 0.98 s on a 45k-vertex torus) and its
-/// result depends on the thread count, which meshfilter's never does.
-const PAR: Par = Par::Seq;
 
 /// The symbolic analysis of ψ's system on one connectivity and fixed set,
 /// reused by every [`PsiSolver::solve`].
@@ -93,23 +86,20 @@ impl PsiSolver {
                 "{m} free vertices are too many for the direct solver"
             )));
         }
+        // The block of star entry k's other end (FIXED for a fixed vertex).
+        let neighbour = |k: u32| block_of[graph.targets()[k as usize] as usize];
         let mut lower_ptr = Vec::with_capacity(m + 1);
         lower_ptr.push(0);
         let mut lower = Vec::new();
-        for &v in &vertex_of {
-            let b = block_of[v as usize];
+        for (b, &v) in vertex_of.iter().enumerate() {
             let start = lower.len();
-            for (k, &j) in graph
-                .row_range(v as usize)
-                .zip(&graph.targets()[graph.row_range(v as usize)])
-            {
-                let c = block_of[j as usize];
-                if c != FIXED && c > b {
-                    lower.push(k as u32);
-                }
-            }
-            let target = |k: &u32| block_of[graph.targets()[*k as usize] as usize];
-            lower[start..].sort_unstable_by_key(target);
+            lower.extend(
+                graph
+                    .row_range(v as usize)
+                    .map(|k| k as u32)
+                    .filter(|&k| neighbour(k) != FIXED && neighbour(k) > b as u32),
+            );
+            lower[start..].sort_unstable_by_key(|&k| neighbour(k));
             lower_ptr.push(lower.len());
         }
         let too_large = || Error::Numerical("the system is too large for the direct solver".into());
@@ -117,7 +107,6 @@ impl PsiSolver {
         if nnz as u64 >= u32::MAX as u64 {
             return Err(too_large());
         }
-        let neighbour = |k: u32| block_of[graph.targets()[k as usize] as usize];
         let mut col_ptr = Vec::with_capacity(3 * m + 1);
         let mut row_idx = Vec::with_capacity(nnz);
         col_ptr.push(0u32);
@@ -172,13 +161,10 @@ impl PsiSolver {
             inverse[f as usize] = i as u32;
         }
         let pattern = SymbolicSparseColMatRef::new_checked(3 * m, 3 * m, &col_ptr, None, &row_idx);
-        let symbolic = factorize_symbolic_cholesky(
+        let symbolic = sparse::analyse(
             pattern,
-            Side::Lower,
             SymmetricOrdering::Custom(PermRef::new_checked(&forward, &inverse, 3 * m)),
-            Default::default(),
-        )
-        .map_err(analysis)?;
+        )?;
         Ok(Self {
             fixed,
             block_of,
@@ -231,7 +217,7 @@ impl PsiSolver {
             ));
         }
         let factor = self.factorise(topology, op, options)?;
-        let mut precondition = self.preconditioner(&factor)?;
+        let mut precondition = self.preconditioner(&factor);
         minimise_with(
             topology,
             face_normals,
@@ -242,7 +228,7 @@ impl PsiSolver {
         )
     }
 
-    /// The numeric factor of `L_C + εI + δ·diag(c)` for `op`'s normals.
+    /// The numeric factor of `L_C + εI + η L_w + δ·diag(c)` for `op`'s normals.
     fn factorise(
         &self,
         topology: &Topology,
@@ -255,35 +241,7 @@ impl PsiSolver {
             SymbolicSparseColMatRef::new_checked(m3, m3, &self.col_ptr, None, &self.row_idx),
             &values,
         );
-        let mut factor = Vec::new();
-        factor
-            .try_reserve_exact(self.symbolic.len_val())
-            .map_err(|_| self.out_of_memory())?;
-        factor.resize(self.symbolic.len_val(), 0.0);
-        let mut buffer = MemBuffer::try_new(
-            self.symbolic
-                .factorize_numeric_llt_scratch::<f64>(PAR, Default::default()),
-        )
-        .map_err(|_| self.out_of_memory())?;
-        self.symbolic
-            .factorize_numeric_llt::<f64>(
-                &mut factor,
-                matrix,
-                Side::Lower,
-                LltRegularization::default(),
-                PAR,
-                MemStack::new(&mut buffer),
-                Default::default(),
-            )
-            .map_err(|e| Error::Numerical(format!("Cholesky factorisation failed: {e:?}")))?;
-        Ok(factor)
-    }
-
-    fn out_of_memory(&self) -> Error {
-        Error::Numerical(format!(
-            "the direct solver's factor ({} MB) does not fit in memory",
-            self.factor_bytes() >> 20
-        ))
+        sparse::factorise(&self.symbolic, matrix)
     }
 
     /// `z = P⁻¹ r` on the free vertices by two triangular solves with
@@ -291,20 +249,17 @@ impl PsiSolver {
     fn preconditioner<'s>(
         &'s self,
         factor: &'s [f64],
-    ) -> Result<impl FnMut(&[DVec3], &mut [DVec3]) -> Result<()> + 's> {
-        let llt = LltRef::new(&self.symbolic, factor);
+    ) -> impl FnMut(&[DVec3], &mut [DVec3]) -> Result<()> + 's {
         let m3 = 3 * self.vertex_of.len();
         let mut rhs = Mat::<f64>::zeros(m3, 1);
-        let mut buffer = MemBuffer::try_new(self.symbolic.solve_in_place_scratch::<f64>(1, PAR))
-            .map_err(|_| self.out_of_memory())?;
-        Ok(move |r: &[DVec3], z: &mut [DVec3]| -> Result<()> {
+        move |r: &[DVec3], z: &mut [DVec3]| -> Result<()> {
             for (b, &v) in self.vertex_of.iter().enumerate() {
                 let p = r[v as usize];
                 rhs[(3 * b, 0)] = p.x;
                 rhs[(3 * b + 1, 0)] = p.y;
                 rhs[(3 * b + 2, 0)] = p.z;
             }
-            llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), PAR, MemStack::new(&mut buffer));
+            sparse::solve_in_place(&self.symbolic, factor, rhs.as_mut());
             z.par_iter_mut()
                 .zip(&self.block_of)
                 .with_min_len(4096)
@@ -317,7 +272,7 @@ impl PsiSolver {
                     }
                 });
             Ok(())
-        })
+        }
     }
 
     /// The lower triangle's values of `L_C + εI + η L_w + δ·diag(c)` on the
@@ -330,9 +285,7 @@ impl PsiSolver {
         options: SolveOptions,
     ) -> Vec<f64> {
         let (eps, eta) = (options.fidelity, options.rigidity);
-        let edge_faces = topology.edge_faces();
-        let star_edges = topology.star_edges();
-        let w = |k: usize| eta * edge_faces.degree(star_edges[k] as usize) as f64;
+        let w = |k: usize| eta * edge_weight(topology, k);
         let mut values = vec![0.0; self.row_idx.len()];
         let mut runs: Vec<&mut [f64]> = Vec::with_capacity(self.vertex_of.len());
         let mut rest = values.as_mut_slice();

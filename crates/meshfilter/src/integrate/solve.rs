@@ -406,6 +406,15 @@ pub(super) fn minimise_with(
     })
 }
 
+/// `w_ij` of star entry `k`: the number of faces on its edge (the weight of
+/// the edge in the rotated-edge term's Laplacian `L_w`).
+#[inline]
+pub(super) fn edge_weight(topology: &Topology, k: usize) -> f64 {
+    topology
+        .edge_faces()
+        .degree(topology.star_edges()[k] as usize) as f64
+}
+
 /// The rotated-edge term `η Σ_f Σ_{(i,j)∈∂f} ‖(x_i − x_j) − R_f (x⁰_i −
 /// x⁰_j)‖²`, R_f the smallest rotation taking face f's normal at the start
 /// X⁰ to its target normal.
@@ -464,16 +473,11 @@ impl Rigidity {
         if self.eta == 0.0 {
             return DVec3::ZERO;
         }
-        let (stars, star_edges, edge_faces) = (
-            topology.stars(),
-            topology.star_edges(),
-            topology.edge_faces(),
-        );
-        let mut d = DVec3::ZERO;
-        for k in stars.row_range(i) {
-            let j = stars.targets()[k] as usize;
-            d += edge_faces.degree(star_edges[k] as usize) as f64 * (u[i] - u[j]);
-        }
+        let stars = topology.stars();
+        let d: DVec3 = stars
+            .row_range(i)
+            .map(|k| edge_weight(topology, k) * (u[i] - u[stars.targets()[k] as usize]))
+            .sum();
         self.eta * d
     }
 
@@ -483,16 +487,12 @@ impl Rigidity {
         if self.eta == 0.0 {
             return 0.0;
         }
-        let (stars, star_edges, edge_faces) = (
-            topology.stars(),
-            topology.star_edges(),
-            topology.edge_faces(),
-        );
-        let w: usize = stars
+        let w: f64 = topology
+            .stars()
             .row_range(i)
-            .map(|k| edge_faces.degree(star_edges[k] as usize))
+            .map(|k| edge_weight(topology, k))
             .sum();
-        self.eta * w as f64
+        self.eta * w
     }
 
     /// `η Σ_j Σ_{f ∈ F_ij} (R_f − I)(x⁰_i − x⁰_j)` at vertex `i`.

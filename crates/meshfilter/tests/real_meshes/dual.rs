@@ -86,6 +86,7 @@ fn vertex_normals_integrate_through_the_dual_mesh() {
     )
     .unwrap();
     let moved = out
+        .resampled
         .positions
         .iter()
         .zip(mesh.positions())
@@ -111,7 +112,7 @@ fn vertex_normals_integrate_through_the_dual_mesh() {
         &mut |_| {},
     )
     .unwrap();
-    let result = noisy.with_positions(out.positions).unwrap();
+    let result = noisy.with_positions(out.resampled.positions).unwrap();
     let before = compare(&noisy, &mesh).unwrap().mean_angle_deg;
     let after = compare(&result, &mesh).unwrap().mean_angle_deg;
     eprintln!("spot + noise 0.3, clean vertex normals: normal error {before:.2}° -> {after:.2}°");
