@@ -481,6 +481,9 @@ pub enum NormalWeightsArg {
     Area,
     /// Bilateral (Zheng et al. 2011), recomputed every step.
     Bilateral,
+    /// Guided (Zhang et al. 2015): bilateral on the guidance normals of the most consistent
+    /// patches, recomputed every step.
+    Guided,
 }
 
 /// Face neighbourhoods.
@@ -490,6 +493,8 @@ pub enum NeighboursArg {
     Edge,
     /// Faces sharing a vertex.
     Vertex,
+    /// Faces whose centroids lie within --radius (guided filtering's geometric neighbourhood).
+    Radius,
 }
 
 /// The normal-filtering options shared by `normals` and `denoise`.
@@ -501,13 +506,9 @@ pub struct NormalOptions {
     /// Number of single normal steps [default: normals 4 (the paper's Fig. 1); denoise 10, or 4 with --preset fig1].
     #[arg(long = "normal-steps", allow_hyphen_values = true)]
     pub normal_steps: Option<usize>,
-    /// Step size lambda of the normal filter.
-    #[arg(
-        long = "normal-lambda",
-        default_value_t = 0.5,
-        allow_hyphen_values = true
-    )]
-    pub normal_lambda: f64,
+    /// Step size lambda of the normal filter [default: 0.5; 1 with --normal-weights guided].
+    #[arg(long = "normal-lambda", allow_hyphen_values = true)]
+    pub normal_lambda: Option<f64>,
     /// Taubin's mu for the normal filter [default: from a pass band of 0.1].
     #[arg(long = "normal-mu", allow_hyphen_values = true)]
     pub normal_mu: Option<f64>,
@@ -525,12 +526,20 @@ pub struct NormalOptions {
     /// Spatial sigma of bilateral weights, in mesh units [default: mean distance between adjacent face centroids].
     #[arg(long = "sigma-c", allow_hyphen_values = true)]
     pub sigma_c: Option<f64>,
-    /// Range sigma of bilateral weights (on normal differences).
-    #[arg(long = "sigma-s", allow_hyphen_values = true, default_value_t = meshfilter::laplacian::sphere::DEFAULT_SIGMA_S)]
-    pub sigma_s: f64,
-    /// Which faces are neighbours.
-    #[arg(long, value_enum, default_value_t = NeighboursArg::Edge)]
-    pub neighbours: NeighboursArg,
+    /// Each mode's sigma_s, in its paper's notation: bilateral, the range sigma on normal
+    /// differences [default: 0.35]; guided, the spatial sigma in mean distances between adjacent
+    /// face centroids [default: 1].
+    #[arg(long = "sigma-s", allow_hyphen_values = true)]
+    pub sigma_s: Option<f64>,
+    /// Range sigma of guided weights, on guidance-normal differences [default: 0.35].
+    #[arg(long = "sigma-r", allow_hyphen_values = true)]
+    pub sigma_r: Option<f64>,
+    /// Which faces are neighbours [default: edge; radius with --normal-weights guided].
+    #[arg(long, value_enum)]
+    pub neighbours: Option<NeighboursArg>,
+    /// Radius of --neighbours radius, in mean distances between adjacent face centroids.
+    #[arg(long, allow_hyphen_values = true, default_value_t = meshfilter::laplacian::sphere::DEFAULT_GUIDED_RADIUS)]
+    pub radius: f64,
     /// Faces whose normals do not change: a file of 0-based face indices (one per line), or 'boundary'.
     #[arg(long = "fix-faces", value_name = "FILE|boundary")]
     pub fix_faces: Option<String>,
@@ -588,6 +597,15 @@ pub enum IntegrateArg {
     Solve,
 }
 
+/// The vertex step of `--integrate steps`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum VertexUpdateArg {
+    /// The anisotropic Laplacian built from the filtered normals (the paper's).
+    Anisotropic,
+    /// Sun et al. 2007: each vertex moves towards its faces' planes through their centroids.
+    Sun,
+}
+
 /// The linear solver of `--integrate solve`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SolverArg {
@@ -624,13 +642,9 @@ pub struct DenoiseArgs {
         allow_hyphen_values = true
     )]
     pub vertex_steps: usize,
-    /// Step size lambda of the vertex filter.
-    #[arg(
-        long = "vertex-lambda",
-        default_value_t = 0.5,
-        allow_hyphen_values = true
-    )]
-    pub vertex_lambda: f64,
+    /// Step size lambda of the vertex filter [default: 0.5; 1 with --vertex-update sun].
+    #[arg(long = "vertex-lambda", allow_hyphen_values = true)]
+    pub vertex_lambda: Option<f64>,
     /// Taubin's mu for the vertex filter [default: from a pass band of 0.1].
     #[arg(long = "vertex-mu", allow_hyphen_values = true)]
     pub vertex_mu: Option<f64>,
@@ -661,6 +675,14 @@ pub struct DenoiseArgs {
     /// Phase-2 integration.
     #[arg(long, value_enum, default_value_t = IntegrateArg::Steps)]
     pub integrate: IntegrateArg,
+    /// The vertex step of --integrate steps [default: anisotropic; sun with --normal-weights
+    /// guided].
+    #[arg(long = "vertex-update", value_enum)]
+    pub vertex_update: Option<VertexUpdateArg>,
+    /// Rounds of both phases, each filtering the normals of the previous round's result
+    /// [default: 1; 20 with --normal-weights guided, as in Zhang et al. 2015].
+    #[arg(long)]
+    pub rounds: Option<usize>,
     /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
     #[arg(long, allow_hyphen_values = true)]
     pub fidelity: Option<f64>,

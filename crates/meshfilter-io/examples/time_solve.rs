@@ -8,8 +8,10 @@
 //! its normals integrates its clean normals (ε = FIDELITY, default 0; η =
 //! RIGIDITY, default the CLI's: 0.01 at ε = 0, else 0; η = 0 is the system
 //! of meshfilter before the direct solver). Printed, one `key value` per line:
-//! the direct solver's analysis, first solve (factorisation + iterations)
-//! and a second solve with new normals on the same analysis; then CG to the
+//! the direct solver's analysis, first solve (factorisation + iterations),
+//! solves after an edit of 2 % of the normals by 2° (the kept factor as
+//! preconditioner) and by 10°, one with new normals everywhere (a new
+//! factorisation on the same analysis); then CG to the
 //! same residual, given at most CG_BUDGET (default 10) times the direct
 //! solver's whole time: if it has not converged by then, the direct solver
 //! is more than CG_BUDGET times faster.
@@ -53,7 +55,7 @@ fn main() {
     println!("rigidity {}", options.rigidity);
     let op = AnisotropicLaplacian::new(&topology, &normals, &fixed).unwrap();
     let t = Instant::now();
-    let solver = PsiSolver::new(&op).unwrap();
+    let mut solver = PsiSolver::new(&op).unwrap();
     let analysis = t.elapsed().as_secs_f64();
     let mut x = start.clone();
     let first = solver
@@ -70,29 +72,48 @@ fn main() {
     println!("direct_total_s {direct:.3}");
     println!("direct_iterations {}", first.iterations);
     println!("direct_residual {:.3e}", first.relative_residual);
-    // New normals on the same connectivity: 2 % of the faces turned by 10°.
-    let turn = DMat3::from_rotation_x(10f64.to_radians());
-    let edited: Vec<_> = normals
-        .iter()
-        .enumerate()
-        .map(|(f, m)| {
-            if f < normals.len() / 50 {
-                turn * *m
-            } else {
-                *m
-            }
-        })
-        .collect();
-    let op2 = AnisotropicLaplacian::new(&topology, &edited, &fixed).unwrap();
-    let mut y = start.clone();
-    let t2 = Instant::now();
-    let second = solver
-        .solve(&topology, &edited, &op2, &mut y, options)
+    // New normals on the same connectivity: 2 % of the faces turned by 2°
+    // (a step of an interactive drag: the kept factor serves), then by 10°
+    // (a new factorisation).
+    for degrees in [2.0f64, 10.0] {
+        let turn = DMat3::from_rotation_x(degrees.to_radians());
+        let edited: Vec<_> = normals
+            .iter()
+            .enumerate()
+            .map(|(f, m)| {
+                if f < normals.len() / 50 {
+                    turn * *m
+                } else {
+                    *m
+                }
+            })
+            .collect();
+        let op2 = AnisotropicLaplacian::new(&topology, &edited, &fixed).unwrap();
+        let mut y = start.clone();
+        let t2 = Instant::now();
+        let second = solver
+            .solve(&topology, &edited, &op2, &mut y, options)
+            .unwrap();
+        let again = t2.elapsed().as_secs_f64();
+        println!("edit_{degrees}deg_solve_s {again:.3}");
+        println!("edit_{degrees}deg_iterations {}", second.iterations);
+        println!("edit_{degrees}deg_factor_reused {}", second.factor_reused);
+        println!("edit_{degrees}deg_over_first {:.3}", again / direct);
+    }
+    // New normals everywhere (the noisy start's own): the kept factor does
+    // not serve, the solver factorises again.
+    let noisy = face_normals(&mesh.with_positions(start.clone()).unwrap());
+    let op3 = AnisotropicLaplacian::new(&topology, &noisy, &fixed).unwrap();
+    let mut w = mesh.positions().to_vec();
+    let t5 = Instant::now();
+    let third = solver
+        .solve(&topology, &noisy, &op3, &mut w, options)
         .unwrap();
-    let again = t2.elapsed().as_secs_f64();
-    println!("second_solve_s {again:.3}");
-    println!("second_iterations {}", second.iterations);
-    println!("second_over_first {:.3}", again / direct);
+    let global = t5.elapsed().as_secs_f64();
+    println!("global_solve_s {global:.3}");
+    println!("global_iterations {}", third.iterations);
+    println!("global_factor_reused {}", third.factor_reused);
+    println!("global_over_first {:.3}", global / direct);
     drop(solver);
     // CG: the time per iteration, then as many as the budget allows.
     let cg = options

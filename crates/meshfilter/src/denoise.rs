@@ -54,6 +54,11 @@ pub struct DenoiseOptions {
     /// Smooth the boundary curves before phase 1 (paper Fig. 10); `None`
     /// in the paper's Fig. 1.
     pub boundary_presmoothing: Option<BoundaryPresmoothing>,
+    /// Rounds of both phases (≥ 1; 1 is the paper's): each round filters
+    /// the normals of the previous round's result and integrates them,
+    /// the scheme of guided normal filtering (20 rounds of one normal step
+    /// and 10 vertex steps in Zhang et al. 2015).
+    pub rounds: usize,
 }
 
 /// Pre-smoothing of boundary curves (paper §11, Fig. 10): boundary vertices
@@ -110,6 +115,7 @@ impl DenoiseOptions {
             fixed_vertices: Vec::new(),
             integration: Integration::Steps,
             boundary_presmoothing: None,
+            rounds: 1,
         }
     }
 
@@ -126,6 +132,7 @@ impl DenoiseOptions {
             fixed_vertices: topology.boundary_vertices().to_vec(),
             integration: Integration::Steps,
             boundary_presmoothing: None,
+            rounds: 1,
         }
     }
 }
@@ -138,7 +145,8 @@ pub struct Denoised {
     /// The filtered face normals (phase 1).
     pub normals: Vec<DVec3>,
     /// ψ, against the filtered normals, of the positions phase 2 starts
-    /// from (the input's, or the boundary-presmoothed ones).
+    /// from (the input's, or the boundary-presmoothed ones; with several
+    /// rounds, the last round's).
     pub psi_before: f64,
     /// ψ of the result against the filtered normals.
     pub psi_after: f64,
@@ -146,8 +154,9 @@ pub struct Denoised {
     pub solve: Option<SolveReport>,
 }
 
-/// Runs the two-phase algorithm. `progress(phase, steps_done)` is called
-/// after each step (phase 0: normals, 1: vertices).
+/// Runs the two-phase algorithm, [`DenoiseOptions::rounds`] times.
+/// `progress(phase, steps_done)` is called after each step (phase 0:
+/// normals, 1: vertices; the steps of that phase in all rounds so far).
 ///
 /// # Errors
 /// Mask size mismatches, invalid schedules for the sphere (the windowed
@@ -177,7 +186,18 @@ pub fn denoise(
         }
         None => mesh,
     };
-    let mut normals = face_normals(mesh);
+    if options.rounds == 0 {
+        return Err(crate::error::invalid("rounds", "must be at least 1"));
+    }
+    let (normal_steps, vertex_steps) = (
+        options.normal_filter.step_count(),
+        options.vertex_filter.step_count(),
+    );
+    // The mesh a round starts from (copied only from the second round on).
+    let mut current = std::borrow::Cow::Borrowed(mesh);
+    let mut round = 0;
+    // Neighbourhoods and patches from the input, as in the reference code
+    // of guided filtering; the geometric weights follow the moving mesh.
     let mut sphere = SphereLaplacian::new(
         mesh,
         topology,
@@ -185,29 +205,40 @@ pub fn denoise(
         options.neighbours,
         &options.face_constraints,
     )?;
-    apply_filter(
-        &mut sphere,
-        &mut normals,
-        &options.normal_filter,
-        LoopOptions::default(),
-        &mut |k| progress(0, k),
-    )?;
-    let phase2 = integrate_normals(
-        mesh,
-        topology,
-        &normals,
-        &options.fixed_vertices,
-        &options.vertex_filter,
-        options.integration,
-        &mut |k| progress(1, k),
-    )?;
-    Ok(Denoised {
-        positions: phase2.positions,
-        normals,
-        psi_before: phase2.psi_before,
-        psi_after: phase2.psi_after,
-        solve: phase2.solve,
-    })
+    loop {
+        if round > 0 {
+            sphere.update_geometry(&current, topology);
+        }
+        let mut normals = face_normals(&current);
+        apply_filter(
+            &mut sphere,
+            &mut normals,
+            &options.normal_filter,
+            LoopOptions::default(),
+            &mut |k| progress(0, round * normal_steps + k),
+        )?;
+        let phase2 = integrate_normals(
+            &current,
+            topology,
+            &normals,
+            &options.fixed_vertices,
+            &options.vertex_filter,
+            options.integration,
+            &mut |k| progress(1, round * vertex_steps + k),
+        )?;
+        round += 1;
+        if round == options.rounds {
+            // ψ of the last round, against its own filtered normals.
+            return Ok(Denoised {
+                positions: phase2.positions,
+                normals,
+                psi_before: phase2.psi_before,
+                psi_after: phase2.psi_after,
+                solve: phase2.solve,
+            });
+        }
+        current = std::borrow::Cow::Owned(current.with_positions(phase2.positions)?);
+    }
 }
 
 /// The fixed and the pinned vertices of [`denoise`] and

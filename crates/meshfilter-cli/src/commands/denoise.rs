@@ -4,15 +4,36 @@ use super::shared::{
     build_creases, face_constraints, fixed_and_pinned, integration, normal_filter, normal_weights,
     parameter_errors_as_usage, print_integration_report, product_filter,
 };
-use crate::args::{DenoiseArgs, DenoiseBoundaryArg, PresetArg, PresmoothFilterArg};
+use crate::args::{
+    DenoiseArgs, DenoiseBoundaryArg, PresetArg, PresmoothFilterArg, VertexUpdateArg,
+};
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::integrate::Integration;
 
 pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
-    let integration = integration(ui, a.integrate, a.fidelity, a.solver, a.rigidity)?;
+    let guided = a.normals.normal_weights == crate::args::NormalWeightsArg::Guided;
+    let sun = a.vertex_update.unwrap_or(if guided {
+        VertexUpdateArg::Sun
+    } else {
+        VertexUpdateArg::Anisotropic
+    }) == VertexUpdateArg::Sun;
+    let integration = match integration(ui, a.integrate, a.fidelity, a.solver, a.rigidity)? {
+        Integration::Steps if sun => Integration::SunSteps,
+        Integration::Solve(_) if a.vertex_update == Some(VertexUpdateArg::Sun) => {
+            return Err(usage(
+                "--vertex-update sun applies to --integrate steps only",
+            ))
+        }
+        other => other,
+    };
+    let rounds = a.rounds.unwrap_or(if guided { 20 } else { 1 });
+    if rounds == 0 {
+        return Err(usage("--rounds must be at least 1"));
+    }
     // The defaults are Fig. 1's except for 10 normal steps (see --help).
     let default_normal_steps = match a.preset {
         Some(PresetArg::Fig1) => 4,
@@ -22,7 +43,7 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let vertex_filter = product_filter(
         "vertex",
         a.vertex_filter,
-        a.vertex_lambda,
+        a.vertex_lambda.unwrap_or(if sun { 1.0 } else { 0.5 }),
         a.vertex_mu,
         a.vertex_steps,
         &a.vertex_lambdas,
@@ -69,13 +90,16 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     options_d.face_constraints = faces;
     options_d.fixed_vertices = fixed;
     options_d.integration = integration;
+    options_d.rounds = rounds;
     options_d.boundary_presmoothing =
         presmooth_filter.map(|filter| BoundaryPresmoothing::new(filter).with_pinned(pinned));
-    let total = options_d.normal_filter.step_count() + options_d.vertex_filter.step_count();
+    let total =
+        rounds * (options_d.normal_filter.step_count() + options_d.vertex_filter.step_count());
     let bar = ui.progress(total as u64, "denoising");
-    let normal_steps = options_d.normal_filter.step_count();
+    let mut done = [0; 2];
     let out = denoise(job.mesh(), topology, &options_d, &mut |phase, k| {
-        bar.set_position((if phase == 0 { k } else { normal_steps + k }) as u64)
+        done[phase.min(1)] = k;
+        bar.set_position((done[0] + done[1]) as u64)
     })
     .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
     bar.finish_and_clear();

@@ -228,11 +228,14 @@ pub(crate) fn product_filter(
 /// The normal filter from `--normal-*` flags (product form only).
 /// (`default_steps` when `--normal-steps` is not given).
 pub(crate) fn normal_filter(o: &NormalOptions, default_steps: usize) -> Result<Filter> {
-    let steps = o.normal_steps.unwrap_or(default_steps);
+    let guided = o.normal_weights == NormalWeightsArg::Guided;
+    let steps = o
+        .normal_steps
+        .unwrap_or(if guided { 1 } else { default_steps });
     product_filter(
         "normal",
         o.normal_filter,
-        o.normal_lambda,
+        o.normal_lambda.unwrap_or(if guided { 1.0 } else { 0.5 }),
         o.normal_mu,
         steps,
         &o.normal_lambdas,
@@ -254,22 +257,44 @@ pub(crate) fn sphere_operator(
 
 /// Weights and neighbourhoods from `--normal-weights`, `--sigma-*`, `--neighbours`.
 pub(crate) fn normal_weights(o: &NormalOptions) -> Result<(NormalWeights, FaceNeighbours)> {
+    use meshfilter::laplacian::sphere::{DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R, DEFAULT_SIGMA_S};
     let weights = match o.normal_weights {
         NormalWeightsArg::Uniform => NormalWeights::Uniform,
         NormalWeightsArg::Area => NormalWeights::Area,
         NormalWeightsArg::Bilateral => NormalWeights::Bilateral {
             sigma_c: o.sigma_c,
-            sigma_s: o.sigma_s,
+            sigma_s: o.sigma_s.unwrap_or(DEFAULT_SIGMA_S),
+        },
+        NormalWeightsArg::Guided => NormalWeights::Guided {
+            sigma_s: o.sigma_s.unwrap_or(DEFAULT_GUIDED_SIGMA_S),
+            sigma_r: o.sigma_r.unwrap_or(DEFAULT_SIGMA_R),
         },
     };
+    let only =
+        |flag: &str, modes: &str| usage(format!("{flag} applies to --normal-weights {modes} only"));
     if o.normal_weights != NormalWeightsArg::Bilateral && o.sigma_c.is_some() {
-        return Err(usage(
-            "--sigma-c applies to --normal-weights bilateral only",
-        ));
+        return Err(only("--sigma-c", "bilateral"));
     }
-    let neighbours = match o.neighbours {
+    if o.sigma_s.is_some()
+        && !matches!(
+            o.normal_weights,
+            NormalWeightsArg::Bilateral | NormalWeightsArg::Guided
+        )
+    {
+        return Err(only("--sigma-s", "bilateral and guided"));
+    }
+    if o.normal_weights != NormalWeightsArg::Guided && o.sigma_r.is_some() {
+        return Err(only("--sigma-r", "guided"));
+    }
+    let default = if o.normal_weights == NormalWeightsArg::Guided {
+        NeighboursArg::Radius
+    } else {
+        NeighboursArg::Edge
+    };
+    let neighbours = match o.neighbours.unwrap_or(default) {
         NeighboursArg::Edge => FaceNeighbours::Edge,
         NeighboursArg::Vertex => FaceNeighbours::Vertex,
+        NeighboursArg::Radius => FaceNeighbours::Radius(o.radius),
     };
     Ok((weights, neighbours))
 }

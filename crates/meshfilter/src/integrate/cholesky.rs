@@ -7,9 +7,18 @@
 //! The analysis (pattern, fill-reducing ordering, symbolic factor) depends
 //! only on the connectivity and on which vertices are fixed, so a
 //! [`PsiSolver`] is built once and reused for every new normal field on
-//! the same mesh (shape design: edit normals, re-solve): only the numeric
-//! factorisation is repeated. The ordering is AMD on the vertex graph,
-//! expanded to the three coordinates of each vertex: nine times fewer
+//! the same mesh (shape design: edit normals, re-solve). The numeric
+//! factor depends on the normals, but it is kept too: a new field first
+//! runs PCG with the previous field's factor as preconditioner. After an
+//! edit of some of the normals, `K_old⁻¹ K_new` differs from the identity
+//! only on the edited faces' rows, with eigenvalues near 1 when the turn
+//! is small, so PCG needs a few iterations, each two triangular solves,
+//! instead of a new factorisation (which costs tens to hundreds of
+//! solves). When the first iterations' rate predicts more than
+//! [`REUSE_ITERATIONS`], the solver factorises the new system and solves
+//! again from the same start: the result is the exact minimiser either way.
+//! The ordering is AMD on the vertex graph, expanded to the three
+//! coordinates of each vertex: nine times fewer
 //! entries to order than the scalar matrix, and each vertex's 3×3 block
 //! stays together in the supernodes.
 //!
@@ -42,8 +51,17 @@ const FIXED: u32 = u32::MAX;
 /// `c_i`, so scale-free). The PCG iteration on top removes its effect.
 const DELTA: f64 = 1e-10;
 
+/// The most PCG iterations a new normal field may take with the previous
+/// field's factor as preconditioner; when the first three predict more
+/// (from their convergence rate), the solver factorises afresh. An
+/// iteration costs two triangular solves, bound by memory bandwidth; a
+/// factorisation of a 10⁵-vertex torus's system costs about 27 of them
+/// (and more the larger the mesh). Turning 2 % of the faces by 2° needs
+/// 12 iterations, by 10° 49.
+pub const REUSE_ITERATIONS: usize = 16;
+
 /// The symbolic analysis of ψ's system on one connectivity and fixed set,
-/// reused by every [`PsiSolver::solve`].
+/// reused by every [`PsiSolver::solve`], and the last numeric factor.
 #[derive(Debug)]
 pub struct PsiSolver {
     fixed: Vec<bool>,
@@ -61,6 +79,8 @@ pub struct PsiSolver {
     col_ptr: Vec<u32>,
     row_idx: Vec<u32>,
     symbolic: SymbolicCholesky<u32>,
+    /// The numeric factor of the last solve's system (empty before it).
+    factor: Vec<f64>,
 }
 
 impl PsiSolver {
@@ -174,6 +194,7 @@ impl PsiSolver {
             col_ptr,
             row_idx,
             symbolic,
+            factor: Vec::new(),
         })
     }
 
@@ -188,11 +209,14 @@ impl PsiSolver {
     }
 
     /// Moves `x` (starting at X⁰) to the minimiser of ψ(X) + ε Σ‖x_i − x_i⁰‖²
-    /// for `op`'s normals (see [`super::minimise_psi`]): a numeric
+    /// for `op`'s normals (see [`super::minimise_psi`]): PCG with the last
+    /// solve's factor for at most [`REUSE_ITERATIONS`] iterations when
+    /// there is one; else (or when that did not converge) a numeric
     /// factorisation on the kept analysis, then PCG with it (one or two
     /// iterations when the factor is of the system itself). `op` must have
     /// the connectivity and fixed vertices this solver was built with; its
-    /// normals may differ from call to call.
+    /// normals may differ from call to call. The report says whether the
+    /// kept factor sufficed ([`SolveReport::factor_reused`]).
     ///
     /// Shapes: `face_normals` has one entry per face, `x` one per vertex.
     ///
@@ -201,7 +225,7 @@ impl PsiSolver {
     /// does not match the analysis; [`Error::Numerical`] when the factor
     /// does not fit in memory.
     pub fn solve(
-        &self,
+        &mut self,
         topology: &Topology,
         face_normals: &[DVec3],
         op: &AnisotropicLaplacian,
@@ -216,15 +240,40 @@ impl PsiSolver {
                 "its fixed vertices differ from the ones the solver was built for",
             ));
         }
-        let factor = self.factorise(topology, op, options)?;
-        let mut precondition = self.preconditioner(&factor);
+        let bytes = self.factor_bytes();
+        if !self.factor.is_empty() {
+            let start = x.to_vec();
+            let mut precondition = self.preconditioner(&self.factor);
+            let limit = options.max_iterations.min(REUSE_ITERATIONS);
+            let trial = SolveOptions {
+                give_up_beyond: Some(limit),
+                ..options.with_max_iterations(limit)
+            };
+            let mut report = minimise_with(
+                topology,
+                face_normals,
+                op,
+                x,
+                trial,
+                Some((&mut precondition, bytes)),
+            )?;
+            if report.converged() {
+                report.factor_reused = true;
+                return Ok(report);
+            }
+            // The iterate is not kept: ε and η measure from the start.
+            x.copy_from_slice(&start);
+        }
+        self.factor = Vec::new(); // freed before the new one is made
+        self.factor = self.factorise(topology, op, options)?;
+        let mut precondition = self.preconditioner(&self.factor);
         minimise_with(
             topology,
             face_normals,
             op,
             x,
             options,
-            Some((&mut precondition, self.factor_bytes())),
+            Some((&mut precondition, bytes)),
         )
     }
 

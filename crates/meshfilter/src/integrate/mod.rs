@@ -44,7 +44,7 @@
 mod cholesky;
 mod solve;
 
-pub use cholesky::PsiSolver;
+pub use cholesky::{PsiSolver, REUSE_ITERATIONS};
 pub use solve::{
     minimise_psi, Convergence, SolveMethod, SolveOptions, SolveReport, AUTO_CG_FIDELITY,
     DESIGN_RIGIDITY,
@@ -52,7 +52,7 @@ pub use solve::{
 
 use crate::error::{Error, Result};
 use crate::filter::Filter;
-use crate::laplacian::AnisotropicLaplacian;
+use crate::laplacian::{AnisotropicLaplacian, SunUpdate};
 use crate::mesh::Mesh;
 use crate::reduce::sum_by;
 use crate::smooth::{apply_filter, LoopOptions};
@@ -82,6 +82,10 @@ pub fn psi(topology: &Topology, face_normals: &[DVec3], x: &[DVec3]) -> f64 {
 pub enum Integration {
     /// Run the vertex filter with the anisotropic operator (the paper).
     Steps,
+    /// Run the vertex filter with Sun et al.'s vertex update
+    /// ([`SunUpdate`](crate::laplacian::SunUpdate); λ = 1 is theirs), the
+    /// one guided normal filtering uses.
+    SunSteps,
     /// Minimise ψ exactly ([`minimise_psi`]).
     Solve(SolveOptions),
 }
@@ -160,6 +164,17 @@ pub fn integrate_normals(
         Integration::Steps => {
             apply_filter(
                 &mut op,
+                &mut x,
+                vertex_filter,
+                LoopOptions::default(),
+                progress,
+            )?;
+            None
+        }
+        Integration::SunSteps => {
+            let mut sun = SunUpdate::new(topology, &unit, fixed)?;
+            apply_filter(
+                &mut sun,
                 &mut x,
                 vertex_filter,
                 LoopOptions::default(),

@@ -43,6 +43,9 @@ pub const AUTO_CG_FIDELITY: f64 = 0.01;
 /// cylinder within 0.013 %.
 pub const DESIGN_RIGIDITY: f64 = 0.01;
 
+/// Iterations after which [`SolveOptions::give_up_beyond`] judges the rate.
+const PROBE_ITERATIONS: usize = 3;
+
 /// How [`minimise_psi`] solves its linear system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolveMethod {
@@ -93,6 +96,10 @@ pub struct SolveOptions {
     /// be any width), so shape design from a distant start with ε = 0
     /// needs η > 0 (e.g. 0.01) to be well posed.
     pub rigidity: f64,
+    /// Give up (as [`Convergence::IterationLimit`]) once the convergence
+    /// rate of the first iterations predicts more than this many in all:
+    /// [`PsiSolver`]'s trial of a kept factor.
+    pub(super) give_up_beyond: Option<usize>,
 }
 
 impl Default for SolveOptions {
@@ -104,6 +111,7 @@ impl Default for SolveOptions {
             method: SolveMethod::Auto,
             max_factor_bytes: 4 << 30,
             rigidity: 0.0,
+            give_up_beyond: None,
         }
     }
 }
@@ -220,6 +228,9 @@ pub struct SolveReport {
     pub method: SolveMethod,
     /// Bytes of the Cholesky factor (0 for CG).
     pub factor_bytes: u64,
+    /// True when a [`PsiSolver`] solved with the factor kept from its
+    /// previous solve, without factorising again.
+    pub factor_reused: bool,
 }
 
 impl SolveReport {
@@ -263,7 +274,7 @@ pub fn minimise_psi(
         }
     };
     match solver {
-        Some(solver) => solver.solve(topology, face_normals, op, x, options),
+        Some(mut solver) => solver.solve(topology, face_normals, op, x, options),
         None => minimise_with(topology, face_normals, op, x, options, None),
     }
 }
@@ -351,6 +362,7 @@ pub(super) fn minimise_with(
     let mut u = vec![DVec3::ZERO; n];
     let mut iterations = 0;
     let mut rel = 0.0;
+    let mut gave_up = false;
     if b_norm > 1e-14 * scale {
         let mut z = vec![DVec3::ZERO; n];
         precondition(&r, &mut z)?;
@@ -373,6 +385,17 @@ pub(super) fn minimise_with(
                 .for_each(|(ri, api)| *ri -= alpha * *api);
             iterations += 1;
             rel = dot(&r, &r).sqrt() / b_norm;
+            if let Some(limit) = options.give_up_beyond {
+                // rel ≈ ρ^k after k iterations: ln(tol)/ln(ρ) in all.
+                if iterations >= PROBE_ITERATIONS
+                    && rel > options.tolerance
+                    && (rel >= 1.0
+                        || iterations as f64 * options.tolerance.ln() / rel.ln() > limit as f64)
+                {
+                    gave_up = true;
+                    break;
+                }
+            }
             precondition(&r, &mut z)?;
             let rz_new = dot(&r, &z);
             let beta = rz_new / rz;
@@ -394,7 +417,7 @@ pub(super) fn minimise_with(
         relative_residual: rel,
         outcome: if rel <= options.tolerance {
             Convergence::Converged
-        } else if iterations >= options.max_iterations {
+        } else if gave_up || iterations >= options.max_iterations {
             Convergence::IterationLimit
         } else {
             Convergence::Stalled
@@ -403,6 +426,7 @@ pub(super) fn minimise_with(
         integrability: integrability(psi_value, x),
         method,
         factor_bytes,
+        factor_reused: false,
     })
 }
 

@@ -8,13 +8,16 @@
 //! that trait.
 
 pub mod anisotropic;
+pub(crate) mod guidance;
 pub mod isotropic;
 pub(crate) mod pipeline;
 pub mod sphere;
+pub mod sun;
 
 pub use anisotropic::AnisotropicLaplacian;
 pub use isotropic::{EdgeCost, IsotropicLaplacian};
 pub use sphere::SphereLaplacian;
+pub use sun::SunUpdate;
 
 use crate::graph::Csr;
 use glam::DVec3;

@@ -30,6 +30,7 @@
 //! edge (the dual graph) or faces sharing a vertex (a ring), in both cases
 //! without crossing a crease.
 
+use super::guidance::{self, Guidance};
 use super::Smoother;
 use crate::constraints::FaceConstraints;
 use crate::error::{invalid, Error, Num, Result};
@@ -61,16 +62,45 @@ pub enum NormalWeights {
         /// Range scale (on normal differences).
         sigma_s: f64,
     },
+    /// Guided normal filtering (Zhang et al. 2015): `w_ij ∝ A_j
+    /// exp(−‖c_i − c_j‖²/2σ_s²) exp(−‖g_i − g_j‖²/2σ_r²)` with the face
+    /// itself in the mean (weight A_i), g the guidance normals of the
+    /// most consistent patches, recomputed from the current normals before
+    /// every step (Zhang et al.'s §4: the mean normal of the patch with the
+    /// smallest max-normal-difference × relative edge saliency).
+    Guided {
+        /// Spatial σ_s, in mean distances between the centroids of
+        /// edge-adjacent faces ([`DEFAULT_GUIDED_SIGMA_S`]).
+        sigma_s: f64,
+        /// Range σ_r, on guidance-normal differences ([`DEFAULT_SIGMA_R`]).
+        sigma_r: f64,
+    },
 }
 
+/// Default σ_s of [`NormalWeights::Guided`] (the reference code's: one
+/// mean distance between adjacent face centroids).
+pub const DEFAULT_GUIDED_SIGMA_S: f64 = 1.0;
+
+/// Default σ_r of [`NormalWeights::Guided`] (Zhang et al. 2015).
+pub const DEFAULT_SIGMA_R: f64 = 0.35;
+
+/// Default radius of [`FaceNeighbours::Radius`] for the guided weights
+/// (the reference code's: two mean distances between adjacent centroids).
+pub const DEFAULT_GUIDED_RADIUS: f64 = 2.0;
+
 /// Which faces are neighbours.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum FaceNeighbours {
     /// Faces sharing an edge: the paper's dual graph.
     #[default]
     Edge,
     /// Faces sharing a vertex, reached around it without crossing a crease.
     Vertex,
+    /// Faces whose centroids lie within this many mean distances between
+    /// adjacent centroids, reached through faces sharing a vertex (and
+    /// within the radius themselves) without crossing a crease: the
+    /// geometric neighbourhood of guided normal filtering.
+    Radius(f64),
 }
 
 /// The Laplacian of face normals on the unit sphere.
@@ -84,6 +114,12 @@ pub struct SphereLaplacian {
     /// Current per-entry costs (area or bilateral); empty for uniform.
     costs: Vec<f64>,
     sigma_c: f64,
+    /// Guided only: the patches, each face's own weight A_i in its mean,
+    /// and the guidance normals with their scratch space.
+    guidance: Option<Guidance>,
+    own_weight: Vec<f64>,
+    guides: Vec<DVec3>,
+    patch_scratch: Vec<(f64, DVec3)>,
 }
 
 impl SphereLaplacian {
@@ -126,7 +162,26 @@ impl SphereLaplacian {
             topology.edges().len(),
         )?;
         let cut = |e: usize| constraints.creases.get(e).copied().unwrap_or(false);
-        let graph = neighbourhood_graph(topology, neighbours, &cut);
+        let guided = matches!(weights, NormalWeights::Guided { .. });
+        let mut ring = (guided || neighbours != FaceNeighbours::Edge)
+            .then(|| vertex_ring_graph(topology, &cut));
+        let graph = match neighbours {
+            FaceNeighbours::Edge => topology.dual_graph_without(&cut).0,
+            FaceNeighbours::Vertex if guided => ring.clone().expect("built"),
+            FaceNeighbours::Vertex => ring.take().expect("built"),
+            FaceNeighbours::Radius(r) => {
+                if !(r > 0.0 && r.is_finite()) {
+                    return Err(invalid(
+                        "radius",
+                        format!("must be positive and finite, got {}", Num(r)),
+                    ));
+                }
+                let c = face_centroids(mesh);
+                let unit = mean_adjacent_centroid_distance(topology, &c);
+                let around = ring.as_ref().expect("built");
+                guidance::radius_neighbourhoods(around, &c, r * unit)
+            }
+        };
         let fixed = if constraints.fixed.is_empty() {
             vec![false; nf]
         } else {
@@ -139,48 +194,86 @@ impl SphereLaplacian {
             spatial: Vec::new(),
             costs: Vec::new(),
             sigma_c: 0.0,
+            guidance: None,
+            own_weight: Vec::new(),
+            guides: Vec::new(),
+            patch_scratch: Vec::new(),
+        };
+        let positive = |name: &'static str, value: f64| {
+            if value > 0.0 && value.is_finite() {
+                Ok(())
+            } else {
+                Err(invalid(
+                    name,
+                    format!("must be positive and finite, got {}", Num(value)),
+                ))
+            }
         };
         match weights {
+            NormalWeights::Uniform | NormalWeights::Area => {}
+            NormalWeights::Bilateral { sigma_c, sigma_s } => {
+                positive("sigma_s", sigma_s)?;
+                if let Some(s) = sigma_c {
+                    positive("sigma_c", s)?;
+                }
+            }
+            NormalWeights::Guided { sigma_s, sigma_r } => {
+                positive("sigma_s", sigma_s)?;
+                positive("sigma_r", sigma_r)?;
+                let ring = ring.unwrap_or_else(|| vertex_ring_graph(topology, &cut));
+                let dual = topology.dual_graph_without(&cut).0;
+                op.guidance = Some(Guidance::new(&ring, &dual));
+            }
+        }
+        op.update_geometry(mesh, topology);
+        if op.is_nonlinear() {
+            op.refresh(&face_normals(mesh));
+        }
+        Ok(op)
+    }
+
+    /// Re-derives the geometric part of the weights (face areas, centroid
+    /// distances, the default spatial σ) from `mesh`'s positions, keeping
+    /// the neighbourhoods: for rounds of filtering and integration
+    /// ([`crate::denoise::DenoiseOptions::rounds`]) on a mesh whose
+    /// vertices moved. `mesh` must have the connectivity the operator was
+    /// built for. The range terms follow at the next refresh.
+    pub fn update_geometry(&mut self, mesh: &Mesh, topology: &Topology) {
+        match self.weights {
             NormalWeights::Uniform => {}
             NormalWeights::Area => {
                 let areas = face_areas(mesh);
-                op.costs = op.entry_map(|_, j| areas[j]);
+                self.costs = self.entry_map(|_, j| areas[j]);
             }
-            NormalWeights::Bilateral { sigma_c, sigma_s } => {
-                if !(sigma_s > 0.0 && sigma_s.is_finite()) {
-                    return Err(invalid(
-                        "sigma_s",
-                        format!("must be positive and finite, got {}", Num(sigma_s)),
-                    ));
-                }
+            NormalWeights::Bilateral { sigma_c, .. } => {
                 let centroids = face_centroids(mesh);
-                let sigma_c = match sigma_c {
-                    Some(s) if s > 0.0 && s.is_finite() => s,
-                    Some(s) => {
-                        return Err(invalid(
-                            "sigma_c",
-                            format!("must be positive and finite, got {}", Num(s)),
-                        ))
-                    }
-                    None => mean_adjacent_centroid_distance(topology, &centroids),
-                };
-                op.sigma_c = sigma_c;
+                self.sigma_c = sigma_c
+                    .unwrap_or_else(|| mean_adjacent_centroid_distance(topology, &centroids));
+                self.spatial = self.spatial_terms(&centroids, &face_areas(mesh));
+            }
+            NormalWeights::Guided { sigma_s, .. } => {
+                let centroids = face_centroids(mesh);
+                self.sigma_c = sigma_s * mean_adjacent_centroid_distance(topology, &centroids);
                 let areas = face_areas(mesh);
-                let two_s2 = 2.0 * sigma_c * sigma_c;
-                op.spatial = op.entry_map(|i, j| {
-                    let d2 = (centroids[i] - centroids[j]).length_squared();
-                    // σ_c = 0 (all centroids coincide): the spatial term is 1.
-                    areas[j]
-                        * if two_s2 > 0.0 {
-                            (-d2 / two_s2).exp()
-                        } else {
-                            1.0
-                        }
-                });
-                op.refresh(&face_normals(mesh));
+                self.spatial = self.spatial_terms(&centroids, &areas);
+                self.own_weight = areas;
             }
         }
-        Ok(op)
+    }
+
+    /// `A_j exp(−‖c_i − c_j‖²/2σ²)` per entry, σ = `self.sigma_c` (the
+    /// spatial term is 1 when σ = 0: all centroids coincide).
+    fn spatial_terms(&self, centroids: &[DVec3], areas: &[f64]) -> Vec<f64> {
+        let two_s2 = 2.0 * self.sigma_c * self.sigma_c;
+        self.entry_map(|i, j| {
+            let d2 = (centroids[i] - centroids[j]).length_squared();
+            areas[j]
+                * if two_s2 > 0.0 {
+                    (-d2 / two_s2).exp()
+                } else {
+                    1.0
+                }
+        })
     }
 
     /// The face neighbourhoods (after cutting creases).
@@ -193,7 +286,8 @@ impl SphereLaplacian {
         &self.fixed
     }
 
-    /// The spatial σ_c in use (bilateral weights; 0 otherwise).
+    /// The spatial σ in use, in mesh units (bilateral and guided weights;
+    /// 0 otherwise).
     pub fn sigma_c(&self) -> f64 {
         self.sigma_c
     }
@@ -219,7 +313,11 @@ impl SphereLaplacian {
         }
         let range = self.graph.row_range(i);
         let targets = &self.graph.targets()[range.clone()];
-        let (mut m, mut total) = (DVec3::ZERO, 0.0);
+        let (mut m, mut total) = match self.own_weight.get(i) {
+            // Guided: the face itself is in the mean.
+            Some(&a) if ni != DVec3::ZERO => (a * ni, a),
+            _ => (DVec3::ZERO, 0.0),
+        };
         if self.costs.is_empty() {
             // Uniform: a zero normal adds nothing to the sum, only the count
             // must skip it.
@@ -283,7 +381,10 @@ impl Smoother for SphereLaplacian {
     }
 
     fn is_nonlinear(&self) -> bool {
-        matches!(self.weights, NormalWeights::Bilateral { .. })
+        matches!(
+            self.weights,
+            NormalWeights::Bilateral { .. } | NormalWeights::Guided { .. }
+        )
     }
 
     fn has_linear_polynomials(&self) -> bool {
@@ -304,6 +405,26 @@ impl Smoother for SphereLaplacian {
                 }
             });
             self.costs = costs;
+        }
+        if let (NormalWeights::Guided { sigma_r, .. }, Some(guidance)) =
+            (self.weights, &self.guidance)
+        {
+            // Range term on the guidance normals of the current normals.
+            let mut guides = std::mem::take(&mut self.guides);
+            guides.resize(x.len(), DVec3::ZERO);
+            guidance.compute(x, &self.own_weight, &mut self.patch_scratch, &mut guides);
+            let two_r2 = 2.0 * sigma_r * sigma_r;
+            let g = &self.graph;
+            let mut costs = std::mem::take(&mut self.costs);
+            costs.resize(g.nnz(), 0.0);
+            super::par_rows(g, &mut costs, |i, row| {
+                let spatial = &self.spatial[g.row_range(i)];
+                for ((o, &j), &s) in row.iter_mut().zip(g.row(i)).zip(spatial) {
+                    *o = s * (-(guides[i] - guides[j as usize]).length_squared() / two_r2).exp();
+                }
+            });
+            self.costs = costs;
+            self.guides = guides;
         }
     }
 }
@@ -336,19 +457,6 @@ pub fn mean_adjacent_centroid_distance(topology: &Topology, centroids: &[DVec3])
         0.0
     } else {
         sum / count as f64
-    }
-}
-
-/// The face neighbourhoods: the dual graph without crease edges, or the
-/// vertex rings split into fans at creases.
-fn neighbourhood_graph(
-    topology: &Topology,
-    neighbours: FaceNeighbours,
-    cut: &(dyn Fn(usize) -> bool + Sync),
-) -> Csr {
-    match neighbours {
-        FaceNeighbours::Edge => topology.dual_graph_without(cut).0,
-        FaceNeighbours::Vertex => vertex_ring_graph(topology, cut),
     }
 }
 

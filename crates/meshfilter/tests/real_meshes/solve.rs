@@ -77,7 +77,7 @@ fn one_analysis_serves_new_normals_and_refuses_another_fixed_set() {
     let mut fixed = vec![false; mesh.vertex_count()];
     fixed[0] = true;
     let op = AnisotropicLaplacian::new(&topology, &normals, &fixed).unwrap();
-    let solver = PsiSolver::new(&op).unwrap();
+    let mut solver = PsiSolver::new(&op).unwrap();
     assert_eq!(solver.free_vertex_count(), mesh.vertex_count() - 1);
     // Normals of a sphere squashed along z: a second field on the same analysis.
     let squashed: Vec<_> = mesh
@@ -88,10 +88,27 @@ fn one_analysis_serves_new_normals_and_refuses_another_fixed_set() {
     let target = mesh.with_positions(squashed).unwrap();
     let second = face_normals(&target);
     let op2 = AnisotropicLaplacian::new(&topology, &second, &fixed).unwrap();
-    for (n, op) in [(&normals, &op), (&second, &op2)] {
+    // An edit: twenty faces' normals turned by 10° (the kept factor serves).
+    let turn = glam::DMat3::from_rotation_x(10f64.to_radians());
+    let edited: Vec<_> = normals
+        .iter()
+        .enumerate()
+        .map(|(f, n)| if f < 20 { turn * *n } else { *n })
+        .collect();
+    let op3 = AnisotropicLaplacian::new(&topology, &edited, &fixed).unwrap();
+    let fields = [
+        (&normals, &op, Some(false)),
+        (&edited, &op3, Some(true)),
+        (&second, &op2, None),
+    ];
+    for (n, op, reused) in fields {
         let mut x = mesh.positions().to_vec();
         let o = SolveOptions::default().with_fidelity(0.01);
         let direct = solver.solve(&topology, n, op, &mut x, o).unwrap();
+        eprintln!("{direct:?}");
+        if let Some(reused) = reused {
+            assert_eq!(direct.factor_reused, reused, "{direct:?}");
+        }
         let mut y = mesh.positions().to_vec();
         let cg = minimise_psi(
             &topology,

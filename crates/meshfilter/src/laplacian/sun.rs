@@ -1,0 +1,145 @@
+//! The vertex update of Sun, Rosin, Martin and Langbein, "Fast and
+//! Effective Feature-Preserving Mesh Denoising" (TVCG 2007, eq. 8), the
+//! one guided mesh normal filtering (Zhang et al. 2015) integrates its
+//! normals with:
+//!
+//! ```text
+//! x_i ← x_i + λ/|F_i| Σ_{f ∋ i} n_f (n_f · (c_f − x_i))      (λ = 1 in Sun et al.)
+//! ```
+//!
+//! with `c_f` the centroid of face f at the current positions. On a
+//! triangle, `c_f − x_i = ⅓ Σ_{k ∈ f} (x_k − x_i)`, so the step is
+//! `λ/(3|F_i|) Σ_j C_ij (x_j − x_i)`: the anisotropic Laplacian's step
+//! ([`super::AnisotropicLaplacian`], `c_i = 2|F_i|` on a triangle mesh,
+//! interior or boundary vertex alike) with λ·⅔ — a test checks it. On
+//! polygons the two differ: Sun et al.'s centroid also pulls a vertex
+//! towards the face's non-adjacent corners.
+
+use super::{par_fill, Smoother};
+use crate::error::{Error, Result};
+use crate::topology::Topology;
+use glam::DVec3;
+
+/// Sun et al.'s vertex update for a face-normal field.
+#[derive(Debug, Clone)]
+pub struct SunUpdate<'a> {
+    topology: &'a Topology,
+    normals: Vec<DVec3>,
+    fixed: Vec<bool>,
+}
+
+impl<'a> SunUpdate<'a> {
+    /// The update towards `face_normals` (one per face; zero normals pull
+    /// nowhere but count in |F_i|, as in the reference code), with `fixed`
+    /// vertices (empty, or one flag per vertex) held.
+    ///
+    /// # Errors
+    /// [`Error::SizeMismatch`] when `face_normals` or `fixed` does not match.
+    pub fn new(topology: &'a Topology, face_normals: &[DVec3], fixed: &[bool]) -> Result<Self> {
+        let n = topology.vertex_count();
+        if face_normals.len() != topology.face_count() {
+            return Err(Error::SizeMismatch {
+                what: "face normals",
+                found: face_normals.len(),
+                expected: topology.face_count(),
+            });
+        }
+        if !fixed.is_empty() && fixed.len() != n {
+            return Err(Error::SizeMismatch {
+                what: "fixed-vertex mask",
+                found: fixed.len(),
+                expected: n,
+            });
+        }
+        Ok(Self {
+            topology,
+            normals: face_normals.to_vec(),
+            fixed: if fixed.is_empty() {
+                vec![false; n]
+            } else {
+                fixed.to_vec()
+            },
+        })
+    }
+
+    #[inline]
+    fn step_at(&self, x: &[DVec3], i: usize, lambda: f64) -> DVec3 {
+        let xi = x[i];
+        let faces = self.topology.vertex_faces().row(i);
+        if self.fixed[i] || faces.is_empty() {
+            return xi;
+        }
+        let mut pull = DVec3::ZERO;
+        for &f in faces {
+            let corners = self.topology.face_vertices(f as usize);
+            let centroid =
+                corners.iter().map(|&k| x[k as usize]).sum::<DVec3>() / corners.len() as f64;
+            let n = self.normals[f as usize];
+            pull += n * n.dot(centroid - xi);
+        }
+        xi + (lambda / faces.len() as f64) * pull
+    }
+}
+
+impl Smoother for SunUpdate<'_> {
+    fn node_count(&self) -> usize {
+        self.fixed.len()
+    }
+
+    fn step(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
+        par_fill(out, |i| self.step_at(x, i, lambda));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::face_normals;
+    use crate::laplacian::AnisotropicLaplacian;
+    use crate::noise::{add_noise, NoiseDirection};
+    use crate::shapes;
+
+    #[test]
+    fn on_triangles_it_is_the_anisotropic_step_with_two_thirds_of_lambda() {
+        // A closed mesh and one with a boundary.
+        for mesh in [shapes::icosphere(2), shapes::grid(6, 5)] {
+            let t = Topology::new(&mesh);
+            let x = add_noise(&mesh, &t, 0.3, NoiseDirection::Random, None, 3).unwrap();
+            let normals = face_normals(&mesh);
+            let sun = SunUpdate::new(&t, &normals, &[]).unwrap();
+            let aniso = AnisotropicLaplacian::new(&t, &normals, &[]).unwrap();
+            let (mut a, mut b) = (x.clone(), x.clone());
+            sun.step(&x, 0.9, &mut a);
+            aniso.step(&x, 0.9 * 2.0 / 3.0, &mut b);
+            let worst = a
+                .iter()
+                .zip(&b)
+                .map(|(p, q)| (*p - *q).length())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-12, "{worst:e}");
+            assert!(a.iter().zip(&x).any(|(p, q)| (*p - *q).length() > 1e-3));
+        }
+    }
+
+    #[test]
+    fn own_normals_leave_a_triangle_mesh_and_fixed_vertices_in_place() {
+        let mesh = shapes::icosphere(2);
+        let t = Topology::new(&mesh);
+        let sun = SunUpdate::new(&t, &face_normals(&mesh), &[]).unwrap();
+        let mut out = mesh.positions().to_vec();
+        sun.step(mesh.positions(), 1.0, &mut out);
+        let moved = out
+            .iter()
+            .zip(mesh.positions())
+            .map(|(p, q)| (*p - *q).length())
+            .fold(0.0, f64::max);
+        assert!(moved < 1e-12, "{moved:e}");
+        let mut fixed = vec![false; mesh.vertex_count()];
+        fixed[3] = true;
+        let up = vec![DVec3::Z; mesh.face_count()];
+        let sun = SunUpdate::new(&t, &up, &fixed).unwrap();
+        sun.step(mesh.positions(), 1.0, &mut out);
+        assert_eq!(out[3], mesh.positions()[3]);
+        assert!(SunUpdate::new(&t, &up[1..], &[]).is_err());
+    }
+}
