@@ -88,8 +88,9 @@ fn one_analysis_serves_new_normals_and_refuses_another_fixed_set() {
     let target = mesh.with_positions(squashed).unwrap();
     let second = face_normals(&target);
     let op2 = AnisotropicLaplacian::new(&topology, &second, &fixed).unwrap();
-    // An edit: twenty faces' normals turned by 10° (the kept factor serves).
-    let turn = glam::DMat3::from_rotation_x(10f64.to_radians());
+    // An edit: twenty faces' normals turned by 0.5° (the kept factor serves;
+    // the squashed sphere's normals, everywhere different, need a new one).
+    let turn = glam::DMat3::from_rotation_x(0.5f64.to_radians());
     let edited: Vec<_> = normals
         .iter()
         .enumerate()
@@ -99,7 +100,7 @@ fn one_analysis_serves_new_normals_and_refuses_another_fixed_set() {
     let fields = [
         (&normals, &op, Some(false)),
         (&edited, &op3, Some(true)),
-        (&second, &op2, None),
+        (&second, &op2, Some(false)),
     ];
     for (n, op, reused) in fields {
         let mut x = mesh.positions().to_vec();
