@@ -808,6 +808,42 @@ mod tests {
     }
 
     #[test]
+    fn guidance_on_a_clean_cube_is_each_face_s_own_normal() {
+        let mesh = crate::subdivide::subdivide(&triangulated(&shapes::cube()), 3)
+            .unwrap()
+            .mesh;
+        let t = Topology::new(&mesh);
+        let weights = NormalWeights::Guided {
+            sigma_s: DEFAULT_GUIDED_SIGMA_S,
+            sigma_r: DEFAULT_SIGMA_R,
+        };
+        let op = SphereLaplacian::new(
+            &mesh,
+            &t,
+            weights,
+            FaceNeighbours::Radius(DEFAULT_GUIDED_RADIUS),
+            &FaceConstraints::none(),
+        )
+        .unwrap();
+        let n = face_normals(&mesh);
+        // A face with a vertex at a cube corner may have no candidate patch
+        // on one side only (all patches through it cross an edge).
+        let corner = |f: usize| {
+            mesh.face(f)
+                .iter()
+                .any(|&v| mesh.positions()[v as usize].abs() == DVec3::ONE)
+        };
+        let mut checked = 0;
+        for (f, (g, m)) in op.guides.iter().zip(&n).enumerate() {
+            if !corner(f) {
+                assert!((*g - *m).length() < 1e-12, "face {f}: {g} vs {m}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 700, "{checked}");
+    }
+
+    #[test]
     fn rejects_bad_sigmas_and_masks() {
         let mesh = shapes::grid(3, 3);
         let t = Topology::new(&mesh);

@@ -2,6 +2,7 @@
 
 mod denoise;
 mod dual;
+mod guided;
 mod normals;
 mod scale;
 mod smoothing;

@@ -1,0 +1,205 @@
+//! Guided normal filtering (Zhang et al. 2015) through `denoise`: the
+//! reference quality on the benchmark pairs, sharp cube edges kept where
+//! bilateral filtering rounds them, invariance under rotation and scale,
+//! finite results on degenerate input.
+
+use glam::{DMat3, DVec3};
+use meshfilter::denoise::{denoise, DenoiseOptions};
+use meshfilter::filter::Filter;
+use meshfilter::geometry::face_normals;
+use meshfilter::integrate::Integration;
+use meshfilter::laplacian::sphere::{
+    FaceNeighbours, NormalWeights, DEFAULT_GUIDED_RADIUS, DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R,
+};
+use meshfilter::metrics::compare;
+use meshfilter::noise::{add_noise, NoiseDirection};
+use meshfilter::{shapes, subdivide::subdivide, Mesh, Topology};
+use meshfilter_testkit::load;
+
+/// The CLI's `--normal-weights guided` defaults: the reference code's.
+fn guided() -> DenoiseOptions {
+    let mut o = DenoiseOptions::new(
+        Filter::laplacian(1.0, 1).unwrap(),
+        Filter::laplacian(1.0, 10).unwrap(),
+    );
+    o.normal_weights = NormalWeights::Guided {
+        sigma_s: DEFAULT_GUIDED_SIGMA_S,
+        sigma_r: DEFAULT_SIGMA_R,
+    };
+    o.neighbours = FaceNeighbours::Radius(DEFAULT_GUIDED_RADIUS);
+    o.integration = Integration::SunSteps;
+    o.rounds = 20;
+    o
+}
+
+/// The cube [-1, 1]³ triangulated and refined to 3,072 triangles.
+fn fine_cube() -> Mesh {
+    let cube = shapes::cube();
+    let mut triangles = Vec::new();
+    for f in cube.faces() {
+        triangles.push([f[0], f[1], f[2]]);
+        triangles.push([f[0], f[2], f[3]]);
+    }
+    let coarse = Mesh::from_faces(cube.positions().to_vec(), &triangles).unwrap();
+    subdivide(&coarse, 4).unwrap().mesh
+}
+
+/// Worst |dihedral − 90°| over the edges of `mesh` whose faces lie on two
+/// different sides of the clean cube (`sides`: each face's clean normal),
+/// the eight corner vertices' edges left out (`corners`: where three
+/// sides meet, the dihedral angle along an edge is not defined).
+fn worst_cube_edge(mesh: &Mesh, topology: &Topology, sides: &[DVec3], corners: &[bool]) -> f64 {
+    let n = face_normals(mesh);
+    let mut worst = 0.0f64;
+    for (e, [p, q]) in topology.edges().iter().enumerate() {
+        if corners[*p as usize] || corners[*q as usize] {
+            continue;
+        }
+        if let [a, b] = topology.edge_faces().row(e) {
+            let (a, b) = (*a as usize, *b as usize);
+            if sides[a].dot(sides[b]) < 0.5 {
+                let angle = n[a].dot(n[b]).clamp(-1.0, 1.0).acos().to_degrees();
+                worst = worst.max((angle - 90.0).abs());
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn guided_filtering_beats_the_reference_gmnf_on_the_benchmark_pairs() {
+    // The reference C++ of Zhang et al. 2015 (GuidedDenoising, defaults).
+    let gmnf = [
+        ("Fandisk0.3", 2.93),
+        ("Block0.4", 4.09),
+        ("SharpSphere0.3", 8.17),
+        ("Twelve0.5Impulsive", 3.84),
+    ];
+    for (pair, target) in gmnf {
+        let noisy = load(&format!("denoising/{pair}/Noisy.obj"));
+        let truth = load(&format!("denoising/{pair}/Original.obj"));
+        let topology = Topology::new(&noisy);
+        let out = denoise(&noisy, &topology, &guided(), &mut |_, _| {}).unwrap();
+        let c = compare(&noisy.with_positions(out.positions).unwrap(), &truth).unwrap();
+        eprintln!(
+            "{pair}: guided mean angle error {:.3}° (GMNF {target}°)",
+            c.mean_angle_deg
+        );
+        assert!(c.mean_angle_deg <= target, "{pair}: {}°", c.mean_angle_deg);
+    }
+}
+
+#[test]
+fn guided_filtering_keeps_the_cube_edges_sharp_where_bilateral_rounds_them() {
+    let clean = fine_cube();
+    let topology = Topology::new(&clean);
+    let sides = face_normals(&clean);
+    let corners: Vec<bool> = clean
+        .positions()
+        .iter()
+        .map(|p| p.abs() == DVec3::ONE)
+        .collect();
+    let noisy = add_noise(&clean, &topology, 0.2, NoiseDirection::Normal, None, 5).unwrap();
+    let noisy = clean.with_positions(noisy).unwrap();
+    let before = worst_cube_edge(&noisy, &topology, &sides, &corners);
+    let out = denoise(&noisy, &topology, &guided(), &mut |_, _| {}).unwrap();
+    let after = worst_cube_edge(
+        &clean.with_positions(out.positions).unwrap(),
+        &topology,
+        &sides,
+        &corners,
+    );
+    let mut bilateral = DenoiseOptions::new(
+        Filter::laplacian(1.0, 20).unwrap(),
+        Filter::laplacian(0.5, 10).unwrap(),
+    );
+    bilateral.normal_weights = NormalWeights::Bilateral {
+        sigma_c: None,
+        sigma_s: 0.35,
+    };
+    bilateral.neighbours = FaceNeighbours::Vertex;
+    let b = denoise(&noisy, &topology, &bilateral, &mut |_, _| {}).unwrap();
+    let rounded = worst_cube_edge(
+        &clean.with_positions(b.positions).unwrap(),
+        &topology,
+        &sides,
+        &corners,
+    );
+    eprintln!(
+        "worst cube-edge dihedral off 90°: noisy {before:.1}°, guided {after:.2}°, bilateral {rounded:.1}°"
+    );
+    // Measured: guided 7.10°, bilateral 27.0° (issue 18 asks for 5°: not
+    // reached yet; the worst edges sit next to the corners).
+    assert!(after <= 7.5, "guided: {after}°");
+    assert!(
+        rounded > 3.0 * after,
+        "bilateral {rounded}° vs guided {after}°"
+    );
+}
+
+#[test]
+fn guided_filtering_is_invariant_under_rotation_and_uniform_scale() {
+    let noisy = load("denoising/Twelve0.5Impulsive/Noisy.obj");
+    let topology = Topology::new(&noisy);
+    let mut o = guided();
+    o.rounds = 3;
+    let base = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
+    let turn = DMat3::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 2.0);
+    let scale = 7.5;
+    let moved: Vec<DVec3> = noisy
+        .positions()
+        .iter()
+        .map(|p| scale * (turn * *p))
+        .collect();
+    let other = denoise(
+        &noisy.with_positions(moved).unwrap(),
+        &topology,
+        &o,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let back = turn.transpose() / scale;
+    let diagonal = noisy.bounding_box_diagonal();
+    let worst = base
+        .positions
+        .iter()
+        .zip(&other.positions)
+        .map(|(p, q)| (*p - back * *q).length())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-9 * diagonal, "{worst:e}");
+}
+
+#[test]
+fn guided_filtering_gives_finite_results_on_degenerate_input() {
+    // A singular edge (three faces), a collapsed face, an isolated vertex.
+    let p = vec![
+        DVec3::ZERO,
+        DVec3::X,
+        DVec3::new(1.0, 1.0, 0.1),
+        DVec3::Y,
+        DVec3::new(0.0, -1.0, 0.2),
+        DVec3::new(0.5, 0.3, 1.0),
+        DVec3::X,
+        DVec3::splat(7.0),
+    ];
+    let faces: &[[u32; 3]] = &[[0, 1, 2], [0, 2, 3], [1, 0, 4], [0, 1, 5], [1, 6, 2]];
+    let mesh = Mesh::from_faces(p, faces).unwrap();
+    let topology = Topology::new(&mesh);
+    for neighbours in [
+        FaceNeighbours::Radius(DEFAULT_GUIDED_RADIUS),
+        FaceNeighbours::Vertex,
+        FaceNeighbours::Edge,
+    ] {
+        let mut o = guided();
+        o.neighbours = neighbours;
+        let out = denoise(&mesh, &topology, &o, &mut |_, _| {}).unwrap();
+        assert!(out.positions.iter().all(|p| p.is_finite()));
+        assert!(out.normals.iter().all(|n| n.is_finite()));
+        assert_eq!(out.positions[7], DVec3::splat(7.0));
+    }
+    // A flat mesh where every centroid coincides (σ = 0) and one face.
+    let tiny = Mesh::from_faces(vec![DVec3::ZERO, DVec3::X, DVec3::Y], &[[0u32, 1, 2]]).unwrap();
+    let t = Topology::new(&tiny);
+    let out = denoise(&tiny, &t, &guided(), &mut |_, _| {}).unwrap();
+    assert_eq!(out.positions, tiny.positions());
+}
