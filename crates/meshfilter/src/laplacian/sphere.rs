@@ -166,7 +166,7 @@ impl SphereLaplacian {
         let mut ring = (guided || neighbours != FaceNeighbours::Edge)
             .then(|| vertex_ring_graph(topology, &cut));
         let graph = match neighbours {
-            FaceNeighbours::Edge => topology.dual_graph_without(&cut).0,
+            FaceNeighbours::Edge => topology.dual_graph_without(cut).0,
             FaceNeighbours::Vertex if guided => ring.clone().expect("built"),
             FaceNeighbours::Vertex => ring.take().expect("built"),
             FaceNeighbours::Radius(r) => {
@@ -221,7 +221,7 @@ impl SphereLaplacian {
                 positive("sigma_s", sigma_s)?;
                 positive("sigma_r", sigma_r)?;
                 let ring = ring.unwrap_or_else(|| vertex_ring_graph(topology, &cut));
-                let dual = topology.dual_graph_without(&cut).0;
+                let dual = topology.dual_graph_without(cut).0;
                 op.guidance = Some(Guidance::new(&ring, &dual));
             }
         }
