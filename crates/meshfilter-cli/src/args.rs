@@ -102,10 +102,12 @@ angular change of the normals are printed.\n\n\
 Filters: 'laplacian' (the paper's Fig. 1 uses 4 steps with lambda = 0.5), 'taubin' (lambda and \
 mu < -lambda alternating), 'list' (--normal-lambdas). A rotation is clamped to 90 degrees when \
 |lambda| * |t| > 1 (t the tangent part of the mean), so any schedule is safe.\n\n\
-Weights: 'uniform' (the paper's), 'area' (neighbour's area) or 'bilateral' (Zheng et al. 2011: \
+Weights: 'uniform' (the paper's), 'area' (neighbour's area), 'bilateral' (Zheng et al. 2011: \
 area x exp(-|c_i - c_j|^2 / 2 sigma_c^2) x exp(-|n_i - n_j|^2 / 2 sigma_s^2), recomputed from \
-the current normals every step). Neighbours: faces sharing an edge (the paper's dual graph) or \
-a vertex. Crease edges are cut out of the neighbourhoods; fixed faces keep their normals \
+the current normals every step) or 'guided' (Zhang et al. 2015: the same on the guidance normals \
+g of the most consistent patches, area x exp(-|c_i - c_j|^2 / 2 sigma_s^2) x \
+exp(-|g_i - g_j|^2 / 2 sigma_r^2), the face itself included). Neighbours: faces sharing an edge \
+(the paper's dual graph), a vertex, or within --radius mean centroid distances (guided's default). Crease edges are cut out of the neighbourhoods; fixed faces keep their normals \
 exactly. Degenerate faces (normal 0) take no part in their neighbours' means and get their \
 neighbours' mean direction.",
         after_help = "Examples (4 steps of lambda 0.5; creases; bilateral weights):\n  meshfilter normals noisy.obj -o normals.ply\n  meshfilter normals part.obj -o n.ply --crease-angle 40 --normal-steps 20\n  meshfilter normals scan.ply -o n.ply --normal-weights bilateral"
@@ -134,8 +136,16 @@ Taubin steps, --presmooth-filter), vertices where loops meet and --fix vertices 
 lambda = 0.5, uniform weights, boundary fixed. The defaults differ only in taking 10 normal \
 steps: on the four benchmark pairs of the quality report (README) they come within 2-8 % of the \
 best Taubin smoothing of a parameter grid on three and beat it on the fourth (Twelve0.5Impulsive), \
-where 4 normal steps stay 28-42 % above it.",
-        after_help = "Examples (defaults; bilateral normal weights; creases and the exact solve; Fig. 10):\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2"
+where 4 normal steps stay 28-42 % above it.\n\n\
+Sharp features (CAD parts): --preset cad, or --normal-weights guided, is guided mesh normal \
+filtering (Zhang et al. 2015): each face's range weights come from the guidance normal of the \
+most consistent vertex-ring patch around it (largest normal difference x relative edge \
+saliency), over the faces within --radius 2 mean centroid distances, spatial --sigma-s 1, \
+range --sigma-r 0.35; its defaults are the reference code's: --rounds 20 of 1 normal step \
+(lambda 1) and 10 steps of Sun et al.'s vertex update (--vertex-update sun, lambda 1). On the \
+four benchmark pairs it beats the reference implementation's errors (README). On scans and \
+smooth shapes it makes flat facets: there --preset organic (the default) is better.",
+        after_help = "Examples (defaults; sharp features; bilateral normal weights; creases and the exact solve; Fig. 10):\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise part.obj -o clean.obj --preset cad\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2"
     )]
     Denoise(DenoiseArgs),
     /// Move the vertices so that the faces follow given normals (shape design by editing normals)
@@ -520,9 +530,9 @@ pub struct NormalOptions {
         value_name = "L1,L2,..."
     )]
     pub normal_lambdas: Option<Vec<f64>>,
-    /// Dual-graph weights.
-    #[arg(long = "normal-weights", value_enum, default_value_t = NormalWeightsArg::Uniform)]
-    pub normal_weights: NormalWeightsArg,
+    /// Dual-graph weights [default: uniform; guided with denoise --preset cad].
+    #[arg(long = "normal-weights", value_enum)]
+    pub normal_weights: Option<NormalWeightsArg>,
     /// Spatial sigma of bilateral weights, in mesh units [default: mean distance between adjacent face centroids].
     #[arg(long = "sigma-c", allow_hyphen_values = true)]
     pub sigma_c: Option<f64>,
@@ -543,6 +553,13 @@ pub struct NormalOptions {
     /// Faces whose normals do not change: a file of 0-based face indices (one per line), or 'boundary'.
     #[arg(long = "fix-faces", value_name = "FILE|boundary")]
     pub fix_faces: Option<String>,
+}
+
+impl NormalOptions {
+    /// `--normal-weights`, uniform when not given.
+    pub fn weights(&self) -> NormalWeightsArg {
+        self.normal_weights.unwrap_or(NormalWeightsArg::Uniform)
+    }
 }
 
 /// Crease options shared by the filtering commands.
@@ -622,6 +639,11 @@ pub enum SolverArg {
 pub enum PresetArg {
     /// The paper's Fig. 1: 4 normal steps, 10 vertex steps, lambda 0.5, boundary fixed.
     Fig1,
+    /// Sharp features (CAD parts): guided normal filtering with its defaults (Zhang et al. 2015's
+    /// schedule: 20 rounds of 1 normal step and 10 steps of Sun et al.'s vertex update).
+    Cad,
+    /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
+    Organic,
 }
 
 /// `meshfilter denoise`.

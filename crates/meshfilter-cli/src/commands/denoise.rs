@@ -5,22 +5,27 @@ use super::shared::{
     parameter_errors_as_usage, print_integration_report, product_filter,
 };
 use crate::args::{
-    DenoiseArgs, DenoiseBoundaryArg, PresetArg, PresmoothFilterArg, VertexUpdateArg,
+    DenoiseArgs, DenoiseBoundaryArg, NormalWeightsArg, PresetArg, PresmoothFilterArg,
+    VertexUpdateArg,
 };
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
-use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions};
+use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions, ModeDefaults};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::integrate::Integration;
 
-pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
+pub fn run(ui: &Ui, mut a: DenoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
-    let guided = a.normals.normal_weights == crate::args::NormalWeightsArg::Guided;
-    let sun = a.vertex_update.unwrap_or(if guided {
-        VertexUpdateArg::Sun
-    } else {
-        VertexUpdateArg::Anisotropic
-    }) == VertexUpdateArg::Sun;
+    if a.preset == Some(PresetArg::Cad) {
+        a.normals
+            .normal_weights
+            .get_or_insert(NormalWeightsArg::Guided);
+    }
+    let mode = ModeDefaults::for_mode(a.normals.weights() == NormalWeightsArg::Guided);
+    let sun = match a.vertex_update {
+        Some(update) => update == VertexUpdateArg::Sun,
+        None => mode.sun_update,
+    };
     let integration = match integration(ui, a.integrate, a.fidelity, a.solver, a.rigidity)? {
         Integration::Steps if sun => Integration::SunSteps,
         Integration::Solve(_) if a.vertex_update == Some(VertexUpdateArg::Sun) => {
@@ -30,19 +35,20 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         }
         other => other,
     };
-    let rounds = a.rounds.unwrap_or(if guided { 20 } else { 1 });
+    let rounds = a.rounds.unwrap_or(mode.rounds);
     if rounds == 0 {
         return Err(usage("--rounds must be at least 1"));
     }
     // The defaults are Fig. 1's except for 10 normal steps (see --help).
     let default_normal_steps = match a.preset {
         Some(PresetArg::Fig1) => 4,
-        None => 10,
+        _ => 10,
     };
     let normal_filter = normal_filter(&a.normals, default_normal_steps)?;
     let vertex_filter = product_filter(
         "vertex",
         a.vertex_filter,
+        // λ = 1 is Sun et al.'s own update.
         a.vertex_lambda.unwrap_or(if sun { 1.0 } else { 0.5 }),
         a.vertex_mu,
         a.vertex_steps,

@@ -12,6 +12,7 @@ use crate::ui::{usage, Ui};
 use anyhow::{Context, Result};
 use meshfilter::constraints::FaceConstraints;
 use meshfilter::constraints::{creases_by_angle, creases_from_pairs, BoundaryMode, Constraints};
+use meshfilter::denoise::ModeDefaults;
 use meshfilter::filter::{Filter, ProductKind, Window, TAUBIN_MU};
 use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, SphereLaplacian};
 use meshfilter::laplacian::EdgeCost;
@@ -228,14 +229,14 @@ pub(crate) fn product_filter(
 /// The normal filter from `--normal-*` flags (product form only).
 /// (`default_steps` when `--normal-steps` is not given).
 pub(crate) fn normal_filter(o: &NormalOptions, default_steps: usize) -> Result<Filter> {
-    let guided = o.normal_weights == NormalWeightsArg::Guided;
+    let mode = ModeDefaults::for_mode(o.weights() == NormalWeightsArg::Guided);
     let steps = o
         .normal_steps
-        .unwrap_or(if guided { 1 } else { default_steps });
+        .unwrap_or(mode.normal_steps.unwrap_or(default_steps));
     product_filter(
         "normal",
         o.normal_filter,
-        o.normal_lambda.unwrap_or(if guided { 1.0 } else { 0.5 }),
+        o.normal_lambda.unwrap_or(mode.normal_lambda),
         o.normal_mu,
         steps,
         &o.normal_lambdas,
@@ -258,7 +259,7 @@ pub(crate) fn sphere_operator(
 /// Weights and neighbourhoods from `--normal-weights`, `--sigma-*`, `--neighbours`.
 pub(crate) fn normal_weights(o: &NormalOptions) -> Result<(NormalWeights, FaceNeighbours)> {
     use meshfilter::laplacian::sphere::{DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R, DEFAULT_SIGMA_S};
-    let weights = match o.normal_weights {
+    let weights = match o.weights() {
         NormalWeightsArg::Uniform => NormalWeights::Uniform,
         NormalWeightsArg::Area => NormalWeights::Area,
         NormalWeightsArg::Bilateral => NormalWeights::Bilateral {
@@ -272,21 +273,21 @@ pub(crate) fn normal_weights(o: &NormalOptions) -> Result<(NormalWeights, FaceNe
     };
     let only =
         |flag: &str, modes: &str| usage(format!("{flag} applies to --normal-weights {modes} only"));
-    if o.normal_weights != NormalWeightsArg::Bilateral && o.sigma_c.is_some() {
+    if o.weights() != NormalWeightsArg::Bilateral && o.sigma_c.is_some() {
         return Err(only("--sigma-c", "bilateral"));
     }
     if o.sigma_s.is_some()
         && !matches!(
-            o.normal_weights,
+            o.weights(),
             NormalWeightsArg::Bilateral | NormalWeightsArg::Guided
         )
     {
         return Err(only("--sigma-s", "bilateral and guided"));
     }
-    if o.normal_weights != NormalWeightsArg::Guided && o.sigma_r.is_some() {
+    if o.weights() != NormalWeightsArg::Guided && o.sigma_r.is_some() {
         return Err(only("--sigma-r", "guided"));
     }
-    let default = if o.normal_weights == NormalWeightsArg::Guided {
+    let default = if o.weights() == NormalWeightsArg::Guided {
         NeighboursArg::Radius
     } else {
         NeighboursArg::Edge
