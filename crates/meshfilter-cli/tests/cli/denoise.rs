@@ -345,3 +345,113 @@ fn crease_angle_on_a_noisy_part_helps_rather_than_hurts() {
         "{stdout}"
     );
 }
+
+/// Mean face-normal angle error of `out` against `truth`, in degrees.
+fn angle_error(out: &Path, truth: &Path) -> f64 {
+    let json: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "compare",
+        out.to_str().unwrap(),
+        truth.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    json["mean_angle_deg"].as_f64().unwrap()
+}
+
+#[test]
+fn preset_cad_is_guided_filtering_with_the_reference_schedule() {
+    let dir = tempfile::tempdir().unwrap();
+    let pair =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/meshes/denoising/Fandisk0.3");
+    let noisy = pair.join("Noisy.obj");
+    let (a, b) = (dir.path().join("a.obj"), dir.path().join("b.obj"));
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    run_ok(&["denoise", &s(&noisy), "-o", &s(&a), "--preset", "cad"]);
+    // The same, every parameter spelled out.
+    run_ok(&[
+        "denoise",
+        &s(&noisy),
+        "-o",
+        &s(&b),
+        "--normal-weights",
+        "guided",
+        "--neighbours",
+        "radius",
+        "--radius",
+        "2",
+        "--sigma-s",
+        "1",
+        "--sigma-r",
+        "0.35",
+        "--normal-steps",
+        "1",
+        "--normal-lambda",
+        "1",
+        "--rounds",
+        "20",
+        "--vertex-update",
+        "sun",
+        "--vertex-steps",
+        "10",
+        "--vertex-lambda",
+        "1",
+    ]);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // The reference implementation's error (GuidedDenoising, defaults): 2.93°.
+    let error = angle_error(&a, &pair.join("Original.obj"));
+    assert!(error <= 2.93, "{error}°");
+    // --preset organic is the linear default.
+    let (c, d) = (dir.path().join("c.obj"), dir.path().join("d.obj"));
+    run_ok(&["denoise", &s(&noisy), "-o", &s(&c), "--preset", "organic"]);
+    run_ok(&["denoise", &s(&noisy), "-o", &s(&d)]);
+    assert_eq!(std::fs::read(&c).unwrap(), std::fs::read(&d).unwrap());
+    // Explicit flags apply on top of the preset.
+    run_ok(&[
+        "denoise",
+        &s(&noisy),
+        "-o",
+        &s(&c),
+        "--preset",
+        "cad",
+        "--normal-weights",
+        "uniform",
+    ]);
+    assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&c).unwrap());
+}
+
+#[test]
+fn guided_flags_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = write(
+        dir.path(),
+        "t.off",
+        b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    );
+    let m = mesh.to_str().unwrap();
+    let out = dir.path().join("o.off");
+    let o = out.to_str().unwrap();
+    for (args, message) in [
+        (
+            &["--sigma-r", "0.3"][..],
+            "--sigma-r applies to --normal-weights guided",
+        ),
+        (
+            &["--normal-weights", "area", "--sigma-s", "1"],
+            "--sigma-s applies",
+        ),
+        (&["--rounds", "0"], "--rounds must be at least 1"),
+        (
+            &["--vertex-update", "sun", "--integrate", "solve"],
+            "--vertex-update sun applies",
+        ),
+        (&["--normal-weights", "guided", "--radius", "-1"], "radius"),
+        (&["--normal-weights", "guided", "--sigma-r", "0"], "sigma_r"),
+    ] {
+        let mut all = vec!["denoise", m, "-o", o];
+        all.extend_from_slice(args);
+        let r = meshfilter(&all);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(message), "{args:?}: {}", stderr(&r));
+        assert!(!out.exists());
+    }
+}

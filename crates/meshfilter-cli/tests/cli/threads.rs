@@ -91,6 +91,12 @@ fn every_filter_writes_the_same_bytes_on_1_2_and_3_threads() {
             &["denoise", m, "--integrate", "solve", "-o", "OUT"],
         ),
         (
+            "denoise-cad",
+            &[
+                "denoise", m, "--preset", "cad", "--rounds", "3", "-o", "OUT",
+            ],
+        ),
+        (
             "integrate-steps",
             &["integrate", m, "--normals", n, "-o", "OUT"],
         ),
