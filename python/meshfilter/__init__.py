@@ -281,14 +281,16 @@ def normals(
     faces: Faces,
     *,
     normal_filter: str = "laplacian",
-    normal_steps: int = 4,
-    normal_lambda: float = 0.5,
+    normal_steps: Optional[int] = None,
+    normal_lambda: Optional[float] = None,
     normal_mu: Optional[float] = None,
     normal_lambdas: Optional[Sequence[float]] = None,
     normal_weights: str = "uniform",
     sigma_c: Optional[float] = None,
     sigma_s: Optional[float] = None,
-    neighbours: str = "edge",
+    sigma_r: Optional[float] = None,
+    neighbours: Optional[str] = None,
+    radius: float = 2.0,
     fix_faces: Any = None,
     crease_angle: Optional[float] = None,
     creases: Any = None,
@@ -302,23 +304,33 @@ def normals(
     Parameters
     ----------
     normal_filter : {'laplacian', 'taubin', 'list'}, default 'laplacian'
-    normal_steps : int, default 4
-        Single steps (the paper's Fig. 1).
-    normal_lambda : float, default 0.5
+    normal_steps : int, optional
+        Single steps [default: 4 (the paper's Fig. 1); 1 for 'guided'].
+    normal_lambda : float, optional
+        [default: 0.5; 1 for 'guided'].
     normal_mu : float, optional
         Taubin's mu [default: from a pass band of 0.1].
     normal_lambdas : sequence of float, optional
         Steps of ``normal_filter='list'``.
-    normal_weights : {'uniform', 'area', 'bilateral'}, default 'uniform'
-        Uniform (the paper's), by neighbour area, or bilateral (Zheng et al.
-        2011), recomputed every step.
+    normal_weights : {'uniform', 'area', 'bilateral', 'guided'}, default 'uniform'
+        Uniform (the paper's), by neighbour area, bilateral (Zheng et al.
+        2011) or guided (Zhang et al. 2015: bilateral on the guidance normals
+        of the most consistent patches), recomputed every step.
     sigma_c : float, optional
         Bilateral spatial sigma, in mesh units [default: the mean distance of
         adjacent face centroids].
     sigma_s : float, optional
-        Bilateral range sigma on normal differences [default 0.35].
-    neighbours : {'edge', 'vertex'}, default 'edge'
-        Faces sharing an edge (the dual graph) or a vertex.
+        Each mode's sigma_s in its paper's notation: bilateral, the range
+        sigma on normal differences [default 0.35]; guided, the spatial sigma
+        in mean distances of adjacent face centroids [default 1].
+    sigma_r : float, optional
+        Guided range sigma on guidance-normal differences [default 0.35].
+    neighbours : {'edge', 'vertex', 'radius'}, optional
+        Faces sharing an edge (the dual graph), a vertex, or within
+        ``radius`` mean centroid distances [default: 'edge'; 'radius' for
+        'guided'].
+    radius : float, default 2
+        The radius of ``neighbours='radius'``.
     fix_faces : 'boundary', bool mask (m,) or index array, optional
         Faces whose normals do not change.
     crease_angle, creases
@@ -332,10 +344,12 @@ def normals(
     ff, fb = _fixed_faces(fix_faces, _face_count(o, i))
     return _core.normals(
         v, o, i,
-        normal_filter=normal_filter, normal_steps=int(normal_steps), normal_lambda=float(normal_lambda),
+        normal_filter=normal_filter, normal_steps=None if normal_steps is None else int(normal_steps),
+        normal_lambda=None if normal_lambda is None else float(normal_lambda),
         normal_mu=normal_mu, normal_lambdas=None if normal_lambdas is None else [float(x) for x in normal_lambdas],
-        normal_weights=normal_weights, sigma_c=sigma_c, sigma_s=sigma_s, neighbours=neighbours,
-        fixed_faces=ff, fix_boundary_faces=fb, crease_angle=crease_angle, creases=_creases(creases),
+        normal_weights=normal_weights, sigma_c=sigma_c, sigma_s=sigma_s, sigma_r=sigma_r, neighbours=neighbours,
+        radius=float(radius), fixed_faces=ff, fix_boundary_faces=fb, crease_angle=crease_angle,
+        creases=_creases(creases),
     )
 
 
@@ -346,19 +360,23 @@ def denoise(
     preset: Optional[str] = None,
     normal_filter: str = "laplacian",
     normal_steps: Optional[int] = None,
-    normal_lambda: float = 0.5,
+    normal_lambda: Optional[float] = None,
     normal_mu: Optional[float] = None,
     normal_lambdas: Optional[Sequence[float]] = None,
-    normal_weights: str = "uniform",
+    normal_weights: Optional[str] = None,
     sigma_c: Optional[float] = None,
     sigma_s: Optional[float] = None,
-    neighbours: str = "edge",
+    sigma_r: Optional[float] = None,
+    neighbours: Optional[str] = None,
+    radius: float = 2.0,
     fix_faces: Any = None,
     vertex_filter: str = "laplacian",
     vertex_steps: int = 10,
-    vertex_lambda: float = 0.5,
+    vertex_lambda: Optional[float] = None,
     vertex_mu: Optional[float] = None,
     vertex_lambdas: Optional[Sequence[float]] = None,
+    vertex_update: Optional[str] = None,
+    rounds: Optional[int] = None,
     fixed: Any = None,
     boundary: str = "fixed",
     presmooth_boundary: int = 0,
@@ -379,16 +397,29 @@ def denoise(
 
     Parameters
     ----------
-    preset : {'fig1'}, optional
-        The paper's Fig. 1: 4 normal steps (explicit arguments still apply).
+    preset : {'fig1', 'cad', 'organic'}, optional
+        The paper's Fig. 1 (4 normal steps); 'cad', sharp features: guided
+        normal filtering with the reference code's schedule (20 rounds of one
+        normal step and 10 steps of Sun et al.'s vertex update); 'organic',
+        scans and smooth shapes: the linear default. Explicit arguments still
+        apply.
     normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas,
-    normal_weights, sigma_c, sigma_s, neighbours, fix_faces
-        Phase 1, as in :func:`normals` [default: 10 normal steps of 0.5].
+    normal_weights, sigma_c, sigma_s, sigma_r, neighbours, radius, fix_faces
+        Phase 1, as in :func:`normals` [default: 10 normal steps of 0.5,
+        uniform weights; 'guided': 1 step of 1 per round].
     vertex_filter : {'laplacian', 'taubin', 'list'}, default 'laplacian'
     vertex_steps : int, default 10
-    vertex_lambda : float, default 0.5
+    vertex_lambda : float, optional
+        [default: 0.5; 1 with ``vertex_update='sun'``].
     vertex_mu, vertex_lambdas
         Phase 2's schedule.
+    vertex_update : {'anisotropic', 'sun'}, optional
+        Phase 2's step with ``integrate='steps'``: the anisotropic Laplacian
+        (the paper's) or Sun et al. 2007's update [default: 'anisotropic';
+        'sun' for 'guided'].
+    rounds : int, optional
+        Rounds of both phases, each filtering the normals of the previous
+        round's result [default: 1; 20 for 'guided'].
     fixed : bool mask (n,) or index array, optional
         Vertices that do not move.
     boundary : {'fixed', 'free'}, default 'fixed'
@@ -416,12 +447,14 @@ def denoise(
     return _core.denoise(
         v, o, i,
         preset=preset, normal_filter=normal_filter,
-        normal_steps=None if normal_steps is None else int(normal_steps), normal_lambda=float(normal_lambda),
+        normal_steps=None if normal_steps is None else int(normal_steps),
+        normal_lambda=None if normal_lambda is None else float(normal_lambda),
         normal_mu=normal_mu, normal_lambdas=None if normal_lambdas is None else [float(x) for x in normal_lambdas],
-        normal_weights=normal_weights, sigma_c=sigma_c, sigma_s=sigma_s, neighbours=neighbours,
-        fixed_faces=ff, fix_boundary_faces=fb, vertex_filter=vertex_filter, vertex_steps=int(vertex_steps),
-        vertex_lambda=float(vertex_lambda), vertex_mu=vertex_mu,
-        vertex_lambdas=None if vertex_lambdas is None else [float(x) for x in vertex_lambdas],
+        normal_weights=normal_weights, sigma_c=sigma_c, sigma_s=sigma_s, sigma_r=sigma_r, neighbours=neighbours,
+        radius=float(radius), fixed_faces=ff, fix_boundary_faces=fb, vertex_filter=vertex_filter,
+        vertex_steps=int(vertex_steps), vertex_lambda=None if vertex_lambda is None else float(vertex_lambda),
+        vertex_mu=vertex_mu, vertex_lambdas=None if vertex_lambdas is None else [float(x) for x in vertex_lambdas],
+        vertex_update=vertex_update, rounds=None if rounds is None else int(rounds),
         fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, presmooth_boundary=int(presmooth_boundary),
         presmooth_filter=presmooth_filter, crease_angle=crease_angle, creases=_creases(creases),
         integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity, out=_out(out, len(v)),

@@ -14,11 +14,15 @@
 use meshfilter::constraints::{
     creases_by_angle, creases_from_pairs, BoundaryMode, Constraints, FaceConstraints,
 };
-use meshfilter::denoise::{denoise as run_denoise, BoundaryPresmoothing, DenoiseOptions};
+use meshfilter::denoise::{
+    denoise as run_denoise, BoundaryPresmoothing, DenoiseOptions, ModeDefaults,
+};
 use meshfilter::filter::{Filter, ProductKind, Window, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::glam::DVec3;
 use meshfilter::integrate::{integrate_normals, Integration, SolveMethod, SolveOptions};
-use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, DEFAULT_SIGMA_S};
+use meshfilter::laplacian::sphere::{
+    FaceNeighbours, NormalWeights, DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R, DEFAULT_SIGMA_S,
+};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use meshfilter::smooth::{apply_filter, filtered, LoopOptions};
 use meshfilter::{Mesh, Topology};
@@ -380,12 +384,14 @@ fn edge_cost(weights: &str) -> PyResult<EdgeCost> {
     }
 }
 
-/// Weights and neighbourhoods of normal filtering.
+/// Weights and neighbourhoods of normal filtering (the CLI's rules).
 fn normal_weights(
     weights: &str,
     sigma_c: Option<f64>,
     sigma_s: Option<f64>,
-    neighbours: &str,
+    sigma_r: Option<f64>,
+    neighbours: Option<&str>,
+    radius: f64,
 ) -> PyResult<(NormalWeights, FaceNeighbours)> {
     let w = match weights {
         "uniform" => NormalWeights::Uniform,
@@ -394,9 +400,13 @@ fn normal_weights(
             sigma_c,
             sigma_s: sigma_s.unwrap_or(DEFAULT_SIGMA_S),
         },
+        "guided" => NormalWeights::Guided {
+            sigma_s: sigma_s.unwrap_or(DEFAULT_GUIDED_SIGMA_S),
+            sigma_r: sigma_r.unwrap_or(DEFAULT_SIGMA_R),
+        },
         w => {
             return Err(PyValueError::new_err(format!(
-                "unknown normal_weights {w:?} (expected 'uniform', 'area' or 'bilateral')"
+                "unknown normal_weights {w:?} (expected 'uniform', 'area', 'bilateral' or 'guided')"
             )))
         }
     };
@@ -405,12 +415,28 @@ fn normal_weights(
             "sigma_c applies to normal_weights='bilateral' only",
         ));
     }
-    let n = match neighbours {
+    if !matches!(weights, "bilateral" | "guided") && sigma_s.is_some() {
+        return Err(PyValueError::new_err(
+            "sigma_s applies to normal_weights='bilateral' and 'guided' only",
+        ));
+    }
+    if weights != "guided" && sigma_r.is_some() {
+        return Err(PyValueError::new_err(
+            "sigma_r applies to normal_weights='guided' only",
+        ));
+    }
+    let default = if weights == "guided" {
+        "radius"
+    } else {
+        "edge"
+    };
+    let n = match neighbours.unwrap_or(default) {
         "edge" => FaceNeighbours::Edge,
         "vertex" => FaceNeighbours::Vertex,
+        "radius" => FaceNeighbours::Radius(radius),
         n => {
             return Err(PyValueError::new_err(format!(
-                "unknown neighbours {n:?} (expected 'edge' or 'vertex')"
+                "unknown neighbours {n:?} (expected 'edge', 'vertex' or 'radius')"
             )))
         }
     };
@@ -554,7 +580,7 @@ fn smooth<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, *, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, neighbours, fixed_faces, fix_boundary_faces, crease_angle, creases))]
+#[pyo3(signature = (v, offsets, indices, *, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, sigma_r, neighbours, radius, fixed_faces, fix_boundary_faces, crease_angle, creases))]
 #[allow(clippy::too_many_arguments)]
 fn normals<'py>(
     py: Python<'py>,
@@ -562,28 +588,38 @@ fn normals<'py>(
     offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     normal_filter: &str,
-    normal_steps: usize,
-    normal_lambda: f64,
+    normal_steps: Option<usize>,
+    normal_lambda: Option<f64>,
     normal_mu: Option<f64>,
     normal_lambdas: Option<Vec<f64>>,
     normal_weights: &str,
     sigma_c: Option<f64>,
     sigma_s: Option<f64>,
-    neighbours: &str,
+    sigma_r: Option<f64>,
+    neighbours: Option<&str>,
+    radius: f64,
     fixed_faces: Option<PyReadonlyArray1<bool>>,
     fix_boundary_faces: bool,
     crease_angle: Option<f64>,
     creases: Option<PyReadonlyArray2<u64>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let mode = ModeDefaults::for_mode(normal_weights == "guided");
     let f = product_filter(
         normal_filter,
-        normal_lambda,
+        normal_lambda.unwrap_or(mode.normal_lambda),
         normal_mu,
-        normal_steps,
+        normal_steps.unwrap_or(mode.normal_steps.unwrap_or(4)),
         normal_lambdas,
         "normal_",
     )?;
-    let (w, nb) = self::normal_weights(normal_weights, sigma_c, sigma_s, neighbours)?;
+    let (w, nb) = self::normal_weights(
+        normal_weights,
+        sigma_c,
+        sigma_s,
+        sigma_r,
+        neighbours,
+        radius,
+    )?;
     let m = mesh(&v, &offsets, &indices)?;
     let fixed_faces = mask(fixed_faces, m.face_count(), "fixed_faces")?;
     let topology = Topology::new(&m);
@@ -601,7 +637,7 @@ fn normals<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, *, preset, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, neighbours, fixed_faces, fix_boundary_faces, vertex_filter, vertex_steps, vertex_lambda, vertex_mu, vertex_lambdas, fixed, boundary, presmooth_boundary, presmooth_filter, crease_angle, creases, integrate, fidelity, solver, rigidity, out))]
+#[pyo3(signature = (v, offsets, indices, *, preset, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, sigma_r, neighbours, radius, fixed_faces, fix_boundary_faces, vertex_filter, vertex_steps, vertex_lambda, vertex_mu, vertex_lambdas, vertex_update, rounds, fixed, boundary, presmooth_boundary, presmooth_filter, crease_angle, creases, integrate, fidelity, solver, rigidity, out))]
 #[allow(clippy::too_many_arguments)]
 fn denoise<'py>(
     py: Python<'py>,
@@ -611,20 +647,24 @@ fn denoise<'py>(
     preset: Option<&str>,
     normal_filter: &str,
     normal_steps: Option<usize>,
-    normal_lambda: f64,
+    normal_lambda: Option<f64>,
     normal_mu: Option<f64>,
     normal_lambdas: Option<Vec<f64>>,
-    normal_weights: &str,
+    normal_weights: Option<&str>,
     sigma_c: Option<f64>,
     sigma_s: Option<f64>,
-    neighbours: &str,
+    sigma_r: Option<f64>,
+    neighbours: Option<&str>,
+    radius: f64,
     fixed_faces: Option<PyReadonlyArray1<bool>>,
     fix_boundary_faces: bool,
     vertex_filter: &str,
     vertex_steps: usize,
-    vertex_lambda: f64,
+    vertex_lambda: Option<f64>,
     vertex_mu: Option<f64>,
     vertex_lambdas: Option<Vec<f64>>,
+    vertex_update: Option<&str>,
+    rounds: Option<usize>,
     fixed: Option<PyReadonlyArray1<bool>>,
     boundary: &str,
     presmooth_boundary: usize,
@@ -637,28 +677,55 @@ fn denoise<'py>(
     rigidity: Option<f64>,
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let integration = self::integration(integrate, fidelity, solver, rigidity)?;
-    // The defaults are Fig. 1's except for 10 normal steps, as on the CLI.
-    let default_steps = match preset {
-        None => 10,
-        Some("fig1") => 4,
+    // The defaults are Fig. 1's except for 10 normal steps, as on the CLI;
+    // 'cad' is guided filtering with the reference code's schedule.
+    let (default_steps, default_weights) = match preset {
+        None | Some("organic") => (10, "uniform"),
+        Some("fig1") => (4, "uniform"),
+        Some("cad") => (10, "guided"),
         Some(p) => {
             return Err(PyValueError::new_err(format!(
-                "unknown preset {p:?} (expected 'fig1')"
+                "unknown preset {p:?} (expected 'fig1', 'cad' or 'organic')"
             )))
         }
     };
+    let normal_weights = normal_weights.unwrap_or(default_weights);
+    let mode = ModeDefaults::for_mode(normal_weights == "guided");
+    let sun = match vertex_update {
+        None => mode.sun_update,
+        Some("sun") => true,
+        Some("anisotropic") => false,
+        Some(u) => {
+            return Err(PyValueError::new_err(format!(
+                "unknown vertex_update {u:?} (expected 'anisotropic' or 'sun')"
+            )))
+        }
+    };
+    let integration = match self::integration(integrate, fidelity, solver, rigidity)? {
+        Integration::Steps if sun => Integration::SunSteps,
+        Integration::Solve(_) if vertex_update == Some("sun") => {
+            return Err(PyValueError::new_err(
+                "vertex_update='sun' applies to integrate='steps' only",
+            ))
+        }
+        other => other,
+    };
+    let rounds = rounds.unwrap_or(mode.rounds);
+    if rounds == 0 {
+        return Err(PyValueError::new_err("rounds must be at least 1"));
+    }
     let nf = product_filter(
         normal_filter,
-        normal_lambda,
+        normal_lambda.unwrap_or(mode.normal_lambda),
         normal_mu,
-        normal_steps.unwrap_or(default_steps),
+        normal_steps.unwrap_or(mode.normal_steps.unwrap_or(default_steps)),
         normal_lambdas,
         "normal_",
     )?;
     let vf = product_filter(
         vertex_filter,
-        vertex_lambda,
+        // λ = 1 is Sun et al.'s own update.
+        vertex_lambda.unwrap_or(if sun { 1.0 } else { 0.5 }),
         vertex_mu,
         vertex_steps,
         vertex_lambdas,
@@ -681,7 +748,14 @@ fn denoise<'py>(
             )))
         }
     };
-    let (w, nb) = self::normal_weights(normal_weights, sigma_c, sigma_s, neighbours)?;
+    let (w, nb) = self::normal_weights(
+        normal_weights,
+        sigma_c,
+        sigma_s,
+        sigma_r,
+        neighbours,
+        radius,
+    )?;
     let m = mesh(&v, &offsets, &indices)?;
     let fixed_faces = mask(fixed_faces, m.face_count(), "fixed_faces")?;
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
@@ -701,6 +775,7 @@ fn denoise<'py>(
     o.face_constraints = faces;
     o.fixed_vertices = fixed;
     o.integration = integration;
+    o.rounds = rounds;
     o.boundary_presmoothing = pre.map(|f| BoundaryPresmoothing::new(f).with_pinned(pinned));
     let x = py
         .detach(|| run_denoise(&m, &topology, &o, &mut |_, _| {}))

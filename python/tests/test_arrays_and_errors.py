@@ -87,6 +87,12 @@ def test_constant_signal_and_translation_equivariance():
         (lambda: meshfilter.integrate(TET_V, TET_F, np.zeros((3, 3))), "faces"),
         (lambda: meshfilter.integrate(TET_V, TET_F, np.full((4, 3), np.inf)), "not finite"),
         (lambda: meshfilter.noise(TET_V, TET_F, sigma=-1.0), "sigma"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, sigma_r=0.3), "sigma_r applies"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, preset="cad", rounds=0), "rounds"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, preset="cad", radius=-1.0), "radius"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, preset="sharp"), "unknown preset"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, vertex_update="sun", integrate="solve"), "vertex_update"),
+        (lambda: meshfilter.normals(TET_V, TET_F, normal_weights="guided", neighbours="ring"), "neighbours"),
     ],
 )
 def test_bad_arrays_and_impossible_parameters_are_value_errors(call, pattern):
