@@ -8,15 +8,19 @@ grid of Laplacian (lambda 0.5) and Taubin (paper's lambda|mu) smoothing, the
 paper's algorithm on a grid of normal x vertex steps (uniform weights), its
 defaults, Fig. 1, and bilateral normal weights with Zheng et al.'s schedule
 (bilateral weights, lambda = 1, faces sharing a vertex, 20 normal steps,
-10 vertex steps). Metric: mean face-normal angle error in
+10 vertex steps), and guided normal filtering (`--preset cad`: Zhang et
+al. 2015 with its reference code's schedule) with its whole-process time
+(load, filter, write; median of 3 runs). Metric: mean face-normal angle error in
 degrees (`meshfilter compare`); E_v relative to the mean edge length in
 brackets. Uses only the meshfilter binary and the standard library.
 """
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Cargo's output folder: target/, or CARGO_TARGET_DIR when set.
@@ -59,19 +63,26 @@ def main():
         row["paper_grid"] = best(noisy, truth, out, grid)
         row["defaults"] = best(noisy, truth, out, [("", ["denoise"])])
         row["fig1"] = best(noisy, truth, out, [("", ["denoise", "--preset", "fig1"])])
+        row["cad"] = best(noisy, truth, out, [("", ["denoise", "--preset", "cad"])])
+        times = []
+        for _ in range(3):
+            start = time.perf_counter()
+            mf("denoise", noisy, "-o", out, "--force", "--preset", "cad")
+            times.append(time.perf_counter() - start)
+        row["cad_time"] = statistics.median(times)
         row["bilateral"] = best(noisy, truth, out, [("", ["denoise", "--normal-weights", "bilateral", "--normal-lambda", "1", "--neighbours", "vertex", "--normal-steps", "20", "--vertex-steps", "10"])])
         rows.append(row)
         print(pair, "done", file=sys.stderr)
-    cols = ["noisy", "laplacian", "taubin", "paper_grid", "defaults", "fig1", "bilateral"]
-    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral (Zheng schedule)"]
-    print("| pair | " + " | ".join(heads) + " |")
-    print("|---" * (len(cols) + 1) + "|")
+    cols = ["noisy", "laplacian", "taubin", "paper_grid", "defaults", "fig1", "bilateral", "cad"]
+    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral (Zheng schedule)", "guided (`--preset cad`)"]
+    print("| pair | " + " | ".join(heads) + " | `--preset cad` time |")
+    print("|---" * (len(cols) + 2) + "|")
     for row in rows:
         cells = []
         for c in cols:
             angle, ev, label = row[c]
             cells.append(f"{angle:.2f}° ({ev:.3f})" + (f" [{label}]" if label else ""))
-        print(f"| {row['pair']} | " + " | ".join(cells) + " |")
+        print(f"| {row['pair']} | " + " | ".join(cells) + f" | {row['cad_time']:.2f} s |")
 
 
 if __name__ == "__main__":
