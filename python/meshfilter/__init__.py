@@ -397,12 +397,14 @@ def denoise(
 
     Parameters
     ----------
-    preset : {'fig1', 'cad', 'organic'}, optional
+    preset : {'fig1', 'cad', 'organic', 'auto'}, optional
         The paper's Fig. 1 (4 normal steps); 'cad', sharp features: guided
         normal filtering with the reference code's schedule (20 rounds of one
         normal step and 10 steps of Sun et al.'s vertex update); 'organic',
-        scans and smooth shapes: the linear default. Explicit arguments still
-        apply.
+        scans and smooth shapes: the linear default; 'auto' runs 'organic'
+        and 'cad' and keeps 'cad' when it turns the input's normals by at
+        most 6 % more than 'organic' (faceted curved surfaces turn them
+        further). Explicit arguments still apply.
     normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas,
     normal_weights, sigma_c, sigma_s, sigma_r, neighbours, radius, fix_faces
         Phase 1, as in :func:`normals` [default: 10 normal steps of 0.5,

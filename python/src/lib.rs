@@ -15,7 +15,7 @@ use meshfilter::constraints::{
     creases_by_angle, creases_from_pairs, BoundaryMode, Constraints, FaceConstraints,
 };
 use meshfilter::denoise::{
-    denoise as run_denoise, BoundaryPresmoothing, DenoiseOptions, ModeDefaults,
+    denoise as run_denoise, denoise_auto, BoundaryPresmoothing, DenoiseOptions, ModeDefaults,
 };
 use meshfilter::filter::{Filter, ProductKind, Window, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::glam::DVec3;
@@ -678,59 +678,86 @@ fn denoise<'py>(
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     // The defaults are Fig. 1's except for 10 normal steps, as on the CLI;
-    // 'cad' is guided filtering with the reference code's schedule.
-    let (default_steps, default_weights) = match preset {
-        None | Some("organic") => (10, "uniform"),
-        Some("fig1") => (4, "uniform"),
-        Some("cad") => (10, "guided"),
+    // 'cad' is guided filtering with the reference code's schedule; 'auto'
+    // runs 'organic' and 'cad' and keeps one (denoise_auto).
+    let presets: &[&str] = match preset {
+        None | Some("organic") => &["organic"],
+        Some("fig1") => &["fig1"],
+        Some("cad") => &["cad"],
+        Some("auto") => &["organic", "cad"],
         Some(p) => {
             return Err(PyValueError::new_err(format!(
-                "unknown preset {p:?} (expected 'fig1', 'cad' or 'organic')"
+                "unknown preset {p:?} (expected 'fig1', 'cad', 'organic' or 'auto')"
             )))
         }
     };
-    let normal_weights = normal_weights.unwrap_or(default_weights);
-    let mode = ModeDefaults::for_mode(normal_weights == "guided");
-    let sun = match vertex_update {
-        None => mode.sun_update,
-        Some("sun") => true,
-        Some("anisotropic") => false,
-        Some(u) => {
-            return Err(PyValueError::new_err(format!(
-                "unknown vertex_update {u:?} (expected 'anisotropic' or 'sun')"
-            )))
+    // The mode-dependent options of one preset.
+    let schedule = |preset: &str| -> PyResult<(
+        Filter,
+        Filter,
+        Integration,
+        usize,
+        NormalWeights,
+        FaceNeighbours,
+    )> {
+        let default_steps = if preset == "fig1" { 4 } else { 10 };
+        let normal_weights =
+            normal_weights.unwrap_or(if preset == "cad" { "guided" } else { "uniform" });
+        let mode = ModeDefaults::for_mode(normal_weights == "guided");
+        let sun = match vertex_update {
+            None => mode.sun_update,
+            Some("sun") => true,
+            Some("anisotropic") => false,
+            Some(u) => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown vertex_update {u:?} (expected 'anisotropic' or 'sun')"
+                )))
+            }
+        };
+        let integration = match self::integration(integrate, fidelity, solver, rigidity)? {
+            Integration::Steps if sun => Integration::SunSteps,
+            Integration::Solve(_) if vertex_update == Some("sun") => {
+                return Err(PyValueError::new_err(
+                    "vertex_update='sun' applies to integrate='steps' only",
+                ))
+            }
+            other => other,
+        };
+        let rounds = rounds.unwrap_or(mode.rounds);
+        if rounds == 0 {
+            return Err(PyValueError::new_err("rounds must be at least 1"));
         }
+        let nf = product_filter(
+            normal_filter,
+            normal_lambda.unwrap_or(mode.normal_lambda),
+            normal_mu,
+            normal_steps.unwrap_or(mode.normal_steps.unwrap_or(default_steps)),
+            normal_lambdas.clone(),
+            "normal_",
+        )?;
+        let vf = product_filter(
+            vertex_filter,
+            // λ = 1 is Sun et al.'s own update.
+            vertex_lambda.unwrap_or(if sun { 1.0 } else { 0.5 }),
+            vertex_mu,
+            vertex_steps,
+            vertex_lambdas.clone(),
+            "vertex_",
+        )?;
+        let (w, nb) = self::normal_weights(
+            normal_weights,
+            sigma_c,
+            sigma_s,
+            sigma_r,
+            neighbours,
+            radius,
+        )?;
+        Ok((nf, vf, integration, rounds, w, nb))
     };
-    let integration = match self::integration(integrate, fidelity, solver, rigidity)? {
-        Integration::Steps if sun => Integration::SunSteps,
-        Integration::Solve(_) if vertex_update == Some("sun") => {
-            return Err(PyValueError::new_err(
-                "vertex_update='sun' applies to integrate='steps' only",
-            ))
-        }
-        other => other,
-    };
-    let rounds = rounds.unwrap_or(mode.rounds);
-    if rounds == 0 {
-        return Err(PyValueError::new_err("rounds must be at least 1"));
-    }
-    let nf = product_filter(
-        normal_filter,
-        normal_lambda.unwrap_or(mode.normal_lambda),
-        normal_mu,
-        normal_steps.unwrap_or(mode.normal_steps.unwrap_or(default_steps)),
-        normal_lambdas,
-        "normal_",
-    )?;
-    let vf = product_filter(
-        vertex_filter,
-        // λ = 1 is Sun et al.'s own update.
-        vertex_lambda.unwrap_or(if sun { 1.0 } else { 0.5 }),
-        vertex_mu,
-        vertex_steps,
-        vertex_lambdas,
-        "vertex_",
-    )?;
+    let schedules = presets
+        .iter()
+        .map(|p| schedule(p))
+        .collect::<PyResult<Vec<_>>>()?;
     if presmooth_filter.is_some() && presmooth_boundary == 0 {
         return Err(PyValueError::new_err(
             "presmooth_filter needs presmooth_boundary (a number of steps > 0)",
@@ -748,14 +775,6 @@ fn denoise<'py>(
             )))
         }
     };
-    let (w, nb) = self::normal_weights(
-        normal_weights,
-        sigma_c,
-        sigma_s,
-        sigma_r,
-        neighbours,
-        radius,
-    )?;
     let m = mesh(&v, &offsets, &indices)?;
     let fixed_faces = mask(fixed_faces, m.face_count(), "fixed_faces")?;
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
@@ -769,16 +788,30 @@ fn denoise<'py>(
         creases,
     );
     let (fixed, pinned) = fixed_and_pinned(&topology, boundary, fixed)?;
-    let mut o = DenoiseOptions::new(nf, vf);
-    o.normal_weights = w;
-    o.neighbours = nb;
-    o.face_constraints = faces;
-    o.fixed_vertices = fixed;
-    o.integration = integration;
-    o.rounds = rounds;
-    o.boundary_presmoothing = pre.map(|f| BoundaryPresmoothing::new(f).with_pinned(pinned));
+    let runs: Vec<DenoiseOptions> = schedules
+        .into_iter()
+        .map(|(nf, vf, integration, rounds, w, nb)| {
+            let mut o = DenoiseOptions::new(nf, vf);
+            o.normal_weights = w;
+            o.neighbours = nb;
+            o.face_constraints = faces.clone();
+            o.fixed_vertices = fixed.clone();
+            o.integration = integration;
+            o.rounds = rounds;
+            o.boundary_presmoothing = pre
+                .clone()
+                .map(|f| BoundaryPresmoothing::new(f).with_pinned(pinned.clone()));
+            o
+        })
+        .collect();
     let x = py
-        .detach(|| run_denoise(&m, &topology, &o, &mut |_, _| {}))
+        .detach(|| match runs.as_slice() {
+            [smooth, sharp] => {
+                denoise_auto(&m, &topology, smooth, sharp, &mut |_, _| {}).map(|(d, _)| d)
+            }
+            [only, ..] => run_denoise(&m, &topology, only, &mut |_, _| {}),
+            [] => unreachable!("one or two presets"),
+        })
         .map_err(value_error)?
         .positions;
     result(py, x, out)

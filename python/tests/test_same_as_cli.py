@@ -84,6 +84,7 @@ DENOISE_CASES = [
      ["--normal-weights", "guided", "--sigma-s", "1.5", "--sigma-r", "0.3", "--neighbours", "vertex",
       "--rounds", "3", "--vertex-update", "anisotropic"]),
     (dict(preset="organic"), []),
+    (dict(preset="auto", rounds=5), ["--preset", "auto", "--rounds", "5"]),
 ]
 
 

@@ -644,6 +644,9 @@ pub enum PresetArg {
     Cad,
     /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
     Organic,
+    /// Run organic and cad and keep cad when it turns the input's normals by at most 6 % more
+    /// (curved surfaces made faceted turn them further); says which it kept.
+    Auto,
 }
 
 /// `meshfilter denoise`.

@@ -52,6 +52,13 @@ impl Ui {
         bar
     }
 
+    /// Prints a note to stderr unless quiet.
+    pub fn info(&self, msg: &str) {
+        if !self.quiet {
+            eprintln!("meshfilter: {msg}");
+        }
+    }
+
     /// Prints a warning to stderr unless quiet.
     pub fn warn(&self, msg: &str) {
         if !self.quiet {

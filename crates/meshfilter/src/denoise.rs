@@ -286,6 +286,85 @@ pub fn denoise(
     }
 }
 
+/// The largest relative excess turn of [`denoise_auto`] that still picks
+/// the sharp-feature (guided) result; see there for the measurements.
+pub const AUTO_EXCESS_TURN: f64 = 0.06;
+
+/// What [`denoise_auto`] measured and chose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutoChoice {
+    /// True when the sharp-feature result was kept.
+    pub sharp: bool,
+    /// Mean angle between the input's face normals and the smooth
+    /// (organic) result's, in degrees.
+    pub smooth_turn_deg: f64,
+    /// The same for the sharp-feature result.
+    pub sharp_turn_deg: f64,
+}
+
+impl AutoChoice {
+    /// (sharp turn − smooth turn) / smooth turn: how much further the
+    /// sharp-feature result turns the input's normals.
+    pub fn excess(&self) -> f64 {
+        (self.sharp_turn_deg - self.smooth_turn_deg) / self.smooth_turn_deg.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// Runs `smooth` (the linear default, for organic shapes) and `sharp`
+/// (guided filtering, for CAD parts) and keeps one, judged from the mesh
+/// itself: both turn the noisy normals by about the noise, but on a curved
+/// surface the sharp-feature filter makes flat facets, which turn the
+/// normals further. The sharp result is kept when its mean turn of the
+/// input's face normals exceeds the smooth one's by at most
+/// [`AUTO_EXCESS_TURN`] (6 %). Measured excess: the four benchmark pairs
+/// (CAD, the sharp result 27–65 % better) 2.4 %, 3.4 %, 0.7 %, 3.6 %;
+/// fandisk with noise 0.2 −3.6 %; eight organic models with noise 0.2
+/// (bunny, spot, cow, lilium, face, camelhead, bumpy, teapot) 8.4–28 %,
+/// where the smooth result is better on six and the sharp one on lilium
+/// (−30 %) and face (−8 %).
+///
+/// # Errors
+/// As [`denoise`].
+pub fn denoise_auto(
+    mesh: &Mesh,
+    topology: &Topology,
+    smooth: &DenoiseOptions,
+    sharp: &DenoiseOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<(Denoised, AutoChoice)> {
+    let input = face_normals(mesh);
+    let turn = |d: &Denoised| -> Result<f64> {
+        let out = face_normals(&mesh.with_positions(d.positions.clone())?);
+        let (sum, count) = input
+            .iter()
+            .zip(&out)
+            .filter(|(a, b)| **a != DVec3::ZERO && **b != DVec3::ZERO)
+            .fold((0.0, 0usize), |(s, c), (a, b)| {
+                (s + a.dot(*b).clamp(-1.0, 1.0).acos(), c + 1)
+            });
+        Ok((sum / count.max(1) as f64).to_degrees())
+    };
+    let smooth_result = denoise(mesh, topology, smooth, progress)?;
+    let sharp_result = denoise(mesh, topology, sharp, progress)?;
+    let choice = AutoChoice {
+        sharp: false,
+        smooth_turn_deg: turn(&smooth_result)?,
+        sharp_turn_deg: turn(&sharp_result)?,
+    };
+    let choice = AutoChoice {
+        sharp: choice.excess() <= AUTO_EXCESS_TURN,
+        ..choice
+    };
+    Ok((
+        if choice.sharp {
+            sharp_result
+        } else {
+            smooth_result
+        },
+        choice,
+    ))
+}
+
 /// The fixed and the pinned vertices of [`denoise`] and
 /// [`crate::integrate::integrate_normals`]: every boundary vertex when the
 /// boundary is held (`boundary_fixed`), and the `fixed` ones; those alone

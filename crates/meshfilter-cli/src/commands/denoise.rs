@@ -5,23 +5,36 @@ use super::shared::{
     parameter_errors_as_usage, print_integration_report, product_filter,
 };
 use crate::args::{
-    DenoiseArgs, DenoiseBoundaryArg, NormalWeightsArg, PresetArg, PresmoothFilterArg,
-    VertexUpdateArg,
+    DenoiseArgs, DenoiseBoundaryArg, NormalOptions, NormalWeightsArg, PresetArg,
+    PresmoothFilterArg, VertexUpdateArg,
 };
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
-use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions, ModeDefaults};
+use meshfilter::denoise::{
+    denoise, denoise_auto, BoundaryPresmoothing, DenoiseOptions, ModeDefaults, AUTO_EXCESS_TURN,
+};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::integrate::Integration;
 
-pub fn run(ui: &Ui, mut a: DenoiseArgs) -> Result<()> {
-    let mut t = Timings::new(ui);
-    if a.preset == Some(PresetArg::Cad) {
-        a.normals
+/// The mode-dependent part of the options: the two schedules, phase 2's
+/// kind and the rounds, for `normals` (the `--normal-*` flags with the
+/// preset's weights filled in).
+struct Schedule {
+    normals: NormalOptions,
+    normal_filter: Filter,
+    vertex_filter: Filter,
+    integration: Integration,
+    rounds: usize,
+}
+
+fn schedule(ui: &Ui, a: &DenoiseArgs, preset: Option<PresetArg>) -> Result<Schedule> {
+    let mut normals = a.normals.clone();
+    if preset == Some(PresetArg::Cad) {
+        normals
             .normal_weights
             .get_or_insert(NormalWeightsArg::Guided);
     }
-    let mode = ModeDefaults::for_mode(a.normals.weights() == NormalWeightsArg::Guided);
+    let mode = ModeDefaults::for_mode(normals.weights() == NormalWeightsArg::Guided);
     let sun = match a.vertex_update {
         Some(update) => update == VertexUpdateArg::Sun,
         None => mode.sun_update,
@@ -40,11 +53,11 @@ pub fn run(ui: &Ui, mut a: DenoiseArgs) -> Result<()> {
         return Err(usage("--rounds must be at least 1"));
     }
     // The defaults are Fig. 1's except for 10 normal steps (see --help).
-    let default_normal_steps = match a.preset {
+    let default_normal_steps = match preset {
         Some(PresetArg::Fig1) => 4,
         _ => 10,
     };
-    let normal_filter = normal_filter(&a.normals, default_normal_steps)?;
+    let normal_filter = normal_filter(&normals, default_normal_steps)?;
     let vertex_filter = product_filter(
         "vertex",
         a.vertex_filter,
@@ -54,6 +67,26 @@ pub fn run(ui: &Ui, mut a: DenoiseArgs) -> Result<()> {
         a.vertex_steps,
         &a.vertex_lambdas,
     )?;
+    Ok(Schedule {
+        normals,
+        normal_filter,
+        vertex_filter,
+        integration,
+        rounds,
+    })
+}
+
+pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
+    let mut t = Timings::new(ui);
+    // --preset auto runs both and keeps one (denoise_auto).
+    let presets = match a.preset {
+        Some(PresetArg::Auto) => vec![Some(PresetArg::Organic), Some(PresetArg::Cad)],
+        p => vec![p],
+    };
+    let schedules = presets
+        .iter()
+        .map(|&p| schedule(ui, &a, p))
+        .collect::<Result<Vec<_>>>()?;
     if a.presmooth_filter.is_some() && a.presmooth_boundary == 0 {
         return Err(usage(
             "--presmooth-filter needs --presmooth-boundary STEPS (a number of steps > 0)",
@@ -83,33 +116,71 @@ pub fn run(ui: &Ui, mut a: DenoiseArgs) -> Result<()> {
         ));
     }
     let creases = build_creases(ui, &job, &a.creases)?;
-    let (weights, neighbours) = normal_weights(&a.normals)?;
     let mut faces = face_constraints(&job, &a.normals, creases)?;
     let boundary_fixed = a.boundary == DenoiseBoundaryArg::Fixed;
     if boundary_fixed {
         faces = faces.with_boundary_fixed(topology);
     }
     let (fixed, pinned) = fixed_and_pinned(&job, boundary_fixed, a.fix.as_deref())?;
-    let mut options_d = DenoiseOptions::new(normal_filter, vertex_filter);
-    options_d.normal_weights = weights;
-    options_d.neighbours = neighbours;
-    options_d.face_constraints = faces;
-    options_d.fixed_vertices = fixed;
-    options_d.integration = integration;
-    options_d.rounds = rounds;
-    options_d.boundary_presmoothing =
-        presmooth_filter.map(|filter| BoundaryPresmoothing::new(filter).with_pinned(pinned));
-    let total =
-        rounds * (options_d.normal_filter.step_count() + options_d.vertex_filter.step_count());
+    let mut runs = Vec::with_capacity(schedules.len());
+    for s in schedules {
+        let (weights, neighbours) = normal_weights(&s.normals)?;
+        let mut o = DenoiseOptions::new(s.normal_filter, s.vertex_filter);
+        o.normal_weights = weights;
+        o.neighbours = neighbours;
+        o.face_constraints = faces.clone();
+        o.fixed_vertices = fixed.clone();
+        o.integration = s.integration;
+        o.rounds = s.rounds;
+        o.boundary_presmoothing = presmooth_filter
+            .clone()
+            .map(|filter| BoundaryPresmoothing::new(filter).with_pinned(pinned.clone()));
+        runs.push(o);
+    }
+    let steps = |o: &DenoiseOptions| {
+        o.rounds * (o.normal_filter.step_count() + o.vertex_filter.step_count())
+    };
+    let total: usize = runs.iter().map(steps).sum();
     let bar = ui.progress(total as u64, "denoising");
-    let mut done = [0; 2];
-    let out = denoise(job.mesh(), topology, &options_d, &mut |phase, k| {
-        done[phase.min(1)] = k;
-        bar.set_position((done[0] + done[1]) as u64)
-    })
-    .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
+    // Steps done: of finished runs, then phases 0 and 1 of the current one.
+    let (mut finished, mut done, mut last) = (0, [0; 2], [0; 2]);
+    let mut progress = |phase: usize, k: usize| {
+        let phase = phase.min(1);
+        if k < last[phase] {
+            // A new run started: the previous one is finished.
+            finished += done[0] + done[1];
+            done = [0; 2];
+        }
+        last[phase] = k;
+        done[phase] = k;
+        bar.set_position((finished + done[0] + done[1]) as u64)
+    };
+    let fail = |e| parameter_errors_as_usage(job.error(e));
+    let (out, choice) = match runs.as_slice() {
+        [smooth, sharp] => {
+            let (out, choice) =
+                denoise_auto(job.mesh(), topology, smooth, sharp, &mut progress).map_err(fail)?;
+            (out, Some(choice))
+        }
+        [only] => (
+            denoise(job.mesh(), topology, only, &mut progress).map_err(fail)?,
+            None,
+        ),
+        _ => unreachable!("one or two runs"),
+    };
     bar.finish_and_clear();
     t.mark("filter");
+    if let Some(c) = choice {
+        ui.info(&format!(
+            "preset auto chose {}: the sharp-feature result turns the input's normals by {:.2}° on \
+average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %)",
+            if c.sharp { "cad" } else { "organic" },
+            c.sharp_turn_deg,
+            c.smooth_turn_deg,
+            100.0 * c.excess(),
+            100.0 * AUTO_EXCESS_TURN
+        ));
+    }
     job.save(
         ui,
         &a.files.input,

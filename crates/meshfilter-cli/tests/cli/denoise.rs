@@ -455,3 +455,34 @@ fn guided_flags_are_checked() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn preset_auto_keeps_cad_on_a_cad_part_and_organic_on_a_scan() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/meshes");
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let noisy_bunny = dir.path().join("bunny.ply");
+    run_ok(&[
+        "noise",
+        &s(&data.join("models/stanford-bunny.obj")),
+        "-o",
+        &s(&noisy_bunny),
+        "--sigma",
+        "0.2",
+    ]);
+    for (input, chosen) in [
+        (data.join("denoising/Fandisk0.3/Noisy.obj"), "cad"),
+        (noisy_bunny, "organic"),
+    ] {
+        let (auto, preset) = (dir.path().join("auto.ply"), dir.path().join("preset.ply"));
+        let r = meshfilter(&["denoise", &s(&input), "-o", &s(&auto), "--preset", "auto"]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        assert!(
+            stderr(&r).contains(&format!("preset auto chose {chosen}")),
+            "{}",
+            stderr(&r)
+        );
+        run_ok(&["denoise", &s(&input), "-o", &s(&preset), "--preset", chosen]);
+        assert_eq!(read_mesh(&auto).positions(), read_mesh(&preset).positions());
+    }
+}
