@@ -83,7 +83,7 @@ pub enum Integration {
     /// Run the vertex filter with the anisotropic operator (the paper).
     Steps,
     /// Run the vertex filter with Sun et al.'s vertex update
-    /// ([`SunUpdate`](crate::laplacian::SunUpdate); λ = 1 is theirs), the
+    /// ([`SunUpdate`]; λ = 1 is theirs), the
     /// one guided normal filtering uses.
     SunSteps,
     /// Minimise ψ exactly ([`minimise_psi`]).
