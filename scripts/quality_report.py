@@ -12,7 +12,7 @@ defaults, Fig. 1, and bilateral normal weights with Zheng et al.'s schedule
 al. 2015 with its reference code's schedule) with its whole-process time
 (load, filter, write; median of 3 runs). Metric: mean face-normal angle error in
 degrees (`meshfilter compare`); E_v relative to the mean edge length in
-brackets. Uses only the meshfilter binary and the standard library.
+brackets; then the flipped faces of four columns. Uses only the meshfilter binary and the standard library.
 """
 import json
 import os
@@ -43,7 +43,7 @@ def best(noisy, truth, out, runs):
     for label, args in runs:
         mf(*args[0:1], noisy, "-o", out, "--force", *args[1:])
         m = metrics(out, truth)
-        results.append((m["mean_angle_deg"], m["ev_rel"], label))
+        results.append((m["mean_angle_deg"], m["ev_rel"], label, m["flipped_faces"]))
     return min(results)
 
 
@@ -55,7 +55,7 @@ def main():
         noisy = os.path.join(DATA, "denoising", pair, "Noisy.obj")
         truth = os.path.join(DATA, "denoising", pair, "Original.obj")
         m = metrics(noisy, truth)
-        row = {"pair": pair, "noisy": (m["mean_angle_deg"], m["ev_rel"], "")}
+        row = {"pair": pair, "noisy": (m["mean_angle_deg"], m["ev_rel"], "", m["flipped_faces"])}
         steps = [2, 5, 10, 20]
         row["laplacian"] = best(noisy, truth, out, [(f"{s} steps", ["smooth", "--filter", "laplacian", "--lambda", "0.5", "--steps", str(s)]) for s in steps])
         row["taubin"] = best(noisy, truth, out, [(f"{s} steps", ["smooth", "--steps", str(s)]) for s in steps])
@@ -80,9 +80,17 @@ def main():
     for row in rows:
         cells = []
         for c in cols:
-            angle, ev, label = row[c]
+            angle, ev, label, _ = row[c]
             cells.append(f"{angle:.2f}° ({ev:.3f})" + (f" [{label}]" if label else ""))
         print(f"| {row['pair']} | " + " | ".join(cells) + f" | {row['cad_time']:.2f} s |")
+    print()
+    flips = ["noisy", "defaults", "bilateral", "cad"]
+    print("Faces whose normal is more than 90° from the truth's (`compare`'s flipped faces):")
+    print()
+    print("| pair | " + " | ".join(heads[cols.index(c)] for c in flips) + " |")
+    print("|---" * (len(flips) + 1) + "|")
+    for row in rows:
+        print(f"| {row['pair']} | " + " | ".join(str(row[c][3]) for c in flips) + " |")
 
 
 if __name__ == "__main__":

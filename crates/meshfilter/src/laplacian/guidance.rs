@@ -31,13 +31,19 @@ use rayon::prelude::*;
 /// ε of R(P): keeps a patch without variation finite.
 const EPSILON: f64 = 1e-9;
 
-/// The patches of every face and what their consistency needs.
+/// Patches up to this size gather their normals on the stack.
+const LOCAL: usize = 64;
+
+/// The patches of every face and what their consistency needs, both fixed
+/// by the connectivity.
 #[derive(Debug, Clone)]
 pub(crate) struct Guidance {
     /// Per face: its patch, sorted (the face itself included).
     patches: Csr,
-    /// Faces across each regular edge (the dual graph), for inner edges.
-    dual: Csr,
+    /// Per patch: its inner edges as pairs of positions in the patch's
+    /// row (`inner[inner_ptr[f]..inner_ptr[f + 1]]`).
+    inner_ptr: Vec<usize>,
+    inner: Vec<[u16; 2]>,
 }
 
 impl Guidance {
@@ -56,33 +62,72 @@ impl Guidance {
             targets[start..].sort_unstable();
             offsets.push(targets.len());
         }
+        let patches = Csr::from_parts(offsets, targets);
+        // Inner edges: a dual-graph pair (a, b), a < b, both in the patch.
+        // A patch of more than 65,536 faces (a vertex of that valence)
+        // keeps only the pairs its positions can name.
+        let rows: Vec<Vec<[u16; 2]>> = (0..n)
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|f| {
+                let faces = patches.row(f);
+                let mut pairs = Vec::new();
+                for (ka, &a) in faces.iter().enumerate() {
+                    for &b in dual.row(a as usize) {
+                        if b > a {
+                            if let Ok(kb) = faces.binary_search(&b) {
+                                if let (Ok(ka), Ok(kb)) = (u16::try_from(ka), u16::try_from(kb)) {
+                                    pairs.push([ka, kb]);
+                                }
+                            }
+                        }
+                    }
+                }
+                pairs
+            })
+            .collect();
+        let mut inner_ptr = Vec::with_capacity(n + 1);
+        inner_ptr.push(0);
+        let mut inner = Vec::with_capacity(rows.iter().map(Vec::len).sum());
+        for r in rows {
+            inner.extend_from_slice(&r);
+            inner_ptr.push(inner.len());
+        }
         Self {
-            patches: Csr::from_parts(offsets, targets),
-            dual: dual.clone(),
+            patches,
+            inner_ptr,
+            inner,
         }
     }
 
     /// Area-weighted mean normal and consistency H of face f's patch.
     fn patch(&self, normals: &[DVec3], areas: &[f64], f: usize) -> (f64, DVec3) {
         let faces = self.patches.row(f);
+        let mut stack = [DVec3::ZERO; LOCAL];
+        let mut heap = Vec::new();
+        let local: &mut [DVec3] = if faces.len() <= LOCAL {
+            &mut stack[..faces.len()]
+        } else {
+            heap.resize(faces.len(), DVec3::ZERO);
+            &mut heap
+        };
         let mut mean = DVec3::ZERO;
+        for (l, &a) in local.iter_mut().zip(faces) {
+            *l = normals[a as usize];
+            mean += areas[a as usize] * *l;
+        }
+        // max ‖n_a − n_b‖ over the pairs.
         let mut spread = 0.0f64;
-        for (k, &a) in faces.iter().enumerate() {
-            let na = normals[a as usize];
-            mean += areas[a as usize] * na;
-            for &b in &faces[k + 1..] {
-                spread = spread.max((na - normals[b as usize]).length_squared());
+        for (k, &na) in local.iter().enumerate() {
+            for &nb in &local[k + 1..] {
+                spread = spread.max((na - nb).length_squared());
             }
         }
         let (mut largest, mut total) = (0.0f64, 0.0);
-        for &a in faces {
-            for &b in self.dual.row(a as usize) {
-                if b > a && faces.binary_search(&b).is_ok() {
-                    let jump = (normals[a as usize] - normals[b as usize]).length();
-                    largest = largest.max(jump);
-                    total += jump;
-                }
-            }
+        for &[a, b] in &self.inner[self.inner_ptr[f]..self.inner_ptr[f + 1]] {
+            let jump = (local[a as usize] - local[b as usize]).length();
+            largest = largest.max(jump);
+            total += jump;
         }
         let consistency = spread.sqrt() * largest / (total + EPSILON);
         (consistency, mean.normalize_or_zero())
