@@ -4,6 +4,8 @@
 #   bench/run.sh [io|smooth|denoise|shuffled|all]
 #   bench/run.sh spectrum      (bench/spectrum.py: against scipy's eigsh)
 #   bench/run.sh distance      (bench/distance.py: compare against Open3D)
+#   bench/gmnf.sh GUIDEDDENOISING_CHECKOUT   (guided and bilateral filtering
+#                              against the reference C++ of Zhang et al.)
 # Not part of CI: it installs Python packages and takes minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."

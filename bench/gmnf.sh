@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# meshfilter's guided and bilateral normal filtering against the reference
+# C++ of GuidedDenoising (Zhang et al. 2015; it also holds Zheng et al.
+# 2011's bilateral filter), default parameters, single thread, side by side
+# in one run: the reference's denoise() alone against meshfilter's whole
+# process (load, filter, write), and the error of both (`compare`).
+#   bench/gmnf.sh PATH/TO/GuidedDenoising [RUNS]
+# PATH is a checkout of github.com/bldeng/GuidedDenoising (not part of this
+# repository). Its sources compile unmodified with g++ against the Qt
+# stand-ins of bench/gmnf/qt, into ${CARGO_TARGET_DIR:-target}/gmnf. Prints
+# medians of RUNS (default 5) runs, alternating the two tools.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ $# -lt 1 ] || [ ! -d "$1/src/OpenMesh" ]; then
+  echo "usage: bench/gmnf.sh PATH/TO/GuidedDenoising [RUNS]" >&2
+  exit 2
+fi
+src="$(realpath "$1")/src"
+runs="${2:-5}"
+build="$(realpath -m "${CARGO_TARGET_DIR:-target}")/gmnf"
+mkdir -p "$build"
+flags=(-O2 -std=c++14 -DNDEBUG -D_USE_MATH_DEFINES -w -I"$src")
+if [ ! -x "$build/driver" ]; then
+  echo "building the reference into $build" >&2
+  objects=()
+  for f in $(find "$src/OpenMesh/Core" -name '*.cc' ! -name '*T.cc'); do
+    o="$build/$(echo "${f#"$src"/}" | tr / _).o"
+    objects+=("$o")
+    [ -f "$o" ] || g++ "${flags[@]}" -c "$f" -o "$o" &
+    # two compilers at a time
+    [ "$(jobs -r | wc -l)" -lt 2 ] || wait -n
+  done
+  wait
+  d="$src/Denoising"
+  g++ "${flags[@]}" -Ibench/gmnf/qt -I"$d" -I"$d/Algorithms" \
+    "$d/parameterset.cpp" "$d/datamanager.cpp" "$d/Algorithms/MeshDenoisingBase.cpp" \
+    "$d/Algorithms/GuidedMeshNormalFiltering.cpp" \
+    "$d/Algorithms/BilateralNormalFilteringForMeshDenoising.cpp" \
+    bench/gmnf/driver.cpp "${objects[@]}" -o "$build/driver"
+fi
+cargo build --release -q -p meshfilter-cli
+mf="$(realpath -m "${CARGO_TARGET_DIR:-target}")/release/meshfilter"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+median() { sort -g | awk '{a[NR]=$1} END {print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2)}'; }
+now() { date +%s.%N; }
+printf '| pair | method | reference denoise() | meshfilter whole process | ratio | reference error | meshfilter error |\n'
+printf '|---|---|---|---|---|---|---|\n'
+for pair in Fandisk0.3 Block0.4 SharpSphere0.3 Twelve0.5Impulsive; do
+  noisy="tests/data/meshes/denoising/$pair/Noisy.obj"
+  truth="tests/data/meshes/denoising/$pair/Original.obj"
+  for method in guided bilateral; do
+    if [ "$method" = guided ]; then
+      ours=(--preset cad)
+    else
+      # Zheng et al.'s schedule (README): 20 normal steps of lambda 1 over
+      # vertex neighbours, 10 vertex steps.
+      ours=(--normal-weights bilateral --normal-lambda 1 --neighbours vertex --normal-steps 20 --vertex-steps 10)
+    fi
+    : > "$tmp/ref"; : > "$tmp/ours"
+    for _ in $(seq "$runs"); do
+      "$build/driver" "$method" "$noisy" "$tmp/ref.obj" | awk '/denoise_s/ {print $2}' >> "$tmp/ref"
+      start=$(now)
+      "$mf" -q denoise "$noisy" -o "$tmp/ours.obj" --force "${ours[@]}"
+      echo "$(now) - $start" | bc -l >> "$tmp/ours"
+    done
+    r=$(median < "$tmp/ref"); o=$(median < "$tmp/ours")
+    error() { "$mf" -q compare "$1" "$truth" --json | python3 -c 'import json,sys; print("%.2f°" % json.load(sys.stdin)["mean_angle_deg"])'; }
+    printf '| %s | %s | %.3f s | %.3f s | %.1f× | %s | %s |\n' "$pair" "$method" "$r" "$o" \
+      "$(echo "$r / $o" | bc -l)" "$(error "$tmp/ref.obj")" "$(error "$tmp/ours.obj")"
+  done
+done
