@@ -3,7 +3,8 @@
 # C++ of GuidedDenoising (Zhang et al. 2015; it also holds Zheng et al.
 # 2011's bilateral filter), default parameters, single thread, side by side
 # in one run: the reference's denoise() alone against meshfilter's whole
-# process (load, filter, write), and the error of both (`compare`).
+# process (load, filter, write), and the errors of both (`compare`: mean
+# normal angle, E_v / mean edge length, faces flipped against the truth).
 #   bench/gmnf.sh PATH/TO/GuidedDenoising [RUNS]
 # PATH is a checkout of github.com/bldeng/GuidedDenoising (not part of this
 # repository). Its sources compile unmodified with g++ against the Qt
@@ -65,7 +66,9 @@ for pair in Fandisk0.3 Block0.4 SharpSphere0.3 Twelve0.5Impulsive; do
       echo "$(now) - $start" | bc -l >> "$tmp/ours"
     done
     r=$(median < "$tmp/ref"); o=$(median < "$tmp/ours")
-    error() { "$mf" -q compare "$1" "$truth" --json | python3 -c 'import json,sys; print("%.2f°" % json.load(sys.stdin)["mean_angle_deg"])'; }
+    error() {
+      "$mf" -q compare "$1" "$truth" --json | python3 -c 'import json,sys; d = json.load(sys.stdin); print("%.2f°, E_v %.4f, %d flipped" % (d["mean_angle_deg"], d["ev_rel"], d["flipped_faces"]))'
+    }
     printf '| %s | %s | %.3f s | %.3f s | %.1f× | %s | %s |\n' "$pair" "$method" "$r" "$o" \
       "$(echo "$r / $o" | bc -l)" "$(error "$tmp/ref.obj")" "$(error "$tmp/ours.obj")"
   done
