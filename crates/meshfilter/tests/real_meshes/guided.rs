@@ -203,3 +203,44 @@ fn guided_filtering_gives_finite_results_on_degenerate_input() {
     let out = denoise(&tiny, &t, &guided(), &mut |_, _| {}).unwrap();
     assert_eq!(out.positions, tiny.positions());
 }
+
+#[test]
+fn rounds_are_repeated_denoising_where_the_neighbourhoods_do_not_depend_on_the_geometry() {
+    // Edge and vertex neighbourhoods depend on the connectivity only, so
+    // `update_geometry` must give each round the operator a fresh build on
+    // the moved mesh would: two rounds are two denoise calls, bit for bit.
+    let noisy = load("denoising/Fandisk0.3/Noisy.obj");
+    let topology = Topology::new(&noisy);
+    for (weights, neighbours) in [
+        (NormalWeights::Uniform, FaceNeighbours::Edge),
+        (NormalWeights::Area, FaceNeighbours::Vertex),
+        (
+            NormalWeights::Bilateral {
+                sigma_c: None,
+                sigma_s: 0.35,
+            },
+            FaceNeighbours::Vertex,
+        ),
+        (
+            NormalWeights::Guided {
+                sigma_s: DEFAULT_GUIDED_SIGMA_S,
+                sigma_r: DEFAULT_SIGMA_R,
+            },
+            FaceNeighbours::Vertex,
+        ),
+    ] {
+        let mut o = DenoiseOptions::new(
+            Filter::laplacian(0.5, 3).unwrap(),
+            Filter::laplacian(0.5, 4).unwrap(),
+        );
+        o.normal_weights = weights;
+        o.neighbours = neighbours;
+        let once = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
+        let once = noisy.with_positions(once.positions).unwrap();
+        let twice = denoise(&once, &topology, &o, &mut |_, _| {}).unwrap();
+        o.rounds = 2;
+        let rounds = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
+        assert_eq!(rounds.positions, twice.positions, "{weights:?}");
+        assert_eq!(rounds.normals, twice.normals, "{weights:?}");
+    }
+}
