@@ -52,9 +52,10 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     let (mean, max) = angular_change(&before, &n);
     if !ui.quiet {
         println!(
-            "filtered {} face normals ({} steps): mean angular change {mean:.4}°, largest {max:.4}°",
+            "filtered {} face normals ({} step{}): mean angular change {mean:.4}°, largest {max:.4}°",
             n.len(),
-            filter.step_count()
+            filter.step_count(),
+            if filter.step_count() == 1 { "" } else { "s" }
         );
     }
     t.report();
