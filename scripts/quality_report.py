@@ -8,9 +8,10 @@ grid of Laplacian (lambda 0.5) and Taubin (paper's lambda|mu) smoothing, the
 paper's algorithm on a grid of normal x vertex steps (uniform weights), its
 defaults, Fig. 1, and bilateral normal weights with Zheng et al.'s schedule
 (bilateral weights, lambda = 1, faces sharing a vertex, 20 normal steps,
-10 vertex steps), and guided normal filtering (`--preset cad`: Zhang et
+10 vertex steps), guided normal filtering (`--preset cad`: Zhang et
 al. 2015 with its reference code's schedule) with its whole-process time
-(load, filter, write; median of 3 runs). Metric: mean face-normal angle error in
+(load, filter, write; median of 3 runs), and `--preset auto` with the
+preset it kept. Metric: mean face-normal angle error in
 degrees (`meshfilter compare`); E_v relative to the mean edge length in
 brackets; then the flipped faces of four columns. Uses only the meshfilter binary and the standard library.
 """
@@ -64,6 +65,11 @@ def main():
         row["defaults"] = best(noisy, truth, out, [("", ["denoise"])])
         row["fig1"] = best(noisy, truth, out, [("", ["denoise", "--preset", "fig1"])])
         row["cad"] = best(noisy, truth, out, [("", ["denoise", "--preset", "cad"])])
+        chose = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "auto"],
+                               check=True, capture_output=True, text=True).stderr
+        m = metrics(out, truth)
+        label = "cad" if "preset auto chose cad" in chose else "organic"
+        row["auto"] = (m["mean_angle_deg"], m["ev_rel"], label, m["flipped_faces"])
         times = []
         for _ in range(3):
             start = time.perf_counter()
@@ -73,8 +79,8 @@ def main():
         row["bilateral"] = best(noisy, truth, out, [("", ["denoise", "--normal-weights", "bilateral", "--normal-lambda", "1", "--neighbours", "vertex", "--normal-steps", "20", "--vertex-steps", "10"])])
         rows.append(row)
         print(pair, "done", file=sys.stderr)
-    cols = ["noisy", "laplacian", "taubin", "paper_grid", "defaults", "fig1", "bilateral", "cad"]
-    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral (Zheng schedule)", "guided (`--preset cad`)"]
+    cols = ["noisy", "laplacian", "taubin", "paper_grid", "defaults", "fig1", "bilateral", "cad", "auto"]
+    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral (Zheng schedule)", "guided (`--preset cad`)", "`--preset auto` [kept]"]
     print("| pair | " + " | ".join(heads) + " | `--preset cad` time |")
     print("|---" * (len(cols) + 2) + "|")
     for row in rows:
