@@ -107,7 +107,15 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
             a.normals.fix_faces.as_deref().map(std::path::Path::new),
         ],
     )?;
-    let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::DENOISE)?;
+    let guided = schedules
+        .iter()
+        .any(|s| s.normals.weights() == NormalWeightsArg::Guided);
+    let cost = if guided {
+        crate::memory::GUIDED
+    } else {
+        crate::memory::DENOISE
+    };
+    let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true, cost)?;
     let topology = &job.topology;
     if presmooth_filter.is_some() && topology.is_closed() {
         ui.warn(&format!(

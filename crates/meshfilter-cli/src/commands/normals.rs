@@ -29,8 +29,12 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
             a.normals.fix_faces.as_deref().map(std::path::Path::new),
         ],
     )?;
-    let (job, mut options) =
-        super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::NORMALS)?;
+    let cost = if a.normals.weights() == crate::args::NormalWeightsArg::Guided {
+        crate::memory::GUIDED
+    } else {
+        crate::memory::NORMALS
+    };
+    let (job, mut options) = super::job::Job::open(ui, &mut t, &a.files, true, cost)?;
     let creases = build_creases(ui, &job, &a.creases)?;
     let mut op = sphere_operator(&job, &a.normals, creases)?;
     t.mark("operator");
