@@ -25,7 +25,8 @@ pub const NORMALS: Cost = Cost(104);
 pub const DENOISE: Cost = Cost(140);
 /// `denoise` with guided weights (`--preset cad|auto`: radius
 /// neighbourhoods, spatial and range terms per entry, patches and their
-/// inner edges; measured 274 B per element on a 200k-vertex torus).
+/// inner edges; measured 274 / 243 B per element on 200k / 1M-vertex
+/// tori).
 pub const GUIDED: Cost = Cost(350);
 /// `subdivide`, per element of the *result* (measured 25 B: one level from
 /// 557k to 2.2M vertices in 397 MB).
