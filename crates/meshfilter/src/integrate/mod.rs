@@ -52,7 +52,7 @@ pub use solve::{
 
 use crate::error::{Error, Result};
 use crate::filter::Filter;
-use crate::laplacian::{AnisotropicLaplacian, SunUpdate};
+use crate::laplacian::{AnisotropicLaplacian, Smoother, SunUpdate};
 use crate::mesh::Mesh;
 use crate::reduce::sum_by;
 use crate::smooth::{apply_filter, LoopOptions};
@@ -157,32 +157,27 @@ pub fn integrate_normals(
             }
         })
         .collect();
-    let mut op = AnisotropicLaplacian::new(topology, &unit, fixed)?;
     let mut x = mesh.positions().to_vec();
     let psi_before = psi(topology, &unit, &x);
+    let mut steps = |op: &mut dyn Smoother, x: &mut Vec<DVec3>| {
+        apply_filter(op, x, vertex_filter, LoopOptions::default(), progress)
+    };
     let solve = match integration {
         Integration::Steps => {
-            apply_filter(
-                &mut op,
+            steps(
+                &mut AnisotropicLaplacian::new(topology, &unit, fixed)?,
                 &mut x,
-                vertex_filter,
-                LoopOptions::default(),
-                progress,
             )?;
             None
         }
         Integration::SunSteps => {
-            let mut sun = SunUpdate::new(topology, &unit, fixed)?;
-            apply_filter(
-                &mut sun,
-                &mut x,
-                vertex_filter,
-                LoopOptions::default(),
-                progress,
-            )?;
+            steps(&mut SunUpdate::new(topology, &unit, fixed)?, &mut x)?;
             None
         }
-        Integration::Solve(s) => Some(minimise_psi(topology, &unit, &op, &mut x, s)?),
+        Integration::Solve(s) => {
+            let op = AnisotropicLaplacian::new(topology, &unit, fixed)?;
+            Some(minimise_psi(topology, &unit, &op, &mut x, s)?)
+        }
     };
     let psi_after = psi(topology, &unit, &x);
     Ok(Integrated {

@@ -39,6 +39,33 @@ use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// Refuses a face-normal field or a fixed-vertex mask (empty, or one flag
+/// per vertex) that does not match `topology`: the inputs of the vertex
+/// operators built from normals ([`AnisotropicLaplacian`],
+/// [`super::SunUpdate`]).
+pub(crate) fn check_normals_and_fixed(
+    topology: &Topology,
+    face_normals: &[DVec3],
+    fixed: &[bool],
+) -> Result<()> {
+    let n = topology.vertex_count();
+    if face_normals.len() != topology.face_count() {
+        return Err(Error::SizeMismatch {
+            what: "face normals",
+            found: face_normals.len(),
+            expected: topology.face_count(),
+        });
+    }
+    if !fixed.is_empty() && fixed.len() != n {
+        return Err(Error::SizeMismatch {
+            what: "fixed-vertex mask",
+            found: fixed.len(),
+            expected: n,
+        });
+    }
+    Ok(())
+}
+
 /// A symmetric 3×3 matrix as (xx, yy, zz, xy, xz, yz).
 pub type Sym3 = [f64; 6];
 
@@ -88,20 +115,7 @@ impl<'a> AnisotropicLaplacian<'a> {
     /// ```
     pub fn new(topology: &'a Topology, face_normals: &[DVec3], fixed: &[bool]) -> Result<Self> {
         let n = topology.vertex_count();
-        if face_normals.len() != topology.face_count() {
-            return Err(Error::SizeMismatch {
-                what: "face normals",
-                found: face_normals.len(),
-                expected: topology.face_count(),
-            });
-        }
-        if !fixed.is_empty() && fixed.len() != n {
-            return Err(Error::SizeMismatch {
-                what: "fixed-vertex mask",
-                found: fixed.len(),
-                expected: n,
-            });
-        }
+        check_normals_and_fixed(topology, face_normals, fixed)?;
         let graph = topology.stars();
         let star_edges = topology.star_edges();
         let edge_faces = topology.edge_faces();

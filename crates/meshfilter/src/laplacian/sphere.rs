@@ -401,40 +401,37 @@ impl Smoother for SphereLaplacian {
     }
 
     fn refresh(&mut self, x: &[DVec3]) {
-        if let NormalWeights::Bilateral { sigma_s, .. } = self.weights {
-            // Range term from the current normals, times the fixed spatial term.
-            let two_s2 = 2.0 * sigma_s * sigma_s;
-            let g = &self.graph;
-            let mut costs = std::mem::take(&mut self.costs);
-            costs.resize(g.nnz(), 0.0);
-            super::par_rows(g, &mut costs, |i, row| {
-                let spatial = &self.spatial[g.row_range(i)];
-                for ((o, &j), &s) in row.iter_mut().zip(g.row(i)).zip(spatial) {
-                    *o = s * (-(x[i] - x[j as usize]).length_squared() / two_s2).exp();
-                }
-            });
-            self.costs = costs;
-        }
-        if let (NormalWeights::Guided { sigma_r, .. }, Some(guidance)) =
-            (self.weights, &self.guidance)
-        {
+        match (self.weights, &self.guidance) {
+            // Range term from the current normals.
+            (NormalWeights::Bilateral { sigma_s, .. }, _) => self.set_range_costs(x, sigma_s),
             // Range term on the guidance normals of the current normals.
-            let mut guides = std::mem::take(&mut self.guides);
-            guides.resize(x.len(), DVec3::ZERO);
-            guidance.compute(x, &self.own_weight, &mut self.patch_scratch, &mut guides);
-            let two_r2 = 2.0 * sigma_r * sigma_r;
-            let g = &self.graph;
-            let mut costs = std::mem::take(&mut self.costs);
-            costs.resize(g.nnz(), 0.0);
-            super::par_rows(g, &mut costs, |i, row| {
-                let spatial = &self.spatial[g.row_range(i)];
-                for ((o, &j), &s) in row.iter_mut().zip(g.row(i)).zip(spatial) {
-                    *o = s * (-(guides[i] - guides[j as usize]).length_squared() / two_r2).exp();
-                }
-            });
-            self.costs = costs;
-            self.guides = guides;
+            (NormalWeights::Guided { sigma_r, .. }, Some(guidance)) => {
+                let mut guides = std::mem::take(&mut self.guides);
+                guides.resize(x.len(), DVec3::ZERO);
+                guidance.compute(x, &self.own_weight, &mut self.patch_scratch, &mut guides);
+                self.set_range_costs(&guides, sigma_r);
+                self.guides = guides;
+            }
+            _ => {}
         }
+    }
+}
+
+impl SphereLaplacian {
+    /// costs_ij = spatial_ij · exp(−‖r_i − r_j‖²/2σ²) for a range signal r
+    /// (the normals for bilateral weights, the guidance normals for guided).
+    fn set_range_costs(&mut self, range: &[DVec3], sigma: f64) {
+        let two_s2 = 2.0 * sigma * sigma;
+        let g = &self.graph;
+        let mut costs = std::mem::take(&mut self.costs);
+        costs.resize(g.nnz(), 0.0);
+        super::par_rows(g, &mut costs, |i, row| {
+            let spatial = &self.spatial[g.row_range(i)];
+            for ((o, &j), &s) in row.iter_mut().zip(g.row(i)).zip(spatial) {
+                *o = s * (-(range[i] - range[j as usize]).length_squared() / two_s2).exp();
+            }
+        });
+        self.costs = costs;
     }
 }
 

@@ -16,7 +16,7 @@
 //! towards the face's non-adjacent corners.
 
 use super::{par_fill, Smoother};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::topology::Topology;
 use glam::DVec3;
 
@@ -37,20 +37,7 @@ impl<'a> SunUpdate<'a> {
     /// [`Error::SizeMismatch`] when `face_normals` or `fixed` does not match.
     pub fn new(topology: &'a Topology, face_normals: &[DVec3], fixed: &[bool]) -> Result<Self> {
         let n = topology.vertex_count();
-        if face_normals.len() != topology.face_count() {
-            return Err(Error::SizeMismatch {
-                what: "face normals",
-                found: face_normals.len(),
-                expected: topology.face_count(),
-            });
-        }
-        if !fixed.is_empty() && fixed.len() != n {
-            return Err(Error::SizeMismatch {
-                what: "fixed-vertex mask",
-                found: fixed.len(),
-                expected: n,
-            });
-        }
+        super::anisotropic::check_normals_and_fixed(topology, face_normals, fixed)?;
         Ok(Self {
             topology,
             normals: face_normals.to_vec(),
