@@ -34,7 +34,7 @@ impl<'a> SunUpdate<'a> {
     /// vertices (empty, or one flag per vertex) held.
     ///
     /// # Errors
-    /// [`Error::SizeMismatch`] when `face_normals` or `fixed` does not match.
+    /// [`crate::Error::SizeMismatch`] when `face_normals` or `fixed` does not match.
     pub fn new(topology: &'a Topology, face_normals: &[DVec3], fixed: &[bool]) -> Result<Self> {
         let n = topology.vertex_count();
         super::anisotropic::check_normals_and_fixed(topology, face_normals, fixed)?;
