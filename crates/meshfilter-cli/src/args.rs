@@ -308,6 +308,46 @@ status is 1 when any file failed. The Python package offers the same on a Dask c
         after_help = "Examples (a folder; a pattern, with flags for the filter; the failures only):\n  meshfilter batch scans/ -o clean/ --op denoise\n  meshfilter batch 'scans/*.ply' -o out/ --op smooth -- -n 20 -w fujiwara\n  meshfilter batch a.obj b.obj -o out/ --op denoise | jq -c 'select(.error)\'"
     )]
     Batch(BatchArgs),
+    /// Open the interactive design tool (the paper's Fig. 8) in the browser.
+    #[command(
+        long_about = "Open the interactive design tool in the browser: a local web application that \
+shows the mesh, runs smooth, denoise and integrate on it as you move their parameters, draws \
+the filter's transfer function f(k), lets you pick vertices to fix, faces whose normals to fix \
+and edges to mark as creases, rotate the normals of picked faces and integrate them (the shape \
+design of the paper's section 12), compare with the loaded original, and save the result, the \
+picked sets and the command line that reproduces the result.\n\n\
+With no MESH the built-in demo surface (the noisy patch of `meshfilter demo`) is loaded. The \
+server listens on 127.0.0.1 only, on a free port unless --port is given, and prints its URL; \
+it answers only requests whose Host and Origin are its own, reads only MESH and the files \
+uploaded through the page (at most --max-upload bytes each) and writes only inside \
+--save-dir, under the plain file names given in the page's save dialog. It runs until \
+Ctrl-C. The page works offline: three.js is served by the tool itself.",
+        after_help = "Examples:\n  meshfilter studio\n  meshfilter studio scan.ply --save-dir results/\n  meshfilter studio part.obj --port 8080 --no-open"
+    )]
+    Studio(StudioArgs),
+}
+
+/// `meshfilter studio`.
+#[derive(Debug, Args)]
+pub struct StudioArgs {
+    /// The mesh to load [default: the built-in demo surface].
+    pub mesh: Option<PathBuf>,
+    /// The port to listen on (127.0.0.1 only); fails if it is taken
+    /// [default: a free port].
+    #[arg(long)]
+    pub port: Option<u16>,
+    /// Print the URL without opening a browser.
+    #[arg(long = "no-open")]
+    pub no_open: bool,
+    /// The folder saved files go to.
+    #[arg(long = "save-dir", value_name = "DIR", default_value = ".")]
+    pub save_dir: PathBuf,
+    /// The largest mesh file the page may upload (e.g. 64M, 1G).
+    #[arg(long = "max-upload", value_name = "SIZE", value_parser = crate::memory::parse_size, default_value = "256M")]
+    pub max_upload: u64,
+    /// Read MESH in this format (obj, ply, off, stl) whatever its extension.
+    #[arg(long = "input-format", value_name = "FMT")]
+    pub input_format: Option<String>,
 }
 
 /// `meshfilter batch`.

@@ -4,6 +4,7 @@
 
 mod args;
 mod commands;
+mod in_memory;
 mod memory;
 mod signals;
 mod ui;

@@ -6,6 +6,20 @@
 
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 use signal_hook::iterator::Signals;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+/// Folders removed, with their contents, when a signal stops the process
+/// (the studio's scratch folder).
+static FOLDERS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Removes `folder` if a signal stops the process.
+pub fn remove_on_exit(folder: PathBuf) {
+    FOLDERS
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(folder);
+}
 
 /// Starts the thread that waits for the signals. Without it (if the
 /// handlers cannot be installed) the default action still stops the
@@ -19,6 +33,9 @@ pub fn install() {
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
                 meshfilter_io::remove_temporary_files();
+                for folder in FOLDERS.lock().unwrap_or_else(|e| e.into_inner()).iter() {
+                    let _ = std::fs::remove_dir_all(folder);
+                }
                 std::process::exit(128 + signal);
             }
         });

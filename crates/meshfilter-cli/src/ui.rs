@@ -34,6 +34,9 @@ pub struct Ui {
     pub verbose: bool,
     /// `--max-memory`: the limit of [`crate::memory::check`].
     pub max_memory: Option<u64>,
+    /// Set by the studio: the loaded mesh is read from memory and results
+    /// are kept there instead of written ([`crate::in_memory`]).
+    pub in_memory: Option<&'static crate::in_memory::InMemory>,
 }
 
 impl Ui {
@@ -134,6 +137,8 @@ pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
             .context("could not read standard input")?;
         meshfilter_io::parse_mesh(&bytes, format)
             .map_err(|e| anyhow::anyhow!("standard input: {e}"))?
+    } else if let Some(file) = ui.in_memory.and_then(|m| m.input(path)) {
+        file
     } else {
         read_mesh(path, format).map_err(name_format_flag)?
     };

@@ -3,7 +3,7 @@
 use crate::args::CompareArgs;
 use crate::ui::{load, Ui};
 use anyhow::Result;
-use meshfilter::metrics::compare;
+use meshfilter::metrics::{compare, Comparison};
 
 pub fn run(ui: &Ui, a: CompareArgs) -> Result<()> {
     let result = load(ui, &a.result, None)?.mesh;
@@ -11,17 +11,7 @@ pub fn run(ui: &Ui, a: CompareArgs) -> Result<()> {
     let c = compare(&result, &truth)
         .map_err(|e| anyhow::anyhow!("{} vs {}: {e}", a.result.display(), a.truth.display()))?;
     if a.json {
-        let j = serde_json::json!({
-            "mean_angle_deg": c.mean_angle_deg,
-            "ev": c.ev,
-            "ev_rel": c.ev_rel,
-            "mean_dist": c.mean_dist,
-            "hausdorff": c.hausdorff,
-            "volume_change": c.volume_change,
-            "tangential_rms": c.tangential_rms,
-            "flipped_faces": c.flipped_faces,
-            "degenerate_faces": c.degenerate_faces,
-        });
+        let j = comparison_json(&c);
         println!("{}", serde_json::to_string_pretty(&j)?);
     } else {
         println!("mean normal angle error  {:.4}°", c.mean_angle_deg);
@@ -46,4 +36,19 @@ pub fn run(ui: &Ui, a: CompareArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `compare --json`'s object (the studio's Compare shows the same).
+pub(crate) fn comparison_json(c: &Comparison) -> serde_json::Value {
+    serde_json::json!({
+        "mean_angle_deg": c.mean_angle_deg,
+        "ev": c.ev,
+        "ev_rel": c.ev_rel,
+        "mean_dist": c.mean_dist,
+        "hausdorff": c.hausdorff,
+        "volume_change": c.volume_change,
+        "tangential_rms": c.tangential_rms,
+        "flipped_faces": c.flipped_faces,
+        "degenerate_faces": c.degenerate_faces,
+    })
 }

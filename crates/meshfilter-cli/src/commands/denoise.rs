@@ -76,6 +76,21 @@ fn schedule(ui: &Ui, a: &DenoiseArgs, preset: Option<PresetArg>) -> Result<Sched
     })
 }
 
+/// The filters `denoise` would run, by what they filter, for the
+/// studio's transfer-function plot (`--preset auto`: the organic one's,
+/// the cad preset's normal filter is the same kind).
+pub(super) fn filters(ui: &Ui, a: &DenoiseArgs) -> Result<Vec<(&'static str, Filter)>> {
+    let preset = match a.preset {
+        Some(PresetArg::Auto) => Some(PresetArg::Organic),
+        p => p,
+    };
+    let s = schedule(ui, a, preset)?;
+    Ok(vec![
+        ("face normals", s.normal_filter),
+        ("vertex positions", s.vertex_filter),
+    ])
+}
+
 pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
     // --preset auto runs both and keeps one (denoise_auto).

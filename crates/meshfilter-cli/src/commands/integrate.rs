@@ -14,6 +14,12 @@ use meshfilter::dual::integrate_vertex_normals;
 use meshfilter::filter::Filter;
 use meshfilter::integrate::{integrate_normals, Integration};
 
+/// The vertex filter of `--integrate steps` (`--steps`, `--lambda`).
+pub(super) fn step_filter(a: &IntegrateArgs) -> Result<Filter> {
+    Filter::laplacian(a.lambda.unwrap_or(0.5), a.steps.unwrap_or(10))
+        .map_err(|e| usage(e.to_string()))
+}
+
 pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     let mut t = Timings::new(ui);
     let integration = integration(ui, a.integrate, a.fidelity, a.solver, a.rigidity)?;
@@ -22,8 +28,7 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
             "--steps and --lambda apply to --integrate steps only",
         ));
     }
-    let filter = Filter::laplacian(a.lambda.unwrap_or(0.5), a.steps.unwrap_or(10))
-        .map_err(|e| usage(e.to_string()))?;
+    let filter = step_filter(&a)?;
     let vertex_normals_file = a
         .vertex_normals
         .as_deref()

@@ -202,6 +202,13 @@ impl Job {
             Some(o) => o.vertices_to_input(&positions),
             None => positions,
         };
+        if let Some(memory) = ui.in_memory {
+            if positions.iter().any(|p| !p.is_finite()) {
+                anyhow::bail!("{what} produced an invalid mesh: non-finite coordinates");
+            }
+            memory.set_output(positions, change);
+            return Ok(());
+        }
         let result = self
             .input
             .with_positions(positions)

@@ -17,6 +17,7 @@ mod render;
 mod shared;
 mod smooth;
 mod spectrum;
+mod studio;
 mod subdivide;
 
 use crate::args::{Cli, Command};
@@ -25,10 +26,17 @@ use anyhow::Result;
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
+    run_with(cli, None)
+}
+
+/// Runs the parsed command line, reading the loaded mesh from and keeping
+/// the result in `in_memory` when given (the studio).
+pub fn run_with(cli: Cli, in_memory: Option<&'static crate::in_memory::InMemory>) -> Result<()> {
     let ui = Ui {
         quiet: cli.quiet,
         verbose: cli.verbose,
         max_memory: cli.max_memory,
+        in_memory,
     };
     match cli.command {
         Command::Info(a) => info::run(&ui, a),
@@ -46,5 +54,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Demo(a) => demo::run(&ui, a),
         Command::Spectrum(a) => spectrum::run(&ui, a),
         Command::Batch(a) => batch::run(&ui, a),
+        Command::Studio(a) => studio::run(&ui, a),
     }
 }

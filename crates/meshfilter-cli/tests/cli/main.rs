@@ -17,5 +17,6 @@ mod reliability;
 mod render;
 mod smooth;
 mod spectrum;
+mod studio;
 mod subdivide;
 mod threads;

@@ -1,0 +1,119 @@
+//! `meshfilter studio`: the paper's interactive design tool (Fig. 8) as a
+//! local web application driven by the library.
+//!
+//! The server (tiny_http, blocking, a few threads) serves one page
+//! ([`assets`]) and an API ([`api`]):
+//!
+//! | route | what |
+//! |---|---|
+//! | `GET /api/info` | the loaded mesh's name and counts, the save folder, the upload cap |
+//! | `GET /api/mesh` | the mesh to draw: float32 positions, triangles, triangle → face |
+//! | `POST /api/run` | run smooth / denoise / integrate with the page's parameters and picked sets; the new positions (float32, or float64 with `"precision": "f64"`) |
+//! | `POST /api/transfer` | the transfer functions f(k) of the filters that run would use |
+//! | `POST /api/compare` | `compare`'s metrics of the last result against the loaded mesh |
+//! | `POST /api/save` | the same run for real into `--save-dir`, with the picked sets as index files and the command line that reproduces it |
+//! | `POST /api/upload` | load another mesh (body: the file; `X-File-Name`) |
+//!
+//! Security ([`http`]): 127.0.0.1 only, own Host and Origin only, bodies
+//! capped, writes only inside the save folder under plain file names.
+
+mod api;
+mod assets;
+mod http;
+mod params;
+mod session;
+
+use crate::args::StudioArgs;
+use crate::ui::{usage, Ui};
+use anyhow::{Context, Result};
+use std::io::Write;
+
+/// Threads answering requests: runs take turns anyway; the others serve
+/// files and refuse bad requests meanwhile.
+const THREADS: usize = 4;
+
+pub fn run(ui: &Ui, a: StudioArgs) -> Result<()> {
+    if !a.save_dir.is_dir() {
+        return Err(usage(format!(
+            "--save-dir {}: no such folder",
+            a.save_dir.display()
+        )));
+    }
+    let save_dir = a
+        .save_dir
+        .canonicalize()
+        .with_context(|| format!("{}", a.save_dir.display()))?;
+    let work = tempfile::Builder::new()
+        .prefix("meshfilter-studio-")
+        .tempdir()
+        .context("cannot create the studio's scratch folder")?;
+    crate::signals::remove_on_exit(work.path().to_path_buf());
+    let session = session::Session::open(
+        ui,
+        a.mesh.as_deref(),
+        a.input_format.clone(),
+        work.path().to_path_buf(),
+        save_dir,
+        a.max_upload,
+    )?;
+    let port = a.port.unwrap_or(0);
+    let server = tiny_http::Server::http(("127.0.0.1", port)).map_err(|e| {
+        let taken = format!("{e}").to_lowercase().contains("in use");
+        match (a.port, taken) {
+            (Some(p), true) => usage(format!(
+                "port {p} is in use (another studio?): choose another --port, or leave it out for a free one"
+            )),
+            _ => anyhow::anyhow!("cannot listen on 127.0.0.1:{port}: {e}"),
+        }
+    })?;
+    let port = server
+        .server_addr()
+        .to_ip()
+        .map(|addr| addr.port())
+        .context("the server has no TCP address")?;
+    let url = format!("http://127.0.0.1:{port}/");
+    let loaded = session.loaded();
+    println!(
+        "meshfilter studio: {url}  ({}, {} vertices, {} faces; saving into {}; Ctrl-C stops it)",
+        loaded.name,
+        loaded.mesh.vertex_count(),
+        loaded.mesh.face_count(),
+        session.save_dir.display()
+    );
+    let _ = std::io::stdout().flush();
+    if !a.no_open {
+        open_browser(ui, &url);
+    }
+    let session = &session;
+    let server = &server;
+    std::thread::scope(|s| {
+        for _ in 0..THREADS {
+            s.spawn(move || {
+                while let Ok(request) = server.recv() {
+                    api::handle(session, port, request);
+                }
+            });
+        }
+    });
+    Ok(())
+}
+
+/// Opens `url` in the desktop's browser; only a warning when there is none.
+fn open_browser(ui: &Ui, url: &str) {
+    let opener = if cfg!(target_os = "macos") {
+        "open"
+    } else {
+        "xdg-open"
+    };
+    let started = std::process::Command::new(opener)
+        .arg(url)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn();
+    if started.is_err() {
+        ui.warn(&format!(
+            "could not start a browser ({opener}): open {url} yourself"
+        ));
+    }
+}

@@ -1,0 +1,586 @@
+//! The studio's state: the loaded mesh, and the one way results are made.
+//!
+//! Every result, live or saved, comes from running the command itself on
+//! a command line built from the request ([`super::params`]): live runs
+//! read the loaded mesh from memory and keep the result there
+//! ([`crate::in_memory`]); a save runs the same command line for real,
+//! writing into the save folder, and that command line is what the page
+//! prints. The picked sets reach the command as the index files `--fix`,
+//! `--fix-faces` and `--creases` read; edited normals as the PLY that
+//! `integrate --normals` reads.
+//!
+//! Runs take turns (one at a time, the library uses every core), and a run
+//! that a newer request overtook while it waited is answered "superseded"
+//! without being computed: a slider drag never queues stale work.
+
+use super::http::Reply;
+use super::params::RunRequest;
+use crate::args::Cli;
+use crate::in_memory::InMemory;
+use crate::ui::{Ui, UsageError};
+use anyhow::{Context, Result};
+use clap::Parser;
+use glam::{DQuat, DVec3};
+use meshfilter::geometry::face_normals;
+use meshfilter::Mesh;
+use meshfilter_io::{Format, WriteOptions};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, RwLock};
+use std::time::Instant;
+
+/// The mesh the page works on.
+pub struct Loaded {
+    /// Its file, as the commands read it (absolute).
+    pub path: PathBuf,
+    /// Its file name, for the page and the saved copies.
+    pub name: String,
+    /// `--input-format`, when the file's extension does not tell.
+    pub input_format: Option<String>,
+    /// The file is the studio's own (the demo surface, an upload): a save
+    /// copies it into the save folder so that the command line stands on
+    /// its own.
+    pub transient: bool,
+    pub mesh: Mesh,
+    /// Increases with every upload; the page sends the one it drew.
+    pub generation: u64,
+    /// The mesh as the page draws it ([`display_data`]).
+    pub display: Arc<Vec<u8>>,
+}
+
+impl Loaded {
+    /// The format results are written in: the input's.
+    pub fn format(&self) -> Format {
+        self.input_format
+            .as_deref()
+            .and_then(Format::from_name)
+            .or_else(|| Format::from_path(&self.path))
+            .unwrap_or(Format::Ply)
+    }
+}
+
+/// A live run's result.
+pub struct RunOutput {
+    pub positions: Vec<DVec3>,
+    pub change: meshfilter::metrics::Change,
+    pub seconds: f64,
+    pub command: String,
+}
+
+/// The server's state (one per process).
+pub struct Session {
+    /// The studio's scratch folder (index files of live runs, uploads).
+    pub work: PathBuf,
+    /// Where saves go (canonical).
+    pub save_dir: PathBuf,
+    /// The largest body accepted.
+    pub max_upload: u64,
+    /// The in-memory ends of live runs (leaked once: it lives as long as
+    /// the process, as the commands' `Ui` needs).
+    pub memory: &'static InMemory,
+    loaded: RwLock<Arc<Loaded>>,
+    /// The last live result, for `compare`.
+    last: Mutex<Option<(u64, Vec<DVec3>)>>,
+    turn: Mutex<()>,
+    latest: AtomicU64,
+    uploads: AtomicU64,
+}
+
+impl Session {
+    /// Loads `mesh` (or writes the demo surface into `work` and loads it).
+    pub fn open(
+        ui: &Ui,
+        mesh: Option<&Path>,
+        input_format: Option<String>,
+        work: PathBuf,
+        save_dir: PathBuf,
+        max_upload: u64,
+    ) -> Result<Self> {
+        let loaded = match mesh {
+            Some(path) => {
+                let path =
+                    std::path::absolute(path).with_context(|| format!("{}", path.display()))?;
+                let format = crate::ui::parse_format(input_format.as_deref())?;
+                let file = crate::ui::load(ui, &path, format)?;
+                super::super::job::require_faces(&path, &file.mesh)?;
+                load(path, input_format, false, file, 0)
+            }
+            None => {
+                let (_, _, noisy) = super::super::figures::noisy_patch()?;
+                let path = work.join("demo-surface.ply");
+                crate::ui::save(&path, &noisy, &WriteOptions::default())?;
+                let file = meshfilter_io::read_mesh(&path, None)?;
+                load(path, None, true, file, 0)
+            }
+        };
+        let (loaded, file) = loaded;
+        let memory: &'static InMemory = Box::leak(Box::default());
+        memory.set_input(loaded.path.clone(), file);
+        Ok(Self {
+            work,
+            save_dir,
+            max_upload,
+            memory,
+            loaded: RwLock::new(Arc::new(loaded)),
+            last: Mutex::new(None),
+            turn: Mutex::new(()),
+            latest: AtomicU64::new(0),
+            uploads: AtomicU64::new(0),
+        })
+    }
+
+    /// The mesh now loaded.
+    pub fn loaded(&self) -> Arc<Loaded> {
+        self.loaded
+            .read()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+
+    /// Replaces the loaded mesh by an uploaded file.
+    pub fn upload(&self, name: &str, bytes: &[u8]) -> Result<Arc<Loaded>, Reply> {
+        let name = safe_name(name).map_err(|e| Reply::error(400, e))?;
+        if Format::from_path(Path::new(name)).is_none() {
+            return Err(Reply::error(
+                400,
+                format!("{name}: not a mesh file name (.obj, .ply, .off, .stl, .gltf, .glb)"),
+            ));
+        }
+        let n = self.uploads.fetch_add(1, Ordering::SeqCst) + 1;
+        let dir = self.work.join(format!("upload-{n}"));
+        let path = dir.join(name);
+        let written = std::fs::create_dir_all(&dir)
+            .and_then(|()| std::fs::write(&path, bytes))
+            .map_err(|e| Reply::error(500, format!("could not keep the upload: {e}")));
+        written?;
+        let file = meshfilter_io::read_mesh(&path, None).map_err(|e| {
+            let at = path.display().to_string();
+            Reply::error(422, e.to_string().replace(&at, name))
+        })?;
+        if file.mesh.face_count() == 0 {
+            return Err(Reply::error(
+                422,
+                format!("{name}: no faces (a point cloud)"),
+            ));
+        }
+        let _turn = self.turn.lock().unwrap_or_else(|e| e.into_inner());
+        let generation = self.loaded().generation + 1;
+        let (loaded, file) = load(path.clone(), None, true, file, generation);
+        self.memory.set_input(path, file);
+        let loaded = Arc::new(loaded);
+        *self.loaded.write().unwrap_or_else(|e| e.into_inner()) = loaded.clone();
+        *self.last.lock().unwrap_or_else(|e| e.into_inner()) = None;
+        Ok(loaded)
+    }
+
+    /// Runs `request` on the loaded mesh, in memory.
+    pub fn run(&self, request: &RunRequest) -> Result<RunOutput, Reply> {
+        let ticket = self.latest.fetch_add(1, Ordering::SeqCst) + 1;
+        let _turn = self.turn.lock().unwrap_or_else(|e| e.into_inner());
+        if self.latest.load(Ordering::SeqCst) != ticket {
+            return Err(Reply::error(409, "superseded by a newer request"));
+        }
+        let loaded = self.loaded();
+        check_generation(&loaded, request)?;
+        let start = Instant::now();
+        let files = write_inputs(&self.work, "live", &loaded, request, false)
+            .map_err(|e| Reply::error(500, format!("{e:#}")))?;
+        let output = self
+            .work
+            .join(format!("live-result.{}", loaded.format().extension()));
+        let argv = command_words(&loaded, &loaded.path, &output, request, &files);
+        let cli = parse(&argv)?;
+        crate::commands::run_with(cli, Some(self.memory)).map_err(run_error)?;
+        let (positions, change) = self
+            .memory
+            .take_output()
+            .ok_or_else(|| Reply::error(500, "the command produced no result"))?;
+        *self.last.lock().unwrap_or_else(|e| e.into_inner()) =
+            Some((loaded.generation, positions.clone()));
+        let preview = self
+            .save_dir
+            .join(format!("result.{}", loaded.format().extension()));
+        let preview_files = write_inputs(&self.save_dir, "result", &loaded, request, true)
+            .map_err(|e| Reply::error(500, format!("{e:#}")))?;
+        let input = self.saved_input(&loaded);
+        Ok(RunOutput {
+            positions,
+            change,
+            seconds: start.elapsed().as_secs_f64(),
+            command: shell_line(&command_words(
+                &loaded,
+                &input,
+                &preview,
+                request,
+                &preview_files,
+            )),
+        })
+    }
+
+    /// The `compare` metrics of the last live result against the loaded
+    /// mesh.
+    pub fn compare(&self) -> Result<serde_json::Value, Reply> {
+        let loaded = self.loaded();
+        let last = self.last.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        let positions = match last {
+            Some((g, p)) if g == loaded.generation => p,
+            _ => return Err(Reply::error(409, "no result yet: run a filter first")),
+        };
+        let result = loaded
+            .mesh
+            .with_positions(positions)
+            .map_err(|e| Reply::error(422, e.to_string()))?;
+        let c = meshfilter::metrics::compare(&result, &loaded.mesh)
+            .map_err(|e| Reply::error(422, e.to_string()))?;
+        Ok(super::super::compare::comparison_json(&c))
+    }
+
+    /// Runs `request` for real into the save folder: the result as
+    /// `name`, the picked sets and edited normals beside it (`STEM-fix.txt`,
+    /// `STEM-fix-faces.txt`, `STEM-creases.txt`, `STEM-normals.ply`), the
+    /// command line as `STEM-command.txt`, and the loaded mesh when it is
+    /// the studio's own. Returns the files written and the command line.
+    pub fn save(
+        &self,
+        request: &RunRequest,
+        name: &str,
+        overwrite: bool,
+    ) -> Result<serde_json::Value, Reply> {
+        let name = safe_name(name).map_err(|e| Reply::error(400, e))?;
+        let _turn = self.turn.lock().unwrap_or_else(|e| e.into_inner());
+        let loaded = self.loaded();
+        check_generation(&loaded, request)?;
+        let ext = loaded.format().extension();
+        let wanted = Path::new(name)
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if wanted.as_deref() != Some(ext) {
+            return Err(Reply::error(
+                400,
+                format!(
+                    "{name}: the result is saved in the loaded mesh's format: give a .{ext} name"
+                ),
+            ));
+        }
+        let stem = Path::new(name)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let output = self.save_dir.join(name);
+        let input = self.saved_input(&loaded);
+        let mut planned = vec![
+            output.clone(),
+            self.save_dir.join(format!("{stem}-command.txt")),
+        ];
+        let files = planned_inputs(&self.save_dir, &stem, request);
+        planned.extend(files.iter().map(|(_, p)| p.clone()));
+        if output == input || (!loaded.transient && output == loaded.path) {
+            return Err(Reply::error(
+                409,
+                format!("{name} is the loaded mesh: choose another name"),
+            ));
+        }
+        if !overwrite {
+            if let Some(p) = planned.iter().find(|p| p.exists()) {
+                return Err(Reply::error(
+                    409,
+                    format!("{} exists (tick \"overwrite\" to replace it)", p.display()),
+                ));
+            }
+        }
+        let mut written = Vec::new();
+        if loaded.transient && !input.exists() {
+            std::fs::copy(&loaded.path, &input)
+                .map_err(|e| Reply::error(500, format!("{}: {e}", input.display())))?;
+            written.push(input.clone());
+        }
+        let files = write_inputs(&self.save_dir, &stem, &loaded, request, false)
+            .map_err(|e| Reply::error(500, format!("{e:#}")))?;
+        let words = command_words(&loaded, &input, &output, request, &files);
+        let cli = parse(&words)?;
+        crate::commands::run_with(cli, None).map_err(run_error)?;
+        let line = shell_line(&words);
+        let command_file = self.save_dir.join(format!("{stem}-command.txt"));
+        meshfilter_io::write_atomic(&command_file, format!("{line}\n").as_bytes())
+            .map_err(|e| Reply::error(500, e.to_string()))?;
+        written.push(output);
+        written.extend(files.iter().map(|(_, p)| p.clone()));
+        written.push(command_file);
+        Ok(serde_json::json!({
+            "written": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "command": line,
+        }))
+    }
+
+    /// Where the loaded mesh is as the saved command line names it: its
+    /// own file, or (demo, upload) a copy in the save folder.
+    fn saved_input(&self, loaded: &Loaded) -> PathBuf {
+        match loaded.transient {
+            true => self.save_dir.join(&loaded.name),
+            false => loaded.path.clone(),
+        }
+    }
+}
+
+/// Builds [`Loaded`] for `file`, keeping the file for the in-memory reads.
+fn load(
+    path: PathBuf,
+    input_format: Option<String>,
+    transient: bool,
+    file: meshfilter_io::MeshFile,
+    generation: u64,
+) -> (Loaded, meshfilter_io::MeshFile) {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "mesh".into());
+    let display = Arc::new(display_data(&file.mesh, &name, generation));
+    let loaded = Loaded {
+        path,
+        name,
+        input_format,
+        transient,
+        mesh: file.mesh.clone(),
+        generation,
+        display,
+    };
+    (loaded, file)
+}
+
+/// The mesh as the page draws it, framed ([`super::http::framed`]): a JSON
+/// header (name, counts, generation), then float32 positions (3 per
+/// vertex), the triangles (3 uint32 vertex indices each; polygons split
+/// into fans) and, per triangle, the face it belongs to (uint32).
+pub fn display_data(mesh: &Mesh, name: &str, generation: u64) -> Vec<u8> {
+    let mut triangles = Vec::new();
+    let mut owner = Vec::new();
+    for (f, face) in mesh.faces().enumerate() {
+        for k in 1..face.len().saturating_sub(1) {
+            triangles.extend_from_slice(&[face[0], face[k], face[k + 1]]);
+            owner.push(f as u32);
+        }
+    }
+    let header = serde_json::json!({
+        "name": name,
+        "vertices": mesh.vertex_count(),
+        "faces": mesh.face_count(),
+        "triangles": owner.len(),
+        "generation": generation,
+    });
+    let mut data = Vec::with_capacity(12 * mesh.vertex_count() + 16 * owner.len());
+    for p in mesh.positions() {
+        for c in p.to_array() {
+            data.extend_from_slice(&(c as f32).to_le_bytes());
+        }
+    }
+    for i in triangles.iter().chain(&owner) {
+        data.extend_from_slice(&i.to_le_bytes());
+    }
+    super::http::framed(&header, &data)
+}
+
+fn check_generation(loaded: &Loaded, request: &RunRequest) -> Result<(), Reply> {
+    match request.generation {
+        Some(g) if g != loaded.generation => Err(Reply::error(
+            409,
+            "another mesh was loaded since: reload the page",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// The flag and file of each picked set the request holds, named
+/// `STEM-fix.txt` and so on in `dir`.
+fn planned_inputs(dir: &Path, stem: &str, r: &RunRequest) -> Vec<(&'static str, PathBuf)> {
+    let mut out = Vec::new();
+    let mut add = |present: bool, flag: &'static str, suffix: &str| {
+        if present {
+            out.push((flag, dir.join(format!("{stem}-{suffix}"))));
+        }
+    };
+    add(!r.fixed_vertices.is_empty(), "--fix", "fix.txt");
+    add(
+        !r.fixed_faces.is_empty() && r.command == "denoise",
+        "--fix-faces",
+        "fix-faces.txt",
+    );
+    add(
+        !r.creases.is_empty() && r.command != "integrate",
+        "--creases",
+        "creases.txt",
+    );
+    add(r.command == "integrate", "--normals", "normals.ply");
+    out
+}
+
+/// Writes the index files and normals of [`planned_inputs`] (only their
+/// names when `names_only`).
+fn write_inputs(
+    dir: &Path,
+    stem: &str,
+    loaded: &Loaded,
+    r: &RunRequest,
+    names_only: bool,
+) -> Result<Vec<(&'static str, PathBuf)>> {
+    let files = planned_inputs(dir, stem, r);
+    if names_only {
+        return Ok(files);
+    }
+    for (flag, path) in &files {
+        let bytes = match *flag {
+            "--fix" => index_lines(r.fixed_vertices.iter().map(|v| v.to_string())),
+            "--fix-faces" => index_lines(r.fixed_faces.iter().map(|f| f.to_string())),
+            "--creases" => index_lines(r.creases.iter().map(|[a, b]| format!("{a} {b}"))),
+            _ => {
+                let normals = edited_normals(&loaded.mesh, r);
+                meshfilter_io::serialize_mesh(
+                    &loaded.mesh,
+                    Format::Ply,
+                    &WriteOptions::default().with_face_normals(&normals),
+                )
+                .map_err(anyhow::Error::msg)?
+            }
+        };
+        meshfilter_io::write_atomic(path, &bytes)?;
+    }
+    Ok(files)
+}
+
+fn index_lines(lines: impl Iterator<Item = String>) -> Vec<u8> {
+    let mut text = String::from("# written by meshfilter studio\n");
+    for l in lines {
+        text.push_str(&l);
+        text.push('\n');
+    }
+    text.into_bytes()
+}
+
+/// The loaded mesh's face normals with the request's rotations applied in
+/// order (shape design, paper §12).
+pub fn edited_normals(mesh: &Mesh, r: &RunRequest) -> Vec<DVec3> {
+    let mut normals = face_normals(mesh);
+    for e in &r.normal_edits {
+        let axis = DVec3::from_array(e.axis).normalize();
+        let q = DQuat::from_axis_angle(axis, e.angle_deg.to_radians());
+        for &f in &e.faces {
+            normals[f] = q * normals[f];
+        }
+    }
+    normals
+}
+
+/// `meshfilter COMMAND INPUT -o OUTPUT FLAGS FILE-FLAGS`.
+fn command_words(
+    loaded: &Loaded,
+    input: &Path,
+    output: &Path,
+    r: &RunRequest,
+    files: &[(&'static str, PathBuf)],
+) -> Vec<String> {
+    let mut words = vec![
+        "meshfilter".to_string(),
+        r.command.to_string(),
+        input.display().to_string(),
+        "-o".into(),
+        output.display().to_string(),
+    ];
+    if let Some(f) = &loaded.input_format {
+        words.extend(["--input-format".into(), f.clone()]);
+    }
+    words.extend(r.flag_words());
+    for (flag, path) in files {
+        words.extend([flag.to_string(), path.display().to_string()]);
+    }
+    words
+}
+
+/// Parses a command line with the CLI's parser (quietly); a bad value is
+/// the page's error (400) with clap's message.
+fn parse(words: &[String]) -> Result<Cli, Reply> {
+    let mut argv = words.to_vec();
+    argv.insert(1, "-q".into());
+    Cli::try_parse_from(&argv).map_err(|e| {
+        let text = e.render().to_string();
+        let line = text
+            .lines()
+            .find(|l| !l.trim().is_empty())
+            .unwrap_or("invalid parameters");
+        Reply::error(400, line.trim_start_matches("error: ").to_string())
+    })
+}
+
+/// A command's failure: bad parameters are the page's (400), anything
+/// else is the mesh's or the computation's (422).
+fn run_error(e: anyhow::Error) -> Reply {
+    let status = if e.downcast_ref::<UsageError>().is_some() {
+        400
+    } else {
+        422
+    };
+    Reply::error(status, format!("{e:#}"))
+}
+
+/// Words joined for a POSIX shell, quoted where needed.
+pub fn shell_line(words: &[String]) -> String {
+    words
+        .iter()
+        .map(|w| {
+            let plain = !w.is_empty()
+                && w.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_./:=,+-@%".contains(c));
+            if plain {
+                w.clone()
+            } else {
+                format!("'{}'", w.replace('\'', r"'\''"))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// A plain file name: no folder, not hidden, no traversal.
+pub fn safe_name(name: &str) -> Result<&str, String> {
+    let ok = !name.is_empty()
+        && name.len() <= 200
+        && !name.starts_with('.')
+        && !name.contains(['/', '\\', '\0', ':'])
+        && name.chars().all(|c| !c.is_control());
+    match ok {
+        true => Ok(name),
+        false => Err(format!(
+            "{name:?} is not a plain file name (no folders, no leading dot)"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_cannot_leave_the_folder() {
+        for bad in [
+            "",
+            "../x.obj",
+            "a/b.obj",
+            ".hidden.obj",
+            "..",
+            "c:x.obj",
+            "a\\b.obj",
+        ] {
+            assert!(safe_name(bad).is_err(), "{bad}");
+        }
+        assert_eq!(safe_name("result 2.obj"), Ok("result 2.obj"));
+    }
+
+    #[test]
+    fn shell_lines_quote_what_needs_it() {
+        let words: Vec<String> = ["meshfilter", "smooth", "my mesh.obj", "-o", "it's.obj"]
+            .map(String::from)
+            .to_vec();
+        assert_eq!(
+            shell_line(&words),
+            r"meshfilter smooth 'my mesh.obj' -o 'it'\''s.obj'"
+        );
+    }
+}
