@@ -4,6 +4,8 @@
 #   bench/run.sh [io|smooth|denoise|shuffled|all]
 #   bench/run.sh spectrum      (bench/spectrum.py: against scipy's eigsh)
 #   bench/run.sh distance      (bench/distance.py: compare against Open3D)
+#   bench/run.sh studio        (bench/studio_latency.py: a parameter change
+#                              to the screen in headless Chromium)
 #   bench/gmnf.sh GUIDEDDENOISING_CHECKOUT   (guided and bilateral filtering
 #                              against the reference C++ of Zhang et al.)
 # Not part of CI: it installs Python packages and takes minutes.
@@ -19,5 +21,7 @@ mkdir -p bench/data
 case "${1:-}" in
   spectrum) exec bench/.venv/bin/python bench/spectrum.py ;;
   distance) exec bench/.venv/bin/python bench/distance.py ;;
+  studio) bench/.venv/bin/pip install -q selenium
+          exec bench/.venv/bin/python bench/studio_latency.py "${@:2}" ;;
 esac
 exec bench/.venv/bin/python bench/compare.py "$@"

@@ -134,7 +134,9 @@ function unframe(buffer) {
 
 // ---------------------------------------------------------------- scene
 const canvas = $('view');
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+// No multisampling: it quadruples the fragment work, and on a machine
+// without a GPU (SwiftShader) that is most of a redraw.
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
 renderer.setPixelRatio(window.devicePixelRatio || 1);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0xf4f4f2);
@@ -147,7 +149,7 @@ scene.add(light);
 const mesh = { generation: 0, vertices: 0, faces: 0, triangles: null, owner: null, original: null, current: null, faceStart: null, faceVerts: null };
 let geometry = null, surface = null, wire = null, overlays = new THREE.Group();
 scene.add(overlays);
-const material = new THREE.MeshStandardMaterial({ color: 0xc9c4b8, roughness: 0.75, metalness: 0.0, flatShading: true, side: THREE.DoubleSide, vertexColors: false });
+const material = new THREE.MeshLambertMaterial({ color: 0xc9c4b8, flatShading: true, side: THREE.DoubleSide, vertexColors: false });
 const wireMaterial = new THREE.MeshBasicMaterial({ color: 0x333333, wireframe: true, transparent: true, opacity: 0.25 });
 
 function resize() {
@@ -172,6 +174,7 @@ async function loadMesh() {
   const buffer = await r.arrayBuffer();
   const { header, offset } = unframe(buffer);
   mesh.generation = header.generation;
+  studio.generation = header.generation;
   mesh.vertices = header.vertices; mesh.faces = header.faces;
   const V = header.vertices, T = header.triangles;
   mesh.original = new Float32Array(buffer.slice(offset, offset + 12 * V));
@@ -179,6 +182,9 @@ async function loadMesh() {
   mesh.owner = new Uint32Array(buffer.slice(offset + 12 * V + 12 * T, offset + 12 * V + 16 * T));
   mesh.current = mesh.original.slice();
   mesh.name = header.name;
+  // Closed: back faces are never seen, so they are not drawn.
+  material.side = header.closed ? THREE.FrontSide : THREE.DoubleSide;
+  material.needsUpdate = true;
   // The faces' own vertex lists (a face is its fan of triangles).
   mesh.faceTriangles = new Uint32Array(mesh.faces + 1);
   for (let t = 0; t < T; t++) mesh.faceTriangles[mesh.owner[t] + 1]++;
@@ -512,13 +518,16 @@ async function run() {
     if (r.status === 409) { const e = await r.json(); throw new Error(e.error); }
     if (!r.ok) { const e = await r.json().catch(() => ({ error: `${r.status}` })); throw new Error(e.error); }
     const buffer = await r.arrayBuffer();
+    const received = performance.now();
     const { header, offset } = unframe(buffer);
     const data = header.precision === 'f64' ? new Float64Array(buffer, offset) : new Float32Array(buffer, offset);
     mesh.current.set(data);
     showPositions();
+    const drawn = performance.now();
     // On screen: the frame after this one has been presented.
     await new Promise((resolve) => requestAnimationFrame(() => resolve()));
     const latency = performance.now() - sent;
+    studio.lastTimings = { server: 1000 * header.seconds, transfer: received - sent - 1000 * header.seconds, draw: drawn - received, present: performance.now() - drawn };
     studio.lastLatencyMs = latency; studio.latencies.push(latency);
     studio.lastHeader = header; studio.lastError = null; studio.runs++;
     setStatus(`${state.command}: ${(1000 * header.seconds).toFixed(0)} ms on the server, ${latency.toFixed(0)} ms to the screen; ${header.moved} vertices moved (at most ${header.max_displacement.toFixed(3)} mean edge lengths), ${header.flipped_faces} faces flipped` + (header.volume_change == null ? '' : `, volume ${(100 * header.volume_change).toFixed(3)} %`));

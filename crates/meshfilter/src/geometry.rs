@@ -148,11 +148,21 @@ pub fn edge_lengths(topology: &Topology, positions: &[DVec3]) -> Vec<f64> {
 ///
 /// Shapes: `positions` has one entry per vertex.
 pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
-    let n = topology.edges().len();
+    // Over the vertex stars (always built), each edge once from its lower
+    // vertex, in edge-id order: the same sum as over `edges()` without
+    // building the edge list, which a filter often never needs.
+    let (mut sum, mut n) = (0.0, 0usize);
+    let stars = topology.stars();
+    for (v, &p) in positions.iter().enumerate().take(topology.vertex_count()) {
+        for &u in stars.row(v).iter().filter(|&&u| u as usize > v) {
+            sum += (positions[u as usize] - p).length();
+            n += 1;
+        }
+    }
     if n == 0 {
         return 0.0;
     }
-    edge_lengths(topology, positions).iter().sum::<f64>() / n as f64
+    sum / n as f64
 }
 
 /// Signed volume enclosed by the faces, `Σ_f (1/6) Σ_fan p_0 · (p_k × p_{k+1})`
@@ -273,6 +283,23 @@ pub fn volume_under_terrain(mesh: &Mesh, topology: &Topology) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mean_edge_length_is_the_mean_over_the_edge_list_bit_for_bit() {
+        for mesh in [
+            crate::shapes::torus(13, 7),
+            crate::shapes::bumpy_patch(9),
+            crate::shapes::cube(),
+        ] {
+            let t = Topology::new(&mesh);
+            let lengths = edge_lengths(&t, mesh.positions());
+            let expected = lengths.iter().sum::<f64>() / lengths.len() as f64;
+            assert_eq!(
+                mean_edge_length(&t, mesh.positions()).to_bits(),
+                expected.to_bits()
+            );
+        }
+    }
 
     #[test]
     fn volume_under_a_pyramid_terrain_is_a_third_of_base_times_height() {

@@ -296,7 +296,7 @@ pub const MIN_EXTENT: f64 = 1e-60;
 /// unit (a light year is 1e16 m).
 pub const MAX_COORDINATE: f64 = 1e75;
 
-fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
+pub(crate) fn validate_positions(positions: &[DVec3]) -> Result<(), MeshError> {
     let in_range = |p: DVec3| p.is_finite() && p.abs().max_element() <= MAX_COORDINATE;
     let Some(first_bad) = first_failing(positions.len(), |v| in_range(positions[v])) else {
         return Ok(());

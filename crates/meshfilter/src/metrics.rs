@@ -10,7 +10,9 @@
 
 pub use crate::closest::{closest_point_on_triangle, Closest, TriangleTree};
 use crate::error::{Error, Result};
-use crate::geometry::{area_vector, face_areas, face_normals, mean_edge_length, signed_volume};
+use crate::geometry::{
+    area_vector, face_normals, mean_edge_length, normalize_or_zero, signed_volume,
+};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 use glam::DVec3;
@@ -110,11 +112,17 @@ fn created_flips(topology: &Topology, before: &[DVec3], after: &[DVec3]) -> usiz
     if before.len() != topology.face_count() || after.len() != before.len() {
         return 0;
     }
-    (0..before.len())
+    // The turned faces first: usually there are none, and then the dual
+    // graph (built on first use) is not needed at all.
+    let turned: Vec<usize> = (0..before.len())
+        .into_par_iter()
+        .filter(|&f| before[f].dot(after[f]) < 0.0)
+        .collect();
+    turned
         .into_par_iter()
         .filter(|&f| {
             let local = before[f] + neighbour_normals(topology, before, f);
-            before[f].dot(after[f]) < 0.0 && local.dot(after[f]) < 0.0
+            local.dot(after[f]) < 0.0
         })
         .count()
 }
@@ -125,33 +133,43 @@ fn created_flips(topology: &Topology, before: &[DVec3], after: &[DVec3]) -> usiz
 /// `mesh`'s.
 pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
     let before = mesh.positions();
-    let moved = before.par_iter().zip(after).filter(|(a, b)| a != b).count();
-    let edge = mean_edge_length(topology, before);
-    let max_move = before
+    let (moved, max_move) = before
         .par_iter()
         .zip(after)
-        .map(|(a, b)| (*a - *b).length())
-        .reduce(|| 0.0, f64::max);
-    let moved_mesh = mesh.with_positions(after.to_vec()).ok();
-    let (n0, n1) = match &moved_mesh {
-        Some(m) => (face_normals(mesh), face_normals(m)),
-        None => (Vec::new(), Vec::new()),
+        .map(|(a, b)| (usize::from(a != b), (*a - *b).length()))
+        .reduce(|| (0, 0.0), |x, y| (x.0 + y.0, x.1.max(y.1)));
+    let edge = mean_edge_length(topology, before);
+    // Per face, before and after, from one area vector each: the unit
+    // normal and the area (as face_normals and face_areas compute them).
+    let usable = after.len() == before.len() && crate::mesh::validate_positions(after).is_ok();
+    let faces: Vec<(DVec3, DVec3, f64, f64)> = match usable {
+        true => (0..mesh.face_count())
+            .into_par_iter()
+            .map(|f| {
+                let (v0, v1) = (
+                    area_vector(before, mesh.face(f)),
+                    area_vector(after, mesh.face(f)),
+                );
+                (
+                    normalize_or_zero(v0),
+                    normalize_or_zero(v1),
+                    v0.length(),
+                    v1.length(),
+                )
+            })
+            .collect(),
+        false => Vec::new(),
     };
-    let (a0, a1) = match &moved_mesh {
-        Some(m) => (face_areas(mesh), face_areas(m)),
-        None => (Vec::new(), Vec::new()),
-    };
-    let mean_area = a0.iter().sum::<f64>() / a0.len().max(1) as f64;
+    let mean_area = faces.iter().map(|f| f.2).sum::<f64>() / faces.len().max(1) as f64;
     let floor = 1e-10 * mean_area;
-    let collapsed_faces = a0
-        .iter()
-        .zip(&a1)
-        .filter(|(a, b)| **a > floor && **b <= floor)
+    let collapsed_faces = faces
+        .par_iter()
+        .filter(|f| f.2 > floor && f.3 <= floor)
         .count();
-    let volume_change = match &moved_mesh {
-        Some(m) if topology.is_closed() && mesh.face_count() > 0 => {
+    let volume_change = match usable {
+        true if topology.is_closed() && mesh.face_count() > 0 => {
             let v0 = signed_volume(mesh, before);
-            (v0 != 0.0).then(|| signed_volume(m, after) / v0 - 1.0)
+            (v0 != 0.0).then(|| signed_volume(mesh, after) / v0 - 1.0)
         }
         _ => None,
     };
@@ -170,6 +188,7 @@ pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
         }
         _ => 0.0,
     };
+    let (n0, n1): (Vec<DVec3>, Vec<DVec3>) = faces.par_iter().map(|f| (f.0, f.1)).unzip();
     Change {
         moved,
         max_displacement: if edge > 0.0 { max_move / edge } else { 0.0 },

@@ -494,6 +494,14 @@ fn bad_requests_get_a_4xx_with_a_message_and_the_server_keeps_serving() {
         );
         assert_eq!(status, 403, "{}", String::from_utf8_lossy(&text));
     }
+    let (status, _) = raw(
+        studio.port,
+        "GET",
+        "/api/mesh",
+        &[("Host", &host), ("Sec-Fetch-Site", "cross-site")],
+        b"",
+    );
+    assert_eq!(status, 403, "an image tag on another site");
     for h in ["evil.example", "127.0.0.1", "127.0.0.1:1"] {
         let (status, _) = raw(studio.port, "GET", "/api/info", &[("Host", h)], b"");
         assert_eq!(status, 403, "Host {h}");

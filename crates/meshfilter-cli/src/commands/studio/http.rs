@@ -106,6 +106,14 @@ pub fn check_origin(request: &Request, port: u16) -> Result<(), Reply> {
             format!("Host {host:?} is not this server (127.0.0.1:{port})"),
         ));
     }
+    // Browsers mark what another site makes them send (fetches, forms,
+    // images, scripts), with or without an Origin.
+    if header(request, "Sec-Fetch-Site").is_some_and(|s| s.eq_ignore_ascii_case("cross-site")) {
+        return Err(Reply::error(
+            403,
+            "cross-site requests are refused: only the studio's own page may use it",
+        ));
+    }
     if let Some(origin) = header(request, "Origin") {
         if !own
             .iter()

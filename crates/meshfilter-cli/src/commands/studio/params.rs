@@ -90,7 +90,8 @@ pub struct NormalEdit {
 #[derive(Debug, Clone)]
 pub struct RunRequest {
     pub command: &'static str,
-    /// `--flag value` pairs (a switch has no value), in the request's order.
+    /// `--flag value` pairs (a switch has no value), by flag name (so a
+    /// state gives one command line whatever order the page lists it in).
     pub flags: Vec<(String, Option<String>)>,
     pub fixed_vertices: Vec<usize>,
     pub fixed_faces: Vec<usize>,
@@ -301,7 +302,7 @@ mod tests {
         let r = parse(r#"{"command":"smooth","params":{"steps":10,"nonlinear":true,"weights":"fujiwara","mu":null}}"#).unwrap();
         assert_eq!(
             r.flag_words(),
-            ["--steps", "10", "--nonlinear", "--weights", "fujiwara"]
+            ["--nonlinear", "--steps", "10", "--weights", "fujiwara"]
         );
     }
 

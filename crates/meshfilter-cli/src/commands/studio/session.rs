@@ -362,6 +362,9 @@ pub fn display_data(mesh: &Mesh, name: &str, generation: u64) -> Vec<u8> {
     }
     let header = serde_json::json!({
         "name": name,
+        // A closed mesh is drawn with back faces culled (half the
+        // rasterisation where there is no GPU); an open one two-sided.
+        "closed": meshfilter::Topology::new(mesh).is_closed(),
         "vertices": mesh.vertex_count(),
         "faces": mesh.face_count(),
         "triangles": owner.len(),
