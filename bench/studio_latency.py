@@ -5,7 +5,8 @@ to the frame after the redraw, for a 10-step Taubin filter whose step count
 is moved. Prints, per mesh, the median and range of RUNS moves and the
 median split into server (the command, in memory), transfer (HTTP, both
 ways), draw (updating the geometry) and present (rendering until the next
-frame; on this machine WebGL runs on SwiftShader, the CPU renderer).
+frame; on this machine WebGL runs on SwiftShader, the CPU renderer), and
+the server's time for the same runs with no browser running.
 
     bench/run.sh studio        (or: python bench/studio_latency.py [RUNS])
 
@@ -25,7 +26,26 @@ from studio_browser import chromium, open_page, set_number, studio  # noqa: E402
 BINARY = ROOT / "target" / "release" / "meshfilter"
 
 
+def server_alone(url: str, runs: int) -> float:
+    """The same runs posted straight to the API, no browser running: the
+    median of the server's own seconds (ms)."""
+    import json
+    import struct
+    import urllib.request
+
+    seconds = []
+    for i in range(runs + 1):
+        body = json.dumps({"command": "smooth", "params": {"steps": 12 + 2 * (i % 2)}}).encode()
+        with urllib.request.urlopen(urllib.request.Request(url + "api/run", data=body, method="POST")) as r:
+            data = r.read()
+        (n,) = struct.unpack_from("<I", data)
+        seconds.append(json.loads(data[4:4 + n])["seconds"])
+    return 1000 * statistics.median(seconds[1:])
+
+
 def measure(mesh: pathlib.Path, runs: int) -> None:
+    with tempfile.TemporaryDirectory() as save, studio(BINARY, str(mesh), "--save-dir", save) as url:
+        alone = server_alone(url, runs)
     with tempfile.TemporaryDirectory() as save, studio(BINARY, str(mesh), "--save-dir", save) as url, chromium() as driver:
         open_page(driver, url)
         set_number(driver, "steps", 10)
@@ -37,7 +57,8 @@ def measure(mesh: pathlib.Path, runs: int) -> None:
     split = {k: statistics.median(p[k] for p in parts) for k in parts[0]}
     print(f"{faces}: median {statistics.median(latencies):.0f} ms "
           f"(range {min(latencies):.0f}-{max(latencies):.0f}, {runs} moves); "
-          + ", ".join(f"{k} {v:.0f}" for k, v in split.items()))
+          + ", ".join(f"{k} {v:.0f}" for k, v in split.items())
+          + f"; the server alone, no browser running: {alone:.0f} ms")
 
 
 def main() -> None:

@@ -68,6 +68,7 @@ def test_the_page_drives_the_cli(tmp_path: pathlib.Path):
             now = canvas_image(driver)
             assert now != shown, colour
             shown = now
+        driver.execute_script("document.getElementById('panel').scrollTop = 0;")
         screenshot = ROOT / "target" / "studio-screenshot.png"
         screenshot.parent.mkdir(exist_ok=True)
         driver.save_screenshot(str(screenshot))

@@ -486,7 +486,7 @@ function buildParams() {
       for (const el of [range, num]) { el.min = p.min; el.max = p.max; el.step = p.step; }
       num.dataset.flag = p.flag;
       const v = values[p.flag];
-      num.value = v ?? ''; range.value = v ?? p.min; num.placeholder = 'default';
+      num.value = v ?? ''; range.value = v ?? p.min; num.placeholder = '—'; num.title = 'blank: the command\'s default';
       range.addEventListener('input', () => { num.value = range.value; change(() => { values[p.flag] = Number(range.value); }); });
       num.addEventListener('input', () => {
         if (num.value !== '') range.value = num.value;
