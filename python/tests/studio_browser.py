@@ -57,8 +57,10 @@ def chromium(width: int = 1280, height: int = 860):
         driver.quit()
 
 
-def wait_for(driver, script: str, timeout: float = 60.0):
-    """Waits until the JavaScript expression `script` is truthy; returns it."""
+def wait_for(driver, script: str, timeout: float = 60.0, poll: float = 0.02):
+    """Waits until the JavaScript expression `script` is truthy; returns it.
+    (Each poll is a WebDriver round trip that costs CPU in the browser: the
+    latency waits poll slowly, so as not to slow down what they measure.)"""
     end = time.monotonic() + timeout
     while True:
         value = driver.execute_script(f"return {script};")
@@ -67,7 +69,7 @@ def wait_for(driver, script: str, timeout: float = 60.0):
         if time.monotonic() > end:
             state = driver.execute_script("return JSON.stringify({ready: window.studio && window.studio.ready, runs: window.studio && window.studio.runs, error: window.studio && window.studio.lastError, status: document.getElementById('status').textContent})")
             raise TimeoutError(f"{script} did not become true: {state}")
-        time.sleep(0.02)
+        time.sleep(poll)
 
 
 def open_page(driver, url: str) -> None:
@@ -83,7 +85,7 @@ def set_number(driver, flag: str, value: float) -> float:
     driver.execute_script(
         "const el = document.querySelector(`input[type=number][data-flag='${arguments[0]}']`);"
         "el.value = String(arguments[1]); el.dispatchEvent(new Event('input'));", flag, value)
-    wait_for(driver, f"window.studio.runs > {runs} && !window.studio.busy && window.studio.lastHeader.command.includes('--{flag} {value:g}')")
+    wait_for(driver, f"window.studio.runs > {runs} && !window.studio.busy && window.studio.lastHeader.command.includes('--{flag} {value:g}')", poll=0.5)
     latency = float(driver.execute_script("return window.studio.lastLatencyMs;"))
     if os.environ.get("STUDIO_TIMINGS"):
         print(flag, value, latency, driver.execute_script("return window.studio.lastTimings;"))

@@ -502,9 +502,12 @@ function buildParams() {
 let pending = false, runSeq = 0;
 function refresh() {
   drawOverlays();
-  updateTransfer();
+  transferStale = true;
   scheduleRun();
 }
+// The transfer plot follows each run, so that the server has one job at a
+// time (a redraw is what the user waits for).
+let transferStale = true;
 function scheduleRun() {
   if (studio.busy) { pending = true; return; }
   run();
@@ -538,6 +541,7 @@ async function run() {
   } finally {
     studio.busy = false;
     if (pending) run();
+    else if (transferStale) { transferStale = false; updateTransfer(); }
   }
 }
 function setStatus(text, error = false) {
