@@ -34,6 +34,15 @@ def run(cmd):
     return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
 
 
+def cli_time(*args):
+    """Median wall time of the whole `meshfilter` process (start-up, reading,
+    the job, writing the result durably): what a user waits for, next to the
+    in-process figure of the same job."""
+    out = os.path.join(DATA, "cli_out.ply")
+    cmd = [os.path.join(RELEASE, "meshfilter"), "-q", *args, "-o", out, "--force"]
+    return median_time(lambda: run(cmd))
+
+
 def trimesh_taubin_time(v, f):
     """Median time of trimesh's filter_taubin (10 steps, the paper's
     lambda|mu), each run on a fresh mesh object so that nothing is cached."""
@@ -61,9 +70,11 @@ def pymeshlab_two_step_time(path):
 
 
 def report(rows):
-    print(f"{'job':<38}{'meshfilter':>12}{'peer':>12}{'ratio':>9}  peer tool")
-    for job, ours, peer, tool in rows:
-        print(f"{job:<38}{ours * 1e3:>10.1f}ms{peer * 1e3:>10.1f}ms{peer / ours:>8.1f}x  {tool}")
+    print(f"{'job':<38}{'meshfilter':>12}{'CLI':>12}{'CLI/in':>8}{'peer':>12}{'ratio':>9}  peer tool")
+    print(f"{'':<38}{'(in process)':>12}{'(process)':>12}")
+    for job, ours, cli, peer, tool in rows:
+        whole = f"{cli * 1e3:>10.1f}ms{cli / ours:>7.2f}x" if cli else f"{'-':>12}{'-':>8}"
+        print(f"{job:<38}{ours * 1e3:>10.1f}ms{whole}{peer * 1e3:>10.1f}ms{peer / ours:>8.1f}x  {tool}")
 
 
 def bench_io():
@@ -75,7 +86,8 @@ def bench_io():
         path = os.path.join(DATA, name)
         ours = float(run([os.path.join(RELEASE, "examples", "time_io"), "read", path, str(REPEATS)]))
         peer = median_time(lambda: trimesh.load(path, process=False, force="mesh"))
-        rows.append((label, ours, peer, f"trimesh {trimesh.__version__}"))
+        # (No command only reads: the CLI column is for the filter jobs.)
+        rows.append((label, ours, None, peer, f"trimesh {trimesh.__version__}"))
     return rows
 
 
@@ -127,13 +139,14 @@ def bench_smooth():
     rows = []
     ours = float(run([tool, "taubin-uniform", path, str(REPEATS)]))
     peer = trimesh_taubin_time(v, f)
-    rows.append(("Taubin x10, uniform, 1M vertices", ours, peer, f"trimesh {trimesh.__version__}"))
+    rows.append(("Taubin x10, uniform, 1M vertices", ours, cli_time("smooth", path), peer, f"trimesh {trimesh.__version__}"))
     ours = float(run([tool, "taubin-fujiwara", path, str(REPEATS)]))
     vv, ff = o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f.astype(np.int32))
     meshes = [o3d.geometry.TriangleMesh(vv, ff) for _ in range(REPEATS)]
     it = iter(meshes)
     peer = median_time(lambda: next(it).filter_smooth_taubin(number_of_iterations=5, lambda_filter=0.6307, mu=-0.6732))
-    rows.append(("Taubin x10, 1/length recomputed, 1M v", ours, peer, f"Open3D {o3d.__version__}"))
+    rows.append(("Taubin x10, 1/length recomputed, 1M v", ours,
+                 cli_time("smooth", path, "--weights", "fujiwara", "--nonlinear"), peer, f"Open3D {o3d.__version__}"))
     return rows
 
 
@@ -169,11 +182,11 @@ def bench_shuffled():
     rows = []
     ours = float(run([tool, "taubin-uniform-reordered", path, str(REPEATS)]))
     peer = trimesh_taubin_time(v, f)
-    rows.append(("Taubin x10, uniform, random order", ours, peer, f"trimesh {trimesh.__version__}"))
+    rows.append(("Taubin x10, uniform, random order", ours, cli_time("smooth", path), peer, f"trimesh {trimesh.__version__}"))
     noisy = os.path.join(DATA, "torus1m_shuffled_noisy.ply")
     run([os.path.join(RELEASE, "meshfilter"), "-q", "noise", path, "-o", noisy, "--sigma", "0.2", "--force"])
     ours = float(run([tool, "denoise-reordered", noisy, str(REPEATS)]))
-    rows.append(("denoise default, random order", ours, pymeshlab_two_step_time(noisy), "PyMeshLab two-step"))
+    rows.append(("denoise default, random order", ours, cli_time("denoise", noisy), pymeshlab_two_step_time(noisy), "PyMeshLab two-step"))
     return rows
 
 
@@ -187,7 +200,7 @@ def bench_denoise():
     noisy = os.path.join(DATA, "torus1m_noisy.ply")
     run([cli, "-q", "noise", os.path.join(DATA, "torus1m.ply"), "-o", noisy, "--sigma", "0.2", "--force"])
     ours = float(run([tool, "denoise", noisy, str(REPEATS)]))
-    return [("denoise default, 1M vertices", ours, pymeshlab_two_step_time(noisy), "PyMeshLab two-step")]
+    return [("denoise default, 1M vertices", ours, cli_time("denoise", noisy), pymeshlab_two_step_time(noisy), "PyMeshLab two-step")]
 
 
 def main():
@@ -203,7 +216,7 @@ def main():
         rows += bench_shuffled()
     report(rows)
     with open(os.path.join(DATA, "results.json"), "w") as f:
-        json.dump([dict(job=j, meshfilter=o, peer=p, tool=t) for j, o, p, t in rows], f, indent=1)
+        json.dump([dict(job=j, meshfilter=o, cli=c, peer=p, tool=t) for j, o, c, p, t in rows], f, indent=1)
 
 
 if __name__ == "__main__":
