@@ -90,20 +90,19 @@ pub fn folded_faces(topology: &Topology, normals: &[DVec3]) -> usize {
     if normals.len() != topology.face_count() {
         return 0;
     }
+    // The dual graph is built (in parallel) on first use: build it here,
+    // not inside the parallel loop, where a worker waiting for another
+    // thread's build can be the one that build needs (a deadlock).
+    let dual = topology.dual_graph();
     (0..normals.len())
         .into_par_iter()
-        .filter(|&f| normals[f].dot(neighbour_normals(topology, normals, f)) < 0.0)
+        .filter(|&f| normals[f].dot(neighbour_normals(dual, normals, f)) < 0.0)
         .count()
 }
 
-/// Σ of the normals of face `f`'s edge neighbours.
-fn neighbour_normals(topology: &Topology, normals: &[DVec3], f: usize) -> DVec3 {
-    topology
-        .dual_graph()
-        .row(f)
-        .iter()
-        .map(|&g| normals[g as usize])
-        .sum()
+/// Σ of the normals of face `f`'s neighbours in `dual`.
+fn neighbour_normals(dual: &crate::graph::Csr, normals: &[DVec3], f: usize) -> DVec3 {
+    dual.row(f).iter().map(|&g| normals[g as usize]).sum()
 }
 
 /// Faces flipped from `before` to `after` that also point away from the
@@ -118,10 +117,15 @@ fn created_flips(topology: &Topology, before: &[DVec3], after: &[DVec3]) -> usiz
         .into_par_iter()
         .filter(|&f| before[f].dot(after[f]) < 0.0)
         .collect();
+    if turned.is_empty() {
+        return 0;
+    }
+    // Built before the parallel loop (see folded_faces).
+    let dual = topology.dual_graph();
     turned
         .into_par_iter()
         .filter(|&f| {
-            let local = before[f] + neighbour_normals(topology, before, f);
+            let local = before[f] + neighbour_normals(dual, before, f);
             local.dot(after[f]) < 0.0
         })
         .count()
