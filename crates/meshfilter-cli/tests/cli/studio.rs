@@ -683,7 +683,7 @@ fn a_thousand_random_requests() {
         "\"normal_edits\":[{\"faces\":[0],\"axis\":[1,0,0],\"angle\":10}]",
         "\"name\":\"f.ply\"",
         "\"name\":\"../f.ply\"",
-        "\"name\":\"/tmp/f.ply\"",
+        "\"name\":\"/f.ply\"",
         "\"overwrite\":true",
         "\"precision\":\"f64\"",
         "\"generation\":7",

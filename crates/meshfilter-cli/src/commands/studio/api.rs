@@ -5,9 +5,8 @@ use super::assets;
 use super::http::{check_origin, framed, header, json_object, read_body, Reply};
 use super::params::RunRequest;
 use super::session::Session;
-use crate::args::{Cli, Command};
+use crate::args::Command;
 use crate::ui::Ui;
-use clap::Parser;
 use tiny_http::{Method, Request};
 
 /// The largest JSON request (picked sets of a large mesh fit easily).
@@ -141,26 +140,15 @@ fn run(
 fn transfer(_: &Session, r: &RunRequest, _: &serde_json::Map<String, serde_json::Value>) -> Reply {
     let mut argv = vec![
         "meshfilter".to_string(),
-        "-q".into(),
         r.command.into(),
         "in.ply".into(),
         "-o".into(),
         "out.ply".into(),
     ];
     argv.extend(r.flag_words());
-    let cli = match Cli::try_parse_from(&argv) {
+    let cli = match super::session::parse(&argv) {
         Ok(cli) => cli,
-        Err(e) => {
-            let text = e.render().to_string();
-            return Reply::error(
-                400,
-                text.lines()
-                    .next()
-                    .unwrap_or("")
-                    .trim_start_matches("error: ")
-                    .to_string(),
-            );
-        }
+        Err(reply) => return reply,
     };
     let ui = Ui {
         quiet: true,

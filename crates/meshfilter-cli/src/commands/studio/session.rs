@@ -499,7 +499,7 @@ fn command_words(
 
 /// Parses a command line with the CLI's parser (quietly); a bad value is
 /// the page's error (400) with clap's message.
-fn parse(words: &[String]) -> Result<Cli, Reply> {
+pub(super) fn parse(words: &[String]) -> Result<Cli, Reply> {
     let mut argv = words.to_vec();
     argv.insert(1, "-q".into());
     Cli::try_parse_from(&argv).map_err(|e| {
