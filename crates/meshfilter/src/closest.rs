@@ -3,18 +3,22 @@
 //! mesh's triangles, for `compare`'s distances.
 //!
 //! The tree is compact — a triangle is three vertex indices into the mesh
-//! and its face (16 B), a node a box of `f32` rounded outwards plus three
-//! indices (36 B), about 40 B per triangle in all — and built in parallel:
+//! and its face (16 B); an inner node holds its two children's boxes (`f32`,
+//! rounded outwards) and references in one 64-byte cache line, one node per
+//! 2–4 triangles: about 40 B per triangle in all — and built in parallel:
 //! with median splits the shape of the tree depends only on the triangle
 //! count, so every subtree knows its node range before it is built and the
 //! halves are built on their own threads into disjoint slices (the result
-//! is the same on any number of threads). A query can start from a hint (a
+//! is the same on any number of threads). The splits sort triangles by
+//! centroids kept inline, and the boxes are filled in bottom-up, so the
+//! build reads the mesh's positions once. A query can start from a hint (a
 //! known nearby triangle's distance, e.g. the faces around the matching
 //! vertex of the truth), which prunes most of the tree at once; the stack
 //! is a fixed array, so a query allocates nothing.
 
 use crate::mesh::Mesh;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision
 /// Detection §5.1.5): by Voronoi regions, no division by a zero area.
@@ -77,8 +81,9 @@ fn closest_point_on_segment(p: DVec3, a: DVec3, b: DVec3) -> DVec3 {
 
 /// Triangles per leaf (at most).
 const LEAF: usize = 4;
-/// Deepest possible stack of a query: the tree of 2³² triangles has depth 31.
-const STACK: usize = 64;
+/// Deepest possible stack of a query: the tree of 2³² triangles has depth
+/// 31, and a node pushes at most two entries.
+const STACK: usize = 66;
 /// Below this many triangles a subtree is built on the current thread.
 const PARALLEL_BUILD: usize = 1 << 14;
 
@@ -89,15 +94,30 @@ struct Triangle {
     face: u32,
 }
 
-/// A box (f32, rounded outwards) and either a leaf range of triangles or,
-/// for an inner node, its right child (the left one is the next node).
-#[derive(Debug, Clone, Copy, Default)]
-struct Node {
+/// A box of `f32` coordinates, rounded outwards from the `f64` geometry
+/// it contains.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Bounds {
     lo: [f32; 3],
     hi: [f32; 3],
-    start: u32,
+}
+
+/// A subtree: a leaf (`count` triangles from `index`) or, when `count`
+/// is 0, the inner node `index`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Child {
+    index: u32,
     count: u32,
-    right: u32,
+}
+
+/// An inner node: its two children and their boxes, side by side in one
+/// cache line, so a query decides which children to enter without
+/// loading them.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(C, align(64))]
+struct Node {
+    bounds: [Bounds; 2],
+    children: [Child; 2],
 }
 
 /// A bounding-volume hierarchy over a mesh's triangles for closest-point
@@ -107,6 +127,7 @@ pub struct TriangleTree<'a> {
     face_normals: &'a [DVec3],
     triangles: Vec<Triangle>,
     nodes: Vec<Node>,
+    root: Option<(Bounds, Child)>,
 }
 
 /// The closest point a query found: the point, the normal of its triangle
@@ -122,45 +143,86 @@ pub struct Closest {
     pub distance_squared: f64,
 }
 
-/// Nodes of the tree over `n` triangles (median splits: depends on n only).
-fn node_count(n: usize) -> usize {
+/// Inner nodes of the tree over `n` triangles (median splits: depends on
+/// n only).
+fn inner_node_count(n: usize) -> usize {
     if n <= LEAF {
-        1
+        0
     } else {
-        1 + node_count(n / 2) + node_count(n - n / 2)
+        1 + inner_node_count(n / 2) + inner_node_count(n - n / 2)
     }
+}
+
+/// Squared distance from `p` to box `b` (0 inside).
+#[inline]
+fn box_distance(b: &Bounds, p: DVec3) -> f64 {
+    let lo = DVec3::new(b.lo[0] as f64, b.lo[1] as f64, b.lo[2] as f64);
+    let hi = DVec3::new(b.hi[0] as f64, b.hi[1] as f64, b.hi[2] as f64);
+    (lo - p).max(DVec3::ZERO).max(p - hi).length_squared()
 }
 
 impl<'a> TriangleTree<'a> {
     /// Builds the tree over `mesh`'s triangles; `face_normals` (one per
     /// face) give the normal of degenerate triangles.
     pub fn new(mesh: &'a Mesh, face_normals: &'a [DVec3]) -> Self {
-        let mut triangles = Vec::with_capacity(mesh.face_indices().len());
-        for (f, face) in mesh.faces().enumerate() {
-            for k in 1..face.len().saturating_sub(1) {
-                triangles.push(Triangle {
-                    corners: [face[0], face[k], face[k + 1]],
-                    face: f as u32,
-                });
-            }
-        }
         let positions = mesh.positions();
-        let mut nodes = vec![
-            Node::default();
-            if triangles.is_empty() {
-                0
-            } else {
-                node_count(triangles.len())
+        // Triangle i: face i of a triangle mesh, else the fans' list.
+        let triangle_mesh = mesh.is_triangle_mesh();
+        let mut fans = Vec::new();
+        if !triangle_mesh {
+            for (f, face) in mesh.faces().enumerate() {
+                for k in 1..face.len().saturating_sub(1) {
+                    fans.push(Triangle {
+                        corners: [face[0], face[k], face[k + 1]],
+                        face: f as u32,
+                    });
+                }
             }
-        ];
-        if !triangles.is_empty() {
-            build(positions, &mut triangles, 0, &mut nodes, 0);
         }
+        let count = if triangle_mesh {
+            mesh.face_count()
+        } else {
+            fans.len()
+        };
+        let triangle = |i: u32| match triangle_mesh {
+            true => {
+                let f = mesh.face(i as usize);
+                Triangle {
+                    corners: [f[0], f[1], f[2]],
+                    face: i,
+                }
+            }
+            false => fans[i as usize],
+        };
+        // Each triangle's centroid (in f32: only the split order uses it)
+        // and index, so the splits move 16-byte items through contiguous
+        // memory; the triangles are put in the tree's order at the end.
+        let mut items: Vec<Item> = (0..count as u32)
+            .into_par_iter()
+            .map(|i| {
+                let t = triangle(i);
+                let c = t
+                    .corners
+                    .map(|v| positions[v as usize])
+                    .iter()
+                    .sum::<DVec3>()
+                    / 3.0;
+                Item {
+                    centre: [c.x as f32, c.y as f32, c.z as f32],
+                    triangle: i,
+                }
+            })
+            .collect();
+        let mut nodes = vec![Node::default(); inner_node_count(items.len())];
+        let root =
+            (!items.is_empty()).then(|| build(positions, &triangle, &mut items, 0, &mut nodes, 0));
+        let triangles = items.par_iter().map(|i| triangle(i.triangle)).collect();
         Self {
             positions,
             face_normals,
             triangles,
             nodes,
+            root,
         }
     }
 
@@ -181,39 +243,48 @@ impl<'a> TriangleTree<'a> {
     pub fn closest(&self, p: DVec3, hint: Option<Closest>) -> Option<Closest> {
         let mut best = hint;
         let mut bound = best.map_or(f64::INFINITY, |b| b.distance_squared);
-        if self.nodes.is_empty() {
+        let Some((root_bounds, root)) = self.root else {
             return best;
-        }
-        let box_distance = |n: &Node| {
-            let lo = DVec3::new(n.lo[0] as f64, n.lo[1] as f64, n.lo[2] as f64);
-            let hi = DVec3::new(n.hi[0] as f64, n.hi[1] as f64, n.hi[2] as f64);
-            (lo - p).max(DVec3::ZERO).max(p - hi).length_squared()
         };
-        let mut stack = [0u32; STACK];
+        // Each entry: a subtree and the squared distance to its box, which
+        // is checked again when it is popped (the bound may have shrunk).
+        let mut stack = [(Child::default(), 0.0f64); STACK];
+        stack[0] = (root, box_distance(&root_bounds, p));
         let mut depth = 1;
         while depth > 0 {
             depth -= 1;
-            let id = stack[depth] as usize;
-            let node = &self.nodes[id];
-            if box_distance(node) >= bound {
+            let (child, d) = stack[depth];
+            if d >= bound {
                 continue;
             }
-            if node.count > 0 {
-                let s = node.start as usize;
-                for t in &self.triangles[s..s + node.count as usize] {
+            if child.count > 0 {
+                let s = child.index as usize;
+                for t in &self.triangles[s..s + child.count as usize] {
                     if let Some(c) = self.candidate(t, p, bound) {
                         bound = c.distance_squared;
                         best = Some(c);
                     }
                 }
             } else {
-                let (l, r) = (id + 1, node.right as usize);
-                let (dl, dr) = (box_distance(&self.nodes[l]), box_distance(&self.nodes[r]));
-                // Visit the nearer child first (pushed last).
-                let (first, second) = if dl < dr { (l, r) } else { (r, l) };
-                stack[depth] = second as u32;
-                stack[depth + 1] = first as u32;
-                depth += 2;
+                let node = &self.nodes[child.index as usize];
+                let (d0, d1) = (
+                    box_distance(&node.bounds[0], p),
+                    box_distance(&node.bounds[1], p),
+                );
+                // The nearer child is visited first (pushed last).
+                let (near, far) = if d0 <= d1 {
+                    ((node.children[0], d0), (node.children[1], d1))
+                } else {
+                    ((node.children[1], d1), (node.children[0], d0))
+                };
+                if far.1 < bound {
+                    stack[depth] = far;
+                    depth += 1;
+                }
+                if near.1 < bound {
+                    stack[depth] = near;
+                    depth += 1;
+                }
             }
         }
         best
@@ -245,6 +316,8 @@ impl<'a> TriangleTree<'a> {
     #[inline]
     fn candidate(&self, t: &Triangle, p: DVec3, bound: f64) -> Option<Closest> {
         let [a, b, c] = self.corners(t);
+        // The triangle's box first: a cheap lower bound that rejects most
+        // of the triangles a query meets.
         let q = closest_point_on_triangle(p, a, b, c);
         let d2 = (q - p).length_squared();
         if d2 >= bound {
@@ -264,6 +337,13 @@ impl<'a> TriangleTree<'a> {
     }
 }
 
+/// A triangle while the tree is built, with its centroid inline.
+#[derive(Debug, Clone, Copy)]
+struct Item {
+    centre: [f32; 3],
+    triangle: u32,
+}
+
 /// The next representable `f32` above (`up`) or below `y` (finite `y`;
 /// `f32::next_up` needs a newer Rust than the crate's minimum).
 fn next_f32(y: f32, up: bool) -> f32 {
@@ -277,25 +357,8 @@ fn next_f32(y: f32, up: bool) -> f32 {
     f32::from_bits(if away { bits + 1 } else { bits - 1 })
 }
 
-/// Builds the subtree over `triangles` (the slice of the whole array that
-/// starts at index `offset`) into `nodes` (exactly its node range, the
-/// root first; `base` is the root's index in the whole tree).
-fn build(
-    positions: &[DVec3],
-    triangles: &mut [Triangle],
-    offset: usize,
-    nodes: &mut [Node],
-    base: usize,
-) {
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for t in triangles.iter() {
-        for &i in &t.corners {
-            let q = positions[i as usize];
-            lo = lo.min(q);
-            hi = hi.max(q);
-        }
-    }
-    // f32 rounded outwards: the box still contains every triangle.
+/// The box of `f32` coordinates containing the `f64` box `lo..hi`.
+fn round_outwards(lo: DVec3, hi: DVec3) -> Bounds {
     let down = |x: f64| {
         let y = x as f32;
         if y as f64 > x {
@@ -312,66 +375,103 @@ fn build(
             y
         }
     };
-    let n = triangles.len();
-    nodes[0] = Node {
+    Bounds {
         lo: [down(lo.x), down(lo.y), down(lo.z)],
         hi: [up(hi.x), up(hi.y), up(hi.z)],
-        start: offset as u32,
-        count: n as u32,
-        right: 0,
-    };
-    if n <= LEAF {
-        return;
     }
-    let ext = hi - lo;
-    let axis = if ext.x >= ext.y && ext.x >= ext.z {
+}
+
+/// The smallest box containing `a` and `b`.
+fn union(a: &Bounds, b: &Bounds) -> Bounds {
+    Bounds {
+        lo: [0, 1, 2].map(|k| a.lo[k].min(b.lo[k])),
+        hi: [0, 1, 2].map(|k| a.hi[k].max(b.hi[k])),
+    }
+}
+
+/// Builds the subtree over `items` (the slice of the whole array that
+/// starts at index `offset`) into `nodes` (exactly its inner-node range,
+/// its root first; `base` is that root's index in the whole tree), and
+/// returns the subtree's box and reference. Split: the median of the
+/// centroids along the longest axis of their box; boxes are filled in
+/// bottom-up, leaves from their corners.
+fn build<T: Fn(u32) -> Triangle + Sync>(
+    positions: &[DVec3],
+    triangles: &T,
+    items: &mut [Item],
+    offset: usize,
+    nodes: &mut [Node],
+    base: usize,
+) -> (Bounds, Child) {
+    let n = items.len();
+    if n <= LEAF {
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for item in items.iter() {
+            for &i in &triangles(item.triangle).corners {
+                let q = positions[i as usize];
+                lo = lo.min(q);
+                hi = hi.max(q);
+            }
+        }
+        let leaf = Child {
+            index: offset as u32,
+            count: n as u32,
+        };
+        return (round_outwards(lo, hi), leaf);
+    }
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for item in items.iter() {
+        for k in 0..3 {
+            lo[k] = lo[k].min(item.centre[k]);
+            hi[k] = hi[k].max(item.centre[k]);
+        }
+    }
+    let ext = [0, 1, 2].map(|k| hi[k] - lo[k]);
+    let axis = if ext[0] >= ext[1] && ext[0] >= ext[2] {
         0
-    } else if ext.y >= ext.z {
+    } else if ext[1] >= ext[2] {
         1
     } else {
         2
     };
-    let key = |t: &Triangle| {
-        t.corners
-            .iter()
-            .map(|&i| positions[i as usize][axis])
-            .sum::<f64>()
-    };
     let mid = n / 2;
-    triangles.select_nth_unstable_by(mid, |a, b| {
-        key(a)
-            .total_cmp(&key(b))
-            .then(a.face.cmp(&b.face))
-            .then(a.corners.cmp(&b.corners))
+    items.select_nth_unstable_by(mid, |a, b| {
+        a.centre[axis]
+            .total_cmp(&b.centre[axis])
+            .then(a.triangle.cmp(&b.triangle))
     });
-    let left_nodes = node_count(mid);
-    nodes[0].count = 0;
-    nodes[0].right = (base + 1 + left_nodes) as u32;
-    let (left_tris, right_tris) = triangles.split_at_mut(mid);
-    let (left, right) = nodes[1..].split_at_mut(left_nodes);
-    if n >= PARALLEL_BUILD {
-        rayon::join(
-            || build(positions, left_tris, offset, left, base + 1),
-            || {
-                build(
-                    positions,
-                    right_tris,
-                    offset + mid,
-                    right,
-                    base + 1 + left_nodes,
-                )
-            },
-        );
-    } else {
-        build(positions, left_tris, offset, left, base + 1);
+    let left_nodes = inner_node_count(mid);
+    let (left_items, right_items) = items.split_at_mut(mid);
+    let (this, rest) = nodes.split_at_mut(1);
+    let (left, right) = rest.split_at_mut(left_nodes);
+    let right_base = base + 1 + left_nodes;
+    let mut build_left = || build(positions, triangles, left_items, offset, left, base + 1);
+    let mut build_right = || {
         build(
             positions,
-            right_tris,
+            triangles,
+            right_items,
             offset + mid,
             right,
-            base + 1 + left_nodes,
-        );
-    }
+            right_base,
+        )
+    };
+    let ((lb, lc), (rb, rc)) = if n >= PARALLEL_BUILD {
+        rayon::join(build_left, build_right)
+    } else {
+        (build_left(), build_right())
+    };
+    this[0] = Node {
+        bounds: [lb, rb],
+        children: [lc, rc],
+    };
+    (
+        union(&lb, &rb),
+        Child {
+            index: base as u32,
+            count: 0,
+        },
+    )
 }
 
 #[cfg(test)]
@@ -409,7 +509,7 @@ mod tests {
         let mesh = shapes::torus(24, 12);
         let normals = face_normals(&mesh);
         let tree = TriangleTree::new(&mesh, &normals);
-        assert_eq!(tree.nodes.len(), node_count(tree.triangles.len()));
+        assert_eq!(tree.nodes.len(), inner_node_count(tree.triangles.len()));
         for k in 0..200 {
             let t = k as f64 * 0.137;
             let p = DVec3::new(3.0 * t.cos(), 2.5 * (1.7 * t).sin(), (0.9 * t).cos());
@@ -463,11 +563,7 @@ mod tests {
             .unwrap();
         let a = one.install(|| TriangleTree::new(&mesh, &normals));
         let b = three.install(|| TriangleTree::new(&mesh, &normals));
-        assert!(a.nodes.iter().zip(&b.nodes).all(|(x, y)| x.lo == y.lo
-            && x.hi == y.hi
-            && x.start == y.start
-            && x.count == y.count
-            && x.right == y.right));
+        assert!(a.nodes == b.nodes && a.root == b.root);
         assert!(a
             .triangles
             .iter()

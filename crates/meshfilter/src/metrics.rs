@@ -6,7 +6,11 @@
 //!
 //! Distances to a surface are exact point-to-triangle distances (polygons
 //! are split into fans) found through a bounding-volume hierarchy, queried
-//! in parallel.
+//! in parallel, each query starting from the faces around the matching
+//! vertex. The truth-to-result direction only feeds the Hausdorff
+//! distance, a maximum: there the local candidates bound every distance
+//! from above, and exact queries run only where that bound exceeds the
+//! largest distance found.
 
 pub use crate::closest::{closest_point_on_triangle, Closest, TriangleTree};
 use crate::error::{Error, Result};
@@ -223,14 +227,15 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         });
     }
     let (nr, nt) = (face_normals(result), face_normals(truth));
-    // In face order, without a vector of angles: the same sum as before.
-    let (angle_sum, counted) = nr
-        .iter()
-        .zip(&nt)
-        .filter(|(a, b)| a.length_squared() > 0.0 && b.length_squared() > 0.0)
-        .fold((0.0, 0usize), |(s, c), (a, b)| {
-            (s + angle_between(*a, *b).to_degrees(), c + 1)
-        });
+    // Summed in fixed chunks (the same on any number of threads).
+    let (angle_sum, counted) = crate::reduce::fixed_order_sum(nr.len(), |range| {
+        range
+            .filter(|&f| nr[f].length_squared() > 0.0 && nt[f].length_squared() > 0.0)
+            .fold(AngleSum(0.0, 0), |s, f| {
+                AngleSum(s.0 + angle_between(nr[f], nt[f]).to_degrees(), s.1 + 1)
+            })
+    })
+    .into();
     // `+ 0.0`: an empty sum is −0.0, printed as "-0".
     let mean_angle_deg = angle_sum / counted.max(1) as f64 + 0.0;
 
@@ -252,21 +257,43 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
     let used: Vec<u32> = (0..result.vertex_count() as u32)
         .filter(|&v| vf.degree(v as usize) > 0)
         .collect();
+    // Only the largest truth-to-result distance is needed (Hausdorff), and
+    // the hint's distance bounds each one from above: exact queries run
+    // only where that bound exceeds the largest distance found.
     let backward = {
         let result_tree = TriangleTree::new(result, &nr);
-        used.par_iter()
-            .map(|&v| {
-                let v = v as usize;
-                let t = truth.positions()[v];
-                (t - nearest(&result_tree, result, vf.row(v), t).point).length()
-            })
-            .reduce(|| 0.0, f64::max)
+        let distance = |v: u32, hint: Option<Closest>| -> f64 {
+            let t = truth.positions()[v as usize];
+            let c = result_tree.closest(t, hint).unwrap_or(Closest {
+                point: t,
+                normal: DVec3::ZERO,
+                distance_squared: 0.0,
+            });
+            (t - c.point).length()
+        };
+        let hint = |v: u32| {
+            result_tree.closest_on_faces(result, vf.row(v as usize), truth.positions()[v as usize])
+        };
+        largest_below_bounds(
+            &used,
+            |v| hint(v).map_or(f64::INFINITY, |h| h.distance_squared.sqrt()),
+            |v| distance(v, hint(v)),
+        )
     };
     let flipped = flipped_faces(&nr, &nt);
     let degenerate = nr.iter().filter(|n| **n == DVec3::ZERO).count();
     drop(nr);
     let truth_tree = TriangleTree::new(truth, &nt);
-    let truth_vf = &vertex_face_lists(truth);
+    // The same faces (the usual case): the same lists.
+    let truth_own;
+    let truth_vf = if truth.face_indices() == result.face_indices()
+        && truth.face_offsets() == result.face_offsets()
+    {
+        vf
+    } else {
+        truth_own = vertex_face_lists(truth);
+        &truth_own
+    };
     let per_vertex: Vec<(f64, f64, f64)> = used
         .par_iter()
         .map(|&v| {
@@ -296,7 +323,7 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
     let mean_dist = per_vertex.iter().fold(0.0, |s, p| s + p.0) / n;
     let forward = per_vertex.iter().map(|p| p.0).fold(0.0, f64::max);
     let tangential_rms = (per_vertex.iter().fold(0.0, |s, p| s + p.2) / n).sqrt();
-    let (mel, closed) = edge_summary(truth);
+    let (mel, closed) = edge_summary(truth, truth_vf);
     let volume_change = (closed && truth.face_count() > 0).then(|| {
         let v0 = signed_volume(truth, truth.positions());
         if v0 != 0.0 {
@@ -318,46 +345,125 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
     })
 }
 
-/// The faces around each vertex (a CSR row per vertex, faces ascending).
-fn vertex_face_lists(mesh: &Mesh) -> crate::graph::Csr {
-    let n = mesh.vertex_count();
-    let mut offsets = vec![0usize; n + 1];
-    for &v in mesh.face_indices() {
-        offsets[v as usize + 1] += 1;
-    }
-    for v in 0..n {
-        offsets[v + 1] += offsets[v];
-    }
-    let mut next = offsets.clone();
-    let mut faces = vec![0u32; mesh.face_indices().len()];
-    for (f, face) in mesh.faces().enumerate() {
-        for &v in face {
-            faces[next[v as usize]] = f as u32;
-            next[v as usize] += 1;
+/// The largest `exact(i)` over `items`, where `upper(i) ≥ exact(i)` is a
+/// cheap bound: the item with the largest bound is queried first, then
+/// only the items whose bound is above the largest distance found yet, in
+/// decreasing order of bound, until no bound is left above it. Equal to
+/// the largest `exact` over all items (0 for none).
+fn largest_below_bounds(
+    items: &[u32],
+    upper: impl Fn(u32) -> f64 + Sync,
+    exact: impl Fn(u32) -> f64 + Sync,
+) -> f64 {
+    let bounds: Vec<(f64, u32)> = items.par_iter().map(|&i| (upper(i), i)).collect();
+    let Some(&(_, top)) = bounds.iter().max_by(|a, b| a.0.total_cmp(&b.0)) else {
+        return 0.0;
+    };
+    let mut best = exact(top);
+    let mut open: Vec<(f64, u32)> = bounds.into_par_iter().filter(|b| b.0 > best).collect();
+    open.par_sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    for block in open.chunks(256) {
+        if block[0].0 <= best {
+            break;
         }
+        let found = block
+            .par_iter()
+            .filter(|b| b.0 > best)
+            .map(|b| exact(b.1))
+            .reduce(|| 0.0, f64::max);
+        best = best.max(found);
     }
-    crate::graph::Csr::from_parts(offsets, faces)
+    best
+}
+
+/// A sum of angles and how many were added (for [`fixed_order_sum`]).
+///
+/// [`fixed_order_sum`]: crate::reduce::fixed_order_sum
+#[derive(Default)]
+struct AngleSum(f64, usize);
+
+impl std::ops::Add for AngleSum {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        AngleSum(self.0 + o.0, self.1 + o.1)
+    }
+}
+
+impl From<AngleSum> for (f64, usize) {
+    fn from(s: AngleSum) -> Self {
+        (s.0, s.1)
+    }
+}
+
+/// The faces around each vertex (a CSR row per vertex, faces ascending; a
+/// face appears once per corner at the vertex), built in parallel.
+fn vertex_face_lists(mesh: &Mesh) -> crate::graph::Csr {
+    let corners = crate::graph::Csr::group_indices(mesh.vertex_count(), mesh.face_indices());
+    let faces = if mesh.is_triangle_mesh() {
+        corners.targets().par_iter().map(|&c| c / 3).collect()
+    } else {
+        let corner_face: Vec<u32> = (0..mesh.face_count() as u32)
+            .into_par_iter()
+            .flat_map_iter(|f| std::iter::repeat_n(f, mesh.face(f as usize).len()))
+            .collect();
+        corners
+            .targets()
+            .par_iter()
+            .map(|&c| corner_face[c as usize])
+            .collect()
+    };
+    crate::graph::Csr::from_parts(corners.offsets().to_vec(), faces)
 }
 
 /// The mean length of the mesh's edges (each counted once) and whether it
 /// is closed (no edge with a single face), as the topology defines them.
-fn edge_summary(mesh: &Mesh) -> (f64, bool) {
-    let mut keys: Vec<u64> = mesh
-        .faces()
-        .flat_map(|f| (0..f.len()).map(move |k| (f[k], f[(k + 1) % f.len()])))
-        .filter(|(a, b)| a != b)
-        .map(|(a, b)| ((a.min(b) as u64) << 32) | a.max(b) as u64)
-        .collect();
-    keys.par_sort_unstable();
+/// Each edge is found at its lower vertex, among the faces around it
+/// (`faces`, from [`vertex_face_lists`]): no global sort.
+fn edge_summary(mesh: &Mesh, faces: &crate::graph::Csr) -> (f64, bool) {
     let p = mesh.positions();
-    let (mut sum, mut count, mut closed) = (0.0, 0usize, true);
-    for run in keys.chunk_by(|x, y| x == y) {
-        let (a, b) = ((run[0] >> 32) as usize, (run[0] & 0xffff_ffff) as usize);
-        sum += (p[a] - p[b]).length();
-        count += 1;
-        closed &= run.len() != 1;
+    // Per vertex a: its edges {a, b} with b > a, each with its number of
+    // occurrences in the faces' cycles (1: a boundary edge).
+    let at_vertex = |a: usize, (sum, count, open): (f64, usize, bool)| {
+        let mut ends: Vec<u32> = Vec::with_capacity(16);
+        let row = faces.row(a);
+        for (k, &f) in row.iter().enumerate() {
+            if k > 0 && row[k - 1] == f {
+                continue; // the same face again (a repeated corner)
+            }
+            let face = mesh.face(f as usize);
+            for i in 0..face.len() {
+                let (x, y) = (face[i], face[(i + 1) % face.len()]);
+                if x != y && x.min(y) as usize == a {
+                    ends.push(x.max(y));
+                }
+            }
+        }
+        ends.sort_unstable();
+        let (mut sum, mut count, mut open) = (sum, count, open);
+        for run in ends.chunk_by(|x, y| x == y) {
+            sum += (p[a] - p[run[0] as usize]).length();
+            count += 1;
+            open |= run.len() == 1;
+        }
+        (sum, count, open)
+    };
+    let (sum, count, open) = crate::reduce::fixed_order_sum(mesh.vertex_count(), |range| {
+        EdgeSum(range.fold((0.0, 0, false), |s, a| at_vertex(a, s)))
+    })
+    .0;
+    (if count > 0 { sum / count as f64 } else { 0.0 }, !open)
+}
+
+/// Partial edge sums (length, count, any boundary edge) for
+/// [`crate::reduce::fixed_order_sum`].
+#[derive(Default)]
+struct EdgeSum((f64, usize, bool));
+
+impl std::ops::Add for EdgeSum {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        EdgeSum((self.0 .0 + o.0 .0, self.0 .1 + o.0 .1, self.0 .2 | o.0 .2))
     }
-    (if count > 0 { sum / count as f64 } else { 0.0 }, closed)
 }
 
 /// The angle between two non-zero vectors in radians, accurate near 0 and
@@ -433,5 +539,95 @@ mod tests {
         assert!((c.volume_change.unwrap() - (1.01f64.powi(3) - 1.0)).abs() < 1e-9);
         // Radial displacement is not tangential.
         assert!(c.tangential_rms < 2e-3);
+    }
+    /// Distance from `p` to `mesh`'s surface by testing every fan triangle.
+    fn brute_distance(mesh: &Mesh, p: DVec3) -> f64 {
+        let x = mesh.positions();
+        mesh.faces()
+            .flat_map(|f| (1..f.len() - 1).map(move |k| [f[0], f[k], f[k + 1]]))
+            .map(|[a, b, c]| {
+                let q = closest_point_on_triangle(p, x[a as usize], x[b as usize], x[c as usize]);
+                (q - p).length()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn distances_match_brute_force_on_a_polygon_mesh() {
+        // The cube's quads (split into fans) against a jittered copy.
+        let truth = shapes::cube();
+        let moved: Vec<DVec3> = truth
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| *p * (1.0 + 0.1 * (i as f64 * 1.7).sin()))
+            .collect();
+        let result = truth.with_positions(moved).unwrap();
+        let c = compare(&result, &truth).unwrap();
+        let forward: Vec<f64> = result
+            .positions()
+            .iter()
+            .map(|p| brute_distance(&truth, *p))
+            .collect();
+        let backward = truth
+            .positions()
+            .iter()
+            .map(|p| brute_distance(&result, *p))
+            .fold(0.0, f64::max);
+        let hausdorff = forward.iter().copied().fold(backward, f64::max);
+        let mean = forward.iter().sum::<f64>() / forward.len() as f64;
+        assert!(
+            (c.hausdorff - hausdorff).abs() < 1e-12,
+            "{} {hausdorff}",
+            c.hausdorff
+        );
+        assert!((c.mean_dist - mean).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_largest_distance_is_found_with_few_exact_queries() {
+        // exact(i) below upper(i) by a varying slack; the pruned search
+        // returns the plain maximum and skips most exact queries.
+        let exact = |i: u32| ((i as f64 * 0.7548).sin() + 1.0) * 0.5;
+        let upper = |i: u32| exact(i) + 0.01 * ((i as f64 * 0.31).cos() + 1.0);
+        let items: Vec<u32> = (0..20_000).collect();
+        let calls = std::sync::atomic::AtomicUsize::new(0);
+        let found = largest_below_bounds(&items, upper, |i| {
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            exact(i)
+        });
+        let plain = items.iter().map(|&i| exact(i)).fold(0.0, f64::max);
+        assert_eq!(found, plain);
+        assert!(calls.into_inner() < 2_000);
+        assert_eq!(largest_below_bounds(&[], upper, exact), 0.0);
+    }
+
+    #[test]
+    fn edge_summary_counts_each_edge_once_and_finds_boundaries() {
+        // Against a plain count of the unique vertex pairs: an open grid,
+        // the cube's quads, a closed sphere.
+        for mesh in [shapes::grid(3, 2), shapes::cube(), shapes::icosphere(1)] {
+            let mut pairs: Vec<(u32, u32, usize)> = Vec::new();
+            for f in mesh.faces() {
+                for k in 0..f.len() {
+                    let (a, b) = (f[k], f[(k + 1) % f.len()]);
+                    let key = (a.min(b), a.max(b));
+                    match pairs.iter_mut().find(|p| (p.0, p.1) == key) {
+                        Some(p) => p.2 += 1,
+                        None => pairs.push((key.0, key.1, 1)),
+                    }
+                }
+            }
+            let x = mesh.positions();
+            let mean = pairs
+                .iter()
+                .map(|p| (x[p.0 as usize] - x[p.1 as usize]).length())
+                .sum::<f64>()
+                / pairs.len() as f64;
+            let closed = pairs.iter().all(|p| p.2 > 1);
+            let (m, c) = edge_summary(&mesh, &vertex_face_lists(&mesh));
+            assert!((m - mean).abs() < 1e-12 && c == closed, "{m} {mean} {c}");
+        }
+        assert!(!edge_summary(&shapes::grid(3, 2), &vertex_face_lists(&shapes::grid(3, 2))).1);
     }
 }
