@@ -46,6 +46,37 @@ where
     fixed_order_sum(len, |range| range.fold(T::default(), |s, i| s + term(i)))
 }
 
+/// `Σ aᵢ bᵢ` over the common length, sequentially in 8 interleaved lanes
+/// (lane l adds the terms i ≡ l mod 8; the lanes are then added pairwise):
+/// a fixed order that the compiler can keep in vector registers, where a
+/// single running sum waits for each addition in turn.
+pub fn lane_dot(a: &[f64], b: &[f64]) -> f64 {
+    const LANES: usize = 8;
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut lanes = [0.0f64; LANES];
+    let (ac, bc) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let (at, bt) = (ac.remainder(), bc.remainder());
+    for (x, y) in ac.zip(bc) {
+        for l in 0..LANES {
+            lanes[l] += x[l] * y[l];
+        }
+    }
+    for (l, (x, y)) in at.iter().zip(bt).enumerate() {
+        lanes[l] += x * y;
+    }
+    ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3]))
+        + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7]))
+}
+
+/// `Σ aᵢ bᵢ` in parallel, in the fixed order of [`fixed_order_sum`] with
+/// each chunk summed by [`lane_dot`]: the same bits on any number of
+/// threads.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    fixed_order_sum(n, |r| lane_dot(&a[r.clone()], &b[r]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -58,6 +89,22 @@ mod tests {
         } else {
             -x * 1e-3
         }
+    }
+
+    #[test]
+    fn dots_match_a_plain_sum_of_integers() {
+        // Integer-valued terms: every order gives the exact sum.
+        let a: Vec<f64> = (0..10_001).map(|i| (i % 17) as f64).collect();
+        let b: Vec<f64> = (0..10_001).map(|i| (i % 5) as f64 - 2.0).collect();
+        let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+        assert_eq!(lane_dot(&a, &b), plain);
+        assert_eq!(dot(&a, &b), plain);
+        assert_eq!(lane_dot(&a[..3], &b[..3]), plain_prefix(&a, &b, 3));
+        assert_eq!(dot(&[], &[]), 0.0);
+    }
+
+    fn plain_prefix(a: &[f64], b: &[f64], n: usize) -> f64 {
+        a[..n].iter().zip(&b[..n]).map(|(x, y)| x * y).sum()
     }
 
     #[test]

@@ -17,7 +17,6 @@ use crate::error::{invalid, Error, Num, Result};
 use crate::graph::Csr;
 use crate::laplacian::AnisotropicLaplacian;
 use crate::mesh::Mesh;
-use crate::reduce::sum_by;
 use faer::{Mat, Side};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -396,7 +395,7 @@ fn project_out(q: &[Vec<f64>], w: &mut [f64]) {
         .map(|b| {
             let rows = b * CHUNK..(b * CHUNK + CHUNK).min(n);
             q.iter()
-                .map(|qi| rows.clone().map(|i| qi[i] * w[i]).sum::<f64>())
+                .map(|qi| crate::reduce::lane_dot(&qi[rows.clone()], &w[rows.clone()]))
                 .collect()
         })
         .collect();
@@ -427,7 +426,7 @@ fn largest(
     let m = m.min(n);
     let max_dim = max_dim.clamp(m.min(n), n);
     // Fixed-order sums: the same Ritz values on any number of threads.
-    let dot = |a: &[f64], b: &[f64]| -> f64 { sum_by(a.len(), |i| a[i] * b[i]) };
+    let dot = crate::reduce::dot;
     let mut q: Vec<Vec<f64>> = Vec::new();
     let mut v: Vec<f64> = (0..n)
         .map(|i| 1.0 + 0.5 * ((i as f64 * 12.9898).sin() * 43758.5453).fract())
