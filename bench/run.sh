@@ -6,6 +6,8 @@
 #   bench/run.sh distance      (bench/distance.py: compare against Open3D)
 #   bench/run.sh studio        (bench/studio_latency.py: a parameter change
 #                              to the screen in headless Chromium)
+#   bench/scaling.sh [MAX_VERTICES]   (smooth and denoise time and peak
+#                              memory from 10^4 to 10^7 vertices)
 #   bench/gmnf.sh GUIDEDDENOISING_CHECKOUT   (guided and bilateral filtering
 #                              against the reference C++ of Zhang et al.)
 # Not part of CI: it installs Python packages and takes minutes.
