@@ -316,8 +316,6 @@ impl<'a> TriangleTree<'a> {
     #[inline]
     fn candidate(&self, t: &Triangle, p: DVec3, bound: f64) -> Option<Closest> {
         let [a, b, c] = self.corners(t);
-        // The triangle's box first: a cheap lower bound that rejects most
-        // of the triangles a query meets.
         let q = closest_point_on_triangle(p, a, b, c);
         let d2 = (q - p).length_squared();
         if d2 >= bound {

@@ -98,6 +98,18 @@ impl Csr {
         Self { offsets, targets }
     }
 
+    /// The same rows with new entries (one per entry of `self`, in order).
+    ///
+    /// # Panics
+    /// If `targets` has a different length (an internal invariant).
+    pub fn with_targets(self, targets: Vec<u32>) -> Self {
+        assert_eq!(targets.len(), self.targets.len());
+        Self {
+            offsets: self.offsets,
+            targets,
+        }
+    }
+
     /// Number of source nodes.
     #[inline]
     pub fn node_count(&self) -> usize {

@@ -227,15 +227,14 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         });
     }
     let (nr, nt) = (face_normals(result), face_normals(truth));
-    // Summed in fixed chunks (the same on any number of threads).
-    let (angle_sum, counted) = crate::reduce::fixed_order_sum(nr.len(), |range| {
-        range
-            .filter(|&f| nr[f].length_squared() > 0.0 && nt[f].length_squared() > 0.0)
-            .fold(AngleSum(0.0, 0), |s, f| {
-                AngleSum(s.0 + angle_between(nr[f], nt[f]).to_degrees(), s.1 + 1)
-            })
-    })
-    .into();
+    // Faces where both normals are non-zero; their angles summed in fixed
+    // chunks (the same on any number of threads; the others add +0.0).
+    let usable = |f: usize| nr[f].length_squared() > 0.0 && nt[f].length_squared() > 0.0;
+    let counted = (0..nr.len()).into_par_iter().filter(|&f| usable(f)).count();
+    let angle_sum: f64 = crate::reduce::sum_by(nr.len(), |f| match usable(f) {
+        true => angle_between(nr[f], nt[f]).to_degrees(),
+        false => 0.0,
+    });
     // `+ 0.0`: an empty sum is −0.0, printed as "-0".
     let mean_angle_deg = angle_sum / counted.max(1) as f64 + 0.0;
 
@@ -376,25 +375,6 @@ fn largest_below_bounds(
     best
 }
 
-/// A sum of angles and how many were added (for [`fixed_order_sum`]).
-///
-/// [`fixed_order_sum`]: crate::reduce::fixed_order_sum
-#[derive(Default)]
-struct AngleSum(f64, usize);
-
-impl std::ops::Add for AngleSum {
-    type Output = Self;
-    fn add(self, o: Self) -> Self {
-        AngleSum(self.0 + o.0, self.1 + o.1)
-    }
-}
-
-impl From<AngleSum> for (f64, usize) {
-    fn from(s: AngleSum) -> Self {
-        (s.0, s.1)
-    }
-}
-
 /// The faces around each vertex (a CSR row per vertex, faces ascending; a
 /// face appears once per corner at the vertex), built in parallel.
 fn vertex_face_lists(mesh: &Mesh) -> crate::graph::Csr {
@@ -412,7 +392,7 @@ fn vertex_face_lists(mesh: &Mesh) -> crate::graph::Csr {
             .map(|&c| corner_face[c as usize])
             .collect()
     };
-    crate::graph::Csr::from_parts(corners.offsets().to_vec(), faces)
+    corners.with_targets(faces)
 }
 
 /// The mean length of the mesh's edges (each counted once) and whether it
@@ -422,9 +402,10 @@ fn vertex_face_lists(mesh: &Mesh) -> crate::graph::Csr {
 fn edge_summary(mesh: &Mesh, faces: &crate::graph::Csr) -> (f64, bool) {
     let p = mesh.positions();
     // Per vertex a: its edges {a, b} with b > a, each with its number of
-    // occurrences in the faces' cycles (1: a boundary edge).
-    let at_vertex = |a: usize, (sum, count, open): (f64, usize, bool)| {
-        let mut ends: Vec<u32> = Vec::with_capacity(16);
+    // occurrences in the faces' cycles (1: a boundary edge); `ends` is one
+    // buffer per chunk of vertices.
+    let at_vertex = |a: usize, ends: &mut Vec<u32>, s: &mut EdgeSum| {
+        ends.clear();
         let row = faces.row(a);
         for (k, &f) in row.iter().enumerate() {
             if k > 0 && row[k - 1] == f {
@@ -439,30 +420,42 @@ fn edge_summary(mesh: &Mesh, faces: &crate::graph::Csr) -> (f64, bool) {
             }
         }
         ends.sort_unstable();
-        let (mut sum, mut count, mut open) = (sum, count, open);
         for run in ends.chunk_by(|x, y| x == y) {
-            sum += (p[a] - p[run[0] as usize]).length();
-            count += 1;
-            open |= run.len() == 1;
+            s.length += (p[a] - p[run[0] as usize]).length();
+            s.count += 1;
+            s.open |= run.len() == 1;
         }
-        (sum, count, open)
     };
-    let (sum, count, open) = crate::reduce::fixed_order_sum(mesh.vertex_count(), |range| {
-        EdgeSum(range.fold((0.0, 0, false), |s, a| at_vertex(a, s)))
-    })
-    .0;
-    (if count > 0 { sum / count as f64 } else { 0.0 }, !open)
+    let s = crate::reduce::fixed_order_sum(mesh.vertex_count(), |range| {
+        let (mut ends, mut s) = (Vec::new(), EdgeSum::default());
+        range.for_each(|a| at_vertex(a, &mut ends, &mut s));
+        s
+    });
+    let mean = if s.count > 0 {
+        s.length / s.count as f64
+    } else {
+        0.0
+    };
+    (mean, !s.open)
 }
 
-/// Partial edge sums (length, count, any boundary edge) for
-/// [`crate::reduce::fixed_order_sum`].
+/// Partial edge sums for [`crate::reduce::fixed_order_sum`]: total length,
+/// number of edges, whether any is a boundary edge.
 #[derive(Default)]
-struct EdgeSum((f64, usize, bool));
+struct EdgeSum {
+    length: f64,
+    count: usize,
+    open: bool,
+}
 
 impl std::ops::Add for EdgeSum {
     type Output = Self;
     fn add(self, o: Self) -> Self {
-        EdgeSum((self.0 .0 + o.0 .0, self.0 .1 + o.0 .1, self.0 .2 | o.0 .2))
+        EdgeSum {
+            length: self.length + o.length,
+            count: self.count + o.count,
+            open: self.open | o.open,
+        }
     }
 }
 
