@@ -10,8 +10,9 @@
 //! count, so every subtree knows its node range before it is built and the
 //! halves are built on their own threads into disjoint slices (the result
 //! is the same on any number of threads). The splits sort triangles by
-//! centroids kept inline, and the boxes are filled in bottom-up, so the
-//! build reads the mesh's positions once. A query can start from a hint (a
+//! centroids kept inline, and the boxes are filled in bottom-up afterwards,
+//! so the build reads the mesh's positions once — and a tree can be refitted
+//! to moved vertices of the same faces in linear time, splits kept. A query can start from a hint (a
 //! known nearby triangle's distance, e.g. the faces around the matching
 //! vertex of the truth), which prunes most of the tree at once; the stack
 //! is a fixed array, so a query allocates nothing.
@@ -213,14 +214,37 @@ impl<'a> TriangleTree<'a> {
                 }
             })
             .collect();
-        let mut nodes = vec![Node::default(); inner_node_count(items.len())];
+        order(&mut items);
+        let triangles: Vec<Triangle> = items.par_iter().map(|i| triangle(i.triangle)).collect();
+        drop(items);
+        let mut nodes = vec![Node::default(); inner_node_count(triangles.len())];
         let root =
-            (!items.is_empty()).then(|| build(positions, &triangle, &mut items, 0, &mut nodes, 0));
-        let triangles = items.par_iter().map(|i| triangle(i.triangle)).collect();
+            (!triangles.is_empty()).then(|| fill_boxes(positions, &triangles, 0, &mut nodes, 0));
         Self {
             positions,
             face_normals,
             triangles,
+            nodes,
+            root,
+        }
+    }
+
+    /// The same tree over new positions of the same vertices (a mesh with
+    /// the same faces whose vertices moved, as a filter's result moves the
+    /// input's): the splits are kept and every box is recomputed, in
+    /// linear time, so the queries stay exact; `face_normals` are the new
+    /// mesh's.
+    ///
+    /// # Panics
+    /// If `positions` has fewer vertices than the triangles index.
+    pub fn refit<'b>(self, positions: &'b [DVec3], face_normals: &'b [DVec3]) -> TriangleTree<'b> {
+        let mut nodes = self.nodes;
+        let root = (!self.triangles.is_empty())
+            .then(|| fill_boxes(positions, &self.triangles, 0, &mut nodes, 0));
+        TriangleTree {
+            positions,
+            face_normals,
+            triangles: self.triangles,
             nodes,
             root,
         }
@@ -387,35 +411,13 @@ fn union(a: &Bounds, b: &Bounds) -> Bounds {
     }
 }
 
-/// Builds the subtree over `items` (the slice of the whole array that
-/// starts at index `offset`) into `nodes` (exactly its inner-node range,
-/// its root first; `base` is that root's index in the whole tree), and
-/// returns the subtree's box and reference. Split: the median of the
-/// centroids along the longest axis of their box; boxes are filled in
-/// bottom-up, leaves from their corners.
-fn build<T: Fn(u32) -> Triangle + Sync>(
-    positions: &[DVec3],
-    triangles: &T,
-    items: &mut [Item],
-    offset: usize,
-    nodes: &mut [Node],
-    base: usize,
-) -> (Bounds, Child) {
+/// Puts `items` in the tree's order: the median of the centroids along the
+/// longest axis of their box splits each range into its two halves, down
+/// to ranges of at most [`LEAF`] (the halves on their own threads).
+fn order(items: &mut [Item]) {
     let n = items.len();
     if n <= LEAF {
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for item in items.iter() {
-            for &i in &triangles(item.triangle).corners {
-                let q = positions[i as usize];
-                lo = lo.min(q);
-                hi = hi.max(q);
-            }
-        }
-        let leaf = Child {
-            index: offset as u32,
-            count: n as u32,
-        };
-        return (round_outwards(lo, hi), leaf);
+        return;
     }
     let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
     for item in items.iter() {
@@ -438,26 +440,56 @@ fn build<T: Fn(u32) -> Triangle + Sync>(
             .total_cmp(&b.centre[axis])
             .then(a.triangle.cmp(&b.triangle))
     });
+    let (left, right) = items.split_at_mut(mid);
+    if n >= PARALLEL_BUILD {
+        rayon::join(|| order(left), || order(right));
+    } else {
+        order(left);
+        order(right);
+    }
+}
+
+/// Fills in the boxes of the subtree over `triangles` (in the tree's
+/// order; the slice of the whole array that starts at index `offset`)
+/// into `nodes` (exactly its inner-node range, its root first; `base` is
+/// that root's index in the whole tree), bottom-up, leaves from their
+/// corners; returns the subtree's box and reference. The shape is that of
+/// [`order`]: each range splits at its middle.
+fn fill_boxes(
+    positions: &[DVec3],
+    triangles: &[Triangle],
+    offset: usize,
+    nodes: &mut [Node],
+    base: usize,
+) -> (Bounds, Child) {
+    let n = triangles.len();
+    if n <= LEAF {
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for t in triangles {
+            for &i in &t.corners {
+                let q = positions[i as usize];
+                lo = lo.min(q);
+                hi = hi.max(q);
+            }
+        }
+        let leaf = Child {
+            index: offset as u32,
+            count: n as u32,
+        };
+        return (round_outwards(lo, hi), leaf);
+    }
+    let mid = n / 2;
     let left_nodes = inner_node_count(mid);
-    let (left_items, right_items) = items.split_at_mut(mid);
+    let (left_tris, right_tris) = triangles.split_at(mid);
     let (this, rest) = nodes.split_at_mut(1);
     let (left, right) = rest.split_at_mut(left_nodes);
     let right_base = base + 1 + left_nodes;
-    let mut build_left = || build(positions, triangles, left_items, offset, left, base + 1);
-    let mut build_right = || {
-        build(
-            positions,
-            triangles,
-            right_items,
-            offset + mid,
-            right,
-            right_base,
-        )
-    };
+    let mut fill_left = || fill_boxes(positions, left_tris, offset, left, base + 1);
+    let mut fill_right = || fill_boxes(positions, right_tris, offset + mid, right, right_base);
     let ((lb, lc), (rb, rc)) = if n >= PARALLEL_BUILD {
-        rayon::join(build_left, build_right)
+        rayon::join(fill_left, fill_right)
     } else {
-        (build_left(), build_right())
+        (fill_left(), fill_right())
     };
     this[0] = Node {
         bounds: [lb, rb],
@@ -535,6 +567,38 @@ mod tests {
             assert!(
                 (d.distance_squared.sqrt() - brute).abs() < 1e-12,
                 "hinted query {k}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_refitted_tree_answers_like_a_new_one() {
+        let mesh = shapes::torus(40, 20);
+        let normals = face_normals(&mesh);
+        let moved = mesh
+            .with_positions(
+                mesh.positions()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| *p * (1.0 + 0.2 * (i as f64 * 0.37).sin()))
+                    .collect(),
+            )
+            .unwrap();
+        let moved_normals = face_normals(&moved);
+        let fresh = TriangleTree::new(&moved, &moved_normals);
+        let refitted = TriangleTree::new(&mesh, &normals).refit(moved.positions(), &moved_normals);
+        for k in 0..300 {
+            let t = k as f64 * 0.173;
+            let p = DVec3::new(3.0 * t.cos(), 2.5 * (1.3 * t).sin(), (0.7 * t).cos());
+            let (a, b) = (
+                fresh.closest(p, None).unwrap(),
+                refitted.closest(p, None).unwrap(),
+            );
+            // Equal up to which of two triangles meeting at the closest
+            // point reported it.
+            assert!(
+                (a.distance_squared - b.distance_squared).abs() < 1e-12,
+                "query {k}"
             );
         }
     }

@@ -8,9 +8,9 @@
 //! are split into fans) found through a bounding-volume hierarchy, queried
 //! in parallel, each query starting from the faces around the matching
 //! vertex. The truth-to-result direction only feeds the Hausdorff
-//! distance, a maximum: there the local candidates bound every distance
-//! from above, and exact queries run only where that bound exceeds the
-//! largest distance found.
+//! distance, a maximum: there the distance to the matching vertex bounds
+//! every distance from above, and exact queries run only where that bound
+//! exceeds the largest distance found.
 
 pub use crate::closest::{closest_point_on_triangle, Closest, TriangleTree};
 use crate::error::{Error, Result};
@@ -238,29 +238,68 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
     // `+ 0.0`: an empty sum is −0.0, printed as "-0".
     let mean_angle_deg = angle_sum / counted.max(1) as f64 + 0.0;
 
+    let flipped = flipped_faces(&nr, &nt);
+    let degenerate = nr.iter().filter(|n| **n == DVec3::ZERO).count();
+    drop(nr);
+
     // The closest point to a vertex is usually on the faces around the
     // matching vertex of the other mesh: that candidate starts each query.
     // No Topology: the faces around each vertex and the edge summary are
     // all compare needs of one, at a fraction of its memory.
-    // One tree at a time (each is freed before the next is built): the
-    // truth surface from the result's vertices, then the other way.
     let vf = &vertex_face_lists(result);
-    let nearest = |tree: &TriangleTree, mesh: &Mesh, faces: &[u32], p: DVec3| -> Closest {
-        let hint = tree.closest_on_faces(mesh, faces, p);
-        tree.closest(p, hint).unwrap_or(Closest {
-            point: p,
-            normal: DVec3::ZERO,
-            distance_squared: 0.0,
-        })
+    let same_faces = truth.face_indices() == result.face_indices()
+        && truth.face_offsets() == result.face_offsets();
+    let truth_own;
+    let truth_vf = if same_faces {
+        vf
+    } else {
+        truth_own = vertex_face_lists(truth);
+        &truth_own
     };
     let used: Vec<u32> = (0..result.vertex_count() as u32)
         .filter(|&v| vf.degree(v as usize) > 0)
         .collect();
+    // One tree at a time: the truth surface from the result's vertices,
+    // then the same tree refitted to the result (with the same faces; else
+    // a tree of its own) the other way.
+    let truth_tree = TriangleTree::new(truth, &nt);
+    let per_vertex: Vec<(f64, f64, f64)> = used
+        .par_iter()
+        .map(|&v| {
+            let v = v as usize;
+            let x = result.positions()[v];
+            let hint = truth_tree.closest_on_faces(truth, truth_vf.row(v), x);
+            let c = truth_tree.closest(x, hint).unwrap_or(Closest {
+                point: x,
+                normal: DVec3::ZERO,
+                distance_squared: 0.0,
+            });
+            let d = (x - c.point).length();
+            // The areas of the faces around v (computed here: no array).
+            let a: f64 = vf
+                .row(v)
+                .iter()
+                .map(|&f| area_vector(result.positions(), result.face(f as usize)).length())
+                .sum();
+            let disp = x - truth.positions()[v];
+            let tangential = disp - disp.dot(c.normal) * c.normal;
+            (d, a, tangential.length_squared())
+        })
+        .collect();
+    let nr = face_normals(result);
+    let result_tree = match same_faces {
+        true => truth_tree.refit(result.positions(), &nr),
+        false => {
+            drop(truth_tree);
+            TriangleTree::new(result, &nr)
+        }
+    };
+    drop(nt);
     // Only the largest truth-to-result distance is needed (Hausdorff), and
-    // the hint's distance bounds each one from above: exact queries run
+    // the distance to the matching vertex (a corner of the result's faces,
+    // so on its surface) bounds each one from above: exact queries run
     // only where that bound exceeds the largest distance found.
     let backward = {
-        let result_tree = TriangleTree::new(result, &nr);
         let distance = |v: u32, hint: Option<Closest>| -> f64 {
             let t = truth.positions()[v as usize];
             let c = result_tree.closest(t, hint).unwrap_or(Closest {
@@ -275,42 +314,11 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         };
         largest_below_bounds(
             &used,
-            |v| hint(v).map_or(f64::INFINITY, |h| h.distance_squared.sqrt()),
+            |v| (truth.positions()[v as usize] - result.positions()[v as usize]).length(),
             |v| distance(v, hint(v)),
         )
     };
-    let flipped = flipped_faces(&nr, &nt);
-    let degenerate = nr.iter().filter(|n| **n == DVec3::ZERO).count();
-    drop(nr);
-    let truth_tree = TriangleTree::new(truth, &nt);
-    // The same faces (the usual case): the same lists.
-    let truth_own;
-    let truth_vf = if truth.face_indices() == result.face_indices()
-        && truth.face_offsets() == result.face_offsets()
-    {
-        vf
-    } else {
-        truth_own = vertex_face_lists(truth);
-        &truth_own
-    };
-    let per_vertex: Vec<(f64, f64, f64)> = used
-        .par_iter()
-        .map(|&v| {
-            let v = v as usize;
-            let x = result.positions()[v];
-            let c = nearest(&truth_tree, truth, truth_vf.row(v), x);
-            let d = (x - c.point).length();
-            // The areas of the faces around v (computed here: no array).
-            let a: f64 = vf
-                .row(v)
-                .iter()
-                .map(|&f| area_vector(result.positions(), result.face(f as usize)).length())
-                .sum();
-            let disp = x - truth.positions()[v];
-            let tangential = disp - disp.dot(c.normal) * c.normal;
-            (d, a, tangential.length_squared())
-        })
-        .collect();
+    drop(result_tree);
     let n = per_vertex.len().max(1) as f64;
     // fold from +0.0: an empty f64 sum is −0.0, which would print as "-0".
     let area_sum: f64 = per_vertex.iter().fold(0.0, |s, p| s + p.1);
@@ -348,7 +356,8 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
 /// cheap bound: the item with the largest bound is queried first, then
 /// only the items whose bound is above the largest distance found yet, in
 /// decreasing order of bound, until no bound is left above it. Equal to
-/// the largest `exact` over all items (0 for none).
+/// the largest `exact` over all items (0 for none), up to the rounding of
+/// the bounds.
 fn largest_below_bounds(
     items: &[u32],
     upper: impl Fn(u32) -> f64 + Sync,
