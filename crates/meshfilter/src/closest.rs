@@ -265,6 +265,20 @@ impl<'a> TriangleTree<'a> {
     /// vertex), whose distance prunes the search from the start. `None`
     /// for an empty tree with no hint.
     pub fn closest(&self, p: DVec3, hint: Option<Closest>) -> Option<Closest> {
+        self.closest_beyond(p, hint, &[])
+    }
+
+    /// [`TriangleTree::closest`] where the triangles of the faces `tested`
+    /// are skipped: `hint` must be at least as close as any point of them
+    /// (as [`TriangleTree::closest_on_faces`] of the same faces is), so the
+    /// answer is unchanged; the queries of `compare` skip the faces around
+    /// the matching vertex, which the tree's nearby leaves hold.
+    pub fn closest_beyond(
+        &self,
+        p: DVec3,
+        hint: Option<Closest>,
+        tested: &[u32],
+    ) -> Option<Closest> {
         let mut best = hint;
         let mut bound = best.map_or(f64::INFINITY, |b| b.distance_squared);
         let Some((root_bounds, root)) = self.root else {
@@ -284,6 +298,9 @@ impl<'a> TriangleTree<'a> {
             if child.count > 0 {
                 let s = child.index as usize;
                 for t in &self.triangles[s..s + child.count as usize] {
+                    if tested.contains(&t.face) {
+                        continue;
+                    }
                     if let Some(c) = self.candidate(t, p, bound) {
                         bound = c.distance_squared;
                         best = Some(c);
@@ -567,6 +584,17 @@ mod tests {
             assert!(
                 (d.distance_squared.sqrt() - brute).abs() < 1e-12,
                 "hinted query {k}"
+            );
+            // Skipping the hint's own faces changes nothing either.
+            let around = [
+                (k % mesh.face_count()) as u32,
+                ((7 * k + 3) % mesh.face_count()) as u32,
+            ];
+            let hint = tree.closest_on_faces(&mesh, &around, p);
+            let e = tree.closest_beyond(p, hint, &around).unwrap();
+            assert!(
+                (e.distance_squared.sqrt() - brute).abs() < 1e-12,
+                "query {k} beyond"
             );
         }
     }

@@ -268,12 +268,15 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         .map(|&v| {
             let v = v as usize;
             let x = result.positions()[v];
-            let hint = truth_tree.closest_on_faces(truth, truth_vf.row(v), x);
-            let c = truth_tree.closest(x, hint).unwrap_or(Closest {
-                point: x,
-                normal: DVec3::ZERO,
-                distance_squared: 0.0,
-            });
+            let around = truth_vf.row(v);
+            let hint = truth_tree.closest_on_faces(truth, around, x);
+            let c = truth_tree
+                .closest_beyond(x, hint, around)
+                .unwrap_or(Closest {
+                    point: x,
+                    normal: DVec3::ZERO,
+                    distance_squared: 0.0,
+                });
             let d = (x - c.point).length();
             // The areas of the faces around v (computed here: no array).
             let a: f64 = vf
