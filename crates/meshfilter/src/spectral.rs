@@ -382,34 +382,76 @@ impl SymmetricMatrix {
     }
 }
 
-/// `w ← w − Q Qᵀ w` for the basis `q`, in two passes over row blocks of
-/// [`crate::reduce::CHUNK`] (all the coefficients at once, then all the
-/// updates: two parallel passes instead of two per basis vector), the
-/// coefficients summed over the blocks in a fixed order.
-fn project_out(q: &[Vec<f64>], w: &mut [f64]) {
-    use crate::reduce::CHUNK;
-    let n = w.len();
-    let blocks = n.div_ceil(CHUNK);
-    let partial: Vec<Vec<f64>> = (0..blocks)
-        .into_par_iter()
-        .map(|b| {
-            let rows = b * CHUNK..(b * CHUNK + CHUNK).min(n);
+/// `Qᵀ w` for the basis `q`, by row blocks of [`crate::reduce::CHUNK`]
+/// summed over the blocks in a fixed order.
+fn coefficients(q: &[Vec<f64>], w: &[f64]) -> Vec<f64> {
+    use crate::reduce::{lane_dot, CHUNK};
+    let partial: Vec<Vec<f64>> = w
+        .par_chunks(CHUNK)
+        .enumerate()
+        .map(|(b, block)| {
+            let rows = b * CHUNK..b * CHUNK + block.len();
             q.iter()
-                .map(|qi| crate::reduce::lane_dot(&qi[rows.clone()], &w[rows.clone()]))
+                .map(|qi| lane_dot(&qi[rows.clone()], block))
                 .collect()
         })
         .collect();
-    let coefficients: Vec<f64> = (0..q.len())
+    sum_blocks(&partial, q.len())
+}
+
+/// Column sums of the per-block partial sums, added in block order.
+fn sum_blocks(partial: &[Vec<f64>], len: usize) -> Vec<f64> {
+    (0..len)
         .map(|k| partial.iter().fold(0.0, |s, p| s + p[k]))
-        .collect();
-    w.par_chunks_mut(CHUNK).enumerate().for_each(|(b, block)| {
-        let start = b * CHUNK;
-        for (qi, &c) in q.iter().zip(&coefficients) {
-            for (x, y) in block.iter_mut().zip(&qi[start..]) {
-                *x -= c * y;
-            }
+        .collect()
+}
+
+/// `block ← block − Σₖ cₖ qₖ[rows]` for the rows `start..` of the basis.
+fn subtract(q: &[Vec<f64>], c: &[f64], start: usize, block: &mut [f64]) {
+    for (qi, &ck) in q.iter().zip(c) {
+        for (x, y) in block.iter_mut().zip(&qi[start..]) {
+            *x -= ck * y;
         }
-    });
+    }
+}
+
+/// Full reorthogonalisation of `w` against the basis `q` by classical
+/// Gram–Schmidt, repeated when the first pass removed most of `w` (the
+/// criterion of Daniel, Gragg, Kaufman and Stewart: `‖w′‖ < ‖w‖/√2`,
+/// `before` = ‖w‖; then rounding may have left a component). Returns
+/// ‖w‖ at the end. The first pass's update and the second pass's
+/// coefficients (and ‖w′‖) are computed in one sweep over the row blocks,
+/// while a block of the basis is in cache: three sweeps over the basis
+/// instead of four, with the same arithmetic as separate passes.
+fn reorthogonalise(q: &[Vec<f64>], w: &mut [f64], before: f64) -> f64 {
+    use crate::reduce::{dot, lane_dot, CHUNK};
+    let c = coefficients(q, w);
+    // Per block: the update, then the second coefficients and ‖block‖².
+    let partial: Vec<Vec<f64>> = w
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .map(|(b, block)| {
+            let start = b * CHUNK;
+            subtract(q, &c, start, block);
+            let rows = start..start + block.len();
+            let mut p: Vec<f64> = q
+                .iter()
+                .map(|qi| lane_dot(&qi[rows.clone()], block))
+                .collect();
+            p.push(lane_dot(block, block));
+            p
+        })
+        .collect();
+    let sums = sum_blocks(&partial, q.len() + 1);
+    let norm = sums[q.len()].sqrt();
+    if norm >= std::f64::consts::FRAC_1_SQRT_2 * before {
+        return norm;
+    }
+    let c2 = &sums[..q.len()];
+    w.par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(b, block)| subtract(q, c2, b * CHUNK, block));
+    dot(w, w).sqrt()
 }
 
 /// The `m` largest eigenvalues of the symmetric operator `apply` (size
@@ -458,16 +500,8 @@ fn largest(
         apply(&v, &mut w);
         let a = dot(&w, &v);
         alpha.push(a);
-        // Full reorthogonalisation: classical Gram–Schmidt, repeated only
-        // when it removed most of w (the criterion of Daniel, Gragg,
-        // Kaufman and Stewart: then rounding may have left a component).
         let before = dot(&w, &w).sqrt();
-        project_out(&q, &mut w);
-        let mut b = dot(&w, &w).sqrt();
-        if b < std::f64::consts::FRAC_1_SQRT_2 * before {
-            project_out(&q, &mut w);
-            b = dot(&w, &w).sqrt();
-        }
+        let b = reorthogonalise(&q, &mut w, before);
         let j = alpha.len();
         let exhausted = b < 1e-14 || j >= max_dim;
         if exhausted || (j >= m && j % 5 == 0) {
