@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Side-by-side timings of meshfilter and peer tools, in one run.
 
-    bench/run.sh [io|smooth|denoise|shuffled|all]
+    bench/run.sh [io|smooth|denoise|shuffled|scan|all]
 
 (run.sh creates bench/.venv with trimesh, Open3D and PyMeshLab from PyPI and
 builds meshfilter in release mode, then calls this script.) Every job is run
@@ -190,6 +190,46 @@ def bench_shuffled():
     return rows
 
 
+def bench_scan():
+    """The big-scan pipeline, whole process: a 2.2M-vertex torus stored in
+    random vertex and face order (as scans often are), binary PLY: load, 20
+    Taubin steps with equal weights, write. meshfilter is the CLI as a user
+    runs it (renumbering, the summary line and the durable atomic write
+    included), with its own stage times (-v); trimesh runs the same three
+    calls in one Python process (its start-up not counted). Prints its own
+    table; returns the row for the summary."""
+    import trimesh
+
+    run([os.path.join(RELEASE, "examples", "time_io"), "generate-scan", DATA])
+    path = os.path.join(DATA, "scan2m.ply")
+    out = os.path.join(DATA, "scan_out.ply")
+    repeats = int(os.environ.get("SCAN_REPEATS", "3"))
+    cmd = [os.path.join(RELEASE, "meshfilter"), "-v", "smooth", path, "-o", out, "-n", "20", "--force"]
+    walls, stages = [], {}
+    for _ in range(REPEATS):
+        t = time.perf_counter()
+        err = subprocess.run(cmd, check=True, capture_output=True, text=True).stderr
+        walls.append(time.perf_counter() - t)
+        for line in err.splitlines():
+            parts = line.split()
+            if len(parts) >= 3 and parts[-1] == "ms" and parts[0] != "total":
+                stages.setdefault(" ".join(parts[:-2]), []).append(float(parts[-2]) / 1e3)
+    ours = statistics.median(walls)
+
+    def trimesh_job():
+        m = trimesh.load(path, process=False, force="mesh")
+        trimesh.smoothing.filter_taubin(m, lamb=0.6307, nu=0.6732, iterations=20)
+        m.export(os.path.join(DATA, "scan_out_trimesh.ply"))
+
+    peer = median_time(trimesh_job, repeats)
+    print(f"2.2M-vertex scan-order PLY, load + 20 Taubin steps + write (medians of {REPEATS}; trimesh {repeats}):")
+    for name, times in stages.items():
+        print(f"  {name:<14}{statistics.median(times) * 1e3:>9.1f} ms  ({min(times) * 1e3:.0f}-{max(times) * 1e3:.0f})")
+    print(f"  {'whole process':<14}{ours * 1e3:>9.1f} ms  ({min(walls) * 1e3:.0f}-{max(walls) * 1e3:.0f})")
+    print(f"  trimesh {trimesh.__version__:<6}{peer * 1e3:>9.1f} ms  -> {peer / ours:.1f}x")
+    return [("scan 2.2M: load + 20 Taubin + write", ours, ours, peer, f"trimesh {trimesh.__version__}")]
+
+
 def bench_denoise():
     """The default denoise (10 normal + 10 vertex steps) against PyMeshLab's
     two-step smoothing (normal smoothing + vertex fitting, its defaults), on
@@ -214,6 +254,8 @@ def main():
         rows += bench_denoise()
     if "shuffled" in jobs or "all" in jobs:
         rows += bench_shuffled()
+    if "scan" in jobs or "all" in jobs:
+        rows += bench_scan()
     report(rows)
     with open(os.path.join(DATA, "results.json"), "w") as f:
         json.dump([dict(job=j, meshfilter=o, cli=c, peer=p, tool=t) for j, o, c, p, t in rows], f, indent=1)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs meshfilter and its peers (trimesh, Open3D, PyMeshLab) on the same
 # generated meshes in one run and prints medians and ratios.
-#   bench/run.sh [io|smooth|denoise|shuffled|all]
+#   bench/run.sh [io|smooth|denoise|shuffled|scan|all]
 #   bench/run.sh spectrum      (bench/spectrum.py: against scipy's eigsh)
 #   bench/run.sh distance      (bench/distance.py: compare against Open3D)
 #   bench/run.sh studio        (bench/studio_latency.py: a parameter change

@@ -2,6 +2,8 @@
 //!
 //! ```text
 //! time_io generate DIR          # DIR/torus1m.ply (binary) and DIR/torus1m.obj
+//! time_io generate-scan DIR     # DIR/scan2m.ply: a 2.2M-vertex torus in random
+//!                               # vertex and face order, as many scans are stored
 //! time_io read FILE [REPEATS]   # prints the median read time in seconds
 //! time_io profile FILE          # splits one read into file read and parse
 //! ```
@@ -23,6 +25,16 @@ fn main() {
             ] {
                 let options = WriteOptions::default().with_encoding(encoding);
                 write_mesh(&dir.join(name), &mesh, &options).expect("write");
+            }
+        }
+        Some("generate-scan") => {
+            let dir = Path::new(args.get(2).expect("DIR"));
+            std::fs::create_dir_all(dir).expect("create DIR");
+            let path = dir.join("scan2m.ply");
+            if !path.exists() {
+                let torus = meshfilter::shapes::torus(2098, 1049);
+                let scan = meshfilter::shapes::shuffled(&torus, 11);
+                write_mesh(&path, &scan, &WriteOptions::default()).expect("write");
             }
         }
         Some("read") => {
@@ -51,6 +63,8 @@ fn main() {
             println!("file read {t_read:.4} s, parse {t_parse:.4} s");
             std::hint::black_box(m);
         }
-        _ => eprintln!("usage: time_io generate DIR | time_io read FILE [REPEATS]"),
+        _ => eprintln!(
+            "usage: time_io generate DIR | time_io generate-scan DIR | time_io read FILE [REPEATS]"
+        ),
     }
 }

@@ -172,19 +172,31 @@ pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
 ///
 /// Shapes: `positions` has one entry per vertex of `mesh`.
 pub fn signed_volume(mesh: &Mesh, positions: &[DVec3]) -> f64 {
-    let n = positions.len().max(1) as f64;
-    let c = positions.iter().sum::<DVec3>() / n;
+    let c = centroid(positions);
     sum_by(mesh.face_count(), |f| {
-        let face = mesh.face(f);
-        let p0 = positions[face[0] as usize] - c;
-        (1..face.len() - 1)
-            .map(|k| {
-                let a = positions[face[k] as usize] - c;
-                let b = positions[face[k + 1] as usize] - c;
-                p0.dot(a.cross(b))
-            })
-            .sum::<f64>()
+        six_volume_term(positions, mesh.face(f), c)
     }) / 6.0
+}
+
+/// The mean of `positions` (0 for none), summed in order: the centre
+/// [`signed_volume`] takes its terms about.
+pub(crate) fn centroid(positions: &[DVec3]) -> DVec3 {
+    let n = positions.len().max(1) as f64;
+    positions.iter().sum::<DVec3>() / n
+}
+
+/// Six times the signed volume of the cone from `c` over `face` (its fan
+/// of triangles): one term of [`signed_volume`].
+#[inline]
+pub(crate) fn six_volume_term(positions: &[DVec3], face: &[u32], c: DVec3) -> f64 {
+    let p0 = positions[face[0] as usize] - c;
+    (1..face.len() - 1)
+        .map(|k| {
+            let a = positions[face[k] as usize] - c;
+            let b = positions[face[k + 1] as usize] - c;
+            p0.dot(a.cross(b))
+        })
+        .sum::<f64>()
 }
 
 /// Total length of the boundary edges.

@@ -109,28 +109,120 @@ fn neighbour_normals(dual: &crate::graph::Csr, normals: &[DVec3], f: usize) -> D
     dual.row(f).iter().map(|&g| normals[g as usize]).sum()
 }
 
-/// Faces flipped from `before` to `after` that also point away from the
-/// mean `before` normal of the face and its edge neighbours.
-fn created_flips(topology: &Topology, before: &[DVec3], after: &[DVec3]) -> usize {
-    if before.len() != topology.face_count() || after.len() != before.len() {
-        return 0;
+/// Per-face facts of [`change`], summed over the faces in the fixed order
+/// of [`crate::reduce`].
+#[derive(Debug, Default, Clone, Copy)]
+struct FaceSums {
+    /// Σ of the input's face areas.
+    area: f64,
+    /// Σ of six times the cone volumes before and after (see
+    /// [`crate::geometry::signed_volume`]).
+    volume: [f64; 2],
+}
+
+impl std::ops::Add for FaceSums {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            area: self.area + o.area,
+            volume: [self.volume[0] + o.volume[0], self.volume[1] + o.volume[1]],
+        }
     }
-    // The turned faces first: usually there are none, and then the dual
-    // graph (built on first use) is not needed at all.
-    let turned: Vec<usize> = (0..before.len())
-        .into_par_iter()
-        .filter(|&f| before[f].dot(after[f]) < 0.0)
+}
+
+/// One pass over the faces for [`change`]: every area vector is computed
+/// once, before and after, and nothing per face is kept but its two areas
+/// (`areas`, for the collapsed-face count, which needs the mean area) and
+/// the faces whose normal turned by more than 90° (usually none). At 10⁶
+/// faces a pass per quantity took longer than the filter's steps.
+fn face_pass(
+    mesh: &Mesh,
+    before: &[DVec3],
+    after: &[DVec3],
+    areas: &mut [[f64; 2]],
+) -> (FaceSums, Vec<u32>) {
+    use crate::geometry::{centroid, six_volume_term};
+    let centres = [centroid(before), centroid(after)];
+    let chunk = crate::reduce::CHUNK;
+    let triangles = mesh.is_triangle_mesh().then(|| mesh.face_indices());
+    let partials: Vec<(FaceSums, Vec<u32>)> = areas
+        .par_chunks_mut(chunk)
+        .enumerate()
+        .map(|(c, out)| {
+            let mut sums = FaceSums::default();
+            let mut turned = Vec::new();
+            let mut add = |f: usize, slot: &mut [f64; 2], a0: DVec3, a1: DVec3, v: [f64; 2]| {
+                *slot = [a0.length(), a1.length()];
+                sums.area += slot[0];
+                sums.volume[0] += v[0];
+                sums.volume[1] += v[1];
+                if normalize_or_zero(a0).dot(normalize_or_zero(a1)) < 0.0 {
+                    turned.push(f as u32);
+                }
+            };
+            let first = c * chunk;
+            if let Some(corners) = triangles {
+                // The same arithmetic as area_vector and six_volume_term
+                // on a triangle, with the corners read once.
+                let corners = &corners[3 * first..3 * (first + out.len())];
+                for (k, (slot, t)) in out.iter_mut().zip(corners.chunks_exact(3)).enumerate() {
+                    let side = |p: &[DVec3], centre: DVec3| {
+                        let [x, y, z] = [t[0], t[1], t[2]].map(|v| p[v as usize]);
+                        let area = 0.5 * (y - x).cross(z - x);
+                        (area, (x - centre).dot((y - centre).cross(z - centre)))
+                    };
+                    let ((a0, v0), (a1, v1)) = (side(before, centres[0]), side(after, centres[1]));
+                    add(first + k, slot, a0, a1, [v0, v1]);
+                }
+            } else {
+                for (k, slot) in out.iter_mut().enumerate() {
+                    let face = mesh.face(first + k);
+                    let (a0, a1) = (area_vector(before, face), area_vector(after, face));
+                    let v = [
+                        six_volume_term(before, face, centres[0]),
+                        six_volume_term(after, face, centres[1]),
+                    ];
+                    add(first + k, slot, a0, a1, v);
+                }
+            }
+            (sums, turned)
+        })
         .collect();
-    if turned.is_empty() {
+    let mut total = FaceSums::default();
+    let mut turned = Vec::new();
+    for (sums, t) in partials {
+        total = total + sums;
+        turned.extend(t);
+    }
+    (total, turned)
+}
+
+/// The faces of `turned` (flipped from `before` to `after`) that also
+/// point away from the mean `before` normal of the face and its edge
+/// neighbours.
+fn created_flips(
+    mesh: &Mesh,
+    topology: &Topology,
+    before: &[DVec3],
+    after: &[DVec3],
+    turned: Vec<u32>,
+) -> usize {
+    if turned.is_empty() || topology.face_count() != mesh.face_count() {
         return 0;
     }
+    let normal = |p: &[DVec3], f: usize| normalize_or_zero(area_vector(p, mesh.face(f)));
     // Built before the parallel loop (see folded_faces).
     let dual = topology.dual_graph();
     turned
         .into_par_iter()
         .filter(|&f| {
-            let local = before[f] + neighbour_normals(dual, before, f);
-            local.dot(after[f]) < 0.0
+            let f = f as usize;
+            let around: DVec3 = dual
+                .row(f)
+                .iter()
+                .map(|&g| normal(before, g as usize))
+                .sum();
+            (normal(before, f) + around).dot(normal(after, f)) < 0.0
         })
         .count()
 }
@@ -147,40 +239,24 @@ pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
         .map(|(a, b)| (usize::from(a != b), (*a - *b).length()))
         .reduce(|| (0, 0.0), |x, y| (x.0 + y.0, x.1.max(y.1)));
     let edge = mean_edge_length(topology, before);
-    // Per face, before and after, from one area vector each: the unit
-    // normal and the area (as face_normals and face_areas compute them).
     let usable = after.len() == before.len() && crate::mesh::validate_positions(after).is_ok();
-    let faces: Vec<(DVec3, DVec3, f64, f64)> = match usable {
-        true => (0..mesh.face_count())
-            .into_par_iter()
-            .map(|f| {
-                let (v0, v1) = (
-                    area_vector(before, mesh.face(f)),
-                    area_vector(after, mesh.face(f)),
-                );
-                (
-                    normalize_or_zero(v0),
-                    normalize_or_zero(v1),
-                    v0.length(),
-                    v1.length(),
-                )
-            })
-            .collect(),
-        false => Vec::new(),
-    };
-    let mean_area = faces.iter().map(|f| f.2).sum::<f64>() / faces.len().max(1) as f64;
-    let floor = 1e-10 * mean_area;
-    let collapsed_faces = faces
-        .par_iter()
-        .filter(|f| f.2 > floor && f.3 <= floor)
-        .count();
-    let volume_change = match usable {
-        true if topology.is_closed() && mesh.face_count() > 0 => {
-            let v0 = signed_volume(mesh, before);
-            (v0 != 0.0).then(|| signed_volume(mesh, after) / v0 - 1.0)
+    let faces = mesh.face_count();
+    let (mut collapsed_faces, mut flipped_faces, mut volume_change) = (0, 0, None);
+    if usable && faces > 0 {
+        let mut areas = vec![[0.0; 2]; faces];
+        let (sums, turned) = face_pass(mesh, before, after, &mut areas);
+        let floor = 1e-10 * sums.area / faces as f64;
+        collapsed_faces = areas
+            .par_iter()
+            .filter(|a| a[0] > floor && a[1] <= floor)
+            .count();
+        drop(areas);
+        flipped_faces = created_flips(mesh, topology, before, after, turned);
+        let [v0, v1] = sums.volume;
+        if topology.is_closed() && v0 != 0.0 {
+            volume_change = Some(v1 / v0 - 1.0);
         }
-        _ => None,
-    };
+    }
     let escape = match (mesh.bounding_box(), after.is_empty()) {
         (Some((lo, hi)), false) => {
             let diag = (hi - lo).length();
@@ -196,11 +272,10 @@ pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
         }
         _ => 0.0,
     };
-    let (n0, n1): (Vec<DVec3>, Vec<DVec3>) = faces.par_iter().map(|f| (f.0, f.1)).unzip();
     Change {
         moved,
         max_displacement: if edge > 0.0 { max_move / edge } else { 0.0 },
-        flipped_faces: created_flips(topology, &n0, &n1),
+        flipped_faces,
         collapsed_faces,
         volume_change,
         escape,

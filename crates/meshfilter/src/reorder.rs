@@ -67,40 +67,81 @@ fn morton(p: DVec3, lo: DVec3, scale: f64) -> u32 {
     part1by2(q(d.x)) | (part1by2(q(d.y)) << 1) | (part1by2(q(d.z)) << 2)
 }
 
-/// Indices `0..keys.len()` stably sorted by `keys` < 2³⁰ (LSD radix sort
-/// of (key, index) pairs packed in a `u64`, two passes of 15 bits: each
-/// pass streams the pairs, and its 2¹⁵ counters stay in cache).
+/// Indices `0..keys.len()` stably sorted by `keys` < 2³⁰: an LSD radix
+/// sort, two passes of 15 bits ([`counting_sort`]; its 2¹⁵ counters per
+/// block stay in cache).
 fn sorted_by_key(keys: &[u32]) -> Vec<u32> {
     const DIGIT: u32 = 15;
-    let mut pairs: Vec<u64> = keys
-        .par_iter()
-        .enumerate()
-        .with_min_len(1 << 14)
-        .map(|(i, &k)| (u64::from(k) << 32) | i as u64)
+    let low = |k: u32| (k & ((1 << DIGIT) - 1)) as usize;
+    let high = |k: u32| ((k >> DIGIT) & ((1 << DIGIT) - 1)) as usize;
+    let (order, keys) = counting_sort(None, keys, 1 << DIGIT, low, true);
+    counting_sort(Some(&order), &keys, 1 << DIGIT, high, false).0
+}
+
+/// Indices `0..keys.len()` stably sorted by `keys`, all `< buckets`.
+fn stable_bucket_order(keys: &[u32], buckets: usize) -> Vec<u32> {
+    counting_sort(None, keys, buckets, |k| k as usize, false).0
+}
+
+/// One stable counting sort of the pairs `(index[i], keys[i])` (`index`
+/// `None`: the identity) by `digit(keys[i]) < buckets`, in parallel: the
+/// pairs are cut into one block per thread, each block counts its digits,
+/// the counts give every (digit, block) its run of output slots (digits in
+/// order, blocks in order within a digit: stable), and the blocks scatter
+/// into their runs at the same time. Returns the sorted indices, and the
+/// sorted keys when `with_keys`.
+fn counting_sort(
+    index: Option<&[u32]>,
+    keys: &[u32],
+    buckets: usize,
+    digit: impl Fn(u32) -> usize + Sync,
+    with_keys: bool,
+) -> (Vec<u32>, Vec<u32>) {
+    use std::sync::atomic::Ordering::Relaxed;
+    let n = keys.len();
+    let blocks = if n < 1 << 16 {
+        1
+    } else {
+        rayon::current_num_threads().clamp(1, 16)
+    };
+    let bounds: Vec<usize> = (0..=blocks).map(|b| n * b / blocks).collect();
+    let mut cursors: Vec<Vec<u32>> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let mut count = vec![0u32; buckets];
+            for &k in &keys[bounds[b]..bounds[b + 1]] {
+                count[digit(k)] += 1;
+            }
+            count
+        })
         .collect();
-    let mut scratch = vec![0u64; pairs.len()];
-    for pass in 0..2 {
-        let shift = 32 + pass * DIGIT;
-        let digit = |p: u64| ((p >> shift) & ((1 << DIGIT) - 1)) as usize;
-        let mut start = vec![0usize; (1 << DIGIT) + 1];
-        for &p in &pairs {
-            start[digit(p) + 1] += 1;
+    // Exclusive prefix sums in (digit, block) order.
+    let mut slot = 0u32;
+    for d in 0..buckets {
+        for cursor in cursors.iter_mut() {
+            let count = cursor[d];
+            cursor[d] = slot;
+            slot += count;
         }
-        for d in 0..1 << DIGIT {
-            start[d + 1] += start[d];
-        }
-        for &p in &pairs {
-            let slot = &mut start[digit(p)];
-            scratch[*slot] = p;
-            *slot += 1;
-        }
-        std::mem::swap(&mut pairs, &mut scratch);
     }
-    pairs
-        .par_iter()
-        .with_min_len(1 << 14)
-        .map(|&p| p as u32)
-        .collect()
+    let mut sorted_index = vec![0u32; n];
+    let mut sorted_keys = vec![0u32; if with_keys { n } else { 0 }];
+    let (index_out, keys_out) = (
+        crate::graph::atomic_view(&mut sorted_index),
+        crate::graph::atomic_view(&mut sorted_keys),
+    );
+    cursors.par_iter_mut().enumerate().for_each(|(b, cursor)| {
+        for i in bounds[b]..bounds[b + 1] {
+            let k = keys[i];
+            let at = &mut cursor[digit(k)];
+            index_out[*at as usize].store(index.map_or(i as u32, |x| x[i]), Relaxed);
+            if with_keys {
+                keys_out[*at as usize].store(k, Relaxed);
+            }
+            *at += 1;
+        }
+    });
+    (sorted_index, sorted_keys)
 }
 
 /// `out[k] = data[order[k]]`, in parallel.
@@ -108,12 +149,16 @@ fn gather<T: Copy + Send + Sync>(data: &[T], order: &[u32]) -> Vec<T> {
     order.par_iter().map(|&i| data[i as usize]).collect()
 }
 
-/// The inverse permutation of `order`.
+/// The inverse permutation of `order` (a parallel scatter).
 fn inverse(order: &[u32]) -> Vec<u32> {
+    use std::sync::atomic::Ordering::Relaxed;
     let mut rank = vec![0u32; order.len()];
-    for (new, &old) in order.iter().enumerate() {
-        rank[old as usize] = new as u32;
-    }
+    let slots = crate::graph::atomic_view(&mut rank);
+    order
+        .par_iter()
+        .enumerate()
+        .with_min_len(1 << 14)
+        .for_each(|(new, &old)| slots[old as usize].store(new as u32, Relaxed));
     rank
 }
 
@@ -293,25 +338,6 @@ impl Reordering {
         assert_eq!(input.len(), self.face_count(), "one value per face");
         gather(input, &self.face_order)
     }
-}
-
-/// Indices `0..keys.len()` stably sorted by `keys`, all `< buckets`
-/// (counting sort).
-fn stable_bucket_order(keys: &[u32], buckets: usize) -> Vec<u32> {
-    let mut start = vec![0u32; buckets + 1];
-    for &k in keys {
-        start[k as usize + 1] += 1;
-    }
-    for b in 0..buckets {
-        start[b + 1] += start[b];
-    }
-    let mut order = vec![0u32; keys.len()];
-    for (i, &k) in keys.iter().enumerate() {
-        let slot = &mut start[k as usize];
-        order[*slot as usize] = i as u32;
-        *slot += 1;
-    }
-    order
 }
 
 #[cfg(test)]

@@ -206,13 +206,13 @@ average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %)",
     }
     job.save(
         ui,
+        &mut t,
         &a.files.input,
         &a.files.output,
         out.positions,
         &options,
         "denoising",
     )?;
-    t.mark("write");
     if !ui.quiet {
         print_integration_report(
             "the filtered normals",

@@ -77,13 +77,13 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     t.mark("integrate");
     job.save(
         ui,
+        &mut t,
         &a.files.input,
         &a.files.output,
         out.positions,
         &options,
         "integration",
     )?;
-    t.mark("write");
     if !ui.quiet {
         print_integration_report("the normals", out.psi_before, out.psi_after, out.solve);
     }
@@ -156,13 +156,13 @@ fn run_vertex_normals(
     }
     job.save(
         ui,
+        &mut t,
         &a.files.input,
         &a.files.output,
         out.resampled.positions,
         &options,
         "integration",
     )?;
-    t.mark("write");
     if !ui.quiet {
         println!(
             "dual mesh: {} faces (interior vertices) on {} vertices",

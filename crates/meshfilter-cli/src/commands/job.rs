@@ -187,10 +187,13 @@ impl Job {
     /// Writes the input mesh with the positions computed on [`Job::mesh`]
     /// (by `what`, for the message if they make an invalid mesh) to
     /// `output`, in the input's layout when it has one
-    /// ([`Job::write_options`]).
+    /// ([`Job::write_options`]). Marks `summary` (the change report),
+    /// `input order` (when renumbered) and `write` in `t`.
+    #[allow(clippy::too_many_arguments)]
     pub fn save(
         &self,
         ui: &Ui,
+        t: &mut Timings,
         input: &Path,
         output: &Path,
         positions: Vec<glam::DVec3>,
@@ -198,8 +201,13 @@ impl Job {
         what: &str,
     ) -> Result<()> {
         let change = meshfilter::metrics::change(self.mesh(), &self.topology, &positions);
+        t.mark("summary");
         let positions = match self.order() {
-            Some(o) => o.vertices_to_input(&positions),
+            Some(o) => {
+                let p = o.vertices_to_input(&positions);
+                t.mark("input order");
+                p
+            }
             None => positions,
         };
         if let Some(memory) = ui.in_memory {
@@ -218,6 +226,7 @@ impl Job {
             &result,
             &self.write_options(ui, input, output, options),
         )?;
+        t.mark("write");
         report_change(ui, &change, self.mesh(), what);
         Ok(())
     }

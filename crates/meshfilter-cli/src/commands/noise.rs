@@ -28,8 +28,15 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     };
     let x = add_noise(mesh, topology, a.sigma, direction, a.impulsive, a.seed)?;
     t.mark("noise");
-    job.save(ui, &a.files.input, &a.files.output, x, &options, "noise")?;
-    t.mark("write");
+    job.save(
+        ui,
+        &mut t,
+        &a.files.input,
+        &a.files.output,
+        x,
+        &options,
+        "noise",
+    )?;
     t.report();
     Ok(())
 }

@@ -44,13 +44,13 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     t.mark("steps");
     job.save(
         ui,
+        &mut t,
         &a.files.input,
         &a.files.output,
         x,
         &options,
         "smoothing",
     )?;
-    t.mark("write");
     t.report();
     Ok(())
 }
