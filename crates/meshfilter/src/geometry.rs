@@ -149,20 +149,44 @@ pub fn edge_lengths(topology: &Topology, positions: &[DVec3]) -> Vec<f64> {
 /// Shapes: `positions` has one entry per vertex.
 pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
     // Over the vertex stars (always built), each edge once from its lower
-    // vertex, in edge-id order: the same sum as over `edges()` without
-    // building the edge list, which a filter often never needs.
-    let (mut sum, mut n) = (0.0, 0usize);
+    // vertex, in edge-id order: the same terms as over `edges()` without
+    // building the edge list, which a filter often never needs; summed in
+    // the fixed-order chunks of `crate::reduce` (in parallel, the same on
+    // any thread count; bit for bit the plain sum below 4096 vertices).
     let stars = topology.stars();
-    for (v, &p) in positions.iter().enumerate().take(topology.vertex_count()) {
-        for &u in stars.row(v).iter().filter(|&&u| u as usize > v) {
-            sum += (positions[u as usize] - p).length();
-            n += 1;
+    let vertices = topology.vertex_count().min(positions.len());
+    let EdgeSum { sum, count } = crate::reduce::fixed_order_sum(vertices, |range| {
+        let mut s = EdgeSum::default();
+        for v in range {
+            let p = positions[v];
+            for &u in stars.row(v).iter().filter(|&&u| u as usize > v) {
+                s.sum += (positions[u as usize] - p).length();
+                s.count += 1;
+            }
         }
-    }
-    if n == 0 {
+        s
+    });
+    if count == 0 {
         return 0.0;
     }
-    sum / n as f64
+    sum / count as f64
+}
+
+/// A partial sum of edge lengths and its number of terms.
+#[derive(Default)]
+struct EdgeSum {
+    sum: f64,
+    count: usize,
+}
+
+impl std::ops::Add for EdgeSum {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            sum: self.sum + o.sum,
+            count: self.count + o.count,
+        }
+    }
 }
 
 /// Signed volume enclosed by the faces, `Σ_f (1/6) Σ_fan p_0 · (p_k × p_{k+1})`

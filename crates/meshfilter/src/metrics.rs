@@ -131,71 +131,102 @@ impl std::ops::Add for FaceSums {
 }
 
 /// One pass over the faces for [`change`]: every area vector is computed
-/// once, before and after, and nothing per face is kept but its two areas
-/// (`areas`, for the collapsed-face count, which needs the mean area) and
-/// the faces whose normal turned by more than 90° (usually none). At 10⁶
-/// faces a pass per quantity took longer than the filter's steps.
+/// once, before and after, and nothing per face is kept but the faces whose
+/// normal turned by more than 90° and the collapse candidates (usually
+/// none of either). At 10⁶ faces a pass per quantity, with arrays of
+/// per-face normals and areas, took longer than the filter's steps.
+///
+/// A face collapsed when its area after is at most 10⁻¹⁰ of the mean
+/// area before, a floor known only after the pass; but the area vector of
+/// a face of k corners inside a box of diagonal `diagonal` is a sum of k − 2
+/// triangles of area at most `diagonal²`/2, so neither it nor the mean
+/// exceeds (k − 2) `diagonal²`/2, and the faces with an area after below
+/// 10⁻¹⁰ of that bound (k the largest face degree) are all the candidates:
+/// their `(area before, area after)` are kept.
 fn face_pass(
     mesh: &Mesh,
     before: &[DVec3],
     after: &[DVec3],
-    areas: &mut [[f64; 2]],
-) -> (FaceSums, Vec<u32>) {
+    diagonal: f64,
+) -> (FaceSums, Vec<u32>, Vec<[f64; 2]>) {
     use crate::geometry::{centroid, six_volume_term};
     let centres = [centroid(before), centroid(after)];
-    let chunk = crate::reduce::CHUNK;
     let triangles = mesh.is_triangle_mesh().then(|| mesh.face_indices());
-    let partials: Vec<(FaceSums, Vec<u32>)> = areas
-        .par_chunks_mut(chunk)
-        .enumerate()
-        .map(|(c, out)| {
+    let largest_degree = match triangles {
+        Some(_) => 3,
+        None => mesh
+            .face_offsets()
+            .par_windows(2)
+            .map(|w| w[1] - w[0])
+            .max()
+            .unwrap_or(3),
+    };
+    let largest_area = 0.5 * f64::from(largest_degree.max(3) - 2) * diagonal * diagonal;
+    let candidate = COLLAPSE_FRACTION * largest_area;
+    let faces = mesh.face_count();
+    let chunk = crate::reduce::CHUNK;
+    let partials: Vec<(FaceSums, Vec<u32>, Vec<[f64; 2]>)> = (0..faces.div_ceil(chunk))
+        .into_par_iter()
+        .map(|c| {
             let mut sums = FaceSums::default();
-            let mut turned = Vec::new();
-            let mut add = |f: usize, slot: &mut [f64; 2], a0: DVec3, a1: DVec3, v: [f64; 2]| {
-                *slot = [a0.length(), a1.length()];
-                sums.area += slot[0];
+            let (mut turned, mut small) = (Vec::new(), Vec::new());
+            let mut add = |f: usize, a0: DVec3, a1: DVec3, v: [f64; 2]| {
+                let areas = [a0.length(), a1.length()];
+                sums.area += areas[0];
                 sums.volume[0] += v[0];
                 sums.volume[1] += v[1];
+                if areas[1] <= candidate {
+                    small.push(areas);
+                }
                 if normalize_or_zero(a0).dot(normalize_or_zero(a1)) < 0.0 {
                     turned.push(f as u32);
                 }
             };
-            let first = c * chunk;
-            if let Some(corners) = triangles {
+            let range = c * chunk..((c + 1) * chunk).min(faces);
+            match triangles {
                 // The same arithmetic as area_vector and six_volume_term
                 // on a triangle, with the corners read once.
-                let corners = &corners[3 * first..3 * (first + out.len())];
-                for (k, (slot, t)) in out.iter_mut().zip(corners.chunks_exact(3)).enumerate() {
-                    let side = |p: &[DVec3], centre: DVec3| {
-                        let [x, y, z] = [t[0], t[1], t[2]].map(|v| p[v as usize]);
-                        let area = 0.5 * (y - x).cross(z - x);
-                        (area, (x - centre).dot((y - centre).cross(z - centre)))
-                    };
-                    let ((a0, v0), (a1, v1)) = (side(before, centres[0]), side(after, centres[1]));
-                    add(first + k, slot, a0, a1, [v0, v1]);
+                Some(corners) => {
+                    for f in range {
+                        let t = &corners[3 * f..3 * f + 3];
+                        let side = |p: &[DVec3], centre: DVec3| {
+                            let [x, y, z] = [t[0], t[1], t[2]].map(|v| p[v as usize]);
+                            let area = 0.5 * (y - x).cross(z - x);
+                            (area, (x - centre).dot((y - centre).cross(z - centre)))
+                        };
+                        let ((a0, v0), (a1, v1)) =
+                            (side(before, centres[0]), side(after, centres[1]));
+                        add(f, a0, a1, [v0, v1]);
+                    }
                 }
-            } else {
-                for (k, slot) in out.iter_mut().enumerate() {
-                    let face = mesh.face(first + k);
-                    let (a0, a1) = (area_vector(before, face), area_vector(after, face));
-                    let v = [
-                        six_volume_term(before, face, centres[0]),
-                        six_volume_term(after, face, centres[1]),
-                    ];
-                    add(first + k, slot, a0, a1, v);
+                None => {
+                    for f in range {
+                        let face = mesh.face(f);
+                        let (a0, a1) = (area_vector(before, face), area_vector(after, face));
+                        let v = [
+                            six_volume_term(before, face, centres[0]),
+                            six_volume_term(after, face, centres[1]),
+                        ];
+                        add(f, a0, a1, v);
+                    }
                 }
             }
-            (sums, turned)
+            (sums, turned, small)
         })
         .collect();
     let mut total = FaceSums::default();
-    let mut turned = Vec::new();
-    for (sums, t) in partials {
+    let (mut turned, mut small) = (Vec::new(), Vec::new());
+    for (sums, t, s) in partials {
         total = total + sums;
         turned.extend(t);
+        small.extend(s);
     }
-    (total, turned)
+    (total, turned, small)
 }
+
+/// A face has collapsed when its area is at most this fraction of the
+/// input's mean face area (and was above it before).
+const COLLAPSE_FRACTION: f64 = 1e-10;
 
 /// The faces of `turned` (flipped from `before` to `after`) that also
 /// point away from the mean `before` normal of the face and its edge
@@ -242,22 +273,21 @@ pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
     let usable = after.len() == before.len() && crate::mesh::validate_positions(after).is_ok();
     let faces = mesh.face_count();
     let (mut collapsed_faces, mut flipped_faces, mut volume_change) = (0, 0, None);
-    if usable && faces > 0 {
-        let mut areas = vec![[0.0; 2]; faces];
-        let (sums, turned) = face_pass(mesh, before, after, &mut areas);
-        let floor = 1e-10 * sums.area / faces as f64;
-        collapsed_faces = areas
-            .par_iter()
+    let bounds = mesh.bounding_box();
+    if let (true, true, Some((lo, hi))) = (usable, faces > 0, bounds) {
+        let (sums, turned, small) = face_pass(mesh, before, after, (hi - lo).length());
+        let floor = COLLAPSE_FRACTION * sums.area / faces as f64;
+        collapsed_faces = small
+            .iter()
             .filter(|a| a[0] > floor && a[1] <= floor)
             .count();
-        drop(areas);
         flipped_faces = created_flips(mesh, topology, before, after, turned);
         let [v0, v1] = sums.volume;
         if topology.is_closed() && v0 != 0.0 {
             volume_change = Some(v1 / v0 - 1.0);
         }
     }
-    let escape = match (mesh.bounding_box(), after.is_empty()) {
+    let escape = match (bounds, after.is_empty()) {
         (Some((lo, hi)), false) => {
             let diag = (hi - lo).length();
             let out = after
@@ -585,6 +615,94 @@ mod tests {
         assert_eq!(folded_faces(&t, &n), 1);
     }
     use crate::shapes;
+
+    /// [`change`] by its definitions, with per-face arrays: the reference
+    /// the one-pass version must match.
+    fn change_by_definition(mesh: &Mesh, t: &Topology, after: &[DVec3]) -> (usize, usize) {
+        let (before, faces) = (mesh.positions(), mesh.face_count());
+        let area = |p: &[DVec3], f: usize| area_vector(p, mesh.face(f));
+        let mean = (0..faces).map(|f| area(before, f).length()).sum::<f64>() / faces as f64;
+        let collapsed = (0..faces)
+            .filter(|&f| {
+                area(before, f).length() > 1e-10 * mean && area(after, f).length() <= 1e-10 * mean
+            })
+            .count();
+        let n0: Vec<DVec3> = (0..faces)
+            .map(|f| normalize_or_zero(area(before, f)))
+            .collect();
+        let n1: Vec<DVec3> = (0..faces)
+            .map(|f| normalize_or_zero(area(after, f)))
+            .collect();
+        let dual = t.dual_graph();
+        let flipped = (0..faces)
+            .filter(|&f| n0[f].dot(n1[f]) < 0.0)
+            .filter(|&f| {
+                (n0[f] + dual.row(f).iter().map(|&g| n0[g as usize]).sum::<DVec3>()).dot(n1[f])
+                    < 0.0
+            })
+            .count();
+        (collapsed, flipped)
+    }
+
+    #[test]
+    fn change_of_a_cube_scaled_about_its_centre() {
+        // Every corner moves by half the diagonal of a unit cube, the
+        // volume grows 8-fold, the result leaves the box by half a
+        // diagonal; no face flips or collapses (quads: the polygon path).
+        let cube = shapes::cube();
+        let t = Topology::new(&cube);
+        let (lo, hi) = cube.bounding_box().unwrap();
+        let (c, side) = (0.5 * (lo + hi), (hi - lo).x);
+        let after: Vec<DVec3> = cube
+            .positions()
+            .iter()
+            .map(|&p| c + 2.0 * (p - c))
+            .collect();
+        let ch = change(&cube, &t, &after);
+        assert_eq!((ch.moved, ch.flipped_faces, ch.collapsed_faces), (8, 0, 0));
+        assert!((ch.max_displacement - 0.5 * 3f64.sqrt() * side / side).abs() < 1e-12);
+        assert!((ch.volume_change.unwrap() - 7.0).abs() < 1e-12);
+        assert!((ch.escape - 0.5).abs() < 1e-12, "{}", ch.escape);
+    }
+
+    #[test]
+    fn change_counts_match_their_definitions() {
+        // A torus with large random moves (some faces flip), one edge
+        // collapsed to a point (its two faces lose all area), and a
+        // mirrored grid (every face flips, no volume: open).
+        let torus = shapes::torus(40, 20);
+        let t = Topology::new(&torus);
+        let mut after: Vec<DVec3> = torus
+            .positions()
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| {
+                let h = |k: u64| ((i as u64 * 2_654_435_761 + k * 97) % 1000) as f64 / 1000.0 - 0.5;
+                p + 0.12 * DVec3::new(h(1), h(2), h(3))
+            })
+            .collect();
+        after[0] = after[1];
+        let ch = change(&torus, &t, &after);
+        let (collapsed, flipped) = change_by_definition(&torus, &t, &after);
+        assert!(collapsed >= 2 && flipped > 0, "{collapsed} {flipped}");
+        assert_eq!((ch.collapsed_faces, ch.flipped_faces), (collapsed, flipped));
+        assert!(ch.volume_change.is_some());
+
+        let grid = shapes::grid(12, 9);
+        let t = Topology::new(&grid);
+        let mirrored: Vec<DVec3> = grid
+            .positions()
+            .iter()
+            .map(|p| DVec3::new(-p.x, p.y, p.z))
+            .collect();
+        let ch = change(&grid, &t, &mirrored);
+        assert_eq!(ch.flipped_faces, grid.face_count());
+        assert_eq!(
+            change_by_definition(&grid, &t, &mirrored),
+            (0, grid.face_count())
+        );
+        assert_eq!(ch.volume_change, None);
+    }
 
     #[test]
     fn angular_change_of_hand_picked_normals() {
