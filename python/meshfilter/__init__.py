@@ -387,6 +387,7 @@ def denoise(
     fidelity: Optional[float] = None,
     solver: str = "auto",
     rigidity: Optional[float] = None,
+    allow_flips: bool = False,
     out: Optional[np.ndarray] = None,
 ) -> np.ndarray:
     """Denoise with the paper's two-phase algorithm (Fig. 1); ``meshfilter
@@ -438,6 +439,11 @@ def denoise(
         exactly.
     fidelity, solver, rigidity
         Options of ``integrate='solve'``, as in :func:`integrate`.
+    allow_flips : bool, default False
+        Leave faces the filter turned over (normal more than 90° from its
+        filtered normal, where the input's was not) as they are. By default
+        their vertices are moved to the mean of their neighbours, then back
+        towards the input, until no face is turned over.
     out : (n, 3) float64 array, optional
 
     Returns
@@ -459,7 +465,8 @@ def denoise(
         vertex_update=vertex_update, rounds=None if rounds is None else int(rounds),
         fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, presmooth_boundary=int(presmooth_boundary),
         presmooth_filter=presmooth_filter, crease_angle=crease_angle, creases=_creases(creases),
-        integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity, out=_out(out, len(v)),
+        integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity,
+        allow_flips=bool(allow_flips), out=_out(out, len(v)),
     )
 
 

@@ -637,7 +637,7 @@ fn normals<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, *, preset, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, sigma_r, neighbours, radius, fixed_faces, fix_boundary_faces, vertex_filter, vertex_steps, vertex_lambda, vertex_mu, vertex_lambdas, vertex_update, rounds, fixed, boundary, presmooth_boundary, presmooth_filter, crease_angle, creases, integrate, fidelity, solver, rigidity, out))]
+#[pyo3(signature = (v, offsets, indices, *, preset, normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas, normal_weights, sigma_c, sigma_s, sigma_r, neighbours, radius, fixed_faces, fix_boundary_faces, vertex_filter, vertex_steps, vertex_lambda, vertex_mu, vertex_lambdas, vertex_update, rounds, fixed, boundary, presmooth_boundary, presmooth_filter, crease_angle, creases, integrate, fidelity, solver, rigidity, allow_flips, out))]
 #[allow(clippy::too_many_arguments)]
 fn denoise<'py>(
     py: Python<'py>,
@@ -675,6 +675,7 @@ fn denoise<'py>(
     fidelity: Option<f64>,
     solver: &str,
     rigidity: Option<f64>,
+    allow_flips: bool,
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     // The defaults are Fig. 1's except for 10 normal steps, as on the CLI;
@@ -798,6 +799,7 @@ fn denoise<'py>(
             o.fixed_vertices = fixed.clone();
             o.integration = integration;
             o.rounds = rounds;
+            o.keep_orientation = !allow_flips;
             o.boundary_presmoothing = pre
                 .clone()
                 .map(|f| BoundaryPresmoothing::new(f).with_pinned(pinned.clone()));

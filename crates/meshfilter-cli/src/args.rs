@@ -748,6 +748,12 @@ pub struct DenoiseArgs {
     /// [default: 1; 20 with --normal-weights guided, as in Zhang et al. 2015].
     #[arg(long)]
     pub rounds: Option<usize>,
+    /// Leave faces the filter turned over as they are. By default the vertices of a face whose
+    /// normal ends more than 90° from its filtered normal (where the input's was not) are moved to
+    /// the mean of their neighbours, then back towards the input, until no face is turned over;
+    /// every other vertex keeps the filter's result.
+    #[arg(long)]
+    pub allow_flips: bool,
     /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
     #[arg(long, allow_hyphen_values = true)]
     pub fidelity: Option<f64>,

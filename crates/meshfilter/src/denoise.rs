@@ -25,6 +25,7 @@ use crate::integrate::{integrate_normals, Integration, SolveReport};
 use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use crate::mesh::Mesh;
+use crate::orientation::{restore_towards_normals, Restored};
 use crate::smooth::{apply_filter, filtered, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
@@ -59,6 +60,9 @@ pub struct DenoiseOptions {
     /// the scheme of guided normal filtering (20 rounds of one normal step
     /// and 10 vertex steps in Zhang et al. 2015).
     pub rounds: usize,
+    /// Move the vertices of faces the filter turned over back towards the
+    /// input until none is ([`crate::orientation`]; default true).
+    pub keep_orientation: bool,
 }
 
 /// Pre-smoothing of boundary curves (paper §11, Fig. 10): boundary vertices
@@ -116,12 +120,20 @@ impl DenoiseOptions {
             integration: Integration::Steps,
             boundary_presmoothing: None,
             rounds: 1,
+            keep_orientation: true,
         }
+    }
+
+    /// Sets [`DenoiseOptions::keep_orientation`].
+    pub fn with_keep_orientation(mut self, keep: bool) -> Self {
+        self.keep_orientation = keep;
+        self
     }
 
     /// The paper's Fig. 1: 4 normal steps with λ = 0.5 (uniform weights,
     /// edge neighbours), then 10 vertex steps with λ = 0.5; boundary faces
-    /// and boundary vertices fixed.
+    /// and boundary vertices fixed; faces it turns over are left so, as in
+    /// the paper.
     pub fn fig1(topology: &Topology) -> Self {
         Self {
             normal_filter: Filter::laplacian(0.5, 4).expect("valid"),
@@ -133,6 +145,8 @@ impl DenoiseOptions {
             integration: Integration::Steps,
             boundary_presmoothing: None,
             rounds: 1,
+            // The paper's algorithm as printed.
+            keep_orientation: false,
         }
     }
 }
@@ -197,6 +211,9 @@ pub struct Denoised {
     pub psi_after: f64,
     /// The solver's report for [`Integration::Solve`].
     pub solve: Option<SolveReport>,
+    /// What keeping the faces' orientation took
+    /// ([`DenoiseOptions::keep_orientation`]).
+    pub restored: Restored,
 }
 
 /// Runs the two-phase algorithm, [`DenoiseOptions::rounds`] times.
@@ -223,6 +240,7 @@ pub fn denoise(
     options: &DenoiseOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Denoised> {
+    let input = mesh;
     let presmoothed;
     let mesh = match &options.boundary_presmoothing {
         Some(p) => {
@@ -273,9 +291,21 @@ pub fn denoise(
         )?;
         round += 1;
         if round == options.rounds {
+            let mut positions = phase2.positions;
+            let restored = match options.keep_orientation {
+                true => restore_towards_normals(
+                    input,
+                    topology,
+                    input.positions(),
+                    &mut positions,
+                    &normals,
+                ),
+                false => Restored::default(),
+            };
             // ψ of the last round, against its own filtered normals.
             return Ok(Denoised {
-                positions: phase2.positions,
+                positions,
+                restored,
                 normals,
                 psi_before: phase2.psi_before,
                 psi_after: phase2.psi_after,

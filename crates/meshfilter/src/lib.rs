@@ -36,6 +36,7 @@ pub mod laplacian;
 pub mod mesh;
 pub mod metrics;
 pub mod noise;
+pub mod orientation;
 pub mod reduce;
 pub mod reorder;
 pub mod shapes;

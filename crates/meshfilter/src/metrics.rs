@@ -228,36 +228,6 @@ fn face_pass(
 /// input's mean face area (and was above it before).
 const COLLAPSE_FRACTION: f64 = 1e-10;
 
-/// The faces of `turned` (flipped from `before` to `after`) that also
-/// point away from the mean `before` normal of the face and its edge
-/// neighbours.
-fn created_flips(
-    mesh: &Mesh,
-    topology: &Topology,
-    before: &[DVec3],
-    after: &[DVec3],
-    turned: Vec<u32>,
-) -> usize {
-    if turned.is_empty() || topology.face_count() != mesh.face_count() {
-        return 0;
-    }
-    let normal = |p: &[DVec3], f: usize| normalize_or_zero(area_vector(p, mesh.face(f)));
-    // Built before the parallel loop (see folded_faces).
-    let dual = topology.dual_graph();
-    turned
-        .into_par_iter()
-        .filter(|&f| {
-            let f = f as usize;
-            let around: DVec3 = dual
-                .row(f)
-                .iter()
-                .map(|&g| normal(before, g as usize))
-                .sum();
-            (normal(before, f) + around).dot(normal(after, f)) < 0.0
-        })
-        .count()
-}
-
 /// What moving `mesh`'s vertices to `after` did ([`Change`]).
 ///
 /// Shapes: `after` has one position per vertex of `mesh`; `topology` is
@@ -281,7 +251,11 @@ pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
             .iter()
             .filter(|a| a[0] > floor && a[1] <= floor)
             .count();
-        flipped_faces = created_flips(mesh, topology, before, after, turned);
+        flipped_faces = match topology.face_count() == faces {
+            true => crate::orientation::created_flips_among(mesh, topology, before, after, &turned)
+                .len(),
+            false => 0,
+        };
         let [v0, v1] = sums.volume;
         if topology.is_closed() && v0 != 0.0 {
             volume_change = Some(v1 / v0 - 1.0);

@@ -155,6 +155,7 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         o.fixed_vertices = fixed.clone();
         o.integration = s.integration;
         o.rounds = s.rounds;
+        o.keep_orientation = !a.allow_flips;
         o.boundary_presmoothing = presmooth_filter
             .clone()
             .map(|filter| BoundaryPresmoothing::new(filter).with_pinned(pinned.clone()));
@@ -202,6 +203,14 @@ average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %)",
             c.smooth_turn_deg,
             100.0 * c.excess(),
             100.0 * AUTO_EXCESS_TURN
+        ));
+    }
+    let r = out.restored;
+    if r.flipped_faces > 0 {
+        ui.info(&format!(
+            "kept the faces' orientation: {} faces the filter turned over were repaired by moving {} \
+vertices in {} rounds (--allow-flips leaves them)",
+            r.flipped_faces, r.vertices, r.rounds
         ));
     }
     job.save(

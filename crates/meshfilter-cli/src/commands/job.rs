@@ -270,9 +270,19 @@ fn report_change(ui: &Ui, c: &meshfilter::metrics::Change, mesh: &Mesh, what: &s
         return;
     }
     if c.flipped_faces > 0 {
+        // denoise repairs faces turned against their filtered normals
+        // unless told not to (--allow-flips); these are judged against the
+        // (noisy) input instead.
+        let remedy = match what {
+            "denoising" => {
+                "faces turned against their filtered normals are repaired unless --allow-flips is \
+                 given, so on a noisy input these are mostly faces the noise had turned over"
+            }
+            _ => "fewer or smaller steps, --boundary fixed, or --integrate solve may avoid it",
+        };
         ui.warn(&format!(
             "{what} flipped {} faces (their normal turned by more than 90°), typically slivers on a thin \
-             rim or a sharp fold: fewer or smaller steps, --boundary fixed, or --integrate solve may avoid it",
+             rim or a sharp fold: {remedy}",
             c.flipped_faces
         ));
     }

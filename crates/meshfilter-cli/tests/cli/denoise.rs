@@ -221,9 +221,10 @@ fn denoise_presmooths_the_boundary_on_request() {
 }
 
 /// A closed thin plate (16 × 16 cells, 1/25 of a cell thick): its rim of
-/// slivers is where the default `denoise` flips faces (averaging normals
-/// across the rim mixes the two sides). The summary reports exactly the
-/// flips counted here from the two files, and a warning says so.
+/// slivers is where `denoise` flips faces (averaging normals across the
+/// rim mixes the two sides). With `--allow-flips` the summary reports
+/// exactly the flips counted here from the two files, and a warning says
+/// so; by default they are repaired: none is left, by the same count.
 #[test]
 fn flipped_faces_on_a_thin_rim_are_reported() {
     let dir = tempfile::tempdir().unwrap();
@@ -271,24 +272,41 @@ fn flipped_faces_on_a_thin_rim_are_reported() {
     }
     let src = write(dir.path(), "plate.obj", obj.as_bytes());
     let out = dir.path().join("out.obj");
-    let o = meshfilter(&[
-        "denoise",
-        src.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "denoise",
+            src.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = meshfilter(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        o
+    };
     // Independent count: normals by cross products of the two files.
     let read = |p: &std::path::Path| meshfilter_io::read_mesh(p, None).unwrap().mesh;
-    let (before, after) = (read(&src), read(&out));
     let normal = |m: &meshfilter::Mesh, f: &[usize; 3]| {
         let p = |k: usize| m.positions()[f[k]];
         (p(1) - p(0)).cross(p(2) - p(0))
     };
-    let flipped = faces
-        .iter()
-        .filter(|f| normal(&before, f).dot(normal(&after, f)) < 0.0)
-        .count();
+    let count_flips = || {
+        let (before, after) = (read(&src), read(&out));
+        faces
+            .iter()
+            .filter(|f| normal(&before, f).dot(normal(&after, f)) < 0.0)
+            .count()
+    };
+    let o = run(&[]);
+    assert_eq!(count_flips(), 0, "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("; 0 faces flipped"));
+    assert!(
+        stderr(&o).contains("kept the faces' orientation"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["--allow-flips"]);
+    let flipped = count_flips();
     assert!(
         flipped > 0,
         "the thin rim no longer flips: find another case"

@@ -235,6 +235,8 @@ fn rounds_are_repeated_denoising_where_the_neighbourhoods_do_not_depend_on_the_g
         );
         o.normal_weights = weights;
         o.neighbours = neighbours;
+        // The orientation repair runs once per call, after the last round.
+        o.keep_orientation = false;
         let once = denoise(&noisy, &topology, &o, &mut |_, _| {}).unwrap();
         let once = noisy.with_positions(once.positions).unwrap();
         let twice = denoise(&once, &topology, &o, &mut |_, _| {}).unwrap();
