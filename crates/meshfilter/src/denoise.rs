@@ -374,8 +374,12 @@ pub fn denoise_auto(
             });
         Ok((sum / count.max(1) as f64).to_degrees())
     };
-    let smooth_result = denoise(mesh, topology, smooth, progress)?;
-    let sharp_result = denoise(mesh, topology, sharp, progress)?;
+    // Judged on the results as filtered; the kept one's orientation is
+    // repaired afterwards (as its options ask), so that the repair never
+    // moves the choice.
+    let unrepaired = |o: &DenoiseOptions| o.clone().with_keep_orientation(false);
+    let smooth_result = denoise(mesh, topology, &unrepaired(smooth), progress)?;
+    let sharp_result = denoise(mesh, topology, &unrepaired(sharp), progress)?;
     let choice = AutoChoice {
         sharp: false,
         smooth_turn_deg: turn(&smooth_result)?,
@@ -385,14 +389,20 @@ pub fn denoise_auto(
         sharp: choice.excess() <= AUTO_EXCESS_TURN,
         ..choice
     };
-    Ok((
-        if choice.sharp {
-            sharp_result
-        } else {
-            smooth_result
-        },
-        choice,
-    ))
+    let (mut kept, options) = match choice.sharp {
+        true => (sharp_result, sharp),
+        false => (smooth_result, smooth),
+    };
+    if options.keep_orientation {
+        kept.restored = restore_towards_normals(
+            mesh,
+            topology,
+            mesh.positions(),
+            &mut kept.positions,
+            &kept.normals,
+        );
+    }
+    Ok((kept, choice))
 }
 
 /// The fixed and the pinned vertices of [`denoise`] and

@@ -15,13 +15,13 @@
 //! and the filter turned back is not counted ([`created_flip`], the test
 //! of [`crate::metrics::Change::flipped_faces`]).
 //!
-//! `denoise` judges "turned over" against the filtered normals it
-//! integrated instead ([`restore_towards_normals`]): a face pointing away
-//! from its filtered normal, where the input's did not. On noisy input the
-//! neighbourhood test above also catches faces that noise had turned over
-//! and the filter turned back, and moving those back made the results
-//! worse (SharpSphere0.3, `--preset cad`: 7.87° → 8.29°); against the
-//! filtered normals they are left alone.
+//! `denoise` adds a second test ([`restore_towards_normals`]): the face
+//! must also point away from the filtered normal it was integrated
+//! towards, where the input's did not. On noisy input the neighbourhood
+//! test alone also catches faces that noise had turned over and the filter
+//! turned back, and moving those back made the results worse
+//! (SharpSphere0.3, `--preset cad`: 7.87° → 8.29°); with both tests that
+//! pair keeps 7.87°.
 //!
 //! [`restore_orientation`] removes them after the fact, locally: the
 //! vertices of flipped faces are moved along their vertex normal to the
@@ -32,7 +32,7 @@
 //! ends, and every vertex away from a flipped face keeps the filter's
 //! result exactly. The rounds work on sorted vertex sets, so the result
 //! does not depend on the thread count. Moving them freely to their neighbours' mean unfolded
-//! more (mean angle errors 2–4 % lower on the models below) but slid
+//! more (mean angle errors 1–4 % lower on the models below) but slid
 //! vertices along the surface, the tangential drift the paper's
 //! algorithm is free of (on a noisy irregular sphere, 1.4·10⁻² RMS against
 //! 3.4·10⁻² for Taubin smoothing): along the normal only, there is none.
@@ -40,12 +40,10 @@
 //! Measured by `scripts/flip_report.py` (noise σ = 0.3, default `denoise`;
 //! faces turned over by the summary's test, then mean angle error and
 //! faces flipped against the clean model), without → with the repair:
-//! beetle 92 → 22, 34.16° → 33.04°, 155 → 122; camel head 164 → 26,
-//! 8.84° → 9.05°, 196 → 103; face scan 83 → 19, 8.20° → 8.41°, 97 → 26;
-//! teapot 92 → 24, 19.99° → 19.80°, 123 → 86. The faces the summary still
-//! counts point the way their filtered normals do: faces the noise had
-//! turned over, by the neighbourhood test.
-
+//! beetle 92 → 28, 34.16° → 32.40°, 155 → 122; camel head 164 → 37,
+//! 8.84° → 8.96°, 196 → 140; face scan 83 → 23, 8.20° → 8.28°, 97 → 62;
+//! teapot 92 → 24, 19.99° → 19.82°, 123 → 98. The faces the summary still
+//! counts follow their filtered normals.
 use crate::geometry::{area_vector, normalize_or_zero};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
@@ -143,12 +141,12 @@ pub fn restore_orientation(
     )
 }
 
-/// Like [`restore_orientation`], with "turned over" judged against
-/// `targets` (one unit normal per face, e.g. the filtered normals a
-/// denoiser integrated): a face is turned over when its normal points
-/// away from its target although the input's did not. Faces that noise
-/// had turned over and the filter turned back are thus left alone even
-/// where the noisy neighbourhood would call them flipped.
+/// Like [`restore_orientation`], with a face counted as turned over only
+/// when it also points away from its target in `targets` (one unit normal
+/// per face, e.g. the filtered normals a denoiser integrated) although the
+/// input's did not: faces that noise had turned over and the filter turned
+/// back are left alone even where the noisy neighbourhood would call them
+/// flipped.
 pub fn restore_towards_normals(
     mesh: &Mesh,
     topology: &Topology,
@@ -157,6 +155,7 @@ pub fn restore_towards_normals(
     targets: &[DVec3],
 ) -> Restored {
     let normal = |p: &[DVec3], f: usize| area_vector(p, mesh.face(f));
+    let dual = topology.dual_graph();
     let vertex_faces = topology.vertex_faces();
     restore(
         mesh,
@@ -166,7 +165,9 @@ pub fn restore_towards_normals(
         None,
         |x, f| {
             let t = targets[f];
-            normal(x, f).dot(t) < 0.0 && normal(before, f).dot(t) >= 0.0
+            normal(x, f).dot(t) < 0.0
+                && normal(before, f).dot(t) >= 0.0
+                && created_flip(mesh, dual, before, x, f)
         },
         |v| vertex_normal(vertex_faces, targets, v),
     )
