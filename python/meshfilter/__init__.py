@@ -441,8 +441,9 @@ def denoise(
         Options of ``integrate='solve'``, as in :func:`integrate`.
     allow_flips : bool, default False
         Leave faces the filter turned over (normal more than 90° from its
-        filtered normal, where the input's was not) as they are. By default
-        their vertices are moved to the mean of their neighbours, then back
+        filtered normal, where the input's was not, and from the input's
+        normals around it) as they are. By default their vertices are moved
+        along their normal to the level of their neighbours, then back
         towards the input, until no face is turned over.
     out : (n, 3) float64 array, optional
 

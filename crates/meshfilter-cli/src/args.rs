@@ -749,9 +749,10 @@ pub struct DenoiseArgs {
     #[arg(long)]
     pub rounds: Option<usize>,
     /// Leave faces the filter turned over as they are. By default the vertices of a face whose
-    /// normal ends more than 90° from its filtered normal (where the input's was not) are moved to
-    /// the mean of their neighbours, then back towards the input, until no face is turned over;
-    /// every other vertex keeps the filter's result.
+    /// normal ends more than 90° from its filtered normal (where the input's was not) and from the
+    /// input's normals around it are moved along their normal to the level of their neighbours,
+    /// then back towards the input, until no face is turned over; every other vertex keeps the
+    /// filter's result.
     #[arg(long)]
     pub allow_flips: bool,
     /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].

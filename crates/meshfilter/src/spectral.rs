@@ -500,6 +500,23 @@ fn largest(
         apply(&v, &mut w);
         let a = dot(&w, &v);
         alpha.push(a);
+        // The three-term recurrence first, w ← w − α v − β q_{j−1}: most of
+        // w lies along those two, so measured against ‖w‖ before them the
+        // reorthogonalisation's repeat test fired on every iteration (a
+        // third sweep over the basis); measured after them it fires only
+        // when rounding needs it.
+        let local = q.len().checked_sub(2).zip(beta.last().copied());
+        w.par_chunks_mut(crate::reduce::CHUNK)
+            .enumerate()
+            .for_each(|(blk, block)| {
+                let start = blk * crate::reduce::CHUNK;
+                for (k, x) in block.iter_mut().enumerate() {
+                    *x -= a * v[start + k];
+                    if let Some((p, bp)) = local {
+                        *x -= bp * q[p][start + k];
+                    }
+                }
+            });
         let before = dot(&w, &w).sqrt();
         let b = reorthogonalise(&q, &mut w, before);
         let j = alpha.len();
