@@ -367,6 +367,23 @@ mod tests {
         expected.sort_by_key(|&i| keys[i as usize]);
         assert_eq!(sorted_by_key(&keys), expected);
         assert_eq!(stable_bucket_order(&keys, 3000), expected);
+        // Long enough for one block per thread (the parallel path), with
+        // 30-bit keys for both radix passes.
+        let keys: Vec<u32> = (0..150_000u32)
+            .map(|i| (i.wrapping_mul(2_654_435_761) >> 2) % (1 << 30))
+            .collect();
+        let mut expected: Vec<u32> = (0..keys.len() as u32).collect();
+        expected.sort_by_key(|&i| keys[i as usize]);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        assert_eq!(pool.install(|| sorted_by_key(&keys)), expected);
+        let small: Vec<u32> = keys.iter().map(|k| k % 7000).collect();
+        let mut expected: Vec<u32> = (0..small.len() as u32).collect();
+        expected.sort_by_key(|&i| small[i as usize]);
+        assert_eq!(pool.install(|| stable_bucket_order(&small, 7000)), expected);
+        assert_eq!(stable_bucket_order(&small, 7000), expected);
     }
 
     /// The renumbered mesh is the same mesh up to names: every face maps
