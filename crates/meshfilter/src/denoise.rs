@@ -216,6 +216,21 @@ pub struct Denoised {
     pub restored: Restored,
 }
 
+impl Denoised {
+    /// Repairs the faces turned over from `input` (the mesh denoised)
+    /// against the filtered normals ([`restore_towards_normals`]) and
+    /// records what it took in [`Denoised::restored`].
+    fn keep_orientation(&mut self, input: &Mesh, topology: &Topology) {
+        self.restored = restore_towards_normals(
+            input,
+            topology,
+            input.positions(),
+            &mut self.positions,
+            &self.normals,
+        );
+    }
+}
+
 /// Runs the two-phase algorithm, [`DenoiseOptions::rounds`] times.
 /// `progress(phase, steps_done)` is called after each step (phase 0:
 /// normals, 1: vertices; the steps of that phase in all rounds so far).
@@ -291,26 +306,19 @@ pub fn denoise(
         )?;
         round += 1;
         if round == options.rounds {
-            let mut positions = phase2.positions;
-            let restored = match options.keep_orientation {
-                true => restore_towards_normals(
-                    input,
-                    topology,
-                    input.positions(),
-                    &mut positions,
-                    &normals,
-                ),
-                false => Restored::default(),
-            };
             // ψ of the last round, against its own filtered normals.
-            return Ok(Denoised {
-                positions,
-                restored,
+            let mut out = Denoised {
+                positions: phase2.positions,
+                restored: Restored::default(),
                 normals,
                 psi_before: phase2.psi_before,
                 psi_after: phase2.psi_after,
                 solve: phase2.solve,
-            });
+            };
+            if options.keep_orientation {
+                out.keep_orientation(input, topology);
+            }
+            return Ok(out);
         }
         current = std::borrow::Cow::Owned(current.with_positions(phase2.positions)?);
     }
@@ -394,13 +402,7 @@ pub fn denoise_auto(
         false => (smooth_result, smooth),
     };
     if options.keep_orientation {
-        kept.restored = restore_towards_normals(
-            mesh,
-            topology,
-            mesh.positions(),
-            &mut kept.positions,
-            &kept.normals,
-        );
+        kept.keep_orientation(mesh, topology);
     }
     Ok((kept, choice))
 }

@@ -155,12 +155,12 @@ pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
     // any thread count; bit for bit the plain sum below 4096 vertices).
     let stars = topology.stars();
     let vertices = topology.vertex_count().min(positions.len());
-    let EdgeSum { sum, count } = crate::reduce::fixed_order_sum(vertices, |range| {
+    let EdgeSum { length, count, .. } = crate::reduce::fixed_order_sum(vertices, |range| {
         let mut s = EdgeSum::default();
         for v in range {
             let p = positions[v];
             for &u in stars.row(v).iter().filter(|&&u| u as usize > v) {
-                s.sum += (positions[u as usize] - p).length();
+                s.length += (positions[u as usize] - p).length();
                 s.count += 1;
             }
         }
@@ -169,22 +169,26 @@ pub fn mean_edge_length(topology: &Topology, positions: &[DVec3]) -> f64 {
     if count == 0 {
         return 0.0;
     }
-    sum / count as f64
+    length / count as f64
 }
 
-/// A partial sum of edge lengths and its number of terms.
+/// Partial edge sums for [`crate::reduce::fixed_order_sum`]: total length,
+/// number of edges, whether any is a boundary edge (used by
+/// [`mean_edge_length`] and `metrics::compare`'s edge summary).
 #[derive(Default)]
-struct EdgeSum {
-    sum: f64,
-    count: usize,
+pub(crate) struct EdgeSum {
+    pub length: f64,
+    pub count: usize,
+    pub open: bool,
 }
 
 impl std::ops::Add for EdgeSum {
     type Output = Self;
     fn add(self, o: Self) -> Self {
-        Self {
-            sum: self.sum + o.sum,
+        EdgeSum {
+            length: self.length + o.length,
             count: self.count + o.count,
+            open: self.open | o.open,
         }
     }
 }

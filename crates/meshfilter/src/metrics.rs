@@ -15,7 +15,7 @@
 pub use crate::closest::{closest_point_on_triangle, Closest, TriangleTree};
 use crate::error::{Error, Result};
 use crate::geometry::{
-    area_vector, face_normals, mean_edge_length, normalize_or_zero, signed_volume,
+    area_vector, face_normals, mean_edge_length, normalize_or_zero, signed_volume, EdgeSum,
 };
 use crate::mesh::Mesh;
 use crate::topology::Topology;
@@ -528,26 +528,6 @@ fn edge_summary(mesh: &Mesh, faces: &crate::graph::Csr) -> (f64, bool) {
         0.0
     };
     (mean, !s.open)
-}
-
-/// Partial edge sums for [`crate::reduce::fixed_order_sum`]: total length,
-/// number of edges, whether any is a boundary edge.
-#[derive(Default)]
-struct EdgeSum {
-    length: f64,
-    count: usize,
-    open: bool,
-}
-
-impl std::ops::Add for EdgeSum {
-    type Output = Self;
-    fn add(self, o: Self) -> Self {
-        EdgeSum {
-            length: self.length + o.length,
-            count: self.count + o.count,
-            open: self.open | o.open,
-        }
-    }
 }
 
 /// The angle between two non-zero vectors in radians, accurate near 0 and
