@@ -28,6 +28,7 @@ pub mod constraints;
 pub mod denoise;
 pub mod dual;
 pub mod error;
+pub mod exp;
 pub mod filter;
 pub mod geometry;
 pub mod graph;

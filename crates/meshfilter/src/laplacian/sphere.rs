@@ -34,6 +34,7 @@ use super::guidance::{self, Guidance};
 use super::Smoother;
 use crate::constraints::FaceConstraints;
 use crate::error::{invalid, Error, Num, Result};
+use crate::exp::exp_in_place;
 use crate::geometry::{face_areas, face_centroids, face_normals, normalize_or_zero};
 use crate::graph::{Csr, UnionFind};
 use crate::mesh::Mesh;
@@ -274,15 +275,20 @@ impl SphereLaplacian {
     /// spatial term is 1 when σ = 0: all centroids coincide).
     fn spatial_terms(&self, centroids: &[DVec3], areas: &[f64]) -> Vec<f64> {
         let two_s2 = 2.0 * self.sigma_c * self.sigma_c;
-        self.entry_map(|i, j| {
-            let d2 = (centroids[i] - centroids[j]).length_squared();
-            areas[j]
-                * if two_s2 > 0.0 {
-                    (-d2 / two_s2).exp()
-                } else {
-                    1.0
-                }
-        })
+        let scale = if two_s2 > 0.0 { -1.0 / two_s2 } else { 0.0 };
+        let g = &self.graph;
+        let mut out = vec![0.0; g.nnz()];
+        super::par_rows(g, &mut out, |i, row| {
+            let ci = centroids[i];
+            for (o, &j) in row.iter_mut().zip(g.row(i)) {
+                *o = (ci - centroids[j as usize]).length_squared() * scale;
+            }
+            exp_in_place(row);
+            for (o, &j) in row.iter_mut().zip(g.row(i)) {
+                *o *= areas[j as usize];
+            }
+        });
+        out
     }
 
     /// The face neighbourhoods (after cutting creases).
@@ -421,14 +427,18 @@ impl SphereLaplacian {
     /// costs_ij = spatial_ij · exp(−‖r_i − r_j‖²/2σ²) for a range signal r
     /// (the normals for bilateral weights, the guidance normals for guided).
     fn set_range_costs(&mut self, range: &[DVec3], sigma: f64) {
-        let two_s2 = 2.0 * sigma * sigma;
+        let scale = -1.0 / (2.0 * sigma * sigma);
         let g = &self.graph;
         let mut costs = std::mem::take(&mut self.costs);
         costs.resize(g.nnz(), 0.0);
         super::par_rows(g, &mut costs, |i, row| {
-            let spatial = &self.spatial[g.row_range(i)];
-            for ((o, &j), &s) in row.iter_mut().zip(g.row(i)).zip(spatial) {
-                *o = s * (-(range[i] - range[j as usize]).length_squared() / two_s2).exp();
+            let ri = range[i];
+            for (o, &j) in row.iter_mut().zip(g.row(i)) {
+                *o = (ri - range[j as usize]).length_squared() * scale;
+            }
+            exp_in_place(row);
+            for (o, &s) in row.iter_mut().zip(&self.spatial[g.row_range(i)]) {
+                *o *= s;
             }
         });
         self.costs = costs;

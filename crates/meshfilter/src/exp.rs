@@ -1,0 +1,162 @@
+//! The exponential of the Gaussian weight kernels (bilateral and guided
+//! normal filtering), written so that the compiler can vectorise it.
+//!
+//! Every bilateral or guided step evaluates `exp(−‖a − b‖²/2σ²)` once per
+//! neighbour pair, and libm's `exp` (a table lookup with branches) is
+//! scalar: it was a third of a bilateral denoise. [`exp`] is branch-free
+//! arithmetic on one `f64`, so a loop over a slice ([`exp_in_place`])
+//! becomes vector code, compiled twice (AVX2 for the CPUs that have it,
+//! the baseline otherwise) and chosen at run time.
+//!
+//! Method (Cody and Waite's reduction): `x = n ln 2 + r` with n the nearest
+//! integer to `x / ln 2` and `|r| ≤ ln 2 / 2`; `exp(x) = 2ⁿ · p(r)`, p the
+//! Taylor polynomial of degree 13 (remainder below 5·10⁻¹⁸ on that
+//! interval), 2ⁿ assembled in the exponent bits. `ln 2` is split in a high
+//! part with 21 trailing zero bits (so `n · ln2_hi` is exact) and a low
+//! part. Accurate to a few units in the last place (a test checks 4·10⁻¹⁶
+//! relative against `f64::exp`). No multiply-add is fused (Rust does not
+//! contract `a * b + c`), so both compiled versions give the same bits.
+//!
+//! Below −708.39 the result is 0 (where `f64::exp` is subnormal or 0),
+//! above 709.78 it is +∞, and NaN stays NaN.
+
+/// `1.5 · 2⁵²`: adding it rounds a number of magnitude below 2⁵¹ to the
+/// nearest integer (ties to even), which then sits in the low bits.
+const ROUND: f64 = 6_755_399_441_055_744.0;
+const LOG2_E: f64 = std::f64::consts::LOG2_E;
+/// ln 2 = LN2_HI + LN2_LO (fdlibm's split), LN2_HI with its low 21
+/// mantissa bits zero.
+const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
+const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+/// Below this exp(x) is less than the smallest normal number.
+const LOWEST: f64 = -708.39;
+/// Above this exp(x) overflows.
+const HIGHEST: f64 = 709.78;
+
+/// Taylor coefficients 1/k!, k = 13 down to 2 (Horner's order).
+const COEFFICIENTS: [f64; 12] = [
+    1.0 / 6_227_020_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 39_916_800.0,
+    1.0 / 3_628_800.0,
+    1.0 / 362_880.0,
+    1.0 / 40_320.0,
+    1.0 / 5_040.0,
+    1.0 / 720.0,
+    1.0 / 120.0,
+    1.0 / 24.0,
+    1.0 / 6.0,
+    0.5,
+];
+
+/// `e^x`, branch-free (see the module header for accuracy and range).
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    let clamped = x.clamp(LOWEST, HIGHEST);
+    let shifted = clamped * LOG2_E + ROUND;
+    let n = shifted - ROUND;
+    let r = (clamped - n * LN2_HI) - n * LN2_LO;
+    let mut p = COEFFICIENTS[0];
+    for &c in &COEFFICIENTS[1..] {
+        p = p * r + c;
+    }
+    let p = (p * r + 1.0) * r + 1.0;
+    // n sits in the low bits of `shifted`. 2ⁿ = 2^a · 2^b with a + b = n,
+    // both halves normal numbers (n reaches 1024 near the top of the
+    // range); a power of two of exponent field e is `e << 52`.
+    let k = shifted.to_bits().wrapping_sub(ROUND.to_bits()) as i64;
+    let half = k >> 1;
+    let power = |e: i64| f64::from_bits(((e + 1023) as u64) << 52);
+    let y = p * power(half) * power(k - half);
+    let y = if x < LOWEST { 0.0 } else { y };
+    let y = if x > HIGHEST { f64::INFINITY } else { y };
+    if x.is_nan() {
+        x
+    } else {
+        y
+    }
+}
+
+/// Replaces every value of `xs` by its exponential ([`exp`]), with vector
+/// instructions where the CPU has them. Same bits on every CPU.
+pub fn exp_in_place(xs: &mut [f64]) {
+    with_avx2(
+        #[inline(always)]
+        || {
+            for x in xs {
+                *x = exp(*x);
+            }
+        },
+    );
+}
+
+/// Runs `work` compiled for AVX2 when the CPU has it, for the baseline
+/// x86-64 otherwise: `work` is inlined into a function with that target
+/// feature, so its loops get 256-bit vector instructions. Mark the
+/// closure `#[inline(always)]` (and what it calls in its loops):
+/// otherwise it may stay a function of its own, compiled for the baseline. Rust never
+/// fuses a multiply and an add on its own, so both versions compute the
+/// same bits.
+#[inline(always)]
+pub fn with_avx2<R>(work: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { run_with_avx2(work) };
+        }
+    }
+    work()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_with_avx2<R>(work: impl FnOnce() -> R) -> R {
+    work()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn agrees_with_libm_to_a_few_ulp() {
+        let mut worst = 0.0f64;
+        let mut x = -708.0;
+        while x < 709.0 {
+            for dx in [0.0, 1e-9, 0.3466, 0.5, std::f64::consts::LN_2] {
+                let t = x + dx;
+                let (got, want) = (exp(t), t.exp());
+                worst = worst.max(((got - want) / want).abs());
+            }
+            x += 0.0137;
+        }
+        assert!(worst < 4e-16, "{worst:e}");
+        // Small arguments, where the kernels spend their time.
+        for k in 0..100_000 {
+            let t = -(k as f64) * 1e-4;
+            assert!(((exp(t) - t.exp()) / t.exp()).abs() < 4e-16, "{t}");
+        }
+        assert_eq!(exp(0.0), 1.0);
+    }
+
+    #[test]
+    fn ends_of_the_range_and_nan() {
+        assert_eq!(exp(-709.0), 0.0);
+        assert_eq!(exp(-1e300), 0.0);
+        assert_eq!(exp(f64::NEG_INFINITY), 0.0);
+        assert_eq!(exp(710.0), f64::INFINITY);
+        assert_eq!(exp(f64::INFINITY), f64::INFINITY);
+        assert!(exp(f64::NAN).is_nan());
+        assert!(exp(-708.3) > 0.0 && exp(709.7).is_finite());
+    }
+
+    #[test]
+    fn the_slice_version_gives_the_scalar_bits() {
+        let mut xs: Vec<f64> = (0..1003).map(|k| -0.37 * k as f64 + 3.0).collect();
+        let want: Vec<u64> = xs.iter().map(|&x| exp(x).to_bits()).collect();
+        exp_in_place(&mut xs);
+        let got: Vec<u64> = xs.iter().map(|x| x.to_bits()).collect();
+        assert_eq!(got, want);
+    }
+}
