@@ -19,13 +19,25 @@ use super::{par_fill, Smoother};
 use crate::error::Result;
 use crate::topology::Topology;
 use glam::DVec3;
+use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// Sun et al.'s vertex update for a face-normal field.
-#[derive(Debug, Clone)]
+///
+/// A step is two passes. With `N_i = Σ_{f ∋ i} n_f n_fᵀ` (fixed while the
+/// normals are), the pull is `Σ_f n_f (n_f · c_f) − N_i x_i`: first every
+/// face's `q_f = n_f (n_f · c_f)` (its corners gathered once, not once per
+/// corner), then every vertex's `x_i + λ/|F_i| (Σ_f q_f − N_i x_i)`.
+#[derive(Debug)]
 pub struct SunUpdate<'a> {
     topology: &'a Topology,
     normals: Vec<DVec3>,
     fixed: Vec<bool>,
+    /// Per vertex: the upper triangle of `N_i / |F_i|` (xx, xy, xz, yy,
+    /// yz, zz) and `1/|F_i|` (0 for a vertex without faces).
+    moments: Vec<[f64; 7]>,
+    /// Per face: `q_f` of the current step.
+    pulls: Mutex<Vec<DVec3>>,
 }
 
 impl<'a> SunUpdate<'a> {
@@ -38,6 +50,37 @@ impl<'a> SunUpdate<'a> {
     pub fn new(topology: &'a Topology, face_normals: &[DVec3], fixed: &[bool]) -> Result<Self> {
         let n = topology.vertex_count();
         super::anisotropic::check_normals_and_fixed(topology, face_normals, fixed)?;
+        let vf = topology.vertex_faces();
+        let moments = (0..n)
+            .into_par_iter()
+            .with_min_len(2048)
+            .map(|i| {
+                let faces = vf.row(i);
+                let mut m = [0.0; 7];
+                for &f in faces {
+                    let v = face_normals[f as usize];
+                    let terms = [
+                        v.x * v.x,
+                        v.x * v.y,
+                        v.x * v.z,
+                        v.y * v.y,
+                        v.y * v.z,
+                        v.z * v.z,
+                    ];
+                    for (a, t) in m.iter_mut().zip(terms) {
+                        *a += t;
+                    }
+                }
+                if !faces.is_empty() {
+                    let inv = 1.0 / faces.len() as f64;
+                    for a in &mut m[..6] {
+                        *a *= inv;
+                    }
+                    m[6] = inv;
+                }
+                m
+            })
+            .collect();
         Ok(Self {
             topology,
             normals: face_normals.to_vec(),
@@ -46,25 +89,38 @@ impl<'a> SunUpdate<'a> {
             } else {
                 fixed.to_vec()
             },
+            moments,
+            pulls: Mutex::new(vec![DVec3::ZERO; topology.face_count()]),
         })
     }
 
+    /// `q_f = n_f (n_f · c_f)` at positions `x`.
     #[inline]
-    fn step_at(&self, x: &[DVec3], i: usize, lambda: f64) -> DVec3 {
+    fn face_pull(&self, x: &[DVec3], f: usize) -> DVec3 {
+        let corners = self.topology.face_vertices(f);
+        let sum = corners.iter().map(|&k| x[k as usize]).sum::<DVec3>();
+        let n = self.normals[f];
+        n * (n.dot(sum) / corners.len() as f64)
+    }
+
+    #[inline]
+    fn step_at(&self, x: &[DVec3], pulls: &[DVec3], i: usize, lambda: f64) -> DVec3 {
         let xi = x[i];
-        let faces = self.topology.vertex_faces().row(i);
-        if self.fixed[i] || faces.is_empty() {
+        let m = &self.moments[i];
+        if self.fixed[i] || m[6] == 0.0 {
             return xi;
         }
-        let mut pull = DVec3::ZERO;
-        for &f in faces {
-            let corners = self.topology.face_vertices(f as usize);
-            let centroid =
-                corners.iter().map(|&k| x[k as usize]).sum::<DVec3>() / corners.len() as f64;
-            let n = self.normals[f as usize];
-            pull += n * n.dot(centroid - xi);
+        let mut q = DVec3::ZERO;
+        for &f in self.topology.vertex_faces().row(i) {
+            q += pulls[f as usize];
         }
-        xi + (lambda / faces.len() as f64) * pull
+        // (Σ q_f)/|F_i| − (N_i/|F_i|) x_i
+        let nx = DVec3::new(
+            m[0] * xi.x + m[1] * xi.y + m[2] * xi.z,
+            m[1] * xi.x + m[3] * xi.y + m[4] * xi.z,
+            m[2] * xi.x + m[4] * xi.y + m[5] * xi.z,
+        );
+        xi + lambda * (q * m[6] - nx)
     }
 }
 
@@ -74,7 +130,10 @@ impl Smoother for SunUpdate<'_> {
     }
 
     fn step(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
-        par_fill(out, |i| self.step_at(x, i, lambda));
+        let mut pulls = self.pulls.lock().unwrap_or_else(|e| e.into_inner());
+        par_fill(&mut pulls, |f| self.face_pull(x, f));
+        let pulls = &*pulls;
+        par_fill(out, |i| self.step_at(x, pulls, i, lambda));
     }
 }
 
