@@ -24,6 +24,7 @@
 //! default) is every face whose centroid lies within a radius of c_i,
 //! reached from i through faces sharing a vertex.
 
+use crate::exp::with_avx2;
 use crate::graph::Csr;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -31,8 +32,12 @@ use rayon::prelude::*;
 /// ε of R(P): keeps a patch without variation finite.
 const EPSILON: f64 = 1e-9;
 
-/// Patches up to this size gather their normals on the stack.
+/// Patches up to this size (with their padding) gather their normals on
+/// the stack.
 const LOCAL: usize = 64;
+
+/// Pairs of normals compared at a time in a patch's spread (vector lanes).
+const LANES: usize = 4;
 
 /// The patches of every face and what their consistency needs, both fixed
 /// by the connectivity.
@@ -100,32 +105,71 @@ impl Guidance {
         }
     }
 
+    /// [`Guidance::patch`] of the faces `first..first + out.len()`.
+    #[inline(always)]
+    fn patches_into(
+        &self,
+        normals: &[DVec3],
+        areas: &[f64],
+        first: usize,
+        out: &mut [(f64, DVec3)],
+    ) {
+        for (k, s) in out.iter_mut().enumerate() {
+            *s = self.patch(normals, areas, first + k);
+        }
+    }
+
     /// Area-weighted mean normal and consistency H of face f's patch.
+    #[inline(always)]
     fn patch(&self, normals: &[DVec3], areas: &[f64], f: usize) -> (f64, DVec3) {
         let faces = self.patches.row(f);
-        let mut stack = [DVec3::ZERO; LOCAL];
+        let k = faces.len();
+        // The patch's normals by coordinate, padded with copies of the
+        // first one to a whole number of lanes past every start (a copy
+        // adds only pairs already there).
+        let len = k + LANES - 1;
+        let mut stack = [[0.0f64; LOCAL]; 3];
         let mut heap = Vec::new();
-        let local: &mut [DVec3] = if faces.len() <= LOCAL {
-            &mut stack[..faces.len()]
+        let [xs, ys, zs]: [&mut [f64]; 3] = if len <= LOCAL {
+            let [a, b, c] = &mut stack;
+            [&mut a[..len], &mut b[..len], &mut c[..len]]
         } else {
-            heap.resize(faces.len(), DVec3::ZERO);
-            &mut heap
+            heap.resize(3 * len, 0.0);
+            let (a, rest) = heap.split_at_mut(len);
+            let (b, c) = rest.split_at_mut(len);
+            [a, b, c]
         };
         let mut mean = DVec3::ZERO;
-        for (l, &a) in local.iter_mut().zip(faces) {
-            *l = normals[a as usize];
-            mean += areas[a as usize] * *l;
+        for (l, &a) in faces.iter().enumerate() {
+            let n = normals[a as usize];
+            (xs[l], ys[l], zs[l]) = (n.x, n.y, n.z);
+            mean += areas[a as usize] * n;
         }
-        // max ‖n_a − n_b‖ over the pairs.
-        let mut spread = 0.0f64;
-        for (k, &na) in local.iter().enumerate() {
-            for &nb in &local[k + 1..] {
-                spread = spread.max((na - nb).length_squared());
+        for l in k..len {
+            (xs[l], ys[l], zs[l]) = (xs[0], ys[0], zs[0]);
+        }
+        // max ‖n_a − n_b‖² over the pairs a < b, LANES values of b at a
+        // time (one running maximum per lane).
+        let mut spread = [0.0f64; LANES];
+        for a in 0..k {
+            let (ax, ay, az) = (xs[a], ys[a], zs[a]);
+            for b in (a + 1..k).step_by(LANES) {
+                let bx: &[f64; LANES] = xs[b..b + LANES].try_into().expect("padded");
+                let by: &[f64; LANES] = ys[b..b + LANES].try_into().expect("padded");
+                let bz: &[f64; LANES] = zs[b..b + LANES].try_into().expect("padded");
+                for l in 0..LANES {
+                    let (dx, dy, dz) = (ax - bx[l], ay - by[l], az - bz[l]);
+                    let d = dx * dx + dy * dy + dz * dz;
+                    spread[l] = if d > spread[l] { d } else { spread[l] };
+                }
             }
         }
+        let spread = spread.iter().fold(0.0f64, |m, &d| m.max(d));
         let (mut largest, mut total) = (0.0f64, 0.0);
         for &[a, b] in &self.inner[self.inner_ptr[f]..self.inner_ptr[f + 1]] {
-            let jump = (local[a as usize] - local[b as usize]).length();
+            let (a, b) = (a as usize, b as usize);
+            let (dx, dy, dz) = (xs[a] - xs[b], ys[a] - ys[b], zs[a] - zs[b]);
+            let jump = (dx * dx + dy * dy + dz * dz).sqrt();
             largest = largest.max(jump);
             total += jump;
         }
@@ -146,10 +190,14 @@ impl Guidance {
         let n = self.patches.node_count();
         scratch.resize(n, (0.0, DVec3::ZERO));
         scratch
-            .par_iter_mut()
+            .par_chunks_mut(512)
             .enumerate()
-            .with_min_len(512)
-            .for_each(|(f, s)| *s = self.patch(normals, areas, f));
+            .for_each(|(c, chunk)| {
+                with_avx2(
+                    #[inline(always)]
+                    || self.patches_into(normals, areas, c * 512, chunk),
+                )
+            });
         let patches = &*scratch;
         out.par_iter_mut()
             .enumerate()
