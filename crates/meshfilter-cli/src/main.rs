@@ -28,7 +28,12 @@ fn main() -> ExitCode {
         }
     };
     signals::install();
-    match commands::run(cli) {
+    // The command runs on a worker of rayon's pool, not on the main
+    // thread: every parallel loop of the library is then a local fork
+    // (a spin latch), where from outside the pool each one is a job sent
+    // to the pool and a sleep until it is done — a round trip through
+    // the kernel that a denoise of a small mesh pays hundreds of times.
+    match rayon::scope(|_| commands::run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let usage = e.downcast_ref::<ui::UsageError>().is_some();

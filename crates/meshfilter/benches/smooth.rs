@@ -210,3 +210,66 @@ fn denoise_default_1m(b: divan::Bencher) {
             .positions
     });
 }
+
+/// The noisy Fandisk0.3 of the benchmark pairs (6,475 vertices).
+static FANDISK: LazyLock<Mesh> = LazyLock::new(|| {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/meshes/denoising/Fandisk0.3/Noisy.obj"
+    );
+    meshfilter_io::read_mesh(std::path::Path::new(path), None)
+        .unwrap()
+        .mesh
+});
+
+/// `denoise --preset cad` on Fandisk0.3 without the CLI around it: guided
+/// normal filtering, 20 rounds of one normal step and 10 steps of Sun et
+/// al.'s update, as `bench/gmnf.sh` times the whole process.
+#[divan::bench(sample_count = 20)]
+fn denoise_guided_fandisk(b: divan::Bencher) {
+    use meshfilter::denoise::{denoise, DenoiseOptions};
+    use meshfilter::integrate::Integration;
+    use meshfilter::laplacian::sphere::{self, FaceNeighbours, NormalWeights};
+    let mesh = &*FANDISK;
+    b.bench(|| {
+        let topology = Topology::new(mesh);
+        let mut o = DenoiseOptions::new(
+            Filter::laplacian(1.0, 1).unwrap(),
+            Filter::laplacian(1.0, 10).unwrap(),
+        );
+        o.normal_weights = NormalWeights::Guided {
+            sigma_s: sphere::DEFAULT_GUIDED_SIGMA_S,
+            sigma_r: sphere::DEFAULT_SIGMA_R,
+        };
+        o.neighbours = FaceNeighbours::Radius(sphere::DEFAULT_GUIDED_RADIUS);
+        o.integration = Integration::SunSteps;
+        o.rounds = 20;
+        denoise(mesh, &topology, &o, &mut |_, _| {})
+            .unwrap()
+            .positions
+    });
+}
+
+/// Bilateral normal filtering in Zheng et al.'s schedule (20 sphere steps
+/// of λ = 1 over vertex neighbours, 10 vertex steps) on Fandisk0.3.
+#[divan::bench(sample_count = 20)]
+fn denoise_bilateral_fandisk(b: divan::Bencher) {
+    use meshfilter::denoise::{denoise, DenoiseOptions};
+    use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, DEFAULT_SIGMA_S};
+    let mesh = &*FANDISK;
+    b.bench(|| {
+        let topology = Topology::new(mesh);
+        let mut o = DenoiseOptions::new(
+            Filter::laplacian(1.0, 20).unwrap(),
+            Filter::laplacian(0.5, 10).unwrap(),
+        );
+        o.normal_weights = NormalWeights::Bilateral {
+            sigma_c: None,
+            sigma_s: DEFAULT_SIGMA_S,
+        };
+        o.neighbours = FaceNeighbours::Vertex;
+        denoise(mesh, &topology, &o, &mut |_, _| {})
+            .unwrap()
+            .positions
+    });
+}
