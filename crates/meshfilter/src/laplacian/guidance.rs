@@ -45,16 +45,27 @@ const LANES: usize = 4;
 pub(crate) struct Guidance {
     /// Per face: its patch, sorted (the face itself included).
     patches: Csr,
-    /// Per patch: its inner edges as pairs of positions in the patch's
-    /// row (`inner[inner_ptr[f]..inner_ptr[f + 1]]`).
+    /// Faces sharing an edge (uncut).
+    dual: Csr,
+    /// Per patch: its inner edges as entries (a, b), a < b, of the dual
+    /// graph (`inner[inner_ptr[f]..inner_ptr[f + 1]]`), whose jumps φ are
+    /// computed once per refresh for all patches.
     inner_ptr: Vec<usize>,
-    inner: Vec<[u16; 2]>,
+    inner: Vec<u32>,
+}
+
+/// What [`Guidance::compute`] keeps between calls: every patch's result
+/// and every dual entry's jump φ.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct GuidanceScratch {
+    patches: Vec<(f64, DVec3)>,
+    jumps: Vec<f64>,
 }
 
 impl Guidance {
     /// `ring`: the faces sharing a vertex with each face (not the face
     /// itself); `dual`: the faces sharing an edge.
-    pub(crate) fn new(ring: &Csr, dual: &Csr) -> Self {
+    pub(crate) fn new(ring: &Csr, dual: Csr) -> Self {
         let n = ring.node_count();
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0);
@@ -69,26 +80,22 @@ impl Guidance {
         }
         let patches = Csr::from_parts(offsets, targets);
         // Inner edges: a dual-graph pair (a, b), a < b, both in the patch.
-        // A patch of more than 65,536 faces (a vertex of that valence)
-        // keeps only the pairs its positions can name.
-        let rows: Vec<Vec<[u16; 2]>> = (0..n)
+        let dual_offsets = dual.offsets();
+        let rows: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
             .with_min_len(1024)
             .map(|f| {
                 let faces = patches.row(f);
-                let mut pairs = Vec::new();
-                for (ka, &a) in faces.iter().enumerate() {
-                    for &b in dual.row(a as usize) {
-                        if b > a {
-                            if let Ok(kb) = faces.binary_search(&b) {
-                                if let (Ok(ka), Ok(kb)) = (u16::try_from(ka), u16::try_from(kb)) {
-                                    pairs.push([ka, kb]);
-                                }
-                            }
+                let mut entries = Vec::new();
+                for &a in faces {
+                    let a = a as usize;
+                    for (k, &b) in dual.row(a).iter().enumerate() {
+                        if b as usize > a && faces.binary_search(&b).is_ok() {
+                            entries.push((dual_offsets[a] + k) as u32);
                         }
                     }
                 }
-                pairs
+                entries
             })
             .collect();
         let mut inner_ptr = Vec::with_capacity(n + 1);
@@ -100,6 +107,7 @@ impl Guidance {
         }
         Self {
             patches,
+            dual,
             inner_ptr,
             inner,
         }
@@ -111,17 +119,18 @@ impl Guidance {
         &self,
         normals: &[DVec3],
         areas: &[f64],
+        jumps: &[f64],
         first: usize,
         out: &mut [(f64, DVec3)],
     ) {
         for (k, s) in out.iter_mut().enumerate() {
-            *s = self.patch(normals, areas, first + k);
+            *s = self.patch(normals, areas, jumps, first + k);
         }
     }
 
     /// Area-weighted mean normal and consistency H of face f's patch.
     #[inline(always)]
-    fn patch(&self, normals: &[DVec3], areas: &[f64], f: usize) -> (f64, DVec3) {
+    fn patch(&self, normals: &[DVec3], areas: &[f64], jumps: &[f64], f: usize) -> (f64, DVec3) {
         let faces = self.patches.row(f);
         let k = faces.len();
         // The patch's normals by coordinate, padded with copies of the
@@ -166,10 +175,8 @@ impl Guidance {
         }
         let spread = spread.iter().fold(0.0f64, |m, &d| m.max(d));
         let (mut largest, mut total) = (0.0f64, 0.0);
-        for &[a, b] in &self.inner[self.inner_ptr[f]..self.inner_ptr[f + 1]] {
-            let (a, b) = (a as usize, b as usize);
-            let (dx, dy, dz) = (xs[a] - xs[b], ys[a] - ys[b], zs[a] - zs[b]);
-            let jump = (dx * dx + dy * dy + dz * dz).sqrt();
+        for &e in &self.inner[self.inner_ptr[f]..self.inner_ptr[f + 1]] {
+            let jump = jumps[e as usize];
             largest = largest.max(jump);
             total += jump;
         }
@@ -179,26 +186,37 @@ impl Guidance {
 
     /// The guidance normal of every face from the current `normals` and
     /// the face `areas` (written into `out`; `scratch` holds the patches'
-    /// results).
+    /// results and the jumps).
     pub(crate) fn compute(
         &self,
         normals: &[DVec3],
         areas: &[f64],
-        scratch: &mut Vec<(f64, DVec3)>,
+        scratch: &mut GuidanceScratch,
         out: &mut [DVec3],
     ) {
         let n = self.patches.node_count();
-        scratch.resize(n, (0.0, DVec3::ZERO));
+        // φ(e) = ‖n_a − n_b‖ of every edge, once for all the patches.
+        let dual = &self.dual;
+        scratch.jumps.resize(dual.nnz(), 0.0);
+        super::par_rows(dual, &mut scratch.jumps, |a, row| {
+            let na = normals[a];
+            for (o, &b) in row.iter_mut().zip(dual.row(a)) {
+                *o = (na - normals[b as usize]).length();
+            }
+        });
+        let jumps = &scratch.jumps;
+        scratch.patches.resize(n, (0.0, DVec3::ZERO));
         scratch
+            .patches
             .par_chunks_mut(512)
             .enumerate()
             .for_each(|(c, chunk)| {
                 with_avx2(
                     #[inline(always)]
-                    || self.patches_into(normals, areas, c * 512, chunk),
+                    || self.patches_into(normals, areas, jumps, c * 512, chunk),
                 )
             });
-        let patches = &*scratch;
+        let patches = &scratch.patches;
         out.par_iter_mut()
             .enumerate()
             .with_min_len(2048)

@@ -88,6 +88,24 @@ pub(crate) fn par_fill(out: &mut [DVec3], f: impl Fn(usize) -> DVec3 + Sync) {
 /// Calls `f(v, row)` in parallel for every node of `graph`, with `row` the
 /// node's slice of `data` (aligned with the graph's targets).
 pub(crate) fn par_rows(graph: &Csr, data: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {
+    let offsets = graph.offsets();
+    par_row_blocks(graph, data, |rows, block| {
+        let base = offsets[rows.start];
+        for v in rows {
+            f(v, &mut block[offsets[v] - base..offsets[v + 1] - base]);
+        }
+    });
+}
+
+/// Calls `f(rows, block)` in parallel over consecutive blocks of nodes of
+/// `graph`, with `block` the rows' slice of `data` (aligned with the
+/// graph's targets, starting at row `rows.start`): for work that is done
+/// row by row and then over the whole block at once (a vector loop).
+pub(crate) fn par_row_blocks(
+    graph: &Csr,
+    data: &mut [f64],
+    f: impl Fn(std::ops::Range<usize>, &mut [f64]) + Sync,
+) {
     const BLOCK: usize = 2048;
     let n = graph.node_count();
     let offsets = graph.offsets();
@@ -99,10 +117,8 @@ pub(crate) fn par_rows(graph: &Csr, data: &mut [f64], f: impl Fn(usize, &mut [f6
         blocks.push(head);
         rest = tail;
     }
-    blocks.into_par_iter().enumerate().for_each(|(b, block)| {
-        let base = offsets[b * BLOCK];
-        for v in b * BLOCK..((b + 1) * BLOCK).min(n) {
-            f(v, &mut block[offsets[v] - base..offsets[v + 1] - base]);
-        }
-    });
+    blocks
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(b, block)| f(b * BLOCK..((b + 1) * BLOCK).min(n), block));
 }

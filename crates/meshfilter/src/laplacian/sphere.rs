@@ -30,7 +30,7 @@
 //! edge (the dual graph) or faces sharing a vertex (a ring), in both cases
 //! without crossing a crease.
 
-use super::guidance::{self, Guidance};
+use super::guidance::{self, Guidance, GuidanceScratch};
 use super::Smoother;
 use crate::constraints::FaceConstraints;
 use crate::error::{invalid, Error, Num, Result};
@@ -119,8 +119,10 @@ pub struct SphereLaplacian {
     graph: Csr,
     fixed: Vec<bool>,
     weights: NormalWeights,
-    /// Bilateral only: `A_j exp(−‖c_i − c_j‖²/2σ_c²)` per entry.
+    /// Bilateral and guided: the spatial kernel's exponent
+    /// `−‖c_i − c_j‖²/2σ_c²` per entry, and the face areas A_j.
     spatial: Vec<f64>,
+    areas: Vec<f64>,
     /// Current per-entry costs (area or bilateral); empty for uniform.
     costs: Vec<f64>,
     sigma_c: f64,
@@ -129,7 +131,7 @@ pub struct SphereLaplacian {
     guidance: Option<Guidance>,
     own_weight: Vec<f64>,
     guides: Vec<DVec3>,
-    patch_scratch: Vec<(f64, DVec3)>,
+    patch_scratch: GuidanceScratch,
 }
 
 impl SphereLaplacian {
@@ -202,12 +204,13 @@ impl SphereLaplacian {
             fixed,
             weights,
             spatial: Vec::new(),
+            areas: Vec::new(),
             costs: Vec::new(),
             sigma_c: 0.0,
             guidance: None,
             own_weight: Vec::new(),
             guides: Vec::new(),
-            patch_scratch: Vec::new(),
+            patch_scratch: GuidanceScratch::default(),
         };
         let positive = |name: &'static str, value: f64| {
             if value > 0.0 && value.is_finite() {
@@ -232,7 +235,7 @@ impl SphereLaplacian {
                 positive("sigma_r", sigma_r)?;
                 let ring = ring.unwrap_or_else(|| vertex_ring_graph(topology, &cut));
                 let dual = topology.dual_graph_without(cut).0;
-                op.guidance = Some(Guidance::new(&ring, &dual));
+                op.guidance = Some(Guidance::new(&ring, dual));
             }
         }
         op.update_geometry(mesh, topology);
@@ -259,36 +262,27 @@ impl SphereLaplacian {
                 let centroids = face_centroids(mesh);
                 self.sigma_c = sigma_c
                     .unwrap_or_else(|| mean_adjacent_centroid_distance(topology, &centroids));
-                self.spatial = self.spatial_terms(&centroids, &face_areas(mesh));
+                self.spatial = self.spatial_exponents(&centroids);
+                self.areas = face_areas(mesh);
             }
             NormalWeights::Guided { sigma_s, .. } => {
                 let centroids = face_centroids(mesh);
                 self.sigma_c = sigma_s * mean_adjacent_centroid_distance(topology, &centroids);
-                let areas = face_areas(mesh);
-                self.spatial = self.spatial_terms(&centroids, &areas);
-                self.own_weight = areas;
+                self.spatial = self.spatial_exponents(&centroids);
+                self.areas = face_areas(mesh);
+                self.own_weight.clone_from(&self.areas);
             }
         }
     }
 
-    /// `A_j exp(−‖c_i − c_j‖²/2σ²)` per entry, σ = `self.sigma_c` (the
-    /// spatial term is 1 when σ = 0: all centroids coincide).
-    fn spatial_terms(&self, centroids: &[DVec3], areas: &[f64]) -> Vec<f64> {
+    /// `−‖c_i − c_j‖²/2σ²` per entry, σ = `self.sigma_c` (0 when σ = 0:
+    /// all centroids coincide, and the spatial term is 1). The kernel's
+    /// exponential is taken with the range term's, in one
+    /// [`exp_in_place`] per refresh.
+    fn spatial_exponents(&self, centroids: &[DVec3]) -> Vec<f64> {
         let two_s2 = 2.0 * self.sigma_c * self.sigma_c;
         let scale = if two_s2 > 0.0 { -1.0 / two_s2 } else { 0.0 };
-        let g = &self.graph;
-        let mut out = vec![0.0; g.nnz()];
-        super::par_rows(g, &mut out, |i, row| {
-            let ci = centroids[i];
-            for (o, &j) in row.iter_mut().zip(g.row(i)) {
-                *o = (ci - centroids[j as usize]).length_squared() * scale;
-            }
-            exp_in_place(row);
-            for (o, &j) in row.iter_mut().zip(g.row(i)) {
-                *o *= areas[j as usize];
-            }
-        });
-        out
+        self.entry_map(|i, j| (centroids[i] - centroids[j]).length_squared() * scale)
     }
 
     /// The face neighbourhoods (after cutting creases).
@@ -424,21 +418,32 @@ impl Smoother for SphereLaplacian {
 }
 
 impl SphereLaplacian {
-    /// costs_ij = spatial_ij · exp(−‖r_i − r_j‖²/2σ²) for a range signal r
-    /// (the normals for bilateral weights, the guidance normals for guided).
+    /// costs_ij = A_j exp(−‖c_i − c_j‖²/2σ_c² − ‖r_i − r_j‖²/2σ²) for a
+    /// range signal r (the normals for bilateral weights, the guidance
+    /// normals for guided): the two Gaussian kernels in one exponential.
     fn set_range_costs(&mut self, range: &[DVec3], sigma: f64) {
         let scale = -1.0 / (2.0 * sigma * sigma);
         let g = &self.graph;
         let mut costs = std::mem::take(&mut self.costs);
         costs.resize(g.nnz(), 0.0);
-        super::par_rows(g, &mut costs, |i, row| {
-            let ri = range[i];
-            for (o, &j) in row.iter_mut().zip(g.row(i)) {
-                *o = (ri - range[j as usize]).length_squared() * scale;
+        let (offsets, targets) = (g.offsets(), g.targets());
+        super::par_row_blocks(g, &mut costs, |rows, block| {
+            let base = offsets[rows.start];
+            let spatial = &self.spatial[base..];
+            for i in rows {
+                let ri = range[i];
+                let (start, end) = (offsets[i] - base, offsets[i + 1] - base);
+                for ((o, &j), &s) in block[start..end]
+                    .iter_mut()
+                    .zip(g.row(i))
+                    .zip(&spatial[start..end])
+                {
+                    *o = s + (ri - range[j as usize]).length_squared() * scale;
+                }
             }
-            exp_in_place(row);
-            for (o, &s) in row.iter_mut().zip(&self.spatial[g.row_range(i)]) {
-                *o *= s;
+            exp_in_place(block);
+            for (o, &j) in block.iter_mut().zip(&targets[base..]) {
+                *o *= self.areas[j as usize];
             }
         });
         self.costs = costs;

@@ -31,7 +31,9 @@ use std::sync::Mutex;
 #[derive(Debug)]
 pub struct SunUpdate<'a> {
     topology: &'a Topology,
-    normals: Vec<DVec3>,
+    /// Per face: `n_f / √k` for a face of k corners, so that
+    /// `q_f = n_f (n_f · Σ_corners x) / k` is `m (m · Σ x)`.
+    scaled: Vec<DVec3>,
     fixed: Vec<bool>,
     /// Per vertex: the upper triangle of `N_i / |F_i|` (xx, xy, xz, yy,
     /// yz, zz) and `1/|F_i|` (0 for a vertex without faces).
@@ -83,7 +85,11 @@ impl<'a> SunUpdate<'a> {
             .collect();
         Ok(Self {
             topology,
-            normals: face_normals.to_vec(),
+            scaled: face_normals
+                .iter()
+                .enumerate()
+                .map(|(f, &n)| n / (topology.face_vertices(f).len() as f64).sqrt())
+                .collect(),
             fixed: if fixed.is_empty() {
                 vec![false; n]
             } else {
@@ -99,8 +105,8 @@ impl<'a> SunUpdate<'a> {
     fn face_pull(&self, x: &[DVec3], f: usize) -> DVec3 {
         let corners = self.topology.face_vertices(f);
         let sum = corners.iter().map(|&k| x[k as usize]).sum::<DVec3>();
-        let n = self.normals[f];
-        n * (n.dot(sum) / corners.len() as f64)
+        let m = self.scaled[f];
+        m * m.dot(sum)
     }
 
     #[inline]
