@@ -86,6 +86,44 @@ impl Csr {
         Self { offsets, targets }
     }
 
+    /// Builds a CSR of `node_count` rows in parallel: `fill(scratch, i,
+    /// out)` appends row i's targets to `out` (it may reorder what it
+    /// appended, never what was there). Rows are built in chunks, each
+    /// into one buffer, so there is no allocation per row; `init` makes a
+    /// thread's scratch space (a few per thread, not one per row).
+    pub fn from_rows_par<S>(
+        node_count: usize,
+        init: impl Fn() -> S + Sync + Send,
+        fill: impl Fn(&mut S, usize, &mut Vec<u32>) + Sync + Send,
+    ) -> Self {
+        use rayon::prelude::*;
+        const ROWS: usize = 1024;
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..node_count.div_ceil(ROWS))
+            .into_par_iter()
+            .map_init(init, |scratch, c| {
+                let rows = c * ROWS..((c + 1) * ROWS).min(node_count);
+                let mut targets = Vec::new();
+                let mut lengths = Vec::with_capacity(rows.len());
+                for i in rows {
+                    let start = targets.len();
+                    fill(scratch, i, &mut targets);
+                    lengths.push((targets.len() - start) as u32);
+                }
+                (targets, lengths)
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(node_count + 1);
+        offsets.push(0);
+        let mut targets = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
+        for (t, lengths) in chunks {
+            for l in lengths {
+                offsets.push(offsets.last().copied().unwrap_or(0) + l as usize);
+            }
+            targets.extend_from_slice(&t);
+        }
+        Self { offsets, targets }
+    }
+
     /// Builds a CSR directly from its arrays.
     ///
     /// # Panics
@@ -234,6 +272,20 @@ pub(crate) fn atomic_view(data: &mut [u32]) -> &[std::sync::atomic::AtomicU32] {
     unsafe { &*(data as *mut [u32] as *const [std::sync::atomic::AtomicU32]) }
 }
 
+/// Sorts `out[start..]` and removes its repeated values (what comes before
+/// `start` is left alone).
+pub(crate) fn sort_dedup_tail(out: &mut Vec<u32>, start: usize) {
+    out[start..].sort_unstable();
+    let mut kept = start;
+    for r in start..out.len() {
+        if kept == start || out[r] != out[kept - 1] {
+            out[kept] = out[r];
+            kept += 1;
+        }
+    }
+    out.truncate(kept);
+}
+
 /// Disjoint sets over `0..n` (union-find with path halving), the one
 /// used for components, fans around a vertex and manifoldness checks.
 ///
@@ -251,6 +303,12 @@ impl UnionFind {
         Self {
             parent: (0..n as u32).collect(),
         }
+    }
+
+    /// Makes it `n` singleton sets again, keeping the allocation.
+    pub fn reset(&mut self, n: usize) {
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
     }
 
     /// The root (smallest member) of `x`'s set.
@@ -278,6 +336,33 @@ impl UnionFind {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rows_built_in_parallel_chunks_equal_the_sequential_rows() {
+        // 3,000 rows span three chunks; row i holds i % 7 values, some
+        // repeated and unsorted, then sorted and deduplicated in place.
+        let row =
+            |i: usize| -> Vec<u32> { (0..i % 7).map(|k| ((i * 31 + k * 17) % 5) as u32).collect() };
+        let g = Csr::from_rows_par(
+            3000,
+            || (),
+            |_, i, out| {
+                let start = out.len();
+                out.extend(row(i));
+                sort_dedup_tail(out, start);
+            },
+        );
+        assert_eq!(g.node_count(), 3000);
+        for i in 0..3000 {
+            let mut want = row(i);
+            want.sort_unstable();
+            want.dedup();
+            assert_eq!(g.row(i), &want[..], "row {i}");
+        }
+        let mut v = vec![4, 3, 9, 9, 1, 3];
+        sort_dedup_tail(&mut v, 2);
+        assert_eq!(v, [4, 3, 1, 3, 9]);
+    }
 
     #[test]
     fn from_pairs_groups_by_source_in_order() {

@@ -48,10 +48,8 @@ pub(crate) struct Guidance {
     /// Faces sharing an edge (uncut).
     dual: Csr,
     /// Per patch: its inner edges as entries (a, b), a < b, of the dual
-    /// graph (`inner[inner_ptr[f]..inner_ptr[f + 1]]`), whose jumps φ are
-    /// computed once per refresh for all patches.
-    inner_ptr: Vec<usize>,
-    inner: Vec<u32>,
+    /// graph, whose jumps φ are computed once per refresh for all patches.
+    inner: Csr,
 }
 
 /// What [`Guidance::compute`] keeps between calls: every patch's result
@@ -67,48 +65,38 @@ impl Guidance {
     /// itself); `dual`: the faces sharing an edge.
     pub(crate) fn new(ring: &Csr, dual: Csr) -> Self {
         let n = ring.node_count();
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0);
-        let mut targets = Vec::with_capacity(ring.nnz() + n);
-        for i in 0..n {
-            let start = targets.len();
-            // The ring is sorted and never holds the face itself.
-            targets.extend_from_slice(ring.row(i));
-            targets.push(i as u32);
-            targets[start..].sort_unstable();
-            offsets.push(targets.len());
-        }
-        let patches = Csr::from_parts(offsets, targets);
+        let patches = Csr::from_rows_par(
+            n,
+            || (),
+            |_, i, out| {
+                // The ring is sorted and never holds the face itself.
+                let row = ring.row(i);
+                let at = row.partition_point(|&g| (g as usize) < i);
+                out.extend_from_slice(&row[..at]);
+                out.push(i as u32);
+                out.extend_from_slice(&row[at..]);
+            },
+        );
         // Inner edges: a dual-graph pair (a, b), a < b, both in the patch.
         let dual_offsets = dual.offsets();
-        let rows: Vec<Vec<u32>> = (0..n)
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|f| {
+        let inner = Csr::from_rows_par(
+            n,
+            || (),
+            |_, f, out| {
                 let faces = patches.row(f);
-                let mut entries = Vec::new();
                 for &a in faces {
                     let a = a as usize;
                     for (k, &b) in dual.row(a).iter().enumerate() {
                         if b as usize > a && faces.binary_search(&b).is_ok() {
-                            entries.push((dual_offsets[a] + k) as u32);
+                            out.push((dual_offsets[a] + k) as u32);
                         }
                     }
                 }
-                entries
-            })
-            .collect();
-        let mut inner_ptr = Vec::with_capacity(n + 1);
-        inner_ptr.push(0);
-        let mut inner = Vec::with_capacity(rows.iter().map(Vec::len).sum());
-        for r in rows {
-            inner.extend_from_slice(&r);
-            inner_ptr.push(inner.len());
-        }
+            },
+        );
         Self {
             patches,
             dual,
-            inner_ptr,
             inner,
         }
     }
@@ -175,7 +163,7 @@ impl Guidance {
         }
         let spread = spread.iter().fold(0.0f64, |m, &d| m.max(d));
         let (mut largest, mut total) = (0.0f64, 0.0);
-        for &e in &self.inner[self.inner_ptr[f]..self.inner_ptr[f + 1]] {
+        for &e in self.inner.row(f) {
             let jump = jumps[e as usize];
             largest = largest.max(jump);
             total += jump;
@@ -241,45 +229,32 @@ impl Guidance {
 pub(crate) fn radius_neighbourhoods(ring: &Csr, centroids: &[DVec3], radius: f64) -> Csr {
     let n = ring.node_count();
     let r2 = radius * radius;
-    // Blocks of faces share one visit-stamp array (stamp = the face).
-    let block = (n / 32).max(1024);
-    let rows: Vec<Vec<u32>> = (0..n.div_ceil(block))
-        .into_par_iter()
-        .flat_map_iter(|b| {
-            let mut seen = vec![u32::MAX; n];
-            let mut queue = Vec::new();
-            (b * block..((b + 1) * block).min(n)).map(move |i| {
-                let stamp = i as u32;
-                seen[i] = stamp;
-                queue.clear();
-                queue.push(i as u32);
-                let mut head = 0;
-                let mut out = Vec::new();
-                while head < queue.len() {
-                    let f = queue[head] as usize;
-                    head += 1;
-                    for &g in ring.row(f) {
-                        let g = g as usize;
-                        if seen[g] != stamp {
-                            seen[g] = stamp;
-                            if (centroids[g] - centroids[i]).length_squared() <= r2 {
-                                queue.push(g as u32);
-                                out.push(g as u32);
-                            }
+    // A thread's rows share one visit-stamp array (stamp = the face).
+    Csr::from_rows_par(
+        n,
+        || (vec![u32::MAX; n], Vec::new()),
+        |(seen, queue), i, out| {
+            let start = out.len();
+            let stamp = i as u32;
+            seen[i] = stamp;
+            queue.clear();
+            queue.push(stamp);
+            let mut head = 0;
+            while head < queue.len() {
+                let f = queue[head] as usize;
+                head += 1;
+                for &g in ring.row(f) {
+                    let g = g as usize;
+                    if seen[g] != stamp {
+                        seen[g] = stamp;
+                        if (centroids[g] - centroids[i]).length_squared() <= r2 {
+                            queue.push(g as u32);
+                            out.push(g as u32);
                         }
                     }
                 }
-                out.sort_unstable();
-                out
-            })
-        })
-        .collect();
-    let mut offsets = Vec::with_capacity(n + 1);
-    offsets.push(0);
-    let mut targets = Vec::with_capacity(rows.iter().map(Vec::len).sum());
-    for r in rows {
-        targets.extend_from_slice(&r);
-        offsets.push(targets.len());
-    }
-    Csr::from_parts(offsets, targets)
+            }
+            out[start..].sort_unstable();
+        },
+    )
 }

@@ -36,12 +36,11 @@ use crate::constraints::FaceConstraints;
 use crate::error::{invalid, Error, Num, Result};
 use crate::exp::exp_in_place;
 use crate::geometry::{face_areas, face_centroids, face_normals, normalize_or_zero};
-use crate::graph::{Csr, UnionFind};
+use crate::graph::{sort_dedup_tail, Csr, UnionFind};
 use crate::mesh::Mesh;
 use crate::reduce::sum_by;
 use crate::topology::Topology;
 use glam::DVec3;
-use rayon::prelude::*;
 
 /// Default σ_s of the bilateral weights (Zheng et al. 2011).
 pub const DEFAULT_SIGMA_S: f64 = 0.35;
@@ -491,14 +490,13 @@ fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) 
     let star_edges = topology.star_edges();
     let edge_faces = topology.edge_faces();
     // Fan label of every (vertex, face) entry, aligned with vf's targets.
-    let mut fan = vec![0u32; vf.nnz()];
     let offsets = vf.offsets();
-    let labels: Vec<Vec<u32>> = (0..vf.node_count())
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|v| {
+    let fan = Csr::from_rows_par(
+        vf.node_count(),
+        || UnionFind::new(0),
+        |sets, v, out| {
             let faces = vf.row(v);
-            let mut sets = UnionFind::new(faces.len());
+            sets.reset(faces.len());
             for k in stars.row_range(v) {
                 let e = star_edges[k] as usize;
                 let fs = edge_faces.row(e);
@@ -511,17 +509,15 @@ fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) 
                     sets.union(a as u32, b as u32);
                 }
             }
-            (0..faces.len() as u32).map(|k| sets.find(k)).collect()
-        })
-        .collect();
-    for (v, l) in labels.into_iter().enumerate() {
-        fan[offsets[v]..offsets[v + 1]].copy_from_slice(&l);
-    }
-    let rows: Vec<Vec<u32>> = (0..topology.face_count())
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|i| {
-            let mut out = Vec::new();
+            out.extend((0..faces.len() as u32).map(|k| sets.find(k)));
+        },
+    );
+    let fan = fan.targets();
+    Csr::from_rows_par(
+        topology.face_count(),
+        || (),
+        |_, i, out| {
+            let start = out.len();
             for &v in topology.face_vertices(i) {
                 let v = v as usize;
                 let faces = vf.row(v);
@@ -535,19 +531,9 @@ fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) 
                     }
                 }
             }
-            out.sort_unstable();
-            out.dedup();
-            out
-        })
-        .collect();
-    let mut offs = Vec::with_capacity(rows.len() + 1);
-    offs.push(0);
-    let mut targets = Vec::new();
-    for r in rows {
-        targets.extend_from_slice(&r);
-        offs.push(targets.len());
-    }
-    Csr::from_parts(offs, targets)
+            sort_dedup_tail(out, start);
+        },
+    )
 }
 
 #[cfg(test)]
