@@ -57,10 +57,12 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
     x
 }
 
-/// Topology + the default `meshfilter denoise`.
+/// Topology + the default `meshfilter denoise`: Fig. 1's options with 10
+/// normal steps, and the faces it turns over repaired (the CLI's default;
+/// `--allow-flips` turns it off).
 fn denoise(mesh: &Mesh) -> Vec<glam::DVec3> {
     let topology = Topology::new(mesh);
-    let mut o = meshfilter::denoise::DenoiseOptions::fig1(&topology);
+    let mut o = meshfilter::denoise::DenoiseOptions::fig1(&topology).with_keep_orientation(true);
     o.normal_filter = Filter::laplacian(0.5, 10).expect("filter");
     meshfilter::denoise::denoise(mesh, &topology, &o, &mut |_, _| {})
         .expect("denoise")

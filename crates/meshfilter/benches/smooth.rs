@@ -185,7 +185,8 @@ fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
 }
 
 /// The full default `denoise` (topology, 10 sphere steps, anisotropic
-/// weights, 10 vertex steps) on the noisy 10⁶-vertex torus.
+/// weights, 10 vertex steps, flipped faces repaired, as the CLI runs it)
+/// on the noisy 10⁶-vertex torus.
 #[divan::bench(sample_count = 5)]
 fn denoise_default_1m(b: divan::Bencher) {
     use meshfilter::denoise::{denoise, DenoiseOptions};
@@ -203,7 +204,7 @@ fn denoise_default_1m(b: divan::Bencher) {
     let noisy = mesh.with_positions(noisy).unwrap();
     b.bench(|| {
         let topology = Topology::new(&noisy);
-        let mut o = DenoiseOptions::fig1(&topology);
+        let mut o = DenoiseOptions::fig1(&topology).with_keep_orientation(true);
         o.normal_filter = Filter::laplacian(0.5, 10).unwrap();
         denoise(&noisy, &topology, &o, &mut |_, _| {})
             .unwrap()
