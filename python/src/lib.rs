@@ -7,7 +7,8 @@
 //! read straight from the array's buffer when it is C-contiguous. Parameters
 //! arrive already named and defaulted as on the command line; the same
 //! library calls as the CLI's are made with them, so results are the same
-//! bits. Work runs with the GIL released (`Python::detach`). Library errors
+//! bits. Work runs with the GIL released (`Python::detach`), on a worker of
+//! rayon's pool (`InPool`). Library errors
 //! become `ValueError` (parameters, arrays, meshes), `MeshFormatError` (a
 //! `ValueError` for unreadable files) or `OSError`.
 
@@ -34,6 +35,21 @@ use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
+
+/// Library work from Python: the GIL released, and the work run on a
+/// worker of rayon's pool, where the library's parallel loops fork
+/// locally. Called from the interpreter's thread instead, each of them
+/// would be a job sent to the pool and a sleep until it ends (hundreds
+/// per denoise of a small mesh).
+trait InPool {
+    fn detach_in_pool<T: Send>(self, work: impl FnOnce() -> T + Send) -> T;
+}
+
+impl InPool for Python<'_> {
+    fn detach_in_pool<T: Send>(self, work: impl FnOnce() -> T + Send) -> T {
+        self.detach(|| rayon::scope(|_| work()))
+    }
+}
 
 pyo3::create_exception!(
     _core,
@@ -563,7 +579,7 @@ fn smooth<'py>(
     let topology = Topology::new(&m);
     let creases = self::creases(&m, &topology, crease_angle, creases)?;
     let x = py
-        .detach(|| {
+        .detach_in_pool(|| {
             let mut c = Constraints::none().with_boundary(mode);
             let ids: Vec<usize> = (0..fixed.len()).filter(|&i| fixed[i]).collect();
             if !ids.is_empty() {
@@ -626,7 +642,7 @@ fn normals<'py>(
     let creases = self::creases(&m, &topology, crease_angle, creases)?;
     let c = face_constraints(&topology, fixed_faces, fix_boundary_faces, creases);
     let n = py
-        .detach(|| {
+        .detach_in_pool(|| {
             let mut op = SphereLaplacian::new(&m, &topology, w, nb, &c)?;
             let mut n = meshfilter::geometry::face_normals(&m);
             apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {})?;
@@ -807,7 +823,7 @@ fn denoise<'py>(
         })
         .collect();
     let x = py
-        .detach(|| match runs.as_slice() {
+        .detach_in_pool(|| match runs.as_slice() {
             [smooth, sharp] => {
                 denoise_auto(&m, &topology, smooth, sharp, &mut |_, _| {}).map(|(d, _)| d)
             }
@@ -868,7 +884,7 @@ fn integrate<'py>(
     let topology = Topology::new(&m);
     let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
     let x = py
-        .detach(|| {
+        .detach_in_pool(|| {
             if at == "vertices" {
                 meshfilter::dual::integrate_vertex_normals(
                     &m,
@@ -902,7 +918,7 @@ fn dual<'py>(
 ) -> PyResult<(MeshArrays<'py>, Bound<'py, PyAny>)> {
     let m = mesh(&v, &offsets, &indices)?;
     let d = py
-        .detach(|| meshfilter::dual::dual_mesh(&m, &Topology::new(&m)))
+        .detach_in_pool(|| meshfilter::dual::dual_mesh(&m, &Topology::new(&m)))
         .map_err(value_error)?;
     let offsets = d.mesh.face_offsets().to_vec().into_pyarray(py).into_any();
     let indices = d.mesh.face_indices().to_vec().into_pyarray(py).into_any();
@@ -933,7 +949,7 @@ fn subdivide<'py>(
     }
     let m = mesh(&v, &offsets, &indices)?;
     let s = py
-        .detach(|| meshfilter::subdivide::subdivide(&m, levels))
+        .detach_in_pool(|| meshfilter::subdivide::subdivide(&m, levels))
         .map_err(value_error)?;
     let offsets = s.mesh.face_offsets().to_vec().into_pyarray(py).into_any();
     let indices = s.mesh.face_indices().to_vec().into_pyarray(py).into_any();
@@ -970,7 +986,7 @@ fn noise<'py>(
     let m = mesh(&v, &offsets, &indices)?;
     let topology = Topology::new(&m);
     let x = py
-        .detach(|| add_noise(&m, &topology, sigma, d, impulsive, seed))
+        .detach_in_pool(|| add_noise(&m, &topology, sigma, d, impulsive, seed))
         .map_err(value_error)?;
     Ok(array_n3(py, x)?.into_any())
 }
@@ -986,7 +1002,7 @@ fn compare<'py>(
     let m = mesh(&v, &offsets, &indices)?;
     let t = m.with_positions(positions(&truth)?).map_err(value_error)?;
     let c = py
-        .detach(|| meshfilter::metrics::compare(&m, &t))
+        .detach_in_pool(|| meshfilter::metrics::compare(&m, &t))
         .map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("mean_angle_deg", c.mean_angle_deg)?;
@@ -1066,7 +1082,7 @@ fn read<'py>(
 ) -> PyResult<ReadResult<'py>> {
     let format = parse_format(format)?;
     let file = py
-        .detach(|| meshfilter_io::read_mesh(&path, format))
+        .detach_in_pool(|| meshfilter_io::read_mesh(&path, format))
         .map_err(io_error)?;
     let m = file.mesh;
     let offsets = m.face_offsets().to_vec().into_pyarray(py).into_any();
@@ -1128,7 +1144,7 @@ fn write<'py>(
         Some(true) => Encoding::Binary,
         Some(false) => Encoding::Ascii,
     };
-    py.detach(|| {
+    py.detach_in_pool(|| {
         // `like`: the file the mesh came from; what it holds beyond the mesh
         // (OBJ texture coordinates, normals, groups; PLY colours and other
         // properties) is written back around the new coordinates, as the CLI
@@ -1207,7 +1223,7 @@ fn render<'py>(
         }
     };
     let same = ms.iter().all(|m| m.vertex_count() == ms[0].vertex_count());
-    let image = py.detach(|| {
+    let image = py.detach_in_pool(|| {
         let panels: Vec<Panel> = ms
             .iter()
             .enumerate()
@@ -1273,7 +1289,7 @@ fn spectrum<'py>(
     let k = SymmetricMatrix::isotropic(&m, &topology, cost, &fixed).map_err(value_error)?;
     let rows = k.rows.clone();
     let (values, vecs) = py
-        .detach(|| {
+        .detach_in_pool(|| {
             if modes.is_none() && k.size() <= DENSE_LIMIT {
                 dense_eigen(&k, vectors)
             } else {
