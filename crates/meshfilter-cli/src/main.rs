@@ -28,12 +28,19 @@ fn main() -> ExitCode {
         }
     };
     signals::install();
-    // The command runs on a worker of rayon's pool, not on the main
-    // thread: every parallel loop of the library is then a local fork
-    // (a spin latch), where from outside the pool each one is a job sent
-    // to the pool and a sleep until it is done — a round trip through
-    // the kernel that a denoise of a small mesh pays hundreds of times.
-    match rayon::scope(|_| commands::run(cli)) {
+    // A command runs on a worker of rayon's pool, not on the main thread:
+    // every parallel loop of the library is then a local fork (a spin
+    // latch), where from outside the pool each one is a job sent to the
+    // pool and a sleep until it is done — a round trip through the kernel
+    // that a denoise of a small mesh pays hundreds of times. Not the
+    // studio: it waits for its server threads, whose jobs need the pool's
+    // workers (on one thread, a worker waiting there would starve them).
+    let result = if matches!(cli.command, args::Command::Studio(_)) {
+        commands::run(cli)
+    } else {
+        rayon::scope(|_| commands::run(cli))
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let usage = e.downcast_ref::<ui::UsageError>().is_some();

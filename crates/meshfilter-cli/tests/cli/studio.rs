@@ -16,7 +16,12 @@ struct Studio {
 
 impl Studio {
     fn start(args: &[&str]) -> Self {
+        Self::start_with_env(args, &[])
+    }
+
+    fn start_with_env(args: &[&str], env: &[(&str, &str)]) -> Self {
         let mut child = Command::new(env!("CARGO_BIN_EXE_meshfilter"))
+            .envs(env.iter().copied())
             .arg("studio")
             .arg("--no-open")
             .args(args)
@@ -234,6 +239,35 @@ fn the_page_works_offline() {
     let (status, licence) = studio.get("/LICENSE-three.txt");
     assert_eq!(status, 200);
     assert!(String::from_utf8_lossy(&licence).contains("MIT"));
+}
+
+/// With a pool of one thread the studio still answers a live run: its
+/// server threads' jobs need the pool's worker, so the command itself
+/// must not hold it while it waits for them (it once did, and hung).
+#[test]
+fn a_live_run_is_answered_with_a_single_worker_thread() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = sample_mesh(dir.path());
+    let studio = Studio::start_with_env(&[mesh.to_str().unwrap()], &[("RAYON_NUM_THREADS", "1")]);
+    let (port, host) = (studio.port, studio.host());
+    let (done, answer) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let body = serde_json::json!({"command": "denoise", "params": {"normal-steps": 3}});
+        let _ = done.send(
+            raw(
+                port,
+                "POST",
+                "/api/run",
+                &[("Host", &host)],
+                body.to_string().as_bytes(),
+            )
+            .0,
+        );
+    });
+    let status = answer
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .expect("the studio answers within a minute");
+    assert_eq!(status, 200);
 }
 
 /// What the page shows, what Save writes and what the printed command
