@@ -576,7 +576,7 @@ fn smooth<'py>(
     };
     let m = mesh(&v, &offsets, &indices)?;
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
-    let topology = Topology::new(&m);
+    let topology = py.detach_in_pool(|| Topology::new(&m));
     let creases = self::creases(&m, &topology, crease_angle, creases)?;
     let x = py
         .detach_in_pool(|| {
@@ -638,7 +638,7 @@ fn normals<'py>(
     )?;
     let m = mesh(&v, &offsets, &indices)?;
     let fixed_faces = mask(fixed_faces, m.face_count(), "fixed_faces")?;
-    let topology = Topology::new(&m);
+    let topology = py.detach_in_pool(|| Topology::new(&m));
     let creases = self::creases(&m, &topology, crease_angle, creases)?;
     let c = face_constraints(&topology, fixed_faces, fix_boundary_faces, creases);
     let n = py
@@ -795,7 +795,7 @@ fn denoise<'py>(
     let m = mesh(&v, &offsets, &indices)?;
     let fixed_faces = mask(fixed_faces, m.face_count(), "fixed_faces")?;
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
-    let topology = Topology::new(&m);
+    let topology = py.detach_in_pool(|| Topology::new(&m));
     let creases = self::creases(&m, &topology, crease_angle, creases)?;
     let boundary_fixed = boundary == "fixed";
     let faces = face_constraints(
@@ -881,7 +881,7 @@ fn integrate<'py>(
         )));
     }
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
-    let topology = Topology::new(&m);
+    let topology = py.detach_in_pool(|| Topology::new(&m));
     let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
     let x = py
         .detach_in_pool(|| {
@@ -984,7 +984,7 @@ fn noise<'py>(
         }
     };
     let m = mesh(&v, &offsets, &indices)?;
-    let topology = Topology::new(&m);
+    let topology = py.detach_in_pool(|| Topology::new(&m));
     let x = py
         .detach_in_pool(|| add_noise(&m, &topology, sigma, d, impulsive, seed))
         .map_err(value_error)?;
@@ -1025,7 +1025,7 @@ fn info<'py>(
     indices: PyReadonlyArray1<i64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = mesh(&v, &offsets, &indices)?;
-    let t = Topology::new(&m);
+    let t = py.detach_in_pool(|| Topology::new(&m));
     let (b, r, s) = t.edge_kind_counts();
     let d = PyDict::new(py);
     d.set_item("vertices", m.vertex_count())?;
@@ -1285,7 +1285,7 @@ fn spectrum<'py>(
     let cost = edge_cost(weights)?;
     let m = mesh(&v, &offsets, &indices)?;
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
-    let topology = Topology::new(&m);
+    let topology = py.detach_in_pool(|| Topology::new(&m));
     let k = SymmetricMatrix::isotropic(&m, &topology, cost, &fixed).map_err(value_error)?;
     let rows = k.rows.clone();
     let (values, vecs) = py
