@@ -280,7 +280,10 @@ impl SphereLaplacian {
     /// [`exp_in_place`] per refresh.
     fn spatial_exponents(&self, centroids: &[DVec3]) -> Vec<f64> {
         let two_s2 = 2.0 * self.sigma_c * self.sigma_c;
-        let scale = if two_s2 > 0.0 { -1.0 / two_s2 } else { 0.0 };
+        if two_s2 <= 0.0 {
+            return vec![0.0; self.graph.nnz()];
+        }
+        let scale = -1.0 / two_s2;
         self.entry_map(|i, j| (centroids[i] - centroids[j]).length_squared() * scale)
     }
 
