@@ -8,10 +8,7 @@ use meshfilter::metrics::{compare, Comparison};
 pub fn run(ui: &Ui, a: CompareArgs) -> Result<()> {
     // The two files are read at the same time (each parse is mostly one
     // thread's work); the result's error is reported first.
-    let (result, truth) = rayon::join(
-        || load(ui, &a.result, None),
-        || load(ui, &a.truth, None),
-    );
+    let (result, truth) = rayon::join(|| load(ui, &a.result, None), || load(ui, &a.truth, None));
     let (result, truth) = (result?.mesh, truth?.mesh);
     let c = compare(&result, &truth)
         .map_err(|e| anyhow::anyhow!("{} vs {}: {e}", a.result.display(), a.truth.display()))?;
