@@ -229,23 +229,10 @@ static FANDISK: LazyLock<Mesh> = LazyLock::new(|| {
 #[divan::bench(sample_count = 20)]
 fn denoise_guided_fandisk(b: divan::Bencher) {
     use meshfilter::denoise::{denoise, DenoiseOptions};
-    use meshfilter::integrate::Integration;
-    use meshfilter::laplacian::sphere::{self, FaceNeighbours, NormalWeights};
     let mesh = &*FANDISK;
     b.bench(|| {
         let topology = Topology::new(mesh);
-        let mut o = DenoiseOptions::new(
-            Filter::laplacian(1.0, 1).unwrap(),
-            Filter::laplacian(1.0, 10).unwrap(),
-        );
-        o.normal_weights = NormalWeights::Guided {
-            sigma_s: sphere::DEFAULT_GUIDED_SIGMA_S,
-            sigma_r: sphere::DEFAULT_SIGMA_R,
-        };
-        o.neighbours = FaceNeighbours::Radius(sphere::DEFAULT_GUIDED_RADIUS);
-        o.integration = Integration::SunSteps;
-        o.rounds = 20;
-        denoise(mesh, &topology, &o, &mut |_, _| {})
+        denoise(mesh, &topology, &DenoiseOptions::guided(), &mut |_, _| {})
             .unwrap()
             .positions
     });

@@ -124,6 +124,32 @@ impl DenoiseOptions {
         }
     }
 
+    /// Guided normal filtering with the reference code's defaults
+    /// (`--normal-weights guided` on the CLI): the weights of
+    /// [`NormalWeights::Guided`] with the default σ_s and σ_r over radius
+    /// neighbourhoods, and the schedule of [`ModeDefaults::for_mode`]
+    /// (20 rounds of one λ = 1 normal step and 10 steps of Sun et al.'s
+    /// update).
+    pub fn guided() -> Self {
+        use crate::laplacian::sphere::{
+            DEFAULT_GUIDED_RADIUS, DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R,
+        };
+        let mode = ModeDefaults::for_mode(true);
+        let steps = mode.normal_steps.expect("guided sets its normal steps");
+        let mut o = Self::new(
+            Filter::laplacian(mode.normal_lambda, steps).expect("valid"),
+            Filter::laplacian(1.0, 10).expect("valid"),
+        );
+        o.normal_weights = NormalWeights::Guided {
+            sigma_s: DEFAULT_GUIDED_SIGMA_S,
+            sigma_r: DEFAULT_SIGMA_R,
+        };
+        o.neighbours = FaceNeighbours::Radius(DEFAULT_GUIDED_RADIUS);
+        o.integration = Integration::SunSteps;
+        o.rounds = mode.rounds;
+        o
+    }
+
     /// Sets [`DenoiseOptions::keep_orientation`].
     pub fn with_keep_orientation(mut self, keep: bool) -> Self {
         self.keep_orientation = keep;

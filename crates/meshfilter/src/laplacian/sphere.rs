@@ -125,10 +125,9 @@ pub struct SphereLaplacian {
     /// Current per-entry costs (area or bilateral); empty for uniform.
     costs: Vec<f64>,
     sigma_c: f64,
-    /// Guided only: the patches, each face's own weight A_i in its mean,
-    /// and the guidance normals with their scratch space.
+    /// Guided only: the patches and the guidance normals with their
+    /// scratch space (each face's own weight in its mean is `areas[i]`).
     guidance: Option<Guidance>,
-    own_weight: Vec<f64>,
     guides: Vec<DVec3>,
     patch_scratch: GuidanceScratch,
 }
@@ -207,7 +206,6 @@ impl SphereLaplacian {
             costs: Vec::new(),
             sigma_c: 0.0,
             guidance: None,
-            own_weight: Vec::new(),
             guides: Vec::new(),
             patch_scratch: GuidanceScratch::default(),
         };
@@ -269,7 +267,6 @@ impl SphereLaplacian {
                 self.sigma_c = sigma_s * mean_adjacent_centroid_distance(topology, &centroids);
                 self.spatial = self.spatial_exponents(&centroids);
                 self.areas = face_areas(mesh);
-                self.own_weight.clone_from(&self.areas);
             }
         }
     }
@@ -324,10 +321,13 @@ impl SphereLaplacian {
         }
         let range = self.graph.row_range(i);
         let targets = &self.graph.targets()[range.clone()];
-        let (mut m, mut total) = match self.own_weight.get(i) {
-            // Guided: the face itself is in the mean.
-            Some(&a) if ni != DVec3::ZERO => (a * ni, a),
-            _ => (DVec3::ZERO, 0.0),
+        let guided = matches!(self.weights, NormalWeights::Guided { .. });
+        let (mut m, mut total) = if guided && ni != DVec3::ZERO {
+            // Guided: the face itself is in the mean, with weight A_i.
+            let a = self.areas[i];
+            (a * ni, a)
+        } else {
+            (DVec3::ZERO, 0.0)
         };
         if self.costs.is_empty() {
             // Uniform: a zero normal adds nothing to the sum, only the count
@@ -410,7 +410,7 @@ impl Smoother for SphereLaplacian {
             (NormalWeights::Guided { sigma_r, .. }, Some(guidance)) => {
                 let mut guides = std::mem::take(&mut self.guides);
                 guides.resize(x.len(), DVec3::ZERO);
-                guidance.compute(x, &self.own_weight, &mut self.patch_scratch, &mut guides);
+                guidance.compute(x, &self.areas, &mut self.patch_scratch, &mut guides);
                 self.set_range_costs(&guides, sigma_r);
                 self.guides = guides;
             }

@@ -7,7 +7,6 @@ use glam::{DMat3, DVec3};
 use meshfilter::denoise::{denoise, DenoiseOptions};
 use meshfilter::filter::Filter;
 use meshfilter::geometry::face_normals;
-use meshfilter::integrate::Integration;
 use meshfilter::laplacian::sphere::{
     FaceNeighbours, NormalWeights, DEFAULT_GUIDED_RADIUS, DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R,
 };
@@ -18,18 +17,7 @@ use meshfilter_testkit::load;
 
 /// The CLI's `--normal-weights guided` defaults: the reference code's.
 fn guided() -> DenoiseOptions {
-    let mut o = DenoiseOptions::new(
-        Filter::laplacian(1.0, 1).unwrap(),
-        Filter::laplacian(1.0, 10).unwrap(),
-    );
-    o.normal_weights = NormalWeights::Guided {
-        sigma_s: DEFAULT_GUIDED_SIGMA_S,
-        sigma_r: DEFAULT_SIGMA_R,
-    };
-    o.neighbours = FaceNeighbours::Radius(DEFAULT_GUIDED_RADIUS);
-    o.integration = Integration::SunSteps;
-    o.rounds = 20;
-    o
+    DenoiseOptions::guided()
 }
 
 /// The cube [-1, 1]³ triangulated and refined to 3,072 triangles.
