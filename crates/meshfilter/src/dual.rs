@@ -294,14 +294,15 @@ fn smallest_eigenvalue(llt: &SparseLlt, diagonal: &[f64]) -> f64 {
     // y = D^{1/2} x is the scaled vector; iterate x ← N⁻¹ D x.
     let mut y = Mat::<f64>::from_fn(m, 1, |i, _| 1.0 + ((i * 7919) % 13) as f64 / 13.0);
     let mut lambda = f64::INFINITY;
+    let mut scratch = Vec::new();
     for _ in 0..30 {
         let norm = (0..m).map(|i| y[(i, 0)] * y[(i, 0)]).sum::<f64>().sqrt();
         if norm == 0.0 || !norm.is_finite() {
             return 0.0;
         }
-        let mut z = Mat::<f64>::from_fn(m, 1, |i, _| y[(i, 0)] / norm * scale[i]);
-        llt.solve_in_place(z.as_mut());
-        let next = Mat::<f64>::from_fn(m, 1, |i, _| z[(i, 0)] * scale[i]);
+        let mut z: Vec<f64> = (0..m).map(|i| y[(i, 0)] / norm * scale[i]).collect();
+        llt.solve_vector(&mut z, &mut scratch);
+        let next = Mat::<f64>::from_fn(m, 1, |i, _| z[i] * scale[i]);
         // Rayleigh quotient of the inverse: yᵀ S⁻¹ y / yᵀy with S the scaled system.
         let dot: f64 = (0..m).map(|i| next[(i, 0)] * y[(i, 0)] / norm).sum();
         lambda = if dot > 0.0 { 1.0 / dot } else { 0.0 };

@@ -49,7 +49,10 @@ where
 /// `Σ aᵢ bᵢ` over the common length, sequentially in 8 interleaved lanes
 /// (lane l adds the terms i ≡ l mod 8; the lanes are then added pairwise):
 /// a fixed order that the compiler can keep in vector registers, where a
-/// single running sum waits for each addition in turn.
+/// single running sum waits for each addition in turn. Always inlined, so
+/// that it is vectorised for the caller's target features
+/// ([`crate::exp::with_avx2`]).
+#[inline(always)]
 pub fn lane_dot(a: &[f64], b: &[f64]) -> f64 {
     const LANES: usize = 8;
     let n = a.len().min(b.len());

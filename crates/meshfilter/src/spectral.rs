@@ -335,10 +335,10 @@ pub fn lanczos(
         End::Highest => largest(n, |x, y| k.apply(x, y), m, |_| tol, max_dim, |t| t),
         End::Lowest => match k.shifted_factor(SHIFT) {
             Ok(factor) => {
+                let scratch = std::cell::RefCell::new(Vec::new());
                 let apply = |x: &[f64], y: &mut [f64]| {
-                    let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| x[i]);
-                    factor.solve_in_place(rhs.as_mut());
-                    y.iter_mut().enumerate().for_each(|(i, v)| *v = rhs[(i, 0)]);
+                    y.copy_from_slice(x);
+                    factor.solve_vector(y, &mut scratch.borrow_mut());
                 };
                 // θ = 1/(λ + σ): δλ ≈ δθ / θ².
                 largest(
