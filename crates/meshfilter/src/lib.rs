@@ -46,6 +46,7 @@ pub mod sparse;
 pub mod spectral;
 pub mod subdivide;
 pub mod topology;
+mod vector_solve;
 
 pub use error::{Error, MeshError, Result};
 pub use faer;

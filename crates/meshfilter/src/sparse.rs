@@ -12,11 +12,11 @@
 //! ([`crate::dual`]) and the shift-invert Lanczos of [`crate::spectral`].
 
 use crate::error::{Error, Result};
+use crate::vector_solve::Plan;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, supernodal::SymbolicSupernodalCholesky, LltRef, SymbolicCholesky,
-    SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMatRef, Triplet};
 use faer::{Conj, MatMut, Par, Side};
@@ -94,9 +94,8 @@ pub fn solve_in_place(symbolic: &SymbolicCholesky<u32>, values: &[f64], mut rhs:
 pub struct SparseLlt {
     symbolic: SymbolicCholesky<u32>,
     values: Vec<f64>,
-    /// The most rows below any supernode's diagonal block (0 for a
-    /// simplicial factor): the scratch of [`Self::solve_vector`].
-    widest: usize,
+    /// How [`Self::solve_vector`] runs on a supernodal factor.
+    plan: Option<Plan>,
 }
 
 impl SparseLlt {
@@ -111,17 +110,14 @@ impl SparseLlt {
             .map_err(|e| fail("assembly", e))?;
         let symbolic = analyse(matrix.symbolic(), SymmetricOrdering::Amd)?;
         let values = factorise(&symbolic, matrix.as_ref())?;
-        let widest = match symbolic.raw() {
-            SymbolicCholeskyRaw::Supernodal(s) => (0..s.n_supernodes())
-                .map(|k| s.supernode(k).pattern().len())
-                .max()
-                .unwrap_or(0),
-            SymbolicCholeskyRaw::Simplicial(_) => 0,
+        let plan = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => Some(Plan::new(s)),
+            SymbolicCholeskyRaw::Simplicial(_) => None,
         };
         Ok(Self {
             symbolic,
             values,
-            widest,
+            plan,
         })
     }
 
@@ -131,25 +127,24 @@ impl SparseLlt {
     }
 
     /// Overwrites `x` with the solution of `A x = x`: one right-hand side,
-    /// the loops written out over the supernodes (faer's general solve
-    /// dispatches a dense triangular solve and a matrix product per
-    /// supernode, and most supernodes of a mesh's factor have a few
-    /// columns: that overhead was three quarters of a shift-invert Lanczos
-    /// iteration). `scratch` is reused across calls.
+    /// by [`crate::vector_solve`] on a supernodal factor (parallel over
+    /// independent subtrees, the same bits on any number of threads).
+    /// `scratch` is reused across calls.
     ///
     /// # Panics
     /// If `x.len()` is not the matrix's size.
     pub fn solve_vector(&self, x: &mut [f64], scratch: &mut Vec<f64>) {
         let n = self.symbolic.nrows();
         assert_eq!(x.len(), n, "right-hand side of the wrong length");
-        let SymbolicCholeskyRaw::Supernodal(supernodal) = self.symbolic.raw() else {
+        let (SymbolicCholeskyRaw::Supernodal(supernodal), Some(plan)) =
+            (self.symbolic.raw(), &self.plan)
+        else {
             // Small or very sparse matrices: faer's simplicial solve.
             self.solve_in_place(MatMut::from_column_major_slice_mut(x, n, 1));
             return;
         };
-        scratch.clear();
-        scratch.resize(n + self.widest, 0.0);
-        let (y, below) = scratch.split_at_mut(n);
+        scratch.resize(n + plan.scratch_len(), 0.0);
+        let (y, work) = scratch.split_at_mut(n);
         let perm = self.symbolic.perm();
         match perm {
             Some(p) => {
@@ -159,14 +154,7 @@ impl SparseLlt {
             }
             None => y.copy_from_slice(x),
         }
-        // 256-bit vectors where the CPU has them (the same bits: no FMA).
-        crate::exp::with_avx2(
-            #[inline(always)]
-            || {
-                forward(supernodal, &self.values, y, below);
-                backward(supernodal, &self.values, y, below);
-            },
-        );
+        plan.solve(supernodal, &self.values, y, work);
         match perm {
             Some(p) => {
                 for (xi, &from) in x.iter_mut().zip(p.arrays().1) {
@@ -180,86 +168,6 @@ impl SparseLlt {
     /// Bytes of the factor.
     pub fn factor_bytes(&self) -> u64 {
         self.values.len() as u64 * 8
-    }
-}
-
-/// Supernode `k` of a factor: its first column, its column count, the
-/// rows below its diagonal block, and its values (column-major, one
-/// column of `size + rows.len()` entries per column of the supernode).
-fn supernode<'a>(
-    symbolic: &'a SymbolicSupernodalCholesky<u32>,
-    values: &'a [f64],
-    k: usize,
-) -> (usize, usize, &'a [u32], &'a [f64]) {
-    let begin = symbolic.supernode_begin()[k] as usize;
-    let size = symbolic.supernode_end()[k] as usize - begin;
-    let vals = symbolic.col_ptr_for_val();
-    (
-        begin,
-        size,
-        symbolic.supernode(k).pattern(),
-        &values[vals[k] as usize..vals[k + 1] as usize],
-    )
-}
-
-/// `y ← L⁻¹ y`, supernode by supernode: the diagonal block's columns in
-/// turn, and the block below accumulated in `below` and subtracted from
-/// its rows once.
-#[inline(always)]
-fn forward(
-    symbolic: &SymbolicSupernodalCholesky<u32>,
-    values: &[f64],
-    y: &mut [f64],
-    below: &mut [f64],
-) {
-    for k in 0..symbolic.n_supernodes() {
-        let (begin, size, rows, l) = supernode(symbolic, values, k);
-        let height = size + rows.len();
-        let below = &mut below[..rows.len()];
-        below.fill(0.0);
-        for j in 0..size {
-            let column = &l[j * height..(j + 1) * height];
-            let xj = y[begin + j] / column[j];
-            y[begin + j] = xj;
-            for (yi, &lij) in y[begin + j + 1..begin + size]
-                .iter_mut()
-                .zip(&column[j + 1..size])
-            {
-                *yi -= lij * xj;
-            }
-            for (b, &lij) in below.iter_mut().zip(&column[size..]) {
-                *b += lij * xj;
-            }
-        }
-        for (&r, &b) in rows.iter().zip(below.iter()) {
-            y[r as usize] -= b;
-        }
-    }
-}
-
-/// `y ← L⁻ᵀ y`, supernodes in reverse: the rows below a supernode are
-/// gathered into `below` once, then each column is one dot product with
-/// them and one with the diagonal block's later entries.
-#[inline(always)]
-fn backward(
-    symbolic: &SymbolicSupernodalCholesky<u32>,
-    values: &[f64],
-    y: &mut [f64],
-    below: &mut [f64],
-) {
-    use crate::reduce::lane_dot;
-    for k in (0..symbolic.n_supernodes()).rev() {
-        let (begin, size, rows, l) = supernode(symbolic, values, k);
-        let height = size + rows.len();
-        let below = &mut below[..rows.len()];
-        for (b, &r) in below.iter_mut().zip(rows) {
-            *b = y[r as usize];
-        }
-        for j in (0..size).rev() {
-            let column = &l[j * height..(j + 1) * height];
-            let inner = lane_dot(&column[j + 1..size], &y[begin + j + 1..begin + size]);
-            y[begin + j] = (y[begin + j] - lane_dot(&column[size..], below) - inner) / column[j];
-        }
     }
 }
 
@@ -292,10 +200,16 @@ mod tests {
     fn agrees_with_the_general_solve(side: usize, supernodal: bool) {
         let n = side * side;
         let llt = SparseLlt::new(n, &grid(side, 0.01)).unwrap();
-        assert_eq!(
-            matches!(llt.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)),
-            supernodal
-        );
+        match (llt.symbolic.raw(), &llt.plan) {
+            (SymbolicCholeskyRaw::Supernodal(s), Some(plan)) => {
+                assert!(supernodal);
+                // Cut into parallel tasks, the top a small part.
+                let (tasks, top) = plan.shape(s);
+                eprintln!("{tasks} tasks, top {:.1} % of the factor", 100.0 * top);
+                assert!(tasks >= 8 && top < 0.25, "{tasks} tasks, top {top}");
+            }
+            _ => assert!(!supernodal),
+        }
         let b: Vec<f64> = (0..n).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
         let mut general = Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
         llt.solve_in_place(general.as_mut());
@@ -329,14 +243,22 @@ mod tests {
                 );
             }
         }
-        // The scratch is reused: a second solve gives the same bits.
-        let mut again = b;
+        // The scratch is reused: a second solve gives the same bits, and so
+        // does one on a single thread.
+        let mut again = b.clone();
         llt.solve_vector(&mut again, &mut scratch);
         assert_eq!(again, x);
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let mut alone = b;
+        one.install(|| llt.solve_vector(&mut alone, &mut Vec::new()));
+        assert_eq!(alone, x);
     }
 
     #[test]
-    fn the_supernodal_vector_solve_agrees_with_faer_and_solves_the_system() {
+    fn the_parallel_supernodal_solve_agrees_with_faer_solves_the_system_on_any_thread_count() {
         agrees_with_the_general_solve(150, true);
     }
 
