@@ -85,6 +85,8 @@ const LEAF: usize = 4;
 /// Deepest possible stack of a query: the tree of 2³² triangles has depth
 /// 31, and a node pushes at most two entries.
 const STACK: usize = 66;
+/// Centroids sampled to choose a large range's split axis.
+const AXIS_SAMPLE: usize = 4096;
 /// Below this many triangles a subtree is built on the current thread.
 const PARALLEL_BUILD: usize = 1 << 14;
 
@@ -125,7 +127,10 @@ struct Node {
 /// queries.
 pub struct TriangleTree<'a> {
     positions: &'a [DVec3],
-    face_normals: &'a [DVec3],
+    /// The faces (their vertex indices; `positions` may be another mesh's
+    /// with the same faces, after [`TriangleTree::refit`]), for the normal
+    /// of a degenerate triangle.
+    faces: &'a Mesh,
     triangles: Vec<Triangle>,
     nodes: Vec<Node>,
     root: Option<(Bounds, Child)>,
@@ -163,9 +168,8 @@ fn box_distance(b: &Bounds, p: DVec3) -> f64 {
 }
 
 impl<'a> TriangleTree<'a> {
-    /// Builds the tree over `mesh`'s triangles; `face_normals` (one per
-    /// face) give the normal of degenerate triangles.
-    pub fn new(mesh: &'a Mesh, face_normals: &'a [DVec3]) -> Self {
+    /// Builds the tree over `mesh`'s triangles.
+    pub fn new(mesh: &'a Mesh) -> Self {
         let positions = mesh.positions();
         // Triangle i: face i of a triangle mesh, else the fans' list.
         let triangle_mesh = mesh.is_triangle_mesh();
@@ -222,7 +226,7 @@ impl<'a> TriangleTree<'a> {
             (!triangles.is_empty()).then(|| fill_boxes(positions, &triangles, 0, &mut nodes, 0));
         Self {
             positions,
-            face_normals,
+            faces: mesh,
             triangles,
             nodes,
             root,
@@ -232,18 +236,20 @@ impl<'a> TriangleTree<'a> {
     /// The same tree over new positions of the same vertices (a mesh with
     /// the same faces whose vertices moved, as a filter's result moves the
     /// input's): the splits are kept and every box is recomputed, in
-    /// linear time, so the queries stay exact; `face_normals` are the new
-    /// mesh's.
+    /// linear time, so the queries stay exact.
     ///
     /// # Panics
     /// If `positions` has fewer vertices than the triangles index.
-    pub fn refit<'b>(self, positions: &'b [DVec3], face_normals: &'b [DVec3]) -> TriangleTree<'b> {
+    pub fn refit<'b>(self, positions: &'b [DVec3]) -> TriangleTree<'b>
+    where
+        'a: 'b,
+    {
         let mut nodes = self.nodes;
         let root = (!self.triangles.is_empty())
             .then(|| fill_boxes(positions, &self.triangles, 0, &mut nodes, 0));
         TriangleTree {
             positions,
-            face_normals,
+            faces: self.faces,
             triangles: self.triangles,
             nodes,
             root,
@@ -357,6 +363,12 @@ impl<'a> TriangleTree<'a> {
     #[inline]
     fn candidate(&self, t: &Triangle, p: DVec3, bound: f64) -> Option<Closest> {
         let [a, b, c] = self.corners(t);
+        // The triangle's box first: a lower bound of its distance, for a
+        // fraction of the closest point's cost.
+        let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+        if (lo - p).max(DVec3::ZERO).max(p - hi).length_squared() >= bound {
+            return None;
+        }
         let q = closest_point_on_triangle(p, a, b, c);
         let d2 = (q - p).length_squared();
         if d2 >= bound {
@@ -366,7 +378,8 @@ impl<'a> TriangleTree<'a> {
         let normal = if n.length_squared() > 0.0 {
             n.normalize()
         } else {
-            self.face_normals[t.face as usize]
+            // Rare: the face's own normal (Newell's, over its polygon).
+            crate::geometry::face_normal(self.positions, self.faces.face(t.face as usize))
         };
         Some(Closest {
             point: q,
@@ -436,8 +449,12 @@ fn order(items: &mut [Item]) {
     if n <= LEAF {
         return;
     }
+    // The split axis from the centroids' extent; on a large range, from a
+    // sample of them (any axis gives a correct tree, and a sample of 4096
+    // spread over the range picks the same longest axis but for near-ties,
+    // for a fraction of a pass over the items).
     let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-    for item in items.iter() {
+    for item in items.iter().step_by((n / AXIS_SAMPLE).max(1)) {
         for k in 0..3 {
             lo[k] = lo[k].min(item.centre[k]);
             hi[k] = hi[k].max(item.centre[k]);
@@ -524,7 +541,6 @@ fn fill_boxes(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::face_normals;
     use crate::shapes;
 
     #[test]
@@ -554,8 +570,7 @@ mod tests {
     #[test]
     fn tree_matches_brute_force_with_and_without_hints() {
         let mesh = shapes::torus(24, 12);
-        let normals = face_normals(&mesh);
-        let tree = TriangleTree::new(&mesh, &normals);
+        let tree = TriangleTree::new(&mesh);
         assert_eq!(tree.nodes.len(), inner_node_count(tree.triangles.len()));
         for k in 0..200 {
             let t = k as f64 * 0.137;
@@ -602,7 +617,6 @@ mod tests {
     #[test]
     fn a_refitted_tree_answers_like_a_new_one() {
         let mesh = shapes::torus(40, 20);
-        let normals = face_normals(&mesh);
         let moved = mesh
             .with_positions(
                 mesh.positions()
@@ -612,9 +626,8 @@ mod tests {
                     .collect(),
             )
             .unwrap();
-        let moved_normals = face_normals(&moved);
-        let fresh = TriangleTree::new(&moved, &moved_normals);
-        let refitted = TriangleTree::new(&mesh, &normals).refit(moved.positions(), &moved_normals);
+        let fresh = TriangleTree::new(&moved);
+        let refitted = TriangleTree::new(&mesh).refit(moved.positions());
         for k in 0..300 {
             let t = k as f64 * 0.173;
             let p = DVec3::new(3.0 * t.cos(), 2.5 * (1.3 * t).sin(), (0.7 * t).cos());
@@ -642,7 +655,6 @@ mod tests {
     #[test]
     fn the_tree_is_the_same_on_any_number_of_threads() {
         let mesh = shapes::torus(160, 80); // 25,600 triangles: built in parallel
-        let normals = face_normals(&mesh);
         let one = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
             .build()
@@ -651,8 +663,8 @@ mod tests {
             .num_threads(3)
             .build()
             .unwrap();
-        let a = one.install(|| TriangleTree::new(&mesh, &normals));
-        let b = three.install(|| TriangleTree::new(&mesh, &normals));
+        let a = one.install(|| TriangleTree::new(&mesh));
+        let b = three.install(|| TriangleTree::new(&mesh));
         assert!(a.nodes == b.nodes && a.root == b.root);
         assert!(a
             .triangles

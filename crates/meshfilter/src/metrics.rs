@@ -15,7 +15,7 @@
 pub use crate::closest::{closest_point_on_triangle, Closest, TriangleTree};
 use crate::error::{Error, Result};
 use crate::geometry::{
-    area_vector, face_normals, mean_edge_length, normalize_or_zero, signed_volume, EdgeSum,
+    area_vector, face_normal, mean_edge_length, normalize_or_zero, signed_volume, EdgeSum,
 };
 use crate::mesh::Mesh;
 use crate::topology::Topology;
@@ -305,21 +305,27 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
             expected: truth.face_count(),
         });
     }
-    let (nr, nt) = (face_normals(result), face_normals(truth));
-    // Faces where both normals are non-zero; their angles summed in fixed
-    // chunks (the same on any number of threads; the others add +0.0).
-    let usable = |f: usize| nr[f].length_squared() > 0.0 && nt[f].length_squared() > 0.0;
-    let counted = (0..nr.len()).into_par_iter().filter(|&f| usable(f)).count();
-    let angle_sum: f64 = crate::reduce::sum_by(nr.len(), |f| match usable(f) {
-        true => angle_between(nr[f], nt[f]).to_degrees(),
-        false => 0.0,
+    // The normals' comparison in one pass over the faces, each normal
+    // computed where it is used (no per-face arrays: on a 10⁶-vertex mesh
+    // they were 48 MB each, in fresh pages). Angles are summed in fixed
+    // chunks (the same on any number of threads; unusable faces add +0.0).
+    let tally = crate::reduce::sum_by(result.face_count(), |f| {
+        let nr = face_normal(result.positions(), result.face(f));
+        let nt = face_normal(truth.positions(), truth.face(f));
+        let usable = nr.length_squared() > 0.0 && nt.length_squared() > 0.0;
+        NormalTally {
+            angle_sum: match usable {
+                true => angle_between(nr, nt).to_degrees(),
+                false => 0.0,
+            },
+            counted: usable as usize,
+            flipped: (nr.dot(nt) < 0.0) as usize,
+            degenerate: (nr == DVec3::ZERO) as usize,
+        }
     });
     // `+ 0.0`: an empty sum is −0.0, printed as "-0".
-    let mean_angle_deg = angle_sum / counted.max(1) as f64 + 0.0;
-
-    let flipped = flipped_faces(&nr, &nt);
-    let degenerate = nr.iter().filter(|n| **n == DVec3::ZERO).count();
-    drop(nr);
+    let mean_angle_deg = tally.angle_sum / tally.counted.max(1) as f64 + 0.0;
+    let (flipped, degenerate) = (tally.flipped, tally.degenerate);
 
     // The closest point to a vertex is usually on the faces around the
     // matching vertex of the other mesh: that candidate starts each query.
@@ -341,7 +347,7 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
     // One tree at a time: the truth surface from the result's vertices,
     // then the same tree refitted to the result (with the same faces; else
     // a tree of its own) the other way.
-    let truth_tree = TriangleTree::new(truth, &nt);
+    let truth_tree = TriangleTree::new(truth);
     let per_vertex: Vec<(f64, f64, f64)> = used
         .par_iter()
         .map(|&v| {
@@ -368,15 +374,13 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
             (d, a, tangential.length_squared())
         })
         .collect();
-    let nr = face_normals(result);
     let result_tree = match same_faces {
-        true => truth_tree.refit(result.positions(), &nr),
+        true => truth_tree.refit(result.positions()),
         false => {
             drop(truth_tree);
-            TriangleTree::new(result, &nr)
+            TriangleTree::new(result)
         }
     };
-    drop(nt);
     // Only the largest truth-to-result distance is needed (Hausdorff), and
     // the distance to the matching vertex (a corner of the result's faces,
     // so on its surface) bounds each one from above: exact queries run
@@ -432,6 +436,27 @@ pub fn compare(result: &Mesh, truth: &Mesh) -> Result<Comparison> {
         flipped_faces: flipped,
         degenerate_faces: degenerate,
     })
+}
+
+/// What [`compare`] counts of the face normals, summed over faces.
+#[derive(Debug, Default, Clone, Copy)]
+struct NormalTally {
+    angle_sum: f64,
+    counted: usize,
+    flipped: usize,
+    degenerate: usize,
+}
+
+impl std::ops::Add for NormalTally {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            angle_sum: self.angle_sum + o.angle_sum,
+            counted: self.counted + o.counted,
+            flipped: self.flipped + o.flipped,
+            degenerate: self.degenerate + o.degenerate,
+        }
+    }
 }
 
 /// The largest `exact(i)` over `items`, where `upper(i) ≥ exact(i)` is a
@@ -558,6 +583,7 @@ pub fn angular_change(a: &[DVec3], b: &[DVec3]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::face_normals;
 
     #[test]
     fn a_face_turned_over_is_folded() {
