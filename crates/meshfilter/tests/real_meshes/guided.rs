@@ -117,7 +117,10 @@ fn guided_filtering_keeps_the_cube_edges_sharp_where_bilateral_rounds_them() {
         "worst cube-edge dihedral off 90°: noisy {before:.1}°, guided {after:.2}°, bilateral {rounded:.1}°"
     );
     // Measured: guided 7.10°, bilateral 27.0° (issue 18 asks for 5°: not
-    // reached yet; the worst edges sit next to the corners).
+    // reached yet; the worst edges sit next to the corners). More
+    // iterations get there — 40 rounds 5.05°, 40 Sun steps per round
+    // 5.16° — but over-sharpen the smooth benchmark pair: SharpSphere0.3
+    // goes from 7.87° to 9.17° and 9.01°, above the reference's 8.17°.
     assert!(after <= 7.5, "guided: {after}°");
     assert!(
         rounded > 3.0 * after,
