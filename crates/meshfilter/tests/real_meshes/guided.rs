@@ -120,7 +120,8 @@ fn guided_filtering_keeps_the_cube_edges_sharp_where_bilateral_rounds_them() {
     // reached yet; the worst edges sit next to the corners). More
     // iterations get there — 40 rounds 5.05°, 40 Sun steps per round
     // 5.16° — but over-sharpen the smooth benchmark pair: SharpSphere0.3
-    // goes from 7.87° to 9.17° and 9.01°, above the reference's 8.17°.
+    // goes from 7.87° to 9.17° with 40 rounds, and to 8.48° already with
+    // 20 Sun steps per round, above the reference's 8.17°.
     assert!(after <= 7.5, "guided: {after}°");
     assert!(
         rounded > 3.0 * after,
