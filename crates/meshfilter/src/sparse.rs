@@ -127,7 +127,7 @@ impl SparseLlt {
     }
 
     /// Overwrites `x` with the solution of `A x = x`: one right-hand side,
-    /// by [`crate::vector_solve`] on a supernodal factor (parallel over
+    /// by the crate's own loops (`vector_solve.rs`) on a supernodal factor (parallel over
     /// independent subtrees, the same bits on any number of threads).
     /// `scratch` is reused across calls.
     ///
