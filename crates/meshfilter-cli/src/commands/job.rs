@@ -187,8 +187,9 @@ impl Job {
     /// Writes the input mesh with the positions computed on [`Job::mesh`]
     /// (by `what`, for the message if they make an invalid mesh) to
     /// `output`, in the input's layout when it has one
-    /// ([`Job::write_options`]). Marks `summary` (the change report),
-    /// `input order` (when renumbered) and `write` in `t`.
+    /// ([`Job::write_options`]), and prints the change report, computed
+    /// while the file is written. Marks `input order` (when renumbered) and
+    /// `summary and write` in `t`.
     #[allow(clippy::too_many_arguments)]
     pub fn save(
         &self,
@@ -200,33 +201,48 @@ impl Job {
         options: &WriteOptions,
         what: &str,
     ) -> Result<()> {
-        let change = meshfilter::metrics::change(self.mesh(), &self.topology, &positions);
-        t.mark("summary");
-        let positions = match self.order() {
-            Some(o) => {
-                let p = o.vertices_to_input(&positions);
-                t.mark("input order");
-                p
-            }
-            None => positions,
-        };
         if let Some(memory) = ui.in_memory {
+            let change = meshfilter::metrics::change(self.mesh(), &self.topology, &positions);
+            let positions = match self.order() {
+                Some(o) => o.vertices_to_input(&positions),
+                None => positions,
+            };
             if positions.iter().any(|p| !p.is_finite()) {
                 anyhow::bail!("{what} produced an invalid mesh: non-finite coordinates");
             }
             memory.set_output(positions, change);
             return Ok(());
         }
+        // The renumbered positions are kept for the summary when the result
+        // is written in the input's order.
+        let (renumbered, positions) = match self.order() {
+            Some(o) => {
+                let p = o.vertices_to_input(&positions);
+                t.mark("input order");
+                (Some(positions), p)
+            }
+            None => (None, positions),
+        };
         let result = self
             .input
             .with_positions(positions)
             .with_context(|| format!("{what} produced an invalid mesh"))?;
-        crate::ui::save(
-            output,
-            &result,
-            &self.write_options(ui, input, output, options),
-        )?;
-        t.mark("write");
+        let after = renumbered.as_deref().unwrap_or(result.positions());
+        // The summary (read-only passes over both positions) runs while the
+        // result is written: the durable write waits in fsync with a thread
+        // idle.
+        let (change, saved) = rayon::join(
+            || meshfilter::metrics::change(self.mesh(), &self.topology, after),
+            || {
+                crate::ui::save(
+                    output,
+                    &result,
+                    &self.write_options(ui, input, output, options),
+                )
+            },
+        );
+        saved?;
+        t.mark("summary and write");
         report_change(ui, &change, self.mesh(), what);
         Ok(())
     }
