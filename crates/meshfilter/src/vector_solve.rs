@@ -162,7 +162,7 @@ impl Plan {
         subtrees.sort_unstable();
         top.sort_unstable();
         let column = |k: usize| symbolic.supernode_begin()[k] as usize;
-        let tasks = subtrees
+        let tasks: Vec<Task> = subtrees
             .iter()
             .map(|&root| Task {
                 supernodes: first[root]..root + 1,
@@ -177,6 +177,20 @@ impl Plan {
                 *index = top_columns.len() as u32;
                 top_columns.push(c as u32);
             }
+        }
+        // Every row below a task's supernode is the task's own or the
+        // top's (the rows of a column's factor are its ancestors in the
+        // tree); checked, so that a factor of another shape is solved
+        // sequentially instead of indexing outside the buffers.
+        let closed = tasks.iter().all(|task| {
+            task.supernodes.clone().all(|k| {
+                symbolic.supernode(k).pattern().iter().all(|&r| {
+                    task.columns.contains(&(r as usize)) || top_index[r as usize] != u32::MAX
+                })
+            })
+        });
+        if !closed {
+            return sequential;
         }
         Self {
             tasks,
