@@ -201,20 +201,8 @@ impl Job {
         options: &WriteOptions,
         what: &str,
     ) -> Result<()> {
-        if let Some(memory) = ui.in_memory {
-            let change = meshfilter::metrics::change(self.mesh(), &self.topology, &positions);
-            let positions = match self.order() {
-                Some(o) => o.vertices_to_input(&positions),
-                None => positions,
-            };
-            if positions.iter().any(|p| !p.is_finite()) {
-                anyhow::bail!("{what} produced an invalid mesh: non-finite coordinates");
-            }
-            memory.set_output(positions, change);
-            return Ok(());
-        }
         // The renumbered positions are kept for the summary when the result
-        // is written in the input's order.
+        // goes out in the input's order.
         let (renumbered, positions) = match self.order() {
             Some(o) => {
                 let p = o.vertices_to_input(&positions);
@@ -223,6 +211,15 @@ impl Job {
             }
             None => (None, positions),
         };
+        if let Some(memory) = ui.in_memory {
+            let after = renumbered.as_deref().unwrap_or(&positions);
+            let change = meshfilter::metrics::change(self.mesh(), &self.topology, after);
+            if positions.iter().any(|p| !p.is_finite()) {
+                anyhow::bail!("{what} produced an invalid mesh: non-finite coordinates");
+            }
+            memory.set_output(positions, change);
+            return Ok(());
+        }
         let result = self
             .input
             .with_positions(positions)
