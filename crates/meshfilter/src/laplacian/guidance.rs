@@ -209,15 +209,20 @@ impl Guidance {
             .enumerate()
             .with_min_len(2048)
             .for_each(|(i, g)| {
-                // The first most consistent candidate, in index order.
-                let mut best = (f64::INFINITY, normals[i]);
+                // The first most consistent candidate, in index order
+                // (a select, not a branch: which one wins is data).
+                let (mut best, mut at) = (f64::INFINITY, usize::MAX);
                 for &j in self.patches.row(i) {
-                    let candidate = patches[j as usize];
-                    if candidate.0 < best.0 {
-                        best = candidate;
-                    }
+                    let j = j as usize;
+                    let better = patches[j].0 < best;
+                    best = if better { patches[j].0 } else { best };
+                    at = if better { j } else { at };
                 }
-                *g = best.1;
+                *g = if at == usize::MAX {
+                    normals[i]
+                } else {
+                    patches[at].1
+                };
             });
     }
 }

@@ -137,7 +137,16 @@ impl Smoother for SunUpdate<'_> {
 
     fn step(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
         let mut pulls = self.pulls.lock().unwrap_or_else(|e| e.into_inner());
-        par_fill(&mut pulls, |f| self.face_pull(x, f));
+        match self.topology.triangle_corners() {
+            // Triangles: the corners without the face offsets, summed in
+            // the same order.
+            Some(corners) => par_fill(&mut pulls, |f| {
+                let [a, b, c] = [corners[3 * f], corners[3 * f + 1], corners[3 * f + 2]];
+                let m = self.scaled[f];
+                m * m.dot(x[a as usize] + x[b as usize] + x[c as usize])
+            }),
+            None => par_fill(&mut pulls, |f| self.face_pull(x, f)),
+        }
         let pulls = &*pulls;
         par_fill(out, |i| self.step_at(x, pulls, i, lambda));
     }

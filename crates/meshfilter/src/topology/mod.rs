@@ -226,6 +226,13 @@ impl Topology {
         (ids.start + upper.binary_search(&hi).unwrap_or(0)) as u32
     }
 
+    /// The corner vertices of all faces, three per face (face `f` at
+    /// `3f..3f + 3`), when all faces are triangles (`None` otherwise): the
+    /// fast path of per-face loops.
+    pub fn triangle_corners(&self) -> Option<&[u32]> {
+        self.triangles.then_some(&self.corner_vertices[..])
+    }
+
     /// The vertex cycle of face `f` (as in the mesh).
     pub fn face_vertices(&self, f: usize) -> &[u32] {
         &self.corner_vertices[self.face_offsets[f] as usize..self.face_offsets[f + 1] as usize]
