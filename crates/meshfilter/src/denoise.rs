@@ -26,6 +26,7 @@ use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use crate::mesh::Mesh;
 use crate::orientation::{restore_towards_normals, Restored};
+use crate::sample::Sample;
 use crate::smooth::{apply_filter, filtered, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
@@ -354,8 +355,29 @@ pub fn denoise(
 /// the sharp-feature (guided) result; see there for the measurements.
 pub const AUTO_EXCESS_TURN: f64 = 0.06;
 
+/// Meshes with more faces than this are judged by [`denoise_auto`] on a
+/// sample of [`AUTO_SAMPLE_REGIONS`] regions of [`AUTO_SAMPLE_REGION_FACES`]
+/// faces (24,000 faces), so that the choice costs the same on a mesh of any
+/// size; smaller meshes are judged on all their faces.
+pub const AUTO_SAMPLE_ABOVE: usize = 60_000;
+
+/// Faces of the sample within this many edges of where it was cut out
+/// are left out of the judgement (a filter treats them as boundary faces).
+/// Measured: the sample's excess turn ([`AutoChoice::excess`]) within
+/// 0.5 points of the whole mesh's on Fandisk refined twice (207k faces),
+/// the bunny refined once, spot refined twice and face refined once, with
+/// noise; the same choice on all four.
+pub const AUTO_SAMPLE_MARGIN: usize = 4;
+
+/// Regions of the sample of [`AUTO_SAMPLE_ABOVE`].
+pub const AUTO_SAMPLE_REGIONS: usize = 8;
+
+/// Faces per region of the sample of [`AUTO_SAMPLE_ABOVE`].
+pub const AUTO_SAMPLE_REGION_FACES: usize = 3_000;
+
 /// What [`denoise_auto`] measured and chose.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct AutoChoice {
     /// True when the sharp-feature result was kept.
     pub sharp: bool,
@@ -364,6 +386,9 @@ pub struct AutoChoice {
     pub smooth_turn_deg: f64,
     /// The same for the sharp-feature result.
     pub sharp_turn_deg: f64,
+    /// Faces the turns were measured on: all of them, or the sample's
+    /// ([`AUTO_SAMPLE_ABOVE`]).
+    pub judged_faces: usize,
 }
 
 impl AutoChoice {
@@ -387,6 +412,10 @@ impl AutoChoice {
 /// where the smooth result is better on six and the sharp one on lilium
 /// (−30 %) and face (−8 %).
 ///
+/// A mesh of more than [`AUTO_SAMPLE_ABOVE`] faces is judged on a sample
+/// (both presets run on the sample alone), and only the preset chosen
+/// runs on the whole mesh: `progress` then reports that run alone.
+///
 /// # Errors
 /// As [`denoise`].
 pub fn denoise_auto(
@@ -396,33 +425,17 @@ pub fn denoise_auto(
     sharp: &DenoiseOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<(Denoised, AutoChoice)> {
-    let input = face_normals(mesh);
-    let turn = |d: &Denoised| -> Result<f64> {
-        let out = face_normals(&mesh.with_positions(d.positions.clone())?);
-        let (sum, count) = input
-            .iter()
-            .zip(&out)
-            .filter(|(a, b)| **a != DVec3::ZERO && **b != DVec3::ZERO)
-            .fold((0.0, 0usize), |(s, c), (a, b)| {
-                (s + a.dot(*b).clamp(-1.0, 1.0).acos(), c + 1)
-            });
-        Ok((sum / count.max(1) as f64).to_degrees())
-    };
-    // Judged on the results as filtered; the kept one's orientation is
-    // repaired afterwards (as its options ask), so that the repair never
-    // moves the choice.
-    let unrepaired = |o: &DenoiseOptions| o.clone().with_keep_orientation(false);
+    if let Some(choice) = judge_on_sample(mesh, topology, smooth, sharp)? {
+        let chosen = if choice.sharp { sharp } else { smooth };
+        return Ok((denoise(mesh, topology, chosen, progress)?, choice));
+    }
     let smooth_result = denoise(mesh, topology, &unrepaired(smooth), progress)?;
     let sharp_result = denoise(mesh, topology, &unrepaired(sharp), progress)?;
-    let choice = AutoChoice {
-        sharp: false,
-        smooth_turn_deg: turn(&smooth_result)?,
-        sharp_turn_deg: turn(&sharp_result)?,
-    };
-    let choice = AutoChoice {
-        sharp: choice.excess() <= AUTO_EXCESS_TURN,
-        ..choice
-    };
+    let choice = AutoChoice::new(
+        mean_turn_deg(mesh, &smooth_result, None)?,
+        mean_turn_deg(mesh, &sharp_result, None)?,
+        mesh.face_count(),
+    );
     let (mut kept, options) = match choice.sharp {
         true => (sharp_result, sharp),
         false => (smooth_result, smooth),
@@ -431,6 +444,87 @@ pub fn denoise_auto(
         kept.keep_orientation(mesh, topology);
     }
     Ok((kept, choice))
+}
+
+/// [`denoise_auto`]'s choice for a mesh of more than
+/// [`AUTO_SAMPLE_ABOVE`] faces, judged on a sample without running either
+/// preset on the whole mesh (`None` for a smaller mesh, which
+/// [`denoise_auto`] judges on all its faces): for a caller that wants to
+/// run the chosen preset itself (the CLI, to show that run's progress).
+///
+/// # Errors
+/// As [`denoise`].
+pub fn judge_on_sample(
+    mesh: &Mesh,
+    topology: &Topology,
+    smooth: &DenoiseOptions,
+    sharp: &DenoiseOptions,
+) -> Result<Option<AutoChoice>> {
+    if mesh.face_count() <= AUTO_SAMPLE_ABOVE {
+        return Ok(None);
+    }
+    let sample = Sample::new(
+        mesh,
+        topology,
+        AUTO_SAMPLE_REGIONS,
+        AUTO_SAMPLE_REGION_FACES,
+    )?;
+    let own = Topology::new(&sample.mesh);
+    let on_sample = |o: &DenoiseOptions| -> Result<Denoised> {
+        let o = unrepaired(&sample.options(o, topology, &own));
+        denoise(&sample.mesh, &own, &o, &mut |_, _| {})
+    };
+    let interior = sample.interior(topology, &own, AUTO_SAMPLE_MARGIN);
+    let turns = (
+        mean_turn_deg(&sample.mesh, &on_sample(smooth)?, Some(&interior))?,
+        mean_turn_deg(&sample.mesh, &on_sample(sharp)?, Some(&interior))?,
+    );
+    let judged = interior.iter().filter(|&&i| i).count();
+    Ok(Some(AutoChoice::new(turns.0, turns.1, judged)))
+}
+
+/// `o` without the orientation repair: [`denoise_auto`] judges the
+/// results as filtered and repairs the kept one afterwards (as its options
+/// ask), so that the repair never moves the choice.
+fn unrepaired(o: &DenoiseOptions) -> DenoiseOptions {
+    o.clone().with_keep_orientation(false)
+}
+
+impl AutoChoice {
+    /// The choice for these turns: sharp when its excess is at most
+    /// [`AUTO_EXCESS_TURN`].
+    fn new(smooth_turn_deg: f64, sharp_turn_deg: f64, judged_faces: usize) -> Self {
+        let choice = Self {
+            sharp: false,
+            smooth_turn_deg,
+            sharp_turn_deg,
+            judged_faces,
+        };
+        Self {
+            sharp: choice.excess() <= AUTO_EXCESS_TURN,
+            ..choice
+        }
+    }
+}
+
+/// Mean angle in degrees between `mesh`'s face normals and those of the
+/// result `d`, over the faces of `only` (all when `None`; degenerate faces
+/// on either side left out).
+fn mean_turn_deg(mesh: &Mesh, d: &Denoised, only: Option<&[bool]>) -> Result<f64> {
+    let input = face_normals(mesh);
+    let out = face_normals(&mesh.with_positions(d.positions.clone())?);
+    let (sum, count) = input
+        .iter()
+        .zip(&out)
+        .enumerate()
+        .filter(|(f, (a, b))| {
+            only.is_none_or(|o| o[*f]) && **a != DVec3::ZERO && **b != DVec3::ZERO
+        })
+        .map(|(_, pair)| pair)
+        .fold((0.0, 0usize), |(s, c), (a, b)| {
+            (s + a.dot(*b).clamp(-1.0, 1.0).acos(), c + 1)
+        });
+    Ok((sum / count.max(1) as f64).to_degrees())
 }
 
 /// The fixed and the pinned vertices of [`denoise`] and

@@ -40,6 +40,7 @@ pub mod noise;
 pub mod orientation;
 pub mod reduce;
 pub mod reorder;
+mod sample;
 pub mod shapes;
 pub mod smooth;
 pub mod sparse;

@@ -11,7 +11,8 @@ use crate::args::{
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::{
-    denoise, denoise_auto, BoundaryPresmoothing, DenoiseOptions, ModeDefaults, AUTO_EXCESS_TURN,
+    denoise, denoise_auto, judge_on_sample, BoundaryPresmoothing, DenoiseOptions, ModeDefaults,
+    AUTO_EXCESS_TURN,
 };
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::integrate::Integration;
@@ -161,6 +162,16 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
             .map(|filter| BoundaryPresmoothing::new(filter).with_pinned(pinned.clone()));
         runs.push(o);
     }
+    // A large mesh is judged on a sample first; only the chosen preset
+    // then runs, with its own progress.
+    let mut choice = None;
+    if let [smooth, sharp] = runs.as_slice() {
+        choice = judge_on_sample(job.mesh(), topology, smooth, sharp)
+            .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
+        if let Some(c) = choice {
+            runs.remove(usize::from(!c.sharp));
+        }
+    }
     let steps = |o: &DenoiseOptions| {
         o.rounds * (o.normal_filter.step_count() + o.vertex_filter.step_count())
     };
@@ -180,16 +191,14 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
         bar.set_position((finished + done[0] + done[1]) as u64)
     };
     let fail = |e| parameter_errors_as_usage(job.error(e));
-    let (out, choice) = match runs.as_slice() {
+    let out = match runs.as_slice() {
         [smooth, sharp] => {
-            let (out, choice) =
+            let (out, c) =
                 denoise_auto(job.mesh(), topology, smooth, sharp, &mut progress).map_err(fail)?;
-            (out, Some(choice))
+            choice = Some(c);
+            out
         }
-        [only] => (
-            denoise(job.mesh(), topology, only, &mut progress).map_err(fail)?,
-            None,
-        ),
+        [only] => denoise(job.mesh(), topology, only, &mut progress).map_err(fail)?,
         _ => unreachable!("one or two runs"),
     };
     bar.finish_and_clear();
@@ -197,12 +206,20 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     if let Some(c) = choice {
         ui.info(&format!(
             "preset auto chose {}: the sharp-feature result turns the input's normals by {:.2}° on \
-average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %)",
+average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %){}",
             if c.sharp { "cad" } else { "organic" },
             c.sharp_turn_deg,
             c.smooth_turn_deg,
             100.0 * c.excess(),
-            100.0 * AUTO_EXCESS_TURN
+            100.0 * AUTO_EXCESS_TURN,
+            if c.judged_faces < job.mesh().face_count() {
+                format!(
+                    ", judged on {} faces of a sample of the surface",
+                    c.judged_faces
+                )
+            } else {
+                String::new()
+            }
         ));
     }
     let r = out.restored;

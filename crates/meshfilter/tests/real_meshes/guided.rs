@@ -4,7 +4,7 @@
 //! finite results on degenerate input.
 
 use glam::{DMat3, DVec3};
-use meshfilter::denoise::{denoise, DenoiseOptions};
+use meshfilter::denoise::{denoise, denoise_auto, DenoiseOptions, AUTO_SAMPLE_ABOVE};
 use meshfilter::filter::Filter;
 use meshfilter::geometry::face_normals;
 use meshfilter::laplacian::sphere::{
@@ -237,4 +237,26 @@ fn rounds_are_repeated_denoising_where_the_neighbourhoods_do_not_depend_on_the_g
         assert_eq!(rounds.positions, twice.positions, "{weights:?}");
         assert_eq!(rounds.normals, twice.normals, "{weights:?}");
     }
+}
+
+#[test]
+fn auto_judges_a_large_mesh_on_a_sample_and_runs_only_the_chosen_preset_on_all() {
+    // A smooth surface of 81,920 faces with noise: organic, chosen on a
+    // sample, and the result is exactly the organic run on the whole mesh.
+    let clean = shapes::icosphere(6);
+    assert!(clean.face_count() > AUTO_SAMPLE_ABOVE);
+    let topology = Topology::new(&clean);
+    let noisy = add_noise(&clean, &topology, 0.2, NoiseDirection::Normal, None, 9).unwrap();
+    let noisy = clean.with_positions(noisy).unwrap();
+    let smooth = DenoiseOptions::default();
+    let (out, choice) =
+        denoise_auto(&noisy, &topology, &smooth, &guided(), &mut |_, _| {}).unwrap();
+    eprintln!("{choice:?}, excess {:.3}", choice.excess());
+    assert!(!choice.sharp, "{choice:?}");
+    assert!(
+        choice.judged_faces > 10_000 && choice.judged_faces < 24_000,
+        "{choice:?}"
+    );
+    let alone = denoise(&noisy, &topology, &smooth, &mut |_, _| {}).unwrap();
+    assert_eq!(out.positions, alone.positions);
 }
