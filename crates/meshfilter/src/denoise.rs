@@ -357,23 +357,25 @@ pub const AUTO_EXCESS_TURN: f64 = 0.06;
 
 /// Meshes with more faces than this are judged by [`denoise_auto`] on a
 /// sample of [`AUTO_SAMPLE_REGIONS`] regions of [`AUTO_SAMPLE_REGION_FACES`]
-/// faces (24,000 faces), so that the choice costs the same on a mesh of any
-/// size; smaller meshes are judged on all their faces.
+/// faces (16,000 faces), so that the choice costs the same on a mesh of any
+/// size (on a 2M-face torus, 2 % of the organic denoise's time); smaller
+/// meshes are judged on all their faces.
 pub const AUTO_SAMPLE_ABOVE: usize = 60_000;
 
 /// Faces of the sample within this many edges of where it was cut out
 /// are left out of the judgement (a filter treats them as boundary faces).
 /// Measured: the sample's excess turn ([`AutoChoice::excess`]) within
-/// 0.5 points of the whole mesh's on Fandisk refined twice (207k faces),
-/// the bunny refined once, spot refined twice and face refined once, with
-/// noise; the same choice on all four.
+/// 0.9 points of the whole mesh's (6.3 / 7.8 / 8.4 / 8.8 % against 6.2 /
+/// 7.9 / 7.9 / 7.9 %) on Fandisk refined twice (207k faces, noise 0.3),
+/// the bunny refined once, spot refined twice and face refined once
+/// (noise 0.2); the same choice on all four.
 pub const AUTO_SAMPLE_MARGIN: usize = 4;
 
 /// Regions of the sample of [`AUTO_SAMPLE_ABOVE`].
 pub const AUTO_SAMPLE_REGIONS: usize = 8;
 
 /// Faces per region of the sample of [`AUTO_SAMPLE_ABOVE`].
-pub const AUTO_SAMPLE_REGION_FACES: usize = 3_000;
+pub const AUTO_SAMPLE_REGION_FACES: usize = 2_000;
 
 /// What [`denoise_auto`] measured and chose.
 #[derive(Debug, Clone, Copy, PartialEq)]

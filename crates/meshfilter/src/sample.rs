@@ -25,7 +25,7 @@ pub(crate) struct Sample {
 
 impl Sample {
     /// `regions` regions of up to `region_faces` faces each, grown
-    /// breadth-first over the edge-adjacent faces from seeds evenly spaced
+    /// breadth-first over faces sharing a vertex from seeds evenly spaced
     /// in the face order (spread over the surface when the order has
     /// locality, as the CLI's renumbering gives it; random seeds when it
     /// has none). Regions do not overlap.
@@ -36,7 +36,9 @@ impl Sample {
         region_faces: usize,
     ) -> Result<Self> {
         let n = mesh.face_count();
-        let dual = topology.dual_graph();
+        // Grown through shared vertices (the vertex-face lists the filters
+        // build anyway), not through a dual graph built for this alone.
+        let vertex_faces = topology.vertex_faces();
         let mut taken = vec![false; n];
         let mut faces: Vec<u32> = Vec::with_capacity(regions * region_faces);
         for k in 0..regions {
@@ -51,13 +53,15 @@ impl Sample {
             while head < faces.len() && faces.len() - start < region_faces {
                 let f = faces[head] as usize;
                 head += 1;
-                for &g in dual.row(f) {
-                    if faces.len() - start == region_faces {
-                        break;
-                    }
-                    if !taken[g as usize] {
-                        taken[g as usize] = true;
-                        faces.push(g);
+                for &v in mesh.face(f) {
+                    for &g in vertex_faces.row(v as usize) {
+                        if faces.len() - start == region_faces {
+                            break;
+                        }
+                        if !taken[g as usize] {
+                            taken[g as usize] = true;
+                            faces.push(g);
+                        }
                     }
                 }
             }

@@ -254,7 +254,7 @@ fn auto_judges_a_large_mesh_on_a_sample_and_runs_only_the_chosen_preset_on_all()
     eprintln!("{choice:?}, excess {:.3}", choice.excess());
     assert!(!choice.sharp, "{choice:?}");
     assert!(
-        choice.judged_faces > 10_000 && choice.judged_faces < 24_000,
+        choice.judged_faces > 5_000 && choice.judged_faces < 16_000,
         "{choice:?}"
     );
     let alone = denoise(&noisy, &topology, &smooth, &mut |_, _| {}).unwrap();
