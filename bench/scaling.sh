@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Wall time and peak memory (maximum resident set size, from GNU time) of
-# `meshfilter smooth` and `meshfilter denoise` (their defaults, whole
-# process: read, filter, durable write) on generated tori from 10^4 to
+# `meshfilter smooth` and `meshfilter denoise --preset organic` (the
+# linear defaults; the default preset, auto, judges a mesh of more than
+# 60,000 faces on a sample first and then runs organic on these tori), whole
+# process: read, filter, durable write, on generated tori from 10^4 to
 # 10^7 vertices: the README's scaling table. Medians of REPEATS runs
 # (default 3; one run at 10^7).
 #
@@ -28,7 +30,9 @@ for r in 141 447 1414 2828 4472; do
   for job in smooth denoise; do
     runs=()
     for _ in $(seq "$n"); do
-      runs+=("$( { /usr/bin/time -f '%e %M' "$bin" -q "$job" "$dir/torus.ply" -o "$dir/out.ply" --force >/dev/null; } 2>&1 | tail -1)")
+      extra=()
+      [ "$job" = smooth ] || extra=(--preset organic)
+      runs+=("$( { /usr/bin/time -f '%e %M' "$bin" -q "$job" "$dir/torus.ply" -o "$dir/out.ply" --force "${extra[@]}" >/dev/null; } 2>&1 | tail -1)")
     done
     printf '%s\n' "${runs[@]}" | sort -n | awk -v v="$v" -v job="$job" '
       { t[NR] = $1; if ($2 > m) m = $2 }

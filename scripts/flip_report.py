@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
-"""Flipped faces of the default `denoise`, with and without the repair.
+"""Flipped faces of `denoise --preset organic` (the linear defaults), with
+and without the repair.
 
     python3 scripts/flip_report.py [MESHFILTER_BINARY] [SIGMA]
 
 For each model in tests/data/meshes/models with noise from `meshfilter
-noise --sigma SIGMA` (default 0.3, the default seed): the default `denoise`,
-then the same with `--allow-flips` (the faces it turns over left as they
+noise --sigma SIGMA` (default 0.3, the default seed): `denoise --preset
+organic`, then the same with `--allow-flips` (the faces it turns over left as they
 are). Columns: faces the run turned over by its own summary (against the
 noisy input and its neighbours), the mean face-normal angle error against
 the clean model in degrees and the faces flipped against the clean model
@@ -41,7 +42,7 @@ def main():
         mf("-q", "noise", clean, "-o", noisy, "--sigma", SIGMA, "--force")
         cells = []
         for extra in ([], ["--allow-flips"]):
-            summary = mf("denoise", noisy, "-o", out, "--force", *extra).stdout
+            summary = mf("denoise", noisy, "-o", out, "--force", "--preset", "organic", *extra).stdout
             turned = int(re.search(r"(\d+) faces flipped", summary).group(1))
             m = json.loads(mf("-q", "compare", out, clean, "--json").stdout)
             cells.append(f"{turned:>6} {m['mean_angle_deg']:>8.2f}° {m['flipped_faces']:>6}")

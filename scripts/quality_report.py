@@ -62,7 +62,7 @@ def main():
         row["taubin"] = best(noisy, truth, out, [(f"{s} steps", ["smooth", "--steps", str(s)]) for s in steps])
         grid = [(f"{ns}+{vs}", ["denoise", "--normal-steps", str(ns), "--vertex-steps", str(vs)]) for ns in [4, 10, 20, 40] for vs in [10, 20]]
         row["paper_grid"] = best(noisy, truth, out, grid)
-        row["defaults"] = best(noisy, truth, out, [("", ["denoise"])])
+        row["defaults"] = best(noisy, truth, out, [("", ["denoise", "--preset", "organic"])])
         row["fig1"] = best(noisy, truth, out, [("", ["denoise", "--preset", "fig1"])])
         row["cad"] = best(noisy, truth, out, [("", ["denoise", "--preset", "cad"])])
         chose = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "auto"],

@@ -405,7 +405,12 @@ def denoise(
         scans and smooth shapes: the linear default; 'auto' runs 'organic'
         and 'cad' and keeps 'cad' when it turns the input's normals by at
         most 6 % more than 'organic' (faceted curved surfaces turn them
-        further). Explicit arguments still apply.
+        further; a mesh of more than 60,000 faces is judged on a sample of
+        16,000 faces, and only the chosen preset runs on all of it).
+        Explicit arguments still apply. Default: 'auto' when every filter
+        argument (normal_* and vertex_* schedules, weights, sigmas,
+        neighbours, radius, rounds, integrate and its solver options)
+        keeps its default, else 'organic', as on the CLI.
     normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas,
     normal_weights, sigma_c, sigma_s, sigma_r, neighbours, radius, fix_faces
         Phase 1, as in :func:`normals` [default: 10 normal steps of 0.5,

@@ -696,7 +696,32 @@ fn denoise<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     // The defaults are Fig. 1's except for 10 normal steps, as on the CLI;
     // 'cad' is guided filtering with the reference code's schedule; 'auto'
-    // runs 'organic' and 'cad' and keeps one (denoise_auto).
+    // runs 'organic' and 'cad' and keeps one (denoise_auto), and is the
+    // preset when none is given and every filter option keeps its default
+    // (as on the CLI).
+    let untouched = normal_filter == "laplacian"
+        && normal_steps.is_none()
+        && normal_lambda.is_none()
+        && normal_mu.is_none()
+        && normal_lambdas.is_none()
+        && normal_weights.is_none()
+        && sigma_c.is_none()
+        && sigma_s.is_none()
+        && sigma_r.is_none()
+        && neighbours.is_none()
+        && radius == meshfilter::laplacian::sphere::DEFAULT_GUIDED_RADIUS
+        && vertex_filter == "laplacian"
+        && vertex_steps == 10
+        && vertex_lambda.is_none()
+        && vertex_mu.is_none()
+        && vertex_lambdas.is_none()
+        && vertex_update.is_none()
+        && rounds.is_none()
+        && integrate == "steps"
+        && fidelity.is_none()
+        && solver == "auto"
+        && rigidity.is_none();
+    let preset = preset.or(untouched.then_some("auto"));
     let presets: &[&str] = match preset {
         None | Some("organic") => &["organic"],
         Some("fig1") => &["fig1"],

@@ -83,7 +83,8 @@ DENOISE_CASES = [
           vertex_update="anisotropic"),
      ["--normal-weights", "guided", "--sigma-s", "1.5", "--sigma-r", "0.3", "--neighbours", "vertex",
       "--rounds", "3", "--vertex-update", "anisotropic"]),
-    (dict(preset="organic"), []),
+    (dict(preset="organic"), ["--preset", "organic"]),
+    (dict(), []),
     (dict(preset="auto", rounds=5), ["--preset", "auto", "--rounds", "5"]),
 ]
 

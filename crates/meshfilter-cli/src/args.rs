@@ -144,8 +144,16 @@ saliency), over the faces within --radius 2 mean centroid distances, spatial --s
 range --sigma-r 0.35; its defaults are the reference code's: --rounds 20 of 1 normal step \
 (lambda 1) and 10 steps of Sun et al.'s vertex update (--vertex-update sun, lambda 1). On the \
 four benchmark pairs it beats the reference implementation's errors (README). On scans and \
-smooth shapes it makes flat facets: there --preset organic (the default) is better.",
-        after_help = "Examples (defaults; sharp features; bilateral normal weights; creases and the exact solve; Fig. 10):\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise part.obj -o clean.obj --preset cad\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2"
+smooth shapes it makes flat facets: there --preset organic is better.\n\n\
+With no --preset and no option of the filters (normal and vertex filters, weights, \
+neighbourhoods, rounds, integration) the mesh chooses (--preset auto): both organic and cad \
+run, and cad is kept when it turns the input's normals by at most 6 % more than organic \
+(curved surfaces made faceted turn them further; -v says which was kept and why). A mesh of \
+more than 60,000 faces is judged on a sample of 16,000 faces from 8 places, and only the \
+chosen preset runs on all of it. Any filter option means the organic defaults under it, as \
+--preset organic. Constraints (--fix, --boundary, creases, --presmooth-boundary) apply to \
+either.",
+        after_help = "Examples (the mesh chooses; sharp features; bilateral normal weights; creases and the exact solve; Fig. 10):\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise part.obj -o clean.obj --preset cad\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2"
     )]
     Denoise(DenoiseArgs),
     /// Move the vertices so that the faces follow given normals (shape design by editing normals)
@@ -302,7 +310,9 @@ files, several at a time on all cores. Each file is read, filtered with the flag
 that cannot be processed does not stop the others.\n\n\
 Inputs are files, folders (every .obj, .ply, .off and .stl file in them, not recursive) or \
 patterns with * and ? in the file name. One JSON object per input is printed to standard \
-output, in input order: input, output, vertices, seconds, error (null on success). The exit \
+output, in input order: input, output, vertices, seconds, error (null on success); for a \
+denoise where the mesh chose (--preset auto, the default) also preset (the one kept), \
+auto_excess_turn and auto_judged_faces. The exit \
 status is 1 when any file failed. The Python package offers the same on a Dask cluster \
 (meshfilter.dask.map_files).",
         after_help = "Examples (a folder; a pattern, with flags for the filter; the failures only):\n  meshfilter batch scans/ -o clean/ --op denoise\n  meshfilter batch 'scans/*.ply' -o out/ --op smooth -- -n 20 -w fujiwara\n  meshfilter batch a.obj b.obj -o out/ --op denoise | jq -c 'select(.error)\'"
@@ -685,14 +695,16 @@ pub enum PresetArg {
     /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
     Organic,
     /// Run organic and cad and keep cad when it turns the input's normals by at most 6 % more
-    /// (curved surfaces made faceted turn them further); says which it kept.
+    /// (curved surfaces made faceted turn them further); says which it kept. The default when
+    /// no filter option is given.
     Auto,
 }
 
 /// `meshfilter denoise`.
 #[derive(Debug, Args)]
 pub struct DenoiseArgs {
-    /// Start from a preset (explicit flags still apply on top of it).
+    /// Start from a preset (explicit flags still apply on top of it) [default: auto, or organic
+    /// when a filter option is given].
     #[arg(long, value_enum)]
     pub preset: Option<PresetArg>,
     #[command(flatten)]

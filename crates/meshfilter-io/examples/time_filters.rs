@@ -57,15 +57,22 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
     x
 }
 
-/// Topology + the default `meshfilter denoise`: Fig. 1's options with 10
-/// normal steps, and the faces it turns over repaired (the CLI's default;
-/// `--allow-flips` turns it off).
+/// Topology + the default `meshfilter denoise` (`--preset auto`): the
+/// organic preset (Fig. 1's options with 10 normal steps) or the cad one
+/// (guided filtering, the same constraints), as the mesh chooses (on a
+/// large mesh, judged on a sample), the faces it turns over repaired (the
+/// CLI's default; `--allow-flips` turns it off).
 fn denoise(mesh: &Mesh) -> Vec<glam::DVec3> {
+    use meshfilter::denoise::{denoise_auto, DenoiseOptions};
     let topology = Topology::new(mesh);
-    let mut o = meshfilter::denoise::DenoiseOptions::fig1(&topology).with_keep_orientation(true);
-    o.normal_filter = Filter::laplacian(0.5, 10).expect("filter");
-    meshfilter::denoise::denoise(mesh, &topology, &o, &mut |_, _| {})
+    let mut organic = DenoiseOptions::fig1(&topology).with_keep_orientation(true);
+    organic.normal_filter = Filter::laplacian(0.5, 10).expect("filter");
+    let mut cad = DenoiseOptions::guided();
+    cad.face_constraints = organic.face_constraints.clone();
+    cad.fixed_vertices = organic.fixed_vertices.clone();
+    denoise_auto(mesh, &topology, &organic, &cad, &mut |_, _| {})
         .expect("denoise")
+        .0
         .positions
 }
 

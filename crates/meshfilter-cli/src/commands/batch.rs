@@ -3,7 +3,7 @@
 //! exactly as `meshfilter OP FILE -o OUT FLAGS` would be), quietly, so a
 //! batch result is bit for bit the single command's.
 
-use crate::args::{BatchArgs, BatchOp, Cli};
+use crate::args::{BatchArgs, BatchOp, Cli, Command};
 use crate::ui::{usage, Ui};
 use anyhow::Result;
 use clap::Parser;
@@ -75,6 +75,8 @@ fn one(op: &str, input: &Path, a: &BatchArgs) -> serde_json::Value {
         name.set_extension("ply");
     }
     let output = a.output.join(name);
+    // What `--preset auto` chose, for `denoise` (the default preset).
+    let mut chosen = None;
     let result = (|| -> Result<usize> {
         let vertices = meshfilter_io::read_mesh(input, None)?.mesh.vertex_count();
         let mut argv: Vec<std::ffi::OsString> = vec!["meshfilter".into(), "-q".into(), op.into()];
@@ -86,7 +88,18 @@ fn one(op: &str, input: &Path, a: &BatchArgs) -> serde_json::Value {
         }
         argv.extend(a.flags.iter().map(Into::into));
         let cli = Cli::try_parse_from(argv)?;
-        super::run(cli)?;
+        match cli.command {
+            Command::Denoise(d) => {
+                let ui = Ui {
+                    quiet: true,
+                    verbose: false,
+                    max_memory: cli.max_memory,
+                    in_memory: None,
+                };
+                chosen = super::denoise::run_reporting(&ui, d)?;
+            }
+            _ => super::run(cli)?,
+        }
         Ok(vertices)
     })();
     let seconds = start.elapsed().as_secs_f64();
@@ -94,13 +107,19 @@ fn one(op: &str, input: &Path, a: &BatchArgs) -> serde_json::Value {
         Ok(v) => (Some(v), None),
         Err(e) => (None, Some(format!("{e:#}"))),
     };
-    serde_json::json!({
+    let mut row = serde_json::json!({
         "input": input.display().to_string(),
         "output": output.display().to_string(),
         "vertices": vertices,
         "seconds": seconds,
         "error": error,
-    })
+    });
+    if let Some(c) = chosen {
+        row["preset"] = (if c.sharp { "cad" } else { "organic" }).into();
+        row["auto_excess_turn"] = c.excess().into();
+        row["auto_judged_faces"] = c.judged_faces.into();
+    }
+    row
 }
 
 /// Files, folders (their mesh files, sorted) and file-name patterns.

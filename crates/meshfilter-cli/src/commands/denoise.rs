@@ -5,14 +5,14 @@ use super::shared::{
     parameter_errors_as_usage, print_integration_report, product_filter,
 };
 use crate::args::{
-    DenoiseArgs, DenoiseBoundaryArg, NormalOptions, NormalWeightsArg, PresetArg,
-    PresmoothFilterArg, VertexUpdateArg,
+    DenoiseArgs, DenoiseBoundaryArg, IntegrateArg, NormalFilterArg, NormalOptions,
+    NormalWeightsArg, PresetArg, PresmoothFilterArg, VertexUpdateArg,
 };
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::{
-    denoise, denoise_auto, judge_on_sample, BoundaryPresmoothing, DenoiseOptions, ModeDefaults,
-    AUTO_EXCESS_TURN,
+    denoise, denoise_auto, judge_on_sample, AutoChoice, BoundaryPresmoothing, DenoiseOptions,
+    ModeDefaults, AUTO_EXCESS_TURN,
 };
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::integrate::Integration;
@@ -77,11 +77,41 @@ fn schedule(ui: &Ui, a: &DenoiseArgs, preset: Option<PresetArg>) -> Result<Sched
     })
 }
 
+/// The preset in effect: the one given, else `auto` when no option of the
+/// filters is given (they all keep their defaults), else none (the
+/// organic defaults under the options given).
+fn preset_in_effect(a: &DenoiseArgs) -> Option<PresetArg> {
+    let n = &a.normals;
+    let untouched = n.normal_filter == NormalFilterArg::Laplacian
+        && n.normal_steps.is_none()
+        && n.normal_lambda.is_none()
+        && n.normal_mu.is_none()
+        && n.normal_lambdas.is_none()
+        && n.normal_weights.is_none()
+        && n.sigma_c.is_none()
+        && n.sigma_s.is_none()
+        && n.sigma_r.is_none()
+        && n.neighbours.is_none()
+        && n.radius == meshfilter::laplacian::sphere::DEFAULT_GUIDED_RADIUS
+        && a.vertex_filter == NormalFilterArg::Laplacian
+        && a.vertex_steps == 10
+        && a.vertex_lambda.is_none()
+        && a.vertex_mu.is_none()
+        && a.vertex_lambdas.is_none()
+        && a.vertex_update.is_none()
+        && a.rounds.is_none()
+        && a.integrate == IntegrateArg::Steps
+        && a.fidelity.is_none()
+        && a.solver.is_none()
+        && a.rigidity.is_none();
+    a.preset.or(untouched.then_some(PresetArg::Auto))
+}
+
 /// The filters `denoise` would run, by what they filter, for the
 /// studio's transfer-function plot (`--preset auto`: the organic one's,
 /// the cad preset's normal filter is the same kind).
 pub(super) fn filters(ui: &Ui, a: &DenoiseArgs) -> Result<Vec<(&'static str, Filter)>> {
-    let preset = match a.preset {
+    let preset = match preset_in_effect(a) {
         Some(PresetArg::Auto) => Some(PresetArg::Organic),
         p => p,
     };
@@ -93,9 +123,15 @@ pub(super) fn filters(ui: &Ui, a: &DenoiseArgs) -> Result<Vec<(&'static str, Fil
 }
 
 pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
+    run_reporting(ui, a).map(|_| ())
+}
+
+/// [`run`], returning what `--preset auto` chose (`None` for any other
+/// preset): for the batch command's report.
+pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Option<AutoChoice>> {
     let mut t = Timings::new(ui);
     // --preset auto runs both and keeps one (denoise_auto).
-    let presets = match a.preset {
+    let presets = match preset_in_effect(&a) {
         Some(PresetArg::Auto) => vec![Some(PresetArg::Organic), Some(PresetArg::Cad)],
         p => vec![p],
     };
@@ -248,5 +284,5 @@ vertices in {} rounds (--allow-flips leaves them)",
         );
     }
     t.report();
-    Ok(())
+    Ok(choice)
 }

@@ -67,3 +67,42 @@ fn batch_reports_every_file_and_matches_the_single_command() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!dir.path().join("x").join("cube.off").exists());
 }
+
+#[test]
+fn batch_denoise_reports_what_auto_chose_and_matches_the_single_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let part = meshfilter_testkit::mesh_path("denoising/Twelve0.5Impulsive/Noisy.obj");
+    let o = meshfilter(&["batch", part.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let row: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
+    assert_eq!(row["preset"], "cad", "{row}");
+    assert!(row["auto_excess_turn"].as_f64().unwrap() <= 0.06, "{row}");
+    assert!(row["auto_judged_faces"].as_u64().unwrap() > 0, "{row}");
+    let single = dir.path().join("single.obj");
+    run_ok(&[
+        "denoise",
+        part.to_str().unwrap(),
+        "-o",
+        single.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        std::fs::read(out.join("Noisy.obj")).unwrap(),
+        std::fs::read(&single).unwrap()
+    );
+    // Another preset: no choice to report.
+    let o = meshfilter(&[
+        "batch",
+        part.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--force",
+        "--",
+        "--preset",
+        "organic",
+    ]);
+    let row: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
+    assert!(row.get("preset").is_none(), "{row}");
+}

@@ -352,8 +352,8 @@ fn crease_angle_on_a_noisy_part_helps_rather_than_hurts() {
         let v: serde_json::Value = serde_json::from_str(&json).unwrap();
         (v["mean_angle_deg"].as_f64().unwrap(), stdout)
     };
-    let (plain, _) = error(&[]);
-    let (creased, stdout) = error(&["--crease-angle", "40"]);
+    let (plain, _) = error(&["--preset", "organic"]);
+    let (creased, stdout) = error(&["--preset", "organic", "--crease-angle", "40"]);
     assert!(
         creased < plain,
         "with creases {creased:.2}°, without {plain:.2}°"
@@ -418,10 +418,11 @@ fn preset_cad_is_guided_filtering_with_the_reference_schedule() {
     // The reference implementation's error (GuidedDenoising, defaults): 2.93°.
     let error = angle_error(&a, &pair.join("Original.obj"));
     assert!(error <= 2.93, "{error}°");
-    // --preset organic is the linear default.
+    // --preset organic is the linear default, the defaults under any
+    // filter option.
     let (c, d) = (dir.path().join("c.obj"), dir.path().join("d.obj"));
     run_ok(&["denoise", &s(&noisy), "-o", &s(&c), "--preset", "organic"]);
-    run_ok(&["denoise", &s(&noisy), "-o", &s(&d)]);
+    run_ok(&["denoise", &s(&noisy), "-o", &s(&d), "--normal-steps", "10"]);
     assert_eq!(std::fs::read(&c).unwrap(), std::fs::read(&d).unwrap());
     // Explicit flags apply on top of the preset.
     run_ok(&[
@@ -502,5 +503,26 @@ fn preset_auto_keeps_cad_on_a_cad_part_and_organic_on_a_scan() {
         );
         run_ok(&["denoise", &s(&input), "-o", &s(&preset), "--preset", chosen]);
         assert_eq!(read_mesh(&auto).positions(), read_mesh(&preset).positions());
+        // With no preset and no filter option the mesh chooses, the same
+        // way; constraints keep it choosing.
+        let plain = dir.path().join("plain.ply");
+        for extra in [&[][..], &["--boundary", "free", "--allow-flips"][..]] {
+            let mut args = vec![
+                "denoise".to_string(),
+                s(&input),
+                "-o".into(),
+                s(&plain),
+                "--force".into(),
+            ];
+            args.extend(extra.iter().map(|a| a.to_string()));
+            let r = meshfilter(&args.iter().map(String::as_str).collect::<Vec<_>>());
+            assert!(
+                stderr(&r).contains(&format!("preset auto chose {chosen}")),
+                "{extra:?}: {}",
+                stderr(&r)
+            );
+        }
+        run_ok(&["denoise", &s(&input), "-o", &s(&plain), "--force"]);
+        assert_eq!(read_mesh(&auto).positions(), read_mesh(&plain).positions());
     }
 }
