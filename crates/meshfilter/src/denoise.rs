@@ -21,7 +21,7 @@ use crate::constraints::{BoundaryMode, Constraints};
 use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::geometry::face_normals;
-use crate::integrate::{integrate_normals, Integration, SolveReport};
+use crate::integrate::{integrate_normals_with, Integration, SolveReport};
 use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use crate::mesh::Mesh;
@@ -303,7 +303,8 @@ pub fn denoise(
     let mut round = 0;
     // Neighbourhoods and patches from the input, as in the reference code
     // of guided filtering; the geometric weights follow the moving mesh.
-    let mut sphere = SphereLaplacian::new(
+    // The loop below refreshes the weights before every normal step.
+    let mut sphere = SphereLaplacian::new_for_loop(
         mesh,
         topology,
         options.normal_weights,
@@ -322,13 +323,15 @@ pub fn denoise(
             LoopOptions::default(),
             &mut |k| progress(0, round * normal_steps + k),
         )?;
-        let phase2 = integrate_normals(
+        // ψ is reported for the last round only.
+        let phase2 = integrate_normals_with(
             &current,
             topology,
             &normals,
             &options.fixed_vertices,
             &options.vertex_filter,
             options.integration,
+            round + 1 == options.rounds,
             &mut |k| progress(1, round * vertex_steps + k),
         )?;
         round += 1;

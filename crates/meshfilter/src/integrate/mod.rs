@@ -145,6 +145,39 @@ pub fn integrate_normals(
     integration: Integration,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Integrated> {
+    integrate_normals_with(
+        mesh,
+        topology,
+        normals,
+        fixed,
+        vertex_filter,
+        integration,
+        true,
+        progress,
+    )
+}
+
+/// [`integrate_normals`], with ψ before and after computed only when
+/// `with_psi` (NaN otherwise): the rounds of [`crate::denoise`] report the
+/// last round's alone.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_normals_with(
+    mesh: &Mesh,
+    topology: &Topology,
+    normals: &[DVec3],
+    fixed: &[bool],
+    vertex_filter: &Filter,
+    integration: Integration,
+    with_psi: bool,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Integrated> {
+    let energy = |unit: &[DVec3], x: &[DVec3]| {
+        if with_psi {
+            psi(topology, unit, x)
+        } else {
+            f64::NAN
+        }
+    };
     check_normal_field(normals, mesh.face_count(), "face")?;
     // Unit normals (phase 1's) are used as they are, others normalised.
     let unit: Vec<DVec3> = normals
@@ -158,7 +191,7 @@ pub fn integrate_normals(
         })
         .collect();
     let mut x = mesh.positions().to_vec();
-    let psi_before = psi(topology, &unit, &x);
+    let psi_before = energy(&unit, &x);
     let mut steps = |op: &mut dyn Smoother, x: &mut Vec<DVec3>| {
         apply_filter(op, x, vertex_filter, LoopOptions::default(), progress)
     };
@@ -179,7 +212,7 @@ pub fn integrate_normals(
             Some(minimise_psi(topology, &unit, &op, &mut x, s)?)
         }
     };
-    let psi_after = psi(topology, &unit, &x);
+    let psi_after = energy(&unit, &x);
     Ok(Integrated {
         positions: x,
         psi_before,

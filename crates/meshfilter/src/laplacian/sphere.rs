@@ -164,6 +164,31 @@ impl SphereLaplacian {
         neighbours: FaceNeighbours,
         constraints: &FaceConstraints,
     ) -> Result<Self> {
+        Self::build(mesh, topology, weights, neighbours, constraints, true)
+    }
+
+    /// [`SphereLaplacian::new`] for the smoothing loop with its default
+    /// options, which refreshes a non-linear operator before every step:
+    /// the weights are left to that first refresh instead of computed
+    /// twice (guided weights cost a guidance pass).
+    pub(crate) fn new_for_loop(
+        mesh: &Mesh,
+        topology: &Topology,
+        weights: NormalWeights,
+        neighbours: FaceNeighbours,
+        constraints: &FaceConstraints,
+    ) -> Result<Self> {
+        Self::build(mesh, topology, weights, neighbours, constraints, false)
+    }
+
+    fn build(
+        mesh: &Mesh,
+        topology: &Topology,
+        weights: NormalWeights,
+        neighbours: FaceNeighbours,
+        constraints: &FaceConstraints,
+        refresh: bool,
+    ) -> Result<Self> {
         let nf = mesh.face_count();
         check_mask("fixed-face mask", &constraints.fixed, nf)?;
         check_mask(
@@ -236,7 +261,7 @@ impl SphereLaplacian {
             }
         }
         op.update_geometry(mesh, topology);
-        if op.is_nonlinear() {
+        if refresh && op.is_nonlinear() {
             op.refresh(&face_normals(mesh));
         }
         Ok(op)
