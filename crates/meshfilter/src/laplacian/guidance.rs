@@ -111,24 +111,33 @@ impl Guidance {
         first: usize,
         out: &mut [(f64, DVec3)],
     ) {
+        // One stack buffer for the chunk's patches (zeroed once, not once
+        // per patch).
+        let mut local = [[0.0f64; LOCAL]; 3];
         for (k, s) in out.iter_mut().enumerate() {
-            *s = self.patch(normals, areas, jumps, first + k);
+            *s = self.patch(normals, areas, jumps, first + k, &mut local);
         }
     }
 
     /// Area-weighted mean normal and consistency H of face f's patch.
     #[inline(always)]
-    fn patch(&self, normals: &[DVec3], areas: &[f64], jumps: &[f64], f: usize) -> (f64, DVec3) {
+    fn patch(
+        &self,
+        normals: &[DVec3],
+        areas: &[f64],
+        jumps: &[f64],
+        f: usize,
+        local: &mut [[f64; LOCAL]; 3],
+    ) -> (f64, DVec3) {
         let faces = self.patches.row(f);
         let k = faces.len();
         // The patch's normals by coordinate, padded with copies of the
         // first one to a whole number of lanes past every start (a copy
-        // adds only pairs already there).
+        // adds only pairs already there); every entry used is written.
         let len = k + LANES - 1;
-        let mut stack = [[0.0f64; LOCAL]; 3];
         let mut heap = Vec::new();
         let [xs, ys, zs]: [&mut [f64]; 3] = if len <= LOCAL {
-            let [a, b, c] = &mut stack;
+            let [a, b, c] = local;
             [&mut a[..len], &mut b[..len], &mut c[..len]]
         } else {
             heap.resize(3 * len, 0.0);
