@@ -1135,8 +1135,21 @@ pub struct InfoArgs {
 pub struct ConvertArgs {
     /// The mesh to read.
     pub input: PathBuf,
-    /// The file to write.
-    pub output: PathBuf,
+    /// The file to write (or -o FILE, as every other command takes it).
+    #[arg(
+        value_name = "OUTPUT",
+        required_unless_present = "output_flag",
+        conflicts_with = "output_flag"
+    )]
+    pub output: Option<PathBuf>,
+    /// The file to write, as with the other commands.
+    #[arg(
+        short = 'o',
+        long = "output",
+        id = "output_flag",
+        value_name = "OUTPUT"
+    )]
+    pub output_flag: Option<PathBuf>,
     #[command(flatten)]
     pub input_format: InputFormat,
     #[command(flatten)]

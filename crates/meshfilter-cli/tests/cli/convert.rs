@@ -130,3 +130,34 @@ fn gltf_and_glb_through_the_filters() {
         stderr(&o)
     );
 }
+
+#[test]
+fn convert_takes_its_output_as_an_argument_or_with_o_as_every_command_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = meshfilter_testkit::test_meshes().join("models/cube.off");
+    let (a, b) = (dir.path().join("a.ply"), dir.path().join("b.ply"));
+    run_ok(&["convert", input.to_str().unwrap(), a.to_str().unwrap()]);
+    run_ok(&[
+        "convert",
+        input.to_str().unwrap(),
+        "-o",
+        b.to_str().unwrap(),
+    ]);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // Both, or neither: a usage error, nothing written.
+    let c = dir.path().join("c.ply");
+    for args in [
+        vec![
+            "convert",
+            input.to_str().unwrap(),
+            c.to_str().unwrap(),
+            "-o",
+            c.to_str().unwrap(),
+        ],
+        vec!["convert", input.to_str().unwrap()],
+    ] {
+        let r = meshfilter(&args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        assert!(!c.exists());
+    }
+}
