@@ -312,7 +312,7 @@ Inputs are files, folders (every .obj, .ply, .off and .stl file in them, not rec
 patterns with * and ? in the file name. One JSON object per input is printed to standard \
 output, in input order: input, output, vertices, seconds, error (null on success); for a \
 denoise where the mesh chose (--preset auto, the default) also preset (the one kept), \
-auto_excess_turn and auto_judged_faces. The exit \
+auto_excess_turn, auto_flat_ratio and auto_judged_faces. The exit \
 status is 1 when any file failed. The Python package offers the same on a Dask cluster \
 (meshfilter.dask.map_files).",
         after_help = "Examples (a folder; a pattern, with flags for the filter; the failures only):\n  meshfilter batch scans/ -o clean/ --op denoise\n  meshfilter batch 'scans/*.ply' -o out/ --op smooth -- -n 20 -w fujiwara\n  meshfilter batch a.obj b.obj -o out/ --op denoise | jq -c 'select(.error)\'"

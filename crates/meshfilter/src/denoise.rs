@@ -358,6 +358,31 @@ pub fn denoise(
 /// the sharp-feature (guided) result; see there for the measurements.
 pub const AUTO_EXCESS_TURN: f64 = 0.06;
 
+/// An edge whose two faces' normals are less than this many degrees apart
+/// is flat, for [`denoise_auto`]'s second test.
+pub const AUTO_FLAT_DEG: f64 = 1.0;
+
+/// [`denoise_auto`] also keeps the sharp-feature result when its excess
+/// turn is at most [`AUTO_FLAT_EXCESS`] and it has at least this many
+/// times the smooth result's fraction of flat edges ([`AUTO_FLAT_DEG`]):
+/// most of the part came out exactly flat, where the smooth result left
+/// the noise's ripples. The excess turn grows with the resolution: a part
+/// refined from a benchmark pair, with noise 0.3, gave Fandisk (twice)
+/// 6.3 % and Twelve (once) 6.7 %, above [`AUTO_EXCESS_TURN`], with flat
+/// ratios 4.3 and 4.5 (organic 6.17° and 6.86°, cad 1.73° and 1.94°).
+/// The four pairs themselves: 4.6, 3.8, 2.2, 4.0. Organic models with
+/// noise 0.2 (bunny, spot, cow, lilium, face, camel head, bumpy, teapot,
+/// beetle, 3holes; bunny, spot and face refined): 1.2–2.4. Coarse models
+/// (suzanne, 500 faces; a decimated knight; a quad horse; a 202-face
+/// cylinder) have ratios of 4.5–52, but excess turns of 10–42 %, and
+/// there the smooth result is better.
+pub const AUTO_FLAT_RATIO: f64 = 3.2;
+
+/// The largest excess turn at which [`AUTO_FLAT_RATIO`] still keeps the
+/// sharp-feature result (organic models with noise measured ≥ 7.8 % where
+/// their flat ratio is highest; the coarse ones ≥ 10 %).
+pub const AUTO_FLAT_EXCESS: f64 = 0.08;
+
 /// Meshes with more faces than this are judged by [`denoise_auto`] on a
 /// sample of [`AUTO_SAMPLE_REGIONS`] regions of [`AUTO_SAMPLE_REGION_FACES`]
 /// faces (16,000 faces), so that the choice costs the same on a mesh of any
@@ -391,6 +416,11 @@ pub struct AutoChoice {
     pub smooth_turn_deg: f64,
     /// The same for the sharp-feature result.
     pub sharp_turn_deg: f64,
+    /// Fraction of the edges the smooth result left flat
+    /// ([`AUTO_FLAT_DEG`]).
+    pub smooth_flat: f64,
+    /// The same for the sharp-feature result.
+    pub sharp_flat: f64,
     /// Faces the turns were measured on: all of them, or the sample's
     /// ([`AUTO_SAMPLE_ABOVE`]).
     pub judged_faces: usize,
@@ -401,6 +431,16 @@ impl AutoChoice {
     /// sharp-feature result turns the input's normals.
     pub fn excess(&self) -> f64 {
         (self.sharp_turn_deg - self.smooth_turn_deg) / self.smooth_turn_deg.max(f64::MIN_POSITIVE)
+    }
+
+    /// sharp flat fraction / smooth flat fraction ([`AUTO_FLAT_RATIO`]):
+    /// 1 when neither has a flat edge, +∞ when only the sharp one has.
+    pub fn flat_ratio(&self) -> f64 {
+        match (self.sharp_flat > 0.0, self.smooth_flat > 0.0) {
+            (_, true) => self.sharp_flat / self.smooth_flat,
+            (true, false) => f64::INFINITY,
+            (false, false) => 1.0,
+        }
     }
 }
 
@@ -415,7 +455,11 @@ impl AutoChoice {
 /// fandisk with noise 0.2 −3.6 %; eight organic models with noise 0.2
 /// (bunny, spot, cow, lilium, face, camelhead, bumpy, teapot) 8.4–28 %,
 /// where the smooth result is better on six and the sharp one on lilium
-/// (−30 %) and face (−8 %).
+/// (−30 %) and face (−8 %). The sharp result is also kept when its
+/// excess is at most [`AUTO_FLAT_EXCESS`] and it left at least
+/// [`AUTO_FLAT_RATIO`] times as many edges flat as the smooth one (a part
+/// that came out piecewise flat: the excess turn grows with the
+/// resolution, and 6 % missed refined benchmark parts).
 ///
 /// A mesh of more than [`AUTO_SAMPLE_ABOVE`] faces is judged on a sample
 /// (both presets run on the sample alone), and only the preset chosen
@@ -437,8 +481,8 @@ pub fn denoise_auto(
     let smooth_result = denoise(mesh, topology, &unrepaired(smooth), progress)?;
     let sharp_result = denoise(mesh, topology, &unrepaired(sharp), progress)?;
     let choice = AutoChoice::new(
-        mean_turn_deg(mesh, &smooth_result, None)?,
-        mean_turn_deg(mesh, &sharp_result, None)?,
+        Judged::new(mesh, topology, &smooth_result, None)?,
+        Judged::new(mesh, topology, &sharp_result, None)?,
         mesh.face_count(),
     );
     let (mut kept, options) = match choice.sharp {
@@ -480,12 +524,12 @@ pub fn judge_on_sample(
         denoise(&sample.mesh, &own, &o, &mut |_, _| {})
     };
     let interior = sample.interior(topology, &own, AUTO_SAMPLE_MARGIN);
-    let turns = (
-        mean_turn_deg(&sample.mesh, &on_sample(smooth)?, Some(&interior))?,
-        mean_turn_deg(&sample.mesh, &on_sample(sharp)?, Some(&interior))?,
-    );
+    let only = Some(&interior[..]);
+    let judge = |o: &DenoiseOptions| -> Result<Judged> {
+        Judged::new(&sample.mesh, &own, &on_sample(o)?, only)
+    };
     let judged = interior.iter().filter(|&&i| i).count();
-    Ok(Some(AutoChoice::new(turns.0, turns.1, judged)))
+    Ok(Some(AutoChoice::new(judge(smooth)?, judge(sharp)?, judged)))
 }
 
 /// `o` without the orientation repair: [`denoise_auto`] judges the
@@ -496,40 +540,66 @@ fn unrepaired(o: &DenoiseOptions) -> DenoiseOptions {
 }
 
 impl AutoChoice {
-    /// The choice for these turns: sharp when its excess is at most
-    /// [`AUTO_EXCESS_TURN`].
-    fn new(smooth_turn_deg: f64, sharp_turn_deg: f64, judged_faces: usize) -> Self {
+    /// The choice from what the two results measured: sharp when its
+    /// excess turn is at most [`AUTO_EXCESS_TURN`], or at most
+    /// [`AUTO_FLAT_EXCESS`] with a flat ratio of at least
+    /// [`AUTO_FLAT_RATIO`].
+    fn new(smooth: Judged, sharp: Judged, judged_faces: usize) -> Self {
         let choice = Self {
             sharp: false,
-            smooth_turn_deg,
-            sharp_turn_deg,
+            smooth_turn_deg: smooth.turn_deg,
+            sharp_turn_deg: sharp.turn_deg,
+            smooth_flat: smooth.flat,
+            sharp_flat: sharp.flat,
             judged_faces,
         };
         Self {
-            sharp: choice.excess() <= AUTO_EXCESS_TURN,
+            sharp: choice.excess() <= AUTO_EXCESS_TURN
+                || (choice.excess() <= AUTO_FLAT_EXCESS && choice.flat_ratio() >= AUTO_FLAT_RATIO),
             ..choice
         }
     }
 }
 
-/// Mean angle in degrees between `mesh`'s face normals and those of the
-/// result `d`, over the faces of `only` (all when `None`; degenerate faces
-/// on either side left out).
-fn mean_turn_deg(mesh: &Mesh, d: &Denoised, only: Option<&[bool]>) -> Result<f64> {
-    let input = face_normals(mesh);
-    let out = face_normals(&mesh.with_positions(d.positions.clone())?);
-    let (sum, count) = input
-        .iter()
-        .zip(&out)
-        .enumerate()
-        .filter(|(f, (a, b))| {
-            only.is_none_or(|o| o[*f]) && **a != DVec3::ZERO && **b != DVec3::ZERO
+/// What [`denoise_auto`] measures of one result, over the faces of `only`
+/// (all when `None`; degenerate faces on either side left out).
+struct Judged {
+    /// Mean angle between the input's face normals and the result's, in
+    /// degrees.
+    turn_deg: f64,
+    /// Fraction of the edges between two such faces whose normals are
+    /// less than [`AUTO_FLAT_DEG`] apart in the result.
+    flat: f64,
+}
+
+impl Judged {
+    fn new(mesh: &Mesh, topology: &Topology, d: &Denoised, only: Option<&[bool]>) -> Result<Self> {
+        let input = face_normals(mesh);
+        let out = face_normals(&mesh.with_positions(d.positions.clone())?);
+        let counted = |f: usize| {
+            only.is_none_or(|o| o[f]) && input[f] != DVec3::ZERO && out[f] != DVec3::ZERO
+        };
+        let (sum, count) = (0..input.len())
+            .filter(|&f| counted(f))
+            .fold((0.0, 0usize), |(s, c), f| {
+                (s + input[f].dot(out[f]).clamp(-1.0, 1.0).acos(), c + 1)
+            });
+        let cos_flat = AUTO_FLAT_DEG.to_radians().cos();
+        let (mut flat, mut edges) = (0usize, 0usize);
+        for e in 0..topology.edges().len() {
+            if let [a, b] = *topology.edge_faces().row(e) {
+                let (a, b) = (a as usize, b as usize);
+                if counted(a) && counted(b) {
+                    edges += 1;
+                    flat += usize::from(out[a].dot(out[b]) >= cos_flat);
+                }
+            }
+        }
+        Ok(Self {
+            turn_deg: (sum / count.max(1) as f64).to_degrees(),
+            flat: flat as f64 / edges.max(1) as f64,
         })
-        .map(|(_, pair)| pair)
-        .fold((0.0, 0usize), |(s, c), (a, b)| {
-            (s + a.dot(*b).clamp(-1.0, 1.0).acos(), c + 1)
-        });
-    Ok((sum / count.max(1) as f64).to_degrees())
+    }
 }
 
 /// The fixed and the pinned vertices of [`denoise`] and
@@ -622,4 +692,38 @@ pub fn presmooth_boundary(
         LoopOptions::default(),
         &mut |_| {},
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn choice(excess: f64, smooth_flat: f64, sharp_flat: f64) -> AutoChoice {
+        let smooth = Judged {
+            turn_deg: 20.0,
+            flat: smooth_flat,
+        };
+        let sharp = Judged {
+            turn_deg: 20.0 * (1.0 + excess),
+            flat: sharp_flat,
+        };
+        AutoChoice::new(smooth, sharp, 100)
+    }
+
+    #[test]
+    fn auto_keeps_cad_on_a_small_excess_or_a_moderate_one_that_came_out_flat() {
+        // Within 6 %: cad, however flat.
+        assert!(choice(0.02, 0.2, 0.2).sharp);
+        // 6–8 %: cad only when it left ≥ 3.2× the flat edges (a refined
+        // part, 6.3 % and 4.3×) — not an organic model (7.8 %, 2.1×).
+        assert!(choice(0.063, 0.2, 0.86).sharp);
+        assert!(!choice(0.078, 0.2, 0.42).sharp);
+        // Beyond 8 %: organic, however flat (a coarse cylinder, 10 %, 4.5×).
+        assert!(!choice(0.10, 0.1, 0.45).sharp);
+        // The ratio without flat edges on one side or both.
+        assert_eq!(choice(0.07, 0.0, 0.0).flat_ratio(), 1.0);
+        assert_eq!(choice(0.07, 0.0, 0.5).flat_ratio(), f64::INFINITY);
+        assert!(choice(0.07, 0.0, 0.5).sharp);
+        assert!((choice(0.07, 0.2, 0.5).flat_ratio() - 2.5).abs() < 1e-12);
+    }
 }

@@ -117,6 +117,7 @@ fn one(op: &str, input: &Path, a: &BatchArgs) -> serde_json::Value {
     if let Some(c) = chosen {
         row["preset"] = (if c.sharp { "cad" } else { "organic" }).into();
         row["auto_excess_turn"] = c.excess().into();
+        row["auto_flat_ratio"] = c.flat_ratio().into();
         row["auto_judged_faces"] = c.judged_faces.into();
     }
     row

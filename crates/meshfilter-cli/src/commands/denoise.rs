@@ -12,7 +12,7 @@ use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::{
     denoise, denoise_auto, judge_on_sample, AutoChoice, BoundaryPresmoothing, DenoiseOptions,
-    ModeDefaults, AUTO_EXCESS_TURN,
+    ModeDefaults, AUTO_EXCESS_TURN, AUTO_FLAT_EXCESS, AUTO_FLAT_RATIO,
 };
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::integrate::Integration;
@@ -242,12 +242,18 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Option<AutoChoice
     if let Some(c) = choice {
         ui.info(&format!(
             "preset auto chose {}: the sharp-feature result turns the input's normals by {:.2}° on \
-average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %){}",
+average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %), and leaves {:.1}× as many edges \
+flat ({:.0} % against {:.0} %; cad also from {:.1}× up to {:.0} %){}",
             if c.sharp { "cad" } else { "organic" },
             c.sharp_turn_deg,
             c.smooth_turn_deg,
             100.0 * c.excess(),
             100.0 * AUTO_EXCESS_TURN,
+            c.flat_ratio(),
+            100.0 * c.sharp_flat,
+            100.0 * c.smooth_flat,
+            AUTO_FLAT_RATIO,
+            100.0 * AUTO_FLAT_EXCESS,
             if c.judged_faces < job.mesh().face_count() {
                 format!(
                     ", judged on {} faces of a sample of the surface",

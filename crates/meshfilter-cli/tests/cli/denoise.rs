@@ -526,3 +526,43 @@ fn preset_auto_keeps_cad_on_a_cad_part_and_organic_on_a_scan() {
         assert_eq!(read_mesh(&auto).positions(), read_mesh(&plain).positions());
     }
 }
+
+#[test]
+fn the_default_keeps_cad_on_a_refined_part_where_the_turn_alone_would_not() {
+    // Twelve refined once with noise 0.3: the sharp result turns the
+    // input's normals by 6.7 % more than the smooth one (above 6 %), but
+    // leaves 4.5× the flat edges; cad is the better result by far.
+    let dir = tempfile::tempdir().unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let original = meshfilter_testkit::mesh_path("denoising/Twelve0.5Impulsive/Original.obj");
+    let (clean, noisy) = (dir.path().join("clean.ply"), dir.path().join("noisy.ply"));
+    run_ok(&[
+        "subdivide",
+        &s(&original),
+        "-o",
+        &s(&clean),
+        "--levels",
+        "1",
+    ]);
+    run_ok(&["noise", &s(&clean), "-o", &s(&noisy), "--sigma", "0.3"]);
+    let out = dir.path().join("out.ply");
+    let r = meshfilter(&["-v", "denoise", &s(&noisy), "-o", &s(&out)]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let message = stderr(&r);
+    assert!(message.contains("preset auto chose cad"), "{message}");
+    assert!(
+        !message.contains("(+5.") && !message.contains("(+4."),
+        "{message}"
+    );
+    let organic = dir.path().join("organic.ply");
+    run_ok(&[
+        "denoise",
+        &s(&noisy),
+        "-o",
+        &s(&organic),
+        "--preset",
+        "organic",
+    ]);
+    let (kept, smooth) = (angle_error(&out, &clean), angle_error(&organic, &clean));
+    assert!(kept < 0.5 * smooth, "cad {kept}°, organic {smooth}°");
+}
