@@ -405,7 +405,8 @@ def denoise(
         scans and smooth shapes: the linear default; 'auto' runs 'organic'
         and 'cad' and keeps 'cad' when it turns the input's normals by at
         most 6 % more than 'organic' (faceted curved surfaces turn them
-        further; a mesh of more than 60,000 faces is judged on a sample of
+        further), or at most 8 % more while leaving 3.2 times as many edges
+        flat (a part that came out piecewise flat; a mesh of more than 60,000 faces is judged on a sample of
         16,000 faces, and only the chosen preset runs on all of it).
         Explicit arguments still apply. Default: 'auto' when every filter
         argument (normal_* and vertex_* schedules, weights, sigmas,

@@ -148,7 +148,9 @@ smooth shapes it makes flat facets: there --preset organic is better.\n\n\
 With no --preset and no option of the filters (normal and vertex filters, weights, \
 neighbourhoods, rounds, integration) the mesh chooses (--preset auto): both organic and cad \
 run, and cad is kept when it turns the input's normals by at most 6 % more than organic \
-(curved surfaces made faceted turn them further; -v says which was kept and why). A mesh of \
+(curved surfaces made faceted turn them further), or by at most 8 % more while leaving at least \
+3.2 times as many edges flat (within 1 degree; a part that came out piecewise flat); -v says \
+which was kept and why. A mesh of \
 more than 60,000 faces is judged on a sample of 16,000 faces from 8 places, and only the \
 chosen preset runs on all of it. Any filter option means the organic defaults under it, as \
 --preset organic. Constraints (--fix, --boundary, creases, --presmooth-boundary) apply to \
@@ -695,8 +697,8 @@ pub enum PresetArg {
     /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
     Organic,
     /// Run organic and cad and keep cad when it turns the input's normals by at most 6 % more
-    /// (curved surfaces made faceted turn them further); says which it kept. The default when
-    /// no filter option is given.
+    /// (curved surfaces made faceted turn them further), or at most 8 % more with 3.2x the flat
+    /// edges; says which it kept. The default when no filter option is given.
     Auto,
 }
 
