@@ -524,11 +524,16 @@ pub fn judge_on_sample(
         denoise(&sample.mesh, &own, &o, &mut |_, _| {})
     };
     let interior = sample.interior(topology, &own, AUTO_SAMPLE_MARGIN);
-    let only = Some(&interior[..]);
+    let mut judged = interior.iter().filter(|&&i| i).count();
+    // A sample that is all margin (thin strips) is judged on all its faces
+    // rather than on none.
+    let only = (judged > 0).then_some(&interior[..]);
+    if only.is_none() {
+        judged = sample.mesh.face_count();
+    }
     let judge = |o: &DenoiseOptions| -> Result<Judged> {
         Judged::new(&sample.mesh, &own, &on_sample(o)?, only)
     };
-    let judged = interior.iter().filter(|&&i| i).count();
     Ok(Some(AutoChoice::new(judge(smooth)?, judge(sharp)?, judged)))
 }
 
