@@ -20,7 +20,7 @@ use crate::constraints::FaceConstraints;
 use crate::constraints::{BoundaryMode, Constraints};
 use crate::error::{Error, Result};
 use crate::filter::Filter;
-use crate::geometry::face_normals;
+use crate::geometry::{face_normals, face_normals_of};
 use crate::integrate::{integrate_normals_with, Integration, SolveReport};
 use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
@@ -304,12 +304,13 @@ pub fn denoise(
     // Neighbourhoods and patches from the input, as in the reference code
     // of guided filtering; the geometric weights follow the moving mesh.
     // The loop below refreshes the weights before every normal step.
-    let mut sphere = SphereLaplacian::new_for_loop(
+    let mut sphere = SphereLaplacian::build(
         mesh,
         topology,
         options.normal_weights,
         options.neighbours,
         &options.face_constraints,
+        false,
     )?;
     loop {
         if round > 0 {
@@ -480,9 +481,10 @@ pub fn denoise_auto(
     }
     let smooth_result = denoise(mesh, topology, &unrepaired(smooth), progress)?;
     let sharp_result = denoise(mesh, topology, &unrepaired(sharp), progress)?;
+    let input = face_normals(mesh);
     let choice = AutoChoice::new(
-        Judged::new(mesh, topology, &smooth_result, None)?,
-        Judged::new(mesh, topology, &sharp_result, None)?,
+        Judged::new(mesh, topology, &input, &smooth_result, None),
+        Judged::new(mesh, topology, &input, &sharp_result, None),
         mesh.face_count(),
     );
     let (mut kept, options) = match choice.sharp {
@@ -531,8 +533,15 @@ pub fn judge_on_sample(
     if only.is_none() {
         judged = sample.mesh.face_count();
     }
+    let input = face_normals(&sample.mesh);
     let judge = |o: &DenoiseOptions| -> Result<Judged> {
-        Judged::new(&sample.mesh, &own, &on_sample(o)?, only)
+        Ok(Judged::new(
+            &sample.mesh,
+            &own,
+            &input,
+            &on_sample(o)?,
+            only,
+        ))
     };
     Ok(Some(AutoChoice::new(judge(smooth)?, judge(sharp)?, judged)))
 }
@@ -578,9 +587,15 @@ struct Judged {
 }
 
 impl Judged {
-    fn new(mesh: &Mesh, topology: &Topology, d: &Denoised, only: Option<&[bool]>) -> Result<Self> {
-        let input = face_normals(mesh);
-        let out = face_normals(&mesh.with_positions(d.positions.clone())?);
+    /// `input`: `mesh`'s own face normals (the same for both results).
+    fn new(
+        mesh: &Mesh,
+        topology: &Topology,
+        input: &[DVec3],
+        d: &Denoised,
+        only: Option<&[bool]>,
+    ) -> Self {
+        let out = face_normals_of(mesh, &d.positions);
         let counted = |f: usize| {
             only.is_none_or(|o| o[f]) && input[f] != DVec3::ZERO && out[f] != DVec3::ZERO
         };
@@ -600,10 +615,10 @@ impl Judged {
                 }
             }
         }
-        Ok(Self {
+        Self {
             turn_deg: (sum / count.max(1) as f64).to_degrees(),
             flat: flat as f64 / edges.max(1) as f64,
-        })
+        }
     }
 }
 

@@ -167,21 +167,12 @@ impl SphereLaplacian {
         Self::build(mesh, topology, weights, neighbours, constraints, true)
     }
 
-    /// [`SphereLaplacian::new`] for the smoothing loop with its default
-    /// options, which refreshes a non-linear operator before every step:
-    /// the weights are left to that first refresh instead of computed
-    /// twice (guided weights cost a guidance pass).
-    pub(crate) fn new_for_loop(
-        mesh: &Mesh,
-        topology: &Topology,
-        weights: NormalWeights,
-        neighbours: FaceNeighbours,
-        constraints: &FaceConstraints,
-    ) -> Result<Self> {
-        Self::build(mesh, topology, weights, neighbours, constraints, false)
-    }
-
-    fn build(
+    /// [`SphereLaplacian::new`], the weights of a non-linear mode computed
+    /// only when `refresh`: the smoothing loop with its default options
+    /// refreshes them before every step, so [`crate::denoise`] leaves them
+    /// to that first refresh instead of computing them twice (guided
+    /// weights cost a guidance pass).
+    pub(crate) fn build(
         mesh: &Mesh,
         topology: &Topology,
         weights: NormalWeights,
