@@ -51,7 +51,7 @@ where
 /// a fixed order that the compiler can keep in vector registers, where a
 /// single running sum waits for each addition in turn. Always inlined, so
 /// that it is vectorised for the caller's target features
-/// ([`crate::exp::with_avx2`]).
+/// ([`crate::exp::with_vector_units`]).
 #[inline(always)]
 pub fn lane_dot(a: &[f64], b: &[f64]) -> f64 {
     const LANES: usize = 8;

@@ -226,7 +226,7 @@ impl Plan {
             .collect();
         // 256-bit vectors where the CPU has them (the same bits: no FMA).
         let forward_task = |task: &Task, own: &mut [f64], buffer: &mut (&mut [f64], &mut [f64])| {
-            crate::exp::with_avx2(
+            crate::exp::with_vector_units(
                 #[inline(always)]
                 || {
                     let mut rows = Forward {
@@ -252,7 +252,7 @@ impl Plan {
                 y[c as usize] -= d;
             }
         }
-        crate::exp::with_avx2(
+        crate::exp::with_vector_units(
             #[inline(always)]
             || {
                 let mut rows = Forward {
@@ -283,7 +283,7 @@ impl Plan {
         let top_values = &*top_values;
         let backward_task =
             |task: &Task, own: &mut [f64], buffer: &mut (&mut [f64], &mut [f64])| {
-                crate::exp::with_avx2(
+                crate::exp::with_vector_units(
                     #[inline(always)]
                     || {
                         let mut rows = Backward {

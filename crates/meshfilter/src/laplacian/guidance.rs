@@ -24,7 +24,7 @@
 //! default) is every face whose centroid lies within a radius of c_i,
 //! reached from i through faces sharing a vertex.
 
-use crate::exp::with_avx2;
+use crate::exp::with_vector_units;
 use crate::graph::Csr;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -208,7 +208,7 @@ impl Guidance {
             .par_chunks_mut(512)
             .enumerate()
             .for_each(|(c, chunk)| {
-                with_avx2(
+                with_vector_units(
                     #[inline(always)]
                     || self.patches_into(normals, areas, jumps, c * 512, chunk),
                 )
