@@ -20,14 +20,14 @@ use crate::constraints::FaceConstraints;
 use crate::constraints::{BoundaryMode, Constraints};
 use crate::error::{Error, Result};
 use crate::filter::Filter;
-use crate::geometry::{face_normals, face_normals_of};
-use crate::integrate::{integrate_normals_with, Integration, SolveReport};
+use crate::geometry::{face_normals, face_normals_into, face_normals_of};
+use crate::integrate::{integrate_normals_with, Integration, Phase2Buffers, SolveReport};
 use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use crate::mesh::Mesh;
 use crate::orientation::{restore_towards_normals, Restored};
 use crate::sample::Sample;
-use crate::smooth::{apply_filter, filtered, LoopOptions};
+use crate::smooth::{apply_filter_in, filtered, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
 
@@ -312,17 +312,22 @@ pub fn denoise(
         &options.face_constraints,
         false,
     )?;
+    // Buffers kept across the rounds (a round allocates only the new
+    // positions).
+    let (mut normals, mut next) = (Vec::new(), Vec::new());
+    let mut buffers = Phase2Buffers::default();
     loop {
         if round > 0 {
             sphere.update_geometry(&current, topology);
         }
-        let mut normals = face_normals(&current);
-        apply_filter(
+        face_normals_into(&current, &mut normals);
+        apply_filter_in(
             &mut sphere,
             &mut normals,
             &options.normal_filter,
             LoopOptions::default(),
             &mut |k| progress(0, round * normal_steps + k),
+            &mut next,
         )?;
         // ψ is reported for the last round only.
         let phase2 = integrate_normals_with(
@@ -334,6 +339,7 @@ pub fn denoise(
             options.integration,
             round + 1 == options.rounds,
             &mut |k| progress(1, round * vertex_steps + k),
+            &mut buffers,
         )?;
         round += 1;
         if round == options.rounds {

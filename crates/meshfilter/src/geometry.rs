@@ -73,6 +73,41 @@ pub fn face_normals_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<DVec3> {
         .collect()
 }
 
+/// [`face_normals`] written into `out` (resized to the face count), so
+/// that a loop over rounds reuses one buffer.
+pub fn face_normals_into(mesh: &Mesh, out: &mut Vec<DVec3>) {
+    let positions = mesh.positions();
+    fill_per_face(mesh, out, |f| face_normal(positions, mesh.face(f)));
+}
+
+/// [`face_areas`] written into `out` (resized to the face count).
+pub fn face_areas_into(mesh: &Mesh, out: &mut Vec<f64>) {
+    let positions = mesh.positions();
+    out.resize(mesh.face_count(), 0.0);
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(2048)
+        .for_each(|(f, o)| *o = area_vector(positions, mesh.face(f)).length());
+}
+
+/// [`face_centroids`] written into `out` (resized to the face count).
+pub fn face_centroids_into(mesh: &Mesh, out: &mut Vec<DVec3>) {
+    let positions = mesh.positions();
+    fill_per_face(mesh, out, |f| {
+        let face = mesh.face(f);
+        face.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / face.len() as f64
+    });
+}
+
+/// `out[f] = value(f)` for every face, in parallel, `out` resized first.
+fn fill_per_face(mesh: &Mesh, out: &mut Vec<DVec3>, value: impl Fn(usize) -> DVec3 + Sync) {
+    out.resize(mesh.face_count(), DVec3::ZERO);
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(2048)
+        .for_each(|(f, o)| *o = value(f));
+}
+
 /// Face areas (length of Newell's area vector).
 pub fn face_areas(mesh: &Mesh) -> Vec<f64> {
     face_areas_of(mesh, mesh.positions())
@@ -323,6 +358,23 @@ pub fn volume_under_terrain(mesh: &Mesh, topology: &Topology) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_into_versions_refill_a_used_buffer_of_another_size() {
+        let (small, big) = (crate::shapes::cube(), crate::shapes::torus(13, 7));
+        for (first, second) in [(&small, &big), (&big, &small)] {
+            let (mut n, mut c, mut a) = (Vec::new(), Vec::new(), Vec::new());
+            face_normals_into(first, &mut n);
+            face_centroids_into(first, &mut c);
+            face_areas_into(first, &mut a);
+            face_normals_into(second, &mut n);
+            face_centroids_into(second, &mut c);
+            face_areas_into(second, &mut a);
+            assert_eq!(n, face_normals(second));
+            assert_eq!(c, face_centroids(second));
+            assert_eq!(a, face_areas(second));
+        }
+    }
 
     #[test]
     fn mean_edge_length_is_the_mean_over_the_edge_list_bit_for_bit() {

@@ -55,8 +55,22 @@ pub fn run_schedule<S: Smoother + ?Sized>(
     options: LoopOptions,
     progress: &mut dyn FnMut(usize),
 ) -> Result<()> {
+    run_schedule_in(op, x, lambdas, options, progress, &mut Vec::new())
+}
+
+/// [`run_schedule`] with the second buffer of the steps given (`next`,
+/// resized; what it holds afterwards is unspecified), so that a caller
+/// looping over rounds allocates it once.
+pub(crate) fn run_schedule_in<S: Smoother + ?Sized>(
+    op: &mut S,
+    x: &mut Vec<DVec3>,
+    lambdas: &[f64],
+    options: LoopOptions,
+    progress: &mut dyn FnMut(usize),
+    next: &mut Vec<DVec3>,
+) -> Result<()> {
     check_len(op, x)?;
-    let mut next = vec![DVec3::ZERO; x.len()];
+    next.resize(x.len(), DVec3::ZERO);
     let every = options.refresh_every.max(1);
     let nonlinear = op.is_nonlinear();
     // Refreshing before every step is left to the operator, which may fuse
@@ -70,18 +84,17 @@ pub fn run_schedule<S: Smoother + ?Sized>(
         // Steps h and h + 1 may run as one fused pass unless a sparse
         // refresh falls between them.
         let pair = h + 1 < lambdas.len() && (refresh_each || !nonlinear || (h + 1) % every != 0);
-        let taken =
-            if pair && op.fused_pair(x, [lambdas[h], lambdas[h + 1]], refresh_each, &mut next) {
-                2
+        let taken = if pair && op.fused_pair(x, [lambdas[h], lambdas[h + 1]], refresh_each, next) {
+            2
+        } else {
+            if refresh_each {
+                op.refresh_and_step(x, lambdas[h], next);
             } else {
-                if refresh_each {
-                    op.refresh_and_step(x, lambdas[h], &mut next);
-                } else {
-                    op.step(x, lambdas[h], &mut next);
-                }
-                1
-            };
-        std::mem::swap(x, &mut next);
+                op.step(x, lambdas[h], next);
+            }
+            1
+        };
+        std::mem::swap(x, next);
         h += taken;
         progress(h);
     }
@@ -118,8 +131,21 @@ pub fn apply_filter<S: Smoother + ?Sized>(
     options: LoopOptions,
     progress: &mut dyn FnMut(usize),
 ) -> Result<()> {
+    apply_filter_in(op, x, filter, options, progress, &mut Vec::new())
+}
+
+/// [`apply_filter`] with the steps' second buffer given
+/// ([`run_schedule_in`]).
+pub(crate) fn apply_filter_in<S: Smoother + ?Sized>(
+    op: &mut S,
+    x: &mut Vec<DVec3>,
+    filter: &Filter,
+    options: LoopOptions,
+    progress: &mut dyn FnMut(usize),
+    next: &mut Vec<DVec3>,
+) -> Result<()> {
     match filter {
-        Filter::Schedule(lambdas) => run_schedule(op, x, lambdas, options, progress),
+        Filter::Schedule(lambdas) => run_schedule_in(op, x, lambdas, options, progress, next),
         Filter::Chebyshev(c) => {
             if !op.has_linear_polynomials() {
                 return Err(invalid(

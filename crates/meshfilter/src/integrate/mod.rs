@@ -52,10 +52,10 @@ pub use solve::{
 
 use crate::error::{Error, Result};
 use crate::filter::Filter;
-use crate::laplacian::{AnisotropicLaplacian, Smoother, SunUpdate};
+use crate::laplacian::{AnisotropicLaplacian, Smoother, SunBuffers, SunUpdate};
 use crate::mesh::Mesh;
 use crate::reduce::sum_by;
-use crate::smooth::{apply_filter, LoopOptions};
+use crate::smooth::{apply_filter_in, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
 
@@ -154,7 +154,19 @@ pub fn integrate_normals(
         integration,
         true,
         progress,
+        &mut Phase2Buffers::default(),
     )
+}
+
+/// The allocations of phase 2 that [`crate::denoise`] keeps from one
+/// round to the next (contents rewritten every round): on a large mesh a
+/// fresh buffer costs a page fault per 4 KiB, which was a sixth of a
+/// 20-round guided denoise.
+#[derive(Debug, Default)]
+pub(crate) struct Phase2Buffers {
+    unit: Vec<DVec3>,
+    next: Vec<DVec3>,
+    sun: SunBuffers,
 }
 
 /// [`integrate_normals`], with ψ before and after computed only when
@@ -170,6 +182,7 @@ pub(crate) fn integrate_normals_with(
     integration: Integration,
     with_psi: bool,
     progress: &mut dyn FnMut(usize),
+    buffers: &mut Phase2Buffers,
 ) -> Result<Integrated> {
     let energy = |unit: &[DVec3], x: &[DVec3]| {
         if with_psi {
@@ -180,20 +193,20 @@ pub(crate) fn integrate_normals_with(
     };
     check_normal_field(normals, mesh.face_count(), "face")?;
     // Unit normals (phase 1's) are used as they are, others normalised.
-    let unit: Vec<DVec3> = normals
-        .iter()
-        .map(|&n| {
-            if (n.length_squared() - 1.0).abs() <= 1e-12 {
-                n
-            } else {
-                n.normalize_or_zero()
-            }
-        })
-        .collect();
+    let mut unit = std::mem::take(&mut buffers.unit);
+    unit.clear();
+    unit.extend(normals.iter().map(|&n| {
+        if (n.length_squared() - 1.0).abs() <= 1e-12 {
+            n
+        } else {
+            n.normalize_or_zero()
+        }
+    }));
     let mut x = mesh.positions().to_vec();
     let psi_before = energy(&unit, &x);
+    let next = &mut buffers.next;
     let mut steps = |op: &mut dyn Smoother, x: &mut Vec<DVec3>| {
-        apply_filter(op, x, vertex_filter, LoopOptions::default(), progress)
+        apply_filter_in(op, x, vertex_filter, LoopOptions::default(), progress, next)
     };
     let solve = match integration {
         Integration::Steps => {
@@ -204,7 +217,11 @@ pub(crate) fn integrate_normals_with(
             None
         }
         Integration::SunSteps => {
-            steps(&mut SunUpdate::new(topology, &unit, fixed)?, &mut x)?;
+            let sun = std::mem::take(&mut buffers.sun);
+            let mut sun = SunUpdate::with_buffers(topology, &unit, fixed, sun)?;
+            let done = steps(&mut sun, &mut x);
+            buffers.sun = sun.into_buffers();
+            done?;
             None
         }
         Integration::Solve(s) => {
@@ -213,6 +230,7 @@ pub(crate) fn integrate_normals_with(
         }
     };
     let psi_after = energy(&unit, &x);
+    buffers.unit = unit;
     Ok(Integrated {
         positions: x,
         psi_before,

@@ -17,6 +17,7 @@ pub mod sun;
 pub use anisotropic::AnisotropicLaplacian;
 pub use isotropic::{EdgeCost, IsotropicLaplacian};
 pub use sphere::SphereLaplacian;
+pub(crate) use sun::SunBuffers;
 pub use sun::SunUpdate;
 
 use crate::graph::Csr;

@@ -35,7 +35,9 @@ use super::Smoother;
 use crate::constraints::FaceConstraints;
 use crate::error::{invalid, Error, Num, Result};
 use crate::exp::exp_in_place;
-use crate::geometry::{face_areas, face_centroids, face_normals, normalize_or_zero};
+use crate::geometry::{
+    face_areas_into, face_centroids, face_centroids_into, face_normals, normalize_or_zero,
+};
 use crate::graph::{sort_dedup_tail, Csr, UnionFind};
 use crate::mesh::Mesh;
 use crate::reduce::sum_by;
@@ -122,6 +124,9 @@ pub struct SphereLaplacian {
     /// `−‖c_i − c_j‖²/2σ_c²` per entry, and the face areas A_j.
     spatial: Vec<f64>,
     areas: Vec<f64>,
+    /// Bilateral and guided: the face centroids the spatial term was
+    /// computed from (kept as a buffer for the next update).
+    centroids: Vec<DVec3>,
     /// Current per-entry costs (area or bilateral); empty for uniform.
     costs: Vec<f64>,
     sigma_c: f64,
@@ -219,6 +224,7 @@ impl SphereLaplacian {
             weights,
             spatial: Vec::new(),
             areas: Vec::new(),
+            centroids: Vec::new(),
             costs: Vec::new(),
             sigma_c: 0.0,
             guidance: None,
@@ -265,39 +271,37 @@ impl SphereLaplacian {
     /// vertices moved. `mesh` must have the connectivity the operator was
     /// built for. The range terms follow at the next refresh.
     pub fn update_geometry(&mut self, mesh: &Mesh, topology: &Topology) {
-        match self.weights {
-            NormalWeights::Uniform => {}
+        // Every buffer is refilled in place: in the rounds of a denoise
+        // the geometry changes every round, and fresh allocations of this
+        // size cost a page fault per 4 KiB.
+        let spatial_sigma = match self.weights {
+            NormalWeights::Uniform => return,
             NormalWeights::Area => {
-                let areas = face_areas(mesh);
-                self.costs = self.entry_map(|_, j| areas[j]);
+                face_areas_into(mesh, &mut self.areas);
+                let (g, areas) = (&self.graph, &self.areas);
+                fill_entries(g, &mut self.costs, |_, j| areas[j]);
+                return;
             }
-            NormalWeights::Bilateral { sigma_c, .. } => {
-                let centroids = face_centroids(mesh);
-                self.sigma_c = sigma_c
-                    .unwrap_or_else(|| mean_adjacent_centroid_distance(topology, &centroids));
-                self.spatial = self.spatial_exponents(&centroids);
-                self.areas = face_areas(mesh);
-            }
-            NormalWeights::Guided { sigma_s, .. } => {
-                let centroids = face_centroids(mesh);
-                self.sigma_c = sigma_s * mean_adjacent_centroid_distance(topology, &centroids);
-                self.spatial = self.spatial_exponents(&centroids);
-                self.areas = face_areas(mesh);
-            }
-        }
-    }
-
-    /// `−‖c_i − c_j‖²/2σ²` per entry, σ = `self.sigma_c` (0 when σ = 0:
-    /// all centroids coincide, and the spatial term is 1). The kernel's
-    /// exponential is taken with the range term's, in one
-    /// [`exp_in_place`] per refresh.
-    fn spatial_exponents(&self, centroids: &[DVec3]) -> Vec<f64> {
+            NormalWeights::Bilateral { sigma_c, .. } => sigma_c,
+            NormalWeights::Guided { .. } => None,
+        };
+        face_centroids_into(mesh, &mut self.centroids);
+        let unit = || mean_adjacent_centroid_distance(topology, &self.centroids);
+        self.sigma_c = match self.weights {
+            NormalWeights::Guided { sigma_s, .. } => sigma_s * unit(),
+            _ => spatial_sigma.unwrap_or_else(unit),
+        };
+        // −‖c_i − c_j‖²/2σ² per entry (0 when σ = 0: all centroids
+        // coincide, and the spatial term is 1). The kernel's exponential
+        // is taken with the range term's, in one [`exp_in_place`] per
+        // refresh.
         let two_s2 = 2.0 * self.sigma_c * self.sigma_c;
-        if two_s2 <= 0.0 {
-            return vec![0.0; self.graph.nnz()];
-        }
-        let scale = -1.0 / two_s2;
-        self.entry_map(|i, j| (centroids[i] - centroids[j]).length_squared() * scale)
+        let scale = if two_s2 > 0.0 { -1.0 / two_s2 } else { 0.0 };
+        let (g, c) = (&self.graph, &self.centroids);
+        fill_entries(g, &mut self.spatial, |i, j| {
+            (c[i] - c[j]).length_squared() * scale
+        });
+        face_areas_into(mesh, &mut self.areas);
     }
 
     /// The face neighbourhoods (after cutting creases).
@@ -315,19 +319,20 @@ impl SphereLaplacian {
     pub fn sigma_c(&self) -> f64 {
         self.sigma_c
     }
+}
 
-    /// `f(i, j)` for every entry `(i, j)` of the graph, in parallel.
-    fn entry_map(&self, f: impl Fn(usize, usize) -> f64 + Sync) -> Vec<f64> {
-        let g = &self.graph;
-        let mut out = vec![0.0; g.nnz()];
-        super::par_rows(g, &mut out, |i, row| {
-            for (o, &j) in row.iter_mut().zip(g.row(i)) {
-                *o = f(i, j as usize);
-            }
-        });
-        out
-    }
+/// `out[e] = f(i, j)` for every entry e = (i, j) of `graph`, in parallel,
+/// `out` resized to the entry count first (its allocation reused).
+fn fill_entries(graph: &Csr, out: &mut Vec<f64>, f: impl Fn(usize, usize) -> f64 + Sync) {
+    out.resize(graph.nnz(), 0.0);
+    super::par_rows(graph, out, |i, row| {
+        for (o, &j) in row.iter_mut().zip(graph.row(i)) {
+            *o = f(i, j as usize);
+        }
+    });
+}
 
+impl SphereLaplacian {
     /// The rotated normal of face `i` for one step of size `lambda`.
     #[inline]
     fn step_at(&self, n: &[DVec3], i: usize, lambda: f64) -> DVec3 {

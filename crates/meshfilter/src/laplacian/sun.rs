@@ -42,6 +42,16 @@ pub struct SunUpdate<'a> {
     pulls: Mutex<Vec<DVec3>>,
 }
 
+/// The allocations of a [`SunUpdate`], kept from one round to the next
+/// (their contents are rewritten).
+#[derive(Debug, Default)]
+pub(crate) struct SunBuffers {
+    scaled: Vec<DVec3>,
+    fixed: Vec<bool>,
+    moments: Vec<[f64; 7]>,
+    pulls: Vec<DVec3>,
+}
+
 impl<'a> SunUpdate<'a> {
     /// The update towards `face_normals` (one per face; zero normals pull
     /// nowhere but count in |F_i|, as in the reference code), with `fixed`
@@ -50,13 +60,33 @@ impl<'a> SunUpdate<'a> {
     /// # Errors
     /// [`crate::Error::SizeMismatch`] when `face_normals` or `fixed` does not match.
     pub fn new(topology: &'a Topology, face_normals: &[DVec3], fixed: &[bool]) -> Result<Self> {
+        Self::with_buffers(topology, face_normals, fixed, SunBuffers::default())
+    }
+
+    /// [`SunUpdate::new`] in the allocations of an earlier update
+    /// ([`SunUpdate::into_buffers`]): the rounds of [`crate::denoise`]
+    /// build one per round.
+    pub(crate) fn with_buffers(
+        topology: &'a Topology,
+        face_normals: &[DVec3],
+        fixed: &[bool],
+        buffers: SunBuffers,
+    ) -> Result<Self> {
         let n = topology.vertex_count();
         super::anisotropic::check_normals_and_fixed(topology, face_normals, fixed)?;
         let vf = topology.vertex_faces();
-        let moments = (0..n)
-            .into_par_iter()
+        let SunBuffers {
+            mut scaled,
+            fixed: mut held,
+            mut moments,
+            mut pulls,
+        } = buffers;
+        moments.resize(n, [0.0; 7]);
+        moments
+            .par_iter_mut()
+            .enumerate()
             .with_min_len(2048)
-            .map(|i| {
+            .for_each(|(i, out)| {
                 let faces = vf.row(i);
                 let mut m = [0.0; 7];
                 for &f in faces {
@@ -80,24 +110,36 @@ impl<'a> SunUpdate<'a> {
                     }
                     m[6] = inv;
                 }
-                m
-            })
-            .collect();
+                *out = m;
+            });
+        scaled.resize(topology.face_count(), DVec3::ZERO);
+        par_fill(&mut scaled, |f| {
+            face_normals[f] / (topology.face_vertices(f).len() as f64).sqrt()
+        });
+        held.clear();
+        if fixed.is_empty() {
+            held.resize(n, false);
+        } else {
+            held.extend_from_slice(fixed);
+        }
+        pulls.resize(topology.face_count(), DVec3::ZERO);
         Ok(Self {
             topology,
-            scaled: face_normals
-                .iter()
-                .enumerate()
-                .map(|(f, &n)| n / (topology.face_vertices(f).len() as f64).sqrt())
-                .collect(),
-            fixed: if fixed.is_empty() {
-                vec![false; n]
-            } else {
-                fixed.to_vec()
-            },
+            scaled,
+            fixed: held,
             moments,
-            pulls: Mutex::new(vec![DVec3::ZERO; topology.face_count()]),
+            pulls: Mutex::new(pulls),
         })
+    }
+
+    /// The update's allocations, for [`SunUpdate::with_buffers`].
+    pub(crate) fn into_buffers(self) -> SunBuffers {
+        SunBuffers {
+            scaled: self.scaled,
+            fixed: self.fixed,
+            moments: self.moments,
+            pulls: self.pulls.into_inner().unwrap_or_else(|e| e.into_inner()),
+        }
     }
 
     /// `q_f = n_f (n_f · c_f)` at positions `x`.
@@ -159,6 +201,28 @@ mod tests {
     use crate::laplacian::AnisotropicLaplacian;
     use crate::noise::{add_noise, NoiseDirection};
     use crate::shapes;
+
+    #[test]
+    fn an_update_in_used_buffers_steps_as_a_new_one() {
+        let (a, b) = (shapes::icosphere(3), shapes::grid(6, 5));
+        let (ta, tb) = (Topology::new(&a), Topology::new(&b));
+        let mut fixed = vec![false; b.vertex_count()];
+        fixed[4] = true;
+        let x = add_noise(&b, &tb, 0.3, NoiseDirection::Random, None, 3).unwrap();
+        for mask in [&fixed[..], &[]] {
+            let normals = face_normals(&b.with_positions(x.clone()).unwrap());
+            let fresh = SunUpdate::new(&tb, &normals, mask).unwrap();
+            let buffers = SunUpdate::new(&ta, &face_normals(&a), &[])
+                .unwrap()
+                .into_buffers();
+            let reused = SunUpdate::with_buffers(&tb, &normals, mask, buffers).unwrap();
+            let (mut p, mut q) = (x.clone(), x.clone());
+            fresh.step(&x, 1.0, &mut p);
+            reused.step(&x, 1.0, &mut q);
+            assert_eq!(p, q);
+            assert_eq!(p[4] == x[4], !mask.is_empty());
+        }
+    }
 
     #[test]
     fn on_triangles_it_is_the_anisotropic_step_with_two_thirds_of_lambda() {
