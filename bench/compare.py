@@ -185,8 +185,8 @@ def bench_shuffled():
     rows.append(("Taubin x10, uniform, random order", ours, cli_time("smooth", path), peer, f"trimesh {trimesh.__version__}"))
     noisy = os.path.join(DATA, "torus1m_shuffled_noisy.ply")
     run([os.path.join(RELEASE, "meshfilter"), "-q", "noise", path, "-o", noisy, "--sigma", "0.2", "--force"])
-    ours = float(run([tool, "denoise-reordered", noisy, str(REPEATS)]))
-    rows.append(("denoise default, random order", ours, cli_time("denoise", noisy), pymeshlab_two_step_time(noisy), "PyMeshLab two-step"))
+    ours = float(run([tool, "denoise-organic-reordered", noisy, str(REPEATS)]))
+    rows.append(("denoise organic, random order", ours, cli_time("denoise", noisy, "--preset", "organic"), pymeshlab_two_step_time(noisy), "PyMeshLab two-step"))
     return rows
 
 
@@ -231,16 +231,25 @@ def bench_scan():
 
 
 def bench_denoise():
-    """The default denoise (10 normal + 10 vertex steps) against PyMeshLab's
-    two-step smoothing (normal smoothing + vertex fitting, its defaults), on
-    the 1M-vertex torus with noise."""
+    """`denoise --preset organic` (10 normal + 10 vertex steps, the linear
+    defaults) against PyMeshLab's two-step smoothing (normal smoothing +
+    vertex fitting, its defaults), on the 1M-vertex torus with noise: the
+    same kind of job. Then the default `denoise` (`--preset auto`) on the
+    same mesh, against the same PyMeshLab time: on this torus `auto` keeps
+    the guided (cad) result, which is better (mean normal error 0.80°
+    against 4.74°) and takes about 12 times as long."""
     tool = os.path.join(RELEASE, "examples", "time_filters")
     cli = os.path.join(RELEASE, "meshfilter")
     run([os.path.join(RELEASE, "examples", "time_io"), "generate", DATA])
     noisy = os.path.join(DATA, "torus1m_noisy.ply")
     run([cli, "-q", "noise", os.path.join(DATA, "torus1m.ply"), "-o", noisy, "--sigma", "0.2", "--force"])
-    ours = float(run([tool, "denoise", noisy, str(REPEATS)]))
-    return [("denoise default, 1M vertices", ours, cli_time("denoise", noisy), pymeshlab_two_step_time(noisy), "PyMeshLab two-step")]
+    peer = pymeshlab_two_step_time(noisy)
+    organic = float(run([tool, "denoise-organic", noisy, str(REPEATS)]))
+    auto = float(run([tool, "denoise", noisy, str(REPEATS)]))
+    return [
+        ("denoise organic, 1M vertices", organic, cli_time("denoise", noisy, "--preset", "organic"), peer, "PyMeshLab two-step"),
+        ("denoise default (auto), 1M vertices", auto, cli_time("denoise", noisy), peer, "PyMeshLab two-step"),
+    ]
 
 
 def main():

@@ -16,7 +16,10 @@
 //! binding's job, minus its copies out of numpy).
 //! `taubin-uniform-reordered` and `denoise-reordered` first renumber a
 //! mesh stored in an order with no locality, as the CLI does, and put the
-//! result back in the input's order (both timed).
+//! result back in the input's order (both timed). `denoise-organic` and
+//! `denoise-organic-reordered` are the two denoise jobs with `--preset
+//! organic` (the linear defaults, the job of PyMeshLab's two-step
+//! smoothing), whatever `auto` would choose.
 
 use meshfilter::constraints::Constraints;
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
@@ -62,11 +65,16 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
 /// (guided filtering, the same constraints), as the mesh chooses (on a
 /// large mesh, judged on a sample), the faces it turns over repaired (the
 /// CLI's default; `--allow-flips` turns it off).
-fn denoise(mesh: &Mesh) -> Vec<glam::DVec3> {
+fn denoise(mesh: &Mesh, auto: bool) -> Vec<glam::DVec3> {
     use meshfilter::denoise::{denoise_auto, DenoiseOptions};
     let topology = Topology::new(mesh);
     let mut organic = DenoiseOptions::fig1(&topology).with_keep_orientation(true);
     organic.normal_filter = Filter::laplacian(0.5, 10).expect("filter");
+    if !auto {
+        return meshfilter::denoise::denoise(mesh, &topology, &organic, &mut |_, _| {})
+            .expect("denoise")
+            .positions;
+    }
     let mut cad = DenoiseOptions::guided();
     cad.face_constraints = organic.face_constraints.clone();
     cad.fixed_vertices = organic.fixed_vertices.clone();
@@ -79,7 +87,7 @@ fn denoise(mesh: &Mesh) -> Vec<glam::DVec3> {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (Some(job), Some(file)) = (args.get(1), args.get(2)) else {
-        eprintln!("usage: time_filters taubin-uniform|taubin-uniform-arrays|taubin-fujiwara|denoise|taubin-uniform-reordered|denoise-reordered FILE [REPEATS]");
+        eprintln!("usage: time_filters taubin-uniform|taubin-uniform-arrays|taubin-fujiwara|denoise|denoise-organic|taubin-uniform-reordered|denoise-reordered|denoise-organic-reordered FILE [REPEATS]");
         std::process::exit(2);
     };
     let repeats: usize = args.get(3).map_or(5, |r| r.parse().expect("REPEATS"));
@@ -104,15 +112,16 @@ fn main() {
                     taubin(&built, EdgeCost::Uniform, false)
                 }
                 "taubin-fujiwara" => taubin(&mesh, EdgeCost::Fujiwara, true),
-                "denoise" => denoise(&mesh),
-                "taubin-uniform-reordered" | "denoise-reordered" => {
+                "denoise" => denoise(&mesh, true),
+                "denoise-organic" => denoise(&mesh, false),
+                "taubin-uniform-reordered" | "denoise-reordered" | "denoise-organic-reordered" => {
                     let Some((internal, order)) = Reordering::for_locality(&mesh) else {
                         panic!("{file}: the order has locality, nothing to renumber");
                     };
-                    let x = if job == "denoise-reordered" {
-                        denoise(&internal)
-                    } else {
-                        taubin(&internal, EdgeCost::Uniform, false)
+                    let x = match job.as_str() {
+                        "denoise-reordered" => denoise(&internal, true),
+                        "denoise-organic-reordered" => denoise(&internal, false),
+                        _ => taubin(&internal, EdgeCost::Uniform, false),
                     };
                     order.vertices_to_input(&x)
                 }
