@@ -206,8 +206,11 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Option<AutoChoice
             .map_err(|e| parameter_errors_as_usage(job.error(e)))?;
         if let Some(c) = choice {
             runs.remove(usize::from(!c.sharp));
+            // Said before the run, which on a large mesh takes a while.
+            ui.info(&auto_message(&c, job.mesh().face_count()));
         }
     }
+    let announced = choice.is_some();
     let steps = |o: &DenoiseOptions| {
         o.rounds * (o.normal_filter.step_count() + o.vertex_filter.step_count())
     };
@@ -239,30 +242,8 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Option<AutoChoice
     };
     bar.finish_and_clear();
     t.mark("filter");
-    if let Some(c) = choice {
-        ui.info(&format!(
-            "preset auto chose {}: the sharp-feature result turns the input's normals by {:.2}° on \
-average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %), and leaves {:.1}× as many edges \
-flat ({:.0} % against {:.0} %; cad also from {:.1}× up to {:.0} %){}",
-            if c.sharp { "cad" } else { "organic" },
-            c.sharp_turn_deg,
-            c.smooth_turn_deg,
-            100.0 * c.excess(),
-            100.0 * AUTO_EXCESS_TURN,
-            c.flat_ratio(),
-            100.0 * c.sharp_flat,
-            100.0 * c.smooth_flat,
-            AUTO_FLAT_RATIO,
-            100.0 * AUTO_FLAT_EXCESS,
-            if c.judged_faces < job.mesh().face_count() {
-                format!(
-                    ", judged on {} faces of a sample of the surface",
-                    c.judged_faces
-                )
-            } else {
-                String::new()
-            }
-        ));
+    if let (Some(c), false) = (choice, announced) {
+        ui.info(&auto_message(&c, job.mesh().face_count()));
     }
     let r = out.restored;
     if r.flipped_faces > 0 {
@@ -291,4 +272,39 @@ vertices in {} rounds (--allow-flips leaves them)",
     }
     t.report();
     Ok(choice)
+}
+
+/// What `--preset auto` measured and chose, for the user: both tests'
+/// numbers, and on a sampled (large) mesh where cad was kept, that
+/// `--preset organic` is the faster choice.
+fn auto_message(c: &AutoChoice, face_count: usize) -> String {
+    let sampled = c.judged_faces < face_count;
+    format!(
+        "preset auto chose {}: the sharp-feature result turns the input's normals by {:.2}° on \
+average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %), and leaves {:.1}× as many edges \
+flat ({:.0} % against {:.0} %; cad also from {:.1}× up to {:.0} %){}{}",
+        if c.sharp { "cad" } else { "organic" },
+        c.sharp_turn_deg,
+        c.smooth_turn_deg,
+        100.0 * c.excess(),
+        100.0 * AUTO_EXCESS_TURN,
+        c.flat_ratio(),
+        100.0 * c.sharp_flat,
+        100.0 * c.smooth_flat,
+        AUTO_FLAT_RATIO,
+        100.0 * AUTO_FLAT_EXCESS,
+        if sampled {
+            format!(
+                ", judged on {} faces of a sample of the surface",
+                c.judged_faces
+            )
+        } else {
+            String::new()
+        },
+        if sampled && c.sharp {
+            "; guided filtering takes 6-10 times as long as --preset organic"
+        } else {
+            ""
+        }
+    )
 }

@@ -566,3 +566,36 @@ fn the_default_keeps_cad_on_a_refined_part_where_the_turn_alone_would_not() {
     let (kept, smooth) = (angle_error(&out, &clean), angle_error(&organic, &clean));
     assert!(kept < 0.5 * smooth, "cad {kept}°, organic {smooth}°");
 }
+
+#[test]
+fn on_a_large_mesh_kept_cad_comes_with_the_hint_that_organic_is_faster() {
+    // Fandisk refined twice (207k faces, noise 0.3): judged on a sample,
+    // cad kept (said before the long run), with the hint that the organic
+    // preset is the faster one.
+    let dir = tempfile::tempdir().unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let original = meshfilter_testkit::mesh_path("denoising/Fandisk0.3/Original.obj");
+    let (clean, noisy) = (dir.path().join("clean.ply"), dir.path().join("noisy.ply"));
+    run_ok(&[
+        "subdivide",
+        &s(&original),
+        "-o",
+        &s(&clean),
+        "--levels",
+        "2",
+    ]);
+    run_ok(&["noise", &s(&clean), "-o", &s(&noisy), "--sigma", "0.3"]);
+    let out = dir.path().join("out.ply");
+    let r = meshfilter(&["denoise", &s(&noisy), "-o", &s(&out)]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let message = stderr(&r);
+    assert!(
+        message.starts_with("meshfilter: preset auto chose cad"),
+        "{message}"
+    );
+    assert!(message.contains("judged on"), "{message}");
+    assert!(
+        message.contains("6-10 times as long as --preset organic"),
+        "{message}"
+    );
+}
