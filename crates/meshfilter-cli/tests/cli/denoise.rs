@@ -534,17 +534,7 @@ fn the_default_keeps_cad_on_a_refined_part_where_the_turn_alone_would_not() {
     // leaves 4.5× the flat edges; cad is the better result by far.
     let dir = tempfile::tempdir().unwrap();
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    let original = meshfilter_testkit::mesh_path("denoising/Twelve0.5Impulsive/Original.obj");
-    let (clean, noisy) = (dir.path().join("clean.ply"), dir.path().join("noisy.ply"));
-    run_ok(&[
-        "subdivide",
-        &s(&original),
-        "-o",
-        &s(&clean),
-        "--levels",
-        "1",
-    ]);
-    run_ok(&["noise", &s(&clean), "-o", &s(&noisy), "--sigma", "0.3"]);
+    let (clean, noisy) = refined_with_noise(dir.path(), "Twelve0.5Impulsive", 1);
     let out = dir.path().join("out.ply");
     let r = meshfilter(&["-v", "denoise", &s(&noisy), "-o", &s(&out)]);
     assert!(r.status.success(), "{}", stderr(&r));
@@ -574,17 +564,7 @@ fn on_a_large_mesh_kept_cad_comes_with_the_hint_that_organic_is_faster() {
     // preset is the faster one.
     let dir = tempfile::tempdir().unwrap();
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    let original = meshfilter_testkit::mesh_path("denoising/Fandisk0.3/Original.obj");
-    let (clean, noisy) = (dir.path().join("clean.ply"), dir.path().join("noisy.ply"));
-    run_ok(&[
-        "subdivide",
-        &s(&original),
-        "-o",
-        &s(&clean),
-        "--levels",
-        "2",
-    ]);
-    run_ok(&["noise", &s(&clean), "-o", &s(&noisy), "--sigma", "0.3"]);
+    let (_, noisy) = refined_with_noise(dir.path(), "Fandisk0.3", 2);
     let out = dir.path().join("out.ply");
     let r = meshfilter(&["denoise", &s(&noisy), "-o", &s(&out)]);
     assert!(r.status.success(), "{}", stderr(&r));
@@ -598,4 +578,24 @@ fn on_a_large_mesh_kept_cad_comes_with_the_hint_that_organic_is_faster() {
         message.contains("6-10 times as long as --preset organic"),
         "{message}"
     );
+}
+
+/// A benchmark pair's clean part refined `levels` times (linear
+/// quadrisection) into `dir`/clean.ply, and with noise 0.3 into
+/// `dir`/noisy.ply.
+fn refined_with_noise(dir: &Path, pair: &str, levels: usize) -> (PathBuf, PathBuf) {
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let original = meshfilter_testkit::mesh_path(&format!("denoising/{pair}/Original.obj"));
+    let (clean, noisy) = (dir.join("clean.ply"), dir.join("noisy.ply"));
+    let levels = levels.to_string();
+    run_ok(&[
+        "subdivide",
+        &s(&original),
+        "-o",
+        &s(&clean),
+        "--levels",
+        &levels,
+    ]);
+    run_ok(&["noise", &s(&clean), "-o", &s(&noisy), "--sigma", "0.3"]);
+    (clean, noisy)
 }
