@@ -3,7 +3,8 @@
 //! recomputed before every step), and single steps; the topology also on an
 //! open grid, and the topology and the uniform job on the torus in shuffled
 //! order (scan-like), also renumbered for locality as the CLI does. Run with
-//! `cargo bench -p meshfilter --bench smooth`.
+//! `cargo bench -p meshfilter --bench smooth`. Also the kernels' exponential
+//! alone (`exp_in_place_160k`).
 
 use meshfilter::constraints::Constraints;
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
@@ -260,4 +261,14 @@ fn denoise_bilateral_fandisk(b: divan::Bencher) {
             .unwrap()
             .positions
     });
+}
+
+/// The Gaussian kernels' exponential over 160,000 arguments in [−10, 0]
+/// (about the entries of one bilateral step on Fandisk0.3 times twelve),
+/// one thread: `meshfilter::exp`'s vector loop.
+#[divan::bench(sample_count = 50)]
+fn exp_in_place_160k(b: divan::Bencher) {
+    let args: Vec<f64> = (0..160_000).map(|k| -((k % 1000) as f64) * 0.01).collect();
+    b.with_inputs(|| args.clone())
+        .bench_local_refs(|xs| meshfilter::exp::exp_in_place(xs));
 }
