@@ -120,13 +120,16 @@ pub struct SphereLaplacian {
     graph: Csr,
     fixed: Vec<bool>,
     weights: NormalWeights,
-    /// Bilateral and guided: the spatial kernel's exponent
-    /// `−‖c_i − c_j‖²/2σ_c²` per entry, and the face areas A_j.
+    /// Bilateral: the spatial kernel's exponent `−‖c_i − c_j‖²/2σ_c²` per
+    /// entry (guided: computed in each refresh). Bilateral and guided: the
+    /// face areas A_j.
     spatial: Vec<f64>,
     areas: Vec<f64>,
     /// Bilateral and guided: the face centroids the spatial term was
     /// computed from (kept as a buffer for the next update).
     centroids: Vec<DVec3>,
+    /// `−1/2σ_c²` (0 when σ_c = 0).
+    spatial_scale: f64,
     /// Current per-entry costs (area or bilateral); empty for uniform.
     costs: Vec<f64>,
     sigma_c: f64,
@@ -225,6 +228,7 @@ impl SphereLaplacian {
             spatial: Vec::new(),
             areas: Vec::new(),
             centroids: Vec::new(),
+            spatial_scale: 0.0,
             costs: Vec::new(),
             sigma_c: 0.0,
             guidance: None,
@@ -296,11 +300,17 @@ impl SphereLaplacian {
         // is taken with the range term's, in one [`exp_in_place`] per
         // refresh.
         let two_s2 = 2.0 * self.sigma_c * self.sigma_c;
-        let scale = if two_s2 > 0.0 { -1.0 / two_s2 } else { 0.0 };
-        let (g, c) = (&self.graph, &self.centroids);
-        fill_entries(g, &mut self.spatial, |i, j| {
-            (c[i] - c[j]).length_squared() * scale
-        });
+        self.spatial_scale = if two_s2 > 0.0 { -1.0 / two_s2 } else { 0.0 };
+        // Stored for bilateral weights, whose many steps share one
+        // geometry; guided filtering takes one step per round by default,
+        // and computes the exponents in its refresh instead (1M faces: 84
+        // MB less, the same bits).
+        if !matches!(self.weights, NormalWeights::Guided { .. }) {
+            let (g, c, scale) = (&self.graph, &self.centroids, self.spatial_scale);
+            fill_entries(g, &mut self.spatial, |i, j| {
+                (c[i] - c[j]).length_squared() * scale
+            });
+        }
         face_areas_into(mesh, &mut self.areas);
     }
 
@@ -452,16 +462,31 @@ impl SphereLaplacian {
         let (offsets, targets) = (g.offsets(), g.targets());
         super::par_row_blocks(g, &mut costs, |rows, block| {
             let base = offsets[rows.start];
-            let spatial = &self.spatial[base..];
-            for i in rows {
-                let ri = range[i];
-                let (start, end) = (offsets[i] - base, offsets[i + 1] - base);
-                for ((o, &j), &s) in block[start..end]
-                    .iter_mut()
-                    .zip(g.row(i))
-                    .zip(&spatial[start..end])
-                {
-                    *o = s + (ri - range[j as usize]).length_squared() * scale;
+            if matches!(self.weights, NormalWeights::Guided { .. }) {
+                // The spatial exponents here, not read back (see
+                // `update_geometry`): the same expression.
+                let (c, ss) = (&self.centroids, self.spatial_scale);
+                for i in rows {
+                    let (ri, ci) = (range[i], c[i]);
+                    let (start, end) = (offsets[i] - base, offsets[i + 1] - base);
+                    for (o, &j) in block[start..end].iter_mut().zip(g.row(i)) {
+                        let j = j as usize;
+                        let s = (ci - c[j]).length_squared() * ss;
+                        *o = s + (ri - range[j]).length_squared() * scale;
+                    }
+                }
+            } else {
+                let spatial = &self.spatial[base..];
+                for i in rows {
+                    let ri = range[i];
+                    let (start, end) = (offsets[i] - base, offsets[i + 1] - base);
+                    for ((o, &j), &s) in block[start..end]
+                        .iter_mut()
+                        .zip(g.row(i))
+                        .zip(&spatial[start..end])
+                    {
+                        *o = s + (ri - range[j as usize]).length_squared() * scale;
+                    }
                 }
             }
             exp_in_place(block);
