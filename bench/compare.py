@@ -237,7 +237,7 @@ def bench_denoise():
     same kind of job. Then the default `denoise` (`--preset auto`) on the
     same mesh, against the same PyMeshLab time: on this torus `auto` keeps
     the guided (cad) result, which is better (mean normal error 0.80°
-    against 4.74°) and takes about 12 times as long."""
+    against 4.74°) and takes about 10 times as long."""
     tool = os.path.join(RELEASE, "examples", "time_filters")
     cli = os.path.join(RELEASE, "meshfilter")
     run([os.path.join(RELEASE, "examples", "time_io"), "generate", DATA])
