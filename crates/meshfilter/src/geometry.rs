@@ -83,25 +83,30 @@ pub fn face_normals_into(mesh: &Mesh, out: &mut Vec<DVec3>) {
 /// [`face_areas`] written into `out` (resized to the face count).
 pub fn face_areas_into(mesh: &Mesh, out: &mut Vec<f64>) {
     let positions = mesh.positions();
-    out.resize(mesh.face_count(), 0.0);
-    out.par_iter_mut()
-        .enumerate()
-        .with_min_len(2048)
-        .for_each(|(f, o)| *o = area_vector(positions, mesh.face(f)).length());
+    fill_per_face(mesh, out, |f| area_vector(positions, mesh.face(f)).length());
 }
 
 /// [`face_centroids`] written into `out` (resized to the face count).
 pub fn face_centroids_into(mesh: &Mesh, out: &mut Vec<DVec3>) {
     let positions = mesh.positions();
-    fill_per_face(mesh, out, |f| {
-        let face = mesh.face(f);
-        face.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / face.len() as f64
-    });
+    fill_per_face(mesh, out, |f| face_centroid(positions, mesh.face(f)));
+}
+
+/// The mean of a face's corners.
+///
+/// Shapes: `positions` per vertex; `face` is one face's vertex cycle.
+#[inline]
+pub fn face_centroid(positions: &[DVec3], face: &[u32]) -> DVec3 {
+    face.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / face.len() as f64
 }
 
 /// `out[f] = value(f)` for every face, in parallel, `out` resized first.
-fn fill_per_face(mesh: &Mesh, out: &mut Vec<DVec3>, value: impl Fn(usize) -> DVec3 + Sync) {
-    out.resize(mesh.face_count(), DVec3::ZERO);
+fn fill_per_face<T: Copy + Default + Send + Sync>(
+    mesh: &Mesh,
+    out: &mut Vec<T>,
+    value: impl Fn(usize) -> T + Sync,
+) {
+    out.resize(mesh.face_count(), T::default());
     out.par_iter_mut()
         .enumerate()
         .with_min_len(2048)
@@ -134,10 +139,7 @@ pub fn face_centroids(mesh: &Mesh) -> Vec<DVec3> {
 pub fn face_centroids_of(mesh: &Mesh, positions: &[DVec3]) -> Vec<DVec3> {
     (0..mesh.face_count())
         .into_par_iter()
-        .map(|f| {
-            let face = mesh.face(f);
-            face.iter().map(|&v| positions[v as usize]).sum::<DVec3>() / face.len() as f64
-        })
+        .map(|f| face_centroid(positions, mesh.face(f)))
         .collect()
 }
 

@@ -278,7 +278,7 @@ impl SphereLaplacian {
         // Every buffer is refilled in place: in the rounds of a denoise
         // the geometry changes every round, and fresh allocations of this
         // size cost a page fault per 4 KiB.
-        let spatial_sigma = match self.weights {
+        match self.weights {
             NormalWeights::Uniform => return,
             NormalWeights::Area => {
                 face_areas_into(mesh, &mut self.areas);
@@ -286,14 +286,16 @@ impl SphereLaplacian {
                 fill_entries(g, &mut self.costs, |_, j| areas[j]);
                 return;
             }
-            NormalWeights::Bilateral { sigma_c, .. } => sigma_c,
-            NormalWeights::Guided { .. } => None,
-        };
+            NormalWeights::Bilateral { .. } | NormalWeights::Guided { .. } => {}
+        }
         face_centroids_into(mesh, &mut self.centroids);
         let unit = || mean_adjacent_centroid_distance(topology, &self.centroids);
         self.sigma_c = match self.weights {
+            NormalWeights::Bilateral {
+                sigma_c: Some(s), ..
+            } => s,
             NormalWeights::Guided { sigma_s, .. } => sigma_s * unit(),
-            _ => spatial_sigma.unwrap_or_else(unit),
+            _ => unit(),
         };
         // −‖c_i − c_j‖²/2σ² per entry (0 when σ = 0: all centroids
         // coincide, and the spatial term is 1). The kernel's exponential
