@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# meshfilter's guided and bilateral normal filtering against the reference
-# C++ of GuidedDenoising (Zhang et al. 2015; it also holds Zheng et al.
-# 2011's bilateral filter), default parameters, single thread, side by side
+# meshfilter's guided (at the reference's scale, and as the cad preset,
+# which also runs a wide scale and keeps one) and bilateral normal filtering
+# against the reference C++ of GuidedDenoising (Zhang et al. 2015; it also
+# holds Zheng et al. 2011's bilateral filter), default parameters, single
+# thread, side by side
 # in one run: the reference's denoise() alone against meshfilter's whole
 # process (load, filter, write), and the errors of both (`compare`: mean
 # normal angle, E_v / mean edge length, faces flipped against the truth).
@@ -50,9 +52,16 @@ printf '|---|---|---|---|---|---|---|\n'
 for pair in Fandisk0.3 Block0.4 SharpSphere0.3 Twelve0.5Impulsive; do
   noisy="tests/data/meshes/denoising/$pair/Noisy.obj"
   truth="tests/data/meshes/denoising/$pair/Original.obj"
-  for method in guided bilateral; do
+  for method in guided cad bilateral; do
+    reference=$method
     if [ "$method" = guided ]; then
+      # The same filter as the reference: its parameters and schedule.
+      ours=(--normal-weights guided)
+    elif [ "$method" = cad ]; then
+      # The cad preset: guided filtering at the reference's scale and at
+      # the wide one, one of them kept; against the reference's guided.
       ours=(--preset cad)
+      reference=guided
     else
       # Zheng et al.'s schedule (README): 20 normal steps of lambda 1 over
       # vertex neighbours, 10 vertex steps.
@@ -60,7 +69,7 @@ for pair in Fandisk0.3 Block0.4 SharpSphere0.3 Twelve0.5Impulsive; do
     fi
     : > "$tmp/ref"; : > "$tmp/ours"
     for _ in $(seq "$runs"); do
-      "$build/driver" "$method" "$noisy" "$tmp/ref.obj" | awk '/denoise_s/ {print $2}' >> "$tmp/ref"
+      "$build/driver" "$reference" "$noisy" "$tmp/ref.obj" | awk '/denoise_s/ {print $2}' >> "$tmp/ref"
       start=$(now)
       "$mf" -q denoise "$noisy" -o "$tmp/ours.obj" --force "${ours[@]}"
       echo "$(now) - $start" | bc -l >> "$tmp/ours"

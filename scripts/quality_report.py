@@ -8,12 +8,15 @@ grid of Laplacian (lambda 0.5) and Taubin (paper's lambda|mu) smoothing, the
 paper's algorithm on a grid of normal x vertex steps (uniform weights), its
 defaults, Fig. 1, and bilateral normal weights with Zheng et al.'s schedule
 (bilateral weights, lambda = 1, faces sharing a vertex, 20 normal steps,
-10 vertex steps), guided normal filtering (`--preset cad`: Zhang et
-al. 2015 with its reference code's schedule) with its whole-process time
-(load, filter, write; median of 3 runs), and `--preset auto` with the
-preset it kept. Metric: mean face-normal angle error in
-degrees (`meshfilter compare`); E_v relative to the mean edge length in
-brackets; then the flipped faces of four columns. Uses only the meshfilter binary and the standard library.
+10 vertex steps), guided normal filtering at the reference code's scale
+(`--normal-weights guided`: Zhang et al. 2015 with its reference code's
+parameters and schedule), `--preset cad` (guided filtering choosing its
+spatial scale, with the scale it kept) with its whole-process time (load,
+filter, write; median of 3 runs), and `--preset auto` with the preset it
+kept. Metric: mean face-normal angle error in degrees (`meshfilter
+compare`); E_v relative to the mean edge length in brackets; then the
+flipped faces of five columns. Uses only the meshfilter binary and the
+standard library.
 """
 import json
 import os
@@ -64,7 +67,12 @@ def main():
         row["paper_grid"] = best(noisy, truth, out, grid)
         row["defaults"] = best(noisy, truth, out, [("", ["denoise", "--preset", "organic"])])
         row["fig1"] = best(noisy, truth, out, [("", ["denoise", "--preset", "fig1"])])
-        row["cad"] = best(noisy, truth, out, [("", ["denoise", "--preset", "cad"])])
+        row["guided"] = best(noisy, truth, out, [("", ["denoise", "--normal-weights", "guided"])])
+        said = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "cad"],
+                              check=True, capture_output=True, text=True).stderr
+        m = metrics(out, truth)
+        scale = "wide" if "kept the wide spatial scale" in said else "standard"
+        row["cad"] = (m["mean_angle_deg"], m["ev_rel"], scale, m["flipped_faces"])
         chose = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "auto"],
                                check=True, capture_output=True, text=True).stderr
         m = metrics(out, truth)
@@ -79,8 +87,8 @@ def main():
         row["bilateral"] = best(noisy, truth, out, [("", ["denoise", "--normal-weights", "bilateral", "--normal-lambda", "1", "--neighbours", "vertex", "--normal-steps", "20", "--vertex-steps", "10"])])
         rows.append(row)
         print(pair, "done", file=sys.stderr)
-    cols = ["noisy", "laplacian", "taubin", "paper_grid", "defaults", "fig1", "bilateral", "cad", "auto"]
-    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral (Zheng schedule)", "guided (`--preset cad`)", "`--preset auto` [kept]"]
+    cols = ["noisy", "laplacian", "taubin", "paper_grid", "defaults", "fig1", "bilateral", "guided", "cad", "auto"]
+    heads = ["noisy input", "best Laplacian", "best Taubin", "paper, best of grid", "paper, defaults", "paper, Fig. 1", "bilateral (Zheng schedule)", "guided, reference scale", "`--preset cad` [scale]", "`--preset auto` [kept]"]
     print("| pair | " + " | ".join(heads) + " | `--preset cad` time |")
     print("|---" * (len(cols) + 2) + "|")
     for row in rows:
@@ -90,7 +98,7 @@ def main():
             cells.append(f"{angle:.2f}° ({ev:.3f})" + (f" [{label}]" if label else ""))
         print(f"| {row['pair']} | " + " | ".join(cells) + f" | {row['cad_time']:.2f} s |")
     print()
-    flips = ["noisy", "defaults", "bilateral", "cad"]
+    flips = ["noisy", "defaults", "bilateral", "guided", "cad"]
     print("Faces whose normal is more than 90° from the truth's (`compare`'s flipped faces):")
     print()
     print("| pair | " + " | ".join(heads[cols.index(c)] for c in flips) + " |")

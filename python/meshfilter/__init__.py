@@ -401,7 +401,12 @@ def denoise(
     preset : {'fig1', 'cad', 'organic', 'auto'}, optional
         The paper's Fig. 1 (4 normal steps); 'cad', sharp features: guided
         normal filtering with the reference code's schedule (20 rounds of one
-        normal step and 10 steps of Sun et al.'s vertex update); 'organic',
+        normal step and 10 steps of Sun et al.'s vertex update), run at the
+        reference's spatial scale and at a wide one (radius 3, sigma_s 2,
+        sigma_r 0.2), keeping the wide one when it moves the vertices at
+        most 4 % further (it then removes only noise; on curved surfaces it
+        moves them further, flattening them) unless sigma_s, sigma_r,
+        neighbours or radius is given; 'organic',
         scans and smooth shapes: the linear default; 'auto' runs 'organic'
         and 'cad' and keeps 'cad' when it turns the input's normals by at
         most 6 % more than 'organic' (faceted curved surfaces turn them

@@ -741,8 +741,16 @@ fn denoise<'py>(
         usize,
         NormalWeights,
         FaceNeighbours,
+        bool,
     )> {
         let default_steps = if preset == "fig1" { 4 } else { 10 };
+        // The cad preset chooses guided filtering's spatial scale unless
+        // an option of it is given (as on the CLI).
+        let choose_scale = preset == "cad"
+            && sigma_s.is_none()
+            && sigma_r.is_none()
+            && neighbours.is_none()
+            && radius == meshfilter::laplacian::sphere::DEFAULT_GUIDED_RADIUS;
         let normal_weights =
             normal_weights.unwrap_or(if preset == "cad" { "guided" } else { "uniform" });
         let mode = ModeDefaults::for_mode(normal_weights == "guided");
@@ -794,7 +802,7 @@ fn denoise<'py>(
             neighbours,
             radius,
         )?;
-        Ok((nf, vf, integration, rounds, w, nb))
+        Ok((nf, vf, integration, rounds, w, nb, choose_scale))
     };
     let schedules = presets
         .iter()
@@ -832,8 +840,9 @@ fn denoise<'py>(
     let (fixed, pinned) = fixed_and_pinned(&topology, boundary, fixed)?;
     let runs: Vec<DenoiseOptions> = schedules
         .into_iter()
-        .map(|(nf, vf, integration, rounds, w, nb)| {
+        .map(|(nf, vf, integration, rounds, w, nb, choose_scale)| {
             let mut o = DenoiseOptions::new(nf, vf);
+            o.choose_scale = choose_scale;
             o.normal_weights = w;
             o.neighbours = nb;
             o.face_constraints = faces.clone();

@@ -79,6 +79,8 @@ DENOISE_CASES = [
     (dict(neighbours="vertex", normal_filter="taubin", normal_lambda=0.6),
      ["--neighbours", "vertex", "--normal-filter", "taubin", "--normal-lambda", "0.6"]),
     (dict(preset="cad", rounds=4), ["--preset", "cad", "--rounds", "4"]),
+    # A scale option given: that scale, no choice, on both sides.
+    (dict(preset="cad", rounds=2, radius=3.0), ["--preset", "cad", "--rounds", "2", "--radius", "3"]),
     (dict(normal_weights="guided", sigma_s=1.5, sigma_r=0.3, neighbours="vertex", rounds=3,
           vertex_update="anisotropic"),
      ["--normal-weights", "guided", "--sigma-s", "1.5", "--sigma-r", "0.3", "--neighbours", "vertex",

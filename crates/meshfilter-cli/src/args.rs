@@ -691,8 +691,12 @@ pub enum SolverArg {
 pub enum PresetArg {
     /// The paper's Fig. 1: 4 normal steps, 10 vertex steps, lambda 0.5, boundary fixed.
     Fig1,
-    /// Sharp features (CAD parts): guided normal filtering with its defaults (Zhang et al. 2015's
-    /// schedule: 20 rounds of 1 normal step and 10 steps of Sun et al.'s vertex update).
+    /// Sharp features (CAD parts): guided normal filtering with Zhang et al. 2015's schedule (20
+    /// rounds of 1 normal step and 10 steps of Sun et al.'s vertex update), run at the reference's
+    /// spatial scale and at a wide one (radius 3, sigma_s 2, sigma_r 0.2); the wide one is kept when
+    /// it moves the vertices at most 4 % further (it then removes only noise; on curved surfaces it
+    /// flattens the shape and moves them further). --radius, --sigma-s, --sigma-r or --neighbours
+    /// set the scale instead.
     Cad,
     /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
     Organic,

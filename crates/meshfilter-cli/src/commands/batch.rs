@@ -75,8 +75,8 @@ fn one(op: &str, input: &Path, a: &BatchArgs) -> serde_json::Value {
         name.set_extension("ply");
     }
     let output = a.output.join(name);
-    // What `--preset auto` chose, for `denoise` (the default preset).
-    let mut chosen = None;
+    // What `denoise` chose: the preset (auto, the default) and the scale.
+    let mut chosen = super::denoise::Chosen::default();
     let result = (|| -> Result<usize> {
         let vertices = meshfilter_io::read_mesh(input, None)?.mesh.vertex_count();
         let mut argv: Vec<std::ffi::OsString> = vec!["meshfilter".into(), "-q".into(), op.into()];
@@ -114,11 +114,16 @@ fn one(op: &str, input: &Path, a: &BatchArgs) -> serde_json::Value {
         "seconds": seconds,
         "error": error,
     });
-    if let Some(c) = chosen {
+    if let Some(c) = chosen.auto {
         row["preset"] = (if c.sharp { "cad" } else { "organic" }).into();
         row["auto_excess_turn"] = c.excess().into();
         row["auto_flat_ratio"] = c.flat_ratio().into();
         row["auto_judged_faces"] = c.judged_faces.into();
+    }
+    if let Some(s) = chosen.scale {
+        row["scale"] = (if s.wide { "wide" } else { "standard" }).into();
+        row["scale_discrepancy"] = s.discrepancy().into();
+        row["scale_judged_vertices"] = s.judged_vertices.into();
     }
     row
 }

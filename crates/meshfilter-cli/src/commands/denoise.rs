@@ -12,7 +12,9 @@ use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::{
     denoise, denoise_auto, judge_on_sample, AutoChoice, BoundaryPresmoothing, DenoiseOptions,
-    ModeDefaults, AUTO_EXCESS_TURN, AUTO_FLAT_EXCESS, AUTO_FLAT_RATIO,
+    ModeDefaults, ScaleChoice, AUTO_EXCESS_TURN, AUTO_FLAT_EXCESS, AUTO_FLAT_RATIO,
+    AUTO_SAMPLE_ABOVE, WIDE_GUIDED_RADIUS, WIDE_GUIDED_SIGMA_R, WIDE_GUIDED_SIGMA_S,
+    WIDE_SCALE_DISCREPANCY,
 };
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::integrate::Integration;
@@ -26,6 +28,9 @@ struct Schedule {
     vertex_filter: Filter,
     integration: Integration,
     rounds: usize,
+    /// The cad preset with no option of the spatial scale given: guided
+    /// filtering chooses its scale ([`DenoiseOptions::choose_scale`]).
+    choose_scale: bool,
 }
 
 fn schedule(ui: &Ui, a: &DenoiseArgs, preset: Option<PresetArg>) -> Result<Schedule> {
@@ -35,6 +40,12 @@ fn schedule(ui: &Ui, a: &DenoiseArgs, preset: Option<PresetArg>) -> Result<Sched
             .normal_weights
             .get_or_insert(NormalWeightsArg::Guided);
     }
+    let n = &a.normals;
+    let choose_scale = preset == Some(PresetArg::Cad)
+        && n.sigma_s.is_none()
+        && n.sigma_r.is_none()
+        && n.neighbours.is_none()
+        && n.radius == meshfilter::laplacian::sphere::DEFAULT_GUIDED_RADIUS;
     let mode = ModeDefaults::for_mode(normals.weights() == NormalWeightsArg::Guided);
     let sun = match a.vertex_update {
         Some(update) => update == VertexUpdateArg::Sun,
@@ -74,6 +85,7 @@ fn schedule(ui: &Ui, a: &DenoiseArgs, preset: Option<PresetArg>) -> Result<Sched
         vertex_filter,
         integration,
         rounds,
+        choose_scale,
     })
 }
 
@@ -126,9 +138,18 @@ pub fn run(ui: &Ui, a: DenoiseArgs) -> Result<()> {
     run_reporting(ui, a).map(|_| ())
 }
 
-/// [`run`], returning what `--preset auto` chose (`None` for any other
-/// preset): for the batch command's report.
-pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Option<AutoChoice>> {
+/// What a `denoise` run chose, for the batch command's report.
+#[derive(Debug, Default)]
+pub(super) struct Chosen {
+    /// What `--preset auto` chose (`None` for any other preset).
+    pub auto: Option<AutoChoice>,
+    /// The spatial scale the cad preset chose (`None` when it did not
+    /// choose one).
+    pub scale: Option<ScaleChoice>,
+}
+
+/// [`run`], returning what it chose: for the batch command's report.
+pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
     let mut t = Timings::new(ui);
     // --preset auto runs both and keeps one (denoise_auto).
     let presets = match preset_in_effect(&a) {
@@ -192,6 +213,7 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Option<AutoChoice
         o.fixed_vertices = fixed.clone();
         o.integration = s.integration;
         o.rounds = s.rounds;
+        o.choose_scale = s.choose_scale;
         o.keep_orientation = !a.allow_flips;
         o.boundary_presmoothing = presmooth_filter
             .clone()
@@ -211,8 +233,11 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Option<AutoChoice
         }
     }
     let announced = choice.is_some();
+    let faces = job.mesh().face_count();
     let steps = |o: &DenoiseOptions| {
-        o.rounds * (o.normal_filter.step_count() + o.vertex_filter.step_count())
+        o.runs_reported(faces)
+            * o.rounds
+            * (o.normal_filter.step_count() + o.vertex_filter.step_count())
     };
     let total: usize = runs.iter().map(steps).sum();
     let bar = ui.progress(total as u64, "denoising");
@@ -245,6 +270,10 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Option<AutoChoice
     if let (Some(c), false) = (choice, announced) {
         ui.info(&auto_message(&c, job.mesh().face_count()));
     }
+    if let Some(s) = out.scale {
+        ui.info(&scale_message(&s, faces));
+    }
+    let scale = out.scale;
     let r = out.restored;
     if r.flipped_faces > 0 {
         ui.info(&format!(
@@ -271,7 +300,35 @@ vertices in {} rounds (--allow-flips leaves them)",
         );
     }
     t.report();
-    Ok(choice)
+    Ok(Chosen {
+        auto: choice,
+        scale,
+    })
+}
+
+/// What the cad preset's choice of scale measured and kept, for the user.
+fn scale_message(s: &ScaleChoice, face_count: usize) -> String {
+    let judged = if s.judged_vertices > 0 && face_count > AUTO_SAMPLE_ABOVE {
+        format!(", judged on a sample of {} vertices", s.judged_vertices)
+    } else {
+        String::new()
+    };
+    let d = 100.0 * s.discrepancy();
+    let how_far = if d >= 0.0 {
+        format!("{d:.1} % further than")
+    } else {
+        format!("{:.1} % less far than", -d)
+    };
+    format!(
+        "guided filtering kept the {} spatial scale: the wide one (radius {WIDE_GUIDED_RADIUS}, \
+sigma_s {WIDE_GUIDED_SIGMA_S}, sigma_r {WIDE_GUIDED_SIGMA_R}) moved the vertices {how_far} the \
+standard one ({:.3} against {:.3} mean edge lengths RMS; wide kept up to {:.0} % further, where \
+it removes only noise){judged}",
+        if s.wide { "wide" } else { "standard" },
+        s.wide_rms,
+        s.standard_rms,
+        100.0 * WIDE_SCALE_DISCREPANCY,
+    )
 }
 
 /// What `--preset auto` measured and chose, for the user: both tests'

@@ -80,6 +80,9 @@ fn batch_denoise_reports_what_auto_chose_and_matches_the_single_command() {
     assert_eq!(row["preset"], "cad", "{row}");
     assert!(row["auto_excess_turn"].as_f64().unwrap() <= 0.06, "{row}");
     assert!(row["auto_judged_faces"].as_u64().unwrap() > 0, "{row}");
+    // The cad preset chose its spatial scale: the wide one on this part.
+    assert_eq!(row["scale"], "wide", "{row}");
+    assert!(row["scale_discrepancy"].as_f64().unwrap() <= 0.04, "{row}");
     let single = dir.path().join("single.obj");
     run_ok(&[
         "denoise",

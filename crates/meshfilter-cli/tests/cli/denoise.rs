@@ -377,47 +377,91 @@ fn angle_error(out: &Path, truth: &Path) -> f64 {
 }
 
 #[test]
-fn preset_cad_is_guided_filtering_with_the_reference_schedule() {
+fn preset_cad_is_guided_filtering_with_the_reference_schedule_at_the_scale_it_chose() {
     let dir = tempfile::tempdir().unwrap();
     let pair =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/meshes/denoising/Fandisk0.3");
     let noisy = pair.join("Noisy.obj");
     let (a, b) = (dir.path().join("a.obj"), dir.path().join("b.obj"));
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    run_ok(&["denoise", &s(&noisy), "-o", &s(&a), "--preset", "cad"]);
-    // The same, every parameter spelled out.
+    let said = meshfilter(&["denoise", &s(&noisy), "-o", &s(&a), "--preset", "cad"]);
+    assert!(said.status.success(), "{}", stderr(&said));
+    assert!(
+        stderr(&said).contains("guided filtering kept the wide spatial scale"),
+        "{}",
+        stderr(&said)
+    );
+    // The reference's schedule, every parameter spelled out, at a scale.
+    let spelled_out = |out: &Path, [radius, sigma_s, sigma_r]: [&str; 3]| {
+        let r = meshfilter(&[
+            "denoise",
+            &s(&noisy),
+            "-o",
+            &s(out),
+            "--force",
+            "--normal-weights",
+            "guided",
+            "--neighbours",
+            "radius",
+            "--radius",
+            radius,
+            "--sigma-s",
+            sigma_s,
+            "--sigma-r",
+            sigma_r,
+            "--normal-steps",
+            "1",
+            "--normal-lambda",
+            "1",
+            "--rounds",
+            "20",
+            "--vertex-update",
+            "sun",
+            "--vertex-steps",
+            "10",
+            "--vertex-lambda",
+            "1",
+        ]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        // A scale given is no choice to report.
+        assert!(!stderr(&r).contains("spatial scale"), "{}", stderr(&r));
+    };
+    // On this CAD part it keeps the wide scale.
+    spelled_out(&b, ["3", "2", "0.2"]);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // The reference implementation's error (GuidedDenoising, defaults):
+    // 2.93°; at the reference's own scale meshfilter gives 2.83°.
+    let error = angle_error(&a, &pair.join("Original.obj"));
+    assert!(error <= 2.5, "{error}°");
+    spelled_out(&b, ["2", "1", "0.35"]);
+    let reference_scale = dir.path().join("r.obj");
     run_ok(&[
         "denoise",
         &s(&noisy),
         "-o",
-        &s(&b),
+        &s(&reference_scale),
         "--normal-weights",
         "guided",
-        "--neighbours",
-        "radius",
-        "--radius",
-        "2",
-        "--sigma-s",
-        "1",
+    ]);
+    assert_eq!(
+        std::fs::read(&reference_scale).unwrap(),
+        std::fs::read(&b).unwrap()
+    );
+    let error = angle_error(&b, &pair.join("Original.obj"));
+    assert!(error <= 2.93, "{error}°");
+    // An option of the scale given with the preset: that scale, no choice.
+    let given = dir.path().join("g.obj");
+    run_ok(&[
+        "denoise",
+        &s(&noisy),
+        "-o",
+        &s(&given),
+        "--preset",
+        "cad",
         "--sigma-r",
         "0.35",
-        "--normal-steps",
-        "1",
-        "--normal-lambda",
-        "1",
-        "--rounds",
-        "20",
-        "--vertex-update",
-        "sun",
-        "--vertex-steps",
-        "10",
-        "--vertex-lambda",
-        "1",
     ]);
-    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
-    // The reference implementation's error (GuidedDenoising, defaults): 2.93°.
-    let error = angle_error(&a, &pair.join("Original.obj"));
-    assert!(error <= 2.93, "{error}°");
+    assert_eq!(std::fs::read(&given).unwrap(), std::fs::read(&b).unwrap());
     // --preset organic is the linear default, the defaults under any
     // filter option.
     let (c, d) = (dir.path().join("c.obj"), dir.path().join("d.obj"));

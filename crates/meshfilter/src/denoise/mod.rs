@@ -15,6 +15,17 @@
 //! paper's §11 (Fig. 10) pre-smooths the boundary curves first, with a few
 //! Laplacian or Taubin steps along the boundary loops
 //! ([`BoundaryPresmoothing`], [`presmooth_boundary`]).
+//!
+//! Two choices are made from the mesh itself: [`denoise_auto`] keeps the
+//! organic or the cad preset's result, and the cad preset
+//! ([`DenoiseOptions::cad`]) picks guided filtering's spatial scale
+//! ([`scale`]).
+
+pub mod scale;
+pub use scale::{
+    ScaleChoice, WIDE_GUIDED_RADIUS, WIDE_GUIDED_SIGMA_R, WIDE_GUIDED_SIGMA_S,
+    WIDE_SCALE_DISCREPANCY,
+};
 
 use crate::constraints::FaceConstraints;
 use crate::constraints::{BoundaryMode, Constraints};
@@ -64,6 +75,12 @@ pub struct DenoiseOptions {
     /// Move the vertices of faces the filter turned over back towards the
     /// input until none is ([`crate::orientation`]; default true).
     pub keep_orientation: bool,
+    /// With [`NormalWeights::Guided`]: also filter at the wide spatial
+    /// scale ([`WIDE_GUIDED_RADIUS`], [`WIDE_GUIDED_SIGMA_S`],
+    /// [`WIDE_GUIDED_SIGMA_R`]) instead of the weights and neighbourhoods
+    /// given, and keep that result when it passes the discrepancy check of
+    /// [`ScaleChoice`] (default false; [`DenoiseOptions::cad`] sets it).
+    pub choose_scale: bool,
 }
 
 /// Pre-smoothing of boundary curves (paper §11, Fig. 10): boundary vertices
@@ -122,6 +139,7 @@ impl DenoiseOptions {
             boundary_presmoothing: None,
             rounds: 1,
             keep_orientation: true,
+            choose_scale: false,
         }
     }
 
@@ -174,6 +192,29 @@ impl DenoiseOptions {
             rounds: 1,
             // The paper's algorithm as printed.
             keep_orientation: false,
+            choose_scale: false,
+        }
+    }
+
+    /// The cad preset (`--preset cad`): [`DenoiseOptions::guided`] with
+    /// the choice of spatial scale ([`DenoiseOptions::choose_scale`]).
+    pub fn cad() -> Self {
+        Self {
+            choose_scale: true,
+            ..Self::guided()
+        }
+    }
+
+    /// How many times [`denoise`] runs the whole schedule on a mesh of
+    /// `face_count` faces and reports it through its `progress` callback
+    /// (the total of a progress bar): 2 when it chooses the scale on the
+    /// whole mesh (both scales run), else 1 (a mesh of more than
+    /// [`AUTO_SAMPLE_ABOVE`] faces is judged on a sample, silently).
+    pub fn runs_reported(&self, face_count: usize) -> usize {
+        if scale::wide(self).is_some() && face_count <= AUTO_SAMPLE_ABOVE {
+            2
+        } else {
+            1
         }
     }
 }
@@ -241,6 +282,9 @@ pub struct Denoised {
     /// What keeping the faces' orientation took
     /// ([`DenoiseOptions::keep_orientation`]).
     pub restored: Restored,
+    /// The spatial scale chosen ([`DenoiseOptions::choose_scale`]; `None`
+    /// when none was).
+    pub scale: Option<ScaleChoice>,
 }
 
 impl Denoised {
@@ -261,6 +305,8 @@ impl Denoised {
 /// Runs the two-phase algorithm, [`DenoiseOptions::rounds`] times.
 /// `progress(phase, steps_done)` is called after each step (phase 0:
 /// normals, 1: vertices; the steps of that phase in all rounds so far).
+/// With [`DenoiseOptions::choose_scale`] it runs at both spatial scales
+/// and keeps one ([`ScaleChoice`]; [`DenoiseOptions::runs_reported`]).
 ///
 /// # Errors
 /// Mask size mismatches, invalid schedules for the sphere (the windowed
@@ -277,6 +323,20 @@ impl Denoised {
 /// # Ok::<(), meshfilter::Error>(())
 /// ```
 pub fn denoise(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Denoised> {
+    match scale::wide(options) {
+        Some(wide) => scale::denoise_choosing_scale(mesh, topology, options, &wide, progress),
+        None => denoise_at_scale(mesh, topology, options, progress),
+    }
+}
+
+/// [`denoise`] with the weights and neighbourhoods of `options` as given
+/// (no choice of scale).
+fn denoise_at_scale(
     mesh: &Mesh,
     topology: &Topology,
     options: &DenoiseOptions,
@@ -351,6 +411,7 @@ pub fn denoise(
                 psi_before: phase2.psi_before,
                 psi_after: phase2.psi_after,
                 solve: phase2.solve,
+                scale: None,
             };
             if options.keep_orientation {
                 out.keep_orientation(input, topology);

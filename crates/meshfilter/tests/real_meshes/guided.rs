@@ -78,6 +78,42 @@ fn guided_filtering_beats_the_reference_gmnf_on_the_benchmark_pairs() {
 }
 
 #[test]
+fn the_cad_preset_beats_the_reference_gmnf_and_reaches_the_best_known_errors() {
+    // GMNF's mean angle error (issue 18's table) and E_v / mean edge (the
+    // reference C++ with its defaults, measured by bench/gmnf.sh), and the
+    // best known mean angle error (issue 18's table; Fandisk0.3's 2.20° is
+    // He & Schaefer's L0 result, not reached: 2.46°).
+    let pairs = [
+        ("Fandisk0.3", 2.93, 0.06539, None),
+        ("Block0.4", 4.09, 0.08887, Some(4.09)),
+        ("SharpSphere0.3", 8.17, 0.11263, Some(8.17)),
+        ("Twelve0.5Impulsive", 3.84, 0.07910, Some(3.50)),
+    ];
+    for (pair, angle, ev, best) in pairs {
+        let noisy = load(&format!("denoising/{pair}/Noisy.obj"));
+        let truth = load(&format!("denoising/{pair}/Original.obj"));
+        let topology = Topology::new(&noisy);
+        let out = denoise(&noisy, &topology, &DenoiseOptions::cad(), &mut |_, _| {}).unwrap();
+        let scale = out.scale.expect("the cad preset chooses its scale");
+        let c = compare(&noisy.with_positions(out.positions).unwrap(), &truth).unwrap();
+        eprintln!(
+            "{pair}: cad {:.3}°, E_v {:.4} (GMNF {angle}°, {ev}), {} scale, discrepancy {:.3}",
+            c.mean_angle_deg,
+            c.ev_rel,
+            if scale.wide { "wide" } else { "standard" },
+            scale.discrepancy()
+        );
+        assert!(c.mean_angle_deg <= angle, "{pair}: {}°", c.mean_angle_deg);
+        assert!(c.ev_rel <= ev, "{pair}: E_v {}", c.ev_rel);
+        if let Some(best) = best {
+            assert!(c.mean_angle_deg <= best, "{pair}: {}°", c.mean_angle_deg);
+        }
+        // The curved pair keeps the standard scale; the CAD parts widen.
+        assert_eq!(scale.wide, pair != "SharpSphere0.3", "{pair}: {scale:?}");
+    }
+}
+
+#[test]
 fn guided_filtering_keeps_the_cube_edges_sharp_where_bilateral_rounds_them() {
     let clean = fine_cube();
     let topology = Topology::new(&clean);
@@ -90,13 +126,20 @@ fn guided_filtering_keeps_the_cube_edges_sharp_where_bilateral_rounds_them() {
     let noisy = add_noise(&clean, &topology, 0.2, NoiseDirection::Normal, None, 5).unwrap();
     let noisy = clean.with_positions(noisy).unwrap();
     let before = worst_cube_edge(&noisy, &topology, &sides, &corners);
-    let out = denoise(&noisy, &topology, &guided(), &mut |_, _| {}).unwrap();
-    let after = worst_cube_edge(
-        &clean.with_positions(out.positions).unwrap(),
-        &topology,
-        &sides,
-        &corners,
-    );
+    let worst_after = |o: &DenoiseOptions| {
+        let out = denoise(&noisy, &topology, o, &mut |_, _| {}).unwrap();
+        let worst = worst_cube_edge(
+            &clean.with_positions(out.positions).unwrap(),
+            &topology,
+            &sides,
+            &corners,
+        );
+        (worst, out.scale)
+    };
+    // The cad preset: guided filtering with its choice of scale.
+    let (after, scale) = worst_after(&DenoiseOptions::cad());
+    // The reference code's scale alone.
+    let (reference, _) = worst_after(&guided());
     let mut bilateral = DenoiseOptions::new(
         Filter::laplacian(1.0, 20).unwrap(),
         Filter::laplacian(0.5, 10).unwrap(),
@@ -114,15 +157,15 @@ fn guided_filtering_keeps_the_cube_edges_sharp_where_bilateral_rounds_them() {
         &corners,
     );
     eprintln!(
-        "worst cube-edge dihedral off 90°: noisy {before:.1}°, guided {after:.2}°, bilateral {rounded:.1}°"
+        "worst cube-edge dihedral off 90°: noisy {before:.1}°, cad {after:.2}° ({scale:?}), \
+guided at the reference scale {reference:.2}°, bilateral {rounded:.1}°"
     );
-    // Measured: guided 7.10°, bilateral 27.0° (issue 18 asks for 5°: not
-    // reached yet; the worst edges sit next to the corners). More
-    // iterations get there — 40 rounds 5.05°, 40 Sun steps per round
-    // 5.16° — but over-sharpen the smooth benchmark pair: SharpSphere0.3
-    // goes from 7.87° to 9.17° with 40 rounds, and to 8.48° already with
-    // 20 Sun steps per round, above the reference's 8.17°.
-    assert!(after <= 7.5, "guided: {after}°");
+    // Measured: cad 2.75° (the wide scale kept, 0.8 % further), the
+    // reference scale 7.10° (the reference C++ itself 6.99° on this cube:
+    // the planes next to the corners keep a slight tilt), bilateral 27.0°.
+    assert!(scale.is_some_and(|s| s.wide), "{scale:?}");
+    assert!(after <= 5.0, "cad: {after}°");
+    assert!(reference <= 7.5, "guided: {reference}°");
     assert!(
         rounded > 3.0 * after,
         "bilateral {rounded}° vs guided {after}°"

@@ -1,0 +1,329 @@
+//! The cad preset's choice of spatial scale for guided normal filtering,
+//! by the discrepancy principle.
+//!
+//! Guided filtering (Zhang et al. 2015) averages normals over a fixed
+//! neighbourhood: two mean centroid distances, σ_s = 1, σ_r = 0.35 in the
+//! reference code. On a piecewise-flat part a wider neighbourhood removes
+//! what that one leaves of the noise — a slight, consistent tilt of the
+//! planes next to corners and edges, which no later round removes — while
+//! on a curved surface it flattens the shape itself. The two cases can be
+//! told apart without the true surface (Morozov's discrepancy principle:
+//! a denoiser should move the data by about the noise, no further). Both
+//! scales remove the noise, so on a part whose shape both keep they move
+//! the vertices by nearly the same distance; a scale that also flattens
+//! curved parts moves them further. The cad preset runs both
+//! and keeps the wide one when its RMS vertex displacement from the input
+//! is at most [`WIDE_SCALE_DISCREPANCY`] (4 %) above the standard one's.
+//!
+//! Measured (displacement ratio wide / standard; mean normal angle error,
+//! standard → wide). Where the wide scale is better, on CAD parts: the
+//! benchmark pairs Fandisk0.3 1.017 (2.83 → 2.46°), Block0.4 1.007
+//! (3.97 → 3.74°), Twelve0.5Impulsive 1.028 (3.69 → 2.85°); with noise
+//! from `meshfilter noise`, a cube of 3,072 triangles (0.2 along the
+//! normals) 1.008 (1.30 → 0.81°), the fandisk model (0.3) 1.017
+//! (2.85 → 2.66°), Block (0.3) 1.009 (2.95 → 2.78°), Twelve (0.4) 1.032
+//! (3.90 → 3.22°), Fandisk (0.5) 1.015 (5.20 → 4.44°) and Fandisk refined
+//! once (0.3) 1.011 (2.07 → 1.65°). Where it is worse: SharpSphere0.3
+//! 1.081 (7.87 → 9.76°), SharpSphere with noise 0.25 1.104 (7.26 →
+//! 9.36°), and ten organic models with noise 0.2, 1.054–1.288 (face 1.054,
+//! camel head 1.067, lilium 1.076 with 2.83 → 4.74°, teapot 1.100, bunny
+//! and bumpy 1.110, beetle 1.114, cow 1.130, spot 1.202, 3holes 1.288).
+//! Checked at 5 rounds instead of 20 the ratios do not separate (1.045 –
+//! 1.095), so the choice needs both full runs: on a mesh judged whole it
+//! costs the wide run (about 1.5 times the standard one) on top.
+//!
+//! A mesh of more than [`AUTO_SAMPLE_ABOVE`] faces is judged on a sample
+//! of it, as [`super::denoise_auto`] judges its presets, and only the
+//! scale chosen runs on the whole mesh.
+
+use super::{
+    denoise_at_scale, unrepaired, DenoiseOptions, Denoised, AUTO_SAMPLE_ABOVE, AUTO_SAMPLE_MARGIN,
+    AUTO_SAMPLE_REGIONS, AUTO_SAMPLE_REGION_FACES,
+};
+use crate::error::Result;
+use crate::geometry::mean_edge_length;
+use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
+use crate::mesh::Mesh;
+use crate::sample::Sample;
+use crate::topology::Topology;
+use glam::DVec3;
+
+/// Radius of the wide scale's neighbourhoods, in mean distances between
+/// adjacent face centroids (the standard one: 2).
+pub const WIDE_GUIDED_RADIUS: f64 = 3.0;
+
+/// σ_s of the wide scale, in the same unit (the standard one: 1).
+pub const WIDE_GUIDED_SIGMA_S: f64 = 2.0;
+
+/// σ_r of the wide scale (the standard one: 0.35): a wider neighbourhood
+/// reaches faces across more edges, and the narrower range kernel keeps
+/// it to one side of them. Measured on the benchmark pairs with the wide
+/// radius and σ_s: σ_r = 0.25 gives Fandisk0.3 2.59° and E_v 0.0675 (above
+/// the reference's 0.0654), σ_r = 0.2 2.46° and 0.0640.
+pub const WIDE_GUIDED_SIGMA_R: f64 = 0.2;
+
+/// The wide scale is kept when its RMS vertex displacement exceeds the
+/// standard scale's by at most this fraction (see the module docs for
+/// the measurements: at most 3.2 % where it is better, at least 5.4 %
+/// where it is worse).
+pub const WIDE_SCALE_DISCREPANCY: f64 = 0.04;
+
+/// What the choice of scale measured and kept.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct ScaleChoice {
+    /// True when the wide scale's result was kept.
+    pub wide: bool,
+    /// RMS distance the vertices moved at the standard scale, in mean
+    /// edge lengths of the input.
+    pub standard_rms: f64,
+    /// The same at the wide scale.
+    pub wide_rms: f64,
+    /// Vertices the displacements were measured on: all of them, or the
+    /// sample's ([`AUTO_SAMPLE_ABOVE`]).
+    pub judged_vertices: usize,
+}
+
+impl ScaleChoice {
+    /// The choice from the two displacements: wide when it moved the
+    /// vertices at most [`WIDE_SCALE_DISCREPANCY`] further (never when
+    /// the standard scale moved nothing).
+    fn new(standard_rms: f64, wide_rms: f64, judged_vertices: usize) -> Self {
+        Self {
+            wide: standard_rms > 0.0 && wide_rms <= (1.0 + WIDE_SCALE_DISCREPANCY) * standard_rms,
+            standard_rms,
+            wide_rms,
+            judged_vertices,
+        }
+    }
+
+    /// (wide − standard) / standard displacement: how much further the
+    /// wide scale moved the vertices.
+    pub fn discrepancy(&self) -> f64 {
+        (self.wide_rms - self.standard_rms) / self.standard_rms.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// `options` at the wide scale, when it asks for the choice
+/// ([`DenoiseOptions::choose_scale`] with guided weights); `None` otherwise.
+pub(super) fn wide(options: &DenoiseOptions) -> Option<DenoiseOptions> {
+    if !options.choose_scale || !matches!(options.normal_weights, NormalWeights::Guided { .. }) {
+        return None;
+    }
+    let mut w = options.clone();
+    w.choose_scale = false;
+    w.normal_weights = NormalWeights::Guided {
+        sigma_s: WIDE_GUIDED_SIGMA_S,
+        sigma_r: WIDE_GUIDED_SIGMA_R,
+    };
+    w.neighbours = FaceNeighbours::Radius(WIDE_GUIDED_RADIUS);
+    Some(w)
+}
+
+/// [`super::denoise`] choosing the scale: `options` as given (the
+/// standard scale) and `wide`, both run, the one [`ScaleChoice`] keeps
+/// returned (repaired afterwards as `options` asks, so that the repair
+/// never moves the choice).
+pub(super) fn denoise_choosing_scale(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    wide: &DenoiseOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Denoised> {
+    let standard = DenoiseOptions {
+        choose_scale: false,
+        ..options.clone()
+    };
+    if mesh.face_count() > AUTO_SAMPLE_ABOVE {
+        let choice = judge_on_sample(mesh, topology, &standard, wide)?;
+        let chosen = if choice.wide { wide } else { &standard };
+        let mut out = denoise_at_scale(mesh, topology, chosen, progress)?;
+        out.scale = Some(choice);
+        return Ok(out);
+    }
+    let at_standard = denoise_at_scale(mesh, topology, &unrepaired(&standard), progress)?;
+    let at_wide = denoise_at_scale(mesh, topology, &unrepaired(wide), progress)?;
+    let edge = mean_edge_length(topology, mesh.positions());
+    let choice = ScaleChoice::new(
+        rms_distance(mesh.positions(), &at_standard.positions, None) / edge,
+        rms_distance(mesh.positions(), &at_wide.positions, None) / edge,
+        mesh.vertex_count(),
+    );
+    let mut kept = if choice.wide { at_wide } else { at_standard };
+    if options.keep_orientation {
+        kept.keep_orientation(mesh, topology);
+    }
+    kept.scale = Some(choice);
+    Ok(kept)
+}
+
+/// The choice for a large mesh, from both scales run on a sample of it
+/// (the regions of [`super::judge_on_sample`]), judged on the vertices of
+/// the sample's faces away from where it was cut out.
+fn judge_on_sample(
+    mesh: &Mesh,
+    topology: &Topology,
+    standard: &DenoiseOptions,
+    wide: &DenoiseOptions,
+) -> Result<ScaleChoice> {
+    let sample = Sample::new(
+        mesh,
+        topology,
+        AUTO_SAMPLE_REGIONS,
+        AUTO_SAMPLE_REGION_FACES,
+    )?;
+    let own = Topology::new(&sample.mesh);
+    let interior = sample.interior(topology, &own, AUTO_SAMPLE_MARGIN);
+    let mut judged = vec![false; sample.mesh.vertex_count()];
+    for (f, _) in interior.iter().enumerate().filter(|(_, &i)| i) {
+        for &v in sample.mesh.face(f) {
+            judged[v as usize] = true;
+        }
+    }
+    let count = judged.iter().filter(|&&j| j).count();
+    // A sample that is all margin is judged on all its vertices.
+    let (only, count) = match count {
+        0 => (None, sample.mesh.vertex_count()),
+        c => (Some(&judged[..]), c),
+    };
+    let x = sample.mesh.positions();
+    let edge = mean_edge_length(&own, x);
+    let displacement = |o: &DenoiseOptions| -> Result<f64> {
+        let o = unrepaired(&sample.options(o, topology, &own));
+        let out = denoise_at_scale(&sample.mesh, &own, &o, &mut |_, _| {})?;
+        Ok(rms_distance(x, &out.positions, only) / edge)
+    };
+    Ok(ScaleChoice::new(
+        displacement(standard)?,
+        displacement(wide)?,
+        count,
+    ))
+}
+
+/// √(mean ‖a_i − b_i‖²) over the vertices of `only` (all when `None`;
+/// 0 when it selects none), summed in index order.
+fn rms_distance(a: &[DVec3], b: &[DVec3], only: Option<&[bool]>) -> f64 {
+    let (sum, count) = a
+        .iter()
+        .zip(b)
+        .enumerate()
+        .filter(|(i, _)| only.is_none_or(|o| o[*i]))
+        .fold((0.0, 0usize), |(s, c), (_, (p, q))| {
+            (s + p.distance_squared(*q), c + 1)
+        });
+    if count == 0 {
+        0.0
+    } else {
+        (sum / count as f64).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::denoise::denoise;
+    use crate::noise::{add_noise, NoiseDirection};
+    use crate::shapes;
+
+    /// `options` at the scale `c` kept, without a choice.
+    fn at_chosen_scale(options: &DenoiseOptions, c: &ScaleChoice) -> DenoiseOptions {
+        match c.wide {
+            true => wide(options).unwrap(),
+            false => DenoiseOptions {
+                choose_scale: false,
+                ..options.clone()
+            },
+        }
+    }
+
+    #[test]
+    fn the_wide_scale_is_kept_up_to_the_discrepancy_bound() {
+        assert!(ScaleChoice::new(0.30, 0.30 * 1.039, 10).wide);
+        assert!(ScaleChoice::new(0.30, 0.29, 10).wide);
+        let c = ScaleChoice::new(0.30, 0.30 * 1.041, 10);
+        assert!(!c.wide);
+        assert!((c.discrepancy() - 0.041).abs() < 1e-12);
+        // Nothing moved at the standard scale: nothing to judge by.
+        assert!(!ScaleChoice::new(0.0, 0.0, 10).wide);
+        assert!(!ScaleChoice::new(0.3, f64::NAN, 10).wide);
+    }
+
+    #[test]
+    fn only_guided_weights_asked_to_choose_get_a_wide_scale() {
+        let cad = DenoiseOptions::cad();
+        let w = wide(&cad).unwrap();
+        assert!(!w.choose_scale);
+        assert_eq!(w.neighbours, FaceNeighbours::Radius(WIDE_GUIDED_RADIUS));
+        assert_eq!(
+            w.normal_weights,
+            NormalWeights::Guided {
+                sigma_s: WIDE_GUIDED_SIGMA_S,
+                sigma_r: WIDE_GUIDED_SIGMA_R
+            }
+        );
+        assert!(wide(&DenoiseOptions::guided()).is_none());
+        let mut bilateral = DenoiseOptions::cad();
+        bilateral.normal_weights = NormalWeights::Bilateral {
+            sigma_c: None,
+            sigma_s: 0.35,
+        };
+        assert!(wide(&bilateral).is_none());
+        assert_eq!(cad.runs_reported(AUTO_SAMPLE_ABOVE), 2);
+        assert_eq!(cad.runs_reported(AUTO_SAMPLE_ABOVE + 1), 1);
+        assert_eq!(DenoiseOptions::guided().runs_reported(10), 1);
+    }
+
+    /// The result is exactly one of the two fixed-scale runs, the one the
+    /// reported displacements choose, repaired as a plain run would be.
+    #[test]
+    fn the_kept_result_is_the_chosen_scales_own_run() {
+        let clean = shapes::icosphere(3);
+        let topology = Topology::new(&clean);
+        let noisy = add_noise(&clean, &topology, 0.3, NoiseDirection::Normal, None, 4).unwrap();
+        let noisy = clean.with_positions(noisy).unwrap();
+        let mut cad = DenoiseOptions::cad();
+        cad.rounds = 3;
+        let mut runs = 0;
+        let mut last = usize::MAX;
+        let out = denoise(&noisy, &topology, &cad, &mut |phase, k| {
+            if phase == 0 && k < last {
+                runs += 1;
+            }
+            if phase == 0 {
+                last = k;
+            }
+        })
+        .unwrap();
+        assert_eq!(runs, 2, "both scales report their progress");
+        let c = out.scale.unwrap();
+        assert_eq!(c.judged_vertices, clean.vertex_count());
+        assert!(c.standard_rms > 0.0 && c.wide_rms > 0.0);
+        let chosen = at_chosen_scale(&cad, &c);
+        let plain = denoise(&noisy, &topology, &chosen, &mut |_, _| {}).unwrap();
+        assert_eq!(plain.positions, out.positions);
+        assert!(plain.scale.is_none());
+        // On a sphere the wide scale flattens: the standard one is kept.
+        assert!(!c.wide, "{c:?}");
+    }
+
+    #[test]
+    fn a_large_mesh_is_judged_on_a_sample_and_only_the_choice_runs_whole() {
+        let clean = shapes::torus(260, 130);
+        assert!(clean.face_count() > AUTO_SAMPLE_ABOVE);
+        let topology = Topology::new(&clean);
+        let noisy = add_noise(&clean, &topology, 0.2, NoiseDirection::Normal, None, 2).unwrap();
+        let noisy = clean.with_positions(noisy).unwrap();
+        let mut cad = DenoiseOptions::cad();
+        cad.rounds = 1;
+        let mut reported = 0;
+        let out = denoise(&noisy, &topology, &cad, &mut |_, _| reported += 1).unwrap();
+        let c = out.scale.unwrap();
+        assert!(c.judged_vertices > 0 && c.judged_vertices < clean.vertex_count());
+        // One run reported: one normal step and ten vertex steps.
+        assert_eq!(reported, 11);
+        let chosen = at_chosen_scale(&cad, &c);
+        let plain = denoise(&noisy, &topology, &chosen, &mut |_, _| {}).unwrap();
+        assert_eq!(plain.positions, out.positions);
+    }
+}
