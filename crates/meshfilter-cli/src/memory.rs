@@ -26,8 +26,10 @@ pub const DENOISE: Cost = Cost(140);
 /// `denoise` with guided weights (`--preset cad|auto`: radius
 /// neighbourhoods, spatial and range terms per entry, patches and their
 /// inner edges; measured 274 / 243 B per element on 200k / 1M-vertex
-/// tori).
-pub const GUIDED: Cost = Cost(350);
+/// tori at the reference's scale, and 345 B on the 1M-vertex torus at the
+/// wide scale the cad preset keeps there, its neighbourhoods 2.25 times
+/// as large).
+pub const GUIDED: Cost = Cost(450);
 /// `subdivide`, per element of the *result* (measured 25 B: one level from
 /// 557k to 2.2M vertices in 397 MB).
 pub const SUBDIVIDE: Cost = Cost(32);

@@ -359,7 +359,7 @@ flat ({:.0} % against {:.0} %; cad also from {:.1}× up to {:.0} %){}{}",
             String::new()
         },
         if sampled && c.sharp {
-            "; guided filtering takes 6-10 times as long as --preset organic"
+            "; guided filtering takes 6-15 times as long as --preset organic"
         } else {
             ""
         }

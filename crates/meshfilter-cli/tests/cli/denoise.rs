@@ -619,7 +619,7 @@ fn on_a_large_mesh_kept_cad_comes_with_the_hint_that_organic_is_faster() {
     );
     assert!(message.contains("judged on"), "{message}");
     assert!(
-        message.contains("6-10 times as long as --preset organic"),
+        message.contains("6-15 times as long as --preset organic"),
         "{message}"
     );
 }

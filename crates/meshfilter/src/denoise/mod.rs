@@ -533,6 +533,13 @@ impl AutoChoice {
 /// (both presets run on the sample alone), and only the preset chosen
 /// runs on the whole mesh: `progress` then reports that run alone.
 ///
+/// The sharp result is judged at the standard spatial scale (the one the
+/// thresholds above were measured with) even when `sharp` chooses its
+/// scale ([`DenoiseOptions::choose_scale`]): a wider scale removes more of
+/// the noise and so turns the input's normals further. When cad is kept,
+/// its choice of scale follows (on a mesh judged whole, from the standard
+/// result already computed and one wide run).
+///
 /// # Errors
 /// As [`denoise`].
 pub fn denoise_auto(
@@ -547,16 +554,30 @@ pub fn denoise_auto(
         return Ok((denoise(mesh, topology, chosen, progress)?, choice));
     }
     let smooth_result = denoise(mesh, topology, &unrepaired(smooth), progress)?;
-    let sharp_result = denoise(mesh, topology, &unrepaired(sharp), progress)?;
+    // Judged at the standard scale (the one the thresholds were measured
+    // with); the cad preset's choice of scale follows when cad is kept.
+    let sharp_standard = scale::at_standard_scale(sharp);
+    let sharp_result = denoise(mesh, topology, &unrepaired(&sharp_standard), progress)?;
     let input = face_normals(mesh);
     let choice = AutoChoice::new(
         Judged::new(mesh, topology, &input, &smooth_result, None),
         Judged::new(mesh, topology, &input, &sharp_result, None),
         mesh.face_count(),
     );
-    let (mut kept, options) = match choice.sharp {
-        true => (sharp_result, sharp),
-        false => (smooth_result, smooth),
+    let (mut kept, options) = match (choice.sharp, scale::wide(sharp)) {
+        (true, Some(wide)) => {
+            let kept = scale::choose_against(
+                mesh,
+                topology,
+                &unrepaired(sharp),
+                &wide,
+                sharp_result,
+                progress,
+            )?;
+            (kept, sharp)
+        }
+        (true, None) => (sharp_result, sharp),
+        (false, _) => (smooth_result, smooth),
     };
     if options.keep_orientation {
         kept.keep_orientation(mesh, topology);
@@ -610,7 +631,13 @@ pub fn judge_on_sample(
             only,
         ))
     };
-    Ok(Some(AutoChoice::new(judge(smooth)?, judge(sharp)?, judged)))
+    // At the standard scale, as in `denoise_auto`.
+    let sharp = scale::at_standard_scale(sharp);
+    Ok(Some(AutoChoice::new(
+        judge(smooth)?,
+        judge(&sharp)?,
+        judged,
+    )))
 }
 
 /// `o` without the orientation repair: [`denoise_auto`] judges the

@@ -120,6 +120,14 @@ pub(super) fn wide(options: &DenoiseOptions) -> Option<DenoiseOptions> {
     Some(w)
 }
 
+/// `options` at the standard scale (as given), without the choice.
+pub(super) fn at_standard_scale(options: &DenoiseOptions) -> DenoiseOptions {
+    DenoiseOptions {
+        choose_scale: false,
+        ..options.clone()
+    }
+}
+
 /// [`super::denoise`] choosing the scale: `options` as given (the
 /// standard scale) and `wide`, both run, the one [`ScaleChoice`] keeps
 /// returned (repaired afterwards as `options` asks, so that the repair
@@ -131,10 +139,7 @@ pub(super) fn denoise_choosing_scale(
     wide: &DenoiseOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Denoised> {
-    let standard = DenoiseOptions {
-        choose_scale: false,
-        ..options.clone()
-    };
+    let standard = at_standard_scale(options);
     if mesh.face_count() > AUTO_SAMPLE_ABOVE {
         let choice = judge_on_sample(mesh, topology, &standard, wide)?;
         let chosen = if choice.wide { wide } else { &standard };
@@ -143,6 +148,20 @@ pub(super) fn denoise_choosing_scale(
         return Ok(out);
     }
     let at_standard = denoise_at_scale(mesh, topology, &unrepaired(&standard), progress)?;
+    choose_against(mesh, topology, options, wide, at_standard, progress)
+}
+
+/// The choice on a mesh judged whole, from the standard scale's result
+/// (`at_standard`, not repaired): the wide scale runs, and the result
+/// kept is repaired as `options` asks.
+pub(super) fn choose_against(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    wide: &DenoiseOptions,
+    at_standard: Denoised,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Denoised> {
     let at_wide = denoise_at_scale(mesh, topology, &unrepaired(wide), progress)?;
     let edge = mean_edge_length(topology, mesh.positions());
     let choice = ScaleChoice::new(

@@ -303,3 +303,26 @@ fn auto_judges_a_large_mesh_on_a_sample_and_runs_only_the_chosen_preset_on_all()
     let alone = denoise(&noisy, &topology, &smooth, &mut |_, _| {}).unwrap();
     assert_eq!(out.positions, alone.positions);
 }
+
+#[test]
+fn auto_judges_cad_at_the_reference_scale_and_keeps_its_choice_of_scale() {
+    let noisy = load("denoising/Twelve0.5Impulsive/Noisy.obj");
+    let topology = Topology::new(&noisy);
+    // The organic preset (the CLI's) against cad.
+    let smooth = DenoiseOptions::new(
+        Filter::laplacian(0.5, 10).unwrap(),
+        Filter::laplacian(0.5, 10).unwrap(),
+    );
+    let cad = DenoiseOptions::cad();
+    let reference = guided();
+    let (out, choice) = denoise_auto(&noisy, &topology, &smooth, &cad, &mut |_, _| {}).unwrap();
+    let (_, judged) = denoise_auto(&noisy, &topology, &smooth, &reference, &mut |_, _| {}).unwrap();
+    // The same judgement as at the reference scale alone.
+    assert_eq!(choice, judged);
+    assert!(choice.sharp, "{choice:?}");
+    // And the cad preset's own result, its choice of scale included.
+    let alone = denoise(&noisy, &topology, &cad, &mut |_, _| {}).unwrap();
+    assert!(alone.scale.is_some());
+    assert_eq!(out.scale, alone.scale);
+    assert_eq!(out.positions, alone.positions);
+}
