@@ -62,7 +62,8 @@ fn taubin(mesh: &Mesh, cost: EdgeCost, nonlinear: bool) -> Vec<glam::DVec3> {
 
 /// Topology + the default `meshfilter denoise` (`--preset auto`): the
 /// organic preset (Fig. 1's options with 10 normal steps) or the cad one
-/// (guided filtering, the same constraints), as the mesh chooses (on a
+/// (guided filtering choosing its spatial scale, the same constraints), as
+/// the mesh chooses (on a
 /// large mesh, judged on a sample), the faces it turns over repaired (the
 /// CLI's default; `--allow-flips` turns it off).
 fn denoise(mesh: &Mesh, auto: bool) -> Vec<glam::DVec3> {
@@ -75,7 +76,7 @@ fn denoise(mesh: &Mesh, auto: bool) -> Vec<glam::DVec3> {
             .expect("denoise")
             .positions;
     }
-    let mut cad = DenoiseOptions::guided();
+    let mut cad = DenoiseOptions::cad();
     cad.face_constraints = organic.face_constraints.clone();
     cad.fixed_vertices = organic.fixed_vertices.clone();
     denoise_auto(mesh, &topology, &organic, &cad, &mut |_, _| {})

@@ -224,16 +224,27 @@ static FANDISK: LazyLock<Mesh> = LazyLock::new(|| {
         .mesh
 });
 
-/// `denoise --preset cad` on Fandisk0.3 without the CLI around it: guided
-/// normal filtering, 20 rounds of one normal step and 10 steps of Sun et
-/// al.'s update, as `bench/gmnf.sh` times the whole process.
+/// `denoise --normal-weights guided` on Fandisk0.3 without the CLI around
+/// it: guided normal filtering at the reference's scale, 20 rounds of one
+/// normal step and 10 steps of Sun et al.'s update, as `bench/gmnf.sh`
+/// times the whole process.
 #[divan::bench(sample_count = 20)]
 fn denoise_guided_fandisk(b: divan::Bencher) {
-    use meshfilter::denoise::{denoise, DenoiseOptions};
+    bench_denoise_fandisk(b, &meshfilter::denoise::DenoiseOptions::guided());
+}
+
+/// `denoise --preset cad` on Fandisk0.3: the same at both spatial scales,
+/// one kept.
+#[divan::bench(sample_count = 10)]
+fn denoise_cad_fandisk(b: divan::Bencher) {
+    bench_denoise_fandisk(b, &meshfilter::denoise::DenoiseOptions::cad());
+}
+
+fn bench_denoise_fandisk(b: divan::Bencher, options: &meshfilter::denoise::DenoiseOptions) {
     let mesh = &*FANDISK;
     b.bench(|| {
         let topology = Topology::new(mesh);
-        denoise(mesh, &topology, &DenoiseOptions::guided(), &mut |_, _| {})
+        meshfilter::denoise::denoise(mesh, &topology, options, &mut |_, _| {})
             .unwrap()
             .positions
     });
