@@ -702,7 +702,8 @@ pub enum PresetArg {
     Organic,
     /// Run organic and cad and keep cad when it turns the input's normals by at most 6 % more
     /// (curved surfaces made faceted turn them further), or at most 8 % more with 3.2x the flat
-    /// edges; says which it kept. The default when no filter option is given.
+    /// edges (cad judged at the reference's scale; a kept cad then chooses its scale); says which
+    /// it kept. The default when no filter option is given.
     Auto,
 }
 

@@ -308,6 +308,11 @@ vertices in {} rounds (--allow-flips leaves them)",
 
 /// What the cad preset's choice of scale measured and kept, for the user.
 fn scale_message(s: &ScaleChoice, face_count: usize) -> String {
+    if s.standard_rms == 0.0 {
+        return "guided filtering kept the standard spatial scale: it moved no vertex, so there \
+was nothing to choose the scale by"
+            .to_string();
+    }
     let judged = if s.judged_vertices > 0 && face_count > AUTO_SAMPLE_ABOVE {
         format!(", judged on a sample of {} vertices", s.judged_vertices)
     } else {

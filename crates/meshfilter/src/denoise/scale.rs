@@ -163,7 +163,7 @@ pub(super) fn choose_against(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Denoised> {
     let at_wide = denoise_at_scale(mesh, topology, &unrepaired(wide), progress)?;
-    let edge = mean_edge_length(topology, mesh.positions());
+    let edge = length_unit(mean_edge_length(topology, mesh.positions()));
     let choice = ScaleChoice::new(
         rms_distance(mesh.positions(), &at_standard.positions, None) / edge,
         rms_distance(mesh.positions(), &at_wide.positions, None) / edge,
@@ -207,7 +207,7 @@ fn judge_on_sample(
         c => (Some(&judged[..]), c),
     };
     let x = sample.mesh.positions();
-    let edge = mean_edge_length(&own, x);
+    let edge = length_unit(mean_edge_length(&own, x));
     let displacement = |o: &DenoiseOptions| -> Result<f64> {
         let o = unrepaired(&sample.options(o, topology, &own));
         let out = denoise_at_scale(&sample.mesh, &own, &o, &mut |_, _| {})?;
@@ -218,6 +218,17 @@ fn judge_on_sample(
         displacement(wide)?,
         count,
     ))
+}
+
+/// The mean edge length as the unit of the displacements, 1 when it is
+/// not a positive finite length (every edge collapsed: nothing moves then,
+/// and the displacements are 0 in any unit).
+fn length_unit(mean_edge: f64) -> f64 {
+    if mean_edge > 0.0 && mean_edge.is_finite() {
+        mean_edge
+    } else {
+        1.0
+    }
 }
 
 /// √(mean ‖a_i − b_i‖²) over the vertices of `only` (all when `None`;
@@ -266,6 +277,24 @@ mod tests {
         // Nothing moved at the standard scale: nothing to judge by.
         assert!(!ScaleChoice::new(0.0, 0.0, 10).wide);
         assert!(!ScaleChoice::new(0.3, f64::NAN, 10).wide);
+    }
+
+    #[test]
+    fn collapsed_or_motionless_meshes_keep_the_standard_scale_with_finite_figures() {
+        // Every vertex at one point (all edges of length 0), and a flat
+        // clean grid the filter leaves in place.
+        let p = vec![DVec3::ONE; 4];
+        let faces: &[[u32; 3]] = &[[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]];
+        let collapsed = Mesh::from_faces(p, faces).unwrap();
+        for mesh in [collapsed, shapes::grid(6, 6)] {
+            let topology = Topology::new(&mesh);
+            let out = denoise(&mesh, &topology, &DenoiseOptions::cad(), &mut |_, _| {}).unwrap();
+            let c = out.scale.unwrap();
+            assert!(!c.wide, "{c:?}");
+            assert_eq!((c.standard_rms, c.wide_rms), (0.0, 0.0));
+            assert_eq!(c.discrepancy(), 0.0);
+            assert!(out.positions.iter().all(|p| p.is_finite()));
+        }
     }
 
     #[test]

@@ -258,7 +258,7 @@ impl SphereLaplacian {
                 positive("sigma_r", sigma_r)?;
                 let ring = ring.unwrap_or_else(|| vertex_ring_graph(topology, &cut));
                 let dual = topology.dual_graph_without(cut).0;
-                op.guidance = Some(Guidance::new(&ring, dual));
+                op.guidance = Some(Guidance::new(&ring, dual, topology));
             }
         }
         op.update_geometry(mesh, topology);
@@ -535,7 +535,7 @@ pub fn mean_adjacent_centroid_distance(topology: &Topology, centroids: &[DVec3])
 /// of i's fan count: the faces reached around the vertex through regular,
 /// uncut edges (a crease, a boundary or a non-manifold junction separates
 /// fans).
-fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) -> Csr {
+pub(super) fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) -> Csr {
     let vf = topology.vertex_faces();
     let stars = topology.stars();
     let star_edges = topology.star_edges();
