@@ -220,6 +220,7 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
             .map(|filter| BoundaryPresmoothing::new(filter).with_pinned(pinned.clone()));
         runs.push(o);
     }
+    let faces = job.mesh().face_count();
     // A large mesh is judged on a sample first; only the chosen preset
     // then runs, with its own progress.
     let mut choice = None;
@@ -229,11 +230,10 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
         if let Some(c) = choice {
             runs.remove(usize::from(!c.sharp));
             // Said before the run, which on a large mesh takes a while.
-            ui.info(&auto_message(&c, job.mesh().face_count()));
+            ui.info(&auto_message(&c, faces));
         }
     }
     let announced = choice.is_some();
-    let faces = job.mesh().face_count();
     let steps = |o: &DenoiseOptions| {
         o.runs_reported(faces)
             * o.rounds
@@ -268,7 +268,7 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
     bar.finish_and_clear();
     t.mark("filter");
     if let (Some(c), false) = (choice, announced) {
-        ui.info(&auto_message(&c, job.mesh().face_count()));
+        ui.info(&auto_message(&c, faces));
     }
     if let Some(s) = out.scale {
         ui.info(&scale_message(&s, faces));

@@ -602,42 +602,66 @@ pub fn judge_on_sample(
     if mesh.face_count() <= AUTO_SAMPLE_ABOVE {
         return Ok(None);
     }
-    let sample = Sample::new(
-        mesh,
-        topology,
-        AUTO_SAMPLE_REGIONS,
-        AUTO_SAMPLE_REGION_FACES,
-    )?;
-    let own = Topology::new(&sample.mesh);
-    let on_sample = |o: &DenoiseOptions| -> Result<Denoised> {
-        let o = unrepaired(&sample.options(o, topology, &own));
-        denoise(&sample.mesh, &own, &o, &mut |_, _| {})
-    };
-    let interior = sample.interior(topology, &own, AUTO_SAMPLE_MARGIN);
-    let mut judged = interior.iter().filter(|&&i| i).count();
-    // A sample that is all margin (thin strips) is judged on all its faces
-    // rather than on none.
-    let only = (judged > 0).then_some(&interior[..]);
-    if only.is_none() {
-        judged = sample.mesh.face_count();
-    }
-    let input = face_normals(&sample.mesh);
+    let s = JudgingSample::new(mesh, topology)?;
+    let input = face_normals(&s.sample.mesh);
     let judge = |o: &DenoiseOptions| -> Result<Judged> {
         Ok(Judged::new(
-            &sample.mesh,
-            &own,
+            &s.sample.mesh,
+            &s.own,
             &input,
-            &on_sample(o)?,
-            only,
+            &s.denoise(o)?,
+            s.interior.as_deref(),
         ))
     };
     // At the standard scale, as in `denoise_auto`.
     let sharp = scale::at_standard_scale(sharp);
+    let judged = match &s.interior {
+        Some(faces) => faces.iter().filter(|&&i| i).count(),
+        None => s.sample.mesh.face_count(),
+    };
     Ok(Some(AutoChoice::new(
         judge(smooth)?,
         judge(&sharp)?,
         judged,
     )))
+}
+
+/// The sample a large mesh's choices are judged on ([`judge_on_sample`]'s
+/// presets, the cad preset's scale): [`AUTO_SAMPLE_REGIONS`] regions cut
+/// out as a mesh of their own, and its faces away from the cuts.
+struct JudgingSample<'a> {
+    /// The full mesh's topology.
+    full: &'a Topology,
+    sample: Sample,
+    /// The sample's own topology.
+    own: Topology,
+    /// The faces judged: those with no vertex within
+    /// [`AUTO_SAMPLE_MARGIN`] edges of a cut; `None` when that leaves none
+    /// (a sample of thin strips), which is then judged on all its faces
+    /// rather than on none.
+    interior: Option<Vec<bool>>,
+}
+
+impl<'a> JudgingSample<'a> {
+    fn new(mesh: &Mesh, full: &'a Topology) -> Result<Self> {
+        let sample = Sample::new(mesh, full, AUTO_SAMPLE_REGIONS, AUTO_SAMPLE_REGION_FACES)?;
+        let own = Topology::new(&sample.mesh);
+        let interior = sample.interior(full, &own, AUTO_SAMPLE_MARGIN);
+        let interior = interior.contains(&true).then_some(interior);
+        Ok(Self {
+            full,
+            sample,
+            own,
+            interior,
+        })
+    }
+
+    /// `o` run on the sample (its masks restricted to it), without the
+    /// orientation repair.
+    fn denoise(&self, o: &DenoiseOptions) -> Result<Denoised> {
+        let o = unrepaired(&self.sample.options(o, self.full, &self.own));
+        denoise(&self.sample.mesh, &self.own, &o, &mut |_, _| {})
+    }
 }
 
 /// `o` without the orientation repair: [`denoise_auto`] judges the

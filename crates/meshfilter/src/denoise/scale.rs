@@ -37,14 +37,12 @@
 //! scale chosen runs on the whole mesh.
 
 use super::{
-    denoise_at_scale, unrepaired, DenoiseOptions, Denoised, AUTO_SAMPLE_ABOVE, AUTO_SAMPLE_MARGIN,
-    AUTO_SAMPLE_REGIONS, AUTO_SAMPLE_REGION_FACES,
+    denoise_at_scale, unrepaired, DenoiseOptions, Denoised, JudgingSample, AUTO_SAMPLE_ABOVE,
 };
 use crate::error::Result;
 use crate::geometry::mean_edge_length;
 use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use crate::mesh::Mesh;
-use crate::sample::Sample;
 use crate::topology::Topology;
 use glam::DVec3;
 
@@ -186,32 +184,26 @@ fn judge_on_sample(
     standard: &DenoiseOptions,
     wide: &DenoiseOptions,
 ) -> Result<ScaleChoice> {
-    let sample = Sample::new(
-        mesh,
-        topology,
-        AUTO_SAMPLE_REGIONS,
-        AUTO_SAMPLE_REGION_FACES,
-    )?;
-    let own = Topology::new(&sample.mesh);
-    let interior = sample.interior(topology, &own, AUTO_SAMPLE_MARGIN);
-    let mut judged = vec![false; sample.mesh.vertex_count()];
-    for (f, _) in interior.iter().enumerate().filter(|(_, &i)| i) {
-        for &v in sample.mesh.face(f) {
-            judged[v as usize] = true;
+    let s = JudgingSample::new(mesh, topology)?;
+    let sample = &s.sample.mesh;
+    // The vertices of the judged faces (all, when every face is judged).
+    let judged = s.interior.as_ref().map(|faces| {
+        let mut judged = vec![false; sample.vertex_count()];
+        for (f, _) in faces.iter().enumerate().filter(|(_, &i)| i) {
+            for &v in sample.face(f) {
+                judged[v as usize] = true;
+            }
         }
-    }
-    let count = judged.iter().filter(|&&j| j).count();
-    // A sample that is all margin is judged on all its vertices.
-    let (only, count) = match count {
-        0 => (None, sample.mesh.vertex_count()),
-        c => (Some(&judged[..]), c),
-    };
-    let x = sample.mesh.positions();
-    let edge = length_unit(mean_edge_length(&own, x));
+        judged
+    });
+    let count = judged
+        .as_ref()
+        .map_or(sample.vertex_count(), |j| j.iter().filter(|&&v| v).count());
+    let x = sample.positions();
+    let edge = length_unit(mean_edge_length(&s.own, x));
     let displacement = |o: &DenoiseOptions| -> Result<f64> {
-        let o = unrepaired(&sample.options(o, topology, &own));
-        let out = denoise_at_scale(&sample.mesh, &own, &o, &mut |_, _| {})?;
-        Ok(rms_distance(x, &out.positions, only) / edge)
+        let out = s.denoise(o)?;
+        Ok(rms_distance(x, &out.positions, judged.as_deref()) / edge)
     };
     Ok(ScaleChoice::new(
         displacement(standard)?,

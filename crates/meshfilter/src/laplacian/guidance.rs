@@ -499,17 +499,15 @@ mod tests {
             ..fast.clone()
         };
         let (normals, areas) = (face_normals(&mesh), face_areas(&mesh));
-        let mut out = [vec![DVec3::ZERO; mesh.face_count()], Vec::new()];
-        out[1] = out[0].clone();
-        for (g, o) in [&fast, &plain].into_iter().zip(&mut out) {
-            g.compute(&normals, &areas, &mut GuidanceScratch::default(), o);
-        }
-        assert_eq!(out[0], out[1]);
+        let run = |g: &Guidance| {
+            let mut scratch = GuidanceScratch::default();
+            let mut out = vec![DVec3::ZERO; mesh.face_count()];
+            g.compute(&normals, &areas, &mut scratch, &mut out);
+            (out, scratch.patches)
+        };
+        let ((fast_out, fast_patches), (plain_out, plain_patches)) = (run(&fast), run(&plain));
+        assert_eq!(fast_out, plain_out);
         // The spreads themselves, patch by patch.
-        let mut scratch = [GuidanceScratch::default(), GuidanceScratch::default()];
-        for (g, s) in [&fast, &plain].into_iter().zip(&mut scratch) {
-            g.compute(&normals, &areas, s, &mut out[0]);
-        }
-        assert_eq!(scratch[0].patches, scratch[1].patches);
+        assert_eq!(fast_patches, plain_patches);
     }
 }
