@@ -151,6 +151,10 @@ pub enum Error {
         /// The first node, in the order the filter ran on.
         node: usize,
     },
+    /// The run was stopped from outside ([`crate::cancel`]): cancelled, or
+    /// past its time budget.
+    #[error("stopped: {0}")]
+    Cancelled(String),
 }
 
 /// Result with the library's [`Error`](enum@Error).

@@ -57,10 +57,11 @@ pub enum Filter {
     Chebyshev(Vec<f64>),
 }
 
-/// Largest step count of any filter: 10⁷ steps, hours on a 10⁶-vertex mesh
-/// and far past where any filter of the family has converged. The schedule
-/// is stored, so an absurd count must be refused, not allocated.
-pub const MAX_STEPS: usize = 10_000_000;
+/// Largest step count of any filter: 10⁵ steps, about 15 minutes on a
+/// 10⁶-vertex mesh and far past where any filter of the family has
+/// converged (the paper's filters take 4–200). An absurd count is refused
+/// before any work, not run for days.
+pub const MAX_STEPS: usize = 100_000;
 
 fn check_steps(steps: usize) -> Result<()> {
     if steps <= MAX_STEPS {

@@ -23,6 +23,7 @@
 //! # Ok::<(), meshfilter::MeshError>(())
 //! ```
 
+pub mod cancel;
 pub mod closest;
 pub mod constraints;
 pub mod denoise;

@@ -78,6 +78,7 @@ pub(crate) fn run_schedule_in<S: Smoother + ?Sized>(
     let refresh_each = nonlinear && every == 1;
     let mut h = 0;
     while h < lambdas.len() {
+        crate::cancel::check()?;
         if nonlinear && !refresh_each && h % every == 0 {
             op.refresh(x);
         }
@@ -155,7 +156,7 @@ pub(crate) fn apply_filter_in<S: Smoother + ?Sized>(
                 ));
             }
             check_len(op, x)?;
-            chebyshev(op, x, c, progress);
+            chebyshev(op, x, c, progress)?;
             check_finite(x)
         }
     }
@@ -256,10 +257,10 @@ fn chebyshev<S: Smoother + ?Sized>(
     x: &mut [DVec3],
     c: &[f64],
     progress: &mut dyn FnMut(usize),
-) {
+) -> Result<()> {
     let n = x.len();
     if c.is_empty() {
-        return;
+        return Ok(());
     }
     // The output Σ c_n x̄ⁿ is accumulated as x + Σ c_n (x̄ⁿ − x), equal since
     // Σ c_n = f(0) = 1, so that fixed nodes (x̄ⁿ = x) stay bit-identical.
@@ -276,6 +277,7 @@ fn chebyshev<S: Smoother + ?Sized>(
     }
     let mut next = vec![DVec3::ZERO; n];
     for (m, &cm) in c.iter().enumerate().skip(2) {
+        crate::cancel::check()?;
         op.step(&cur, 1.0, &mut next);
         next.par_iter_mut()
             .zip(acc.par_iter_mut().zip(x.par_iter()))
@@ -290,6 +292,7 @@ fn chebyshev<S: Smoother + ?Sized>(
         progress(m);
     }
     x.par_iter_mut().zip(&acc).for_each(|(p, &d)| *p += d);
+    Ok(())
 }
 
 fn check_len<S: Smoother + ?Sized>(op: &S, x: &[DVec3]) -> Result<()> {

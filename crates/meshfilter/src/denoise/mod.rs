@@ -302,6 +302,10 @@ impl Denoised {
     }
 }
 
+/// The most rounds of [`denoise`]: guided filtering converges in 20, and
+/// each round costs a whole normal and vertex phase.
+pub const MAX_ROUNDS: usize = 1_000;
+
 /// Runs the two-phase algorithm, [`DenoiseOptions::rounds`] times.
 /// `progress(phase, steps_done)` is called after each step (phase 0:
 /// normals, 1: vertices; the steps of that phase in all rounds so far).
@@ -351,8 +355,11 @@ fn denoise_at_scale(
         }
         None => mesh,
     };
-    if options.rounds == 0 {
-        return Err(crate::error::invalid("rounds", "must be at least 1"));
+    if options.rounds == 0 || options.rounds > MAX_ROUNDS {
+        return Err(crate::error::invalid(
+            "rounds",
+            format!("must be from 1 to {MAX_ROUNDS}, got {}", options.rounds),
+        ));
     }
     let (normal_steps, vertex_steps) = (
         options.normal_filter.step_count(),
@@ -377,6 +384,7 @@ fn denoise_at_scale(
     let (mut normals, mut next) = (Vec::new(), Vec::new());
     let mut buffers = Phase2Buffers::default();
     loop {
+        crate::cancel::check()?;
         if round > 0 {
             sphere.update_geometry(&current, topology);
         }

@@ -371,6 +371,7 @@ pub(super) fn minimise_with(
         let mut rz = dot(&r, &z);
         rel = dot(&r, &r).sqrt() / b_norm;
         while iterations < options.max_iterations && rel > options.tolerance {
+            crate::cancel::check()?;
             apply(&p, &mut ap);
             let pap = dot(&p, &ap);
             if pap.is_nan() || pap <= 0.0 {
