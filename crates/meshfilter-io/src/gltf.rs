@@ -21,6 +21,7 @@
 //! or the byte of the container, with the JSON parser's line for syntax.
 
 use crate::error::{At, FormatError};
+use crate::ReadLimits;
 use meshfilter::glam::DVec3;
 use meshfilter::Mesh;
 use serde_json::{json, Value};
@@ -202,7 +203,7 @@ fn base64_encode(bytes: &[u8]) -> String {
 /// it came in a GLB container.
 type Loaded = (Value, Vec<u8>, Vec<Vec<u8>>, bool);
 
-fn load(bytes: &[u8], base: Option<&Path>) -> Result<Loaded, FormatError> {
+fn load(bytes: &[u8], base: Option<&Path>, limits: &ReadLimits) -> Result<Loaded, FormatError> {
     let glb = bytes.starts_with(GLB_MAGIC);
     let (json, bin) = if glb {
         split_glb(bytes)?
@@ -216,6 +217,8 @@ fn load(bytes: &[u8], base: Option<&Path>) -> Result<Loaded, FormatError> {
         return Err(bad(DOCUMENT, "a JSON object", "another value"));
     }
     let mut buffers = Vec::new();
+    // What the buffers may still take (the file itself was counted).
+    let mut remaining = limits.max_bytes.unwrap_or(u64::MAX);
     for (i, b) in array(&doc, "buffers").iter().enumerate() {
         let path = at("buffers", i);
         let length = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
@@ -226,6 +229,10 @@ fn load(bytes: &[u8], base: Option<&Path>) -> Result<Loaded, FormatError> {
                 .ok_or_else(|| bad(path, "a uri, or the GLB binary chunk", "neither"))?,
             Some(uri) if uri.starts_with("data:") => {
                 let payload = uri.split_once(",").map_or("", |(_, p)| p);
+                // Base64 holds 3 bytes in 4 characters.
+                if (payload.len() as u64 / 4).saturating_mul(3) > remaining {
+                    return Err(over_limit(path, limits));
+                }
                 base64_decode(payload)
                     .ok_or_else(|| bad(path, "base64 data in its data: uri", "invalid base64"))?
             }
@@ -236,16 +243,15 @@ fn load(bytes: &[u8], base: Option<&Path>) -> Result<Loaded, FormatError> {
                         what: format!("a buffer in another file ({uri}) without the file's folder"),
                     });
                 };
-                let file = dir.join(uri);
-                std::fs::read(&file).map_err(|e| {
-                    bad(
-                        path,
-                        format!("the buffer file {}", file.display()),
-                        e.to_string(),
-                    )
+                buffer_file(dir, uri, remaining).map_err(|e| match e {
+                    BufferError::Refused(what) => {
+                        bad(path, "a buffer file inside the glTF file's folder", what)
+                    }
+                    BufferError::OverLimit => over_limit(path, limits),
                 })?
             }
         };
+        remaining = remaining.saturating_sub(data.len() as u64);
         if data.len() < length {
             return Err(bad(
                 path,
@@ -354,10 +360,105 @@ fn read_scalar(data: &[u8], component: u64) -> u64 {
     }
 }
 
+/// Why a buffer file was not read.
+enum BufferError {
+    /// Not a plain file inside the folder (what it is instead).
+    Refused(String),
+    /// Larger than the read's memory limit.
+    OverLimit,
+}
+
+fn over_limit(at: At, limits: &ReadLimits) -> FormatError {
+    bad(
+        at,
+        "a buffer within the memory limit",
+        format!(
+            "more than the {} bytes left of it (--max-memory SIZE raises it)",
+            limits.max_bytes.unwrap_or(u64::MAX)
+        ),
+    )
+}
+
+/// Decodes the `%XX` escapes of a URI reference (`None` when one is
+/// invalid or the result is not UTF-8).
+fn percent_decode(uri: &str) -> Option<String> {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// The bytes of buffer file `uri` of a `.gltf` file in `dir`. External
+/// references are data, not paths: only a relative reference to a regular
+/// file inside `dir` is followed (no absolute path, no scheme, no `..`,
+/// no symbolic link that leads out of it, no device or pipe), and its
+/// size, known before reading, must fit in `remaining` bytes.
+fn buffer_file(dir: &Path, uri: &str, remaining: u64) -> Result<Vec<u8>, BufferError> {
+    use std::path::Component;
+    let refused = |what: String| BufferError::Refused(what);
+    let decoded =
+        percent_decode(uri).ok_or_else(|| refused(format!("{uri:?}, not a valid URI")))?;
+    let scheme = decoded
+        .split_once(':')
+        .is_some_and(|(s, _)| !s.is_empty() && !s.contains(['/', '\\']));
+    let relative = Path::new(&decoded);
+    let plain = !decoded.is_empty()
+        && !scheme
+        && !decoded.contains(['\\', '\0'])
+        && relative
+            .components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir));
+    if !plain {
+        return Err(refused(format!(
+            "{uri:?} (absolute, with a scheme, or leading out of the folder)"
+        )));
+    }
+    let file = dir.join(relative);
+    let (Ok(real_dir), Ok(real_file)) = (dir.canonicalize(), file.canonicalize()) else {
+        return Err(refused(format!("{uri:?}, which does not exist")));
+    };
+    if !real_file.starts_with(&real_dir) {
+        return Err(refused(format!("{uri:?}, a link out of the folder")));
+    }
+    let meta = std::fs::metadata(&real_file).map_err(|e| refused(format!("{uri:?}: {e}")))?;
+    if !meta.is_file() {
+        return Err(refused(format!("{uri:?}, not a regular file")));
+    }
+    if meta.len() > remaining {
+        return Err(BufferError::OverLimit);
+    }
+    use std::io::Read;
+    let mut data = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(&real_file)
+        .and_then(|f| f.take(meta.len()).read_to_end(&mut data))
+        .map_err(|e| refused(format!("{uri:?}: {e}")))?;
+    Ok(data)
+}
+
 /// Reads a glTF or GLB file's bytes (`base`: the folder of a `.gltf`, for
 /// buffers in other files).
 pub fn read(bytes: &[u8], base: Option<&Path>) -> Result<GltfContent, FormatError> {
-    let (doc, text, buffers, glb) = load(bytes, base)?;
+    read_within(bytes, base, &ReadLimits::default())
+}
+
+/// [`read`], the buffers within `limits` (what is left of them after the
+/// file itself).
+pub fn read_within(
+    bytes: &[u8],
+    base: Option<&Path>,
+    limits: &ReadLimits,
+) -> Result<GltfContent, FormatError> {
+    let (doc, text, buffers, glb) = load(bytes, base, limits)?;
     let mut positions: Vec<DVec3> = Vec::new();
     let mut welded: HashMap<[u64; 3], u32> = HashMap::new();
     let mut accessors: Vec<(usize, Vec<u32>)> = Vec::new();

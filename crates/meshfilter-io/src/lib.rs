@@ -96,29 +96,72 @@ pub fn is_gzip(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("gz"))
 }
 
-/// Largest ratio of decompressed to compressed size accepted: meshes
-/// compress 2–10×, so a larger ratio is a decompression bomb, refused
-/// before it fills the memory.
+/// Largest ratio of decompressed to compressed size accepted when a read
+/// has no memory limit ([`ReadLimits::max_bytes`] `None`): meshes compress
+/// 2–10×, so a larger ratio from an unknown source is taken for a
+/// decompression bomb. With a memory limit, the limit alone decides: what
+/// [`gzip`] wrote (a mesh of repeated lines compresses several hundred
+/// times) reads back whenever it fits.
 pub const MAX_GZIP_RATIO: u64 = 100;
+
+/// The decompressed size always accepted without a memory limit, whatever
+/// the ratio.
+const GZIP_FLOOR: u64 = 256 << 20;
+
+/// What one read may hold in memory.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ReadLimits {
+    /// The most bytes the file, its decompressed content and the files it
+    /// refers to (glTF buffers) may take together; `None`: no limit but
+    /// the gzip ratio rule of [`MAX_GZIP_RATIO`].
+    pub max_bytes: Option<u64>,
+}
+
+impl ReadLimits {
+    /// A read holding at most `max_bytes`.
+    pub fn with_max_bytes(max_bytes: u64) -> Self {
+        Self {
+            max_bytes: Some(max_bytes),
+        }
+    }
+}
 
 /// Decompresses a whole gzip file (concatenated members included).
 ///
 /// # Errors
 /// A message for corrupt data or a ratio beyond [`MAX_GZIP_RATIO`].
 pub fn gunzip(compressed: &[u8]) -> Result<Vec<u8>, String> {
+    gunzip_within(compressed, &ReadLimits::default())
+}
+
+/// [`gunzip`] within `limits`: the decompressed size at most
+/// [`ReadLimits::max_bytes`] when given, else at most [`MAX_GZIP_RATIO`]
+/// times the compressed size (or 256 MiB).
+///
+/// # Errors
+/// A message for corrupt data or a size beyond the limit.
+pub fn gunzip_within(compressed: &[u8], limits: &ReadLimits) -> Result<Vec<u8>, String> {
     use std::io::Read;
-    let limit = (compressed.len() as u64)
-        .saturating_mul(MAX_GZIP_RATIO)
-        .max(1 << 20);
+    let limit = match limits.max_bytes {
+        Some(max) => max,
+        None => (compressed.len() as u64)
+            .saturating_mul(MAX_GZIP_RATIO)
+            .max(GZIP_FLOOR),
+    };
     let mut out = Vec::with_capacity(compressed.len().saturating_mul(4));
-    let mut reader = flate2::read::MultiGzDecoder::new(compressed).take(limit + 1);
+    let mut reader = flate2::read::MultiGzDecoder::new(compressed).take(limit.saturating_add(1));
     reader
         .read_to_end(&mut out)
         .map_err(|e| format!("not valid gzip data: {e}"))?;
     if out.len() as u64 > limit {
-        return Err(format!(
-            "decompresses to more than {MAX_GZIP_RATIO} times its size (a decompression bomb?)"
-        ));
+        return Err(match limits.max_bytes {
+            Some(max) => format!(
+                "decompresses to more than the memory limit of {max} bytes (--max-memory SIZE raises it)"
+            ),
+            None => format!(
+                "decompresses to more than {MAX_GZIP_RATIO} times its size (a decompression bomb?)"
+            ),
+        });
     }
     Ok(out)
 }
@@ -254,8 +297,33 @@ fn resolve_format(path: &Path, format: Option<Format>) -> Result<Format, Error> 
 /// # Errors
 /// [`Error`] with the path and the line or byte of the problem.
 pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error> {
-    let (bytes, format) = read_file(path, format)?;
-    parse(std::borrow::Cow::Owned(bytes), format, path.parent()).map_err(|e| Error {
+    read_mesh_with(path, format, &ReadLimits::default())
+}
+
+/// [`read_mesh`] holding at most what `limits` allow: the file, its
+/// decompressed content and a glTF file's buffer files together.
+///
+/// # Errors
+/// As [`read_mesh`]; an [`ErrorKind::Io`] error when the data exceed the
+/// limit (before they are read, where the size is known).
+pub fn read_mesh_with(
+    path: &Path,
+    format: Option<Format>,
+    limits: &ReadLimits,
+) -> Result<MeshFile, Error> {
+    let (bytes, format) = read_file(path, format, limits)?;
+    let remaining = ReadLimits {
+        max_bytes: limits
+            .max_bytes
+            .map(|max| max.saturating_sub(bytes.len() as u64)),
+    };
+    parse_with(
+        std::borrow::Cow::Owned(bytes),
+        format,
+        path.parent(),
+        &remaining,
+    )
+    .map_err(|e| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Format(e),
     })
@@ -264,21 +332,55 @@ pub fn read_mesh(path: &Path, format: Option<Format>) -> Result<MeshFile, Error>
 /// A file's bytes (decompressed when gzip) and its format. The file is
 /// read first: a missing file or a directory is reported as such, not as a
 /// name without a known extension.
-fn read_file(path: &Path, format: Option<Format>) -> Result<(Vec<u8>, Format), Error> {
-    let bytes = std::fs::read(path).map_err(|e| Error {
+fn read_file(
+    path: &Path,
+    format: Option<Format>,
+    limits: &ReadLimits,
+) -> Result<(Vec<u8>, Format), Error> {
+    let io = |e: std::io::Error| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::Io(e),
-    })?;
+    };
+    let bytes = read_bounded(path, limits.max_bytes).map_err(io)?;
     let format = resolve_format(path, format)?;
     let bytes = if is_gzip(path) {
-        gunzip(&bytes).map_err(|s| Error {
-            path: path.to_path_buf(),
-            kind: ErrorKind::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, s)),
-        })?
+        gunzip_within(&bytes, limits)
+            .map_err(|s| io(std::io::Error::new(std::io::ErrorKind::InvalidData, s)))?
     } else {
         bytes
     };
     Ok((bytes, format))
+}
+
+/// Reads a whole file, refusing more than `max` bytes (a regular file's
+/// size is known before reading; a pipe or device is read up to the
+/// limit).
+fn read_bounded(path: &Path, max: Option<u64>) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let Some(max) = max else {
+        return std::fs::read(path);
+    };
+    let too_large = || {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than the memory limit of {max} bytes (--max-memory SIZE raises it)"),
+        )
+    };
+    let file = std::fs::File::open(path)?;
+    let meta = file.metadata()?;
+    if meta.is_file() && meta.len() > max {
+        return Err(too_large());
+    }
+    let mut bytes = Vec::with_capacity(if meta.is_file() {
+        meta.len() as usize
+    } else {
+        0
+    });
+    file.take(max.saturating_add(1)).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max {
+        return Err(too_large());
+    }
+    Ok(bytes)
 }
 
 /// The per-vertex normals stored in a PLY file (`vertex` properties `nx ny
@@ -288,7 +390,7 @@ fn read_file(path: &Path, format: Option<Format>) -> Result<(Vec<u8>, Format), E
 /// # Errors
 /// As [`read_mesh`]: the file cannot be read or is malformed.
 pub fn read_vertex_normals(path: &Path) -> Result<Option<Vec<DVec3>>, Error> {
-    let (bytes, format) = read_file(path, None)?;
+    let (bytes, format) = read_file(path, None, &ReadLimits::default())?;
     if format != Format::Ply {
         return Ok(None);
     }
@@ -305,16 +407,22 @@ pub fn read_vertex_normals(path: &Path) -> Result<Option<Vec<DVec3>>, Error> {
 /// # Errors
 /// [`FormatError`] with the line or byte of the problem.
 pub fn parse_mesh(bytes: &[u8], format: Format) -> Result<MeshFile, FormatError> {
-    parse(std::borrow::Cow::Borrowed(bytes), format, None)
+    parse_with(
+        std::borrow::Cow::Borrowed(bytes),
+        format,
+        None,
+        &ReadLimits::default(),
+    )
 }
 
 /// [`parse_mesh`]; a layout takes the bytes, moved when they are owned
 /// (a file read whole) rather than copied. `folder` is where a `.gltf`
-/// file's other buffer files are.
-fn parse(
+/// file's other buffer files are; `limits` bound what they may add.
+fn parse_with(
     bytes: std::borrow::Cow<'_, [u8]>,
     format: Format,
     folder: Option<&Path>,
+    limits: &ReadLimits,
 ) -> Result<MeshFile, FormatError> {
     let mut warnings = Vec::new();
     let mut layout = None;
@@ -350,7 +458,7 @@ fn parse(
                     f
                 }
             });
-            let c = gltf::read(&bytes, folder)?;
+            let c = gltf::read_within(&bytes, folder, limits)?;
             warnings = c.warnings;
             layout = Some(Layout::Gltf(c.layout));
             (c.mesh, None)
