@@ -308,7 +308,9 @@ residual psi(X)/|X - mean|^2 of the least-squares solution.",
     #[command(
         long_about = "Run one filter (smooth, denoise, normals, noise or integrate) over many mesh \
 files, several at a time on all cores. Each file is read, filtered with the flags given after \
---op's flags and written to OUTDIR under its own name (normals: as .ply), atomically. A file \
+--op's flags and written to OUTDIR under its own name (normals: as .ply), atomically; with \
+--keep-tree under its folders too. Two inputs that would write the same output, and an output \
+that exists without --force, are refused before any work. A file \
 that cannot be processed does not stop the others.\n\n\
 Inputs are files, folders (every .obj, .ply, .off and .stl file in them, not recursive) or \
 patterns with * and ? in the file name. One JSON object per input is printed to standard \
@@ -360,6 +362,20 @@ pub struct StudioArgs {
     /// Read MESH in this format (obj, ply, off, stl) whatever its extension.
     #[arg(long = "input-format", value_name = "FMT")]
     pub input_format: Option<String>,
+    /// A run's time budget in seconds: a run still computing then stops
+    /// with an error (a newer change on the page stops it at once).
+    #[arg(long = "time-limit", value_name = "SECONDS", default_value_t = 300.0, value_parser = positive_seconds)]
+    pub time_limit: f64,
+}
+
+/// A time limit: positive and at most a day.
+fn positive_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s > 0.0 && s <= 86_400.0 => Ok(s),
+        _ => Err(format!(
+            "{text:?}: expected seconds, more than 0 and at most 86400"
+        )),
+    }
 }
 
 /// `meshfilter batch`.
@@ -377,9 +393,15 @@ pub struct BatchArgs {
     /// Files processed at the same time [default: the number of cores].
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Replace existing outputs.
+    /// Replace existing outputs (without it, an existing output is an error
+    /// before any work).
     #[arg(long)]
     pub force: bool,
+    /// Mirror the input files' folders (relative to the folder holding them
+    /// all) in OUTDIR, so that inputs of the same name in different folders
+    /// keep one output each.
+    #[arg(long = "keep-tree")]
+    pub keep_tree: bool,
     /// The command's own flags, after `--` (as `meshfilter OP --help` lists them).
     #[arg(last = true, value_name = "FLAGS")]
     pub flags: Vec<String>,
@@ -468,7 +490,7 @@ pub struct FilterOptions {
     /// Window of the sinc filter.
     #[arg(long, value_enum, default_value_t = WindowArg::Nuttall)]
     pub window: WindowArg,
-    /// Number of single Laplacian steps [default: 10; sinc: 20]
+    /// Number of single Laplacian steps [default: 10; sinc: 20; at most 100000]
     /// (--iterations, as MeshLab calls them).
     #[arg(
         short = 'n',
@@ -565,7 +587,7 @@ pub struct NormalOptions {
     /// Filter of the face normals.
     #[arg(long = "normal-filter", value_enum, default_value_t = NormalFilterArg::Laplacian)]
     pub normal_filter: NormalFilterArg,
-    /// Number of single normal steps [default: normals 4 (the paper's Fig. 1); denoise 10, or 4 with --preset fig1].
+    /// Number of single normal steps [default: normals 4 (the paper's Fig. 1); denoise 10, or 4 with --preset fig1; at most 100000].
     #[arg(long = "normal-steps", allow_hyphen_values = true)]
     pub normal_steps: Option<usize>,
     /// Step size lambda of the normal filter [default: 0.5; 1 with --normal-weights guided].
@@ -719,7 +741,7 @@ pub struct DenoiseArgs {
     /// Filter of the vertex positions (phase 2).
     #[arg(long = "vertex-filter", value_enum, default_value_t = NormalFilterArg::Laplacian)]
     pub vertex_filter: NormalFilterArg,
-    /// Number of single vertex steps.
+    /// Number of single vertex steps (at most 100000).
     #[arg(
         long = "vertex-steps",
         default_value_t = 10,
@@ -764,7 +786,7 @@ pub struct DenoiseArgs {
     #[arg(long = "vertex-update", value_enum)]
     pub vertex_update: Option<VertexUpdateArg>,
     /// Rounds of both phases, each filtering the normals of the previous round's result
-    /// [default: 1; 20 with --normal-weights guided, as in Zhang et al. 2015].
+    /// [default: 1; 20 with --normal-weights guided, as in Zhang et al. 2015; at most 1000].
     #[arg(long)]
     pub rounds: Option<usize>,
     /// Leave faces the filter turned over as they are. By default the vertices of a face whose

@@ -62,6 +62,15 @@ pub fn check(limit: Option<u64>, mesh: &Mesh, cost: Cost) -> Result<()> {
     Ok(())
 }
 
+/// What one read of a mesh file may hold: `--max-memory` when given,
+/// otherwise the memory available now (no limit when that is unknown).
+/// A gzip file's content and a glTF file's buffers count against it too.
+pub fn read_limits(limit: Option<u64>) -> meshfilter_io::ReadLimits {
+    meshfilter_io::ReadLimits {
+        max_bytes: limit.or_else(available),
+    }
+}
+
 /// Memory available to this process now: `MemAvailable` of
 /// `/proc/meminfo`, or less when a cgroup limit (a container) is lower.
 /// `None` when neither can be read (then nothing is refused).

@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use meshfilter_io::{read_mesh, write_mesh, Format, MeshFile, WriteOptions};
+use meshfilter_io::{read_mesh_with, write_mesh, Format, MeshFile, WriteOptions};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -140,7 +140,8 @@ pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
     } else if let Some(file) = ui.in_memory.and_then(|m| m.input(path)) {
         file
     } else {
-        read_mesh(path, format).map_err(name_format_flag)?
+        read_mesh_with(path, format, &crate::memory::read_limits(ui.max_memory))
+            .map_err(name_format_flag)?
     };
     for w in &file.warnings {
         ui.warn(&format!("{}: {w}", path.display()));

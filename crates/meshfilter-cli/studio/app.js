@@ -8,55 +8,13 @@
 import * as THREE from '/three.js';
 
 // ---------------------------------------------------------------- parameters
-// Each command's controls: flag name (as on the command line), label,
-// kind, and for numbers the slider range. A blank number means "the
-// command's default" (the flag is left out).
-const PARAMS = {
-  smooth: [
-    { flag: 'filter', label: 'filter', kind: 'select', options: ['', 'taubin', 'laplacian', 'sinc'] },
-    { flag: 'lambda', label: 'λ', kind: 'number', min: 0.01, max: 1, step: 0.01 },
-    { flag: 'mu', label: 'μ', kind: 'number', min: -1, max: -0.01, step: 0.01 },
-    { flag: 'pass-band', label: 'pass band k_PB', kind: 'number', min: 0.01, max: 1, step: 0.01 },
-    { flag: 'steps', label: 'steps', kind: 'number', min: 1, max: 200, step: 1 },
-    { flag: 'window', label: 'sinc window', kind: 'select', options: ['', 'nuttall', 'hamming', 'hanning', 'blackman'] },
-    { flag: 'weights', label: 'weights', kind: 'select', options: ['', 'uniform', 'fujiwara', 'cotan'] },
-    { flag: 'nonlinear', label: 'non-linear', kind: 'bool' },
-    { flag: 'boundary', label: 'boundary', kind: 'select', options: ['', 'free', 'fixed', 'project', 'curve'] },
-    { flag: 'crease-angle', label: 'crease angle (°)', kind: 'number', min: 1, max: 90, step: 1 },
-  ],
-  denoise: [
-    { flag: 'preset', label: 'preset', kind: 'select', options: ['', 'fig1', 'cad', 'organic', 'auto'] },
-    { flag: 'normal-filter', label: 'normal filter', kind: 'select', options: ['', 'laplacian', 'taubin'] },
-    { flag: 'normal-steps', label: 'normal steps', kind: 'number', min: 0, max: 100, step: 1 },
-    { flag: 'normal-lambda', label: 'normal λ', kind: 'number', min: 0.01, max: 1, step: 0.01 },
-    { flag: 'normal-mu', label: 'normal μ', kind: 'number', min: -1, max: -0.01, step: 0.01 },
-    { flag: 'normal-weights', label: 'normal weights', kind: 'select', options: ['', 'uniform', 'area', 'bilateral', 'guided'] },
-    { flag: 'sigma-c', label: 'σ_c', kind: 'number', min: 0.1, max: 5, step: 0.1 },
-    { flag: 'sigma-s', label: 'σ_s', kind: 'number', min: 0.05, max: 5, step: 0.05 },
-    { flag: 'sigma-r', label: 'σ_r', kind: 'number', min: 0.05, max: 2, step: 0.05 },
-    { flag: 'neighbours', label: 'neighbours', kind: 'select', options: ['', 'edge', 'vertex', 'radius'] },
-    { flag: 'vertex-filter', label: 'vertex filter', kind: 'select', options: ['', 'laplacian', 'taubin'] },
-    { flag: 'vertex-steps', label: 'vertex steps', kind: 'number', min: 0, max: 100, step: 1 },
-    { flag: 'vertex-lambda', label: 'vertex λ', kind: 'number', min: 0.01, max: 1, step: 0.01 },
-    { flag: 'boundary', label: 'boundary', kind: 'select', options: ['', 'fixed', 'free'] },
-    { flag: 'presmooth-boundary', label: 'presmooth boundary', kind: 'number', min: 0, max: 10, step: 1 },
-    { flag: 'crease-angle', label: 'crease angle (°)', kind: 'number', min: 1, max: 90, step: 1 },
-    { flag: 'integrate', label: 'integrate', kind: 'select', options: ['', 'steps', 'solve'] },
-    { flag: 'vertex-update', label: 'vertex update', kind: 'select', options: ['', 'anisotropic', 'sun'] },
-    { flag: 'rounds', label: 'rounds', kind: 'number', min: 1, max: 30, step: 1 },
-    { flag: 'fidelity', label: 'fidelity (solve)', kind: 'number', min: 0, max: 1, step: 0.01 },
-    { flag: 'solver', label: 'solver (solve)', kind: 'select', options: ['', 'auto', 'cholesky', 'cg'] },
-  ],
-  integrate: [
-    { flag: 'integrate', label: 'integrate', kind: 'select', options: ['', 'solve', 'steps'] },
-    { flag: 'fidelity', label: 'fidelity', kind: 'number', min: 0, max: 1, step: 0.001 },
-    { flag: 'rigidity', label: 'rigidity', kind: 'number', min: 0, max: 1, step: 0.001 },
-    { flag: 'solver', label: 'solver', kind: 'select', options: ['', 'auto', 'cholesky', 'cg'] },
-    { flag: 'steps', label: 'steps (steps only)', kind: 'number', min: 1, max: 200, step: 1 },
-    { flag: 'lambda', label: 'λ (steps only)', kind: 'number', min: 0.01, max: 1, step: 0.01 },
-    { flag: 'boundary', label: 'boundary', kind: 'select', options: ['', 'fixed', 'free'] },
-  ],
-};
+// Each command's controls come from the server (GET /api/knobs): flag name
+// (as on the command line), label, kind ('select' with its options, '' for
+// the command's default; 'bool'; 'number' with the slider range and the
+// accepted limit; 'list' of numbers), so that the page holds no parameter
+// table of its own. A blank number means "the command's default" (the
+// flag is left out).
+let PARAMS = { smooth: [], denoise: [], integrate: [] };
 
 // ---------------------------------------------------------------- state
 const state = {
@@ -68,9 +26,6 @@ const state = {
   designFaces: new Set(),
   edits: [], // {faces, axis, angle}
 };
-for (const [command, list] of Object.entries(PARAMS)) {
-  for (const p of list) if (p.value !== undefined) state.params[command][p.flag] = p.value;
-}
 const history = [];
 
 // What the tests read: the latest run, its latency, the number of draws.
@@ -475,6 +430,15 @@ function buildParams() {
       s.value = values[p.flag] ?? '';
       s.addEventListener('change', () => change(() => { values[p.flag] = s.value || null; }));
       row.append(s);
+    } else if (p.kind === 'list') {
+      const t = document.createElement('input');
+      t.type = 'text'; t.dataset.flag = p.flag; t.placeholder = 'λ1, λ2, …';
+      t.value = (values[p.flag] || []).join(', ');
+      t.addEventListener('change', () => change(() => {
+        const list = t.value.split(',').map((x) => x.trim()).filter((x) => x !== '').map(Number);
+        values[p.flag] = list.length ? list : null;
+      }));
+      row.append(t);
     } else if (p.kind === 'bool') {
       const c = document.createElement('input');
       c.type = 'checkbox'; c.dataset.flag = p.flag; c.checked = !!values[p.flag];
@@ -647,6 +611,7 @@ function wire_() {
 }
 
 async function start() {
+  PARAMS = await (await fetch('/api/knobs')).json();
   wire_();
   buildParams();
   setPickMode('none');

@@ -2,6 +2,13 @@
 //! a JSON-lines report. Each file runs the command itself (its flags parsed
 //! exactly as `meshfilter OP FILE -o OUT FLAGS` would be), quietly, so a
 //! batch result is bit for bit the single command's.
+//!
+//! No output is lost: every input's output path is decided before any work
+//! ([`outputs`]), two inputs that would write the same file are refused
+//! (naming both, and `--keep-tree`, which mirrors the input folders), an
+//! existing output is replaced only with `--force`, and a row reports
+//! success only once its file is on disk. Patterns are matched by the
+//! `glob` crate (no exponential backtracking on many `*`).
 
 use crate::args::{BatchArgs, BatchOp, Cli, Command};
 use crate::ui::{usage, Ui};
@@ -11,7 +18,7 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-pub fn run(ui: &Ui, a: BatchArgs) -> Result<()> {
+pub fn run(_ui: &Ui, a: BatchArgs) -> Result<()> {
     let inputs = expand(&a.inputs)?;
     if inputs.is_empty() {
         return Err(usage("no mesh files among the inputs"));
@@ -31,14 +38,30 @@ pub fn run(ui: &Ui, a: BatchArgs) -> Result<()> {
     };
     // The flags are checked once, up front, on the first file's command line.
     check_flags(op, &a.flags)?;
+    let outputs = outputs(&inputs, &a.output, op, a.keep_tree)?;
+    if !a.force {
+        if let Some(existing) = outputs
+            .iter()
+            .find(|o| std::fs::symlink_metadata(o).is_ok())
+        {
+            return Err(usage(format!(
+                "output {} exists: pass --force to replace existing outputs, or choose another -o folder",
+                existing.display()
+            )));
+        }
+    }
     std::fs::create_dir_all(&a.output)?;
+    for dir in outputs.iter().filter_map(|o| o.parent()) {
+        std::fs::create_dir_all(dir)?;
+    }
     let jobs = a.jobs.unwrap_or_else(rayon::current_num_threads).max(1);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let rows: Vec<serde_json::Value> = pool.install(|| {
         inputs
             .par_iter()
+            .zip(&outputs)
             .with_max_len(1)
-            .map(|input| one(op, input, &a))
+            .map(|(input, output)| one(op, input, output, &a))
             .collect()
     });
     let failed = rows.iter().filter(|r| !r["error"].is_null()).count();
@@ -46,12 +69,62 @@ pub fn run(ui: &Ui, a: BatchArgs) -> Result<()> {
         println!("{r}");
     }
     if failed > 0 {
-        if !ui.quiet {
-            eprintln!("meshfilter: {failed} of {} files failed", rows.len());
-        }
         anyhow::bail!("{failed} of {} files failed (see the report)", rows.len());
     }
     Ok(())
+}
+
+/// Each input's output file in `dir`: its own name (normals: as `.ply`),
+/// under the input's folders relative to the inputs' common folder with
+/// `keep_tree`. Two inputs with the same output are an error naming both.
+fn outputs(inputs: &[PathBuf], dir: &Path, op: &str, keep_tree: bool) -> Result<Vec<PathBuf>> {
+    let absolute: Vec<PathBuf> = inputs
+        .iter()
+        .map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone()))
+        .collect();
+    let common = keep_tree.then(|| common_folder(&absolute));
+    let mut seen: std::collections::HashMap<PathBuf, usize> = std::collections::HashMap::new();
+    let mut out = Vec::with_capacity(inputs.len());
+    for (i, input) in absolute.iter().enumerate() {
+        let mut relative = match &common {
+            Some(c) => input.strip_prefix(c).map(PathBuf::from).unwrap_or_default(),
+            None => input.file_name().map(PathBuf::from).unwrap_or_default(),
+        };
+        if op == "normals" {
+            relative.set_extension("ply");
+        }
+        let output = dir.join(relative);
+        if let Some(&j) = seen.get(&output) {
+            return Err(usage(format!(
+                "{} and {} would both be written to {}: pass --keep-tree to mirror the input folders in {}, or rename one",
+                inputs[j].display(),
+                inputs[i].display(),
+                output.display(),
+                dir.display()
+            )));
+        }
+        seen.insert(output.clone(), i);
+        out.push(output);
+    }
+    Ok(out)
+}
+
+/// The deepest folder holding every one of `files` (absolute paths).
+fn common_folder(files: &[PathBuf]) -> PathBuf {
+    let mut common: Option<PathBuf> = None;
+    for f in files {
+        let dir = f.parent().unwrap_or(Path::new("/")).to_path_buf();
+        common = Some(match common {
+            None => dir,
+            Some(c) => c
+                .components()
+                .zip(dir.components())
+                .take_while(|(a, b)| a == b)
+                .map(|(a, _)| a)
+                .collect(),
+        });
+    }
+    common.unwrap_or_default()
 }
 
 /// A usage error now rather than one per file.
@@ -68,13 +141,8 @@ fn check_flags(op: &str, flags: &[String]) -> Result<()> {
 }
 
 /// Runs the command on one file and returns its report row.
-fn one(op: &str, input: &Path, a: &BatchArgs) -> serde_json::Value {
+fn one(op: &str, input: &Path, output: &Path, a: &BatchArgs) -> serde_json::Value {
     let start = Instant::now();
-    let mut name = input.file_name().map(PathBuf::from).unwrap_or_default();
-    if op == "normals" {
-        name.set_extension("ply");
-    }
-    let output = a.output.join(name);
     // What `denoise` chose: the preset (auto, the default) and the scale.
     let mut chosen = super::denoise::Chosen::default();
     let result = (|| -> Result<usize> {
@@ -100,7 +168,11 @@ fn one(op: &str, input: &Path, a: &BatchArgs) -> serde_json::Value {
             }
             _ => super::run(cli)?,
         }
-        Ok(vertices)
+        // Success means the file is there.
+        match std::fs::metadata(output) {
+            Ok(m) if m.is_file() && m.len() > 0 => Ok(vertices),
+            _ => anyhow::bail!("{}: the output was not written", output.display()),
+        }
     })();
     let seconds = start.elapsed().as_secs_f64();
     let (vertices, error) = match result {
@@ -140,9 +212,9 @@ fn expand(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
                 .parent()
                 .filter(|d| !d.as_os_str().is_empty())
                 .unwrap_or(Path::new("."));
-            out.extend(mesh_files(dir, |n| {
-                matches(pattern.as_bytes(), n.as_bytes())
-            })?);
+            let pattern = glob::Pattern::new(&pattern)
+                .map_err(|e| usage(format!("pattern {}: {e}", p.display())))?;
+            out.extend(mesh_files(dir, |n| pattern.matches(n))?);
         } else {
             out.push(p.clone());
         }
@@ -161,29 +233,31 @@ fn mesh_files(dir: &Path, keep: impl Fn(&str) -> bool) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-/// Shell-style `*` and `?` matching of a whole file name.
-fn matches(pattern: &[u8], name: &[u8]) -> bool {
-    match (pattern.first(), name.first()) {
-        (None, None) => true,
-        (Some(b'*'), _) => {
-            matches(&pattern[1..], name) || (!name.is_empty() && matches(pattern, &name[1..]))
-        }
-        (Some(b'?'), Some(_)) => matches(&pattern[1..], &name[1..]),
-        (Some(p), Some(n)) if p == n => matches(&pattern[1..], &name[1..]),
-        _ => false,
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::matches;
+    use super::*;
 
     #[test]
-    fn file_name_patterns() {
-        assert!(matches(b"*.ply", b"scan.ply"));
-        assert!(matches(b"m??.obj", b"m07.obj"));
-        assert!(!matches(b"*.ply", b"scan.obj"));
-        assert!(matches(b"*", b""));
-        assert!(!matches(b"a?", b"a"));
+    fn many_stars_match_in_linear_time() {
+        let pattern = glob::Pattern::new("*a*a*a*a*a*a*a*b").unwrap();
+        let name = "a".repeat(200);
+        let start = Instant::now();
+        assert!(!pattern.matches(&name));
+        assert!(start.elapsed().as_secs_f64() < 0.5);
+        assert!(glob::Pattern::new("m??.obj").unwrap().matches("m07.obj"));
+    }
+
+    #[test]
+    fn outputs_of_the_same_name_are_refused_or_mirrored() {
+        let inputs = [PathBuf::from("/d/a/x.off"), PathBuf::from("/d/b/x.off")];
+        let e = outputs(&inputs, Path::new("/o"), "smooth", false).unwrap_err();
+        assert!(e.to_string().contains("--keep-tree"), "{e}");
+        let o = outputs(&inputs, Path::new("/o"), "smooth", true).unwrap();
+        assert_eq!(
+            o,
+            [PathBuf::from("/o/a/x.off"), PathBuf::from("/o/b/x.off")]
+        );
+        let o = outputs(&inputs[..1], Path::new("/o"), "normals", false).unwrap();
+        assert_eq!(o, [PathBuf::from("/o/x.ply")]);
     }
 }

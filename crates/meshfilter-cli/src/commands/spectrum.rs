@@ -19,6 +19,10 @@ use std::path::Path;
 /// Number of frequency bands of the energy plot.
 const BANDS: usize = 20;
 
+/// The most eigenpairs `--modes` asks for (each is a vector of the mesh's
+/// size, and Lanczos keeps about twice as many).
+const MAX_MODES: usize = 10_000;
+
 pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
     let mut t = crate::ui::Timings::new(ui);
     let mesh = load(ui, &a.input, None)?.mesh;
@@ -47,8 +51,8 @@ pub fn run(ui: &Ui, a: SpectrumArgs) -> Result<()> {
         }
         protect_inputs(plot, &[&a.input], a.force)?;
     }
-    if a.modes == Some(0) {
-        return Err(usage("--modes must be at least 1"));
+    if a.modes == Some(0) || a.modes.is_some_and(|m| m > MAX_MODES) {
+        return Err(usage(format!("--modes must be from 1 to {MAX_MODES}")));
     }
     let filter = super::shared::build_filter(&a.filter)?;
     let mut fixed = vec![false; mesh.vertex_count()];

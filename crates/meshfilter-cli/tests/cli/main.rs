@@ -8,6 +8,7 @@ mod convert;
 mod demo;
 mod denoise;
 mod errors;
+mod hardening;
 mod help;
 mod info;
 mod integrate;

@@ -156,7 +156,7 @@ fn smooth_rejects_impossible_parameters() {
         (&["--filter", "laplacian", "--lambda", "0"][..], "lambda"),
         (&["--lambda", "0.6", "--mu", "-0.5"][..], "mu"),
         (&["--steps", "-3"][..], "steps"),
-        (&["--steps", "99999999999999"][..], "at most 10000000 steps"),
+        (&["--steps", "99999999999999"][..], "at most 100000 steps"),
         (
             &["--filter", "laplacian", "--mu", "-0.7"][..],
             "--mu does not apply",

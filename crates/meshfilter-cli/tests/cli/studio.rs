@@ -9,17 +9,17 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
 /// A running studio; killed when dropped.
-struct Studio {
+pub(crate) struct Studio {
     child: Child,
-    port: u16,
+    pub(crate) port: u16,
 }
 
 impl Studio {
-    fn start(args: &[&str]) -> Self {
+    pub(crate) fn start(args: &[&str]) -> Self {
         Self::start_with_env(args, &[])
     }
 
-    fn start_with_env(args: &[&str], env: &[(&str, &str)]) -> Self {
+    pub(crate) fn start_with_env(args: &[&str], env: &[(&str, &str)]) -> Self {
         let mut child = Command::new(env!("CARGO_BIN_EXE_meshfilter"))
             .envs(env.iter().copied())
             .arg("studio")
@@ -46,25 +46,25 @@ impl Studio {
         Self { child, port }
     }
 
-    fn host(&self) -> String {
+    pub(crate) fn host(&self) -> String {
         format!("127.0.0.1:{}", self.port)
     }
 
     /// One request with this server's own Host.
-    fn call(&self, method: &str, path: &str, body: &[u8]) -> (u16, Vec<u8>) {
+    pub(crate) fn call(&self, method: &str, path: &str, body: &[u8]) -> (u16, Vec<u8>) {
         let host = self.host();
         raw(self.port, method, path, &[("Host", &host)], body)
     }
 
-    fn get(&self, path: &str) -> (u16, Vec<u8>) {
+    pub(crate) fn get(&self, path: &str) -> (u16, Vec<u8>) {
         self.call("GET", path, b"")
     }
 
-    fn post(&self, path: &str, json: &serde_json::Value) -> (u16, Vec<u8>) {
+    pub(crate) fn post(&self, path: &str, json: &serde_json::Value) -> (u16, Vec<u8>) {
         self.call("POST", path, json.to_string().as_bytes())
     }
 
-    fn post_json(&self, path: &str, json: &serde_json::Value) -> serde_json::Value {
+    pub(crate) fn post_json(&self, path: &str, json: &serde_json::Value) -> serde_json::Value {
         let (status, body) = self.post(path, json);
         assert_eq!(status, 200, "{path}: {}", String::from_utf8_lossy(&body));
         serde_json::from_slice(&body).unwrap()
@@ -79,7 +79,7 @@ impl Drop for Studio {
 }
 
 /// A raw HTTP/1.1 request (`Connection: close`); the status and body.
-fn raw(
+pub(crate) fn raw(
     port: u16,
     method: &str,
     path: &str,
@@ -424,7 +424,7 @@ fn bad_requests_get_a_4xx_with_a_message_and_the_server_keeps_serving() {
             "/api/run",
             br#"{"command":"smooth","params":{"steps":"many"}}"#.to_vec(),
             400,
-            "--steps",
+            "expected an integer",
         ),
         (
             "POST",

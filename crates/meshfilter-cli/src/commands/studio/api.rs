@@ -44,6 +44,10 @@ fn route(session: &Session, request: &mut Request) -> Reply {
             Method::Get => info(session),
             _ => Reply::error(405, "/api/info is read with GET"),
         },
+        "/api/knobs" => match method {
+            Method::Get => Reply::json(&super::params::knobs_json()),
+            _ => Reply::error(405, "/api/knobs is read with GET"),
+        },
         "/api/mesh" => match method {
             Method::Get => Reply::binary(session.loaded().display.to_vec()),
             _ => Reply::error(405, "/api/mesh is read with GET"),

@@ -6,10 +6,59 @@
 //! cross-site form posts). So every request must name the server itself in
 //! `Host` (`127.0.0.1:PORT` or `localhost:PORT`), and a request that
 //! carries an `Origin` must come from `http://` + that host. Bodies are
-//! read up to a cap, so an upload cannot exhaust memory.
+//! read up to a cap, so an upload cannot exhaust memory, and within a
+//! time: every read of a connection waits at most [`READ_TIMEOUT`] and a
+//! whole body must arrive within [`BODY_DEADLINE`], so a client that sends
+//! headers and then stalls cannot hold a thread of the server.
 
 use std::io::Read;
+use std::time::{Duration, Instant};
 use tiny_http::{Header, Request, Response};
+
+/// The longest a read or write of a connection waits for the client.
+pub const READ_TIMEOUT: Duration = Duration::from_secs(5);
+/// The longest a request body may take to arrive.
+pub const BODY_DEADLINE: Duration = Duration::from_secs(60);
+
+/// A server on `127.0.0.1:port` (0: a free port) whose connections time
+/// out as [`READ_TIMEOUT`] says: the timeouts are set on the listening
+/// socket, and accepted sockets inherit them (Linux and the BSDs).
+pub fn listen(port: u16) -> Result<tiny_http::Server, Box<dyn std::error::Error + Send + Sync>> {
+    let listener = std::net::TcpListener::bind(("127.0.0.1", port))?;
+    set_timeouts(&listener, READ_TIMEOUT)?;
+    tiny_http::Server::from_listener(listener, None)
+}
+
+#[cfg(unix)]
+fn set_timeouts(socket: &std::net::TcpListener, timeout: Duration) -> std::io::Result<()> {
+    use std::os::fd::AsRawFd;
+    let tv = libc::timeval {
+        tv_sec: timeout.as_secs() as libc::time_t,
+        tv_usec: timeout.subsec_micros() as libc::suseconds_t,
+    };
+    for option in [libc::SO_RCVTIMEO, libc::SO_SNDTIMEO] {
+        // SAFETY: a valid socket descriptor, and a timeval of the size
+        // passed, alive for the call.
+        let rc = unsafe {
+            libc::setsockopt(
+                socket.as_raw_fd(),
+                libc::SOL_SOCKET,
+                option,
+                (&tv as *const libc::timeval).cast(),
+                std::mem::size_of::<libc::timeval>() as libc::socklen_t,
+            )
+        };
+        if rc != 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+    }
+    Ok(())
+}
+
+#[cfg(not(unix))]
+fn set_timeouts(_: &std::net::TcpListener, _: Duration) -> std::io::Result<()> {
+    Ok(())
+}
 
 /// An answer: status, content type and body.
 pub struct Reply {
@@ -142,13 +191,53 @@ pub fn read_body(request: &mut Request, cap: u64) -> Result<Vec<u8>, Reply> {
         return Err(too_large());
     }
     let mut body = Vec::new();
-    request
-        .as_reader()
-        .take(cap + 1)
-        .read_to_end(&mut body)
-        .map_err(|e| Reply::error(400, format!("could not read the request body: {e}")))?;
-    if body.len() as u64 > cap {
-        return Err(too_large());
+    let start = Instant::now();
+    let mut reader = request.as_reader().take(cap + 1);
+    let mut chunk = vec![0u8; 1 << 16];
+    loop {
+        if start.elapsed() > BODY_DEADLINE {
+            return Err(Reply::error(
+                408,
+                format!(
+                    "the request body did not arrive within {} s",
+                    BODY_DEADLINE.as_secs()
+                ),
+            ));
+        }
+        match reader.read(&mut chunk) {
+            Ok(0) => break,
+            Ok(n) => body.extend_from_slice(&chunk[..n]),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                return Err(Reply::error(
+                    408,
+                    format!(
+                        "the request body stalled (nothing for {} s)",
+                        READ_TIMEOUT.as_secs()
+                    ),
+                ))
+            }
+            Err(e) => {
+                return Err(Reply::error(
+                    400,
+                    format!("could not read the request body: {e}"),
+                ))
+            }
+        }
+        if body.len() as u64 > cap {
+            return Err(too_large());
+        }
+    }
+    if request.body_length().is_some_and(|n| body.len() < n) {
+        return Err(Reply::error(
+            400,
+            "the request body ended before its Content-Length",
+        ));
     }
     Ok(body)
 }

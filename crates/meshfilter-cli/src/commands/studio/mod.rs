@@ -7,6 +7,7 @@
 //! | route | what |
 //! |---|---|
 //! | `GET /api/info` | the loaded mesh's name and counts, the save folder, the upload cap |
+//! | `GET /api/knobs` | the parameters the page may set per command: name, label, type, range, choices |
 //! | `GET /api/mesh` | the mesh to draw: float32 positions, triangles, triangle → face |
 //! | `POST /api/run` | run smooth / denoise / integrate with the page's parameters and picked sets; the new positions (float32, or float64 with `"precision": "f64"`) |
 //! | `POST /api/transfer` | the transfer functions f(k) of the filters that run would use |
@@ -14,8 +15,12 @@
 //! | `POST /api/save` | the same run for real into `--save-dir`, with the picked sets as index files and the command line that reproduces it |
 //! | `POST /api/upload` | load another mesh (body: the file; `X-File-Name`) |
 //!
-//! Security ([`http`]): 127.0.0.1 only, own Host and Origin only, bodies
-//! capped, writes only inside the save folder under plain file names.
+//! Security ([`http`], [`params`], [`session`]): 127.0.0.1 only, own Host
+//! and Origin only, bodies capped in size and time, parameters typed and
+//! range-checked (never a command-line word of their own, never a path),
+//! writes only inside the save folder under plain file names and never
+//! through a symbolic link, runs cancelled by newer ones and bounded in
+//! time.
 
 mod api;
 mod assets;
@@ -28,9 +33,11 @@ use crate::ui::{usage, Ui};
 use anyhow::{Context, Result};
 use std::io::Write;
 
-/// Threads answering requests: runs take turns anyway; the others serve
-/// files and refuse bad requests meanwhile.
-const THREADS: usize = 4;
+/// Threads answering requests: runs take turns anyway (at most two threads
+/// hold one: the run computing and the newest waiting), the others serve
+/// files and refuse bad requests meanwhile, and a client that stalls
+/// holds one for at most [`http::READ_TIMEOUT`] per read.
+const THREADS: usize = 8;
 
 pub fn run(ui: &Ui, a: StudioArgs) -> Result<()> {
     if !a.save_dir.is_dir() {
@@ -55,9 +62,10 @@ pub fn run(ui: &Ui, a: StudioArgs) -> Result<()> {
         work.path().to_path_buf(),
         save_dir,
         a.max_upload,
+        std::time::Duration::from_secs_f64(a.time_limit),
     )?;
     let port = a.port.unwrap_or(0);
-    let server = tiny_http::Server::http(("127.0.0.1", port)).map_err(|e| {
+    let server = http::listen(port).map_err(|e| {
         let taken = format!("{e}").to_lowercase().contains("in use");
         match (a.port, taken) {
             (Some(p), true) => usage(format!(

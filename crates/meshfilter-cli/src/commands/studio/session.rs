@@ -9,9 +9,19 @@
 //! `--fix-faces` and `--creases` read; edited normals as the PLY that
 //! `integrate --normals` reads.
 //!
-//! Runs take turns (one at a time, the library uses every core), and a run
-//! that a newer request overtook while it waited is answered "superseded"
-//! without being computed: a slider drag never queues stale work.
+//! Runs take turns (one at a time, the library uses every core). A newer
+//! run request supersedes the older ones: the one running is cancelled at
+//! its next step ([`meshfilter::cancel`]) and the ones waiting are
+//! answered "superseded" at once, so a slider drag never queues stale work
+//! and never holds more than two of the server's threads. Every run also
+//! has a time budget (`--time-limit`).
+//!
+//! Saves compute from the session's own copy of the loaded mesh, never
+//! from a file of the same name found in the save folder; every file a
+//! save writes is a new plain file of the save folder (a symbolic link
+//! there is refused, never followed). Each upload lives in a folder of its
+//! own under the studio's scratch folder, removed when the upload is
+//! rejected or replaced, and with the scratch folder when the studio ends.
 
 use super::http::Reply;
 use super::params::RunRequest;
@@ -21,13 +31,14 @@ use crate::ui::{Ui, UsageError};
 use anyhow::{Context, Result};
 use clap::Parser;
 use glam::{DQuat, DVec3};
+use meshfilter::cancel::CancelToken;
 use meshfilter::geometry::face_normals;
 use meshfilter::Mesh;
 use meshfilter_io::{Format, WriteOptions};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, RwLock};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// The mesh the page works on.
 pub struct Loaded {
@@ -83,6 +94,12 @@ pub struct Session {
     last: Mutex<Option<(u64, Vec<DVec3>)>>,
     turn: Mutex<()>,
     latest: AtomicU64,
+    /// The token of the run computing now, cancelled by a newer request.
+    running: Mutex<Option<CancelToken>>,
+    /// A run's time budget.
+    pub time_limit: Duration,
+    /// What reading an upload may hold.
+    read_limits: meshfilter_io::ReadLimits,
     uploads: AtomicU64,
 }
 
@@ -95,6 +112,7 @@ impl Session {
         work: PathBuf,
         save_dir: PathBuf,
         max_upload: u64,
+        time_limit: Duration,
     ) -> Result<Self> {
         let loaded = match mesh {
             Some(path) => {
@@ -125,6 +143,9 @@ impl Session {
             last: Mutex::new(None),
             turn: Mutex::new(()),
             latest: AtomicU64::new(0),
+            running: Mutex::new(None),
+            time_limit,
+            read_limits: crate::memory::read_limits(ui.max_memory),
             uploads: AtomicU64::new(0),
         })
     }
@@ -149,37 +170,95 @@ impl Session {
         let n = self.uploads.fetch_add(1, Ordering::SeqCst) + 1;
         let dir = self.work.join(format!("upload-{n}"));
         let path = dir.join(name);
-        let written = std::fs::create_dir_all(&dir)
-            .and_then(|()| std::fs::write(&path, bytes))
-            .map_err(|e| Reply::error(500, format!("could not keep the upload: {e}")));
-        written?;
-        let file = meshfilter_io::read_mesh(&path, None).map_err(|e| {
-            let at = path.display().to_string();
-            Reply::error(422, e.to_string().replace(&at, name))
-        })?;
-        if file.mesh.face_count() == 0 {
-            return Err(Reply::error(
-                422,
-                format!("{name}: no faces (a point cloud)"),
-            ));
-        }
+        let read = (|| {
+            std::fs::create_dir(&dir)
+                .and_then(|()| std::fs::write(&path, bytes))
+                .map_err(|e| Reply::error(500, format!("could not keep the upload: {e}")))?;
+            let file =
+                meshfilter_io::read_mesh_with(&path, None, &self.read_limits).map_err(|e| {
+                    let at = path.display().to_string();
+                    Reply::error(422, e.to_string().replace(&at, name))
+                })?;
+            if file.mesh.face_count() == 0 {
+                return Err(Reply::error(
+                    422,
+                    format!("{name}: no faces (a point cloud)"),
+                ));
+            }
+            Ok(file)
+        })();
+        let file = match read {
+            Ok(file) => file,
+            Err(reply) => {
+                // A rejected upload is not kept.
+                let _ = std::fs::remove_dir_all(&dir);
+                return Err(reply);
+            }
+        };
         let _turn = self.turn.lock().unwrap_or_else(|e| e.into_inner());
-        let generation = self.loaded().generation + 1;
+        let previous = self.loaded();
+        let generation = previous.generation + 1;
         let (loaded, file) = load(path.clone(), None, true, file, generation);
         self.memory.set_input(path, file);
         let loaded = Arc::new(loaded);
         *self.loaded.write().unwrap_or_else(|e| e.into_inner()) = loaded.clone();
         *self.last.lock().unwrap_or_else(|e| e.into_inner()) = None;
+        // The upload it replaces is no longer read by anything (runs and
+        // saves take turns with this).
+        if let Some(old) = previous
+            .path
+            .parent()
+            .filter(|d| is_upload_dir(&self.work, d))
+        {
+            let _ = std::fs::remove_dir_all(old);
+        }
         Ok(loaded)
+    }
+
+    /// Waits for the turn of run `ticket`: `Err` (409) as soon as a newer
+    /// run request arrived, which also cancels the run computing now.
+    fn run_turn(&self, ticket: u64) -> Result<std::sync::MutexGuard<'_, ()>, Reply> {
+        if let Some(token) = &*self.running.lock().unwrap_or_else(|e| e.into_inner()) {
+            token.cancel();
+        }
+        loop {
+            if self.latest.load(Ordering::SeqCst) != ticket {
+                return Err(Reply::error(409, "superseded by a newer request"));
+            }
+            match self.turn.try_lock() {
+                Ok(turn) => return Ok(turn),
+                Err(std::sync::TryLockError::Poisoned(e)) => return Ok(e.into_inner()),
+                Err(std::sync::TryLockError::WouldBlock) => {
+                    std::thread::sleep(Duration::from_millis(5))
+                }
+            }
+        }
+    }
+
+    /// Runs a command line with a fresh token (the time budget), kept
+    /// where a newer request can cancel it.
+    fn run_cancellable(
+        &self,
+        cli: crate::args::Cli,
+        memory: Option<&'static InMemory>,
+    ) -> Result<(), Reply> {
+        let token = CancelToken::new().with_budget(self.time_limit);
+        *self.running.lock().unwrap_or_else(|e| e.into_inner()) = Some(token.clone());
+        let result =
+            meshfilter::cancel::with_token(&token, || crate::commands::run_with(cli, memory));
+        *self.running.lock().unwrap_or_else(|e| e.into_inner()) = None;
+        match result {
+            Err(_) if token.is_cancelled() => {
+                Err(Reply::error(409, "superseded by a newer request"))
+            }
+            r => r.map_err(run_error),
+        }
     }
 
     /// Runs `request` on the loaded mesh, in memory.
     pub fn run(&self, request: &RunRequest) -> Result<RunOutput, Reply> {
         let ticket = self.latest.fetch_add(1, Ordering::SeqCst) + 1;
-        let _turn = self.turn.lock().unwrap_or_else(|e| e.into_inner());
-        if self.latest.load(Ordering::SeqCst) != ticket {
-            return Err(Reply::error(409, "superseded by a newer request"));
-        }
+        let _turn = self.run_turn(ticket)?;
         let loaded = self.loaded();
         check_generation(&loaded, request)?;
         let start = Instant::now();
@@ -190,7 +269,7 @@ impl Session {
             .join(format!("live-result.{}", loaded.format().extension()));
         let argv = command_words(&loaded, &loaded.path, &output, request, &files);
         let cli = parse(&argv)?;
-        crate::commands::run_with(cli, Some(self.memory)).map_err(run_error)?;
+        self.run_cancellable(cli, Some(self.memory))?;
         let (positions, change) = self
             .memory
             .take_output()
@@ -202,7 +281,9 @@ impl Session {
             .join(format!("result.{}", loaded.format().extension()));
         let preview_files = write_inputs(&self.save_dir, "result", &loaded, request, true)
             .map_err(|e| Reply::error(500, format!("{e:#}")))?;
-        let input = self.saved_input(&loaded);
+        let input = self
+            .saved_input(&loaded)
+            .map_err(|e| Reply::error(500, e))?;
         Ok(RunOutput {
             positions,
             change,
@@ -267,7 +348,9 @@ impl Session {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         let output = self.save_dir.join(name);
-        let input = self.saved_input(&loaded);
+        let input = self
+            .saved_input(&loaded)
+            .map_err(|e| Reply::error(500, e))?;
         let mut planned = vec![
             output.clone(),
             self.save_dir.join(format!("{stem}-command.txt")),
@@ -280,8 +363,25 @@ impl Session {
                 format!("{name} is the loaded mesh: choose another name"),
             ));
         }
+        // Nothing is written through a symbolic link, even with
+        // "overwrite": it could point anywhere.
+        let with_input = planned.iter().chain(loaded.transient.then_some(&input));
+        for p in with_input {
+            if std::fs::symlink_metadata(p).is_ok_and(|m| !m.is_file()) {
+                return Err(Reply::error(
+                    409,
+                    format!(
+                        "{} is a symbolic link or not a plain file: refused (choose another name)",
+                        p.display()
+                    ),
+                ));
+            }
+        }
         if !overwrite {
-            if let Some(p) = planned.iter().find(|p| p.exists()) {
+            if let Some(p) = planned
+                .iter()
+                .find(|p| std::fs::symlink_metadata(p).is_ok())
+            {
                 return Err(Reply::error(
                     409,
                     format!("{} exists (tick \"overwrite\" to replace it)", p.display()),
@@ -289,17 +389,21 @@ impl Session {
             }
         }
         let mut written = Vec::new();
-        if loaded.transient && !input.exists() {
-            std::fs::copy(&loaded.path, &input)
-                .map_err(|e| Reply::error(500, format!("{}: {e}", input.display())))?;
+        if loaded.transient && std::fs::symlink_metadata(&input).is_err() {
+            let bytes = std::fs::read(&loaded.path)
+                .map_err(|e| Reply::error(500, format!("{}: {e}", loaded.path.display())))?;
+            meshfilter_io::write_atomic(&input, &bytes)
+                .map_err(|e| Reply::error(500, e.to_string()))?;
             written.push(input.clone());
         }
         let files = write_inputs(&self.save_dir, &stem, &loaded, request, false)
             .map_err(|e| Reply::error(500, format!("{e:#}")))?;
-        let words = command_words(&loaded, &input, &output, request, &files);
+        // The result is computed from the session's own copy of the mesh
+        // (the same bytes as `input`, which the printed line names).
+        let words = command_words(&loaded, &loaded.path, &output, request, &files);
         let cli = parse(&words)?;
-        crate::commands::run_with(cli, None).map_err(run_error)?;
-        let line = shell_line(&words);
+        self.run_cancellable(cli, None)?;
+        let line = shell_line(&command_words(&loaded, &input, &output, request, &files));
         let command_file = self.save_dir.join(format!("{stem}-command.txt"));
         meshfilter_io::write_atomic(&command_file, format!("{line}\n").as_bytes())
             .map_err(|e| Reply::error(500, e.to_string()))?;
@@ -313,12 +417,43 @@ impl Session {
     }
 
     /// Where the loaded mesh is as the saved command line names it: its
-    /// own file, or (demo, upload) a copy in the save folder.
-    fn saved_input(&self, loaded: &Loaded) -> PathBuf {
-        match loaded.transient {
-            true => self.save_dir.join(&loaded.name),
-            false => loaded.path.clone(),
+    /// own file, or (demo, upload) a copy in the save folder: `NAME`, or
+    /// `STEM-GENERATION[-k].EXT` when the save folder already holds another
+    /// file of that name (an earlier upload of the same name).
+    fn saved_input(&self, loaded: &Loaded) -> Result<PathBuf, String> {
+        if !loaded.transient {
+            return Ok(loaded.path.clone());
         }
+        let own =
+            std::fs::read(&loaded.path).map_err(|e| format!("{}: {e}", loaded.path.display()))?;
+        let name = Path::new(&loaded.name);
+        let stem = name.file_stem().unwrap_or_default().to_string_lossy();
+        let ext = name
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
+        let candidates = std::iter::once(loaded.name.clone())
+            .chain(std::iter::once(format!(
+                "{stem}-{}{ext}",
+                loaded.generation
+            )))
+            .chain((2..).map(|k| format!("{stem}-{}-{k}{ext}", loaded.generation)));
+        for candidate in candidates.take(1000) {
+            let path = self.save_dir.join(&candidate);
+            match std::fs::symlink_metadata(&path) {
+                Err(_) => return Ok(path),
+                Ok(m) if m.is_file() && m.len() == own.len() as u64 => {
+                    if std::fs::read(&path).is_ok_and(|b| b == own) {
+                        return Ok(path);
+                    }
+                }
+                Ok(_) => {}
+            }
+        }
+        Err(format!(
+            "no free name for a copy of {} in the save folder",
+            loaded.name
+        ))
     }
 }
 
@@ -380,6 +515,14 @@ pub fn display_data(mesh: &Mesh, name: &str, generation: u64) -> Vec<u8> {
         data.extend_from_slice(&i.to_le_bytes());
     }
     super::http::framed(&header, &data)
+}
+
+/// True for a folder of the studio's own uploads (`WORK/upload-N`).
+fn is_upload_dir(work: &Path, dir: &Path) -> bool {
+    dir.parent() == Some(work)
+        && dir
+            .file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with("upload-"))
 }
 
 fn check_generation(loaded: &Loaded, request: &RunRequest) -> Result<(), Reply> {
