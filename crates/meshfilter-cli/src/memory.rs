@@ -11,36 +11,57 @@
 use anyhow::Result;
 use meshfilter::Mesh;
 
-/// Bytes per element (vertex + face corner) of a command's peak memory.
+/// Bytes per element (vertex + face corner) of a command's peak memory,
+/// and per entry of the graph of faces sharing a vertex for the filters
+/// that build it (its size grows with the square of the valence:
+/// [`meshfilter::laplacian::sphere::VertexRingWork`]).
 #[derive(Debug, Clone, Copy)]
-pub struct Cost(pub u64);
+pub struct Cost(pub u64, pub u64);
 
 /// `smooth` (cotangent weights, the largest: measured 66 / 59 B per element
 /// on 1M / 4M vertices).
-pub const SMOOTH: Cost = Cost(84);
+pub const SMOOTH: Cost = Cost(84, 0);
 /// `normals` (measured 81 / 74).
-pub const NORMALS: Cost = Cost(104);
+pub const NORMALS: Cost = Cost(104, 0);
 /// `denoise` and `integrate` (bilateral weights, the largest: measured 110 /
 /// 108; the exact solve 101 / 99).
-pub const DENOISE: Cost = Cost(140);
+pub const DENOISE: Cost = Cost(140, 0);
 /// `denoise` with guided weights (`--preset cad|auto`: radius
 /// neighbourhoods, spatial and range terms per entry, patches and their
 /// inner edges; measured 274 / 243 B per element on 200k / 1M-vertex
 /// tori at the reference's scale, and 345 B on the 1M-vertex torus at the
 /// wide scale the cad preset keeps there, its neighbourhoods 2.25 times
 /// as large).
-pub const GUIDED: Cost = Cost(450);
+pub const GUIDED: Cost = Cost(450, GUIDED_PER_RING_ENTRY);
+/// Bytes per entry of the graph of faces sharing a vertex of guided
+/// filtering beyond what the per-element cost covers on a regular mesh
+/// (the ring, the patches and their inner edges: 1.2 GB over the 10⁸
+/// entries of a 10⁴-face fan).
+const GUIDED_PER_RING_ENTRY: u64 = 12;
 /// `subdivide`, per element of the *result* (measured 25 B: one level from
 /// 557k to 2.2M vertices in 397 MB).
-pub const SUBDIVIDE: Cost = Cost(32);
+pub const SUBDIVIDE: Cost = Cost(32, 0);
 /// `noise` (measured 52 / 48).
-pub const NOISE: Cost = Cost(66);
+pub const NOISE: Cost = Cost(66, 0);
 
 /// Refuses `mesh` when `cost` for it exceeds the limit: `--max-memory`
 /// when given, otherwise the memory available now (see [`available`]).
 pub fn check(limit: Option<u64>, mesh: &Mesh, cost: Cost) -> Result<()> {
     let elements = (mesh.vertex_count() + mesh.face_indices().len()) as u64;
-    let estimate = elements.saturating_mul(cost.0);
+    // Beyond its budget the graph is never built (the filters that need
+    // it refuse the mesh, and `auto` does without them), so it costs
+    // nothing here.
+    let ring = match cost.1 {
+        0 => 0,
+        per_entry => {
+            let work = meshfilter::laplacian::sphere::VertexRingWork::of(mesh);
+            match work.fits(mesh.face_count()) {
+                true => work.entries.saturating_mul(per_entry),
+                false => 0,
+            }
+        }
+    };
+    let estimate = elements.saturating_mul(cost.0).saturating_add(ring);
     let (limit, source) = match limit {
         Some(l) => (l, "the --max-memory limit"),
         None => match available() {

@@ -340,6 +340,12 @@ it removes only noise){judged}",
 /// numbers, and on a sampled (large) mesh where cad was kept, that
 /// `--preset organic` is the faster choice.
 fn auto_message(c: &AutoChoice, face_count: usize) -> String {
+    if let Some(work) = &c.declined {
+        return format!(
+            "preset auto chose organic without trying cad: {}",
+            work.explain(face_count)
+        );
+    }
     let sampled = c.judged_faces < face_count;
     format!(
         "preset auto chose {}: the sharp-feature result turns the input's normals by {:.2}° on \

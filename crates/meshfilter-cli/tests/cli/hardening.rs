@@ -426,3 +426,134 @@ fn what_we_gzip_we_read() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("memory limit"), "{}", stderr(&o));
 }
+
+/// A fan of `n` slightly bumpy triangles around one vertex (valence `n`).
+fn fan_obj(n: usize) -> Vec<u8> {
+    let mut text = String::from("v 0 0 0\n");
+    for k in 0..n {
+        let t = std::f64::consts::TAU * k as f64 / n as f64;
+        let bump = 0.001 * ((k * 7919) % 13) as f64 / 13.0;
+        text.push_str(&format!("v {} {} {bump}\n", t.cos(), t.sin()));
+    }
+    for k in 0..n {
+        text.push_str(&format!("f 1 {} {}\n", 2 + k, 2 + (k + 1) % n));
+    }
+    text.into_bytes()
+}
+
+/// Item 7: a fan of 10⁵ faces and a file of repeated faces finish in
+/// seconds with every preset: the linear ones run, `auto` does without
+/// guided filtering, `cad` is refused with the vertex named.
+#[test]
+fn high_valence_and_repeated_faces_finish_in_seconds() {
+    let dir = tempfile::tempdir().unwrap();
+    let fan = write(dir.path(), "fan.obj", &fan_obj(100_000));
+    let mut repeated = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n");
+    for _ in 0..10_000 {
+        repeated.push_str("f 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n");
+    }
+    let repeated = write(dir.path(), "repeated.obj", repeated.as_bytes());
+    let out = dir.path().join("out.obj");
+    for input in [&fan, &repeated] {
+        for preset in ["fig1", "organic", "auto", "cad"] {
+            let start = Instant::now();
+            let o = meshfilter(&[
+                "-v",
+                "denoise",
+                input.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--preset",
+                preset,
+            ]);
+            let took = start.elapsed();
+            assert!(took < Duration::from_secs(5), "{preset} took {took:?}");
+            if preset == "cad" {
+                assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+                assert!(stderr(&o).contains("face corners"), "{}", stderr(&o));
+            } else {
+                assert_eq!(o.status.code(), Some(0), "{preset}: {}", stderr(&o));
+            }
+            if preset == "auto" {
+                assert!(
+                    stderr(&o).contains("chose organic without trying cad"),
+                    "{}",
+                    stderr(&o)
+                );
+            }
+        }
+        let start = Instant::now();
+        run_ok(&[
+            "smooth",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(start.elapsed() < Duration::from_secs(5));
+    }
+}
+
+/// Item 7: a small glTF whose one primitive is repeated a thousand times
+/// (welded into repeated faces) reads and denoises in seconds.
+#[test]
+fn a_gltf_of_repeated_primitives_is_quick() {
+    let dir = tempfile::tempdir().unwrap();
+    let floats: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 0., 1., 0., 0., 0., 1.]
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    let indices: Vec<u8> = [0u16, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2]
+        .iter()
+        .flat_map(|i| i.to_le_bytes())
+        .collect();
+    let mut bin = floats.clone();
+    bin.extend_from_slice(&indices);
+    let uri = format!("data:application/octet-stream;base64,{}", base64(&bin));
+    let primitive = serde_json::json!({"attributes": {"POSITION": 0}, "indices": 1});
+    let doc = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "buffers": [{"uri": uri, "byteLength": bin.len()}],
+        "bufferViews": [
+            {"buffer": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 24}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": 1, "componentType": 5123, "count": 12, "type": "SCALAR"}
+        ],
+        "meshes": [{"primitives": vec![primitive; 3000]}]
+    });
+    let file = write(dir.path(), "m.gltf", doc.to_string().as_bytes());
+    let out = dir.path().join("o.gltf");
+    let start = Instant::now();
+    let o = meshfilter(&[
+        "denoise",
+        file.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "{:?}",
+        start.elapsed()
+    );
+}
+
+fn base64(bytes: &[u8]) -> String {
+    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in bytes.chunks(3) {
+        let n = (u32::from(c[0]) << 16)
+            | (u32::from(*c.get(1).unwrap_or(&0)) << 8)
+            | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}

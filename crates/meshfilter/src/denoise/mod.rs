@@ -498,8 +498,13 @@ pub struct AutoChoice {
     /// The same for the sharp-feature result.
     pub sharp_flat: f64,
     /// Faces the turns were measured on: all of them, or the sample's
-    /// ([`AUTO_SAMPLE_ABOVE`]).
+    /// ([`AUTO_SAMPLE_ABOVE`]); 0 when the sharp preset was not run.
     pub judged_faces: usize,
+    /// Why the sharp-feature preset was not even run (its neighbourhoods
+    /// would be quadratic on this mesh:
+    /// [`check_vertex_ring_work`](crate::laplacian::sphere::check_vertex_ring_work)),
+    /// when it was not.
+    pub declined: Option<crate::laplacian::sphere::VertexRingWork>,
 }
 
 impl AutoChoice {
@@ -607,6 +612,9 @@ pub fn judge_on_sample(
     smooth: &DenoiseOptions,
     sharp: &DenoiseOptions,
 ) -> Result<Option<AutoChoice>> {
+    if let Some(choice) = AutoChoice::declined(mesh, sharp) {
+        return Ok(Some(choice));
+    }
     if mesh.face_count() <= AUTO_SAMPLE_ABOVE {
         return Ok(None);
     }
@@ -680,6 +688,29 @@ fn unrepaired(o: &DenoiseOptions) -> DenoiseOptions {
 }
 
 impl AutoChoice {
+    /// The smooth preset, without a judgement, when the sharp one cannot
+    /// run on `mesh` in reasonable time and memory (a vertex of very high
+    /// valence: [`check_vertex_ring_work`](crate::laplacian::sphere::check_vertex_ring_work)).
+    fn declined(mesh: &Mesh, sharp: &DenoiseOptions) -> Option<Self> {
+        use crate::laplacian::sphere::{needs_vertex_ring, VertexRingWork};
+        if !needs_vertex_ring(sharp.normal_weights, sharp.neighbours) {
+            return None;
+        }
+        let work = VertexRingWork::of(mesh);
+        if work.fits(mesh.face_count()) {
+            return None;
+        }
+        Some(Self {
+            sharp: false,
+            smooth_turn_deg: 0.0,
+            sharp_turn_deg: 0.0,
+            smooth_flat: 0.0,
+            sharp_flat: 0.0,
+            judged_faces: 0,
+            declined: Some(work),
+        })
+    }
+
     /// The choice from what the two results measured: sharp when its
     /// excess turn is at most [`AUTO_EXCESS_TURN`], or at most
     /// [`AUTO_FLAT_EXCESS`] with a flat ratio of at least
@@ -692,6 +723,7 @@ impl AutoChoice {
             smooth_flat: smooth.flat,
             sharp_flat: sharp.flat,
             judged_faces,
+            declined: None,
         };
         Self {
             sharp: choice.excess() <= AUTO_EXCESS_TURN

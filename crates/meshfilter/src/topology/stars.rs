@@ -140,6 +140,12 @@ impl<'a> CornerChunks<'a> {
     }
 }
 
+/// The longest row [`stars_from_next_vertices`] scans for a reverse edge;
+/// a vertex with more corners sends the mesh to
+/// [`stars_from_face_neighbours`], so that the build stays linear in the
+/// corners whatever the valences.
+const MAX_SCANNED_ROW: usize = 256;
+
 /// Marks an unused spare slot of [`stars_from_next_vertices`].
 pub(super) const NO_VERTEX: u32 = u32::MAX;
 
@@ -149,8 +155,9 @@ pub(super) const NO_VERTEX: u32 = u32::MAX;
 /// corner and one spare slot (about 7 per vertex instead of 12): every
 /// entry is checked for its reverse, and a missing one goes into the spare
 /// slot of its end. `None` (the caller takes the general path) when a
-/// vertex needs two spare slots (boundary loops touching at a vertex) or a
-/// row has a repeated entry (a singular or inconsistently oriented edge).
+/// vertex needs two spare slots (boundary loops touching at a vertex), a
+/// row has a repeated entry (a singular or inconsistently oriented edge)
+/// or a vertex has more than [`MAX_SCANNED_ROW`] corners.
 pub(super) fn stars_from_next_vertices(chunks: &CornerChunks) -> Option<(Csr, Vec<bool>, usize)> {
     use std::sync::atomic::Ordering::Relaxed;
     let n = chunks.n;
@@ -182,6 +189,13 @@ pub(super) fn stars_from_next_vertices(chunks: &CornerChunks) -> Option<(Csr, Ve
                 for (k, u) in (b * BLOCK..((b + 1) * BLOCK).min(n)).enumerate() {
                     for s in own(u) {
                         let j = slots[s].load(Relaxed) as usize;
+                        // The scan of j's row is quadratic in the valence
+                        // (a fan's hub, faces repeated thousands of
+                        // times): such meshes take the general path,
+                        // which sorts each row once.
+                        if own(j).len() > MAX_SCANNED_ROW {
+                            return false;
+                        }
                         // Branch-free: where u sits in j's row varies from
                         // row to row in real meshes.
                         let back = own(j).fold(false, |found, t| {
