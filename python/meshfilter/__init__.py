@@ -37,8 +37,42 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _core
+from . import _core as _core_module
 from ._core import MeshFormatError
+
+
+class _Guarded:
+    """The extension module, its functions guarded: a Rust panic (pyo3's
+    ``PanicException``, a ``BaseException`` that ``except Exception`` does
+    not catch) becomes ``RuntimeError`` with its message, and an integer
+    argument out of range a ``ValueError`` naming it, not ``OverflowError``."""
+
+    def __init__(self, module: Any) -> None:
+        self._module = module
+
+    def __getattr__(self, name: str) -> Any:
+        f = getattr(self._module, name)
+        if not callable(f) or isinstance(f, type):
+            return f
+
+        def guarded(*args: Any, **kwargs: Any) -> Any:
+            for key, value in kwargs.items():
+                if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+                    if value < 0 or value > np.iinfo(np.int64).max:
+                        raise ValueError(f"{key} must be a non-negative integer, got {value}")
+            try:
+                return f(*args, **kwargs)
+            except BaseException as e:  # noqa: BLE001 - only the panic is turned into another type
+                if type(e).__name__ == "PanicException":
+                    raise RuntimeError(f"meshfilter internal error in {name}: {e}") from None
+                raise
+
+        guarded.__name__ = name
+        guarded.__doc__ = getattr(f, "__doc__", None)
+        return guarded
+
+
+_core = _Guarded(_core_module)
 
 __all__ = [
     "MeshFormatError",
@@ -74,7 +108,16 @@ _U32_MAX = np.iinfo(np.uint32).max
 
 def _vertices(v: Any, name: str = "vertices") -> np.ndarray:
     """An ``(n, 3)`` C-contiguous float64 view of ``v`` (the same object when it
-    already is one: no copy)."""
+    already is one: no copy). Only real numbers are coordinates: floating
+    arrays, and integer arrays converted exactly; complex, boolean, object
+    and text arrays are refused (numpy would drop an imaginary part or read
+    True as 1 without a word)."""
+    kind = np.asarray(v).dtype.kind
+    if kind not in "fiu":
+        raise ValueError(
+            f"{name} must be a real floating array (float32 or float64; integers are converted), "
+            f"got dtype {np.asarray(v).dtype}"
+        )
     a = np.ascontiguousarray(v, dtype=np.float64)
     if a.ndim != 2 or a.shape[1] != 3:
         raise ValueError(f"{name} must be an (n, 3) array, got shape {a.shape}")
@@ -191,6 +234,14 @@ def _out(out: Optional[np.ndarray], n: int) -> Optional[np.ndarray]:
     return out
 
 
+def _apart(a: np.ndarray, out: Optional[np.ndarray]) -> np.ndarray:
+    """``a``, or a copy of it when ``out`` shares its memory (``out=vertices``
+    writes the result over the input, which is read first)."""
+    if out is not None and isinstance(out, np.ndarray) and np.may_share_memory(a, out):
+        return a.copy()
+    return a
+
+
 def smooth(
     vertices: Any,
     faces: Faces,
@@ -266,6 +317,7 @@ def smooth(
     if lambda_ is not None and lam is not None and lambda_ != lam:
         raise ValueError("give lambda_ or lam, not both")
     v, o, i = _mesh(vertices, faces)
+    v = _apart(v, out)
     return _core.smooth(
         v, o, i,
         filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
@@ -463,6 +515,7 @@ def denoise(
     (n, 3) float64 array of denoised positions.
     """
     v, o, i = _mesh(vertices, faces)
+    v = _apart(v, out)
     ff, fb = _fixed_faces(fix_faces, _face_count(o, i))
     return _core.denoise(
         v, o, i,
@@ -537,7 +590,8 @@ def integrate(
     (n, 3) float64 array of new positions.
     """
     v, o, i = _mesh(vertices, faces)
-    n = _vertices(normals, "normals")
+    v = _apart(v, out)
+    n = _apart(_vertices(normals, "normals"), out)
     if at not in ("faces", "vertices"):
         raise ValueError(f"unknown at {at!r} (expected 'faces' or 'vertices')")
     count, what = (len(v), "vertices") if at == "vertices" else (_face_count(o, i), "faces")
@@ -623,7 +677,10 @@ def compare(vertices: Any, faces: Faces, truth: Any) -> Dict[str, Optional[float
     area).
     """
     v, o, i = _mesh(vertices, faces)
-    return dict(_core.compare(v, o, i, _vertices(truth, "truth")))
+    t = _vertices(truth, "truth")
+    if len(t) != len(v):
+        raise ValueError(f"truth has {len(t)} vertices, the mesh has {len(v)}: compare needs the same vertices")
+    return dict(_core.compare(v, o, i, t))
 
 
 def info(vertices: Any, faces: Faces) -> Dict[str, Any]:

@@ -40,17 +40,43 @@ def process_file(input: str, output: str, operation: str = "denoise", **options:
         else:
             x = getattr(meshfilter, operation)(v, f, **options)
             meshfilter.write(output, x, f, like=input)  # attributes kept, as the CLI keeps them
+        if not os.path.isfile(output) or os.path.getsize(output) == 0:
+            raise OSError(f"{output}: the output was not written")
     except Exception as e:  # noqa: BLE001 - the row carries every failure
         row["error"] = f"{type(e).__name__}: {e}"
     row["seconds"] = time.perf_counter() - start
     return row
 
 
-def _output_path(input: str, output_dir: str, operation: str) -> str:
-    name = os.path.basename(input)
+def _output_path(input: str, output_dir: str, operation: str, common: Optional[str] = None) -> str:
+    name = os.path.relpath(os.path.abspath(input), common) if common is not None else os.path.basename(input)
     if operation == "normals":
         name = os.path.splitext(name)[0] + ".ply"
     return os.path.join(output_dir, name)
+
+
+def _output_paths(files: List[str], out_dir: str, operation: str, keep_tree: bool, force: bool) -> List[str]:
+    """Each input's output, decided before any work: two inputs that would
+    write one file are refused (``ValueError`` naming both), and so is an
+    existing output unless ``force`` (``FileExistsError``)."""
+    common = None
+    if keep_tree and files:
+        common = os.path.commonpath([os.path.dirname(os.path.abspath(f)) for f in files])
+    outputs = [_output_path(f, out_dir, operation, common) for f in files]
+    seen: Dict[str, str] = {}
+    for f, o in zip(files, outputs):
+        key = os.path.normpath(o)
+        if key in seen:
+            raise ValueError(
+                f"{seen[key]} and {f} would both be written to {o}: pass keep_tree=True to mirror "
+                f"the input folders in {out_dir}, or rename one"
+            )
+        seen[key] = f
+    if not force:
+        for o in outputs:
+            if os.path.lexists(o):
+                raise FileExistsError(f"output {o} exists: pass force=True to replace existing outputs")
+    return outputs
 
 
 def map_files(
@@ -58,6 +84,8 @@ def map_files(
     output_dir: Union[str, "os.PathLike[str]"],
     operation: str = "denoise",
     client: Optional[Any] = None,
+    force: bool = False,
+    keep_tree: bool = False,
     **options: Any,
 ) -> Any:
     """Runs ``operation`` (``'denoise'``, ``'smooth'``, ``'normals'`` or
@@ -72,12 +100,22 @@ def map_files(
     list of dicts. A file whose task was lost with its worker is retried by
     Dask; one that cannot be processed gets an error row, and the others go
     on.
+
+    No output is lost: two inputs with the same output name are refused
+    before any work (``ValueError``; ``keep_tree=True`` mirrors the input
+    folders, relative to the folder holding them all, in ``output_dir``), an
+    existing output is replaced only with ``force=True``
+    (``FileExistsError`` otherwise), and a row's ``error`` is ``None`` only
+    when its file was written.
     """
     from distributed import Client, get_client
 
     files = [os.fspath(p) for p in inputs]
     out_dir = os.fspath(output_dir)
+    outputs = _output_paths(files, out_dir, operation, keep_tree, force)
     os.makedirs(out_dir, exist_ok=True)
+    for o in outputs:
+        os.makedirs(os.path.dirname(o) or ".", exist_ok=True)
     own_client = None
     if client is None:
         try:
@@ -87,17 +125,17 @@ def map_files(
     try:
         futures = [
             client.submit(
-                process_file, f, _output_path(f, out_dir, operation), operation,
+                process_file, f, o, operation,
                 pure=False, retries=2, **options,
             )
-            for f in files
+            for f, o in zip(files, outputs)
         ]
         rows: List[Dict[str, Any]] = []
-        for f, fut in zip(files, futures):
+        for f, o, fut in zip(files, outputs, futures):
             try:
                 rows.append(fut.result())
             except Exception as e:  # noqa: BLE001 - e.g. a worker killed too often
-                rows.append({"input": f, "output": _output_path(f, out_dir, operation), "vertices": None,
+                rows.append({"input": f, "output": o, "vertices": None,
                              "seconds": None, "error": f"{type(e).__name__}: {e}"})
     finally:
         if own_client is not None:

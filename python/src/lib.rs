@@ -31,7 +31,7 @@ use numpy::{
     IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
     PyUntypedArrayMethods,
 };
-use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
@@ -43,11 +43,69 @@ use rayon::prelude::*;
 /// per denoise of a small mesh).
 trait InPool {
     fn detach_in_pool<T: Send>(self, work: impl FnOnce() -> T + Send) -> T;
+
+    /// [`detach_in_pool`](InPool::detach_in_pool) for a long filter: the
+    /// calling thread wakes every 50 ms to let Python handle its signals,
+    /// and on Ctrl-C (or any signal handler that raises) cancels the work
+    /// at its next step ([`meshfilter::cancel`]) and raises that
+    /// exception (`KeyboardInterrupt`) once it has stopped. Library errors
+    /// become `ValueError`.
+    fn detach_interruptible<T: Send>(
+        self,
+        work: impl FnOnce() -> meshfilter::Result<T> + Send,
+    ) -> PyResult<T>;
 }
 
 impl InPool for Python<'_> {
     fn detach_in_pool<T: Send>(self, work: impl FnOnce() -> T + Send) -> T {
         self.detach(|| rayon::scope(|_| work()))
+    }
+
+    fn detach_interruptible<T: Send>(
+        self,
+        work: impl FnOnce() -> meshfilter::Result<T> + Send,
+    ) -> PyResult<T> {
+        use std::sync::mpsc::{channel, RecvTimeoutError};
+        let token = meshfilter::cancel::CancelToken::new();
+        let (send, receive) = channel();
+        std::thread::scope(|s| {
+            let worker_token = token.clone();
+            s.spawn(move || {
+                let result = rayon::scope(|_| meshfilter::cancel::with_token(&worker_token, work));
+                let _ = send.send(result);
+            });
+            let mut interrupted = None;
+            // The receiver is moved into each wait and back (it is Send,
+            // not Sync).
+            let mut receive = receive;
+            loop {
+                let (waited, back) = self.detach(move || {
+                    let waited = receive.recv_timeout(std::time::Duration::from_millis(50));
+                    (waited, receive)
+                });
+                receive = back;
+                match waited {
+                    Ok(result) => {
+                        return match interrupted {
+                            Some(e) => Err(e),
+                            None => result.map_err(value_error),
+                        };
+                    }
+                    Err(RecvTimeoutError::Disconnected) => {
+                        return Err(interrupted.unwrap_or_else(|| {
+                            PyRuntimeError::new_err("the computation ended without a result")
+                        }));
+                    }
+                    Err(RecvTimeoutError::Timeout) if interrupted.is_none() => {
+                        if let Err(e) = self.check_signals() {
+                            token.cancel();
+                            interrupted = Some(e);
+                        }
+                    }
+                    Err(RecvTimeoutError::Timeout) => {}
+                }
+            }
+        })
     }
 }
 
@@ -578,20 +636,17 @@ fn smooth<'py>(
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
     let topology = py.detach_in_pool(|| Topology::new(&m));
     let creases = self::creases(&m, &topology, crease_angle, creases)?;
-    let x = py
-        .detach_in_pool(|| {
-            let mut c = Constraints::none().with_boundary(mode);
-            let ids: Vec<usize> = (0..fixed.len()).filter(|&i| fixed[i]).collect();
-            if !ids.is_empty() {
-                c = c.with_fixed(m.vertex_count(), &ids)?;
-            }
-            let c = c.with_creases(creases);
-            let mut op =
-                IsotropicLaplacian::new(&m, &topology, cost, &c)?.with_nonlinear(nonlinear);
-            let options = LoopOptions::default().with_refresh_every(refresh_every);
-            filtered(&mut op, m.positions(), &f, options, &mut |_| {})
-        })
-        .map_err(value_error)?;
+    let x = py.detach_interruptible(|| {
+        let mut c = Constraints::none().with_boundary(mode);
+        let ids: Vec<usize> = (0..fixed.len()).filter(|&i| fixed[i]).collect();
+        if !ids.is_empty() {
+            c = c.with_fixed(m.vertex_count(), &ids)?;
+        }
+        let c = c.with_creases(creases);
+        let mut op = IsotropicLaplacian::new(&m, &topology, cost, &c)?.with_nonlinear(nonlinear);
+        let options = LoopOptions::default().with_refresh_every(refresh_every);
+        filtered(&mut op, m.positions(), &f, options, &mut |_| {})
+    })?;
     result(py, x, out)
 }
 
@@ -641,14 +696,12 @@ fn normals<'py>(
     let topology = py.detach_in_pool(|| Topology::new(&m));
     let creases = self::creases(&m, &topology, crease_angle, creases)?;
     let c = face_constraints(&topology, fixed_faces, fix_boundary_faces, creases);
-    let n = py
-        .detach_in_pool(|| {
-            let mut op = SphereLaplacian::new(&m, &topology, w, nb, &c)?;
-            let mut n = meshfilter::geometry::face_normals(&m);
-            apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {})?;
-            Ok::<_, meshfilter::Error>(n)
-        })
-        .map_err(value_error)?;
+    let n = py.detach_interruptible(|| {
+        let mut op = SphereLaplacian::new(&m, &topology, w, nb, &c)?;
+        let mut n = meshfilter::geometry::face_normals(&m);
+        apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {})?;
+        Ok::<_, meshfilter::Error>(n)
+    })?;
     Ok(array_n3(py, n)?.into_any())
 }
 
@@ -857,14 +910,13 @@ fn denoise<'py>(
         })
         .collect();
     let x = py
-        .detach_in_pool(|| match runs.as_slice() {
+        .detach_interruptible(|| match runs.as_slice() {
             [smooth, sharp] => {
                 denoise_auto(&m, &topology, smooth, sharp, &mut |_, _| {}).map(|(d, _)| d)
             }
             [only, ..] => run_denoise(&m, &topology, only, &mut |_, _| {}),
             [] => unreachable!("one or two presets"),
-        })
-        .map_err(value_error)?
+        })?
         .positions;
     result(py, x, out)
 }
@@ -917,25 +969,23 @@ fn integrate<'py>(
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
     let topology = py.detach_in_pool(|| Topology::new(&m));
     let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
-    let x = py
-        .detach_in_pool(|| {
-            if at == "vertices" {
-                meshfilter::dual::integrate_vertex_normals(
-                    &m,
-                    &topology,
-                    &n,
-                    &fixed,
-                    &f,
-                    integration,
-                    &mut |_| {},
-                )
-                .map(|o| o.resampled.positions)
-            } else {
-                integrate_normals(&m, &topology, &n, &fixed, &f, integration, &mut |_| {})
-                    .map(|o| o.positions)
-            }
-        })
-        .map_err(value_error)?;
+    let x = py.detach_interruptible(|| {
+        if at == "vertices" {
+            meshfilter::dual::integrate_vertex_normals(
+                &m,
+                &topology,
+                &n,
+                &fixed,
+                &f,
+                integration,
+                &mut |_| {},
+            )
+            .map(|o| o.resampled.positions)
+        } else {
+            integrate_normals(&m, &topology, &n, &fixed, &f, integration, &mut |_| {})
+                .map(|o| o.positions)
+        }
+    })?;
     result(py, x, out)
 }
 

@@ -103,3 +103,24 @@ def test_killing_a_worker_mid_batch_loses_nothing(client, tmp_path):
         meshfilter.read(r["output"])  # complete, readable files only
     leftovers = [n for n in os.listdir(tmp_path / "out") if not n.startswith("m")]
     assert leftovers == []  # no temporary files left behind
+
+
+def test_two_inputs_of_one_name_or_an_existing_output_lose_nothing(client, tmp_path):
+    for sub in ("a", "b"):
+        (tmp_path / sub).mkdir()
+    a = tmp_path / "a" / "x.off"
+    b = tmp_path / "b" / "x.off"
+    shutil.copy(MESHES / "models" / "cube.off", a)
+    shutil.copy(MESHES / "models" / "bumpy.off", b)
+    out = tmp_path / "out"
+    with pytest.raises(ValueError, match="keep_tree"):
+        map_files([a, b], out, operation="smooth", client=client)
+    assert not (out / "x.off").exists()
+    rows = rows_of(map_files([a, b], out, operation="smooth", client=client, keep_tree=True))
+    assert [r["error"] for r in rows] == [None, None]
+    assert len(meshfilter.read(out / "a" / "x.off")[0]) == len(meshfilter.read(a)[0])
+    assert len(meshfilter.read(out / "b" / "x.off")[0]) == len(meshfilter.read(b)[0])
+    with pytest.raises(FileExistsError, match="force"):
+        map_files([a, b], out, operation="smooth", client=client, keep_tree=True)
+    rows = rows_of(map_files([a, b], out, operation="smooth", client=client, keep_tree=True, force=True))
+    assert [r["error"] for r in rows] == [None, None]

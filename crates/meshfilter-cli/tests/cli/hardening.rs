@@ -557,3 +557,105 @@ fn base64(bytes: &[u8]) -> String {
     }
     s
 }
+
+/// The acceptance soak: 1,000 mixed requests — valid runs and saves,
+/// malformed and oversized bodies, uploads good and bad, runs cancelled
+/// by newer ones — then the server answers within 100 ms, nothing was
+/// written outside its folders, and no upload but the loaded one is kept.
+#[test]
+fn a_soak_of_mixed_studio_requests() {
+    let root = tempfile::tempdir().unwrap();
+    let save = root.path().join("save");
+    let scratch = root.path().join("scratch");
+    std::fs::create_dir(&save).unwrap();
+    std::fs::create_dir(&scratch).unwrap();
+    let studio = Studio::start_with_env(
+        &["--save-dir", save.to_str().unwrap(), "--max-upload", "16K"],
+        &[("TMPDIR", scratch.to_str().unwrap())],
+    );
+    let (port, host) = (studio.port, studio.host());
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    let mut background = Vec::new();
+    for i in 0..1000 {
+        let kind = next() % 8;
+        let (status, body) = match kind {
+            0 => studio.post(
+                "/api/run",
+                &serde_json::json!({"command": "smooth", "params": {"steps": next() % 20}}),
+            ),
+            1 => studio.call("POST", "/api/run", &[b'{'; 300]),
+            2 => upload(&studio, "big.obj", &vec![b'v'; 20_000]),
+            3 => upload(&studio, "up.obj", if next() % 2 == 0 { TETRA } else { CUBE }),
+            4 => upload(&studio, "bad.obj", b"v 1 2\nf 1 2 3\n"),
+            5 => studio.post(
+                "/api/save",
+                &serde_json::json!({"command": "smooth", "name": format!("s{}.obj", next() % 5), "overwrite": true}),
+            ),
+            6 => {
+                // A long run, cancelled by the next request.
+                let (p, h) = (port, host.clone());
+                background.push(std::thread::spawn(move || {
+                    raw(
+                        p,
+                        "POST",
+                        "/api/run",
+                        &[("Host", &h)],
+                        br#"{"command":"smooth","params":{"steps":10000,"weights":"cotan","nonlinear":true}}"#,
+                    )
+                    .0
+                }));
+                std::thread::sleep(Duration::from_millis(5));
+                studio.post("/api/run", &serde_json::json!({"command": "smooth"}))
+            }
+            _ => studio.post(
+                "/api/run",
+                &serde_json::json!({"command": "denoise", "params": {"nonlinear": "--fix=/etc/passwd"}}),
+            ),
+        };
+        assert!(
+            (200..300).contains(&status) || (400..500).contains(&status),
+            "request {i} (kind {kind}): {status} {}",
+            text(&body)
+        );
+    }
+    for b in background {
+        let status = b.join().unwrap();
+        assert!([200, 409].contains(&status), "{status}");
+    }
+    let start = Instant::now();
+    assert_eq!(studio.get("/api/info").0, 200);
+    assert!(
+        start.elapsed() < Duration::from_millis(100),
+        "{:?}",
+        start.elapsed()
+    );
+    let outside: Vec<_> = std::fs::read_dir(root.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut outside = outside;
+    outside.sort();
+    assert_eq!(outside, ["save", "scratch"]);
+    let work: Vec<_> = std::fs::read_dir(&scratch)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(work.len(), 1, "{work:?}");
+    let uploads = std::fs::read_dir(&work[0])
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with("upload-")
+        })
+        .count();
+    assert!(uploads <= 1, "{uploads} uploads kept");
+}

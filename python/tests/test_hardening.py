@@ -1,0 +1,88 @@
+"""The Python binding under careless use (issue 37, item 8): ``out`` that is
+the input, panics, Ctrl-C during a long call, arrays that are not real
+coordinates, counts out of range, a truth of the wrong size."""
+
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import meshfilter
+
+V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+F = np.array([[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]])
+
+
+@pytest.mark.parametrize("call", [
+    lambda v, out: meshfilter.smooth(v, F, out=out),
+    lambda v, out: meshfilter.denoise(v, F, preset="organic", out=out),
+    lambda v, out: meshfilter.integrate(v, F, meshfilter.normals(v, F), out=out),
+])
+def test_out_may_be_the_input(call):
+    expected = call(V.copy(), None)
+    v = V.copy()
+    got = call(v, v)
+    assert got is v
+    assert np.array_equal(v, expected)
+    w = V.copy()
+    call(w, w[:])
+    assert np.array_equal(w, expected)
+
+
+@pytest.mark.parametrize("bad", [
+    V.astype(complex),
+    V.astype(bool),
+    V.astype(object),
+    V.astype(str),
+])
+def test_only_real_numbers_are_coordinates(bad):
+    with pytest.raises(ValueError, match="vertices must be a real floating array"):
+        meshfilter.smooth(bad, F)
+
+
+def test_integer_and_float32_coordinates_are_converted():
+    assert np.array_equal(meshfilter.smooth(V.astype(np.float32), F), meshfilter.smooth(V, F))
+    assert np.array_equal(meshfilter.smooth(V.astype(np.int64), F), meshfilter.smooth(V, F))
+
+
+def test_counts_out_of_range_are_value_errors_naming_the_argument():
+    with pytest.raises(ValueError, match="steps"):
+        meshfilter.smooth(V, F, steps=-1)
+    with pytest.raises(ValueError, match="rounds"):
+        meshfilter.denoise(V, F, rounds=-3)
+    with pytest.raises(ValueError, match="steps"):
+        meshfilter.smooth(V, F, steps=2**70)
+
+
+def test_compare_names_a_truth_of_the_wrong_size():
+    with pytest.raises(ValueError, match="truth has 5 vertices"):
+        meshfilter.compare(V, F, np.zeros((5, 3)))
+
+
+def test_no_panic_escapes_as_a_base_exception():
+    guarded = meshfilter._Guarded(type("M", (), {"f": staticmethod(lambda: (_ for _ in ()).throw(_panic()))}))
+    with pytest.raises(RuntimeError, match="internal error"):
+        guarded.f()
+
+
+def _panic():
+    # pyo3's PanicException is a BaseException subclass of that name.
+    return type("PanicException", (BaseException,), {})("AlreadyBorrowed")
+
+
+def test_ctrl_c_interrupts_a_long_call_within_a_second():
+    v, f = meshfilter.read(meshfilter_sample())
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        meshfilter.smooth(v, f, steps=100_000, weights="cotan", nonlinear=True)
+    elapsed = time.perf_counter() - start
+    assert elapsed < 1.5, elapsed
+
+
+def meshfilter_sample():
+    from conftest import MESHES
+    return MESHES / "models" / "stanford-bunny.obj"
