@@ -332,10 +332,12 @@ design of the paper's section 12), compare with the loaded original, and save th
 picked sets and the command line that reproduces the result.\n\n\
 With no MESH the built-in demo surface (the noisy patch of `meshfilter demo`) is loaded. The \
 server listens on 127.0.0.1 only, on a free port unless --port is given, and prints its URL; \
-it answers only requests whose Host and Origin are its own, reads only MESH and the files \
-uploaded through the page (at most --max-upload bytes each) and writes only inside \
---save-dir, under the plain file names given in the page's save dialog. It runs until \
-Ctrl-C. The page works offline: three.js is served by the tool itself.",
+it answers only requests whose Host and Origin are its own, takes parameters only as typed \
+values within their ranges (never a file name), reads only MESH and the files uploaded through \
+the page (at most --max-upload bytes each) and writes only inside --save-dir, under the plain \
+file names given in the page's save dialog and never through a symbolic link. A newer change \
+on the page cancels the run still computing; every run stops after --time-limit seconds. It \
+runs until Ctrl-C. The page works offline: three.js is served by the tool itself.",
         after_help = "Examples:\n  meshfilter studio\n  meshfilter studio scan.ply --save-dir results/\n  meshfilter studio part.obj --port 8080 --no-open"
     )]
     Studio(StudioArgs),

@@ -67,17 +67,84 @@ pub fn created_flip(
     after: &[DVec3],
     f: usize,
 ) -> bool {
+    created_flip_with(mesh, dual.row(f), before, after, f)
+}
+
+/// [`created_flip`] with face `f`'s dual-graph row given.
+fn created_flip_with(
+    mesh: &Mesh,
+    neighbours: &[u32],
+    before: &[DVec3],
+    after: &[DVec3],
+    f: usize,
+) -> bool {
     let normal = |p: &[DVec3], g: usize| normalize_or_zero(area_vector(p, mesh.face(g)));
     let (n0, n1) = (normal(before, f), normal(after, f));
     if n0.dot(n1) >= 0.0 {
         return false;
     }
-    let around: DVec3 = dual
-        .row(f)
-        .iter()
-        .map(|&g| normal(before, g as usize))
-        .sum();
+    let around: DVec3 = neighbours.iter().map(|&g| normal(before, g as usize)).sum();
     (n0 + around).dot(n1) < 0.0
+}
+
+/// The dual-graph rows of `faces` (faces across each of their edges that
+/// has exactly two face incidences, in corner order: what
+/// [`Topology::dual_graph`] holds for them) from one pass over the mesh's
+/// corners, without building the edges of the whole mesh: for a few
+/// faces, a hundred times cheaper than the graph.
+fn local_dual_rows(mesh: &Mesh, faces: &[u32]) -> Vec<Vec<u32>> {
+    use std::collections::HashMap;
+    let mut wanted = vec![false; mesh.vertex_count()];
+    for &f in faces {
+        for &v in mesh.face(f as usize) {
+            wanted[v as usize] = true;
+        }
+    }
+    let touching: Vec<u32> = (0..mesh.face_count() as u32)
+        .into_par_iter()
+        .filter(|&g| mesh.face(g as usize).iter().any(|&v| wanted[v as usize]))
+        .collect();
+    let mut at: HashMap<u32, Vec<u32>> = HashMap::new();
+    for &g in &touching {
+        for &v in mesh.face(g as usize) {
+            if wanted[v as usize] {
+                let list = at.entry(v).or_default();
+                if list.last() != Some(&g) {
+                    list.push(g);
+                }
+            }
+        }
+    }
+    // Incidences of the undirected edge {a, b} in face g.
+    let incidences = |g: u32, a: u32, b: u32| {
+        let face = mesh.face(g as usize);
+        (0..face.len())
+            .filter(|&k| {
+                let (p, q) = (face[k], face[(k + 1) % face.len()]);
+                (p == a && q == b) || (p == b && q == a)
+            })
+            .count()
+    };
+    faces
+        .par_iter()
+        .map(|&f| {
+            let face = mesh.face(f as usize);
+            let mut row = Vec::with_capacity(face.len());
+            for k in 0..face.len() {
+                let (a, b) = (face[k], face[(k + 1) % face.len()]);
+                let mut seen = Vec::with_capacity(2);
+                for &g in &at[&a] {
+                    for _ in 0..incidences(g, a, b) {
+                        seen.push(g);
+                    }
+                }
+                if let [x, y] = seen[..] {
+                    row.push(if x == f { y } else { x });
+                }
+            }
+            row
+        })
+        .collect()
 }
 
 /// The faces among `candidates` flipped from `before` to `after`, in
@@ -91,6 +158,18 @@ pub fn created_flips_among(
 ) -> Vec<u32> {
     if candidates.is_empty() {
         return Vec::new();
+    }
+    // A few candidates (a summary after smoothing) are judged from their
+    // own neighbourhoods: building the edges of the whole mesh for them
+    // took most of a large smoothing job's summary.
+    if topology.dual_graph_if_built().is_none() && candidates.len() * 64 < mesh.face_count() {
+        let rows = local_dual_rows(mesh, candidates);
+        return candidates
+            .par_iter()
+            .zip(&rows)
+            .filter(|&(&f, row)| created_flip_with(mesh, row, before, after, f as usize))
+            .map(|(&f, _)| f)
+            .collect();
     }
     // Built before the parallel loop: a worker waiting inside it for
     // another thread's build can be the one that build needs (a deadlock).
@@ -357,5 +436,40 @@ mod tests {
         let r = restore_orientation(&mesh, &t, &before, &mut after, None);
         assert_eq!(r, Restored::default());
         assert_eq!(after, copy);
+    }
+
+    #[test]
+    fn local_dual_rows_are_the_dual_graph_rows() {
+        // A grid with a fin on one edge (three faces there: not regular),
+        // a quad and a boundary.
+        let p: Vec<DVec3> = (0..12)
+            .map(|i| DVec3::new((i % 4) as f64, (i / 4) as f64, (i % 3) as f64 * 0.1))
+            .collect();
+        let list: Vec<Vec<u32>> = vec![
+            vec![0, 1, 5],
+            vec![0, 5, 4],
+            vec![1, 2, 6, 5],
+            vec![2, 3, 7],
+            vec![2, 7, 6],
+            vec![4, 5, 9],
+            vec![4, 9, 8],
+            vec![5, 6, 10],
+            vec![5, 10, 9],
+            vec![6, 7, 11],
+            vec![6, 11, 10],
+            vec![5, 1, 3],
+        ];
+        let mut offsets = vec![0u32];
+        for f in &list {
+            offsets.push(offsets.last().unwrap() + f.len() as u32);
+        }
+        let faces: Vec<u32> = list.concat();
+        let mesh = Mesh::new(p, offsets, faces).expect("a valid mesh");
+        let t = Topology::new(&mesh);
+        let all: Vec<u32> = (0..mesh.face_count() as u32).collect();
+        let rows = local_dual_rows(&mesh, &all);
+        for (f, row) in rows.iter().enumerate() {
+            assert_eq!(row.as_slice(), t.dual_graph().row(f), "face {f}");
+        }
     }
 }

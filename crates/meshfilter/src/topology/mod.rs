@@ -294,6 +294,11 @@ impl Topology {
         &self.dual().0
     }
 
+    /// The dual graph when it was built already (nothing is built here).
+    pub fn dual_graph_if_built(&self) -> Option<&Csr> {
+        self.dual.get().map(|d| &d.0)
+    }
+
     fn dual(&self) -> &(Csr, Vec<u32>) {
         self.dual.get_or_init(|| self.dual_graph_without(|_| false))
     }
