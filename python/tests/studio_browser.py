@@ -85,7 +85,7 @@ def set_number(driver, flag: str, value: float) -> float:
     driver.execute_script(
         "const el = document.querySelector(`input[type=number][data-flag='${arguments[0]}']`);"
         "el.value = String(arguments[1]); el.dispatchEvent(new Event('input'));", flag, value)
-    wait_for(driver, f"window.studio.runs > {runs} && !window.studio.busy && window.studio.lastHeader.command.includes('--{flag} {value:g}')", poll=0.5)
+    wait_for(driver, f"window.studio.runs > {runs} && !window.studio.busy && window.studio.lastHeader.command.includes('--{flag}={value:g}')", poll=0.5)
     latency = float(driver.execute_script("return window.studio.lastLatencyMs;"))
     if os.environ.get("STUDIO_TIMINGS"):
         print(flag, value, latency, driver.execute_script("return window.studio.lastTimings;"))

@@ -56,7 +56,7 @@ def test_the_page_drives_the_cli(tmp_path: pathlib.Path):
         kept = result.read_bytes()
         result.unlink()
         words = shlex.split(saved["command"])
-        assert words[0] == "meshfilter" and "--steps" in words and "--fix" in words
+        assert words[0] == "meshfilter" and "--steps=40" in words and "--fix" in words
         subprocess.run([str(binary), "-q", *words[1:]], check=True)
         assert result.read_bytes() == kept, "the saved command line does not reproduce the page's result"
         # Each colour map redraws the surface.

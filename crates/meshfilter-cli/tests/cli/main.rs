@@ -3,6 +3,7 @@
 //! `tests/`), sharing the helpers of `common`.
 
 mod batch;
+mod behaviour_lock;
 mod common;
 mod convert;
 mod demo;
