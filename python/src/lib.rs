@@ -12,9 +12,8 @@
 //! become `ValueError` (parameters, arrays, meshes), `MeshFormatError` (a
 //! `ValueError` for unreadable files) or `OSError`.
 
-use meshfilter::constraints::{
-    creases_by_angle, creases_from_pairs, BoundaryMode, Constraints, FaceConstraints,
-};
+use meshfilter::constraints::{BoundaryMode, Constraints, FaceConstraints};
+use meshfilter::creases::{creases_by_angle, creases_from_pairs};
 use meshfilter::denoise::{
     denoise as run_denoise, denoise_auto, BoundaryPresmoothing, DenoiseOptions, ModeDefaults,
 };

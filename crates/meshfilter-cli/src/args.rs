@@ -772,7 +772,7 @@ pub struct DenoiseArgs {
     #[arg(long, value_enum, default_value_t = DenoiseBoundaryArg::Fixed)]
     pub boundary: DenoiseBoundaryArg,
     /// Smooth the boundary curves first with this many steps along the boundary (paper Fig. 10;
-    /// 0: off).
+    /// 0: off; at most 100000).
     #[arg(long = "presmooth-boundary", value_name = "STEPS", default_value_t = 0)]
     pub presmooth_boundary: usize,
     /// Filter of --presmooth-boundary [default: laplacian].
@@ -841,7 +841,7 @@ pub struct IntegrateArgs {
     /// to follow its new normal [default: 0.01 with --fidelity 0, else 0].
     #[arg(long, allow_hyphen_values = true)]
     pub rigidity: Option<f64>,
-    /// Number of steps of --integrate steps [default: 10].
+    /// Number of steps of --integrate steps [default: 10; at most 100000].
     #[arg(
         short = 'n',
         long,
@@ -1052,7 +1052,8 @@ pub struct SpectrumArgs {
     /// Which operator.
     #[arg(long, value_enum, default_value_t = SpectrumOperatorArg::Isotropic)]
     pub operator: SpectrumOperatorArg,
-    /// Number of eigenvalues by Lanczos [default: all (dense) up to 6000 free vertices, else 20].
+    /// Number of eigenvalues by Lanczos [default: all (dense) up to 6000 free vertices, else 20;
+    /// at most 10000].
     #[arg(long)]
     pub modes: Option<usize>,
     /// With Lanczos, the highest eigenvalues instead of the lowest.

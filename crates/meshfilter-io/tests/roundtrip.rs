@@ -156,16 +156,27 @@ fn corrupt_gzip_and_decompression_bombs_are_refused_with_the_file_name() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("bad.obj.gz") && err.contains("gzip"), "{err}");
-    // 64 MiB of spaces compress about 1000-fold.
+    // 64 MiB of spaces compress about 1000-fold: beyond a memory limit a
+    // decompression bomb, within one (or under the 256 MiB accepted without
+    // a limit) a file like any other, since our own writer makes such
+    // files from repetitive meshes.
     let bomb = dir.path().join("bomb.obj.gz");
     std::fs::write(&bomb, meshfilter_io::gzip(&vec![b' '; 64 << 20])).unwrap();
-    let err = meshfilter_io::read_mesh(&bomb, None)
+    let limits = meshfilter_io::ReadLimits::with_max_bytes(16 << 20);
+    let err = meshfilter_io::read_mesh_with(&bomb, None, &limits)
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("bomb.obj.gz") && err.contains("decompression bomb"),
+        err.contains("bomb.obj.gz") && err.contains("memory limit"),
         "{err}"
     );
+    assert!(!matches!(
+        meshfilter_io::read_mesh(&bomb, None),
+        Err(meshfilter_io::Error {
+            kind: meshfilter_io::ErrorKind::Io(_),
+            ..
+        })
+    ));
 }
 
 /// glTF files written by trimesh (`scripts/make_gltf_samples.py`): read

@@ -26,6 +26,7 @@
 pub mod cancel;
 pub mod closest;
 pub mod constraints;
+pub mod creases;
 pub mod denoise;
 pub mod dual;
 pub mod error;
@@ -41,7 +42,6 @@ pub mod noise;
 pub mod orientation;
 pub mod reduce;
 pub mod reorder;
-mod sample;
 pub mod shapes;
 pub mod smooth;
 pub mod sparse;

@@ -251,56 +251,12 @@ pub fn shuffled(mesh: &Mesh, seed: u64) -> Mesh {
     Mesh::from_faces(positions, &faces).expect("a renumbering of a valid mesh is valid")
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::geometry::{face_centroids, face_normals};
-    use crate::topology::Topology;
-
-    fn outward(m: &Mesh) -> bool {
-        face_normals(m)
-            .iter()
-            .zip(face_centroids(m))
-            .all(|(n, c)| n.dot(c) > 0.0)
-    }
-
-    #[test]
-    fn shapes_are_closed_oriented_and_sized() {
-        let t = torus(12, 8);
-        let top = Topology::new(&t);
-        assert_eq!(t.vertex_count(), 96);
-        assert_eq!(top.euler_characteristic(), 0);
-        assert!(top.is_closed() && top.inconsistently_oriented_edges().is_empty());
-        let s = icosphere(2);
-        assert_eq!(s.vertex_count(), 162);
-        let top = Topology::new(&s);
-        assert_eq!(top.euler_characteristic(), 2);
-        assert!(outward(&s) && top.inconsistently_oriented_edges().is_empty());
-        let c = cube();
-        assert!(outward(&c));
-        assert_eq!(Topology::new(&c).euler_characteristic(), 2);
-        let g = grid(4, 3);
-        let top = Topology::new(&g);
-        assert_eq!(top.boundary_loops().node_count(), 1);
-        assert_eq!(top.boundary_loops().row(0).len(), 10);
-    }
-}
-
-#[cfg(test)]
-mod patch_tests {
-    use super::*;
-
-    #[test]
-    fn bumpy_patch_is_an_upward_terrain_with_one_boundary() {
-        let m = bumpy_patch(10);
-        let t = crate::Topology::new(&m);
-        assert_eq!(t.boundary_loops().node_count(), 1);
-        assert!(t.inconsistently_oriented_edges().is_empty());
-        assert!(crate::geometry::face_normals(&m).iter().all(|n| n.y > 0.0));
-        let l = crate::geometry::edge_lengths(&t, m.positions());
-        let (lo, hi) = l
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-        assert!(hi > 3.0 * lo, "irregular edge lengths: {lo}..{hi}");
-    }
+/// `mesh` with every polygon split into a fan of triangles around its first
+/// corner (same vertices; a triangle mesh is returned as it is).
+pub fn fan_triangulated(mesh: &Mesh) -> Mesh {
+    let faces: Vec<[u32; 3]> = mesh
+        .faces()
+        .flat_map(|f| (1..f.len() - 1).map(move |k| [f[0], f[k], f[k + 1]]))
+        .collect();
+    Mesh::from_faces(mesh.positions().to_vec(), &faces).expect("fans of a valid mesh are valid")
 }

@@ -11,7 +11,8 @@ use crate::args::{
 use crate::ui::{usage, Ui};
 use anyhow::{Context, Result};
 use meshfilter::constraints::FaceConstraints;
-use meshfilter::constraints::{creases_by_angle, creases_from_pairs, BoundaryMode, Constraints};
+use meshfilter::constraints::{BoundaryMode, Constraints};
+use meshfilter::creases::{creases_by_angle, creases_from_pairs};
 use meshfilter::denoise::ModeDefaults;
 use meshfilter::filter::{Filter, ProductKind, Window, TAUBIN_MU};
 use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, SphereLaplacian};
@@ -181,7 +182,7 @@ pub(crate) fn build_creases(ui: &Ui, job: &Job, o: &CreaseOptions) -> Result<Vec
             match o.crease_angle {
                 Some(angle) => format!(
                 " (dihedral angle above {angle}° on normals pre-filtered by {} bilateral steps{})",
-                meshfilter::constraints::CREASE_PREFILTER_STEPS,
+                meshfilter::creases::CREASE_PREFILTER_STEPS,
                 if o.creases.is_some() { ", and the file's" } else { "" }
             ),
                 None => " (from the file)".into(),

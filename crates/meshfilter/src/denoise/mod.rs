@@ -21,6 +21,7 @@
 //! ([`DenoiseOptions::cad`]) picks guided filtering's spatial scale
 //! ([`scale`]).
 
+mod sample;
 pub mod scale;
 pub use scale::{
     ScaleChoice, WIDE_GUIDED_RADIUS, WIDE_GUIDED_SIGMA_R, WIDE_GUIDED_SIGMA_S,
@@ -37,10 +38,10 @@ use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use crate::mesh::Mesh;
 use crate::orientation::{restore_towards_normals, Restored};
-use crate::sample::Sample;
 use crate::smooth::{apply_filter_in, filtered, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
+use sample::Sample;
 
 /// Everything [`denoise`] needs. Default ([`DenoiseOptions::new`] with the
 /// paper's Fig. 1 schedules): 4 normal steps λ = 0.5 with uniform weights

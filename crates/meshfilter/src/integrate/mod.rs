@@ -46,8 +46,7 @@ mod solve;
 
 pub use cholesky::{PsiSolver, REUSE_ITERATIONS};
 pub use solve::{
-    minimise_psi, Convergence, SolveMethod, SolveOptions, SolveReport, AUTO_CG_FIDELITY,
-    DESIGN_RIGIDITY,
+    Convergence, SolveMethod, SolveOptions, SolveReport, AUTO_CG_FIDELITY, DESIGN_RIGIDITY,
 };
 
 use crate::error::{Error, Result};
@@ -58,6 +57,40 @@ use crate::reduce::sum_by;
 use crate::smooth::{apply_filter_in, LoopOptions};
 use crate::topology::Topology;
 use glam::DVec3;
+
+/// Moves `x` (starting at X⁰) to the minimiser of ψ(X) + ε Σ‖x_i − x_i⁰‖²
+/// with `op`'s fixed vertices held, by `options.method` (for repeated
+/// solves on one connectivity, keep a [`PsiSolver`] instead).
+///
+/// Shapes: `face_normals` has one entry per face, `x` one per vertex (`op`'s node count).
+///
+/// # Errors
+/// [`Error::SizeMismatch`] when `x` does not match; [`Error::InvalidParameter`]
+/// for a negative or non-finite ε or tolerance; [`Error::Numerical`] if the
+/// iteration produced a non-finite value.
+pub fn minimise_psi(
+    topology: &Topology,
+    face_normals: &[DVec3],
+    op: &AnisotropicLaplacian,
+    x: &mut [DVec3],
+    options: SolveOptions,
+) -> Result<SolveReport> {
+    solve::check_shapes(op, x)?;
+    options.validate()?;
+    let solver = match options.method {
+        SolveMethod::ConjugateGradient => None,
+        SolveMethod::Cholesky => Some(PsiSolver::new(op)?),
+        SolveMethod::Auto if options.fidelity >= AUTO_CG_FIDELITY => None,
+        SolveMethod::Auto => {
+            let solver = PsiSolver::new(op)?;
+            (solver.factor_bytes() <= options.max_factor_bytes).then_some(solver)
+        }
+    };
+    match solver {
+        Some(mut solver) => solver.solve(topology, face_normals, op, x, options),
+        None => solve::minimise_with(topology, face_normals, op, x, options, None),
+    }
+}
 
 /// `ψ(X) = Σ_f Σ_{(i,j) ∈ ∂f} (n_fᵀ (x_i − x_j))²` (eq. 22): zero exactly
 /// when every edge is orthogonal to its faces' normals.

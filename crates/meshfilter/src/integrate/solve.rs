@@ -10,7 +10,7 @@
 //!   memory, but the iteration count grows with the mesh (3,471 on
 //!   Fandisk0.3 with ε = 10⁻⁴, tens of thousands on 10⁶ vertices).
 //! * [`SolveMethod::Cholesky`]: a sparse Cholesky factor of
-//!   `A + δ·diag(c_i)` ([`PsiSolver`]). With ε > 0 it is `A` itself up to
+//!   `A + δ·diag(c_i)` ([`PsiSolver`](super::PsiSolver)). With ε > 0 it is `A` itself up to
 //!   δ = 10⁻¹⁰ and CG stops after one or two iterations; with ε = 0 the
 //!   system is singular (translations and sliding within flat regions cost
 //!   nothing), and δ makes the factor exist. PCG started from u = 0 then
@@ -19,7 +19,6 @@
 //!   vertices only as much as the normals require — in a few iterations
 //!   instead of thousands.
 
-use super::cholesky::PsiSolver;
 use super::{integrability, psi};
 use crate::error::{invalid, Error, Num, Result};
 use crate::laplacian::AnisotropicLaplacian;
@@ -46,7 +45,7 @@ pub const DESIGN_RIGIDITY: f64 = 0.01;
 /// Iterations after which [`SolveOptions::give_up_beyond`] judges the rate.
 const PROBE_ITERATIONS: usize = 3;
 
-/// How [`minimise_psi`] solves its linear system.
+/// How [`minimise_psi`](super::minimise_psi) solves its linear system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolveMethod {
     /// Cholesky when ε < [`AUTO_CG_FIDELITY`] and the factor fits in
@@ -72,7 +71,7 @@ impl SolveMethod {
     }
 }
 
-/// Options of [`minimise_psi`] (defaults: ε = 0.3, tolerance 10⁻¹⁰, 5000
+/// Options of [`minimise_psi`](super::minimise_psi) (defaults: ε = 0.3, tolerance 10⁻¹⁰, 5000
 /// iterations, method [`SolveMethod::Auto`] with a 4 GiB factor limit).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
@@ -98,7 +97,7 @@ pub struct SolveOptions {
     pub rigidity: f64,
     /// Give up (as [`Convergence::IterationLimit`]) once the convergence
     /// rate of the first iterations predicts more than this many in all:
-    /// [`PsiSolver`]'s trial of a kept factor.
+    /// [`PsiSolver`](super::PsiSolver)'s trial of a kept factor.
     pub(super) give_up_beyond: Option<usize>,
 }
 
@@ -198,7 +197,7 @@ impl SolveOptions {
     }
 }
 
-/// How [`minimise_psi`]'s iteration ended.
+/// How [`minimise_psi`](super::minimise_psi)'s iteration ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Convergence {
     /// The relative residual reached the tolerance.
@@ -210,7 +209,7 @@ pub enum Convergence {
     Stalled,
 }
 
-/// What [`minimise_psi`] did.
+/// What [`minimise_psi`](super::minimise_psi) did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveReport {
     /// CG iterations.
@@ -228,7 +227,7 @@ pub struct SolveReport {
     pub method: SolveMethod,
     /// Bytes of the Cholesky factor (0 for CG).
     pub factor_bytes: u64,
-    /// True when a [`PsiSolver`] solved with the factor kept from its
+    /// True when a [`PsiSolver`](super::PsiSolver) solved with the factor kept from its
     /// previous solve, without factorising again.
     pub factor_reused: bool,
 }
@@ -243,40 +242,6 @@ impl SolveReport {
 /// Σ aᵢ·bᵢ, in a fixed order (the same bits on any number of threads).
 fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
     sum_by(a.len().min(b.len()), |i| a[i].dot(b[i]))
-}
-
-/// Moves `x` (starting at X⁰) to the minimiser of ψ(X) + ε Σ‖x_i − x_i⁰‖²
-/// with `op`'s fixed vertices held, by `options.method` (for repeated
-/// solves on one connectivity, keep a [`PsiSolver`] instead).
-///
-/// Shapes: `face_normals` has one entry per face, `x` one per vertex (`op`'s node count).
-///
-/// # Errors
-/// [`Error::SizeMismatch`] when `x` does not match; [`Error::InvalidParameter`]
-/// for a negative or non-finite ε or tolerance; [`Error::Numerical`] if the
-/// iteration produced a non-finite value.
-pub fn minimise_psi(
-    topology: &Topology,
-    face_normals: &[DVec3],
-    op: &AnisotropicLaplacian,
-    x: &mut [DVec3],
-    options: SolveOptions,
-) -> Result<SolveReport> {
-    check_shapes(op, x)?;
-    options.validate()?;
-    let solver = match options.method {
-        SolveMethod::ConjugateGradient => None,
-        SolveMethod::Cholesky => Some(PsiSolver::new(op)?),
-        SolveMethod::Auto if options.fidelity >= AUTO_CG_FIDELITY => None,
-        SolveMethod::Auto => {
-            let solver = PsiSolver::new(op)?;
-            (solver.factor_bytes() <= options.max_factor_bytes).then_some(solver)
-        }
-    };
-    match solver {
-        Some(mut solver) => solver.solve(topology, face_normals, op, x, options),
-        None => minimise_with(topology, face_normals, op, x, options, None),
-    }
 }
 
 pub(super) fn check_shapes(op: &AnisotropicLaplacian, x: &[DVec3]) -> Result<()> {

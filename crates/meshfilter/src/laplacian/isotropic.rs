@@ -805,7 +805,7 @@ mod tests {
         // Topological corners (three crease edges, as on a cube) are fixed.
         let cube = shapes::cube();
         let ct = Topology::new(&cube);
-        let creases = crate::constraints::creases_by_angle(&cube, &ct, 30.0).unwrap();
+        let creases = crate::creases::creases_by_angle(&cube, &ct, 30.0).unwrap();
         assert!(creases.iter().all(|&c| c));
         let c = Constraints::none().with_creases(creases);
         let mut op = IsotropicLaplacian::new(&cube, &ct, EdgeCost::Uniform, &c).unwrap();

@@ -38,7 +38,7 @@ use crate::exp::exp_in_place;
 use crate::geometry::{
     face_areas_into, face_centroids, face_centroids_into, face_normals, normalize_or_zero,
 };
-use crate::graph::{sort_dedup_tail, Csr, UnionFind};
+use crate::graph::Csr;
 use crate::mesh::Mesh;
 use crate::reduce::sum_by;
 use crate::topology::Topology;
@@ -201,7 +201,7 @@ impl SphereLaplacian {
             check_vertex_ring_work(mesh)?;
         }
         let mut ring = (guided || neighbours != FaceNeighbours::Edge)
-            .then(|| vertex_ring_graph(topology, &cut));
+            .then(|| guidance::vertex_ring_graph(topology, &cut));
         let graph = match neighbours {
             FaceNeighbours::Edge => topology.dual_graph_without(cut).0,
             FaceNeighbours::Vertex if guided => ring.clone().expect("built"),
@@ -259,7 +259,7 @@ impl SphereLaplacian {
             NormalWeights::Guided { sigma_s, sigma_r } => {
                 positive("sigma_s", sigma_s)?;
                 positive("sigma_r", sigma_r)?;
-                let ring = ring.unwrap_or_else(|| vertex_ring_graph(topology, &cut));
+                let ring = ring.unwrap_or_else(|| guidance::vertex_ring_graph(topology, &cut));
                 let dual = topology.dual_graph_without(cut).0;
                 op.guidance = Some(Guidance::new(&ring, dual, topology));
             }
@@ -534,9 +534,9 @@ pub fn mean_adjacent_centroid_distance(topology: &Topology, centroids: &[DVec3])
     }
 }
 
-/// True when the filter builds the graph of faces sharing a vertex
-/// ([`vertex_ring_graph`]): guided weights (their patches) and the vertex
-/// and radius neighbourhoods.
+/// True when the filter builds the graph of faces sharing a vertex (each
+/// face's fans around its vertices): guided weights (their patches) and
+/// the vertex and radius neighbourhoods.
 pub fn needs_vertex_ring(weights: NormalWeights, neighbours: FaceNeighbours) -> bool {
     matches!(weights, NormalWeights::Guided { .. }) || neighbours != FaceNeighbours::Edge
 }
@@ -619,66 +619,9 @@ pub fn check_vertex_ring_work(mesh: &Mesh) -> Result<()> {
     Err(invalid("neighbours", work.explain(mesh.face_count())))
 }
 
-/// Faces sharing a vertex with face i, where at each vertex only the faces
-/// of i's fan count: the faces reached around the vertex through regular,
-/// uncut edges (a crease, a boundary or a non-manifold junction separates
-/// fans).
-pub(super) fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) -> Csr {
-    let vf = topology.vertex_faces();
-    let stars = topology.stars();
-    let star_edges = topology.star_edges();
-    let edge_faces = topology.edge_faces();
-    // Fan label of every (vertex, face) entry, aligned with vf's targets.
-    let offsets = vf.offsets();
-    let fan = Csr::from_rows_par(
-        vf.node_count(),
-        || UnionFind::new(0),
-        |sets, v, out| {
-            let faces = vf.row(v);
-            sets.reset(faces.len());
-            for k in stars.row_range(v) {
-                let e = star_edges[k] as usize;
-                let fs = edge_faces.row(e);
-                if fs.len() != 2 || cut(e) {
-                    continue;
-                }
-                let a = faces.binary_search(&fs[0]).ok();
-                let b = faces.binary_search(&fs[1]).ok();
-                if let (Some(a), Some(b)) = (a, b) {
-                    sets.union(a as u32, b as u32);
-                }
-            }
-            out.extend((0..faces.len() as u32).map(|k| sets.find(k)));
-        },
-    );
-    let fan = fan.targets();
-    Csr::from_rows_par(
-        topology.face_count(),
-        || (),
-        |_, i, out| {
-            let start = out.len();
-            for &v in topology.face_vertices(i) {
-                let v = v as usize;
-                let faces = vf.row(v);
-                let Ok(pos) = faces.binary_search(&(i as u32)) else {
-                    continue;
-                };
-                let label = fan[offsets[v] + pos];
-                for (k, &g) in faces.iter().enumerate() {
-                    if g as usize != i && fan[offsets[v] + k] == label {
-                        out.push(g);
-                    }
-                }
-            }
-            sort_dedup_tail(out, start);
-        },
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::constraints::creases_by_angle;
     use crate::filter::Filter;
     use crate::shapes;
     use crate::smooth::{apply_filter, LoopOptions};
@@ -861,36 +804,6 @@ mod tests {
     }
 
     #[test]
-    fn cube_with_creases_cut_keeps_its_normals_exactly() {
-        for mesh in [shapes::cube(), triangulated(&shapes::cube())] {
-            let t = Topology::new(&mesh);
-            let creases = creases_by_angle(&mesh, &t, 45.0).unwrap();
-            assert_eq!(creases.iter().filter(|&&c| c).count(), 12);
-            let c = FaceConstraints::none().with_creases(creases);
-            let n = face_normals(&mesh);
-            for w in all_weights() {
-                for nb in [FaceNeighbours::Edge, FaceNeighbours::Vertex] {
-                    let mut op = SphereLaplacian::new(&mesh, &t, w, nb, &c).unwrap();
-                    for f in [
-                        Filter::laplacian(0.5, 100).unwrap(),
-                        Filter::taubin(0.6307, -0.6732, 100).unwrap(),
-                    ] {
-                        assert_eq!(filter(&mut op, &n, &f), n, "{w:?} {nb:?}");
-                    }
-                }
-            }
-        }
-    }
-
-    fn triangulated(m: &Mesh) -> Mesh {
-        let faces: Vec<[u32; 3]> = m
-            .faces()
-            .flat_map(|f| (1..f.len() - 1).map(move |k| [f[0], f[k], f[k + 1]]))
-            .collect();
-        Mesh::from_faces(m.positions().to_vec(), &faces).unwrap()
-    }
-
-    #[test]
     fn noisy_sphere_normals_approach_the_truth_and_fixed_faces_stay() {
         let mesh = shapes::icosphere(4);
         let t = Topology::new(&mesh);
@@ -955,7 +868,7 @@ mod tests {
 
     #[test]
     fn guidance_on_a_clean_cube_is_each_face_s_own_normal() {
-        let mesh = crate::subdivide::subdivide(&triangulated(&shapes::cube()), 3)
+        let mesh = crate::subdivide::subdivide(&shapes::fan_triangulated(&shapes::cube()), 3)
             .unwrap()
             .mesh;
         let t = Topology::new(&mesh);

@@ -7,8 +7,8 @@
 //! criterion is a mean over faces, which a sample of a few thousand faces
 //! from several places estimates.
 
+use super::DenoiseOptions;
 use crate::constraints::FaceConstraints;
-use crate::denoise::DenoiseOptions;
 use crate::error::Result;
 use crate::mesh::Mesh;
 use crate::topology::Topology;
