@@ -283,3 +283,26 @@ fn exp_in_place_160k(b: divan::Bencher) {
     b.with_inputs(|| args.clone())
         .bench_local_refs(|xs| meshfilter::exp::exp_in_place(xs));
 }
+
+/// The summary after a smoothing job on the shuffled (scan-like) torus:
+/// `metrics::change` with a few faces turned over by the filter, on a
+/// topology whose edges were never built (as after `smooth`). It judged
+/// those faces by building the edges and dual graph of the whole mesh (2
+/// of the 2.2M-vertex scan job's 4 seconds); now by their own
+/// neighbourhoods.
+#[divan::bench(sample_count = 10)]
+fn summary_with_a_few_flips_1m(b: divan::Bencher) {
+    let mesh = &*SHUFFLED;
+    let mut after = mesh.positions().to_vec();
+    // Turn a few faces over: one corner of every 100,000th face reflected
+    // across the midpoint of the opposite edge.
+    for f in (0..mesh.face_count()).step_by(100_000) {
+        let face = mesh.face(f);
+        let p = |k: usize| mesh.positions()[face[k] as usize];
+        after[face[0] as usize] = p(1) + p(2) - p(0);
+    }
+    let flipped = meshfilter::metrics::change(mesh, &Topology::new(mesh), &after).flipped_faces;
+    assert!(flipped > 0, "no face turned over");
+    b.with_inputs(|| Topology::new(mesh))
+        .bench_local_refs(|topology| meshfilter::metrics::change(mesh, topology, &after));
+}
