@@ -424,8 +424,11 @@ impl Session {
         if !loaded.transient {
             return Ok(loaded.path.clone());
         }
-        let own =
-            std::fs::read(&loaded.path).map_err(|e| format!("{}: {e}", loaded.path.display()))?;
+        let err = |e: std::io::Error| format!("{}: {e}", loaded.path.display());
+        let size = std::fs::metadata(&loaded.path).map_err(err)?.len();
+        // Read only when a file of the same name and size is there (a
+        // live run names the copy on every change).
+        let mut own: Option<Vec<u8>> = None;
         let name = Path::new(&loaded.name);
         let stem = name.file_stem().unwrap_or_default().to_string_lossy();
         let ext = name
@@ -442,8 +445,11 @@ impl Session {
             let path = self.save_dir.join(&candidate);
             match std::fs::symlink_metadata(&path) {
                 Err(_) => return Ok(path),
-                Ok(m) if m.is_file() && m.len() == own.len() as u64 => {
-                    if std::fs::read(&path).is_ok_and(|b| b == own) {
+                Ok(m) if m.is_file() && m.len() == size => {
+                    if own.is_none() {
+                        own = Some(std::fs::read(&loaded.path).map_err(err)?);
+                    }
+                    if std::fs::read(&path).is_ok_and(|b| Some(&b) == own.as_ref()) {
                         return Ok(path);
                     }
                 }
