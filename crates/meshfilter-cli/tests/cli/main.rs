@@ -8,6 +8,7 @@ mod common;
 mod convert;
 mod demo;
 mod denoise;
+mod docs;
 mod errors;
 mod hardening;
 mod help;
