@@ -34,7 +34,7 @@ def denoise(v: F64, offsets: Union[int, U32], indices: I64, *, preset: Optional[
             fixed: Optional[npt.NDArray[np.bool_]], boundary: str, presmooth_boundary: int,
             presmooth_filter: Optional[str], crease_angle: Optional[float],
             creases: Optional[npt.NDArray[np.uint64]], integrate: str, fidelity: Optional[float],
-            solver: str, rigidity: Optional[float], out: Optional[F64]) -> F64: ...
+            solver: str, rigidity: Optional[float], allow_flips: bool, out: Optional[F64]) -> F64: ...
 def integrate(v: F64, offsets: Union[int, U32], indices: I64, normals: F64, *, at: str, integrate: str, fidelity: Optional[float],
               solver: str, rigidity: Optional[float],
               steps: Optional[int], lam: Optional[float], fixed: Optional[npt.NDArray[np.bool_]],
