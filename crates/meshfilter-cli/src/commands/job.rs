@@ -291,6 +291,7 @@ fn report_change(ui: &Ui, c: &meshfilter::metrics::Change, mesh: &Mesh, what: &s
                 "faces turned against their filtered normals are repaired unless --allow-flips is \
                  given, so on a noisy input these are mostly faces the noise had turned over"
             }
+            "smoothing" => "fewer or smaller steps, or --boundary fixed, may avoid it",
             _ => "fewer or smaller steps, --boundary fixed, or --integrate solve may avoid it",
         };
         ui.warn(&format!(

@@ -659,3 +659,15 @@ fn a_soak_of_mixed_studio_requests() {
         .count();
     assert!(uploads <= 1, "{uploads} uploads kept");
 }
+
+/// `smooth`'s warning about flipped faces names only flags `smooth` has.
+#[test]
+fn the_smooth_flip_warning_suggests_only_its_own_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let fan = write(dir.path(), "fan.obj", &fan_obj(100_000));
+    let out = dir.path().join("out.obj");
+    let o = meshfilter(&["smooth", fan.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("flipped"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("--integrate"), "{}", stderr(&o));
+}
