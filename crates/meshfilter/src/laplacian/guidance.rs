@@ -25,7 +25,7 @@
 //! reached from i through faces sharing a vertex.
 
 use crate::exp::with_vector_units;
-use crate::graph::{sort_dedup_tail, Csr, UnionFind};
+use crate::graph::Csr;
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -447,62 +447,6 @@ pub(crate) fn radius_neighbourhoods(ring: &Csr, centroids: &[DVec3], radius: f64
     )
 }
 
-/// Faces sharing a vertex with face i, where at each vertex only the faces
-/// of i's fan count: the faces reached around the vertex through regular,
-/// uncut edges (a crease, a boundary or a non-manifold junction separates
-/// fans).
-pub(crate) fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> bool + Sync)) -> Csr {
-    let vf = topology.vertex_faces();
-    let stars = topology.stars();
-    let star_edges = topology.star_edges();
-    let edge_faces = topology.edge_faces();
-    // Fan label of every (vertex, face) entry, aligned with vf's targets.
-    let offsets = vf.offsets();
-    let fan = Csr::from_rows_par(
-        vf.node_count(),
-        || UnionFind::new(0),
-        |sets, v, out| {
-            let faces = vf.row(v);
-            sets.reset(faces.len());
-            for k in stars.row_range(v) {
-                let e = star_edges[k] as usize;
-                let fs = edge_faces.row(e);
-                if fs.len() != 2 || cut(e) {
-                    continue;
-                }
-                let a = faces.binary_search(&fs[0]).ok();
-                let b = faces.binary_search(&fs[1]).ok();
-                if let (Some(a), Some(b)) = (a, b) {
-                    sets.union(a as u32, b as u32);
-                }
-            }
-            out.extend((0..faces.len() as u32).map(|k| sets.find(k)));
-        },
-    );
-    let fan = fan.targets();
-    Csr::from_rows_par(
-        topology.face_count(),
-        || (),
-        |_, i, out| {
-            let start = out.len();
-            for &v in topology.face_vertices(i) {
-                let v = v as usize;
-                let faces = vf.row(v);
-                let Ok(pos) = faces.binary_search(&(i as u32)) else {
-                    continue;
-                };
-                let label = fan[offsets[v] + pos];
-                for (k, &g) in faces.iter().enumerate() {
-                    if g as usize != i && fan[offsets[v] + k] == label {
-                        out.push(g);
-                    }
-                }
-            }
-            sort_dedup_tail(out, start);
-        },
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -542,7 +486,7 @@ mod tests {
     fn large_patches_give_the_guidance_of_all_pairs_compared_bit_for_bit() {
         let mesh = fan_capped_cylinder(150);
         let topology = Topology::new(&mesh);
-        let ring = vertex_ring_graph(&topology, &|_| false);
+        let ring = super::super::ring::vertex_ring_graph(&topology, &|_| false);
         let dual = topology.dual_graph_without(|_| false).0;
         let fast = Guidance::new(&ring, dual, &topology);
         // Both caps' fans: every cap face's patch holds a whole big star.

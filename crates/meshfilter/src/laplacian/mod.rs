@@ -11,6 +11,7 @@ pub mod anisotropic;
 pub(crate) mod guidance;
 pub mod isotropic;
 pub(crate) mod pipeline;
+pub(crate) mod ring;
 pub mod sphere;
 pub mod sun;
 

@@ -31,6 +31,8 @@
 //! without crossing a crease.
 
 use super::guidance::{self, Guidance, GuidanceScratch};
+use super::ring::vertex_ring_graph;
+pub use super::ring::{check_vertex_ring_work, VertexRingWork};
 use super::Smoother;
 use crate::constraints::FaceConstraints;
 use crate::error::{invalid, Error, Num, Result};
@@ -201,7 +203,7 @@ impl SphereLaplacian {
             check_vertex_ring_work(mesh)?;
         }
         let mut ring = (guided || neighbours != FaceNeighbours::Edge)
-            .then(|| guidance::vertex_ring_graph(topology, &cut));
+            .then(|| vertex_ring_graph(topology, &cut));
         let graph = match neighbours {
             FaceNeighbours::Edge => topology.dual_graph_without(cut).0,
             FaceNeighbours::Vertex if guided => ring.clone().expect("built"),
@@ -259,7 +261,7 @@ impl SphereLaplacian {
             NormalWeights::Guided { sigma_s, sigma_r } => {
                 positive("sigma_s", sigma_s)?;
                 positive("sigma_r", sigma_r)?;
-                let ring = ring.unwrap_or_else(|| guidance::vertex_ring_graph(topology, &cut));
+                let ring = ring.unwrap_or_else(|| vertex_ring_graph(topology, &cut));
                 let dual = topology.dual_graph_without(cut).0;
                 op.guidance = Some(Guidance::new(&ring, dual, topology));
             }
@@ -539,84 +541,6 @@ pub fn mean_adjacent_centroid_distance(topology: &Topology, centroids: &[DVec3])
 /// the vertex and radius neighbourhoods.
 pub fn needs_vertex_ring(weights: NormalWeights, neighbours: FaceNeighbours) -> bool {
     matches!(weights, NormalWeights::Guided { .. }) || neighbours != FaceNeighbours::Edge
-}
-
-/// How much the graph of faces sharing a vertex holds on `mesh`, bounded
-/// above: Σ_v c(v)² over the vertices, c(v) the face corners at v (a face
-/// shares a vertex with at most c(v) faces there). About 36 per vertex on
-/// a regular triangle mesh; the square of the valence at a vertex of high
-/// valence (the hub of a fan-triangulated disk, a face repeated thousands
-/// of times), where the graph and the work on it grow quadratically.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct VertexRingWork {
-    /// Σ_v c(v)².
-    pub entries: u64,
-    /// The vertex with the most corners, and their number.
-    pub busiest_vertex: (usize, usize),
-}
-
-impl VertexRingWork {
-    /// The bound for `mesh` (one pass over its corners).
-    pub fn of(mesh: &Mesh) -> Self {
-        let mut corners = vec![0u32; mesh.vertex_count()];
-        for &v in mesh.face_indices() {
-            corners[v as usize] += 1;
-        }
-        let entries = corners.iter().map(|&c| u64::from(c) * u64::from(c)).sum();
-        let busiest_vertex = corners
-            .iter()
-            .enumerate()
-            .max_by_key(|&(v, &c)| (c, std::cmp::Reverse(v)))
-            .map_or((0, 0), |(v, &c)| (v, c as usize));
-        Self {
-            entries,
-            busiest_vertex,
-        }
-    }
-
-    /// The most [`entries`](Self::entries) accepted on a mesh of `faces`
-    /// faces: 64 per face (a regular mesh needs about 18) plus 2²⁴, so a
-    /// fan of a few thousand faces still runs (seconds) and one of 10⁴ or
-    /// more (minutes and gigabytes) is refused.
-    pub fn budget(faces: usize) -> u64 {
-        64 * faces as u64 + (1 << 24)
-    }
-
-    /// True when the bound is within [`budget`](Self::budget).
-    pub fn fits(&self, faces: usize) -> bool {
-        self.entries <= Self::budget(faces)
-    }
-
-    /// Why a mesh of `faces` faces with this work is refused, in a
-    /// sentence naming the busiest vertex.
-    pub fn explain(&self, faces: usize) -> String {
-        let (v, c) = self.busiest_vertex;
-        format!(
-            "vertex {v} has {c} face corners (a fan around one vertex, or faces repeated): \
-             guided weights and vertex or radius neighbourhoods would compare about {} face \
-             pairs, more than the {} this mesh's size allows; use edge neighbourhoods (the \
-             organic preset) or remesh the fan",
-            self.entries,
-            Self::budget(faces)
-        )
-    }
-}
-
-/// `Err` naming the busiest vertex when the graph of faces sharing a
-/// vertex would exceed [`VertexRingWork::budget`] on `mesh`: guided
-/// weights and vertex or radius neighbourhoods are then refused before
-/// any work (their time and memory are quadratic in the valence), and
-/// edge neighbourhoods (the paper's dual graph, linear in any case) are
-/// what remains.
-///
-/// # Errors
-/// [`Error::InvalidParameter`] for `neighbours`.
-pub fn check_vertex_ring_work(mesh: &Mesh) -> Result<()> {
-    let work = VertexRingWork::of(mesh);
-    if work.fits(mesh.face_count()) {
-        return Ok(());
-    }
-    Err(invalid("neighbours", work.explain(mesh.face_count())))
 }
 
 #[cfg(test)]
@@ -943,49 +867,30 @@ mod tests {
         let f = Filter::windowed_sinc(0.1, 10, crate::filter::Window::Nuttall).unwrap();
         assert!(apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {}).is_err());
     }
-}
-
-#[cfg(test)]
-mod ring_work_tests {
-    use super::*;
 
     #[test]
-    fn the_ring_bound_counts_squared_corners_and_refuses_a_big_fan() {
-        let fan = |n: usize| {
-            let mut p = vec![DVec3::ZERO];
-            p.extend((0..n).map(|k| {
-                let t = std::f64::consts::TAU * k as f64 / n as f64;
-                DVec3::new(t.cos(), t.sin(), 0.0)
-            }));
-            let faces: Vec<[u32; 3]> = (0..n)
-                .map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32])
-                .collect();
-            Mesh::from_faces(p, &faces).unwrap()
-        };
-        // Hub n², every rim vertex 2² (two fan triangles).
-        let w = VertexRingWork::of(&fan(100));
-        assert_eq!(w.entries, 100 * 100 + 100 * 4);
-        assert_eq!(w.busiest_vertex, (0, 100));
-        assert!(check_vertex_ring_work(&fan(2000)).is_ok());
-        let big = fan(10_000);
-        let e = check_vertex_ring_work(&big).unwrap_err().to_string();
-        assert!(e.contains("vertex 0 has 10000 face corners"), "{e}");
+    fn a_big_fan_is_refused_for_vertex_neighbourhoods_only() {
+        let n = 10_000;
+        let mut p = vec![DVec3::ZERO];
+        p.extend((0..n).map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / n as f64;
+            DVec3::new(t.cos(), t.sin(), 0.0)
+        }));
+        let faces: Vec<[u32; 3]> = (0..n)
+            .map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32])
+            .collect();
+        let big = Mesh::from_faces(p, &faces).unwrap();
         let t = Topology::new(&big);
-        let refused = SphereLaplacian::new(
-            &big,
-            &t,
-            NormalWeights::Uniform,
-            FaceNeighbours::Vertex,
-            &FaceConstraints::none(),
-        );
-        assert!(refused.is_err());
-        assert!(SphereLaplacian::new(
-            &big,
-            &t,
-            NormalWeights::Uniform,
-            FaceNeighbours::Edge,
-            &FaceConstraints::none()
-        )
-        .is_ok());
+        let op = |nb| {
+            SphereLaplacian::new(
+                &big,
+                &t,
+                NormalWeights::Uniform,
+                nb,
+                &FaceConstraints::none(),
+            )
+        };
+        assert!(op(FaceNeighbours::Vertex).is_err());
+        assert!(op(FaceNeighbours::Edge).is_ok());
     }
 }

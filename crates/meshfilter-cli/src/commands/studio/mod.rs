@@ -24,6 +24,7 @@
 
 mod api;
 mod assets;
+mod files;
 mod http;
 mod params;
 mod session;

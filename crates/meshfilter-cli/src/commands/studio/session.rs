@@ -23,6 +23,7 @@
 //! own under the studio's scratch folder, removed when the upload is
 //! rejected or replaced, and with the scratch folder when the studio ends.
 
+use super::files::{is_upload_dir, planned_inputs, safe_name, shell_line, write_inputs};
 use super::http::Reply;
 use super::params::RunRequest;
 use crate::args::Cli;
@@ -30,9 +31,8 @@ use crate::in_memory::InMemory;
 use crate::ui::{Ui, UsageError};
 use anyhow::{Context, Result};
 use clap::Parser;
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use meshfilter::cancel::CancelToken;
-use meshfilter::geometry::face_normals;
 use meshfilter::Mesh;
 use meshfilter_io::{Format, WriteOptions};
 use std::path::{Path, PathBuf};
@@ -262,7 +262,7 @@ impl Session {
         let loaded = self.loaded();
         check_generation(&loaded, request)?;
         let start = Instant::now();
-        let files = write_inputs(&self.work, "live", &loaded, request, false)
+        let files = write_inputs(&self.work, "live", &loaded.mesh, request, false)
             .map_err(|e| Reply::error(500, format!("{e:#}")))?;
         let output = self
             .work
@@ -279,7 +279,7 @@ impl Session {
         let preview = self
             .save_dir
             .join(format!("result.{}", loaded.format().extension()));
-        let preview_files = write_inputs(&self.save_dir, "result", &loaded, request, true)
+        let preview_files = write_inputs(&self.save_dir, "result", &loaded.mesh, request, true)
             .map_err(|e| Reply::error(500, format!("{e:#}")))?;
         let input = self
             .saved_input(&loaded)
@@ -396,7 +396,7 @@ impl Session {
                 .map_err(|e| Reply::error(500, e.to_string()))?;
             written.push(input.clone());
         }
-        let files = write_inputs(&self.save_dir, &stem, &loaded, request, false)
+        let files = write_inputs(&self.save_dir, &stem, &loaded.mesh, request, false)
             .map_err(|e| Reply::error(500, format!("{e:#}")))?;
         // The result is computed from the session's own copy of the mesh
         // (the same bytes as `input`, which the printed line names).
@@ -523,14 +523,6 @@ pub fn display_data(mesh: &Mesh, name: &str, generation: u64) -> Vec<u8> {
     super::http::framed(&header, &data)
 }
 
-/// True for a folder of the studio's own uploads (`WORK/upload-N`).
-fn is_upload_dir(work: &Path, dir: &Path) -> bool {
-    dir.parent() == Some(work)
-        && dir
-            .file_name()
-            .is_some_and(|n| n.to_string_lossy().starts_with("upload-"))
-}
-
 fn check_generation(loaded: &Loaded, request: &RunRequest) -> Result<(), Reply> {
     match request.generation {
         Some(g) if g != loaded.generation => Err(Reply::error(
@@ -539,86 +531,6 @@ fn check_generation(loaded: &Loaded, request: &RunRequest) -> Result<(), Reply> 
         )),
         _ => Ok(()),
     }
-}
-
-/// The flag and file of each picked set the request holds, named
-/// `STEM-fix.txt` and so on in `dir`.
-fn planned_inputs(dir: &Path, stem: &str, r: &RunRequest) -> Vec<(&'static str, PathBuf)> {
-    let mut out = Vec::new();
-    let mut add = |present: bool, flag: &'static str, suffix: &str| {
-        if present {
-            out.push((flag, dir.join(format!("{stem}-{suffix}"))));
-        }
-    };
-    add(!r.fixed_vertices.is_empty(), "--fix", "fix.txt");
-    add(
-        !r.fixed_faces.is_empty() && r.command == "denoise",
-        "--fix-faces",
-        "fix-faces.txt",
-    );
-    add(
-        !r.creases.is_empty() && r.command != "integrate",
-        "--creases",
-        "creases.txt",
-    );
-    add(r.command == "integrate", "--normals", "normals.ply");
-    out
-}
-
-/// Writes the index files and normals of [`planned_inputs`] (only their
-/// names when `names_only`).
-fn write_inputs(
-    dir: &Path,
-    stem: &str,
-    loaded: &Loaded,
-    r: &RunRequest,
-    names_only: bool,
-) -> Result<Vec<(&'static str, PathBuf)>> {
-    let files = planned_inputs(dir, stem, r);
-    if names_only {
-        return Ok(files);
-    }
-    for (flag, path) in &files {
-        let bytes = match *flag {
-            "--fix" => index_lines(r.fixed_vertices.iter().map(|v| v.to_string())),
-            "--fix-faces" => index_lines(r.fixed_faces.iter().map(|f| f.to_string())),
-            "--creases" => index_lines(r.creases.iter().map(|[a, b]| format!("{a} {b}"))),
-            _ => {
-                let normals = edited_normals(&loaded.mesh, r);
-                meshfilter_io::serialize_mesh(
-                    &loaded.mesh,
-                    Format::Ply,
-                    &WriteOptions::default().with_face_normals(&normals),
-                )
-                .map_err(anyhow::Error::msg)?
-            }
-        };
-        meshfilter_io::write_atomic(path, &bytes)?;
-    }
-    Ok(files)
-}
-
-fn index_lines(lines: impl Iterator<Item = String>) -> Vec<u8> {
-    let mut text = String::from("# written by meshfilter studio\n");
-    for l in lines {
-        text.push_str(&l);
-        text.push('\n');
-    }
-    text.into_bytes()
-}
-
-/// The loaded mesh's face normals with the request's rotations applied in
-/// order (shape design, paper §12).
-pub fn edited_normals(mesh: &Mesh, r: &RunRequest) -> Vec<DVec3> {
-    let mut normals = face_normals(mesh);
-    for e in &r.normal_edits {
-        let axis = DVec3::from_array(e.axis).normalize();
-        let q = DQuat::from_axis_angle(axis, e.angle_deg.to_radians());
-        for &f in &e.faces {
-            normals[f] = q * normals[f];
-        }
-    }
-    normals
 }
 
 /// `meshfilter COMMAND INPUT -o OUTPUT FLAGS FILE-FLAGS`.
@@ -670,69 +582,4 @@ fn run_error(e: anyhow::Error) -> Reply {
         422
     };
     Reply::error(status, format!("{e:#}"))
-}
-
-/// Words joined for a POSIX shell, quoted where needed.
-pub fn shell_line(words: &[String]) -> String {
-    words
-        .iter()
-        .map(|w| {
-            let plain = !w.is_empty()
-                && w.chars()
-                    .all(|c| c.is_ascii_alphanumeric() || "_./:=,+-@%".contains(c));
-            if plain {
-                w.clone()
-            } else {
-                format!("'{}'", w.replace('\'', r"'\''"))
-            }
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
-/// A plain file name: no folder, not hidden, no traversal.
-pub fn safe_name(name: &str) -> Result<&str, String> {
-    let ok = !name.is_empty()
-        && name.len() <= 200
-        && !name.starts_with('.')
-        && !name.contains(['/', '\\', '\0', ':'])
-        && name.chars().all(|c| !c.is_control());
-    match ok {
-        true => Ok(name),
-        false => Err(format!(
-            "{name:?} is not a plain file name (no folders, no leading dot)"
-        )),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn names_cannot_leave_the_folder() {
-        for bad in [
-            "",
-            "../x.obj",
-            "a/b.obj",
-            ".hidden.obj",
-            "..",
-            "c:x.obj",
-            "a\\b.obj",
-        ] {
-            assert!(safe_name(bad).is_err(), "{bad}");
-        }
-        assert_eq!(safe_name("result 2.obj"), Ok("result 2.obj"));
-    }
-
-    #[test]
-    fn shell_lines_quote_what_needs_it() {
-        let words: Vec<String> = ["meshfilter", "smooth", "my mesh.obj", "-o", "it's.obj"]
-            .map(String::from)
-            .to_vec();
-        assert_eq!(
-            shell_line(&words),
-            r"meshfilter smooth 'my mesh.obj' -o 'it'\''s.obj'"
-        );
-    }
 }
