@@ -79,7 +79,7 @@ impl VertexRingWork {
 /// what remains.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for `neighbours`.
+/// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for `neighbours`.
 pub fn check_vertex_ring_work(mesh: &Mesh) -> Result<()> {
     let work = VertexRingWork::of(mesh);
     if work.fits(mesh.face_count()) {
