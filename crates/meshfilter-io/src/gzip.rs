@@ -7,7 +7,7 @@
 use std::path::Path;
 
 /// True when `path` names a gzip-compressed file (`.gz`, any case): read
-/// and written through gzip by [`read_mesh`] and [`write_mesh`].
+/// and written through gzip by [`read_mesh`](crate::read_mesh) and [`write_mesh`](crate::write_mesh).
 pub fn is_gzip(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
