@@ -260,3 +260,17 @@ pub fn fan_triangulated(mesh: &Mesh) -> Mesh {
         .collect();
     Mesh::from_faces(mesh.positions().to_vec(), &faces).expect("fans of a valid mesh are valid")
 }
+
+/// A flat disk of `n` triangles around one vertex (vertex 0, valence `n`):
+/// the fan-triangulated cap of a CAD cylinder, at its extreme.
+pub fn fan(n: usize) -> Mesh {
+    let mut p = vec![DVec3::ZERO];
+    p.extend((0..n).map(|k| {
+        let t = TAU * k as f64 / n as f64;
+        DVec3::new(t.cos(), t.sin(), 0.0)
+    }));
+    let faces: Vec<[u32; 3]> = (0..n)
+        .map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32])
+        .collect();
+    Mesh::from_faces(p, &faces).expect("a fan is a valid mesh")
+}

@@ -21,6 +21,7 @@
 //! or the byte of the container, with the JSON parser's line for syntax.
 
 mod buffers;
+mod patch;
 
 use crate::error::{At, FormatError};
 use crate::ReadLimits;
@@ -29,6 +30,9 @@ use buffers::split_glb;
 use buffers::{base64_encode, load};
 use meshfilter::glam::DVec3;
 use meshfilter::Mesh;
+#[cfg(test)]
+use patch::find_value;
+use patch::{patch, Key};
 use serde_json::{json, Value};
 use std::collections::HashMap;
 use std::path::Path;
@@ -408,136 +412,6 @@ fn glb_container(text: Vec<u8>, bin: Option<&[u8]>) -> Vec<u8> {
         out.extend_from_slice(&chunk);
     }
     out
-}
-
-/// A step of a path into a JSON document.
-enum Key<'a> {
-    Name(&'a str),
-    Index(usize),
-}
-
-fn skip_ws(t: &[u8], mut i: usize) -> usize {
-    while i < t.len() && t[i].is_ascii_whitespace() {
-        i += 1;
-    }
-    i
-}
-
-/// The end of the JSON value starting at `i` (a string, a number, a
-/// literal, or a whole object or array).
-fn value_end(t: &[u8], i: usize) -> Option<usize> {
-    let string_end = |mut j: usize| -> Option<usize> {
-        j += 1;
-        while j < t.len() {
-            match t[j] {
-                b'\\' => j += 2,
-                b'"' => return Some(j + 1),
-                _ => j += 1,
-            }
-        }
-        None
-    };
-    match *t.get(i)? {
-        b'"' => string_end(i),
-        b'{' | b'[' => {
-            let mut depth = 0usize;
-            let mut j = i;
-            while j < t.len() {
-                match t[j] {
-                    b'"' => {
-                        j = string_end(j)?;
-                        continue;
-                    }
-                    b'{' | b'[' => depth += 1,
-                    b'}' | b']' => {
-                        depth -= 1;
-                        if depth == 0 {
-                            return Some(j + 1);
-                        }
-                    }
-                    _ => {}
-                }
-                j += 1;
-            }
-            None
-        }
-        _ => {
-            let mut j = i;
-            while j < t.len() && !b",}] \t\r\n".contains(&t[j]) {
-                j += 1;
-            }
-            Some(j)
-        }
-    }
-}
-
-/// The byte range of the value at `path` in the JSON text `t`, found
-/// without re-serialising anything (so a written-back document keeps its
-/// own bytes everywhere else).
-fn find_value(t: &[u8], path: &[Key]) -> Option<std::ops::Range<usize>> {
-    let mut i = skip_ws(t, 0);
-    for key in path {
-        match key {
-            Key::Name(name) => {
-                if t.get(i) != Some(&b'{') {
-                    return None;
-                }
-                i += 1;
-                loop {
-                    i = skip_ws(t, i);
-                    if t.get(i) != Some(&b'"') {
-                        return None;
-                    }
-                    let end = value_end(t, i)?;
-                    let found = &t[i + 1..end - 1] == name.as_bytes();
-                    i = skip_ws(t, end);
-                    if t.get(i) != Some(&b':') {
-                        return None;
-                    }
-                    i = skip_ws(t, i + 1);
-                    if found {
-                        break;
-                    }
-                    i = skip_ws(t, value_end(t, i)?);
-                    if t.get(i) != Some(&b',') {
-                        return None;
-                    }
-                    i += 1;
-                }
-            }
-            Key::Index(k) => {
-                if t.get(i) != Some(&b'[') {
-                    return None;
-                }
-                i += 1;
-                for _ in 0..*k {
-                    i = skip_ws(t, i);
-                    i = skip_ws(t, value_end(t, i)?);
-                    if t.get(i) != Some(&b',') {
-                        return None;
-                    }
-                    i += 1;
-                }
-                i = skip_ws(t, i);
-            }
-        }
-    }
-    Some(i..value_end(t, i)?)
-}
-
-/// `text` with each `(path, new value)` replaced, or `None` when a path is
-/// not in it.
-fn patch(text: &[u8], edits: &[(Vec<Key>, String)]) -> Option<Vec<u8>> {
-    let mut spans: Vec<(std::ops::Range<usize>, &str)> = Vec::new();
-    for (path, value) in edits {
-        spans.push((find_value(text, path)?, value));
-    }
-    spans.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
-    let mut out = text.to_vec();
-    for (range, value) in spans {
-        out.splice(range, value.bytes());
-    }
-    Some(out)
 }
 
 /// `min` and `max` of positions, as glTF requires them for `POSITION`.

@@ -147,21 +147,10 @@ pub(crate) fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> boo
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
 
     #[test]
     fn the_ring_bound_counts_squared_corners_and_refuses_a_big_fan() {
-        let fan = |n: usize| {
-            let mut p = vec![DVec3::ZERO];
-            p.extend((0..n).map(|k| {
-                let t = std::f64::consts::TAU * k as f64 / n as f64;
-                DVec3::new(t.cos(), t.sin(), 0.0)
-            }));
-            let faces: Vec<[u32; 3]> = (0..n)
-                .map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32])
-                .collect();
-            Mesh::from_faces(p, &faces).unwrap()
-        };
+        use crate::shapes::fan;
         // Hub n², every rim vertex 2² (two fan triangles).
         let w = VertexRingWork::of(&fan(100));
         assert_eq!(w.entries, 100 * 100 + 100 * 4);

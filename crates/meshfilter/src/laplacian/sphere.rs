@@ -870,16 +870,7 @@ mod tests {
 
     #[test]
     fn a_big_fan_is_refused_for_vertex_neighbourhoods_only() {
-        let n = 10_000;
-        let mut p = vec![DVec3::ZERO];
-        p.extend((0..n).map(|k| {
-            let t = std::f64::consts::TAU * k as f64 / n as f64;
-            DVec3::new(t.cos(), t.sin(), 0.0)
-        }));
-        let faces: Vec<[u32; 3]> = (0..n)
-            .map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32])
-            .collect();
-        let big = Mesh::from_faces(p, &faces).unwrap();
+        let big = shapes::fan(10_000);
         let t = Topology::new(&big);
         let op = |nb| {
             SphereLaplacian::new(

@@ -149,15 +149,7 @@ fn next_vertex_stars_equal_face_neighbour_stars() {
 #[test]
 fn a_fan_beyond_the_scanned_rows_has_the_same_stars() {
     let n = 2000;
-    let mut p = vec![DVec3::ZERO];
-    p.extend((0..n).map(|k| {
-        let t = std::f64::consts::TAU * k as f64 / n as f64;
-        DVec3::new(t.cos(), t.sin(), 0.0)
-    }));
-    let faces: Vec<[u32; 3]> = (0..n)
-        .map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32])
-        .collect();
-    let m = Mesh::from_faces(p, &faces).unwrap();
+    let m = crate::shapes::fan(n);
     let (o, c) = m.shared_faces();
     let chunks = CornerChunks::new(m.vertex_count(), &o, &c);
     assert!(stars_from_next_vertices(&chunks).is_none());

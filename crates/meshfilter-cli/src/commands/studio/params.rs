@@ -128,6 +128,15 @@ const SCALE: (f64, f64) = (1e-6, 1e3);
 /// Weights of a term of the exact solve.
 const WEIGHT: (f64, f64) = (0.0, 1e6);
 
+/// The crease angle of `smooth` and `denoise`, in degrees.
+const CREASE_ANGLE: Knob = real(
+    "crease-angle",
+    "crease angle (°)",
+    (0.0, 180.0),
+    (1.0, 90.0),
+    1.0,
+);
+
 /// The commands the studio runs, and the knobs the page may set on each.
 pub const KNOBS: [(&str, &[Knob]); 3] = [
     (
@@ -150,13 +159,7 @@ pub const KNOBS: [(&str, &[Knob]); 3] = [
                 20,
             ),
             choice("boundary", "boundary"),
-            real(
-                "crease-angle",
-                "crease angle (°)",
-                (0.0, 180.0),
-                (1.0, 90.0),
-                1.0,
-            ),
+            CREASE_ANGLE,
         ],
     ),
     (
@@ -188,13 +191,7 @@ pub const KNOBS: [(&str, &[Knob]); 3] = [
             choice("boundary", "boundary"),
             count("presmooth-boundary", "presmooth boundary", 0, MAX_STEPS, 10),
             choice("presmooth-filter", "presmooth filter"),
-            real(
-                "crease-angle",
-                "crease angle (°)",
-                (0.0, 180.0),
-                (1.0, 90.0),
-                1.0,
-            ),
+            CREASE_ANGLE,
             choice("integrate", "integrate"),
             choice("vertex-update", "vertex update"),
             count("rounds", "rounds", 1, MAX_ROUNDS, 30),
