@@ -77,7 +77,7 @@ def normal_flags(rng):
     w = pick(rng, "uniform", "area", "bilateral")
     flags += ["--normal-weights", w]
     if w == "bilateral" and rng.random() < 0.5:
-        flags += ["--sigma-s", str(round(rng.uniform(0.05, 1.0), 3))]
+        flags += ["--range-sigma", str(round(rng.uniform(0.05, 1.0), 3))]
     if rng.random() < 0.3:
         flags += ["--neighbours", pick(rng, "edge", "vertex")]
     if rng.random() < 0.2:

@@ -32,8 +32,9 @@ the command line's message; unreadable files raise :class:`MeshFormatError`
 
 from __future__ import annotations
 
+import json
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 
@@ -79,6 +80,10 @@ __all__ = [
     "smooth",
     "normals",
     "denoise",
+    "plan",
+    "knobs",
+    "DenoiseKnobs",
+    "NORMAL_KNOBS",
     "integrate",
     "subdivide",
     "dual",
@@ -328,119 +333,114 @@ def smooth(
     )
 
 
+class DenoiseKnobs(TypedDict, total=False):
+    """The keyword arguments of :func:`denoise` and :func:`plan`: the
+    library's knobs (:func:`knobs` lists them with their defaults); every
+    one is optional and means "the preset's value" when left out."""
+
+    preset: str
+    normal_filter: str
+    normal_steps: int
+    normal_lambda: float
+    normal_mu: float
+    normal_lambdas: Sequence[float]
+    normal_weights: str
+    spatial_sigma: float
+    range_sigma: float
+    neighbours: str
+    radius: float
+    fix_boundary_faces: bool
+    crease_angle: float
+    vertex_filter: str
+    vertex_steps: int
+    vertex_lambda: float
+    vertex_mu: float
+    vertex_lambdas: Sequence[float]
+    vertex_update: str
+    rounds: int
+    integrate: str
+    fidelity: float
+    solver: str
+    rigidity: float
+    boundary: str
+    presmooth_boundary: int
+    presmooth_filter: str
+    allow_flips: bool
+
+
+#: The knobs of phase 1, shared by :func:`normals` and :func:`denoise`.
+NORMAL_KNOBS = (
+    "normal_filter", "normal_steps", "normal_lambda", "normal_mu", "normal_lambdas", "normal_weights",
+    "spatial_sigma", "range_sigma", "neighbours", "radius", "fix_boundary_faces", "crease_angle",
+)
+
+
+def knobs() -> List[Dict[str, Any]]:
+    """The library's knobs of :func:`denoise`: each a dict with ``name``,
+    ``kind`` ('choice', 'switch', 'count', 'real', 'reals'), ``help`` (what
+    it does and its default) and, for choices, ``values``; for counts
+    ``min`` and ``max``. The same list the CLI's flags and the studio's
+    controls are checked against."""
+    return list(_core.knobs())
+
+
+def _knob_doc() -> str:
+    return "\n".join(f"    {k['name']}\n        {k['help']}" for k in _core_module.knobs())
+
+
+def _selections(v: np.ndarray, o: Union[int, np.ndarray], i: np.ndarray, fixed: Any, fix_faces: Any,
+                creases: Any, knobs: Dict[str, Any]) -> Dict[str, Any]:
+    """The selections as the extension takes them; ``fix_faces='boundary'``
+    is the knob ``fix_boundary_faces``."""
+    ff, fb = _fixed_faces(fix_faces, _face_count(o, i))
+    if fb:
+        knobs["fix_boundary_faces"] = True
+    return {"fixed": _mask(fixed, len(v), "fixed"), "fixed_faces": ff, "creases": _creases(creases)}
+
+
 def normals(
     vertices: Any,
     faces: Faces,
     *,
-    normal_filter: str = "laplacian",
-    normal_steps: Optional[int] = None,
-    normal_lambda: Optional[float] = None,
-    normal_mu: Optional[float] = None,
-    normal_lambdas: Optional[Sequence[float]] = None,
-    normal_weights: str = "uniform",
-    sigma_c: Optional[float] = None,
-    sigma_s: Optional[float] = None,
-    sigma_r: Optional[float] = None,
-    neighbours: Optional[str] = None,
-    radius: float = 2.0,
     fix_faces: Any = None,
-    crease_angle: Optional[float] = None,
     creases: Any = None,
+    **knobs: Any,
 ) -> np.ndarray:
     """Filter the face normals on the unit sphere (paper sections 8-9);
     ``meshfilter normals``.
 
     Each step rotates a face's normal towards the mean of its neighbours'
-    (Rodrigues, eq. 17), so normals stay unit length.
+    (Rodrigues, eq. 17), so normals stay unit length. The defaults are the
+    paper's Fig. 1: 4 steps of lambda 0.5 with uniform weights over the
+    faces sharing an edge.
 
     Parameters
     ----------
-    normal_filter : {'laplacian', 'taubin', 'list'}, default 'laplacian'
-    normal_steps : int, optional
-        Single steps [default: 4 (the paper's Fig. 1); 1 for 'guided'].
-    normal_lambda : float, optional
-        [default: 0.5; 1 for 'guided'].
-    normal_mu : float, optional
-        Taubin's mu [default: from a pass band of 0.1].
-    normal_lambdas : sequence of float, optional
-        Steps of ``normal_filter='list'``.
-    normal_weights : {'uniform', 'area', 'bilateral', 'guided'}, default 'uniform'
-        Uniform (the paper's), by neighbour area, bilateral (Zheng et al.
-        2011) or guided (Zhang et al. 2015: bilateral on the guidance normals
-        of the most consistent patches), recomputed every step.
-    sigma_c : float, optional
-        Bilateral spatial sigma, in mesh units [default: the mean distance of
-        adjacent face centroids].
-    sigma_s : float, optional
-        Each mode's sigma_s in its paper's notation: bilateral, the range
-        sigma on normal differences [default 0.35]; guided, the spatial sigma
-        in mean distances of adjacent face centroids [default 1].
-    sigma_r : float, optional
-        Guided range sigma on guidance-normal differences [default 0.35].
-    neighbours : {'edge', 'vertex', 'radius'}, optional
-        Faces sharing an edge (the dual graph), a vertex, or within
-        ``radius`` mean centroid distances [default: 'edge'; 'radius' for
-        'guided'].
-    radius : float, default 2
-        The radius of ``neighbours='radius'``.
     fix_faces : 'boundary', bool mask (m,) or index array, optional
         Faces whose normals do not change.
-    crease_angle, creases
-        Crease edges cut out of the neighbourhoods (as in :func:`smooth`).
+    creases : (k, 2) vertex pairs, optional
+        Crease edges cut out of the neighbourhoods (with ``crease_angle``).
+    **knobs
+        The phase-1 knobs of :func:`denoise` (``NORMAL_KNOBS``).
 
     Returns
     -------
     (m, 3) float64 array of unit face normals (0 for degenerate faces).
     """
     v, o, i = _mesh(vertices, faces)
-    ff, fb = _fixed_faces(fix_faces, _face_count(o, i))
-    return _core.normals(
-        v, o, i,
-        normal_filter=normal_filter, normal_steps=None if normal_steps is None else int(normal_steps),
-        normal_lambda=None if normal_lambda is None else float(normal_lambda),
-        normal_mu=normal_mu, normal_lambdas=None if normal_lambdas is None else [float(x) for x in normal_lambdas],
-        normal_weights=normal_weights, sigma_c=sigma_c, sigma_s=sigma_s, sigma_r=sigma_r, neighbours=neighbours,
-        radius=float(radius), fixed_faces=ff, fix_boundary_faces=fb, crease_angle=crease_angle,
-        creases=_creases(creases),
-    )
+    sel = _selections(v, o, i, None, fix_faces, creases, knobs)
+    return _core.normals(v, o, i, knobs, fixed_faces=sel["fixed_faces"], creases=sel["creases"])
 
 
 def denoise(
     vertices: Any,
     faces: Faces,
     *,
-    preset: Optional[str] = None,
-    normal_filter: str = "laplacian",
-    normal_steps: Optional[int] = None,
-    normal_lambda: Optional[float] = None,
-    normal_mu: Optional[float] = None,
-    normal_lambdas: Optional[Sequence[float]] = None,
-    normal_weights: Optional[str] = None,
-    sigma_c: Optional[float] = None,
-    sigma_s: Optional[float] = None,
-    sigma_r: Optional[float] = None,
-    neighbours: Optional[str] = None,
-    radius: float = 2.0,
-    fix_faces: Any = None,
-    vertex_filter: str = "laplacian",
-    vertex_steps: int = 10,
-    vertex_lambda: Optional[float] = None,
-    vertex_mu: Optional[float] = None,
-    vertex_lambdas: Optional[Sequence[float]] = None,
-    vertex_update: Optional[str] = None,
-    rounds: Optional[int] = None,
     fixed: Any = None,
-    boundary: str = "fixed",
-    presmooth_boundary: int = 0,
-    presmooth_filter: Optional[str] = None,
-    crease_angle: Optional[float] = None,
+    fix_faces: Any = None,
     creases: Any = None,
-    integrate: str = "steps",
-    fidelity: Optional[float] = None,
-    solver: str = "auto",
-    rigidity: Optional[float] = None,
-    allow_flips: bool = False,
     out: Optional[np.ndarray] = None,
+    **knobs: Any,
 ) -> np.ndarray:
     """Denoise with the paper's two-phase algorithm (Fig. 1); ``meshfilter
     denoise``: filter the face normals on the sphere, then move the vertices
@@ -448,67 +448,23 @@ def denoise(
     Vertices move only along their faces' normals: no shrinkage, no
     tangential drift.
 
+    With no knob the mesh chooses between the organic and the cad preset
+    (``preset='auto'``), as the CLI does; :func:`plan` shows what will run.
+
     Parameters
     ----------
-    preset : {'fig1', 'cad', 'organic', 'auto'}, optional
-        The paper's Fig. 1 (4 normal steps); 'cad', sharp features: guided
-        normal filtering with the reference code's schedule (20 rounds of one
-        normal step and 10 steps of Sun et al.'s vertex update), run at the
-        reference's spatial scale and at a wide one (radius 3, sigma_s 2,
-        sigma_r 0.2), keeping the wide one when it moves the vertices at
-        most 4 % further (it then removes only noise; on curved surfaces it
-        moves them further, flattening them) unless sigma_s, sigma_r,
-        neighbours or radius is given; 'organic',
-        scans and smooth shapes: the linear default; 'auto' runs 'organic'
-        and 'cad' and keeps 'cad' when it turns the input's normals by at
-        most 6 % more than 'organic' (faceted curved surfaces turn them
-        further), or at most 8 % more while leaving 3.2 times as many edges
-        flat (a part that came out piecewise flat; a mesh of more than 60,000 faces is judged on a sample of
-        16,000 faces, and only the chosen preset runs on all of it).
-        Explicit arguments still apply. Default: 'auto' when every filter
-        argument (normal_* and vertex_* schedules, weights, sigmas,
-        neighbours, radius, rounds, integrate and its solver options)
-        keeps its default, else 'organic', as on the CLI.
-    normal_filter, normal_steps, normal_lambda, normal_mu, normal_lambdas,
-    normal_weights, sigma_c, sigma_s, sigma_r, neighbours, radius, fix_faces
-        Phase 1, as in :func:`normals` [default: 10 normal steps of 0.5,
-        uniform weights; 'guided': 1 step of 1 per round].
-    vertex_filter : {'laplacian', 'taubin', 'list'}, default 'laplacian'
-    vertex_steps : int, default 10
-    vertex_lambda : float, optional
-        [default: 0.5; 1 with ``vertex_update='sun'``].
-    vertex_mu, vertex_lambdas
-        Phase 2's schedule.
-    vertex_update : {'anisotropic', 'sun'}, optional
-        Phase 2's step with ``integrate='steps'``: the anisotropic Laplacian
-        (the paper's) or Sun et al. 2007's update [default: 'anisotropic';
-        'sun' for 'guided'].
-    rounds : int, optional
-        Rounds of both phases, each filtering the normals of the previous
-        round's result [default: 1; 20 for 'guided'].
     fixed : bool mask (n,) or index array, optional
         Vertices that do not move.
-    boundary : {'fixed', 'free'}, default 'fixed'
-        Boundary faces keep their normals and boundary vertices do not move,
-        or both are filtered like the others.
-    presmooth_boundary : int, default 0
-        Smooth the boundary curves first with this many steps (Fig. 10).
-    presmooth_filter : {'laplacian', 'taubin'}, optional
-        Filter of ``presmooth_boundary`` [default 'laplacian', lambda 0.5].
-    crease_angle, creases
-        Crease edges (as in :func:`smooth`).
-    integrate : {'steps', 'solve'}, default 'steps'
-        Phase 2 as the paper's vertex steps, or psi (eq. 22) minimised
-        exactly.
-    fidelity, solver, rigidity
-        Options of ``integrate='solve'``, as in :func:`integrate`.
-    allow_flips : bool, default False
-        Leave faces the filter turned over (normal more than 90° from its
-        filtered normal, where the input's was not, and from the input's
-        normals around it) as they are. By default their vertices are moved
-        along their normal to the level of their neighbours, then back
-        towards the input, until no face is turned over.
+    fix_faces : 'boundary', bool mask (m,) or index array, optional
+        Faces whose normals do not change.
+    creases : (k, 2) vertex pairs, optional
+        Crease edges cut out of the neighbourhoods.
     out : (n, 3) float64 array, optional
+    **knobs
+        The library's knobs (:class:`DenoiseKnobs`, :func:`knobs`), named
+        as the CLI's flags with ``_`` for ``-``:
+
+{knobs}
 
     Returns
     -------
@@ -516,23 +472,31 @@ def denoise(
     """
     v, o, i = _mesh(vertices, faces)
     v = _apart(v, out)
-    ff, fb = _fixed_faces(fix_faces, _face_count(o, i))
-    return _core.denoise(
-        v, o, i,
-        preset=preset, normal_filter=normal_filter,
-        normal_steps=None if normal_steps is None else int(normal_steps),
-        normal_lambda=None if normal_lambda is None else float(normal_lambda),
-        normal_mu=normal_mu, normal_lambdas=None if normal_lambdas is None else [float(x) for x in normal_lambdas],
-        normal_weights=normal_weights, sigma_c=sigma_c, sigma_s=sigma_s, sigma_r=sigma_r, neighbours=neighbours,
-        radius=float(radius), fixed_faces=ff, fix_boundary_faces=fb, vertex_filter=vertex_filter,
-        vertex_steps=int(vertex_steps), vertex_lambda=None if vertex_lambda is None else float(vertex_lambda),
-        vertex_mu=vertex_mu, vertex_lambdas=None if vertex_lambdas is None else [float(x) for x in vertex_lambdas],
-        vertex_update=vertex_update, rounds=None if rounds is None else int(rounds),
-        fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, presmooth_boundary=int(presmooth_boundary),
-        presmooth_filter=presmooth_filter, crease_angle=crease_angle, creases=_creases(creases),
-        integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity,
-        allow_flips=bool(allow_flips), out=_out(out, len(v)),
-    )
+    sel = _selections(v, o, i, fixed, fix_faces, creases, knobs)
+    return _core.denoise(v, o, i, knobs, sel, out=_out(out, len(v)))
+
+
+def plan(
+    vertices: Any,
+    faces: Faces,
+    *,
+    fixed: Any = None,
+    fix_faces: Any = None,
+    creases: Any = None,
+    **knobs: Any,
+) -> Dict[str, Any]:
+    """The plan :func:`denoise` would run with the same arguments, as a dict:
+    every step count, weight mode and scale, the constraints, and (on a mesh
+    of more than 60,000 faces, judged on a sample) what ``auto`` chose and
+    why. The same JSON as ``meshfilter denoise IN --plan``. Nothing is
+    filtered beyond what resolving needs."""
+    v, o, i = _mesh(vertices, faces)
+    sel = _selections(v, o, i, fixed, fix_faces, creases, knobs)
+    return dict(json.loads(_core.plan(v, o, i, knobs, sel)))
+
+
+if denoise.__doc__:
+    denoise.__doc__ = denoise.__doc__.replace("{knobs}", _knob_doc())
 
 
 def integrate(

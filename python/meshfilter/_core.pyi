@@ -17,24 +17,15 @@ def smooth(v: F64, offsets: Union[int, U32], indices: I64, *, filter: str, lam: 
            weights: str, nonlinear: bool, refresh_every: int, boundary: str,
            fixed: Optional[npt.NDArray[np.bool_]], crease_angle: Optional[float],
            creases: Optional[npt.NDArray[np.uint64]], out: Optional[F64]) -> F64: ...
-def normals(v: F64, offsets: Union[int, U32], indices: I64, *, normal_filter: str, normal_steps: Optional[int],
-            normal_lambda: Optional[float], normal_mu: Optional[float], normal_lambdas: Optional[List[float]],
-            normal_weights: str, sigma_c: Optional[float], sigma_s: Optional[float], sigma_r: Optional[float],
-            neighbours: Optional[str], radius: float,
-            fixed_faces: Optional[npt.NDArray[np.bool_]], fix_boundary_faces: bool,
-            crease_angle: Optional[float], creases: Optional[npt.NDArray[np.uint64]]) -> F64: ...
-def denoise(v: F64, offsets: Union[int, U32], indices: I64, *, preset: Optional[str], normal_filter: str,
-            normal_steps: Optional[int], normal_lambda: Optional[float], normal_mu: Optional[float],
-            normal_lambdas: Optional[List[float]], normal_weights: Optional[str], sigma_c: Optional[float],
-            sigma_s: Optional[float], sigma_r: Optional[float], neighbours: Optional[str], radius: float,
+def knobs() -> List[Dict[str, Any]]: ...
+def normals(v: F64, offsets: Union[int, U32], indices: I64, knobs: Dict[str, Any], *,
             fixed_faces: Optional[npt.NDArray[np.bool_]],
-            fix_boundary_faces: bool, vertex_filter: str, vertex_steps: int, vertex_lambda: Optional[float],
-            vertex_mu: Optional[float], vertex_lambdas: Optional[List[float]],
-            vertex_update: Optional[str], rounds: Optional[int],
-            fixed: Optional[npt.NDArray[np.bool_]], boundary: str, presmooth_boundary: int,
-            presmooth_filter: Optional[str], crease_angle: Optional[float],
-            creases: Optional[npt.NDArray[np.uint64]], integrate: str, fidelity: Optional[float],
-            solver: str, rigidity: Optional[float], allow_flips: bool, out: Optional[F64]) -> F64: ...
+            creases: Optional[npt.NDArray[np.uint64]]) -> F64: ...
+# selections: {"fixed": bool mask (n,), "fixed_faces": bool mask (m,), "creases": uint64 (k, 2)}, each optional.
+def denoise(v: F64, offsets: Union[int, U32], indices: I64, knobs: Dict[str, Any],
+            selections: Dict[str, Any], *, out: Optional[F64]) -> F64: ...
+def plan(v: F64, offsets: Union[int, U32], indices: I64, knobs: Dict[str, Any],
+         selections: Dict[str, Any]) -> str: ...
 def integrate(v: F64, offsets: Union[int, U32], indices: I64, normals: F64, *, at: str, integrate: str, fidelity: Optional[float],
               solver: str, rigidity: Optional[float],
               steps: Optional[int], lam: Optional[float], fixed: Optional[npt.NDArray[np.bool_]],

@@ -71,6 +71,13 @@ def test_constant_signal_and_translation_equivariance():
     assert np.allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-12)
 
 
+def test_an_unknown_knob_is_a_type_error_naming_it():
+    with pytest.raises(TypeError, match="unexpected keyword argument 'sigma_r' \\(now range_sigma\\)"):
+        meshfilter.denoise(TET_V, TET_F, sigma_r=0.3)
+    with pytest.raises(TypeError, match="'vertex_steps'"):
+        meshfilter.normals(TET_V, TET_F, vertex_steps=3)
+
+
 @pytest.mark.parametrize(
     "call,pattern",
     [
@@ -83,11 +90,13 @@ def test_constant_signal_and_translation_equivariance():
         (lambda: meshfilter.smooth(TET_V, TET_F, mu=-0.7, pass_band=0.1), "either"),
         (lambda: meshfilter.smooth(TET_V, TET_F, fixed=[7]), "out of range"),
         (lambda: meshfilter.denoise(TET_V, TET_F, integrate="solve", fidelity=-1.0), "fidelity"),
-        (lambda: meshfilter.denoise(TET_V, TET_F, fidelity=0.3), "integrate='solve'"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, fidelity=0.3), "apply to integrate solve only"),
         (lambda: meshfilter.integrate(TET_V, TET_F, np.zeros((3, 3))), "faces"),
         (lambda: meshfilter.integrate(TET_V, TET_F, np.full((4, 3), np.inf)), "not finite"),
         (lambda: meshfilter.noise(TET_V, TET_F, sigma=-1.0), "sigma"),
-        (lambda: meshfilter.denoise(TET_V, TET_F, sigma_r=0.3), "sigma_r applies"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, range_sigma=0.3), "range_sigma applies"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, normal_lambda=float("nan")), "finite"),
+        (lambda: meshfilter.denoise(TET_V, TET_F, vertex_steps=-1), "non-negative"),
         (lambda: meshfilter.denoise(TET_V, TET_F, preset="cad", rounds=0), "rounds"),
         (lambda: meshfilter.denoise(TET_V, TET_F, preset="cad", radius=-1.0), "radius"),
         (lambda: meshfilter.denoise(TET_V, TET_F, preset="sharp"), "unknown preset"),

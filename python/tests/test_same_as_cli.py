@@ -81,9 +81,9 @@ DENOISE_CASES = [
     (dict(preset="cad", rounds=4), ["--preset", "cad", "--rounds", "4"]),
     # A scale option given: that scale, no choice, on both sides.
     (dict(preset="cad", rounds=2, radius=3.0), ["--preset", "cad", "--rounds", "2", "--radius", "3"]),
-    (dict(normal_weights="guided", sigma_s=1.5, sigma_r=0.3, neighbours="vertex", rounds=3,
+    (dict(normal_weights="guided", spatial_sigma=1.5, range_sigma=0.3, neighbours="vertex", rounds=3,
           vertex_update="anisotropic"),
-     ["--normal-weights", "guided", "--sigma-s", "1.5", "--sigma-r", "0.3", "--neighbours", "vertex",
+     ["--normal-weights", "guided", "--spatial-sigma", "1.5", "--range-sigma", "0.3", "--neighbours", "vertex",
       "--rounds", "3", "--vertex-update", "anisotropic"]),
     (dict(preset="organic"), ["--preset", "organic"]),
     (dict(), []),

@@ -44,3 +44,14 @@ def test_the_stubs_match_the_extension():
     assert sorted(stubs) == sorted(ext)
     for name in ext:
         assert stubs[name] == ext[name], name
+
+
+def test_the_typed_knobs_are_the_librarys_knobs():
+    # A knob of the library missing from the Python layer's typed list (or
+    # one the library no longer has) fails here.
+    library = [k["name"] for k in meshfilter.knobs()]
+    assert sorted(meshfilter.DenoiseKnobs.__annotations__) == sorted(library)
+    assert set(meshfilter.NORMAL_KNOBS) <= set(library)
+    # The docstring lists every knob with the library's own line on it.
+    for name in library:
+        assert f"    {name}\n" in meshfilter.denoise.__doc__, name

@@ -103,10 +103,10 @@ Filters: 'laplacian' (the paper's Fig. 1 uses 4 steps with lambda = 0.5), 'taubi
 mu < -lambda alternating), 'list' (--normal-lambdas). A rotation is clamped to 90 degrees when \
 |lambda| * |t| > 1 (t the tangent part of the mean), so any schedule is safe.\n\n\
 Weights: 'uniform' (the paper's), 'area' (neighbour's area), 'bilateral' (Zheng et al. 2011: \
-area x exp(-|c_i - c_j|^2 / 2 sigma_c^2) x exp(-|n_i - n_j|^2 / 2 sigma_s^2), recomputed from \
-the current normals every step) or 'guided' (Zhang et al. 2015: the same on the guidance normals \
-g of the most consistent patches, area x exp(-|c_i - c_j|^2 / 2 sigma_s^2) x \
-exp(-|g_i - g_j|^2 / 2 sigma_r^2), the face itself included). Neighbours: faces sharing an edge \
+area x exp(-|c_i - c_j|^2 / 2 s^2) x exp(-|n_i - n_j|^2 / 2 r^2), s = --spatial-sigma and \
+r = --range-sigma, recomputed from the current normals every step) or 'guided' (Zhang et al. \
+2015: the same on the guidance normals g of the most consistent patches, the face itself \
+included). Neighbours: faces sharing an edge \
 (the paper's dual graph), a vertex, or within --radius mean centroid distances (guided's default). Crease edges are cut out of the neighbourhoods; fixed faces keep their normals \
 exactly. Degenerate faces (normal 0) take no part in their neighbours' means and get their \
 neighbours' mean direction.",
@@ -140,8 +140,8 @@ where 4 normal steps stay 28-42 % above it.\n\n\
 Sharp features (CAD parts): --preset cad, or --normal-weights guided, is guided mesh normal \
 filtering (Zhang et al. 2015): each face's range weights come from the guidance normal of the \
 most consistent vertex-ring patch around it (largest normal difference x relative edge \
-saliency), over the faces within --radius 2 mean centroid distances, spatial --sigma-s 1, \
-range --sigma-r 0.35; its defaults are the reference code's: --rounds 20 of 1 normal step \
+saliency), over the faces within --radius 2 mean centroid distances, --spatial-sigma 1, \
+--range-sigma 0.35; its defaults are the reference code's: --rounds 20 of 1 normal step \
 (lambda 1) and 10 steps of Sun et al.'s vertex update (--vertex-update sun, lambda 1). On the \
 four benchmark pairs it beats the reference implementation's errors (README). On scans and \
 smooth shapes it makes flat facets: there --preset organic is better.\n\n\
@@ -586,9 +586,9 @@ pub enum NeighboursArg {
 /// The normal-filtering options shared by `normals` and `denoise`.
 #[derive(Debug, Args, Clone)]
 pub struct NormalOptions {
-    /// Filter of the face normals.
-    #[arg(long = "normal-filter", value_enum, default_value_t = NormalFilterArg::Laplacian)]
-    pub normal_filter: NormalFilterArg,
+    /// Filter of the face normals [default: laplacian].
+    #[arg(long = "normal-filter", value_enum)]
+    pub normal_filter: Option<NormalFilterArg>,
     /// Number of single normal steps [default: normals 4 (the paper's Fig. 1); denoise 10, or 4 with --preset fig1; at most 100000].
     #[arg(long = "normal-steps", allow_hyphen_values = true)]
     pub normal_steps: Option<usize>,
@@ -609,33 +609,31 @@ pub struct NormalOptions {
     /// Dual-graph weights [default: uniform; guided with denoise --preset cad].
     #[arg(long = "normal-weights", value_enum)]
     pub normal_weights: Option<NormalWeightsArg>,
-    /// Spatial sigma of bilateral weights, in mesh units [default: mean distance between adjacent face centroids].
-    #[arg(long = "sigma-c", allow_hyphen_values = true)]
-    pub sigma_c: Option<f64>,
-    /// Each mode's sigma_s, in its paper's notation: bilateral, the range sigma on normal
-    /// differences [default: 0.35]; guided, the spatial sigma in mean distances between adjacent
-    /// face centroids [default: 1].
-    #[arg(long = "sigma-s", allow_hyphen_values = true)]
-    pub sigma_s: Option<f64>,
-    /// Range sigma of guided weights, on guidance-normal differences [default: 0.35].
-    #[arg(long = "sigma-r", allow_hyphen_values = true)]
-    pub sigma_r: Option<f64>,
+    /// Spatial scale of bilateral and guided weights, in mean distances between adjacent face
+    /// centroids [default: 1].
+    #[arg(
+        long = "spatial-sigma",
+        value_name = "SIGMA",
+        allow_hyphen_values = true
+    )]
+    pub spatial_sigma: Option<f64>,
+    /// Range scale of bilateral and guided weights, on (guidance-)normal differences
+    /// [default: 0.35].
+    #[arg(long = "range-sigma", value_name = "SIGMA", allow_hyphen_values = true)]
+    pub range_sigma: Option<f64>,
     /// Which faces are neighbours [default: edge; radius with --normal-weights guided].
     #[arg(long, value_enum)]
     pub neighbours: Option<NeighboursArg>,
-    /// Radius of --neighbours radius, in mean distances between adjacent face centroids.
-    #[arg(long, allow_hyphen_values = true, default_value_t = meshfilter::laplacian::sphere::DEFAULT_GUIDED_RADIUS)]
-    pub radius: f64,
+    /// Radius of --neighbours radius, in mean distances between adjacent face centroids
+    /// [default: 2].
+    #[arg(long, allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+    /// Hold the normals of the faces on the boundary (as --fix-faces boundary).
+    #[arg(long = "fix-boundary-faces")]
+    pub fix_boundary_faces: bool,
     /// Faces whose normals do not change: a file of 0-based face indices (one per line), or 'boundary'.
     #[arg(long = "fix-faces", value_name = "FILE|boundary")]
     pub fix_faces: Option<String>,
-}
-
-impl NormalOptions {
-    /// `--normal-weights`, uniform when not given.
-    pub fn weights(&self) -> NormalWeightsArg {
-        self.normal_weights.unwrap_or(NormalWeightsArg::Uniform)
-    }
 }
 
 /// Crease options shared by the filtering commands.
@@ -717,9 +715,9 @@ pub enum PresetArg {
     Fig1,
     /// Sharp features (CAD parts): guided normal filtering with Zhang et al. 2015's schedule (20
     /// rounds of 1 normal step and 10 steps of Sun et al.'s vertex update), run at the reference's
-    /// spatial scale and at a wide one (radius 3, sigma_s 2, sigma_r 0.2); the wide one is kept when
+    /// spatial scale and at a wide one (radius 3, spatial sigma 2, range sigma 0.2); the wide one is kept when
     /// it moves the vertices at most 4 % further (it then removes only noise; on curved surfaces it
-    /// flattens the shape and moves them further). --radius, --sigma-s, --sigma-r or --neighbours
+    /// flattens the shape and moves them further). --radius, --spatial-sigma, --range-sigma or --neighbours
     /// set the scale instead.
     Cad,
     /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
@@ -740,16 +738,12 @@ pub struct DenoiseArgs {
     pub preset: Option<PresetArg>,
     #[command(flatten)]
     pub normals: NormalOptions,
-    /// Filter of the vertex positions (phase 2).
-    #[arg(long = "vertex-filter", value_enum, default_value_t = NormalFilterArg::Laplacian)]
-    pub vertex_filter: NormalFilterArg,
-    /// Number of single vertex steps (at most 100000).
-    #[arg(
-        long = "vertex-steps",
-        default_value_t = 10,
-        allow_hyphen_values = true
-    )]
-    pub vertex_steps: usize,
+    /// Filter of the vertex positions (phase 2) [default: laplacian].
+    #[arg(long = "vertex-filter", value_enum)]
+    pub vertex_filter: Option<NormalFilterArg>,
+    /// Number of single vertex steps [default: 10; at most 100000].
+    #[arg(long = "vertex-steps", allow_hyphen_values = true)]
+    pub vertex_steps: Option<usize>,
     /// Step size lambda of the vertex filter [default: 0.5; 1 with --vertex-update sun].
     #[arg(long = "vertex-lambda", allow_hyphen_values = true)]
     pub vertex_lambda: Option<f64>,
@@ -780,9 +774,9 @@ pub struct DenoiseArgs {
     pub presmooth_filter: Option<PresmoothFilterArg>,
     #[command(flatten)]
     pub creases: CreaseOptions,
-    /// Phase-2 integration.
-    #[arg(long, value_enum, default_value_t = IntegrateArg::Steps)]
-    pub integrate: IntegrateArg,
+    /// Phase-2 integration [default: steps].
+    #[arg(long, value_enum)]
+    pub integrate: Option<IntegrateArg>,
     /// The vertex step of --integrate steps [default: anisotropic; sun with --normal-weights
     /// guided].
     #[arg(long = "vertex-update", value_enum)]
@@ -808,8 +802,41 @@ pub struct DenoiseArgs {
     /// to follow its new normal [default: 0.01 with --fidelity 0, else 0].
     #[arg(long, allow_hyphen_values = true)]
     pub rigidity: Option<f64>,
+    /// Print the resolved plan as JSON (every step count, weight mode and scale, and what
+    /// preset auto chose on a large mesh) and write nothing; -o is then not needed.
+    #[arg(long)]
+    pub plan: bool,
     #[command(flatten)]
-    pub files: FileArgs,
+    pub files: PlannedFileArgs,
+}
+
+/// The files of `denoise`: as [`FileArgs`], the output optional with `--plan`.
+#[derive(Debug, Args)]
+#[command(next_help_heading = "Files")]
+pub struct PlannedFileArgs {
+    /// The mesh to read (OBJ, PLY, OFF, STL, glTF by extension; - reads standard input, with
+    /// --input-format).
+    pub input: PathBuf,
+    /// Where to write the result (format from the extension). Written atomically; never the
+    /// input unless --force is given.
+    #[arg(short, long, required_unless_present = "plan")]
+    pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub input_format: InputFormat,
+    #[command(flatten)]
+    pub out: OutputOptions,
+}
+
+impl PlannedFileArgs {
+    /// As [`FileArgs`]; with `--plan` and no `-o`, the output is empty (nothing is written).
+    pub fn files(&self) -> FileArgs {
+        FileArgs {
+            input: self.input.clone(),
+            output: self.output.clone().unwrap_or_default(),
+            input_format: self.input_format.clone(),
+            out: self.out.clone(),
+        }
+    }
 }
 
 /// `meshfilter integrate`.
@@ -1125,7 +1152,7 @@ pub struct FileArgs {
 }
 
 /// Input file options shared by commands that read a mesh.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct InputFormat {
     /// Read the input as this format instead of guessing from its extension
     /// (obj, ply, off, stl).
@@ -1134,7 +1161,7 @@ pub struct InputFormat {
 }
 
 /// Output options shared by commands that write a mesh.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct OutputOptions {
     /// Write the output as this format instead of taking it from its extension.
     #[arg(long = "output-format", value_name = "FMT")]

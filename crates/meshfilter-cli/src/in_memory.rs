@@ -19,6 +19,7 @@ use std::sync::{Mutex, RwLock};
 pub struct InMemory {
     input: RwLock<Option<(PathBuf, MeshFile)>>,
     output: Mutex<Option<(Vec<DVec3>, Change)>>,
+    plan: Mutex<Option<String>>,
 }
 
 impl std::fmt::Debug for InMemory {
@@ -51,5 +52,15 @@ impl InMemory {
     /// Takes the last result.
     pub fn take_output(&self) -> Option<(Vec<DVec3>, Change)> {
         self.output.lock().unwrap_or_else(|e| e.into_inner()).take()
+    }
+
+    /// Keeps the plan `denoise --plan` resolved (JSON) instead of printing it.
+    pub fn set_plan(&self, json: String) {
+        *self.plan.lock().unwrap_or_else(|e| e.into_inner()) = Some(json);
+    }
+
+    /// Takes the last plan.
+    pub fn take_plan(&self) -> Option<String> {
+        self.plan.lock().unwrap_or_else(|e| e.into_inner()).take()
     }
 }

@@ -540,6 +540,34 @@ async function updateTransfer() {
     g.fillStyle = colours[i % 2];
     g.fillText(`f(k), ${curve.signal}, ${curve.steps} steps`, m + 6, 12 + 12 * i);
   });
+  updatePlan();
+}
+
+// ---------------------------------------------------------------- plan
+// What denoise will run, as the library resolved it (POST /api/plan, the
+// JSON of `meshfilter denoise --plan`): the page shows it, it decides nothing.
+let planSeq = 0;
+async function updatePlan() {
+  const seq = ++planSeq, el = $('plan');
+  if (state.command !== 'denoise') { el.textContent = ''; return; }
+  let text;
+  try { text = planText(await postJson('/api/plan', requestBody())); } catch (e) { text = `plan: ${e.message}`; }
+  if (seq === planSeq) el.textContent = text;
+}
+function planText(p) {
+  const lines = [`preset: ${p.preset ?? 'none (the organic defaults under the knobs given)'}`];
+  if (p.auto) lines.push(`auto chose ${p.auto.chose} on a sample of ${p.auto.judged_faces} faces`);
+  else if (p.runs.length === 2) lines.push('auto: runs both candidates and keeps one');
+  for (const r of p.runs) {
+    const w = r.normal_weights, n = r.normal_filter, v = r.phase2;
+    const scales = [w.spatial_sigma && `spatial σ ${w.spatial_sigma}`, w.range_sigma && `range σ ${w.range_sigma}`,
+      w.radius && `radius ${w.radius}`].filter(Boolean).join(', ');
+    const phase2 = v.integrate === 'steps' ? `${v.vertex_filter.steps} ${v.vertex_update} vertex steps`
+      : `ψ solved (ε ${v.fidelity}, ${v.solver})`;
+    lines.push(`${r.preset ?? 'custom'}: ${r.rounds} × (${n.steps} ${n.kind} normal steps, ${w.mode} weights` +
+      `${scales ? ` (${scales})` : ''}, ${w.neighbours} neighbours; ${phase2})${r.choose_scale ? '; chooses its spatial scale' : ''}`);
+  }
+  return lines.join('\n');
 }
 
 // ---------------------------------------------------------------- wiring

@@ -100,6 +100,33 @@ pub fn creases_from_pairs(topology: &Topology, pairs: &[(usize, usize)]) -> Resu
     Ok(mask)
 }
 
+/// The crease-edge mask of `--crease-angle` and `--creases`: the edges
+/// above `angle_degrees` ([`creases_by_angle`]) and the `pairs`
+/// ([`creases_from_pairs`]), their union; empty when neither is given.
+///
+/// # Errors
+/// As [`creases_by_angle`] and [`creases_from_pairs`].
+pub fn crease_mask(
+    mesh: &Mesh,
+    topology: &Topology,
+    angle_degrees: Option<f64>,
+    pairs: &[(usize, usize)],
+) -> Result<Vec<bool>> {
+    if angle_degrees.is_none() && pairs.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut creases = vec![false; topology.edges().len()];
+    if let Some(angle) = angle_degrees {
+        let by_angle = creases_by_angle(mesh, topology, angle)?;
+        creases.iter_mut().zip(by_angle).for_each(|(c, b)| *c |= b);
+    }
+    if !pairs.is_empty() {
+        let given = creases_from_pairs(topology, pairs)?;
+        creases.iter_mut().zip(given).for_each(|(c, b)| *c |= b);
+    }
+    Ok(creases)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -155,7 +155,62 @@ pub enum Error {
     /// past its time budget.
     #[error("stopped: {0}")]
     Cancelled(String),
+    /// Knobs of a request that do not combine, or a value out of range
+    /// ([`crate::denoise::DenoiseRequest`]); the message names the knobs
+    /// so that each front end can spell them its own way.
+    #[error("{0}")]
+    Request(#[from] RequestError),
 }
+
+/// Why a request cannot be resolved, naming its knobs in braces
+/// (`"{normal_mu} applies to {normal_filter} taubin only"`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RequestError {
+    /// The knob at fault (the first named).
+    pub knob: &'static str,
+    template: String,
+}
+
+impl RequestError {
+    /// An error about `knob`, its message `template` naming knobs in
+    /// braces.
+    pub fn new(knob: &'static str, template: impl Into<String>) -> Self {
+        Self {
+            knob,
+            template: template.into(),
+        }
+    }
+
+    /// The message with each `{knob}` written by `spell` (the CLI:
+    /// `--normal-mu`; Python: `normal_mu`).
+    pub fn spelled(&self, spell: impl Fn(&str) -> String) -> String {
+        let mut out = String::with_capacity(self.template.len());
+        let mut rest = self.template.as_str();
+        while let Some(open) = rest.find('{') {
+            out.push_str(&rest[..open]);
+            match rest[open..].find('}') {
+                Some(close) => {
+                    out.push_str(&spell(&rest[open + 1..open + close]));
+                    rest = &rest[open + close + 1..];
+                }
+                None => {
+                    out.push_str(&rest[open..]);
+                    rest = "";
+                }
+            }
+        }
+        out.push_str(rest);
+        out
+    }
+}
+
+impl std::fmt::Display for RequestError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.spelled(str::to_string))
+    }
+}
+
+impl std::error::Error for RequestError {}
 
 /// Result with the library's [`Error`](enum@Error).
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -54,6 +54,22 @@ impl Job {
         Ok((Self::new(ui, t, file, reorder, cost)?, options))
     }
 
+    /// [`Job::open`] for a job that writes nothing (`denoise --plan`): the
+    /// input alone is read and checked.
+    pub fn open_input(
+        ui: &Ui,
+        t: &mut Timings,
+        files: &FileArgs,
+        reorder: bool,
+        cost: Cost,
+    ) -> Result<Self> {
+        let format = crate::ui::parse_format(files.input_format.input_format.as_deref())?;
+        let file = crate::ui::load(ui, &files.input, format)?;
+        require_faces(&files.input, &file.mesh)?;
+        t.mark("load");
+        Self::new(ui, t, file, reorder, cost)
+    }
+
     /// Refuses a mesh whose estimated memory for the job (`cost`) exceeds
     /// the limit ([`crate::memory::check`]) before any of the job's own
     /// allocations.

@@ -14,6 +14,7 @@ mod job;
 mod noise;
 mod normals;
 mod render;
+mod request;
 mod shared;
 mod smooth;
 mod spectrum;

@@ -1,6 +1,8 @@
 //! `meshfilter normals`: face-normal filtering on the unit sphere.
 
-use super::shared::{build_creases, normal_filter, sphere_operator};
+use super::request::{cli_error, normal_request, sphere_operator};
+use super::shared::build_creases;
+
 use crate::args::NormalsArgs;
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
@@ -11,7 +13,11 @@ use meshfilter_io::Format;
 
 pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     let mut t = Timings::new(ui);
-    let filter = normal_filter(&a.normals, 4)?;
+    let request = normal_request(&a.normals, &a.creases);
+    // The paper's Fig. 1 takes 4 normal steps.
+    let (filter, _) = request
+        .normal_filter(request.mode(), 4)
+        .map_err(cli_error)?;
     let format = match a.files.out.output_format.as_deref() {
         Some(f) => crate::ui::parse_format(Some(f))?,
         None => Format::from_path(&a.files.output),
@@ -29,14 +35,14 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
             a.normals.fix_faces.as_deref().map(std::path::Path::new),
         ],
     )?;
-    let cost = if a.normals.weights() == crate::args::NormalWeightsArg::Guided {
+    let cost = if request.mode() == meshfilter::denoise::request::WeightMode::Guided {
         crate::memory::GUIDED
     } else {
         crate::memory::NORMALS
     };
     let (job, mut options) = super::job::Job::open(ui, &mut t, &a.files, true, cost)?;
     let creases = build_creases(ui, &job, &a.creases)?;
-    let mut op = sphere_operator(&job, &a.normals, creases)?;
+    let mut op = sphere_operator(&job, &request, a.normals.fix_faces.as_deref(), creases)?;
     t.mark("operator");
     let before = face_normals(job.mesh());
     let mut n = before.clone();

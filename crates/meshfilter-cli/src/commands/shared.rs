@@ -5,17 +5,13 @@
 
 use super::job::Job;
 use crate::args::{
-    BoundaryArg, CreaseOptions, FilterArg, FilterOptions, NeighboursArg, NormalFilterArg,
-    NormalOptions, NormalWeightsArg, OperatorOptions, WeightsArg, WindowArg,
+    BoundaryArg, CreaseOptions, FilterArg, FilterOptions, OperatorOptions, WeightsArg, WindowArg,
 };
 use crate::ui::{usage, Ui};
 use anyhow::{Context, Result};
-use meshfilter::constraints::FaceConstraints;
 use meshfilter::constraints::{BoundaryMode, Constraints};
-use meshfilter::creases::{creases_by_angle, creases_from_pairs};
-use meshfilter::denoise::ModeDefaults;
-use meshfilter::filter::{Filter, ProductKind, Window, TAUBIN_MU};
-use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, SphereLaplacian};
+use meshfilter::creases::crease_mask;
+use meshfilter::filter::{Filter, Window, TAUBIN_MU};
 use meshfilter::laplacian::EdgeCost;
 use meshfilter::Mesh;
 use std::path::Path;
@@ -152,177 +148,6 @@ impl<'a> PositionGrid<'a> {
     }
 }
 
-/// The crease-edge mask of the job's topology from `--crease-angle` and
-/// `--creases` (their union; the file names input vertices).
-pub(crate) fn build_creases(ui: &Ui, job: &Job, o: &CreaseOptions) -> Result<Vec<bool>> {
-    let (mesh, topology) = (job.mesh(), &job.topology);
-    if o.crease_angle.is_none() && o.creases.is_none() {
-        return Ok(Vec::new());
-    }
-    let mut creases = vec![false; topology.edges().len()];
-    if let Some(angle) = o.crease_angle {
-        let by_angle = creases_by_angle(mesh, topology, angle).map_err(|e| usage(e.to_string()))?;
-        creases.iter_mut().zip(by_angle).for_each(|(c, b)| *c |= b);
-    }
-    if let Some(path) = &o.creases {
-        let pairs: Vec<(usize, usize)> = read_index_file(path, 2, mesh.vertex_count(), "vertex")?
-            .into_iter()
-            .map(|v| {
-                let v = job.vertex_ids(v);
-                (v[0], v[1])
-            })
-            .collect();
-        let given =
-            creases_from_pairs(topology, &pairs).with_context(|| format!("{}", path.display()))?;
-        creases.iter_mut().zip(given).for_each(|(c, b)| *c |= b);
-    }
-    if !ui.quiet {
-        let found = creases.iter().filter(|&&c| c).count();
-        let how =
-            match o.crease_angle {
-                Some(angle) => format!(
-                " (dihedral angle above {angle}° on normals pre-filtered by {} bilateral steps{})",
-                meshfilter::creases::CREASE_PREFILTER_STEPS,
-                if o.creases.is_some() { ", and the file's" } else { "" }
-            ),
-                None => " (from the file)".into(),
-            };
-        println!("creases: {found} of {} edges{how}", creases.len());
-    }
-    Ok(creases)
-}
-
-/// A product-form filter from `--{prefix}-filter/-lambda/-mu/-steps/-lambdas`.
-pub(crate) fn product_filter(
-    prefix: &str,
-    kind: NormalFilterArg,
-    lambda: f64,
-    mu: Option<f64>,
-    steps: usize,
-    lambdas: &Option<Vec<f64>>,
-) -> Result<Filter> {
-    let wrap = |r: meshfilter::Result<Filter>| r.map_err(|e| usage(e.to_string()));
-    if lambdas.is_some() && kind != NormalFilterArg::List {
-        return Err(usage(format!(
-            "--{prefix}-lambdas applies to --{prefix}-filter list only"
-        )));
-    }
-    if mu.is_some() && kind != NormalFilterArg::Taubin {
-        return Err(usage(format!(
-            "--{prefix}-mu applies to --{prefix}-filter taubin only"
-        )));
-    }
-    let kind = match kind {
-        NormalFilterArg::Laplacian => ProductKind::Laplacian,
-        NormalFilterArg::Taubin => ProductKind::Taubin,
-        NormalFilterArg::List => {
-            if lambdas.is_none() {
-                return Err(usage(format!(
-                    "--{prefix}-filter list needs --{prefix}-lambdas L1,L2,..."
-                )));
-            }
-            ProductKind::List
-        }
-    };
-    wrap(Filter::product(kind, lambda, mu, steps, lambdas.clone()))
-}
-
-/// The normal filter from `--normal-*` flags (product form only).
-/// (`default_steps` when `--normal-steps` is not given).
-pub(crate) fn normal_filter(o: &NormalOptions, default_steps: usize) -> Result<Filter> {
-    let mode = ModeDefaults::for_mode(o.weights() == NormalWeightsArg::Guided);
-    let steps = o
-        .normal_steps
-        .unwrap_or(mode.normal_steps.unwrap_or(default_steps));
-    product_filter(
-        "normal",
-        o.normal_filter,
-        o.normal_lambda.unwrap_or(mode.normal_lambda),
-        o.normal_mu,
-        steps,
-        &o.normal_lambdas,
-    )
-}
-
-/// The sphere operator of the job's mesh from the `--normal-*`,
-/// `--neighbours`, `--fix-faces` flags and a crease mask.
-pub(crate) fn sphere_operator(
-    job: &Job,
-    o: &NormalOptions,
-    creases: Vec<bool>,
-) -> Result<SphereLaplacian> {
-    let (weights, neighbours) = normal_weights(o)?;
-    let c = face_constraints(job, o, creases)?;
-    SphereLaplacian::new(job.mesh(), &job.topology, weights, neighbours, &c)
-        .map_err(|e| usage(e.to_string()))
-}
-
-/// Weights and neighbourhoods from `--normal-weights`, `--sigma-*`, `--neighbours`.
-pub(crate) fn normal_weights(o: &NormalOptions) -> Result<(NormalWeights, FaceNeighbours)> {
-    use meshfilter::laplacian::sphere::{DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R, DEFAULT_SIGMA_S};
-    let weights = match o.weights() {
-        NormalWeightsArg::Uniform => NormalWeights::Uniform,
-        NormalWeightsArg::Area => NormalWeights::Area,
-        NormalWeightsArg::Bilateral => NormalWeights::Bilateral {
-            sigma_c: o.sigma_c,
-            sigma_s: o.sigma_s.unwrap_or(DEFAULT_SIGMA_S),
-        },
-        NormalWeightsArg::Guided => NormalWeights::Guided {
-            sigma_s: o.sigma_s.unwrap_or(DEFAULT_GUIDED_SIGMA_S),
-            sigma_r: o.sigma_r.unwrap_or(DEFAULT_SIGMA_R),
-        },
-    };
-    let only =
-        |flag: &str, modes: &str| usage(format!("{flag} applies to --normal-weights {modes} only"));
-    if o.weights() != NormalWeightsArg::Bilateral && o.sigma_c.is_some() {
-        return Err(only("--sigma-c", "bilateral"));
-    }
-    if o.sigma_s.is_some()
-        && !matches!(
-            o.weights(),
-            NormalWeightsArg::Bilateral | NormalWeightsArg::Guided
-        )
-    {
-        return Err(only("--sigma-s", "bilateral and guided"));
-    }
-    if o.weights() != NormalWeightsArg::Guided && o.sigma_r.is_some() {
-        return Err(only("--sigma-r", "guided"));
-    }
-    let default = if o.weights() == NormalWeightsArg::Guided {
-        NeighboursArg::Radius
-    } else {
-        NeighboursArg::Edge
-    };
-    let neighbours = match o.neighbours.unwrap_or(default) {
-        NeighboursArg::Edge => FaceNeighbours::Edge,
-        NeighboursArg::Vertex => FaceNeighbours::Vertex,
-        NeighboursArg::Radius => FaceNeighbours::Radius(o.radius),
-    };
-    Ok((weights, neighbours))
-}
-
-/// Fixed faces (`--fix-faces`, a file of input faces) and the crease cuts.
-pub(crate) fn face_constraints(
-    job: &Job,
-    o: &NormalOptions,
-    creases: Vec<bool>,
-) -> Result<FaceConstraints> {
-    let faces = job.mesh().face_count();
-    let mut c = FaceConstraints::none().with_creases(creases);
-    match o.fix_faces.as_deref() {
-        None => {}
-        Some("boundary") => c = c.with_boundary_fixed(&job.topology),
-        Some(file) => {
-            let ids: Vec<usize> = read_index_file(Path::new(file), 1, faces, "face")?
-                .into_iter()
-                .map(|v| v[0])
-                .collect();
-            c = c.with_fixed(faces, &job.face_ids(ids))?;
-        }
-    }
-    Ok(c)
-}
-
 /// The phase-2 integration of `--integrate`, `--fidelity` and `--solver`.
 /// The Cholesky factor may take half of the memory limit (`--max-memory`,
 /// or the memory available): the other half is the mesh's and the
@@ -356,6 +181,72 @@ pub(crate) fn integration(
                 options = options.with_max_factor_bytes(limit / 2);
             }
             Ok(Integration::Solve(options))
+        }
+    }
+}
+
+/// The crease-edge mask of the job's topology from `--crease-angle` and
+/// `--creases` (their union; the file names input vertices).
+pub(crate) fn build_creases(ui: &Ui, job: &Job, o: &CreaseOptions) -> Result<Vec<bool>> {
+    let (mesh, topology) = (job.mesh(), &job.topology);
+    if o.crease_angle.is_none() && o.creases.is_none() {
+        return Ok(Vec::new());
+    }
+    let pairs: Vec<(usize, usize)> = crease_pairs(job, o.creases.as_deref())?
+        .into_iter()
+        .map(|[a, b]| (a, b))
+        .collect();
+    let creases =
+        crease_mask(mesh, topology, o.crease_angle, &pairs).map_err(|e| match &o.creases {
+            Some(path) if o.crease_angle.is_none() => {
+                anyhow::Error::new(e).context(path.display().to_string())
+            }
+            _ => usage(e.to_string()),
+        })?;
+    if !ui.quiet {
+        let found = creases.iter().filter(|&&c| c).count();
+        let how =
+            match o.crease_angle {
+                Some(angle) => format!(
+                " (dihedral angle above {angle}° on normals pre-filtered by {} bilateral steps{})",
+                meshfilter::creases::CREASE_PREFILTER_STEPS,
+                if o.creases.is_some() { ", and the file's" } else { "" }
+            ),
+                None => " (from the file)".into(),
+            };
+        println!("creases: {found} of {} edges{how}", creases.len());
+    }
+    Ok(creases)
+}
+
+/// The crease pairs of `--creases FILE`, in the job's numbering.
+pub(crate) fn crease_pairs(job: &Job, creases: Option<&Path>) -> Result<Vec<[usize; 2]>> {
+    let Some(path) = creases else {
+        return Ok(Vec::new());
+    };
+    Ok(
+        read_index_file(path, 2, job.mesh().vertex_count(), "vertex")?
+            .into_iter()
+            .map(|v| {
+                let v = job.vertex_ids(v);
+                [v[0], v[1]]
+            })
+            .collect(),
+    )
+}
+
+/// The fixed faces of `--fix-faces FILE` (not `boundary`, a knob), in the
+/// job's numbering.
+pub(crate) fn fixed_faces(job: &Job, fix_faces: Option<&str>) -> Result<Vec<usize>> {
+    match fix_faces {
+        None | Some("boundary") => Ok(Vec::new()),
+        Some(file) => {
+            let faces = job.mesh().face_count();
+            let ids: Vec<usize> = read_index_file(Path::new(file), 1, faces, "face")?
+                .into_iter()
+                .map(|v| v[0])
+                .collect();
+            Ok(job.face_ids(ids))
         }
     }
 }

@@ -31,7 +31,7 @@ fn cases(torus: &Path) -> Vec<(String, PathBuf, Vec<&'static str>)> {
         ),
         (
             "guided-range",
-            vec!["--normal-weights", "guided", "--sigma-r", "0.3"],
+            vec!["--normal-weights", "guided", "--range-sigma", "0.3"],
         ),
         ("bilateral", vec!["--normal-weights", "bilateral"]),
         ("solve", vec!["--integrate", "solve"]),

@@ -405,9 +405,9 @@ fn preset_cad_is_guided_filtering_with_the_reference_schedule_at_the_scale_it_ch
             "radius",
             "--radius",
             radius,
-            "--sigma-s",
+            "--spatial-sigma",
             sigma_s,
-            "--sigma-r",
+            "--range-sigma",
             sigma_r,
             "--normal-steps",
             "1",
@@ -458,7 +458,7 @@ fn preset_cad_is_guided_filtering_with_the_reference_schedule_at_the_scale_it_ch
         &s(&given),
         "--preset",
         "cad",
-        "--sigma-r",
+        "--range-sigma",
         "0.35",
     ]);
     assert_eq!(std::fs::read(&given).unwrap(), std::fs::read(&b).unwrap());
@@ -495,12 +495,12 @@ fn guided_flags_are_checked() {
     let o = out.to_str().unwrap();
     for (args, message) in [
         (
-            &["--sigma-r", "0.3"][..],
-            "--sigma-r applies to --normal-weights guided",
+            &["--range-sigma", "0.3"][..],
+            "--range-sigma applies to --normal-weights bilateral and guided only",
         ),
         (
-            &["--normal-weights", "area", "--sigma-s", "1"],
-            "--sigma-s applies",
+            &["--normal-weights", "area", "--spatial-sigma", "1"],
+            "--spatial-sigma applies",
         ),
         (&["--rounds", "0"], "--rounds must be at least 1"),
         (
@@ -508,7 +508,10 @@ fn guided_flags_are_checked() {
             "--vertex-update sun applies",
         ),
         (&["--normal-weights", "guided", "--radius", "-1"], "radius"),
-        (&["--normal-weights", "guided", "--sigma-r", "0"], "sigma_r"),
+        (
+            &["--normal-weights", "guided", "--range-sigma", "0"],
+            "--range-sigma must be a positive number",
+        ),
     ] {
         let mut all = vec!["denoise", m, "-o", o];
         all.extend_from_slice(args);

@@ -51,7 +51,7 @@ fn normals_writes_unit_face_normals_as_ply_and_keeps_fixed_faces() {
             vec![
                 "-o",
                 "x.ply",
-                "--sigma-s",
+                "--range-sigma",
                 "-1",
                 "--normal-weights",
                 "bilateral",

@@ -681,7 +681,7 @@ fn a_thousand_random_requests() {
         "normal-steps",
         "normal-weights",
         "vertex-steps",
-        "sigma-s",
+        "range-sigma",
         "integrate",
         "fidelity",
         "rounds",

@@ -7,7 +7,10 @@
 //! criterion is a mean over faces, which a sample of a few thousand faces
 //! from several places estimates.
 
-use super::DenoiseOptions;
+use super::{
+    denoise, DenoiseOptions, Denoised, AUTO_SAMPLE_MARGIN, AUTO_SAMPLE_REGIONS,
+    AUTO_SAMPLE_REGION_FACES,
+};
 use crate::constraints::FaceConstraints;
 use crate::error::Result;
 use crate::mesh::Mesh;
@@ -173,6 +176,51 @@ impl Sample {
         o.boundary_presmoothing = None;
         o
     }
+}
+
+/// The sample a large mesh's choices are judged on ([`judge_on_sample`]'s
+/// presets, the cad preset's scale): [`AUTO_SAMPLE_REGIONS`] regions cut
+/// out as a mesh of their own, and its faces away from the cuts.
+pub(super) struct JudgingSample<'a> {
+    /// The full mesh's topology.
+    pub(super) full: &'a Topology,
+    pub(super) sample: Sample,
+    /// The sample's own topology.
+    pub(super) own: Topology,
+    /// The faces judged: those with no vertex within
+    /// [`AUTO_SAMPLE_MARGIN`] edges of a cut; `None` when that leaves none
+    /// (a sample of thin strips), which is then judged on all its faces
+    /// rather than on none.
+    pub(super) interior: Option<Vec<bool>>,
+}
+
+impl<'a> JudgingSample<'a> {
+    pub(super) fn new(mesh: &Mesh, full: &'a Topology) -> Result<Self> {
+        let sample = Sample::new(mesh, full, AUTO_SAMPLE_REGIONS, AUTO_SAMPLE_REGION_FACES)?;
+        let own = Topology::new(&sample.mesh);
+        let interior = sample.interior(full, &own, AUTO_SAMPLE_MARGIN);
+        let interior = interior.contains(&true).then_some(interior);
+        Ok(Self {
+            full,
+            sample,
+            own,
+            interior,
+        })
+    }
+
+    /// `o` run on the sample (its masks restricted to it), without the
+    /// orientation repair.
+    pub(super) fn denoise(&self, o: &DenoiseOptions) -> Result<Denoised> {
+        let o = unrepaired(&self.sample.options(o, self.full, &self.own));
+        denoise(&self.sample.mesh, &self.own, &o, &mut |_, _| {})
+    }
+}
+
+/// `o` without the orientation repair: [`denoise_auto`] judges the
+/// results as filtered and repairs the kept one afterwards (as its options
+/// ask), so that the repair never moves the choice.
+pub(super) fn unrepaired(o: &DenoiseOptions) -> DenoiseOptions {
+    o.clone().with_keep_orientation(false)
 }
 
 #[cfg(test)]

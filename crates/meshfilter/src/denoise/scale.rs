@@ -37,7 +37,9 @@
 //! scale chosen runs on the whole mesh.
 
 use super::{
-    denoise_at_scale, unrepaired, DenoiseOptions, Denoised, JudgingSample, AUTO_SAMPLE_ABOVE,
+    denoise_at_scale,
+    sample::{unrepaired, JudgingSample},
+    DenoiseOptions, Denoised, AUTO_SAMPLE_ABOVE,
 };
 use crate::error::Result;
 use crate::geometry::mean_edge_length;
@@ -93,6 +95,36 @@ impl ScaleChoice {
             wide_rms,
             judged_vertices,
         }
+    }
+
+    /// What the choice measured and kept, in a sentence for the user.
+    pub fn explain(&self, face_count: usize) -> String {
+        if self.standard_rms == 0.0 {
+            return "guided filtering kept the standard spatial scale: it moved no vertex, so \
+there was nothing to choose the scale by"
+                .to_string();
+        }
+        let judged = if self.judged_vertices > 0 && face_count > AUTO_SAMPLE_ABOVE {
+            format!(", judged on a sample of {} vertices", self.judged_vertices)
+        } else {
+            String::new()
+        };
+        let d = 100.0 * self.discrepancy();
+        let how_far = if d >= 0.0 {
+            format!("{d:.1} % further than")
+        } else {
+            format!("{:.1} % less far than", -d)
+        };
+        format!(
+            "guided filtering kept the {} spatial scale: the wide one (radius \
+{WIDE_GUIDED_RADIUS}, sigma_s {WIDE_GUIDED_SIGMA_S}, sigma_r {WIDE_GUIDED_SIGMA_R}) moved the \
+vertices {how_far} the standard one ({:.3} against {:.3} mean edge lengths RMS; wide kept up to \
+{:.0} % further, where it removes only noise){judged}",
+            if self.wide { "wide" } else { "standard" },
+            self.wide_rms,
+            self.standard_rms,
+            100.0 * WIDE_SCALE_DISCREPANCY,
+        )
     }
 
     /// (wide − standard) / standard displacement: how much further the

@@ -54,6 +54,7 @@ fn route(session: &Session, request: &mut Request) -> Reply {
         },
         "/api/run" => post(&|r| json_request(session, r, &[], run), request),
         "/api/transfer" => post(&|r| json_request(session, r, &[], transfer), request),
+        "/api/plan" => post(&|r| json_request(session, r, &[], plan), request),
         "/api/save" => post(
             &|r| json_request(session, r, &["name", "overwrite"], save),
             request,
@@ -135,6 +136,19 @@ fn run(
             }
             Reply::binary(framed(&header, &data))
         }
+    }
+}
+
+/// The plan `denoise` would run with the page's parameters and picked sets
+/// ([`Session::plan`]).
+fn plan(
+    session: &Session,
+    r: &RunRequest,
+    _: &serde_json::Map<String, serde_json::Value>,
+) -> Reply {
+    match session.plan(r) {
+        Ok(plan) => Reply::json(&plan),
+        Err(reply) => reply,
     }
 }
 

@@ -9,6 +9,7 @@
 //! | `GET /api/info` | the loaded mesh's name and counts, the save folder, the upload cap |
 //! | `GET /api/knobs` | the parameters the page may set per command: name, label, type, range, choices |
 //! | `GET /api/mesh` | the mesh to draw: float32 positions, triangles, triangle → face |
+//! | `POST /api/plan` | the plan `denoise` would run with the page's parameters and picked sets (the JSON of `meshfilter denoise --plan`) |
 //! | `POST /api/run` | run smooth / denoise / integrate with the page's parameters and picked sets; the new positions (float32, or float64 with `"precision": "f64"`) |
 //! | `POST /api/transfer` | the transfer functions f(k) of the filters that run would use |
 //! | `POST /api/compare` | `compare`'s metrics of the last result against the loaded mesh |

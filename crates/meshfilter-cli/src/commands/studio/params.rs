@@ -172,9 +172,8 @@ pub const KNOBS: [(&str, &[Knob]); 3] = [
             real("normal-mu", "normal μ", STEP_SIZE, (-1.0, -0.01), 0.01),
             reals("normal-lambdas", "normal step sizes (list)"),
             choice("normal-weights", "normal weights"),
-            real("sigma-c", "σ_c", SCALE, (0.1, 5.0), 0.1),
-            real("sigma-s", "σ_s", SCALE, (0.05, 5.0), 0.05),
-            real("sigma-r", "σ_r", SCALE, (0.05, 2.0), 0.05),
+            real("spatial-sigma", "spatial σ", SCALE, (0.1, 5.0), 0.1),
+            real("range-sigma", "range σ", SCALE, (0.05, 2.0), 0.05),
             choice("neighbours", "neighbours"),
             real(
                 "radius",
@@ -198,6 +197,8 @@ pub const KNOBS: [(&str, &[Knob]); 3] = [
             real("fidelity", "fidelity (solve)", WEIGHT, (0.0, 1.0), 0.01),
             choice("solver", "solver (solve)"),
             real("rigidity", "rigidity (solve)", WEIGHT, (0.0, 1.0), 0.001),
+            switch("fix-boundary-faces", "hold the boundary faces' normals"),
+            switch("allow-flips", "allow flipped faces"),
         ],
     ),
     (
@@ -242,6 +243,14 @@ pub fn knobs_json() -> Value {
             .iter()
             .map(|k| {
                 let mut v = serde_json::json!({ "flag": k.flag, "label": k.label });
+                // The library's own line on the knob and its default.
+                if command == "denoise" {
+                    if let Some(lib) =
+                        meshfilter::denoise::request::knob_named(&k.flag.replace('-', "_"))
+                    {
+                        v["help"] = lib.help.into();
+                    }
+                }
                 match k.kind {
                     Kind::Choice => {
                         let mut options = vec![String::new()];
@@ -540,6 +549,28 @@ mod tests {
     fn parse(json: &str) -> Result<RunRequest, u16> {
         let v: Value = serde_json::from_str(json).unwrap();
         RunRequest::parse(v.as_object().unwrap(), 10, 5, &[]).map_err(|r| r.status)
+    }
+
+    #[test]
+    fn the_studio_has_every_knob_of_the_library_and_no_other() {
+        let studio: Vec<String> = KNOBS
+            .iter()
+            .find(|(c, _)| *c == "denoise")
+            .unwrap()
+            .1
+            .iter()
+            .map(|k| k.flag.replace('-', "_"))
+            .collect();
+        let library: Vec<String> = meshfilter::denoise::KNOBS
+            .iter()
+            .map(|k| k.name.to_string())
+            .collect();
+        for k in &library {
+            assert!(studio.contains(k), "the studio has no control for {k}");
+        }
+        for k in &studio {
+            assert!(library.contains(k), "{k} is not a knob of the library");
+        }
     }
 
     #[test]

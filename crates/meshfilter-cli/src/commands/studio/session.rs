@@ -96,6 +96,8 @@ pub struct Session {
     latest: AtomicU64,
     /// The token of the run computing now, cancelled by a newer request.
     running: Mutex<Option<CancelToken>>,
+    /// Held while a plan is resolved (one at a time).
+    planning: Mutex<()>,
     /// A run's time budget.
     pub time_limit: Duration,
     /// What reading an upload may hold.
@@ -144,6 +146,7 @@ impl Session {
             turn: Mutex::new(()),
             latest: AtomicU64::new(0),
             running: Mutex::new(None),
+            planning: Mutex::new(()),
             time_limit,
             read_limits: crate::memory::read_limits(ui.max_memory),
             uploads: AtomicU64::new(0),
@@ -296,6 +299,34 @@ impl Session {
                 &preview_files,
             )),
         })
+    }
+
+    /// The plan `denoise` would run for `request` on the loaded mesh (the
+    /// same JSON as `meshfilter denoise IN --plan`).
+    pub fn plan(&self, request: &RunRequest) -> Result<serde_json::Value, Reply> {
+        if request.command != "denoise" {
+            return Err(Reply::error(400, "a plan is resolved for denoise only"));
+        }
+        // Not a turn of the live runs: a plan never cancels one. One plan
+        // at a time, within the time limit.
+        let _one = self.planning.lock().unwrap_or_else(|e| e.into_inner());
+        let loaded = self.loaded();
+        check_generation(&loaded, request)?;
+        let files = write_inputs(&self.work, "plan", &loaded.mesh, request, false)
+            .map_err(|e| Reply::error(500, format!("{e:#}")))?;
+        let mut argv = command_words(&loaded, &loaded.path, Path::new("plan"), request, &files);
+        argv.push("--plan".into());
+        let cli = parse(&argv)?;
+        let token = CancelToken::new().with_budget(self.time_limit);
+        meshfilter::cancel::with_token(&token, || {
+            crate::commands::run_with(cli, Some(self.memory))
+        })
+        .map_err(run_error)?;
+        let json = self
+            .memory
+            .take_plan()
+            .ok_or_else(|| Reply::error(500, "denoise resolved no plan"))?;
+        serde_json::from_str(&json).map_err(|e| Reply::error(500, e.to_string()))
     }
 
     /// The `compare` metrics of the last live result against the loaded

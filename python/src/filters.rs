@@ -1,0 +1,379 @@
+//! `smooth`, `integrate`, `transfer` and `spectrum`: the vertex filters,
+//! phase 2 alone and the Fourier view, as the CLI's commands of the same
+//! names build them.
+
+use crate::arrays::*;
+use crate::InPool;
+use meshfilter::constraints::{BoundaryMode, Constraints};
+use meshfilter::filter::{Filter, Window, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::integrate::{integrate_normals, Integration, SolveMethod, SolveOptions};
+use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
+use meshfilter::smooth::{filtered, LoopOptions};
+use meshfilter::{Mesh, Topology};
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// The crease-edge mask from a dihedral angle and/or explicit vertex pairs
+/// (their union), as `--crease-angle` and `--creases` give it.
+fn creases(
+    mesh: &Mesh,
+    topology: &Topology,
+    crease_angle: Option<f64>,
+    pairs: Option<PyReadonlyArray2<u64>>,
+) -> PyResult<Vec<bool>> {
+    let pairs: Vec<(usize, usize)> = match pairs {
+        None => Vec::new(),
+        Some(p) => {
+            let a = p.as_array();
+            if a.ncols() != 2 {
+                return Err(PyValueError::new_err(
+                    "creases must be a (k, 2) array of vertex pairs",
+                ));
+            }
+            a.rows()
+                .into_iter()
+                .map(|r| (r[0] as usize, r[1] as usize))
+                .collect()
+        }
+    };
+    meshfilter::creases::crease_mask(mesh, topology, crease_angle, &pairs).map_err(value_error)
+}
+
+/// The vertex filter of `smooth`, as `--filter` and its flags build it.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn smooth_filter(
+    filter: &str,
+    lambda: Option<f64>,
+    mu: Option<f64>,
+    pass_band: Option<f64>,
+    window: &str,
+    steps: Option<usize>,
+    lambdas: Option<Vec<f64>>,
+) -> PyResult<Filter> {
+    let reject = |name: &str, present: bool| -> PyResult<()> {
+        if present {
+            Err(PyValueError::new_err(format!(
+                "{name} does not apply to filter={filter:?}"
+            )))
+        } else {
+            Ok(())
+        }
+    };
+    let lambda = lambda.unwrap_or(TAUBIN_LAMBDA);
+    match filter {
+        "laplacian" => {
+            reject("mu", mu.is_some())?;
+            reject("pass_band", pass_band.is_some())?;
+            reject("lambdas", lambdas.is_some())?;
+            Filter::laplacian(lambda, steps.unwrap_or(10)).map_err(value_error)
+        }
+        "taubin" => {
+            reject("lambdas", lambdas.is_some())?;
+            let steps = steps.unwrap_or(10);
+            match (mu, pass_band) {
+                (Some(_), Some(_)) => Err(PyValueError::new_err(
+                    "give either mu or pass_band, not both",
+                )),
+                (None, Some(kpb)) => {
+                    Filter::taubin_pass_band(lambda, kpb, steps).map_err(value_error)
+                }
+                (mu, None) => {
+                    Filter::taubin(lambda, mu.unwrap_or(TAUBIN_MU), steps).map_err(value_error)
+                }
+            }
+        }
+        "sinc" => {
+            reject("mu", mu.is_some())?;
+            reject("lambdas", lambdas.is_some())?;
+            let window = match window {
+                "hamming" => Window::Hamming,
+                "hanning" => Window::Hanning,
+                "blackman" => Window::Blackman,
+                "nuttall" => Window::Nuttall,
+                w => {
+                    return Err(PyValueError::new_err(format!(
+                        "unknown window {w:?} (expected hamming, hanning, blackman or nuttall)"
+                    )))
+                }
+            };
+            Filter::windowed_sinc(pass_band.unwrap_or(0.1), steps.unwrap_or(20), window)
+                .map_err(value_error)
+        }
+        "list" => {
+            reject("mu", mu.is_some())?;
+            reject("pass_band", pass_band.is_some())?;
+            reject("steps", steps.is_some())?;
+            Filter::list(
+                lambdas.ok_or_else(|| PyValueError::new_err("filter='list' needs lambdas"))?,
+            )
+            .map_err(value_error)
+        }
+        other => Err(PyValueError::new_err(format!(
+            "unknown filter {other:?} (expected 'laplacian', 'taubin', 'sinc' or 'list')"
+        ))),
+    }
+}
+
+pub(crate) fn edge_cost(weights: &str) -> PyResult<EdgeCost> {
+    match weights {
+        "uniform" => Ok(EdgeCost::Uniform),
+        "fujiwara" => Ok(EdgeCost::Fujiwara),
+        "cotan" => Ok(EdgeCost::Cotangent),
+        w => Err(PyValueError::new_err(format!(
+            "unknown weights {w:?} (expected 'uniform', 'fujiwara' or 'cotan')"
+        ))),
+    }
+}
+
+pub(crate) fn integration(
+    kind: &str,
+    fidelity: Option<f64>,
+    solver: &str,
+    rigidity: Option<f64>,
+) -> PyResult<Integration> {
+    let method = match solver {
+        "auto" => SolveMethod::Auto,
+        "cholesky" => SolveMethod::Cholesky,
+        "cg" => SolveMethod::ConjugateGradient,
+        s => {
+            return Err(PyValueError::new_err(format!(
+                "unknown solver {s:?} (expected 'auto', 'cholesky' or 'cg')"
+            )))
+        }
+    };
+    match kind {
+        "steps" if fidelity.is_some() || rigidity.is_some() || solver != "auto" => Err(
+            PyValueError::new_err("fidelity, solver and rigidity apply to integrate='solve' only"),
+        ),
+        "steps" => Ok(Integration::Steps),
+        "solve" => Ok(Integration::Solve(SolveOptions::with_choices(
+            fidelity, rigidity, method,
+        ))),
+        k => Err(PyValueError::new_err(format!(
+            "unknown integrate {k:?} (expected 'steps' or 'solve')"
+        ))),
+    }
+}
+
+/// Fixed and pinned vertices of `denoise` / `integrate`
+/// ([`meshfilter::denoise::fixed_and_pinned`]) from `boundary` and a mask.
+pub(crate) fn fixed_and_pinned(
+    topology: &Topology,
+    boundary: &str,
+    fixed: Vec<bool>,
+) -> PyResult<(Vec<bool>, Vec<bool>)> {
+    let boundary_fixed = match boundary {
+        "fixed" => true,
+        "free" => false,
+        b => {
+            return Err(PyValueError::new_err(format!(
+                "unknown boundary {b:?} (expected 'fixed' or 'free')"
+            )))
+        }
+    };
+    let ids: Vec<usize> = (0..fixed.len()).filter(|&v| fixed[v]).collect();
+    meshfilter::denoise::fixed_and_pinned(topology, boundary_fixed, &ids).map_err(value_error)
+}
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, *, filter, lam, mu, pass_band, window, steps, lambdas, weights, nonlinear, refresh_every, boundary, fixed, crease_angle, creases, out))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn smooth<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: Bound<'py, PyAny>,
+    indices: PyReadonlyArray1<i64>,
+    filter: &str,
+    lam: Option<f64>,
+    mu: Option<f64>,
+    pass_band: Option<f64>,
+    window: &str,
+    steps: Option<usize>,
+    lambdas: Option<Vec<f64>>,
+    weights: &str,
+    nonlinear: bool,
+    refresh_every: usize,
+    boundary: &str,
+    fixed: Option<PyReadonlyArray1<bool>>,
+    crease_angle: Option<f64>,
+    creases: Option<PyReadonlyArray2<u64>>,
+    out: Option<Bound<'py, PyArray2<f64>>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let f = smooth_filter(filter, lam, mu, pass_band, window, steps, lambdas)?;
+    if nonlinear && filter == "sinc" {
+        return Err(PyValueError::new_err(
+            "filter='sinc' needs a linear operator: drop nonlinear",
+        ));
+    }
+    if refresh_every == 0 {
+        return Err(PyValueError::new_err("refresh_every must be at least 1"));
+    }
+    let cost = edge_cost(weights)?;
+    let mode = match boundary {
+        "free" => BoundaryMode::Free,
+        "fixed" => BoundaryMode::Fixed,
+        "project" => BoundaryMode::Project,
+        "curve" => BoundaryMode::Curve,
+        b => {
+            return Err(PyValueError::new_err(format!(
+                "unknown boundary {b:?} (expected 'free', 'fixed', 'project' or 'curve')"
+            )))
+        }
+    };
+    let m = mesh(&v, &offsets, &indices)?;
+    let fixed = mask(fixed, m.vertex_count(), "fixed")?;
+    let topology = py.detach_in_pool(|| Topology::new(&m));
+    let creases = self::creases(&m, &topology, crease_angle, creases)?;
+    let x = py.detach_interruptible(|| {
+        let mut c = Constraints::none().with_boundary(mode);
+        let ids: Vec<usize> = (0..fixed.len()).filter(|&i| fixed[i]).collect();
+        if !ids.is_empty() {
+            c = c.with_fixed(m.vertex_count(), &ids)?;
+        }
+        let c = c.with_creases(creases);
+        let mut op = IsotropicLaplacian::new(&m, &topology, cost, &c)?.with_nonlinear(nonlinear);
+        let options = LoopOptions::default().with_refresh_every(refresh_every);
+        filtered(&mut op, m.positions(), &f, options, &mut |_| {})
+    })?;
+    result(py, x, out)
+}
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, normals, *, at, integrate, fidelity, solver, rigidity, steps, lam, fixed, boundary, out))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: Bound<'py, PyAny>,
+    indices: PyReadonlyArray1<i64>,
+    normals: PyReadonlyArray2<f64>,
+    at: &str,
+    integrate: &str,
+    fidelity: Option<f64>,
+    solver: &str,
+    rigidity: Option<f64>,
+    steps: Option<usize>,
+    lam: Option<f64>,
+    fixed: Option<PyReadonlyArray1<bool>>,
+    boundary: &str,
+    out: Option<Bound<'py, PyArray2<f64>>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let integration = self::integration(integrate, fidelity, solver, rigidity)?;
+    if (steps.is_some() || lam.is_some()) && integrate != "steps" {
+        return Err(PyValueError::new_err(
+            "steps and lam apply to integrate='steps' only",
+        ));
+    }
+    let f = Filter::laplacian(lam.unwrap_or(0.5), steps.unwrap_or(10)).map_err(value_error)?;
+    let m = mesh(&v, &offsets, &indices)?;
+    let (count, element) = match at {
+        "faces" => (m.face_count(), "face"),
+        "vertices" => (m.vertex_count(), "vertex"),
+        a => {
+            return Err(PyValueError::new_err(format!(
+                "unknown at {a:?} (expected 'faces' or 'vertices')"
+            )))
+        }
+    };
+    let n = positions(&normals)
+        .map_err(|_| PyValueError::new_err(format!("normals must be an ({count}, 3) array")))?;
+    if let Some(k) = n.iter().position(|q| !q.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "{element} {k}: the normal {} is not finite",
+            n[k]
+        )));
+    }
+    let fixed = mask(fixed, m.vertex_count(), "fixed")?;
+    let topology = py.detach_in_pool(|| Topology::new(&m));
+    let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
+    let x = py.detach_interruptible(|| {
+        if at == "vertices" {
+            meshfilter::dual::integrate_vertex_normals(
+                &m,
+                &topology,
+                &n,
+                &fixed,
+                &f,
+                integration,
+                &mut |_| {},
+            )
+            .map(|o| o.resampled.positions)
+        } else {
+            integrate_normals(&m, &topology, &n, &fixed, &f, integration, &mut |_| {})
+                .map(|o| o.positions)
+        }
+    })?;
+    result(py, x, out)
+}
+
+#[pyfunction]
+#[pyo3(signature = (k, *, filter, lam, mu, pass_band, window, steps, lambdas))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn transfer<'py>(
+    py: Python<'py>,
+    k: PyReadonlyArray1<f64>,
+    filter: &str,
+    lam: Option<f64>,
+    mu: Option<f64>,
+    pass_band: Option<f64>,
+    window: &str,
+    steps: Option<usize>,
+    lambdas: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let f = smooth_filter(filter, lam, mu, pass_band, window, steps, lambdas)?;
+    let out: Vec<f64> = k.as_array().iter().map(|&x| f.transfer(x)).collect();
+    Ok(out.into_pyarray(py).into_any())
+}
+
+/// Eigenvalues, eigenvectors (dense only) and the vertex of each row.
+pub(crate) type SpectrumResult<'py> = (Bound<'py, PyAny>, Option<Bound<'py, PyAny>>, Vec<usize>);
+
+#[pyfunction]
+#[pyo3(signature = (v, offsets, indices, *, weights, modes, highest, vectors, fixed))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn spectrum<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<f64>,
+    offsets: Bound<'py, PyAny>,
+    indices: PyReadonlyArray1<i64>,
+    weights: &str,
+    modes: Option<usize>,
+    highest: bool,
+    vectors: bool,
+    fixed: Option<PyReadonlyArray1<bool>>,
+) -> PyResult<SpectrumResult<'py>> {
+    use meshfilter::spectral::{dense_eigen, lanczos, End, SymmetricMatrix, DENSE_LIMIT};
+    let cost = edge_cost(weights)?;
+    let m = mesh(&v, &offsets, &indices)?;
+    let fixed = mask(fixed, m.vertex_count(), "fixed")?;
+    let topology = py.detach_in_pool(|| Topology::new(&m));
+    let k = SymmetricMatrix::isotropic(&m, &topology, cost, &fixed).map_err(value_error)?;
+    let rows = k.rows.clone();
+    let (values, vecs) = py
+        .detach_in_pool(|| {
+            if modes.is_none() && k.size() <= DENSE_LIMIT {
+                dense_eigen(&k, vectors)
+            } else {
+                let end = if highest { End::Highest } else { End::Lowest };
+                let r = lanczos(&k, modes.unwrap_or(20), end, 1e-10, 900)?;
+                Ok((r.values, None))
+            }
+        })
+        .map_err(value_error)?;
+    let values = values.into_pyarray(py).into_any();
+    let vecs = match vecs {
+        Some(u) => {
+            let (r, c) = (u.nrows(), u.ncols());
+            let mut flat = Vec::with_capacity(r * c);
+            for i in 0..r {
+                for j in 0..c {
+                    flat.push(u[(i, j)]);
+                }
+            }
+            Some(flat.into_pyarray(py).reshape([r, c])?.into_any())
+        }
+        None => None,
+    };
+    Ok((values, vecs, rows))
+}
