@@ -12,7 +12,7 @@ Times, in one run (REPEATS rounds, Rust and Python alternating; medians):
 and prints the ratios. Needs the package installed (scripts/test-python.sh builds
 it into target/pyenv) and a release build of the example:
 
-  cargo build --release -p meshfilter-io --example time_filters
+  cargo build --release -p meshfilter --example time_filters
   target/pyenv/bin/python bench/python_overhead.py [RESOLUTION] [REPEATS]
 """
 

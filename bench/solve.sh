@@ -9,7 +9,7 @@
 # direct solver's time) and 10 GB of memory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q -p meshfilter-io --example time_solve
+cargo build --release -q -p meshfilter --example time_solve
 tool="${CARGO_TARGET_DIR:-target}/release/examples/time_solve"
 sizes=("$@")
 [ ${#sizes[@]} -eq 0 ] && sizes=(10000 100000 1000000)

@@ -57,7 +57,8 @@ class _Guarded:
             return f
 
         def guarded(*args: Any, **kwargs: Any) -> Any:
-            for key, value in kwargs.items():
+            options = [a for a in args if isinstance(a, dict)]
+            for key, value in [kv for d in options + [kwargs] for kv in d.items()]:
                 if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
                     if value < 0 or value > np.iinfo(np.int64).max:
                         raise ValueError(f"{key} must be a non-negative integer, got {value}")
@@ -256,7 +257,7 @@ def smooth(
     lam: Optional[float] = None,
     mu: Optional[float] = None,
     pass_band: Optional[float] = None,
-    window: str = "nuttall",
+    window: Optional[str] = None,
     steps: Optional[int] = None,
     lambdas: Optional[Sequence[float]] = None,
     weights: str = "uniform",
@@ -289,8 +290,8 @@ def smooth(
     pass_band : float, optional
         Pass-band frequency k_PB in (0, 2): Taubin's mu from
         1/lambda + 1/mu = k_PB, or the sinc filter's cut-off [default 0.1].
-    window : {'nuttall', 'hamming', 'hanning', 'blackman'}, default 'nuttall'
-        Window of the sinc filter.
+    window : {'nuttall', 'hamming', 'hanning', 'blackman'}, optional
+        Window of the sinc filter [default 'nuttall'].
     steps : int, optional
         Number of single Laplacian steps [default: 10; 20 for 'sinc']; 10
         Taubin steps are 5 lambda|mu pairs.
@@ -325,10 +326,10 @@ def smooth(
     v = _apart(v, out)
     return _core.smooth(
         v, o, i,
-        filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
-        window=window, steps=steps, lambdas=None if lambdas is None else [float(x) for x in lambdas],
-        weights=weights, nonlinear=nonlinear, refresh_every=int(refresh_every), boundary=boundary,
-        fixed=_mask(fixed, len(v), "fixed"), crease_angle=crease_angle, creases=_creases(creases),
+        dict(filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
+             window=window, steps=steps, lambdas=None if lambdas is None else [float(x) for x in lambdas],
+             weights=weights, nonlinear=nonlinear, refresh_every=int(refresh_every), boundary=boundary,
+             fixed=_mask(fixed, len(v), "fixed"), crease_angle=crease_angle, creases=_creases(creases)),
         out=_out(out, len(v)),
     )
 
@@ -562,10 +563,11 @@ def integrate(
     if len(n) != count:
         raise ValueError(f"normals has {len(n)} rows, the mesh has {count} {what}")
     return _core.integrate(
-        v, o, i, n, at=at, integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity,
-        steps=None if steps is None else int(steps),
-        lam=lambda_ if lambda_ is not None else lam,
-        fixed=_mask(fixed, len(v), "fixed"), boundary=boundary, out=_out(out, len(v)),
+        v, o, i, n,
+        dict(at=at, integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity,
+             steps=None if steps is None else int(steps), lam=lambda_ if lambda_ is not None else lam,
+             fixed=_mask(fixed, len(v), "fixed"), boundary=boundary),
+        out=_out(out, len(v)),
     )
 
 
@@ -625,7 +627,7 @@ def noise(
     seed : int, default 1
     """
     v, o, i = _mesh(vertices, faces)
-    return _core.noise(v, o, i, sigma=float(sigma), direction=direction, impulsive=impulsive, seed=int(seed))
+    return _core.noise(v, o, i, dict(sigma=float(sigma), direction=direction, impulsive=impulsive, seed=int(seed)))
 
 
 def compare(vertices: Any, faces: Faces, truth: Any) -> Dict[str, Optional[float]]:
@@ -674,8 +676,8 @@ def spectrum(
     """
     v, o, i = _mesh(vertices, faces)
     values, vecs, _rows = _core.spectrum(
-        v, o, i, weights=weights, modes=modes, highest=highest, vectors=vectors,
-        fixed=_mask(fixed, len(v), "fixed"),
+        v, o, i, dict(weights=weights, modes=modes, highest=highest, vectors=vectors,
+                      fixed=_mask(fixed, len(v), "fixed")),
     )
     if vectors:
         if vecs is None:
@@ -692,7 +694,7 @@ def transfer(
     lam: Optional[float] = None,
     mu: Optional[float] = None,
     pass_band: Optional[float] = None,
-    window: str = "nuttall",
+    window: Optional[str] = None,
     steps: Optional[int] = None,
     lambdas: Optional[Sequence[float]] = None,
 ) -> np.ndarray:
@@ -701,8 +703,8 @@ def transfer(
     frequency a smoothing run keeps (paper section 5)."""
     kk = np.ascontiguousarray(np.ravel(k), dtype=np.float64)
     return _core.transfer(
-        kk, filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
-        window=window, steps=steps, lambdas=None if lambdas is None else [float(x) for x in lambdas],
+        kk, dict(filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
+                 window=window, steps=steps, lambdas=None if lambdas is None else [float(x) for x in lambdas]),
     ).reshape(np.shape(k))
 
 
@@ -746,8 +748,8 @@ def write(
     the output has the same format and the same vertices and faces."""
     v, o, i = _mesh(vertices, faces)
     n = None if face_normals is None else _vertices(face_normals, "face_normals")
-    _core.write(os.fspath(path), v, o, i, format=format, binary=binary, face_normals=n,
-                like=None if like is None else os.fspath(like))
+    _core.write(os.fspath(path), v, o, i,
+                dict(format=format, binary=binary, face_normals=n, like=None if like is None else os.fspath(like)))
 
 
 def render(
@@ -770,9 +772,9 @@ def render(
     """
     arrays = [_mesh(v, f) for v, f in meshes]
     return _core.render(
-        arrays, width=int(size[0]), height=int(size[1]), azimuth=float(azimuth),
-        elevation=float(elevation), edges=edges, titles=list(titles or []),
-        truth=None if truth is None else _vertices(truth, "truth"), error_max=float(error_max),
+        arrays, dict(width=int(size[0]), height=int(size[1]), azimuth=float(azimuth),
+                     elevation=float(elevation), edges=edges, titles=list(titles or []),
+                     truth=None if truth is None else _vertices(truth, "truth"), error_max=float(error_max)),
     )
 
 

@@ -199,3 +199,28 @@ pub(crate) fn mask(
         }
     }
 }
+
+/// A keyword option of the dict the Python layer passes (its keyword
+/// arguments as named there): `None` when absent or `None`.
+pub(crate) fn opt<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(
+    options: &Bound<'py, pyo3::types::PyDict>,
+    key: &str,
+) -> PyResult<Option<T>> {
+    use pyo3::types::PyDictMethods;
+    match options.get_item(key)? {
+        Some(v) if !v.is_none() => v.extract::<T>().map(Some).map_err(|e| {
+            let e: PyErr = e.into();
+            PyValueError::new_err(format!("{key}: {e}"))
+        }),
+        _ => Ok(None),
+    }
+}
+
+/// A keyword option the Python layer always passes (its default is the
+/// public function's).
+pub(crate) fn req<'py, T: pyo3::conversion::FromPyObjectOwned<'py>>(
+    options: &Bound<'py, pyo3::types::PyDict>,
+    key: &str,
+) -> PyResult<T> {
+    opt(options, key)?.ok_or_else(|| PyValueError::new_err(format!("{key} must be given")))
+}

@@ -4,15 +4,17 @@
 
 use crate::arrays::*;
 use crate::InPool;
-use meshfilter::constraints::{BoundaryMode, Constraints};
-use meshfilter::filter::{Filter, Window, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::filter::request::{FilterKind, FilterRequest};
+use meshfilter::filter::smooth::{filtered, LoopOptions};
+use meshfilter::filter::{Filter, Window};
 use meshfilter::integrate::{integrate_normals, Integration, SolveMethod, SolveOptions};
+use meshfilter::laplacian::constraints::{BoundaryMode, Constraints};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
-use meshfilter::smooth::{filtered, LoopOptions};
 use meshfilter::{Mesh, Topology};
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 /// The crease-edge mask from a dihedral angle and/or explicit vertex pairs
 /// (their union), as `--crease-angle` and `--creases` give it.
@@ -37,82 +39,45 @@ fn creases(
                 .collect()
         }
     };
-    meshfilter::creases::crease_mask(mesh, topology, crease_angle, &pairs).map_err(value_error)
+    meshfilter::laplacian::creases::crease_mask(mesh, topology, crease_angle, &pairs)
+        .map_err(value_error)
 }
 
-/// The vertex filter of `smooth`, as `--filter` and its flags build it.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn smooth_filter(
-    filter: &str,
-    lambda: Option<f64>,
-    mu: Option<f64>,
-    pass_band: Option<f64>,
-    window: &str,
-    steps: Option<usize>,
-    lambdas: Option<Vec<f64>>,
-) -> PyResult<Filter> {
-    let reject = |name: &str, present: bool| -> PyResult<()> {
-        if present {
-            Err(PyValueError::new_err(format!(
-                "{name} does not apply to filter={filter:?}"
+/// The vertex filter of `smooth` and `transfer`: the library's
+/// [`FilterRequest`] from the options `filter`, `lam`, `mu`, `pass_band`,
+/// `window`, `steps`, `lambdas`.
+pub(crate) fn smooth_filter(o: &Bound<'_, PyDict>) -> PyResult<Filter> {
+    let mut r = FilterRequest::default();
+    r.filter = match opt::<String>(o, "filter")?.as_deref() {
+        None => None,
+        Some("laplacian") => Some(FilterKind::Laplacian),
+        Some("taubin") => Some(FilterKind::Taubin),
+        Some("sinc") => Some(FilterKind::Sinc),
+        Some("list") => Some(FilterKind::List),
+        Some(other) => {
+            return Err(PyValueError::new_err(format!(
+                "unknown filter {other:?} (expected 'laplacian', 'taubin', 'sinc' or 'list')"
             )))
-        } else {
-            Ok(())
         }
     };
-    let lambda = lambda.unwrap_or(TAUBIN_LAMBDA);
-    match filter {
-        "laplacian" => {
-            reject("mu", mu.is_some())?;
-            reject("pass_band", pass_band.is_some())?;
-            reject("lambdas", lambdas.is_some())?;
-            Filter::laplacian(lambda, steps.unwrap_or(10)).map_err(value_error)
+    r.window = match opt::<String>(o, "window")?.as_deref() {
+        None => None,
+        Some("hamming") => Some(Window::Hamming),
+        Some("hanning") => Some(Window::Hanning),
+        Some("blackman") => Some(Window::Blackman),
+        Some("nuttall") => Some(Window::Nuttall),
+        Some(w) => {
+            return Err(PyValueError::new_err(format!(
+                "unknown window {w:?} (expected hamming, hanning, blackman or nuttall)"
+            )))
         }
-        "taubin" => {
-            reject("lambdas", lambdas.is_some())?;
-            let steps = steps.unwrap_or(10);
-            match (mu, pass_band) {
-                (Some(_), Some(_)) => Err(PyValueError::new_err(
-                    "give either mu or pass_band, not both",
-                )),
-                (None, Some(kpb)) => {
-                    Filter::taubin_pass_band(lambda, kpb, steps).map_err(value_error)
-                }
-                (mu, None) => {
-                    Filter::taubin(lambda, mu.unwrap_or(TAUBIN_MU), steps).map_err(value_error)
-                }
-            }
-        }
-        "sinc" => {
-            reject("mu", mu.is_some())?;
-            reject("lambdas", lambdas.is_some())?;
-            let window = match window {
-                "hamming" => Window::Hamming,
-                "hanning" => Window::Hanning,
-                "blackman" => Window::Blackman,
-                "nuttall" => Window::Nuttall,
-                w => {
-                    return Err(PyValueError::new_err(format!(
-                        "unknown window {w:?} (expected hamming, hanning, blackman or nuttall)"
-                    )))
-                }
-            };
-            Filter::windowed_sinc(pass_band.unwrap_or(0.1), steps.unwrap_or(20), window)
-                .map_err(value_error)
-        }
-        "list" => {
-            reject("mu", mu.is_some())?;
-            reject("pass_band", pass_band.is_some())?;
-            reject("steps", steps.is_some())?;
-            Filter::list(
-                lambdas.ok_or_else(|| PyValueError::new_err("filter='list' needs lambdas"))?,
-            )
-            .map_err(value_error)
-        }
-        other => Err(PyValueError::new_err(format!(
-            "unknown filter {other:?} (expected 'laplacian', 'taubin', 'sinc' or 'list')"
-        ))),
-    }
+    };
+    r.lambda = opt(o, "lam")?;
+    r.mu = opt(o, "mu")?;
+    r.pass_band = opt(o, "pass_band")?;
+    r.steps = opt(o, "steps")?;
+    r.lambdas = opt(o, "lambdas")?;
+    r.resolve().map_err(crate::request::library_error)
 }
 
 pub(crate) fn edge_cost(weights: &str) -> PyResult<EdgeCost> {
@@ -177,38 +142,34 @@ pub(crate) fn fixed_and_pinned(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, *, filter, lam, mu, pass_band, window, steps, lambdas, weights, nonlinear, refresh_every, boundary, fixed, crease_angle, creases, out))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (v, offsets, indices, options, *, out))]
 pub(crate) fn smooth<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
-    filter: &str,
-    lam: Option<f64>,
-    mu: Option<f64>,
-    pass_band: Option<f64>,
-    window: &str,
-    steps: Option<usize>,
-    lambdas: Option<Vec<f64>>,
-    weights: &str,
-    nonlinear: bool,
-    refresh_every: usize,
-    boundary: &str,
-    fixed: Option<PyReadonlyArray1<bool>>,
-    crease_angle: Option<f64>,
-    creases: Option<PyReadonlyArray2<u64>>,
+    options: Bound<'py, PyDict>,
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let f = smooth_filter(filter, lam, mu, pass_band, window, steps, lambdas)?;
-    if nonlinear && filter == "sinc" {
+    let o = &options;
+    let f = smooth_filter(o)?;
+    let nonlinear = req(o, "nonlinear")?;
+    if nonlinear && opt::<String>(o, "filter")?.as_deref() == Some("sinc") {
         return Err(PyValueError::new_err(
             "filter='sinc' needs a linear operator: drop nonlinear",
         ));
     }
+    let refresh_every: usize = req(o, "refresh_every")?;
     if refresh_every == 0 {
         return Err(PyValueError::new_err("refresh_every must be at least 1"));
     }
+    let weights: String = req(o, "weights")?;
+    let boundary: String = req(o, "boundary")?;
+    let weights = weights.as_str();
+    let boundary = boundary.as_str();
+    let fixed: Option<PyReadonlyArray1<bool>> = opt(o, "fixed")?;
+    let crease_angle: Option<f64> = opt(o, "crease_angle")?;
+    let creases: Option<PyReadonlyArray2<u64>> = opt(o, "creases")?;
     let cost = edge_cost(weights)?;
     let mode = match boundary {
         "free" => BoundaryMode::Free,
@@ -240,25 +201,27 @@ pub(crate) fn smooth<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, normals, *, at, integrate, fidelity, solver, rigidity, steps, lam, fixed, boundary, out))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (v, offsets, indices, normals, options, *, out))]
 pub(crate) fn integrate<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
     normals: PyReadonlyArray2<f64>,
-    at: &str,
-    integrate: &str,
-    fidelity: Option<f64>,
-    solver: &str,
-    rigidity: Option<f64>,
-    steps: Option<usize>,
-    lam: Option<f64>,
-    fixed: Option<PyReadonlyArray1<bool>>,
-    boundary: &str,
+    options: Bound<'py, PyDict>,
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let o = &options;
+    let at: String = req(o, "at")?;
+    let integrate: String = req(o, "integrate")?;
+    let solver: String = req(o, "solver")?;
+    let boundary: String = req(o, "boundary")?;
+    let (at, integrate, solver, boundary) = (&*at, &*integrate, &*solver, &*boundary);
+    let fidelity: Option<f64> = opt(o, "fidelity")?;
+    let rigidity: Option<f64> = opt(o, "rigidity")?;
+    let steps: Option<usize> = opt(o, "steps")?;
+    let lam: Option<f64> = opt(o, "lam")?;
+    let fixed: Option<PyReadonlyArray1<bool>> = opt(o, "fixed")?;
     let integration = self::integration(integrate, fidelity, solver, rigidity)?;
     if (steps.is_some() || lam.is_some()) && integrate != "steps" {
         return Err(PyValueError::new_err(
@@ -289,7 +252,7 @@ pub(crate) fn integrate<'py>(
     let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
     let x = py.detach_interruptible(|| {
         if at == "vertices" {
-            meshfilter::dual::integrate_vertex_normals(
+            meshfilter::design::dual::integrate_vertex_normals(
                 &m,
                 &topology,
                 &n,
@@ -308,20 +271,13 @@ pub(crate) fn integrate<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (k, *, filter, lam, mu, pass_band, window, steps, lambdas))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (k, options))]
 pub(crate) fn transfer<'py>(
     py: Python<'py>,
     k: PyReadonlyArray1<f64>,
-    filter: &str,
-    lam: Option<f64>,
-    mu: Option<f64>,
-    pass_band: Option<f64>,
-    window: &str,
-    steps: Option<usize>,
-    lambdas: Option<Vec<f64>>,
+    options: Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let f = smooth_filter(filter, lam, mu, pass_band, window, steps, lambdas)?;
+    let f = smooth_filter(&options)?;
     let out: Vec<f64> = k.as_array().iter().map(|&x| f.transfer(x)).collect();
     Ok(out.into_pyarray(py).into_any())
 }
@@ -330,19 +286,21 @@ pub(crate) fn transfer<'py>(
 pub(crate) type SpectrumResult<'py> = (Bound<'py, PyAny>, Option<Bound<'py, PyAny>>, Vec<usize>);
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, *, weights, modes, highest, vectors, fixed))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (v, offsets, indices, options))]
 pub(crate) fn spectrum<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
-    weights: &str,
-    modes: Option<usize>,
-    highest: bool,
-    vectors: bool,
-    fixed: Option<PyReadonlyArray1<bool>>,
+    options: Bound<'py, PyDict>,
 ) -> PyResult<SpectrumResult<'py>> {
+    let o = &options;
+    let weights: String = req(o, "weights")?;
+    let weights = weights.as_str();
+    let modes: Option<usize> = opt(o, "modes")?;
+    let highest = req(o, "highest")?;
+    let vectors = req(o, "vectors")?;
+    let fixed: Option<PyReadonlyArray1<bool>> = opt(o, "fixed")?;
     use meshfilter::spectral::{dense_eigen, lanczos, End, SymmetricMatrix, DENSE_LIMIT};
     let cost = edge_cost(weights)?;
     let m = mesh(&v, &offsets, &indices)?;

@@ -23,7 +23,7 @@ pub(crate) fn dual<'py>(
 ) -> PyResult<(MeshArrays<'py>, Bound<'py, PyAny>)> {
     let m = mesh(&v, &offsets, &indices)?;
     let d = py
-        .detach_in_pool(|| meshfilter::dual::dual_mesh(&m, &Topology::new(&m)))
+        .detach_in_pool(|| meshfilter::design::dual::dual_mesh(&m, &Topology::new(&m)))
         .map_err(value_error)?;
     let offsets = d.mesh.face_offsets().to_vec().into_pyarray(py).into_any();
     let indices = d.mesh.face_indices().to_vec().into_pyarray(py).into_any();
@@ -54,7 +54,7 @@ pub(crate) fn subdivide<'py>(
     }
     let m = mesh(&v, &offsets, &indices)?;
     let s = py
-        .detach_in_pool(|| meshfilter::subdivide::subdivide(&m, levels))
+        .detach_in_pool(|| meshfilter::design::subdivide::subdivide(&m, levels))
         .map_err(value_error)?;
     let offsets = s.mesh.face_offsets().to_vec().into_pyarray(py).into_any();
     let indices = s.mesh.face_indices().to_vec().into_pyarray(py).into_any();
@@ -66,19 +66,20 @@ pub(crate) fn subdivide<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, *, sigma, direction, impulsive, seed))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (v, offsets, indices, options))]
 pub(crate) fn noise<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
     offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
-    sigma: f64,
-    direction: &str,
-    impulsive: Option<f64>,
-    seed: u64,
+    options: Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    use meshfilter::noise::{add_noise, NoiseDirection};
+    let sigma: f64 = req(&options, "sigma")?;
+    let direction: String = req(&options, "direction")?;
+    let direction = direction.as_str();
+    let impulsive: Option<f64> = opt(&options, "impulsive")?;
+    let seed: u64 = req(&options, "seed")?;
+    use meshfilter::measure::noise::{add_noise, NoiseDirection};
     let d = match direction {
         "normal" => NoiseDirection::Normal,
         "random" => NoiseDirection::Random,
@@ -107,7 +108,7 @@ pub(crate) fn compare<'py>(
     let m = mesh(&v, &offsets, &indices)?;
     let t = m.with_positions(positions(&truth)?).map_err(value_error)?;
     let c = py
-        .detach_in_pool(|| meshfilter::metrics::compare(&m, &t))
+        .detach_in_pool(|| meshfilter::measure::metrics::compare(&m, &t))
         .map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("mean_angle_deg", c.mean_angle_deg)?;
@@ -151,17 +152,17 @@ pub(crate) fn info<'py>(
         "inconsistent_edges",
         t.inconsistently_oriented_edges().len(),
     )?;
-    let normals = meshfilter::geometry::face_normals(&m);
+    let normals = meshfilter::mesh::geometry::face_normals(&m);
     let degenerate = normals.iter().filter(|n| **n == DVec3::ZERO).count();
     d.set_item("degenerate_faces", degenerate)?;
     d.set_item(
         "folded_faces",
-        meshfilter::metrics::folded_faces(&t, &normals),
+        meshfilter::measure::metrics::folded_faces(&t, &normals),
     )?;
     d.set_item("bounding_box_diagonal", m.bounding_box_diagonal())?;
     d.set_item(
         "mean_edge_length",
-        meshfilter::geometry::mean_edge_length(&t, m.positions()),
+        meshfilter::mesh::geometry::mean_edge_length(&t, m.positions()),
     )?;
     d.set_item("closed", t.is_closed())?;
     Ok(d)
@@ -215,19 +216,20 @@ pub(crate) fn parse_format(format: Option<&str>) -> PyResult<Option<meshfilter_i
 }
 
 #[pyfunction]
-#[pyo3(signature = (path, v, offsets, indices, *, format=None, binary=None, face_normals=None, like=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (path, v, offsets, indices, options))]
 pub(crate) fn write<'py>(
     py: Python<'py>,
     path: std::path::PathBuf,
     v: PyReadonlyArray2<f64>,
     offsets: Bound<'py, PyAny>,
     indices: PyReadonlyArray1<i64>,
-    format: Option<&str>,
-    binary: Option<bool>,
-    face_normals: Option<PyReadonlyArray2<f64>>,
-    like: Option<std::path::PathBuf>,
+    options: Bound<'py, PyDict>,
 ) -> PyResult<()> {
+    let format: Option<String> = opt(&options, "format")?;
+    let format = format.as_deref();
+    let binary: Option<bool> = opt(&options, "binary")?;
+    let face_normals: Option<PyReadonlyArray2<f64>> = opt(&options, "face_normals")?;
+    let like: Option<std::path::PathBuf> = opt(&options, "like")?;
     use meshfilter_io::{Encoding, Format, WriteOptions};
     let format = parse_format(format)?;
     if format.is_none() && Format::from_path(&path).is_none() {
@@ -274,8 +276,7 @@ pub(crate) fn write<'py>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (meshes, *, width, height, azimuth, elevation, edges, titles, truth, error_max))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (meshes, options))]
 pub(crate) fn render<'py>(
     py: Python<'py>,
     meshes: Vec<(
@@ -283,15 +284,17 @@ pub(crate) fn render<'py>(
         Bound<'py, PyAny>,
         PyReadonlyArray1<i64>,
     )>,
-    width: usize,
-    height: usize,
-    azimuth: f64,
-    elevation: f64,
-    edges: bool,
-    titles: Vec<String>,
-    truth: Option<PyReadonlyArray2<f64>>,
-    error_max: f64,
+    options: Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let o = &options;
+    let width: usize = req(o, "width")?;
+    let height: usize = req(o, "height")?;
+    let azimuth: f64 = req(o, "azimuth")?;
+    let elevation: f64 = req(o, "elevation")?;
+    let edges: bool = req(o, "edges")?;
+    let titles: Vec<String> = req(o, "titles")?;
+    let truth: Option<PyReadonlyArray2<f64>> = opt(o, "truth")?;
+    let error_max: f64 = req(o, "error_max")?;
     use meshfilter_render::{error_colors, render as draw, Panel, RenderOptions, View};
     if !(32..=8192).contains(&width) || !(32..=8192).contains(&height) {
         return Err(PyValueError::new_err(

@@ -7,7 +7,7 @@ use crate::arrays::{array_n3, mask, mesh, result, value_error};
 use crate::InPool;
 use meshfilter::denoise::request::{knob_named, KnobKind};
 use meshfilter::denoise::{DenoiseRequest, NormalRequest, KNOBS};
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::filter::smooth::{apply_filter, LoopOptions};
 use meshfilter::Topology;
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -22,6 +22,7 @@ fn python_name(knob: &str) -> String {
         "fixed_vertices" => "fixed".into(),
         "fixed_faces" => "fix_faces".into(),
         "crease_pairs" => "creases".into(),
+        "lambda" => "lam".into(),
         k => k.into(),
     }
 }
@@ -298,9 +299,14 @@ pub(crate) fn normals<'py>(
     let topology = py.detach_in_pool(|| Topology::new(&m));
     let n = py.detach_interruptible(|| {
         let (w, nb, _) = request.weights_on(&m, &topology)?;
-        let creases =
-            meshfilter::creases::crease_mask(&m, &topology, request.crease_angle, &pairs)?;
-        let mut c = meshfilter::constraints::FaceConstraints::none().with_creases(creases);
+        let creases = meshfilter::laplacian::creases::crease_mask(
+            &m,
+            &topology,
+            request.crease_angle,
+            &pairs,
+        )?;
+        let mut c =
+            meshfilter::laplacian::constraints::FaceConstraints::none().with_creases(creases);
         if !fixed_faces.is_empty() {
             c = c.with_fixed(m.face_count(), &fixed_faces)?;
         }
@@ -308,7 +314,7 @@ pub(crate) fn normals<'py>(
             c = c.with_boundary_fixed(&topology);
         }
         let mut op = meshfilter::laplacian::SphereLaplacian::new(&m, &topology, w, nb, &c)?;
-        let mut n = meshfilter::geometry::face_normals(&m);
+        let mut n = meshfilter::mesh::geometry::face_normals(&m);
         apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {})?;
         Ok::<_, meshfilter::Error>(n)
     })?;

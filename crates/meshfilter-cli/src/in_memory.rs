@@ -9,7 +9,7 @@
 //! `Job::save` are the only readers of this.
 
 use glam::DVec3;
-use meshfilter::metrics::Change;
+use meshfilter::measure::metrics::Change;
 use meshfilter_io::MeshFile;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, RwLock};

@@ -1,5 +1,5 @@
 //! The CLI renumbers large meshes stored in an order with no locality
-//! before filtering them (`meshfilter::reorder`). These tests run the same
+//! before filtering them (`meshfilter::mesh::reorder`). These tests run the same
 //! jobs on one mesh stored in two orders — generated (left alone) and
 //! shuffled (renumbered internally) — and check that the results agree
 //! vertex by vertex and face by face, and that indices read from files
@@ -259,7 +259,7 @@ fn jobs_give_the_same_result_in_any_stored_order() {
     ]);
     let (no, ns) = (read(&n_o), read(&n_s));
     let (no, ns) = (no.face_normals.unwrap(), ns.face_normals.unwrap());
-    let before = meshfilter::geometry::face_normals(&t.ordered);
+    let before = meshfilter::mesh::geometry::face_normals(&t.ordered);
     let mut changed = 0;
     for (k, &f) in t.face.iter().enumerate() {
         assert!((ns[k] - no[f]).length() < 1e-12, "face {k}");

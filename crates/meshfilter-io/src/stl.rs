@@ -10,8 +10,8 @@
 
 use crate::error::{show, At, FormatError};
 use crate::text::{lines, parse_coordinate, tokens, write_f64};
-use meshfilter::geometry::face_normal;
 use meshfilter::glam::DVec3;
+use meshfilter::mesh::geometry::face_normal;
 use meshfilter::Mesh;
 use std::collections::HashMap;
 

@@ -242,7 +242,7 @@ fn draw_panel(
     let h = image.height;
     let mut depth = vec![f64::NEG_INFINITY; w * h];
     let screen: Vec<DVec3> = mesh.positions().iter().map(|&q| project(q)).collect();
-    let normals = meshfilter::geometry::face_normals(mesh);
+    let normals = meshfilter::mesh::geometry::face_normals(mesh);
     for (f, face) in mesh.faces().enumerate() {
         let shade = 0.25 + 0.75 * normals[f].dot(towards_camera).abs();
         let base = panel
@@ -400,13 +400,15 @@ pub fn draw_text(image: &mut Image, x: i64, y: i64, text: &str, color: [u8; 3], 
 /// Shapes: `mesh` and `truth` have the same faces; the result has one
 /// colour per face.
 pub fn error_colors(mesh: &Mesh, truth: &Mesh, max_deg: f64) -> Vec<[u8; 3]> {
-    use meshfilter::geometry::face_normals;
+    use meshfilter::mesh::geometry::face_normals;
     let (a, b) = (face_normals(mesh), face_normals(truth));
     a.iter()
         .zip(&b)
         .map(|(p, q)| {
             if p.length_squared() > 0.0 && q.length_squared() > 0.0 {
-                error_color(meshfilter::metrics::angle_between(*p, *q).to_degrees() / max_deg)
+                error_color(
+                    meshfilter::measure::metrics::angle_between(*p, *q).to_degrees() / max_deg,
+                )
             } else {
                 [128, 128, 128]
             }

@@ -147,7 +147,7 @@ pub fn check_mesh(mesh: &Mesh) {
     assert_eq!(b + r + s, t.edges().len());
     let _ = (t.dual_graph(), t.boundary_loops(), t.component_count());
     let _ = (t.non_manifold_vertices(), t.inconsistently_oriented_edges());
-    let normals = meshfilter::geometry::face_normals(mesh);
+    let normals = meshfilter::mesh::geometry::face_normals(mesh);
     assert!(
         normals.iter().all(|n| n.is_finite()),
         "a non-finite face normal"

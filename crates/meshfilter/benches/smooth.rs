@@ -6,11 +6,11 @@
 //! `cargo bench -p meshfilter --bench smooth`. Also the kernels' exponential
 //! alone (`exp_in_place_160k`).
 
-use meshfilter::constraints::Constraints;
+use meshfilter::filter::smooth::{filtered, LoopOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::laplacian::constraints::Constraints;
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian, Smoother};
-use meshfilter::reorder::Reordering;
-use meshfilter::smooth::{filtered, LoopOptions};
+use meshfilter::mesh::reorder::Reordering;
 use meshfilter::{shapes, Mesh, Topology};
 use std::sync::LazyLock;
 
@@ -159,7 +159,7 @@ fn fused_pair_1m(b: divan::Bencher, cost: EdgeCost) {
 /// 1 / time); bilateral includes its weight refresh, as every step does.
 #[divan::bench(args = ["uniform", "bilateral"], sample_count = 10)]
 fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
-    use meshfilter::constraints::FaceConstraints;
+    use meshfilter::laplacian::constraints::FaceConstraints;
     use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, SphereLaplacian};
     let mesh = &*TORUS;
     let topology = Topology::new(mesh);
@@ -178,7 +178,7 @@ fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
         &FaceConstraints::none(),
     )
     .unwrap();
-    let n = meshfilter::geometry::face_normals(mesh);
+    let n = meshfilter::mesh::geometry::face_normals(mesh);
     let mut out = vec![glam::DVec3::ZERO; n.len()];
     b.bench_local(|| {
         op.refresh_and_step(divan::black_box(&n), 0.5, &mut out);
@@ -193,11 +193,11 @@ fn denoise_default_1m(b: divan::Bencher) {
     use meshfilter::denoise::{denoise, DenoiseOptions};
     let mesh = &*TORUS;
     let topology = Topology::new(mesh);
-    let noisy = meshfilter::noise::add_noise(
+    let noisy = meshfilter::measure::noise::add_noise(
         mesh,
         &topology,
         0.2,
-        meshfilter::noise::NoiseDirection::Normal,
+        meshfilter::measure::noise::NoiseDirection::Normal,
         None,
         1,
     )
@@ -276,12 +276,12 @@ fn denoise_bilateral_fandisk(b: divan::Bencher) {
 
 /// The Gaussian kernels' exponential over 160,000 arguments in [−10, 0]
 /// (about the entries of one bilateral step on Fandisk0.3 times twelve),
-/// one thread: `meshfilter::exp`'s vector loop.
+/// one thread: `meshfilter::laplacian::exp`'s vector loop.
 #[divan::bench(sample_count = 50)]
 fn exp_in_place_160k(b: divan::Bencher) {
     let args: Vec<f64> = (0..160_000).map(|k| -((k % 1000) as f64) * 0.01).collect();
     b.with_inputs(|| args.clone())
-        .bench_local_refs(|xs| meshfilter::exp::exp_in_place(xs));
+        .bench_local_refs(|xs| meshfilter::laplacian::exp::exp_in_place(xs));
 }
 
 /// The summary after a smoothing job on the shuffled (scan-like) torus:
@@ -301,8 +301,9 @@ fn summary_with_a_few_flips_1m(b: divan::Bencher) {
         let p = |k: usize| mesh.positions()[face[k] as usize];
         after[face[0] as usize] = p(1) + p(2) - p(0);
     }
-    let flipped = meshfilter::metrics::change(mesh, &Topology::new(mesh), &after).flipped_faces;
+    let flipped =
+        meshfilter::measure::metrics::change(mesh, &Topology::new(mesh), &after).flipped_faces;
     assert!(flipped > 0, "no face turned over");
     b.with_inputs(|| Topology::new(mesh))
-        .bench_local_refs(|topology| meshfilter::metrics::change(mesh, topology, &after));
+        .bench_local_refs(|topology| meshfilter::measure::metrics::change(mesh, topology, &after));
 }

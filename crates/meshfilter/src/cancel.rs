@@ -6,7 +6,7 @@
 //! Ctrl-C, a time budget) cannot wait for hours of them to end. A
 //! [`CancelToken`] is installed for the work a closure does with
 //! [`with_token`]; the loops call [`check`] between steps and rounds (the
-//! one smoothing loop of [`crate::smooth`] covers every filter, on the
+//! one smoothing loop of [`crate::filter::smooth`] covers every filter, on the
 //! positions and on the sphere, and the exact solve checks between
 //! conjugate-gradient iterations), which then ends the run with
 //! [`Error::Cancelled`]. The token lives in a thread-local of the thread

@@ -14,8 +14,8 @@
 //! the system `n_fᵀ (x_i − x_j) = 0` over face edges.
 
 use crate::error::{invalid, Error, Num, Result};
-use crate::graph::Csr;
 use crate::laplacian::AnisotropicLaplacian;
+use crate::mesh::graph::Csr;
 use crate::mesh::Mesh;
 use faer::{Mat, Side};
 use glam::DVec3;
@@ -298,7 +298,7 @@ pub const SHIFT: f64 = 1e-3;
 /// The `m` lowest or highest eigenvalues of `k` (spectrum in [0, 2]) by
 /// Lanczos with full reorthogonalisation. The lowest are computed by
 /// shift-invert: Lanczos on `(K̃ + σI)⁻¹` ([`SHIFT`]), applied by two
-/// triangular solves with a sparse Cholesky factor ([`crate::sparse`]):
+/// triangular solves with a sparse Cholesky factor ([`crate::integrate::sparse`]):
 /// the low modes of a large mesh are clustered near 0, where plain Lanczos
 /// needs hundreds of iterations (and did not converge in 900 on a 50k-vertex
 /// scan), and come out in a few dozen. If the factor cannot be built (out of
@@ -363,7 +363,7 @@ pub fn lanczos(
 
 impl SymmetricMatrix {
     /// The sparse Cholesky factor of `K̃ + σI`.
-    fn shifted_factor(&self, shift: f64) -> Result<crate::sparse::SparseLlt> {
+    fn shifted_factor(&self, shift: f64) -> Result<crate::integrate::sparse::SparseLlt> {
         let mut lower = Vec::with_capacity(self.vals.len() / 2 + self.size());
         for r in 0..self.size() {
             for k in self.pattern.row_range(r) {
@@ -378,14 +378,14 @@ impl SymmetricMatrix {
                 lower.push(faer::sparse::Triplet::new(r as u32, r as u32, shift));
             }
         }
-        crate::sparse::SparseLlt::new(self.size(), &lower)
+        crate::integrate::sparse::SparseLlt::new(self.size(), &lower)
     }
 }
 
-/// `Qᵀ w` for the basis `q`, by row blocks of [`crate::reduce::CHUNK`]
+/// `Qᵀ w` for the basis `q`, by row blocks of [`crate::mesh::reduce::CHUNK`]
 /// summed over the blocks in a fixed order.
 fn coefficients(q: &[Vec<f64>], w: &[f64]) -> Vec<f64> {
-    use crate::reduce::{lane_dot, CHUNK};
+    use crate::mesh::reduce::{lane_dot, CHUNK};
     let partial: Vec<Vec<f64>> = w
         .par_chunks(CHUNK)
         .enumerate()
@@ -424,7 +424,7 @@ fn subtract(q: &[Vec<f64>], c: &[f64], start: usize, block: &mut [f64]) {
 /// while a block of the basis is in cache: three sweeps over the basis
 /// instead of four, with the same arithmetic as separate passes.
 fn reorthogonalise(q: &[Vec<f64>], w: &mut [f64], before: f64) -> f64 {
-    use crate::reduce::{dot, lane_dot, CHUNK};
+    use crate::mesh::reduce::{dot, lane_dot, CHUNK};
     let c = coefficients(q, w);
     // Per block: the update, then the second coefficients and ‖block‖².
     let partial: Vec<Vec<f64>> = w
@@ -468,7 +468,7 @@ fn largest(
     let m = m.min(n);
     let max_dim = max_dim.clamp(m.min(n), n);
     // Fixed-order sums: the same Ritz values on any number of threads.
-    let dot = crate::reduce::dot;
+    let dot = crate::mesh::reduce::dot;
     let mut q: Vec<Vec<f64>> = Vec::new();
     let mut v: Vec<f64> = (0..n)
         .map(|i| 1.0 + 0.5 * ((i as f64 * 12.9898).sin() * 43758.5453).fract())
@@ -506,10 +506,10 @@ fn largest(
         // third sweep over the basis); measured after them it fires only
         // when rounding needs it.
         let local = q.len().checked_sub(2).zip(beta.last().copied());
-        w.par_chunks_mut(crate::reduce::CHUNK)
+        w.par_chunks_mut(crate::mesh::reduce::CHUNK)
             .enumerate()
             .for_each(|(blk, block)| {
-                let start = blk * crate::reduce::CHUNK;
+                let start = blk * crate::mesh::reduce::CHUNK;
                 for (k, x) in block.iter_mut().enumerate() {
                     *x -= a * v[start + k];
                     if let Some((p, bp)) = local {
@@ -670,69 +670,4 @@ pub fn integrability_spectrum(mesh: &Mesh, normals: &[DVec3]) -> Result<Integrab
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn cycle(n: usize) -> Csr {
-        Csr::from_pairs(n, || {
-            (0..n as u32)
-                .flat_map(move |i| [(i, (i + 1) % n as u32), (i, (i + n as u32 - 1) % n as u32)])
-        })
-    }
-
-    #[test]
-    fn cycle_graph_matches_the_analytic_spectrum() {
-        for n in [5, 12, 31] {
-            let g = cycle(n);
-            let k = SymmetricMatrix::from_graph(&g, &vec![1.0; g.nnz()], &[]).unwrap();
-            let (s, _) = dense_eigen(&k, false).unwrap();
-            let mut expected: Vec<f64> = (0..n)
-                .map(|j| 1.0 - (std::f64::consts::TAU * j as f64 / n as f64).cos())
-                .collect();
-            expected.sort_by(f64::total_cmp);
-            for (a, b) in s.iter().zip(&expected) {
-                assert!((a - b).abs() < 1e-12, "n = {n}: {a} vs {b}");
-            }
-        }
-    }
-
-    #[test]
-    fn lanczos_matches_dense_on_both_ends() {
-        // Symmetric meshes have multiple eigenvalues, which single-vector
-        // Lanczos finds once each: break the symmetry with 1/length costs
-        // of a jittered torus.
-        let m = crate::shapes::torus(24, 16);
-        let t = crate::Topology::new(&m);
-        let p: Vec<DVec3> = m
-            .positions()
-            .iter()
-            .enumerate()
-            .map(|(i, q)| {
-                *q + 0.05
-                    * DVec3::new(
-                        (i as f64 * 1.7).sin(),
-                        (i as f64 * 2.3).cos(),
-                        (i as f64 * 0.9).sin(),
-                    )
-            })
-            .collect();
-        let g = t.stars();
-        let costs: Vec<f64> = (0..g.node_count())
-            .flat_map(|v| g.row(v).iter().map(move |&j| (v, j as usize)))
-            .map(|(v, j)| 1.0 / (p[v] - p[j]).length())
-            .collect();
-        let k = SymmetricMatrix::from_graph(g, &costs, &[]).unwrap();
-        let (dense, _) = dense_eigen(&k, false).unwrap();
-        for end in [End::Lowest, End::Highest] {
-            let r = lanczos(&k, 8, end, 1e-10, 384).unwrap();
-            assert!(r.converged, "{end:?}");
-            let reference = match end {
-                End::Lowest => &dense[..8],
-                End::Highest => &dense[dense.len() - 8..],
-            };
-            for (a, b) in r.values.iter().zip(reference) {
-                assert!((a - b).abs() < 1e-8, "{end:?}: {a} vs {b}");
-            }
-        }
-    }
-}
+mod tests;

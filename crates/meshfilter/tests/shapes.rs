@@ -3,7 +3,7 @@
 //! with the geometry and topology the filters use, from outside the crate,
 //! so that no module of the crate depends on another both ways).
 
-use meshfilter::geometry::{edge_lengths, face_centroids, face_normals};
+use meshfilter::mesh::geometry::{edge_lengths, face_centroids, face_normals};
 use meshfilter::shapes::{bumpy_patch, cube, grid, icosphere, torus};
 use meshfilter::{Mesh, Topology};
 

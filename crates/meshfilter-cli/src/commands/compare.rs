@@ -3,7 +3,7 @@
 use crate::args::CompareArgs;
 use crate::ui::{load, Ui};
 use anyhow::Result;
-use meshfilter::metrics::{compare, Comparison};
+use meshfilter::measure::metrics::{compare, Comparison};
 
 pub fn run(ui: &Ui, a: CompareArgs) -> Result<()> {
     // The two files are read at the same time (each parse is mostly one

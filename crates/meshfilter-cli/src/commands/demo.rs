@@ -12,7 +12,7 @@ use crate::ui::{save, save_png, Ui};
 use anyhow::{Context, Result};
 use meshfilter::denoise::{denoise, DenoiseOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
-use meshfilter::metrics::compare;
+use meshfilter::measure::metrics::compare;
 use meshfilter::Mesh;
 use meshfilter_render::{
     diverging_color, error_color, error_colors, render, stack, with_color_bar, with_color_bar_of,
@@ -42,7 +42,7 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     options.normal_filter = Filter::laplacian(0.5, 10)?;
     let paper =
         noisy.with_positions(denoise(&noisy, &topology, &options, &mut |_, _| {})?.positions)?;
-    let v0 = meshfilter::geometry::volume_under_terrain(&clean, &topology);
+    let v0 = meshfilter::mesh::geometry::volume_under_terrain(&clean, &topology);
     let mut json = serde_json::Map::new();
     json.insert(
         "parameters".into(),
@@ -69,11 +69,11 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     save(&a.output.join("clean.obj"), &clean, &write_options)?;
     // Displacements from the clean surface: along its vertex normals, and
     // tangent to it, in mean edge lengths.
-    let normals = meshfilter::geometry::vertex_normals(
+    let normals = meshfilter::mesh::geometry::vertex_normals(
         &topology,
-        &meshfilter::geometry::face_normals(&clean),
+        &meshfilter::mesh::geometry::face_normals(&clean),
     );
-    let edge = meshfilter::geometry::mean_edge_length(&topology, clean.positions());
+    let edge = meshfilter::mesh::geometry::mean_edge_length(&topology, clean.positions());
     let split = |mesh: &Mesh| -> (Vec<f64>, Vec<f64>) {
         mesh.positions()
             .iter()
@@ -100,7 +100,8 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
         ("paper", "paper", &paper),
     ] {
         let c = compare(mesh, &clean)?;
-        let dv = 100.0 * (meshfilter::geometry::volume_under_terrain(mesh, &topology) / v0 - 1.0);
+        let dv =
+            100.0 * (meshfilter::mesh::geometry::volume_under_terrain(mesh, &topology) / v0 - 1.0);
         if !ui.quiet {
             println!(
                 "{name:<10} {:>15.3} {:>12.4e} {:>13.2}% {:>16.4e}",

@@ -3,15 +3,16 @@
 //! [`super::request`]), the library resolves it into the plan, and this
 //! command shows and runs that plan.
 
-use super::request::{add_selections, cli_error, denoise_request, flag, spelled};
+use super::request::{add_selections, denoise_request};
 use super::shared::print_integration_report;
+use super::shared::{cli_error, flag, spelled};
 use crate::args::DenoiseArgs;
 use crate::ui::{Timings, Ui};
 use anyhow::Result;
-use meshfilter::creases::CREASE_PREFILTER_STEPS;
 use meshfilter::denoise::request::IntegrateMode;
 use meshfilter::denoise::{AutoChoice, Plan, ScaleChoice};
 use meshfilter::filter::Filter;
+use meshfilter::laplacian::creases::CREASE_PREFILTER_STEPS;
 
 /// The filters `denoise` would run, by what they filter, for the
 /// studio's transfer-function plot (auto: the organic candidate's; the
@@ -158,8 +159,7 @@ vertices in {} rounds ({} leaves them)",
     job.save(
         ui,
         &mut t,
-        &files.input,
-        &files.output,
+        (&files.input, &files.output),
         out.positions,
         &options,
         "denoising",

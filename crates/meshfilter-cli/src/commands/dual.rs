@@ -5,7 +5,7 @@ use super::job::Job;
 use crate::args::DualArgs;
 use crate::ui::{save, Timings, Ui};
 use anyhow::Result;
-use meshfilter::dual::dual_mesh;
+use meshfilter::design::dual::dual_mesh;
 
 pub fn run(ui: &Ui, a: DualArgs) -> Result<()> {
     let mut t = Timings::new(ui);

@@ -25,14 +25,14 @@
 use crate::ui::{save_png, Ui};
 use anyhow::{Context, Result};
 use glam::DVec3;
-use meshfilter::constraints::{BoundaryMode, Constraints};
 use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions};
+use meshfilter::filter::smooth::{filtered, LoopOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
-use meshfilter::geometry::{face_normals, mean_edge_length, signed_volume};
+use meshfilter::laplacian::constraints::{BoundaryMode, Constraints};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
-use meshfilter::metrics::compare;
-use meshfilter::noise::{add_noise, NoiseDirection};
-use meshfilter::smooth::{filtered, LoopOptions};
+use meshfilter::measure::metrics::compare;
+use meshfilter::measure::noise::{add_noise, NoiseDirection};
+use meshfilter::mesh::geometry::{face_normals, mean_edge_length, signed_volume};
 use meshfilter::{shapes, Mesh, Topology};
 use meshfilter_render::{
     error_color, error_colors, render, with_color_bar, Panel, RenderOptions, View,
@@ -359,7 +359,7 @@ fn triangulated_cube() -> Result<Mesh> {
 
 fn figure_11() -> Result<Figure> {
     let coarse = triangulated_cube()?;
-    let fine = meshfilter::subdivide::subdivide(&coarse, 2)?.mesh;
+    let fine = meshfilter::design::subdivide::subdivide(&coarse, 2)?.mesh;
     let topology = Topology::new(&fine);
     let smooth = |normal_filter: Filter| -> Result<Mesh> {
         let options = DenoiseOptions::new(normal_filter, Filter::laplacian(0.5, 10)?);

@@ -3,7 +3,7 @@
 use crate::args::InfoArgs;
 use crate::ui::{load, parse_format, Timings, Ui};
 use anyhow::Result;
-use meshfilter::{geometry, Topology};
+use meshfilter::{mesh::geometry, Topology};
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -21,7 +21,7 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
         .iter()
         .filter(|n| **n == meshfilter::glam::DVec3::ZERO)
         .count();
-    let folded = meshfilter::metrics::folded_faces(&topo, &normals);
+    let folded = meshfilter::measure::metrics::folded_faces(&topo, &normals);
     let mut degrees: BTreeMap<usize, usize> = BTreeMap::new();
     for f in mesh.faces() {
         *degrees.entry(f.len()).or_default() += 1;

@@ -10,7 +10,7 @@ use super::shared::{
 use crate::args::{DenoiseBoundaryArg, IntegrateArg, IntegrateArgs};
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
-use meshfilter::dual::integrate_vertex_normals;
+use meshfilter::design::dual::integrate_vertex_normals;
 use meshfilter::filter::Filter;
 use meshfilter::integrate::{integrate_normals, Integration};
 
@@ -78,8 +78,7 @@ pub fn run(ui: &Ui, a: IntegrateArgs) -> Result<()> {
     job.save(
         ui,
         &mut t,
-        &a.files.input,
-        &a.files.output,
+        (&a.files.input, &a.files.output),
         out.positions,
         &options,
         "integration",
@@ -151,14 +150,13 @@ fn run_vertex_normals(
              the patterns it cannot determine are taken from the input (regularisation weight {})",
             a.files.input.display(),
             out.resampled.smallest_eigenvalue,
-            meshfilter::dual::REGULARISATION
+            meshfilter::design::dual::REGULARISATION
         ));
     }
     job.save(
         ui,
         &mut t,
-        &a.files.input,
-        &a.files.output,
+        (&a.files.input, &a.files.output),
         out.resampled.positions,
         &options,
         "integration",

@@ -2,7 +2,7 @@
 //!
 //! A large mesh stored in an order with no locality (a scan, a merged
 //! export) is renumbered along a space-filling curve before its topology is
-//! built ([`meshfilter::reorder`]): every pass over it then reads memory
+//! built ([`meshfilter::mesh::reorder`]): every pass over it then reads memory
 //! near the previous one, which makes `denoise` about 3× faster on such
 //! files (`smooth`, a few passes only, about 10 %). Everything the user sees stays in the input's
 //! order: indices read from files (`--fix`, `--creases`, `--fix-faces`),
@@ -17,7 +17,7 @@ use crate::args::{FileArgs, InputFormat, OutputOptions};
 use crate::memory::Cost;
 use crate::ui::{Timings, Ui};
 use anyhow::{Context, Result};
-use meshfilter::reorder::Reordering;
+use meshfilter::mesh::reorder::Reordering;
 use meshfilter::{Mesh, Topology};
 use meshfilter_io::{Encoding, Format, Layout, MeshFile, WriteOptions};
 use std::path::Path;
@@ -206,13 +206,11 @@ impl Job {
     /// ([`Job::write_options`]), and prints the change report, computed
     /// while the file is written. Marks `input order` (when renumbered) and
     /// `summary and write` in `t`.
-    #[allow(clippy::too_many_arguments)]
     pub fn save(
         &self,
         ui: &Ui,
         t: &mut Timings,
-        input: &Path,
-        output: &Path,
+        (input, output): (&Path, &Path),
         positions: Vec<glam::DVec3>,
         options: &WriteOptions,
         what: &str,
@@ -229,7 +227,7 @@ impl Job {
         };
         if let Some(memory) = ui.in_memory {
             let after = renumbered.as_deref().unwrap_or(&positions);
-            let change = meshfilter::metrics::change(self.mesh(), &self.topology, after);
+            let change = meshfilter::measure::metrics::change(self.mesh(), &self.topology, after);
             if positions.iter().any(|p| !p.is_finite()) {
                 anyhow::bail!("{what} produced an invalid mesh: non-finite coordinates");
             }
@@ -245,7 +243,7 @@ impl Job {
         // result is written: the durable write waits in fsync with a thread
         // idle.
         let (change, saved) = rayon::join(
-            || meshfilter::metrics::change(self.mesh(), &self.topology, after),
+            || meshfilter::measure::metrics::change(self.mesh(), &self.topology, after),
             || {
                 crate::ui::save(
                     output,
@@ -281,7 +279,7 @@ impl Job {
 /// The one-line summary of what a filter did (standard output, unless
 /// `-q`) and the warnings that must not go unnoticed: flipped faces, a
 /// collapsed mesh, a result far outside the input's bounding box.
-fn report_change(ui: &Ui, c: &meshfilter::metrics::Change, mesh: &Mesh, what: &str) {
+fn report_change(ui: &Ui, c: &meshfilter::measure::metrics::Change, mesh: &Mesh, what: &str) {
     if ui.quiet {
         return;
     }

@@ -4,7 +4,7 @@ use crate::args::{NoiseArgs, NoiseDirectionArg};
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::error::Num;
-use meshfilter::noise::{add_noise, NoiseDirection};
+use meshfilter::measure::noise::{add_noise, NoiseDirection};
 
 pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     let mut t = Timings::new(ui);
@@ -31,8 +31,7 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     job.save(
         ui,
         &mut t,
-        &a.files.input,
-        &a.files.output,
+        (&a.files.input, &a.files.output),
         x,
         &options,
         "noise",

@@ -1,14 +1,15 @@
 //! `meshfilter normals`: face-normal filtering on the unit sphere.
 
-use super::request::{cli_error, normal_request, sphere_operator};
+use super::request::{normal_request, sphere_operator};
 use super::shared::build_creases;
+use super::shared::cli_error;
 
 use crate::args::NormalsArgs;
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
-use meshfilter::geometry::face_normals;
-use meshfilter::metrics::angular_change;
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::filter::smooth::{apply_filter, LoopOptions};
+use meshfilter::measure::metrics::angular_change;
+use meshfilter::mesh::geometry::face_normals;
 use meshfilter_io::Format;
 
 pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {

@@ -4,7 +4,7 @@ use super::shared::{read_fixed_vertices, read_index_file};
 use crate::args::{ColorByArg, FrameArg, RenderArgs, ViewArg};
 use crate::ui::{load, protect_inputs, require_extension, save_png, usage, Ui};
 use anyhow::Result;
-use meshfilter::creases::creases_by_angle;
+use meshfilter::laplacian::creases::creases_by_angle;
 use meshfilter::{Mesh, Topology};
 use meshfilter_render::{error_colors, render, with_color_bar, Panel, RenderOptions, View};
 use std::path::Path;

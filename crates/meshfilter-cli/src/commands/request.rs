@@ -7,45 +7,20 @@
 //! library's ([`DenoiseRequest::resolve`]).
 
 use super::job::Job;
-use super::shared::{crease_pairs, fixed_faces, read_fixed_vertices};
+use super::shared::{cli_error, crease_pairs, fixed_faces, read_fixed_vertices};
 use crate::args::{
     CreaseOptions, DenoiseArgs, DenoiseBoundaryArg, IntegrateArg, NeighboursArg, NormalFilterArg,
     NormalOptions, NormalWeightsArg, PresetArg, PresmoothFilterArg, SolverArg, VertexUpdateArg,
 };
 use crate::ui::usage;
 use anyhow::Result;
-use meshfilter::constraints::FaceConstraints;
 use meshfilter::denoise::request::{
     BoundaryHandling, IntegrateMode, Neighbourhood, PresmoothKind, ScheduleKind, SolverChoice,
     VertexUpdate, WeightMode,
 };
 use meshfilter::denoise::{DenoiseRequest, NormalRequest, Preset};
+use meshfilter::laplacian::constraints::FaceConstraints;
 use meshfilter::laplacian::sphere::SphereLaplacian;
-
-/// The CLI's spelling of a library knob: `--normal-mu` for `normal_mu`;
-/// the selections by the flags that give them.
-pub(crate) fn flag(knob: &str) -> String {
-    match knob {
-        "fixed_vertices" => "--fix".into(),
-        "fixed_faces" => "--fix-faces".into(),
-        "crease_pairs" => "--creases".into(),
-        k => format!("--{}", k.replace('_', "-")),
-    }
-}
-
-/// A library error as the CLI reports it: knobs spelled as flags, and a
-/// usage error (exit 2) when a parameter was at fault.
-pub(crate) fn cli_error(e: meshfilter::Error) -> anyhow::Error {
-    match e {
-        meshfilter::Error::Request(r) => usage(r.spelled(flag)),
-        e => super::shared::parameter_errors_as_usage(e),
-    }
-}
-
-/// A message of the library's with its `{knob}`s spelled as flags.
-pub(crate) fn spelled(template: &str) -> String {
-    meshfilter::error::RequestError::new("", template).spelled(flag)
-}
 
 fn schedule(k: NormalFilterArg) -> ScheduleKind {
     match k {
@@ -163,6 +138,7 @@ pub(crate) fn sphere_operator(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::commands::shared::flag;
     use clap::CommandFactory;
 
     #[test]

@@ -9,9 +9,9 @@ use crate::args::{
 };
 use crate::ui::{usage, Ui};
 use anyhow::{Context, Result};
-use meshfilter::constraints::{BoundaryMode, Constraints};
-use meshfilter::creases::crease_mask;
-use meshfilter::filter::{Filter, Window, TAUBIN_MU};
+use meshfilter::filter::{Filter, Window};
+use meshfilter::laplacian::constraints::{BoundaryMode, Constraints};
+use meshfilter::laplacian::creases::crease_mask;
 use meshfilter::laplacian::EdgeCost;
 use meshfilter::Mesh;
 use std::path::Path;
@@ -209,7 +209,7 @@ pub(crate) fn build_creases(ui: &Ui, job: &Job, o: &CreaseOptions) -> Result<Vec
             match o.crease_angle {
                 Some(angle) => format!(
                 " (dihedral angle above {angle}° on normals pre-filtered by {} bilateral steps{})",
-                meshfilter::creases::CREASE_PREFILTER_STEPS,
+                meshfilter::laplacian::creases::CREASE_PREFILTER_STEPS,
                 if o.creases.is_some() { ", and the file's" } else { "" }
             ),
                 None => " (from the file)".into(),
@@ -249,6 +249,31 @@ pub(crate) fn fixed_faces(job: &Job, fix_faces: Option<&str>) -> Result<Vec<usiz
             Ok(job.face_ids(ids))
         }
     }
+}
+
+/// The CLI's spelling of a library knob: `--normal-mu` for `normal_mu`;
+/// the selections by the flags that give them.
+pub(crate) fn flag(knob: &str) -> String {
+    match knob {
+        "fixed_vertices" => "--fix".into(),
+        "fixed_faces" => "--fix-faces".into(),
+        "crease_pairs" => "--creases".into(),
+        k => format!("--{}", k.replace('_', "-")),
+    }
+}
+
+/// A library error as the CLI reports it: knobs spelled as flags, and a
+/// usage error (exit 2) when a parameter was at fault.
+pub(crate) fn cli_error(e: meshfilter::Error) -> anyhow::Error {
+    match e {
+        meshfilter::Error::Request(r) => usage(r.spelled(flag)),
+        e => parameter_errors_as_usage(e),
+    }
+}
+
+/// A message of the library's with its `{knob}`s spelled as flags.
+pub(crate) fn spelled(template: &str) -> String {
+    meshfilter::error::RequestError::new("", template).spelled(flag)
 }
 
 /// A library error as a usage error (exit 2) when a parameter was at fault.
@@ -359,59 +384,26 @@ pub(crate) fn edge_cost(w: WeightsArg) -> EdgeCost {
 /// Turns the filter flags into a [`Filter`], rejecting flags that do not
 /// apply to the chosen family (silently ignoring them would mislead).
 pub(crate) fn build_filter(f: &FilterOptions) -> Result<Filter> {
-    let reject = |flag: &str, present: bool| -> Result<()> {
-        if present {
-            Err(usage(
-                format!("{flag} does not apply to --filter {:?}", f.filter).to_lowercase(),
-            ))
-        } else {
-            Ok(())
-        }
-    };
-    let wrap = |r: meshfilter::Result<Filter>| r.map_err(|e| usage(e.to_string()));
-    let steps = f.steps;
-    match f.filter {
-        FilterArg::Laplacian => {
-            reject("--mu", f.mu.is_some())?;
-            reject("--pass-band", f.pass_band.is_some())?;
-            reject("--lambdas", f.lambdas.is_some())?;
-            wrap(Filter::laplacian(f.lambda, steps.unwrap_or(10)))
-        }
-        FilterArg::Taubin => {
-            reject("--lambdas", f.lambdas.is_some())?;
-            let steps = steps.unwrap_or(10);
-            match (f.mu, f.pass_band) {
-                (Some(_), Some(_)) => Err(usage("give either --mu or --pass-band, not both")),
-                (None, Some(kpb)) => wrap(Filter::taubin_pass_band(f.lambda, kpb, steps)),
-                (mu, None) => wrap(Filter::taubin(f.lambda, mu.unwrap_or(TAUBIN_MU), steps)),
-            }
-        }
-        FilterArg::Sinc => {
-            reject("--mu", f.mu.is_some())?;
-            reject("--lambdas", f.lambdas.is_some())?;
-            let window = match f.window {
-                WindowArg::Hamming => Window::Hamming,
-                WindowArg::Hanning => Window::Hanning,
-                WindowArg::Blackman => Window::Blackman,
-                WindowArg::Nuttall => Window::Nuttall,
-            };
-            wrap(Filter::windowed_sinc(
-                f.pass_band.unwrap_or(0.1),
-                steps.unwrap_or(20),
-                window,
-            ))
-        }
-        FilterArg::List => {
-            reject("--mu", f.mu.is_some())?;
-            reject("--pass-band", f.pass_band.is_some())?;
-            reject("--steps", steps.is_some())?;
-            let lambdas = f
-                .lambdas
-                .clone()
-                .ok_or_else(|| usage("--filter list needs --lambdas L1,L2,..."))?;
-            wrap(Filter::list(lambdas))
-        }
-    }
+    use meshfilter::filter::request::{FilterKind, FilterRequest};
+    let mut r = FilterRequest::default();
+    r.filter = Some(match f.filter {
+        FilterArg::Laplacian => FilterKind::Laplacian,
+        FilterArg::Taubin => FilterKind::Taubin,
+        FilterArg::Sinc => FilterKind::Sinc,
+        FilterArg::List => FilterKind::List,
+    });
+    r.lambda = f.lambda;
+    r.mu = f.mu;
+    r.pass_band = f.pass_band;
+    r.window = f.window.map(|w| match w {
+        WindowArg::Hamming => Window::Hamming,
+        WindowArg::Hanning => Window::Hanning,
+        WindowArg::Blackman => Window::Blackman,
+        WindowArg::Nuttall => Window::Nuttall,
+    });
+    r.steps = f.steps;
+    r.lambdas = f.lambdas.clone();
+    r.resolve().map_err(cli_error)
 }
 
 /// Warns about a filter that amplifies some frequencies by more than 10 %.

@@ -4,8 +4,8 @@ use super::shared::{build_constraints, build_filter, edge_cost, warn_gain};
 use crate::args::{FilterArg, SmoothArgs};
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
+use meshfilter::filter::smooth::{filtered, LoopOptions};
 use meshfilter::laplacian::IsotropicLaplacian;
-use meshfilter::smooth::{filtered, LoopOptions};
 
 pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     let mut t = Timings::new(ui);
@@ -45,8 +45,7 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     job.save(
         ui,
         &mut t,
-        &a.files.input,
-        &a.files.output,
+        (&a.files.input, &a.files.output),
         x,
         &options,
         "smoothing",

@@ -6,9 +6,9 @@ use crate::args::{BoundaryArg, SpectrumArgs, SpectrumOperatorArg, WeightsArg};
 use crate::ui::{load, protect_inputs, require_extension, usage, Ui};
 use anyhow::{Context, Result};
 use meshfilter::filter::Filter;
-use meshfilter::geometry::face_normals;
 use meshfilter::integrate::{minimise_psi, SolveOptions};
 use meshfilter::laplacian::{AnisotropicLaplacian, EdgeCost};
+use meshfilter::mesh::geometry::face_normals;
 use meshfilter::spectral::{
     band_energies, dense_eigen, integrability_spectrum, lanczos, End, IntegrabilitySpectrum,
     SymmetricMatrix, DENSE_LIMIT,

@@ -7,7 +7,7 @@ use super::shared::{build_creases, read_fixed_vertices};
 use crate::args::SubdivideArgs;
 use crate::ui::{save, usage, Timings, Ui};
 use anyhow::{Context, Result};
-use meshfilter::subdivide::subdivide;
+use meshfilter::design::subdivide::subdivide;
 use meshfilter::Topology;
 use std::fmt::Write as _;
 

@@ -180,7 +180,7 @@ fn denoise_presmooths_the_boundary_on_request() {
             .unwrap()
             .mesh;
         let t = meshfilter::Topology::new(&m);
-        meshfilter::geometry::boundary_length(&t, m.positions())
+        meshfilter::mesh::geometry::boundary_length(&t, m.positions())
     };
     let noisy = p("noisy.obj");
     let run = |out: &str, extra: &[&str]| {

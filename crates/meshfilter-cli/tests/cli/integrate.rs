@@ -172,7 +172,7 @@ fn integrate_with_fidelity_zero_bends_a_flat_grid_onto_the_analytic_shape() {
         .unwrap();
     write_normals(
         "cylinder.ply",
-        &meshfilter::geometry::face_normals(&cylinder),
+        &meshfilter::mesh::geometry::face_normals(&cylinder),
     );
     let side: String = (0..flat.vertex_count())
         .filter(|&v| flat.positions()[v].x == 0.0)

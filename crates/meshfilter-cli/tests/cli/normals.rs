@@ -25,7 +25,7 @@ fn normals_writes_unit_face_normals_as_ply_and_keeps_fixed_faces() {
     let input = meshfilter_io::read_mesh(&src, None).unwrap().mesh;
     assert_eq!(file.mesh, input, "the mesh itself is unchanged");
     let n = file.face_normals.expect("per-face nx ny nz");
-    let n0 = meshfilter::geometry::face_normals(&input);
+    let n0 = meshfilter::mesh::geometry::face_normals(&input);
     let topology = meshfilter::Topology::new(&input);
     let mut changed = 0;
     for f in 0..n.len() {

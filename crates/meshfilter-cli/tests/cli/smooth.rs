@@ -19,15 +19,15 @@ fn smooth_cli(input: &Path, out: &Path, args: &[&str]) -> meshfilter::Mesh {
 
 #[test]
 fn smooth_defaults_are_the_papers_taubin_filter() {
+    use meshfilter::filter::smooth::{apply_filter, LoopOptions};
     use meshfilter::filter::Filter;
     use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
-    use meshfilter::smooth::{apply_filter, LoopOptions};
     let dir = tempfile::tempdir().unwrap();
     let src = meshfilter_testkit::mesh_path("models/face.obj");
     let cli = smooth_cli(&src, &dir.path().join("s.ply"), &[]);
     let mesh = meshfilter_io::read_mesh(&src, None).unwrap().mesh;
     let topology = meshfilter::Topology::new(&mesh);
-    let constraints = meshfilter::constraints::Constraints::none();
+    let constraints = meshfilter::laplacian::constraints::Constraints::none();
     let mut op =
         IsotropicLaplacian::new(&mesh, &topology, EdgeCost::Uniform, &constraints).unwrap();
     let mut x = mesh.positions().to_vec();

@@ -202,36 +202,39 @@ pub(super) fn read_binary_faces(
     // Monomorphic loops for the layouts nearly every file uses.
     match (ct, it, big) {
         (Scalar::U8, Scalar::I32, false) => {
-            faces_loop(bytes, pos, el, (1, 4), u8_, le_i32, limit, sink)
+            faces_loop(bytes, pos, el, (1, 4), (u8_, le_i32), limit, sink)
         }
         (Scalar::U8, Scalar::U32, false) => {
-            faces_loop(bytes, pos, el, (1, 4), u8_, le_u32, limit, sink)
+            faces_loop(bytes, pos, el, (1, 4), (u8_, le_u32), limit, sink)
         }
         _ => faces_loop(
             bytes,
             pos,
             el,
             (ct.size(), it.size()),
-            |b| ct.decode_int(b, big),
-            |b| it.decode_int(b, big),
+            (|b| ct.decode_int(b, big), |b| it.decode_int(b, big)),
             limit,
             sink,
         ),
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// `(cs, is)`: the sizes of a face's count and of one index; `(count,
+/// index)`: their decoders.
 #[inline(always)]
-pub(super) fn faces_loop(
+pub(super) fn faces_loop<C, I>(
     bytes: &[u8],
     mut pos: usize,
     el: &Element,
     (cs, is): (usize, usize),
-    count: impl Fn(&[u8]) -> i64 + Sync,
-    index: impl Fn(&[u8]) -> i64 + Sync,
+    (count, index): (C, I),
     limit: i64,
     sink: &mut Sink,
-) -> Result<usize, FormatError> {
+) -> Result<usize, FormatError>
+where
+    C: Fn(&[u8]) -> i64 + Sync,
+    I: Fn(&[u8]) -> i64 + Sync,
+{
     let vertex_count = sink.positions.len();
     // All triangles, fixed-size records filling the rest of the file: decode
     // and check in parallel. Any failure falls back to the serial loop below,

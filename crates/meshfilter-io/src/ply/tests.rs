@@ -188,7 +188,7 @@ fn tristrips_are_read_as_consistently_oriented_triangles() {
         let n: Vec<f64> = c
             .mesh
             .faces()
-            .map(|f| meshfilter::geometry::face_normal(c.mesh.positions(), f).z)
+            .map(|f| meshfilter::mesh::geometry::face_normal(c.mesh.positions(), f).z)
             .collect();
         assert!(n.iter().all(|z| *z == n[0] && z.abs() == 1.0), "{n:?}");
         assert!(

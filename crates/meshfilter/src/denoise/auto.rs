@@ -5,9 +5,9 @@
 use super::sample::{unrepaired, JudgingSample};
 use super::{denoise, scale, DenoiseOptions, Denoised};
 use crate::error::Result;
-use crate::geometry::{face_normals, face_normals_of};
+use crate::mesh::geometry::{face_normals, face_normals_of};
+use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
-use crate::topology::Topology;
 use glam::DVec3;
 
 /// The largest relative excess turn of [`denoise_auto`] that still picks
@@ -22,16 +22,7 @@ pub const AUTO_FLAT_DEG: f64 = 1.0;
 /// turn is at most [`AUTO_FLAT_EXCESS`] and it has at least this many
 /// times the smooth result's fraction of flat edges ([`AUTO_FLAT_DEG`]):
 /// most of the part came out exactly flat, where the smooth result left
-/// the noise's ripples. The excess turn grows with the resolution: a part
-/// refined from a benchmark pair, with noise 0.3, gave Fandisk (twice)
-/// 6.3 % and Twelve (once) 6.7 %, above [`AUTO_EXCESS_TURN`], with flat
-/// ratios 4.3 and 4.5 (organic 6.17° and 6.86°, cad 1.73° and 1.94°).
-/// The four pairs themselves: 4.6, 3.8, 2.2, 4.0. Organic models with
-/// noise 0.2 (bunny, spot, cow, lilium, face, camel head, bumpy, teapot,
-/// beetle, 3holes; bunny, spot and face refined): 1.2–2.4. Coarse models
-/// (suzanne, 500 faces; a decimated knight; a quad horse; a 202-face
-/// cylinder) have ratios of 4.5–52, but excess turns of 10–42 %, and
-/// there the smooth result is better.
+/// the noise's ripples (measurements: docs/quality.md).
 pub const AUTO_FLAT_RATIO: f64 = 3.2;
 
 /// The largest excess turn at which [`AUTO_FLAT_RATIO`] still keeps the
@@ -48,11 +39,6 @@ pub const AUTO_SAMPLE_ABOVE: usize = 60_000;
 
 /// Faces of the sample within this many edges of where it was cut out
 /// are left out of the judgement (a filter treats them as boundary faces).
-/// Measured: the sample's excess turn ([`AutoChoice::excess`]) within
-/// 0.9 points of the whole mesh's (6.3 / 7.8 / 8.4 / 8.8 % against 6.2 /
-/// 7.9 / 7.9 / 7.9 %) on Fandisk refined twice (207k faces, noise 0.3),
-/// the bunny refined once, spot refined twice and face refined once
-/// (noise 0.2); the same choice on all four.
 pub const AUTO_SAMPLE_MARGIN: usize = 4;
 
 /// Regions of the sample of [`AUTO_SAMPLE_ABOVE`].
@@ -111,16 +97,10 @@ impl AutoChoice {
 /// surface the sharp-feature filter makes flat facets, which turn the
 /// normals further. The sharp result is kept when its mean turn of the
 /// input's face normals exceeds the smooth one's by at most
-/// [`AUTO_EXCESS_TURN`] (6 %). Measured excess: the four benchmark pairs
-/// (CAD, the sharp result 27–65 % better) 2.4 %, 3.4 %, 0.7 %, 3.6 %;
-/// fandisk with noise 0.2 −3.6 %; eight organic models with noise 0.2
-/// (bunny, spot, cow, lilium, face, camelhead, bumpy, teapot) 8.4–28 %,
-/// where the smooth result is better on six and the sharp one on lilium
-/// (−30 %) and face (−8 %). The sharp result is also kept when its
-/// excess is at most [`AUTO_FLAT_EXCESS`] and it left at least
-/// [`AUTO_FLAT_RATIO`] times as many edges flat as the smooth one (a part
-/// that came out piecewise flat: the excess turn grows with the
-/// resolution, and 6 % missed refined benchmark parts).
+/// [`AUTO_EXCESS_TURN`] (6 %), or when its excess is at most
+/// [`AUTO_FLAT_EXCESS`] and it left at least [`AUTO_FLAT_RATIO`] times as
+/// many edges flat as the smooth one (a part that came out piecewise
+/// flat). The measurements behind the thresholds are in docs/quality.md.
 ///
 /// A mesh of more than [`AUTO_SAMPLE_ABOVE`] faces is judged on a sample
 /// (both presets run on the sample alone), and only the preset chosen

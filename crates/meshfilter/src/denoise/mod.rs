@@ -27,6 +27,7 @@ mod presets;
 pub mod request;
 mod sample;
 pub mod scale;
+mod schedule;
 pub use auto::{
     denoise_auto, judge_on_sample, AutoChoice, AUTO_EXCESS_TURN, AUTO_FLAT_DEG, AUTO_FLAT_EXCESS,
     AUTO_FLAT_RATIO, AUTO_SAMPLE_ABOVE, AUTO_SAMPLE_MARGIN, AUTO_SAMPLE_REGIONS,
@@ -39,22 +40,25 @@ pub use scale::{
     ScaleChoice, WIDE_GUIDED_RADIUS, WIDE_GUIDED_SIGMA_R, WIDE_GUIDED_SIGMA_S,
     WIDE_SCALE_DISCREPANCY,
 };
+pub use schedule::{AutoPlan, ConstraintPlan, Phase2Plan, RunPlan, SchedulePlan, WeightsPlan};
 
-use crate::constraints::FaceConstraints;
-use crate::constraints::{BoundaryMode, Constraints};
 use crate::error::{Error, Result};
+use crate::filter::smooth::{apply_filter_in, filtered, LoopOptions};
 use crate::filter::Filter;
-use crate::geometry::face_normals_into;
-use crate::integrate::{integrate_normals_with, Integration, Phase2Buffers, SolveReport};
+use crate::integrate::{integrate_normals_with, Integration, Phase2, Phase2Buffers, SolveReport};
+use crate::laplacian::constraints::FaceConstraints;
+use crate::laplacian::constraints::{BoundaryMode, Constraints};
 use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
+use crate::mesh::geometry::face_normals_into;
+use crate::mesh::orientation::{restore_towards_normals, Restored};
+use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
-use crate::orientation::{restore_towards_normals, Restored};
-use crate::smooth::{apply_filter_in, filtered, LoopOptions};
-use crate::topology::Topology;
 use glam::DVec3;
 
-/// Everything [`denoise`] needs. Default ([`DenoiseOptions::new`] with the
+/// Everything [`denoise`] needs: what a [`Plan`] runs. The tool's default
+/// is not this type's: it is [`DenoiseRequest::default`], resolved
+/// ([`DenoiseRequest::resolve`]). Default ([`DenoiseOptions::new`] with the
 /// paper's Fig. 1 schedules): 4 normal steps λ = 0.5 with uniform weights
 /// over edge neighbours, 10 vertex steps λ = 0.5, no constraints, steps
 /// (not the exact solve), no boundary pre-smoothing. [`DenoiseOptions::fig1`]
@@ -85,7 +89,7 @@ pub struct DenoiseOptions {
     /// and 10 vertex steps in Zhang et al. 2015).
     pub rounds: usize,
     /// Move the vertices of faces the filter turned over back towards the
-    /// input until none is ([`crate::orientation`]; default true).
+    /// input until none is ([`crate::mesh::orientation`]; default true).
     pub keep_orientation: bool,
     /// With [`NormalWeights::Guided`]: also filter at the wide spatial
     /// scale ([`WIDE_GUIDED_RADIUS`], [`WIDE_GUIDED_SIGMA_S`],
@@ -158,14 +162,14 @@ impl DenoiseOptions {
     /// Guided normal filtering with the reference code's defaults
     /// (`--normal-weights guided` on the CLI): the weights of
     /// [`NormalWeights::Guided`] with the default σ_s and σ_r over radius
-    /// neighbourhoods, and the schedule of [`ModeDefaults::for_mode`]
+    /// neighbourhoods, and the schedule of [`ModeDefaults::of`]
     /// (20 rounds of one λ = 1 normal step and 10 steps of Sun et al.'s
     /// update).
     pub fn guided() -> Self {
         use crate::laplacian::sphere::{
             DEFAULT_GUIDED_RADIUS, DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R,
         };
-        let mode = ModeDefaults::for_mode(true);
+        let mode = ModeDefaults::of(request::WeightMode::Guided);
         let steps = mode.normal_steps.expect("guided sets its normal steps");
         let mut o = Self::new(
             Filter::laplacian(mode.normal_lambda, steps).expect("valid"),
@@ -206,6 +210,21 @@ impl DenoiseOptions {
             keep_orientation: false,
             choose_scale: false,
         }
+    }
+
+    /// The organic preset on `mesh` (`--preset organic`), resolved by
+    /// [`DenoiseRequest`], the one place that knows the presets' values.
+    /// The tool's default (`auto`) is [`DenoiseRequest::default`]
+    /// resolved, which may run this or the cad preset.
+    ///
+    /// # Errors
+    /// As [`DenoiseRequest::resolve`].
+    pub fn organic(mesh: &Mesh, topology: &Topology) -> Result<Self> {
+        let request = DenoiseRequest {
+            preset: Some(Preset::Organic),
+            ..Default::default()
+        };
+        Ok(request.resolve(mesh, topology)?.options()[0].clone())
     }
 
     /// The cad preset (`--preset cad`): [`DenoiseOptions::guided`] with
@@ -369,9 +388,11 @@ fn denoise_at_scale(
             &current,
             topology,
             &normals,
-            &options.fixed_vertices,
-            &options.vertex_filter,
-            options.integration,
+            &Phase2 {
+                fixed: &options.fixed_vertices,
+                vertex_filter: &options.vertex_filter,
+                integration: options.integration,
+            },
             round + 1 == options.rounds,
             &mut |k| progress(1, round * vertex_steps + k),
             &mut buffers,
@@ -443,7 +464,7 @@ pub fn fixed_and_pinned(
 ///
 /// # Examples
 /// ```
-/// use meshfilter::{geometry::boundary_length, shapes, Topology};
+/// use meshfilter::{mesh::geometry::boundary_length, shapes, Topology};
 /// use meshfilter::denoise::{presmooth_boundary, BoundaryPresmoothing};
 /// use meshfilter::filter::Filter;
 /// let mesh = shapes::grid(8, 8);

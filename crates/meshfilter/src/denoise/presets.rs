@@ -1,6 +1,8 @@
 //! The defaults of each normal-weight mode: the paper's schedule for the
 //! linear weights, the reference code's for guided filtering.
 
+use super::request::WeightMode;
+
 /// The defaults of a normal-weight mode, for the options a user leaves
 /// unset (the CLI and the bindings): the paper's schedule for the linear
 /// modes, the reference code's for [`NormalWeights::Guided`](crate::laplacian::sphere::NormalWeights::Guided).
@@ -18,17 +20,14 @@ pub struct ModeDefaults {
 }
 
 impl ModeDefaults {
-    /// The defaults for `guided` or another mode. Guided: 20 rounds of one
+    /// The defaults of weight mode `mode`. Guided: 20 rounds of one
     /// normal step (λ = 1) and 10 steps of Sun et al.'s update (λ = 1), as
-    /// in Zhang et al. 2015. Sun et al.'s update is the anisotropic
-    /// Laplacian's step with λ = ⅔ on triangles; measured on the four
-    /// benchmark pairs (mean angle error, Fandisk0.3 / Block0.4 /
-    /// SharpSphere0.3 / Twelve0.5Impulsive): Sun 2.83 / 3.98 / 7.87 / 3.69°,
-    /// anisotropic λ = 0.5 2.96 / 4.11 / 7.67 / 3.69°, λ = 1 2.79 / 3.87 /
-    /// 8.47 / 3.66°, the exact solve (ε = 0.3) 2.75 / 3.82 / 9.16 / 3.71°:
-    /// Sun's is the only one below the reference on all four.
-    pub fn for_mode(guided: bool) -> Self {
-        if guided {
+    /// in Zhang et al. 2015 (Sun et al.'s update is the anisotropic
+    /// Laplacian's step with λ = ⅔ on triangles; docs/quality.md compares
+    /// it with the others). The linear modes: the paper's λ = 0.5, one
+    /// round.
+    pub fn of(mode: WeightMode) -> Self {
+        if mode == WeightMode::Guided {
             Self {
                 normal_steps: Some(1),
                 normal_lambda: 1.0,

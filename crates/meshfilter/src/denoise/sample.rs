@@ -11,10 +11,10 @@ use super::{
     denoise, DenoiseOptions, Denoised, AUTO_SAMPLE_MARGIN, AUTO_SAMPLE_REGIONS,
     AUTO_SAMPLE_REGION_FACES,
 };
-use crate::constraints::FaceConstraints;
 use crate::error::Result;
+use crate::laplacian::constraints::FaceConstraints;
+use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
-use crate::topology::Topology;
 
 /// Faces of a mesh taken into a sample, and the sample as a mesh.
 pub(crate) struct Sample {

@@ -15,22 +15,8 @@
 //! and keeps the wide one when its RMS vertex displacement from the input
 //! is at most [`WIDE_SCALE_DISCREPANCY`] (4 %) above the standard one's.
 //!
-//! Measured (displacement ratio wide / standard; mean normal angle error,
-//! standard → wide). Where the wide scale is better, on CAD parts: the
-//! benchmark pairs Fandisk0.3 1.017 (2.83 → 2.46°), Block0.4 1.007
-//! (3.97 → 3.74°), Twelve0.5Impulsive 1.028 (3.69 → 2.85°); with noise
-//! from `meshfilter noise`, a cube of 3,072 triangles (0.2 along the
-//! normals) 1.008 (1.30 → 0.81°), the fandisk model (0.3) 1.017
-//! (2.85 → 2.66°), Block (0.3) 1.009 (2.95 → 2.78°), Twelve (0.4) 1.032
-//! (3.90 → 3.22°), Fandisk (0.5) 1.015 (5.20 → 4.44°) and Fandisk refined
-//! once (0.3) 1.011 (2.07 → 1.65°). Where it is worse: SharpSphere0.3
-//! 1.081 (7.87 → 9.76°), SharpSphere with noise 0.25 1.104 (7.26 →
-//! 9.36°), and ten organic models with noise 0.2, 1.054–1.288 (face 1.054,
-//! camel head 1.067, lilium 1.076 with 2.83 → 4.74°, teapot 1.100, bunny
-//! and bumpy 1.110, beetle 1.114, cow 1.130, spot 1.202, 3holes 1.288).
-//! Checked at 5 rounds instead of 20 the ratios do not separate (1.045 –
-//! 1.095), so the choice needs both full runs: on a mesh judged whole it
-//! costs the wide run (about 1.5 times the standard one) on top.
+//! The thresholds' measurements are in docs/quality.md ("Where the
+//! thresholds come from").
 //!
 //! A mesh of more than [`AUTO_SAMPLE_ABOVE`] faces is judged on a sample
 //! of it, as [`super::denoise_auto`] judges its presets, and only the
@@ -42,10 +28,10 @@ use super::{
     DenoiseOptions, Denoised, AUTO_SAMPLE_ABOVE,
 };
 use crate::error::Result;
-use crate::geometry::mean_edge_length;
 use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
+use crate::mesh::geometry::mean_edge_length;
+use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
-use crate::topology::Topology;
 use glam::DVec3;
 
 /// Radius of the wide scale's neighbourhoods, in mean distances between
@@ -57,9 +43,7 @@ pub const WIDE_GUIDED_SIGMA_S: f64 = 2.0;
 
 /// σ_r of the wide scale (the standard one: 0.35): a wider neighbourhood
 /// reaches faces across more edges, and the narrower range kernel keeps
-/// it to one side of them. Measured on the benchmark pairs with the wide
-/// radius and σ_s: σ_r = 0.25 gives Fandisk0.3 2.59° and E_v 0.0675 (above
-/// the reference's 0.0654), σ_r = 0.2 2.46° and 0.0640.
+/// it to one side of them. (docs/quality.md compares 0.25 and 0.2.)
 pub const WIDE_GUIDED_SIGMA_R: f64 = 0.2;
 
 /// The wide scale is kept when its RMS vertex displacement exceeds the
@@ -277,7 +261,7 @@ fn rms_distance(a: &[DVec3], b: &[DVec3], only: Option<&[bool]>) -> f64 {
 mod tests {
     use super::*;
     use crate::denoise::denoise;
-    use crate::noise::{add_noise, NoiseDirection};
+    use crate::measure::noise::{add_noise, NoiseDirection};
     use crate::shapes;
 
     /// `options` at the scale `c` kept, without a choice.

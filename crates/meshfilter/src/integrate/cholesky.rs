@@ -30,10 +30,10 @@
 
 use super::solve::{check_shapes, edge_weight, minimise_with, SolveOptions, SolveReport};
 use crate::error::{Error, Result};
+use crate::integrate::sparse;
 use crate::laplacian::anisotropic::Sym3;
 use crate::laplacian::AnisotropicLaplacian;
-use crate::sparse;
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
 use faer::sparse::linalg::amd;

@@ -33,9 +33,7 @@
 //! the normals require — no tangential drift. ε > 0 (a dimensionless fidelity, C_ij being
 //! dimensionless) makes the system definite, and it matters beyond that:
 //! filtered normals are never exactly integrable, and the exact minimiser
-//! of ψ alone may lie far from the input, with folded faces (Fandisk0.3 and
-//! ε = 10⁻⁴: volume +29 %, mean normal error 44° against 9.6° for the
-//! paper's 10 steps). The default ε = 0.3 — a vertex's C has trace ≈ 2 per
+//! of ψ alone may lie far from the input, with folded faces. The default ε = 0.3 — a vertex's C has trace ≈ 2 per
 //! edge, so this is a few percent of its stiffness — keeps the solution as
 //! close to the input as the paper's few steps (within 3 % of their error on
 //! the four benchmark pairs) and the Jacobi iteration converges in about
@@ -43,6 +41,8 @@
 
 mod cholesky;
 mod solve;
+pub mod sparse;
+mod vector_solve;
 
 pub use cholesky::{PsiSolver, REUSE_ITERATIONS};
 pub use solve::{
@@ -50,12 +50,12 @@ pub use solve::{
 };
 
 use crate::error::{Error, Result};
+use crate::filter::smooth::{apply_filter_in, LoopOptions};
 use crate::filter::Filter;
 use crate::laplacian::{AnisotropicLaplacian, Smoother, SunBuffers, SunUpdate};
+use crate::mesh::reduce::sum_by;
+use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
-use crate::reduce::sum_by;
-use crate::smooth::{apply_filter_in, LoopOptions};
-use crate::topology::Topology;
 use glam::DVec3;
 
 /// Moves `x` (starting at X⁰) to the minimiser of ψ(X) + ε Σ‖x_i − x_i⁰‖²
@@ -155,7 +155,7 @@ pub struct Integrated {
 /// use meshfilter::{shapes, Topology};
 /// use meshfilter::integrate::{integrate_normals, Integration};
 /// use meshfilter::filter::Filter;
-/// use meshfilter::geometry::face_normals;
+/// use meshfilter::mesh::geometry::face_normals;
 /// use meshfilter::integrate::SolveOptions;
 /// // The normals of a sphere, integrated from a noisy start.
 /// let sphere = shapes::icosphere(2);
@@ -178,13 +178,16 @@ pub fn integrate_normals(
     integration: Integration,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Integrated> {
+    let phase2 = Phase2 {
+        fixed,
+        vertex_filter,
+        integration,
+    };
     integrate_normals_with(
         mesh,
         topology,
         normals,
-        fixed,
-        vertex_filter,
-        integration,
+        &phase2,
         true,
         progress,
         &mut Phase2Buffers::default(),
@@ -202,21 +205,35 @@ pub(crate) struct Phase2Buffers {
     sun: SunBuffers,
 }
 
+/// What phase 2 does: the vertices it holds, its schedule (for the steps)
+/// and how it integrates.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Phase2<'a> {
+    /// Vertices that do not move (empty, or one flag per vertex).
+    pub fixed: &'a [bool],
+    /// The vertex filter of the steps.
+    pub vertex_filter: &'a Filter,
+    /// Steps or the exact solve.
+    pub integration: Integration,
+}
+
 /// [`integrate_normals`], with ψ before and after computed only when
 /// `with_psi` (NaN otherwise): the rounds of [`crate::denoise`] report the
 /// last round's alone.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate_normals_with(
     mesh: &Mesh,
     topology: &Topology,
     normals: &[DVec3],
-    fixed: &[bool],
-    vertex_filter: &Filter,
-    integration: Integration,
+    phase2: &Phase2,
     with_psi: bool,
     progress: &mut dyn FnMut(usize),
     buffers: &mut Phase2Buffers,
 ) -> Result<Integrated> {
+    let Phase2 {
+        fixed,
+        vertex_filter,
+        integration,
+    } = *phase2;
     let energy = |unit: &[DVec3], x: &[DVec3]| {
         if with_psi {
             psi(topology, unit, x)

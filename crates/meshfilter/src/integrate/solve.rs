@@ -22,8 +22,8 @@
 use super::{integrability, psi};
 use crate::error::{invalid, Error, Num, Result};
 use crate::laplacian::AnisotropicLaplacian;
-use crate::reduce::sum_by;
-use crate::topology::Topology;
+use crate::mesh::reduce::sum_by;
+use crate::mesh::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
 

@@ -34,8 +34,8 @@
 
 use super::{par_fill, Smoother};
 use crate::error::{Error, Result};
-use crate::graph::Csr;
-use crate::topology::Topology;
+use crate::mesh::graph::Csr;
+use crate::mesh::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -101,7 +101,7 @@ impl<'a> AnisotropicLaplacian<'a> {
     ///
     /// # Examples
     /// ```
-    /// use meshfilter::{shapes, Topology, geometry};
+    /// use meshfilter::{shapes, Topology, mesh::geometry};
     /// use meshfilter::laplacian::{AnisotropicLaplacian, Smoother};
     /// let mesh = shapes::icosphere(2);
     /// let topology = Topology::new(&mesh);

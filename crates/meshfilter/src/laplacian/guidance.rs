@@ -24,9 +24,9 @@
 //! default) is every face whose centroid lies within a radius of c_i,
 //! reached from i through faces sharing a vertex.
 
-use crate::exp::with_vector_units;
-use crate::graph::Csr;
-use crate::topology::Topology;
+use crate::laplacian::exp::with_vector_units;
+use crate::mesh::graph::Csr;
+use crate::mesh::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -450,9 +450,9 @@ pub(crate) fn radius_neighbourhoods(ring: &Csr, centroids: &[DVec3], radius: f64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{face_areas, face_normals};
+    use crate::measure::noise::{add_noise, NoiseDirection};
+    use crate::mesh::geometry::{face_areas, face_normals};
     use crate::mesh::Mesh;
-    use crate::noise::{add_noise, NoiseDirection};
 
     /// A closed cylinder whose caps are fans of `n` triangles around one
     /// vertex each (valence n), with noise.

@@ -4,10 +4,13 @@
 //! Every operator — isotropic on the vertex graph, anisotropic (3×3 weights),
 //! or on the unit sphere for face normals — implements [`Smoother`]: it can
 //! take one step of size λ, and, when non-linear, refresh its weights from the
-//! current signal. The smoothing loop ([`crate::smooth`]) is written once over
+//! current signal. The smoothing loop ([`crate::filter::smooth`]) is written once over
 //! that trait.
 
 pub mod anisotropic;
+pub mod constraints;
+pub mod creases;
+pub mod exp;
 pub(crate) mod guidance;
 pub mod isotropic;
 pub(crate) mod pipeline;
@@ -21,7 +24,7 @@ pub use sphere::SphereLaplacian;
 pub(crate) use sun::SunBuffers;
 pub use sun::SunUpdate;
 
-use crate::graph::Csr;
+use crate::mesh::graph::Csr;
 use glam::DVec3;
 use rayon::prelude::*;
 

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 const BLOCK: usize = 2048;
 /// Rows of `y` kept on each side of the current block: edges spanning
 /// fewer indices than this are served from the ring.
-const HALO: usize = crate::topology::LOCALITY_SPAN;
+const HALO: usize = crate::mesh::topology::LOCALITY_SPAN;
 /// Ring capacity: a power of two ≥ `BLOCK + 2·HALO`.
 const RING: usize = 8192;
 const MASK: usize = RING - 1;
@@ -93,7 +93,7 @@ impl<R: RowStep> Window<'_, R> {
 
 /// True when the fused pair pays off: at most 1 % of the `nnz` adjacency
 /// entries join vertices at least `HALO` apart in index (see
-/// [`crate::topology::Topology::far_star_entries`]).
+/// [`crate::mesh::topology::Topology::far_star_entries`]).
 pub(crate) fn worth_fusing(far_entries: usize, nnz: usize) -> bool {
     far_entries * 100 <= nnz
 }

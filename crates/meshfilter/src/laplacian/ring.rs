@@ -6,9 +6,9 @@
 //! thousands of times would take minutes and gigabytes.
 
 use crate::error::{invalid, Result};
-use crate::graph::{sort_dedup_tail, Csr, UnionFind};
+use crate::mesh::graph::{sort_dedup_tail, Csr, UnionFind};
+use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
-use crate::topology::Topology;
 
 /// How much the graph of faces sharing a vertex holds on `mesh`, bounded
 /// above: Σ_v c(v)² over the vertices, c(v) the face corners at v (a face

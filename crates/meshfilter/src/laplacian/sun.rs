@@ -17,7 +17,7 @@
 
 use super::{par_fill, Smoother};
 use crate::error::Result;
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::sync::Mutex;
@@ -197,9 +197,9 @@ impl Smoother for SunUpdate<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::face_normals;
     use crate::laplacian::AnisotropicLaplacian;
-    use crate::noise::{add_noise, NoiseDirection};
+    use crate::measure::noise::{add_noise, NoiseDirection};
+    use crate::mesh::geometry::face_normals;
     use crate::shapes;
 
     #[test]

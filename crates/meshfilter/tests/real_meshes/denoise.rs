@@ -2,20 +2,20 @@
 //! tangential drift, descent on ψ, robustness.
 
 use glam::DVec3;
-use meshfilter::constraints::Constraints;
-use meshfilter::constraints::FaceConstraints;
 use meshfilter::denoise::{denoise, presmooth_boundary, BoundaryPresmoothing, DenoiseOptions};
+use meshfilter::filter::smooth::{apply_filter, LoopOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
-use meshfilter::geometry::boundary_length;
-use meshfilter::geometry::face_normals;
 use meshfilter::integrate::{
     integrate_normals, minimise_psi, psi, Convergence, Integration, SolveOptions,
 };
+use meshfilter::laplacian::constraints::Constraints;
+use meshfilter::laplacian::constraints::FaceConstraints;
 use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights};
 use meshfilter::laplacian::{AnisotropicLaplacian, EdgeCost, IsotropicLaplacian, Smoother};
-use meshfilter::metrics::compare;
-use meshfilter::noise::{add_noise, NoiseDirection};
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::measure::metrics::compare;
+use meshfilter::measure::noise::{add_noise, NoiseDirection};
+use meshfilter::mesh::geometry::boundary_length;
+use meshfilter::mesh::geometry::face_normals;
 use meshfilter::{shapes, Mesh, Topology};
 use meshfilter_testkit::{load, models};
 

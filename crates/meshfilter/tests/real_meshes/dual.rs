@@ -1,11 +1,11 @@
 //! Dual mesh resampling and vertex-normal integration on the carried meshes.
 
-use meshfilter::dual::{dual_mesh, integrate_vertex_normals, resample_primal};
+use meshfilter::design::dual::{dual_mesh, integrate_vertex_normals, resample_primal};
 use meshfilter::filter::Filter;
-use meshfilter::geometry::face_normals;
 use meshfilter::integrate::{Integration, SolveOptions};
-use meshfilter::metrics::compare;
-use meshfilter::noise::{add_noise, NoiseDirection};
+use meshfilter::measure::metrics::compare;
+use meshfilter::measure::noise::{add_noise, NoiseDirection};
+use meshfilter::mesh::geometry::face_normals;
 use meshfilter::{glam::DVec3, Mesh, Topology};
 use meshfilter_testkit::{all_meshes, load};
 

@@ -6,13 +6,13 @@
 use glam::{DMat3, DVec3};
 use meshfilter::denoise::{denoise, denoise_auto, DenoiseOptions, AUTO_SAMPLE_ABOVE};
 use meshfilter::filter::Filter;
-use meshfilter::geometry::face_normals;
 use meshfilter::laplacian::sphere::{
     FaceNeighbours, NormalWeights, DEFAULT_GUIDED_RADIUS, DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R,
 };
-use meshfilter::metrics::compare;
-use meshfilter::noise::{add_noise, NoiseDirection};
-use meshfilter::{shapes, subdivide::subdivide, Mesh, Topology};
+use meshfilter::measure::metrics::compare;
+use meshfilter::measure::noise::{add_noise, NoiseDirection};
+use meshfilter::mesh::geometry::face_normals;
+use meshfilter::{design::subdivide::subdivide, shapes, Mesh, Topology};
 use meshfilter_testkit::load;
 
 /// The CLI's `--normal-weights guided` defaults: the reference code's.

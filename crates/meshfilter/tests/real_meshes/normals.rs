@@ -1,12 +1,12 @@
 //! Face-normal filtering on the unit sphere, on real meshes.
 
-use meshfilter::constraints::FaceConstraints;
+use meshfilter::filter::smooth::{apply_filter, LoopOptions};
 use meshfilter::filter::Filter;
-use meshfilter::geometry::face_normals;
+use meshfilter::laplacian::constraints::FaceConstraints;
 use meshfilter::laplacian::sphere::{
     FaceNeighbours, NormalWeights, SphereLaplacian, DEFAULT_SIGMA_S,
 };
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::mesh::geometry::face_normals;
 use meshfilter::Topology;
 use meshfilter_testkit::load;
 

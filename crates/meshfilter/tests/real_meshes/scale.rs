@@ -4,14 +4,14 @@
 //! the smallest size is refused rather than filtered wrongly.
 
 use glam::DVec3;
-use meshfilter::constraints::Constraints;
 use meshfilter::denoise::{denoise, DenoiseOptions};
+use meshfilter::filter::smooth::{apply_filter, LoopOptions};
 use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use meshfilter::integrate::{Integration, SolveOptions};
+use meshfilter::laplacian::constraints::Constraints;
 use meshfilter::laplacian::sphere::NormalWeights;
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
 use meshfilter::mesh::MIN_EXTENT;
-use meshfilter::smooth::{apply_filter, LoopOptions};
 use meshfilter::{Mesh, MeshError, Topology};
 use meshfilter_testkit::load;
 

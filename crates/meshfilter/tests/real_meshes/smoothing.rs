@@ -3,11 +3,11 @@
 
 use faer::{Mat, Side};
 use glam::DVec3;
-use meshfilter::constraints::{BoundaryMode, Constraints};
+use meshfilter::filter::smooth::{apply_filter, LoopOptions};
 use meshfilter::filter::{Filter, Window, TAUBIN_LAMBDA, TAUBIN_MU};
-use meshfilter::geometry::{boundary_length, signed_volume};
+use meshfilter::laplacian::constraints::{BoundaryMode, Constraints};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
-use meshfilter::smooth::{apply_filter, LoopOptions};
+use meshfilter::mesh::geometry::{boundary_length, signed_volume};
 use meshfilter::{Mesh, Topology};
 use meshfilter_testkit::load;
 

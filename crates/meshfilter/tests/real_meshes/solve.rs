@@ -2,10 +2,10 @@
 //! one on every carried triangle mesh: the same minimiser of
 //! ψ + ε Σ‖x − x⁰‖², to 1e-8 of the bounding-box diagonal.
 
-use meshfilter::geometry::face_normals;
 use meshfilter::integrate::{minimise_psi, PsiSolver, SolveMethod, SolveOptions};
 use meshfilter::laplacian::AnisotropicLaplacian;
-use meshfilter::noise::{add_noise, NoiseDirection};
+use meshfilter::measure::noise::{add_noise, NoiseDirection};
+use meshfilter::mesh::geometry::face_normals;
 use meshfilter::Topology;
 use meshfilter_testkit::{all_meshes, load};
 

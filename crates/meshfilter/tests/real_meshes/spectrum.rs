@@ -1,8 +1,8 @@
 //! The Fourier view on real meshes: spectra, Lanczos, integrability.
 
 use glam::DVec3;
-use meshfilter::geometry::face_normals;
 use meshfilter::laplacian::EdgeCost;
+use meshfilter::mesh::geometry::face_normals;
 use meshfilter::spectral::{
     dense_eigen, integrability_singular_values, lanczos, End, SymmetricMatrix, DENSE_LIMIT,
 };

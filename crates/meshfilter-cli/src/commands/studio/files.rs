@@ -6,7 +6,7 @@
 use super::params::RunRequest;
 use anyhow::Result;
 use glam::{DQuat, DVec3};
-use meshfilter::geometry::face_normals;
+use meshfilter::mesh::geometry::face_normals;
 use meshfilter::Mesh;
 use meshfilter_io::{Format, WriteOptions};
 use std::path::{Path, PathBuf};

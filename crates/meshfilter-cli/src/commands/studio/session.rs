@@ -73,7 +73,7 @@ impl Loaded {
 /// A live run's result.
 pub struct RunOutput {
     pub positions: Vec<DVec3>,
-    pub change: meshfilter::metrics::Change,
+    pub change: meshfilter::measure::metrics::Change,
     pub seconds: f64,
     pub command: String,
 }
@@ -342,7 +342,7 @@ impl Session {
             .mesh
             .with_positions(positions)
             .map_err(|e| Reply::error(422, e.to_string()))?;
-        let c = meshfilter::metrics::compare(&result, &loaded.mesh)
+        let c = meshfilter::measure::metrics::compare(&result, &loaded.mesh)
             .map_err(|e| Reply::error(422, e.to_string()))?;
         Ok(super::super::compare::comparison_json(&c))
     }

@@ -1,0 +1,392 @@
+//! The flags of the filtering commands: `smooth`, `normals` and `denoise`
+//! (the filters, the operators, the normal and vertex phases, the presets).
+
+use super::{FileArgs, PlannedFileArgs};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Edge weights of the isotropic Laplacian.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WeightsArg {
+    /// 1 / valence.
+    Uniform,
+    /// 1 / edge length (Fujiwara).
+    Fujiwara,
+    /// Cotangent weights (Desbrun et al.), negative ones clamped to 0.
+    Cotan,
+}
+
+/// Filter families.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FilterArg {
+    /// Repeated steps of one lambda.
+    Laplacian,
+    /// Alternating lambda and mu.
+    Taubin,
+    /// Windowed-sinc low-pass (Chebyshev form).
+    Sinc,
+    /// The step sizes given with --lambdas.
+    List,
+}
+
+/// Windows of the windowed-sinc filter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WindowArg {
+    /// Hamming window.
+    Hamming,
+    /// Hanning window.
+    Hanning,
+    /// Blackman window.
+    Blackman,
+    /// Nuttall window (VTK's default).
+    Nuttall,
+}
+
+/// Boundary handling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BoundaryArg {
+    /// Boundary vertices use all their neighbours.
+    Free,
+    /// Boundary vertices do not move.
+    Fixed,
+    /// Boundary Laplacians are projected on the vertex normal (paper section 6).
+    Project,
+    /// Boundary vertices are smoothed along the boundary only; corners are fixed.
+    Curve,
+}
+
+/// The filter options shared by `smooth` and `spectrum`.
+#[derive(Debug, Args, Clone)]
+pub struct FilterOptions {
+    /// Filter family.
+    #[arg(short, long, value_enum, default_value_t = FilterArg::Taubin)]
+    pub filter: FilterArg,
+    /// Step size lambda (laplacian: 0 < lambda <= 1; taubin: lambda > 0) [default: 0.6307].
+    #[arg(short, long, allow_hyphen_values = true)]
+    pub lambda: Option<f64>,
+    /// Taubin's mu (< -lambda) [default: -0.6732, or from --pass-band].
+    #[arg(long, allow_hyphen_values = true)]
+    pub mu: Option<f64>,
+    /// Pass-band frequency k_PB: taubin (mu = 1/(k_PB - 1/lambda)) or sinc [sinc default: 0.1].
+    #[arg(long = "pass-band", value_name = "K_PB")]
+    pub pass_band: Option<f64>,
+    /// Window of the sinc filter [default: nuttall].
+    #[arg(long, value_enum)]
+    pub window: Option<WindowArg>,
+    /// Number of single Laplacian steps [default: 10; sinc: 20; at most 100000]
+    /// (--iterations, as MeshLab calls them).
+    #[arg(
+        short = 'n',
+        long,
+        visible_alias = "iterations",
+        allow_hyphen_values = true
+    )]
+    pub steps: Option<usize>,
+    /// Comma-separated step sizes for --filter list, e.g. 0.5,-0.53,0.5,-0.53.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "L1,L2,..."
+    )]
+    pub lambdas: Option<Vec<f64>>,
+}
+
+/// The operator options shared by `smooth` and `spectrum`.
+#[derive(Debug, Args, Clone)]
+pub struct OperatorOptions {
+    /// Edge weights of the Laplacian.
+    #[arg(short, long, value_enum, default_value_t = WeightsArg::Uniform)]
+    pub weights: WeightsArg,
+    /// Recompute the weights from the current positions during smoothing.
+    #[arg(long)]
+    pub nonlinear: bool,
+    /// With --nonlinear, recompute the weights every N steps.
+    #[arg(long = "refresh-every", value_name = "N", default_value_t = 1)]
+    pub refresh_every: usize,
+    /// What boundary vertices do.
+    #[arg(long, value_enum, default_value_t = BoundaryArg::Free)]
+    pub boundary: BoundaryArg,
+    /// Vertices that must not move: a text file of 0-based indices (one per line, '#'
+    /// comments), or a mesh file (OBJ/PLY/OFF/STL, e.g. a selection saved from MeshLab)
+    /// whose vertices are matched by position.
+    #[arg(long, value_name = "FILE")]
+    pub fix: Option<PathBuf>,
+    #[command(flatten)]
+    pub creases: CreaseOptions,
+}
+
+/// `meshfilter smooth`.
+#[derive(Debug, Args)]
+pub struct SmoothArgs {
+    #[command(flatten)]
+    pub filter: FilterOptions,
+    #[command(flatten)]
+    pub operator: OperatorOptions,
+    #[command(flatten)]
+    pub files: FileArgs,
+}
+
+/// Filters of face normals on the sphere (product form only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormalFilterArg {
+    /// Repeated steps of one lambda.
+    Laplacian,
+    /// Alternating lambda and mu.
+    Taubin,
+    /// The step sizes given with --normal-lambdas or --vertex-lambdas (the
+    /// flag of the same phase).
+    List,
+}
+
+/// Dual-graph weights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormalWeightsArg {
+    /// 1 / number of neighbours (the paper's).
+    Uniform,
+    /// Proportional to the neighbour's area.
+    Area,
+    /// Bilateral (Zheng et al. 2011), recomputed every step.
+    Bilateral,
+    /// Guided (Zhang et al. 2015): bilateral on the guidance normals of the most consistent
+    /// patches, recomputed every step.
+    Guided,
+}
+
+/// Face neighbourhoods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NeighboursArg {
+    /// Faces sharing an edge (the dual graph).
+    Edge,
+    /// Faces sharing a vertex.
+    Vertex,
+    /// Faces whose centroids lie within --radius (guided filtering's geometric neighbourhood).
+    Radius,
+}
+
+/// The normal-filtering options shared by `normals` and `denoise`.
+#[derive(Debug, Args, Clone)]
+pub struct NormalOptions {
+    /// Filter of the face normals [default: laplacian].
+    #[arg(long = "normal-filter", value_enum)]
+    pub normal_filter: Option<NormalFilterArg>,
+    /// Number of single normal steps [default: normals 4 (the paper's Fig. 1); denoise 10, or 4 with --preset fig1; at most 100000].
+    #[arg(long = "normal-steps", allow_hyphen_values = true)]
+    pub normal_steps: Option<usize>,
+    /// Step size lambda of the normal filter [default: 0.5; 1 with --normal-weights guided].
+    #[arg(long = "normal-lambda", allow_hyphen_values = true)]
+    pub normal_lambda: Option<f64>,
+    /// Taubin's mu for the normal filter [default: from a pass band of 0.1].
+    #[arg(long = "normal-mu", allow_hyphen_values = true)]
+    pub normal_mu: Option<f64>,
+    /// Comma-separated step sizes for --normal-filter list.
+    #[arg(
+        long = "normal-lambdas",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "L1,L2,..."
+    )]
+    pub normal_lambdas: Option<Vec<f64>>,
+    /// Dual-graph weights [default: uniform; guided with denoise --preset cad].
+    #[arg(long = "normal-weights", value_enum)]
+    pub normal_weights: Option<NormalWeightsArg>,
+    /// Spatial scale of bilateral and guided weights, in mean distances between adjacent face
+    /// centroids [default: 1].
+    #[arg(
+        long = "spatial-sigma",
+        value_name = "SIGMA",
+        allow_hyphen_values = true
+    )]
+    pub spatial_sigma: Option<f64>,
+    /// Range scale of bilateral and guided weights, on (guidance-)normal differences
+    /// [default: 0.35].
+    #[arg(long = "range-sigma", value_name = "SIGMA", allow_hyphen_values = true)]
+    pub range_sigma: Option<f64>,
+    /// Which faces are neighbours [default: edge; radius with --normal-weights guided].
+    #[arg(long, value_enum)]
+    pub neighbours: Option<NeighboursArg>,
+    /// Radius of --neighbours radius, in mean distances between adjacent face centroids
+    /// [default: 2].
+    #[arg(long, allow_hyphen_values = true)]
+    pub radius: Option<f64>,
+    /// Hold the normals of the faces on the boundary (as --fix-faces boundary).
+    #[arg(long = "fix-boundary-faces")]
+    pub fix_boundary_faces: bool,
+    /// Faces whose normals do not change: a file of 0-based face indices (one per line), or 'boundary'.
+    #[arg(long = "fix-faces", value_name = "FILE|boundary")]
+    pub fix_faces: Option<String>,
+}
+
+/// Crease options shared by the filtering commands.
+#[derive(Debug, Args, Clone)]
+pub struct CreaseOptions {
+    /// Tag edges whose dihedral angle exceeds DEG degrees as creases. The
+    /// angles are measured on face normals pre-filtered by 20 bilateral
+    /// sphere steps, so that noise is not taken for creases; the number of
+    /// crease edges found is reported.
+    #[arg(long = "crease-angle", value_name = "DEG", allow_hyphen_values = true)]
+    pub crease_angle: Option<f64>,
+    /// File of crease edges, one pair of 0-based vertex indices per line.
+    #[arg(long, value_name = "FILE")]
+    pub creases: Option<PathBuf>,
+}
+
+/// `meshfilter normals`.
+#[derive(Debug, Args)]
+pub struct NormalsArgs {
+    #[command(flatten)]
+    pub normals: NormalOptions,
+    #[command(flatten)]
+    pub creases: CreaseOptions,
+    #[command(flatten)]
+    pub files: FileArgs,
+}
+
+/// Boundary handling of `denoise` and `integrate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DenoiseBoundaryArg {
+    /// Boundary faces keep their normals and boundary vertices do not move.
+    Fixed,
+    /// Boundary faces and vertices are filtered like the others.
+    Free,
+}
+
+/// Filters of the boundary pre-smoothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresmoothFilterArg {
+    /// Laplacian steps, lambda 0.5 (Fig. 10 C).
+    Laplacian,
+    /// Taubin steps, lambda 0.6307, mu -0.6732 (Fig. 10 D: shrinks the loops less).
+    Taubin,
+}
+
+/// Phase-2 integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum IntegrateArg {
+    /// A number of steps of the anisotropic Laplacian (the paper's phase 2).
+    Steps,
+    /// Minimise psi exactly (sparse Cholesky or conjugate gradients: --solver).
+    Solve,
+}
+
+/// The vertex step of `--integrate steps`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum VertexUpdateArg {
+    /// The anisotropic Laplacian built from the filtered normals (the paper's).
+    Anisotropic,
+    /// Sun et al. 2007: each vertex moves towards its faces' planes through their centroids.
+    Sun,
+}
+
+/// The linear solver of `--integrate solve`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Cholesky for --fidelity below 0.01 when the factor fits in half the memory, else cg.
+    Auto,
+    /// A sparse Cholesky factorisation: a few iterations, memory for the factor.
+    Cholesky,
+    /// Jacobi-preconditioned conjugate gradients: no extra memory, many iterations at low fidelity.
+    Cg,
+}
+
+/// Presets of `denoise`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresetArg {
+    /// The paper's Fig. 1: 4 normal steps, 10 vertex steps, lambda 0.5, boundary fixed.
+    Fig1,
+    /// Sharp features (CAD parts): guided normal filtering with Zhang et al. 2015's schedule (20
+    /// rounds of 1 normal step and 10 steps of Sun et al.'s vertex update), run at the reference's
+    /// spatial scale and at a wide one (radius 3, spatial sigma 2, range sigma 0.2); the wide one is kept when
+    /// it moves the vertices at most 4 % further (it then removes only noise; on curved surfaces it
+    /// flattens the shape and moves them further). --radius, --spatial-sigma, --range-sigma or --neighbours
+    /// set the scale instead.
+    Cad,
+    /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
+    Organic,
+    /// Run organic and cad and keep cad when it turns the input's normals by at most 6 % more
+    /// (curved surfaces made faceted turn them further), or at most 8 % more with 3.2x the flat
+    /// edges (cad judged at the reference's scale; a kept cad then chooses its scale); says which
+    /// it kept. The default when no filter option is given.
+    Auto,
+}
+
+/// `meshfilter denoise`.
+#[derive(Debug, Args)]
+pub struct DenoiseArgs {
+    /// Start from a preset (explicit flags still apply on top of it) [default: auto, or organic
+    /// when a filter option is given].
+    #[arg(long, value_enum)]
+    pub preset: Option<PresetArg>,
+    #[command(flatten)]
+    pub normals: NormalOptions,
+    /// Filter of the vertex positions (phase 2) [default: laplacian].
+    #[arg(long = "vertex-filter", value_enum)]
+    pub vertex_filter: Option<NormalFilterArg>,
+    /// Number of single vertex steps [default: 10; at most 100000].
+    #[arg(long = "vertex-steps", allow_hyphen_values = true)]
+    pub vertex_steps: Option<usize>,
+    /// Step size lambda of the vertex filter [default: 0.5; 1 with --vertex-update sun].
+    #[arg(long = "vertex-lambda", allow_hyphen_values = true)]
+    pub vertex_lambda: Option<f64>,
+    /// Taubin's mu for the vertex filter [default: from a pass band of 0.1].
+    #[arg(long = "vertex-mu", allow_hyphen_values = true)]
+    pub vertex_mu: Option<f64>,
+    /// Comma-separated step sizes for --vertex-filter list.
+    #[arg(
+        long = "vertex-lambdas",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "L1,L2,..."
+    )]
+    pub vertex_lambdas: Option<Vec<f64>>,
+    /// Vertices that must not move: a text file of 0-based indices (one per line), or a
+    /// mesh file (OBJ/PLY/OFF/STL) whose vertices are matched by position.
+    #[arg(long, value_name = "FILE")]
+    pub fix: Option<PathBuf>,
+    /// Boundary handling on open meshes.
+    #[arg(long, value_enum, default_value_t = DenoiseBoundaryArg::Fixed)]
+    pub boundary: DenoiseBoundaryArg,
+    /// Smooth the boundary curves first with this many steps along the boundary (paper Fig. 10;
+    /// 0: off; at most 100000).
+    #[arg(long = "presmooth-boundary", value_name = "STEPS", default_value_t = 0)]
+    pub presmooth_boundary: usize,
+    /// Filter of --presmooth-boundary [default: laplacian].
+    #[arg(long = "presmooth-filter", value_enum, value_name = "FILTER")]
+    pub presmooth_filter: Option<PresmoothFilterArg>,
+    #[command(flatten)]
+    pub creases: CreaseOptions,
+    /// Phase-2 integration [default: steps].
+    #[arg(long, value_enum)]
+    pub integrate: Option<IntegrateArg>,
+    /// The vertex step of --integrate steps [default: anisotropic; sun with --normal-weights
+    /// guided].
+    #[arg(long = "vertex-update", value_enum)]
+    pub vertex_update: Option<VertexUpdateArg>,
+    /// Rounds of both phases, each filtering the normals of the previous round's result
+    /// [default: 1; 20 with --normal-weights guided, as in Zhang et al. 2015; at most 1000].
+    #[arg(long)]
+    pub rounds: Option<usize>,
+    /// Leave faces the filter turned over as they are. By default the vertices of a face whose
+    /// normal ends more than 90° from its filtered normal (where the input's was not) and from the
+    /// input's normals around it are moved along their normal to the level of their neighbours,
+    /// then back towards the input, until no face is turned over; every other vertex keeps the
+    /// filter's result.
+    #[arg(long)]
+    pub allow_flips: bool,
+    /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
+    #[arg(long, allow_hyphen_values = true)]
+    pub fidelity: Option<f64>,
+    /// Linear solver of --integrate solve.
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
+    /// Rigidity eta of --integrate solve (>= 0): weight of keeping each face's own edges, turned
+    /// to follow its new normal [default: 0.01 with --fidelity 0, else 0].
+    #[arg(long, allow_hyphen_values = true)]
+    pub rigidity: Option<f64>,
+    /// Print the resolved plan as JSON (every step count, weight mode and scale, and what
+    /// preset auto chose on a large mesh) and write nothing; -o is then not needed.
+    #[arg(long)]
+    pub plan: bool,
+    #[command(flatten)]
+    pub files: PlannedFileArgs,
+}
