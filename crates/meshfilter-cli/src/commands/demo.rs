@@ -7,11 +7,13 @@
 //! Taubin slides vertices along the surface, the paper's algorithm moves
 //! them along the filtered normals only).
 
+use super::shared::taubin_pair;
 use crate::args::DemoArgs;
 use crate::ui::{save, save_png, Ui};
 use anyhow::{Context, Result};
 use meshfilter::denoise::{denoise, DenoiseOptions};
-use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::filter::request::{FilterKind, FilterRequest};
+use meshfilter::filter::Filter;
 use meshfilter::measure::metrics::compare;
 use meshfilter::Mesh;
 use meshfilter_render::{
@@ -32,11 +34,15 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
     let (clean, topology, noisy) = super::figures::noisy_patch()?;
     let steps = 10;
     let isotropic = super::figures::isotropic;
-    let laplacian = isotropic(&noisy, &topology, &Filter::laplacian(TAUBIN_LAMBDA, steps)?)?;
+    let laplacian = isotropic(
+        &noisy,
+        &topology,
+        &FilterRequest::steps_of(FilterKind::Laplacian, steps).resolve()?,
+    )?;
     let taubin = isotropic(
         &noisy,
         &topology,
-        &Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, steps)?,
+        &FilterRequest::steps_of(FilterKind::Taubin, steps).resolve()?,
     )?;
     let mut options = DenoiseOptions::fig1(&topology);
     options.normal_filter = Filter::laplacian(0.5, 10)?;
@@ -51,8 +57,8 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
                       "faces": clean.face_count(), "boundary": "fixed" },
             "noise": { "sigma_mean_edge_lengths": 0.35, "direction": "normal", "seed": 1,
                        "boundary_vertices": "clean" },
-            "laplacian": { "lambda": TAUBIN_LAMBDA, "steps": steps, "weights": "uniform" },
-            "taubin": { "lambda": TAUBIN_LAMBDA, "mu": TAUBIN_MU, "steps": steps, "weights": "uniform" },
+            "laplacian": { "lambda": taubin_pair().0, "steps": steps, "weights": "uniform" },
+            "taubin": { "lambda": taubin_pair().0, "mu": taubin_pair().1, "steps": steps, "weights": "uniform" },
             "paper": { "normal_filter": "laplacian", "normal_lambda": 0.5, "normal_steps": 10,
                        "vertex_filter": "laplacian", "vertex_lambda": 0.5, "vertex_steps": 10,
                        "boundary": "fixed" },

@@ -22,12 +22,14 @@
 //!   normals + 10 anisotropic vertex steps, (D) the same with 10 isotropic
 //!   Laplacian steps on the normals.
 
+use super::shared::taubin_pair;
 use crate::ui::{save_png, Ui};
 use anyhow::{Context, Result};
 use glam::DVec3;
 use meshfilter::denoise::{denoise, BoundaryPresmoothing, DenoiseOptions};
+use meshfilter::filter::request::{FilterKind, FilterRequest};
 use meshfilter::filter::smooth::{filtered, LoopOptions};
-use meshfilter::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
+use meshfilter::filter::Filter;
 use meshfilter::laplacian::constraints::{BoundaryMode, Constraints};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
 use meshfilter::measure::metrics::compare;
@@ -250,11 +252,15 @@ fn figure_2() -> Result<Figure> {
     let clean = shapes::torus(64, 32);
     let topology = Topology::new(&clean);
     let noisy = noisy(&clean, &topology, 0.35, 2)?;
-    let laplacian = isotropic(&noisy, &topology, &Filter::laplacian(TAUBIN_LAMBDA, 10)?)?;
+    let laplacian = isotropic(
+        &noisy,
+        &topology,
+        &FilterRequest::steps_of(FilterKind::Laplacian, 10).resolve()?,
+    )?;
     let taubin = isotropic(
         &noisy,
         &topology,
-        &Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 10)?,
+        &FilterRequest::steps_of(FilterKind::Taubin, 10).resolve()?,
     )?;
     let v0 = signed_volume(&clean, clean.positions());
     let mut panels = Vec::new();
@@ -272,8 +278,8 @@ fn figure_2() -> Result<Figure> {
     let parameters = json!({
         "mesh": { "shape": "torus", "major": 64, "minor": 32 },
         "noise": { "sigma_mean_edge_lengths": 0.35, "direction": "normal", "seed": 2 },
-        "laplacian": { "lambda": TAUBIN_LAMBDA, "steps": 10, "weights": "uniform" },
-        "taubin": { "lambda": TAUBIN_LAMBDA, "mu": TAUBIN_MU, "steps": 10, "weights": "uniform" },
+        "laplacian": { "lambda": taubin_pair().0, "steps": 10, "weights": "uniform" },
+        "taubin": { "lambda": taubin_pair().0, "mu": taubin_pair().1, "steps": 10, "weights": "uniform" },
     });
     Ok((
         "Laplacian vs Taubin smoothing: (A) noisy mesh, (B) 10 Laplacian steps (lambda 0.6307): it shrinks, (C) 10 Taubin steps (lambda 0.6307, mu -0.6732): it does not",
@@ -316,7 +322,9 @@ fn figure_10() -> Result<Figure> {
         (run(None)?, "B fixed"),
         (run(Some(Filter::laplacian(0.5, 2)?))?, "C 2 Lapl."),
         (
-            run(Some(Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 2)?))?,
+            run(Some(
+                FilterRequest::steps_of(FilterKind::Taubin, 2).resolve()?,
+            ))?,
             "D 2 Taubin",
         ),
     ];
@@ -335,7 +343,7 @@ fn figure_10() -> Result<Figure> {
                      "vertex_filter": "laplacian", "vertex_lambda": 0.5, "vertex_steps": 10,
                      "boundary": "fixed vertices and faces" },
         "presmoothing": { "C": { "filter": "laplacian", "lambda": 0.5, "steps": 2 },
-                          "D": { "filter": "taubin", "lambda": TAUBIN_LAMBDA, "mu": TAUBIN_MU, "steps": 2 } },
+                          "D": { "filter": "taubin", "lambda": taubin_pair().0, "mu": taubin_pair().1, "steps": 2 } },
     });
     Ok((
         "pre-smoothing of boundary curves: (A) noisy mesh with a noisy boundary, (B) the algorithm with boundary vertices and faces fixed, (C) after 2 Laplacian steps along the boundary, (D) after 2 Taubin steps; 'bd' is the boundary's mean distance to the clean one, in mean edge lengths",
@@ -365,7 +373,7 @@ fn figure_11() -> Result<Figure> {
         let options = DenoiseOptions::new(normal_filter, Filter::laplacian(0.5, 10)?);
         Ok(fine.with_positions(denoise(&fine, &topology, &options, &mut |_, _| {})?.positions)?)
     };
-    let taubin = smooth(Filter::taubin(TAUBIN_LAMBDA, TAUBIN_MU, 10)?)?;
+    let taubin = smooth(FilterRequest::steps_of(FilterKind::Taubin, 10).resolve()?)?;
     let laplacian = smooth(Filter::laplacian(0.5, 10)?)?;
     let v0 = signed_volume(&fine, fine.positions());
     let normals0 = face_normals(&fine);
@@ -425,7 +433,7 @@ fn figure_11() -> Result<Figure> {
     ];
     let parameters = json!({
         "mesh": { "shape": "cube, each quad split in two triangles", "subdivision": "linear quadrisection", "levels": 2 },
-        "C": { "normal_filter": "taubin", "lambda": TAUBIN_LAMBDA, "mu": TAUBIN_MU, "steps": 10,
+        "C": { "normal_filter": "taubin", "lambda": taubin_pair().0, "mu": taubin_pair().1, "steps": 10,
                "vertex_filter": "laplacian (anisotropic)", "vertex_lambda": 0.5, "vertex_steps": 10 },
         "D": { "normal_filter": "laplacian", "lambda": 0.5, "steps": 10,
                "vertex_filter": "laplacian (anisotropic)", "vertex_lambda": 0.5, "vertex_steps": 10 },

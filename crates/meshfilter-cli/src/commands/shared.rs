@@ -441,3 +441,13 @@ pub(crate) fn build_constraints(ui: &Ui, job: &Job, o: &OperatorOptions) -> Resu
     let creases = build_creases(ui, job, &o.creases)?;
     Ok(c.with_creases(creases))
 }
+
+/// Taubin's λ and μ, as the default filter of `smooth` takes them (for the
+/// report).
+pub(crate) fn taubin_pair() -> (f64, f64) {
+    let f = meshfilter::filter::request::FilterRequest::default()
+        .resolve()
+        .expect("the default filter is valid");
+    let l = f.lambdas().expect("a product-form filter");
+    (l[0], l[1])
+}

@@ -53,6 +53,16 @@ fn refuse(knob: &'static str, present: bool, family: &str) -> Result<()> {
 }
 
 impl FilterRequest {
+    /// `steps` single steps of `filter`, every other knob its default
+    /// (Taubin's λ = 0.6307, μ = −0.6732).
+    pub fn steps_of(filter: FilterKind, steps: usize) -> Self {
+        Self {
+            filter: Some(filter),
+            steps: Some(steps),
+            ..Self::default()
+        }
+    }
+
     /// The filter asked for.
     ///
     /// # Errors
