@@ -62,6 +62,14 @@ impl Ui {
         }
     }
 
+    /// Prints a detail to stderr with `-v` only: what a run measured and
+    /// decided, for a user who asks.
+    pub fn detail(&self, msg: &str) {
+        if self.verbose && !self.quiet {
+            eprintln!("meshfilter: {msg}");
+        }
+    }
+
     /// Prints a warning to stderr unless quiet.
     pub fn warn(&self, msg: &str) {
         if !self.quiet {

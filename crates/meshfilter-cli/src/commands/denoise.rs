@@ -139,15 +139,15 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
     bar.finish_and_clear();
     t.mark("filter");
     if let (Some(c), None) = (&report.auto, plan.auto_choice()) {
-        ui.info(&c.explain(faces));
+        ui.detail(&c.explain(faces));
     }
     if let Some(s) = &report.scale {
-        ui.info(&s.explain(faces));
+        ui.detail(&s.explain(faces));
     }
     let out = report.denoised;
     let r = out.restored;
     if r.flipped_faces > 0 {
-        ui.info(&format!(
+        ui.detail(&format!(
             "kept the faces' orientation: {} faces the filter turned over were repaired by moving {} \
 vertices in {} rounds ({} leaves them)",
             r.flipped_faces,
@@ -156,15 +156,21 @@ vertices in {} rounds ({} leaves them)",
             flag("allow_flips")
         ));
     }
+    // The summary line names what auto chose; -v says why.
+    let what = match &report.auto {
+        Some(c) if c.sharp => "denoising (auto chose cad)",
+        Some(_) => "denoising (auto chose organic)",
+        None => "denoising",
+    };
     job.save(
         ui,
         &mut t,
         (&files.input, &files.output),
         out.positions,
         &options,
-        "denoising",
+        what,
     )?;
-    if !ui.quiet {
+    if ui.verbose && !ui.quiet {
         print_integration_report(
             "the filtered normals",
             out.psi_before,

@@ -301,18 +301,25 @@ fn report_change(ui: &Ui, c: &meshfilter::measure::metrics::Change, mesh: &Mesh,
         // unless told not to (--allow-flips); these are judged against the
         // (noisy) input instead.
         let remedy = match what {
-            "denoising" => {
+            w if w.starts_with("denoising") => {
                 "faces turned against their filtered normals are repaired unless --allow-flips is \
                  given, so on a noisy input these are mostly faces the noise had turned over"
             }
             "smoothing" => "fewer or smaller steps, or --boundary fixed, may avoid it",
             _ => "fewer or smaller steps, --boundary fixed, or --integrate solve may avoid it",
         };
-        ui.warn(&format!(
+        let message = format!(
             "{what} flipped {} faces (their normal turned by more than 90°), typically slivers on a thin \
              rim or a sharp fold: {remedy}",
             c.flipped_faces
-        ));
+        );
+        // denoise has already repaired what it could (the count is in the
+        // summary line): the details are for -v.
+        if what.starts_with("denoising") {
+            ui.detail(&message);
+        } else {
+            ui.warn(&message);
+        }
     }
     if c.collapsed_faces * 2 > mesh.face_count().max(1) {
         ui.warn(&format!(

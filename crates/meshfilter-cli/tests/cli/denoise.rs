@@ -61,6 +61,8 @@ fn noise_denoise_compare_end_to_end() {
         assert!(before[key].is_number(), "{key} missing: {before}");
     }
     let text = ok(&["denoise", &p(&noisy), "-o", &p(&out)]);
+    assert!(!text.contains("psi"), "psi is for -v: {text}");
+    let text = ok(&["-v", "denoise", &p(&noisy), "-o", &p(&out), "--force"]);
     assert!(text.contains("psi"), "{text}");
     let after = metric(&out);
     assert!(
@@ -68,6 +70,7 @@ fn noise_denoise_compare_end_to_end() {
             < 0.5 * before["mean_angle_deg"].as_f64().unwrap()
     );
     let text = ok(&[
+        "-v",
         "denoise",
         &p(&noisy),
         "-o",
@@ -297,7 +300,7 @@ fn flipped_faces_on_a_thin_rim_are_reported() {
             .filter(|f| normal(&before, f).dot(normal(&after, f)) < 0.0)
             .count()
     };
-    let o = run(&[]);
+    let o = run(&["-v"]);
     assert_eq!(count_flips(), 0, "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("; 0 faces flipped"));
     assert!(
@@ -305,7 +308,7 @@ fn flipped_faces_on_a_thin_rim_are_reported() {
         "{}",
         stderr(&o)
     );
-    let o = run(&["--allow-flips"]);
+    let o = run(&["--allow-flips", "-v"]);
     let flipped = count_flips();
     assert!(
         flipped > 0,
@@ -384,7 +387,7 @@ fn preset_cad_is_guided_filtering_with_the_reference_schedule_at_the_scale_it_ch
     let noisy = pair.join("Noisy.obj");
     let (a, b) = (dir.path().join("a.obj"), dir.path().join("b.obj"));
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    let said = meshfilter(&["denoise", &s(&noisy), "-o", &s(&a), "--preset", "cad"]);
+    let said = meshfilter(&["-v", "denoise", &s(&noisy), "-o", &s(&a), "--preset", "cad"]);
     assert!(said.status.success(), "{}", stderr(&said));
     assert!(
         stderr(&said).contains("guided filtering kept the wide spatial scale"),
@@ -541,7 +544,15 @@ fn preset_auto_keeps_cad_on_a_cad_part_and_organic_on_a_scan() {
         (noisy_bunny, "organic"),
     ] {
         let (auto, preset) = (dir.path().join("auto.ply"), dir.path().join("preset.ply"));
-        let r = meshfilter(&["denoise", &s(&input), "-o", &s(&auto), "--preset", "auto"]);
+        let r = meshfilter(&[
+            "-v",
+            "denoise",
+            &s(&input),
+            "-o",
+            &s(&auto),
+            "--preset",
+            "auto",
+        ]);
         assert!(r.status.success(), "{}", stderr(&r));
         assert!(
             stderr(&r).contains(&format!("preset auto chose {chosen}")),
@@ -555,6 +566,7 @@ fn preset_auto_keeps_cad_on_a_cad_part_and_organic_on_a_scan() {
         let plain = dir.path().join("plain.ply");
         for extra in [&[][..], &["--boundary", "free", "--allow-flips"][..]] {
             let mut args = vec![
+                "-v".to_string(),
                 "denoise".to_string(),
                 s(&input),
                 "-o".into(),
@@ -587,6 +599,10 @@ fn the_default_keeps_cad_on_a_refined_part_where_the_turn_alone_would_not() {
     assert!(r.status.success(), "{}", stderr(&r));
     let message = stderr(&r);
     assert!(message.contains("preset auto chose cad"), "{message}");
+    assert!(
+        String::from_utf8_lossy(&r.stdout).starts_with("denoising (auto chose cad): "),
+        "the summary line names the choice"
+    );
     assert!(
         !message.contains("(+5.") && !message.contains("(+4."),
         "{message}"
@@ -645,4 +661,28 @@ fn refined_with_noise(dir: &Path, pair: &str, levels: usize) -> (PathBuf, PathBu
     ]);
     run_ok(&["noise", &s(&clean), "-o", &s(&noisy), "--sigma", "0.3"]);
     (clean, noisy)
+}
+
+#[test]
+fn the_default_denoise_says_what_it_did_in_one_line() {
+    // Without -v: the summary line alone (what auto chose, vertices moved,
+    // flips, volume); the measurements behind the choice come with -v.
+    let dir = tempfile::tempdir().unwrap();
+    let noisy = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data/meshes/denoising/Fandisk0.3/Noisy.obj");
+    let out = dir.path().join("out.obj");
+    let r = meshfilter(&[
+        "denoise",
+        noisy.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let (stdout, stderr) = (String::from_utf8_lossy(&r.stdout), stderr(&r));
+    let lines: Vec<&str> = stdout.lines().chain(stderr.lines()).collect();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0].starts_with("denoising (auto chose cad): "),
+        "{lines:?}"
+    );
 }
