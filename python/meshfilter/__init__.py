@@ -262,7 +262,7 @@ def smooth(
     lambdas: Optional[Sequence[float]] = None,
     weights: str = "uniform",
     nonlinear: bool = False,
-    refresh_every: int = 1,
+    refresh_every: Optional[int] = None,
     boundary: str = "free",
     fixed: Any = None,
     crease_angle: Optional[float] = None,
@@ -328,7 +328,7 @@ def smooth(
         v, o, i,
         dict(filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
              window=window, steps=steps, lambdas=None if lambdas is None else [float(x) for x in lambdas],
-             weights=weights, nonlinear=nonlinear, refresh_every=int(refresh_every), boundary=boundary,
+             weights=weights, nonlinear=nonlinear, refresh_every=refresh_every, boundary=boundary,
              fixed=_mask(fixed, len(v), "fixed"), crease_angle=crease_angle, creases=_creases(creases)),
         out=_out(out, len(v)),
     )

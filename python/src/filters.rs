@@ -159,10 +159,13 @@ pub(crate) fn smooth<'py>(
             "filter='sinc' needs a linear operator: drop nonlinear",
         ));
     }
-    let refresh_every: usize = req(o, "refresh_every")?;
-    if refresh_every == 0 {
-        return Err(PyValueError::new_err("refresh_every must be at least 1"));
-    }
+    let refresh_every: usize = match opt::<usize>(o, "refresh_every")? {
+        Some(0) => return Err(PyValueError::new_err("refresh_every must be at least 1")),
+        Some(_) if !nonlinear => return Err(PyValueError::new_err(
+            "refresh_every applies to nonlinear=True only (linear weights are never recomputed)",
+        )),
+        r => r.unwrap_or(1),
+    };
     let weights: String = req(o, "weights")?;
     let boundary: String = req(o, "boundary")?;
     let weights = weights.as_str();

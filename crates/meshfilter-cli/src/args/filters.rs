@@ -101,9 +101,9 @@ pub struct OperatorOptions {
     /// Recompute the weights from the current positions during smoothing.
     #[arg(long)]
     pub nonlinear: bool,
-    /// With --nonlinear, recompute the weights every N steps.
-    #[arg(long = "refresh-every", value_name = "N", default_value_t = 1)]
-    pub refresh_every: usize,
+    /// With --nonlinear, recompute the weights every N steps [default: 1].
+    #[arg(long = "refresh-every", value_name = "N")]
+    pub refresh_every: Option<usize>,
     /// What boundary vertices do.
     #[arg(long, value_enum, default_value_t = BoundaryArg::Free)]
     pub boundary: BoundaryArg,

@@ -424,8 +424,14 @@ pub(crate) fn warn_gain(ui: &Ui, filter: &Filter) {
 
 /// Builds constraints on the job's mesh from the operator flags.
 pub(crate) fn build_constraints(ui: &Ui, job: &Job, o: &OperatorOptions) -> Result<Constraints> {
-    if o.refresh_every == 0 {
-        return Err(usage("--refresh-every must be at least 1"));
+    match o.refresh_every {
+        Some(0) => return Err(usage("--refresh-every must be at least 1")),
+        Some(_) if !o.nonlinear => {
+            return Err(usage(
+                "--refresh-every applies to --nonlinear only (linear weights are never recomputed)",
+            ))
+        }
+        _ => {}
     }
     let boundary = match o.boundary {
         BoundaryArg::Free => BoundaryMode::Free,

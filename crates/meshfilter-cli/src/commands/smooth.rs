@@ -35,7 +35,8 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     .with_nonlinear(a.operator.nonlinear);
     t.mark("operator");
     let bar = ui.progress(filter.step_count() as u64, "smoothing");
-    let loop_options = LoopOptions::default().with_refresh_every(a.operator.refresh_every);
+    let loop_options =
+        LoopOptions::default().with_refresh_every(a.operator.refresh_every.unwrap_or(1));
     let x = filtered(&mut op, mesh.positions(), &filter, loop_options, &mut |k| {
         bar.set_position(k as u64)
     })

@@ -515,6 +515,27 @@ fn guided_flags_are_checked() {
             &["--normal-weights", "guided", "--range-sigma", "0"],
             "--range-sigma must be a positive number",
         ),
+        // Knobs that do not apply (issue 38): named, with what would make
+        // them apply.
+        (
+            &["--radius", "3"],
+            "--radius applies to --neighbours radius only",
+        ),
+        (
+            &["--integrate", "solve", "--vertex-steps", "5"],
+            "--vertex-steps applies to --integrate steps only",
+        ),
+        (
+            &[
+                "--normal-filter",
+                "list",
+                "--normal-lambdas",
+                "0.5",
+                "--normal-steps",
+                "3",
+            ],
+            "--normal-steps does not apply to --normal-filter list",
+        ),
     ] {
         let mut all = vec!["denoise", m, "-o", o];
         all.extend_from_slice(args);

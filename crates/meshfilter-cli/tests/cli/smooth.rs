@@ -166,6 +166,19 @@ fn smooth_rejects_impossible_parameters() {
         (&["--filter", "sinc", "--nonlinear"][..], "--nonlinear"),
         (&["--lambda", "NaN", "--filter", "laplacian"][..], "lambda"),
         (&["--weights", "magic"][..], "magic"),
+        // Flags that do not apply (issue 38).
+        (
+            &["--filter", "sinc", "--lambda", "0.5"][..],
+            "--lambda does not apply to --filter sinc",
+        ),
+        (
+            &["--window", "hamming"][..],
+            "--window does not apply to --filter taubin",
+        ),
+        (
+            &["--refresh-every", "3"][..],
+            "--refresh-every applies to --nonlinear only",
+        ),
     ] {
         let o = run(args);
         let err = stderr(&o);

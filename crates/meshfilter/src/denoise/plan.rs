@@ -179,6 +179,23 @@ impl DenoiseRequest {
                 "{vertex_update} sun applies to {integrate} steps only",
             ));
         }
+        if integrate == IntegrateMode::Solve {
+            let vertex_knobs = [
+                ("vertex_filter", self.vertex_filter.is_some()),
+                ("vertex_steps", self.vertex_steps.is_some()),
+                ("vertex_lambda", self.vertex_lambda.is_some()),
+                ("vertex_mu", self.vertex_mu.is_some()),
+                ("vertex_lambdas", self.vertex_lambdas.is_some()),
+            ];
+            if let Some((knob, _)) = vertex_knobs.into_iter().find(|(_, given)| *given) {
+                return Err(request_error(
+                    knob,
+                    format!(
+                        "{{{knob}}} applies to {{integrate}} steps only (the solve takes no steps)"
+                    ),
+                ));
+            }
+        }
         let rounds = self.rounds.unwrap_or(defaults.rounds);
         if rounds == 0 {
             return Err(request_error("rounds", "{rounds} must be at least 1"));
@@ -194,6 +211,7 @@ impl DenoiseRequest {
             mu: self.vertex_mu,
             steps: self.vertex_steps.unwrap_or(10),
             lambdas: &self.vertex_lambdas,
+            given: (self.vertex_lambda.is_some(), self.vertex_steps.is_some()),
         }
         .build()?;
         let (weights, neighbours, weights_plan) = n.weights(mode, centroid_unit)?;

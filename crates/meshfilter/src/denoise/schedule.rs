@@ -171,18 +171,33 @@ pub(super) struct ScheduleKnobs<'a> {
     pub(super) mu: Option<f64>,
     pub(super) steps: usize,
     pub(super) lambdas: &'a Option<Vec<f64>>,
+    /// Whether λ and the step count were given (not the defaults): a list
+    /// takes neither.
+    pub(super) given: (bool, bool),
 }
 
 impl ScheduleKnobs<'_> {
-    fn names(&self) -> [&'static str; 3] {
+    fn names(&self) -> [&'static str; 5] {
         match self.phase {
-            "normal" => ["normal_filter", "normal_mu", "normal_lambdas"],
-            _ => ["vertex_filter", "vertex_mu", "vertex_lambdas"],
+            "normal" => [
+                "normal_filter",
+                "normal_mu",
+                "normal_lambdas",
+                "normal_lambda",
+                "normal_steps",
+            ],
+            _ => [
+                "vertex_filter",
+                "vertex_mu",
+                "vertex_lambdas",
+                "vertex_lambda",
+                "vertex_steps",
+            ],
         }
     }
 
     pub(super) fn build(&self) -> Result<(Filter, SchedulePlan)> {
-        let [filter, mu, lambdas] = self.names();
+        let [filter, mu, lambdas, lambda, steps] = self.names();
         let kind = self.kind.unwrap_or(ScheduleKind::Laplacian);
         if self.lambdas.is_some() && kind != ScheduleKind::List {
             return Err(request_error(
@@ -205,7 +220,20 @@ impl ScheduleKnobs<'_> {
                     format!("{{{filter}}} list needs {{{lambdas}}} L1,L2,..."),
                 ))
             }
-            ScheduleKind::List => ProductKind::List,
+            ScheduleKind::List => {
+                for (knob, given) in [(lambda, self.given.0), (steps, self.given.1)] {
+                    if given {
+                        return Err(request_error(
+                            knob,
+                            format!(
+                                "{{{knob}}} does not apply to {{{filter}}} list: it runs the \
+                                 step sizes of {{{lambdas}}}"
+                            ),
+                        ));
+                    }
+                }
+                ProductKind::List
+            }
         };
         let f = Filter::product(
             product,
@@ -299,6 +327,13 @@ impl NormalRequest {
         } else {
             Neighbourhood::Edge
         });
+        let radius_given = self.radius.is_some_and(|r| r != DEFAULT_GUIDED_RADIUS);
+        if radius_given && neighbours != Neighbourhood::Radius {
+            return Err(request_error(
+                "radius",
+                "{radius} applies to {neighbours} radius only (the default with guided weights)",
+            ));
+        }
         let radius = self.radius.unwrap_or(DEFAULT_GUIDED_RADIUS);
         let face_neighbours = match neighbours {
             Neighbourhood::Edge => FaceNeighbours::Edge,
@@ -335,6 +370,7 @@ impl NormalRequest {
                 .normal_steps
                 .unwrap_or(defaults.normal_steps.unwrap_or(default_steps)),
             lambdas: &self.normal_lambdas,
+            given: (self.normal_lambda.is_some(), self.normal_steps.is_some()),
         }
         .build()
     }
