@@ -284,3 +284,12 @@ pub fn require_extension(path: &Path, ext: &str, what: &str) -> Result<()> {
         )))
     }
 }
+
+/// `n` and the noun in its right number: "1 face", "3 faces".
+pub fn count(n: usize, singular: &str, plural: &str) -> String {
+    if n == 1 {
+        format!("1 {singular}")
+    } else {
+        format!("{n} {plural}")
+    }
+}

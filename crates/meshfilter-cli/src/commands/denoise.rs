@@ -7,7 +7,7 @@ use super::request::{add_selections, denoise_request};
 use super::shared::print_integration_report;
 use super::shared::{cli_error, flag, spelled};
 use crate::args::DenoiseArgs;
-use crate::ui::{Timings, Ui};
+use crate::ui::{count, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::request::IntegrateMode;
 use meshfilter::denoise::{AutoChoice, Plan, ScaleChoice};
@@ -148,11 +148,11 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
     let r = out.restored;
     if r.flipped_faces > 0 {
         ui.detail(&format!(
-            "kept the faces' orientation: {} faces the filter turned over were repaired by moving {} \
-vertices in {} rounds ({} leaves them)",
-            r.flipped_faces,
-            r.vertices,
-            r.rounds,
+            "kept the faces' orientation: the filter turned over {}, repaired by moving {} in {} ({} \
+leaves them)",
+            count(r.flipped_faces, "face", "faces"),
+            count(r.vertices, "vertex", "vertices"),
+            count(r.rounds, "round", "rounds"),
             flag("allow_flips")
         ));
     }

@@ -288,8 +288,10 @@ fn report_change(ui: &Ui, c: &meshfilter::measure::metrics::Change, mesh: &Mesh,
         .volume_change
         .map_or(String::new(), |v| format!("; volume {:+.3} %", 100.0 * v));
     println!(
-        "{what}: {} of {vertices} vertices moved, at most {:.3} mean edge lengths; {} faces flipped{volume}",
-        c.moved, c.max_displacement, c.flipped_faces
+        "{what}: {} of {vertices} vertices moved, at most {:.3} mean edge lengths; {} flipped{volume}",
+        c.moved,
+        c.max_displacement,
+        crate::ui::count(c.flipped_faces, "face", "faces")
     );
     if what == "noise" {
         // Noise is meant to roughen: the summary says what it did, no
@@ -309,9 +311,9 @@ fn report_change(ui: &Ui, c: &meshfilter::measure::metrics::Change, mesh: &Mesh,
             _ => "fewer or smaller steps, --boundary fixed, or --integrate solve may avoid it",
         };
         let message = format!(
-            "{what} flipped {} faces (their normal turned by more than 90°), typically slivers on a thin \
+            "{what} flipped {} (their normal turned by more than 90°), typically slivers on a thin \
              rim or a sharp fold: {remedy}",
-            c.flipped_faces
+            crate::ui::count(c.flipped_faces, "face", "faces")
         );
         // denoise has already repaired what it could (the count is in the
         // summary line): the details are for -v.

@@ -316,11 +316,17 @@ fn flipped_faces_on_a_thin_rim_are_reported() {
     );
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
-        stdout.contains(&format!("; {flipped} faces flipped")),
+        stdout.contains(&format!(
+            "; {flipped} {} flipped",
+            if flipped == 1 { "face" } else { "faces" }
+        )),
         "{flipped} flips: {stdout}"
     );
     assert!(
-        stderr(&o).contains(&format!("flipped {flipped} faces")),
+        stderr(&o).contains(&format!(
+            "flipped {flipped} {}",
+            if flipped == 1 { "face" } else { "faces" }
+        )),
         "{}",
         stderr(&o)
     );
