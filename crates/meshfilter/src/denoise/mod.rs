@@ -20,6 +20,12 @@
 //! organic or the cad preset's result, and the cad preset
 //! ([`DenoiseOptions::cad`]) picks guided filtering's spatial scale
 //! ([`scale`]).
+//!
+//! Holds `request` (the user's choices, [`KNOBS`]), `plan` and `schedule`
+//! (resolving them: [`DenoiseRequest::resolve`] → [`Plan`] → [`Plan::run`]),
+//! `presets`, `auto`, `scale` and `sample`, and here the two-phase loop
+//! and boundary pre-smoothing. Uses [`crate::mesh`], [`crate::laplacian`],
+//! [`crate::filter`], [`crate::integrate`] and [`crate::cancel`].
 
 mod auto;
 mod plan;

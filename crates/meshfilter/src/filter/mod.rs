@@ -7,6 +7,10 @@
 //! windowed-sinc low-pass of Taubin, Zhang & Golub (1996), evaluated with the
 //! three-term recurrence as VTK's vtkWindowedSincPolyDataFilter does. A step
 //! count always counts single Laplacian steps (10 Taubin steps = 5 λ|μ pairs).
+//!
+//! Holds [`Filter`], `request` (a filter from the user's knobs) and
+//! `smooth` (the one smoothing loop, paper Fig. 4/5). Uses the
+//! [`crate::laplacian::Smoother`] trait and [`crate::cancel`].
 
 pub mod request;
 pub mod smooth;

@@ -38,6 +38,11 @@
 //! close to the input as the paper's few steps (within 3 % of their error on
 //! the four benchmark pairs) and the Jacobi iteration converges in about
 //! 100 iterations.
+//!
+//! Holds `solve` (one PCG loop), `cholesky` (the factor as its
+//! preconditioner), `sparse` and `vector_solve` (the sequential sparse
+//! Cholesky and its one-vector solve). Uses [`crate::mesh`],
+//! [`crate::laplacian`], [`crate::filter`] and [`crate::cancel`].
 
 mod cholesky;
 mod solve;

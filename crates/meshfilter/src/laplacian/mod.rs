@@ -6,6 +6,11 @@
 //! take one step of size λ, and, when non-linear, refresh its weights from the
 //! current signal. The smoothing loop ([`crate::filter::smooth`]) is written once over
 //! that trait.
+//!
+//! Holds the operators (`isotropic`, `anisotropic`, `sphere` with
+//! `guidance`, `sun`), `constraints` (fixed vertices, boundary modes, §6)
+//! and `creases` (§1.2). Uses [`crate::mesh`] and the schedules of
+//! [`crate::filter`].
 
 pub mod anisotropic;
 pub mod constraints;
