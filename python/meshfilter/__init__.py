@@ -637,7 +637,7 @@ def compare(vertices: Any, faces: Faces, truth: Any) -> Dict[str, Optional[float
     Returns a dict: ``mean_angle_deg`` (mean face-normal angle error, degrees),
     ``ev`` (area-weighted RMS vertex-to-surface distance, Sun et al. 2007),
     ``ev_rel`` (ev / mean edge length of the truth), ``mean_dist``,
-    ``hausdorff``, ``volume_change`` (None for open meshes),
+    ``hausdorff``, ``volume_change_percent`` (in percent; None for open meshes),
     ``tangential_rms`` (drift along the truth surface), ``flipped_faces``
     (normal more than 90° from the truth's) and ``degenerate_faces`` (zero
     area).

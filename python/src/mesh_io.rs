@@ -116,7 +116,7 @@ pub(crate) fn compare<'py>(
     d.set_item("ev_rel", c.ev_rel)?;
     d.set_item("mean_dist", c.mean_dist)?;
     d.set_item("hausdorff", c.hausdorff)?;
-    d.set_item("volume_change", c.volume_change)?;
+    d.set_item("volume_change_percent", c.volume_change.map(|v| 100.0 * v))?;
     d.set_item("tangential_rms", c.tangential_rms)?;
     d.set_item("flipped_faces", c.flipped_faces)?;
     d.set_item("degenerate_faces", c.degenerate_faces)?;

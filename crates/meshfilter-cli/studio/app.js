@@ -497,7 +497,7 @@ async function run() {
     studio.lastTimings = { server: 1000 * header.seconds, transfer: received - sent - 1000 * header.seconds, draw: drawn - received, present: performance.now() - drawn };
     studio.lastLatencyMs = latency; studio.latencies.push(latency);
     studio.lastHeader = header; studio.lastError = null; studio.runs++;
-    setStatus(`${state.command}: ${(1000 * header.seconds).toFixed(0)} ms on the server, ${latency.toFixed(0)} ms to the screen; ${header.moved} vertices moved (at most ${header.max_displacement.toFixed(3)} mean edge lengths), ${header.flipped_faces} faces flipped` + (header.volume_change == null ? '' : `, volume ${(100 * header.volume_change).toFixed(3)} %`));
+    setStatus(`${state.command}: ${(1000 * header.seconds).toFixed(0)} ms on the server, ${latency.toFixed(0)} ms to the screen; ${header.moved} vertices moved (at most ${header.max_displacement.toFixed(3)} mean edge lengths), ${header.flipped_faces} faces flipped` + (header.volume_change_percent == null ? '' : `, volume ${header.volume_change_percent.toFixed(3)} %`));
     $('command-line').textContent = header.command;
   } catch (e) {
     studio.lastError = String(e.message || e);
@@ -610,7 +610,7 @@ function wire_() {
       const c = await postJson('/api/compare', {});
       const rows = [['mean normal angle error', `${c.mean_angle_deg.toFixed(3)}°`], ['E_v (area-weighted RMS)', c.ev.toExponential(3)],
         ['mean distance', c.mean_dist.toExponential(3)], ['Hausdorff distance', c.hausdorff.toExponential(3)],
-        ['volume change', c.volume_change == null ? 'n/a (open)' : `${(100 * c.volume_change).toFixed(3)} %`],
+        ['volume change', c.volume_change_percent == null ? 'n/a (open)' : `${c.volume_change_percent.toFixed(3)} %`],
         ['tangential drift (RMS)', c.tangential_rms.toExponential(3)], ['flipped faces', c.flipped_faces], ['degenerate faces', c.degenerate_faces]];
       $('metrics').innerHTML = '';
       for (const [k, v] of rows) { const tr = $('metrics').insertRow(); tr.insertCell().textContent = k; tr.insertCell().textContent = v; }

@@ -210,8 +210,9 @@ vertex and face counts (they are matched by index). Reported: mean_angle_deg (me
 between matching face normals, degrees, unweighted), ev (E_v of Sun et al. 2007: \
 sqrt(sum A_i d_i^2 / sum A_i), d_i the exact distance from result vertex i to the truth surface, \
 A_i the area of the result's faces around i), ev_rel (ev / the truth's mean edge length), \
-mean_dist (plain mean of d_i), hausdorff (symmetric, vertex to surface), volume_change \
-(V_result / V_truth - 1, closed meshes only, else null) and tangential_rms (RMS of the part of \
+mean_dist (plain mean of d_i), hausdorff (symmetric, vertex to surface), volume_change_percent \
+(100 (V_result / V_truth - 1), in percent as every volume change meshfilter prints; closed meshes \
+only, else null) and tangential_rms (RMS of the part of \
 x_i - t_i tangent to the truth surface at the closest point).",
         after_help = "Examples:\n  meshfilter compare clean.obj Original.obj\n  meshfilter compare clean.obj Original.obj --json | jq .mean_angle_deg"
     )]

@@ -48,7 +48,7 @@ pub(crate) fn comparison_json(c: &Comparison) -> serde_json::Value {
         "ev_rel": c.ev_rel,
         "mean_dist": c.mean_dist,
         "hausdorff": c.hausdorff,
-        "volume_change": c.volume_change,
+        "volume_change_percent": c.volume_change.map(|v| 100.0 * v),
         "tangential_rms": c.tangential_rms,
         "flipped_faces": c.flipped_faces,
         "degenerate_faces": c.degenerate_faces,

@@ -160,7 +160,8 @@ fn against(mesh: &Mesh, clean: &Mesh) -> Result<Value> {
     let c = compare(mesh, clean)?;
     Ok(
         json!({ "mean_angle_deg": c.mean_angle_deg, "ev_rel": c.ev_rel,
-               "tangential_rms": c.tangential_rms, "volume_change": c.volume_change }),
+               "tangential_rms": c.tangential_rms,
+               "volume_change_percent": c.volume_change.map(|v| 100.0 * v) }),
     )
 }
 

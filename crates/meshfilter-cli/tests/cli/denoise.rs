@@ -55,7 +55,7 @@ fn noise_denoise_compare_end_to_end() {
         "ev_rel",
         "mean_dist",
         "hausdorff",
-        "volume_change",
+        "volume_change_percent",
         "tangential_rms",
     ] {
         assert!(before[key].is_number(), "{key} missing: {before}");

@@ -122,7 +122,7 @@ fn run(
                 "moved": out.change.moved,
                 "max_displacement": out.change.max_displacement,
                 "flipped_faces": out.change.flipped_faces,
-                "volume_change": out.change.volume_change,
+                "volume_change_percent": out.change.volume_change.map(|v| 100.0 * v),
                 "command": out.command,
             });
             let mut data = Vec::with_capacity(out.positions.len() * if r.f64 { 24 } else { 12 });
