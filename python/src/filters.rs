@@ -24,21 +24,10 @@ fn creases(
     crease_angle: Option<f64>,
     pairs: Option<PyReadonlyArray2<u64>>,
 ) -> PyResult<Vec<bool>> {
-    let pairs: Vec<(usize, usize)> = match pairs {
-        None => Vec::new(),
-        Some(p) => {
-            let a = p.as_array();
-            if a.ncols() != 2 {
-                return Err(PyValueError::new_err(
-                    "creases must be a (k, 2) array of vertex pairs",
-                ));
-            }
-            a.rows()
-                .into_iter()
-                .map(|r| (r[0] as usize, r[1] as usize))
-                .collect()
-        }
-    };
+    let pairs: Vec<(usize, usize)> = crate::request::pairs(pairs)?
+        .into_iter()
+        .map(|[a, b]| (a, b))
+        .collect();
     meshfilter::laplacian::creases::crease_mask(mesh, topology, crease_angle, &pairs)
         .map_err(value_error)
 }

@@ -189,7 +189,7 @@ fn indices_of(m: Option<PyReadonlyArray1<bool>>, len: usize, what: &str) -> PyRe
 }
 
 /// Crease pairs of a `(k, 2)` array.
-fn pairs(creases: Option<PyReadonlyArray2<u64>>) -> PyResult<Vec<[usize; 2]>> {
+pub(crate) fn pairs(creases: Option<PyReadonlyArray2<u64>>) -> PyResult<Vec<[usize; 2]>> {
     let Some(p) = creases else {
         return Ok(Vec::new());
     };
@@ -299,20 +299,7 @@ pub(crate) fn normals<'py>(
     let topology = py.detach_in_pool(|| Topology::new(&m));
     let n = py.detach_interruptible(|| {
         let (w, nb, _) = request.weights_on(&m, &topology)?;
-        let creases = meshfilter::laplacian::creases::crease_mask(
-            &m,
-            &topology,
-            request.crease_angle,
-            &pairs,
-        )?;
-        let mut c =
-            meshfilter::laplacian::constraints::FaceConstraints::none().with_creases(creases);
-        if !fixed_faces.is_empty() {
-            c = c.with_fixed(m.face_count(), &fixed_faces)?;
-        }
-        if request.fix_boundary_faces == Some(true) {
-            c = c.with_boundary_fixed(&topology);
-        }
+        let c = request.face_constraints(&m, &topology, &fixed_faces, &pairs)?;
         let mut op = meshfilter::laplacian::SphereLaplacian::new(&m, &topology, w, nb, &c)?;
         let mut n = meshfilter::mesh::geometry::face_normals(&m);
         apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {})?;

@@ -10,7 +10,7 @@ use crate::args::DenoiseArgs;
 use crate::ui::{count, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::request::IntegrateMode;
-use meshfilter::denoise::{AutoChoice, Plan, ScaleChoice};
+use meshfilter::denoise::{AutoChoice, DenoiseRequest, Plan, ScaleChoice};
 use meshfilter::filter::Filter;
 use meshfilter::laplacian::creases::CREASE_PREFILTER_STEPS;
 
@@ -38,10 +38,14 @@ pub(super) struct Chosen {
     pub scale: Option<ScaleChoice>,
 }
 
-/// The plan of `a` on the job's mesh: the flags' request with the
-/// selections of the files they name.
-fn plan(ui: &Ui, job: &super::job::Job, a: &DenoiseArgs) -> Result<Plan> {
-    let mut request = denoise_request(a);
+/// The plan of `request` (the flags of `a`) on the job's mesh, with the
+/// selections of the files `a` names.
+fn plan(
+    ui: &Ui,
+    job: &super::job::Job,
+    a: &DenoiseArgs,
+    mut request: DenoiseRequest,
+) -> Result<Plan> {
     add_selections(&mut request, job, a)?;
     if request.integrate == Some(IntegrateMode::Solve) {
         request.max_factor_bytes = ui
@@ -86,7 +90,7 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
     if a.plan {
         // Resolved and shown; nothing is written, so no output is checked.
         let job = super::job::Job::open_input(ui, &mut t, &files, true, cost)?;
-        let json = serde_json::to_string_pretty(&plan(ui, &job, &a)?)?;
+        let json = serde_json::to_string_pretty(&plan(ui, &job, &a, request.clone())?)?;
         match ui.in_memory {
             Some(memory) => memory.set_plan(json),
             None => println!("{json}"),
@@ -102,7 +106,7 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
         ],
     )?;
     let (job, options) = super::job::Job::open(ui, &mut t, &files, true, cost)?;
-    let plan = plan(ui, &job, &a)?;
+    let plan = plan(ui, &job, &a, request)?;
     for note in &plan.notes {
         ui.warn(&format!("{}: {}", files.input.display(), spelled(note)));
     }

@@ -25,8 +25,6 @@ use super::{
 use crate::error::Result;
 use crate::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use crate::integrate::{Integration, SolveMethod, SolveOptions};
-use crate::laplacian::constraints::FaceConstraints;
-use crate::laplacian::creases::crease_mask;
 use crate::laplacian::sphere::DEFAULT_GUIDED_RADIUS;
 use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
@@ -350,14 +348,9 @@ impl DenoiseRequest {
             );
         }
         let pairs: Vec<(usize, usize)> = self.crease_pairs.iter().map(|p| (p[0], p[1])).collect();
-        let creases = crease_mask(mesh, topology, self.normals.crease_angle, &pairs)?;
-        let mut faces = FaceConstraints::none().with_creases(creases);
-        if !self.fixed_faces.is_empty() {
-            faces = faces.with_fixed(mesh.face_count(), &self.fixed_faces)?;
-        }
-        if self.normals.fix_boundary_faces == Some(true) {
-            faces = faces.with_boundary_fixed(topology);
-        }
+        let mut faces = self
+            .normals
+            .face_constraints(mesh, topology, &self.fixed_faces, &pairs)?;
         let boundary = self.boundary.unwrap_or(BoundaryHandling::Fixed);
         let boundary_fixed = boundary == BoundaryHandling::Fixed;
         if boundary_fixed {

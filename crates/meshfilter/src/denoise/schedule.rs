@@ -10,6 +10,8 @@ use super::request::{
 use super::{ModeDefaults, NormalRequest, Preset, RequestError};
 use crate::error::{Error, Result};
 use crate::filter::{Filter, ProductKind};
+use crate::laplacian::constraints::FaceConstraints;
+use crate::laplacian::creases::crease_mask;
 use crate::laplacian::sphere::{
     FaceNeighbours, NormalWeights, DEFAULT_GUIDED_RADIUS, DEFAULT_GUIDED_SIGMA_S, DEFAULT_SIGMA_R,
     DEFAULT_SIGMA_S,
@@ -258,6 +260,31 @@ impl NormalRequest {
     /// The weight mode asked for, uniform when none.
     pub fn mode(&self) -> WeightMode {
         self.normal_weights.unwrap_or(WeightMode::Uniform)
+    }
+
+    /// Phase 1's face constraints on `mesh`: the crease edges (above
+    /// `crease_angle` and the `crease_pairs`), the `fixed_faces` and, with
+    /// `fix_boundary_faces`, every boundary face. The one construction for
+    /// `denoise` and `normals` in every front end.
+    ///
+    /// # Errors
+    /// As [`crease_mask`]; a face index out of range.
+    pub fn face_constraints(
+        &self,
+        mesh: &Mesh,
+        topology: &Topology,
+        fixed_faces: &[usize],
+        crease_pairs: &[(usize, usize)],
+    ) -> Result<FaceConstraints> {
+        let creases = crease_mask(mesh, topology, self.crease_angle, crease_pairs)?;
+        let mut faces = FaceConstraints::none().with_creases(creases);
+        if !fixed_faces.is_empty() {
+            faces = faces.with_fixed(mesh.face_count(), fixed_faces)?;
+        }
+        if self.fix_boundary_faces == Some(true) {
+            faces = faces.with_boundary_fixed(topology);
+        }
+        Ok(faces)
     }
 
     /// [`NormalRequest::weights`] on `mesh` in its own mode.
