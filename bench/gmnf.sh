@@ -56,7 +56,7 @@ for pair in Fandisk0.3 Block0.4 SharpSphere0.3 Twelve0.5Impulsive; do
     reference=$method
     if [ "$method" = guided ]; then
       # The same filter as the reference: its parameters and schedule.
-      ours=(--normal-weights guided)
+      ours=(--preset cad --spatial-sigma 1)
     elif [ "$method" = cad ]; then
       # The cad preset: guided filtering at the reference's scale and at
       # the wide one, one of them kept; against the reference's guided.

@@ -9,7 +9,7 @@ paper's algorithm on a grid of normal x vertex steps (uniform weights), its
 defaults, Fig. 1, and bilateral normal weights with Zheng et al.'s schedule
 (bilateral weights, lambda = 1, faces sharing a vertex, 20 normal steps,
 10 vertex steps), guided normal filtering at the reference code's scale
-(`--normal-weights guided`: Zhang et al. 2015 with its reference code's
+(`--preset cad --spatial-sigma 1`: Zhang et al. 2015 with its reference code's
 parameters and schedule), `--preset cad` (guided filtering choosing its
 spatial scale, with the scale it kept) with its whole-process time (load,
 filter, write; median of 3 runs), and `--preset auto` with the preset it
@@ -63,12 +63,12 @@ def main():
         steps = [2, 5, 10, 20]
         row["laplacian"] = best(noisy, truth, out, [(f"{s} steps", ["smooth", "--filter", "laplacian", "--lambda", "0.5", "--steps", str(s)]) for s in steps])
         row["taubin"] = best(noisy, truth, out, [(f"{s} steps", ["smooth", "--steps", str(s)]) for s in steps])
-        grid = [(f"{ns}+{vs}", ["denoise", "--normal-steps", str(ns), "--vertex-steps", str(vs)]) for ns in [4, 10, 20, 40] for vs in [10, 20]]
+        grid = [(f"{ns}+{vs}", ["denoise", "--preset", "organic", "--normal-steps", str(ns), "--vertex-steps", str(vs)]) for ns in [4, 10, 20, 40] for vs in [10, 20]]
         row["paper_grid"] = best(noisy, truth, out, grid)
         row["defaults"] = best(noisy, truth, out, [("", ["denoise", "--preset", "organic"])])
         row["fig1"] = best(noisy, truth, out, [("", ["denoise", "--preset", "fig1"])])
-        row["guided"] = best(noisy, truth, out, [("", ["denoise", "--normal-weights", "guided"])])
-        said = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "cad"],
+        row["guided"] = best(noisy, truth, out, [("", ["denoise", "--preset", "cad", "--spatial-sigma", "1"])])
+        said = subprocess.run([BIN, "-v", "denoise", noisy, "-o", out, "--force", "--preset", "cad"],
                               check=True, capture_output=True, text=True).stderr
         m = metrics(out, truth)
         scale = "wide" if "kept the wide spatial scale" in said else "standard"
@@ -76,7 +76,7 @@ def main():
         chose = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "auto"],
                                check=True, capture_output=True, text=True).stderr
         m = metrics(out, truth)
-        label = "cad" if "preset auto chose cad" in chose else "organic"
+        label = "cad" if "auto chose cad" in chose else "organic"
         row["auto"] = (m["mean_angle_deg"], m["ev_rel"], label, m["flipped_faces"])
         times = []
         for _ in range(3):

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, TypedDict, Union, overload
 
 import numpy as np
 
@@ -264,7 +264,7 @@ def smooth(
     nonlinear: bool = False,
     refresh_every: Optional[int] = None,
     boundary: str = "free",
-    fixed: Any = None,
+    fix: Any = None,
     crease_angle: Optional[float] = None,
     creases: Any = None,
     out: Optional[np.ndarray] = None,
@@ -306,7 +306,7 @@ def smooth(
     boundary : {'free', 'fixed', 'project', 'curve'}, default 'free'
         Boundary vertices: filtered like the others, not moved, moved along
         their normal only (paper section 6), or smoothed along the boundary.
-    fixed : bool mask (n,) or index array, optional
+    fix : bool mask (n,) or index array, optional
         Vertices that do not move.
     crease_angle : float, optional
         Edges whose dihedral angle exceeds this many degrees are creases,
@@ -329,7 +329,7 @@ def smooth(
         dict(filter=filter, lam=lambda_ if lambda_ is not None else lam, mu=mu, pass_band=pass_band,
              window=window, steps=steps, lambdas=None if lambdas is None else [float(x) for x in lambdas],
              weights=weights, nonlinear=nonlinear, refresh_every=refresh_every, boundary=boundary,
-             fixed=_mask(fixed, len(v), "fixed"), crease_angle=crease_angle, creases=_creases(creases)),
+             fixed=_mask(fix, len(v), "fix"), crease_angle=crease_angle, creases=_creases(creases)),
         out=_out(out, len(v)),
     )
 
@@ -379,24 +379,31 @@ NORMAL_KNOBS = (
 def knobs() -> List[Dict[str, Any]]:
     """The library's knobs of :func:`denoise`: each a dict with ``name``,
     ``kind`` ('choice', 'switch', 'count', 'real', 'reals'), ``help`` (what
-    it does and its default) and, for choices, ``values``; for counts
-    ``min`` and ``max``. The same list the CLI's flags and the studio's
+    it does and its default in each preset), ``defaults`` (each preset's
+    own value, ``{'fig1': 4, 'organic': 10, 'cad': 1}``; a preset that
+    chooses the value from the mesh or does not use the knob is left out)
+    and, for choices, ``values``; for counts ``min`` and ``max``. The same list the CLI's flags and the studio's
     controls are checked against."""
-    return list(_core.knobs())
+    out = []
+    for k in _core.knobs():
+        k = dict(k)
+        k["defaults"] = json.loads(k["defaults"])
+        out.append(k)
+    return out
 
 
 def _knob_doc() -> str:
     return "\n".join(f"    {k['name']}\n        {k['help']}" for k in _core_module.knobs())
 
 
-def _selections(v: np.ndarray, o: Union[int, np.ndarray], i: np.ndarray, fixed: Any, fix_faces: Any,
+def _selections(v: np.ndarray, o: Union[int, np.ndarray], i: np.ndarray, fix: Any, fix_faces: Any,
                 creases: Any, knobs: Dict[str, Any]) -> Dict[str, Any]:
     """The selections as the extension takes them; ``fix_faces='boundary'``
     is the knob ``fix_boundary_faces``."""
     ff, fb = _fixed_faces(fix_faces, _face_count(o, i))
     if fb:
         knobs["fix_boundary_faces"] = True
-    return {"fixed": _mask(fixed, len(v), "fixed"), "fixed_faces": ff, "creases": _creases(creases)}
+    return {"fixed": _mask(fix, len(v), "fix"), "fixed_faces": ff, "creases": _creases(creases)}
 
 
 def normals(
@@ -433,34 +440,50 @@ def normals(
     return _core.normals(v, o, i, knobs, fixed_faces=sel["fixed_faces"], creases=sel["creases"])
 
 
+@overload
+def denoise(vertices: Any, faces: Faces, *, fix: Any = ..., fix_faces: Any = ..., creases: Any = ...,
+            out: Optional[np.ndarray] = ..., report: Literal[False] = ..., **knobs: Any) -> np.ndarray: ...
+@overload
+def denoise(vertices: Any, faces: Faces, *, fix: Any = ..., fix_faces: Any = ..., creases: Any = ...,
+            out: Optional[np.ndarray] = ..., report: Literal[True], **knobs: Any
+            ) -> Tuple[np.ndarray, Dict[str, Any]]: ...
 def denoise(
     vertices: Any,
     faces: Faces,
     *,
-    fixed: Any = None,
+    fix: Any = None,
     fix_faces: Any = None,
     creases: Any = None,
     out: Optional[np.ndarray] = None,
+    report: bool = False,
     **knobs: Any,
-) -> np.ndarray:
+) -> Union[np.ndarray, Tuple[np.ndarray, Dict[str, Any]]]:
     """Denoise with the paper's two-phase algorithm (Fig. 1); ``meshfilter
     denoise``: filter the face normals on the sphere, then move the vertices
     so that the faces follow them (the linear anisotropic Laplacian, eq. 13).
     Vertices move only along their faces' normals: no shrinkage, no
     tangential drift.
 
-    With no knob the mesh chooses between the organic and the cad preset
-    (``preset='auto'``), as the CLI does; :func:`plan` shows what will run.
+    By default the mesh chooses between the organic and the cad preset
+    (``preset='auto'``), as the CLI does, and the knobs given apply to the
+    one it keeps; :func:`plan` shows what will run, and ``report=True``
+    says what ran.
 
     Parameters
     ----------
-    fixed : bool mask (n,) or index array, optional
+    fix : bool mask (n,) or index array, optional
         Vertices that do not move.
     fix_faces : 'boundary', bool mask (m,) or index array, optional
         Faces whose normals do not change.
     creases : (k, 2) vertex pairs, optional
         Crease edges cut out of the neighbourhoods.
     out : (n, 3) float64 array, optional
+    report : bool, default False
+        Also return a dict of what ran: ``preset`` (asked for), ``ran``
+        (the preset that ran: what ``auto`` kept), ``forced_by`` (the knob
+        that made ``auto`` run one preset, or None), ``auto`` and ``scale``
+        (the measurements each choice was made by, with ``reason``, the
+        CLI's ``-v`` sentence), ``flipped_faces_repaired``.
     **knobs
         The library's knobs (:class:`DenoiseKnobs`, :func:`knobs`), named
         as the CLI's flags with ``_`` for ``-``:
@@ -469,19 +492,21 @@ def denoise(
 
     Returns
     -------
-    (n, 3) float64 array of denoised positions.
+    (n, 3) float64 array of denoised positions; with ``report=True``, the
+    positions and the report dict.
     """
     v, o, i = _mesh(vertices, faces)
     v = _apart(v, out)
-    sel = _selections(v, o, i, fixed, fix_faces, creases, knobs)
-    return _core.denoise(v, o, i, knobs, sel, out=_out(out, len(v)))
+    sel = _selections(v, o, i, fix, fix_faces, creases, knobs)
+    x, said = _core.denoise(v, o, i, knobs, sel, out=_out(out, len(v)))
+    return (x, dict(json.loads(said))) if report else x
 
 
 def plan(
     vertices: Any,
     faces: Faces,
     *,
-    fixed: Any = None,
+    fix: Any = None,
     fix_faces: Any = None,
     creases: Any = None,
     **knobs: Any,
@@ -492,7 +517,7 @@ def plan(
     why. The same JSON as ``meshfilter denoise IN --plan``. Nothing is
     filtered beyond what resolving needs."""
     v, o, i = _mesh(vertices, faces)
-    sel = _selections(v, o, i, fixed, fix_faces, creases, knobs)
+    sel = _selections(v, o, i, fix, fix_faces, creases, knobs)
     return dict(json.loads(_core.plan(v, o, i, knobs, sel)))
 
 
@@ -513,7 +538,7 @@ def integrate(
     steps: Optional[int] = None,
     lambda_: Optional[float] = None,
     lam: Optional[float] = None,
-    fixed: Any = None,
+    fix: Any = None,
     boundary: str = "fixed",
     out: Optional[np.ndarray] = None,
 ) -> np.ndarray:
@@ -546,7 +571,7 @@ def integrate(
         Steps of 'steps' [default 10].
     lambda_, lam : float, optional
         Step size of 'steps' [default 0.5].
-    fixed : bool mask (n,) or index array, optional
+    fix : bool mask (n,) or index array, optional
     boundary : {'fixed', 'free'}, default 'fixed'
     out : (n, 3) float64 array, optional
 
@@ -566,7 +591,7 @@ def integrate(
         v, o, i, n,
         dict(at=at, integrate=integrate, fidelity=fidelity, solver=solver, rigidity=rigidity,
              steps=None if steps is None else int(steps), lam=lambda_ if lambda_ is not None else lam,
-             fixed=_mask(fixed, len(v), "fixed"), boundary=boundary),
+             fixed=_mask(fix, len(v), "fix"), boundary=boundary),
         out=_out(out, len(v)),
     )
 
@@ -664,7 +689,7 @@ def spectrum(
     modes: Optional[int] = None,
     highest: bool = False,
     vectors: bool = False,
-    fixed: Any = None,
+    fix: Any = None,
 ) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
     """Eigenvalues (frequencies, in [0, 2]) of the symmetrised Laplacian K of
     the vertex graph (paper sections 4-5); ``meshfilter spectrum``.
@@ -677,7 +702,7 @@ def spectrum(
     v, o, i = _mesh(vertices, faces)
     values, vecs, _rows = _core.spectrum(
         v, o, i, dict(weights=weights, modes=modes, highest=highest, vectors=vectors,
-                      fixed=_mask(fixed, len(v), "fixed")),
+                      fixed=_mask(fix, len(v), "fix")),
     )
     if vectors:
         if vecs is None:

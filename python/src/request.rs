@@ -6,7 +6,9 @@
 use crate::arrays::{array_n3, mask, mesh, result, value_error};
 use crate::InPool;
 use meshfilter::denoise::request::{knob_named, KnobKind};
-use meshfilter::denoise::{DenoiseRequest, NormalRequest, KNOBS};
+use meshfilter::denoise::{
+    knob_help, preset_name, DenoiseRequest, NormalRequest, Preset, KNOBS, LISTED_PRESETS,
+};
 use meshfilter::filter::smooth::{apply_filter, LoopOptions};
 use meshfilter::Topology;
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -19,7 +21,7 @@ use serde_json::{Map, Value};
 /// selections, which are keyword arguments of their own.
 fn python_name(knob: &str) -> String {
     match knob {
-        "fixed_vertices" => "fixed".into(),
+        "fixed_vertices" => "fix".into(),
         "fixed_faces" => "fix_faces".into(),
         "crease_pairs" => "creases".into(),
         "lambda" => "lam".into(),
@@ -130,6 +132,7 @@ fn request_of(knobs: &Bound<'_, PyDict>, allowed: Option<&[String]>) -> PyResult
             let renamed = match name.as_str() {
                 "sigma_c" | "sigma_s" => " (the scales are now spatial_sigma and range_sigma)",
                 "sigma_r" => " (now range_sigma)",
+                "fixed" => " (now fix, as the CLI's --fix)",
                 _ => "",
             };
             return Err(PyTypeError::new_err(format!(
@@ -148,10 +151,31 @@ fn request_of(knobs: &Bound<'_, PyDict>, allowed: Option<&[String]>) -> PyResult
 #[pyfunction]
 pub(crate) fn knobs<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
+    // Each preset's own value of every knob it sets, as JSON text.
+    let own: Vec<(&str, Value)> = LISTED_PRESETS
+        .iter()
+        .map(|&p| {
+            let request = DenoiseRequest::own_values(p).map_err(library_error)?;
+            Ok((
+                preset_name(p),
+                serde_json::to_value(request).map_err(value_error)?,
+            ))
+        })
+        .collect::<PyResult<_>>()?;
     for k in KNOBS {
         let d = PyDict::new(py);
+        let mut defaults = Map::new();
+        for (preset, values) in &own {
+            if let Some(v) = values
+                .get(k.name)
+                .filter(|v| !v.is_null() && k.name != "preset")
+            {
+                defaults.insert(preset.to_string(), v.clone());
+            }
+        }
+        d.set_item("defaults", Value::Object(defaults).to_string())?;
         d.set_item("name", k.name)?;
-        d.set_item("help", k.help)?;
+        d.set_item("help", knob_help(k.name, python_name))?;
         let kind = match k.kind {
             KnobKind::Choice(values) => {
                 d.set_item("values", values.to_vec())?;
@@ -260,7 +284,51 @@ pub(crate) fn denoise<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, topology, plan) = resolved(py, (&v, &offsets, &indices), &knobs, &selections)?;
     let report = py.detach_interruptible(|| plan.run(&m, &topology, &mut |_, _| {}))?;
-    result(py, report.denoised.positions, out)
+    let said = report_json(&plan, &report, m.face_count());
+    let x = result(py, report.denoised.positions, out)?;
+    Ok((x, said.to_string()).into_pyobject(py)?.into_any())
+}
+
+/// What a run chose, as `denoise(..., report=True)` returns it: the preset
+/// asked for and the one that ran, the knob that forced it, auto's and the
+/// scale choice's measurements with the CLI's sentences.
+fn report_json(
+    plan: &meshfilter::denoise::Plan,
+    report: &meshfilter::denoise::Report,
+    faces: usize,
+) -> Value {
+    let ran = match (&plan.forced, &report.auto) {
+        (Some(f), _) => f.preset,
+        (None, Some(c)) if c.sharp => Preset::Cad,
+        (None, Some(_)) => Preset::Organic,
+        (None, None) => plan.preset,
+    };
+    let auto = report.auto.map(|c| {
+        serde_json::json!({
+            "sharp_turn_deg": c.sharp_turn_deg,
+            "smooth_turn_deg": c.smooth_turn_deg,
+            "sharp_flat": c.sharp_flat,
+            "smooth_flat": c.smooth_flat,
+            "judged_faces": c.judged_faces,
+            "reason": c.explain(faces),
+        })
+    });
+    let scale = report.scale.map(|s| {
+        serde_json::json!({
+            "wide": s.wide,
+            "standard_rms": s.standard_rms,
+            "wide_rms": s.wide_rms,
+            "reason": s.explain(faces),
+        })
+    });
+    serde_json::json!({
+        "preset": preset_name(plan.preset),
+        "ran": preset_name(ran),
+        "forced_by": plan.forced.map(|f| python_name(f.knob)),
+        "auto": auto,
+        "scale": scale,
+        "flipped_faces_repaired": report.denoised.restored.flipped_faces,
+    })
 }
 
 #[pyfunction]

@@ -93,3 +93,48 @@ def test_a_plan_is_concrete_and_writes_nothing(cli, tmp_path):
     default = meshfilter.plan(*meshfilter.read(MESH))
     assert default["preset"] == "auto"
     assert [r["preset"] for r in default["runs"]] == ["organic", "cad"]
+
+
+def noisy_box():
+    """A noisy subdivided cube (auto keeps cad on it)."""
+    v, f = meshfilter.read(str(MESHES / "models" / "cube.off"))
+    v, f = meshfilter.subdivide(v, f, levels=3)
+    return meshfilter.noise(v, f, sigma=0.2, seed=3), f
+
+
+def test_every_knob_set_to_the_presets_own_value_changes_nothing():
+    """Issue 38: for every knob of ``knobs()`` and every preset, the
+    preset's own value (``defaults``, False for switches included) gives
+    the same bits as leaving the knob out; under auto, the value of the
+    preset it kept (``report=True`` says which)."""
+    v, f = noisy_box()
+    _, said = meshfilter.denoise(v, f, report=True)
+    assert said["preset"] == "auto" and said["ran"] == "cad" and said["forced_by"] is None
+    assert "cad" in said["auto"]["reason"]
+    checked = 0
+    for preset, own in [("fig1", "fig1"), ("organic", "organic"), ("cad", "cad"), ("auto", said["ran"])]:
+        base = meshfilter.denoise(v, f, preset=preset)
+        for k in meshfilter.knobs():
+            if own not in k["defaults"]:
+                continue
+            got = meshfilter.denoise(v, f, preset=preset, **{k["name"]: k["defaults"][own]})
+            assert np.array_equal(got, base), (preset, k["name"], k["defaults"][own])
+            checked += 1
+    assert checked >= 60, checked
+
+
+def test_the_help_lists_each_presets_default(cli):
+    steps = next(k for k in meshfilter.knobs() if k["name"] == "normal_steps")
+    assert steps["defaults"] == {"fig1": 4, "organic": 10, "cad": 1}
+    assert "[fig1: 4; organic: 10; cad: 1]" in steps["help"]
+    r = cli("denoise", "--help")
+    assert "[fig1: 4; organic: 10; cad: 1]" in r.stdout
+
+
+def test_a_knob_of_one_preset_forces_it_and_the_report_says_so():
+    v, f = noisy_box()
+    _, said = meshfilter.denoise(v, f, range_sigma=0.3, report=True)
+    assert said["ran"] == "cad" and said["forced_by"] == "range_sigma"
+    assert meshfilter.plan(v, f, range_sigma=0.3)["forced"] == {"preset": "cad", "knob": "range_sigma"}
+    with pytest.raises(TypeError, match="now fix"):
+        meshfilter.denoise(v, f, fixed=[0])

@@ -108,9 +108,9 @@ def test_fixed_vertices_as_mask_or_indices_match_fix_file(cli, tmp_path):
     expected = cli_positions(cli, tmp_path, "smooth", path, "--fix", fix)
     mask = np.zeros(len(v), bool)
     mask[idx] = True
-    assert np.array_equal(meshfilter.smooth(v, f, fixed=idx), expected)
-    assert np.array_equal(meshfilter.smooth(v, f, fixed=mask), expected)
-    assert np.array_equal(meshfilter.smooth(v, f, fixed=idx)[idx], v[idx])
+    assert np.array_equal(meshfilter.smooth(v, f, fix=idx), expected)
+    assert np.array_equal(meshfilter.smooth(v, f, fix=mask), expected)
+    assert np.array_equal(meshfilter.smooth(v, f, fix=idx)[idx], v[idx])
 
 
 def test_noise_and_compare_match_the_cli(cli, tmp_path):

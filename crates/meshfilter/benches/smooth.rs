@@ -224,7 +224,7 @@ static FANDISK: LazyLock<Mesh> = LazyLock::new(|| {
         .mesh
 });
 
-/// `denoise --normal-weights guided` on Fandisk0.3 without the CLI around
+/// `denoise --preset cad --spatial-sigma 1` on Fandisk0.3 without the CLI around
 /// it: guided normal filtering at the reference's scale, 20 rounds of one
 /// normal step and 10 steps of Sun et al.'s update, as `bench/gmnf.sh`
 /// times the whole process.

@@ -184,24 +184,31 @@ impl RequestError {
     /// The message with each `{knob}` written by `spell` (the CLI:
     /// `--normal-mu`; Python: `normal_mu`).
     pub fn spelled(&self, spell: impl Fn(&str) -> String) -> String {
-        let mut out = String::with_capacity(self.template.len());
-        let mut rest = self.template.as_str();
-        while let Some(open) = rest.find('{') {
-            out.push_str(&rest[..open]);
-            match rest[open..].find('}') {
-                Some(close) => {
-                    out.push_str(&spell(&rest[open + 1..open + close]));
-                    rest = &rest[open + close + 1..];
-                }
-                None => {
-                    out.push_str(&rest[open..]);
-                    rest = "";
-                }
+        spell_template(&self.template, spell)
+    }
+}
+
+/// `template` with each knob named in braces (`{normal_mu}`) written as
+/// `spell` spells it: the one spelling of knob names in errors and help
+/// lines, per front end.
+pub fn spell_template(template: &str, spell: impl Fn(&str) -> String) -> String {
+    let mut out = String::with_capacity(template.len());
+    let mut rest = template;
+    while let Some(open) = rest.find('{') {
+        out.push_str(&rest[..open]);
+        match rest[open..].find('}') {
+            Some(close) => {
+                out.push_str(&spell(&rest[open + 1..open + close]));
+                rest = &rest[open + close + 1..];
+            }
+            None => {
+                out.push_str(&rest[open..]);
+                rest = "";
             }
         }
-        out.push_str(rest);
-        out
     }
+    out.push_str(rest);
+    out
 }
 
 impl std::fmt::Display for RequestError {

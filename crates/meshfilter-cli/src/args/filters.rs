@@ -5,6 +5,18 @@ use super::{FileArgs, PlannedFileArgs};
 use clap::Args;
 use std::path::PathBuf;
 
+/// A `denoise` flag's help: the library's line for its knob, with its
+/// default in each preset ([`meshfilter::denoise::knob_help`]), the one
+/// text the CLI, Python and the studio show.
+fn knob_help(knob: &str) -> String {
+    let text = meshfilter::denoise::knob_help(knob, |k| format!("--{}", k.replace('_', "-")));
+    let mut chars = text.chars();
+    chars
+        .next()
+        .map(|c| c.to_uppercase().chain(chars).collect())
+        .unwrap_or_default()
+}
+
 /// Edge weights of the isotropic Laplacian.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum WeightsArg {
@@ -167,50 +179,47 @@ pub enum NeighboursArg {
 /// The normal-filtering options shared by `normals` and `denoise`.
 #[derive(Debug, Args, Clone)]
 pub struct NormalOptions {
-    /// Filter of the face normals [default: laplacian].
     #[arg(long = "normal-filter", value_enum)]
+    #[arg(help = knob_help("normal_filter"))]
     pub normal_filter: Option<NormalFilterArg>,
-    /// Number of single normal steps [default: normals 4 (the paper's Fig. 1); denoise 10, or 4 with --preset fig1; at most 100000].
     #[arg(long = "normal-steps", allow_hyphen_values = true)]
+    #[arg(help = knob_help("normal_steps"))]
     pub normal_steps: Option<usize>,
-    /// Step size lambda of the normal filter [default: 0.5; 1 with --normal-weights guided].
     #[arg(long = "normal-lambda", allow_hyphen_values = true)]
+    #[arg(help = knob_help("normal_lambda"))]
     pub normal_lambda: Option<f64>,
-    /// Taubin's mu for the normal filter [default: from a pass band of 0.1].
     #[arg(long = "normal-mu", allow_hyphen_values = true)]
+    #[arg(help = knob_help("normal_mu"))]
     pub normal_mu: Option<f64>,
-    /// Comma-separated step sizes for --normal-filter list.
     #[arg(
         long = "normal-lambdas",
         value_delimiter = ',',
         allow_hyphen_values = true,
         value_name = "L1,L2,..."
     )]
+    #[arg(help = knob_help("normal_lambdas"))]
     pub normal_lambdas: Option<Vec<f64>>,
-    /// Dual-graph weights [default: uniform; guided with denoise --preset cad].
     #[arg(long = "normal-weights", value_enum)]
+    #[arg(help = knob_help("normal_weights"))]
     pub normal_weights: Option<NormalWeightsArg>,
-    /// Spatial scale of bilateral and guided weights, in mean distances between adjacent face
-    /// centroids [default: 1].
     #[arg(
         long = "spatial-sigma",
         value_name = "SIGMA",
         allow_hyphen_values = true
     )]
+    #[arg(help = knob_help("spatial_sigma"))]
     pub spatial_sigma: Option<f64>,
-    /// Range scale of bilateral and guided weights, on (guidance-)normal differences
-    /// [default: 0.35].
     #[arg(long = "range-sigma", value_name = "SIGMA", allow_hyphen_values = true)]
+    #[arg(help = knob_help("range_sigma"))]
     pub range_sigma: Option<f64>,
-    /// Which faces are neighbours [default: edge; radius with --normal-weights guided].
     #[arg(long, value_enum)]
+    #[arg(help = knob_help("neighbours"))]
     pub neighbours: Option<NeighboursArg>,
-    /// Radius of --neighbours radius, in mean distances between adjacent face centroids
-    /// [default: 2].
     #[arg(long, allow_hyphen_values = true)]
+    #[arg(help = knob_help("radius"))]
     pub radius: Option<f64>,
-    /// Hold the normals of the faces on the boundary (as --fix-faces boundary).
     #[arg(long = "fix-boundary-faces")]
+    #[arg(help = knob_help("fix_boundary_faces"))]
     pub fix_boundary_faces: bool,
     /// Faces whose normals do not change: a file of 0-based face indices (one per line), or 'boundary'.
     #[arg(long = "fix-faces", value_name = "FILE|boundary")]
@@ -298,90 +307,81 @@ pub enum PresetArg {
     /// rounds of 1 normal step and 10 steps of Sun et al.'s vertex update), run at the reference's
     /// spatial scale and at a wide one (radius 3, spatial sigma 2, range sigma 0.2); the wide one is kept when
     /// it moves the vertices at most 4 % further (it then removes only noise; on curved surfaces it
-    /// flattens the shape and moves them further). --radius, --spatial-sigma, --range-sigma or --neighbours
-    /// set the scale instead.
+    /// flattens the shape and moves them further). --radius, --spatial-sigma, --range-sigma or
+    /// --neighbours other than radius set the scale instead.
     Cad,
     /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
     Organic,
     /// Run organic and cad and keep cad when it turns the input's normals by at most 6 % more
     /// (curved surfaces made faceted turn them further), or at most 8 % more with 3.2x the flat
     /// edges (cad judged at the reference's scale; a kept cad then chooses its scale); says which
-    /// it kept. The default when no filter option is given.
+    /// it kept; the options given then apply to the one kept. The default.
     Auto,
 }
 
 /// `meshfilter denoise`.
 #[derive(Debug, Args)]
 pub struct DenoiseArgs {
-    /// Start from a preset (explicit flags still apply on top of it) [default: auto, or organic
-    /// when a filter option is given].
     #[arg(long, value_enum)]
+    #[arg(help = knob_help("preset"))]
     pub preset: Option<PresetArg>,
     #[command(flatten)]
     pub normals: NormalOptions,
-    /// Filter of the vertex positions (phase 2) [default: laplacian].
     #[arg(long = "vertex-filter", value_enum)]
+    #[arg(help = knob_help("vertex_filter"))]
     pub vertex_filter: Option<NormalFilterArg>,
-    /// Number of single vertex steps [default: 10; at most 100000].
     #[arg(long = "vertex-steps", allow_hyphen_values = true)]
+    #[arg(help = knob_help("vertex_steps"))]
     pub vertex_steps: Option<usize>,
-    /// Step size lambda of the vertex filter [default: 0.5; 1 with --vertex-update sun].
     #[arg(long = "vertex-lambda", allow_hyphen_values = true)]
+    #[arg(help = knob_help("vertex_lambda"))]
     pub vertex_lambda: Option<f64>,
-    /// Taubin's mu for the vertex filter [default: from a pass band of 0.1].
     #[arg(long = "vertex-mu", allow_hyphen_values = true)]
+    #[arg(help = knob_help("vertex_mu"))]
     pub vertex_mu: Option<f64>,
-    /// Comma-separated step sizes for --vertex-filter list.
     #[arg(
         long = "vertex-lambdas",
         value_delimiter = ',',
         allow_hyphen_values = true,
         value_name = "L1,L2,..."
     )]
+    #[arg(help = knob_help("vertex_lambdas"))]
     pub vertex_lambdas: Option<Vec<f64>>,
-    /// Vertices that must not move: a text file of 0-based indices (one per line), or a
-    /// mesh file (OBJ/PLY/OFF/STL) whose vertices are matched by position.
     #[arg(long, value_name = "FILE")]
     pub fix: Option<PathBuf>,
-    /// Boundary handling on open meshes.
     #[arg(long, value_enum, default_value_t = DenoiseBoundaryArg::Fixed)]
+    #[arg(help = knob_help("boundary"))]
     pub boundary: DenoiseBoundaryArg,
-    /// Smooth the boundary curves first with this many steps along the boundary (paper Fig. 10;
-    /// 0: off; at most 100000).
     #[arg(long = "presmooth-boundary", value_name = "STEPS", default_value_t = 0)]
+    #[arg(help = knob_help("presmooth_boundary"))]
     pub presmooth_boundary: usize,
-    /// Filter of --presmooth-boundary [default: laplacian].
     #[arg(long = "presmooth-filter", value_enum, value_name = "FILTER")]
+    #[arg(help = knob_help("presmooth_filter"))]
     pub presmooth_filter: Option<PresmoothFilterArg>,
     #[command(flatten)]
     pub creases: CreaseOptions,
-    /// Phase-2 integration [default: steps].
     #[arg(long, value_enum)]
+    #[arg(help = knob_help("integrate"))]
     pub integrate: Option<IntegrateArg>,
-    /// The vertex step of --integrate steps [default: anisotropic; sun with --normal-weights
-    /// guided].
     #[arg(long = "vertex-update", value_enum)]
+    #[arg(help = knob_help("vertex_update"))]
     pub vertex_update: Option<VertexUpdateArg>,
-    /// Rounds of both phases, each filtering the normals of the previous round's result
-    /// [default: 1; 20 with --normal-weights guided, as in Zhang et al. 2015; at most 1000].
     #[arg(long)]
+    #[arg(help = knob_help("rounds"))]
     pub rounds: Option<usize>,
-    /// Leave faces the filter turned over as they are. By default the vertices of a face whose
-    /// normal ends more than 90° from its filtered normal (where the input's was not) and from the
-    /// input's normals around it are moved along their normal to the level of their neighbours,
-    /// then back towards the input, until no face is turned over; every other vertex keeps the
-    /// filter's result.
     #[arg(long)]
     pub allow_flips: bool,
-    /// Fidelity epsilon of --integrate solve (dimensionless, >= 0) [default: 0.3].
     #[arg(long, allow_hyphen_values = true)]
+    #[arg(help = knob_help("fidelity"))]
     pub fidelity: Option<f64>,
     /// Linear solver of --integrate solve.
     #[arg(long, value_enum)]
+    #[arg(help = knob_help("solver"))]
     pub solver: Option<SolverArg>,
     /// Rigidity eta of --integrate solve (>= 0): weight of keeping each face's own edges, turned
     /// to follow its new normal [default: 0.01 with --fidelity 0, else 0].
     #[arg(long, allow_hyphen_values = true)]
+    #[arg(help = knob_help("rigidity"))]
     pub rigidity: Option<f64>,
     /// Print the resolved plan as JSON (every step count, weight mode and scale, and what
     /// preset auto chose on a large mesh) and write nothing; -o is then not needed.

@@ -102,7 +102,8 @@ Constraints: --fix names vertices that do not move; --boundary chooses what boun
         long_about = "Filter the face normals of a mesh on the unit sphere (Taubin, paper sections \
 8-9): each step rotates a face's normal towards the weighted mean m of its neighbours' normals, \
 n <- R(lambda n x m) n, with Rodrigues' rotation (eq. 17). Normals stay unit vectors. This is \
-the first phase of `meshfilter denoise`, and its options are the same.\n\n\
+the first phase of `meshfilter denoise`, and its options are the same; their defaults are \
+those of `denoise --preset fig1` (4 steps of lambda 0.5, uniform weights, edge neighbours).\n\n\
 The result is the input mesh, unchanged, written as PLY with the filtered normals as per-face \
 properties nx ny nz (readable by meshfilter, MeshLab, Open3D and trimesh). The mean and largest \
 angular change of the normals are printed.\n\n\
@@ -144,24 +145,28 @@ lambda = 0.5, uniform weights, boundary fixed. The defaults differ only in takin
 steps: on the four benchmark pairs of the quality report (README) they come within 2-8 % of the \
 best Taubin smoothing of a parameter grid on three and beat it on the fourth (Twelve0.5Impulsive), \
 where 4 normal steps stay 28-42 % above it.\n\n\
-Sharp features (CAD parts): --preset cad, or --normal-weights guided, is guided mesh normal \
+Sharp features (CAD parts): --preset cad (--normal-weights guided) is guided mesh normal \
 filtering (Zhang et al. 2015): each face's range weights come from the guidance normal of the \
 most consistent vertex-ring patch around it (largest normal difference x relative edge \
-saliency), over the faces within --radius 2 mean centroid distances, --spatial-sigma 1, \
---range-sigma 0.35; its defaults are the reference code's: --rounds 20 of 1 normal step \
-(lambda 1) and 10 steps of Sun et al.'s vertex update (--vertex-update sun, lambda 1). On the \
+saliency), over the faces within a radius of mean centroid distances; its schedule is the \
+reference code's: --rounds 20 of 1 normal step (lambda 1) and 10 steps of Sun et al.'s vertex \
+update (--vertex-update sun, lambda 1). Its scale is chosen from the mesh: the reference's \
+(--radius 2, --spatial-sigma 1, --range-sigma 0.35) or a wide one; any of these flags sets it \
+instead (--preset cad --spatial-sigma 1 is the reference code's filter). On the \
 four benchmark pairs it beats the reference implementation's errors (README). On scans and \
 smooth shapes it makes flat facets: there --preset organic is better.\n\n\
-With no --preset and no option of the filters (normal and vertex filters, weights, \
-neighbourhoods, rounds, integration) the mesh chooses (--preset auto): both organic and cad \
+By default the mesh chooses (--preset auto): both organic and cad \
 run, and cad is kept when it turns the input's normals by at most 6 % more than organic \
 (curved surfaces made faceted turn them further), or by at most 8 % more while leaving at least \
 3.2 times as many edges flat (within 1 degree; a part that came out piecewise flat); -v says \
 which was kept and why. A mesh of \
 more than 60,000 faces is judged on a sample of 16,000 faces from 8 places, and only the \
-chosen preset runs on all of it. Any filter option means the organic defaults under it, as \
---preset organic. Constraints (--fix, --boundary, creases, --presmooth-boundary) apply to \
-either.",
+chosen preset runs on all of it. The options given apply to the preset auto keeps: it judges \
+organic and cad as the presets define them, then runs the kept one with the options (so an \
+option set to the kept preset's own value, listed with each option, changes nothing). An \
+option for one of them only (--normal-weights; --spatial-sigma, --range-sigma or --radius, \
+which organic's uniform weights do not use) runs that one, and the summary line says so. \
+Constraints (--fix, --boundary, creases, --presmooth-boundary) apply to either.",
         after_help = "Examples (the mesh chooses; sharp features; bilateral normal weights; creases and the exact solve; Fig. 10):\n  meshfilter denoise noisy.obj -o clean.obj\n  meshfilter denoise part.obj -o clean.obj --preset cad\n  meshfilter denoise scan.ply -o out.ply --normal-weights bilateral\n  meshfilter denoise part.obj -o out.obj --crease-angle 50 --integrate solve\n  meshfilter denoise scan.obj -o out.obj --presmooth-boundary 2"
     )]
     Denoise(DenoiseArgs),
@@ -242,7 +247,7 @@ vertices (--fix) are carried to the new mesh and written with --write-creases an
 in the formats --creases and --fix read: both halves of a crease edge stay creases, a fixed \
 vertex stays fixed. Boundaries carry over by themselves. Vertex attributes of the input are not \
 written (the new vertices have none).",
-        after_help = "Examples (the paper's Fig. 11: two levels, then smooth the normals and integrate):\n  meshfilter subdivide coarse.obj -o fine.obj --levels 2\n  meshfilter denoise fine.obj -o smooth.obj --normal-filter taubin --normal-steps 10\n  meshfilter subdivide part.obj -o fine.obj --crease-angle 40 --write-creases fine.creases"
+        after_help = "Examples (the paper's Fig. 11: two levels, then smooth the normals and integrate):\n  meshfilter subdivide coarse.obj -o fine.obj --levels 2\n  meshfilter denoise fine.obj -o smooth.obj --preset organic --normal-filter taubin --normal-steps 10\n  meshfilter subdivide part.obj -o fine.obj --crease-angle 40 --write-creases fine.creases"
     )]
     Subdivide(SubdivideArgs),
     /// Add Gaussian noise to vertex positions (deterministic with --seed).

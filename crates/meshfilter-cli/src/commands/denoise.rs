@@ -10,7 +10,7 @@ use crate::args::DenoiseArgs;
 use crate::ui::{count, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::request::IntegrateMode;
-use meshfilter::denoise::{AutoChoice, DenoiseRequest, Plan, ScaleChoice};
+use meshfilter::denoise::{preset_name, AutoChoice, DenoiseRequest, Plan, ScaleChoice};
 use meshfilter::filter::Filter;
 use meshfilter::laplacian::creases::CREASE_PREFILTER_STEPS;
 
@@ -160,11 +160,17 @@ leaves them)",
             flag("allow_flips")
         ));
     }
-    // The summary line names what auto chose; -v says why.
-    let what = match &report.auto {
-        Some(c) if c.sharp => "denoising (auto chose cad)",
-        Some(_) => "denoising (auto chose organic)",
-        None => "denoising",
+    // The summary line names what auto chose, or the flag that chose for
+    // it; -v says why.
+    let what = match (&plan.forced, &report.auto) {
+        (Some(f), _) => format!(
+            "denoising ({} forced {})",
+            flag(f.knob),
+            preset_name(f.preset)
+        ),
+        (None, Some(c)) if c.sharp => "denoising (auto chose cad)".into(),
+        (None, Some(_)) => "denoising (auto chose organic)".into(),
+        (None, None) => "denoising".into(),
     };
     job.save(
         ui,
@@ -172,7 +178,7 @@ leaves them)",
         (&files.input, &files.output),
         out.positions,
         &options,
-        what,
+        &what,
     )?;
     if ui.verbose && !ui.quiet {
         print_integration_report(

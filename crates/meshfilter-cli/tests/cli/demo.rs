@@ -93,6 +93,8 @@ fn demo_figures_write_pictures_and_metrics() {
         &p("fine.ply"),
         "-o",
         &p("c.ply"),
+        "--preset",
+        "organic",
         "--normal-filter",
         "taubin",
         "--normal-lambda",

@@ -449,8 +449,10 @@ fn preset_cad_is_guided_filtering_with_the_reference_schedule_at_the_scale_it_ch
         &s(&noisy),
         "-o",
         &s(&reference_scale),
-        "--normal-weights",
-        "guided",
+        "--preset",
+        "cad",
+        "--spatial-sigma",
+        "1",
     ]);
     assert_eq!(
         std::fs::read(&reference_scale).unwrap(),
@@ -471,12 +473,43 @@ fn preset_cad_is_guided_filtering_with_the_reference_schedule_at_the_scale_it_ch
         "0.35",
     ]);
     assert_eq!(std::fs::read(&given).unwrap(), std::fs::read(&b).unwrap());
-    // --preset organic is the linear default, the defaults under any
-    // filter option.
-    let (c, d) = (dir.path().join("c.obj"), dir.path().join("d.obj"));
+    // Under auto (the default) an option applies to the preset auto
+    // keeps, cad here (issue 38): cad's own value changes nothing, and
+    // organic's value does not switch to organic.
+    let (c, d, e) = (
+        dir.path().join("c.obj"),
+        dir.path().join("d.obj"),
+        dir.path().join("e.obj"),
+    );
     run_ok(&["denoise", &s(&noisy), "-o", &s(&c), "--preset", "organic"]);
-    run_ok(&["denoise", &s(&noisy), "-o", &s(&d), "--normal-steps", "10"]);
-    assert_eq!(std::fs::read(&c).unwrap(), std::fs::read(&d).unwrap());
+    run_ok(&["denoise", &s(&noisy), "-o", &s(&e)]);
+    run_ok(&["denoise", &s(&noisy), "-o", &s(&d), "--normal-steps", "1"]);
+    assert_eq!(std::fs::read(&e).unwrap(), std::fs::read(&d).unwrap());
+    let said = run_ok(&[
+        "denoise",
+        &s(&noisy),
+        "-o",
+        &s(&d),
+        "--force",
+        "--normal-steps",
+        "10",
+    ]);
+    assert!(said.contains("auto chose cad"), "{said}");
+    assert_ne!(std::fs::read(&c).unwrap(), std::fs::read(&d).unwrap());
+    // A knob of one preset only runs that one, and the summary says so.
+    let said = run_ok(&[
+        "denoise",
+        &s(&noisy),
+        "-o",
+        &s(&d),
+        "--force",
+        "--normal-weights",
+        "bilateral",
+    ]);
+    assert!(
+        said.contains("denoising (--normal-weights forced organic)"),
+        "{said}"
+    );
     // Explicit flags apply on top of the preset.
     run_ok(&[
         "denoise",
@@ -504,7 +537,7 @@ fn guided_flags_are_checked() {
     let o = out.to_str().unwrap();
     for (args, message) in [
         (
-            &["--range-sigma", "0.3"][..],
+            &["--preset", "organic", "--range-sigma", "0.3"][..],
             "--range-sigma applies to --normal-weights bilateral and guided only",
         ),
         (
@@ -524,7 +557,7 @@ fn guided_flags_are_checked() {
         // Knobs that do not apply (issue 38): named, with what would make
         // them apply.
         (
-            &["--radius", "3"],
+            &["--preset", "organic", "--radius", "3"],
             "--radius applies to --neighbours radius only",
         ),
         (

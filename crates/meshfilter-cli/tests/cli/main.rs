@@ -14,6 +14,7 @@ mod hardening;
 mod help;
 mod info;
 mod integrate;
+mod knob_defaults;
 mod layouts;
 mod normals;
 mod reliability;

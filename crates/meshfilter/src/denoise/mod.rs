@@ -39,8 +39,9 @@ pub use auto::{
     AUTO_FLAT_RATIO, AUTO_SAMPLE_ABOVE, AUTO_SAMPLE_MARGIN, AUTO_SAMPLE_REGIONS,
     AUTO_SAMPLE_REGION_FACES,
 };
+pub use plan::{ForcedPreset, DEFAULT_BOUNDARY};
 pub use plan::{Plan, Report};
-pub use presets::ModeDefaults;
+pub use presets::{defaults_text, knob_help, preset_name, ModeDefaults, LISTED_PRESETS};
 pub use request::{DenoiseRequest, NormalRequest, Preset, RequestError, KNOBS};
 pub use scale::{
     ScaleChoice, WIDE_GUIDED_RADIUS, WIDE_GUIDED_SIGMA_R, WIDE_GUIDED_SIGMA_S,
@@ -166,7 +167,7 @@ impl DenoiseOptions {
     }
 
     /// Guided normal filtering with the reference code's defaults
-    /// (`--normal-weights guided` on the CLI): the weights of
+    /// (`--preset cad --spatial-sigma 1` on the CLI): the weights of
     /// [`NormalWeights::Guided`] with the default σ_s and σ_r over radius
     /// neighbourhoods, and the schedule of [`ModeDefaults::of`]
     /// (20 rounds of one λ = 1 normal step and 10 steps of Sun et al.'s

@@ -2,17 +2,24 @@
 //! the only place that knows the presets' values, the defaults, which
 //! knobs combine, and what `auto` decides before the run.
 //!
-//! Resolving applies, in order: the preset in effect (the one asked for;
-//! else `auto` when no filter knob is given, else the organic defaults
-//! under the knobs given), each weight mode's schedule
-//! ([`ModeDefaults`]), the knobs given on top, the selections
-//! (fixed vertices and faces, creases), and, on a mesh large enough to be
-//! judged on a sample, `auto`'s choice ([`judge_on_sample`]). On a smaller
-//! mesh `auto` keeps both candidates and chooses while it runs
-//! ([`denoise_auto`]); the [`Report`] says what it chose.
+//! Resolving applies, in order: the preset in effect (the one asked for,
+//! else `auto`), each weight mode's schedule ([`ModeDefaults`]), the knobs
+//! given on top, the selections (fixed vertices and faces, creases), and,
+//! on a mesh large enough to be judged on a sample, `auto`'s choice
+//! ([`judge_on_sample`]). On a smaller mesh `auto` keeps both candidates
+//! and chooses while it runs ([`denoise_auto`]); the [`Report`] says what
+//! it chose.
+//!
+//! Under `auto`, a knob applies to whichever preset `auto` chooses:
+//! `auto` judges organic and cad as the presets define them (so a knob
+//! set to the chosen preset's own value changes nothing), then runs the
+//! chosen one with the knobs given. A knob that makes sense for one of
+//! them only (`normal_weights`, or one the other refuses, such as
+//! `range_sigma` for organic's uniform weights) forces that one
+//! ([`ForcedPreset`]), and the plan says so.
 
 use super::request::{
-    BoundaryHandling, IntegrateMode, PresmoothKind, ScheduleKind, SolverChoice, VertexUpdate,
+    BoundaryHandling, IntegrateMode, Neighbourhood, PresmoothKind, SolverChoice, VertexUpdate,
     WeightMode,
 };
 use super::schedule::{
@@ -22,10 +29,9 @@ use super::{
     denoise, denoise_auto, fixed_and_pinned, judge_on_sample, AutoChoice, BoundaryPresmoothing,
     DenoiseOptions, DenoiseRequest, Denoised, ModeDefaults, NormalRequest, Preset, ScaleChoice,
 };
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use crate::integrate::{Integration, SolveMethod, SolveOptions};
-use crate::laplacian::sphere::DEFAULT_GUIDED_RADIUS;
 use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
 use serde::Serialize;
@@ -34,9 +40,12 @@ use serde::Serialize;
 #[derive(Debug, Clone, Serialize)]
 pub struct Plan {
     /// The preset in effect.
-    pub preset: Option<Preset>,
+    pub preset: Preset,
+    /// The preset a knob given under `auto` settled on, and that knob.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub forced: Option<ForcedPreset>,
     /// The schedules that run: one, or `auto`'s two candidates (organic,
-    /// cad) when it chooses while running.
+    /// cad) when it chooses while running, with the knobs given.
     pub runs: Vec<RunPlan>,
     /// What `auto` chose when resolving (`None` when it chooses while
     /// running, or for another preset).
@@ -45,8 +54,14 @@ pub struct Plan {
     pub constraints: ConstraintPlan,
     /// Things the user should know (a knob that has nothing to act on).
     pub notes: Vec<String>,
+    /// What runs: one schedule, or `auto`'s two candidates as the
+    /// presets define them.
     #[serde(skip)]
     options: Vec<DenoiseOptions>,
+    /// Per candidate of `auto`, the same with the knobs given, when they
+    /// change it: what runs once `auto` has chosen.
+    #[serde(skip)]
+    tuned: Vec<Option<DenoiseOptions>>,
     #[serde(skip)]
     choice: Option<AutoChoice>,
 }
@@ -63,38 +78,65 @@ pub struct Report {
     pub scale: Option<ScaleChoice>,
 }
 
-/// The knobs that make a request no longer the default (`auto`); an
-/// explicit value equal to the default of the knobs that used to have one
-/// on the CLI (`normal_filter` and `vertex_filter` laplacian,
-/// `vertex_steps` 10, `radius` 2, `integrate` steps) does not count.
-fn filter_knobs_untouched(r: &DenoiseRequest) -> bool {
-    let n = &r.normals;
-    matches!(n.normal_filter, None | Some(ScheduleKind::Laplacian))
-        && n.normal_steps.is_none()
-        && n.normal_lambda.is_none()
-        && n.normal_mu.is_none()
-        && n.normal_lambdas.is_none()
-        && n.normal_weights.is_none()
-        && n.spatial_sigma.is_none()
-        && n.range_sigma.is_none()
-        && n.neighbours.is_none()
-        && radius_untouched(n)
-        && matches!(r.vertex_filter, None | Some(ScheduleKind::Laplacian))
-        && matches!(r.vertex_steps, None | Some(10))
-        && r.vertex_lambda.is_none()
-        && r.vertex_mu.is_none()
-        && r.vertex_lambdas.is_none()
-        && r.vertex_update.is_none()
-        && r.rounds.is_none()
-        && matches!(r.integrate, None | Some(IntegrateMode::Steps))
-        && r.fidelity.is_none()
-        && r.solver.is_none()
-        && r.rigidity.is_none()
+/// The request with its recipe knobs (the schedules, weights, rounds and
+/// integration) cleared and its selections and constraints kept: what
+/// `auto` judges its candidates by, before the knobs given apply to the
+/// one it chose.
+fn presets_own(r: &DenoiseRequest) -> DenoiseRequest {
+    DenoiseRequest {
+        preset: r.preset,
+        normals: NormalRequest {
+            fix_boundary_faces: r.normals.fix_boundary_faces,
+            crease_angle: r.normals.crease_angle,
+            ..NormalRequest::default()
+        },
+        boundary: r.boundary,
+        presmooth_boundary: r.presmooth_boundary,
+        presmooth_filter: r.presmooth_filter,
+        allow_flips: r.allow_flips,
+        fixed_vertices: r.fixed_vertices.clone(),
+        fixed_faces: r.fixed_faces.clone(),
+        crease_pairs: r.crease_pairs.clone(),
+        max_factor_bytes: r.max_factor_bytes,
+        ..DenoiseRequest::default()
+    }
 }
 
-fn radius_untouched(n: &NormalRequest) -> bool {
-    n.radius.is_none_or(|r| r == DEFAULT_GUIDED_RADIUS)
+/// A knob given under `auto` that makes sense for one of its candidates
+/// only, and so settles the choice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ForcedPreset {
+    /// The preset that runs.
+    pub preset: Preset,
+    /// The knob that forced it.
+    pub knob: &'static str,
 }
+
+impl ForcedPreset {
+    /// One sentence, knobs in braces (as [`crate::error::RequestError`]'s
+    /// templates).
+    pub fn explain(&self) -> String {
+        let name = match self.preset {
+            Preset::Cad => "cad",
+            _ => "organic",
+        };
+        format!(
+            "{{{}}} applies to {name} only, so auto runs {name}",
+            self.knob
+        )
+    }
+}
+
+/// The knob a request error names.
+fn request_knob(e: &Error) -> &'static str {
+    match e {
+        Error::Request(r) => r.knob,
+        _ => "preset",
+    }
+}
+
+/// Boundary handling when the request names none.
+pub const DEFAULT_BOUNDARY: BoundaryHandling = BoundaryHandling::Fixed;
 
 /// What one preset runs, before the mesh's selections are added.
 struct Schedule {
@@ -103,35 +145,77 @@ struct Schedule {
 }
 
 impl DenoiseRequest {
-    /// The preset in effect: the one asked for, else `auto` when no
-    /// filter knob is given, else none (the organic defaults under the
-    /// knobs given).
-    pub fn preset_in_effect(&self) -> Option<Preset> {
-        self.preset
-            .or(filter_knobs_untouched(self).then_some(Preset::Auto))
+    /// Every knob set to `preset`'s own value ([`RunPlan::as_request`],
+    /// with the constraints' defaults: boundary fixed, no pre-smoothing,
+    /// boundary faces free); setting any of them changes nothing. `auto`
+    /// has the values of the preset it chooses: this gives organic's.
+    ///
+    /// # Errors
+    /// None for the presets of this crate (a preset that does not resolve
+    /// is a bug).
+    pub fn own_values(preset: Preset) -> Result<DenoiseRequest> {
+        let preset = match preset {
+            Preset::Auto => Preset::Organic,
+            p => p,
+        };
+        let request = DenoiseRequest {
+            preset: Some(preset),
+            ..DenoiseRequest::default()
+        };
+        let mut own = request.schedule(preset, &|| 1.0)?.plan.as_request();
+        own.preset = Some(preset);
+        own.boundary = Some(DEFAULT_BOUNDARY);
+        own.presmooth_boundary = Some(0);
+        own.normals.fix_boundary_faces = Some(false);
+        Ok(own)
     }
 
-    /// The presets whose schedules run: `auto`'s two candidates, or the
-    /// one in effect.
-    fn recipes(&self) -> Vec<Option<Preset>> {
-        match self.preset_in_effect() {
-            Some(Preset::Auto) => vec![Some(Preset::Organic), Some(Preset::Cad)],
-            p => vec![p],
+    /// The preset in effect: the one asked for, else `auto`.
+    pub fn preset_in_effect(&self) -> Preset {
+        self.preset.unwrap_or(Preset::Auto)
+    }
+
+    /// The presets whose schedules run: `auto`'s two candidates, or one
+    /// preset, with the knob that forced it when `auto` was asked for and
+    /// a knob given makes sense for one candidate only (the weights, or a
+    /// knob the other candidate refuses).
+    ///
+    /// # Errors
+    /// The organic candidate's error when neither accepts the knobs.
+    fn recipes(&self) -> Result<(Vec<Preset>, Option<ForcedPreset>)> {
+        if self.preset_in_effect() != Preset::Auto {
+            return Ok((vec![self.preset_in_effect()], None));
+        }
+        let forced = |preset, knob| Ok((vec![preset], Some(ForcedPreset { preset, knob })));
+        match self.normals.normal_weights {
+            Some(WeightMode::Guided) => return forced(Preset::Cad, "normal_weights"),
+            Some(_) => return forced(Preset::Organic, "normal_weights"),
+            None => {}
+        }
+        let organic = self.schedule(Preset::Organic, &|| 1.0);
+        let cad = self.schedule(Preset::Cad, &|| 1.0);
+        match (organic, cad) {
+            (Ok(_), Ok(_)) => Ok((vec![Preset::Organic, Preset::Cad], None)),
+            (Err(e), Ok(_)) => forced(Preset::Cad, request_knob(&e)),
+            (Ok(_), Err(e)) => forced(Preset::Organic, request_knob(&e)),
+            (Err(e), Err(_)) => Err(e),
         }
     }
 
     /// Whether any schedule that may run uses guided weights (the memory
     /// they take is larger).
     pub fn may_use_guided(&self) -> bool {
-        self.recipes()
-            .into_iter()
-            .any(|p| self.weight_mode(p) == WeightMode::Guided)
+        self.recipes().is_ok_and(|(presets, _)| {
+            presets
+                .into_iter()
+                .any(|p| self.weight_mode(p) == WeightMode::Guided)
+        })
     }
 
-    fn weight_mode(&self, preset: Option<Preset>) -> WeightMode {
+    fn weight_mode(&self, preset: Preset) -> WeightMode {
         match (self.normals.normal_weights, preset) {
             (Some(w), _) => w,
-            (None, Some(Preset::Cad)) => WeightMode::Guided,
+            (None, Preset::Cad) => WeightMode::Guided,
             (None, _) => WeightMode::Uniform,
         }
     }
@@ -143,18 +227,14 @@ impl DenoiseRequest {
     /// # Errors
     /// As [`DenoiseRequest::resolve`], except for what the mesh decides.
     pub fn check(&self) -> Result<()> {
-        for p in self.recipes() {
+        for p in self.recipes()?.0 {
             self.schedule(p, &|| 1.0)?;
         }
         self.presmoothing().map(|_| ())
     }
 
     /// One preset's schedule of both phases.
-    fn schedule(
-        &self,
-        preset: Option<Preset>,
-        centroid_unit: &dyn Fn() -> f64,
-    ) -> Result<Schedule> {
+    fn schedule(&self, preset: Preset, centroid_unit: &dyn Fn() -> f64) -> Result<Schedule> {
         let n = &self.normals;
         let mode = self.weight_mode(preset);
         let defaults = ModeDefaults::of(mode);
@@ -199,7 +279,7 @@ impl DenoiseRequest {
             return Err(request_error("rounds", "{rounds} must be at least 1"));
         }
         // The defaults are Fig. 1's except for 10 normal steps.
-        let default_normal_steps = if preset == Some(Preset::Fig1) { 4 } else { 10 };
+        let default_normal_steps = if preset == Preset::Fig1 { 4 } else { 10 };
         let (normal_filter, normal_plan) = n.normal_filter(mode, default_normal_steps)?;
         let (vertex_filter, vertex_plan) = ScheduleKnobs {
             phase: "vertex",
@@ -249,12 +329,12 @@ impl DenoiseRequest {
             }
         };
         // The cad preset chooses guided filtering's spatial scale unless a
-        // knob of the scale is given.
-        let choose_scale = preset == Some(Preset::Cad)
+        // knob of the scale is given (both scales take radius neighbours).
+        let choose_scale = preset == Preset::Cad
             && n.spatial_sigma.is_none()
             && n.range_sigma.is_none()
-            && n.neighbours.is_none()
-            && radius_untouched(n);
+            && matches!(n.neighbours, None | Some(Neighbourhood::Radius))
+            && n.radius.is_none();
         let mut options = DenoiseOptions::new(normal_filter, vertex_filter);
         options.normal_weights = weights;
         options.neighbours = neighbours;
@@ -301,10 +381,7 @@ impl DenoiseRequest {
     /// # Errors
     /// As [`DenoiseRequest::check`].
     pub fn filters(&self) -> Result<(Filter, Filter)> {
-        let preset = match self.preset_in_effect() {
-            Some(Preset::Auto) => Some(Preset::Organic),
-            p => p,
-        };
+        let preset = self.recipes()?.0[0];
         let s = self.schedule(preset, &|| 1.0)?;
         Ok((s.options.normal_filter, s.options.vertex_filter))
     }
@@ -335,11 +412,21 @@ impl DenoiseRequest {
     pub fn resolve(&self, mesh: &Mesh, topology: &Topology) -> Result<Plan> {
         let unit = std::cell::OnceCell::new();
         let centroid_unit = || *unit.get_or_init(|| centroid_unit(mesh, topology));
-        let schedules = self
-            .recipes()
-            .into_iter()
-            .map(|p| self.schedule(p, &centroid_unit))
+        let (presets, forced) = self.recipes()?;
+        let schedules = presets
+            .iter()
+            .map(|&p| self.schedule(p, &centroid_unit))
             .collect::<Result<Vec<_>>>()?;
+        // `auto` judges the presets' own recipes; the knobs given apply
+        // to the one it chose.
+        let own = presets_own(self);
+        let judged = match presets.as_slice() {
+            [_, _] => presets
+                .iter()
+                .map(|&p| own.schedule(p, &centroid_unit))
+                .collect::<Result<Vec<_>>>()?,
+            _ => Vec::new(),
+        };
         let presmooth = self.presmoothing()?;
         let mut notes = Vec::new();
         if presmooth.is_some() && topology.is_closed() {
@@ -351,7 +438,7 @@ impl DenoiseRequest {
         let mut faces = self
             .normals
             .face_constraints(mesh, topology, &self.fixed_faces, &pairs)?;
-        let boundary = self.boundary.unwrap_or(BoundaryHandling::Fixed);
+        let boundary = self.boundary.unwrap_or(DEFAULT_BOUNDARY);
         let boundary_fixed = boundary == BoundaryHandling::Fixed;
         if boundary_fixed {
             faces = faces.with_boundary_fixed(topology);
@@ -365,25 +452,37 @@ impl DenoiseRequest {
             crease_angle: self.normals.crease_angle,
             presmooth: presmooth.as_ref().map(|&(_, steps, kind)| (steps, kind)),
         };
-        let (mut options, mut runs): (Vec<_>, Vec<_>) = schedules
-            .into_iter()
-            .map(|s| {
-                let mut o = s.options;
-                o.face_constraints = faces.clone();
-                o.fixed_vertices = fixed.clone();
-                o.boundary_presmoothing = presmooth.as_ref().map(|(f, _, _)| {
-                    BoundaryPresmoothing::new(f.clone()).with_pinned(pinned.clone())
-                });
-                (o, s.plan)
-            })
-            .unzip();
+        let constrained = |s: &Schedule| {
+            let mut o = s.options.clone();
+            o.face_constraints = faces.clone();
+            o.fixed_vertices = fixed.clone();
+            o.boundary_presmoothing = presmooth
+                .as_ref()
+                .map(|(f, _, _)| BoundaryPresmoothing::new(f.clone()).with_pinned(pinned.clone()));
+            o
+        };
+        let runs: Vec<RunPlan> = schedules.iter().map(|s| s.plan.clone()).collect();
+        let mut options: Vec<DenoiseOptions> = schedules.iter().map(constrained).collect();
+        // Per candidate, the same with the knobs given, when they change it.
+        let mut tuned: Vec<Option<DenoiseOptions>> = vec![None; options.len()];
         let mut choice = None;
-        if let [smooth, sharp] = options.as_slice() {
-            choice = judge_on_sample(mesh, topology, smooth, sharp)?;
+        let mut runs = runs;
+        if !judged.is_empty() {
+            tuned = schedules
+                .iter()
+                .zip(&judged)
+                .map(|(s, j)| (s.plan != j.plan).then(|| constrained(s)))
+                .collect();
+            options = judged.iter().map(constrained).collect();
+            choice = judge_on_sample(mesh, topology, &options[0], &options[1])?;
             if let Some(c) = &choice {
-                let dropped = usize::from(!c.sharp);
-                options.remove(dropped);
-                runs.remove(dropped);
+                let kept = usize::from(c.sharp);
+                let run = tuned
+                    .swap_remove(kept)
+                    .unwrap_or_else(|| options.swap_remove(kept));
+                options = vec![run];
+                tuned = vec![None];
+                runs = vec![runs.swap_remove(kept)];
             }
         }
         let auto = choice.as_ref().map(|c| AutoPlan {
@@ -401,11 +500,13 @@ impl DenoiseRequest {
         });
         Ok(Plan {
             preset: self.preset_in_effect(),
+            forced,
             runs,
             auto,
             constraints,
             notes,
             options,
+            tuned,
             choice,
         })
     }
@@ -425,14 +526,14 @@ impl Plan {
     /// The steps [`Plan::run`] reports through its `progress` on a mesh
     /// of `face_count` faces (the total of a progress bar).
     pub fn steps_reported(&self, face_count: usize) -> usize {
-        self.options
-            .iter()
-            .map(|o| {
-                o.runs_reported(face_count)
-                    * o.rounds
-                    * (o.normal_filter.step_count() + o.vertex_filter.step_count())
-            })
-            .sum()
+        let steps = |o: &DenoiseOptions| {
+            o.runs_reported(face_count)
+                * o.rounds
+                * (o.normal_filter.step_count() + o.vertex_filter.step_count())
+        };
+        // A candidate run again with the knobs given: the longer of the two.
+        let tuned = self.tuned.iter().flatten().map(steps).max().unwrap_or(0);
+        self.options.iter().map(steps).sum::<usize>() + tuned
     }
 
     /// Runs the plan on the mesh it was resolved on. `progress(phase,
@@ -449,7 +550,10 @@ impl Plan {
         let (denoised, auto) = match self.options.as_slice() {
             [smooth, sharp] => {
                 let (d, c) = denoise_auto(mesh, topology, smooth, sharp, progress)?;
-                (d, Some(c))
+                match &self.tuned[usize::from(c.sharp)] {
+                    Some(tuned) => (denoise(mesh, topology, tuned, progress)?, Some(c)),
+                    None => (d, Some(c)),
+                }
             }
             [only] => (denoise(mesh, topology, only, progress)?, self.choice),
             _ => unreachable!("a plan runs one schedule or auto's two"),

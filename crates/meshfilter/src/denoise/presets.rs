@@ -1,7 +1,8 @@
 //! The defaults of each normal-weight mode: the paper's schedule for the
 //! linear weights, the reference code's for guided filtering.
 
-use super::request::WeightMode;
+use super::request::{DenoiseRequest, IntegrateMode, Preset, ScheduleKind, WeightMode};
+use super::schedule::{Phase2Plan, RunPlan, SchedulePlan};
 
 /// The defaults of a normal-weight mode, for the options a user leaves
 /// unset (the CLI and the bindings): the paper's schedule for the linear
@@ -43,4 +44,151 @@ impl ModeDefaults {
             }
         }
     }
+}
+
+/// The presets a knob's defaults are listed for (`auto` runs one of
+/// organic and cad, with its values).
+pub const LISTED_PRESETS: [Preset; 3] = [Preset::Fig1, Preset::Organic, Preset::Cad];
+
+impl RunPlan {
+    /// The request that sets every knob of this schedule to the value it
+    /// runs with: phase 1's schedule and weights, phase 2, the rounds and
+    /// flips. A value the schedule chooses from the mesh (the cad
+    /// preset's scale, [`RunPlan::choose_scale`]) or derives from another
+    /// (Taubin's μ from its pass band) is left out.
+    pub fn as_request(&self) -> DenoiseRequest {
+        let mut r = DenoiseRequest::default();
+        let list = |s: &SchedulePlan| s.kind == ScheduleKind::List;
+        let f = &self.normal_filter;
+        let n = &mut r.normals;
+        n.normal_filter = Some(f.kind);
+        n.normal_steps = (!list(f)).then_some(f.steps);
+        n.normal_lambda = f.lambda;
+        n.normal_mu = f.mu;
+        n.normal_lambdas.clone_from(&f.lambdas);
+        let w = &self.normal_weights;
+        n.normal_weights = Some(w.mode);
+        n.neighbours = Some(w.neighbours);
+        if !self.choose_scale {
+            n.spatial_sigma = w.spatial_sigma;
+            n.range_sigma = w.range_sigma;
+            n.radius = w.radius;
+        }
+        match &self.phase2 {
+            Phase2Plan::Steps {
+                vertex_update,
+                vertex_filter: v,
+            } => {
+                r.integrate = Some(IntegrateMode::Steps);
+                r.vertex_update = Some(*vertex_update);
+                r.vertex_filter = Some(v.kind);
+                r.vertex_steps = (!list(v)).then_some(v.steps);
+                r.vertex_lambda = v.lambda;
+                r.vertex_mu = v.mu;
+                r.vertex_lambdas.clone_from(&v.lambdas);
+            }
+            Phase2Plan::Solve {
+                fidelity,
+                rigidity,
+                solver,
+            } => {
+                r.integrate = Some(IntegrateMode::Solve);
+                r.fidelity = Some(*fidelity);
+                r.rigidity = Some(*rigidity);
+                r.solver = Some(*solver);
+            }
+        }
+        r.rounds = Some(self.rounds);
+        r.allow_flips = Some(!self.keep_orientation);
+        r
+    }
+}
+
+/// The knobs a schedule chooses from the mesh when it chooses its scale.
+const SCALE_KNOBS: [&str; 3] = ["spatial_sigma", "range_sigma", "radius"];
+
+/// The knob's default in each of [`LISTED_PRESETS`], as the help shows
+/// it: `"[default: laplacian]"` when they agree, else
+/// `"[fig1: 4, organic: 10, cad: 1]"`; a value the preset chooses from the
+/// mesh reads "chosen from the mesh", one that does not apply "unused".
+/// `None` for a knob
+/// no preset sets (`crease_angle`, `normal_lambdas`, ...).
+pub fn defaults_text(knob: &str) -> Option<String> {
+    if knob == "preset" {
+        return None;
+    }
+    let values: Vec<(Preset, String)> = LISTED_PRESETS
+        .iter()
+        .map(|&p| {
+            let request = DenoiseRequest::own_values(p).expect("the presets resolve");
+            let value = serde_json::to_value(&request).expect("a request serialises");
+            let text = match value.get(knob) {
+                Some(serde_json::Value::String(s)) => s.clone(),
+                Some(serde_json::Value::Bool(b)) => if *b { "on" } else { "off" }.to_string(),
+                Some(serde_json::Value::Null) | None => {
+                    let chosen = p == Preset::Cad && SCALE_KNOBS.contains(&knob);
+                    if chosen {
+                        "chosen from the mesh"
+                    } else {
+                        "unused"
+                    }
+                    .to_string()
+                }
+                Some(serde_json::Value::Number(n)) => match n.as_u64() {
+                    Some(u) => u.to_string(),
+                    None => format!("{}", n.as_f64().unwrap_or(f64::NAN)),
+                },
+                Some(v) => v.to_string(),
+            };
+            (p, text)
+        })
+        .collect();
+    if values.iter().all(|(_, t)| t == "unused") {
+        return None;
+    }
+    if values.iter().all(|(_, t)| *t == values[0].1) {
+        return Some(format!("[default: {}]", values[0].1));
+    }
+    // Presets of the same value together: "fig1, organic: 0.5; cad: 1".
+    let mut groups: Vec<(Vec<&str>, &str)> = Vec::new();
+    for (p, t) in &values {
+        match groups.iter_mut().find(|(_, v)| v == t) {
+            Some((names, _)) => names.push(preset_name(*p)),
+            None => groups.push((vec![preset_name(*p)], t)),
+        }
+    }
+    let listed: Vec<String> = groups
+        .iter()
+        .map(|(names, t)| format!("{}: {t}", names.join(", ")))
+        .collect();
+    Some(format!("[{}]", listed.join("; ")))
+}
+
+/// A preset's name as the request spells it.
+pub fn preset_name(p: Preset) -> &'static str {
+    match p {
+        Preset::Fig1 => "fig1",
+        Preset::Organic => "organic",
+        Preset::Cad => "cad",
+        Preset::Auto => "auto",
+    }
+}
+
+/// A knob's help line with its defaults per preset ([`defaults_text`])
+/// and its largest count, knobs named as `spell` spells them: the one text
+/// the CLI, Python and the studio show.
+///
+/// # Panics
+/// On a name that is not in [`KNOBS`](super::KNOBS).
+pub fn knob_help(knob: &str, spell: impl Fn(&str) -> String) -> String {
+    let k = super::request::knob_named(knob).expect("a knob of KNOBS");
+    let mut text = crate::error::spell_template(k.help, spell);
+    if let super::request::KnobKind::Count { max, .. } = k.kind {
+        text.push_str(&format!(" (at most {max})"));
+    }
+    if let Some(d) = defaults_text(knob) {
+        text.push(' ');
+        text.push_str(&d);
+    }
+    text
 }

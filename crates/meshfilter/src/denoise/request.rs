@@ -278,22 +278,22 @@ pub const KNOBS: &[Knob] = &[
     knob(
         "preset",
         KnobKind::Choice(&["fig1", "organic", "cad", "auto"]),
-        "the preset to start from [default: auto, or organic when a filter knob is given]",
+        "the preset to start from; auto runs organic or cad, chosen from the mesh, and the knobs given apply to the one it chose (a knob for one of them only runs that one) [default: auto]",
     ),
     knob(
         "normal_filter",
         KnobKind::Choice(SCHEDULES),
-        "schedule of the normal filter [default: laplacian]",
+        "schedule of the normal filter",
     ),
     knob(
         "normal_steps",
         STEPS,
-        "normal steps per round [default: 10; 4 with fig1; 1 with guided weights]",
+        "normal steps per round",
     ),
     knob(
         "normal_lambda",
         ANY,
-        "lambda of the normal steps [default: 0.5; 1 with guided weights]",
+        "lambda of the normal steps (1 with guided weights, else 0.5)",
     ),
     knob(
         "normal_mu",
@@ -303,32 +303,32 @@ pub const KNOBS: &[Knob] = &[
     knob(
         "normal_lambdas",
         KnobKind::Reals,
-        "step sizes of normal_filter list",
+        "step sizes of {normal_filter} list",
     ),
     knob(
         "normal_weights",
         KnobKind::Choice(&["uniform", "area", "bilateral", "guided"]),
-        "dual-graph weights [default: uniform; guided with cad]",
+        "dual-graph weights",
     ),
     knob(
         "spatial_sigma",
         POSITIVE,
-        "spatial scale of bilateral and guided weights, in mean distances between adjacent face centroids [default: 1]",
+        "spatial scale of bilateral and guided weights, in mean distances between adjacent face centroids (1 unless the preset chooses it)",
     ),
     knob(
         "range_sigma",
         POSITIVE,
-        "range scale of bilateral and guided weights, on normal differences [default: 0.35]",
+        "range scale of bilateral and guided weights, on normal differences (0.35 unless the preset chooses it)",
     ),
     knob(
         "neighbours",
         KnobKind::Choice(&["edge", "vertex", "radius"]),
-        "which faces are neighbours [default: edge; radius with guided weights]",
+        "which faces are neighbours (radius with guided weights, else edge)",
     ),
     knob(
         "radius",
         POSITIVE,
-        "radius of neighbours radius, in mean distances between adjacent face centroids [default: 2]",
+        "radius of {neighbours} radius, in mean distances between adjacent face centroids (2 unless the preset chooses it)",
     ),
     knob(
         "fix_boundary_faces",
@@ -343,13 +343,13 @@ pub const KNOBS: &[Knob] = &[
     knob(
         "vertex_filter",
         KnobKind::Choice(SCHEDULES),
-        "schedule of the vertex filter [default: laplacian]",
+        "schedule of the vertex filter",
     ),
-    knob("vertex_steps", STEPS, "vertex steps per round [default: 10]"),
+    knob("vertex_steps", STEPS, "vertex steps per round"),
     knob(
         "vertex_lambda",
         ANY,
-        "lambda of the vertex steps [default: 0.5; 1 with the sun update]",
+        "lambda of the vertex steps (1 with the sun update, else 0.5)",
     ),
     knob(
         "vertex_mu",
@@ -359,12 +359,12 @@ pub const KNOBS: &[Knob] = &[
     knob(
         "vertex_lambdas",
         KnobKind::Reals,
-        "step sizes of vertex_filter list",
+        "step sizes of {vertex_filter} list",
     ),
     knob(
         "vertex_update",
         KnobKind::Choice(&["anisotropic", "sun"]),
-        "the vertex step [default: anisotropic; sun with guided weights]",
+        "the vertex step (sun with guided weights, else anisotropic)",
     ),
     knob(
         "rounds",
@@ -372,12 +372,12 @@ pub const KNOBS: &[Knob] = &[
             min: 1,
             max: super::MAX_ROUNDS as u64,
         },
-        "rounds of both phases [default: 1; 20 with guided weights]",
+        "rounds of both phases (20 with guided weights, else 1)",
     ),
     knob(
         "integrate",
         KnobKind::Choice(&["steps", "solve"]),
-        "phase 2: steps, or psi minimised exactly [default: steps]",
+        "phase 2: steps, or psi minimised exactly",
     ),
     knob(
         "fidelity",
@@ -392,17 +392,17 @@ pub const KNOBS: &[Knob] = &[
     knob(
         "rigidity",
         NON_NEGATIVE,
-        "eta of the exact solve [default: 0.01 with fidelity 0, else 0]",
+        "eta of the exact solve [default: 0.01 with {fidelity} 0, else 0]",
     ),
     knob(
         "boundary",
         KnobKind::Choice(&["fixed", "free"]),
-        "boundary handling on open meshes [default: fixed]",
+        "boundary handling on open meshes",
     ),
     knob(
         "presmooth_boundary",
         STEPS,
-        "steps of boundary pre-smoothing, paper Fig. 10 [default: 0, off]",
+        "steps of boundary pre-smoothing, paper Fig. 10 (0: off)",
     ),
     knob(
         "presmooth_filter",

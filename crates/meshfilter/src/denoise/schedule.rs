@@ -82,9 +82,8 @@ pub enum Phase2Plan {
 /// One complete schedule of both phases: what one preset runs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunPlan {
-    /// The preset this schedule comes from (`None`: the organic defaults
-    /// under the knobs given).
-    pub preset: Option<Preset>,
+    /// The preset this schedule comes from.
+    pub preset: Preset,
     /// Phase 1's schedule, per round.
     pub normal_filter: SchedulePlan,
     /// Phase 1's weights.
@@ -354,8 +353,7 @@ impl NormalRequest {
         } else {
             Neighbourhood::Edge
         });
-        let radius_given = self.radius.is_some_and(|r| r != DEFAULT_GUIDED_RADIUS);
-        if radius_given && neighbours != Neighbourhood::Radius {
+        if self.radius.is_some() && neighbours != Neighbourhood::Radius {
             return Err(request_error(
                 "radius",
                 "{radius} applies to {neighbours} radius only (the default with guided weights)",

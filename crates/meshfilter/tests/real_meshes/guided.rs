@@ -15,7 +15,7 @@ use meshfilter::mesh::geometry::face_normals;
 use meshfilter::{design::subdivide::subdivide, shapes, Mesh, Topology};
 use meshfilter_testkit::load;
 
-/// The CLI's `--normal-weights guided` defaults: the reference code's.
+/// The CLI's `--preset cad --spatial-sigma 1`: the reference code's defaults.
 fn guided() -> DenoiseOptions {
     DenoiseOptions::guided()
 }

@@ -248,7 +248,10 @@ pub fn knobs_json() -> Value {
                     if let Some(lib) =
                         meshfilter::denoise::request::knob_named(&k.flag.replace('-', "_"))
                     {
-                        v["help"] = lib.help.into();
+                        v["help"] = meshfilter::denoise::knob_help(lib.name, |k| {
+                            format!("--{}", k.replace('_', "-"))
+                        })
+                        .into();
                     }
                 }
                 match k.kind {
