@@ -17,7 +17,9 @@ def ids(paths):
 
 def cli_positions(cli, tmp_path, *args):
     out = tmp_path / "out.ply"
-    r = cli(*args, "-o", out, "--binary")
+    # The bits compared, whatever the shape does (a cube of 8 vertices
+    # collapses under smoothing).
+    r = cli(*args, "-o", out, "--binary", "--allow-collapse")
     assert r.returncode == 0, r.stderr
     v, _ = meshfilter.read(out)
     return v

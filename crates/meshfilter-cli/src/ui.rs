@@ -34,6 +34,8 @@ pub struct Ui {
     pub verbose: bool,
     /// `--max-memory`: the limit of [`crate::memory::check`].
     pub max_memory: Option<u64>,
+    /// `--allow-collapse`: write a collapsed result.
+    pub allow_collapse: bool,
     /// Set by the studio: the loaded mesh is read from memory and results
     /// are kept there instead of written ([`crate::in_memory`]).
     pub in_memory: Option<&'static crate::in_memory::InMemory>,

@@ -618,7 +618,7 @@ function wire_() {
   });
   $('save').addEventListener('click', async () => {
     try {
-      const s = await postJson('/api/save', requestBody({ name: $('save-name').value, overwrite: $('overwrite').checked }));
+      const s = await postJson('/api/save', requestBody({ name: $('save-name').value, overwrite: $('overwrite').checked, allow_collapse: $('allow-collapse').checked }));
       $('saved').textContent = `wrote ${s.written.join(', ')}`;
       $('command-line').textContent = s.command;
       studio.saved = s;

@@ -37,6 +37,11 @@ pub struct Cli {
     /// Print a timing breakdown (load, topology, operator, steps, write) to stderr.
     #[arg(short, long, global = true, display_order = 1001)]
     pub verbose: bool,
+    /// Write a result that collapsed (most faces without area, volume down by more than 50 %,
+    /// flattened to a plane, or a non-finite summary); without it smooth, denoise and
+    /// integrate refuse to write such a result and exit with status 1.
+    #[arg(long, global = true, display_order = 1003)]
+    pub allow_collapse: bool,
     /// Refuse a filter job whose estimated memory exceeds SIZE (512M, 16G;
     /// binary units) [default: the memory available when the job starts].
     #[arg(long, global = true, value_name = "SIZE", value_parser = crate::memory::parse_size, display_order = 1002)]

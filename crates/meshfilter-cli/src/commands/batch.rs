@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-pub fn run(_ui: &Ui, a: BatchArgs) -> Result<()> {
+pub fn run(ui: &Ui, a: BatchArgs) -> Result<()> {
     let inputs = expand(&a.inputs)?;
     if inputs.is_empty() {
         return Err(usage("no mesh files among the inputs"));
@@ -61,7 +61,7 @@ pub fn run(_ui: &Ui, a: BatchArgs) -> Result<()> {
             .par_iter()
             .zip(&outputs)
             .with_max_len(1)
-            .map(|(input, output)| one(op, input, output, &a))
+            .map(|(input, output)| one(op, input, output, &a, ui.allow_collapse))
             .collect()
     });
     let failed = rows.iter().filter(|r| !r["error"].is_null()).count();
@@ -141,7 +141,13 @@ fn check_flags(op: &str, flags: &[String]) -> Result<()> {
 }
 
 /// Runs the command on one file and returns its report row.
-fn one(op: &str, input: &Path, output: &Path, a: &BatchArgs) -> serde_json::Value {
+fn one(
+    op: &str,
+    input: &Path,
+    output: &Path,
+    a: &BatchArgs,
+    allow_collapse: bool,
+) -> serde_json::Value {
     let start = Instant::now();
     // What `denoise` chose: the preset (auto, the default) and the scale.
     let mut chosen = super::denoise::Chosen::default();
@@ -154,6 +160,9 @@ fn one(op: &str, input: &Path, output: &Path, a: &BatchArgs) -> serde_json::Valu
         if a.force {
             argv.push("--force".into());
         }
+        if allow_collapse {
+            argv.push("--allow-collapse".into());
+        }
         argv.extend(a.flags.iter().map(Into::into));
         let cli = Cli::try_parse_from(argv)?;
         match cli.command {
@@ -162,6 +171,7 @@ fn one(op: &str, input: &Path, output: &Path, a: &BatchArgs) -> serde_json::Valu
                     quiet: true,
                     verbose: false,
                     max_memory: cli.max_memory,
+                    allow_collapse: cli.allow_collapse,
                     in_memory: None,
                 };
                 chosen = super::denoise::run_reporting(&ui, d)?;

@@ -239,22 +239,36 @@ impl Job {
             .with_positions(positions)
             .with_context(|| format!("{what} produced an invalid mesh"))?;
         let after = renumbered.as_deref().unwrap_or(result.positions());
-        // The summary (read-only passes over both positions) runs while the
-        // result is written: the durable write waits in fsync with a thread
-        // idle.
-        let (change, saved) = rayon::join(
-            || meshfilter::measure::metrics::change(self.mesh(), &self.topology, after),
-            || {
-                crate::ui::save(
-                    output,
-                    &result,
-                    &self.write_options(ui, input, output, options),
-                )
-            },
-        );
-        saved?;
+        // Judged before writing: a collapsed result is not written unless
+        // asked for (it would replace a good file with a flat one).
+        let change = meshfilter::measure::metrics::change(self.mesh(), &self.topology, after);
+        // Noise is meant to roughen, not judged.
+        let collapse = match what {
+            "noise" => Vec::new(),
+            _ => collapse(&change, self.mesh()),
+        };
+        if !collapse.is_empty() && !ui.allow_collapse {
+            anyhow::bail!(
+                "{what} collapsed the mesh ({}); nothing written to {}: {} (--allow-collapse \
+                 writes it anyway)",
+                collapse.join(", "),
+                output.display(),
+                collapse_remedy(what)
+            );
+        }
+        crate::ui::save(
+            output,
+            &result,
+            &self.write_options(ui, input, output, options),
+        )?;
         t.mark("summary and write");
         report_change(ui, &change, self.mesh(), what);
+        if !collapse.is_empty() {
+            ui.warn(&format!(
+                "{what} collapsed the mesh ({}), written as --allow-collapse asked",
+                collapse.join(", ")
+            ));
+        }
         Ok(())
     }
 
@@ -274,8 +288,47 @@ impl Job {
     }
 }
 
-/// Warns that the PLY properties and elements in `skipped` (see
-/// [`MeshFile::skipped`]) are not written to `output`.
+/// How a result collapsed, one phrase per sign, none when it did not:
+/// most faces left without area, the volume down by more than half, the
+/// shape flattened to a plane, a summary figure that is not a number.
+fn collapse(c: &meshfilter::measure::metrics::Change, mesh: &Mesh) -> Vec<String> {
+    let faces = mesh.face_count();
+    let mut signs = Vec::new();
+    if c.collapsed_faces * 2 > faces.max(1) {
+        signs.push(format!(
+            "{} of {faces} faces have (almost) no area left",
+            c.collapsed_faces
+        ));
+    }
+    match c.volume_change {
+        Some(v) if !v.is_finite() => signs.push("its volume change is not a number".into()),
+        Some(v) if v < -0.5 => signs.push(format!("its volume fell by {:.1} %", -100.0 * v)),
+        _ => {}
+    }
+    if c.flattened {
+        signs.push("it was flattened to a plane".into());
+    }
+    if !c.max_displacement.is_finite() || !c.escape.is_finite() {
+        signs.push("its displacements are not numbers".into());
+    }
+    signs
+}
+
+/// What to try instead of a collapsing run of `what`.
+fn collapse_remedy(what: &str) -> &'static str {
+    match what {
+        "smoothing" => {
+            "use fewer or smaller steps, or a filter that shrinks less (--filter taubin or sinc); \
+             a mesh this coarse may have no shape the filter keeps"
+        }
+        w if w.starts_with("denoising") => {
+            "check the input with `meshfilter info` (duplicated or non-manifold faces), or try \
+             --preset organic"
+        }
+        _ => "check the normals and the input with `meshfilter info`",
+    }
+}
+
 /// The one-line summary of what a filter did (standard output, unless
 /// `-q`) and the warnings that must not go unnoticed: flipped faces, a
 /// collapsed mesh, a result far outside the input's bounding box.
@@ -323,13 +376,6 @@ fn report_change(ui: &Ui, c: &meshfilter::measure::metrics::Change, mesh: &Mesh,
             ui.warn(&message);
         }
     }
-    if c.collapsed_faces * 2 > mesh.face_count().max(1) {
-        ui.warn(&format!(
-            "{what} collapsed the mesh: {} faces have (almost) no area left: use fewer steps or a filter \
-             that does not shrink (--filter taubin or sinc)",
-            c.collapsed_faces
-        ));
-    }
     if c.escape > 1.0 {
         ui.warn(&format!(
             "the result reaches {:.1} bounding-box diagonals outside the input's box: the filter is \
@@ -339,6 +385,8 @@ fn report_change(ui: &Ui, c: &meshfilter::measure::metrics::Change, mesh: &Mesh,
     }
 }
 
+/// Warns that the PLY properties and elements in `skipped` (see
+/// [`MeshFile::skipped`]) are not written to `output`.
 pub(crate) fn warn_dropped(ui: &Ui, input: &Path, output: &Path, skipped: &[String]) {
     if !skipped.is_empty() {
         ui.warn(&format!(

@@ -37,6 +37,7 @@ pub fn run_with(cli: Cli, in_memory: Option<&'static crate::in_memory::InMemory>
         quiet: cli.quiet,
         verbose: cli.verbose,
         max_memory: cli.max_memory,
+        allow_collapse: cli.allow_collapse,
         in_memory,
     };
     match cli.command {

@@ -15,7 +15,9 @@ fn batch_reports_every_file_and_matches_the_single_command() {
     }
     write(&input, "bad.obj", b"v 0 0 0\nf 1 2 3\n");
     let out = dir.path().join("out");
+    // The tiny closed meshes collapse under smoothing: allowed here.
     let o = meshfilter(&[
+        "--allow-collapse",
         "batch",
         input.to_str().unwrap(),
         "-o",
@@ -48,6 +50,7 @@ fn batch_reports_every_file_and_matches_the_single_command() {
             single.to_str().unwrap(),
             "--steps",
             "6",
+            "--allow-collapse",
         ]);
         assert_eq!(
             std::fs::read(out.join(name)).unwrap(),

@@ -746,3 +746,55 @@ fn the_default_denoise_says_what_it_did_in_one_line() {
         "{lines:?}"
     );
 }
+
+/// Issue 38, item 9: a tetrahedron with a duplicated face is flattened by
+/// the default; that is an error (exit 1, nothing written) naming the
+/// signs and --allow-collapse, which writes it with a warning; no summary
+/// shows an infinite ratio.
+#[test]
+fn a_collapsed_result_is_refused_unless_allowed() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write(
+        dir.path(),
+        "tetdup.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\nf 3 1 4\n",
+    );
+    let out = dir.path().join("out.obj");
+    let (m, o) = (m.to_str().unwrap(), out.to_str().unwrap());
+    let r = meshfilter(&["-v", "denoise", m, "-o", o]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    let err = stderr(&r);
+    assert!(err.contains("collapsed the mesh"), "{err}");
+    assert!(err.contains("flattened to a plane"), "{err}");
+    assert!(err.contains("--allow-collapse"), "{err}");
+    assert!(!err.contains("inf×") && !err.contains("NaN"), "{err}");
+    assert!(!out.exists());
+    let r = meshfilter(&["--allow-collapse", "denoise", m, "-o", o]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("written as --allow-collapse asked"),
+        "{}",
+        stderr(&r)
+    );
+    assert!(out.exists());
+    // Smoothing a cube to a point: the same, with the smoothing remedy.
+    let cube = dir.path().join("cube.obj");
+    run_ok(&["generate", "cube", "-o", cube.to_str().unwrap()]);
+    let r = meshfilter(&[
+        "smooth",
+        cube.to_str().unwrap(),
+        "-o",
+        o,
+        "--force",
+        "-f",
+        "laplacian",
+        "-n",
+        "50",
+    ]);
+    assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("fewer or smaller steps"),
+        "{}",
+        stderr(&r)
+    );
+}

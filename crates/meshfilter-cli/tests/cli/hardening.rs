@@ -119,12 +119,12 @@ fn studio_saves_the_mesh_loaded_now_and_keeps_no_stale_upload() {
     assert_eq!(upload(&studio, "up.obj", TETRA).0, 200);
     studio.post_json(
         "/api/save",
-        &serde_json::json!({"command": "smooth", "name": "a.obj"}),
+        &serde_json::json!({"command": "smooth", "name": "a.obj", "allow_collapse": true}),
     );
     assert_eq!(upload(&studio, "up.obj", CUBE).0, 200);
     let saved = studio.post_json(
         "/api/save",
-        &serde_json::json!({"command": "smooth", "name": "b.obj", "fixed_vertices": [7]}),
+        &serde_json::json!({"command": "smooth", "name": "b.obj", "fixed_vertices": [7], "allow_collapse": true}),
     );
     assert_eq!(read_mesh(save.path().join("b.obj")).vertex_count(), 8);
     assert_eq!(read_mesh(save.path().join("up.obj")).vertex_count(), 4);
@@ -250,6 +250,7 @@ fn batch_never_loses_an_output() {
     let out = dir.path().join("out");
     let args = |extra: &[&str]| {
         let mut v = vec![
+            "--allow-collapse".to_string(),
             "batch".to_string(),
             a.display().to_string(),
             b.display().to_string(),
@@ -417,7 +418,13 @@ fn what_we_gzip_we_read() {
     text.push_str("f 200001 200002 200003\nf 200001 200003 200004\nf 200001 200004 200002\nf 200002 200004 200003\n");
     let iso = write(dir.path(), "iso.obj", text.as_bytes());
     let gz = dir.path().join("iso_s.obj.gz");
-    run_ok(&["smooth", iso.to_str().unwrap(), "-o", gz.to_str().unwrap()]);
+    run_ok(&[
+        "smooth",
+        iso.to_str().unwrap(),
+        "-o",
+        gz.to_str().unwrap(),
+        "--allow-collapse",
+    ]);
     let ratio = 1.0 * text.len() as f64 / std::fs::metadata(&gz).unwrap().len() as f64;
     assert!(ratio > 100.0, "ratio {ratio}");
     run_ok(&["info", gz.to_str().unwrap()]);
@@ -459,6 +466,7 @@ fn high_valence_and_repeated_faces_finish_in_seconds() {
             let start = Instant::now();
             let o = meshfilter(&[
                 "-v",
+                "--allow-collapse",
                 "denoise",
                 input.to_str().unwrap(),
                 "-o",
@@ -488,6 +496,7 @@ fn high_valence_and_repeated_faces_finish_in_seconds() {
             input.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
+            "--allow-collapse",
         ]);
         assert!(start.elapsed() < Duration::from_secs(5));
     }

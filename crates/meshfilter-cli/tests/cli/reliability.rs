@@ -349,7 +349,14 @@ fn standard_input_or_a_hard_link_is_never_overwritten_without_force() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(std::fs::read(&input).unwrap(), before);
     // With --force it is the user's choice.
-    let o = meshfilter(&["smooth", link.to_str().unwrap(), "-o", i, "--force"]);
+    let o = meshfilter(&[
+        "smooth",
+        link.to_str().unwrap(),
+        "-o",
+        i,
+        "--force",
+        "--allow-collapse",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 

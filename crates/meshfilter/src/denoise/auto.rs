@@ -307,16 +307,20 @@ impl AutoChoice {
             );
         }
         let sampled = self.judged_faces < face_count;
+        // A ratio over no flat edge at all is said in words, never "inf×".
+        let ratio = match self.flat_ratio() {
+            r if r.is_finite() => format!("{r:.1}× as many edges flat"),
+            _ => "flat edges where the smooth one leaves none".into(),
+        };
         format!(
             "preset auto chose {}: the sharp-feature result turns the input's normals by {:.2}° on \
-average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %), and leaves {:.1}× as many edges \
-flat ({:.0} % against {:.0} %; cad also from {:.1}× up to {:.0} %){}{}",
+average, the smooth one by {:.2}° ({:+.1} %; cad up to {:.0} %), and leaves {ratio} \
+({:.0} % against {:.0} %; cad also from {:.1}× up to {:.0} %){}{}",
             if self.sharp { "cad" } else { "organic" },
             self.sharp_turn_deg,
             self.smooth_turn_deg,
             100.0 * self.excess(),
             100.0 * AUTO_EXCESS_TURN,
-            self.flat_ratio(),
             100.0 * self.sharp_flat,
             100.0 * self.smooth_flat,
             AUTO_FLAT_RATIO,

@@ -71,6 +71,77 @@ pub struct Change {
     /// How far the result leaves the input's bounding box, in diagonals of
     /// that box (0 when it stays inside).
     pub escape: f64,
+    /// A closed mesh whose result lies in a plane where the input did not:
+    /// its [`thickness`] fell below [`FLAT_FRACTION`] of the input's.
+    pub flattened: bool,
+}
+
+/// [`Change::flattened`]: the result's thickness below this fraction of
+/// the input's.
+pub const FLAT_FRACTION: f64 = 1e-3;
+
+/// How far `points` are from lying in a plane: the standard deviation
+/// along their thinnest direction over that along their widest, √(λ₃/λ₁)
+/// of their covariance (0 for points in a plane, 1 for a sphere's
+/// vertices); 0 for fewer than two distinct points.
+pub fn thickness(points: &[DVec3]) -> f64 {
+    let n = points.len() as f64;
+    if points.len() < 2 {
+        return 0.0;
+    }
+    let mean = points.iter().copied().sum::<DVec3>() / n;
+    // The covariance's six entries: xx, yy, zz, xy, xz, yz.
+    let c = points.iter().fold([0.0; 6], |mut c, p| {
+        let d = *p - mean;
+        for (k, v) in [
+            d.x * d.x,
+            d.y * d.y,
+            d.z * d.z,
+            d.x * d.y,
+            d.x * d.z,
+            d.y * d.z,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            c[k] += v / n;
+        }
+        c
+    });
+    let [l1, _, l3] = symmetric_eigenvalues(c);
+    if l1 <= 0.0 {
+        0.0
+    } else {
+        (l3.max(0.0) / l1).sqrt()
+    }
+}
+
+/// Eigenvalues, largest first, of the symmetric 3×3 matrix with entries
+/// `[a11, a22, a33, a12, a13, a23]` (the trigonometric solution of the
+/// characteristic cubic; Smith 1961).
+fn symmetric_eigenvalues([a11, a22, a33, a12, a13, a23]: [f64; 6]) -> [f64; 3] {
+    let off = a12 * a12 + a13 * a13 + a23 * a23;
+    let q = (a11 + a22 + a33) / 3.0;
+    let p2 = (a11 - q).powi(2) + (a22 - q).powi(2) + (a33 - q).powi(2) + 2.0 * off;
+    if p2 <= f64::MIN_POSITIVE {
+        return [q; 3];
+    }
+    let p = (p2 / 6.0).sqrt();
+    // det((A − qI) / p) / 2, the cosine of three times the angle.
+    let (b11, b22, b33, b12, b13, b23) = (
+        (a11 - q) / p,
+        (a22 - q) / p,
+        (a33 - q) / p,
+        a12 / p,
+        a13 / p,
+        a23 / p,
+    );
+    let det = b11 * (b22 * b33 - b23 * b23) - b12 * (b12 * b33 - b23 * b13)
+        + b13 * (b12 * b23 - b22 * b13);
+    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    let largest = q + 2.0 * p * phi.cos();
+    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+    [largest, 3.0 * q - largest - smallest, smallest]
 }
 
 /// Faces whose normal turned by more than 90° between `before` and `after`
@@ -278,6 +349,13 @@ pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
         }
         _ => 0.0,
     };
+    let thick_before = thickness(before);
+    // Only a closed surface collapses into a plane: an open one may be
+    // smoothed flat (a noisy sheet), and a flat input is never flattened.
+    let flattened = usable
+        && topology.is_closed()
+        && thick_before > FLAT_FRACTION
+        && thickness(after) < FLAT_FRACTION * thick_before;
     Change {
         moved,
         max_displacement: if edge > 0.0 { max_move / edge } else { 0.0 },
@@ -285,6 +363,7 @@ pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
         collapsed_faces,
         volume_change,
         escape,
+        flattened,
     }
 }
 

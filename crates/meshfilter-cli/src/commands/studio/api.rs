@@ -56,7 +56,7 @@ fn route(session: &Session, request: &mut Request) -> Reply {
         "/api/transfer" => post(&|r| json_request(session, r, &[], transfer), request),
         "/api/plan" => post(&|r| json_request(session, r, &[], plan), request),
         "/api/save" => post(
-            &|r| json_request(session, r, &["name", "overwrite"], save),
+            &|r| json_request(session, r, &["name", "overwrite", "allow_collapse"], save),
             request,
         ),
         "/api/compare" => post(
@@ -172,6 +172,7 @@ fn transfer(_: &Session, r: &RunRequest, _: &serde_json::Map<String, serde_json:
         quiet: true,
         verbose: false,
         max_memory: None,
+        allow_collapse: false,
         in_memory: None,
     };
     let filters = match cli.command {
@@ -213,12 +214,9 @@ fn save(
     let Some(name) = body.get("name").and_then(|n| n.as_str()) else {
         return Reply::error(400, "\"name\": the file name to save the result as");
     };
-    let overwrite = body
-        .get("overwrite")
-        .and_then(|o| o.as_bool())
-        .unwrap_or(false);
+    let flag = |key: &str| body.get(key).and_then(|o| o.as_bool()).unwrap_or(false);
     session
-        .save(r, name, overwrite)
+        .save(r, name, flag("overwrite"), flag("allow_collapse"))
         .map_or_else(|e| e, |v| Reply::json(&v))
 }
 

@@ -357,6 +357,7 @@ impl Session {
         request: &RunRequest,
         name: &str,
         overwrite: bool,
+        allow_collapse: bool,
     ) -> Result<serde_json::Value, Reply> {
         let name = safe_name(name).map_err(|e| Reply::error(400, e))?;
         let _turn = self.turn.lock().unwrap_or_else(|e| e.into_inner());
@@ -431,10 +432,26 @@ impl Session {
             .map_err(|e| Reply::error(500, format!("{e:#}")))?;
         // The result is computed from the session's own copy of the mesh
         // (the same bytes as `input`, which the printed line names).
-        let words = command_words(&loaded, &loaded.path, &output, request, &files);
+        // A collapsed result is saved only when asked (as the CLI's
+        // --allow-collapse, which the printed line then carries).
+        let with_allowance = |mut words: Vec<String>| {
+            if allow_collapse {
+                words.insert(1, "--allow-collapse".into());
+            }
+            words
+        };
+        let words = with_allowance(command_words(
+            &loaded,
+            &loaded.path,
+            &output,
+            request,
+            &files,
+        ));
         let cli = parse(&words)?;
         self.run_cancellable(cli, None)?;
-        let line = shell_line(&command_words(&loaded, &input, &output, request, &files));
+        let line = shell_line(&with_allowance(command_words(
+            &loaded, &input, &output, request, &files,
+        )));
         let command_file = self.save_dir.join(format!("{stem}-command.txt"));
         meshfilter_io::write_atomic(&command_file, format!("{line}\n").as_bytes())
             .map_err(|e| Reply::error(500, e.to_string()))?;

@@ -225,3 +225,47 @@ fn edge_summary_counts_each_edge_once_and_finds_boundaries() {
     }
     assert!(!edge_summary(&shapes::grid(3, 2), &vertex_face_lists(&shapes::grid(3, 2))).1);
 }
+
+#[test]
+fn thickness_is_zero_in_a_plane_one_for_a_sphere_and_rotation_invariant() {
+    let sphere = shapes::icosphere(3);
+    let t = thickness(sphere.positions());
+    assert!((t - 1.0).abs() < 1e-9, "{t}");
+    // A box of sides 1, 2, 4: the thinnest over the widest spread is 1/4.
+    let corners: Vec<DVec3> = (0..8)
+        .map(|i| {
+            DVec3::new(
+                (i & 1) as f64,
+                2.0 * ((i >> 1) & 1) as f64,
+                4.0 * ((i >> 2) & 1) as f64,
+            )
+        })
+        .collect();
+    assert!((thickness(&corners) - 0.25).abs() < 1e-12);
+    // The same box turned about a skew axis, and a plane turned likewise.
+    let turn = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+    let turned: Vec<DVec3> = corners.iter().map(|&p| turn * p).collect();
+    assert!((thickness(&turned) - 0.25).abs() < 1e-9);
+    let plane: Vec<DVec3> = sphere
+        .positions()
+        .iter()
+        .map(|p| turn * DVec3::new(p.x, p.y, 0.0))
+        .collect();
+    assert!(thickness(&plane) < 1e-7);
+}
+
+#[test]
+fn a_mesh_squashed_into_a_plane_is_flattened_and_a_shrunk_one_is_not() {
+    let mesh = shapes::icosphere(2);
+    let topology = Topology::new(&mesh);
+    let flat: Vec<DVec3> = mesh
+        .positions()
+        .iter()
+        .map(|p| DVec3::new(0.2, p.y, p.z))
+        .collect();
+    assert!(change(&mesh, &topology, &flat).flattened);
+    let shrunk: Vec<DVec3> = mesh.positions().iter().map(|p| *p * 0.01).collect();
+    let c = change(&mesh, &topology, &shrunk);
+    assert!(!c.flattened);
+    assert!(c.volume_change.unwrap() < -0.99);
+}
