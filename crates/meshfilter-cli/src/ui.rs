@@ -140,7 +140,10 @@ fn is_stdio(path: &Path) -> bool {
 pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
     let file = if is_stdio(path) {
         let format = format.ok_or_else(|| {
-            usage("reading a mesh from standard input (-) needs --input-format obj|ply|off|stl")
+            usage(
+                "reading a mesh from standard input (-) needs --input-format \
+                 obj|ply|off|stl|gltf|glb",
+            )
         })?;
         let mut bytes = Vec::new();
         std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes)
@@ -159,14 +162,15 @@ pub fn load(ui: &Ui, path: &Path, format: Option<Format>) -> Result<MeshFile> {
     Ok(file)
 }
 
-/// The library's "name the format" becomes the flag that names it.
+/// The library's "name the format" becomes the flag that names it: a
+/// usage error (exit 2), as for an output's unknown extension.
 fn name_format_flag(e: meshfilter_io::Error) -> anyhow::Error {
     match e.kind {
-        meshfilter_io::ErrorKind::UnknownFormat(_) => anyhow::anyhow!(
+        meshfilter_io::ErrorKind::UnknownFormat(_) => usage(format!(
             "{}: {} (or name the format with --input-format)",
             e.path.display(),
             meshfilter_io::unsupported_extension(&e.path)
-        ),
+        )),
         _ => e.into(),
     }
 }

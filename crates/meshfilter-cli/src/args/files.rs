@@ -25,7 +25,7 @@ pub struct FileArgs {
 #[derive(Debug, Clone, Args)]
 pub struct InputFormat {
     /// Read the input as this format instead of guessing from its extension
-    /// (obj, ply, off, stl).
+    /// (obj, ply, off, stl, gltf, glb).
     #[arg(long = "input-format", value_name = "FMT")]
     pub input_format: Option<String>,
 }

@@ -116,7 +116,7 @@ pub struct OperatorOptions {
     /// With --nonlinear, recompute the weights every N steps [default: 1].
     #[arg(long = "refresh-every", value_name = "N")]
     pub refresh_every: Option<usize>,
-    /// What boundary vertices do.
+    /// What boundary vertices do (denoise and integrate fix them by default).
     #[arg(long, value_enum, default_value_t = BoundaryArg::Free)]
     pub boundary: BoundaryArg,
     /// Vertices that must not move: a text file of 0-based indices (one per line, '#'

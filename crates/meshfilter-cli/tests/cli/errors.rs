@@ -63,13 +63,26 @@ fn missing_file_and_unknown_extension() {
     // The operating system's reason, once (not repeated by the error chain).
     assert_eq!(err.matches("os error").count(), 1, "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
+    // An unknown extension is a usage error, for an input as for an
+    // output (issue 38, item 10).
     let q = write(dir.path(), "mesh.xyz", b"v 0 0 0\n");
     let o = meshfilter(&["info", q.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains(
             "is not supported: meshfilter reads and writes .obj, .ply, .off, .stl, .gltf"
         ),
+        "{}",
+        stderr(&o)
+    );
+    let out = dir.path().join("out.xyz");
+    let o = meshfilter(&["convert", p.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // Standard input needs the format named, glTF included.
+    let o = meshfilter(&["info", "-"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("obj|ply|off|stl|gltf|glb"),
         "{}",
         stderr(&o)
     );

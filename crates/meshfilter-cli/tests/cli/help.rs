@@ -200,3 +200,60 @@ fn every_help_example_is_one_line_and_runs_as_printed() {
         assert_eq!(o.status.code(), Some(0), "{line}: {}", stderr(&o));
     }
 }
+
+/// Every command's `--help`, and the tool's, is checked in as a snapshot
+/// (`tests/help/COMMAND.txt`): a change of the help, a default or a figure
+/// it quotes shows in review and fails here until it is recorded again
+/// with `MESHFILTER_BLESS=1 cargo test -p meshfilter-cli --test cli help`.
+#[test]
+fn every_help_matches_its_snapshot() {
+    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/help");
+    let bless = std::env::var_os("MESHFILTER_BLESS").is_some();
+    let commands = [
+        "",
+        "info",
+        "convert",
+        "generate",
+        "smooth",
+        "normals",
+        "denoise",
+        "integrate",
+        "compare",
+        "dual",
+        "subdivide",
+        "noise",
+        "render",
+        "demo",
+        "spectrum",
+        "batch",
+        "studio",
+    ];
+    let mut stale = Vec::new();
+    for c in commands {
+        let mut args: Vec<&str> = vec![c];
+        args.retain(|a| !a.is_empty());
+        args.push("--help");
+        // One width, whatever the terminal.
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_meshfilter"))
+            .args(&args)
+            .env("COLUMNS", "100")
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{c} --help");
+        let help = String::from_utf8(o.stdout).unwrap();
+        let file = folder.join(format!(
+            "{}.txt",
+            if c.is_empty() { "meshfilter" } else { c }
+        ));
+        if bless {
+            std::fs::create_dir_all(&folder).unwrap();
+            std::fs::write(&file, &help).unwrap();
+        } else if std::fs::read_to_string(&file).ok().as_deref() != Some(help.as_str()) {
+            stale.push(file.display().to_string());
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "help changed (check it, then record it with MESHFILTER_BLESS=1): {stale:?}"
+    );
+}

@@ -397,7 +397,7 @@ pub const KNOBS: &[Knob] = &[
     knob(
         "boundary",
         KnobKind::Choice(&["fixed", "free"]),
-        "boundary handling on open meshes",
+        "boundary handling on open meshes (smooth's default is free: it moves the boundary)",
     ),
     knob(
         "presmooth_boundary",
