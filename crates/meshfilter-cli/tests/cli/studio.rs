@@ -781,3 +781,13 @@ fn a_thousand_random_requests() {
         );
     }
 }
+
+/// The listening socket's read timeout (5 s) also bounds accept() on
+/// Linux: the studio must still answer after sitting idle for longer.
+#[test]
+fn the_studio_answers_after_sitting_idle() {
+    let studio = Studio::start(&[]);
+    assert_eq!(studio.get("/api/info").0, 200);
+    std::thread::sleep(std::time::Duration::from_secs(7));
+    assert_eq!(studio.get("/api/info").0, 200);
+}

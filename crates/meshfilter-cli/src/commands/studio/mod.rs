@@ -96,16 +96,46 @@ pub fn run(ui: &Ui, a: StudioArgs) -> Result<()> {
     }
     let session = &session;
     let server = &server;
+    let stopped = std::sync::Mutex::new(None);
+    let stopped = &stopped;
     std::thread::scope(|s| {
+        // The listening socket carries the read timeout that accepted
+        // connections inherit, and on Linux accept() honours it too: with
+        // no new connection for READ_TIMEOUT it fails, and tiny_http's
+        // accept thread stops for good. A connection every second keeps
+        // accept() from ever waiting that long.
+        s.spawn(move || loop {
+            std::thread::sleep(http::READ_TIMEOUT / 5);
+            if stopped.lock().map_or(true, |s| s.is_some()) {
+                break;
+            }
+            let _ = std::net::TcpStream::connect(("127.0.0.1", port));
+        });
         for _ in 0..THREADS {
             s.spawn(move || {
-                while let Ok(request) = server.recv() {
-                    api::handle(session, port, request);
+                loop {
+                    match server.recv() {
+                        Ok(request) => api::handle(session, port, request),
+                        Err(e) => {
+                            // The accept thread stopped: say so and stop,
+                            // rather than live on without a listener.
+                            if let Ok(mut s) = stopped.lock() {
+                                s.get_or_insert_with(|| e.to_string());
+                            }
+                            for _ in 0..THREADS {
+                                server.unblock();
+                            }
+                            break;
+                        }
+                    }
                 }
             });
         }
     });
-    Ok(())
+    match stopped.lock().ok().and_then(|s| s.clone()) {
+        Some(e) => anyhow::bail!("the studio stopped listening on {url}: {e}"),
+        None => Ok(()),
+    }
 }
 
 /// Opens `url` in the desktop's browser; only a warning when there is none.
