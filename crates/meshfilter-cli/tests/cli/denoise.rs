@@ -798,3 +798,36 @@ fn a_collapsed_result_is_refused_unless_allowed() {
         stderr(&r)
     );
 }
+
+/// Issue 38: default `denoise` on the repository's meshes prints at most
+/// two lines, standard output and error together, without -v.
+#[test]
+fn default_denoise_says_at_most_two_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.obj");
+    for mesh in [
+        "denoising/Fandisk0.3/Noisy.obj",
+        "denoising/Twelve0.5Impulsive/Noisy.obj",
+        "models/face.obj",
+        "models/stanford-bunny.obj",
+        "models/3holes.off",
+    ] {
+        let path = meshfilter_testkit::mesh_path(mesh);
+        let ext = path.extension().unwrap().to_str().unwrap().to_string();
+        let out = out.with_extension(ext);
+        let r = meshfilter(&[
+            "denoise",
+            path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--force",
+        ]);
+        assert_eq!(r.status.code(), Some(0), "{mesh}: {}", stderr(&r));
+        let said = format!("{}{}", String::from_utf8_lossy(&r.stdout), stderr(&r));
+        assert!(said.lines().count() <= 2, "{mesh}:\n{said}");
+        assert!(
+            said.starts_with("denoising (auto chose "),
+            "{mesh}:\n{said}"
+        );
+    }
+}

@@ -11,9 +11,10 @@
 //! it chose.
 //!
 //! Under `auto`, a knob applies to whichever preset `auto` chooses:
-//! `auto` judges organic and cad as the presets define them (so a knob
-//! set to the chosen preset's own value changes nothing), then runs the
-//! chosen one with the knobs given. A knob that makes sense for one of
+//! `auto` judges organic and cad as the presets define them, with no knob
+//! and no selection (so a knob set to the chosen preset's own value
+//! changes nothing, and creases do not sway the choice), then runs the
+//! chosen one with the knobs and selections given. A knob that makes sense for one of
 //! them only (`normal_weights`, or one the other refuses, such as
 //! `range_sigma` for organic's uniform weights) forces that one
 //! ([`ForcedPreset`]), and the plan says so.
@@ -27,11 +28,12 @@ use super::schedule::{
 };
 use super::{
     denoise, denoise_auto, fixed_and_pinned, judge_on_sample, AutoChoice, BoundaryPresmoothing,
-    DenoiseOptions, DenoiseRequest, Denoised, ModeDefaults, NormalRequest, Preset, ScaleChoice,
+    DenoiseOptions, DenoiseRequest, Denoised, ModeDefaults, Preset, ScaleChoice,
 };
 use crate::error::{Error, Result};
 use crate::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use crate::integrate::{Integration, SolveMethod, SolveOptions};
+use crate::laplacian::constraints::FaceConstraints;
 use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
 use serde::Serialize;
@@ -78,27 +80,49 @@ pub struct Report {
     pub scale: Option<ScaleChoice>,
 }
 
-/// The request with its recipe knobs (the schedules, weights, rounds and
-/// integration) cleared and its selections and constraints kept: what
-/// `auto` judges its candidates by, before the knobs given apply to the
-/// one it chose.
+/// The request with every knob and selection cleared but the preset: what
+/// `auto` judges its candidates by (as its thresholds were measured),
+/// before the knobs given, creases and fixed vertices included, apply to
+/// the one it chose.
 fn presets_own(r: &DenoiseRequest) -> DenoiseRequest {
     DenoiseRequest {
         preset: r.preset,
-        normals: NormalRequest {
-            fix_boundary_faces: r.normals.fix_boundary_faces,
-            crease_angle: r.normals.crease_angle,
-            ..NormalRequest::default()
-        },
-        boundary: r.boundary,
-        presmooth_boundary: r.presmooth_boundary,
-        presmooth_filter: r.presmooth_filter,
-        allow_flips: r.allow_flips,
-        fixed_vertices: r.fixed_vertices.clone(),
-        fixed_faces: r.fixed_faces.clone(),
-        crease_pairs: r.crease_pairs.clone(),
         max_factor_bytes: r.max_factor_bytes,
         ..DenoiseRequest::default()
+    }
+}
+
+/// The request's selections and boundary handling on one mesh: what
+/// every schedule of a plan is run with.
+struct Selections {
+    faces: FaceConstraints,
+    fixed: Vec<bool>,
+    pinned: Vec<bool>,
+    presmooth: Option<(Filter, usize, PresmoothKind)>,
+    plan: ConstraintPlan,
+}
+
+impl Selections {
+    /// `schedule`'s options with these selections.
+    fn apply(&self, schedule: &Schedule) -> DenoiseOptions {
+        let mut o = schedule.options.clone();
+        o.face_constraints = self.faces.clone();
+        o.fixed_vertices = self.fixed.clone();
+        o.boundary_presmoothing = self
+            .presmooth
+            .as_ref()
+            .map(|(f, _, _)| BoundaryPresmoothing::new(f.clone()).with_pinned(self.pinned.clone()));
+        o
+    }
+
+    /// Whether both hold the same vertices and faces, creases and
+    /// boundary handling.
+    fn same_as(&self, other: &Self) -> bool {
+        self.plan == other.plan
+            && self.fixed == other.fixed
+            && self.faces.fixed == other.faces.fixed
+            && self.faces.creases == other.faces.creases
+            && (self.presmooth.is_none() || self.pinned == other.pinned)
     }
 }
 
@@ -218,6 +242,36 @@ impl DenoiseRequest {
             (None, Preset::Cad) => WeightMode::Guided,
             (None, _) => WeightMode::Uniform,
         }
+    }
+
+    /// The selections and boundary handling on `mesh`.
+    fn selections(&self, mesh: &Mesh, topology: &Topology) -> Result<Selections> {
+        let presmooth = self.presmoothing()?;
+        let pairs: Vec<(usize, usize)> = self.crease_pairs.iter().map(|p| (p[0], p[1])).collect();
+        let mut faces = self
+            .normals
+            .face_constraints(mesh, topology, &self.fixed_faces, &pairs)?;
+        let boundary = self.boundary.unwrap_or(DEFAULT_BOUNDARY);
+        let boundary_fixed = boundary == BoundaryHandling::Fixed;
+        if boundary_fixed {
+            faces = faces.with_boundary_fixed(topology);
+        }
+        let (fixed, pinned) = fixed_and_pinned(topology, boundary_fixed, &self.fixed_vertices)?;
+        let plan = ConstraintPlan {
+            boundary,
+            fixed_vertices: fixed.iter().filter(|&&f| f).count(),
+            fixed_faces: faces.fixed.iter().filter(|&&f| f).count(),
+            crease_edges: faces.creases.iter().filter(|&&c| c).count(),
+            crease_angle: self.normals.crease_angle,
+            presmooth: presmooth.as_ref().map(|&(_, steps, kind)| (steps, kind)),
+        };
+        Ok(Selections {
+            faces,
+            fixed,
+            pinned,
+            presmooth,
+            plan,
+        })
     }
 
     /// Checks everything that needs no mesh (knobs that do not combine,
@@ -427,53 +481,28 @@ impl DenoiseRequest {
                 .collect::<Result<Vec<_>>>()?,
             _ => Vec::new(),
         };
-        let presmooth = self.presmoothing()?;
+        let selections = self.selections(mesh, topology)?;
         let mut notes = Vec::new();
-        if presmooth.is_some() && topology.is_closed() {
+        if selections.presmooth.is_some() && topology.is_closed() {
             notes.push(
                 "the mesh is closed, {presmooth_boundary} has no boundary to smooth".to_string(),
             );
         }
-        let pairs: Vec<(usize, usize)> = self.crease_pairs.iter().map(|p| (p[0], p[1])).collect();
-        let mut faces = self
-            .normals
-            .face_constraints(mesh, topology, &self.fixed_faces, &pairs)?;
-        let boundary = self.boundary.unwrap_or(DEFAULT_BOUNDARY);
-        let boundary_fixed = boundary == BoundaryHandling::Fixed;
-        if boundary_fixed {
-            faces = faces.with_boundary_fixed(topology);
-        }
-        let (fixed, pinned) = fixed_and_pinned(topology, boundary_fixed, &self.fixed_vertices)?;
-        let constraints = ConstraintPlan {
-            boundary,
-            fixed_vertices: fixed.iter().filter(|&&f| f).count(),
-            fixed_faces: faces.fixed.iter().filter(|&&f| f).count(),
-            crease_edges: faces.creases.iter().filter(|&&c| c).count(),
-            crease_angle: self.normals.crease_angle,
-            presmooth: presmooth.as_ref().map(|&(_, steps, kind)| (steps, kind)),
-        };
-        let constrained = |s: &Schedule| {
-            let mut o = s.options.clone();
-            o.face_constraints = faces.clone();
-            o.fixed_vertices = fixed.clone();
-            o.boundary_presmoothing = presmooth
-                .as_ref()
-                .map(|(f, _, _)| BoundaryPresmoothing::new(f.clone()).with_pinned(pinned.clone()));
-            o
-        };
-        let runs: Vec<RunPlan> = schedules.iter().map(|s| s.plan.clone()).collect();
-        let mut options: Vec<DenoiseOptions> = schedules.iter().map(constrained).collect();
+        let mut runs: Vec<RunPlan> = schedules.iter().map(|s| s.plan.clone()).collect();
+        let mut options: Vec<DenoiseOptions> =
+            schedules.iter().map(|s| selections.apply(s)).collect();
         // Per candidate, the same with the knobs given, when they change it.
         let mut tuned: Vec<Option<DenoiseOptions>> = vec![None; options.len()];
         let mut choice = None;
-        let mut runs = runs;
         if !judged.is_empty() {
+            let own_selections = own.selections(mesh, topology)?;
+            let same_selections = selections.same_as(&own_selections);
             tuned = schedules
                 .iter()
                 .zip(&judged)
-                .map(|(s, j)| (s.plan != j.plan).then(|| constrained(s)))
+                .map(|(s, j)| (s.plan != j.plan || !same_selections).then(|| selections.apply(s)))
                 .collect();
-            options = judged.iter().map(constrained).collect();
+            options = judged.iter().map(|j| own_selections.apply(j)).collect();
             choice = judge_on_sample(mesh, topology, &options[0], &options[1])?;
             if let Some(c) = &choice {
                 let kept = usize::from(c.sharp);
@@ -485,6 +514,7 @@ impl DenoiseRequest {
                 runs = vec![runs.swap_remove(kept)];
             }
         }
+        let constraints = selections.plan;
         let auto = choice.as_ref().map(|c| AutoPlan {
             chose: if c.sharp {
                 Preset::Cad
