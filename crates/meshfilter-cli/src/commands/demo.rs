@@ -68,7 +68,7 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
         println!("demo: bumpy patch, {} vertices, {} faces, boundary fixed; noise 0.35 mean edge lengths along the normals", clean.vertex_count(), clean.face_count());
         println!(
             "{:<10} {:>15} {:>12} {:>14} {:>16}",
-            "method", "normal error °", "E_v", "volume change", "tangential drift"
+            "method", "normal error °", "E_v (edges)", "volume change", "drift (edges)"
         );
     }
     let write_options = meshfilter_io::WriteOptions::default();
@@ -109,9 +109,13 @@ pub fn run(ui: &Ui, a: DemoArgs) -> Result<()> {
         let dv =
             100.0 * (meshfilter::mesh::geometry::volume_under_terrain(mesh, &topology) / v0 - 1.0);
         if !ui.quiet {
+            // Distances in mean edge lengths, as in the picture.
             println!(
-                "{name:<10} {:>15.3} {:>12.4e} {:>13.2}% {:>16.4e}",
-                c.mean_angle_deg, c.ev, dv, c.tangential_rms
+                "{name:<10} {:>15.3} {:>12.4} {:>13.2}% {:>16.4}",
+                c.mean_angle_deg,
+                c.ev_rel,
+                dv,
+                c.tangential_rms / edge
             );
         }
         json.insert(

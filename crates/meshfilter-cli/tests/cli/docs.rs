@@ -74,3 +74,19 @@ fn figures_are_read_with_their_marks() {
         ["1.41–1.47", "8.8×", "2.46°", "1.43·10⁻²"].map(String::from)
     );
 }
+
+/// Issue 38, item 2: the README installs the tested versions (`--locked`)
+/// and the Python extras its examples need, and those extras exist.
+#[test]
+fn the_readme_installs_what_was_tested_and_the_extras_exist() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let pyproject = std::fs::read_to_string(root().join("python/pyproject.toml")).unwrap();
+    assert!(readme.contains("cargo install --locked --path crates/meshfilter-cli"));
+    for extra in ["trimesh", "dask"] {
+        assert!(
+            readme.contains(&format!("pip install \"./python[{extra}]\"")),
+            "{extra}"
+        );
+        assert!(pyproject.contains(&format!("\n{extra} = [")), "{extra}");
+    }
+}

@@ -231,3 +231,57 @@ fn smooth_every_option_combination_runs_without_nan() {
         assert!(m.positions().iter().all(|p| p.is_finite()), "{args:?}");
     }
 }
+
+/// Issue 38, item 5: warnings name only flags of the command that printed
+/// them, a step count out of range says so (not a transfer function
+/// blowing up), and batch reports a failed file once.
+#[test]
+fn messages_name_the_right_cause_and_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = meshfilter_testkit::mesh_path("models/cow.obj");
+    let out = dir.path().join("out.obj");
+    let (s, o) = (src.to_str().unwrap(), out.to_str().unwrap());
+    let r = meshfilter(&[
+        "smooth",
+        s,
+        "-o",
+        o,
+        "-n",
+        "30",
+        "-f",
+        "laplacian",
+        "-l",
+        "1",
+    ]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    let err = stderr(&r);
+    assert!(err.contains("smoothing flipped"), "{err}");
+    assert!(
+        !err.contains("--integrate"),
+        "smooth has no --integrate: {err}"
+    );
+    assert_eq!(err.lines().count(), 1, "one sentence: {err}");
+    let r = meshfilter(&["smooth", s, "-o", o, "--force", "--steps", "10000000"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(
+        stderr(&r).contains("at most 100000 steps"),
+        "{}",
+        stderr(&r)
+    );
+    assert!(!stderr(&r).contains("mu"), "{}", stderr(&r));
+    let bad = write(dir.path(), "bad.obj", b"v 1 2\n");
+    let r = meshfilter(&[
+        "batch",
+        s,
+        bad.to_str().unwrap(),
+        "-o",
+        dir.path().join("b").to_str().unwrap(),
+        "--op",
+        "smooth",
+    ]);
+    assert_eq!(r.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    let mentions = stdout.matches("expected a z coordinate").count()
+        + stderr(&r).matches("expected a z coordinate").count();
+    assert_eq!(mentions, 1, "{stdout}{}", stderr(&r));
+}
