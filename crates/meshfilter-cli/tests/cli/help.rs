@@ -98,23 +98,33 @@ fn option_help_names_the_right_flags_and_globals_come_last() {
     assert!(own < quiet, "-q is listed before the command's own options");
 }
 
+/// Every command, in the order of `meshfilter --help`.
+const COMMANDS: [&str; 16] = [
+    "info",
+    "convert",
+    "generate",
+    "smooth",
+    "normals",
+    "denoise",
+    "integrate",
+    "compare",
+    "dual",
+    "subdivide",
+    "noise",
+    "render",
+    "demo",
+    "spectrum",
+    "batch",
+    "studio",
+];
+
 /// The example lines of every command's `--help`, in order.
 fn examples() -> Vec<String> {
-    let commands = [
-        "info",
-        "convert",
-        "generate",
-        "smooth",
-        "normals",
-        "denoise",
-        "integrate",
-        "compare",
-        "noise",
-        "render",
-        "spectrum",
-        "batch",
-        "demo",
-    ];
+    // The studio's examples start a server; dual's and subdivide's name
+    // files this test does not make.
+    let commands = COMMANDS
+        .into_iter()
+        .filter(|c| !["dual", "subdivide", "studio"].contains(c));
     let mut out = Vec::new();
     for c in commands {
         let help = run_ok(&[c, "--help"]);
@@ -209,25 +219,20 @@ fn every_help_example_is_one_line_and_runs_as_printed() {
 fn every_help_matches_its_snapshot() {
     let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/help");
     let bless = std::env::var_os("MESHFILTER_BLESS").is_some();
-    let commands = [
-        "",
-        "info",
-        "convert",
-        "generate",
-        "smooth",
-        "normals",
-        "denoise",
-        "integrate",
-        "compare",
-        "dual",
-        "subdivide",
-        "noise",
-        "render",
-        "demo",
-        "spectrum",
-        "batch",
-        "studio",
-    ];
+    let commands = std::iter::once("").chain(COMMANDS);
+    // Every command `meshfilter --help` lists has its snapshot.
+    let top = run_ok(&["--help"]);
+    let listed: Vec<&str> = top
+        .split("Commands:")
+        .nth(1)
+        .and_then(|rest| rest.split("Options:").next())
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("  ") && !l.starts_with("   "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|&c| c != "help")
+        .collect();
+    assert_eq!(listed, COMMANDS, "a command without a help snapshot");
     let mut stale = Vec::new();
     for c in commands {
         let mut args: Vec<&str> = vec![c];
