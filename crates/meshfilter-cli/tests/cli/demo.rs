@@ -32,6 +32,30 @@ fn demo_writes_picture_and_metrics_and_reproduces_the_claims() {
     for f in ["clean", "noisy", "laplacian", "taubin", "paper"] {
         assert!(out.join(format!("{f}.obj")).exists());
     }
+    // One unit per quantity (issue 38, item 8): the printed table gives
+    // distances in mean edge lengths, as the picture does: the paper's
+    // E_v is metrics.json's ev_rel, to the printed digits.
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        printed.contains("E_v (edges)") && printed.contains("drift (edges)"),
+        "{printed}"
+    );
+    let paper = printed.lines().find(|l| l.starts_with("paper")).unwrap();
+    let ev: f64 = paper.split_whitespace().nth(2).unwrap().parse().unwrap();
+    assert!((ev - get("paper", "ev_rel")).abs() < 1e-4, "{paper}");
+}
+
+/// The studio says what it compares against: the mesh it loaded, not an
+/// "original" it does not have (issue 38, item 8).
+#[test]
+fn the_studio_labels_its_comparison_with_the_loaded_mesh() {
+    let page =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/studio/index.html")).unwrap();
+    assert!(
+        !page.contains("vs original") && !page.contains("with original"),
+        "stale label"
+    );
+    assert!(page.contains("from the loaded mesh") && page.contains("Compare with the loaded mesh"));
 }
 
 /// `demo --figure N`: each of the paper's figures is one command writing a

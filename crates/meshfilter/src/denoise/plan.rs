@@ -445,7 +445,7 @@ impl DenoiseRequest {
     /// candidates on a sample here (it runs both on the sample).
     ///
     /// # Errors
-    /// [`Error::Request`](crate::Error::Request) for knobs that do not combine; invalid values;
+    /// [`Error::Request`] for knobs that do not combine; invalid values;
     /// selections out of range.
     ///
     /// # Examples
