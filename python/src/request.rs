@@ -7,7 +7,7 @@ use crate::arrays::{array_n3, mask, mesh, result, value_error};
 use crate::InPool;
 use meshfilter::denoise::request::{knob_named, KnobKind};
 use meshfilter::denoise::{
-    knob_help, preset_name, DenoiseRequest, NormalRequest, Preset, KNOBS, LISTED_PRESETS,
+    knob_help, preset_name, preset_values, DenoiseRequest, NormalRequest, Preset, KNOBS,
 };
 use meshfilter::filter::smooth::{apply_filter, LoopOptions};
 use meshfilter::Topology;
@@ -151,26 +151,16 @@ fn request_of(knobs: &Bound<'_, PyDict>, allowed: Option<&[String]>) -> PyResult
 #[pyfunction]
 pub(crate) fn knobs<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
-    // Each preset's own value of every knob it sets, as JSON text.
-    let own: Vec<(&str, Value)> = LISTED_PRESETS
-        .iter()
-        .map(|&p| {
-            let request = DenoiseRequest::own_values(p).map_err(library_error)?;
-            Ok((
-                preset_name(p),
-                serde_json::to_value(request).map_err(value_error)?,
-            ))
-        })
-        .collect::<PyResult<_>>()?;
     for k in KNOBS {
         let d = PyDict::new(py);
+        // Each preset's own value of the knob, as JSON text.
         let mut defaults = Map::new();
-        for (preset, values) in &own {
+        for (preset, values) in preset_values() {
             if let Some(v) = values
                 .get(k.name)
                 .filter(|v| !v.is_null() && k.name != "preset")
             {
-                defaults.insert(preset.to_string(), v.clone());
+                defaults.insert(preset_name(*preset).to_string(), v.clone());
             }
         }
         d.set_item("defaults", Value::Object(defaults).to_string())?;

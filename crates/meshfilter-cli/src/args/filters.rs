@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// default in each preset ([`meshfilter::denoise::knob_help`]), the one
 /// text the CLI, Python and the studio show.
 fn knob_help(knob: &str) -> String {
-    let text = meshfilter::denoise::knob_help(knob, |k| format!("--{}", k.replace('_', "-")));
+    let text = meshfilter::denoise::knob_help(knob, super::flag);
     let mut chars = text.chars();
     chars
         .next()

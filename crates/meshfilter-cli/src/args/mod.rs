@@ -10,8 +10,21 @@ pub use tools::*;
 
 use clap::{Parser, Subcommand};
 
+/// The CLI's spelling of a library knob: `--normal-mu` for `normal_mu`;
+/// the selections by the flags that give them. The one spelling of help
+/// lines and errors.
+pub(crate) fn flag(knob: &str) -> String {
+    match knob {
+        "fixed_vertices" => "--fix".into(),
+        "fixed_faces" => "--fix-faces".into(),
+        "crease_pairs" => "--creases".into(),
+        k => format!("--{}", k.replace('_', "-")),
+    }
+}
+
 /// Mesh filtering after G. Taubin's "Linear Anisotropic Mesh Filtering":
 /// Laplacian and Taubin smoothing, face-normal filtering and integration.
+
 #[derive(Debug, Parser)]
 #[command(
     name = "meshfilter",

@@ -251,16 +251,7 @@ pub(crate) fn fixed_faces(job: &Job, fix_faces: Option<&str>) -> Result<Vec<usiz
     }
 }
 
-/// The CLI's spelling of a library knob: `--normal-mu` for `normal_mu`;
-/// the selections by the flags that give them.
-pub(crate) fn flag(knob: &str) -> String {
-    match knob {
-        "fixed_vertices" => "--fix".into(),
-        "fixed_faces" => "--fix-faces".into(),
-        "crease_pairs" => "--creases".into(),
-        k => format!("--{}", k.replace('_', "-")),
-    }
-}
+pub(crate) use crate::args::flag;
 
 /// A library error as the CLI reports it: knobs spelled as flags, and a
 /// usage error (exit 2) when a parameter was at fault.

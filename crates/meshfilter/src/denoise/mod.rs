@@ -41,7 +41,9 @@ pub use auto::{
 };
 pub use plan::{ForcedPreset, DEFAULT_BOUNDARY};
 pub use plan::{Plan, Report};
-pub use presets::{defaults_text, knob_help, preset_name, ModeDefaults, LISTED_PRESETS};
+pub use presets::{
+    defaults_text, knob_help, preset_name, preset_values, ModeDefaults, LISTED_PRESETS,
+};
 pub use request::{DenoiseRequest, NormalRequest, Preset, RequestError, KNOBS};
 pub use scale::{
     ScaleChoice, WIDE_GUIDED_RADIUS, WIDE_GUIDED_SIGMA_R, WIDE_GUIDED_SIGMA_S,

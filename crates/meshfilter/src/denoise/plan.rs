@@ -136,21 +136,6 @@ pub struct ForcedPreset {
     pub knob: &'static str,
 }
 
-impl ForcedPreset {
-    /// One sentence, knobs in braces (as [`crate::error::RequestError`]'s
-    /// templates).
-    pub fn explain(&self) -> String {
-        let name = match self.preset {
-            Preset::Cad => "cad",
-            _ => "organic",
-        };
-        format!(
-            "{{{}}} applies to {name} only, so auto runs {name}",
-            self.knob
-        )
-    }
-}
-
 /// The knob a request error names.
 fn request_knob(e: &Error) -> &'static str {
     match e {

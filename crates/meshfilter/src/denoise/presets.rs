@@ -107,6 +107,24 @@ impl RunPlan {
 /// The knobs a schedule chooses from the mesh when it chooses its scale.
 const SCALE_KNOBS: [&str; 3] = ["spatial_sigma", "range_sigma", "radius"];
 
+/// Each of [`LISTED_PRESETS`] with its own value of every knob it sets
+/// ([`DenoiseRequest::own_values`] as JSON, knob name to value), resolved
+/// once: every help line and front end reads them from here.
+pub fn preset_values() -> &'static [(Preset, serde_json::Value)] {
+    static VALUES: std::sync::OnceLock<Vec<(Preset, serde_json::Value)>> =
+        std::sync::OnceLock::new();
+    VALUES.get_or_init(|| {
+        LISTED_PRESETS
+            .iter()
+            .map(|&p| {
+                let request = DenoiseRequest::own_values(p).expect("the presets resolve");
+                let value = serde_json::to_value(&request).expect("a request serialises");
+                (p, value)
+            })
+            .collect()
+    })
+}
+
 /// The knob's default in each of [`LISTED_PRESETS`], as the help shows
 /// it: `"[default: laplacian]"` when they agree, else
 /// `"[fig1: 4, organic: 10, cad: 1]"`; a value the preset chooses from the
@@ -117,11 +135,10 @@ pub fn defaults_text(knob: &str) -> Option<String> {
     if knob == "preset" {
         return None;
     }
-    let values: Vec<(Preset, String)> = LISTED_PRESETS
+    let values: Vec<(Preset, String)> = preset_values()
         .iter()
-        .map(|&p| {
-            let request = DenoiseRequest::own_values(p).expect("the presets resolve");
-            let value = serde_json::to_value(&request).expect("a request serialises");
+        .map(|(p, value)| {
+            let p = *p;
             let text = match value.get(knob) {
                 Some(serde_json::Value::String(s)) => s.clone(),
                 Some(serde_json::Value::Bool(b)) => if *b { "on" } else { "off" }.to_string(),

@@ -248,10 +248,8 @@ pub fn knobs_json() -> Value {
                     if let Some(lib) =
                         meshfilter::denoise::request::knob_named(&k.flag.replace('-', "_"))
                     {
-                        v["help"] = meshfilter::denoise::knob_help(lib.name, |k| {
-                            format!("--{}", k.replace('_', "-"))
-                        })
-                        .into();
+                        v["help"] =
+                            meshfilter::denoise::knob_help(lib.name, crate::args::flag).into();
                     }
                 }
                 match k.kind {
