@@ -9,9 +9,11 @@ Times, in one run (REPEATS rounds, Rust and Python alternating; medians):
     arrays: mesh construction included);
   * `trimesh.smoothing.filter_taubin` on the same arrays (10 single steps,
     the same lambda and mu);
-and prints the ratios. Needs the package installed (scripts/test-python.sh builds
-it into target/pyenv) and a release build of the example:
+and prints the ratios. Needs the package built in release into target/pyenv
+(scripts/test-python.sh makes the venv but builds a dev module, for the tests;
+this script refuses to time one) and a release build of the example:
 
+  VIRTUAL_ENV=$PWD/target/pyenv target/pyenv/bin/maturin develop --release -m python/Cargo.toml
   cargo build --release -p meshfilter --example time_filters
   target/pyenv/bin/python bench/python_overhead.py [RESOLUTION] [REPEATS]
 """
@@ -30,6 +32,11 @@ import meshfilter
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Cargo's output folder: target/, or CARGO_TARGET_DIR when set.
 TARGET = os.path.join(ROOT, os.environ.get("CARGO_TARGET_DIR", "target"))
+if meshfilter._core_module.BUILD_PROFILE != "release":
+    sys.exit(
+        "bench/python_overhead.py: meshfilter was built in the dev profile; rebuild it with\n"
+        "  VIRTUAL_ENV=$PWD/target/pyenv target/pyenv/bin/maturin develop --release -m python/Cargo.toml"
+    )
 resolution = sys.argv[1] if len(sys.argv) > 1 else "1415"
 repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 5
 

@@ -13,8 +13,10 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/pip" install -q --disable-pip-version-check -r python/requirements-test.txt
-VIRTUAL_ENV="$PWD/$venv" CARGO_TARGET_DIR="$target_dir/python" \
-    "$venv/bin/maturin" develop --release -q -m python/Cargo.toml
+# In the dev profile, in the same target folder as `cargo test`: faer and
+# meshfilter are already built there (the dependencies at opt-level 3), so
+# this compiles only pyo3, numpy and the glue crate.
+VIRTUAL_ENV="$PWD/$venv" "$venv/bin/maturin" develop -q -m python/Cargo.toml
 # On all threads: results do not depend on the thread count, so the
 # comparisons with the CLI are bit-exact anyway.
 MESHFILTER_BIN="$target_dir/debug/meshfilter" \

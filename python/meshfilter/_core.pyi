@@ -13,6 +13,8 @@ I64 = npt.NDArray[np.int64]
 
 class MeshFormatError(ValueError): ...
 
+BUILD_PROFILE: str  # "dev" or "release": the cargo profile that built the module
+
 def smooth(v: F64, offsets: Union[int, U32], indices: I64, options: Dict[str, Any], *,
            out: Optional[F64]) -> F64: ...
 # each: name, kind, help, defaults (JSON text: preset -> value), values / min, max
