@@ -5,7 +5,11 @@
 # and its tests, which compare it with the CLI binary.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build -p meshfilter-cli
+# The CLI binary the tests compare with, as `cargo test --workspace` builds
+# it (a no-op after it): `cargo build -p meshfilter-cli` would resolve other
+# features (no dev-dependencies, no Python crate) and compile faer, clap and
+# the workspace again.
+cargo test --workspace --no-run -q
 # Cargo's output folder: target/, or CARGO_TARGET_DIR when set.
 target_dir=$(realpath -m "${CARGO_TARGET_DIR:-target}")
 venv=target/pyenv

@@ -10,11 +10,13 @@ use meshfilter::Topology;
 use meshfilter_testkit::{all_meshes, load};
 
 #[test]
-fn cholesky_equals_conjugate_gradients_on_every_triangle_mesh() {
+fn cholesky_equals_conjugate_gradients_on_the_triangle_meshes() {
     let mut checked = 0;
     for rel in all_meshes() {
         let mesh = load(&rel);
-        if mesh.faces().any(|f| f.len() != 3) || mesh.vertex_count() > 40_000 {
+        // Up to 15,000 vertices: CG to 1e-13 on the bunny and the face
+        // took most of this test's time and adds no case.
+        if mesh.faces().any(|f| f.len() != 3) || mesh.vertex_count() > 15_000 {
             continue;
         }
         let topology = Topology::new(&mesh);

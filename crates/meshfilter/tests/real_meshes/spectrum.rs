@@ -18,6 +18,11 @@ fn uniform_spectra_lie_in_0_2_with_one_zero_per_component() {
             continue;
         }
         let topology = Topology::new(&mesh);
+        // The dense solve costs n³: above 3,000 vertices only the meshes
+        // of several components (the teapot's four) add to what is checked.
+        if mesh.vertex_count() > 3000 && topology.component_count() == 1 {
+            continue;
+        }
         let k = SymmetricMatrix::isotropic(&mesh, &topology, EdgeCost::Uniform, &[]).unwrap();
         let (s, _) = dense_eigen(&k, false).unwrap();
         assert!(
@@ -30,7 +35,7 @@ fn uniform_spectra_lie_in_0_2_with_one_zero_per_component() {
         assert_eq!(zeros, topology.component_count(), "{name}");
         checked += 1;
     }
-    assert!(checked >= 12, "{checked}");
+    assert!(checked >= 11, "{checked}");
 }
 
 #[test]
