@@ -110,7 +110,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MeshFormatError", m.py().get_type::<MeshFormatError>())?;
     // Which cargo profile built this module: the tests build a dev one
     // (sharing `cargo test`'s build), timings need a release one.
-    m.add("BUILD_PROFILE", if cfg!(debug_assertions) { "dev" } else { "release" })?;
+    m.add(
+        "BUILD_PROFILE",
+        if cfg!(debug_assertions) {
+            "dev"
+        } else {
+            "release"
+        },
+    )?;
     m.add_function(wrap_pyfunction!(smooth, m)?)?;
     m.add_function(wrap_pyfunction!(normals, m)?)?;
     m.add_function(wrap_pyfunction!(denoise, m)?)?;
