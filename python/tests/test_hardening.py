@@ -75,10 +75,18 @@ def _panic():
 def test_ctrl_c_interrupts_a_long_call_within_a_second():
     v, f = meshfilter.read(meshfilter_sample())
     timer = threading.Timer(0.5, _thread.interrupt_main)
+    # A second interrupt after 5 s: if the first were lost (seen once, in a
+    # fresh-clone run on a loaded machine, not reproduced since), the test
+    # fails on its time instead of running the 100,000 steps for minutes.
+    rescue = threading.Timer(5.0, _thread.interrupt_main)
     start = time.perf_counter()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        meshfilter.smooth(v, f, steps=100_000, weights="cotan", nonlinear=True)
+    rescue.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            meshfilter.smooth(v, f, steps=100_000, weights="cotan", nonlinear=True)
+    finally:
+        rescue.cancel()
     elapsed = time.perf_counter() - start
     assert elapsed < 1.5, elapsed
 

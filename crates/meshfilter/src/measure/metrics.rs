@@ -85,34 +85,73 @@ pub const FLAT_FRACTION: f64 = 1e-3;
 /// of their covariance (0 for points in a plane, 1 for a sphere's
 /// vertices); 0 for fewer than two distinct points.
 pub fn thickness(points: &[DVec3]) -> f64 {
-    let n = points.len() as f64;
     if points.len() < 2 {
         return 0.0;
     }
-    let mean = points.iter().copied().sum::<DVec3>() / n;
-    // The covariance's six entries: xx, yy, zz, xy, xz, yz.
-    let c = points.iter().fold([0.0; 6], |mut c, p| {
-        let d = *p - mean;
-        for (k, v) in [
-            d.x * d.x,
-            d.y * d.y,
-            d.z * d.z,
-            d.x * d.y,
-            d.x * d.z,
-            d.y * d.z,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            c[k] += v / n;
-        }
-        c
+    let n = points.len() as f64;
+    // One parallel pass of the first and second moments about the first
+    // point (the shift keeps the terms at the scale of the points' spread,
+    // not of their distance from the origin, so E[ddᵀ] − E[d]E[d]ᵀ does
+    // not cancel away), in the fixed order of `fixed_order_sum`: the same
+    // value on any number of threads.
+    let origin = points[0];
+    let m = crate::mesh::reduce::fixed_order_sum(points.len(), |range| {
+        points[range]
+            .iter()
+            .fold(Moments::default(), |m, p| m.with(*p - origin))
     });
+    let mean = m.sum / n;
+    // The covariance E[ddᵀ] − E[d]E[d]ᵀ.
+    let products = outer(mean);
+    let c: [f64; 6] = std::array::from_fn(|k| m.second[k] / n - products[k]);
     let [l1, _, l3] = symmetric_eigenvalues(c);
     if l1 <= 0.0 {
         0.0
     } else {
         (l3.max(0.0) / l1).sqrt()
+    }
+}
+
+/// The six entries of ddᵀ: xx, yy, zz, xy, xz, yz.
+#[inline]
+fn outer(d: DVec3) -> [f64; 6] {
+    [
+        d.x * d.x,
+        d.y * d.y,
+        d.z * d.z,
+        d.x * d.y,
+        d.x * d.z,
+        d.y * d.z,
+    ]
+}
+
+/// Partial sums of [`thickness`]: Σd and the six entries of Σddᵀ (xx, yy,
+/// zz, xy, xz, yz).
+#[derive(Debug, Clone, Copy, Default)]
+struct Moments {
+    sum: DVec3,
+    second: [f64; 6],
+}
+
+impl Moments {
+    #[inline]
+    fn with(mut self, d: DVec3) -> Self {
+        self.sum += d;
+        for (s, t) in self.second.iter_mut().zip(outer(d)) {
+            *s += t;
+        }
+        self
+    }
+}
+
+impl std::ops::Add for Moments {
+    type Output = Self;
+    fn add(mut self, o: Self) -> Self {
+        self.sum += o.sum;
+        for (s, t) in self.second.iter_mut().zip(o.second) {
+            *s += t;
+        }
+        self
     }
 }
 
@@ -349,13 +388,12 @@ pub fn change(mesh: &Mesh, topology: &Topology, after: &[DVec3]) -> Change {
         }
         _ => 0.0,
     };
-    let thick_before = thickness(before);
     // Only a closed surface collapses into a plane: an open one may be
     // smoothed flat (a noisy sheet), and a flat input is never flattened.
-    let flattened = usable
-        && topology.is_closed()
-        && thick_before > FLAT_FRACTION
-        && thickness(after) < FLAT_FRACTION * thick_before;
+    let flattened = usable && topology.is_closed() && {
+        let thick_before = thickness(before);
+        thick_before > FLAT_FRACTION && thickness(after) < FLAT_FRACTION * thick_before
+    };
     Change {
         moved,
         max_displacement: if edge > 0.0 { max_move / edge } else { 0.0 },

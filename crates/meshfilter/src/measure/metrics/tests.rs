@@ -252,6 +252,19 @@ fn thickness_is_zero_in_a_plane_one_for_a_sphere_and_rotation_invariant() {
         .map(|p| turn * DVec3::new(p.x, p.y, 0.0))
         .collect();
     assert!(thickness(&plane) < 1e-7);
+    // Far from the origin: the moments are taken about a point of the set.
+    let far: Vec<DVec3> = sphere
+        .positions()
+        .iter()
+        .map(|&p| p + DVec3::new(1e6, -2e6, 3e6))
+        .collect();
+    assert!((thickness(&far) - 1.0).abs() < 1e-6, "{}", thickness(&far));
+    let far_plane: Vec<DVec3> = plane.iter().map(|&p| p + DVec3::splat(1e6)).collect();
+    assert!(thickness(&far_plane) < 1e-6);
+    // Many points (several chunks of the parallel sum): the same value
+    // as a box's corners repeated, which has the same covariance.
+    let repeated: Vec<DVec3> = corners.iter().cycle().take(8 * 5000).copied().collect();
+    assert!((thickness(&repeated) - 0.25).abs() < 1e-10);
 }
 
 #[test]
