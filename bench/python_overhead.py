@@ -10,8 +10,8 @@ Times, in one run (REPEATS rounds, Rust and Python alternating; medians):
   * `trimesh.smoothing.filter_taubin` on the same arrays (10 single steps,
     the same lambda and mu);
 and prints the ratios. Needs the package built in release into target/pyenv
-(scripts/test-python.sh makes the venv but builds a dev module, for the tests;
-this script refuses to time one) and a release build of the example:
+(scripts/test-python.sh does; this script refuses to time a dev-profile
+module) and a release build of the example:
 
   VIRTUAL_ENV=$PWD/target/pyenv target/pyenv/bin/maturin develop --release -m python/Cargo.toml
   cargo build --release -p meshfilter --example time_filters

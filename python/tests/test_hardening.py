@@ -3,6 +3,7 @@ the input, panics, Ctrl-C during a long call, arrays that are not real
 coordinates, counts out of range, a truth of the wrong size."""
 
 import _thread
+import signal
 import threading
 import time
 
@@ -74,9 +75,12 @@ def _panic():
 
 def test_ctrl_c_interrupts_a_long_call_within_a_second():
     v, f = meshfilter.read(meshfilter_sample())
+    # Python's own SIGINT handler (raising KeyboardInterrupt), whatever an
+    # earlier test or library installed.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, _thread.interrupt_main)
-    # A second interrupt after 5 s: if the first were lost (seen once, in a
-    # fresh-clone run on a loaded machine, not reproduced since), the test
+    # A second interrupt after 5 s: if the first were lost (seen in
+    # fresh-clone runs with a dev-profile module, not reproduced alone), the test
     # fails on its time instead of running the 100,000 steps for minutes.
     rescue = threading.Timer(5.0, _thread.interrupt_main)
     start = time.perf_counter()
@@ -87,6 +91,7 @@ def test_ctrl_c_interrupts_a_long_call_within_a_second():
             meshfilter.smooth(v, f, steps=100_000, weights="cotan", nonlinear=True)
     finally:
         rescue.cancel()
+        signal.signal(signal.SIGINT, previous)
     elapsed = time.perf_counter() - start
     assert elapsed < 1.5, elapsed
 
