@@ -2,9 +2,9 @@
 the input, panics, Ctrl-C during a long call, arrays that are not real
 coordinates, counts out of range, a truth of the wrong size."""
 
-import _thread
 import signal
-import threading
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -73,26 +73,43 @@ def _panic():
     return type("PanicException", (BaseException,), {})("AlreadyBorrowed")
 
 
+# The long call, in a process of its own: a real SIGINT as a terminal's
+# Ctrl-C sends it, to an interpreter whose signal handling no other test has
+# touched (threads, event loops and handlers left by Dask or the browser
+# tests stay in the test process).
+CTRL_C_CHILD = r"""
+import sys, time
+import meshfilter
+v, f = meshfilter.read(sys.argv[1])
+print("ready", flush=True)
+try:
+    meshfilter.smooth(v, f, steps=100_000, weights="cotan", nonlinear=True)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(0)
+print("ran to the end", flush=True)
+sys.exit(1)
+"""
+
+
 def test_ctrl_c_interrupts_a_long_call_within_a_second():
-    v, f = meshfilter.read(meshfilter_sample())
-    # Python's own SIGINT handler (raising KeyboardInterrupt), whatever an
-    # earlier test or library installed.
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    timer = threading.Timer(0.5, _thread.interrupt_main)
-    # A second interrupt after 5 s: if the first were lost (seen in
-    # fresh-clone runs with a dev-profile module, not reproduced alone), the test
-    # fails on its time instead of running the 100,000 steps for minutes.
-    rescue = threading.Timer(5.0, _thread.interrupt_main)
-    start = time.perf_counter()
-    timer.start()
-    rescue.start()
+    child = subprocess.Popen(
+        [sys.executable, "-c", CTRL_C_CHILD, str(meshfilter_sample())],
+        stdout=subprocess.PIPE, text=True)
     try:
-        with pytest.raises(KeyboardInterrupt):
-            meshfilter.smooth(v, f, steps=100_000, weights="cotan", nonlinear=True)
+        assert child.stdout.readline().strip() == "ready"
+        time.sleep(0.5)  # well inside the 100,000 steps
+        sent = time.perf_counter()
+        child.send_signal(signal.SIGINT)
+        # A lost interrupt fails the test in 10 s instead of running the
+        # 100,000 steps for minutes.
+        out, _ = child.communicate(timeout=10)
+        elapsed = time.perf_counter() - sent
     finally:
-        rescue.cancel()
-        signal.signal(signal.SIGINT, previous)
-    elapsed = time.perf_counter() - start
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    assert child.returncode == 0 and out.strip() == "interrupted", out
     assert elapsed < 1.5, elapsed
 
 
