@@ -2,6 +2,7 @@
 the input, panics, Ctrl-C during a long call, arrays that are not real
 coordinates, counts out of range, a truth of the wrong size."""
 
+import shutil
 import signal
 import subprocess
 import sys
@@ -78,8 +79,9 @@ def _panic():
 # touched (threads, event loops and handlers left by Dask or the browser
 # tests stay in the test process).
 CTRL_C_CHILD = r"""
-import sys, time
+import faulthandler, signal, sys
 import meshfilter
+faulthandler.register(signal.SIGUSR1)
 v, f = meshfilter.read(sys.argv[1])
 print("ready", flush=True)
 try:
@@ -95,22 +97,41 @@ sys.exit(1)
 def test_ctrl_c_interrupts_a_long_call_within_a_second():
     child = subprocess.Popen(
         [sys.executable, "-c", CTRL_C_CHILD, str(meshfilter_sample())],
-        stdout=subprocess.PIPE, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert child.stdout.readline().strip() == "ready"
         time.sleep(0.5)  # well inside the 100,000 steps
         sent = time.perf_counter()
         child.send_signal(signal.SIGINT)
-        # A lost interrupt fails the test in 10 s instead of running the
-        # 100,000 steps for minutes.
-        out, _ = child.communicate(timeout=10)
+        try:
+            out, err = child.communicate(timeout=10)
+        except subprocess.TimeoutExpired:
+            # A lost interrupt fails the test in 10 s instead of running
+            # the 100,000 steps for minutes, with where the child was.
+            pytest.fail("no exit 10 s after SIGINT; the child's stacks:\n"
+                        + stacks_of(child))
         elapsed = time.perf_counter() - sent
     finally:
         if child.poll() is None:
             child.kill()
             child.wait()
-    assert child.returncode == 0 and out.strip() == "interrupted", out
+    assert child.returncode == 0 and out.strip() == "interrupted", (out, err)
     assert elapsed < 1.5, elapsed
+
+
+def stacks_of(child):
+    """The Python stacks (faulthandler, on SIGUSR1) and, when gdb is there,
+    the native stacks of a process that is still running."""
+    native = ""
+    if shutil.which("gdb"):
+        native = subprocess.run(
+            ["gdb", "-p", str(child.pid), "-batch", "-ex", "thread apply all bt"],
+            capture_output=True, text=True, timeout=60).stdout
+    child.send_signal(signal.SIGUSR1)
+    time.sleep(0.5)
+    child.kill()
+    _, err = child.communicate()
+    return f"{err}\n{native}"
 
 
 def meshfilter_sample():
