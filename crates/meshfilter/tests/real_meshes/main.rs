@@ -3,6 +3,7 @@
 mod denoise;
 mod dual;
 mod guided;
+mod noise_level;
 mod normals;
 mod scale;
 mod smoothing;

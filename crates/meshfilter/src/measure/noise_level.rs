@@ -1,0 +1,576 @@
+//! How noisy is a mesh? A robust estimate of the noise from the mesh alone,
+//! without a ground truth: the spread of the vertices about local quadric
+//! fits, in mean edge lengths along the normal, and the spread of the face
+//! normals about the fitted surfaces' normals, in degrees.
+//!
+//! For each sampled vertex `i` (up to [`SAMPLES`], evenly spaced in index
+//! order, so the result is the same on any thread count):
+//!
+//! 1. a frame: the normal `n` of the patch (the summed area vectors of the
+//!    faces around `i` and its neighbours, which averages the noise out) and
+//!    two tangent directions;
+//! 2. the quadric `z = a x² + b xy + c y² + d x + e y + f` fitted by least
+//!    squares to `i` and its two rings, in that frame with `i` at the
+//!    origin;
+//! 3. `i`'s residual `r = −f`, divided by `√(1 − h)` where `h` is `i`'s
+//!    leverage in the fit (`(XᵀX)⁻¹` at the constant term), so that under
+//!    independent noise of deviation σ along the normal the scaled residual
+//!    has deviation σ whatever the number of neighbours.
+//!
+//! σ is `1.4826 × median |r / √(1 − h)|` (the median absolute deviation,
+//! which a few outliers do not move), divided by the mean length of the
+//! sampled vertices' edges projected on their tangent planes (the noise
+//! along the normals barely lengthens those, so the unit is the clean
+//! mesh's mean edge). Three passes:
+//!
+//! - least squares, which gives the scale of the noise;
+//! - under strong noise (σ ≥ 0.6), the same with the patch normal from one
+//!   ring further out, whose rim the noise tilts less;
+//! - robust fits (Tukey's biweight at that scale), in which the points
+//!   across a sharp crease or a vertex thrown off by impulsive noise do not
+//!   bend the quadric.
+//!
+//! Impulsive noise (a fraction of the vertices thrown off, the others
+//! untouched) leaves most residuals near zero, so the median misses it: a
+//! two-scale Gaussian mixture fitted to the robust residuals finds the
+//! thrown-off fraction and their deviation when the two scales are far
+//! apart ([`NoiseLevel::impulsive_fraction`]).
+//!
+//! Limits, measured on the repository's meshes (tests/real_meshes): the
+//! estimate cannot go below the mesh's own roughness at the scale of two
+//! rings, so on a coarse mesh (cow, beetle) with little noise it reads the
+//! triangulation's own deviation from a smooth surface; on a CAD part with
+//! very little noise (0.05 mean edges on Fandisk) the creases read as
+//! impulsive noise.
+
+use crate::mesh::geometry::area_vector;
+use crate::mesh::graph::Csr;
+use crate::mesh::topology::Topology;
+use crate::mesh::Mesh;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Vertices sampled at most (evenly spaced in index order).
+pub const SAMPLES: usize = 4096;
+
+/// Points of a fit at most: the two rings of a vertex of huge valence are
+/// cut (in ring order), so the cost per sample stays bounded.
+const MAX_POINTS: usize = 192;
+
+/// Faces read for a patch normal at most.
+const MAX_NORMAL_FACES: usize = 1024;
+
+/// Normal-distribution consistency factor of the median absolute deviation.
+const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
+
+/// The noise measured on a mesh ([`estimate_noise`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseLevel {
+    /// Deviation of the vertices along the normal, in mean edge lengths.
+    pub sigma: f64,
+    /// The fraction of the vertices thrown off, when the noise is
+    /// impulsive (`sigma` is then their deviation); `None` for noise on
+    /// every vertex.
+    pub impulsive_fraction: Option<f64>,
+    /// Median angle between the faces' normals and the fitted surfaces'
+    /// normals at the sampled vertices, in degrees.
+    pub normal_spread_degrees: f64,
+    /// The length unit of `sigma`: the mean length of the sampled
+    /// vertices' edges projected on their tangent planes, in the mesh's
+    /// units.
+    pub edge_length: f64,
+    /// Vertices whose fit entered the estimate.
+    pub samples: usize,
+}
+
+/// One sampled vertex's contribution.
+struct Sample {
+    /// Leverage-scaled residual along the normal (a length).
+    residual: f64,
+    /// Mean tangential length of its edges.
+    edge: f64,
+    /// Angles (radians) between its faces' normals and the fitted normal.
+    angles: Vec<f64>,
+}
+
+/// Estimates the noise on `mesh` (see the module header). `None` when no
+/// vertex has a neighbourhood that supports a fit (fewer than seven points
+/// in two rings, or all of them on a line), as on a mesh of a few faces.
+pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
+    let n = mesh.vertex_count();
+    let stars = topology.stars();
+    let candidates: Vec<usize> = (0..n).filter(|&v| stars.degree(v) >= 2).collect();
+    if candidates.is_empty() {
+        return None;
+    }
+    let count = candidates.len().min(SAMPLES);
+    let picked: Vec<usize> = (0..count)
+        .map(|k| candidates[k * candidates.len() / count])
+        .collect();
+    // A least-squares pass gives the scale of the noise; a robust pass at
+    // that scale then measures it without the creases.
+    let mut pass = Pass {
+        normal_rings: NORMAL_RINGS,
+        robust_sigma: None,
+    };
+    let (mut level, _) = estimate_with(mesh, topology, &picked, pass)?;
+    if level.sigma >= STRONG_NOISE {
+        pass.normal_rings = STRONG_NOISE_NORMAL_RINGS;
+        level = estimate_with(mesh, topology, &picked, pass)?.0;
+    }
+    if level.sigma > 0.0 {
+        pass.robust_sigma = Some(level.sigma);
+        if let Some((robust, relative)) = estimate_with(mesh, topology, &picked, pass) {
+            level = robust;
+            if let Some((sigma, fraction)) = impulsive_mixture(&relative, level.sigma) {
+                level.sigma = sigma;
+                level.impulsive_fraction = Some(fraction);
+            }
+        }
+    }
+    Some(level)
+}
+
+/// How the fits of one pass are made.
+#[derive(Debug, Clone, Copy)]
+struct Pass {
+    /// A sample's patch normal sums the area vectors of the faces around
+    /// the vertices up to this many rings out.
+    normal_rings: usize,
+    /// The noise expected (mean edge lengths) for a robust fit.
+    robust_sigma: Option<f64>,
+}
+
+/// [`Pass::normal_rings`] of the first pass.
+const NORMAL_RINGS: usize = 2;
+
+/// Above this σ (mean edge lengths) the estimate is made again with the
+/// patch normal from [`STRONG_NOISE_NORMAL_RINGS`] rings: under strong
+/// noise the rim of a two-ring patch tilts its normal (and the quadric's
+/// frame) enough to hide a tenth of the noise, while on smooth, weakly
+/// noisy meshes the wider patch would bend the frame away from the
+/// vertex's own normal on curved, coarse meshes.
+const STRONG_NOISE: f64 = 0.6;
+
+/// The same under strong noise.
+const STRONG_NOISE_NORMAL_RINGS: usize = 3;
+
+/// The estimate from the fits at `picked`.
+fn estimate_with(
+    mesh: &Mesh,
+    topology: &Topology,
+    picked: &[usize],
+    pass: Pass,
+) -> Option<(NoiseLevel, Vec<f64>)> {
+    let vertex_faces = topology.vertex_faces();
+    let samples: Vec<Sample> = picked
+        .par_iter()
+        .map_init(Vec::new, |ring, &v| {
+            sample(mesh, topology, vertex_faces, v, pass, ring)
+        })
+        .flatten()
+        .collect();
+    if samples.is_empty() {
+        return None;
+    }
+    let edge = samples.iter().map(|s| s.edge).sum::<f64>() / samples.len() as f64;
+    if edge.is_nan() || edge <= 0.0 {
+        return None;
+    }
+    let mut residuals: Vec<f64> = samples.iter().map(|s| s.residual.abs()).collect();
+    let mut angles: Vec<f64> = samples
+        .iter()
+        .flat_map(|s| s.angles.iter().copied())
+        .collect();
+    let relative = samples.iter().map(|s| s.residual / s.edge).collect();
+    Some((
+        NoiseLevel {
+            sigma: MAD_TO_SIGMA * median(&mut residuals) / edge,
+            impulsive_fraction: None,
+            normal_spread_degrees: median(&mut angles).to_degrees(),
+            edge_length: edge,
+            samples: samples.len(),
+        },
+        relative,
+    ))
+}
+
+/// Impulsive noise: a fraction `p` of the vertices thrown off with
+/// deviation `s₁`, the others left at the mesh's own roughness `s₀`. The
+/// two-scale Gaussian mixture `(1 − p) N(0, s₀²) + p N(0, s₁²)` is fitted
+/// to the robust residuals (in local edge lengths) by expectation
+/// maximisation; the noise is called impulsive when fewer than
+/// [`IMPULSIVE_MAX_FRACTION`] of the vertices carry a deviation at least
+/// [`IMPULSIVE_SEPARATION`] times the others'. Returns `(s₁, p)`.
+fn impulsive_mixture(relative: &[f64], sigma: f64) -> Option<(f64, f64)> {
+    if relative.len() < 64 || sigma.is_nan() || sigma <= 0.0 {
+        return None;
+    }
+    let gauss = |r: f64, s: f64| (-0.5 * (r / s).powi(2)).exp() / s;
+    let (mut p, mut s0, mut s1) = (0.3, 0.5 * sigma, 4.0 * sigma);
+    for _ in 0..EM_ROUNDS {
+        let (mut sum_g, mut sum_g_r2, mut sum_h_r2) = (0.0, 0.0, 0.0);
+        for &r in relative {
+            let a = p * gauss(r, s1);
+            let b = (1.0 - p) * gauss(r, s0);
+            let g = if a + b > 0.0 { a / (a + b) } else { 1.0 };
+            sum_g += g;
+            sum_g_r2 += g * r * r;
+            sum_h_r2 += (1.0 - g) * r * r;
+        }
+        let n = relative.len() as f64;
+        if !(sum_g > 0.0 && sum_g < n) {
+            return None;
+        }
+        p = sum_g / n;
+        s1 = (sum_g_r2 / sum_g).sqrt().max(1e-12);
+        s0 = (sum_h_r2 / (n - sum_g)).sqrt().max(1e-12);
+        if s0 > s1 {
+            std::mem::swap(&mut s0, &mut s1);
+            p = 1.0 - p;
+        }
+    }
+    if !(p < IMPULSIVE_MAX_FRACTION && s1 >= IMPULSIVE_SEPARATION * s0) {
+        return None;
+    }
+    // The thrown-off vertices' deviation, from those the mixture gives to
+    // them, by their median absolute deviation (the mesh's own outliers,
+    // boundary or crease vertices, do not inflate it).
+    let mut thrown: Vec<f64> = relative
+        .iter()
+        .filter(|&&r| p * gauss(r, s1) > (1.0 - p) * gauss(r, s0))
+        .map(|r| r.abs())
+        .collect();
+    // Residuals of N(0, s₁²) beyond the crossing point: their median
+    // absolute value overstates s₁; the factor is the median of |N(0, 1)|
+    // given |z| > the crossing (in units of s₁), found numerically.
+    let crossing = crossing_point(p, s0, s1) / s1;
+    let m = median(&mut thrown);
+    (m > 0.0).then(|| (m / truncated_median(crossing), p))
+}
+
+/// Where `p N(0, s₁²)` overtakes `(1 − p) N(0, s₀²)` (`s₀ < s₁`).
+fn crossing_point(p: f64, s0: f64, s1: f64) -> f64 {
+    // p/s₁ e^(−r²/2s₁²) = (1 − p)/s₀ e^(−r²/2s₀²)
+    let k = 2.0 * (((1.0 - p) * s1) / (p * s0)).ln();
+    let inv = 1.0 / (s0 * s0) - 1.0 / (s1 * s1);
+    if k > 0.0 && inv > 0.0 {
+        (k / inv).sqrt()
+    } else {
+        0.0
+    }
+}
+
+/// The median of `|z|`, `z ~ N(0, 1)`, given `|z| > t`.
+fn truncated_median(t: f64) -> f64 {
+    // Tail probability Q(x) = P(|z| > x) = erfc(x/√2); the median m solves
+    // Q(m) = Q(t)/2, found by bisection.
+    let tail = |x: f64| libm_erfc(x / std::f64::consts::SQRT_2);
+    let target = 0.5 * tail(t);
+    let (mut lo, mut hi) = (t, t + 10.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if tail(mid) > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The complementary error function (Numerical Recipes' Chebyshev fit,
+/// relative error below 1.2e-7: plenty for a noise level).
+fn libm_erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let r = t
+        * (-z * z - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87
+                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+            .exp();
+    if x >= 0.0 {
+        r
+    } else {
+        2.0 - r
+    }
+}
+
+/// Expectation-maximisation rounds of [`impulsive_mixture`].
+const EM_ROUNDS: usize = 60;
+
+/// The largest fraction of thrown-off vertices called impulsive noise.
+const IMPULSIVE_MAX_FRACTION: f64 = 0.45;
+
+/// How many times the others' deviation the thrown-off vertices' must be.
+const IMPULSIVE_SEPARATION: f64 = 5.0;
+
+/// The median of `values` (reordered); 0 for none.
+fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let mid = values.len() / 2;
+    let (_, m, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
+/// The fit at vertex `v`; `ring` is scratch space for its neighbourhood.
+fn sample(
+    mesh: &Mesh,
+    topology: &Topology,
+    vertex_faces: &Csr,
+    v: usize,
+    pass: Pass,
+    ring: &mut Vec<u32>,
+) -> Option<Sample> {
+    let normal_rings = pass.normal_rings;
+    let p = mesh.positions();
+    let stars = topology.stars();
+    let one_ring = stars.row(v);
+    // i and its rings, in ring order without repeats: the fit reads two
+    // rings, the patch normal three.
+    let ends = gather_rings(stars, v, normal_rings.max(2), ring);
+    let fitted = &ring[..ends[2]];
+    if fitted.len() < 7 {
+        return None;
+    }
+    // The patch normal: summed area vectors of the faces around the
+    // vertices up to `normal_rings` rings out, a sum that depends only on
+    // the patch's rim, so the noise inside cancels.
+    let mut area = DVec3::ZERO;
+    let mut read = 0;
+    'faces: for &w in &ring[..ends[normal_rings]] {
+        for &f in vertex_faces.row(w as usize) {
+            if read == MAX_NORMAL_FACES {
+                break 'faces;
+            }
+            area += area_vector(p, topology.face_vertices(f as usize));
+            read += 1;
+        }
+    }
+    let normal = area.try_normalize()?;
+    let origin = p[v];
+    // Tangential edge lengths of i's edges: the length unit.
+    let edge = one_ring
+        .iter()
+        .map(|&w| {
+            let d = p[w as usize] - origin;
+            (d - d.dot(normal) * normal).length()
+        })
+        .sum::<f64>()
+        / one_ring.len() as f64;
+    let fit = Fit::new(
+        p,
+        fitted,
+        origin,
+        normal,
+        pass.robust_sigma.map(|s| s * edge),
+    )?;
+    let angles = vertex_faces
+        .row(v)
+        .iter()
+        .filter_map(|&f| area_vector(p, topology.face_vertices(f as usize)).try_normalize())
+        .map(|face_normal| face_normal.dot(fit.fitted_normal).clamp(-1.0, 1.0).acos())
+        .collect();
+    (edge > 0.0).then_some(Sample {
+        residual: fit.residual,
+        edge,
+        angles,
+    })
+}
+
+/// Gathers `v` and its rings up to `rings` into `out` (ring order, no
+/// repeats, at most [`MAX_POINTS`] vertices) and returns where each ring
+/// ends: `out[..ends[k]]` is `v` and its rings up to `k`.
+fn gather_rings(stars: &Csr, v: usize, rings: usize, out: &mut Vec<u32>) -> Vec<usize> {
+    out.clear();
+    out.push(v as u32);
+    let mut ends = vec![1];
+    let mut start = 0;
+    for _ in 0..rings {
+        let end = out.len();
+        for k in start..end {
+            for &w in stars.row(out[k] as usize) {
+                if out.len() < MAX_POINTS && !out.contains(&w) {
+                    out.push(w);
+                }
+            }
+        }
+        start = end;
+        ends.push(out.len());
+    }
+    ends
+}
+
+/// A quadric fitted about a vertex in the frame of a normal.
+struct Fit {
+    /// The fitted surface's normal at the vertex.
+    fitted_normal: DVec3,
+    /// The vertex's leverage-scaled residual along `normal`.
+    residual: f64,
+}
+
+impl Fit {
+    /// Fits `z = a x² + b xy + c y² + d x + e y + f` to the points `ring`
+    /// (the vertex first) in the frame of `normal` about `origin`; `None`
+    /// when they do not determine a quadric. With a `robust_scale` (a
+    /// length: the noise expected along the normal), the fit is
+    /// reweighted [`ROBUST_ROUNDS`] times with Tukey's biweight, so that
+    /// points across a sharp crease, or a vertex thrown off by impulsive
+    /// noise, do not bend the quadric: a crease vertex then lies on the
+    /// surface of the side that holds most of its neighbours.
+    fn new(
+        p: &[DVec3],
+        ring: &[u32],
+        origin: DVec3,
+        normal: DVec3,
+        robust_scale: Option<f64>,
+    ) -> Option<Fit> {
+        let (t1, t2) = normal.any_orthonormal_pair();
+        let local: Vec<DVec3> = ring
+            .iter()
+            .map(|&w| {
+                let d = p[w as usize] - origin;
+                DVec3::new(d.dot(t1), d.dot(t2), d.dot(normal))
+            })
+            .collect();
+        // Coordinates scaled by the points' spread (well conditioned at
+        // any size of mesh).
+        let spread = local.iter().map(|q| q.x.abs() + q.y.abs()).sum::<f64>() / local.len() as f64;
+        if spread.is_nan() || spread <= 0.0 {
+            return None;
+        }
+        let row = |q: DVec3| {
+            let (x, y) = (q.x / spread, q.y / spread);
+            [x * x, x * y, y * y, x, y, 1.0]
+        };
+        let mut weights = vec![1.0; local.len()];
+        let mut solved = weighted_fit(&local, &weights, row)?;
+        if let Some(scale) = robust_scale.filter(|s| *s > 0.0) {
+            let c = TUKEY_C * scale;
+            for _ in 0..ROBUST_ROUNDS {
+                for (w, q) in weights.iter_mut().zip(&local) {
+                    let r = q.z - dot(&row(*q), &solved.0);
+                    let u = r / c;
+                    *w = if u.abs() < 1.0 {
+                        (1.0 - u * u).powi(2)
+                    } else {
+                        0.0
+                    };
+                }
+                match weighted_fit(&local, &weights, row) {
+                    Some(next) => solved = next,
+                    // Too few points kept to fix a quadric: the last fit.
+                    None => break,
+                }
+            }
+        }
+        let (beta, inverse_corner) = solved;
+        // The vertex sits at x = y = 0: its row of the design matrix is
+        // (0, 0, 0, 0, 0, 1), its leverage its weight times the last entry
+        // of (XᵀWX)⁻¹.
+        let leverage = weights[0] * inverse_corner;
+        if leverage.is_nan() || leverage >= 1.0 - 1e-9 {
+            return None;
+        }
+        let residual = -beta[5] / (1.0 - leverage).sqrt();
+        // (−d, −e, 1) in the frame, the slopes divided back by the scale.
+        let fitted_normal =
+            (normal - (beta[3] / spread) * t1 - (beta[4] / spread) * t2).try_normalize()?;
+        residual.is_finite().then_some(Fit {
+            fitted_normal,
+            residual,
+        })
+    }
+}
+
+/// Tukey's biweight constant (95 % efficiency under Gaussian noise), in
+/// units of the robust scale.
+const TUKEY_C: f64 = 4.685;
+
+/// Reweighting rounds of a robust fit.
+const ROBUST_ROUNDS: usize = 3;
+
+/// Weighted least squares of `z` on `row(q)` over the points: the
+/// coefficients and the last diagonal entry of `(XᵀWX)⁻¹`.
+fn weighted_fit(
+    local: &[DVec3],
+    weights: &[f64],
+    row: impl Fn(DVec3) -> [f64; 6],
+) -> Option<([f64; 6], f64)> {
+    let mut a = [[0.0f64; 6]; 6];
+    let mut b = [0.0f64; 6];
+    for (q, &w) in local.iter().zip(weights) {
+        if w == 0.0 {
+            continue;
+        }
+        let x = row(*q);
+        for r in 0..6 {
+            for c in 0..=r {
+                a[r][c] += w * x[r] * x[c];
+            }
+            b[r] += w * x[r] * q.z;
+        }
+    }
+    let l = cholesky6(&a)?;
+    let mut unit = [0.0; 6];
+    unit[5] = 1.0;
+    Some((solve6(&l, &b), solve6(&l, &unit)[5]))
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Cholesky factor `L` (lower, `A = L Lᵀ`) of a 6×6 symmetric matrix given
+/// by its lower triangle; `None` when it is not safely positive definite
+/// (the points do not determine a quadric).
+fn cholesky6(a: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
+    let scale = (0..6).map(|i| a[i][i]).fold(0.0, f64::max);
+    let mut l = [[0.0f64; 6]; 6];
+    for i in 0..6 {
+        for j in 0..=i {
+            let s = a[i][j] - dot(&l[i][..j], &l[j][..j]);
+            if i == j {
+                if s.is_nan() || s <= 1e-10 * scale {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    Some(l)
+}
+
+/// Solves `L Lᵀ x = b` with the factor of [`cholesky6`].
+fn solve6(l: &[[f64; 6]; 6], b: &[f64; 6]) -> [f64; 6] {
+    let mut y = [0.0; 6];
+    for i in 0..6 {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s / l[i][i];
+    }
+    let mut x = [0.0; 6];
+    for i in (0..6).rev() {
+        let mut s = y[i];
+        for k in i + 1..6 {
+            s -= l[k][i] * x[k];
+        }
+        x[i] = s / l[i][i];
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests;
