@@ -165,6 +165,11 @@ pub(crate) fn info<'py>(
         meshfilter::mesh::geometry::mean_edge_length(&t, m.positions()),
     )?;
     d.set_item("closed", t.is_closed())?;
+    // The same keys and units as `meshfilter info --json` and the plan.
+    let noise = py.detach_in_pool(|| meshfilter::measure::noise_level::estimate_noise(&m, &t));
+    let noise = serde_json::to_string(&noise).map_err(value_error)?;
+    let json = py.import("json")?;
+    d.set_item("noise", json.call_method1("loads", (noise,))?)?;
     Ok(d)
 }
 

@@ -188,3 +188,13 @@ def test_vertex_normals_and_dual_match_the_cli(cli, tmp_path):
     assert np.array_equal(meshfilter.integrate(v, f, n, at="vertices"), expected)
     with pytest.raises(ValueError, match="unknown at"):
         meshfilter.integrate(v, f, n, at="edges")
+
+
+def test_info_measures_the_noise_as_the_cli_does(cli):
+    """``info()["noise"]``: the CLI's estimate, its keys and units."""
+    import json
+    path = PAIRS[0]
+    got = meshfilter.info(*meshfilter.read(path))["noise"]
+    want = json.loads(cli("info", "--json", path).stdout)["noise"]
+    assert got == want
+    assert 0.1 < got["sigma_mean_edges"] < 1.0

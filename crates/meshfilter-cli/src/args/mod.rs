@@ -72,9 +72,17 @@ pub enum Command {
         long_about = "Report a mesh's size, topology and geometry: vertex, face and edge counts; \
 boundary, regular (two faces) and singular (three or more faces) edges; boundary loops; \
 connected components; non-manifold vertices; inconsistently oriented edges; degenerate \
-(zero-area) faces; folded faces (normal more than 90 degrees from their neighbours'); the histogram of face degrees; the bounding box and the mean edge length.\n\n\
+(zero-area) faces; folded faces (normal more than 90 degrees from their neighbours'); the histogram of face degrees; the bounding box and the mean edge length; and the noise, \
+estimated from the mesh alone.\n\n\
 Components are the connected components of the vertex graph, counting only vertices used by \
-a face; unreferenced vertices are reported separately as isolated vertices.",
+a face; unreferenced vertices are reported separately as isolated vertices.\n\n\
+The noise estimate fits a quadric to each of up to 4096 sampled vertices and its two rings of \
+neighbours and takes the robust spread (median absolute deviation) of the vertices about their \
+fits: the deviation along the normal, in mean edge lengths, and the spread of the face normals \
+about the fitted surfaces', in degrees. When a fraction of the vertices is thrown far off and \
+the rest is not (impulsive noise), it names that fraction and their deviation. It cannot go \
+below the mesh's own roughness: on a coarse mesh with little noise it reads the triangulation's \
+own deviation from a smooth surface.",
         after_help = "Examples:\n  meshfilter info bunny.obj\n  meshfilter info scan.ply --json | jq .boundary_loops"
     )]
     Info(InfoArgs),

@@ -118,6 +118,9 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
         );
     }
     let faces = job.mesh().face_count();
+    if let Some(n) = &plan.noise {
+        ui.detail(&super::info::noise_summary(n));
+    }
     // A large mesh was judged on a sample while resolving: said before the
     // run, which on a large mesh takes a while.
     if let Some(c) = plan.auto_choice() {

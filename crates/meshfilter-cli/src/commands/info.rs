@@ -3,6 +3,7 @@
 use crate::args::InfoArgs;
 use crate::ui::{load, parse_format, Timings, Ui};
 use anyhow::Result;
+use meshfilter::measure::noise_level::NoiseLevel;
 use meshfilter::{mesh::geometry, Topology};
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -30,6 +31,8 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
     let bbox = mesh.bounding_box();
     let isolated = mesh.vertex_count() - topo.referenced_vertex_count();
     t.mark("geometry");
+    let noise = meshfilter::measure::noise_level::estimate_noise(mesh, &topo);
+    t.mark("noise estimate");
     let value = json!({
         "file": a.mesh.display().to_string(),
         "format": file.format.extension(),
@@ -52,6 +55,7 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
         "bounding_box_diagonal": mesh.bounding_box_diagonal(),
         "mean_edge_length": mean_edge,
         "closed": topo.is_closed(),
+        "noise": noise,
     });
     let mut out = std::io::stdout().lock();
     let text = if a.json {
@@ -66,7 +70,7 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
             format!("[{a}, {b}, {c}] .. [{d}, {e}, {f}]")
         });
         format!(
-            "file                   {}\nvertices               {}\nfaces                  {}\nedges                  {}\n  boundary             {}\n  regular              {}\n  singular             {}\nboundary loops         {}\ncomponents             {}\nEuler characteristic   {}\nisolated vertices      {}\nnon-manifold vertices  {}\ninconsistent edges     {}\ndegenerate faces       {}\nfolded faces           {}\nface degrees           {}\nbounding box           {}\nmean edge length       {}\n",
+            "file                   {}\nvertices               {}\nfaces                  {}\nedges                  {}\n  boundary             {}\n  regular              {}\n  singular             {}\nboundary loops         {}\ncomponents             {}\nEuler characteristic   {}\nisolated vertices      {}\nnon-manifold vertices  {}\ninconsistent edges     {}\ndegenerate faces       {}\nfolded faces           {}\nface degrees           {}\nbounding box           {}\nmean edge length       {}\nnoise (estimated)      {}\n",
             a.mesh.display(),
             mesh.vertex_count(),
             mesh.face_count(),
@@ -84,7 +88,8 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
             folded,
             degrees.join(", "),
             bbox,
-            quantity(mean_edge)
+            quantity(mean_edge),
+            noise_line(noise.as_ref()),
         )
     };
     // A closed pipe (e.g. `| head`) is not an error.
@@ -94,6 +99,30 @@ pub fn run(ui: &Ui, a: InfoArgs) -> Result<()> {
     }
     t.report();
     Ok(())
+}
+
+/// The noise estimate for the text report.
+fn noise_line(noise: Option<&NoiseLevel>) -> String {
+    match noise {
+        None => "none measured (no vertex has two rings of neighbours to fit)".to_string(),
+        Some(n) => noise_figures(n),
+    }
+}
+
+/// The noise estimate as `denoise -v` reports it.
+pub(super) fn noise_summary(n: &NoiseLevel) -> String {
+    format!("noise (estimated): {}", noise_figures(n))
+}
+
+fn noise_figures(n: &NoiseLevel) -> String {
+    let on = match n.impulsive_fraction {
+        Some(f) => format!(" on {:.0} % of the vertices (impulsive)", 100.0 * f),
+        None => String::new(),
+    };
+    format!(
+        "{:.3} mean edge lengths along the normal{on}; face normals spread {:.1}°",
+        n.sigma, n.normal_spread_degrees
+    )
 }
 
 /// A length or coordinate for the text report: six decimals in everyday ranges,

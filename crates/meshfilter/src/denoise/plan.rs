@@ -34,6 +34,7 @@ use crate::error::{Error, Result};
 use crate::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
 use crate::integrate::{Integration, SolveMethod, SolveOptions};
 use crate::laplacian::constraints::FaceConstraints;
+use crate::measure::noise_level::{estimate_noise, NoiseLevel};
 use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
 use serde::Serialize;
@@ -56,6 +57,9 @@ pub struct Plan {
     pub constraints: ConstraintPlan,
     /// Things the user should know (a knob that has nothing to act on).
     pub notes: Vec<String>,
+    /// The noise measured on the mesh (`None` on a mesh too small for a
+    /// fit): reported, not yet acted on.
+    pub noise: Option<NoiseLevel>,
     /// What runs: one schedule, or `auto`'s two candidates as the
     /// presets define them.
     #[serde(skip)]
@@ -520,6 +524,7 @@ impl DenoiseRequest {
             auto,
             constraints,
             notes,
+            noise: estimate_noise(mesh, topology),
             options,
             tuned,
             choice,

@@ -3,8 +3,10 @@
 //! fits, in mean edge lengths along the normal, and the spread of the face
 //! normals about the fitted surfaces' normals, in degrees.
 //!
-//! For each sampled vertex `i` (up to [`SAMPLES`], evenly spaced in index
-//! order, so the result is the same on any thread count):
+//! For each sampled vertex `i` (up to [`SAMPLES`], picked by a hash of
+//! their positions; every sum runs in an order fixed by positions, so the
+//! result is the same bits on any thread count and any numbering of the
+//! mesh):
 //!
 //! 1. a frame: the normal `n` of the patch (the summed area vectors of the
 //!    faces around `i` and its neighbours, which averages the noise out) and
@@ -63,24 +65,48 @@ const MAX_NORMAL_FACES: usize = 1024;
 /// Normal-distribution consistency factor of the median absolute deviation.
 const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
 
-/// The noise measured on a mesh ([`estimate_noise`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The noise measured on a mesh ([`estimate_noise`]). Serialised (the
+/// plan, `info --json`, Python's `info`) with each unit in its name.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct NoiseLevel {
     /// Deviation of the vertices along the normal, in mean edge lengths.
+    #[serde(rename = "sigma_mean_edges", serialize_with = "six_digits")]
     pub sigma: f64,
     /// The fraction of the vertices thrown off, when the noise is
     /// impulsive (`sigma` is then their deviation); `None` for noise on
-    /// every vertex.
+    /// every vertex. Serialised in percent.
+    #[serde(rename = "impulsive_percent", serialize_with = "percent")]
     pub impulsive_fraction: Option<f64>,
     /// Median angle between the faces' normals and the fitted surfaces'
     /// normals at the sampled vertices, in degrees.
+    #[serde(serialize_with = "six_digits")]
     pub normal_spread_degrees: f64,
     /// The length unit of `sigma`: the mean length of the sampled
     /// vertices' edges projected on their tangent planes, in the mesh's
     /// units.
+    #[serde(serialize_with = "six_digits")]
     pub edge_length: f64,
     /// Vertices whose fit entered the estimate.
+    #[serde(rename = "sampled_vertices")]
     pub samples: usize,
+}
+
+fn percent<S: serde::Serializer>(fraction: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    match fraction {
+        Some(f) => s.serialize_some(&round6(100.0 * f)),
+        None => s.serialize_none(),
+    }
+}
+
+/// A statistic of a few thousand samples, to six significant digits: the
+/// last bits of the sums differ between a mesh as read and the CLI's
+/// working copy of it, and carry no information.
+fn six_digits<S: serde::Serializer>(value: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(round6(*value))
+}
+
+fn round6(value: f64) -> f64 {
+    format!("{value:.5e}").parse().unwrap_or(value)
 }
 
 /// One sampled vertex's contribution.
@@ -103,10 +129,7 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
     if candidates.is_empty() {
         return None;
     }
-    let count = candidates.len().min(SAMPLES);
-    let picked: Vec<usize> = (0..count)
-        .map(|k| candidates[k * candidates.len() / count])
-        .collect();
+    let picked = pick_samples(mesh.positions(), candidates);
     // A least-squares pass gives the scale of the noise; a robust pass at
     // that scale then measures it without the creases.
     let mut pass = Pass {
@@ -173,7 +196,11 @@ fn estimate_with(
     if samples.is_empty() {
         return None;
     }
-    let edge = samples.iter().map(|s| s.edge).sum::<f64>() / samples.len() as f64;
+    // Sums over sorted values: the same bits whatever order the samples
+    // come in (the CLI resolves on a renumbered copy of the mesh).
+    let mut edges: Vec<f64> = samples.iter().map(|s| s.edge).collect();
+    edges.sort_unstable_by(f64::total_cmp);
+    let edge = edges.iter().sum::<f64>() / samples.len() as f64;
     if edge.is_nan() || edge <= 0.0 {
         return None;
     }
@@ -182,7 +209,8 @@ fn estimate_with(
         .iter()
         .flat_map(|s| s.angles.iter().copied())
         .collect();
-    let relative = samples.iter().map(|s| s.residual / s.edge).collect();
+    let mut relative: Vec<f64> = samples.iter().map(|s| s.residual / s.edge).collect();
+    relative.sort_unstable_by(f64::total_cmp);
     Some((
         NoiseLevel {
             sigma: MAD_TO_SIGMA * median(&mut residuals) / edge,
@@ -321,6 +349,36 @@ fn median(values: &mut [f64]) -> f64 {
     *m
 }
 
+/// Up to [`SAMPLES`] of the `candidates`, chosen and ordered by a hash of
+/// their positions: the same vertices, in the same order, however the mesh
+/// is numbered (the CLI resolves a plan on a renumbered copy), spread over
+/// the whole mesh.
+fn pick_samples(positions: &[DVec3], mut candidates: Vec<usize>) -> Vec<usize> {
+    let key = |v: &usize| {
+        let q = positions[*v];
+        let mut h = 0x9E37_79B9_7F4A_7C15u64;
+        for bits in [q.x.to_bits(), q.y.to_bits(), q.z.to_bits()] {
+            h = (h ^ bits).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            h ^= h >> 31;
+        }
+        (h, q.x.to_bits(), q.y.to_bits(), q.z.to_bits())
+    };
+    if candidates.len() > SAMPLES {
+        candidates.select_nth_unstable_by_key(SAMPLES, key);
+        candidates.truncate(SAMPLES);
+    }
+    candidates.sort_unstable_by_key(key);
+    candidates
+}
+
+/// Orders points by their coordinates: sums over them then come out the
+/// same bits whatever the mesh's numbering.
+fn by_position(a: &DVec3, b: &DVec3) -> std::cmp::Ordering {
+    a.x.total_cmp(&b.x)
+        .then(a.y.total_cmp(&b.y))
+        .then(a.z.total_cmp(&b.z))
+}
+
 /// The fit at vertex `v`; `ring` is scratch space for its neighbourhood.
 fn sample(
     mesh: &Mesh,
@@ -337,6 +395,7 @@ fn sample(
     // i and its rings, in ring order without repeats: the fit reads two
     // rings, the patch normal three.
     let ends = gather_rings(stars, v, normal_rings.max(2), ring);
+    ring[1..ends[2]].sort_unstable_by(|&a, &b| by_position(&p[a as usize], &p[b as usize]));
     let fitted = &ring[..ends[2]];
     if fitted.len() < 7 {
         return None;
@@ -344,28 +403,28 @@ fn sample(
     // The patch normal: summed area vectors of the faces around the
     // vertices up to `normal_rings` rings out, a sum that depends only on
     // the patch's rim, so the noise inside cancels.
-    let mut area = DVec3::ZERO;
-    let mut read = 0;
+    let mut areas = Vec::new();
     'faces: for &w in &ring[..ends[normal_rings]] {
         for &f in vertex_faces.row(w as usize) {
-            if read == MAX_NORMAL_FACES {
+            if areas.len() == MAX_NORMAL_FACES {
                 break 'faces;
             }
-            area += area_vector(p, topology.face_vertices(f as usize));
-            read += 1;
+            areas.push(area_vector(p, topology.face_vertices(f as usize)));
         }
     }
-    let normal = area.try_normalize()?;
+    areas.sort_unstable_by(by_position);
+    let normal = areas.iter().sum::<DVec3>().try_normalize()?;
     let origin = p[v];
     // Tangential edge lengths of i's edges: the length unit.
-    let edge = one_ring
+    let mut edges: Vec<f64> = one_ring
         .iter()
         .map(|&w| {
             let d = p[w as usize] - origin;
             (d - d.dot(normal) * normal).length()
         })
-        .sum::<f64>()
-        / one_ring.len() as f64;
+        .collect();
+    edges.sort_unstable_by(f64::total_cmp);
+    let edge = edges.iter().sum::<f64>() / one_ring.len() as f64;
     let fit = Fit::new(
         p,
         fitted,

@@ -103,3 +103,12 @@ fn the_six_by_six_solve_is_exact() {
     }
     assert!(cholesky6(&[[0.0; 6]; 6]).is_none());
 }
+
+#[test]
+fn the_numbering_of_the_mesh_changes_no_bit() {
+    let mesh = noisy(&shapes::torus(90, 60), 0.3, None);
+    let base = estimate(&mesh);
+    let other = estimate(&shapes::shuffled(&mesh, 11));
+    assert_eq!(base, other);
+    assert_eq!(base.samples, SAMPLES);
+}
