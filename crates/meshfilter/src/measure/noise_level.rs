@@ -130,20 +130,30 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
         return None;
     }
     let picked = pick_samples(mesh.positions(), candidates);
-    // A least-squares pass gives the scale of the noise; a robust pass at
-    // that scale then measures it without the creases.
-    let mut pass = Pass {
-        normal_rings: NORMAL_RINGS,
-        robust_sigma: None,
+    let vertex_faces = topology.vertex_faces();
+    let around = |normal_rings: usize| -> Vec<Neighbourhood> {
+        picked
+            .par_iter()
+            .map_init(Vec::new, |ring, &v| {
+                Neighbourhood::new(mesh, topology, vertex_faces, v, normal_rings, ring)
+            })
+            .flatten()
+            .collect()
     };
-    let (mut level, _) = estimate_with(mesh, topology, &picked, pass)?;
+    let fits = |hoods: &[Neighbourhood], robust_sigma: Option<f64>| {
+        estimate_with(mesh, topology, vertex_faces, hoods, robust_sigma)
+    };
+    // A least-squares pass gives the scale of the noise; a robust pass at
+    // that scale then measures it without the creases. The neighbourhoods
+    // are gathered once for both.
+    let mut hoods = around(NORMAL_RINGS);
+    let (mut level, _) = fits(&hoods, None)?;
     if level.sigma >= STRONG_NOISE {
-        pass.normal_rings = STRONG_NOISE_NORMAL_RINGS;
-        level = estimate_with(mesh, topology, &picked, pass)?.0;
+        hoods = around(STRONG_NOISE_NORMAL_RINGS);
+        level = fits(&hoods, None)?.0;
     }
     if level.sigma > 0.0 {
-        pass.robust_sigma = Some(level.sigma);
-        if let Some((robust, relative)) = estimate_with(mesh, topology, &picked, pass) {
+        if let Some((robust, relative)) = fits(&hoods, Some(level.sigma)) {
             level = robust;
             if let Some((sigma, fraction)) = impulsive_mixture(&relative, level.sigma) {
                 level.sigma = sigma;
@@ -154,17 +164,8 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
     Some(level)
 }
 
-/// How the fits of one pass are made.
-#[derive(Debug, Clone, Copy)]
-struct Pass {
-    /// A sample's patch normal sums the area vectors of the faces around
-    /// the vertices up to this many rings out.
-    normal_rings: usize,
-    /// The noise expected (mean edge lengths) for a robust fit.
-    robust_sigma: Option<f64>,
-}
-
-/// [`Pass::normal_rings`] of the first pass.
+/// A sample's patch normal sums the area vectors of the faces around the
+/// vertices up to this many rings out.
 const NORMAL_RINGS: usize = 2;
 
 /// Above this σ (mean edge lengths) the estimate is made again with the
@@ -178,20 +179,18 @@ const STRONG_NOISE: f64 = 0.6;
 /// The same under strong noise.
 const STRONG_NOISE_NORMAL_RINGS: usize = 3;
 
-/// The estimate from the fits at `picked`.
+/// The estimate from fits in the neighbourhoods, robust ones when the
+/// noise expected is given (`robust_sigma`, mean edge lengths).
 fn estimate_with(
     mesh: &Mesh,
     topology: &Topology,
-    picked: &[usize],
-    pass: Pass,
+    vertex_faces: &Csr,
+    hoods: &[Neighbourhood],
+    robust_sigma: Option<f64>,
 ) -> Option<(NoiseLevel, Vec<f64>)> {
-    let vertex_faces = topology.vertex_faces();
-    let samples: Vec<Sample> = picked
+    let samples: Vec<Sample> = hoods
         .par_iter()
-        .map_init(Vec::new, |ring, &v| {
-            sample(mesh, topology, vertex_faces, v, pass, ring)
-        })
-        .flatten()
+        .filter_map(|hood| hood.sample(mesh, topology, vertex_faces, robust_sigma))
         .collect();
     if samples.is_empty() {
         return None;
@@ -293,7 +292,7 @@ fn crossing_point(p: f64, s0: f64, s1: f64) -> f64 {
 fn truncated_median(t: f64) -> f64 {
     // Tail probability Q(x) = P(|z| > x) = erfc(x/√2); the median m solves
     // Q(m) = Q(t)/2, found by bisection.
-    let tail = |x: f64| libm_erfc(x / std::f64::consts::SQRT_2);
+    let tail = |x: f64| erfc(x / std::f64::consts::SQRT_2);
     let target = 0.5 * tail(t);
     let (mut lo, mut hi) = (t, t + 10.0);
     for _ in 0..60 {
@@ -309,7 +308,7 @@ fn truncated_median(t: f64) -> f64 {
 
 /// The complementary error function (Numerical Recipes' Chebyshev fit,
 /// relative error below 1.2e-7: plenty for a noise level).
-fn libm_erfc(x: f64) -> f64 {
+fn erfc(x: f64) -> f64 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
     let r = t
@@ -353,22 +352,28 @@ fn median(values: &mut [f64]) -> f64 {
 /// their positions: the same vertices, in the same order, however the mesh
 /// is numbered (the CLI resolves a plan on a renumbered copy), spread over
 /// the whole mesh.
-fn pick_samples(positions: &[DVec3], mut candidates: Vec<usize>) -> Vec<usize> {
-    let key = |v: &usize| {
-        let q = positions[*v];
-        let mut h = 0x9E37_79B9_7F4A_7C15u64;
-        for bits in [q.x.to_bits(), q.y.to_bits(), q.z.to_bits()] {
-            h = (h ^ bits).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            h ^= h >> 31;
-        }
-        (h, q.x.to_bits(), q.y.to_bits(), q.z.to_bits())
-    };
-    if candidates.len() > SAMPLES {
-        candidates.select_nth_unstable_by_key(SAMPLES, key);
-        candidates.truncate(SAMPLES);
+fn pick_samples(positions: &[DVec3], candidates: Vec<usize>) -> Vec<usize> {
+    // The key of each candidate computed once (a sort would recompute it
+    // per comparison).
+    let mut keyed: Vec<((u64, [u64; 3]), usize)> = candidates
+        .into_par_iter()
+        .map(|v| {
+            let q = positions[v];
+            let bits = [q.x.to_bits(), q.y.to_bits(), q.z.to_bits()];
+            let mut h = 0x9E37_79B9_7F4A_7C15u64;
+            for b in bits {
+                h = (h ^ b).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                h ^= h >> 31;
+            }
+            ((h, bits), v)
+        })
+        .collect();
+    if keyed.len() > SAMPLES {
+        keyed.select_nth_unstable(SAMPLES);
+        keyed.truncate(SAMPLES);
     }
-    candidates.sort_unstable_by_key(key);
-    candidates
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, v)| v).collect()
 }
 
 /// Orders points by their coordinates: sums over them then come out the
@@ -379,70 +384,103 @@ fn by_position(a: &DVec3, b: &DVec3) -> std::cmp::Ordering {
         .then(a.z.total_cmp(&b.z))
 }
 
-/// The fit at vertex `v`; `ring` is scratch space for its neighbourhood.
-fn sample(
-    mesh: &Mesh,
-    topology: &Topology,
-    vertex_faces: &Csr,
-    v: usize,
-    pass: Pass,
-    ring: &mut Vec<u32>,
-) -> Option<Sample> {
-    let normal_rings = pass.normal_rings;
-    let p = mesh.positions();
-    let stars = topology.stars();
-    let one_ring = stars.row(v);
-    // i and its rings, in ring order without repeats: the fit reads two
-    // rings, the patch normal three.
-    let ends = gather_rings(stars, v, normal_rings.max(2), ring);
-    ring[1..ends[2]].sort_unstable_by(|&a, &b| by_position(&p[a as usize], &p[b as usize]));
-    let fitted = &ring[..ends[2]];
-    if fitted.len() < 7 {
-        return None;
-    }
-    // The patch normal: summed area vectors of the faces around the
-    // vertices up to `normal_rings` rings out, a sum that depends only on
-    // the patch's rim, so the noise inside cancels.
-    let mut areas = Vec::new();
-    'faces: for &w in &ring[..ends[normal_rings]] {
-        for &f in vertex_faces.row(w as usize) {
-            if areas.len() == MAX_NORMAL_FACES {
-                break 'faces;
-            }
-            areas.push(area_vector(p, topology.face_vertices(f as usize)));
+/// A sampled vertex's neighbourhood, the same for every pass.
+struct Neighbourhood {
+    /// The vertex.
+    vertex: usize,
+    /// The points of the fit (the vertex, then its two rings ordered by
+    /// position), relative to the vertex.
+    offsets: Vec<DVec3>,
+    /// The patch normal: the frame of the fit.
+    normal: DVec3,
+    /// Mean tangential length of the vertex's edges.
+    edge: f64,
+}
+
+impl Neighbourhood {
+    /// `v`'s neighbourhood, its patch normal from `normal_rings` rings;
+    /// `ring` is scratch space. `None` when too few points surround it for
+    /// a quadric, or its patch has no area.
+    fn new(
+        mesh: &Mesh,
+        topology: &Topology,
+        vertex_faces: &Csr,
+        v: usize,
+        normal_rings: usize,
+        ring: &mut Vec<u32>,
+    ) -> Option<Self> {
+        let p = mesh.positions();
+        let stars = topology.stars();
+        // v and its rings, in ring order without repeats: the fit reads two
+        // rings, the patch normal `normal_rings`.
+        let ends = gather_rings(stars, v, normal_rings.max(2), ring);
+        if ends[2] < 7 {
+            return None;
         }
-    }
-    areas.sort_unstable_by(by_position);
-    let normal = areas.iter().sum::<DVec3>().try_normalize()?;
-    let origin = p[v];
-    // Tangential edge lengths of i's edges: the length unit.
-    let mut edges: Vec<f64> = one_ring
-        .iter()
-        .map(|&w| {
-            let d = p[w as usize] - origin;
-            (d - d.dot(normal) * normal).length()
+        ring[1..ends[2]].sort_unstable_by(|&a, &b| by_position(&p[a as usize], &p[b as usize]));
+        // The patch normal: summed area vectors of the faces around the
+        // vertices up to `normal_rings` rings out, a sum that depends only
+        // on the patch's rim, so the noise inside cancels.
+        let mut areas = Vec::new();
+        'faces: for &w in &ring[..ends[normal_rings]] {
+            for &f in vertex_faces.row(w as usize) {
+                if areas.len() == MAX_NORMAL_FACES {
+                    break 'faces;
+                }
+                areas.push(area_vector(p, topology.face_vertices(f as usize)));
+            }
+        }
+        areas.sort_unstable_by(by_position);
+        let normal = areas.iter().sum::<DVec3>().try_normalize()?;
+        let origin = p[v];
+        // Tangential edge lengths of v's edges: the length unit.
+        let one_ring = stars.row(v);
+        let mut edges: Vec<f64> = one_ring
+            .iter()
+            .map(|&w| {
+                let d = p[w as usize] - origin;
+                (d - d.dot(normal) * normal).length()
+            })
+            .collect();
+        edges.sort_unstable_by(f64::total_cmp);
+        let edge = edges.iter().sum::<f64>() / one_ring.len() as f64;
+        (edge > 0.0).then(|| Neighbourhood {
+            vertex: v,
+            offsets: ring[..ends[2]]
+                .iter()
+                .map(|&w| p[w as usize] - origin)
+                .collect(),
+            normal,
+            edge,
         })
-        .collect();
-    edges.sort_unstable_by(f64::total_cmp);
-    let edge = edges.iter().sum::<f64>() / one_ring.len() as f64;
-    let fit = Fit::new(
-        p,
-        fitted,
-        origin,
-        normal,
-        pass.robust_sigma.map(|s| s * edge),
-    )?;
-    let angles = vertex_faces
-        .row(v)
-        .iter()
-        .filter_map(|&f| area_vector(p, topology.face_vertices(f as usize)).try_normalize())
-        .map(|face_normal| face_normal.dot(fit.fitted_normal).clamp(-1.0, 1.0).acos())
-        .collect();
-    (edge > 0.0).then_some(Sample {
-        residual: fit.residual,
-        edge,
-        angles,
-    })
+    }
+
+    /// The fit here, robust when the noise expected is given.
+    fn sample(
+        &self,
+        mesh: &Mesh,
+        topology: &Topology,
+        vertex_faces: &Csr,
+        robust_sigma: Option<f64>,
+    ) -> Option<Sample> {
+        let fit = Fit::new(
+            &self.offsets,
+            self.normal,
+            robust_sigma.map(|s| s * self.edge),
+        )?;
+        let p = mesh.positions();
+        let angles = vertex_faces
+            .row(self.vertex)
+            .iter()
+            .filter_map(|&f| area_vector(p, topology.face_vertices(f as usize)).try_normalize())
+            .map(|face_normal| face_normal.dot(fit.fitted_normal).clamp(-1.0, 1.0).acos())
+            .collect();
+        Some(Sample {
+            residual: fit.residual,
+            edge: self.edge,
+            angles,
+        })
+    }
 }
 
 /// Gathers `v` and its rings up to `rings` into `out` (ring order, no
@@ -477,28 +515,20 @@ struct Fit {
 }
 
 impl Fit {
-    /// Fits `z = a x² + b xy + c y² + d x + e y + f` to the points `ring`
-    /// (the vertex first) in the frame of `normal` about `origin`; `None`
+    /// Fits `z = a x² + b xy + c y² + d x + e y + f` to the points at
+    /// `offsets` from the vertex (the vertex first) in the frame of
+    /// `normal`; `None`
     /// when they do not determine a quadric. With a `robust_scale` (a
     /// length: the noise expected along the normal), the fit is
     /// reweighted [`ROBUST_ROUNDS`] times with Tukey's biweight, so that
     /// points across a sharp crease, or a vertex thrown off by impulsive
     /// noise, do not bend the quadric: a crease vertex then lies on the
     /// surface of the side that holds most of its neighbours.
-    fn new(
-        p: &[DVec3],
-        ring: &[u32],
-        origin: DVec3,
-        normal: DVec3,
-        robust_scale: Option<f64>,
-    ) -> Option<Fit> {
+    fn new(offsets: &[DVec3], normal: DVec3, robust_scale: Option<f64>) -> Option<Fit> {
         let (t1, t2) = normal.any_orthonormal_pair();
-        let local: Vec<DVec3> = ring
+        let local: Vec<DVec3> = offsets
             .iter()
-            .map(|&w| {
-                let d = p[w as usize] - origin;
-                DVec3::new(d.dot(t1), d.dot(t2), d.dot(normal))
-            })
+            .map(|d| DVec3::new(d.dot(t1), d.dot(t2), d.dot(normal)))
             .collect();
         // Coordinates scaled by the points' spread (well conditioned at
         // any size of mesh).
