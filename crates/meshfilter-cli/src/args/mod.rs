@@ -82,7 +82,8 @@ fits: the deviation along the normal, in mean edge lengths, and the spread of th
 about the fitted surfaces', in degrees. When a fraction of the vertices is thrown far off and \
 the rest is not (impulsive noise), it names that fraction and their deviation. It cannot go \
 below the mesh's own roughness: on a coarse mesh with little noise it reads the triangulation's \
-own deviation from a smooth surface.",
+own deviation from a smooth surface, and the sharp parts of a clean, coarse mesh or the creases \
+of a CAD part under very little noise can read as impulsive noise.",
         after_help = "Examples:\n  meshfilter info bunny.obj\n  meshfilter info scan.ply --json | jq .boundary_loops"
     )]
     Info(InfoArgs),

@@ -43,7 +43,10 @@
 //! rings, so on a coarse mesh (cow, beetle) with little noise it reads the
 //! triangulation's own deviation from a smooth surface; on a CAD part with
 //! very little noise (0.05 mean edges on Fandisk) the creases read as
-//! impulsive noise.
+//! impulsive noise, and so do the sharp parts of some clean, coarse meshes
+//! (the clean cow reads 12 % of its vertices thrown off by 0.46 mean
+//! edges). Telling those apart by whether the thrown-off vertices come in
+//! patches was tried and did not separate them.
 
 use crate::mesh::geometry::area_vector;
 use crate::mesh::graph::Csr;
