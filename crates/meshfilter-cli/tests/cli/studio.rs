@@ -8,7 +8,8 @@ use std::net::TcpStream;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
-/// A running studio; killed when dropped.
+/// A running studio; stopped when dropped as a user stops it (SIGTERM), so
+/// that it removes its scratch folder, and killed only if it does not stop.
 pub(crate) struct Studio {
     child: Child,
     pub(crate) port: u16,
@@ -73,6 +74,15 @@ impl Studio {
 
 impl Drop for Studio {
     fn drop(&mut self) {
+        let pid = self.child.id().to_string();
+        let _ = Command::new("kill").args(["-TERM", &pid]).status();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+        while std::time::Instant::now() < deadline {
+            if !matches!(self.child.try_wait(), Ok(None)) {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
