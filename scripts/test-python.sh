@@ -17,13 +17,11 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/pip" install -q --disable-pip-version-check -r python/requirements-test.txt
-# In release, in a target folder of its own. (Built in the dev profile on top
-# of `cargo test`'s build it compiles in about 20 s instead of 3.5 minutes,
-# but in fresh clones the Ctrl-C test then failed now and then: one run in
-# four, also with the call in a child process sent a real SIGINT. The cause
-# is not found; the test prints the child's stacks when it happens.)
-VIRTUAL_ENV="$PWD/$venv" CARGO_TARGET_DIR="$target_dir/python" \
-    "$venv/bin/maturin" develop --release -q -m python/Cargo.toml
+# In the dev profile, in the same target folder as `cargo test`: faer and
+# meshfilter are already built there (the dependencies and the core at
+# opt-level 3), so this compiles only pyo3, numpy and the glue crate (about
+# 20 s, where a release build of the module takes about 3.5 minutes).
+VIRTUAL_ENV="$PWD/$venv" "$venv/bin/maturin" develop -q -m python/Cargo.toml
 # On all threads: results do not depend on the thread count, so the
 # comparisons with the CLI are bit-exact anyway.
 MESHFILTER_BIN="$target_dir/debug/meshfilter" \

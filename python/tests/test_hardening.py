@@ -77,9 +77,15 @@ def _panic():
 # The long call, in a process of its own: a real SIGINT as a terminal's
 # Ctrl-C sends it, to an interpreter whose signal handling no other test has
 # touched (threads, event loops and handlers left by Dask or the browser
-# tests stay in the test process).
+# tests stay in the test process). The child installs Python's own SIGINT
+# handler, as an interactive interpreter has it: a shell that runs the test
+# command in the background (`cmd &` without job control, as scripts and
+# CI runners do) starts it with SIGINT ignored, every process inherits
+# that, and Python then keeps it ignored, so the interrupt never arrived
+# (the test hung in such runs, whichever profile built the module).
 CTRL_C_CHILD = r"""
 import faulthandler, signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import meshfilter
 faulthandler.register(signal.SIGUSR1)
 v, f = meshfilter.read(sys.argv[1])
