@@ -120,15 +120,16 @@ def test_every_knob_set_to_the_presets_own_value_changes_nothing():
             got = meshfilter.denoise(v, f, preset=preset, **{k["name"]: k["defaults"][own]})
             assert np.array_equal(got, base), (preset, k["name"], k["defaults"][own])
             checked += 1
-    assert checked >= 60, checked
+    assert checked >= 58, checked
 
 
 def test_the_help_lists_each_presets_default(cli):
     steps = next(k for k in meshfilter.knobs() if k["name"] == "normal_steps")
-    assert steps["defaults"] == {"fig1": 4, "organic": 10, "cad": 1}
-    assert "[fig1: 4; organic: 10; cad: 1]" in steps["help"]
+    # Organic chooses its count from the noise: no fixed default to list.
+    assert steps["defaults"] == {"fig1": 4, "cad": 1}
+    assert "[fig1: 4; organic: chosen from the noise; cad: 1]" in steps["help"]
     r = cli("denoise", "--help")
-    assert "[fig1: 4; organic: 10; cad: 1]" in r.stdout
+    assert "[fig1: 4; organic: chosen from the noise; cad: 1]" in " ".join(r.stdout.split())
 
 
 def test_a_knob_of_one_preset_forces_it_and_the_report_says_so():

@@ -310,7 +310,7 @@ pub enum PresetArg {
     /// flattens the shape and moves them further). --radius, --spatial-sigma, --range-sigma or
     /// --neighbours other than radius set the scale instead.
     Cad,
-    /// Scans and smooth shapes: the linear default (10 normal steps, 10 vertex steps).
+    /// Scans and smooth shapes: the linear default (normal steps chosen from the noise, 10 vertex steps).
     Organic,
     /// Run organic and cad and keep cad when it turns the input's normals by at most 6 % more
     /// (curved surfaces made faceted turn them further), or at most 8 % more with 3.2x the flat

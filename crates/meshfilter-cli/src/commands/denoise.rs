@@ -151,6 +151,11 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
     if let Some(s) = &report.scale {
         ui.detail(&s.explain(faces));
     }
+    if let Some(s) = &plan.strength {
+        if report.auto.is_none_or(|c| !c.sharp) {
+            ui.detail(&format!("organic: {}", s.explain(faces)));
+        }
+    }
     let out = report.denoised;
     let r = out.restored;
     if r.flipped_faces > 0 {

@@ -276,11 +276,16 @@ fn flipped_faces_on_a_thin_rim_are_reported() {
     let src = write(dir.path(), "plate.obj", obj.as_bytes());
     let out = dir.path().join("out.obj");
     let run = |extra: &[&str]| {
+        // Ten normal steps (organic's count before it chose from the
+        // noise) turn the rim over; fewer, as the noise there asks for,
+        // do not.
         let mut args = vec![
             "denoise",
             src.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
+            "--normal-steps",
+            "10",
         ];
         args.extend_from_slice(extra);
         let o = meshfilter(&args);

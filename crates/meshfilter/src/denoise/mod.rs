@@ -34,6 +34,7 @@ pub mod request;
 mod sample;
 pub mod scale;
 mod schedule;
+pub mod strength;
 pub use auto::{
     denoise_auto, judge_on_sample, AutoChoice, AUTO_EXCESS_TURN, AUTO_FLAT_DEG, AUTO_FLAT_EXCESS,
     AUTO_FLAT_RATIO, AUTO_SAMPLE_ABOVE, AUTO_SAMPLE_MARGIN, AUTO_SAMPLE_REGIONS,
@@ -50,6 +51,7 @@ pub use scale::{
     WIDE_SCALE_DISCREPANCY,
 };
 pub use schedule::{AutoPlan, ConstraintPlan, Phase2Plan, RunPlan, SchedulePlan, WeightsPlan};
+pub use strength::StrengthChoice;
 
 use crate::error::{Error, Result};
 use crate::filter::smooth::{apply_filter_in, filtered, LoopOptions};
@@ -342,14 +344,8 @@ fn denoise_at_scale(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Denoised> {
     let input = mesh;
-    let presmoothed;
-    let mesh = match &options.boundary_presmoothing {
-        Some(p) => {
-            presmoothed = mesh.with_positions(presmooth_boundary(mesh, topology, p)?)?;
-            &presmoothed
-        }
-        None => mesh,
-    };
+    let presmoothed = options.presmoothed(mesh, topology)?;
+    let mesh = presmoothed.as_ref();
     if options.rounds == 0 || options.rounds > MAX_ROUNDS {
         return Err(crate::error::invalid(
             "rounds",
@@ -366,14 +362,7 @@ fn denoise_at_scale(
     // Neighbourhoods and patches from the input, as in the reference code
     // of guided filtering; the geometric weights follow the moving mesh.
     // The loop below refreshes the weights before every normal step.
-    let mut sphere = SphereLaplacian::build(
-        mesh,
-        topology,
-        options.normal_weights,
-        options.neighbours,
-        &options.face_constraints,
-        false,
-    )?;
+    let mut sphere = options.sphere(mesh, topology)?;
     // Buffers kept across the rounds (a round allocates only the new
     // positions).
     let (mut normals, mut next) = (Vec::new(), Vec::new());
@@ -397,11 +386,7 @@ fn denoise_at_scale(
             &current,
             topology,
             &normals,
-            &Phase2 {
-                fixed: &options.fixed_vertices,
-                vertex_filter: &options.vertex_filter,
-                integration: options.integration,
-            },
+            &options.phase2(),
             round + 1 == options.rounds,
             &mut |k| progress(1, round * vertex_steps + k),
             &mut buffers,
@@ -424,6 +409,95 @@ fn denoise_at_scale(
             return Ok(out);
         }
         current = std::borrow::Cow::Owned(current.with_positions(phase2.positions)?);
+    }
+}
+
+/// One round of `options` (unrepaired) at each count of normal steps of
+/// `ladder` (increasing), with every normal step of λ = `lambda`: the
+/// normal filter runs once to the largest count, and phase 2 runs from
+/// its normals at each count (for [`strength`]'s choice: equal to
+/// [`denoise`] at that count up to rounding, as steps are paired
+/// differently).
+///
+/// # Errors
+/// As [`denoise`].
+pub(crate) fn denoise_ladder(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    lambda: f64,
+    ladder: &[usize],
+) -> Result<Vec<Vec<DVec3>>> {
+    let presmoothed = options.presmoothed(mesh, topology)?;
+    let mesh = presmoothed.as_ref();
+    let mut sphere = options.sphere(mesh, topology)?;
+    let (mut normals, mut next) = (Vec::new(), Vec::new());
+    face_normals_into(mesh, &mut normals);
+    let mut buffers = Phase2Buffers::default();
+    let mut done = 0;
+    let mut out = Vec::with_capacity(ladder.len());
+    for &steps in ladder {
+        if steps > done {
+            apply_filter_in(
+                &mut sphere,
+                &mut normals,
+                &Filter::laplacian(lambda, steps - done)?,
+                LoopOptions::default(),
+                &mut |_| {},
+                &mut next,
+            )?;
+            done = steps;
+        }
+        let phase2 = integrate_normals_with(
+            mesh,
+            topology,
+            &normals,
+            &options.phase2(),
+            false,
+            &mut |_| {},
+            &mut buffers,
+        )?;
+        out.push(phase2.positions);
+    }
+    Ok(out)
+}
+
+impl DenoiseOptions {
+    /// `mesh` with its boundary curves pre-smoothed as these options ask
+    /// (the mesh itself when they do not).
+    fn presmoothed<'m>(
+        &self,
+        mesh: &'m Mesh,
+        topology: &Topology,
+    ) -> Result<std::borrow::Cow<'m, Mesh>> {
+        Ok(match &self.boundary_presmoothing {
+            Some(p) => std::borrow::Cow::Owned(
+                mesh.with_positions(presmooth_boundary(mesh, topology, p)?)?,
+            ),
+            None => std::borrow::Cow::Borrowed(mesh),
+        })
+    }
+
+    /// Phase 1's operator on `mesh`: its neighbourhoods and patches from
+    /// `mesh`, the weights refreshed before every step.
+    fn sphere(&self, mesh: &Mesh, topology: &Topology) -> Result<SphereLaplacian> {
+        SphereLaplacian::build(
+            mesh,
+            topology,
+            self.normal_weights,
+            self.neighbours,
+            &self.face_constraints,
+            false,
+        )
+    }
+
+    /// Phase 2 as these options run it.
+    fn phase2(&self) -> Phase2<'_> {
+        Phase2 {
+            fixed: &self.fixed_vertices,
+            vertex_filter: &self.vertex_filter,
+            integration: self.integration,
+        }
     }
 }
 

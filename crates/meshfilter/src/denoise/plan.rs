@@ -20,15 +20,16 @@
 //! ([`ForcedPreset`]), and the plan says so.
 
 use super::request::{
-    BoundaryHandling, IntegrateMode, Neighbourhood, PresmoothKind, SolverChoice, VertexUpdate,
-    WeightMode,
+    BoundaryHandling, IntegrateMode, Neighbourhood, PresmoothKind, ScheduleKind, SolverChoice,
+    VertexUpdate, WeightMode,
 };
 use super::schedule::{
     centroid_unit, request_error, AutoPlan, ConstraintPlan, Phase2Plan, RunPlan, ScheduleKnobs,
 };
+use super::strength;
 use super::{
     denoise, denoise_auto, fixed_and_pinned, judge_on_sample, AutoChoice, BoundaryPresmoothing,
-    DenoiseOptions, DenoiseRequest, Denoised, ModeDefaults, Preset, ScaleChoice,
+    DenoiseOptions, DenoiseRequest, Denoised, ModeDefaults, Preset, ScaleChoice, StrengthChoice,
 };
 use crate::error::{Error, Result};
 use crate::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
@@ -58,8 +59,11 @@ pub struct Plan {
     /// Things the user should know (a knob that has nothing to act on).
     pub notes: Vec<String>,
     /// The noise measured on the mesh (`None` on a mesh too small for a
-    /// fit): reported, not yet acted on.
+    /// fit).
     pub noise: Option<NoiseLevel>,
+    /// The organic schedule's normal steps chosen from the noise (when it
+    /// may run and chooses them: [`RunPlan::choose_steps`]).
+    pub strength: Option<StrengthChoice>,
     /// What runs: one schedule, or `auto`'s two candidates as the
     /// presets define them.
     #[serde(skip)]
@@ -321,7 +325,9 @@ impl DenoiseRequest {
         if rounds == 0 {
             return Err(request_error("rounds", "{rounds} must be at least 1"));
         }
-        // The defaults are Fig. 1's except for 10 normal steps.
+        // The defaults are Fig. 1's except for 10 normal steps (organic's
+        // before its choice from the noise, and its judging count under
+        // `auto`).
         let default_normal_steps = if preset == Preset::Fig1 { 4 } else { 10 };
         let (normal_filter, normal_plan) = n.normal_filter(mode, default_normal_steps)?;
         let (vertex_filter, vertex_plan) = ScheduleKnobs {
@@ -378,6 +384,14 @@ impl DenoiseRequest {
             && n.range_sigma.is_none()
             && matches!(n.neighbours, None | Some(Neighbourhood::Radius))
             && n.radius.is_none();
+        // The organic preset chooses its normal steps from the noise unless
+        // a knob of the schedule's length or kind says otherwise.
+        let choose_steps = preset == Preset::Organic
+            && n.normal_steps.is_none()
+            && matches!(n.normal_filter, None | Some(ScheduleKind::Laplacian))
+            && n.normal_lambdas.is_none()
+            && rounds == 1
+            && matches!(mode, WeightMode::Uniform | WeightMode::Area);
         let mut options = DenoiseOptions::new(normal_filter, vertex_filter);
         options.normal_weights = weights;
         options.neighbours = neighbours;
@@ -392,6 +406,7 @@ impl DenoiseRequest {
             phase2,
             rounds,
             choose_scale,
+            choose_steps,
             keep_orientation: options.keep_orientation,
         };
         Ok(Schedule { options, plan })
@@ -471,6 +486,7 @@ impl DenoiseRequest {
             _ => Vec::new(),
         };
         let selections = self.selections(mesh, topology)?;
+        let noise = estimate_noise(mesh, topology);
         let mut notes = Vec::new();
         if selections.presmooth.is_some() && topology.is_closed() {
             notes.push(
@@ -483,13 +499,32 @@ impl DenoiseRequest {
         // Per candidate, the same with the knobs given, when they change it.
         let mut tuned: Vec<Option<DenoiseOptions>> = vec![None; options.len()];
         let mut choice = None;
+        // The organic schedule's strength, chosen with the knobs and
+        // selections given; under `auto` it is what runs once organic is
+        // kept (judged at the preset's standard 10 steps, as the
+        // thresholds were measured).
+        let strength = match (runs.iter().position(|r| r.choose_steps), &noise) {
+            (Some(i), Some(noise)) => {
+                let lambda = runs[i].normal_filter.lambda.unwrap_or(0.5);
+                let choice =
+                    strength::choose_normal_steps(mesh, topology, &options[i], lambda, noise)?;
+                options[i].normal_filter = Filter::laplacian(lambda, choice.normal_steps)?;
+                runs[i].normal_filter.steps = choice.normal_steps;
+                Some(choice)
+            }
+            _ => None,
+        };
         if !judged.is_empty() {
             let own_selections = own.selections(mesh, topology)?;
             let same_selections = selections.same_as(&own_selections);
             tuned = schedules
                 .iter()
                 .zip(&judged)
-                .map(|(s, j)| (s.plan != j.plan || !same_selections).then(|| selections.apply(s)))
+                .zip(&options)
+                .map(|((s, j), o)| {
+                    let chosen_steps = s.plan.choose_steps && strength.is_some();
+                    (s.plan != j.plan || !same_selections || chosen_steps).then(|| o.clone())
+                })
                 .collect();
             options = judged.iter().map(|j| own_selections.apply(j)).collect();
             choice = judge_on_sample(mesh, topology, &options[0], &options[1])?;
@@ -524,7 +559,8 @@ impl DenoiseRequest {
             auto,
             constraints,
             notes,
-            noise: estimate_noise(mesh, topology),
+            noise,
+            strength,
             options,
             tuned,
             choice,

@@ -54,7 +54,8 @@ impl RunPlan {
     /// The request that sets every knob of this schedule to the value it
     /// runs with: phase 1's schedule and weights, phase 2, the rounds and
     /// flips. A value the schedule chooses from the mesh (the cad
-    /// preset's scale, [`RunPlan::choose_scale`]) or derives from another
+    /// preset's scale, [`RunPlan::choose_scale`]; organic's normal steps,
+    /// [`RunPlan::choose_steps`]) or derives from another
     /// (Taubin's μ from its pass band) is left out.
     pub fn as_request(&self) -> DenoiseRequest {
         let mut r = DenoiseRequest::default();
@@ -62,7 +63,7 @@ impl RunPlan {
         let f = &self.normal_filter;
         let n = &mut r.normals;
         n.normal_filter = Some(f.kind);
-        n.normal_steps = (!list(f)).then_some(f.steps);
+        n.normal_steps = (!list(f) && !self.choose_steps).then_some(f.steps);
         n.normal_lambda = f.lambda;
         n.normal_mu = f.mu;
         n.normal_lambdas.clone_from(&f.lambdas);
@@ -127,8 +128,9 @@ pub fn preset_values() -> &'static [(Preset, serde_json::Value)] {
 
 /// The knob's default in each of [`LISTED_PRESETS`], as the help shows
 /// it: `"[default: laplacian]"` when they agree, else
-/// `"[fig1: 4, organic: 10, cad: 1]"`; a value the preset chooses from the
-/// mesh reads "chosen from the mesh", one that does not apply "unused".
+/// `"[fig1: 4, organic: chosen from the noise, cad: 1]"`; a value the
+/// preset chooses from the mesh reads "chosen from the mesh" (or "from
+/// the noise"), one that does not apply "unused".
 /// `None` for a knob
 /// no preset sets (`crease_angle`, `normal_lambdas`, ...).
 pub fn defaults_text(knob: &str) -> Option<String> {
@@ -146,6 +148,8 @@ pub fn defaults_text(knob: &str) -> Option<String> {
                     let chosen = p == Preset::Cad && SCALE_KNOBS.contains(&knob);
                     if chosen {
                         "chosen from the mesh"
+                    } else if p == Preset::Organic && knob == "normal_steps" {
+                        "chosen from the noise"
                     } else {
                         "unused"
                     }

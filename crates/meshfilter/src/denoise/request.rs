@@ -21,8 +21,8 @@ pub enum Preset {
     /// The paper's Fig. 1: 4 normal steps, 10 vertex steps, λ = 0.5,
     /// boundary fixed.
     Fig1,
-    /// Scans and smooth shapes: the linear filter (10 normal steps, 10
-    /// vertex steps).
+    /// Scans and smooth shapes: the linear filter (normal steps chosen
+    /// from the noise, [`super::strength`]; 10 vertex steps).
     Organic,
     /// Sharp features: guided normal filtering with Zhang et al. 2015's
     /// schedule, at a spatial scale chosen from the mesh.

@@ -95,6 +95,10 @@ pub struct RunPlan {
     /// Guided filtering also runs at the wide spatial scale and keeps the
     /// one the discrepancy check picks ([`super::ScaleChoice`]).
     pub choose_scale: bool,
+    /// The normal steps are chosen from the noise measured on the mesh
+    /// ([`super::StrengthChoice`]; the organic preset without
+    /// `normal_steps`): `normal_filter.steps` is the choice once resolved.
+    pub choose_steps: bool,
     /// Faces turned over are repaired.
     pub keep_orientation: bool,
 }

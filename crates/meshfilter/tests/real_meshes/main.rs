@@ -9,4 +9,5 @@ mod scale;
 mod smoothing;
 mod solve;
 mod spectrum;
+mod strength;
 mod topology;

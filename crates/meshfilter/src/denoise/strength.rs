@@ -1,0 +1,360 @@
+//! The organic preset's strength chosen from the noise: how many normal
+//! steps the linear filter takes, by a parametric bootstrap on the mesh
+//! itself.
+//!
+//! A fixed count suits one noise level only: on the repository's meshes
+//! the best count of normal steps grows from about 3 at σ = 0.05 mean
+//! edges to 50 at σ = 1, and more on finely tessellated smooth shapes
+//! (docs/quality.md). With the noise measured
+//! ([`crate::measure::noise_level::estimate_noise`]), the preset stages its own
+//! problem where the answer is known:
+//!
+//! 1. a first guess `k₀ = 40 σ^0.6` steps (the fit of those best counts)
+//!    smooths the input into a proxy of the clean surface;
+//! 2. synthetic noise of the measured kind and level (along the normals,
+//!    on every vertex or on the measured fraction) is added to the proxy;
+//! 3. the noisy proxy is denoised with each count of [`STEP_LADDER`]
+//!    between `k₀/8` and `8 k₀`, and each result is scored against the
+//!    proxy: its mean face-normal angle error and its RMS distance along
+//!    the proxy's vertex normals, each relative to the best over the
+//!    ladder, summed (the angle error and `compare`'s E_v count alike);
+//! 4. the proxy is smoother than the true surface, so the count that
+//!    restores it best is larger than the one that restores the input
+//!    best: the best count times [`PROXY_BIAS`] is taken.
+//!
+//! On 84 cases (12 meshes, σ from 0.05 to 1) this came within 1.08× of
+//! the best count's angle error on geometric mean, where 10 fixed steps
+//! are 1.27× off; see docs/quality.md for the sweep. A mesh of more than
+//! [`STRENGTH_SAMPLE_ABOVE`] faces is judged on the sample `auto` judges
+//! on, so the choice costs the same on any size.
+
+use super::sample::{unrepaired, JudgingSample};
+use super::{
+    denoise, denoise_ladder, DenoiseOptions, AUTO_SAMPLE_REGIONS, AUTO_SAMPLE_REGION_FACES,
+};
+use crate::error::Result;
+use crate::filter::Filter;
+use crate::measure::noise::{add_noise, NoiseDirection};
+use crate::measure::noise_level::NoiseLevel;
+use crate::mesh::geometry::{face_normals_of, mean_edge_length, vertex_normals};
+use crate::mesh::topology::Topology;
+use crate::mesh::Mesh;
+use glam::DVec3;
+
+/// The counts of normal steps the choice is made among: about √2 apart.
+pub const STEP_LADDER: [usize; 13] = [1, 2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90];
+
+/// The bootstrap's best count is scaled by this: the proxy it restores is
+/// smoother than the input's true surface, which favours more steps. On
+/// the 84 cases of docs/quality.md, 0.7 gave the best angle error (the
+/// geometric mean 0.86× that of 10 fixed steps) and E_v (0.84×).
+pub const PROXY_BIAS: f64 = 0.7;
+
+/// Meshes of more faces than this choose on `auto`'s sample
+/// ([`AUTO_SAMPLE_REGIONS`] regions of [`AUTO_SAMPLE_REGION_FACES`]
+/// faces): twice its size, so that a choice costs at most about twice the
+/// sample's (65 ms on it, measured on the bunny).
+pub const STRENGTH_SAMPLE_ABOVE: usize = 2 * AUTO_SAMPLE_REGIONS * AUTO_SAMPLE_REGION_FACES;
+
+/// The seed of the synthetic noise.
+const BOOTSTRAP_SEED: u64 = 11;
+
+/// What the organic preset chose and from what.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct StrengthChoice {
+    /// The normal steps chosen.
+    pub normal_steps: usize,
+    /// The first guess from the noise level alone, which made the proxy.
+    pub first_guess: usize,
+    /// The noise level the choice used, in mean edge lengths.
+    pub sigma_mean_edges: f64,
+    /// Faces the results were scored on (the whole mesh, or the sample's).
+    pub judged_faces: usize,
+}
+
+impl StrengthChoice {
+    /// The choice in a sentence for the user.
+    pub fn explain(&self, face_count: usize) -> String {
+        format!(
+            "{} normal steps, chosen for noise of {:.3} mean edges (first guess {}, \
+             tried on a noisy copy of that smoothing{})",
+            self.normal_steps,
+            self.sigma_mean_edges,
+            self.first_guess,
+            if self.judged_faces < face_count {
+                format!(", judged on {} faces of a sample", self.judged_faces)
+            } else {
+                String::new()
+            }
+        )
+    }
+}
+
+/// The ladder's count nearest to `k` (on a log scale).
+fn nearest_on_ladder(k: f64) -> usize {
+    let k = k.max(1.0);
+    STEP_LADDER
+        .iter()
+        .copied()
+        .min_by(|&a, &b| {
+            let da = (a as f64 / k).ln().abs();
+            let db = (b as f64 / k).ln().abs();
+            da.total_cmp(&db)
+        })
+        .unwrap_or(10)
+}
+
+/// The first guess of the normal steps for noise `sigma` (mean edges).
+pub fn first_guess(sigma: f64) -> usize {
+    nearest_on_ladder(40.0 * sigma.max(0.0).powf(0.6))
+}
+
+/// `options` (the organic schedule, one round of a product-form normal
+/// filter of one λ) with `steps` normal steps.
+fn with_normal_steps(
+    options: &DenoiseOptions,
+    lambda: f64,
+    steps: usize,
+) -> Result<DenoiseOptions> {
+    let mut o = unrepaired(options);
+    o.normal_filter = Filter::laplacian(lambda, steps)?;
+    Ok(o)
+}
+
+/// Chooses the organic preset's normal steps on `mesh` for the measured
+/// `noise` (module header). `options`: the organic schedule with the
+/// selections applied; `lambda`: the λ of its normal steps.
+///
+/// # Errors
+/// As [`denoise`].
+pub(crate) fn choose_normal_steps(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    lambda: f64,
+    noise: &NoiseLevel,
+) -> Result<StrengthChoice> {
+    let sample;
+    let (work, own, options, only) = if mesh.face_count() > STRENGTH_SAMPLE_ABOVE {
+        sample = JudgingSample::new(mesh, topology)?;
+        let o = sample.sample.options(options, topology, &sample.own);
+        (
+            &sample.sample.mesh,
+            &sample.own,
+            o,
+            sample.interior.as_deref(),
+        )
+    } else {
+        (mesh, topology, options.clone(), None)
+    };
+    let guess = first_guess(noise.sigma);
+    let run = |m: &Mesh, steps: usize| -> Result<Vec<DVec3>> {
+        let o = with_normal_steps(&options, lambda, steps)?;
+        Ok(denoise(m, own, &o, &mut |_, _| {})?.positions)
+    };
+    let proxy = work.with_positions(run(work, guess)?)?;
+    // The measured deviation in the proxy's own edge lengths.
+    let proxy_edge = mean_edge_length(own, proxy.positions());
+    let sigma = if proxy_edge > 0.0 {
+        noise.sigma * noise.edge_length / proxy_edge
+    } else {
+        noise.sigma
+    };
+    let noisy = work.with_positions(add_noise(
+        &proxy,
+        own,
+        sigma,
+        NoiseDirection::Normal,
+        noise.impulsive_fraction,
+        BOOTSTRAP_SEED,
+    )?)?;
+    let scorer = Scorer::new(&proxy, own, only);
+    let candidates: Vec<usize> = STEP_LADDER
+        .iter()
+        .copied()
+        .filter(|&k| 8 * k >= guess && k <= 8 * guess)
+        .collect();
+    let errors: Vec<(f64, f64)> = denoise_ladder(&noisy, own, &options, lambda, &candidates)?
+        .iter()
+        .map(|positions| scorer.errors(positions))
+        .collect();
+    let best = |pick: fn(&(f64, f64)) -> f64| {
+        errors
+            .iter()
+            .map(pick)
+            .fold(f64::INFINITY, f64::min)
+            .max(f64::MIN_POSITIVE)
+    };
+    let (best_angle, best_distance) = (best(|e| e.0), best(|e| e.1));
+    let scores = errors
+        .iter()
+        .map(|e| e.0 / best_angle + e.1 / best_distance);
+    let chosen = candidates
+        .iter()
+        .zip(scores)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(guess, |(&k, _)| k);
+    Ok(StrengthChoice {
+        normal_steps: nearest_on_ladder(PROXY_BIAS * chosen as f64),
+        first_guess: guess,
+        sigma_mean_edges: noise.sigma,
+        judged_faces: only.map_or(work.face_count(), |o| o.iter().filter(|&&f| f).count()),
+    })
+}
+
+/// Scores results against the proxy over the faces of `only` (all when
+/// `None`) and their vertices.
+struct Scorer<'a> {
+    proxy: &'a Mesh,
+    normals: Vec<DVec3>,
+    vertex_normals: Vec<DVec3>,
+    faces: Vec<usize>,
+    vertices: Vec<usize>,
+}
+
+impl<'a> Scorer<'a> {
+    fn new(proxy: &'a Mesh, topology: &Topology, only: Option<&[bool]>) -> Self {
+        let normals = face_normals_of(proxy, proxy.positions());
+        let faces: Vec<usize> = (0..proxy.face_count())
+            .filter(|&f| only.is_none_or(|o| o[f]) && normals[f] != DVec3::ZERO)
+            .collect();
+        let mut counted = vec![false; proxy.vertex_count()];
+        for &f in &faces {
+            for &v in proxy.face(f) {
+                counted[v as usize] = true;
+            }
+        }
+        let vertices = (0..counted.len()).filter(|&v| counted[v]).collect();
+        Self {
+            proxy,
+            vertex_normals: vertex_normals(topology, &normals),
+            normals,
+            faces,
+            vertices,
+        }
+    }
+
+    /// The mean face-normal angle (radians) and the RMS distance along
+    /// the proxy's vertex normals of `positions`; each sum taken over
+    /// sorted terms, so that it does not depend on the numbering.
+    fn errors(&self, positions: &[DVec3]) -> (f64, f64) {
+        let out = face_normals_of(self.proxy, positions);
+        let mut angles: Vec<f64> = self
+            .faces
+            .iter()
+            .map(|&f| self.normals[f].dot(out[f]).clamp(-1.0, 1.0).acos())
+            .collect();
+        let mut squares: Vec<f64> = self
+            .vertices
+            .iter()
+            .map(|&v| {
+                let d = (positions[v] - self.proxy.positions()[v]).dot(self.vertex_normals[v]);
+                d * d
+            })
+            .collect();
+        let mean = |x: &mut Vec<f64>| {
+            x.sort_unstable_by(f64::total_cmp);
+            x.iter().sum::<f64>() / x.len().max(1) as f64
+        };
+        (mean(&mut angles), mean(&mut squares).sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::denoise::{DenoiseRequest, Preset};
+    use crate::shapes;
+
+    #[test]
+    fn the_first_guess_is_40_sigma_to_the_0_6_on_the_ladder() {
+        // 40 · 0.05^0.6 = 6.63 → 6 (ln 6.63/6 = 0.10 < ln 8/6.63 = 0.19);
+        // 40 · 0.1^0.6 = 10.05 → 11; 40 · 1 = 40 → 45 (0.12 < ln 40/32).
+        assert_eq!(first_guess(0.05), 6);
+        assert_eq!(first_guess(0.1), 11);
+        assert_eq!(first_guess(1.0), 45);
+        // Past the ladder's ends: its ends; no noise: one step.
+        assert_eq!(first_guess(100.0), 90);
+        assert_eq!(first_guess(0.0), 1);
+        assert_eq!(nearest_on_ladder(0.7 * 16.0), 11);
+    }
+
+    fn noisy_sphere(sigma: f64) -> (Mesh, Topology) {
+        let mesh = shapes::icosphere(4);
+        let topology = Topology::new(&mesh);
+        let p = add_noise(&mesh, &topology, sigma, NoiseDirection::Normal, None, 3).unwrap();
+        (mesh.with_positions(p).unwrap(), topology)
+    }
+
+    fn organic_plan(
+        mesh: &Mesh,
+        topology: &Topology,
+        steps: Option<usize>,
+    ) -> crate::denoise::Plan {
+        let mut request = DenoiseRequest {
+            preset: Some(Preset::Organic),
+            ..DenoiseRequest::default()
+        };
+        request.normals.normal_steps = steps;
+        request.resolve(mesh, topology).unwrap()
+    }
+
+    #[test]
+    fn more_noise_chooses_more_steps_and_the_plan_runs_the_choice() {
+        let mut chosen = Vec::new();
+        for sigma in [0.05, 0.3, 1.0] {
+            let (mesh, topology) = noisy_sphere(sigma);
+            let plan = organic_plan(&mesh, &topology, None);
+            let s = plan.strength.expect("organic chooses its steps");
+            assert!(STEP_LADDER.contains(&s.normal_steps), "{s:?}");
+            assert_eq!(plan.runs[0].normal_filter.steps, s.normal_steps);
+            assert!(plan.runs[0].choose_steps);
+            assert_eq!(plan.options()[0].normal_filter.step_count(), s.normal_steps);
+            assert_eq!(s.judged_faces, mesh.face_count());
+            chosen.push(s.normal_steps);
+        }
+        // (On a sphere more steps cost little detail: both heavy levels
+        // reach the same long count, [16, 64, 64].)
+        assert!(
+            chosen[0] < chosen[1] && chosen[1] <= chosen[2],
+            "{chosen:?}"
+        );
+    }
+
+    #[test]
+    fn an_explicit_count_is_kept_and_nothing_is_chosen() {
+        let (mesh, topology) = noisy_sphere(0.3);
+        let plan = organic_plan(&mesh, &topology, Some(10));
+        assert!(plan.strength.is_none());
+        assert!(!plan.runs[0].choose_steps);
+        assert_eq!(plan.options()[0].normal_filter.step_count(), 10);
+        // The paper's Fig. 1 keeps its 4 steps.
+        let fig1 = DenoiseRequest {
+            preset: Some(Preset::Fig1),
+            ..DenoiseRequest::default()
+        };
+        let plan = fig1.resolve(&mesh, &topology).unwrap();
+        assert!(plan.strength.is_none());
+        assert_eq!(plan.options()[0].normal_filter.step_count(), 4);
+    }
+
+    #[test]
+    fn the_ladder_run_matches_separate_runs() {
+        let (mesh, topology) = noisy_sphere(0.3);
+        let options = DenoiseOptions::organic(&mesh, &topology).unwrap();
+        let ladder = denoise_ladder(&mesh, &topology, &options, 0.5, &[3, 8]).unwrap();
+        for (steps, got) in [3, 8].into_iter().zip(&ladder) {
+            let o = with_normal_steps(&options, 0.5, steps).unwrap();
+            let want = denoise(&mesh, &topology, &o, &mut |_, _| {})
+                .unwrap()
+                .positions;
+            let worst = got
+                .iter()
+                .zip(&want)
+                .map(|(a, b)| (*a - *b).length())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-12, "{steps} steps: {worst}");
+        }
+    }
+}

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""The organic preset's choice of normal steps against fixed counts
+(docs/quality.md, "Strength from the noise").
+
+    python3 scripts/organic_strength_sweep.py [MESHFILTER_BINARY]
+
+For 12 repository models and Gaussian noise along the normals of
+sigma in {0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0} mean edge lengths (seed 3):
+`denoise --preset organic` with each fixed count of normal steps of a grid
+and with the count it chooses from the noise; the mean face-normal angle
+error and E_v (`compare`) against the clean model. Prints one line per
+case and the geometric means of default / best of the grid and default /
+10 steps. Uses only the meshfilter binary and the standard library.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TARGET = os.path.join(ROOT, os.environ.get("CARGO_TARGET_DIR", "target"))
+BIN = sys.argv[1] if len(sys.argv) > 1 else os.path.join(TARGET, "release", "meshfilter")
+MODELS = os.path.join(ROOT, "tests", "data", "meshes", "models")
+MESHES = ["stanford-bunny.obj", "spot.obj", "lilium.obj", "camelhead.off", "face.obj", "cow.obj",
+          "beetle.obj", "fandisk.obj", "suzanne.obj", "teapot.obj", "bumpy.off", "cylinder.obj"]
+SIGMAS = [0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0]
+GRID = [1, 2, 3, 4, 6, 8, 10, 16, 23, 32, 45, 64, 90]
+
+
+def mf(*args):
+    return subprocess.run([BIN, "-q", *args], check=True, capture_output=True, text=True).stdout
+
+
+def errors(result, truth):
+    m = json.loads(mf("compare", result, truth, "--json"))
+    return m["mean_angle_deg"], m["ev_rel"]
+
+
+def gmean(xs):
+    return math.exp(sum(math.log(x) for x in xs) / len(xs))
+
+
+def main():
+    tmp = tempfile.mkdtemp()
+    noisy, out = os.path.join(tmp, "noisy.obj"), os.path.join(tmp, "out.obj")
+    to_best, to_ten, ev_to_ten, worse, ev_worse = [], [], [], 0, 0
+    print(f"{'mesh':20} {'sigma':>5} {'steps':>5} {'angle':>7} {'best':>7} {'@best':>5} {'10 st.':>7}"
+          f" {'E_v':>7} {'E_v 10':>7}")
+    for name in MESHES:
+        truth = os.path.join(MODELS, name)
+        for sigma in SIGMAS:
+            mf("noise", truth, "-o", noisy, "--sigma", str(sigma), "--seed", "3", "--force")
+            grid = {}
+            for k in GRID:
+                mf("denoise", noisy, "-o", out, "--force", "--preset", "organic",
+                   "--normal-steps", str(k))
+                grid[k] = errors(out, truth)
+            said = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "organic",
+                                   "-v"], check=True, capture_output=True, text=True).stderr
+            steps = next((line.split("organic: ")[1].split()[0] for line in said.splitlines()
+                          if "organic: " in line and "normal steps" in line), "?")
+            angle, ev = errors(out, truth)
+            k_best = min(GRID, key=lambda k: grid[k][0])
+            to_best.append(angle / grid[k_best][0])
+            to_ten.append(angle / grid[10][0])
+            ev_to_ten.append(ev / grid[10][1])
+            worse += angle > 1.02 * grid[10][0]
+            ev_worse += ev > 1.02 * grid[10][1]
+            print(f"{name:20} {sigma:5} {steps:>5} {angle:7.2f} {grid[k_best][0]:7.2f} {k_best:5}"
+                  f" {grid[10][0]:7.2f} {ev:7.4f} {grid[10][1]:7.4f}", flush=True)
+    n = len(to_best)
+    print(f"\n{n} cases: angle error / best fixed count {gmean(to_best):.3f} (geometric mean, worst "
+          f"{max(to_best):.2f}); / 10 steps {gmean(to_ten):.3f}, more than 2 % worse on {worse}; "
+          f"E_v / 10 steps {gmean(ev_to_ten):.3f}, more than 2 % worse on {ev_worse}")
+
+
+if __name__ == "__main__":
+    main()
