@@ -186,7 +186,7 @@ def bench_shuffled():
     noisy = os.path.join(DATA, "torus1m_shuffled_noisy.ply")
     run([os.path.join(RELEASE, "meshfilter"), "-q", "noise", path, "-o", noisy, "--sigma", "0.2", "--force"])
     ours = float(run([tool, "denoise-organic-reordered", noisy, str(REPEATS)]))
-    rows.append(("denoise organic, random order", ours, cli_time("denoise", noisy, "--preset", "organic"), pymeshlab_two_step_time(noisy), "PyMeshLab two-step"))
+    rows.append(("denoise organic, random order", ours, cli_time("denoise", noisy, "--preset", "organic", "--normal-steps", "10"), pymeshlab_two_step_time(noisy), "PyMeshLab two-step"))
     return rows
 
 
@@ -231,8 +231,9 @@ def bench_scan():
 
 
 def bench_denoise():
-    """`denoise --preset organic` (10 normal + 10 vertex steps, the linear
-    defaults) against PyMeshLab's two-step smoothing (normal smoothing +
+    """`denoise --preset organic --normal-steps 10` (10 normal + 10 vertex
+    steps, the linear filter at a fixed amount of work; the preset's own
+    count is chosen from the noise, 64 on a σ = 0.3 torus) against PyMeshLab's two-step smoothing (normal smoothing +
     vertex fitting, its defaults), on the 1M-vertex torus with noise: the
     same kind of job. Then the default `denoise` (`--preset auto`) on the
     same mesh, against the same PyMeshLab time: on this torus `auto` keeps
@@ -247,7 +248,7 @@ def bench_denoise():
     organic = float(run([tool, "denoise-organic", noisy, str(REPEATS)]))
     auto = float(run([tool, "denoise", noisy, str(REPEATS)]))
     return [
-        ("denoise organic, 1M vertices", organic, cli_time("denoise", noisy, "--preset", "organic"), peer, "PyMeshLab two-step"),
+        ("denoise organic, 1M vertices", organic, cli_time("denoise", noisy, "--preset", "organic", "--normal-steps", "10"), peer, "PyMeshLab two-step"),
         ("denoise default (auto), 1M vertices", auto, cli_time("denoise", noisy), peer, "PyMeshLab two-step"),
     ]
 

@@ -31,7 +31,7 @@ for r in 141 447 1414 2828 4472; do
     runs=()
     for _ in $(seq "$n"); do
       extra=()
-      [ "$job" = smooth ] || extra=(--preset organic)
+      [ "$job" = smooth ] || extra=(--preset organic --normal-steps 10)
       runs+=("$( { /usr/bin/time -f '%e %M' "$bin" -q "$job" "$dir/torus.ply" -o "$dir/out.ply" --force "${extra[@]}" >/dev/null; } 2>&1 | tail -1)")
     done
     printf '%s\n' "${runs[@]}" | sort -n | awk -v v="$v" -v job="$job" '

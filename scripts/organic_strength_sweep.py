@@ -45,7 +45,7 @@ def gmean(xs):
 def main():
     tmp = tempfile.mkdtemp()
     noisy, out = os.path.join(tmp, "noisy.obj"), os.path.join(tmp, "out.obj")
-    to_best, to_ten, ev_to_ten, worse, ev_worse = [], [], [], 0, 0
+    to_best, to_ten, ev_to_ten, ten_to_best, worse, ev_worse = [], [], [], [], 0, 0
     print(f"{'mesh':20} {'sigma':>5} {'steps':>5} {'angle':>7} {'best':>7} {'@best':>5} {'10 st.':>7}"
           f" {'E_v':>7} {'E_v 10':>7}")
     for name in MESHES:
@@ -65,6 +65,7 @@ def main():
             k_best = min(GRID, key=lambda k: grid[k][0])
             to_best.append(angle / grid[k_best][0])
             to_ten.append(angle / grid[10][0])
+            ten_to_best.append(grid[10][0] / grid[k_best][0])
             ev_to_ten.append(ev / grid[10][1])
             worse += angle > 1.02 * grid[10][0]
             ev_worse += ev > 1.02 * grid[10][1]
@@ -73,7 +74,8 @@ def main():
     n = len(to_best)
     print(f"\n{n} cases: angle error / best fixed count {gmean(to_best):.3f} (geometric mean, worst "
           f"{max(to_best):.2f}); / 10 steps {gmean(to_ten):.3f}, more than 2 % worse on {worse}; "
-          f"E_v / 10 steps {gmean(ev_to_ten):.3f}, more than 2 % worse on {ev_worse}")
+          f"E_v / 10 steps {gmean(ev_to_ten):.3f}, more than 2 % worse on {ev_worse}; 10 steps / best "
+          f"{gmean(ten_to_best):.3f}")
 
 
 if __name__ == "__main__":

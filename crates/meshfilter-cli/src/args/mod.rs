@@ -175,7 +175,7 @@ adds noise of the measured kind and level to that smoothing, denoises the copy w
 steps, and takes 0.7 times the count that restored it best (the copy's clean surface is smoother \
 than the input's, which favours more steps); -v says what it chose, --normal-steps sets the \
 count. On 84 cases (12 meshes, noise 0.05 to 1 mean edges) its angle error is within 8 % of the \
-best count's on geometric mean, where 10 fixed steps are 27 % off.\n\n\
+best count's on geometric mean, where 10 fixed steps are 28 % off.\n\n\
 Sharp features (CAD parts): --preset cad (--normal-weights guided) is guided mesh normal \
 filtering (Zhang et al. 2015): each face's range weights come from the guidance normal of the \
 most consistent vertex-ring patch around it (largest normal difference x relative edge \

@@ -22,9 +22,9 @@
 //!    restores it best is larger than the one that restores the input
 //!    best: the best count times [`PROXY_BIAS`] is taken.
 //!
-//! On 84 cases (12 meshes, σ from 0.05 to 1) this came within 1.08× of
+//! On 84 cases (12 meshes, σ from 0.05 to 1) this came within 1.075× of
 //! the best count's angle error on geometric mean, where 10 fixed steps
-//! are 1.27× off; see docs/quality.md for the sweep. A mesh of more than
+//! are 1.28× off (`scripts/organic_strength_sweep.py`, docs/quality.md). A mesh of more than
 //! [`STRENGTH_SAMPLE_ABOVE`] faces is judged on the sample `auto` judges
 //! on, so the choice costs the same on any size.
 
@@ -46,8 +46,9 @@ pub const STEP_LADDER: [usize; 13] = [1, 2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 
 
 /// The bootstrap's best count is scaled by this: the proxy it restores is
 /// smoother than the input's true surface, which favours more steps. On
-/// the 84 cases of docs/quality.md, 0.7 gave the best angle error (the
-/// geometric mean 0.86× that of 10 fixed steps) and E_v (0.84×).
+/// the 84 cases of docs/quality.md, factors 0.5-1 were tried; 0.7 gave
+/// the best angle error and E_v (geometric means 0.84× those of 10 fixed
+/// steps).
 pub const PROXY_BIAS: f64 = 0.7;
 
 /// Meshes of more faces than this choose on `auto`'s sample
