@@ -120,7 +120,7 @@ def test_every_knob_set_to_the_presets_own_value_changes_nothing():
             got = meshfilter.denoise(v, f, preset=preset, **{k["name"]: k["defaults"][own]})
             assert np.array_equal(got, base), (preset, k["name"], k["defaults"][own])
             checked += 1
-    assert checked >= 58, checked
+    assert checked >= 56, checked
 
 
 def test_the_help_lists_each_presets_default(cli):

@@ -38,6 +38,7 @@ fn main() -> ExitCode {
     let result = if matches!(cli.command, args::Command::Studio(_)) {
         commands::run(cli)
     } else {
+        signals::default_sigpipe();
         rayon::scope(|_| commands::run(cli))
     };
     match result {

@@ -40,3 +40,17 @@ pub fn install() {
             }
         });
 }
+
+/// Restores the default action of SIGPIPE, which Rust's runtime ignores:
+/// a command whose output is piped into a reader that stops early
+/// (`meshfilter compare a b | head -2`) then ends quietly, as other Unix
+/// tools do, instead of panicking at a failed `println!`. Not for the
+/// studio (its sockets are written with MSG_NOSIGNAL anyway, but it stays
+/// as it is).
+pub fn default_sigpipe() {
+    // SAFETY: setting a signal's disposition to SIG_DFL touches no memory
+    // of this process; it happens before any thread of the command writes.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}

@@ -181,7 +181,9 @@ filtering (Zhang et al. 2015): each face's range weights come from the guidance 
 most consistent vertex-ring patch around it (largest normal difference x relative edge \
 saliency), over the faces within a radius of mean centroid distances; its schedule is the \
 reference code's: --rounds 20 of 1 normal step (lambda 1) and 10 steps of Sun et al.'s vertex \
-update (--vertex-update sun, lambda 1). Its scale is chosen from the mesh: the reference's \
+update (--vertex-update sun, lambda 1), with more rounds under heavy noise: 20 up to a measured \
+noise of 0.35 mean edges, then 20 (sigma/0.35)^0.9 up to 40 (--rounds sets them). Its scale is \
+chosen from the mesh: the reference's \
 (--radius 2, --spatial-sigma 1, --range-sigma 0.35) or a wide one; any of these flags sets it \
 instead (--preset cad --spatial-sigma 1 is the reference code's filter). On the \
 four benchmark pairs it beats the reference implementation's errors (README). On scans and \

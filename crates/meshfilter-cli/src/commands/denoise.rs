@@ -156,6 +156,11 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
             ui.detail(&format!("organic: {}", s.explain(faces)));
         }
     }
+    if let Some(r) = &plan.cad_rounds {
+        if report.auto.is_none_or(|c| c.sharp) {
+            ui.detail(&format!("cad: {}", r.explain()));
+        }
+    }
     let out = report.denoised;
     let r = out.restored;
     if r.flipped_faces > 0 {

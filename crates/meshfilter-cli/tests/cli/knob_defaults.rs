@@ -132,6 +132,7 @@ fn every_knob_set_to_the_presets_own_value_changes_nothing() {
             }
         }
     }
-    // Every recipe knob of every preset (about 17 each), on both meshes.
-    assert!(checked >= 100, "{checked}");
+    // Every recipe knob of every preset (about 16 each; organic's normal
+    // steps and cad's rounds are chosen from the noise), on both meshes.
+    assert!(checked >= 95, "{checked}");
 }

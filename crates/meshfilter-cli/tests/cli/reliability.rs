@@ -418,3 +418,29 @@ fn an_output_over_any_other_input_file_is_refused() {
     }
     assert_eq!(std::fs::read(&fix).unwrap(), before);
 }
+
+/// Output piped into a reader that stops early (`meshfilter info m | head
+/// -1`): the command ends quietly, killed by SIGPIPE as other Unix tools
+/// are, instead of panicking at a failed print (it did, with a backtrace).
+#[test]
+fn a_closed_output_pipe_ends_the_command_without_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    let mesh = meshfilter_testkit::mesh_path("models/spot.obj");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_meshfilter"))
+        .args(["compare", mesh.to_str().unwrap(), mesh.to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The reader is gone before the command prints its first line.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        out.status.success() || out.status.signal() == Some(13),
+        "{:?}: {err}",
+        out.status
+    );
+}

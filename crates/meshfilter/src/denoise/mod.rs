@@ -51,7 +51,7 @@ pub use scale::{
     WIDE_SCALE_DISCREPANCY,
 };
 pub use schedule::{AutoPlan, ConstraintPlan, Phase2Plan, RunPlan, SchedulePlan, WeightsPlan};
-pub use strength::StrengthChoice;
+pub use strength::{RoundsChoice, StrengthChoice};
 
 use crate::error::{Error, Result};
 use crate::filter::smooth::{apply_filter_in, filtered, LoopOptions};

@@ -27,6 +27,7 @@ use super::schedule::{
     centroid_unit, request_error, AutoPlan, ConstraintPlan, Phase2Plan, RunPlan, ScheduleKnobs,
 };
 use super::strength;
+use super::strength::RoundsChoice;
 use super::{
     denoise, denoise_auto, fixed_and_pinned, judge_on_sample, AutoChoice, BoundaryPresmoothing,
     DenoiseOptions, DenoiseRequest, Denoised, ModeDefaults, Preset, ScaleChoice, StrengthChoice,
@@ -64,6 +65,9 @@ pub struct Plan {
     /// The organic schedule's normal steps chosen from the noise (when it
     /// may run and chooses them: [`RunPlan::choose_steps`]).
     pub strength: Option<StrengthChoice>,
+    /// The cad schedule's rounds chosen from the noise (when it may run
+    /// and chooses them: [`RunPlan::choose_rounds`]).
+    pub cad_rounds: Option<RoundsChoice>,
     /// What runs: one schedule, or `auto`'s two candidates as the
     /// presets define them.
     #[serde(skip)]
@@ -392,6 +396,8 @@ impl DenoiseRequest {
             && n.normal_lambdas.is_none()
             && rounds == 1
             && matches!(mode, WeightMode::Uniform | WeightMode::Area);
+        // The cad preset chooses its rounds from the noise unless given.
+        let choose_rounds = preset == Preset::Cad && self.rounds.is_none();
         let mut options = DenoiseOptions::new(normal_filter, vertex_filter);
         options.normal_weights = weights;
         options.neighbours = neighbours;
@@ -407,6 +413,7 @@ impl DenoiseRequest {
             rounds,
             choose_scale,
             choose_steps,
+            choose_rounds,
             keep_orientation: options.keep_orientation,
         };
         Ok(Schedule { options, plan })
@@ -514,6 +521,15 @@ impl DenoiseRequest {
             }
             _ => None,
         };
+        let cad_rounds = match (runs.iter().position(|r| r.choose_rounds), &noise) {
+            (Some(i), Some(noise)) => {
+                let choice = RoundsChoice::for_noise(noise);
+                options[i].rounds = choice.rounds;
+                runs[i].rounds = choice.rounds;
+                Some(choice)
+            }
+            _ => None,
+        };
         if !judged.is_empty() {
             let own_selections = own.selections(mesh, topology)?;
             let same_selections = selections.same_as(&own_selections);
@@ -522,8 +538,9 @@ impl DenoiseRequest {
                 .zip(&judged)
                 .zip(&options)
                 .map(|((s, j), o)| {
-                    let chosen_steps = s.plan.choose_steps && strength.is_some();
-                    (s.plan != j.plan || !same_selections || chosen_steps).then(|| o.clone())
+                    let chosen = (s.plan.choose_steps && strength.is_some())
+                        || (s.plan.choose_rounds && cad_rounds.is_some());
+                    (s.plan != j.plan || !same_selections || chosen).then(|| o.clone())
                 })
                 .collect();
             options = judged.iter().map(|j| own_selections.apply(j)).collect();
@@ -561,6 +578,7 @@ impl DenoiseRequest {
             notes,
             noise,
             strength,
+            cad_rounds,
             options,
             tuned,
             choice,

@@ -99,7 +99,7 @@ impl RunPlan {
                 r.solver = Some(*solver);
             }
         }
-        r.rounds = Some(self.rounds);
+        r.rounds = (!self.choose_rounds).then_some(self.rounds);
         r.allow_flips = Some(!self.keep_orientation);
         r
     }
@@ -148,7 +148,9 @@ pub fn defaults_text(knob: &str) -> Option<String> {
                     let chosen = p == Preset::Cad && SCALE_KNOBS.contains(&knob);
                     if chosen {
                         "chosen from the mesh"
-                    } else if p == Preset::Organic && knob == "normal_steps" {
+                    } else if (p == Preset::Organic && knob == "normal_steps")
+                        || (p == Preset::Cad && knob == "rounds")
+                    {
                         "chosen from the noise"
                     } else {
                         "unused"

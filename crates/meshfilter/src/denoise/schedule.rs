@@ -99,6 +99,10 @@ pub struct RunPlan {
     /// ([`super::StrengthChoice`]; the organic preset without
     /// `normal_steps`): `normal_filter.steps` is the choice once resolved.
     pub choose_steps: bool,
+    /// The rounds are chosen from the noise measured on the mesh
+    /// ([`super::strength::RoundsChoice`]; the cad preset without
+    /// `rounds`): `rounds` is the choice once resolved.
+    pub choose_rounds: bool,
     /// Faces turned over are repaired.
     pub keep_orientation: bool,
 }

@@ -92,6 +92,48 @@ impl StrengthChoice {
     }
 }
 
+/// The cad preset's rounds for noise `sigma` (mean edge lengths):
+/// `20 (σ/0.35)^0.9`, at least 20 (the reference schedule's, which the
+/// preset ran for every noise level before) and at most 40. Guided
+/// filtering keeps improving with rounds under heavy noise: on the four
+/// CAD models of the repository with noise σ = 0.5-1 added, 30-60 rounds
+/// were best (Fandisk at σ 1: 9.10° at 20 rounds, 7.55° at 40), while
+/// up to σ ≈ 0.35 rounds beyond 20 change little either way (SharpSphere0.3,
+/// read as σ 0.32: 7.87° at 20 rounds, 7.94° at 21); the cap keeps the
+/// cost at most twice the reference's (docs/quality.md).
+pub fn cad_rounds(sigma: f64) -> usize {
+    let rounds = 20.0 * (sigma.max(0.0) / 0.35).powf(0.9);
+    (rounds.round() as usize).clamp(20, 40)
+}
+
+/// The cad preset's rounds as chosen from the noise.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct RoundsChoice {
+    /// The rounds chosen ([`cad_rounds`]).
+    pub rounds: usize,
+    /// The noise level they were chosen for, in mean edge lengths.
+    pub sigma_mean_edges: f64,
+}
+
+impl RoundsChoice {
+    /// The choice for the measured `noise`.
+    pub fn for_noise(noise: &NoiseLevel) -> Self {
+        Self {
+            rounds: cad_rounds(noise.sigma),
+            sigma_mean_edges: noise.sigma,
+        }
+    }
+
+    /// The choice in a sentence for the user.
+    pub fn explain(&self) -> String {
+        format!(
+            "{} rounds, chosen for noise of {:.3} mean edges (20 up to 0.35, then growing to 40)",
+            self.rounds, self.sigma_mean_edges
+        )
+    }
+}
+
 /// The ladder's count nearest to `k` (on a log scale).
 fn nearest_on_ladder(k: f64) -> usize {
     let k = k.max(1.0);
@@ -281,6 +323,18 @@ mod tests {
         assert_eq!(nearest_on_ladder(0.7 * 16.0), 11);
     }
 
+    #[test]
+    fn cad_rounds_grow_from_20_with_heavy_noise_up_to_40() {
+        assert_eq!(cad_rounds(0.05), 20);
+        assert_eq!(cad_rounds(0.35), 20);
+        // 20 · (0.5/0.35)^0.9 = 27.6; 20 · (0.7/0.35)^0.9 = 37.3;
+        // 20 · (1/0.35)^0.9 = 51.3 → 40.
+        assert_eq!(cad_rounds(0.5), 28);
+        assert_eq!(cad_rounds(0.7), 37);
+        assert_eq!(cad_rounds(1.0), 40);
+        assert_eq!(cad_rounds(f64::NAN), 20);
+    }
+
     fn noisy_sphere(sigma: f64) -> (Mesh, Topology) {
         let mesh = shapes::icosphere(4);
         let topology = Topology::new(&mesh);
@@ -338,6 +392,28 @@ mod tests {
         let plan = fig1.resolve(&mesh, &topology).unwrap();
         assert!(plan.strength.is_none());
         assert_eq!(plan.options()[0].normal_filter.step_count(), 4);
+    }
+
+    #[test]
+    fn cad_runs_the_rounds_chosen_from_the_noise_unless_given() {
+        let (mesh, topology) = noisy_sphere(1.0);
+        let cad = |rounds: Option<usize>| {
+            let request = DenoiseRequest {
+                preset: Some(Preset::Cad),
+                rounds,
+                ..DenoiseRequest::default()
+            };
+            request.resolve(&mesh, &topology).unwrap()
+        };
+        let plan = cad(None);
+        let chosen = plan.cad_rounds.expect("cad chooses its rounds");
+        assert_eq!(chosen.rounds, cad_rounds(plan.noise.unwrap().sigma));
+        assert!(chosen.rounds > 20, "{chosen:?}");
+        assert_eq!(plan.runs[0].rounds, chosen.rounds);
+        assert_eq!(plan.options()[0].rounds, chosen.rounds);
+        let given = cad(Some(20));
+        assert!(given.cad_rounds.is_none());
+        assert_eq!(given.options()[0].rounds, 20);
     }
 
     #[test]
