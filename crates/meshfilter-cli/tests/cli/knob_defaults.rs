@@ -132,6 +132,32 @@ fn every_knob_set_to_the_presets_own_value_changes_nothing() {
             }
         }
     }
+    // The counts a preset chooses from the noise: set to the value its
+    // plan shows, they change nothing either.
+    for mesh in ["part.obj", "shape.obj"] {
+        let mesh = p(mesh);
+        for (preset, knob, path) in [
+            ("organic", "--normal-steps", "/runs/0/normal_filter/steps"),
+            ("cad", "--rounds", "/runs/0/rounds"),
+        ] {
+            let plan = run_ok(&[
+                "denoise",
+                &mesh.display().to_string(),
+                "--preset",
+                preset,
+                "--plan",
+            ]);
+            let plan: serde_json::Value = serde_json::from_str(&plan).unwrap();
+            let value = plan.pointer(path).unwrap().to_string();
+            let base = denoise(&mesh, &p("base.obj"), preset, &[]);
+            let got = denoise(&mesh, &p("knob.obj"), preset, &[knob.into(), value.clone()]);
+            assert!(
+                got == base,
+                "--preset {preset} {knob} {value} changed the result"
+            );
+            checked += 1;
+        }
+    }
     // Every recipe knob of every preset (about 16 each; organic's normal
     // steps and cad's rounds are chosen from the noise), on both meshes.
     assert!(checked >= 95, "{checked}");
