@@ -73,8 +73,10 @@ def main():
         m = metrics(out, truth)
         scale = "wide" if "kept the wide spatial scale" in said else "standard"
         row["cad"] = (m["mean_angle_deg"], m["ev_rel"], scale, m["flipped_faces"])
-        chose = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "auto"],
-                               check=True, capture_output=True, text=True).stderr
+        ran = subprocess.run([BIN, "denoise", noisy, "-o", out, "--force", "--preset", "auto"],
+                             check=True, capture_output=True, text=True)
+        # The summary line (stdout) names the preset auto kept.
+        chose = ran.stdout + ran.stderr
         m = metrics(out, truth)
         label = "cad" if "auto chose cad" in chose else "organic"
         row["auto"] = (m["mean_angle_deg"], m["ev_rel"], label, m["flipped_faces"])
