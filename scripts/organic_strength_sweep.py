@@ -2,7 +2,7 @@
 """The organic preset's choice of normal steps against fixed counts
 (docs/quality.md, "Strength from the noise").
 
-    python3 scripts/organic_strength_sweep.py [MESHFILTER_BINARY]
+    python3 scripts/organic_strength_sweep.py [--impulsive FRACTION] [MESHFILTER_BINARY]
 
 For 12 repository models and Gaussian noise along the normals of
 sigma in {0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0} mean edge lengths (seed 3):
@@ -10,7 +10,9 @@ sigma in {0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0} mean edge lengths (seed 3):
 and with the count it chooses from the noise; the mean face-normal angle
 error and E_v (`compare`) against the clean model. Prints one line per
 case and the geometric means of default / best of the grid and default /
-10 steps. Uses only the meshfilter binary and the standard library.
+10 steps. With --impulsive FRACTION the noise moves only that fraction of
+the vertices (`noise --impulsive`). Uses only the meshfilter binary and the
+standard library.
 """
 import json
 import math
@@ -21,7 +23,11 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TARGET = os.path.join(ROOT, os.environ.get("CARGO_TARGET_DIR", "target"))
-BIN = sys.argv[1] if len(sys.argv) > 1 else os.path.join(TARGET, "release", "meshfilter")
+ARGS = sys.argv[1:]
+IMPULSIVE = []
+if ARGS[:1] == ["--impulsive"]:
+    IMPULSIVE, ARGS = ["--impulsive", ARGS[1]], ARGS[2:]
+BIN = ARGS[0] if ARGS else os.path.join(TARGET, "release", "meshfilter")
 MODELS = os.path.join(ROOT, "tests", "data", "meshes", "models")
 MESHES = ["stanford-bunny.obj", "spot.obj", "lilium.obj", "camelhead.off", "face.obj", "cow.obj",
           "beetle.obj", "fandisk.obj", "suzanne.obj", "teapot.obj", "bumpy.off", "cylinder.obj"]
@@ -51,7 +57,7 @@ def main():
     for name in MESHES:
         truth = os.path.join(MODELS, name)
         for sigma in SIGMAS:
-            mf("noise", truth, "-o", noisy, "--sigma", str(sigma), "--seed", "3", "--force")
+            mf("noise", truth, "-o", noisy, "--sigma", str(sigma), "--seed", "3", "--force", *IMPULSIVE)
             grid = {}
             for k in GRID:
                 mf("denoise", noisy, "-o", out, "--force", "--preset", "organic",
