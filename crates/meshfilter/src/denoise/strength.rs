@@ -1,6 +1,7 @@
-//! The organic preset's strength chosen from the noise: how many normal
-//! steps the linear filter takes, by a parametric bootstrap on the mesh
-//! itself.
+//! The presets' strength chosen from the noise: how many normal steps the
+//! organic preset's linear filter takes, by a parametric bootstrap on the
+//! mesh itself, and how many rounds the cad preset's guided filtering
+//! runs ([`cad_rounds`], a rule in the measured σ).
 //!
 //! A fixed count suits one noise level only: on the repository's meshes
 //! the best count of normal steps grows from about 3 at σ = 0.05 mean
