@@ -2,6 +2,7 @@
 //! files. One test binary, one module per command (like ripgrep's
 //! `tests/`), sharing the helpers of `common`.
 
+mod auto;
 mod batch;
 mod behaviour_lock;
 mod common;
@@ -10,6 +11,7 @@ mod demo;
 mod denoise;
 mod docs;
 mod errors;
+mod flips;
 mod hardening;
 mod help;
 mod info;
@@ -22,5 +24,6 @@ mod render;
 mod smooth;
 mod spectrum;
 mod studio;
+mod studio_fuzz;
 mod subdivide;
 mod threads;
