@@ -175,6 +175,19 @@ impl DenoiseRequest {
     /// None for the presets of this crate (a preset that does not resolve
     /// is a bug).
     pub fn own_values(preset: Preset) -> Result<DenoiseRequest> {
+        let plan = Self::own_plan(preset)?;
+        let mut own = plan.as_request();
+        own.preset = Some(plan.preset);
+        own.boundary = Some(DEFAULT_BOUNDARY);
+        own.presmooth_boundary = Some(0);
+        own.normals.fix_boundary_faces = Some(false);
+        Ok(own)
+    }
+
+    /// `preset`'s own schedule, resolved without a mesh (`auto`: the
+    /// organic one): what [`own_values`](Self::own_values) and the help's
+    /// defaults read.
+    pub(crate) fn own_plan(preset: Preset) -> Result<RunPlan> {
         let preset = match preset {
             Preset::Auto => Preset::Organic,
             p => p,
@@ -183,12 +196,7 @@ impl DenoiseRequest {
             preset: Some(preset),
             ..DenoiseRequest::default()
         };
-        let mut own = request.schedule(preset, &|| 1.0)?.plan.as_request();
-        own.preset = Some(preset);
-        own.boundary = Some(DEFAULT_BOUNDARY);
-        own.presmooth_boundary = Some(0);
-        own.normals.fix_boundary_faces = Some(false);
-        Ok(own)
+        Ok(request.schedule(preset, &|| 1.0)?.plan)
     }
 
     /// The preset in effect: the one asked for, else `auto`.

@@ -103,6 +103,23 @@ impl RunPlan {
         r.allow_flips = Some(!self.keep_orientation);
         r
     }
+
+    /// The knobs this schedule chooses from the mesh rather than sets
+    /// (those [`as_request`](Self::as_request) leaves out for it), each
+    /// with how the help says so.
+    pub(crate) fn chosen_knobs(&self) -> Vec<(&'static str, &'static str)> {
+        let mut chosen = Vec::new();
+        if self.choose_scale {
+            chosen.extend(SCALE_KNOBS.map(|k| (k, "chosen from the mesh")));
+        }
+        if self.choose_steps {
+            chosen.push(("normal_steps", "chosen from the noise"));
+        }
+        if self.choose_rounds {
+            chosen.push(("rounds", "chosen from the noise"));
+        }
+        chosen
+    }
 }
 
 /// The knobs a schedule chooses from the mesh when it chooses its scale.
@@ -144,19 +161,16 @@ pub fn defaults_text(knob: &str) -> Option<String> {
             let text = match value.get(knob) {
                 Some(serde_json::Value::String(s)) => s.clone(),
                 Some(serde_json::Value::Bool(b)) => if *b { "on" } else { "off" }.to_string(),
-                Some(serde_json::Value::Null) | None => {
-                    let chosen = p == Preset::Cad && SCALE_KNOBS.contains(&knob);
-                    if chosen {
-                        "chosen from the mesh"
-                    } else if (p == Preset::Organic && knob == "normal_steps")
-                        || (p == Preset::Cad && knob == "rounds")
-                    {
-                        "chosen from the noise"
-                    } else {
-                        "unused"
-                    }
-                    .to_string()
-                }
+                Some(serde_json::Value::Null) | None => DenoiseRequest::own_plan(p)
+                    .ok()
+                    .and_then(|own| {
+                        own.chosen_knobs()
+                            .into_iter()
+                            .find(|(k, _)| *k == knob)
+                            .map(|(_, how)| how)
+                    })
+                    .unwrap_or("unused")
+                    .to_string(),
                 Some(serde_json::Value::Number(n)) => match n.as_u64() {
                     Some(u) => u.to_string(),
                     None => format!("{}", n.as_f64().unwrap_or(f64::NAN)),

@@ -37,7 +37,7 @@ use crate::error::Result;
 use crate::filter::Filter;
 use crate::measure::noise::{add_noise, NoiseDirection};
 use crate::measure::noise_level::NoiseLevel;
-use crate::mesh::geometry::{face_normals_of, mean_edge_length, vertex_normals};
+use crate::mesh::geometry::{face_normals, face_normals_of, mean_edge_length, vertex_normals};
 use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
 use glam::DVec3;
@@ -259,7 +259,7 @@ struct Scorer<'a> {
 
 impl<'a> Scorer<'a> {
     fn new(proxy: &'a Mesh, topology: &Topology, only: Option<&[bool]>) -> Self {
-        let normals = face_normals_of(proxy, proxy.positions());
+        let normals = face_normals(proxy);
         let faces: Vec<usize> = (0..proxy.face_count())
             .filter(|&f| only.is_none_or(|o| o[f]) && normals[f] != DVec3::ZERO)
             .collect();
