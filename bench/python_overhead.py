@@ -14,7 +14,7 @@ and prints the ratios. Needs the package built in release into target/pyenv
 module) and a release build of the example:
 
   VIRTUAL_ENV=$PWD/target/pyenv target/pyenv/bin/maturin develop --release -m python/Cargo.toml
-  cargo build --release -p meshfilter --example time_filters
+  cargo build --release -p meshfilter-testkit --example time_filters
   target/pyenv/bin/python bench/python_overhead.py [RESOLUTION] [REPEATS]
 """
 

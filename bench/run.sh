@@ -17,7 +17,7 @@ if [ ! -x bench/.venv/bin/python ]; then
   python3 -m venv bench/.venv
   bench/.venv/bin/pip install -q numpy scipy trimesh open3d pymeshlab pillow networkx
 fi
-cargo build --release -q -p meshfilter-cli -p meshfilter-io -p meshfilter --examples --bins
+cargo build --release -q -p meshfilter-cli -p meshfilter-io -p meshfilter -p meshfilter-testkit --examples --bins
 mkdir -p bench/data
 # Open3D needs libusb at import time on Debian (apt-get install libusb-1.0-0).
 case "${1:-}" in

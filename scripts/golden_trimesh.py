@@ -3,8 +3,8 @@
 
 For closed, consistently oriented meshes, trimesh's equal-weight operator is
 the paper's uniform Laplacian, so meshfilter must agree to 1e-9. Writes raw
-little-endian float64 positions (V x 3) to crates/meshfilter/tests/golden/
-as trimesh_<mesh>_<filter>.f64, read by crates/meshfilter/tests/real_meshes/smoothing.rs.
+little-endian float64 positions (V x 3) to crates/meshfilter-testkit/tests/golden/
+as trimesh_<mesh>_<filter>.f64, read by crates/meshfilter-testkit/tests/real_meshes/smoothing.rs.
 
 Meshes are read by trimesh from tests/data/meshes (these three have no
 texture coordinates, so trimesh keeps the file's vertex order).
@@ -25,7 +25,7 @@ MESHES = ["fandisk", "cow", "spot"]
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     meshes = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "tests", "data", "meshes")
-    out = os.path.join(here, "..", "crates", "meshfilter", "tests", "golden")
+    out = os.path.join(here, "..", "crates", "meshfilter-testkit", "tests", "golden")
     for name in MESHES:
         path = os.path.join(meshes, "models", name + ".obj")
         for filt in ["laplacian", "taubin"]:

@@ -23,6 +23,8 @@ fi
 # 20 s, where a release build of the module takes about 3.5 minutes).
 VIRTUAL_ENV="$PWD/$venv" "$venv/bin/maturin" develop -q -m python/Cargo.toml
 # On all threads: results do not depend on the thread count, so the
-# comparisons with the CLI are bit-exact anyway.
+# comparisons with the CLI are bit-exact anyway. Two pytest workers
+# (pytest-xdist): many tests wait on a CLI child or the browser, and the
+# suite took 68-76 s in one process against 53-55 s in two.
 MESHFILTER_BIN="$target_dir/debug/meshfilter" \
-    "$venv/bin/python" -m pytest python/tests -q
+    "$venv/bin/python" -m pytest python/tests -q -n 2

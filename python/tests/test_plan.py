@@ -6,7 +6,6 @@ write bit-identical vertices for each choice."""
 
 import json
 import pathlib
-import tempfile
 import urllib.error
 import urllib.request
 
@@ -31,8 +30,8 @@ CHOICES = [
 
 
 @pytest.fixture(scope="module")
-def studio_url():
-    with studio(cli_binary(), str(MESH), "--save-dir", tempfile.mkdtemp()) as url:
+def studio_url(tmp_path_factory):
+    with studio(cli_binary(), str(MESH), "--save-dir", str(tmp_path_factory.mktemp("saves"))) as url:
         yield url
 
 

@@ -38,7 +38,7 @@
 //! thrown-off fraction and their deviation when the two scales are far
 //! apart ([`NoiseLevel::impulsive_fraction`]).
 //!
-//! Limits, measured on the repository's meshes (tests/real_meshes): the
+//! Limits, measured on the repository's meshes (crates/meshfilter-testkit/tests/real_meshes): the
 //! estimate cannot go below the mesh's own roughness at the scale of two
 //! rings, so on a coarse mesh (cow, beetle) with little noise it reads the
 //! triangulation's own deviation from a smooth surface; on a CAD part with

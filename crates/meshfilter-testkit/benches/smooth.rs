@@ -3,7 +3,7 @@
 //! recomputed before every step), and single steps; the topology also on an
 //! open grid, and the topology and the uniform job on the torus in shuffled
 //! order (scan-like), also renumbered for locality as the CLI does. Run with
-//! `cargo bench -p meshfilter --bench smooth`. Also the kernels' exponential
+//! `cargo bench -p meshfilter-testkit --bench smooth`. Also the kernels' exponential
 //! alone (`exp_in_place_160k`).
 
 use meshfilter::filter::smooth::{filtered, LoopOptions};
