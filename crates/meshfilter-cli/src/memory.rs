@@ -36,7 +36,9 @@ pub const GUIDED: Cost = Cost(450, GUIDED_PER_RING_ENTRY);
 /// Bytes per entry of the graph of faces sharing a vertex of guided
 /// filtering beyond what the per-element cost covers on a regular mesh
 /// (the ring, the patches and their inner edges: 1.2 GB over the 10⁸
-/// entries of a 10⁴-face fan).
+/// entries of a 10⁴-face fan when fans were taken whole; with the windows
+/// of [`meshfilter::laplacian::sphere::VertexRingWork`] such a fan has
+/// 4.8·10⁵).
 const GUIDED_PER_RING_ENTRY: u64 = 12;
 /// `subdivide`, per element of the *result* (measured 25 B: one level from
 /// 557k to 2.2M vertices in 397 MB).

@@ -449,8 +449,10 @@ fn fan_obj(n: usize) -> Vec<u8> {
 }
 
 /// Item 7: a fan of 10⁵ faces and a file of repeated faces finish in
-/// seconds with every preset: the linear ones run, `auto` does without
-/// guided filtering, `cad` is refused with the vertex named.
+/// seconds with every preset, guided filtering included (around a vertex
+/// of many faces it sees a window of its fan: linear, not quadratic, in
+/// the valence). A face repeated 10⁶ times is beyond even that: `auto`
+/// does without guided filtering, `cad` is refused with the vertex named.
 #[test]
 fn high_valence_and_repeated_faces_finish_in_seconds() {
     let dir = tempfile::tempdir().unwrap();
@@ -476,19 +478,7 @@ fn high_valence_and_repeated_faces_finish_in_seconds() {
             ]);
             let took = start.elapsed();
             assert!(took < Duration::from_secs(5), "{preset} took {took:?}");
-            if preset == "cad" {
-                assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-                assert!(stderr(&o).contains("face corners"), "{}", stderr(&o));
-            } else {
-                assert_eq!(o.status.code(), Some(0), "{preset}: {}", stderr(&o));
-            }
-            if preset == "auto" {
-                assert!(
-                    stderr(&o).contains("chose organic without trying cad"),
-                    "{}",
-                    stderr(&o)
-                );
-            }
+            assert_eq!(o.status.code(), Some(0), "{preset}: {}", stderr(&o));
         }
         let start = Instant::now();
         run_ok(&[
@@ -500,6 +490,44 @@ fn high_valence_and_repeated_faces_finish_in_seconds() {
         ]);
         assert!(start.elapsed() < Duration::from_secs(5));
     }
+}
+
+/// A triangle repeated 10⁶ times puts 10⁶ corners on each of its
+/// vertices: `auto` keeps organic without trying cad and says why, `cad`
+/// is refused (exit 2) naming the vertex.
+#[test]
+fn a_face_repeated_a_million_times_declines_guided_filtering() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    text.push_str(&"f 1 2 3\n".repeat(1_000_000));
+    let input = write(dir.path(), "repeated.obj", text.as_bytes());
+    let out = dir.path().join("out.obj");
+    let run = |preset: &str| {
+        meshfilter(&[
+            "-v",
+            "--allow-collapse",
+            "denoise",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--preset",
+            preset,
+        ])
+    };
+    let o = run("auto");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("chose organic without trying cad: vertex 0 has 1000000 face corners"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run("cad");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("remove the repeated faces"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// Item 7: a small glTF whose one primitive is repeated a thousand times

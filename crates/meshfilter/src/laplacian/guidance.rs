@@ -26,7 +26,6 @@
 
 use crate::laplacian::exp::with_vector_units;
 use crate::mesh::graph::Csr;
-use crate::mesh::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -40,11 +39,6 @@ const LOCAL: usize = 64;
 /// Pairs of normals compared at a time in a patch's spread (vector lanes).
 const LANES: usize = 4;
 
-/// Vertices with more faces than this have their star's spread computed
-/// once per refresh for the large patches that hold the whole star (see
-/// [`LargePatch`]).
-const BIG_STAR: usize = 48;
-
 /// The patches of every face and what their consistency needs, both fixed
 /// by the connectivity.
 #[derive(Debug, Clone)]
@@ -56,29 +50,6 @@ pub(crate) struct Guidance {
     /// Per patch: its inner edges as entries (a, b), a < b, of the dual
     /// graph, whose jumps φ are computed once per refresh for all patches.
     inner: Csr,
-    /// The patches that hold a whole big vertex star, by face
-    /// (`large_of[f]`: an index into `large`, or `u32::MAX`).
-    large_of: Vec<u32>,
-    large: Vec<LargePatch>,
-    /// The big vertices' stars (their faces, sorted), each star's
-    /// spread computed once per refresh.
-    big_stars: Vec<Vec<u32>>,
-}
-
-/// A patch holding whole stars of big vertices (a fan around a vertex of
-/// high valence: a fan-triangulated cap or disk). Its spread
-/// `D(P)² = max ‖n_a − n_b‖²` over the pairs of P is the same maximum
-/// taken over a cover of P: within each star (computed once per refresh
-/// for every patch that holds it), within the rest, and between every two
-/// of those parts. The pairs compared fall from O(k²) per patch to the
-/// cross terms, which on a fan of N faces is O(N) instead of O(N²) (O(N³)
-/// for all its patches): the same maximum of the same values, bit for bit.
-#[derive(Debug, Clone)]
-struct LargePatch {
-    /// Indices into [`Guidance::big_stars`] of the stars the patch holds.
-    stars: Vec<u32>,
-    /// The patch's faces in none of those stars.
-    rest: Vec<u32>,
 }
 
 /// What [`Guidance::compute`] keeps between calls: every patch's result
@@ -87,14 +58,13 @@ struct LargePatch {
 pub(crate) struct GuidanceScratch {
     patches: Vec<(f64, DVec3)>,
     jumps: Vec<f64>,
-    star_spreads: Vec<f64>,
 }
 
 impl Guidance {
     /// `ring`: the faces sharing a vertex with each face (not the face
-    /// itself); `dual`: the faces sharing an edge; `topology`: the mesh's
-    /// (its vertex stars, for the large patches).
-    pub(crate) fn new(ring: &Csr, dual: Csr, topology: &Topology) -> Self {
+    /// itself; windowed around vertices of many faces, so every patch is
+    /// small); `dual`: the faces sharing an edge.
+    pub(crate) fn new(ring: &Csr, dual: Csr) -> Self {
         let n = ring.node_count();
         let patches = Csr::from_rows_par(
             n,
@@ -125,14 +95,10 @@ impl Guidance {
                 }
             },
         );
-        let (large_of, large, big_stars) = large_patches(&patches, topology);
         Self {
             patches,
             dual,
             inner,
-            large_of,
-            large,
-            big_stars,
         }
     }
 
@@ -143,7 +109,6 @@ impl Guidance {
         normals: &[DVec3],
         areas: &[f64],
         jumps: &[f64],
-        star_spreads: &[f64],
         first: usize,
         out: &mut [(f64, DVec3)],
     ) {
@@ -151,14 +116,7 @@ impl Guidance {
         // per patch).
         let mut local = [[0.0f64; LOCAL]; 3];
         for (k, s) in out.iter_mut().enumerate() {
-            let f = first + k;
-            *s = match self.large_of.get(f) {
-                Some(&l) if l != u32::MAX => {
-                    let spread = self.large[l as usize].spread(self, normals, star_spreads);
-                    self.finish(normals, areas, jumps, f, spread)
-                }
-                _ => self.patch(normals, areas, jumps, f, &mut local),
-            };
+            *s = self.patch(normals, areas, jumps, first + k, &mut local);
         }
     }
 
@@ -217,22 +175,6 @@ impl Guidance {
         self.consistency(jumps, f, spread, mean)
     }
 
-    /// H and the mean normal of a large patch, its spread given.
-    fn finish(
-        &self,
-        normals: &[DVec3],
-        areas: &[f64],
-        jumps: &[f64],
-        f: usize,
-        spread: f64,
-    ) -> (f64, DVec3) {
-        let mut mean = DVec3::ZERO;
-        for &a in self.patches.row(f) {
-            mean += areas[a as usize] * normals[a as usize];
-        }
-        self.consistency(jumps, f, spread, mean)
-    }
-
     /// H = D · R of patch f from its squared spread, with its (not yet
     /// normalised) area-weighted mean normal.
     #[inline(always)]
@@ -268,14 +210,6 @@ impl Guidance {
             }
         });
         let jumps = &scratch.jumps;
-        // Each big star's spread, once for all the patches that hold it.
-        scratch.star_spreads.resize(self.big_stars.len(), 0.0);
-        scratch
-            .star_spreads
-            .par_iter_mut()
-            .zip(&self.big_stars)
-            .for_each(|(s, star)| *s = within(normals, star));
-        let star_spreads = &scratch.star_spreads;
         scratch.patches.resize(n, (0.0, DVec3::ZERO));
         scratch
             .patches
@@ -284,7 +218,7 @@ impl Guidance {
             .for_each(|(c, chunk)| {
                 with_vector_units(
                     #[inline(always)]
-                    || self.patches_into(normals, areas, jumps, star_spreads, c * 512, chunk),
+                    || self.patches_into(normals, areas, jumps, c * 512, chunk),
                 )
             });
         let patches = &scratch.patches;
@@ -308,106 +242,6 @@ impl Guidance {
                 };
             });
     }
-}
-
-impl LargePatch {
-    /// max ‖n_a − n_b‖² over the pairs of the patch, by its cover.
-    fn spread(&self, g: &Guidance, normals: &[DVec3], star_spreads: &[f64]) -> f64 {
-        let mut d = within(normals, &self.rest);
-        for (k, &s) in self.stars.iter().enumerate() {
-            let star = &g.big_stars[s as usize];
-            d = d.max(star_spreads[s as usize]);
-            d = d.max(between(normals, star, &self.rest));
-            for &t in &self.stars[k + 1..] {
-                d = d.max(between(normals, star, &g.big_stars[t as usize]));
-            }
-        }
-        d
-    }
-}
-
-/// ‖n_a − n_b‖², the one expression of every spread.
-#[inline(always)]
-fn squared_gap(a: DVec3, b: DVec3) -> f64 {
-    let (dx, dy, dz) = (a.x - b.x, a.y - b.y, a.z - b.z);
-    dx * dx + dy * dy + dz * dz
-}
-
-/// max ‖n_a − n_b‖² over the pairs of `faces` (0 for fewer than two).
-fn within(normals: &[DVec3], faces: &[u32]) -> f64 {
-    let mut d = 0.0f64;
-    for (k, &a) in faces.iter().enumerate() {
-        let na = normals[a as usize];
-        for &b in &faces[k + 1..] {
-            d = d.max(squared_gap(na, normals[b as usize]));
-        }
-    }
-    d
-}
-
-/// max ‖n_a − n_b‖² over a ∈ `xs`, b ∈ `ys`.
-fn between(normals: &[DVec3], xs: &[u32], ys: &[u32]) -> f64 {
-    let mut d = 0.0f64;
-    for &a in xs {
-        let na = normals[a as usize];
-        for &b in ys {
-            d = d.max(squared_gap(na, normals[b as usize]));
-        }
-    }
-    d
-}
-
-/// The large patches of [`Guidance`]: those holding the whole star of at
-/// least one vertex with more than [`BIG_STAR`] faces, with their covers;
-/// and those stars. Empty on a mesh without such a vertex.
-fn large_patches(patches: &Csr, topology: &Topology) -> (Vec<u32>, Vec<LargePatch>, Vec<Vec<u32>>) {
-    let vertex_faces = topology.vertex_faces();
-    let big: Vec<usize> = (0..vertex_faces.node_count())
-        .filter(|&v| vertex_faces.row(v).len() > BIG_STAR)
-        .collect();
-    if big.is_empty() {
-        return (Vec::new(), Vec::new(), Vec::new());
-    }
-    let mut star_index = std::collections::HashMap::new();
-    let big_stars: Vec<Vec<u32>> = big
-        .iter()
-        .enumerate()
-        .map(|(k, &v)| {
-            star_index.insert(v, k as u32);
-            vertex_faces.row(v).to_vec()
-        })
-        .collect();
-    let n = patches.node_count();
-    let mut large_of = vec![u32::MAX; n];
-    let mut large = Vec::new();
-    for (f, slot) in large_of.iter_mut().enumerate() {
-        let faces = patches.row(f);
-        // The big stars wholly inside the patch (sorted merge test).
-        let stars: Vec<u32> = topology
-            .face_vertices(f)
-            .iter()
-            .filter_map(|&v| star_index.get(&(v as usize)).copied())
-            .filter(|&s| {
-                let star = &big_stars[s as usize];
-                star.iter().all(|g| faces.binary_search(g).is_ok())
-            })
-            .collect();
-        if stars.is_empty() {
-            continue;
-        }
-        let rest = faces
-            .iter()
-            .copied()
-            .filter(|g| {
-                !stars
-                    .iter()
-                    .any(|&s| big_stars[s as usize].binary_search(g).is_ok())
-            })
-            .collect();
-        *slot = large.len() as u32;
-        large.push(LargePatch { stars, rest });
-    }
-    (large_of, large, big_stars)
 }
 
 /// Per face, the faces (not itself) whose centroids lie within `radius`
@@ -450,13 +284,15 @@ pub(crate) fn radius_neighbourhoods(ring: &Csr, centroids: &[DVec3], radius: f64
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::laplacian::ring::{vertex_ring_graph, FAN_REACH};
     use crate::measure::noise::{add_noise, NoiseDirection};
     use crate::mesh::geometry::{face_areas, face_normals};
+    use crate::mesh::topology::Topology;
     use crate::mesh::Mesh;
 
     /// A closed cylinder whose caps are fans of `n` triangles around one
-    /// vertex each (valence n), with noise.
-    fn fan_capped_cylinder(n: usize) -> Mesh {
+    /// vertex each (valence n), with noise of `sigma` mean edge lengths.
+    fn fan_capped_cylinder(n: usize, sigma: f64) -> Mesh {
         let ring = |z: f64| {
             (0..n).map(move |k| {
                 let t = std::f64::consts::TAU * k as f64 / n as f64;
@@ -478,36 +314,38 @@ mod tests {
         }
         let mesh = Mesh::from_faces(p, &faces).unwrap();
         let t = Topology::new(&mesh);
-        let x = add_noise(&mesh, &t, 0.2, NoiseDirection::Normal, None, 7).unwrap();
+        let x = add_noise(&mesh, &t, sigma, NoiseDirection::Normal, None, 7).unwrap();
         mesh.with_positions(x).unwrap()
     }
 
     #[test]
-    fn large_patches_give_the_guidance_of_all_pairs_compared_bit_for_bit() {
-        let mesh = fan_capped_cylinder(150);
+    fn patches_stay_small_around_big_fans_and_guidance_is_a_unit_normal() {
+        // Noise of 10⁻⁴ mean edges (the edges are the spokes and the walls,
+        // of length 1; the rim's are 1.3·10⁻³).
+        let mesh = fan_capped_cylinder(5000, 1e-4);
         let topology = Topology::new(&mesh);
-        let ring = super::super::ring::vertex_ring_graph(&topology, &|_| false);
-        let dual = topology.dual_graph_without(|_| false).0;
-        let fast = Guidance::new(&ring, dual, &topology);
-        // Both caps' fans: every cap face's patch holds a whole big star.
-        assert_eq!(fast.big_stars.len(), 2);
-        assert_eq!(fast.large.len(), 2 * 150);
-        let plain = Guidance {
-            large_of: Vec::new(),
-            large: Vec::new(),
-            big_stars: Vec::new(),
-            ..fast.clone()
-        };
+        let ring = vertex_ring_graph(&topology, &|_| false);
+        let guidance = Guidance::new(&ring, topology.dual_graph_without(|_| false).0);
+        // A cap face: its hub window (2·FAN_REACH faces), itself, and the
+        // wall faces at its two rim vertices (three each, one of them
+        // shared with a neighbour's rim vertex).
+        let largest = (0..mesh.face_count())
+            .map(|f| guidance.patches.row(f).len())
+            .max()
+            .unwrap();
+        assert!(largest <= 2 * FAN_REACH + 1 + 6, "{largest}");
         let (normals, areas) = (face_normals(&mesh), face_areas(&mesh));
-        let run = |g: &Guidance| {
-            let mut scratch = GuidanceScratch::default();
-            let mut out = vec![DVec3::ZERO; mesh.face_count()];
-            g.compute(&normals, &areas, &mut scratch, &mut out);
-            (out, scratch.patches)
-        };
-        let ((fast_out, fast_patches), (plain_out, plain_patches)) = (run(&fast), run(&plain));
-        assert_eq!(fast_out, plain_out);
-        // The spreads themselves, patch by patch.
-        assert_eq!(fast_patches, plain_patches);
+        let mut scratch = GuidanceScratch::default();
+        let mut out = vec![DVec3::ZERO; mesh.face_count()];
+        guidance.compute(&normals, &areas, &mut scratch, &mut out);
+        for (f, g) in out.iter().enumerate() {
+            assert!((g.length() - 1.0).abs() < 1e-12, "face {f}: {g}");
+        }
+        // The caps' guidance stays on the cap's side: the top cap's
+        // normal is +z, up to the noise.
+        let top = (0..mesh.face_count()).step_by(4);
+        for f in top {
+            assert!(out[f].z > 0.5, "face {f}: {}", out[f]);
+        }
     }
 }

@@ -32,7 +32,7 @@
 
 use super::guidance::{self, Guidance, GuidanceScratch};
 use super::ring::vertex_ring_graph;
-pub use super::ring::{check_vertex_ring_work, VertexRingWork};
+pub use super::ring::{check_vertex_ring_work, VertexRingWork, FAN_REACH, FAN_WINDOW_ABOVE};
 use super::Smoother;
 use crate::error::{invalid, Error, Num, Result};
 use crate::laplacian::constraints::FaceConstraints;
@@ -259,7 +259,7 @@ impl SphereLaplacian {
                 positive("sigma_r", sigma_r)?;
                 let ring = ring.unwrap_or_else(|| vertex_ring_graph(topology, &cut));
                 let dual = topology.dual_graph_without(cut).0;
-                op.guidance = Some(Guidance::new(&ring, dual, topology));
+                op.guidance = Some(Guidance::new(&ring, dual));
             }
         }
         op.update_geometry(mesh, topology);

@@ -323,18 +323,20 @@ fn windowed_sinc_is_rejected_on_the_sphere() {
 }
 
 #[test]
-fn a_big_fan_is_refused_for_vertex_neighbourhoods_only() {
+fn a_big_fan_runs_with_every_neighbourhood_in_linear_size() {
+    // 10⁴ faces around one vertex: the vertex neighbourhoods hold the
+    // windows around the hub (48 faces each), not the whole fan (10⁸
+    // pairs), and radius neighbourhoods and guided weights build too.
     let big = shapes::fan(10_000);
     let t = Topology::new(&big);
-    let op = |nb| {
-        SphereLaplacian::new(
-            &big,
-            &t,
-            NormalWeights::Uniform,
-            nb,
-            &FaceConstraints::none(),
-        )
+    let op = |weights, nb| SphereLaplacian::new(&big, &t, weights, nb, &FaceConstraints::none());
+    let vertex = op(NormalWeights::Uniform, FaceNeighbours::Vertex).unwrap();
+    assert_eq!(vertex.graph().nnz(), 10_000 * 48);
+    assert!(op(NormalWeights::Uniform, FaceNeighbours::Edge).is_ok());
+    assert!(op(NormalWeights::Uniform, FaceNeighbours::Radius(3.0)).is_ok());
+    let guided = NormalWeights::Guided {
+        sigma_s: 1.0,
+        sigma_r: 0.35,
     };
-    assert!(op(FaceNeighbours::Vertex).is_err());
-    assert!(op(FaceNeighbours::Edge).is_ok());
+    assert!(op(guided, FaceNeighbours::Radius(2.0)).is_ok());
 }
