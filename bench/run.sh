@@ -10,6 +10,7 @@
 #                              memory from 10^4 to 10^7 vertices)
 #   bench/gmnf.sh GUIDEDDENOISING_CHECKOUT   (guided and bilateral filtering
 #                              against the reference C++ of Zhang et al.)
+#   bench/fan.sh [N ...]       (cad on fans of N triangles around one vertex)
 # Not part of CI: it installs Python packages and takes minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
