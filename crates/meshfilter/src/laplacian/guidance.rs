@@ -244,11 +244,30 @@ impl Guidance {
     }
 }
 
+/// The most faces a radius neighbourhood of `radius` mean adjacent
+/// centroid distances keeps: eight times what a disk of that radius holds
+/// on a regular triangle mesh (about πr² faces), and at least 256. On a
+/// regular mesh it never binds (the wide scale's radius 3 reaches about
+/// 30 faces). Where faces differ wildly in size (a fan-triangulated cap of
+/// 10⁴ slivers beside long wall triangles, whose edges set the unit), a
+/// disk of that radius held about 10³ faces for each face, and guided
+/// filtering of a 40,000-face cylinder took 4.3 GB.
+pub(crate) fn radius_cap(radius: f64) -> usize {
+    let regular = std::f64::consts::PI * radius * radius;
+    ((8.0 * regular).ceil() as usize).max(256)
+}
+
 /// Per face, the faces (not itself) whose centroids lie within `radius`
 /// of its own, reached through `ring` (faces sharing a vertex) over faces
 /// that are themselves within the radius: the reference code's
-/// breadth-first search. Sorted rows.
-pub(crate) fn radius_neighbourhoods(ring: &Csr, centroids: &[DVec3], radius: f64) -> Csr {
+/// breadth-first search. Of more than `cap` such faces, the `cap` nearest
+/// (ties by index). Sorted rows.
+pub(crate) fn radius_neighbourhoods(
+    ring: &Csr,
+    centroids: &[DVec3],
+    radius: f64,
+    cap: usize,
+) -> Csr {
     let n = ring.node_count();
     let r2 = radius * radius;
     // A thread's rows share one visit-stamp array (stamp = the face).
@@ -275,6 +294,15 @@ pub(crate) fn radius_neighbourhoods(ring: &Csr, centroids: &[DVec3], radius: f64
                         }
                     }
                 }
+            }
+            let row = &mut out[start..];
+            if row.len() > cap {
+                let key = |g: &u32| ((centroids[*g as usize] - centroids[i]).length_squared(), *g);
+                row.select_nth_unstable_by(cap, |a, b| {
+                    let (ka, kb) = (key(a), key(b));
+                    ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
+                });
+                out.truncate(start + cap);
             }
             out[start..].sort_unstable();
         },
@@ -347,5 +375,62 @@ mod tests {
         for f in top {
             assert!(out[f].z > 0.5, "face {f}: {}", out[f]);
         }
+    }
+}
+
+#[cfg(test)]
+mod radius_tests {
+    use super::*;
+    use crate::laplacian::ring::vertex_ring_graph;
+    use crate::mesh::geometry::face_centroids;
+    use crate::mesh::topology::Topology;
+    use crate::shapes;
+
+    #[test]
+    fn the_cap_never_binds_at_usual_radii_and_keeps_the_nearest_faces() {
+        assert_eq!(radius_cap(2.0), 256);
+        assert_eq!(radius_cap(10.0), 2514);
+        // A fan of 2,000 faces: every centroid is within 2 of every other,
+        // and 256 are kept, those nearest around the hub.
+        let mesh = shapes::fan(2000);
+        let topology = Topology::new(&mesh);
+        let ring = vertex_ring_graph(&topology, &|_| false);
+        let c = face_centroids(&mesh);
+        let all = radius_neighbourhoods(&ring, &c, 2.0, usize::MAX);
+        assert_eq!(all.row(0).len(), 1999);
+        let capped = radius_neighbourhoods(&ring, &c, 2.0, 256);
+        for i in [0usize, 777] {
+            let row = capped.row(i);
+            assert_eq!(row.len(), 256);
+            let far = row
+                .iter()
+                .map(|&g| (c[g as usize] - c[i]).length())
+                .fold(0.0f64, f64::max);
+            let near = all
+                .row(i)
+                .iter()
+                .filter(|g| !row.contains(g))
+                .map(|&g| (c[g as usize] - c[i]).length())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                far <= near,
+                "face {i}: kept one at {far}, left one at {near}"
+            );
+        }
+        // On a regular mesh at the wide scale's radius nothing is cut.
+        let sphere = shapes::icosphere(4);
+        let topology = Topology::new(&sphere);
+        let ring = vertex_ring_graph(&topology, &|_| false);
+        let c = face_centroids(&sphere);
+        // The unit: the mean distance between edge-adjacent centroids.
+        let pairs: Vec<f64> = (0..topology.edges().len())
+            .map(|e| topology.edge_faces().row(e))
+            .map(|fs| (c[fs[0] as usize] - c[fs[1] as usize]).length())
+            .collect();
+        let unit = pairs.iter().sum::<f64>() / pairs.len() as f64;
+        let a = radius_neighbourhoods(&ring, &c, 3.0 * unit, usize::MAX);
+        let b = radius_neighbourhoods(&ring, &c, 3.0 * unit, radius_cap(3.0));
+        assert_eq!(a.targets(), b.targets());
+        assert!(a.row(0).len() < 64, "{}", a.row(0).len());
     }
 }

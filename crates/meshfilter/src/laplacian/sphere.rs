@@ -214,7 +214,7 @@ impl SphereLaplacian {
                 let c = face_centroids(mesh);
                 let unit = mean_adjacent_centroid_distance(topology, &c);
                 let around = ring.as_ref().expect("built");
-                guidance::radius_neighbourhoods(around, &c, r * unit)
+                guidance::radius_neighbourhoods(around, &c, r * unit, guidance::radius_cap(r))
             }
         };
         let fixed = if constraints.fixed.is_empty() {
