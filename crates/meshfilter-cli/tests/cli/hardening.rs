@@ -466,16 +466,7 @@ fn high_valence_and_repeated_faces_finish_in_seconds() {
     for input in [&fan, &repeated] {
         for preset in ["fig1", "organic", "auto", "cad"] {
             let start = Instant::now();
-            let o = meshfilter(&[
-                "-v",
-                "--allow-collapse",
-                "denoise",
-                input.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-                "--preset",
-                preset,
-            ]);
+            let o = denoise_verbose(input, &out, preset);
             let took = start.elapsed();
             assert!(took < Duration::from_secs(5), "{preset} took {took:?}");
             assert_eq!(o.status.code(), Some(0), "{preset}: {}", stderr(&o));
@@ -492,6 +483,20 @@ fn high_valence_and_repeated_faces_finish_in_seconds() {
     }
 }
 
+/// `meshfilter -v --allow-collapse denoise INPUT -o OUT --preset PRESET`.
+fn denoise_verbose(input: &Path, out: &Path, preset: &str) -> std::process::Output {
+    meshfilter(&[
+        "-v",
+        "--allow-collapse",
+        "denoise",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--preset",
+        preset,
+    ])
+}
+
 /// A triangle repeated 10⁶ times puts 10⁶ corners on each of its
 /// vertices: `auto` keeps organic without trying cad and says why, `cad`
 /// is refused (exit 2) naming the vertex.
@@ -502,26 +507,14 @@ fn a_face_repeated_a_million_times_declines_guided_filtering() {
     text.push_str(&"f 1 2 3\n".repeat(1_000_000));
     let input = write(dir.path(), "repeated.obj", text.as_bytes());
     let out = dir.path().join("out.obj");
-    let run = |preset: &str| {
-        meshfilter(&[
-            "-v",
-            "--allow-collapse",
-            "denoise",
-            input.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--preset",
-            preset,
-        ])
-    };
-    let o = run("auto");
+    let o = denoise_verbose(&input, &out, "auto");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("chose organic without trying cad: vertex 0 has 1000000 face corners"),
         "{}",
         stderr(&o)
     );
-    let o = run("cad");
+    let o = denoise_verbose(&input, &out, "cad");
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("remove the repeated faces"),

@@ -121,20 +121,22 @@ pub(crate) fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> boo
     let stars = topology.stars();
     let star_edges = topology.star_edges();
     let edge_faces = topology.edge_faces();
-    // Fan label of every (vertex, face) entry, aligned with vf's targets;
-    // at the vertices of more than FAN_WINDOW_ABOVE faces also, per face,
-    // its (up to) two neighbours around the vertex and its fan's size
-    // (three entries per face, NONE where a neighbour is missing).
-    let offsets = vf.offsets();
-    // `labels` and `links` start empty.
-    let fan_links =
-        |sets: &mut UnionFind, v: usize, labels: &mut Vec<u32>, links: &mut Vec<u32>| {
+    // Per vertex, what its fans are. At a vertex of at most
+    // FAN_WINDOW_ABOVE faces: each face's fan label (aligned with vf's row).
+    // At a bigger one: per face, its (up to) two neighbours around the
+    // vertex and its fan's size (three entries per face, NONE where a
+    // neighbour is missing), which the windows walk.
+    let fans = Csr::from_rows_par(
+        vf.node_count(),
+        || (UnionFind::new(0), Vec::new()),
+        |(sets, sizes), v, out| {
             let faces = vf.row(v);
             let big = faces.len() > FAN_WINDOW_ABOVE;
-            sets.reset(faces.len());
+            let start = out.len();
             if big {
-                links.resize(3 * faces.len(), NONE);
+                out.resize(start + 3 * faces.len(), NONE);
             }
+            sets.reset(faces.len());
             for k in stars.row_range(v) {
                 let e = star_edges[k] as usize;
                 let fs = edge_faces.row(e);
@@ -146,47 +148,25 @@ pub(crate) fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> boo
                 if let (Some(a), Some(b)) = (a, b) {
                     sets.union(a as u32, b as u32);
                     if big {
-                        link(links, a, b as u32);
-                        link(links, b, a as u32);
+                        link(&mut out[start..], a, b as u32);
+                        link(&mut out[start..], b, a as u32);
                     }
                 }
             }
-            labels.extend((0..faces.len() as u32).map(|k| sets.find(k)));
-            if big {
-                let mut sizes = vec![0u32; faces.len()];
-                for &l in labels.iter() {
-                    sizes[l as usize] += 1;
-                }
-                for (k, &l) in labels.iter().enumerate() {
-                    links[3 * k + 2] = sizes[l as usize];
-                }
+            if !big {
+                out.extend((0..faces.len() as u32).map(|k| sets.find(k)));
+                return;
             }
-        };
-    // (The rows' output buffers hold the earlier rows too: each row is
-    // made in the scratch vectors, then appended.)
-    let fan = Csr::from_rows_par(
-        vf.node_count(),
-        || (UnionFind::new(0), Vec::new(), Vec::new()),
-        |(sets, labels, links), v, out| {
-            labels.clear();
-            links.clear();
-            fan_links(sets, v, labels, links);
-            out.extend_from_slice(labels);
-        },
-    );
-    let links = Csr::from_rows_par(
-        vf.node_count(),
-        || (UnionFind::new(0), Vec::new(), Vec::new()),
-        |(sets, labels, links), v, out| {
-            if vf.row(v).len() > FAN_WINDOW_ABOVE {
-                labels.clear();
-                links.clear();
-                fan_links(sets, v, labels, links);
-                out.extend_from_slice(links);
+            sizes.clear();
+            sizes.resize(faces.len(), 0u32);
+            for k in 0..faces.len() as u32 {
+                sizes[sets.find(k) as usize] += 1;
+            }
+            for k in 0..faces.len() {
+                out[start + 3 * k + 2] = sizes[sets.find(k as u32) as usize];
             }
         },
     );
-    let fan = fan.targets();
     Csr::from_rows_par(
         topology.face_count(),
         || (),
@@ -198,41 +178,41 @@ pub(crate) fn vertex_ring_graph(topology: &Topology, cut: &(dyn Fn(usize) -> boo
                 let Ok(pos) = faces.binary_search(&(i as u32)) else {
                     continue;
                 };
-                let around = links.row(v);
-                if !around.is_empty() {
+                let row = fans.row(v);
+                if faces.len() > FAN_WINDOW_ABOVE {
                     // A vertex of many faces: walk both ways around it,
                     // FAN_REACH steps each in a big fan, the whole fan in a
                     // small one (faces repeated at the vertex make many
                     // fans of one face: no scan of all its faces per face).
                     // A walk that comes round a cycle stops where it began;
                     // sort_dedup_tail removes what both walks found.
-                    let size = around[3 * pos + 2] as usize;
+                    let size = row[3 * pos + 2] as usize;
                     let reach = if size > FAN_WINDOW_ABOVE {
                         FAN_REACH
                     } else {
                         size
                     };
                     for side in 0..2 {
-                        let (mut previous, mut at) = (pos as u32, around[3 * pos + side]);
+                        let (mut previous, mut at) = (pos as u32, row[3 * pos + side]);
                         for _ in 0..reach {
                             if at == NONE || at as usize == pos {
                                 break;
                             }
                             out.push(faces[at as usize]);
                             let here = at as usize;
-                            let next = if around[3 * here] == previous {
-                                around[3 * here + 1]
+                            let next = if row[3 * here] == previous {
+                                row[3 * here + 1]
                             } else {
-                                around[3 * here]
+                                row[3 * here]
                             };
                             (previous, at) = (at, next);
                         }
                     }
                     continue;
                 }
-                let label = fan[offsets[v] + pos];
-                for (k, &g) in faces.iter().enumerate() {
-                    if g as usize != i && fan[offsets[v] + k] == label {
+                let label = row[pos];
+                for (&g, &l) in faces.iter().zip(row) {
+                    if g as usize != i && l == label {
                         out.push(g);
                     }
                 }
