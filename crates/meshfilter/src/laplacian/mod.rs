@@ -95,6 +95,16 @@ pub(crate) fn par_fill(out: &mut [DVec3], f: impl Fn(usize) -> DVec3 + Sync) {
         .for_each(|(i, o)| *o = f(i));
 }
 
+/// `to` = `from` (resized, its allocation reused), copied in parallel: on a
+/// large mesh, touching memory from one thread costs as much as a step.
+pub(crate) fn copy_into(from: &[DVec3], to: &mut Vec<DVec3>) {
+    const CHUNK: usize = 1 << 14;
+    to.resize(from.len(), DVec3::ZERO);
+    to.par_chunks_mut(CHUNK)
+        .zip(from.par_chunks(CHUNK))
+        .for_each(|(to, from)| to.copy_from_slice(from));
+}
+
 /// Calls `f(v, row)` in parallel for every node of `graph`, with `row` the
 /// node's slice of `data` (aligned with the graph's targets).
 pub(crate) fn par_rows(graph: &Csr, data: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {

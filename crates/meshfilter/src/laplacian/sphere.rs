@@ -36,7 +36,7 @@ pub use super::ring::{check_vertex_ring_work, VertexRingWork, FAN_REACH, FAN_WIN
 use super::Smoother;
 use crate::error::{invalid, Error, Num, Result};
 use crate::laplacian::constraints::FaceConstraints;
-use crate::laplacian::exp::exp_in_place;
+use crate::laplacian::exp::{exp, exp_in_place, with_vector_units};
 use crate::mesh::geometry::{
     face_areas_into, face_centroids, face_centroids_into, face_normals, normalize_or_zero,
 };
@@ -45,6 +45,7 @@ use crate::mesh::reduce::sum_by;
 use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Default σ_s of the bilateral weights (Zheng et al. 2011).
 pub const DEFAULT_SIGMA_S: f64 = 0.35;
@@ -136,6 +137,13 @@ pub struct SphereLaplacian {
     guidance: Option<Guidance>,
     guides: Vec<DVec3>,
     patch_scratch: GuidanceScratch,
+    /// Bilateral only: the normals its range term was last taken from,
+    /// when the weights are computed inside the step (below).
+    range: Vec<DVec3>,
+    /// True after [`Smoother::refresh_and_step`]: the weights of a
+    /// non-linear mode are then computed inside each step from the stored
+    /// range signal (`guides` or `range`) and `costs` is stale.
+    inline_weights: bool,
 }
 
 impl SphereLaplacian {
@@ -235,6 +243,8 @@ impl SphereLaplacian {
             guidance: None,
             guides: Vec::new(),
             patch_scratch: GuidanceScratch::default(),
+            range: Vec::new(),
+            inline_weights: false,
         };
         let positive = |name: &'static str, value: f64| {
             if value > 0.0 && value.is_finite() {
@@ -355,14 +365,8 @@ impl SphereLaplacian {
         }
         let range = self.graph.row_range(i);
         let targets = &self.graph.targets()[range.clone()];
-        let guided = matches!(self.weights, NormalWeights::Guided { .. });
-        let (mut m, mut total) = if guided && ni != DVec3::ZERO {
-            // Guided: the face itself is in the mean, with weight A_i.
-            let a = self.areas[i];
-            (a * ni, a)
-        } else {
-            (DVec3::ZERO, 0.0)
-        };
+        // Guided: the face itself is in the mean, with weight A_i.
+        let (mut m, mut total) = self.own_term(i, ni);
         if self.costs.is_empty() {
             // Uniform: a zero normal adds nothing to the sum, only the count
             // must skip it.
@@ -380,17 +384,135 @@ impl SphereLaplacian {
                 }
             }
         }
-        let m = if total > 0.0 && total.is_finite() {
-            m * (1.0 / total)
-        } else {
-            DVec3::ZERO
-        };
-        if ni == DVec3::ZERO {
-            // A degenerate face takes its neighbours' mean direction.
-            return normalize_or_zero(m);
-        }
-        rotate_towards(ni, m, lambda)
+        finish_step(ni, m, total, lambda)
     }
+
+    /// The weight of face `i` itself in its own mean (guided weights:
+    /// A_i, unless its normal `ni` is zero), as the running sum and total
+    /// a step starts from.
+    #[inline(always)]
+    fn own_term(&self, i: usize, ni: DVec3) -> (DVec3, f64) {
+        let guided = matches!(self.weights, NormalWeights::Guided { .. });
+        if guided && ni != DVec3::ZERO {
+            let a = self.areas[i];
+            (a * ni, a)
+        } else {
+            (DVec3::ZERO, 0.0)
+        }
+    }
+
+    /// One step of a non-linear mode with its weights computed here, from
+    /// the range signal `range` (the normals `n` for bilateral weights, the
+    /// guidance normals for guided), instead of stored by a refresh: the
+    /// same arithmetic as [`SphereLaplacian::set_range_costs`] followed by
+    /// [`SphereLaplacian::step_at`], entry by entry, so the same bits,
+    /// without writing and reading back a weight per entry (on the wide
+    /// guided scale about 30 a face: 480 MB each way per step on 2·10⁶
+    /// faces).
+    fn step_weighing(&self, n: &[DVec3], range: &[DVec3], lambda: f64, out: &mut [DVec3]) {
+        const CHUNK: usize = 2048;
+        let scale = -1.0 / (2.0 * self.range_sigma() * self.range_sigma());
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                with_vector_units(
+                    #[inline(always)]
+                    || {
+                        let mut buf = [0.0f64; PIECE];
+                        for (k, o) in chunk.iter_mut().enumerate() {
+                            *o = self.weighed_row(n, range, scale, lambda, c * CHUNK + k, &mut buf);
+                        }
+                    },
+                );
+            });
+    }
+
+    /// σ of the range kernel (bilateral σ_s, guided σ_r; 1 for the linear
+    /// modes, which have none).
+    fn range_sigma(&self) -> f64 {
+        match self.weights {
+            NormalWeights::Bilateral { sigma_s, .. } => sigma_s,
+            NormalWeights::Guided { sigma_r, .. } => sigma_r,
+            NormalWeights::Uniform | NormalWeights::Area => 1.0,
+        }
+    }
+
+    /// Face `i`'s new normal in [`SphereLaplacian::step_weighing`]: its row
+    /// in pieces of [`PIECE`] entries, each piece's exponents, their
+    /// exponentials in one vector loop, then the weighted sum in row order.
+    #[inline(always)]
+    fn weighed_row(
+        &self,
+        n: &[DVec3],
+        range: &[DVec3],
+        scale: f64,
+        lambda: f64,
+        i: usize,
+        buf: &mut [f64; PIECE],
+    ) -> DVec3 {
+        let ni = n[i];
+        if self.fixed[i] {
+            return ni;
+        }
+        let entries = self.graph.row_range(i);
+        let targets = &self.graph.targets()[entries.clone()];
+        let guided = matches!(self.weights, NormalWeights::Guided { .. });
+        let (mut m, mut total) = self.own_term(i, ni);
+        let ri = range[i];
+        for (p, piece) in targets.chunks(PIECE).enumerate() {
+            let e = &mut buf[..piece.len()];
+            if guided {
+                // The spatial exponent from the centroids, as in the refresh.
+                let (c, ss) = (&self.centroids, self.spatial_scale);
+                let ci = c[i];
+                for (o, &j) in e.iter_mut().zip(piece) {
+                    let j = j as usize;
+                    let s = (ci - c[j]).length_squared() * ss;
+                    *o = s + (ri - range[j]).length_squared() * scale;
+                }
+            } else {
+                let spatial = &self.spatial[entries.start + p * PIECE..];
+                for ((o, &j), &s) in e.iter_mut().zip(piece).zip(spatial) {
+                    *o = s + (ri - range[j as usize]).length_squared() * scale;
+                }
+            }
+            for x in e.iter_mut() {
+                *x = exp(*x);
+            }
+            for (&w, &j) in e.iter().zip(piece) {
+                let j = j as usize;
+                let w = w * self.areas[j];
+                let nj = n[j];
+                if nj != DVec3::ZERO {
+                    m += w * nj;
+                    total += w;
+                }
+            }
+        }
+        finish_step(ni, m, total, lambda)
+    }
+}
+
+/// Entries of a row whose weights [`SphereLaplacian::step_weighing`]
+/// holds at once (a radius neighbourhood has at most 256; longer rows are
+/// taken in pieces, in order).
+const PIECE: usize = 64;
+
+/// The end of a sphere step for a face of normal `ni`: the mean `m /
+/// total` of its neighbours (0 without weight), the rotation towards it
+/// ([`rotate_towards`]), or, for a degenerate face, its direction.
+#[inline(always)]
+fn finish_step(ni: DVec3, m: DVec3, total: f64, lambda: f64) -> DVec3 {
+    let m = if total > 0.0 && total.is_finite() {
+        m * (1.0 / total)
+    } else {
+        DVec3::ZERO
+    };
+    if ni == DVec3::ZERO {
+        // A degenerate face takes its neighbours' mean direction.
+        return normalize_or_zero(m);
+    }
+    rotate_towards(ni, m, lambda)
 }
 
 /// One sphere step for a unit normal `n` towards the mean `m`: the closed
@@ -422,7 +544,43 @@ impl Smoother for SphereLaplacian {
     }
 
     fn step(&self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
-        super::par_fill(out, |i| self.step_at(x, i, lambda));
+        if self.inline_weights {
+            // The weights of the last refresh, from its range signal.
+            let range = match self.weights {
+                NormalWeights::Guided { .. } => &self.guides,
+                _ => &self.range,
+            };
+            self.step_weighing(x, range, lambda, out);
+        } else {
+            super::par_fill(out, |i| self.step_at(x, i, lambda));
+        }
+    }
+
+    /// Bilateral and guided weights: the refresh keeps only the range
+    /// signal (guided: computes the guidance normals), and the step
+    /// computes each weight where it uses it ([`SphereLaplacian::step_weighing`]).
+    fn refresh_and_step(&mut self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
+        match (self.weights, &self.guidance) {
+            (NormalWeights::Bilateral { .. }, _) => {
+                let mut range = std::mem::take(&mut self.range);
+                super::copy_into(x, &mut range);
+                self.step_weighing(x, &range, lambda, out);
+                self.range = range;
+            }
+            (NormalWeights::Guided { .. }, Some(guidance)) => {
+                let mut guides = std::mem::take(&mut self.guides);
+                guides.resize(x.len(), DVec3::ZERO);
+                guidance.compute(x, &self.areas, &mut self.patch_scratch, &mut guides);
+                self.step_weighing(x, &guides, lambda, out);
+                self.guides = guides;
+            }
+            _ => {
+                self.refresh(x);
+                self.step(x, lambda, out);
+                return;
+            }
+        }
+        self.inline_weights = true;
     }
 
     fn is_nonlinear(&self) -> bool {
@@ -437,6 +595,7 @@ impl Smoother for SphereLaplacian {
     }
 
     fn refresh(&mut self, x: &[DVec3]) {
+        self.inline_weights = false;
         match (self.weights, &self.guidance) {
             // Range term from the current normals.
             (NormalWeights::Bilateral { sigma_s, .. }, _) => self.set_range_costs(x, sigma_s),

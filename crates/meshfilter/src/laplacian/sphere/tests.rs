@@ -340,3 +340,46 @@ fn a_big_fan_runs_with_every_neighbourhood_in_linear_size() {
     };
     assert!(op(guided, FaceNeighbours::Radius(2.0)).is_ok());
 }
+
+#[test]
+fn weights_computed_inside_the_step_give_the_refreshed_weights_bits() {
+    // A noisy sphere with zero normals, a fixed face and rows longer than
+    // one piece of the inline weights (radius 6: about 110 faces a row).
+    let mesh = shapes::icosphere(3);
+    let t = Topology::new(&mesh);
+    let mut n = perturbed(&face_normals(&mesh), 0.3);
+    n[5] = DVec3::ZERO;
+    let constraints = FaceConstraints::none().with_fixed(n.len(), &[9]).unwrap();
+    let cases = [
+        (
+            NormalWeights::Bilateral {
+                sigma_c: None,
+                sigma_s: DEFAULT_SIGMA_S,
+            },
+            FaceNeighbours::Vertex,
+        ),
+        (
+            NormalWeights::Guided {
+                sigma_s: DEFAULT_GUIDED_SIGMA_S,
+                sigma_r: DEFAULT_SIGMA_R,
+            },
+            FaceNeighbours::Radius(6.0),
+        ),
+    ];
+    for (weights, neighbours) in cases {
+        let mut op = SphereLaplacian::new(&mesh, &t, weights, neighbours, &constraints).unwrap();
+        assert!(op.graph().row(0).len() > PIECE || neighbours == FaceNeighbours::Vertex);
+        let (mut stored, mut inline) = (vec![DVec3::ZERO; n.len()], vec![DVec3::ZERO; n.len()]);
+        op.refresh(&n);
+        op.step(&n, 0.7, &mut stored);
+        op.refresh_and_step(&n, 0.7, &mut inline);
+        assert_eq!(stored, inline, "{weights:?}");
+        // A step without a refresh uses the last refresh's weights either way.
+        let m = perturbed(&stored, 0.1);
+        op.step(&m, -0.4, &mut inline);
+        op.refresh(&n);
+        op.step(&m, -0.4, &mut stored);
+        assert_eq!(stored, inline, "{weights:?}");
+        assert_eq!(inline[9], m[9]);
+    }
+}
