@@ -137,8 +137,8 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
     let around = |normal_rings: usize| -> Vec<Neighbourhood> {
         picked
             .par_iter()
-            .map_init(Vec::new, |ring, &v| {
-                Neighbourhood::new(mesh, topology, vertex_faces, v, normal_rings, ring)
+            .map_init(Scratch::default, |scratch, &v| {
+                Neighbourhood::new(mesh, topology, vertex_faces, v, normal_rings, scratch)
             })
             .flatten()
             .collect()
@@ -387,6 +387,19 @@ fn by_position(a: &DVec3, b: &DVec3) -> std::cmp::Ordering {
         .then(a.z.total_cmp(&b.z))
 }
 
+/// The buffers one thread reuses from one sampled vertex to the next.
+#[derive(Default)]
+struct Scratch {
+    /// The vertex and its rings.
+    ring: Vec<u32>,
+    /// The faces around the patch, once per meeting.
+    faces: Vec<u32>,
+    /// Each distinct face's area vector and how often it was met.
+    areas: Vec<(DVec3, usize)>,
+    /// Tangential lengths of the vertex's edges.
+    edges: Vec<f64>,
+}
+
 /// A sampled vertex's neighbourhood, the same for every pass.
 struct Neighbourhood {
     /// The vertex.
@@ -410,8 +423,9 @@ impl Neighbourhood {
         vertex_faces: &Csr,
         v: usize,
         normal_rings: usize,
-        ring: &mut Vec<u32>,
+        scratch: &mut Scratch,
     ) -> Option<Self> {
+        let ring = &mut scratch.ring;
         let p = mesh.positions();
         let stars = topology.stars();
         // v and its rings, in ring order without repeats: the fit reads two
@@ -424,27 +438,45 @@ impl Neighbourhood {
         // The patch normal: summed area vectors of the faces around the
         // vertices up to `normal_rings` rings out, a sum that depends only
         // on the patch's rim, so the noise inside cancels.
-        let mut areas = Vec::new();
+        // A face is met once per corner in the patch: each distinct face's
+        // area vector is computed and sorted once, and added as many times
+        // as it was met. The sorted sequence of values is that of sorting
+        // every meeting (equal values are equal bits under `by_position`'s
+        // total order), so the sum is the same bits, for a third of the sort.
+        let faces = &mut scratch.faces;
+        faces.clear();
         'faces: for &w in &ring[..ends[normal_rings]] {
             for &f in vertex_faces.row(w as usize) {
-                if areas.len() == MAX_NORMAL_FACES {
+                if faces.len() == MAX_NORMAL_FACES {
                     break 'faces;
                 }
-                areas.push(area_vector(p, topology.face_vertices(f as usize)));
+                faces.push(f);
             }
         }
-        areas.sort_unstable_by(by_position);
-        let normal = areas.iter().sum::<DVec3>().try_normalize()?;
+        faces.sort_unstable();
+        let areas = &mut scratch.areas;
+        areas.clear();
+        areas.extend(faces.chunk_by(|a, b| a == b).map(|met| {
+            let area = area_vector(p, topology.face_vertices(met[0] as usize));
+            (area, met.len())
+        }));
+        areas.sort_unstable_by(|a, b| by_position(&a.0, &b.0));
+        let mut sum = DVec3::ZERO;
+        for &(area, times) in areas.iter() {
+            for _ in 0..times {
+                sum += area;
+            }
+        }
+        let normal = sum.try_normalize()?;
         let origin = p[v];
         // Tangential edge lengths of v's edges: the length unit.
         let one_ring = stars.row(v);
-        let mut edges: Vec<f64> = one_ring
-            .iter()
-            .map(|&w| {
-                let d = p[w as usize] - origin;
-                (d - d.dot(normal) * normal).length()
-            })
-            .collect();
+        let edges = &mut scratch.edges;
+        edges.clear();
+        edges.extend(one_ring.iter().map(|&w| {
+            let d = p[w as usize] - origin;
+            (d - d.dot(normal) * normal).length()
+        }));
         edges.sort_unstable_by(f64::total_cmp);
         let edge = edges.iter().sum::<f64>() / one_ring.len() as f64;
         (edge > 0.0).then(|| Neighbourhood {
@@ -529,10 +561,13 @@ impl Fit {
     /// surface of the side that holds most of its neighbours.
     fn new(offsets: &[DVec3], normal: DVec3, robust_scale: Option<f64>) -> Option<Fit> {
         let (t1, t2) = normal.any_orthonormal_pair();
-        let local: Vec<DVec3> = offsets
-            .iter()
-            .map(|d| DVec3::new(d.dot(t1), d.dot(t2), d.dot(normal)))
-            .collect();
+        // At most MAX_POINTS points: on the stack, no allocation per fit.
+        let mut frame = [DVec3::ZERO; MAX_POINTS];
+        let local = &mut frame[..offsets.len().min(MAX_POINTS)];
+        for (q, d) in local.iter_mut().zip(offsets) {
+            *q = DVec3::new(d.dot(t1), d.dot(t2), d.dot(normal));
+        }
+        let local = &*local;
         // Coordinates scaled by the points' spread (well conditioned at
         // any size of mesh).
         let spread = local.iter().map(|q| q.x.abs() + q.y.abs()).sum::<f64>() / local.len() as f64;
@@ -543,12 +578,13 @@ impl Fit {
             let (x, y) = (q.x / spread, q.y / spread);
             [x * x, x * y, y * y, x, y, 1.0]
         };
-        let mut weights = vec![1.0; local.len()];
-        let mut solved = weighted_fit(&local, &weights, row)?;
+        let mut all_weights = [1.0; MAX_POINTS];
+        let weights = &mut all_weights[..local.len()];
+        let mut solved = weighted_fit(local, weights, row)?;
         if let Some(scale) = robust_scale.filter(|s| *s > 0.0) {
             let c = TUKEY_C * scale;
             for _ in 0..ROBUST_ROUNDS {
-                for (w, q) in weights.iter_mut().zip(&local) {
+                for (w, q) in weights.iter_mut().zip(local) {
                     let r = q.z - dot(&row(*q), &solved.0);
                     let u = r / c;
                     *w = if u.abs() < 1.0 {
@@ -557,7 +593,7 @@ impl Fit {
                         0.0
                     };
                 }
-                match weighted_fit(&local, &weights, row) {
+                match weighted_fit(local, weights, row) {
                     Some(next) => solved = next,
                     // Too few points kept to fix a quadric: the last fit.
                     None => break,
