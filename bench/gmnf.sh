@@ -4,9 +4,15 @@
 # against the reference C++ of GuidedDenoising (Zhang et al. 2015; it also
 # holds Zheng et al. 2011's bilateral filter), default parameters, single
 # thread, side by side
-# in one run: the reference's denoise() alone against meshfilter's whole
-# process (load, filter, write), and the errors of both (`compare`: mean
-# normal angle, E_v / mean edge length, faces flipped against the truth).
+# in one run, filter time against filter time: the reference's denoise()
+# alone against meshfilter's `filter` line of `-v` (in process: the filter
+# and every choice it makes, without reading and writing the file), with
+# meshfilter's whole process beside it, and the errors of both (`compare`:
+# mean normal angle, E_v / mean edge length, faces flipped against the
+# truth). The meshes: the four pairs of tests/data/meshes/denoising and a
+# 278k-face noisy scan made on the fly (the Stanford bunny subdivided once,
+# noise of 0.3 mean edges along the normals, seed 1; its truth the
+# subdivided bunny).
 #   bench/gmnf.sh PATH/TO/GuidedDenoising [RUNS]
 # PATH is a checkout of github.com/bldeng/GuidedDenoising (not part of this
 # repository). Its sources compile unmodified with g++ against the Qt
@@ -47,11 +53,17 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2)}'; }
 now() { date +%s.%N; }
-printf '| pair | method | reference denoise() | meshfilter whole process | ratio | reference error | meshfilter error |\n'
-printf '|---|---|---|---|---|---|---|\n'
-for pair in Fandisk0.3 Block0.4 SharpSphere0.3 Twelve0.5Impulsive; do
-  noisy="tests/data/meshes/denoising/$pair/Noisy.obj"
-  truth="tests/data/meshes/denoising/$pair/Original.obj"
+big="$tmp/Bunny278k0.3"
+mkdir -p "$big"
+"$mf" -q subdivide tests/data/meshes/models/stanford-bunny.obj -o "$big/Original.obj"
+"$mf" -q noise "$big/Original.obj" --sigma 0.3 --seed 1 -o "$big/Noisy.obj"
+printf '| mesh | method | reference denoise() | meshfilter filter | ratio | meshfilter whole process | reference error | meshfilter error |\n'
+printf '|---|---|---|---|---|---|---|---|\n'
+for pair in Fandisk0.3 Block0.4 SharpSphere0.3 Twelve0.5Impulsive "$big"; do
+  dir="tests/data/meshes/denoising/$pair"
+  [ -d "$pair" ] && dir="$pair"
+  noisy="$dir/Noisy.obj"
+  truth="$dir/Original.obj"
   for method in guided cad bilateral; do
     reference=$method
     if [ "$method" = guided ]; then
@@ -67,18 +79,27 @@ for pair in Fandisk0.3 Block0.4 SharpSphere0.3 Twelve0.5Impulsive; do
       # vertex neighbours, 10 vertex steps.
       ours=(--normal-weights bilateral --normal-lambda 1 --neighbours vertex --normal-steps 20 --vertex-steps 10)
     fi
-    : > "$tmp/ref"; : > "$tmp/ours"
+    : > "$tmp/ref"; : > "$tmp/ours"; : > "$tmp/whole"
     for _ in $(seq "$runs"); do
       "$build/driver" "$reference" "$noisy" "$tmp/ref.obj" | awk '/denoise_s/ {print $2}' >> "$tmp/ref"
       start=$(now)
-      "$mf" -q denoise "$noisy" -o "$tmp/ours.obj" --force "${ours[@]}"
-      echo "$(now) - $start" | bc -l >> "$tmp/ours"
+      "$mf" -v denoise "$noisy" -o "$tmp/ours.obj" --force "${ours[@]}" 2> "$tmp/log" > /dev/null
+      echo "$(now) - $start" | bc -l >> "$tmp/whole"
+      awk '$1 == "filter" {print $2 / 1000}' "$tmp/log" >> "$tmp/ours"
     done
-    r=$(median < "$tmp/ref"); o=$(median < "$tmp/ours")
+    r=$(median < "$tmp/ref"); o=$(median < "$tmp/ours"); w=$(median < "$tmp/whole")
     error() {
-      "$mf" -q compare "$1" "$truth" --json | python3 -c 'import json,sys; d = json.load(sys.stdin); print("%.2f°, E_v %.4f, %d flipped" % (d["mean_angle_deg"], d["ev_rel"], d["flipped_faces"]))'
+      # A result compare cannot read (the reference writes NaN coordinates
+      # on some meshes) is named, not measured.
+      if "$mf" -q compare "$1" "$truth" --json > "$tmp/compare" 2> "$tmp/compare.err"; then
+        python3 -c 'import json,sys; d = json.load(sys.stdin); print("%.2f°, E_v %.4f, %d flipped" % (d["mean_angle_deg"], d["ev_rel"], d["flipped_faces"]))' < "$tmp/compare"
+      elif grep -qi nan "$tmp/compare.err"; then
+        echo "NaN coordinates"
+      else
+        echo "unreadable: $(head -c 120 "$tmp/compare.err")"
+      fi
     }
-    printf '| %s | %s | %.3f s | %.3f s | %.1f× | %s | %s |\n' "$pair" "$method" "$r" "$o" \
-      "$(echo "$r / $o" | bc -l)" "$(error "$tmp/ref.obj")" "$(error "$tmp/ours.obj")"
+    printf '| %s | %s | %.3f s | %.3f s | %.1f× | %.3f s | %s | %s |\n' "$(basename "$pair")" "$method" "$r" "$o" \
+      "$(echo "$r / $o" | bc -l)" "$w" "$(error "$tmp/ref.obj")" "$(error "$tmp/ours.obj")"
   done
 done

@@ -11,6 +11,9 @@
 #   bench/gmnf.sh GUIDEDDENOISING_CHECKOUT   (guided and bilateral filtering
 #                              against the reference C++ of Zhang et al.)
 #   bench/fan.sh [N ...]       (cad on fans of N triangles around one vertex)
+#   bench/default_at_scale.sh [RUNS]   (the default against --preset organic
+#                              on a 2M-face noisy torus and a 1.1M-face scan-
+#                              order bunny, whole process, each stage)
 # Not part of CI: it installs Python packages and takes minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -4,6 +4,7 @@
 //! time_io generate DIR          # DIR/torus1m.ply (binary) and DIR/torus1m.obj
 //! time_io generate-scan DIR     # DIR/scan2m.ply: a 2.2M-vertex torus in random
 //!                               # vertex and face order, as many scans are stored
+//! time_io shuffle IN OUT SEED  # IN with its vertices and faces in random order
 //! time_io read FILE [REPEATS]   # prints the median read time in seconds
 //! time_io profile FILE          # splits one read into file read and parse
 //! ```
@@ -37,6 +38,12 @@ fn main() {
                 write_mesh(&path, &scan, &WriteOptions::default()).expect("write");
             }
         }
+        Some("shuffle") => {
+            let [input, output, seed] = [2, 3, 4].map(|k| args.get(k).expect("IN OUT SEED"));
+            let mesh = read_mesh(Path::new(input), None).expect("read IN");
+            let scan = meshfilter::shapes::shuffled(&mesh.mesh, seed.parse().expect("SEED"));
+            write_mesh(Path::new(output), &scan, &WriteOptions::default()).expect("write OUT");
+        }
         Some("read") => {
             let file = Path::new(args.get(2).expect("FILE"));
             let repeats: usize = args.get(3).map_or(5, |r| r.parse().expect("REPEATS"));
@@ -64,7 +71,7 @@ fn main() {
             std::hint::black_box(m);
         }
         _ => eprintln!(
-            "usage: time_io generate DIR | time_io generate-scan DIR | time_io read FILE [REPEATS]"
+            "usage: time_io generate DIR | time_io generate-scan DIR | time_io shuffle IN OUT SEED | time_io read FILE [REPEATS]"
         ),
     }
 }
