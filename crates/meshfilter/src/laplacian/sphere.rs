@@ -558,7 +558,7 @@ impl Smoother for SphereLaplacian {
 
     /// Bilateral and guided weights: the refresh keeps only the range
     /// signal (guided: computes the guidance normals), and the step
-    /// computes each weight where it uses it ([`SphereLaplacian::step_weighing`]).
+    /// computes each weight where it uses it (`step_weighing`).
     fn refresh_and_step(&mut self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
         match (self.weights, &self.guidance) {
             (NormalWeights::Bilateral { .. }, _) => {
