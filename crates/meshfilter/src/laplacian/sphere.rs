@@ -562,9 +562,12 @@ impl Smoother for SphereLaplacian {
     fn refresh_and_step(&mut self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
         match (self.weights, &self.guidance) {
             (NormalWeights::Bilateral { .. }, _) => {
+                // The range signal is the normals themselves: read from one
+                // array (half the cache a second copy would take), kept for
+                // a later step without a refresh.
+                self.step_weighing(x, x, lambda, out);
                 let mut range = std::mem::take(&mut self.range);
                 super::copy_into(x, &mut range);
-                self.step_weighing(x, &range, lambda, out);
                 self.range = range;
             }
             (NormalWeights::Guided { .. }, Some(guidance)) => {
