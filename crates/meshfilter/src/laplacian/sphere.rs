@@ -36,7 +36,6 @@ pub use super::ring::{check_vertex_ring_work, VertexRingWork, FAN_REACH, FAN_WIN
 use super::Smoother;
 use crate::error::{invalid, Error, Num, Result};
 use crate::laplacian::constraints::FaceConstraints;
-use crate::laplacian::exp::{exp, exp_in_place, with_vector_units};
 use crate::mesh::geometry::{
     face_areas_into, face_centroids, face_centroids_into, face_normals, normalize_or_zero,
 };
@@ -45,7 +44,6 @@ use crate::mesh::reduce::sum_by;
 use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
 use glam::DVec3;
-use rayon::prelude::*;
 
 /// Default σ_s of the bilateral weights (Zheng et al. 2011).
 pub const DEFAULT_SIGMA_S: f64 = 0.35;
@@ -400,103 +398,7 @@ impl SphereLaplacian {
             (DVec3::ZERO, 0.0)
         }
     }
-
-    /// One step of a non-linear mode with its weights computed here, from
-    /// the range signal `range` (the normals `n` for bilateral weights, the
-    /// guidance normals for guided), instead of stored by a refresh: the
-    /// same arithmetic as [`SphereLaplacian::set_range_costs`] followed by
-    /// [`SphereLaplacian::step_at`], entry by entry, so the same bits,
-    /// without writing and reading back a weight per entry (on the wide
-    /// guided scale about 30 a face: 480 MB each way per step on 2·10⁶
-    /// faces).
-    fn step_weighing(&self, n: &[DVec3], range: &[DVec3], lambda: f64, out: &mut [DVec3]) {
-        const CHUNK: usize = 2048;
-        let scale = -1.0 / (2.0 * self.range_sigma() * self.range_sigma());
-        out.par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, chunk)| {
-                with_vector_units(
-                    #[inline(always)]
-                    || {
-                        let mut buf = [0.0f64; PIECE];
-                        for (k, o) in chunk.iter_mut().enumerate() {
-                            *o = self.weighed_row(n, range, scale, lambda, c * CHUNK + k, &mut buf);
-                        }
-                    },
-                );
-            });
-    }
-
-    /// σ of the range kernel (bilateral σ_s, guided σ_r; 1 for the linear
-    /// modes, which have none).
-    fn range_sigma(&self) -> f64 {
-        match self.weights {
-            NormalWeights::Bilateral { sigma_s, .. } => sigma_s,
-            NormalWeights::Guided { sigma_r, .. } => sigma_r,
-            NormalWeights::Uniform | NormalWeights::Area => 1.0,
-        }
-    }
-
-    /// Face `i`'s new normal in [`SphereLaplacian::step_weighing`]: its row
-    /// in pieces of [`PIECE`] entries, each piece's exponents, their
-    /// exponentials in one vector loop, then the weighted sum in row order.
-    #[inline(always)]
-    fn weighed_row(
-        &self,
-        n: &[DVec3],
-        range: &[DVec3],
-        scale: f64,
-        lambda: f64,
-        i: usize,
-        buf: &mut [f64; PIECE],
-    ) -> DVec3 {
-        let ni = n[i];
-        if self.fixed[i] {
-            return ni;
-        }
-        let entries = self.graph.row_range(i);
-        let targets = &self.graph.targets()[entries.clone()];
-        let guided = matches!(self.weights, NormalWeights::Guided { .. });
-        let (mut m, mut total) = self.own_term(i, ni);
-        let ri = range[i];
-        for (p, piece) in targets.chunks(PIECE).enumerate() {
-            let e = &mut buf[..piece.len()];
-            if guided {
-                // The spatial exponent from the centroids, as in the refresh.
-                let (c, ss) = (&self.centroids, self.spatial_scale);
-                let ci = c[i];
-                for (o, &j) in e.iter_mut().zip(piece) {
-                    let j = j as usize;
-                    let s = (ci - c[j]).length_squared() * ss;
-                    *o = s + (ri - range[j]).length_squared() * scale;
-                }
-            } else {
-                let spatial = &self.spatial[entries.start + p * PIECE..];
-                for ((o, &j), &s) in e.iter_mut().zip(piece).zip(spatial) {
-                    *o = s + (ri - range[j as usize]).length_squared() * scale;
-                }
-            }
-            for x in e.iter_mut() {
-                *x = exp(*x);
-            }
-            for (&w, &j) in e.iter().zip(piece) {
-                let j = j as usize;
-                let w = w * self.areas[j];
-                let nj = n[j];
-                if nj != DVec3::ZERO {
-                    m += w * nj;
-                    total += w;
-                }
-            }
-        }
-        finish_step(ni, m, total, lambda)
-    }
 }
-
-/// Entries of a row whose weights [`SphereLaplacian::step_weighing`]
-/// holds at once (a radius neighbourhood has at most 256; longer rows are
-/// taken in pieces, in order).
-const PIECE: usize = 64;
 
 /// The end of a sphere step for a face of normal `ni`: the mean `m /
 /// total` of its neighbours (0 without weight), the rotation towards it
@@ -558,7 +460,7 @@ impl Smoother for SphereLaplacian {
 
     /// Bilateral and guided weights: the refresh keeps only the range
     /// signal (guided: computes the guidance normals), and the step
-    /// computes each weight where it uses it (`step_weighing`).
+    /// computes each weight where it uses it (`weights.rs`).
     fn refresh_and_step(&mut self, x: &[DVec3], lambda: f64, out: &mut [DVec3]) {
         match (self.weights, &self.guidance) {
             (NormalWeights::Bilateral { .. }, _) => {
@@ -601,65 +503,17 @@ impl Smoother for SphereLaplacian {
         self.inline_weights = false;
         match (self.weights, &self.guidance) {
             // Range term from the current normals.
-            (NormalWeights::Bilateral { sigma_s, .. }, _) => self.set_range_costs(x, sigma_s),
+            (NormalWeights::Bilateral { .. }, _) => self.set_range_costs(x),
             // Range term on the guidance normals of the current normals.
-            (NormalWeights::Guided { sigma_r, .. }, Some(guidance)) => {
+            (NormalWeights::Guided { .. }, Some(guidance)) => {
                 let mut guides = std::mem::take(&mut self.guides);
                 guides.resize(x.len(), DVec3::ZERO);
                 guidance.compute(x, &self.areas, &mut self.patch_scratch, &mut guides);
-                self.set_range_costs(&guides, sigma_r);
+                self.set_range_costs(&guides);
                 self.guides = guides;
             }
             _ => {}
         }
-    }
-}
-
-impl SphereLaplacian {
-    /// costs_ij = A_j exp(−‖c_i − c_j‖²/2σ_c² − ‖r_i − r_j‖²/2σ²) for a
-    /// range signal r (the normals for bilateral weights, the guidance
-    /// normals for guided): the two Gaussian kernels in one exponential.
-    fn set_range_costs(&mut self, range: &[DVec3], sigma: f64) {
-        let scale = -1.0 / (2.0 * sigma * sigma);
-        let g = &self.graph;
-        let mut costs = std::mem::take(&mut self.costs);
-        costs.resize(g.nnz(), 0.0);
-        let (offsets, targets) = (g.offsets(), g.targets());
-        super::par_row_blocks(g, &mut costs, |rows, block| {
-            let base = offsets[rows.start];
-            if matches!(self.weights, NormalWeights::Guided { .. }) {
-                // The spatial exponents here, not read back (see
-                // `update_geometry`): the same expression.
-                let (c, ss) = (&self.centroids, self.spatial_scale);
-                for i in rows {
-                    let (ri, ci) = (range[i], c[i]);
-                    let (start, end) = (offsets[i] - base, offsets[i + 1] - base);
-                    for (o, &j) in block[start..end].iter_mut().zip(g.row(i)) {
-                        let j = j as usize;
-                        let s = (ci - c[j]).length_squared() * ss;
-                        *o = s + (ri - range[j]).length_squared() * scale;
-                    }
-                }
-            } else {
-                let spatial = &self.spatial[base..];
-                for i in rows {
-                    let ri = range[i];
-                    let (start, end) = (offsets[i] - base, offsets[i + 1] - base);
-                    for ((o, &j), &s) in block[start..end]
-                        .iter_mut()
-                        .zip(g.row(i))
-                        .zip(&spatial[start..end])
-                    {
-                        *o = s + (ri - range[j as usize]).length_squared() * scale;
-                    }
-                }
-            }
-            exp_in_place(block);
-            for (o, &j) in block.iter_mut().zip(&targets[base..]) {
-                *o *= self.areas[j as usize];
-            }
-        });
-        self.costs = costs;
     }
 }
 
@@ -703,3 +557,4 @@ pub fn needs_vertex_ring(weights: NormalWeights, neighbours: FaceNeighbours) -> 
 
 #[cfg(test)]
 mod tests;
+mod weights;

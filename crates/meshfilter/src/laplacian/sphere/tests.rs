@@ -368,7 +368,7 @@ fn weights_computed_inside_the_step_give_the_refreshed_weights_bits() {
     ];
     for (weights, neighbours) in cases {
         let mut op = SphereLaplacian::new(&mesh, &t, weights, neighbours, &constraints).unwrap();
-        assert!(op.graph().row(0).len() > PIECE || neighbours == FaceNeighbours::Vertex);
+        assert!(op.graph().row(0).len() > weights::PIECE || neighbours == FaceNeighbours::Vertex);
         let (mut stored, mut inline) = (vec![DVec3::ZERO; n.len()], vec![DVec3::ZERO; n.len()]);
         op.refresh(&n);
         op.step(&n, 0.7, &mut stored);
