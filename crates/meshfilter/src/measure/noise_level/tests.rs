@@ -2,6 +2,7 @@
 //! the unit (mean edge lengths) independent of scale and position, known
 //! noise recovered.
 
+use super::fit::{cholesky6, solve6};
 use super::*;
 use crate::measure::noise::{add_noise, NoiseDirection};
 use crate::shapes;
