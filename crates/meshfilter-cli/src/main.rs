@@ -4,6 +4,7 @@
 
 mod args;
 mod commands;
+mod huge_pages;
 mod in_memory;
 mod memory;
 mod signals;
@@ -11,6 +12,9 @@ mod ui;
 
 use clap::Parser;
 use std::process::ExitCode;
+
+#[global_allocator]
+static ALLOCATOR: huge_pages::HugePageAllocator = huge_pages::HugePageAllocator;
 
 fn main() -> ExitCode {
     if let Some(code) = help_of_unknown_command() {
