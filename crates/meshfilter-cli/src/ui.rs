@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use meshfilter_io::{read_mesh_with, write_mesh, Format, MeshFile, WriteOptions};
+use meshfilter_io::{read_mesh_with, Format, MeshFile, WriteOptions};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -245,12 +245,25 @@ fn stdin_metadata() -> Option<std::fs::Metadata> {
 /// Writes a mesh atomically. Standard output (`-`) is refused: the reports
 /// go there, and a pipe cannot be written atomically.
 pub fn save(path: &Path, mesh: &meshfilter::Mesh, options: &WriteOptions) -> Result<()> {
+    stage(path, mesh, options)?
+        .commit()
+        .with_context(|| "could not write the result".to_string())
+}
+
+/// [`save`] up to the rename (`meshfilter_io::stage_mesh`): the caller
+/// commits the file or drops it.
+pub fn stage(
+    path: &Path,
+    mesh: &meshfilter::Mesh,
+    options: &WriteOptions,
+) -> Result<meshfilter_io::Staged> {
     if is_stdio(path) {
         return Err(usage(
             "meshes are not written to standard output (-): give a file name for -o",
         ));
     }
-    write_mesh(path, mesh, options).with_context(|| "could not write the result".to_string())
+    meshfilter_io::stage_mesh(path, mesh, options)
+        .with_context(|| "could not write the result".to_string())
 }
 
 /// Encodes an image as PNG and writes it atomically.

@@ -27,13 +27,14 @@ pub mod ply;
 pub mod stl;
 mod text;
 
+mod atomic;
+pub use atomic::{check_writable, remove_temporary_files, stage_atomic, write_atomic, Staged};
 pub use error::{At, Error, ErrorKind, FormatError};
 pub use gzip::{gunzip, gunzip_within, gzip, is_gzip, ReadLimits, MAX_GZIP_RATIO};
 
 use meshfilter::glam::DVec3;
 use meshfilter::Mesh;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A mesh file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -541,135 +542,23 @@ fn check_f32_range(mesh: &Mesh, target: &str) -> Result<(), String> {
 /// # Errors
 /// [`Error`] naming the path: unknown format, unwritable folder, disk full.
 pub fn write_mesh(path: &Path, mesh: &Mesh, options: &WriteOptions) -> Result<(), Error> {
+    stage_mesh(path, mesh, options)?.commit()
+}
+
+/// [`write_mesh`] up to the rename: the file complete and synced under a
+/// temporary name, put in place by [`Staged::commit`] (dropped, it is
+/// removed: [`stage_atomic`]).
+///
+/// # Errors
+/// As [`write_mesh`].
+pub fn stage_mesh(path: &Path, mesh: &Mesh, options: &WriteOptions) -> Result<Staged, Error> {
     let format = resolve_format(path, options.format)?;
     let bytes = serialize_mesh(mesh, format, options).map_err(|s| Error {
         path: path.to_path_buf(),
         kind: ErrorKind::CannotWrite(s),
     })?;
     if is_gzip(path) {
-        return write_atomic(path, &gzip(&bytes));
+        return stage_atomic(path, &gzip(&bytes));
     }
-    write_atomic(path, &bytes)
-}
-
-/// Writes bytes to `path` through a temporary file in the same folder, then
-/// renames it over `path`: readers never see a half-written file, and an
-/// existing file is replaced only once the new one is complete.
-///
-/// Shapes: `bytes` is the whole file to write.
-///
-/// # Errors
-/// [`Error`] naming the path.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let err = |e: std::io::Error| Error {
-        path: path.to_path_buf(),
-        kind: ErrorKind::Io(e),
-    };
-    let (dir, name) = folder_and_name(path).map_err(err)?;
-    let (tmp, mut f) = create_temporary(&dir, &name).map_err(err)?;
-    let result = (|| {
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        forget_temporary(&tmp);
-        return Err(err(e));
-    }
-    forget_temporary(&tmp);
-    Ok(())
-}
-
-/// Checks that [`write_atomic`] can write `path`, before a long job: creates
-/// and removes a temporary file next to it.
-///
-/// # Errors
-/// [`Error`] naming the path (a folder without write permission, a
-/// read-only or full disk, a name that is not a file).
-pub fn check_writable(path: &Path) -> Result<(), Error> {
-    let err = |e: std::io::Error| Error {
-        path: path.to_path_buf(),
-        kind: ErrorKind::Io(e),
-    };
-    let (dir, name) = folder_and_name(path).map_err(err)?;
-    let (tmp, f) = create_temporary(&dir, &name).map_err(err)?;
-    drop(f);
-    let removed = std::fs::remove_file(&tmp);
-    forget_temporary(&tmp);
-    removed.map_err(err)
-}
-
-/// The folder `path` is in (`.` for a bare name) and its file name.
-fn folder_and_name(path: &Path) -> std::io::Result<(PathBuf, String)> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "the output path names no file",
-        )
-    })?;
-    Ok((dir, name.to_string_lossy().into_owned()))
-}
-
-/// Temporary files being written by [`write_atomic`], so that a signal
-/// handler can remove them ([`remove_temporary_files`]); `true` once that
-/// happened (the process is exiting: no new temporary file).
-static TEMPORARIES: std::sync::Mutex<(Vec<PathBuf>, bool)> =
-    std::sync::Mutex::new((Vec::new(), false));
-
-/// Creates `.NAME.<pid>.<n>.tmp` in `dir` with `O_EXCL` (never opening a
-/// file some other writer, or a dead process with the same pid, left),
-/// and registers it. Both happen under the registry's lock, so a signal
-/// handler sees every temporary file that exists.
-fn create_temporary(dir: &Path, name: &str) -> std::io::Result<(PathBuf, std::fs::File)> {
-    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let mut registry = lock_temporaries();
-    if registry.1 {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::Interrupted,
-            "interrupted by a signal",
-        ));
-    }
-    loop {
-        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let tmp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
-        match std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)
-        {
-            Ok(f) => {
-                registry.0.push(tmp.clone());
-                return Ok((tmp, f));
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-            Err(e) => return Err(e),
-        }
-    }
-}
-
-fn lock_temporaries() -> std::sync::MutexGuard<'static, (Vec<PathBuf>, bool)> {
-    TEMPORARIES.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn forget_temporary(tmp: &Path) {
-    lock_temporaries().0.retain(|t| t != tmp);
-}
-
-/// Removes every temporary file [`write_atomic`] is writing at this moment
-/// (for a handler of SIGINT / SIGTERM that exits the process next: the
-/// interrupted writes leave nothing behind, and their outputs keep their
-/// old contents). A write that already renamed its file is complete and
-/// not touched.
-pub fn remove_temporary_files() {
-    let mut registry = lock_temporaries();
-    registry.1 = true;
-    for tmp in registry.0.drain(..) {
-        let _ = std::fs::remove_file(tmp);
-    }
+    stage_atomic(path, &bytes)
 }

@@ -204,7 +204,8 @@ impl Job {
     /// (by `what`, for the message if they make an invalid mesh) to
     /// `output`, in the input's layout when it has one
     /// ([`Job::write_options`]), and prints the change report, computed
-    /// while the file is written. Marks `input order` (when renumbered) and
+    /// while the file is written (and put in place only once the report
+    /// shows no collapse). Marks `input order` (when renumbered) and
     /// `summary and write` in `t`.
     pub fn save(
         &self,
@@ -239,9 +240,19 @@ impl Job {
             .with_positions(positions)
             .with_context(|| format!("{what} produced an invalid mesh"))?;
         let after = renumbered.as_deref().unwrap_or(result.positions());
-        // Judged before writing: a collapsed result is not written unless
-        // asked for (it would replace a good file with a flat one).
-        let change = meshfilter::measure::metrics::change(self.mesh(), &self.topology, after);
+        let write_options = self.write_options(ui, input, output, options);
+        // The file is encoded, written and synced under a temporary name
+        // while the change is measured; a collapsed result then does not
+        // replace the output unless asked for (it would replace a good file
+        // with a flat one).
+        let (change, staged) = std::thread::scope(|s| {
+            let writer = s.spawn(|| crate::ui::stage(output, &result, &write_options));
+            let change = meshfilter::measure::metrics::change(self.mesh(), &self.topology, after);
+            let staged = writer
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            (change, staged)
+        });
         // Noise is meant to roughen, not judged.
         let collapse = match what {
             "noise" => Vec::new(),
@@ -256,11 +267,9 @@ impl Job {
                 collapse_remedy(what)
             );
         }
-        crate::ui::save(
-            output,
-            &result,
-            &self.write_options(ui, input, output, options),
-        )?;
+        staged?
+            .commit()
+            .with_context(|| "could not write the result".to_string())?;
         t.mark("summary and write");
         report_change(ui, &change, self.mesh(), what);
         if !collapse.is_empty() {
