@@ -133,6 +133,15 @@ impl<'a> IsotropicLaplacian<'a> {
         self
     }
 
+    /// Sets the shortest edge length Fujiwara costs see (default
+    /// [`fujiwara_length_floor`] of the mesh): a tile of a larger mesh
+    /// ([`crate::mesh::tiles`]) gives the whole mesh's, so that its weights
+    /// are the whole mesh's bits.
+    pub fn with_length_floor(mut self, floor: f64) -> Self {
+        self.length_floor = floor;
+        self
+    }
+
     /// The (restricted) neighbourhoods the operator averages over.
     pub fn graph(&self) -> &Csr {
         &self.neighbourhoods.graph

@@ -2,7 +2,8 @@
 //! alone (paper §1–§2): [`Mesh`] itself, its [`topology`] (edges, vertex
 //! and dual graphs, boundaries), [`graph`] (the CSR layout), [`geometry`]
 //! (normals, areas, centroids), [`orientation`] (faces turned over),
-//! [`reorder`] (renumbering for locality) and [`reduce`] (sums independent
+//! [`reorder`] (renumbering for locality), [`tiles`] (tiles with exact
+//! halos) and [`reduce`] (sums independent
 //! of the thread count). It uses nothing else of the crate but its errors.
 //!
 //! The polygon mesh: f64 vertex positions and faces stored compactly.
@@ -18,6 +19,7 @@ pub mod graph;
 pub mod orientation;
 pub mod reduce;
 pub mod reorder;
+pub mod tiles;
 pub mod topology;
 
 use crate::error::MeshError;

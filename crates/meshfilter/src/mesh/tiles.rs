@@ -1,0 +1,374 @@
+//! Tiles of a mesh with halos deep enough for a filter to give, on each
+//! tile's own vertices, the same bits as on the whole mesh.
+//!
+//! A filter of `n` steps of a vertex Laplacian reads, for vertex `i`, only
+//! the vertices within `n` rings of it: a step's row `i` reads the star of
+//! `i` (its incident faces, their corners), and `n` steps compose `n`
+//! stars. A tile is therefore a contiguous range of vertex indices (its
+//! *core*; in a renumbered mesh, a compact region of space) plus a *halo*:
+//! every face incident to a vertex within `depth − 1` rings of the core,
+//! and those faces' vertices (within `depth` rings). By induction on the
+//! steps, after `s ≤ depth` steps every vertex within `depth − s` rings of
+//! the core has its true value: its star is complete in the tile, so its
+//! row (weights, boundary flag, constraints) is the whole mesh's, and it
+//! reads neighbours one ring further out, which were right one step
+//! before. With `depth ≥ n` the core is exact.
+//!
+//! Exact here means bit-identical, not close: the tile's vertices and
+//! faces keep the order they have in the whole mesh (local index increases
+//! with global index), so every star lists its neighbours in the same
+//! order, every sum is formed in the same order, and the core's results
+//! are the same `f64`s. Vertices at the halo's outer edge have truncated
+//! stars (they look like boundary vertices to the tile); their values are
+//! wrong and are never used.
+//!
+//! Values a filter takes from the whole mesh rather than from a star are
+//! given to each tile by its caller: Fujiwara weights' shortest length
+//! ([`crate::laplacian::IsotropicLaplacian::with_length_floor`]), and the
+//! indices of fixed vertices and crease edges, mapped with [`Tile::local`].
+//!
+//! The halos are found by a breadth-first search over the faces incident
+//! to each vertex (a counting sort of the corners, 4 bytes per corner);
+//! the whole mesh's topology is never built.
+
+use crate::error::MeshError;
+use crate::mesh::Mesh;
+use glam::DVec3;
+use std::ops::Range;
+
+/// The faces incident to every vertex of a mesh, and the split of its
+/// vertices into tiles.
+#[derive(Debug, Clone)]
+pub struct Tiling {
+    cores: Vec<Range<usize>>,
+    depth: usize,
+    /// `vertex_faces[offsets[v]..offsets[v + 1]]`: the faces of vertex `v`,
+    /// increasing.
+    offsets: Vec<u32>,
+    vertex_faces: Vec<u32>,
+}
+
+/// One tile: a mesh of the core's vertices and its halo (see the module
+/// docs), and where its vertices are in the whole mesh.
+#[derive(Debug, Clone)]
+pub struct Tile {
+    /// The tile's mesh: vertices and faces in the whole mesh's order.
+    pub mesh: Mesh,
+    /// The whole mesh's index of each of the tile's vertices (increasing).
+    pub vertices: Vec<u32>,
+    /// The whole mesh's index of each of the tile's faces (increasing).
+    pub faces: Vec<u32>,
+    /// The core: whole-mesh vertex indices whose results this tile gives.
+    pub core: Range<usize>,
+}
+
+impl Tiling {
+    /// `count` tiles of about equal vertex counts (contiguous index
+    /// ranges; at least one, at most one per vertex) with halos `depth`
+    /// rings deep.
+    pub fn new(mesh: &Mesh, count: usize, depth: usize) -> Self {
+        let n = mesh.vertex_count();
+        let count = count.clamp(1, n.max(1));
+        let cores = (0..count)
+            .map(|k| n * k / count..n * (k + 1) / count)
+            .collect();
+        let mut offsets = vec![0u32; n + 1];
+        for &v in mesh.face_indices() {
+            offsets[v as usize + 1] += 1;
+        }
+        for v in 0..n {
+            offsets[v + 1] += offsets[v];
+        }
+        let mut cursor = offsets.clone();
+        let mut vertex_faces = vec![0u32; mesh.face_indices().len()];
+        for (f, face) in mesh.faces().enumerate() {
+            for &v in face {
+                let c = &mut cursor[v as usize];
+                vertex_faces[*c as usize] = f as u32;
+                *c += 1;
+            }
+        }
+        Self {
+            cores,
+            depth,
+            offsets,
+            vertex_faces,
+        }
+    }
+
+    /// Number of tiles.
+    pub fn count(&self) -> usize {
+        self.cores.len()
+    }
+
+    /// Rings of halo around each core.
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// The core of tile `k` (whole-mesh vertex indices).
+    pub fn core(&self, k: usize) -> Range<usize> {
+        self.cores[k].clone()
+    }
+
+    /// The faces of vertex `v`.
+    fn faces_of(&self, v: usize) -> &[u32] {
+        &self.vertex_faces[self.offsets[v] as usize..self.offsets[v + 1] as usize]
+    }
+
+    /// Tile `k` of `mesh` (the mesh this tiling was made from).
+    ///
+    /// # Errors
+    /// A [`MeshError`] if the tile's mesh cannot be built (it cannot: its
+    /// faces are faces of a valid mesh).
+    pub fn tile(&self, mesh: &Mesh, k: usize) -> Result<Tile, MeshError> {
+        let core = self.core(k);
+        let n = mesh.vertex_count();
+        // Reached vertices and included faces, by breadth-first rings.
+        let mut reached = vec![false; n];
+        let mut included = vec![false; mesh.face_count()];
+        let mut vertices: Vec<u32> = core.clone().map(|v| v as u32).collect();
+        for v in core.clone() {
+            reached[v] = true;
+        }
+        let mut faces = Vec::new();
+        let mut frontier = 0..vertices.len();
+        for _ in 0..self.depth {
+            let end = vertices.len();
+            for i in frontier.clone() {
+                let v = vertices[i] as usize;
+                for &f in self.faces_of(v) {
+                    if std::mem::replace(&mut included[f as usize], true) {
+                        continue;
+                    }
+                    faces.push(f);
+                    for &u in mesh.face(f as usize) {
+                        if !std::mem::replace(&mut reached[u as usize], true) {
+                            vertices.push(u);
+                        }
+                    }
+                }
+            }
+            frontier = end..vertices.len();
+            if frontier.is_empty() {
+                break;
+            }
+        }
+        vertices.sort_unstable();
+        faces.sort_unstable();
+        // Whole-mesh index → tile index, for the reached vertices only.
+        let mut local = vec![u32::MAX; n];
+        for (i, &v) in vertices.iter().enumerate() {
+            local[v as usize] = i as u32;
+        }
+        let positions: Vec<DVec3> = vertices
+            .iter()
+            .map(|&v| mesh.positions()[v as usize])
+            .collect();
+        let mut face_offsets = Vec::with_capacity(faces.len() + 1);
+        let mut corners = Vec::new();
+        face_offsets.push(0u32);
+        for &f in &faces {
+            corners.extend(mesh.face(f as usize).iter().map(|&v| local[v as usize]));
+            face_offsets.push(corners.len() as u32);
+        }
+        let mesh = Mesh::new(positions, face_offsets, corners)?;
+        Ok(Tile {
+            mesh,
+            vertices,
+            faces,
+            core,
+        })
+    }
+}
+
+impl Tile {
+    /// The tile's index of whole-mesh vertex `v`, when the tile holds it.
+    pub fn local(&self, v: usize) -> Option<usize> {
+        self.vertices.binary_search(&(v as u32)).ok()
+    }
+
+    /// The tile's indices of its core vertices (a contiguous range: the
+    /// core is a range of whole-mesh indices and the order is kept).
+    pub fn core_local(&self) -> Range<usize> {
+        let start = self
+            .vertices
+            .partition_point(|&v| (v as usize) < self.core.start);
+        start..start + self.core.len()
+    }
+
+    /// Copies the core's values of `local` (one per tile vertex) into
+    /// `whole` (one per whole-mesh vertex).
+    pub fn scatter_core<T: Copy>(&self, local: &[T], whole: &mut [T]) {
+        let range = self.core_local();
+        whole[self.core.clone()].copy_from_slice(&local[range]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::smooth::{filtered, LoopOptions};
+    use crate::filter::{Filter, Window};
+    use crate::laplacian::constraints::{BoundaryMode, Constraints};
+    use crate::laplacian::isotropic::fujiwara_length_floor;
+    use crate::laplacian::{EdgeCost, IsotropicLaplacian};
+    use crate::mesh::reorder::Reordering;
+    use crate::mesh::topology::Topology;
+    use crate::shapes;
+
+    /// `filter` on `mesh` with `cost` weights, `boundary`, the vertices
+    /// `fixed` (whole-mesh indices) held.
+    fn smooth(
+        mesh: &Mesh,
+        filter: &Filter,
+        cost: EdgeCost,
+        nonlinear: bool,
+        boundary: BoundaryMode,
+        fixed: &[usize],
+        floor: f64,
+    ) -> Vec<DVec3> {
+        let topology = Topology::new(mesh);
+        let constraints = Constraints::none()
+            .with_boundary(boundary)
+            .with_fixed(mesh.vertex_count(), fixed)
+            .unwrap();
+        let mut op = IsotropicLaplacian::new(mesh, &topology, cost, &constraints)
+            .unwrap()
+            .with_nonlinear(nonlinear)
+            .with_length_floor(floor);
+        filtered(
+            &mut op,
+            mesh.positions(),
+            filter,
+            LoopOptions::default(),
+            &mut |_| {},
+        )
+        .unwrap()
+    }
+
+    /// The same run tile by tile, `count` tiles `depth` rings deep.
+    fn smooth_tiled(
+        mesh: &Mesh,
+        (count, depth): (usize, usize),
+        filter: &Filter,
+        cost: EdgeCost,
+        nonlinear: bool,
+        boundary: BoundaryMode,
+        fixed: &[usize],
+    ) -> Vec<DVec3> {
+        let tiling = Tiling::new(mesh, count, depth);
+        let floor = fujiwara_length_floor(mesh);
+        let mut out = vec![DVec3::NAN; mesh.vertex_count()];
+        for k in 0..tiling.count() {
+            let tile = tiling.tile(mesh, k).unwrap();
+            let local: Vec<usize> = fixed.iter().filter_map(|&v| tile.local(v)).collect();
+            let y = smooth(&tile.mesh, filter, cost, nonlinear, boundary, &local, floor);
+            tile.scatter_core(&y, &mut out);
+        }
+        out
+    }
+
+    fn bits(p: &[DVec3]) -> Vec<[u64; 3]> {
+        p.iter().map(|v| v.to_array().map(f64::to_bits)).collect()
+    }
+
+    #[test]
+    fn tiles_give_the_whole_meshs_bits_for_every_weight_boundary_and_filter() {
+        let patch = shapes::bumpy_patch(41);
+        let filters = [
+            Filter::taubin(0.6307, -0.6732, 10).unwrap(),
+            Filter::laplacian(0.5, 7).unwrap(),
+            Filter::windowed_sinc(0.1, 12, Window::Nuttall).unwrap(),
+        ];
+        let fixed = [0, 77, 500, 1200, 1680];
+        for filter in &filters {
+            let depth = filter.step_count();
+            for cost in [EdgeCost::Uniform, EdgeCost::Fujiwara, EdgeCost::Cotangent] {
+                for boundary in [
+                    BoundaryMode::Free,
+                    BoundaryMode::Fixed,
+                    BoundaryMode::Project,
+                    BoundaryMode::Curve,
+                ] {
+                    let nonlinear = cost != EdgeCost::Uniform && filter.step_count() == 7;
+                    let floor = fujiwara_length_floor(&patch);
+                    let whole = smooth(&patch, filter, cost, nonlinear, boundary, &fixed, floor);
+                    let tiled = smooth_tiled(
+                        &patch,
+                        (6, depth),
+                        filter,
+                        cost,
+                        nonlinear,
+                        boundary,
+                        &fixed,
+                    );
+                    assert_eq!(bits(&whole), bits(&tiled), "{cost:?} {boundary:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_halo_one_ring_short_of_the_steps_is_not_exact() {
+        let patch = shapes::bumpy_patch(41);
+        let filter = Filter::taubin(0.6307, -0.6732, 10).unwrap();
+        let args = (EdgeCost::Uniform, false, BoundaryMode::Free);
+        let whole = smooth(&patch, &filter, args.0, args.1, args.2, &[], 1e-300);
+        let short = smooth_tiled(&patch, (6, 9), &filter, args.0, args.1, args.2, &[]);
+        assert_ne!(bits(&whole), bits(&short));
+        let exact = smooth_tiled(&patch, (6, 10), &filter, args.0, args.1, args.2, &[]);
+        assert_eq!(bits(&whole), bits(&exact));
+    }
+
+    #[test]
+    fn renumbered_closed_and_high_valence_meshes_tile_exactly() {
+        let torus = shapes::shuffled(&shapes::torus(90, 40), 7);
+        let (torus, _) = Reordering::spatial(&torus);
+        let fan = shapes::fan(3000);
+        let filter = Filter::taubin(0.6307, -0.6732, 10).unwrap();
+        for mesh in [&torus, &fan] {
+            let floor = fujiwara_length_floor(mesh);
+            let whole = smooth(
+                mesh,
+                &filter,
+                EdgeCost::Cotangent,
+                false,
+                BoundaryMode::Free,
+                &[],
+                floor,
+            );
+            for count in [1, 2, 9] {
+                let tiled = smooth_tiled(
+                    mesh,
+                    (count, 10),
+                    &filter,
+                    EdgeCost::Cotangent,
+                    false,
+                    BoundaryMode::Free,
+                    &[],
+                );
+                assert_eq!(bits(&whole), bits(&tiled), "{count} tiles");
+            }
+        }
+    }
+
+    #[test]
+    fn the_tiles_cores_cover_every_vertex_once_and_halos_stop_at_depth() {
+        let patch = shapes::bumpy_patch(21);
+        let tiling = Tiling::new(&patch, 4, 2);
+        let mut seen = vec![0; patch.vertex_count()];
+        for k in 0..tiling.count() {
+            let tile = tiling.tile(&patch, k).unwrap();
+            for v in tile.core.clone() {
+                seen[v] += 1;
+            }
+            assert!(tile.vertices.windows(2).all(|w| w[0] < w[1]));
+            assert_eq!(tile.core_local().len(), tile.core.len());
+            // A patch of 21 × 21: a core of about 5 rows, 2 rings each side.
+            assert!(tile.vertices.len() <= tile.core.len() + 4 * 21 + 21);
+        }
+        assert!(seen.iter().all(|&s| s == 1));
+        assert_eq!(Tiling::new(&patch, 10_000, 1).count(), patch.vertex_count());
+    }
+}
