@@ -27,6 +27,11 @@
 //! ([`crate::laplacian::IsotropicLaplacian::with_length_floor`]), and the
 //! indices of fixed vertices and crease edges, mapped with [`Tile::local`].
 //!
+//! The denoise schedules tile the same way (tested for `fig1` and
+//! `organic`): a normal step over the dual graph reaches one ring further
+//! per step, so their depth is normal steps + vertex steps + a margin for
+//! the faces' corners and the orientation repair (docs/DESIGN.md §8).
+//!
 //! The halos are found by a breadth-first search over the faces incident
 //! to each vertex (a counting sort of the corners, 4 bytes per corner);
 //! the whole mesh's topology is never built.
@@ -208,11 +213,13 @@ impl Tile {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::denoise::{denoise, DenoiseOptions};
     use crate::filter::smooth::{filtered, LoopOptions};
     use crate::filter::{Filter, Window};
     use crate::laplacian::constraints::{BoundaryMode, Constraints};
     use crate::laplacian::isotropic::fujiwara_length_floor;
     use crate::laplacian::{EdgeCost, IsotropicLaplacian};
+    use crate::measure::noise::{add_noise, NoiseDirection};
     use crate::mesh::reorder::Reordering;
     use crate::mesh::topology::Topology;
     use crate::shapes;
@@ -370,5 +377,54 @@ mod tests {
         }
         assert!(seen.iter().all(|&s| s == 1));
         assert_eq!(Tiling::new(&patch, 10_000, 1).count(), patch.vertex_count());
+    }
+
+    /// `options` for a tile: the whole mesh's per-vertex and per-face
+    /// masks gathered for the tile's vertices and faces.
+    fn options_for(whole: &DenoiseOptions, tile: &Tile) -> DenoiseOptions {
+        let mut o = whole.clone();
+        if !o.fixed_vertices.is_empty() {
+            o.fixed_vertices = tile
+                .vertices
+                .iter()
+                .map(|&v| whole.fixed_vertices[v as usize])
+                .collect();
+        }
+        if !o.face_constraints.fixed.is_empty() {
+            o.face_constraints.fixed = tile
+                .faces
+                .iter()
+                .map(|&f| whole.face_constraints.fixed[f as usize])
+                .collect();
+        }
+        o
+    }
+
+    #[test]
+    fn denoising_tiles_deep_enough_for_both_phases_give_the_whole_meshs_bits() {
+        let clean = shapes::bumpy_patch(45);
+        let topology = Topology::new(&clean);
+        let noisy = add_noise(&clean, &topology, 0.3, NoiseDirection::Random, None, 3).unwrap();
+        let mesh = clean.with_positions(noisy).unwrap();
+        let topology = Topology::new(&mesh);
+        for options in [
+            DenoiseOptions::fig1(&topology),
+            DenoiseOptions::organic(&mesh, &topology).unwrap(),
+        ] {
+            let whole = denoise(&mesh, &topology, &options, &mut |_, _| {}).unwrap();
+            // Normal steps over the dual graph, vertex steps, two rings
+            // for the faces' own corners, and the orientation repair's.
+            let depth = options.normal_filter.step_count() + options.vertex_filter.step_count() + 6;
+            let tiling = Tiling::new(&mesh, 5, depth);
+            let mut out = vec![DVec3::NAN; mesh.vertex_count()];
+            for k in 0..tiling.count() {
+                let tile = tiling.tile(&mesh, k).unwrap();
+                let t = Topology::new(&tile.mesh);
+                let o = options_for(&options, &tile);
+                let y = denoise(&tile.mesh, &t, &o, &mut |_, _| {}).unwrap();
+                tile.scatter_core(&y.positions, &mut out);
+            }
+            assert_eq!(bits(&whole.positions), bits(&out));
+        }
     }
 }
