@@ -401,7 +401,7 @@ fn counts_are_bounded() {
         let r = meshfilter(&args);
         assert_ne!(r.status.code(), Some(0), "{args:?}");
         assert!(stderr(&r).contains(expected), "{args:?}: {}", stderr(&r));
-        assert!(start.elapsed() < Duration::from_secs(5));
+        assert!(start.elapsed() < Duration::from_secs(20));
     }
 }
 
@@ -453,6 +453,9 @@ fn fan_obj(n: usize) -> Vec<u8> {
 /// of many faces it sees a window of its fan: linear, not quadratic, in
 /// the valence). A face repeated 10⁶ times is beyond even that: `auto`
 /// does without guided filtering, `cad` is refused with the vertex named.
+/// The bound is 20 s: a debug build takes about 3 s for `cad` on the fan
+/// alone and more beside the other tests on 2 cores, while the quadratic
+/// version this guards against took 33 s at a tenth of the valence.
 #[test]
 fn high_valence_and_repeated_faces_finish_in_seconds() {
     let dir = tempfile::tempdir().unwrap();
@@ -468,7 +471,7 @@ fn high_valence_and_repeated_faces_finish_in_seconds() {
             let start = Instant::now();
             let o = denoise_verbose(input, &out, preset);
             let took = start.elapsed();
-            assert!(took < Duration::from_secs(5), "{preset} took {took:?}");
+            assert!(took < Duration::from_secs(20), "{preset} took {took:?}");
             assert_eq!(o.status.code(), Some(0), "{preset}: {}", stderr(&o));
         }
         let start = Instant::now();
@@ -479,7 +482,7 @@ fn high_valence_and_repeated_faces_finish_in_seconds() {
             out.to_str().unwrap(),
             "--allow-collapse",
         ]);
-        assert!(start.elapsed() < Duration::from_secs(5));
+        assert!(start.elapsed() < Duration::from_secs(20));
     }
 }
 
