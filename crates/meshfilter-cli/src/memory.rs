@@ -46,9 +46,45 @@ pub const SUBDIVIDE: Cost = Cost(32, 0);
 /// `noise` (measured 52 / 48).
 pub const NOISE: Cost = Cost(66, 0);
 
-/// Refuses `mesh` when `cost` for it exceeds the limit: `--max-memory`
-/// when given, otherwise the memory available now (see [`available`]).
-pub fn check(limit: Option<u64>, mesh: &Mesh, cost: Cost) -> Result<()> {
+/// Bytes per element a denoise in tiles holds for the whole mesh while
+/// the tiles run: the mesh as read and renumbered, its topology, the
+/// tiling's faces of each vertex, the positions and normals it assembles.
+pub const TILED_BASE: u64 = 90;
+
+/// `cost` run in `tiles` tiles ([`meshfilter::denoise::tiled`]): the whole
+/// mesh's part, and the filter's own cost over the tiles, half as much
+/// again for the halos.
+pub fn tiled(cost: Cost, tiles: u64) -> Cost {
+    let per_tile = |c: u64| c.div_ceil(tiles.max(1)).saturating_mul(3) / 2;
+    Cost(TILED_BASE + per_tile(cost.0), per_tile(cost.1))
+}
+
+/// The tiles a job of `cost` on `mesh` needs to stay within `budget`
+/// bytes: `None` when it fits in one piece.
+///
+/// # Errors
+/// When no number of tiles brings it within the budget (the whole mesh's
+/// part alone exceeds it).
+pub fn tiles_within(budget: u64, mesh: &Mesh, cost: Cost) -> Result<Option<u64>> {
+    if estimate(mesh, cost) <= budget {
+        return Ok(None);
+    }
+    for tiles in (1..=20).map(|k| 1u64 << k) {
+        if estimate(mesh, tiled(cost, tiles)) <= budget {
+            return Ok(Some(tiles));
+        }
+    }
+    anyhow::bail!(
+        "this mesh ({} vertices, {} faces) needs about {} even in tiles, more than --memory {}",
+        mesh.vertex_count(),
+        mesh.face_count(),
+        show_size(estimate(mesh, tiled(cost, 1 << 20))),
+        show_size(budget)
+    )
+}
+
+/// The estimated peak memory of a job of `cost` on `mesh`.
+pub fn estimate(mesh: &Mesh, cost: Cost) -> u64 {
     let elements = (mesh.vertex_count() + mesh.face_indices().len()) as u64;
     // Beyond its budget the graph is never built (the filters that need
     // it refuse the mesh, and `auto` does without them), so it costs
@@ -63,7 +99,13 @@ pub fn check(limit: Option<u64>, mesh: &Mesh, cost: Cost) -> Result<()> {
             }
         }
     };
-    let estimate = elements.saturating_mul(cost.0).saturating_add(ring);
+    elements.saturating_mul(cost.0).saturating_add(ring)
+}
+
+/// Refuses `mesh` when `cost` for it exceeds the limit: `--max-memory`
+/// when given, otherwise the memory available now (see [`available`]).
+pub fn check(limit: Option<u64>, mesh: &Mesh, cost: Cost) -> Result<()> {
+    let estimate = estimate(mesh, cost);
     let (limit, source) = match limit {
         Some(l) => (l, "the --max-memory limit"),
         None => match available() {

@@ -10,7 +10,7 @@ use crate::args::DenoiseArgs;
 use crate::ui::{count, Timings, Ui};
 use anyhow::Result;
 use meshfilter::denoise::request::IntegrateMode;
-use meshfilter::denoise::{preset_name, AutoChoice, DenoiseRequest, Plan, ScaleChoice};
+use meshfilter::denoise::{preset_name, AutoChoice, DenoiseRequest, Plan, Report, ScaleChoice};
 use meshfilter::filter::Filter;
 use meshfilter::laplacian::creases::CREASE_PREFILTER_STEPS;
 
@@ -105,7 +105,15 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
             a.normals.fix_faces.as_deref().map(std::path::Path::new),
         ],
     )?;
-    let (job, options) = super::job::Job::open(ui, &mut t, &files, true, cost)?;
+    let (file, options) = super::job::open(ui, &files)?;
+    t.mark("load");
+    let tiles = match (a.tiles, a.memory) {
+        (Some(n), _) => Some(u64::from(n)),
+        (None, Some(budget)) => crate::memory::tiles_within(budget, &file.mesh, cost)?,
+        (None, None) => None,
+    };
+    let job_cost = tiles.map_or(cost, |n| crate::memory::tiled(cost, n));
+    let job = super::job::Job::new(ui, &mut t, file, true, job_cost)?;
     let plan = plan(ui, &job, &a, request)?;
     for note in &plan.notes {
         ui.warn(&format!("{}: {}", files.input.display(), spelled(note)));
@@ -126,24 +134,10 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
     if let Some(c) = plan.auto_choice() {
         ui.info(&c.explain(faces));
     }
-    let bar = ui.progress(plan.steps_reported(faces) as u64, "denoising");
-    // Steps done: of finished runs, then phases 0 and 1 of the current one.
-    let (mut finished, mut done, mut last) = (0, [0; 2], [0; 2]);
-    let mut progress = |phase: usize, k: usize| {
-        let phase = phase.min(1);
-        if k < last[phase] {
-            // A new run started: the previous one is finished.
-            finished += done[0] + done[1];
-            done = [0; 2];
-        }
-        last[phase] = k;
-        done[phase] = k;
-        bar.set_position((finished + done[0] + done[1]) as u64)
+    let report = match tiles {
+        Some(n) => run_in_tiles(ui, &plan, &job, (n as usize, job_cost))?,
+        None => run_whole(ui, &plan, &job)?,
     };
-    let report = plan
-        .run(job.mesh(), &job.topology, &mut progress)
-        .map_err(|e| cli_error(job.error(e)))?;
-    bar.finish_and_clear();
     t.mark("filter");
     if let (Some(c), None) = (&report.auto, plan.auto_choice()) {
         ui.detail(&c.explain(faces));
@@ -194,16 +188,85 @@ leaves them)",
         &what,
     )?;
     if ui.verbose && !ui.quiet {
-        print_integration_report(
-            "the filtered normals",
-            out.psi_before,
-            out.psi_after,
-            out.solve,
-        );
+        // NaN: not known from a run in tiles (several rounds).
+        if out.psi_before.is_finite() {
+            print_integration_report(
+                "the filtered normals",
+                out.psi_before,
+                out.psi_after,
+                out.solve,
+            );
+        }
     }
     t.report();
     Ok(Chosen {
         auto: report.auto,
         scale: report.scale,
     })
+}
+
+/// Runs `plan` on the whole mesh, with a progress bar over its steps.
+fn run_whole(ui: &Ui, plan: &Plan, job: &super::job::Job) -> Result<Report> {
+    let faces = job.mesh().face_count();
+    let bar = ui.progress(plan.steps_reported(faces) as u64, "denoising");
+    // Steps done: of finished runs, then phases 0 and 1 of the current one.
+    let (mut finished, mut done, mut last) = (0, [0; 2], [0; 2]);
+    let mut progress = |phase: usize, k: usize| {
+        let phase = phase.min(1);
+        if k < last[phase] {
+            // A new run started: the previous one is finished.
+            finished += done[0] + done[1];
+            done = [0; 2];
+        }
+        last[phase] = k;
+        done[phase] = k;
+        bar.set_position((finished + done[0] + done[1]) as u64)
+    };
+    let report = plan
+        .run(job.mesh(), &job.topology, &mut progress)
+        .map_err(|e| cli_error(job.error(e)))?;
+    bar.finish_and_clear();
+    Ok(report)
+}
+
+/// Runs `plan` in `tiles` tiles (`--tiles`, `--memory`), with a progress
+/// bar over the tiles; `-v` says how it tiles. A plan that does not run in
+/// tiles is refused with the reason (and what `auto` chose, when it chose
+/// the preset that does not).
+fn run_in_tiles(
+    ui: &Ui,
+    plan: &Plan,
+    job: &super::job::Job,
+    (tiles, cost): (usize, crate::memory::Cost),
+) -> Result<Report> {
+    let refuse = |e: meshfilter::Error| {
+        let chose = match plan.auto_choice() {
+            Some(c) if c.sharp => " (auto chose cad on this mesh: --preset organic runs in tiles)",
+            _ => "",
+        };
+        crate::ui::usage(format!("{}{chose}", cli_error(e)))
+    };
+    let depth = match plan.options() {
+        [only] => meshfilter::denoise::tiled::depth(only).map_err(refuse)?,
+        _ => 0,
+    };
+    let mesh = job.mesh();
+    ui.detail(&format!(
+        "tiles: {tiles} of about {} vertices each, halos {depth} rings deep; about {} of memory \
+         (in one piece {})",
+        mesh.vertex_count().div_ceil(tiles.max(1)),
+        crate::memory::show_size(crate::memory::estimate(mesh, cost)),
+        crate::memory::show_size(crate::memory::estimate(mesh, crate::memory::DENOISE)),
+    ));
+    let bar = ui.progress(tiles as u64, "denoising (tiles)");
+    let report = plan
+        .run_tiled(mesh, &job.topology, tiles, &mut |k| {
+            bar.set_position(k as u64)
+        })
+        .map_err(|e| match e {
+            e @ meshfilter::Error::InvalidParameter { .. } => refuse(e),
+            e => cli_error(job.error(e)),
+        })?;
+    bar.finish_and_clear();
+    Ok(report)
 }

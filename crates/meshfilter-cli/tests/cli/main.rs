@@ -27,3 +27,4 @@ mod studio;
 mod studio_fuzz;
 mod subdivide;
 mod threads;
+mod tiles;

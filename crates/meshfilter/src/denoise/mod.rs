@@ -35,6 +35,7 @@ mod sample;
 pub mod scale;
 mod schedule;
 pub mod strength;
+pub mod tiled;
 pub use auto::{
     denoise_auto, judge_on_sample, AutoChoice, AUTO_EXCESS_TURN, AUTO_FLAT_DEG, AUTO_FLAT_EXCESS,
     AUTO_FLAT_RATIO, AUTO_SAMPLE_ABOVE, AUTO_SAMPLE_MARGIN, AUTO_SAMPLE_REGIONS,

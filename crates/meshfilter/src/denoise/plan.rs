@@ -618,6 +618,35 @@ impl Plan {
         self.options.iter().map(steps).sum::<usize>() + tuned
     }
 
+    /// [`Plan::run`] in `tiles` tiles ([`super::tiled`]): the same bits,
+    /// with the filter's working memory that of one tile. `tile_done(k)`
+    /// after each tile.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParameter`] for a plan that runs two
+    /// candidates (`auto` on a mesh it judges whole) or a schedule that
+    /// does not run in tiles ([`super::tiled::depth`]); as [`denoise`].
+    pub fn run_tiled(
+        &self,
+        mesh: &Mesh,
+        topology: &Topology,
+        tiles: usize,
+        tile_done: &mut dyn FnMut(usize),
+    ) -> Result<Report> {
+        let [only] = self.options.as_slice() else {
+            return Err(crate::error::invalid(
+                "tiles",
+                "auto runs both presets on a mesh this small and keeps one; choose the preset (--preset organic or fig1) to run it in tiles".to_string(),
+            ));
+        };
+        let denoised = super::tiled::denoise_tiled(mesh, topology, only, tiles, tile_done)?;
+        Ok(Report {
+            scale: None,
+            denoised,
+            auto: self.choice,
+        })
+    }
+
     /// Runs the plan on the mesh it was resolved on. `progress(phase,
     /// steps)` as in [`denoise`].
     ///

@@ -1,0 +1,194 @@
+//! `denoise --tiles N` and `--memory SIZE`: the same bytes as the run in
+//! one piece, on boundary loops, creases, polygons, a high-valence vertex,
+//! a renumbered scan-order mesh and faces repaired by the orientation
+//! check; what does not run in tiles is refused by name.
+
+use super::common::{meshfilter, run_ok, stderr, write};
+use std::path::{Path, PathBuf};
+
+fn model(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data/meshes")
+        .join(name)
+}
+
+/// `denoise INPUT ARGS` in one piece and in `tiles` tiles: the outputs'
+/// bytes are equal; returns the in-one-piece run's standard error (-v).
+fn same_bytes_in_tiles(dir: &Path, input: &Path, args: &[&str], tiles: &str) -> String {
+    let ext = input.extension().unwrap().to_str().unwrap();
+    let whole = dir.join(format!("whole.{ext}"));
+    let tiled = dir.join(format!("tiled.{ext}"));
+    let run = |out: &Path, extra: &[&str]| {
+        let mut a = vec![
+            "-v",
+            "denoise",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(args);
+        a.extend_from_slice(extra);
+        let o = meshfilter(&a);
+        assert_eq!(o.status.code(), Some(0), "{a:?}: {}", stderr(&o));
+        stderr(&o)
+    };
+    let log = run(&whole, &[]);
+    let tiled_log = run(&tiled, &["--tiles", tiles]);
+    assert!(
+        tiled_log.contains(&format!("tiles: {tiles} of about")),
+        "{tiled_log}"
+    );
+    assert!(
+        std::fs::read(&whole).unwrap() == std::fs::read(&tiled).unwrap(),
+        "{} {args:?} in {tiles} tiles: the bytes differ",
+        input.display()
+    );
+    log
+}
+
+#[test]
+fn tiles_write_the_same_bytes_on_boundaries_creases_polygons_and_fans() {
+    let dir = tempfile::tempdir().unwrap();
+    let fandisk = model("denoising/Fandisk0.3/Noisy.obj");
+    same_bytes_in_tiles(dir.path(), &fandisk, &["--preset", "organic"], "5");
+    same_bytes_in_tiles(
+        dir.path(),
+        &fandisk,
+        &["--preset", "organic", "--crease-angle", "40"],
+        "4",
+    );
+    same_bytes_in_tiles(
+        dir.path(),
+        &model("models/camelhead.off"),
+        &["--preset", "fig1"],
+        "6",
+    );
+    same_bytes_in_tiles(
+        dir.path(),
+        &model("models/3holes.off"),
+        &["--preset", "organic", "--presmooth-boundary", "2"],
+        "3",
+    );
+    same_bytes_in_tiles(
+        dir.path(),
+        &model("models/horse_quad.obj"),
+        &["--preset", "organic"],
+        "4",
+    );
+    // Zheng et al.'s bilateral schedule (Sun et al.'s vertex update).
+    same_bytes_in_tiles(
+        dir.path(),
+        &fandisk,
+        &[
+            "--normal-weights",
+            "bilateral",
+            "--normal-lambda",
+            "1",
+            "--neighbours",
+            "vertex",
+            "--normal-steps",
+            "20",
+            "--vertex-steps",
+            "10",
+        ],
+        "3",
+    );
+    let mut fan = String::from("v 0 0 0\n");
+    let n = 3000;
+    for k in 0..n {
+        let t = std::f64::consts::TAU * k as f64 / n as f64;
+        fan.push_str(&format!(
+            "v {} {} {}\n",
+            t.cos(),
+            t.sin(),
+            0.01 * ((k * 7) % 5) as f64
+        ));
+    }
+    for k in 0..n {
+        fan.push_str(&format!("f 1 {} {}\n", 2 + k, 2 + (k + 1) % n));
+    }
+    let fan = write(dir.path(), "fan.obj", fan.as_bytes());
+    same_bytes_in_tiles(dir.path(), &fan, &["--preset", "organic"], "7");
+}
+
+#[test]
+fn tiles_write_the_same_bytes_on_a_renumbered_mesh_with_repaired_faces() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let p = |name: &str| d.join(name).to_str().unwrap().to_string();
+    // 130k vertices in an order with no locality (the job renumbers them),
+    // with noise heavy enough that the filter turns faces over and the
+    // orientation check repairs them, tiles' edges included.
+    let grid = p("grid.ply");
+    run_ok(&["generate", "grid", "--resolution", "360", "-o", &grid]);
+    run_ok(&["noise", &grid, "-o", &p("noisy.ply"), "--sigma", "2.0"]);
+    let noisy = super::common::read_mesh(p("noisy.ply"));
+    let count = noisy.vertex_count();
+    let mut order: Vec<usize> = (0..count).collect();
+    let mut state = 0x2545_F491_4F6C_DD1Du64;
+    for i in (1..count).rev() {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        order.swap(i, (state % (i as u64 + 1)) as usize);
+    }
+    let mut rank = vec![0; count];
+    for (new, &old) in order.iter().enumerate() {
+        rank[old] = new;
+    }
+    let mut obj = String::new();
+    for &old in &order {
+        let v = noisy.positions()[old];
+        obj.push_str(&format!("v {:?} {:?} {:?}\n", v.x, v.y, v.z));
+    }
+    for f in noisy.faces() {
+        let [a, b, c] = [0, 1, 2].map(|k| rank[f[k] as usize] + 1);
+        obj.push_str(&format!("f {a} {b} {c}\n"));
+    }
+    let shuffled = write(d, "shuffled.obj", obj.as_bytes());
+    let log = same_bytes_in_tiles(d, &shuffled, &["--preset", "organic"], "8");
+    assert!(log.contains("no locality"), "{log}");
+    assert!(
+        log.contains("kept the faces' orientation"),
+        "no face was repaired: {log}"
+    );
+}
+
+#[test]
+fn what_does_not_run_in_tiles_is_refused_and_memory_chooses_the_tiles() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = model("denoising/Fandisk0.3/Noisy.obj");
+    let out = dir.path().join("out.obj");
+    let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
+    for (args, expected) in [
+        (&["--preset", "cad"][..], "guided filtering"),
+        (
+            &["--preset", "organic", "--integrate", "solve"][..],
+            "exact solve",
+        ),
+    ] {
+        let mut a = vec!["denoise", i, "-o", o, "--tiles", "4"];
+        a.extend_from_slice(args);
+        let r = meshfilter(&a);
+        let err = stderr(&r);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expected) && err.contains("tiles"), "{err}");
+        assert!(!out.exists());
+    }
+    let tiles_line = |memory: &str| {
+        let r = meshfilter(&[
+            "-v", "denoise", i, "-o", o, "--preset", "organic", "--memory", memory,
+        ]);
+        (r.status.code(), stderr(&r))
+    };
+    // Enough for one piece: no tiles; a little: tiles; nothing: refused.
+    let (code, err) = tiles_line("16G");
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!err.contains("tiles:"), "{err}");
+    let (code, err) = tiles_line("4M");
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("tiles:"), "{err}");
+    let (code, err) = tiles_line("1K");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("even in tiles"), "{err}");
+}
