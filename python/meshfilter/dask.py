@@ -1,4 +1,5 @@
-"""Batch runs of one filter over many mesh files on Dask.
+"""Batch runs of one filter over many mesh files on Dask, and one big mesh
+denoised in tiles spread over a cluster.
 
 ``map_files`` submits one task per file; each task reads, filters and
 writes its own file (so no mesh crosses the network: only paths and the
@@ -9,13 +10,18 @@ scheduler address. Needs the optional extra ``meshfilter[dask]``.
 >>> from distributed import Client, LocalCluster          # doctest: +SKIP
 >>> rows = map_files(glob.glob("scans/*.ply"), "clean/", operation="denoise",
 ...                  client=Client(LocalCluster(n_workers=2)))  # doctest: +SKIP
+
+``denoise_tiled`` runs one mesh's denoise as one task per tile: every task
+reads the file (on storage every worker sees), resolves the same plan and
+returns its tile's part; the client puts them together and writes the
+result, the same positions as in one piece (``meshfilter denoise --tiles``).
 """
 
 from __future__ import annotations
 
 import os
 import time
-from typing import Any, Dict, Iterable, List, Optional, Union
+from typing import Any, Dict, Iterable, List, Optional, Tuple, Union
 
 OPERATIONS = ("smooth", "denoise", "normals", "noise")
 
@@ -46,6 +52,20 @@ def process_file(input: str, output: str, operation: str = "denoise", **options:
         row["error"] = f"{type(e).__name__}: {e}"
     row["seconds"] = time.perf_counter() - start
     return row
+
+
+def _client_or_own(client: Optional[Any]) -> Tuple[Any, Optional[Any]]:
+    """The client to run on (``client``, the current one, or a new local
+    cluster's) and, when this call made it, that one again (to close)."""
+    from distributed import Client, get_client
+
+    if client is not None:
+        return client, None
+    try:
+        return get_client(), None
+    except ValueError:
+        own = Client(processes=True)
+        return own, own
 
 
 def _output_path(input: str, output_dir: str, operation: str, common: Optional[str] = None) -> str:
@@ -108,20 +128,13 @@ def map_files(
     (``FileExistsError`` otherwise), and a row's ``error`` is ``None`` only
     when its file was written.
     """
-    from distributed import Client, get_client
-
     files = [os.fspath(p) for p in inputs]
     out_dir = os.fspath(output_dir)
     outputs = _output_paths(files, out_dir, operation, keep_tree, force)
     os.makedirs(out_dir, exist_ok=True)
     for o in outputs:
         os.makedirs(os.path.dirname(o) or ".", exist_ok=True)
-    own_client = None
-    if client is None:
-        try:
-            client = get_client()
-        except ValueError:
-            own_client = client = Client(processes=True)
+    client, own_client = _client_or_own(client)
     try:
         futures = [
             client.submit(
@@ -145,3 +158,73 @@ def map_files(
     except ImportError:
         return rows
     return pd.DataFrame(rows, columns=["input", "output", "vertices", "seconds", "error"])
+
+
+def _tile_task(input: str, knobs: Dict[str, Any], tiles: int, k: int) -> Any:
+    """One tile of :func:`denoise_tiled` (runs on a worker)."""
+    from meshfilter import _core
+
+    return _core.denoise_tile(input, dict(knobs), int(tiles), int(k))
+
+
+def denoise_tiled(
+    input: Union[str, "os.PathLike[str]"],
+    output: Union[str, "os.PathLike[str]"],
+    client: Optional[Any] = None,
+    tiles: Optional[int] = None,
+    force: bool = False,
+    **knobs: Any,
+) -> str:
+    """Denoises the mesh file ``input`` in tiles, one Dask task per tile, and
+    writes ``output`` (atomically, in the input's layout as the CLI keeps
+    it): the same positions, bit for bit, as ``meshfilter denoise INPUT -o
+    OUTPUT --tiles N`` and as the run in one piece.
+
+    Every task reads ``input`` itself, renumbers it for locality as the CLI
+    does and resolves the plan of ``knobs`` (the keyword arguments of
+    :func:`meshfilter.denoise`; the resolution is deterministic, so every
+    task runs the same plan), then returns its tile's positions and normals;
+    the client puts them together, repairs the faces the filter turned over
+    on the whole mesh, and writes the result. ``input`` must be on storage
+    every worker sees. ``tiles`` [default: twice the workers] forces the
+    count, as ``--tiles`` does. A task lost with its worker is retried by
+    Dask; nothing is written until every tile is done. Returns ``output``.
+
+    Raises ``ValueError`` for a plan that does not run in tiles (the exact
+    solve, guided filtering: ``preset='cad'``, or ``auto`` on a mesh small
+    enough that it runs both presets: choose one), ``FileExistsError`` for
+    an existing ``output`` without ``force=True``.
+    """
+    import meshfilter
+    from meshfilter import _core
+
+    src, dst = os.fspath(input), os.fspath(output)
+    if os.path.abspath(src) == os.path.abspath(dst):
+        raise ValueError(f"{dst}: the output would replace the input")
+    if not force and os.path.lexists(dst):
+        raise FileExistsError(f"output {dst} exists: pass force=True to replace it")
+    client, own_client = _client_or_own(client)
+    try:
+        count = int(tiles) if tiles is not None else max(2, 2 * len(client.scheduler_info()["workers"]))
+        if count < 1:
+            raise ValueError(f"tiles must be at least 1, got {count}")
+        futures = [
+            client.submit(_tile_task, src, knobs, count, k, pure=False, retries=2)
+            for k in range(count)
+        ]
+        parts = client.gather(futures)
+    finally:
+        if own_client is not None:
+            own_client.close()
+    import numpy as np
+
+    # Arrays that crossed the network may sit unaligned in their buffers.
+    aligned = [
+        (int(start), *(np.require(a, dtype=t, requirements=["A", "C"])
+                       for a, t in zip(arrays, (np.float64, np.uint32, np.float64))))
+        for start, *arrays in parts
+    ]
+    x = _core.denoise_stitch(src, dict(knobs), count, aligned)
+    _, faces = meshfilter.read(src)
+    meshfilter.write(dst, x, faces, like=src)
+    return dst

@@ -17,6 +17,7 @@ mod arrays;
 mod filters;
 mod mesh_io;
 mod request;
+mod tiles;
 
 use filters::{integrate, smooth, spectrum, transfer};
 use mesh_io::{compare, dual, info, noise, read, render, subdivide, write};
@@ -134,5 +135,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(knobs, m)?)?;
+    m.add_function(wrap_pyfunction!(tiles::denoise_tile, m)?)?;
+    m.add_function(wrap_pyfunction!(tiles::denoise_stitch, m)?)?;
     Ok(())
 }

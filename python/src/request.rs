@@ -118,7 +118,10 @@ fn knob_value(name: &str, kind: KnobKind, value: &Bound<'_, PyAny>) -> PyResult<
 
 /// The request of the keyword arguments `knobs`, each a knob of the
 /// library named in `allowed` (all of [`KNOBS`] when `None`).
-fn request_of(knobs: &Bound<'_, PyDict>, allowed: Option<&[String]>) -> PyResult<DenoiseRequest> {
+pub(crate) fn request_of(
+    knobs: &Bound<'_, PyDict>,
+    allowed: Option<&[String]>,
+) -> PyResult<DenoiseRequest> {
     let mut fields = Map::new();
     for (key, value) in knobs.iter() {
         let name: String = key.extract()?;

@@ -25,6 +25,29 @@ def client():
     cluster.close()
 
 
+def kill_one_worker_after(client, seconds, done):
+    """A started thread that kills one of ``client``'s workers after
+    ``seconds`` (``os._exit`` on the worker) and appends True to ``done``."""
+    import threading
+    import time
+
+    def kill_one(dask_worker):  # runs on a worker
+        os._exit(1)
+
+    def killer():
+        time.sleep(seconds)
+        workers = list(client.scheduler_info()["workers"])
+        try:
+            client.run(kill_one, workers=workers[:1], wait=False)
+        except Exception:
+            pass
+        done.append(True)
+
+    t = threading.Thread(target=killer)
+    t.start()
+    return t
+
+
 def make_inputs(folder, count=20, bad=(7,)):
     src = [MESHES / "models" / n for n in ["bumpy.off", "cube.off", "cylinder.obj", "decimated-knight.off"]]
     paths = []
@@ -73,25 +96,7 @@ def test_killing_a_worker_mid_batch_loses_nothing(client, tmp_path):
     inputs = make_inputs(tmp_path / "in", count=20, bad=())
     # Heavier work per file, so that the kill lands while tasks run.
     futures_done = []
-
-    def kill_one(dask_worker):  # runs on a worker
-        os._exit(1)
-
-    import threading
-
-    def killer():
-        import time
-
-        time.sleep(0.5)
-        workers = list(client.scheduler_info()["workers"])
-        try:
-            client.run(kill_one, workers=workers[:1], wait=False)
-        except Exception:
-            pass
-        futures_done.append(True)
-
-    t = threading.Thread(target=killer)
-    t.start()
+    t = kill_one_worker_after(client, 0.5, futures_done)
     rows = rows_of(map_files(inputs, tmp_path / "out", operation="denoise", client=client,
                              normal_steps=200, vertex_steps=50))
     t.join()
@@ -124,3 +129,36 @@ def test_two_inputs_of_one_name_or_an_existing_output_lose_nothing(client, tmp_p
         map_files([a, b], out, operation="smooth", client=client, keep_tree=True)
     rows = rows_of(map_files([a, b], out, operation="smooth", client=client, keep_tree=True, force=True))
     assert [r["error"] for r in rows] == [None, None]
+
+
+def test_one_mesh_in_tiles_is_the_run_in_one_piece_bit_for_bit(client, tmp_path):
+    from meshfilter.dask import denoise_tiled
+
+    src = MESHES / "denoising" / "Fandisk0.3" / "Noisy.obj"
+    out = tmp_path / "tiled.obj"
+    assert denoise_tiled(src, out, client=client, tiles=5, preset="organic") == str(out)
+    v, f = meshfilter.read(src)
+    whole = meshfilter.denoise(v, f, preset="organic")
+    got, _ = meshfilter.read(out)
+    assert np.array_equal(got, whole)
+    # What does not run in tiles, and an output that exists, are refused.
+    with pytest.raises(ValueError, match="guided"):
+        denoise_tiled(src, tmp_path / "cad.obj", client=client, tiles=3, preset="cad")
+    with pytest.raises(FileExistsError):
+        denoise_tiled(src, out, client=client, tiles=3, preset="organic")
+    assert not (tmp_path / "cad.obj").exists()
+
+
+def test_killing_a_worker_during_a_tiled_run_changes_nothing(client, tmp_path):
+    from meshfilter.dask import denoise_tiled
+
+    src = MESHES / "models" / "face.obj"
+    knobs = dict(preset="organic", normal_steps=120)
+    out = tmp_path / "tiled.obj"
+    t = kill_one_worker_after(client, 1.0, [])
+    denoise_tiled(src, out, client=client, tiles=6, **knobs)
+    t.join()
+    v, f = meshfilter.read(src)
+    got, _ = meshfilter.read(out)
+    assert np.array_equal(got, meshfilter.denoise(v, f, **knobs))
+    assert sorted(os.listdir(tmp_path)) == ["tiled.obj"]  # no temporary file left

@@ -90,60 +90,180 @@ pub fn denoise_tiled(
     tiles: usize,
     tile_done: &mut dyn FnMut(usize),
 ) -> Result<Denoised> {
-    let depth = depth(options)?;
-    let mut inner = options.clone();
-    inner.keep_orientation = false;
-    if let NormalWeights::Bilateral {
-        sigma_c: sigma_c @ None,
-        ..
-    } = &mut inner.normal_weights
-    {
-        let mut centroids = Vec::new();
-        face_centroids_into(mesh, &mut centroids);
-        *sigma_c = Some(mean_adjacent_centroid_distance(topology, &centroids));
-    }
-    let tiling = Tiling::new(mesh, tiles, depth);
-    let mut positions = vec![DVec3::ZERO; mesh.vertex_count()];
-    let mut normals = vec![DVec3::ZERO; mesh.face_count()];
-    for k in 0..tiling.count() {
+    let run = TiledRun::new(mesh, topology, options, tiles)?;
+    let mut parts = Vec::with_capacity(run.count());
+    for k in 0..run.count() {
         crate::cancel::check()?;
-        let tile = tiling.tile(mesh, k)?;
-        let tile_topology = Topology::new(&tile.mesh);
-        let o = for_tile(&inner, &tile, topology, &tile_topology);
-        let d = denoise(&tile.mesh, &tile_topology, &o, &mut |_, _| {})?;
-        tile.scatter_core(&d.positions, &mut positions);
-        // A face belongs to the tile of its first corner: at no distance
-        // from that core, its filtered normal is exact there.
-        for (local, &f) in tile.faces.iter().enumerate() {
-            if tile.core.contains(&(mesh.face(f as usize)[0] as usize)) {
-                normals[f as usize] = d.normals[local];
-            }
-        }
+        parts.push(run.tile(k)?);
         tile_done(k + 1);
     }
-    // ψ as the in-core run reports it when its start is the input (one
-    // round, no pre-smoothing); NaN otherwise (not reported).
-    let starts_from_input = options.rounds == 1 && options.boundary_presmoothing.is_none();
-    let (psi_before, psi_after) = match starts_from_input {
-        true => (
-            psi(topology, &normals, mesh.positions()),
-            psi(topology, &normals, &positions),
-        ),
-        false => (f64::NAN, f64::NAN),
-    };
-    let mut out = Denoised {
-        positions,
-        restored: Default::default(),
-        normals,
-        psi_before,
-        psi_after,
-        solve: None,
-        scale: None,
-    };
-    if options.keep_orientation {
-        out.keep_orientation(mesh, topology);
+    run.assemble(&parts)
+}
+
+/// A denoise in tiles, one tile at a time or each on its own worker: the
+/// tiling and the schedule every tile runs ([`TiledRun::tile`]), and the
+/// whole result put together from the tiles' parts
+/// ([`TiledRun::assemble`]). Any process that builds a `TiledRun` from the
+/// same mesh and options builds the same one, so the tiles of one run can
+/// be computed by different processes.
+#[derive(Debug)]
+pub struct TiledRun<'a> {
+    mesh: &'a Mesh,
+    topology: &'a Topology,
+    options: &'a DenoiseOptions,
+    /// `options` without the repair, with the whole mesh's bilateral scale.
+    inner: DenoiseOptions,
+    tiling: Tiling,
+}
+
+/// What one tile gives: its core's positions and the filtered normals of
+/// the faces it owns (those whose first corner is in its core).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TilePart {
+    /// The first vertex of the core.
+    pub start: usize,
+    /// The core's positions, from vertex `start` on.
+    pub positions: Vec<DVec3>,
+    /// The faces the tile owns, increasing.
+    pub faces: Vec<u32>,
+    /// Their filtered normals.
+    pub normals: Vec<DVec3>,
+}
+
+impl<'a> TiledRun<'a> {
+    /// The run of `options` on `mesh` in `tiles` tiles.
+    ///
+    /// # Errors
+    /// As [`depth`].
+    pub fn new(
+        mesh: &'a Mesh,
+        topology: &'a Topology,
+        options: &'a DenoiseOptions,
+        tiles: usize,
+    ) -> Result<Self> {
+        let depth = depth(options)?;
+        let mut inner = options.clone();
+        inner.keep_orientation = false;
+        if let NormalWeights::Bilateral {
+            sigma_c: sigma_c @ None,
+            ..
+        } = &mut inner.normal_weights
+        {
+            let mut centroids = Vec::new();
+            face_centroids_into(mesh, &mut centroids);
+            *sigma_c = Some(mean_adjacent_centroid_distance(topology, &centroids));
+        }
+        Ok(Self {
+            mesh,
+            topology,
+            options,
+            inner,
+            tiling: Tiling::new(mesh, tiles, depth),
+        })
     }
-    Ok(out)
+
+    /// Number of tiles.
+    pub fn count(&self) -> usize {
+        self.tiling.count()
+    }
+
+    /// Rings of halo around each core.
+    pub fn depth(&self) -> usize {
+        self.tiling.depth()
+    }
+
+    /// Tile `k` denoised.
+    ///
+    /// # Errors
+    /// As [`denoise`].
+    pub fn tile(&self, k: usize) -> Result<TilePart> {
+        let tile = self.tiling.tile(self.mesh, k)?;
+        let tile_topology = Topology::new(&tile.mesh);
+        let o = for_tile(&self.inner, &tile, self.topology, &tile_topology);
+        let d = denoise(&tile.mesh, &tile_topology, &o, &mut |_, _| {})?;
+        // A face belongs to the tile of its first corner: at no distance
+        // from that core, its filtered normal is exact there.
+        let (mut faces, mut normals) = (Vec::new(), Vec::new());
+        for (local, &f) in tile.faces.iter().enumerate() {
+            if tile
+                .core
+                .contains(&(self.mesh.face(f as usize)[0] as usize))
+            {
+                faces.push(f);
+                normals.push(d.normals[local]);
+            }
+        }
+        Ok(TilePart {
+            start: tile.core.start,
+            positions: d.positions[tile.core_local()].to_vec(),
+            faces,
+            normals,
+        })
+    }
+
+    /// The whole result from every tile's part (in any order), the
+    /// orientation repair run on it when the options ask for it.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParameter`] when the parts are not one of
+    /// each tile of this run.
+    pub fn assemble(&self, parts: &[TilePart]) -> Result<Denoised> {
+        let (mesh, topology, options) = (self.mesh, self.topology, self.options);
+        let mut positions = vec![DVec3::NAN; mesh.vertex_count()];
+        let mut normals = vec![DVec3::NAN; mesh.face_count()];
+        let mut seen = vec![false; self.count()];
+        for part in parts {
+            let k = (0..self.count()).find(|&k| self.tiling.core(k).start == part.start);
+            let fits = k.is_some_and(|k| {
+                self.tiling.core(k).len() == part.positions.len()
+                    && part.faces.len() == part.normals.len()
+                    && part.faces.iter().all(|&f| (f as usize) < mesh.face_count())
+            });
+            let Some(k) = k.filter(|_| fits) else {
+                return Err(invalid(
+                    "tiles",
+                    format!(
+                        "a part starting at vertex {} is not a tile of this run",
+                        part.start
+                    ),
+                ));
+            };
+            seen[k] = true;
+            positions[self.tiling.core(k)].copy_from_slice(&part.positions);
+            for (&f, &n) in part.faces.iter().zip(&part.normals) {
+                normals[f as usize] = n;
+            }
+        }
+        if let Some(k) = seen.iter().position(|&s| !s) {
+            return Err(invalid(
+                "tiles",
+                format!("tile {k} of {} is missing", self.count()),
+            ));
+        }
+        // ψ as the in-core run reports it when its start is the input
+        // (one round, no pre-smoothing); NaN otherwise (not reported).
+        let starts_from_input = options.rounds == 1 && options.boundary_presmoothing.is_none();
+        let (psi_before, psi_after) = match starts_from_input {
+            true => (
+                psi(topology, &normals, mesh.positions()),
+                psi(topology, &normals, &positions),
+            ),
+            false => (f64::NAN, f64::NAN),
+        };
+        let mut out = Denoised {
+            positions,
+            restored: Default::default(),
+            normals,
+            psi_before,
+            psi_after,
+            solve: None,
+            scale: None,
+        };
+        if options.keep_orientation {
+            out.keep_orientation(mesh, topology);
+        }
+        Ok(out)
+    }
 }
 
 /// `options` with the whole mesh's masks gathered for `tile`.
