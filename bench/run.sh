@@ -11,6 +11,8 @@
 #   bench/gmnf.sh GUIDEDDENOISING_CHECKOUT   (guided and bilateral filtering
 #                              against the reference C++ of Zhang et al.)
 #   bench/fan.sh [N ...]       (cad on fans of N triangles around one vertex)
+#   bench/tiles.sh [RESOLUTION] [TILES ...]   (denoise in tiles against
+#                              the run in one piece: time, peak, same bytes)
 #   bench/default_at_scale.sh [RUNS]   (the default against --preset organic
 #                              on a 2M-face noisy torus and a 1.1M-face scan-
 #                              order bunny, whole process, each stage)

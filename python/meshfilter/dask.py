@@ -178,7 +178,9 @@ def denoise_tiled(
     """Denoises the mesh file ``input`` in tiles, one Dask task per tile, and
     writes ``output`` (atomically, in the input's layout as the CLI keeps
     it): the same positions, bit for bit, as ``meshfilter denoise INPUT -o
-    OUTPUT --tiles N`` and as the run in one piece.
+    OUTPUT`` in one piece and with ``--tiles N`` (and as
+    :func:`meshfilter.denoise` on a mesh whose order the CLI keeps; one it
+    renumbers for locality forms its sums in another order there).
 
     Every task reads ``input`` itself, renumbers it for locality as the CLI
     does and resolves the plan of ``knobs`` (the keyword arguments of
