@@ -244,15 +244,14 @@ impl Job {
         // The file is encoded, written and synced under a temporary name
         // while the change is measured; a collapsed result then does not
         // replace the output unless asked for (it would replace a good file
-        // with a flat one).
-        let (change, staged) = std::thread::scope(|s| {
-            let writer = s.spawn(|| crate::ui::stage(output, &result, &write_options));
-            let change = meshfilter::measure::metrics::change(self.mesh(), &self.topology, after);
-            let staged = writer
-                .join()
-                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-            (change, staged)
-        });
+        // with a flat one). Both halves run on rayon's pool (a thread of our
+        // own waiting for the pool, from a worker of a one-thread pool, would
+        // wait for itself): on two threads the sync waits on one while the
+        // other measures; on one they run in turn.
+        let (change, staged) = rayon::join(
+            || meshfilter::measure::metrics::change(self.mesh(), &self.topology, after),
+            || crate::ui::stage(output, &result, &write_options),
+        );
         // Noise is meant to roughen, not judged.
         let collapse = match what {
             "noise" => Vec::new(),
