@@ -192,3 +192,23 @@ fn what_does_not_run_in_tiles_is_refused_and_memory_chooses_the_tiles() {
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("even in tiles"), "{err}");
 }
+
+#[test]
+fn the_plan_says_how_it_tiles() {
+    let input = model("denoising/Fandisk0.3/Noisy.obj");
+    let i = input.to_str().unwrap();
+    let plan = |args: &[&str]| -> serde_json::Value {
+        let mut a = vec!["denoise", i, "--plan"];
+        a.extend_from_slice(args);
+        serde_json::from_str(&run_ok(&a)).unwrap()
+    };
+    let organic = plan(&["--preset", "organic", "--tiles", "4"]);
+    assert_eq!(organic["tiles"]["count"], 4);
+    let steps = organic["runs"][0]["normal_filter"]["steps"].as_u64().unwrap();
+    // One round: normal steps + 10 vertex steps + 2, and 2 rings more.
+    assert_eq!(organic["tiles"]["depth_rings"], steps + 10 + 2 + 2);
+    let cad = plan(&["--preset", "cad", "--tiles", "4"]);
+    assert!(cad["tiles"]["refused"].as_str().unwrap().contains("guided"));
+    assert!(plan(&["--preset", "organic", "--memory", "16G"])["tiles"]["count"].is_null());
+    assert!(plan(&["--preset", "organic"]).get("tiles").is_none());
+}
