@@ -204,7 +204,9 @@ fn the_plan_says_how_it_tiles() {
     };
     let organic = plan(&["--preset", "organic", "--tiles", "4"]);
     assert_eq!(organic["tiles"]["count"], 4);
-    let steps = organic["runs"][0]["normal_filter"]["steps"].as_u64().unwrap();
+    let steps = organic["runs"][0]["normal_filter"]["steps"]
+        .as_u64()
+        .unwrap();
     // One round: normal steps + 10 vertex steps + 2, and 2 rings more.
     assert_eq!(organic["tiles"]["depth_rings"], steps + 10 + 2 + 2);
     let cad = plan(&["--preset", "cad", "--tiles", "4"]);
