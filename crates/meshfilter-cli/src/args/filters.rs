@@ -136,7 +136,24 @@ pub struct SmoothArgs {
     #[command(flatten)]
     pub operator: OperatorOptions,
     #[command(flatten)]
+    pub tiling: TileOptions,
+    #[command(flatten)]
     pub files: FileArgs,
+}
+
+/// Running a filter in tiles (`smooth`, `denoise`).
+#[derive(Debug, Args)]
+pub struct TileOptions {
+    /// Run the filter in N tiles, one at a time: the same result, bit for bit, with the filter's
+    /// working memory that of one tile (each tile carries a halo as deep as the filter reads).
+    /// Every smooth filter; denoise's schedules whose steps read a bounded neighbourhood
+    /// (organic, fig1, bilateral), not the exact solve or guided filtering (cad)
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100_000), help_heading = "Tiles")]
+    pub tiles: Option<u32>,
+    /// Run in tiles when the in-memory run's estimate exceeds SIZE (512M, 8G; binary units): as
+    /// many tiles as that takes, judged from the estimate
+    #[arg(long, value_name = "SIZE", value_parser = crate::memory::parse_size, help_heading = "Tiles")]
+    pub memory: Option<u64>,
 }
 
 /// Filters of face normals on the sphere (product form only).
@@ -387,16 +404,8 @@ pub struct DenoiseArgs {
     /// preset auto chose on a large mesh) and write nothing; -o is then not needed.
     #[arg(long)]
     pub plan: bool,
-    /// Run the filter in N tiles, one at a time: the same result, bit for bit, with the filter's
-    /// working memory that of one tile (each tile carries a halo as deep as the filter reads).
-    /// For schedules whose steps read a bounded neighbourhood (organic, fig1, bilateral); not
-    /// the exact solve or guided filtering (cad)
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100_000), help_heading = "Tiles")]
-    pub tiles: Option<u32>,
-    /// Run in tiles when the in-memory run's estimate exceeds SIZE (512M, 8G; binary units): as
-    /// many tiles as that takes, judged from the estimate
-    #[arg(long, value_name = "SIZE", value_parser = crate::memory::parse_size, help_heading = "Tiles")]
-    pub memory: Option<u64>,
+    #[command(flatten)]
+    pub tiling: TileOptions,
     #[command(flatten)]
     pub files: PlannedFileArgs,
 }

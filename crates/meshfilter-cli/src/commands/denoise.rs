@@ -92,7 +92,7 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
         let job = super::job::Job::open_input(ui, &mut t, &files, true, cost)?;
         let resolved = plan(ui, &job, &a, request.clone())?;
         let mut value = serde_json::to_value(&resolved)?;
-        if a.tiles.is_some() || a.memory.is_some() {
+        if a.tiling.tiles.is_some() || a.tiling.memory.is_some() {
             value["tiles"] = tiles_json(&a, &job, cost, &resolved)?;
         }
         let json = serde_json::to_string_pretty(&value)?;
@@ -112,7 +112,7 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
     )?;
     let (file, options) = super::job::open(ui, &files)?;
     t.mark("load");
-    let tiles = tile_count(&a, &file.mesh, cost)?;
+    let tiles = super::job::tile_count(&a.tiling, &file.mesh, cost)?;
     let job_cost = tiles.map_or(cost, |n| crate::memory::tiled(cost, n));
     let job = super::job::Job::new(ui, &mut t, file, true, job_cost)?;
     let plan = plan(ui, &job, &a, request)?;
@@ -272,20 +272,6 @@ fn run_in_tiles(
     Ok(report)
 }
 
-/// The tiles `--tiles` or `--memory` ask for on `mesh` (`None`: in one
-/// piece).
-fn tile_count(
-    a: &DenoiseArgs,
-    mesh: &meshfilter::Mesh,
-    cost: crate::memory::Cost,
-) -> Result<Option<u64>> {
-    Ok(match (a.tiles, a.memory) {
-        (Some(n), _) => Some(u64::from(n)),
-        (None, Some(budget)) => crate::memory::tiles_within(budget, mesh, cost)?,
-        (None, None) => None,
-    })
-}
-
 /// What `--plan` says of `--tiles` / `--memory`: the count and the halo's
 /// depth, `count: null` when the run fits in one piece, or why the plan
 /// does not run in tiles.
@@ -295,7 +281,7 @@ fn tiles_json(
     cost: crate::memory::Cost,
     plan: &Plan,
 ) -> Result<serde_json::Value> {
-    let Some(count) = tile_count(a, job.mesh(), cost)? else {
+    let Some(count) = super::job::tile_count(&a.tiling, job.mesh(), cost)? else {
         return Ok(serde_json::json!({ "count": null, "reason": "the run fits in one piece" }));
     };
     let depth = match plan.options() {

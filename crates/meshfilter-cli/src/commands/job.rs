@@ -489,3 +489,17 @@ pub(crate) fn open(ui: &Ui, files: &FileArgs) -> Result<(MeshFile, WriteOptions<
         &files.out,
     )
 }
+
+/// The tiles `--tiles` or `--memory` ask for on `mesh` for a job of
+/// `cost` (`None`: in one piece).
+pub(crate) fn tile_count(
+    t: &crate::args::TileOptions,
+    mesh: &Mesh,
+    cost: Cost,
+) -> Result<Option<u64>> {
+    Ok(match (t.tiles, t.memory) {
+        (Some(n), _) => Some(u64::from(n)),
+        (None, Some(budget)) => crate::memory::tiles_within(budget, mesh, cost)?,
+        (None, None) => None,
+    })
+}

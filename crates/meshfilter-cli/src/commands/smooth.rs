@@ -23,8 +23,27 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
             a.operator.creases.creases.as_deref(),
         ],
     )?;
-    let (job, options) = super::job::Job::open(ui, &mut t, &a.files, true, crate::memory::SMOOTH)?;
+    let (file, options) = super::job::open(ui, &a.files)?;
+    t.mark("load");
+    let cost = crate::memory::SMOOTH;
+    let tiles = super::job::tile_count(&a.tiling, &file.mesh, cost)?;
+    let job_cost = tiles.map_or(cost, |n| crate::memory::tiled(cost, n));
+    let job = super::job::Job::new(ui, &mut t, file, true, job_cost)?;
     let constraints = build_constraints(ui, &job, &a.operator)?;
+    if let Some(n) = tiles {
+        let x = smooth_in_tiles(ui, &job, &a, &filter, &constraints, n as usize)?;
+        t.mark("steps");
+        job.save(
+            ui,
+            &mut t,
+            (&a.files.input, &a.files.output),
+            x,
+            &options,
+            "smoothing",
+        )?;
+        t.report();
+        return Ok(());
+    }
     let mesh = job.mesh();
     let mut op = IsotropicLaplacian::new(
         mesh,
@@ -53,4 +72,76 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     )?;
     t.report();
     Ok(())
+}
+
+/// `filter` on the job's mesh in `tiles` tiles ([`meshfilter::mesh::tiles`],
+/// halos as many rings deep as the filter has steps): the same bits as in
+/// one piece. The whole mesh's constraints (fixed vertices, crease edges)
+/// and Fujiwara floor are handed to each tile.
+fn smooth_in_tiles(
+    ui: &Ui,
+    job: &super::job::Job,
+    a: &SmoothArgs,
+    filter: &meshfilter::filter::Filter,
+    constraints: &meshfilter::laplacian::constraints::Constraints,
+    tiles: usize,
+) -> Result<Vec<glam::DVec3>> {
+    use meshfilter::laplacian::constraints::Constraints;
+    use meshfilter::mesh::tiles::Tiling;
+    let mesh = job.mesh();
+    let depth = filter.step_count();
+    let tiling = Tiling::new(mesh, tiles, depth);
+    ui.detail(&format!(
+        "tiles: {} of about {} vertices each, halos {depth} rings deep",
+        tiling.count(),
+        mesh.vertex_count().div_ceil(tiling.count())
+    ));
+    let floor = meshfilter::laplacian::isotropic::fujiwara_length_floor(mesh);
+    let loop_options =
+        LoopOptions::default().with_refresh_every(a.operator.refresh_every.unwrap_or(1));
+    let bar = ui.progress(tiling.count() as u64, "smoothing (tiles)");
+    let mut out = vec![glam::DVec3::ZERO; mesh.vertex_count()];
+    for k in 0..tiling.count() {
+        let tile = tiling.tile(mesh, k)?;
+        let topology = meshfilter::Topology::new(&tile.mesh);
+        let fixed: Vec<usize> = match constraints.fixed.is_empty() {
+            true => Vec::new(),
+            false => (0..tile.vertices.len())
+                .filter(|&l| constraints.fixed[tile.vertices[l] as usize])
+                .collect(),
+        };
+        let creases = match constraints.creases.is_empty() {
+            true => Vec::new(),
+            false => topology
+                .edges()
+                .iter()
+                .map(|&[p, q]| {
+                    let (p, q) = (tile.vertices[p as usize], tile.vertices[q as usize]);
+                    job.topology
+                        .find_edge(p, q)
+                        .is_some_and(|e| constraints.creases[e as usize])
+                })
+                .collect(),
+        };
+        let c = Constraints::none()
+            .with_boundary(constraints.boundary)
+            .with_fixed(tile.mesh.vertex_count(), &fixed)?
+            .with_creases(creases);
+        let mut op =
+            IsotropicLaplacian::new(&tile.mesh, &topology, edge_cost(a.operator.weights), &c)?
+                .with_nonlinear(a.operator.nonlinear)
+                .with_length_floor(floor);
+        let y = filtered(
+            &mut op,
+            tile.mesh.positions(),
+            filter,
+            loop_options,
+            &mut |_| {},
+        )
+        .map_err(|e| job.error(e))?;
+        tile.scatter_core(&y, &mut out);
+        bar.set_position(k as u64 + 1);
+    }
+    bar.finish_and_clear();
+    Ok(out)
 }

@@ -1,4 +1,4 @@
-//! `denoise --tiles N` and `--memory SIZE`: the same bytes as the run in
+//! `denoise --tiles N`, `smooth --tiles N` and `--memory SIZE`: the same bytes as the run in
 //! one piece, on boundary loops, creases, polygons, a high-valence vertex,
 //! a renumbered scan-order mesh and faces repaired by the orientation
 //! check; what does not run in tiles is refused by name.
@@ -15,13 +15,18 @@ fn model(name: &str) -> PathBuf {
 /// `denoise INPUT ARGS` in one piece and in `tiles` tiles: the outputs'
 /// bytes are equal; returns the in-one-piece run's standard error (-v).
 fn same_bytes_in_tiles(dir: &Path, input: &Path, args: &[&str], tiles: &str) -> String {
+    same_bytes_of("denoise", dir, input, args, tiles)
+}
+
+/// [`same_bytes_in_tiles`] for `command` (`smooth` or `denoise`).
+fn same_bytes_of(command: &str, dir: &Path, input: &Path, args: &[&str], tiles: &str) -> String {
     let ext = input.extension().unwrap().to_str().unwrap();
     let whole = dir.join(format!("whole.{ext}"));
     let tiled = dir.join(format!("tiled.{ext}"));
     let run = |out: &Path, extra: &[&str]| {
         let mut a = vec![
             "-v",
-            "denoise",
+            command,
             input.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
@@ -213,4 +218,38 @@ fn the_plan_says_how_it_tiles() {
     assert!(cad["tiles"]["refused"].as_str().unwrap().contains("guided"));
     assert!(plan(&["--preset", "organic", "--memory", "16G"])["tiles"]["count"].is_null());
     assert!(plan(&["--preset", "organic"]).get("tiles").is_none());
+}
+
+#[test]
+fn smoothing_in_tiles_writes_the_same_bytes_for_every_weight_boundary_and_constraint() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let fandisk = model("denoising/Fandisk0.3/Noisy.obj");
+    let camel = model("models/camelhead.off");
+    let fix = write(d, "fix.txt", b"0\n17\n400\n5000\n");
+    let fix = fix.to_str().unwrap();
+    for (input, args) in [
+        (&fandisk, &["-n", "20"][..]),
+        (&fandisk, &["--crease-angle", "40", "-f", "sinc"][..]),
+        (
+            &camel,
+            &["--weights", "cotan", "--boundary", "curve", "--fix", fix][..],
+        ),
+        (
+            &camel,
+            &[
+                "--weights",
+                "fujiwara",
+                "--nonlinear",
+                "--boundary",
+                "project",
+            ][..],
+        ),
+        (
+            &model("models/horse_quad.obj"),
+            &["-f", "laplacian", "--boundary", "fixed"][..],
+        ),
+    ] {
+        same_bytes_of("smooth", d, input, args, "5");
+    }
 }
