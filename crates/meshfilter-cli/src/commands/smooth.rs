@@ -30,37 +30,29 @@ pub fn run(ui: &Ui, a: SmoothArgs) -> Result<()> {
     let job_cost = tiles.map_or(cost, |n| crate::memory::tiled(cost, n));
     let job = super::job::Job::new(ui, &mut t, file, true, job_cost)?;
     let constraints = build_constraints(ui, &job, &a.operator)?;
-    if let Some(n) = tiles {
-        let x = smooth_in_tiles(ui, &job, &a, &filter, &constraints, n as usize)?;
-        t.mark("steps");
-        job.save(
-            ui,
-            &mut t,
-            (&a.files.input, &a.files.output),
-            x,
-            &options,
-            "smoothing",
-        )?;
-        t.report();
-        return Ok(());
-    }
-    let mesh = job.mesh();
-    let mut op = IsotropicLaplacian::new(
-        mesh,
-        &job.topology,
-        edge_cost(a.operator.weights),
-        &constraints,
-    )?
-    .with_nonlinear(a.operator.nonlinear);
-    t.mark("operator");
-    let bar = ui.progress(filter.step_count() as u64, "smoothing");
-    let loop_options =
-        LoopOptions::default().with_refresh_every(a.operator.refresh_every.unwrap_or(1));
-    let x = filtered(&mut op, mesh.positions(), &filter, loop_options, &mut |k| {
-        bar.set_position(k as u64)
-    })
-    .map_err(|e| job.error(e))?;
-    bar.finish_and_clear();
+    let x = match tiles {
+        Some(n) => smooth_in_tiles(ui, &job, &a, &filter, &constraints, n as usize)?,
+        None => {
+            let mesh = job.mesh();
+            let mut op = IsotropicLaplacian::new(
+                mesh,
+                &job.topology,
+                edge_cost(a.operator.weights),
+                &constraints,
+            )?
+            .with_nonlinear(a.operator.nonlinear);
+            t.mark("operator");
+            let bar = ui.progress(filter.step_count() as u64, "smoothing");
+            let loop_options =
+                LoopOptions::default().with_refresh_every(a.operator.refresh_every.unwrap_or(1));
+            let x = filtered(&mut op, mesh.positions(), &filter, loop_options, &mut |k| {
+                bar.set_position(k as u64)
+            })
+            .map_err(|e| job.error(e))?;
+            bar.finish_and_clear();
+            x
+        }
+    };
     t.mark("steps");
     job.save(
         ui,
