@@ -79,3 +79,17 @@ pub fn read_png(path: &Path) -> (usize, usize, Vec<u8>) {
     buf.truncate(info.buffer_size());
     (info.width as usize, info.height as usize, buf)
 }
+
+/// A fan of `n` slightly bumpy triangles around one vertex (valence `n`).
+pub fn fan_obj(n: usize) -> Vec<u8> {
+    let mut text = String::from("v 0 0 0\n");
+    for k in 0..n {
+        let t = std::f64::consts::TAU * k as f64 / n as f64;
+        let bump = 0.001 * ((k * 7919) % 13) as f64 / 13.0;
+        text.push_str(&format!("v {} {} {bump}\n", t.cos(), t.sin()));
+    }
+    for k in 0..n {
+        text.push_str(&format!("f 1 {} {}\n", 2 + k, 2 + (k + 1) % n));
+    }
+    text.into_bytes()
+}

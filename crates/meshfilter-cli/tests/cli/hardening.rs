@@ -4,7 +4,7 @@
 //! lose outputs, glTF buffers that point anywhere, counts without bound,
 //! and gzip files we write but refused to read.
 
-use super::common::{meshfilter, read_mesh, run_ok, stderr, write};
+use super::common::{fan_obj, meshfilter, read_mesh, run_ok, stderr, write};
 use super::studio::{raw, Studio};
 use std::io::Write as _;
 use std::net::TcpStream;
@@ -432,20 +432,6 @@ fn what_we_gzip_we_read() {
     let o = meshfilter(&["info", gz.to_str().unwrap(), "--max-memory", "100K"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("memory limit"), "{}", stderr(&o));
-}
-
-/// A fan of `n` slightly bumpy triangles around one vertex (valence `n`).
-fn fan_obj(n: usize) -> Vec<u8> {
-    let mut text = String::from("v 0 0 0\n");
-    for k in 0..n {
-        let t = std::f64::consts::TAU * k as f64 / n as f64;
-        let bump = 0.001 * ((k * 7919) % 13) as f64 / 13.0;
-        text.push_str(&format!("v {} {} {bump}\n", t.cos(), t.sin()));
-    }
-    for k in 0..n {
-        text.push_str(&format!("f 1 {} {}\n", 2 + k, 2 + (k + 1) % n));
-    }
-    text.into_bytes()
 }
 
 /// Item 7: a fan of 10⁵ faces and a file of repeated faces finish in

@@ -3,7 +3,7 @@
 //! a renumbered scan-order mesh and faces repaired by the orientation
 //! check; what does not run in tiles is refused by name.
 
-use super::common::{meshfilter, run_ok, stderr, write};
+use super::common::{fan_obj, meshfilter, run_ok, stderr, write};
 use std::path::{Path, PathBuf};
 
 fn model(name: &str) -> PathBuf {
@@ -98,21 +98,7 @@ fn tiles_write_the_same_bytes_on_boundaries_creases_polygons_and_fans() {
         ],
         "3",
     );
-    let mut fan = String::from("v 0 0 0\n");
-    let n = 3000;
-    for k in 0..n {
-        let t = std::f64::consts::TAU * k as f64 / n as f64;
-        fan.push_str(&format!(
-            "v {} {} {}\n",
-            t.cos(),
-            t.sin(),
-            0.01 * ((k * 7) % 5) as f64
-        ));
-    }
-    for k in 0..n {
-        fan.push_str(&format!("f 1 {} {}\n", 2 + k, 2 + (k + 1) % n));
-    }
-    let fan = write(dir.path(), "fan.obj", fan.as_bytes());
+    let fan = write(dir.path(), "fan.obj", &fan_obj(3000));
     same_bytes_in_tiles(dir.path(), &fan, &["--preset", "organic"], "7");
 }
 
