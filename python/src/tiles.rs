@@ -50,12 +50,7 @@ fn prepare(py: Python<'_>, path: &str, knobs: &Bound<'_, PyDict>) -> PyResult<Pr
 
 impl Prepared {
     fn run(&self, tiles: usize) -> PyResult<TiledRun<'_>> {
-        let [only] = self.plan.options() else {
-            return Err(PyValueError::new_err(
-                "auto runs both presets on a mesh this small and keeps one: choose the preset \
-                 (preset='organic' or 'fig1') to run it in tiles",
-            ));
-        };
+        let (only, _) = self.plan.tiled_schedule().map_err(library_error)?;
         TiledRun::new(&self.mesh, &self.topology, only, tiles).map_err(library_error)
     }
 }

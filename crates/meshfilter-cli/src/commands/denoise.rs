@@ -247,10 +247,7 @@ fn run_in_tiles(
         };
         crate::ui::usage(format!("{}{chose}", cli_error(e)))
     };
-    let depth = match plan.options() {
-        [only] => meshfilter::denoise::tiled::depth(only).map_err(refuse)?,
-        _ => 0,
-    };
+    let (_, depth) = plan.tiled_schedule().map_err(refuse)?;
     let mesh = job.mesh();
     ui.detail(&format!(
         "tiles: {tiles} of about {} vertices each, halos {depth} rings deep; about {} of memory \
@@ -284,12 +281,8 @@ fn tiles_json(
     let Some(count) = super::job::tile_count(&a.tiling, job.mesh(), cost)? else {
         return Ok(serde_json::json!({ "count": null, "reason": "the run fits in one piece" }));
     };
-    let depth = match plan.options() {
-        [only] => meshfilter::denoise::tiled::depth(only).map_err(|e| e.to_string()),
-        _ => Err("auto runs both presets on a mesh this small: choose one".to_string()),
-    };
-    Ok(match depth {
-        Ok(depth) => serde_json::json!({ "count": count, "depth_rings": depth }),
-        Err(refused) => serde_json::json!({ "count": count, "refused": refused }),
+    Ok(match plan.tiled_schedule() {
+        Ok((_, depth)) => serde_json::json!({ "count": count, "depth_rings": depth }),
+        Err(refused) => serde_json::json!({ "count": count, "refused": refused.to_string() }),
     })
 }

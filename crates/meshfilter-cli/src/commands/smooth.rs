@@ -82,7 +82,7 @@ fn smooth_in_tiles(
     use meshfilter::mesh::tiles::Tiling;
     let mesh = job.mesh();
     let depth = filter.step_count();
-    let tiling = Tiling::new(mesh, tiles, depth);
+    let tiling = Tiling::new(mesh, &job.topology, tiles, depth);
     ui.detail(&format!(
         "tiles: {} of about {} vertices each, halos {depth} rings deep",
         tiling.count(),
@@ -96,29 +96,9 @@ fn smooth_in_tiles(
     for k in 0..tiling.count() {
         let tile = tiling.tile(mesh, k)?;
         let topology = meshfilter::Topology::new(&tile.mesh);
-        let fixed: Vec<usize> = match constraints.fixed.is_empty() {
-            true => Vec::new(),
-            false => (0..tile.vertices.len())
-                .filter(|&l| constraints.fixed[tile.vertices[l] as usize])
-                .collect(),
-        };
-        let creases = match constraints.creases.is_empty() {
-            true => Vec::new(),
-            false => topology
-                .edges()
-                .iter()
-                .map(|&[p, q]| {
-                    let (p, q) = (tile.vertices[p as usize], tile.vertices[q as usize]);
-                    job.topology
-                        .find_edge(p, q)
-                        .is_some_and(|e| constraints.creases[e as usize])
-                })
-                .collect(),
-        };
-        let c = Constraints::none()
-            .with_boundary(constraints.boundary)
-            .with_fixed(tile.mesh.vertex_count(), &fixed)?
-            .with_creases(creases);
+        let mut c = Constraints::none().with_boundary(constraints.boundary);
+        c.fixed = tile.vertex_mask(&constraints.fixed);
+        c.creases = tile.edge_mask(&constraints.creases, &job.topology, &topology);
         let mut op =
             IsotropicLaplacian::new(&tile.mesh, &topology, edge_cost(a.operator.weights), &c)?
                 .with_nonlinear(a.operator.nonlinear)

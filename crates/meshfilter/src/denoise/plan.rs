@@ -618,14 +618,31 @@ impl Plan {
         self.options.iter().map(steps).sum::<usize>() + tuned
     }
 
+    /// The one schedule a run in tiles runs, and the rings of halo it
+    /// needs ([`super::tiled::depth`]).
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParameter`] for a plan that runs two
+    /// candidates (`auto` on a mesh it judges whole) or a schedule that
+    /// does not run in tiles.
+    pub fn tiled_schedule(&self) -> Result<(&DenoiseOptions, usize)> {
+        let [only] = self.options.as_slice() else {
+            return Err(crate::error::invalid(
+                "tiles",
+                "auto runs both presets on a mesh this small and keeps one: choose the preset \
+                 (organic or fig1) to run it in tiles"
+                    .to_string(),
+            ));
+        };
+        Ok((only, super::tiled::depth(only)?))
+    }
+
     /// [`Plan::run`] in `tiles` tiles ([`super::tiled`]): the same bits,
     /// with the filter's working memory that of one tile. `tile_done(k)`
     /// after each tile.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a plan that runs two
-    /// candidates (`auto` on a mesh it judges whole) or a schedule that
-    /// does not run in tiles ([`super::tiled::depth`]); as [`denoise`].
+    /// As [`Plan::tiled_schedule`] and [`denoise`].
     pub fn run_tiled(
         &self,
         mesh: &Mesh,
@@ -633,12 +650,7 @@ impl Plan {
         tiles: usize,
         tile_done: &mut dyn FnMut(usize),
     ) -> Result<Report> {
-        let [only] = self.options.as_slice() else {
-            return Err(crate::error::invalid(
-                "tiles",
-                "auto runs both presets on a mesh this small and keeps one; choose the preset (--preset organic or fig1) to run it in tiles".to_string(),
-            ));
-        };
+        let (only, _) = self.tiled_schedule()?;
         let denoised = super::tiled::denoise_tiled(mesh, topology, only, tiles, tile_done)?;
         Ok(Report {
             scale: None,

@@ -113,7 +113,7 @@ pub struct TiledRun<'a> {
     options: &'a DenoiseOptions,
     /// `options` without the repair, with the whole mesh's bilateral scale.
     inner: DenoiseOptions,
-    tiling: Tiling,
+    tiling: Tiling<'a>,
 }
 
 /// What one tile gives: its core's positions and the filtered normals of
@@ -158,7 +158,7 @@ impl<'a> TiledRun<'a> {
             topology,
             options,
             inner,
-            tiling: Tiling::new(mesh, tiles, depth),
+            tiling: Tiling::new(mesh, topology, tiles, depth),
         })
     }
 
@@ -273,36 +273,15 @@ fn for_tile(
     topology: &Topology,
     tile_topology: &Topology,
 ) -> DenoiseOptions {
-    let by_vertex = |mask: &[bool]| -> Vec<bool> {
-        match mask.is_empty() {
-            true => Vec::new(),
-            false => tile.vertices.iter().map(|&v| mask[v as usize]).collect(),
-        }
-    };
     let mut o = options.clone();
-    o.fixed_vertices = by_vertex(&options.fixed_vertices);
-    if !options.face_constraints.fixed.is_empty() {
-        o.face_constraints.fixed = tile
-            .faces
-            .iter()
-            .map(|&f| options.face_constraints.fixed[f as usize])
-            .collect();
-    }
-    if !options.face_constraints.creases.is_empty() {
-        o.face_constraints.creases = tile_topology
-            .edges()
-            .iter()
-            .map(|&[a, b]| {
-                let (a, b) = (tile.vertices[a as usize], tile.vertices[b as usize]);
-                topology
-                    .find_edge(a, b)
-                    .is_some_and(|e| options.face_constraints.creases[e as usize])
-            })
-            .collect();
-    }
+    o.fixed_vertices = tile.vertex_mask(&options.fixed_vertices);
+    let faces = &options.face_constraints;
+    o.face_constraints.fixed = tile.face_mask(&faces.fixed);
+    o.face_constraints.creases = tile.edge_mask(&faces.creases, topology, tile_topology);
     if let Some(p) = &options.boundary_presmoothing {
-        o.boundary_presmoothing =
-            Some(BoundaryPresmoothing::new(p.filter.clone()).with_pinned(by_vertex(&p.pinned)));
+        o.boundary_presmoothing = Some(
+            BoundaryPresmoothing::new(p.filter.clone()).with_pinned(tile.vertex_mask(&p.pinned)),
+        );
     }
     o
 }

@@ -33,24 +33,23 @@
 //! the faces' corners and the orientation repair (docs/DESIGN.md §8).
 //!
 //! The halos are found by a breadth-first search over the faces incident
-//! to each vertex (a counting sort of the corners, 4 bytes per corner);
-//! the whole mesh's topology is never built.
+//! to each vertex, the whole mesh's [`Topology::vertex_faces`].
 
 use crate::error::MeshError;
+use crate::mesh::graph::Csr;
+use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
 use glam::DVec3;
 use std::ops::Range;
 
-/// The faces incident to every vertex of a mesh, and the split of its
-/// vertices into tiles.
+/// The split of a mesh's vertices into tiles, and the faces of each vertex
+/// the halos are grown over.
 #[derive(Debug, Clone)]
-pub struct Tiling {
+pub struct Tiling<'t> {
     cores: Vec<Range<usize>>,
     depth: usize,
-    /// `vertex_faces[offsets[v]..offsets[v + 1]]`: the faces of vertex `v`,
-    /// increasing.
-    offsets: Vec<u32>,
-    vertex_faces: Vec<u32>,
+    /// The faces of each vertex, increasing.
+    vertex_faces: &'t Csr,
 }
 
 /// One tile: a mesh of the core's vertices and its halo (see the module
@@ -67,37 +66,20 @@ pub struct Tile {
     pub core: Range<usize>,
 }
 
-impl Tiling {
+impl<'t> Tiling<'t> {
     /// `count` tiles of about equal vertex counts (contiguous index
-    /// ranges; at least one, at most one per vertex) with halos `depth`
-    /// rings deep.
-    pub fn new(mesh: &Mesh, count: usize, depth: usize) -> Self {
+    /// ranges; at least one, at most one per vertex) of `mesh`, whose
+    /// topology is `topology`, with halos `depth` rings deep.
+    pub fn new(mesh: &Mesh, topology: &'t Topology, count: usize, depth: usize) -> Self {
         let n = mesh.vertex_count();
         let count = count.clamp(1, n.max(1));
         let cores = (0..count)
             .map(|k| n * k / count..n * (k + 1) / count)
             .collect();
-        let mut offsets = vec![0u32; n + 1];
-        for &v in mesh.face_indices() {
-            offsets[v as usize + 1] += 1;
-        }
-        for v in 0..n {
-            offsets[v + 1] += offsets[v];
-        }
-        let mut cursor = offsets.clone();
-        let mut vertex_faces = vec![0u32; mesh.face_indices().len()];
-        for (f, face) in mesh.faces().enumerate() {
-            for &v in face {
-                let c = &mut cursor[v as usize];
-                vertex_faces[*c as usize] = f as u32;
-                *c += 1;
-            }
-        }
         Self {
             cores,
             depth,
-            offsets,
-            vertex_faces,
+            vertex_faces: topology.vertex_faces(),
         }
     }
 
@@ -114,11 +96,6 @@ impl Tiling {
     /// The core of tile `k` (whole-mesh vertex indices).
     pub fn core(&self, k: usize) -> Range<usize> {
         self.cores[k].clone()
-    }
-
-    /// The faces of vertex `v`.
-    fn faces_of(&self, v: usize) -> &[u32] {
-        &self.vertex_faces[self.offsets[v] as usize..self.offsets[v + 1] as usize]
     }
 
     /// Tile `k` of `mesh` (the mesh this tiling was made from).
@@ -142,7 +119,7 @@ impl Tiling {
             let end = vertices.len();
             for i in frontier.clone() {
                 let v = vertices[i] as usize;
-                for &f in self.faces_of(v) {
+                for &f in self.vertex_faces.row(v) {
                     if std::mem::replace(&mut included[f as usize], true) {
                         continue;
                     }
@@ -202,11 +179,51 @@ impl Tile {
         start..start + self.core.len()
     }
 
+    /// A whole-mesh per-vertex mask (empty: none) for the tile's vertices.
+    pub fn vertex_mask(&self, whole: &[bool]) -> Vec<bool> {
+        gather_mask(whole, &self.vertices)
+    }
+
+    /// A whole-mesh per-face mask (empty: none) for the tile's faces.
+    pub fn face_mask(&self, whole: &[bool]) -> Vec<bool> {
+        gather_mask(whole, &self.faces)
+    }
+
+    /// A per-edge mask of the whole mesh (by edge id of `topology`;
+    /// empty: none) for the edges of the tile (by edge id of
+    /// `tile_topology`, the topology of [`Tile::mesh`]).
+    pub fn edge_mask(
+        &self,
+        whole: &[bool],
+        topology: &Topology,
+        tile_topology: &Topology,
+    ) -> Vec<bool> {
+        if whole.is_empty() {
+            return Vec::new();
+        }
+        tile_topology
+            .edges()
+            .iter()
+            .map(|&[a, b]| {
+                let (a, b) = (self.vertices[a as usize], self.vertices[b as usize]);
+                topology.find_edge(a, b).is_some_and(|e| whole[e as usize])
+            })
+            .collect()
+    }
+
     /// Copies the core's values of `local` (one per tile vertex) into
     /// `whole` (one per whole-mesh vertex).
     pub fn scatter_core<T: Copy>(&self, local: &[T], whole: &mut [T]) {
         let range = self.core_local();
         whole[self.core.clone()].copy_from_slice(&local[range]);
+    }
+}
+
+/// `whole[i]` for each `i` of `ids` (empty when `whole` is).
+fn gather_mask(whole: &[bool], ids: &[u32]) -> Vec<bool> {
+    match whole.is_empty() {
+        true => Vec::new(),
+        false => ids.iter().map(|&i| whole[i as usize]).collect(),
     }
 }
 
@@ -264,7 +281,8 @@ mod tests {
         boundary: BoundaryMode,
         fixed: &[usize],
     ) -> Vec<DVec3> {
-        let tiling = Tiling::new(mesh, count, depth);
+        let whole_topology = Topology::new(mesh);
+        let tiling = Tiling::new(mesh, &whole_topology, count, depth);
         let floor = fujiwara_length_floor(mesh);
         let mut out = vec![DVec3::NAN; mesh.vertex_count()];
         for k in 0..tiling.count() {
@@ -363,7 +381,8 @@ mod tests {
     #[test]
     fn the_tiles_cores_cover_every_vertex_once_and_halos_stop_at_depth() {
         let patch = shapes::bumpy_patch(21);
-        let tiling = Tiling::new(&patch, 4, 2);
+        let topology = Topology::new(&patch);
+        let tiling = Tiling::new(&patch, &topology, 4, 2);
         let mut seen = vec![0; patch.vertex_count()];
         for k in 0..tiling.count() {
             let tile = tiling.tile(&patch, k).unwrap();
@@ -376,27 +395,18 @@ mod tests {
             assert!(tile.vertices.len() <= tile.core.len() + 4 * 21 + 21);
         }
         assert!(seen.iter().all(|&s| s == 1));
-        assert_eq!(Tiling::new(&patch, 10_000, 1).count(), patch.vertex_count());
+        assert_eq!(
+            Tiling::new(&patch, &topology, 10_000, 1).count(),
+            patch.vertex_count()
+        );
     }
 
     /// `options` for a tile: the whole mesh's per-vertex and per-face
     /// masks gathered for the tile's vertices and faces.
     fn options_for(whole: &DenoiseOptions, tile: &Tile) -> DenoiseOptions {
         let mut o = whole.clone();
-        if !o.fixed_vertices.is_empty() {
-            o.fixed_vertices = tile
-                .vertices
-                .iter()
-                .map(|&v| whole.fixed_vertices[v as usize])
-                .collect();
-        }
-        if !o.face_constraints.fixed.is_empty() {
-            o.face_constraints.fixed = tile
-                .faces
-                .iter()
-                .map(|&f| whole.face_constraints.fixed[f as usize])
-                .collect();
-        }
+        o.fixed_vertices = tile.vertex_mask(&whole.fixed_vertices);
+        o.face_constraints.fixed = tile.face_mask(&whole.face_constraints.fixed);
         o
     }
 
@@ -415,7 +425,7 @@ mod tests {
             // Normal steps over the dual graph, vertex steps, two rings
             // for the faces' own corners, and the orientation repair's.
             let depth = options.normal_filter.step_count() + options.vertex_filter.step_count() + 6;
-            let tiling = Tiling::new(&mesh, 5, depth);
+            let tiling = Tiling::new(&mesh, &topology, 5, depth);
             let mut out = vec![DVec3::NAN; mesh.vertex_count()];
             for k in 0..tiling.count() {
                 let tile = tiling.tile(&mesh, k).unwrap();
