@@ -33,16 +33,14 @@ import tempfile
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TARGET = os.path.join(ROOT, os.environ.get("CARGO_TARGET_DIR", "target"))
+# The models and the noise, shared with scripts/auto_choice_sweep.py (which
+# needs only the standard library).
+from auto_choice_sweep import CAD, DATA, KINDS, ORGANIC, TARGET  # noqa: E402
+
 BIN = os.path.join(TARGET, "release", "meshfilter")
 DRIVER = os.path.join(TARGET, "gmnf", "driver")
-# The models, shared with scripts/auto_choice_sweep.py (which needs only the
-# standard library).
-from auto_choice_sweep import CAD, DATA, ORGANIC  # noqa: E402
 
 SIGMAS = [0.1, 0.2, 0.3, 0.5, 0.7]
-KINDS = {"gaussian": [], "impulsive": ["--impulsive", "0.2"]}
 SEED = "3"
 
 
