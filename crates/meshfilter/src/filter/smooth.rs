@@ -38,10 +38,11 @@ impl LoopOptions {
 /// Runs a product-form schedule: `x ← step(x, λ_h)` for each h in order. A
 /// non-linear operator is refreshed from the current `x` before steps
 /// 0, k, 2k, … (k = `refresh_every`). Consecutive steps are handed to the
-/// operator two at a time ([`Smoother::fused_pair`]) when it can take them
-/// in one pass; the result is the same.
+/// operator several at a time ([`Smoother::fused_steps`]) or two at a time
+/// ([`Smoother::fused_pair`]) when it can take them in one pass; the
+/// result is the same.
 /// `progress` is called with the number of steps done after each step or
-/// fused pair.
+/// fused pass.
 ///
 /// Shapes: `x` has one entry per node of `op` (vertices, or faces for normals); `lambdas` are the steps in order.
 ///
@@ -82,10 +83,20 @@ pub(crate) fn run_schedule_in<S: Smoother + ?Sized>(
         if nonlinear && !refresh_each && h % every == 0 {
             op.refresh(x);
         }
-        // Steps h and h + 1 may run as one fused pass unless a sparse
-        // refresh falls between them.
-        let pair = h + 1 < lambdas.len() && (refresh_each || !nonlinear || (h + 1) % every != 0);
-        let taken = if pair && op.fused_pair(x, [lambdas[h], lambdas[h + 1]], refresh_each, next) {
+        // The steps up to the next sparse refresh may run as one pass
+        // (several steps, or a fused pair), with the same result.
+        let end = match nonlinear && !refresh_each {
+            true => lambdas.len().min((h / every + 1) * every),
+            false => lambdas.len(),
+        };
+        let pair = h + 1 < end;
+        let many = match pair {
+            true => op.fused_steps(x, &lambdas[h..end], refresh_each, next),
+            false => 0,
+        };
+        let taken = if many > 0 {
+            many
+        } else if pair && op.fused_pair(x, [lambdas[h], lambdas[h + 1]], refresh_each, next) {
             2
         } else {
             if refresh_each {

@@ -85,6 +85,9 @@ pub struct IsotropicLaplacian<'a> {
     /// Floor of Fujiwara edge lengths: 10⁻¹⁵ × the input's bounding-box
     /// diagonal.
     length_floor: f64,
+    /// The rows cut into parts with their rings, for several steps in one
+    /// pass ([`blocked`]); built on first use, `None` when they do not pay.
+    blocks: OnceLock<Option<blocked::Blocks>>,
 }
 
 impl<'a> IsotropicLaplacian<'a> {
@@ -122,6 +125,7 @@ impl<'a> IsotropicLaplacian<'a> {
             nonlinear: false,
             weights: OnceLock::new(),
             length_floor: fujiwara_length_floor(mesh),
+            blocks: OnceLock::new(),
         })
     }
 
@@ -261,7 +265,7 @@ impl Kernel<'_> {
     /// `x_i + λ Δx_i` from the Laplacian `d = Δx_i` computed by `laplacian`
     /// from the row's neighbours, with the boundary projection of paper §6
     /// (`W_ij = w_ij n_i n_iᵀ`) when requested; fixed vertices keep `x_i`.
-    #[inline]
+    #[inline(always)]
     fn row<S: Signal + ?Sized>(
         &self,
         x: &S,
@@ -292,7 +296,7 @@ impl RowStep for UniformRows<'_> {
         self.0.span(i)
     }
 
-    #[inline]
+    #[inline(always)]
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
         self.0.row(x, lambda, i, |_, targets, xi| {
             uniform_laplacian(x, targets, xi)
@@ -322,7 +326,7 @@ impl RowStep for StoredRows<'_> {
         self.kernel.span(i)
     }
 
-    #[inline]
+    #[inline(always)]
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
         self.kernel.row(x, lambda, i, |range, targets, xi| {
             let mut d = DVec3::ZERO;
@@ -400,7 +404,7 @@ impl RowStep for FujiwaraRows<'_> {
         self.kernel.span(i)
     }
 
-    #[inline]
+    #[inline(always)]
     fn row<S: Signal + ?Sized>(&self, x: &S, lambda: f64, i: usize) -> DVec3 {
         self.kernel.row(x, lambda, i, |_, targets, xi| {
             let floor = self.length_floor;
@@ -499,6 +503,41 @@ impl Smoother for IsotropicLaplacian<'_> {
         true
     }
 
+    fn fused_steps(&mut self, x: &[DVec3], l: &[f64], refresh: bool, out: &mut [DVec3]) -> usize {
+        // Building the parts costs a few steps: not for short schedules.
+        if l.len() < 2 || (self.blocks.get().is_none() && l.len() < blocked::MIN_SCHEDULE) {
+            return 0;
+        }
+        let kernel = self.kernel();
+        if refresh && !(self.nonlinear && self.cost == EdgeCost::Fujiwara) {
+            return 0;
+        }
+        let Some(blocks) = self.blocks.get_or_init(|| blocked::Blocks::new(&kernel)) else {
+            return 0;
+        };
+        let l = &l[..l.len().min(blocks.depth())];
+        match (refresh, self.cost) {
+            (true, _) => {
+                let length_floor = self.length_floor;
+                blocks.run(
+                    &FujiwaraRows {
+                        kernel,
+                        length_floor,
+                    },
+                    x,
+                    l,
+                    out,
+                );
+            }
+            (false, EdgeCost::Uniform) => blocks.run(&UniformRows(kernel), x, l, out),
+            (false, _) => {
+                let weights = self.stored_weights();
+                blocks.run(&StoredRows { kernel, weights }, x, l, out);
+            }
+        }
+        l.len()
+    }
+
     fn is_nonlinear(&self) -> bool {
         self.nonlinear
     }
@@ -510,5 +549,6 @@ impl Smoother for IsotropicLaplacian<'_> {
     }
 }
 
+mod blocked;
 #[cfg(test)]
 mod tests;

@@ -84,6 +84,22 @@ pub trait Smoother: Sync {
     ) -> bool {
         false
     }
+
+    /// The first `d` steps of `lambdas` in one pass, `out = step(…step(x,
+    /// λ₀)…, λ_{d−1})`, with the weights refreshed before each step when
+    /// `refresh` is true; returns `d`, the number of steps taken (0, leaving
+    /// `out` untouched, when the operator cannot; the loop then falls back
+    /// to [`Smoother::fused_pair`] and single steps). An operator that takes
+    /// them must give exactly the result of the steps one by one.
+    fn fused_steps(
+        &mut self,
+        _x: &[DVec3],
+        _lambdas: &[f64],
+        _refresh: bool,
+        _out: &mut [DVec3],
+    ) -> usize {
+        0
+    }
 }
 
 /// Fills `out[i] = f(i)` in parallel, in chunks large enough that the

@@ -380,3 +380,81 @@ fn nonlinear_weights_follow_the_signal() {
     let sinc = Filter::windowed_sinc(0.1, 10, Window::Nuttall).unwrap();
     assert!(apply_filter(&mut non, &mut y, &sinc, LoopOptions::default(), &mut |_| {}).is_err());
 }
+
+/// Several steps in one pass ([`blocked`]) give exactly the steps taken
+/// one by one, for every weight source, fixed vertices, each boundary
+/// mode and sparse refreshes, on a patch big enough for parts (2¹⁶
+/// vertices and more) in the order a scan is renumbered to; in the
+/// scan's own order the rings do not pay and no pass is taken.
+#[test]
+fn passes_of_several_steps_equal_single_steps() {
+    use crate::mesh::reorder::Reordering;
+    let scan = shapes::shuffled(&shapes::bumpy_patch(260), 5);
+    let (m, _) = Reordering::spatial(&scan);
+    let t = Topology::new(&m);
+    let mut fixed = vec![false; m.vertex_count()];
+    fixed.iter_mut().step_by(97).for_each(|f| *f = true);
+    let pinned = Constraints {
+        fixed,
+        ..Constraints::none()
+    };
+    let lambdas: Vec<f64> = (0..16)
+        .map(|h| if h % 2 == 0 { 0.6307 } else { -0.6732 })
+        .collect();
+    let cases = [
+        (EdgeCost::Uniform, false, 1),
+        (EdgeCost::Cotangent, false, 1),
+        (EdgeCost::Fujiwara, true, 1),
+        (EdgeCost::Fujiwara, true, 5),
+    ];
+    for c in [
+        pinned,
+        Constraints::none().with_boundary(BoundaryMode::Project),
+        Constraints::none().with_boundary(BoundaryMode::Curve),
+    ] {
+        for (cost, nonlinear, every) in cases {
+            let op = || {
+                IsotropicLaplacian::new(&m, &t, cost, &c)
+                    .unwrap()
+                    .with_nonlinear(nonlinear)
+            };
+            let mut blocked = m.positions().to_vec();
+            let options = LoopOptions::default().with_refresh_every(every);
+            crate::filter::smooth::run_schedule(
+                &mut op(),
+                &mut blocked,
+                &lambdas,
+                options,
+                &mut |_| {},
+            )
+            .unwrap();
+            let (mut single, mut one) = (m.positions().to_vec(), op());
+            let mut next = single.clone();
+            for (h, &l) in lambdas.iter().enumerate() {
+                if every == 1 {
+                    one.refresh_and_step(&single, l, &mut next);
+                } else {
+                    if h % every == 0 {
+                        one.refresh(&single);
+                    }
+                    one.step(&single, l, &mut next);
+                }
+                std::mem::swap(&mut single, &mut next);
+            }
+            assert_eq!(blocked, single, "{cost:?}, refresh every {every}");
+        }
+        // The pass was taken, as deep as the rings allow.
+        let mut op = IsotropicLaplacian::new(&m, &t, EdgeCost::Uniform, &c).unwrap();
+        let mut out = vec![DVec3::ZERO; m.vertex_count()];
+        let taken = op.fused_steps(m.positions(), &lambdas, false, &mut out);
+        assert!(taken >= 4, "{taken} steps in a pass");
+    }
+    let ts = Topology::new(&scan);
+    let mut op =
+        IsotropicLaplacian::new(&scan, &ts, EdgeCost::Uniform, &Constraints::none()).unwrap();
+    let mut out = vec![DVec3::ZERO; scan.vertex_count()];
+    assert_eq!(
+        op.fused_steps(scan.positions(), &lambdas, false, &mut out),
+        0
+    );
+}
