@@ -2,7 +2,8 @@
 //! build and 10 Taubin steps (uniform weights; 1/edge-length weights
 //! recomputed before every step), and single steps; the topology also on an
 //! open grid, and the topology and the uniform job on the torus in shuffled
-//! order (scan-like), also renumbered for locality as the CLI does. Run with
+//! order (scan-like), also renumbered for locality as the CLI does; six
+//! steps in one pass. Run with
 //! `cargo bench -p meshfilter-testkit --bench smooth`. Also the kernels' exponential
 //! alone (`exp_in_place_160k`).
 
@@ -152,6 +153,34 @@ fn fused_pair_1m(b: divan::Bencher, cost: EdgeCost) {
     b.bench_local(|| {
         let x = divan::black_box(mesh.positions());
         assert!(op.fused_pair(x, [TAUBIN_LAMBDA, TAUBIN_MU], nonlinear, &mut out));
+    });
+}
+
+/// Six steps (or as many as the rings allow: 4 on the torus in its
+/// generated order) in one pass over the parts of the rows and their rings
+/// (`Smoother::fused_steps`; the parts are built before timing), on the
+/// torus and on its shuffled copy renumbered as the CLI does: compare with
+/// six times `one_step_1m`.
+#[divan::bench(args = ["torus", "renumbered scan"], sample_count = 20)]
+fn six_steps_in_one_pass_1m(b: divan::Bencher, order: &str) {
+    let renumbered;
+    let mesh = match order {
+        "torus" => &*TORUS,
+        _ => {
+            renumbered = Reordering::spatial(&SHUFFLED).0;
+            &renumbered
+        }
+    };
+    let topology = Topology::new(mesh);
+    let c = Constraints::none();
+    let mut op = IsotropicLaplacian::new(mesh, &topology, EdgeCost::Uniform, &c).unwrap();
+    let mut out = vec![glam::DVec3::ZERO; mesh.vertex_count()];
+    let lambdas = [TAUBIN_LAMBDA, TAUBIN_MU].repeat(3);
+    let depth = op.fused_steps(mesh.positions(), &lambdas, false, &mut out);
+    assert!(depth >= 4, "{depth} steps in a pass");
+    b.bench_local(|| {
+        let x = divan::black_box(mesh.positions());
+        op.fused_steps(x, &lambdas, false, &mut out)
     });
 }
 

@@ -512,7 +512,15 @@ impl Smoother for IsotropicLaplacian<'_> {
         if refresh && !(self.nonlinear && self.cost == EdgeCost::Fujiwara) {
             return 0;
         }
-        let Some(blocks) = self.blocks.get_or_init(|| blocked::Blocks::new(&kernel)) else {
+        // An order with no locality (a tenth of the entries far apart) has
+        // rings too large to pay: not worth looking for them.
+        let far = self.topology.far_star_entries();
+        let scattered = far * 10 > self.topology.stars().nnz();
+        let blocks = self.blocks.get_or_init(|| match scattered {
+            true => None,
+            false => blocked::Blocks::new(&kernel),
+        });
+        let Some(blocks) = blocks else {
             return 0;
         };
         let l = &l[..l.len().min(blocks.depth())];

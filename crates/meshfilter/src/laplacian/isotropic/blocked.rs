@@ -41,10 +41,15 @@ const MAX_DEPTH: usize = 6;
 /// The parts are built for schedules of at least this many steps (building
 /// them costs about as much as a few steps).
 pub(super) const MIN_SCHEDULE: usize = 6;
-/// A part's rings may hold at most this many times its own rows; deeper
+/// A part's rings may hold at most this many times [`PART`] rows; deeper
 /// rings are not built (an order with little locality gets shallow passes,
 /// or none).
 const RING_BUDGET: usize = 1;
+/// The rings of every part are then built to the depth judged on the
+/// sample, up to this many times [`PART`] rows: a few parts where the curve
+/// jumps (two pieces far apart in one part) have longer rings, and the
+/// depth is the least any part reaches.
+const RING_LIMIT: usize = 4;
 
 /// The parts of an operator's rows with their rings, built once per
 /// operator.
@@ -87,7 +92,7 @@ impl Blocks {
                 || vec![0; n],
                 |names, p| {
                     let (start, end) = bounds(p);
-                    let rings = Rings::new(kernel, start, end, MAX_DEPTH, names);
+                    let rings = Rings::new(kernel, (start, end), MAX_DEPTH, RING_BUDGET, names);
                     rings.forget(names);
                     rings.ends.len() - 1
                 },
@@ -156,12 +161,19 @@ struct Rings {
 }
 
 impl Rings {
-    /// The rings of rows `start..end` up to `depth` (within the ring
-    /// budget). `names` (one entry per row, all 0 on entry) is left with
+    /// The rings of rows `start..end` up to `depth`, within `budget` times
+    /// [`PART`] rows. `names` (one entry per row, all 0 on entry) is left with
     /// `1 +` the local row of every ghost; [`Rings::forget`] zeroes them.
-    fn new(kernel: &Kernel<'_>, start: usize, end: usize, depth: usize, names: &mut [u32]) -> Self {
+    fn new(
+        kernel: &Kernel<'_>,
+        (start, end): (usize, usize),
+        depth: usize,
+        budget: usize,
+        names: &mut [u32],
+    ) -> Self {
         let own = end - start;
-        let budget = RING_BUDGET * own;
+        // Relative to a whole part: the last one may be short.
+        let budget = budget * PART;
         let mut ghosts: Vec<u32> = Vec::new();
         let mut ends = vec![own];
         // The rows whose neighbours make the next ring: the part's own
@@ -204,7 +216,7 @@ impl Rings {
 
 impl Part {
     fn new(kernel: &Kernel<'_>, start: usize, end: usize, depth: usize, names: &mut [u32]) -> Self {
-        let rings = Rings::new(kernel, start, end, depth, names);
+        let rings = Rings::new(kernel, (start, end), depth, RING_LIMIT, names);
         rings.forget(names);
         Self {
             start,
