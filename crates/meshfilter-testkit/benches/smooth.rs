@@ -156,31 +156,40 @@ fn fused_pair_1m(b: divan::Bencher, cost: EdgeCost) {
     });
 }
 
-/// Six steps (or as many as the rings allow: 4 on the torus in its
-/// generated order) in one pass over the parts of the rows and their rings
-/// (`Smoother::fused_steps`; the parts are built before timing), on the
-/// torus and on its shuffled copy renumbered as the CLI does: compare with
-/// six times `one_step_1m`.
-#[divan::bench(args = ["torus", "renumbered scan"], sample_count = 20)]
-fn six_steps_in_one_pass_1m(b: divan::Bencher, order: &str) {
-    let renumbered;
-    let mesh = match order {
-        "torus" => &*TORUS,
-        _ => {
-            renumbered = Reordering::spatial(&SHUFFLED).0;
-            &renumbered
-        }
-    };
+/// The torus's shuffled copy renumbered as the CLI does (2.5 % of the
+/// star entries far apart: no fused pairs, passes of several steps).
+static RENUMBERED: LazyLock<Mesh> = LazyLock::new(|| Reordering::spatial(&SHUFFLED).0);
+
+/// Six steps in one pass over the parts of the rows and their rings
+/// (`Smoother::fused_steps`; the parts are built before timing) on the
+/// renumbered scan, against six single steps on the same mesh.
+#[divan::bench(args = ["one pass", "single steps"], sample_count = 20)]
+fn six_steps_renumbered_scan_1m(b: divan::Bencher, how: &str) {
+    let mesh = &*RENUMBERED;
     let topology = Topology::new(mesh);
     let c = Constraints::none();
     let mut op = IsotropicLaplacian::new(mesh, &topology, EdgeCost::Uniform, &c).unwrap();
     let mut out = vec![glam::DVec3::ZERO; mesh.vertex_count()];
+    let mut other = out.clone();
     let lambdas = [TAUBIN_LAMBDA, TAUBIN_MU].repeat(3);
     let depth = op.fused_steps(mesh.positions(), &lambdas, false, &mut out);
-    assert!(depth >= 4, "{depth} steps in a pass");
+    assert_eq!(depth, 6, "steps in a pass");
     b.bench_local(|| {
         let x = divan::black_box(mesh.positions());
-        op.fused_steps(x, &lambdas, false, &mut out)
+        match how {
+            "one pass" => {
+                op.fused_steps(x, &lambdas, false, &mut out);
+            }
+            _ => {
+                op.step(x, lambdas[0], &mut out);
+                for pair in lambdas[1..].chunks(2) {
+                    op.step(&out, pair[0], &mut other);
+                    if let Some(&l) = pair.get(1) {
+                        op.step(&other, l, &mut out);
+                    }
+                }
+            }
+        }
     });
 }
 

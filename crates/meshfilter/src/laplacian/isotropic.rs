@@ -512,13 +512,15 @@ impl Smoother for IsotropicLaplacian<'_> {
         if refresh && !(self.nonlinear && self.cost == EdgeCost::Fujiwara) {
             return 0;
         }
-        // An order with no locality (a tenth of the entries far apart) has
-        // rings too large to pay: not worth looking for them.
+        // In an order with locality (at most 1 % of the entries far apart)
+        // fused pairs are faster (docs/performance.md); in one with none
+        // (a tenth far apart) the rings are too large to pay.
         let far = self.topology.far_star_entries();
-        let scattered = far * 10 > self.topology.stars().nnz();
-        let blocks = self.blocks.get_or_init(|| match scattered {
-            true => None,
-            false => blocked::Blocks::new(&kernel),
+        let nnz = self.topology.stars().nnz();
+        let worth = !pipeline::worth_fusing(far, nnz) && far * 10 <= nnz;
+        let blocks = self.blocks.get_or_init(|| match worth {
+            true => blocked::Blocks::new(&kernel),
+            false => None,
         });
         let Some(blocks) = blocks else {
             return 0;
