@@ -13,6 +13,9 @@
 #   bench/fan.sh [N ...]       (cad on fans of N triangles around one vertex)
 #   bench/tiles.sh [RESOLUTION] [TILES ...]   (denoise in tiles against
 #                              the run in one piece: time, peak, same bytes)
+#   target/release/examples/profile_scan bench/data/scan2m.ply OUT [REPEATS]
+#                              (the scan job split into its parts, in process;
+#                              bench/data/scan2m.ply is made by `scan`)
 #   bench/default_at_scale.sh [RUNS]   (the default against --preset organic
 #                              on a 2M-face noisy torus and a 1.1M-face scan-
 #                              order bunny, whole process, each stage)
