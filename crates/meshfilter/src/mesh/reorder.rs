@@ -71,13 +71,18 @@ fn sorted_by_key(keys: &[u32]) -> Vec<u32> {
     const DIGIT: u32 = 15;
     let low = |k: u32| (k & ((1 << DIGIT) - 1)) as usize;
     let high = |k: u32| ((k >> DIGIT) & ((1 << DIGIT) - 1)) as usize;
-    let (order, keys) = counting_sort(None, keys, 1 << DIGIT, low, true);
-    counting_sort(Some(&order), &keys, 1 << DIGIT, high, false).0
+    let (order, keys) = counting_sort(None, keys, 1 << DIGIT, low, Some((keys, 1)));
+    counting_sort(Some(&order), &keys, 1 << DIGIT, high, None).0
 }
 
-/// Indices `0..keys.len()` stably sorted by `keys`, all `< buckets`.
-fn stable_bucket_order(keys: &[u32], buckets: usize) -> Vec<u32> {
-    counting_sort(None, keys, buckets, |k| k as usize, false).0
+/// Indices `0..keys.len()` stably sorted by `keys`, all `< buckets`, and
+/// the records of `payload` (`width` values per key) in that order.
+fn stable_bucket_order(
+    keys: &[u32],
+    buckets: usize,
+    payload: Option<(&[u32], usize)>,
+) -> (Vec<u32>, Vec<u32>) {
+    counting_sort(None, keys, buckets, |k| k as usize, payload)
 }
 
 /// One stable counting sort of the pairs `(index[i], keys[i])` (`index`
@@ -86,13 +91,14 @@ fn stable_bucket_order(keys: &[u32], buckets: usize) -> Vec<u32> {
 /// the counts give every (digit, block) its run of output slots (digits in
 /// order, blocks in order within a digit: stable), and the blocks scatter
 /// into their runs at the same time. Returns the sorted indices, and the
-/// sorted keys when `with_keys`.
+/// records of `payload` (`width` values per pair; e.g. the keys
+/// themselves) moved with them.
 fn counting_sort(
     index: Option<&[u32]>,
     keys: &[u32],
     buckets: usize,
     digit: impl Fn(u32) -> usize + Sync,
-    with_keys: bool,
+    payload: Option<(&[u32], usize)>,
 ) -> (Vec<u32>, Vec<u32>) {
     use std::sync::atomic::Ordering::Relaxed;
     let n = keys.len();
@@ -121,24 +127,25 @@ fn counting_sort(
             slot += count;
         }
     }
+    let (records, width) = payload.unwrap_or((&[], 0));
     let mut sorted_index = vec![0u32; n];
-    let mut sorted_keys = vec![0u32; if with_keys { n } else { 0 }];
-    let (index_out, keys_out) = (
+    let mut sorted_records = vec![0u32; records.len()];
+    let (index_out, records_out) = (
         crate::mesh::graph::atomic_view(&mut sorted_index),
-        crate::mesh::graph::atomic_view(&mut sorted_keys),
+        crate::mesh::graph::atomic_view(&mut sorted_records),
     );
     cursors.par_iter_mut().enumerate().for_each(|(b, cursor)| {
         for i in bounds[b]..bounds[b + 1] {
-            let k = keys[i];
-            let at = &mut cursor[digit(k)];
-            index_out[*at as usize].store(index.map_or(i as u32, |x| x[i]), Relaxed);
-            if with_keys {
-                keys_out[*at as usize].store(k, Relaxed);
+            let at = &mut cursor[digit(keys[i])];
+            let to = *at as usize;
+            index_out[to].store(index.map_or(i as u32, |x| x[i]), Relaxed);
+            for k in 0..width {
+                records_out[width * to + k].store(records[width * i + k], Relaxed);
             }
             *at += 1;
         }
     });
-    (sorted_index, sorted_keys)
+    (sorted_index, sorted_records)
 }
 
 /// `out[k] = data[order[k]]`, in parallel.
@@ -199,38 +206,43 @@ impl Reordering {
         let vertex_rank = inverse(&vertex_order);
         let new_positions = gather(positions, &vertex_order);
 
-        // Each face's smallest new vertex is its sort key.
+        // Each face's smallest new vertex is its sort key (in buckets of
+        // 16 vertices: the key needs no finer order and the count array
+        // stays in cache).
         let offsets = mesh.face_offsets();
         let corners = mesh.face_indices();
         let rank = |v: u32| vertex_rank[v as usize];
         let faces = mesh.face_count();
-        let keys: Vec<u32> = (0..faces)
-            .into_par_iter()
-            .with_min_len(1 << 14)
-            .map(|f| {
-                let face = &corners[offsets[f] as usize..offsets[f + 1] as usize];
-                // Buckets of 16 vertices: the key needs no finer order
-                // and the count array stays in cache.
-                face.iter().map(|&v| rank(v)).min().unwrap_or(0) >> 4
-            })
-            .collect();
-        let face_order = stable_bucket_order(&keys, (n >> 4) + 1);
-        drop(keys);
-        let (new_offsets, new_indices) = if mesh.is_triangle_mesh() {
-            let offsets = (0..=faces as u32).map(|f| 3 * f).collect();
+        let (face_order, new_offsets, new_indices) = if mesh.is_triangle_mesh() {
+            // Renamed in the input's order as the keys are read (the
+            // corners read in order, each rank looked up once), then moved
+            // with the sort: no gather of the faces in a random order.
             let mut renamed = vec![0u32; corners.len()];
-            renamed
+            let keys: Vec<u32> = renamed
                 .par_chunks_mut(3)
-                .zip(face_order.par_iter())
+                .zip(corners.par_chunks(3))
                 .with_min_len(1 << 12)
-                .for_each(|(out, &f)| {
-                    let f = 3 * f as usize;
-                    for (slot, &v) in out.iter_mut().zip(&corners[f..f + 3]) {
-                        *slot = rank(v);
-                    }
-                });
-            (offsets, renamed)
+                .map(|(out, face)| {
+                    let r = [rank(face[0]), rank(face[1]), rank(face[2])];
+                    out.copy_from_slice(&r);
+                    r[0].min(r[1]).min(r[2]) >> 4
+                })
+                .collect();
+            let (face_order, renamed) =
+                stable_bucket_order(&keys, (n >> 4) + 1, Some((&renamed, 3)));
+            let offsets = (0..=faces as u32).map(|f| 3 * f).collect();
+            (face_order, offsets, renamed)
         } else {
+            let keys: Vec<u32> = (0..faces)
+                .into_par_iter()
+                .with_min_len(1 << 14)
+                .map(|f| {
+                    let face = &corners[offsets[f] as usize..offsets[f + 1] as usize];
+                    face.iter().map(|&v| rank(v)).min().unwrap_or(0) >> 4
+                })
+                .collect();
+            let (face_order, _) = stable_bucket_order(&keys, (n >> 4) + 1, None);
+            drop(keys);
             let mut new_offsets = Vec::with_capacity(faces + 1);
             new_offsets.push(0u32);
             let mut total = 0u32;
@@ -246,7 +258,7 @@ impl Reordering {
                         .map(|&v| rank(v))
                 })
                 .collect();
-            (new_offsets, renamed)
+            (face_order, new_offsets, renamed)
         };
         let internal = Mesh::renumbered(new_positions, new_offsets, new_indices);
         let reordering = Reordering {
@@ -363,7 +375,7 @@ mod tests {
         let mut expected: Vec<u32> = (0..5000).collect();
         expected.sort_by_key(|&i| keys[i as usize]);
         assert_eq!(sorted_by_key(&keys), expected);
-        assert_eq!(stable_bucket_order(&keys, 3000), expected);
+        assert_eq!(stable_bucket_order(&keys, 3000, None).0, expected);
         // Long enough for one block per thread (the parallel path), with
         // 30-bit keys for both radix passes.
         let keys: Vec<u32> = (0..150_000u32)
@@ -379,8 +391,21 @@ mod tests {
         let small: Vec<u32> = keys.iter().map(|k| k % 7000).collect();
         let mut expected: Vec<u32> = (0..small.len() as u32).collect();
         expected.sort_by_key(|&i| small[i as usize]);
-        assert_eq!(pool.install(|| stable_bucket_order(&small, 7000)), expected);
-        assert_eq!(stable_bucket_order(&small, 7000), expected);
+        assert_eq!(
+            pool.install(|| stable_bucket_order(&small, 7000, None).0),
+            expected
+        );
+        assert_eq!(stable_bucket_order(&small, 7000, None).0, expected);
+        // Records move with their keys.
+        let records: Vec<u32> = (0..3 * small.len() as u32).collect();
+        let (order, moved) =
+            pool.install(|| stable_bucket_order(&small, 7000, Some((&records, 3))));
+        for (k, &i) in order.iter().enumerate() {
+            assert_eq!(
+                moved[3 * k..3 * k + 3],
+                records[3 * i as usize..3 * i as usize + 3]
+            );
+        }
     }
 
     /// The renumbered mesh is the same mesh up to names: every face maps
