@@ -3,6 +3,7 @@
 //! names build them.
 
 use crate::arrays::*;
+use crate::order::Renumbered;
 use crate::InPool;
 use meshfilter::filter::request::{FilterKind, FilterRequest};
 use meshfilter::filter::smooth::{filtered, LoopOptions};
@@ -22,9 +23,10 @@ fn creases(
     mesh: &Mesh,
     topology: &Topology,
     crease_angle: Option<f64>,
-    pairs: Option<PyReadonlyArray2<u64>>,
+    pairs: Option<Vec<[usize; 2]>>,
 ) -> PyResult<Vec<bool>> {
-    let pairs: Vec<(usize, usize)> = crate::request::pairs(pairs)?
+    let pairs: Vec<(usize, usize)> = pairs
+        .unwrap_or_default()
         .into_iter()
         .map(|[a, b]| (a, b))
         .collect();
@@ -174,10 +176,18 @@ pub(crate) fn smooth<'py>(
             )))
         }
     };
-    let m = mesh(&v, &offsets, &indices)?;
-    let fixed = mask(fixed, m.vertex_count(), "fixed")?;
-    let topology = py.detach_in_pool(|| Topology::new(&m));
-    let creases = self::creases(&m, &topology, crease_angle, creases)?;
+    let input = mesh(&v, &offsets, &indices)?;
+    let fixed = mask(fixed, input.vertex_count(), "fixed")?;
+    // Renumbered as the CLI does (a scan's order), for its speed and bits.
+    let renumbered = Renumbered::new(py, input);
+    let m = renumbered.mesh();
+    let fixed = renumbered.vertex_mask(fixed);
+    let creases = creases
+        .map(|c| crate::request::pairs(Some(c)))
+        .transpose()?
+        .map(|p| renumbered.vertex_pairs(p));
+    let topology = py.detach_in_pool(|| Topology::new(m));
+    let creases = self::creases(m, &topology, crease_angle, creases)?;
     let x = py.detach_interruptible(|| {
         let mut c = Constraints::none().with_boundary(mode);
         let ids: Vec<usize> = (0..fixed.len()).filter(|&i| fixed[i]).collect();
@@ -185,11 +195,11 @@ pub(crate) fn smooth<'py>(
             c = c.with_fixed(m.vertex_count(), &ids)?;
         }
         let c = c.with_creases(creases);
-        let mut op = IsotropicLaplacian::new(&m, &topology, cost, &c)?.with_nonlinear(nonlinear);
+        let mut op = IsotropicLaplacian::new(m, &topology, cost, &c)?.with_nonlinear(nonlinear);
         let options = LoopOptions::default().with_refresh_every(refresh_every);
         filtered(&mut op, m.positions(), &f, options, &mut |_| {})
     })?;
-    result(py, x, out)
+    result(py, renumbered.positions_out(x), out)
 }
 
 #[pyfunction]

@@ -16,6 +16,7 @@
 mod arrays;
 mod filters;
 mod mesh_io;
+mod order;
 mod request;
 mod tiles;
 

@@ -4,6 +4,7 @@
 //! no preset value lives here.
 
 use crate::arrays::{array_n3, mask, mesh, result, value_error};
+use crate::order::Renumbered;
 use crate::InPool;
 use meshfilter::denoise::request::{knob_named, KnobKind};
 use meshfilter::denoise::{
@@ -227,25 +228,29 @@ pub(crate) fn pairs(creases: Option<PyReadonlyArray2<u64>>) -> PyResult<Vec<[usi
 /// vertex pairs), each optional.
 fn add_selections(
     request: &mut DenoiseRequest,
-    m: &meshfilter::Mesh,
+    m: &Renumbered,
     selections: &Bound<'_, PyDict>,
 ) -> PyResult<()> {
     let get = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
         Ok(selections.get_item(key)?.filter(|v| !v.is_none()))
     };
+    let input = m.input();
     if let Some(a) = get("fixed")? {
-        request.fixed_vertices = indices_of(Some(a.extract()?), m.vertex_count(), "fixed")?;
+        let ids = indices_of(Some(a.extract()?), input.vertex_count(), "fixed")?;
+        request.fixed_vertices = m.vertices(ids);
     }
     if let Some(a) = get("fixed_faces")? {
-        request.fixed_faces = indices_of(Some(a.extract()?), m.face_count(), "fix_faces")?;
+        let ids = indices_of(Some(a.extract()?), input.face_count(), "fix_faces")?;
+        request.fixed_faces = m.faces(ids);
     }
     if let Some(a) = get("creases")? {
-        request.crease_pairs = pairs(Some(a.extract()?))?;
+        request.crease_pairs = m.vertex_pairs(pairs(Some(a.extract()?))?);
     }
     Ok(())
 }
 
-/// The mesh, its topology and the resolved plan of `knobs`.
+/// The mesh (renumbered as the CLI does, [`Renumbered`]), its topology and
+/// the resolved plan of `knobs`.
 fn resolved(
     py: Python<'_>,
     (v, offsets, indices): (
@@ -255,12 +260,12 @@ fn resolved(
     ),
     knobs: &Bound<'_, PyDict>,
     selections: &Bound<'_, PyDict>,
-) -> PyResult<(meshfilter::Mesh, Topology, meshfilter::denoise::Plan)> {
+) -> PyResult<(Renumbered, Topology, meshfilter::denoise::Plan)> {
     let mut request = request_of(knobs, None)?;
-    let m = mesh(v, offsets, indices)?;
+    let m = Renumbered::new(py, mesh(v, offsets, indices)?);
     add_selections(&mut request, &m, selections)?;
-    let topology = py.detach_in_pool(|| Topology::new(&m));
-    let plan = py.detach_interruptible(|| request.resolve(&m, &topology))?;
+    let topology = py.detach_in_pool(|| Topology::new(m.mesh()));
+    let plan = py.detach_interruptible(|| request.resolve(m.mesh(), &topology))?;
     Ok((m, topology, plan))
 }
 
@@ -276,9 +281,9 @@ pub(crate) fn denoise<'py>(
     out: Option<Bound<'py, PyArray2<f64>>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, topology, plan) = resolved(py, (&v, &offsets, &indices), &knobs, &selections)?;
-    let report = py.detach_interruptible(|| plan.run(&m, &topology, &mut |_, _| {}))?;
-    let said = report_json(&plan, &report, m.face_count());
-    let x = result(py, report.denoised.positions, out)?;
+    let report = py.detach_interruptible(|| plan.run(m.mesh(), &topology, &mut |_, _| {}))?;
+    let said = report_json(&plan, &report, m.mesh().face_count());
+    let x = result(py, m.positions_out(report.denoised.positions), out)?;
     Ok((x, said.to_string()).into_pyobject(py)?.into_any())
 }
 

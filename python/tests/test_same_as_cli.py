@@ -198,3 +198,38 @@ def test_info_measures_the_noise_as_the_cli_does(cli):
     want = json.loads(cli("info", "--json", path).stdout)["noise"]
     assert got == want
     assert 0.1 < got["sigma_mean_edges"] < 1.0
+
+
+def test_a_scan_order_mesh_is_renumbered_as_the_cli_does(cli, tmp_path):
+    """A large mesh in random order (as scans are stored) is renumbered for
+    locality before it is filtered; Python takes the CLI's renumbering, so
+    the bits are the CLI's, with fixed vertices and creases given in the
+    input's numbering, and the result comes back in the input's order."""
+    grid = tmp_path / "grid.ply"
+    assert cli("generate", "grid", "--resolution", "360", "-o", grid).returncode == 0
+    v, f = meshfilter.read(grid)
+    v = meshfilter.noise(v, f, sigma=0.3, seed=3)
+    rng = np.random.default_rng(7)
+    order = rng.permutation(len(v))
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(v))
+    v, f = v[order], rank[np.asarray(f)][rng.permutation(len(f))]
+    scan = tmp_path / "scan.ply"
+    meshfilter.write(scan, v, f)
+    r = cli("-v", "smooth", scan, "-o", tmp_path / "said.ply")
+    assert "no locality" in r.stderr, r.stderr
+    idx = np.arange(0, len(v), 97)
+    fix = tmp_path / "fix.txt"
+    fix.write_text("\n".join(map(str, idx)) + "\n")
+    smoothed = meshfilter.smooth(v, f, fix=idx)
+    assert np.array_equal(smoothed, cli_positions(cli, tmp_path, "smooth", scan, "--fix", fix))
+    assert np.array_equal(smoothed[idx], v[idx])
+    creases = np.asarray(f)[:40, :2].astype(np.uint64)
+    crease_file = tmp_path / "creases.txt"
+    crease_file.write_text("".join(f"{a} {b}\n" for a, b in creases))
+    got = meshfilter.denoise(v, f, preset="organic", fix=idx, creases=creases)
+    expected = cli_positions(
+        cli, tmp_path, "denoise", scan, "--preset", "organic", "--fix", fix, "--creases", crease_file
+    )
+    assert np.array_equal(got, expected)
+    assert np.array_equal(got[idx], v[idx])
