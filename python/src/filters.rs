@@ -250,10 +250,10 @@ pub(crate) fn integrate<'py>(
         )));
     }
     let fixed = mask(fixed, m.vertex_count(), "fixed")?;
-    let topology = py.detach_in_pool(|| Topology::new(&m));
-    let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
-    let x = py.detach_interruptible(|| {
-        if at == "vertices" {
+    if at == "vertices" {
+        let topology = py.detach_in_pool(|| Topology::new(&m));
+        let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
+        let x = py.detach_interruptible(|| {
             meshfilter::design::dual::integrate_vertex_normals(
                 &m,
                 &topology,
@@ -264,12 +264,20 @@ pub(crate) fn integrate<'py>(
                 &mut |_| {},
             )
             .map(|o| o.resampled.positions)
-        } else {
-            integrate_normals(&m, &topology, &n, &fixed, &f, integration, &mut |_| {})
-                .map(|o| o.positions)
-        }
+        })?;
+        return result(py, x, out);
+    }
+    // Face normals: renumbered as the CLI does (a scan's order).
+    let renumbered = Renumbered::new(py, m);
+    let (m, n) = (renumbered.mesh(), renumbered.faces_in(n));
+    let fixed = renumbered.vertex_mask(fixed);
+    let topology = py.detach_in_pool(|| Topology::new(m));
+    let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
+    let x = py.detach_interruptible(|| {
+        integrate_normals(m, &topology, &n, &fixed, &f, integration, &mut |_| {})
+            .map(|o| o.positions)
     })?;
-    result(py, x, out)
+    result(py, renumbered.positions_out(x), out)
 }
 
 #[pyfunction]

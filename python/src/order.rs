@@ -87,6 +87,22 @@ impl Renumbered {
         }
     }
 
+    /// Per-face values in the input's order, in [`Renumbered::mesh`]'s.
+    pub(crate) fn faces_in(&self, values: Vec<DVec3>) -> Vec<DVec3> {
+        match self.order() {
+            Some(o) => o.faces_from_input(&values),
+            None => values,
+        }
+    }
+
+    /// Per-face values of [`Renumbered::mesh`] in the input's order.
+    pub(crate) fn faces_out(&self, values: Vec<DVec3>) -> Vec<DVec3> {
+        match self.order() {
+            Some(o) => o.faces_to_input(&values),
+            None => values,
+        }
+    }
+
     /// Positions of [`Renumbered::mesh`] in the input's order.
     pub(crate) fn positions_out(&self, x: Vec<DVec3>) -> Vec<DVec3> {
         match self.order() {

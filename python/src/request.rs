@@ -359,17 +359,24 @@ pub(crate) fn normals<'py>(
     let (f, _) = request
         .normal_filter(request.mode(), 4)
         .map_err(library_error)?;
-    let m = mesh(&v, &offsets, &indices)?;
+    // Renumbered as the CLI does (a scan's order), for its speed and bits.
+    let renumbered = Renumbered::new(py, mesh(&v, &offsets, &indices)?);
+    let m = renumbered.mesh();
     let fixed_faces = indices_of(fixed_faces, m.face_count(), "fix_faces")?;
-    let pairs: Vec<(usize, usize)> = pairs(creases)?.into_iter().map(|[a, b]| (a, b)).collect();
-    let topology = py.detach_in_pool(|| Topology::new(&m));
+    let fixed_faces = renumbered.faces(fixed_faces);
+    let pairs: Vec<(usize, usize)> = renumbered
+        .vertex_pairs(pairs(creases)?)
+        .into_iter()
+        .map(|[a, b]| (a, b))
+        .collect();
+    let topology = py.detach_in_pool(|| Topology::new(m));
     let n = py.detach_interruptible(|| {
-        let (w, nb, _) = request.weights_on(&m, &topology)?;
-        let c = request.face_constraints(&m, &topology, &fixed_faces, &pairs)?;
-        let mut op = meshfilter::laplacian::SphereLaplacian::new(&m, &topology, w, nb, &c)?;
-        let mut n = meshfilter::mesh::geometry::face_normals(&m);
+        let (w, nb, _) = request.weights_on(m, &topology)?;
+        let c = request.face_constraints(m, &topology, &fixed_faces, &pairs)?;
+        let mut op = meshfilter::laplacian::SphereLaplacian::new(m, &topology, w, nb, &c)?;
+        let mut n = meshfilter::mesh::geometry::face_normals(m);
         apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {})?;
         Ok::<_, meshfilter::Error>(n)
     })?;
-    Ok(array_n3(py, n)?.into_any())
+    Ok(array_n3(py, renumbered.faces_out(n))?.into_any())
 }

@@ -203,8 +203,9 @@ def test_info_measures_the_noise_as_the_cli_does(cli):
 def test_a_scan_order_mesh_is_renumbered_as_the_cli_does(cli, tmp_path):
     """A large mesh in random order (as scans are stored) is renumbered for
     locality before it is filtered; Python takes the CLI's renumbering, so
-    the bits are the CLI's, with fixed vertices and creases given in the
-    input's numbering, and the result comes back in the input's order."""
+    the bits are the CLI's (smooth, denoise, normals, integrate), with fixed
+    vertices and creases given in the input's numbering, and the result
+    comes back in the input's order."""
     grid = tmp_path / "grid.ply"
     assert cli("generate", "grid", "--resolution", "360", "-o", grid).returncode == 0
     v, f = meshfilter.read(grid)
@@ -233,3 +234,10 @@ def test_a_scan_order_mesh_is_renumbered_as_the_cli_does(cli, tmp_path):
     )
     assert np.array_equal(got, expected)
     assert np.array_equal(got[idx], v[idx])
+    # The sphere filter of the face normals and their integration too.
+    normals_file = tmp_path / "n.ply"
+    assert cli("normals", scan, "-o", normals_file).returncode == 0
+    _, _, _, n = meshfilter._core.read(str(normals_file))
+    assert np.array_equal(meshfilter.normals(v, f), n)
+    expected = cli_positions(cli, tmp_path, "integrate", scan, "--normals", normals_file)
+    assert np.array_equal(meshfilter.integrate(v, f, n), expected)
