@@ -7,7 +7,8 @@
 //! read straight from the array's buffer when it is C-contiguous. `denoise`,
 //! `plan` and `normals` take their keyword arguments as the library's
 //! request (`request`); the others arrive named and defaulted as on the
-//! command line. The same library calls as the CLI's are made, so results
+//! command line. The same library calls as the CLI's are made, on the same
+//! mesh (a scan-order one renumbered as the CLI does: `order`), so results
 //! are the same bits. Work runs with the GIL released (`Python::detach`), on a worker of
 //! rayon's pool (`InPool`). Library errors
 //! become `ValueError` (parameters, arrays, meshes), `MeshFormatError` (a
