@@ -3,7 +3,6 @@
 //! names build them.
 
 use crate::arrays::*;
-use crate::order::Renumbered;
 use crate::InPool;
 use meshfilter::filter::request::{FilterKind, FilterRequest};
 use meshfilter::filter::smooth::{filtered, LoopOptions};
@@ -11,6 +10,7 @@ use meshfilter::filter::{Filter, Window};
 use meshfilter::integrate::{integrate_normals, Integration, SolveMethod, SolveOptions};
 use meshfilter::laplacian::constraints::{BoundaryMode, Constraints};
 use meshfilter::laplacian::{EdgeCost, IsotropicLaplacian};
+use meshfilter::mesh::renumbered::Renumbered;
 use meshfilter::{Mesh, Topology};
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -179,9 +179,9 @@ pub(crate) fn smooth<'py>(
     let input = mesh(&v, &offsets, &indices)?;
     let fixed = mask(fixed, input.vertex_count(), "fixed")?;
     // Renumbered as the CLI does (a scan's order), for its speed and bits.
-    let renumbered = Renumbered::new(py, input);
+    let renumbered = py.detach_in_pool(|| Renumbered::for_locality(input));
     let m = renumbered.mesh();
-    let fixed = renumbered.vertex_mask(fixed);
+    let fixed = renumbered.vertices_in(fixed);
     let creases = creases
         .map(|c| crate::request::pairs(Some(c)))
         .transpose()?
@@ -199,7 +199,7 @@ pub(crate) fn smooth<'py>(
         let options = LoopOptions::default().with_refresh_every(refresh_every);
         filtered(&mut op, m.positions(), &f, options, &mut |_| {})
     })?;
-    result(py, renumbered.positions_out(x), out)
+    result(py, renumbered.vertices_out(x), out)
 }
 
 #[pyfunction]
@@ -268,16 +268,16 @@ pub(crate) fn integrate<'py>(
         return result(py, x, out);
     }
     // Face normals: renumbered as the CLI does (a scan's order).
-    let renumbered = Renumbered::new(py, m);
+    let renumbered = py.detach_in_pool(|| Renumbered::for_locality(m));
     let (m, n) = (renumbered.mesh(), renumbered.faces_in(n));
-    let fixed = renumbered.vertex_mask(fixed);
+    let fixed = renumbered.vertices_in(fixed);
     let topology = py.detach_in_pool(|| Topology::new(m));
     let (fixed, _) = fixed_and_pinned(&topology, boundary, fixed)?;
     let x = py.detach_interruptible(|| {
         integrate_normals(m, &topology, &n, &fixed, &f, integration, &mut |_| {})
             .map(|o| o.positions)
     })?;
-    result(py, renumbered.positions_out(x), out)
+    result(py, renumbered.vertices_out(x), out)
 }
 
 #[pyfunction]

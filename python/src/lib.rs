@@ -8,7 +8,8 @@
 //! `plan` and `normals` take their keyword arguments as the library's
 //! request (`request`); the others arrive named and defaulted as on the
 //! command line. The same library calls as the CLI's are made, on the same
-//! mesh (a scan-order one renumbered as the CLI does: `order`), so results
+//! mesh (a scan-order one renumbered as the CLI does:
+//! `meshfilter::mesh::renumbered`), so results
 //! are the same bits. Work runs with the GIL released (`Python::detach`), on a worker of
 //! rayon's pool (`InPool`). Library errors
 //! become `ValueError` (parameters, arrays, meshes), `MeshFormatError` (a
@@ -17,7 +18,6 @@
 mod arrays;
 mod filters;
 mod mesh_io;
-mod order;
 mod request;
 mod tiles;
 

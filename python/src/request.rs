@@ -4,13 +4,13 @@
 //! no preset value lives here.
 
 use crate::arrays::{array_n3, mask, mesh, result, value_error};
-use crate::order::Renumbered;
 use crate::InPool;
 use meshfilter::denoise::request::{knob_named, KnobKind};
 use meshfilter::denoise::{
     knob_help, preset_name, preset_values, DenoiseRequest, NormalRequest, Preset, KNOBS,
 };
 use meshfilter::filter::smooth::{apply_filter, LoopOptions};
+use meshfilter::mesh::renumbered::Renumbered;
 use meshfilter::Topology;
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -237,11 +237,11 @@ fn add_selections(
     let input = m.input();
     if let Some(a) = get("fixed")? {
         let ids = indices_of(Some(a.extract()?), input.vertex_count(), "fixed")?;
-        request.fixed_vertices = m.vertices(ids);
+        request.fixed_vertices = m.vertex_ids(ids);
     }
     if let Some(a) = get("fixed_faces")? {
         let ids = indices_of(Some(a.extract()?), input.face_count(), "fix_faces")?;
-        request.fixed_faces = m.faces(ids);
+        request.fixed_faces = m.face_ids(ids);
     }
     if let Some(a) = get("creases")? {
         request.crease_pairs = m.vertex_pairs(pairs(Some(a.extract()?))?);
@@ -262,7 +262,8 @@ fn resolved(
     selections: &Bound<'_, PyDict>,
 ) -> PyResult<(Renumbered, Topology, meshfilter::denoise::Plan)> {
     let mut request = request_of(knobs, None)?;
-    let m = Renumbered::new(py, mesh(v, offsets, indices)?);
+    let input = mesh(v, offsets, indices)?;
+    let m = py.detach_in_pool(|| Renumbered::for_locality(input));
     add_selections(&mut request, &m, selections)?;
     let topology = py.detach_in_pool(|| Topology::new(m.mesh()));
     let plan = py.detach_interruptible(|| request.resolve(m.mesh(), &topology))?;
@@ -283,7 +284,7 @@ pub(crate) fn denoise<'py>(
     let (m, topology, plan) = resolved(py, (&v, &offsets, &indices), &knobs, &selections)?;
     let report = py.detach_interruptible(|| plan.run(m.mesh(), &topology, &mut |_, _| {}))?;
     let said = report_json(&plan, &report, m.mesh().face_count());
-    let x = result(py, m.positions_out(report.denoised.positions), out)?;
+    let x = result(py, m.vertices_out(report.denoised.positions), out)?;
     Ok((x, said.to_string()).into_pyobject(py)?.into_any())
 }
 
@@ -360,10 +361,11 @@ pub(crate) fn normals<'py>(
         .normal_filter(request.mode(), 4)
         .map_err(library_error)?;
     // Renumbered as the CLI does (a scan's order), for its speed and bits.
-    let renumbered = Renumbered::new(py, mesh(&v, &offsets, &indices)?);
+    let input = mesh(&v, &offsets, &indices)?;
+    let renumbered = py.detach_in_pool(|| Renumbered::for_locality(input));
     let m = renumbered.mesh();
     let fixed_faces = indices_of(fixed_faces, m.face_count(), "fix_faces")?;
-    let fixed_faces = renumbered.faces(fixed_faces);
+    let fixed_faces = renumbered.face_ids(fixed_faces);
     let pairs: Vec<(usize, usize)> = renumbered
         .vertex_pairs(pairs(creases)?)
         .into_iter()

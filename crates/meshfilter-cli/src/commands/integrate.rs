@@ -133,7 +133,7 @@ fn run_vertex_normals(
     )?;
     let bar = ui.progress(filter.step_count() as u64, "integrating");
     let out = integrate_vertex_normals(
-        &job.input,
+        job.input(),
         &job.topology,
         &normals,
         &fixed,
@@ -165,7 +165,7 @@ fn run_vertex_normals(
         println!(
             "dual mesh: {} faces (interior vertices) on {} vertices",
             out.dual_faces,
-            job.input.face_count()
+            job.input().face_count()
         );
         print_integration_report(
             "the vertex normals (on the dual mesh)",

@@ -17,6 +17,7 @@ use crate::args::{FileArgs, InputFormat, OutputOptions};
 use crate::memory::Cost;
 use crate::ui::{Timings, Ui};
 use anyhow::{Context, Result};
+use meshfilter::mesh::renumbered::Renumbered;
 use meshfilter::mesh::reorder::Reordering;
 use meshfilter::{Mesh, Topology};
 use meshfilter_io::{Encoding, Format, Layout, MeshFile, WriteOptions};
@@ -24,15 +25,13 @@ use std::path::Path;
 
 /// A filter command's mesh and its topology (see the module docs).
 pub(crate) struct Job {
-    /// The mesh as read; its vertex and face order is the output's.
-    pub input: Mesh,
+    /// The mesh as read (its vertex and face order is the output's) and,
+    /// when its order has no locality, renumbered for the filters.
+    meshes: Renumbered,
     /// The input's own contents, when it holds more than the mesh.
     layout: Option<Layout>,
     /// What a PLY input holds that is not written back.
     skipped: Vec<String>,
-    /// The renumbered mesh and its renumbering, when the input's order has
-    /// no locality.
-    renumbered: Option<(Mesh, Reordering)>,
     /// The topology of [`Job::mesh`].
     pub topology: Topology,
 }
@@ -81,13 +80,11 @@ impl Job {
         cost: Cost,
     ) -> Result<Self> {
         crate::memory::check(ui.max_memory, &file.mesh, cost)?;
-        let input = file.mesh;
-        let renumbered = if reorder {
-            Reordering::for_locality(&input)
-        } else {
-            None
+        let meshes = match reorder {
+            true => Renumbered::for_locality(file.mesh),
+            false => Renumbered::as_is(file.mesh),
         };
-        if renumbered.is_some() {
+        if meshes.order().is_some() {
             t.mark("reorder");
             if ui.verbose {
                 eprintln!(
@@ -96,13 +93,12 @@ impl Job {
                 );
             }
         }
-        let topology = Topology::new(renumbered.as_ref().map_or(&input, |(m, _)| m));
+        let topology = Topology::new(meshes.mesh());
         t.mark("topology");
         Ok(Self {
-            input,
+            meshes,
             layout: file.layout,
             skipped: file.skipped,
-            renumbered,
             topology,
         })
     }
@@ -159,45 +155,38 @@ impl Job {
         options.clone().with_layout(layout)
     }
 
+    /// The mesh as read.
+    pub fn input(&self) -> &Mesh {
+        self.meshes.input()
+    }
+
     /// The mesh the filters run on.
     pub fn mesh(&self) -> &Mesh {
-        self.renumbered.as_ref().map_or(&self.input, |(m, _)| m)
+        self.meshes.mesh()
     }
 
     fn order(&self) -> Option<&Reordering> {
-        self.renumbered.as_ref().map(|(_, o)| o)
+        self.meshes.order()
     }
 
     /// Input vertex indices as indices of [`Job::mesh`].
     pub fn vertex_ids(&self, ids: Vec<usize>) -> Vec<usize> {
-        match self.order() {
-            Some(o) => ids.into_iter().map(|v| o.vertex_from_input(v)).collect(),
-            None => ids,
-        }
+        self.meshes.vertex_ids(ids)
     }
 
     /// Input face indices as indices of [`Job::mesh`].
     pub fn face_ids(&self, ids: Vec<usize>) -> Vec<usize> {
-        match self.order() {
-            Some(o) => ids.into_iter().map(|f| o.face_from_input(f)).collect(),
-            None => ids,
-        }
+        self.meshes.face_ids(ids)
     }
 
     /// Per-face values in the input's order, in the order of [`Job::mesh`].
     pub fn face_values_in<T: Copy + Send + Sync>(&self, values: Vec<T>) -> Vec<T> {
-        match self.order() {
-            Some(o) => o.faces_from_input(&values),
-            None => values,
-        }
+        self.meshes.faces_in(values)
     }
 
     /// Per-face values of [`Job::mesh`] in the input's order.
     pub fn face_values_out<T: Copy + Send + Sync>(&self, values: Vec<T>) -> Vec<T> {
-        match self.order() {
-            Some(o) => o.faces_to_input(&values),
-            None => values,
-        }
+        self.meshes.faces_out(values)
     }
 
     /// Writes the input mesh with the positions computed on [`Job::mesh`]
@@ -236,7 +225,7 @@ impl Job {
             return Ok(());
         }
         let result = self
-            .input
+            .input()
             .with_positions(positions)
             .with_context(|| format!("{what} produced an invalid mesh"))?;
         let after = renumbered.as_deref().unwrap_or(result.positions());

@@ -21,7 +21,7 @@ pub fn run(ui: &Ui, a: NoiseArgs) -> Result<()> {
     }
     let (job, options) = super::job::Job::open(ui, &mut t, &a.files, false, crate::memory::NOISE)?;
     // Not renumbered: the noise of each vertex follows the input's order.
-    let (mesh, topology) = (&job.input, &job.topology);
+    let (mesh, topology) = (job.input(), &job.topology);
     let direction = match a.direction {
         NoiseDirectionArg::Normal => NoiseDirection::Normal,
         NoiseDirectionArg::Random => NoiseDirection::Random,

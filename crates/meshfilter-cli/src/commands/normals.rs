@@ -58,7 +58,7 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     options.format = Some(Format::Ply);
     options.face_normals = Some(&n);
     job.warn_dropped(ui, &a.files.input, &a.files.output);
-    crate::ui::save(&a.files.output, &job.input, &options)?;
+    crate::ui::save(&a.files.output, job.input(), &options)?;
     t.mark("write");
     let (mean, max) = angular_change(&before, &n);
     if !ui.quiet {

@@ -105,7 +105,7 @@ pub(crate) fn denoise_request(a: &DenoiseArgs) -> DenoiseRequest {
 /// The selections of `denoise`, read from the files its flags name.
 pub(crate) fn add_selections(r: &mut DenoiseRequest, job: &Job, a: &DenoiseArgs) -> Result<()> {
     if let Some(path) = &a.fix {
-        r.fixed_vertices = job.vertex_ids(read_fixed_vertices(path, &job.input)?);
+        r.fixed_vertices = job.vertex_ids(read_fixed_vertices(path, job.input())?);
     }
     r.fixed_faces = fixed_faces(job, a.normals.fix_faces.as_deref())?;
     r.crease_pairs = crease_pairs(job, a.creases.creases.as_deref())?;

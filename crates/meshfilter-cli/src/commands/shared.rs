@@ -353,7 +353,7 @@ pub(crate) fn fixed_and_pinned(
     fix: Option<&Path>,
 ) -> Result<(Vec<bool>, Vec<bool>)> {
     let ids = match fix {
-        Some(path) => job.vertex_ids(read_fixed_vertices(path, &job.input)?),
+        Some(path) => job.vertex_ids(read_fixed_vertices(path, job.input())?),
         None => Vec::new(),
     };
     Ok(meshfilter::denoise::fixed_and_pinned(
@@ -432,7 +432,7 @@ pub(crate) fn build_constraints(ui: &Ui, job: &Job, o: &OperatorOptions) -> Resu
     };
     let mut c = Constraints::none().with_boundary(boundary);
     if let Some(path) = &o.fix {
-        let ids = job.vertex_ids(read_fixed_vertices(path, &job.input)?);
+        let ids = job.vertex_ids(read_fixed_vertices(path, job.input())?);
         c = c.with_fixed(job.mesh().vertex_count(), &ids)?;
     }
     let creases = build_creases(ui, job, &o.creases)?;

@@ -56,15 +56,15 @@ pub fn run(ui: &Ui, a: SubdivideArgs) -> Result<()> {
     let creases = build_creases(ui, &job, &a.creases)?;
     let fixed = match &a.fix {
         Some(path) => {
-            let mut mask = vec![false; job.input.vertex_count()];
-            for v in read_fixed_vertices(path, &job.input)? {
+            let mut mask = vec![false; job.input().vertex_count()];
+            for v in read_fixed_vertices(path, job.input())? {
                 mask[v] = true;
             }
             mask
         }
         None => Vec::new(),
     };
-    let result = subdivide(&job.input, a.levels).map_err(|e| job.error(e))?;
+    let result = subdivide(job.input(), a.levels).map_err(|e| job.error(e))?;
     t.mark("subdivide");
     let (v, f) = (result.mesh.vertex_count(), result.mesh.face_count());
     job.warn_dropped(ui, &a.files.input, &a.files.output);
@@ -73,8 +73,8 @@ pub fn run(ui: &Ui, a: SubdivideArgs) -> Result<()> {
         println!(
             "subdivide: {} levels, {} -> {v} vertices, {} -> {f} faces{}",
             a.levels,
-            job.input.vertex_count(),
-            job.input.face_count(),
+            job.input().vertex_count(),
+            job.input().face_count(),
             if result.mesh.is_triangle_mesh() {
                 " (triangles)"
             } else {

@@ -18,6 +18,7 @@ pub mod geometry;
 pub mod graph;
 pub mod orientation;
 pub mod reduce;
+pub mod renumbered;
 pub mod reorder;
 pub mod tiles;
 pub mod topology;
