@@ -194,28 +194,34 @@ fn six_steps_renumbered_scan_1m(b: divan::Bencher, how: &str) {
 }
 
 /// One sphere step over the 2·10⁶ faces of the torus (steps per second =
-/// 1 / time); bilateral includes its weight refresh, as every step does.
-#[divan::bench(args = ["uniform", "bilateral"], sample_count = 10)]
+/// 1 / time); bilateral and guided include their weight refresh, as every
+/// step does (guided: the cad preset's wide scale, radius 3, σ_s 2,
+/// σ_r 0.2, the guidance normals computed in the refresh).
+#[divan::bench(args = ["uniform", "bilateral", "guided"], sample_count = 10)]
 fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
     use meshfilter::laplacian::constraints::FaceConstraints;
     use meshfilter::laplacian::sphere::{FaceNeighbours, NormalWeights, SphereLaplacian};
     let mesh = &*TORUS;
     let topology = Topology::new(mesh);
-    let w = match weights {
-        "uniform" => NormalWeights::Uniform,
-        _ => NormalWeights::Bilateral {
-            sigma_c: None,
-            sigma_s: 0.35,
-        },
+    let (w, neighbours) = match weights {
+        "uniform" => (NormalWeights::Uniform, FaceNeighbours::Edge),
+        "bilateral" => (
+            NormalWeights::Bilateral {
+                sigma_c: None,
+                sigma_s: 0.35,
+            },
+            FaceNeighbours::Edge,
+        ),
+        _ => (
+            NormalWeights::Guided {
+                sigma_s: meshfilter::denoise::WIDE_GUIDED_SIGMA_S,
+                sigma_r: meshfilter::denoise::WIDE_GUIDED_SIGMA_R,
+            },
+            FaceNeighbours::Radius(meshfilter::denoise::WIDE_GUIDED_RADIUS),
+        ),
     };
-    let mut op = SphereLaplacian::new(
-        mesh,
-        &topology,
-        w,
-        FaceNeighbours::Edge,
-        &FaceConstraints::none(),
-    )
-    .unwrap();
+    let mut op =
+        SphereLaplacian::new(mesh, &topology, w, neighbours, &FaceConstraints::none()).unwrap();
     let n = meshfilter::mesh::geometry::face_normals(mesh);
     let mut out = vec![glam::DVec3::ZERO; n.len()];
     b.bench_local(|| {

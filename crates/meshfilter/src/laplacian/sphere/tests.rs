@@ -343,8 +343,9 @@ fn a_big_fan_runs_with_every_neighbourhood_in_linear_size() {
 
 #[test]
 fn weights_computed_inside_the_step_give_the_refreshed_weights_bits() {
-    // A noisy sphere with zero normals, a fixed face and rows longer than
-    // one piece of the inline weights (radius 6: about 110 faces a row).
+    // A noisy sphere with zero normals, a fixed face, short rows (edge and
+    // vertex neighbours, radius 2) and rows longer than one piece of the
+    // inline weights (radius 6: about 110 faces a row).
     let mesh = shapes::icosphere(3);
     let t = Topology::new(&mesh);
     let mut n = perturbed(&face_normals(&mesh), 0.3);
@@ -359,6 +360,20 @@ fn weights_computed_inside_the_step_give_the_refreshed_weights_bits() {
             FaceNeighbours::Vertex,
         ),
         (
+            NormalWeights::Bilateral {
+                sigma_c: None,
+                sigma_s: DEFAULT_SIGMA_S,
+            },
+            FaceNeighbours::Edge,
+        ),
+        (
+            NormalWeights::Guided {
+                sigma_s: DEFAULT_GUIDED_SIGMA_S,
+                sigma_r: DEFAULT_SIGMA_R,
+            },
+            FaceNeighbours::Radius(2.0),
+        ),
+        (
             NormalWeights::Guided {
                 sigma_s: DEFAULT_GUIDED_SIGMA_S,
                 sigma_r: DEFAULT_SIGMA_R,
@@ -368,7 +383,12 @@ fn weights_computed_inside_the_step_give_the_refreshed_weights_bits() {
     ];
     for (weights, neighbours) in cases {
         let mut op = SphereLaplacian::new(&mesh, &t, weights, neighbours, &constraints).unwrap();
-        assert!(op.graph().row(0).len() > weights::PIECE || neighbours == FaceNeighbours::Vertex);
+        // Short rows share a run of exponentials; long ones go in pieces.
+        let longest = (0..n.len()).map(|f| op.graph().row(f).len()).max().unwrap();
+        assert_eq!(
+            longest > weights::PIECE,
+            neighbours == FaceNeighbours::Radius(6.0)
+        );
         let (mut stored, mut inline) = (vec![DVec3::ZERO; n.len()], vec![DVec3::ZERO; n.len()]);
         op.refresh(&n);
         op.step(&n, 0.7, &mut stored);

@@ -21,6 +21,10 @@ use rayon::prelude::*;
 /// taken in pieces, in order).
 pub(super) const PIECE: usize = 64;
 
+/// Entries of consecutive short rows (at most [`PIECE`] each) whose
+/// exponentials [`SphereLaplacian::step_weighing`] takes in one run.
+const GROUP: usize = 256;
+
 impl SphereLaplacian {
     /// σ of the range kernel (bilateral σ_s, guided σ_r; 1 for the linear
     /// modes, which have none).
@@ -93,6 +97,11 @@ impl SphereLaplacian {
     /// One step with its weights computed from `range` here, entry by
     /// entry with the arithmetic of [`SphereLaplacian::set_range_costs`]
     /// and then of the stored-weight step: the same bits.
+    ///
+    /// Consecutive short rows share one run of exponentials (up to
+    /// [`GROUP`] entries): taken row by row, a row of 3 or 12 entries (edge
+    /// or vertex neighbours) was shorter than one pass of the vector loop
+    /// and left every exponential to its scalar remainder.
     pub(super) fn step_weighing(
         &self,
         n: &[DVec3],
@@ -102,24 +111,104 @@ impl SphereLaplacian {
     ) {
         const CHUNK: usize = 2048;
         let scale = self.range_scale();
+        let offsets = self.graph.offsets();
         out.par_chunks_mut(CHUNK)
             .enumerate()
             .for_each(|(c, chunk)| {
                 with_vector_units(
                     #[inline(always)]
                     || {
-                        let mut buf = [0.0f64; PIECE];
-                        for (k, o) in chunk.iter_mut().enumerate() {
-                            *o = self.weighed_row(n, range, scale, lambda, c * CHUNK + k, &mut buf);
+                        let mut buf = [0.0f64; GROUP];
+                        let first = c * CHUNK;
+                        let mut k = 0;
+                        while k < chunk.len() {
+                            let start = offsets[first + k];
+                            // Rows k..end: short ones whose entries fit in
+                            // `buf` together.
+                            let mut end = k;
+                            while end < chunk.len() {
+                                let i = first + end;
+                                let fits = offsets[i + 1] - start <= GROUP;
+                                if !fits || offsets[i + 1] - offsets[i] > PIECE {
+                                    break;
+                                }
+                                end += 1;
+                            }
+                            if end == k {
+                                // A long row, alone, in pieces.
+                                let piece: &mut [f64; PIECE] =
+                                    (&mut buf[..PIECE]).try_into().expect("GROUP holds a piece");
+                                chunk[k] =
+                                    self.weighed_row(n, range, scale, lambda, first + k, piece);
+                                k += 1;
+                                continue;
+                            }
+                            for i in first + k..first + end {
+                                if !self.fixed[i] {
+                                    let e = &mut buf[offsets[i] - start..offsets[i + 1] - start];
+                                    self.exponents(
+                                        range,
+                                        scale,
+                                        i,
+                                        offsets[i],
+                                        self.graph.row(i),
+                                        e,
+                                    );
+                                }
+                            }
+                            for x in &mut buf[..offsets[first + end] - start] {
+                                *x = exp(*x);
+                            }
+                            for (o, i) in chunk[k..end].iter_mut().zip(first + k..) {
+                                let weights = &buf[offsets[i] - start..offsets[i + 1] - start];
+                                *o = self.weighed_sum(n, lambda, i, weights);
+                            }
+                            k = end;
                         }
                     },
                 );
             });
     }
 
-    /// Face `i`'s new normal in [`SphereLaplacian::step_weighing`]: its row
-    /// in pieces of [`PIECE`] entries, each piece's exponents, their
-    /// exponentials in one vector loop, then the weighted sum in row order.
+    /// Face `i`'s new normal in [`SphereLaplacian::step_weighing`] from its
+    /// row's kernel values `weights` (all of them): the weighted sum in row
+    /// order.
+    #[inline(always)]
+    fn weighed_sum(&self, n: &[DVec3], lambda: f64, i: usize, weights: &[f64]) -> DVec3 {
+        let ni = n[i];
+        if self.fixed[i] {
+            return ni;
+        }
+        let (m, total) = self.accumulate(n, self.own_term(i, ni), weights, self.graph.row(i));
+        finish_step(ni, m, total, lambda)
+    }
+
+    /// `(m, total)` plus the weighted normals of `targets` and their
+    /// weights (kernel value × area; zero normals skipped).
+    #[inline(always)]
+    fn accumulate(
+        &self,
+        n: &[DVec3],
+        (mut m, mut total): (DVec3, f64),
+        weights: &[f64],
+        targets: &[u32],
+    ) -> (DVec3, f64) {
+        for (&w, &j) in weights.iter().zip(targets) {
+            let j = j as usize;
+            let w = w * self.areas[j];
+            let nj = n[j];
+            if nj != DVec3::ZERO {
+                m += w * nj;
+                total += w;
+            }
+        }
+        (m, total)
+    }
+
+    /// Face `i`'s new normal in [`SphereLaplacian::step_weighing`] for a
+    /// row longer than [`PIECE`]: in pieces of [`PIECE`] entries, each
+    /// piece's exponents, their exponentials in one vector loop, then the
+    /// weighted sum in row order.
     #[inline(always)]
     fn weighed_row(
         &self,
@@ -136,23 +225,15 @@ impl SphereLaplacian {
         }
         let entries = self.graph.row_range(i);
         let targets = &self.graph.targets()[entries.clone()];
-        let (mut m, mut total) = self.own_term(i, ni);
+        let mut sums = self.own_term(i, ni);
         for (p, piece) in targets.chunks(PIECE).enumerate() {
             let e = &mut buf[..piece.len()];
             self.exponents(range, scale, i, entries.start + p * PIECE, piece, e);
             for x in e.iter_mut() {
                 *x = exp(*x);
             }
-            for (&w, &j) in e.iter().zip(piece) {
-                let j = j as usize;
-                let w = w * self.areas[j];
-                let nj = n[j];
-                if nj != DVec3::ZERO {
-                    m += w * nj;
-                    total += w;
-                }
-            }
+            sums = self.accumulate(n, sums, e, piece);
         }
-        finish_step(ni, m, total, lambda)
+        finish_step(ni, sums.0, sums.1, lambda)
     }
 }
