@@ -318,6 +318,19 @@ fn denoise_bilateral_fandisk(b: divan::Bencher) {
     });
 }
 
+/// The noise estimate every preset's plan makes (4096 quadric fits, a
+/// least-squares and a robust pass) on Fandisk0.3, topology included as
+/// `denoise` builds it; issue 36 asks for at most a tenth of an organic
+/// run.
+#[divan::bench(sample_count = 30)]
+fn estimate_noise_fandisk(b: divan::Bencher) {
+    let mesh = &*FANDISK;
+    b.bench(|| {
+        let topology = Topology::new(mesh);
+        meshfilter::measure::noise_level::estimate_noise(mesh, &topology)
+    });
+}
+
 /// The Gaussian kernels' exponential over 160,000 arguments in [−10, 0]
 /// (about the entries of one bilateral step on Fandisk0.3 times twelve),
 /// one thread: `meshfilter::laplacian::exp`'s vector loop.
