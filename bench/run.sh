@@ -16,6 +16,9 @@
 #   target/release/examples/profile_scan bench/data/scan2m.ply OUT [REPEATS]
 #                              (the scan job split into its parts, in process;
 #                              bench/data/scan2m.ply is made by `scan`)
+#   python3 bench/first_touch.py [MB]   (how fast the machine hands out
+#                              fresh memory: on a virtual machine the first
+#                              touch can cost as much as a job's arithmetic)
 #   bench/default_at_scale.sh [RUNS]   (the default against --preset organic
 #                              on a 2M-face noisy torus and a 1.1M-face scan-
 #                              order bunny, whole process, each stage)
