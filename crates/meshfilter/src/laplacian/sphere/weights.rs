@@ -111,63 +111,76 @@ impl SphereLaplacian {
     ) {
         const CHUNK: usize = 2048;
         let scale = self.range_scale();
-        let offsets = self.graph.offsets();
         out.par_chunks_mut(CHUNK)
             .enumerate()
             .for_each(|(c, chunk)| {
                 with_vector_units(
                     #[inline(always)]
-                    || {
-                        let mut buf = [0.0f64; GROUP];
-                        let first = c * CHUNK;
-                        let mut k = 0;
-                        while k < chunk.len() {
-                            let start = offsets[first + k];
-                            // Rows k..end: short ones whose entries fit in
-                            // `buf` together.
-                            let mut end = k;
-                            while end < chunk.len() {
-                                let i = first + end;
-                                let fits = offsets[i + 1] - start <= GROUP;
-                                if !fits || offsets[i + 1] - offsets[i] > PIECE {
-                                    break;
-                                }
-                                end += 1;
-                            }
-                            if end == k {
-                                // A long row, alone, in pieces.
-                                let piece: &mut [f64; PIECE] =
-                                    (&mut buf[..PIECE]).try_into().expect("GROUP holds a piece");
-                                chunk[k] =
-                                    self.weighed_row(n, range, scale, lambda, first + k, piece);
-                                k += 1;
-                                continue;
-                            }
-                            for i in first + k..first + end {
-                                if !self.fixed[i] {
-                                    let e = &mut buf[offsets[i] - start..offsets[i + 1] - start];
-                                    self.exponents(
-                                        range,
-                                        scale,
-                                        i,
-                                        offsets[i],
-                                        self.graph.row(i),
-                                        e,
-                                    );
-                                }
-                            }
-                            for x in &mut buf[..offsets[first + end] - start] {
-                                *x = exp(*x);
-                            }
-                            for (o, i) in chunk[k..end].iter_mut().zip(first + k..) {
-                                let weights = &buf[offsets[i] - start..offsets[i + 1] - start];
-                                *o = self.weighed_sum(n, lambda, i, weights);
-                            }
-                            k = end;
-                        }
-                    },
+                    || self.step_rows(n, range, scale, lambda, c * CHUNK, chunk),
                 );
             });
+    }
+
+    /// [`SphereLaplacian::step_weighing`] on the faces `first..first +
+    /// out.len()`: runs of short rows ([`SphereLaplacian::short_rows_end`])
+    /// through one buffer of exponentials, a long row alone in pieces.
+    #[inline(always)]
+    fn step_rows(
+        &self,
+        n: &[DVec3],
+        range: &[DVec3],
+        scale: f64,
+        lambda: f64,
+        first: usize,
+        out: &mut [DVec3],
+    ) {
+        let offsets = self.graph.offsets();
+        let mut buf = [0.0f64; GROUP];
+        let mut k = 0;
+        while k < out.len() {
+            let end = self.short_rows_end(first, k, out.len());
+            if end == k {
+                let piece: &mut [f64; PIECE] =
+                    (&mut buf[..PIECE]).try_into().expect("GROUP holds a piece");
+                out[k] = self.weighed_row(n, range, scale, lambda, first + k, piece);
+                k += 1;
+                continue;
+            }
+            let start = offsets[first + k];
+            let entries = |i: usize| offsets[i] - start..offsets[i + 1] - start;
+            for i in first + k..first + end {
+                if !self.fixed[i] {
+                    let row = self.graph.row(i);
+                    self.exponents(range, scale, i, offsets[i], row, &mut buf[entries(i)]);
+                }
+            }
+            for x in &mut buf[..offsets[first + end] - start] {
+                *x = exp(*x);
+            }
+            for (o, i) in out[k..end].iter_mut().zip(first + k..) {
+                *o = self.weighed_sum(n, lambda, i, &buf[entries(i)]);
+            }
+            k = end;
+        }
+    }
+
+    /// Where the run of short rows (at most [`PIECE`] entries each) from
+    /// row `first + k` ends: the rows `k..end` of the chunk (of `len`
+    /// rows) whose entries fit in [`GROUP`] together; `k` itself when row
+    /// `first + k` is long.
+    #[inline(always)]
+    fn short_rows_end(&self, first: usize, k: usize, len: usize) -> usize {
+        let offsets = self.graph.offsets();
+        let start = offsets[first + k];
+        let mut end = k;
+        while end < len {
+            let i = first + end;
+            if offsets[i + 1] - start > GROUP || offsets[i + 1] - offsets[i] > PIECE {
+                break;
+            }
+            end += 1;
+        }
+        end
     }
 
     /// Face `i`'s new normal in [`SphereLaplacian::step_weighing`] from its
