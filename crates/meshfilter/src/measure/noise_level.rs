@@ -114,12 +114,22 @@ fn round6(value: f64) -> f64 {
 
 /// One sampled vertex's contribution.
 struct Sample {
+    /// The vertex.
+    vertex: usize,
     /// Leverage-scaled residual along the normal (a length).
     residual: f64,
     /// Mean tangential length of its edges.
     edge: f64,
-    /// Angles (radians) between its faces' normals and the fitted normal.
-    angles: Vec<f64>,
+    /// The fitted surface's normal at the vertex.
+    fitted_normal: DVec3,
+}
+
+/// One pass of fits: its level (the normal spread not yet measured), the
+/// residuals in local edge lengths (sorted), and the samples.
+struct Pass {
+    level: NoiseLevel,
+    relative: Vec<f64>,
+    samples: Vec<Sample>,
 }
 
 /// Estimates the noise on `mesh` (see the module header). `None` when no
@@ -143,28 +153,47 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
             .flatten()
             .collect()
     };
-    let fits = |hoods: &[Neighbourhood], robust_sigma: Option<f64>| {
-        estimate_with(mesh, topology, vertex_faces, hoods, robust_sigma)
-    };
+    let fits = estimate_with;
     // A least-squares pass gives the scale of the noise; a robust pass at
     // that scale then measures it without the creases. The neighbourhoods
     // are gathered once for both.
     let mut hoods = around(NORMAL_RINGS);
-    let (mut level, _) = fits(&hoods, None)?;
-    if level.sigma >= STRONG_NOISE {
+    let mut pass = fits(&hoods, None)?;
+    if pass.level.sigma >= STRONG_NOISE {
         hoods = around(STRONG_NOISE_NORMAL_RINGS);
-        level = fits(&hoods, None)?.0;
+        pass = fits(&hoods, None)?;
     }
-    if level.sigma > 0.0 {
-        if let Some((robust, relative)) = fits(&hoods, Some(level.sigma)) {
-            level = robust;
-            if let Some((sigma, fraction)) = impulsive_mixture(&relative, level.sigma) {
-                level.sigma = sigma;
-                level.impulsive_fraction = Some(fraction);
+    if pass.level.sigma > 0.0 {
+        if let Some(robust) = fits(&hoods, Some(pass.level.sigma)) {
+            pass = robust;
+            if let Some((sigma, fraction)) = impulsive_mixture(&pass.relative, pass.level.sigma) {
+                pass.level.sigma = sigma;
+                pass.level.impulsive_fraction = Some(fraction);
             }
         }
     }
-    Some(level)
+    // The normals' spread of the pass kept (the others' is never read).
+    pass.level.normal_spread_degrees =
+        normal_spread(mesh, topology, vertex_faces, &pass.samples).to_degrees();
+    Some(pass.level)
+}
+
+/// The median angle (radians) between the faces around the sampled
+/// vertices and the fitted normals there (a median: the same whatever
+/// order the samples come in).
+fn normal_spread(mesh: &Mesh, topology: &Topology, vertex_faces: &Csr, samples: &[Sample]) -> f64 {
+    let p = mesh.positions();
+    let mut angles: Vec<f64> = samples
+        .par_iter()
+        .flat_map_iter(|s| {
+            vertex_faces.row(s.vertex).iter().filter_map(move |&f| {
+                let face_normal =
+                    area_vector(p, topology.face_vertices(f as usize)).try_normalize()?;
+                Some(face_normal.dot(s.fitted_normal).clamp(-1.0, 1.0).acos())
+            })
+        })
+        .collect();
+    median(&mut angles)
 }
 
 /// A sample's patch normal sums the area vectors of the faces around the
@@ -184,16 +213,10 @@ const STRONG_NOISE_NORMAL_RINGS: usize = 3;
 
 /// The estimate from fits in the neighbourhoods, robust ones when the
 /// noise expected is given (`robust_sigma`, mean edge lengths).
-fn estimate_with(
-    mesh: &Mesh,
-    topology: &Topology,
-    vertex_faces: &Csr,
-    hoods: &[Neighbourhood],
-    robust_sigma: Option<f64>,
-) -> Option<(NoiseLevel, Vec<f64>)> {
+fn estimate_with(hoods: &[Neighbourhood], robust_sigma: Option<f64>) -> Option<Pass> {
     let samples: Vec<Sample> = hoods
         .par_iter()
-        .filter_map(|hood| hood.sample(mesh, topology, vertex_faces, robust_sigma))
+        .filter_map(|hood| hood.sample(robust_sigma))
         .collect();
     if samples.is_empty() {
         return None;
@@ -207,22 +230,19 @@ fn estimate_with(
         return None;
     }
     let mut residuals: Vec<f64> = samples.iter().map(|s| s.residual.abs()).collect();
-    let mut angles: Vec<f64> = samples
-        .iter()
-        .flat_map(|s| s.angles.iter().copied())
-        .collect();
     let mut relative: Vec<f64> = samples.iter().map(|s| s.residual / s.edge).collect();
     relative.sort_unstable_by(f64::total_cmp);
-    Some((
-        NoiseLevel {
+    Some(Pass {
+        level: NoiseLevel {
             sigma: MAD_TO_SIGMA * median(&mut residuals) / edge,
             impulsive_fraction: None,
-            normal_spread_degrees: median(&mut angles).to_degrees(),
+            normal_spread_degrees: 0.0,
             edge_length: edge,
             samples: samples.len(),
         },
         relative,
-    ))
+        samples,
+    })
 }
 
 /// Impulsive noise: a fraction `p` of the vertices thrown off with
@@ -238,12 +258,23 @@ fn impulsive_mixture(relative: &[f64], sigma: f64) -> Option<(f64, f64)> {
     }
     let gauss = |r: f64, s: f64| (-0.5 * (r / s).powi(2)).exp() / s;
     let (mut p, mut s0, mut s1) = (0.3, 0.5 * sigma, 4.0 * sigma);
+    // Each residual's share of the wide component: the exponentials on
+    // every thread, the sums after them in the residuals' order (the same
+    // bits on any thread count).
+    let mut share = vec![0.0; relative.len()];
     for _ in 0..EM_ROUNDS {
+        share
+            .par_chunks_mut(EM_CHUNK)
+            .zip(relative.par_chunks(EM_CHUNK))
+            .for_each(|(shares, rs)| {
+                for (g, &r) in shares.iter_mut().zip(rs) {
+                    let a = p * gauss(r, s1);
+                    let b = (1.0 - p) * gauss(r, s0);
+                    *g = if a + b > 0.0 { a / (a + b) } else { 1.0 };
+                }
+            });
         let (mut sum_g, mut sum_g_r2, mut sum_h_r2) = (0.0, 0.0, 0.0);
-        for &r in relative {
-            let a = p * gauss(r, s1);
-            let b = (1.0 - p) * gauss(r, s0);
-            let g = if a + b > 0.0 { a / (a + b) } else { 1.0 };
+        for (&g, &r) in share.iter().zip(relative) {
             sum_g += g;
             sum_g_r2 += g * r * r;
             sum_h_r2 += (1.0 - g) * r * r;
@@ -252,12 +283,18 @@ fn impulsive_mixture(relative: &[f64], sigma: f64) -> Option<(f64, f64)> {
         if !(sum_g > 0.0 && sum_g < n) {
             return None;
         }
+        let before = (p, s0, s1);
         p = sum_g / n;
         s1 = (sum_g_r2 / sum_g).sqrt().max(1e-12);
         s0 = (sum_h_r2 / (n - sum_g)).sqrt().max(1e-12);
         if s0 > s1 {
             std::mem::swap(&mut s0, &mut s1);
             p = 1.0 - p;
+        }
+        // A fixed point to the last bit: every later round would repeat
+        // this one.
+        if (p, s0, s1) == before {
+            break;
         }
     }
     if !(p < IMPULSIVE_MAX_FRACTION && s1 >= IMPULSIVE_SEPARATION * s0) {
@@ -335,6 +372,9 @@ fn erfc(x: f64) -> f64 {
 /// Expectation-maximisation rounds of [`impulsive_mixture`].
 const EM_ROUNDS: usize = 60;
 
+/// Residuals per task of an expectation step.
+const EM_CHUNK: usize = 1024;
+
 /// The largest fraction of thrown-off vertices called impulsive noise.
 const IMPULSIVE_MAX_FRACTION: f64 = 0.45;
 
@@ -379,12 +419,18 @@ fn pick_samples(positions: &[DVec3], candidates: Vec<usize>) -> Vec<usize> {
     keyed.into_iter().map(|(_, v)| v).collect()
 }
 
-/// Orders points by their coordinates: sums over them then come out the
-/// same bits whatever the mesh's numbering.
-fn by_position(a: &DVec3, b: &DVec3) -> std::cmp::Ordering {
-    a.x.total_cmp(&b.x)
-        .then(a.y.total_cmp(&b.y))
-        .then(a.z.total_cmp(&b.z))
+/// The key that orders points by their coordinates (x, then y, then z,
+/// each by `f64::total_cmp`): sums over points in that order come out the
+/// same bits whatever the mesh's numbering. Integers, so that a sort
+/// compares three `i64` instead of transforming six floats per comparison;
+/// the comparisons, hence the sorted order, are `total_cmp`'s.
+fn position_key(q: DVec3) -> [i64; 3] {
+    // total_cmp's own transform: flip the magnitude bits of negatives.
+    let key = |x: f64| {
+        let bits = x.to_bits() as i64;
+        bits ^ ((((bits >> 63) as u64) >> 1) as i64)
+    };
+    [key(q.x), key(q.y), key(q.z)]
 }
 
 /// The buffers one thread reuses from one sampled vertex to the next.
@@ -394,8 +440,11 @@ struct Scratch {
     ring: Vec<u32>,
     /// The faces around the patch, once per meeting.
     faces: Vec<u32>,
-    /// Each distinct face's area vector and how often it was met.
-    areas: Vec<(DVec3, usize)>,
+    /// Each distinct face's area vector (with its position key) and how
+    /// often it was met.
+    areas: Vec<([i64; 3], DVec3, usize)>,
+    /// The two rings with their position keys, to sort.
+    keyed: Vec<([i64; 3], u32)>,
     /// Tangential lengths of the vertex's edges.
     edges: Vec<f64>,
 }
@@ -434,14 +483,24 @@ impl Neighbourhood {
         if ends[2] < 7 {
             return None;
         }
-        ring[1..ends[2]].sort_unstable_by(|&a, &b| by_position(&p[a as usize], &p[b as usize]));
+        let keyed = &mut scratch.keyed;
+        keyed.clear();
+        keyed.extend(
+            ring[1..ends[2]]
+                .iter()
+                .map(|&w| (position_key(p[w as usize]), w)),
+        );
+        keyed.sort_unstable_by_key(|a| a.0);
+        for (slot, &(_, w)) in ring[1..ends[2]].iter_mut().zip(keyed.iter()) {
+            *slot = w;
+        }
         // The patch normal: summed area vectors of the faces around the
         // vertices up to `normal_rings` rings out, a sum that depends only
         // on the patch's rim, so the noise inside cancels.
         // A face is met once per corner in the patch: each distinct face's
         // area vector is computed and sorted once, and added as many times
         // as it was met. The sorted sequence of values is that of sorting
-        // every meeting (equal values are equal bits under `by_position`'s
+        // every meeting (equal values are equal bits under `position_key`'s
         // total order), so the sum is the same bits, for a third of the sort.
         let faces = &mut scratch.faces;
         faces.clear();
@@ -458,11 +517,11 @@ impl Neighbourhood {
         areas.clear();
         areas.extend(faces.chunk_by(|a, b| a == b).map(|met| {
             let area = area_vector(p, topology.face_vertices(met[0] as usize));
-            (area, met.len())
+            (position_key(area), area, met.len())
         }));
-        areas.sort_unstable_by(|a, b| by_position(&a.0, &b.0));
+        areas.sort_unstable_by_key(|a| a.0);
         let mut sum = DVec3::ZERO;
-        for &(area, times) in areas.iter() {
+        for &(_, area, times) in areas.iter() {
             for _ in 0..times {
                 sum += area;
             }
@@ -491,29 +550,17 @@ impl Neighbourhood {
     }
 
     /// The fit here, robust when the noise expected is given.
-    fn sample(
-        &self,
-        mesh: &Mesh,
-        topology: &Topology,
-        vertex_faces: &Csr,
-        robust_sigma: Option<f64>,
-    ) -> Option<Sample> {
+    fn sample(&self, robust_sigma: Option<f64>) -> Option<Sample> {
         let fit = Fit::new(
             &self.offsets,
             self.normal,
             robust_sigma.map(|s| s * self.edge),
         )?;
-        let p = mesh.positions();
-        let angles = vertex_faces
-            .row(self.vertex)
-            .iter()
-            .filter_map(|&f| area_vector(p, topology.face_vertices(f as usize)).try_normalize())
-            .map(|face_normal| face_normal.dot(fit.fitted_normal).clamp(-1.0, 1.0).acos())
-            .collect();
         Some(Sample {
+            vertex: self.vertex,
             residual: fit.residual,
             edge: self.edge,
-            angles,
+            fitted_normal: fit.fitted_normal,
         })
     }
 }
