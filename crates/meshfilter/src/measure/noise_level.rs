@@ -4,9 +4,9 @@
 //! normals about the fitted surfaces' normals, in degrees.
 //!
 //! For each sampled vertex `i` (up to [`SAMPLES`], picked by a hash of
-//! their positions; every sum runs in an order fixed by positions, so the
-//! result is the same bits on any thread count and any numbering of the
-//! mesh):
+//! their positions; every sum runs in an order fixed by positions, or in
+//! fixed point where the order cannot matter, so the result is the same
+//! bits on any thread count and any numbering of the mesh):
 //!
 //! 1. a frame: the normal `n` of the patch (the summed area vectors of the
 //!    faces around `i` and its neighbours, which averages the noise out) and
@@ -144,11 +144,12 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
     }
     let picked = pick_samples(mesh.positions(), candidates);
     let vertex_faces = topology.vertex_faces();
+    let areas = AreaVectors::new(mesh, topology, picked.len());
     let around = |normal_rings: usize| -> Vec<Neighbourhood> {
         picked
             .par_iter()
             .map_init(Scratch::default, |scratch, &v| {
-                Neighbourhood::new(mesh, topology, vertex_faces, v, normal_rings, scratch)
+                Neighbourhood::new(mesh, &areas, vertex_faces, v, normal_rings, scratch)
             })
             .flatten()
             .collect()
@@ -174,21 +175,19 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
     }
     // The normals' spread of the pass kept (the others' is never read).
     pass.level.normal_spread_degrees =
-        normal_spread(mesh, topology, vertex_faces, &pass.samples).to_degrees();
+        normal_spread(&areas, vertex_faces, &pass.samples).to_degrees();
     Some(pass.level)
 }
 
 /// The median angle (radians) between the faces around the sampled
 /// vertices and the fitted normals there (a median: the same whatever
 /// order the samples come in).
-fn normal_spread(mesh: &Mesh, topology: &Topology, vertex_faces: &Csr, samples: &[Sample]) -> f64 {
-    let p = mesh.positions();
+fn normal_spread(areas: &AreaVectors, vertex_faces: &Csr, samples: &[Sample]) -> f64 {
     let mut angles: Vec<f64> = samples
         .par_iter()
         .flat_map_iter(|s| {
             vertex_faces.row(s.vertex).iter().filter_map(move |&f| {
-                let face_normal =
-                    area_vector(p, topology.face_vertices(f as usize)).try_normalize()?;
+                let face_normal = areas.of(f).try_normalize()?;
                 Some(face_normal.dot(s.fitted_normal).clamp(-1.0, 1.0).acos())
             })
         })
@@ -199,6 +198,9 @@ fn normal_spread(mesh: &Mesh, topology: &Topology, vertex_faces: &Csr, samples: 
 /// A sample's patch normal sums the area vectors of the faces around the
 /// vertices up to this many rings out.
 const NORMAL_RINGS: usize = 2;
+
+/// The most rings a neighbourhood reads.
+const MAX_RINGS: usize = 3;
 
 /// Above this σ (mean edge lengths) the estimate is made again with the
 /// patch normal from [`STRONG_NOISE_NORMAL_RINGS`] rings: under strong
@@ -433,20 +435,60 @@ fn position_key(q: DVec3) -> [i64; 3] {
     [key(q.x), key(q.y), key(q.z)]
 }
 
+/// The faces' area vectors: a table of every face when the fits meet
+/// more faces than the mesh has (a small mesh), else each computed when
+/// met (a large one); the same values either way.
+struct AreaVectors<'a> {
+    positions: &'a [DVec3],
+    topology: &'a Topology,
+    table: Option<Vec<DVec3>>,
+}
+
+/// A sampled vertex's patch meets about this many faces (two rings out,
+/// each face once per corner; three rings under strong noise, twice
+/// that): the table pays off on meshes of fewer faces than the samples
+/// meet.
+const FACES_MET_PER_SAMPLE: usize = 100;
+
+impl<'a> AreaVectors<'a> {
+    fn new(mesh: &'a Mesh, topology: &'a Topology, samples: usize) -> Self {
+        let positions = mesh.positions();
+        let faces = topology.face_count();
+        let table = (faces <= samples * FACES_MET_PER_SAMPLE).then(|| {
+            (0..faces)
+                .into_par_iter()
+                .map(|f| area_vector(positions, topology.face_vertices(f)))
+                .collect()
+        });
+        Self {
+            positions,
+            topology,
+            table,
+        }
+    }
+
+    fn of(&self, f: u32) -> DVec3 {
+        match &self.table {
+            Some(table) => table[f as usize],
+            None => area_vector(self.positions, self.topology.face_vertices(f as usize)),
+        }
+    }
+}
+
 /// The buffers one thread reuses from one sampled vertex to the next.
 #[derive(Default)]
 struct Scratch {
     /// The vertex and its rings.
     ring: Vec<u32>,
-    /// The faces around the patch, once per meeting.
-    faces: Vec<u32>,
-    /// Each distinct face's area vector (with its position key) and how
-    /// often it was met.
-    areas: Vec<([i64; 3], DVec3, usize)>,
+    /// The area vectors of the faces around the patch, once per corner in
+    /// it.
+    areas: Vec<DVec3>,
     /// The two rings with their position keys, to sort.
     keyed: Vec<([i64; 3], u32)>,
     /// Tangential lengths of the vertex's edges.
     edges: Vec<f64>,
+    /// The fit points relative to the vertex.
+    offsets: Vec<DVec3>,
 }
 
 /// A sampled vertex's neighbourhood, the same for every pass.
@@ -454,10 +496,9 @@ struct Neighbourhood {
     /// The vertex.
     vertex: usize,
     /// The points of the fit (the vertex, then its two rings ordered by
-    /// position), relative to the vertex.
-    offsets: Vec<DVec3>,
-    /// The patch normal: the frame of the fit.
-    normal: DVec3,
+    /// position) in the frame of the patch normal, with their
+    /// least-squares quadric.
+    frame: Frame,
     /// Mean tangential length of the vertex's edges.
     edge: f64,
 }
@@ -468,7 +509,7 @@ impl Neighbourhood {
     /// a quadric, or its patch has no area.
     fn new(
         mesh: &Mesh,
-        topology: &Topology,
+        face_areas: &AreaVectors,
         vertex_faces: &Csr,
         v: usize,
         normal_rings: usize,
@@ -476,7 +517,7 @@ impl Neighbourhood {
     ) -> Option<Self> {
         let ring = &mut scratch.ring;
         let p = mesh.positions();
-        let stars = topology.stars();
+        let stars = face_areas.topology.stars();
         // v and its rings, in ring order without repeats: the fit reads two
         // rings, the patch normal `normal_rings`.
         let ends = gather_rings(stars, v, normal_rings.max(2), ring);
@@ -497,35 +538,21 @@ impl Neighbourhood {
         // The patch normal: summed area vectors of the faces around the
         // vertices up to `normal_rings` rings out, a sum that depends only
         // on the patch's rim, so the noise inside cancels.
-        // A face is met once per corner in the patch: each distinct face's
-        // area vector is computed and sorted once, and added as many times
-        // as it was met. The sorted sequence of values is that of sorting
-        // every meeting (equal values are equal bits under `position_key`'s
-        // total order), so the sum is the same bits, for a third of the sort.
-        let faces = &mut scratch.faces;
-        faces.clear();
-        'faces: for &w in &ring[..ends[normal_rings]] {
-            for &f in vertex_faces.row(w as usize) {
-                if faces.len() == MAX_NORMAL_FACES {
-                    break 'faces;
-                }
-                faces.push(f);
-            }
-        }
-        faces.sort_unstable();
+        // A face counts once per corner in the patch. The sum is taken in
+        // fixed point ([`order_free_sum`]): the same bits in any order, so
+        // the faces need no sorting to make it independent of the mesh's
+        // numbering.
         let areas = &mut scratch.areas;
         areas.clear();
-        areas.extend(faces.chunk_by(|a, b| a == b).map(|met| {
-            let area = area_vector(p, topology.face_vertices(met[0] as usize));
-            (position_key(area), area, met.len())
-        }));
-        areas.sort_unstable_by_key(|a| a.0);
-        let mut sum = DVec3::ZERO;
-        for &(_, area, times) in areas.iter() {
-            for _ in 0..times {
-                sum += area;
+        'faces: for &w in &ring[..ends[normal_rings]] {
+            for &f in vertex_faces.row(w as usize) {
+                if areas.len() == MAX_NORMAL_FACES {
+                    break 'faces;
+                }
+                areas.push(face_areas.of(f));
             }
         }
+        let sum = order_free_sum(areas);
         let normal = sum.try_normalize()?;
         let origin = p[v];
         // Tangential edge lengths of v's edges: the length unit.
@@ -538,24 +565,22 @@ impl Neighbourhood {
         }));
         edges.sort_unstable_by(f64::total_cmp);
         let edge = edges.iter().sum::<f64>() / one_ring.len() as f64;
-        (edge > 0.0).then(|| Neighbourhood {
+        if edge.is_nan() || edge <= 0.0 {
+            return None;
+        }
+        let offsets = &mut scratch.offsets;
+        offsets.clear();
+        offsets.extend(ring[..ends[2]].iter().map(|&w| p[w as usize] - origin));
+        Some(Neighbourhood {
             vertex: v,
-            offsets: ring[..ends[2]]
-                .iter()
-                .map(|&w| p[w as usize] - origin)
-                .collect(),
-            normal,
+            frame: Frame::new(offsets, normal)?,
             edge,
         })
     }
 
     /// The fit here, robust when the noise expected is given.
     fn sample(&self, robust_sigma: Option<f64>) -> Option<Sample> {
-        let fit = Fit::new(
-            &self.offsets,
-            self.normal,
-            robust_sigma.map(|s| s * self.edge),
-        )?;
+        let fit = self.frame.fit(robust_sigma.map(|s| s * self.edge))?;
         Some(Sample {
             vertex: self.vertex,
             residual: fit.residual,
@@ -568,22 +593,27 @@ impl Neighbourhood {
 /// Gathers `v` and its rings up to `rings` into `out` (ring order, no
 /// repeats, at most [`MAX_POINTS`] vertices) and returns where each ring
 /// ends: `out[..ends[k]]` is `v` and its rings up to `k`.
-fn gather_rings(stars: &Csr, v: usize, rings: usize, out: &mut Vec<u32>) -> Vec<usize> {
+fn gather_rings(stars: &Csr, v: usize, rings: usize, out: &mut Vec<u32>) -> [usize; MAX_RINGS + 1] {
+    debug_assert!(rings <= MAX_RINGS);
     out.clear();
     out.push(v as u32);
-    let mut ends = vec![1];
+    let mut ends = [1; MAX_RINGS + 1];
     let mut start = 0;
-    for _ in 0..rings {
+    // The neighbours of ring k lie in rings k − 1 to k + 1: only those
+    // are searched for repeats.
+    let mut searched = 0;
+    for ring in 0..rings {
         let end = out.len();
         for k in start..end {
             for &w in stars.row(out[k] as usize) {
-                if out.len() < MAX_POINTS && !out.contains(&w) {
+                if out.len() < MAX_POINTS && !out[searched..].contains(&w) {
                     out.push(w);
                 }
             }
         }
+        searched = start;
         start = end;
-        ends.push(out.len());
+        ends[ring + 1] = out.len();
     }
     ends
 }
@@ -592,4 +622,6 @@ fn gather_rings(stars: &Csr, v: usize, rings: usize, out: &mut Vec<u32>) -> Vec<
 mod tests;
 
 mod fit;
-use fit::Fit;
+mod order_free;
+use fit::Frame;
+use order_free::order_free_sum;

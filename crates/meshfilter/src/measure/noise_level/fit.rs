@@ -13,43 +13,81 @@ pub(super) struct Fit {
     pub(super) residual: f64,
 }
 
-impl Fit {
-    /// Fits `z = a x² + b xy + c y² + d x + e y + f` to the points at
-    /// `offsets` from the vertex (the vertex first) in the frame of
-    /// `normal`; `None`
-    /// when they do not determine a quadric. With a `robust_scale` (a
-    /// length: the noise expected along the normal), the fit is
-    /// reweighted [`ROBUST_ROUNDS`] times with Tukey's biweight, so that
-    /// points across a sharp crease, or a vertex thrown off by impulsive
-    /// noise, do not bend the quadric: a crease vertex then lies on the
-    /// surface of the side that holds most of its neighbours.
-    pub(super) fn new(offsets: &[DVec3], normal: DVec3, robust_scale: Option<f64>) -> Option<Fit> {
+/// A vertex's fit points in the frame of its patch normal, with their
+/// least-squares quadric: what every pass of the estimate starts from,
+/// computed once (a robust fit's first round is that same least-squares
+/// fit).
+pub(super) struct Frame {
+    /// The patch normal and two tangents.
+    normal: DVec3,
+    t1: DVec3,
+    t2: DVec3,
+    /// The points' spread in the tangent plane, which scales `x` and `y`.
+    spread: f64,
+    /// Per point (the vertex first): its row of the design matrix,
+    /// `(x², xy, y², x, y, 1)` in scaled coordinates, and its height `z`.
+    rows: Vec<([f64; 6], f64)>,
+    /// The least-squares fit: coefficients and the last diagonal entry of
+    /// `(XᵀX)⁻¹`.
+    least_squares: ([f64; 6], f64),
+}
+
+impl Frame {
+    /// The points at `offsets` from the vertex (the vertex first) in the
+    /// frame of `normal`, fitted by least squares; `None` when they do
+    /// not determine a quadric.
+    pub(super) fn new(offsets: &[DVec3], normal: DVec3) -> Option<Frame> {
         let (t1, t2) = normal.any_orthonormal_pair();
-        // At most MAX_POINTS points: on the stack, no allocation per fit.
-        let mut frame = [DVec3::ZERO; MAX_POINTS];
-        let local = &mut frame[..offsets.len().min(MAX_POINTS)];
-        for (q, d) in local.iter_mut().zip(offsets) {
-            *q = DVec3::new(d.dot(t1), d.dot(t2), d.dot(normal));
-        }
-        let local = &*local;
+        let local = |d: &DVec3| DVec3::new(d.dot(t1), d.dot(t2), d.dot(normal));
         // Coordinates scaled by the points' spread (well conditioned at
         // any size of mesh).
-        let spread = local.iter().map(|q| q.x.abs() + q.y.abs()).sum::<f64>() / local.len() as f64;
+        let spread = offsets
+            .iter()
+            .map(|d| {
+                let q = local(d);
+                q.x.abs() + q.y.abs()
+            })
+            .sum::<f64>()
+            / offsets.len() as f64;
         if spread.is_nan() || spread <= 0.0 {
             return None;
         }
-        let row = |q: DVec3| {
-            let (x, y) = (q.x / spread, q.y / spread);
-            [x * x, x * y, y * y, x, y, 1.0]
-        };
+        let rows: Vec<([f64; 6], f64)> = offsets
+            .iter()
+            .map(|d| {
+                let q = local(d);
+                let (x, y) = (q.x / spread, q.y / spread);
+                ([x * x, x * y, y * y, x, y, 1.0], q.z)
+            })
+            .collect();
+        let least_squares = weighted_fit(&rows, &[1.0; MAX_POINTS][..rows.len()])?;
+        Some(Frame {
+            normal,
+            t1,
+            t2,
+            spread,
+            rows,
+            least_squares,
+        })
+    }
+
+    /// The quadric `z = a x² + b xy + c y² + d x + e y + f` at the vertex;
+    /// `None` when it does not give a residual. With a `robust_scale` (a
+    /// length: the noise expected along the normal), the least-squares fit
+    /// is reweighted [`ROBUST_ROUNDS`] times with Tukey's biweight, so that
+    /// points across a sharp crease, or a vertex thrown off by impulsive
+    /// noise, do not bend the quadric: a crease vertex then lies on the
+    /// surface of the side that holds most of its neighbours.
+    pub(super) fn fit(&self, robust_scale: Option<f64>) -> Option<Fit> {
+        // At most MAX_POINTS points: on the stack, no allocation per fit.
         let mut all_weights = [1.0; MAX_POINTS];
-        let weights = &mut all_weights[..local.len()];
-        let mut solved = weighted_fit(local, weights, row)?;
+        let weights = &mut all_weights[..self.rows.len()];
+        let mut solved = self.least_squares;
         if let Some(scale) = robust_scale.filter(|s| *s > 0.0) {
             let c = TUKEY_C * scale;
             for _ in 0..ROBUST_ROUNDS {
-                for (w, q) in weights.iter_mut().zip(local) {
-                    let r = q.z - dot(&row(*q), &solved.0);
+                for (w, (x, z)) in weights.iter_mut().zip(&self.rows) {
+                    let r = z - dot(x, &solved.0);
                     let u = r / c;
                     *w = if u.abs() < 1.0 {
                         (1.0 - u * u).powi(2)
@@ -57,7 +95,7 @@ impl Fit {
                         0.0
                     };
                 }
-                match weighted_fit(local, weights, row) {
+                match weighted_fit(&self.rows, weights) {
                     Some(next) => solved = next,
                     // Too few points kept to fix a quadric: the last fit.
                     None => break,
@@ -75,7 +113,8 @@ impl Fit {
         let residual = -beta[5] / (1.0 - leverage).sqrt();
         // (−d, −e, 1) in the frame, the slopes divided back by the scale.
         let fitted_normal =
-            (normal - (beta[3] / spread) * t1 - (beta[4] / spread) * t2).try_normalize()?;
+            (self.normal - (beta[3] / self.spread) * self.t1 - (beta[4] / self.spread) * self.t2)
+                .try_normalize()?;
         residual.is_finite().then_some(Fit {
             fitted_normal,
             residual,
@@ -90,25 +129,21 @@ const TUKEY_C: f64 = 4.685;
 /// Reweighting rounds of a robust fit.
 const ROBUST_ROUNDS: usize = 3;
 
-/// Weighted least squares of `z` on `row(q)` over the points: the
+/// Weighted least squares of `z` on the design rows over the points: the
 /// coefficients and the last diagonal entry of `(XᵀWX)⁻¹`.
-fn weighted_fit(
-    local: &[DVec3],
-    weights: &[f64],
-    row: impl Fn(DVec3) -> [f64; 6],
-) -> Option<([f64; 6], f64)> {
+fn weighted_fit(rows: &[([f64; 6], f64)], weights: &[f64]) -> Option<([f64; 6], f64)> {
     let mut a = [[0.0f64; 6]; 6];
     let mut b = [0.0f64; 6];
-    for (q, &w) in local.iter().zip(weights) {
+    for ((x, z), &w) in rows.iter().zip(weights) {
         if w == 0.0 {
             continue;
         }
-        let x = row(*q);
         for r in 0..6 {
+            let wx = w * x[r];
             for c in 0..=r {
-                a[r][c] += w * x[r] * x[c];
+                a[r][c] += wx * x[c];
             }
-            b[r] += w * x[r] * q.z;
+            b[r] += wx * z;
         }
     }
     let l = cholesky6(&a)?;

@@ -113,3 +113,44 @@ fn the_numbering_of_the_mesh_changes_no_bit() {
     assert_eq!(base, other);
     assert_eq!(base.samples, SAMPLES);
 }
+
+#[test]
+fn the_order_free_sum_is_the_same_bits_in_any_order() {
+    // Terms of mixed signs and magnitudes, whose floating-point sum
+    // depends on the order.
+    let terms: Vec<DVec3> = (0..200)
+        .map(|i| {
+            let t = i as f64;
+            DVec3::new(
+                (t * 0.37).sin() * 10f64.powi(i % 7 - 3),
+                1.0 / (1.0 + t),
+                -(t * 1.3).cos() * 1e-3,
+            )
+        })
+        .collect();
+    let forward = order_free_sum(&terms);
+    let mut reversed = terms.clone();
+    reversed.reverse();
+    let mut shuffled = terms.clone();
+    shuffled.sort_by(|a, b| (a.y * 7919.0).fract().total_cmp(&(b.y * 7919.0).fract()));
+    assert_eq!(forward.to_array(), order_free_sum(&reversed).to_array());
+    assert_eq!(forward.to_array(), order_free_sum(&shuffled).to_array());
+    // As accurate as a floating-point sum: within an ulp of the largest
+    // term per term.
+    let naive: DVec3 = terms.iter().sum();
+    let largest = terms
+        .iter()
+        .map(|v| v.abs().max_element())
+        .fold(0.0, f64::max);
+    assert!((forward - naive).abs().max_element() <= 200.0 * largest * f64::EPSILON);
+    // Tiny and subnormal terms scale like any others; zeros and
+    // non-finite values are handled.
+    let tiny: Vec<DVec3> = terms.iter().map(|v| *v * 1e-310).collect();
+    let tiny_sum = order_free_sum(&tiny);
+    assert!(tiny_sum.is_finite());
+    assert!(((tiny_sum / 1e-310) - naive).abs().max_element() < 1e-3 * naive.abs().max_element());
+    assert_eq!(order_free_sum(&[DVec3::ZERO; 3]), DVec3::ZERO);
+    assert_eq!(order_free_sum(&[]), DVec3::ZERO);
+    assert!(order_free_sum(&[DVec3::X, DVec3::new(f64::NAN, 0.0, 0.0)]).is_nan());
+    assert!(order_free_sum(&[DVec3::X, DVec3::new(0.0, f64::INFINITY, 0.0)]).is_nan());
+}
