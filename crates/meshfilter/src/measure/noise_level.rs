@@ -3,8 +3,9 @@
 //! fits, in mean edge lengths along the normal, and the spread of the face
 //! normals about the fitted surfaces' normals, in degrees.
 //!
-//! For each sampled vertex `i` (up to [`SAMPLES`], picked by a hash of
-//! their positions; every sum runs in an order fixed by positions, or in
+//! For each sampled vertex `i` (the first [`FIRST_SAMPLES`] of up to
+//! [`SAMPLES`] picked by a hash of their positions, all of them when the
+//! noise looks impulsive; every sum runs in an order fixed by positions, or in
 //! fixed point where the order cannot matter, so the result is the same
 //! bits on any thread count and any numbering of the mesh):
 //!
@@ -55,7 +56,7 @@ use crate::mesh::Mesh;
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// Vertices sampled at most (evenly spaced in index order).
+/// Vertices sampled at most (picked by a hash of their positions).
 pub const SAMPLES: usize = 4096;
 
 /// Points of a fit at most: the two rings of a vertex of huge valence are
@@ -145,8 +146,8 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
     let picked = pick_samples(mesh.positions(), candidates);
     let vertex_faces = topology.vertex_faces();
     let areas = AreaVectors::new(mesh, topology, picked.len());
-    let around = |normal_rings: usize| -> Vec<Neighbourhood> {
-        picked
+    let around = |vertices: &[usize], normal_rings: usize| -> Vec<Neighbourhood> {
+        vertices
             .par_iter()
             .map_init(Scratch::default, |scratch, &v| {
                 Neighbourhood::new(mesh, &areas, vertex_faces, v, normal_rings, scratch)
@@ -157,20 +158,25 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
     let fits = estimate_with;
     // A least-squares pass gives the scale of the noise; a robust pass at
     // that scale then measures it without the creases. The neighbourhoods
-    // are gathered once for both.
-    let mut hoods = around(NORMAL_RINGS);
+    // are gathered once for both. The first FIRST_SAMPLES samples measure
+    // noise on every vertex well; all of them are used when the noise
+    // looks impulsive, where the mixture needs the thrown-off fraction
+    // sampled more densely. (The samples come in hash order, so the first
+    // ones are themselves a sample spread over the mesh.)
+    let first = picked.len().min(FIRST_SAMPLES);
+    let mut rings = NORMAL_RINGS;
+    let mut hoods = around(&picked[..first], rings);
     let mut pass = fits(&hoods, None)?;
     if pass.level.sigma >= STRONG_NOISE {
-        hoods = around(STRONG_NOISE_NORMAL_RINGS);
+        rings = STRONG_NOISE_NORMAL_RINGS;
+        hoods = around(&picked[..first], rings);
         pass = fits(&hoods, None)?;
     }
-    if pass.level.sigma > 0.0 {
-        if let Some(robust) = fits(&hoods, Some(pass.level.sigma)) {
-            pass = robust;
-            if let Some((sigma, fraction)) = impulsive_mixture(&pass.relative, pass.level.sigma) {
-                pass.level.sigma = sigma;
-                pass.level.impulsive_fraction = Some(fraction);
-            }
+    let (mut pass, maybe_impulsive) = robust_level(&hoods, pass);
+    if maybe_impulsive && first < picked.len() {
+        hoods.extend(around(&picked[first..], rings));
+        if let Some(all) = fits(&hoods, None) {
+            pass = robust_level(&hoods, all).0;
         }
     }
     // The normals' spread of the pass kept (the others' is never read).
@@ -183,16 +189,23 @@ pub fn estimate_noise(mesh: &Mesh, topology: &Topology) -> Option<NoiseLevel> {
 /// vertices and the fitted normals there (a median: the same whatever
 /// order the samples come in).
 fn normal_spread(areas: &AreaVectors, vertex_faces: &Csr, samples: &[Sample]) -> f64 {
-    let mut angles: Vec<f64> = samples
+    let mut cosines: Vec<f64> = samples
         .par_iter()
         .flat_map_iter(|s| {
             vertex_faces.row(s.vertex).iter().filter_map(move |&f| {
                 let face_normal = areas.of(f).try_normalize()?;
-                Some(face_normal.dot(s.fitted_normal).clamp(-1.0, 1.0).acos())
+                Some(face_normal.dot(s.fitted_normal).clamp(-1.0, 1.0))
             })
         })
         .collect();
-    median(&mut angles)
+    if cosines.is_empty() {
+        return 0.0;
+    }
+    // acos decreases: the median angle is the acos of the cosine at the
+    // mirrored rank (one acos instead of one per face).
+    let mirrored = cosines.len() - 1 - cosines.len() / 2;
+    let (_, c, _) = cosines.select_nth_unstable_by(mirrored, f64::total_cmp);
+    c.acos()
 }
 
 /// A sample's patch normal sums the area vectors of the faces around the
@@ -247,141 +260,39 @@ fn estimate_with(hoods: &[Neighbourhood], robust_sigma: Option<f64>) -> Option<P
     })
 }
 
-/// Impulsive noise: a fraction `p` of the vertices thrown off with
-/// deviation `s₁`, the others left at the mesh's own roughness `s₀`. The
-/// two-scale Gaussian mixture `(1 − p) N(0, s₀²) + p N(0, s₁²)` is fitted
-/// to the robust residuals (in local edge lengths) by expectation
-/// maximisation; the noise is called impulsive when fewer than
-/// [`IMPULSIVE_MAX_FRACTION`] of the vertices carry a deviation at least
-/// [`IMPULSIVE_SEPARATION`] times the others'. Returns `(s₁, p)`.
-fn impulsive_mixture(relative: &[f64], sigma: f64) -> Option<(f64, f64)> {
-    if relative.len() < 64 || sigma.is_nan() || sigma <= 0.0 {
-        return None;
+/// The robust pass at the scale of the least-squares pass `ls`, and
+/// impulsive noise found in it: the pass kept, and whether the noise may
+/// be impulsive (the mixture's scales at least [`SUGGESTED_SEPARATION`]
+/// apart), which asks for more samples.
+fn robust_level(hoods: &[Neighbourhood], ls: Pass) -> (Pass, bool) {
+    if ls.level.sigma.is_nan() || ls.level.sigma <= 0.0 {
+        return (ls, false);
     }
-    let gauss = |r: f64, s: f64| (-0.5 * (r / s).powi(2)).exp() / s;
-    let (mut p, mut s0, mut s1) = (0.3, 0.5 * sigma, 4.0 * sigma);
-    // Each residual's share of the wide component: the exponentials on
-    // every thread, the sums after them in the residuals' order (the same
-    // bits on any thread count).
-    let mut share = vec![0.0; relative.len()];
-    for _ in 0..EM_ROUNDS {
-        share
-            .par_chunks_mut(EM_CHUNK)
-            .zip(relative.par_chunks(EM_CHUNK))
-            .for_each(|(shares, rs)| {
-                for (g, &r) in shares.iter_mut().zip(rs) {
-                    let a = p * gauss(r, s1);
-                    let b = (1.0 - p) * gauss(r, s0);
-                    *g = if a + b > 0.0 { a / (a + b) } else { 1.0 };
-                }
-            });
-        let (mut sum_g, mut sum_g_r2, mut sum_h_r2) = (0.0, 0.0, 0.0);
-        for (&g, &r) in share.iter().zip(relative) {
-            sum_g += g;
-            sum_g_r2 += g * r * r;
-            sum_h_r2 += (1.0 - g) * r * r;
-        }
-        let n = relative.len() as f64;
-        if !(sum_g > 0.0 && sum_g < n) {
-            return None;
-        }
-        let before = (p, s0, s1);
-        p = sum_g / n;
-        s1 = (sum_g_r2 / sum_g).sqrt().max(1e-12);
-        s0 = (sum_h_r2 / (n - sum_g)).sqrt().max(1e-12);
-        if s0 > s1 {
-            std::mem::swap(&mut s0, &mut s1);
-            p = 1.0 - p;
-        }
-        // A fixed point to the last bit: every later round would repeat
-        // this one.
-        if (p, s0, s1) == before {
-            break;
-        }
+    let Some(mut pass) = estimate_with(hoods, Some(ls.level.sigma)) else {
+        return (ls, false);
+    };
+    let Some(mixture) = Mixture::fit(&pass.relative, pass.level.sigma) else {
+        return (pass, false);
+    };
+    if let Some((sigma, fraction)) = mixture.thrown_off(&pass.relative) {
+        pass.level.sigma = sigma;
+        pass.level.impulsive_fraction = Some(fraction);
     }
-    if !(p < IMPULSIVE_MAX_FRACTION && s1 >= IMPULSIVE_SEPARATION * s0) {
-        return None;
-    }
-    // The thrown-off vertices' deviation, from those the mixture gives to
-    // them, by their median absolute deviation (the mesh's own outliers,
-    // boundary or crease vertices, do not inflate it).
-    let mut thrown: Vec<f64> = relative
-        .iter()
-        .filter(|&&r| p * gauss(r, s1) > (1.0 - p) * gauss(r, s0))
-        .map(|r| r.abs())
-        .collect();
-    // Residuals of N(0, s₁²) beyond the crossing point: their median
-    // absolute value overstates s₁; the factor is the median of |N(0, 1)|
-    // given |z| > the crossing (in units of s₁), found numerically.
-    let crossing = crossing_point(p, s0, s1) / s1;
-    let m = median(&mut thrown);
-    (m > 0.0).then(|| (m / truncated_median(crossing), p))
+    (pass, mixture.separated(SUGGESTED_SEPARATION))
 }
 
-/// Where `p N(0, s₁²)` overtakes `(1 − p) N(0, s₀²)` (`s₀ < s₁`).
-fn crossing_point(p: f64, s0: f64, s1: f64) -> f64 {
-    // p/s₁ e^(−r²/2s₁²) = (1 − p)/s₀ e^(−r²/2s₀²)
-    let k = 2.0 * (((1.0 - p) * s1) / (p * s0)).ln();
-    let inv = 1.0 / (s0 * s0) - 1.0 / (s1 * s1);
-    if k > 0.0 && inv > 0.0 {
-        (k / inv).sqrt()
-    } else {
-        0.0
-    }
-}
+/// Samples the estimate is made on first; all [`SAMPLES`] when the noise
+/// may be impulsive. On the repository's meshes (the real-mesh tests) the
+/// noise on every vertex reads as well from 2048 samples as from 4096,
+/// while the fraction of thrown-off vertices and their deviation need
+/// 4096 to stay within a fifth of the truth.
+pub const FIRST_SAMPLES: usize = 2048;
 
-/// The median of `|z|`, `z ~ N(0, 1)`, given `|z| > t`.
-fn truncated_median(t: f64) -> f64 {
-    // Tail probability Q(x) = P(|z| > x) = erfc(x/√2); the median m solves
-    // Q(m) = Q(t)/2, found by bisection.
-    let tail = |x: f64| erfc(x / std::f64::consts::SQRT_2);
-    let target = 0.5 * tail(t);
-    let (mut lo, mut hi) = (t, t + 10.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if tail(mid) > target {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
-/// The complementary error function (Numerical Recipes' Chebyshev fit,
-/// relative error below 1.2e-7: plenty for a noise level).
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
-}
-
-/// Expectation-maximisation rounds of [`impulsive_mixture`].
-const EM_ROUNDS: usize = 60;
-
-/// Residuals per task of an expectation step.
-const EM_CHUNK: usize = 1024;
-
-/// The largest fraction of thrown-off vertices called impulsive noise.
-const IMPULSIVE_MAX_FRACTION: f64 = 0.45;
-
-/// How many times the others' deviation the thrown-off vertices' must be.
-const IMPULSIVE_SEPARATION: f64 = 5.0;
+/// The mixture's scales at least this far apart on the first samples ask
+/// for all of them: impulsive noise reads 5.2–30 there, noise on every
+/// vertex 1.3–4.7 (the clean cow's roughness at 0.05 mean edges), on the
+/// repository's meshes.
+const SUGGESTED_SEPARATION: f64 = 3.0;
 
 /// The median of `values` (reordered); 0 for none.
 fn median(values: &mut [f64]) -> f64 {
@@ -622,6 +533,8 @@ fn gather_rings(stars: &Csr, v: usize, rings: usize, out: &mut Vec<u32>) -> [usi
 mod tests;
 
 mod fit;
+mod mixture;
 mod order_free;
 use fit::Frame;
+use mixture::Mixture;
 use order_free::order_free_sum;

@@ -34,7 +34,10 @@ fn a_smooth_sphere_has_almost_none() {
 
 #[test]
 fn the_unit_is_the_mesh_not_the_coordinates() {
-    let mesh = noisy(&shapes::icosphere(4), 0.2, None);
+    // Few enough vertices that all are sampled (which ones are sampled
+    // depends on the coordinates' bits).
+    let mesh = noisy(&shapes::icosphere(3), 0.2, None);
+    assert!(mesh.vertex_count() <= FIRST_SAMPLES);
     let base = estimate(&mesh);
     let moved: Vec<DVec3> = mesh
         .positions()
@@ -111,7 +114,8 @@ fn the_numbering_of_the_mesh_changes_no_bit() {
     let base = estimate(&mesh);
     let other = estimate(&shapes::shuffled(&mesh, 11));
     assert_eq!(base, other);
-    assert_eq!(base.samples, SAMPLES);
+    // Noise on every vertex: measured on the first samples.
+    assert_eq!(base.samples, FIRST_SAMPLES);
 }
 
 #[test]
@@ -153,4 +157,13 @@ fn the_order_free_sum_is_the_same_bits_in_any_order() {
     assert_eq!(order_free_sum(&[]), DVec3::ZERO);
     assert!(order_free_sum(&[DVec3::X, DVec3::new(f64::NAN, 0.0, 0.0)]).is_nan());
     assert!(order_free_sum(&[DVec3::X, DVec3::new(0.0, f64::INFINITY, 0.0)]).is_nan());
+}
+
+#[test]
+fn impulsive_noise_is_measured_on_all_the_samples() {
+    let mesh = noisy(&shapes::torus(90, 60), 0.5, Some(0.2));
+    let base = estimate(&mesh);
+    assert!(base.impulsive_fraction.is_some(), "{base:?}");
+    assert_eq!(base.samples, SAMPLES);
+    assert_eq!(base, estimate(&shapes::shuffled(&mesh, 5)));
 }
