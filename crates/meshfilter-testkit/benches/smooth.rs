@@ -318,6 +318,22 @@ fn denoise_bilateral_fandisk(b: divan::Bencher) {
     });
 }
 
+/// `denoise --preset organic` on Fandisk0.3 without the CLI around it: the
+/// plan (the noise estimate and the choice of normal steps from it) and its
+/// run, the yardstick of `estimate_noise_fandisk`.
+#[divan::bench(sample_count = 20)]
+fn denoise_organic_fandisk(b: divan::Bencher) {
+    use meshfilter::denoise::{DenoiseRequest, Preset};
+    let mesh = &*FANDISK;
+    let mut request = DenoiseRequest::default();
+    request.preset = Some(Preset::Organic);
+    b.bench(|| {
+        let topology = Topology::new(mesh);
+        let plan = request.resolve(mesh, &topology).unwrap();
+        plan.run(mesh, &topology, &mut |_, _| {}).unwrap()
+    });
+}
+
 /// The noise estimate every preset's plan makes (4096 quadric fits, a
 /// least-squares and a robust pass) on Fandisk0.3, topology included as
 /// `denoise` builds it; issue 36 asks for at most a tenth of an organic
