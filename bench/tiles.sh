@@ -6,6 +6,8 @@
 # ("Tiles") quotes it.
 #   bench/tiles.sh [RESOLUTION] [TILES ...]   (default: 1414, a 2M-face
 #                                             torus; 8 and 32 tiles)
+#   PRESETS="cad auto" bench/tiles.sh ...     (default: organic fig1 cad;
+#                                             auto is the default preset)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p meshfilter-cli
@@ -33,7 +35,8 @@ run() {  # preset, label, extra flags...
   fi
   printf '| %s | %s | %.2f s | %d MiB | %s |\n' "$preset" "$label" "$seconds" $((kib / 1024)) "$same"
 }
-for preset in organic fig1; do
+read -r -a presets <<<"${PRESETS:-organic fig1 cad}"
+for preset in "${presets[@]}"; do
   run "$preset" whole
   for n in "${counts[@]}"; do
     run "$preset" "tiles-$n" --tiles "$n"

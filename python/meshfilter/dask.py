@@ -192,10 +192,12 @@ def denoise_tiled(
     count, as ``--tiles`` does. A task lost with its worker is retried by
     Dask; nothing is written until every tile is done. Returns ``output``.
 
-    Raises ``ValueError`` for a plan that does not run in tiles (the exact
-    solve, guided filtering: ``preset='cad'``, or ``auto`` on a mesh small
-    enough that it runs both presets: choose one), ``FileExistsError`` for
-    an existing ``output`` without ``force=True``.
+    Raises ``ValueError`` for a plan that does not run in one pass of one
+    task per tile (the exact solve; guided filtering, ``preset='cad'``,
+    whose tiles exchange their positions after every round: ``meshfilter
+    denoise --tiles`` runs it; or ``auto`` on a mesh small enough that it
+    runs both presets: choose one), ``FileExistsError`` for an existing
+    ``output`` without ``force=True``.
     """
     import meshfilter
     from meshfilter import _core

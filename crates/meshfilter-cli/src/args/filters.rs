@@ -146,8 +146,10 @@ pub struct SmoothArgs {
 pub struct TileOptions {
     /// Run the filter in N tiles, one at a time: the same result, bit for bit, with the filter's
     /// working memory that of one tile (each tile carries a halo as deep as the filter reads).
-    /// Every smooth filter; denoise's schedules whose steps read a bounded neighbourhood
-    /// (organic, fig1, bilateral), not the exact solve or guided filtering (cad)
+    /// Every smooth filter and every denoise preset: organic, fig1 and bilateral run each tile
+    /// once; guided filtering (cad, auto when it keeps cad) runs the tiles once per round, the
+    /// tiles exchanging their positions after each (slower than in one piece). Not the exact
+    /// solve
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100_000), help_heading = "Tiles")]
     pub tiles: Option<u32>,
     /// Run in tiles when the in-memory run's estimate exceeds SIZE (512M, 8G; binary units): as

@@ -231,32 +231,36 @@ fn run_whole(ui: &Ui, plan: &Plan, job: &super::job::Job) -> Result<Report> {
 }
 
 /// Runs `plan` in `tiles` tiles (`--tiles`, `--memory`), with a progress
-/// bar over the tiles; `-v` says how it tiles. A plan that does not run in
-/// tiles is refused with the reason (and what `auto` chose, when it chose
-/// the preset that does not).
+/// bar over the tiles (of every pass, when the tiles exchange their
+/// positions after each round); `-v` says how it tiles. A plan that does
+/// not run in tiles is refused with the reason.
 fn run_in_tiles(
     ui: &Ui,
     plan: &Plan,
     job: &super::job::Job,
     (tiles, cost): (usize, crate::memory::Cost),
 ) -> Result<Report> {
-    let refuse = |e: meshfilter::Error| {
-        let chose = match plan.auto_choice() {
-            Some(c) if c.sharp => " (auto chose cad on this mesh: --preset organic runs in tiles)",
-            _ => "",
-        };
-        crate::ui::usage(format!("{}{chose}", cli_error(e)))
-    };
-    let (_, depth) = plan.tiled_schedule().map_err(refuse)?;
+    let refuse = |e: meshfilter::Error| crate::ui::usage(format!("{}", cli_error(e)));
     let mesh = job.mesh();
+    let halo = plan.tile_halo(mesh, &job.topology).map_err(refuse)?;
+    let calls = plan
+        .tile_calls(mesh, &job.topology, tiles)
+        .map_err(refuse)?;
+    let passes = match halo.passes {
+        1 => String::new(),
+        n => format!(
+            ", in passes of one round (up to {n}), the tiles exchanging positions after each"
+        ),
+    };
     ui.detail(&format!(
-        "tiles: {tiles} of about {} vertices each, halos {depth} rings deep; about {} of memory \
+        "tiles: {tiles} of about {} vertices each, halos {} rings deep{passes}; about {} of memory \
          (in one piece {})",
         mesh.vertex_count().div_ceil(tiles.max(1)),
+        halo.depth,
         crate::memory::show_size(crate::memory::estimate(mesh, cost)),
         crate::memory::show_size(crate::memory::estimate(mesh, crate::memory::DENOISE)),
     ));
-    let bar = ui.progress(tiles as u64, "denoising (tiles)");
+    let bar = ui.progress(calls as u64, "denoising (tiles)");
     let report = plan
         .run_tiled(mesh, &job.topology, tiles, &mut |k| {
             bar.set_position(k as u64)
@@ -281,8 +285,12 @@ fn tiles_json(
     let Some(count) = super::job::tile_count(&a.tiling, job.mesh(), cost)? else {
         return Ok(serde_json::json!({ "count": null, "reason": "the run fits in one piece" }));
     };
-    Ok(match plan.tiled_schedule() {
-        Ok((_, depth)) => serde_json::json!({ "count": count, "depth_rings": depth }),
+    Ok(match plan.tile_halo(job.mesh(), &job.topology) {
+        Ok(h) => serde_json::json!({
+            "count": count,
+            "depth_rings": h.depth,
+            "passes": h.passes,
+        }),
         Err(refused) => serde_json::json!({ "count": count, "refused": refused.to_string() }),
     })
 }

@@ -146,26 +146,60 @@ fn tiles_write_the_same_bytes_on_a_renumbered_mesh_with_repaired_faces() {
 }
 
 #[test]
+fn guided_filtering_and_auto_write_the_same_bytes_in_tiles() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The cad preset's choice of scale runs both scales in tiles (the mesh
+    // is judged whole), its rounds exchanging positions; the faces it
+    // turns over are repaired on the whole mesh.
+    let fandisk = model("denoising/Fandisk0.3/Noisy.obj");
+    let log = same_bytes_in_tiles(d, &fandisk, &["--preset", "cad"], "3");
+    assert!(log.contains("kept the wide spatial scale"), "{log}");
+    // auto on a mesh it judges whole: both presets run in tiles.
+    let log = same_bytes_in_tiles(d, &fandisk, &[], "2");
+    assert!(log.contains("cad"), "{log}");
+    // A boundary loop, guided at the reference's scale over fewer rounds,
+    // and the bilateral default scale over several rounds.
+    let camel = model("models/camelhead.off");
+    same_bytes_in_tiles(
+        d,
+        &camel,
+        &["--preset", "cad", "--spatial-sigma", "1", "--rounds", "4"],
+        "4",
+    );
+    same_bytes_in_tiles(
+        d,
+        &camel,
+        &["--normal-weights", "bilateral", "--rounds", "3"],
+        "3",
+    );
+}
+
+#[test]
 fn what_does_not_run_in_tiles_is_refused_and_memory_chooses_the_tiles() {
     let dir = tempfile::tempdir().unwrap();
     let input = model("denoising/Fandisk0.3/Noisy.obj");
     let out = dir.path().join("out.obj");
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
-    for (args, expected) in [
-        (&["--preset", "cad"][..], "guided filtering"),
-        (
-            &["--preset", "organic", "--integrate", "solve"][..],
-            "exact solve",
-        ),
-    ] {
-        let mut a = vec!["denoise", i, "-o", o, "--tiles", "4"];
-        a.extend_from_slice(args);
-        let r = meshfilter(&a);
-        let err = stderr(&r);
-        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(expected) && err.contains("tiles"), "{err}");
-        assert!(!out.exists());
-    }
+    let r = meshfilter(&[
+        "denoise",
+        i,
+        "-o",
+        o,
+        "--tiles",
+        "4",
+        "--preset",
+        "organic",
+        "--integrate",
+        "solve",
+    ]);
+    let err = stderr(&r);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("exact solve") && err.contains("tiles"),
+        "{err}"
+    );
+    assert!(!out.exists());
     let tiles_line = |memory: &str| {
         let r = meshfilter(&[
             "-v", "denoise", i, "-o", o, "--preset", "organic", "--memory", memory,
@@ -200,8 +234,27 @@ fn the_plan_says_how_it_tiles() {
         .unwrap();
     // One round: normal steps + 10 vertex steps + 2, and 2 rings more.
     assert_eq!(organic["tiles"]["depth_rings"], steps + 10 + 2 + 2);
+    // Guided filtering: passes of one round (the tiles exchange their
+    // positions after each), each round's halo one guided step (a radius
+    // neighbourhood and the guidance two steps beyond it) and 10 vertex
+    // steps deep.
     let cad = plan(&["--preset", "cad", "--tiles", "4"]);
-    assert!(cad["tiles"]["refused"].as_str().unwrap().contains("guided"));
+    let rounds = cad["runs"][0]["rounds"].as_u64().unwrap();
+    assert_eq!(cad["tiles"]["passes"], rounds);
+    let depth = cad["tiles"]["depth_rings"].as_u64().unwrap();
+    assert!((1 + 2 + 10 + 2 + 2..40).contains(&depth), "{cad}");
+    let solve = plan(&[
+        "--preset",
+        "organic",
+        "--integrate",
+        "solve",
+        "--tiles",
+        "4",
+    ]);
+    assert!(solve["tiles"]["refused"]
+        .as_str()
+        .unwrap()
+        .contains("exact solve"));
     assert!(plan(&["--preset", "organic", "--memory", "16G"])["tiles"]["count"].is_null());
     assert!(plan(&["--preset", "organic"]).get("tiles").is_none());
 }

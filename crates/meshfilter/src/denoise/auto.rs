@@ -122,15 +122,30 @@ pub fn denoise_auto(
     sharp: &DenoiseOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<(Denoised, AutoChoice)> {
+    denoise_auto_with(mesh, topology, smooth, sharp, &mut |o| {
+        denoise(mesh, topology, o, progress)
+    })
+}
+
+/// [`denoise_auto`] with every run of a preset on the whole mesh made by
+/// `run`, as [`denoise`] makes it (in one piece, or in tiles:
+/// [`super::tiled::denoise_tiled`]).
+pub(super) fn denoise_auto_with(
+    mesh: &Mesh,
+    topology: &Topology,
+    smooth: &DenoiseOptions,
+    sharp: &DenoiseOptions,
+    run: &mut dyn FnMut(&DenoiseOptions) -> Result<Denoised>,
+) -> Result<(Denoised, AutoChoice)> {
     if let Some(choice) = judge_on_sample(mesh, topology, smooth, sharp)? {
         let chosen = if choice.sharp { sharp } else { smooth };
-        return Ok((denoise(mesh, topology, chosen, progress)?, choice));
+        return Ok((run(chosen)?, choice));
     }
-    let smooth_result = denoise(mesh, topology, &unrepaired(smooth), progress)?;
+    let smooth_result = run(&unrepaired(smooth))?;
     // Judged at the standard scale (the one the thresholds were measured
     // with); the cad preset's choice of scale follows when cad is kept.
     let sharp_standard = scale::at_standard_scale(sharp);
-    let sharp_result = denoise(mesh, topology, &unrepaired(&sharp_standard), progress)?;
+    let sharp_result = run(&unrepaired(&sharp_standard))?;
     let input = face_normals(mesh);
     let choice = AutoChoice::new(
         Judged::new(mesh, topology, &input, &smooth_result, None),
@@ -145,7 +160,7 @@ pub fn denoise_auto(
                 &unrepaired(sharp),
                 &wide,
                 sharp_result,
-                progress,
+                run,
             )?;
             (kept, sharp)
         }

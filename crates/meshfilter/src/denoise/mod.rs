@@ -60,7 +60,7 @@ use crate::filter::Filter;
 use crate::integrate::{integrate_normals_with, Integration, Phase2, Phase2Buffers, SolveReport};
 use crate::laplacian::constraints::FaceConstraints;
 use crate::laplacian::constraints::{BoundaryMode, Constraints};
-use crate::laplacian::sphere::{FaceNeighbours, NormalWeights};
+use crate::laplacian::sphere::{FaceNeighbours, NormalWeights, WholeMeshUnits};
 use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
 use crate::mesh::geometry::face_normals_into;
 use crate::mesh::orientation::{restore_towards_normals, Restored};
@@ -347,12 +347,7 @@ fn denoise_at_scale(
     let input = mesh;
     let presmoothed = options.presmoothed(mesh, topology)?;
     let mesh = presmoothed.as_ref();
-    if options.rounds == 0 || options.rounds > MAX_ROUNDS {
-        return Err(crate::error::invalid(
-            "rounds",
-            format!("must be from 1 to {MAX_ROUNDS}, got {}", options.rounds),
-        ));
-    }
+    check_rounds(options)?;
     let (normal_steps, vertex_steps) = (
         options.normal_filter.step_count(),
         options.vertex_filter.step_count(),
@@ -411,6 +406,59 @@ fn denoise_at_scale(
         }
         current = std::borrow::Cow::Owned(current.with_positions(phase2.positions)?);
     }
+}
+
+/// [`crate::Error::InvalidParameter`] unless `options` asks for 1 to
+/// [`MAX_ROUNDS`] rounds.
+fn check_rounds(options: &DenoiseOptions) -> Result<()> {
+    if options.rounds == 0 || options.rounds > MAX_ROUNDS {
+        return Err(crate::error::invalid(
+            "rounds",
+            format!("must be from 1 to {MAX_ROUNDS}, got {}", options.rounds),
+        ));
+    }
+    Ok(())
+}
+
+/// One round of `options` (no pre-smoothing, no repair) as
+/// [`denoise_at_scale`] runs it, step for step, for a tile whose
+/// neighbours exchange positions between rounds ([`tiled`]): the
+/// neighbourhoods and patches from `start` (the mesh the run started
+/// from), the round from `now` (the same faces, the positions at the
+/// round's start), the weights' units those of the whole mesh. The
+/// positions after the round and the filtered face normals.
+///
+/// # Errors
+/// As [`denoise`].
+fn one_round(
+    start: &Mesh,
+    now: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    units: WholeMeshUnits,
+) -> Result<(Vec<DVec3>, Vec<DVec3>)> {
+    let mut sphere = options.sphere_with(start, topology, units)?;
+    sphere.update_geometry(now, topology);
+    let (mut normals, mut next) = (Vec::new(), Vec::new());
+    face_normals_into(now, &mut normals);
+    apply_filter_in(
+        &mut sphere,
+        &mut normals,
+        &options.normal_filter,
+        LoopOptions::default(),
+        &mut |_| {},
+        &mut next,
+    )?;
+    let phase2 = integrate_normals_with(
+        now,
+        topology,
+        &normals,
+        &options.phase2(),
+        false,
+        &mut |_| {},
+        &mut Phase2Buffers::default(),
+    )?;
+    Ok((phase2.positions, normals))
 }
 
 /// One round of `options` (unrepaired) at each count of normal steps of
@@ -482,6 +530,17 @@ impl DenoiseOptions {
     /// Phase 1's operator on `mesh`: its neighbourhoods and patches from
     /// `mesh`, the weights refreshed before every step.
     fn sphere(&self, mesh: &Mesh, topology: &Topology) -> Result<SphereLaplacian> {
+        self.sphere_with(mesh, topology, WholeMeshUnits::default())
+    }
+
+    /// [`DenoiseOptions::sphere`] with the units of its weights given (a
+    /// tile's operator takes the whole mesh's).
+    fn sphere_with(
+        &self,
+        mesh: &Mesh,
+        topology: &Topology,
+        units: WholeMeshUnits,
+    ) -> Result<SphereLaplacian> {
         SphereLaplacian::build(
             mesh,
             topology,
@@ -489,6 +548,7 @@ impl DenoiseOptions {
             self.neighbours,
             &self.face_constraints,
             false,
+            units,
         )
     }
 

@@ -153,30 +153,44 @@ pub(super) fn denoise_choosing_scale(
     wide: &DenoiseOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Denoised> {
+    choosing_scale_with(mesh, topology, options, wide, &mut |o| {
+        denoise_at_scale(mesh, topology, o, progress)
+    })
+}
+
+/// [`denoise_choosing_scale`] with the runs at one scale made by `run`
+/// (in one piece, or in tiles: [`super::tiled`]).
+pub(super) fn choosing_scale_with(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    wide: &DenoiseOptions,
+    run: &mut dyn FnMut(&DenoiseOptions) -> Result<Denoised>,
+) -> Result<Denoised> {
     let standard = at_standard_scale(options);
     if mesh.face_count() > AUTO_SAMPLE_ABOVE {
         let choice = judge_on_sample(mesh, topology, &standard, wide)?;
         let chosen = if choice.wide { wide } else { &standard };
-        let mut out = denoise_at_scale(mesh, topology, chosen, progress)?;
+        let mut out = run(chosen)?;
         out.scale = Some(choice);
         return Ok(out);
     }
-    let at_standard = denoise_at_scale(mesh, topology, &unrepaired(&standard), progress)?;
-    choose_against(mesh, topology, options, wide, at_standard, progress)
+    let at_standard = run(&unrepaired(&standard))?;
+    choose_against(mesh, topology, options, wide, at_standard, run)
 }
 
 /// The choice on a mesh judged whole, from the standard scale's result
-/// (`at_standard`, not repaired): the wide scale runs, and the result
-/// kept is repaired as `options` asks.
+/// (`at_standard`, not repaired): the wide scale runs (made by `run`), and
+/// the result kept is repaired as `options` asks.
 pub(super) fn choose_against(
     mesh: &Mesh,
     topology: &Topology,
     options: &DenoiseOptions,
     wide: &DenoiseOptions,
     at_standard: Denoised,
-    progress: &mut dyn FnMut(usize, usize),
+    run: &mut dyn FnMut(&DenoiseOptions) -> Result<Denoised>,
 ) -> Result<Denoised> {
-    let at_wide = denoise_at_scale(mesh, topology, &unrepaired(wide), progress)?;
+    let at_wide = run(&unrepaired(wide))?;
     let edge = length_unit(mean_edge_length(topology, mesh.positions()));
     let choice = ScaleChoice::new(
         rms_distance(mesh.positions(), &at_standard.positions, None) / edge,

@@ -309,6 +309,45 @@ pub(crate) fn radius_neighbourhoods(
     )
 }
 
+/// The most steps through `ring` (faces sharing a vertex) that the
+/// search of [`radius_neighbourhoods`] takes from any face to a face it
+/// reaches (within the radius, over faces within it): how far a radius
+/// neighbourhood reaches across the mesh, for the halos of tiles
+/// ([`crate::denoise::tiled`]). 0 for a mesh whose faces reach no other.
+pub(crate) fn radius_reach(ring: &Csr, centroids: &[DVec3], radius: f64) -> usize {
+    let n = ring.node_count();
+    let r2 = radius * radius;
+    (0..n)
+        .into_par_iter()
+        .map_init(
+            || (vec![u32::MAX; n], Vec::new()),
+            |(seen, queue): &mut (Vec<u32>, Vec<(u32, u32)>), i| {
+                let stamp = i as u32;
+                seen[i] = stamp;
+                queue.clear();
+                queue.push((stamp, 0));
+                let (mut head, mut deepest) = (0, 0);
+                while head < queue.len() {
+                    let (f, hops) = queue[head];
+                    head += 1;
+                    deepest = deepest.max(hops);
+                    for &g in ring.row(f as usize) {
+                        let g = g as usize;
+                        if seen[g] != stamp {
+                            seen[g] = stamp;
+                            if (centroids[g] - centroids[i]).length_squared() <= r2 {
+                                queue.push((g as u32, hops + 1));
+                            }
+                        }
+                    }
+                }
+                deepest as usize
+            },
+        )
+        .max()
+        .unwrap_or(0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

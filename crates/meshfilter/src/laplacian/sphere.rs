@@ -142,6 +142,23 @@ pub struct SphereLaplacian {
     /// non-linear mode are then computed inside each step from the stored
     /// range signal (`guides` or `range`) and `costs` is stale.
     inline_weights: bool,
+    /// Means over a whole mesh given to the operator of one of its tiles.
+    units: WholeMeshUnits,
+}
+
+/// The mean distances between adjacent face centroids that the weights
+/// take as their unit, when they are given rather than measured on the
+/// operator's own mesh: a tile of a mesh ([`crate::denoise::tiled`]) must
+/// use the whole mesh's, or its weights differ from the whole mesh's.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct WholeMeshUnits {
+    /// The unit of a [`FaceNeighbours::Radius`], measured on the mesh the
+    /// neighbourhoods are found on.
+    pub radius: Option<f64>,
+    /// The unit of the spatial kernel (σ_c of the default bilateral scale,
+    /// σ_s times it for guided weights), measured on the mesh of
+    /// [`SphereLaplacian::update_geometry`].
+    pub spatial: Option<f64>,
 }
 
 impl SphereLaplacian {
@@ -176,7 +193,16 @@ impl SphereLaplacian {
         neighbours: FaceNeighbours,
         constraints: &FaceConstraints,
     ) -> Result<Self> {
-        Self::build(mesh, topology, weights, neighbours, constraints, true)
+        let units = WholeMeshUnits::default();
+        Self::build(
+            mesh,
+            topology,
+            weights,
+            neighbours,
+            constraints,
+            true,
+            units,
+        )
     }
 
     /// [`SphereLaplacian::new`], the weights of a non-linear mode computed
@@ -191,6 +217,7 @@ impl SphereLaplacian {
         neighbours: FaceNeighbours,
         constraints: &FaceConstraints,
         refresh: bool,
+        units: WholeMeshUnits,
     ) -> Result<Self> {
         let nf = mesh.face_count();
         check_mask("fixed-face mask", &constraints.fixed, nf)?;
@@ -218,7 +245,9 @@ impl SphereLaplacian {
                     ));
                 }
                 let c = face_centroids(mesh);
-                let unit = mean_adjacent_centroid_distance(topology, &c);
+                let unit = units
+                    .radius
+                    .unwrap_or_else(|| mean_adjacent_centroid_distance(topology, &c));
                 let around = ring.as_ref().expect("built");
                 guidance::radius_neighbourhoods(around, &c, r * unit, guidance::radius_cap(r))
             }
@@ -243,6 +272,7 @@ impl SphereLaplacian {
             patch_scratch: GuidanceScratch::default(),
             range: Vec::new(),
             inline_weights: false,
+            units,
         };
         let positive = |name: &'static str, value: f64| {
             if value > 0.0 && value.is_finite() {
@@ -298,7 +328,11 @@ impl SphereLaplacian {
             NormalWeights::Bilateral { .. } | NormalWeights::Guided { .. } => {}
         }
         face_centroids_into(mesh, &mut self.centroids);
-        let unit = || mean_adjacent_centroid_distance(topology, &self.centroids);
+        let unit = || {
+            self.units
+                .spatial
+                .unwrap_or_else(|| mean_adjacent_centroid_distance(topology, &self.centroids))
+        };
         self.sigma_c = match self.weights {
             NormalWeights::Bilateral {
                 sigma_c: Some(s), ..
