@@ -2,7 +2,7 @@
 # public, documented API is meshfilter/__init__.py, which normalises arrays
 # (vertices (n, 3) float64, face offsets and indices uint32) and defaults;
 # the keyword arguments of a function arrive as one `options` dict.
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +40,9 @@ def render(meshes: List[Tuple[F64, Union[int, U32], I64]], options: Dict[str, An
 def transfer(k: F64, options: Dict[str, Any]) -> F64: ...
 def spectrum(v: F64, offsets: Union[int, U32], indices: I64,
              options: Dict[str, Any]) -> Tuple[F64, Optional[F64], List[int]]: ...
-def denoise_tile(path: str, knobs: Dict[str, Any], tiles: int, k: int) -> Tuple[int, F64, U32, F64]: ...
-def denoise_stitch(path: str, knobs: Dict[str, Any], tiles: int,
-                   parts: List[Tuple[int, F64, U32, F64]]) -> F64: ...
+def denoise_pass_tile(path: str, knobs: Dict[str, Any], tiles: int, run: int,
+                      pass_: Tuple[int, Optional[int], Optional[float], Optional[float]],
+                      positions: Optional[F64], k: int) -> Tuple[int, F64, U32, F64]: ...
+def denoise_tiled_run(path: str, knobs: Dict[str, Any], tiles: int,
+                      run_pass: Callable[[int, Tuple[int, Optional[int], Optional[float], Optional[float]],
+                                          Optional[F64], int], List[Tuple[int, F64, U32, F64]]]) -> F64: ...

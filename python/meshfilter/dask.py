@@ -11,10 +11,11 @@ scheduler address. Needs the optional extra ``meshfilter[dask]``.
 >>> rows = map_files(glob.glob("scans/*.ply"), "clean/", operation="denoise",
 ...                  client=Client(LocalCluster(n_workers=2)))  # doctest: +SKIP
 
-``denoise_tiled`` runs one mesh's denoise as one task per tile: every task
-reads the file (on storage every worker sees), resolves the same plan and
-returns its tile's part; the client puts them together and writes the
-result, the same positions as in one piece (``meshfilter denoise --tiles``).
+``denoise_tiled`` runs one mesh's denoise as one task per tile and pass:
+every task reads the file (on storage every worker sees), resolves the
+same plan and returns its tile's part; the client runs the plan, puts the
+parts together and writes the result, the same positions as in one piece
+(``meshfilter denoise --tiles``), for every preset.
 """
 
 from __future__ import annotations
@@ -160,11 +161,18 @@ def map_files(
     return pd.DataFrame(rows, columns=["input", "output", "vertices", "seconds", "error"])
 
 
-def _tile_task(input: str, knobs: Dict[str, Any], tiles: int, k: int) -> Any:
-    """One tile of :func:`denoise_tiled` (runs on a worker)."""
+def _pass_task(input: str, knobs: Dict[str, Any], tiles: int, run: int, pass_: Any,
+               positions: Any, k: int) -> Any:
+    """One tile of one pass of :func:`denoise_tiled` (runs on a worker)."""
+    import numpy as np
+
     from meshfilter import _core
 
-    return _core.denoise_tile(input, dict(knobs), int(tiles), int(k))
+    if positions is not None:
+        # An array that crossed the network may sit unaligned in its buffer.
+        positions = np.require(positions, dtype=np.float64, requirements=["A", "C"])
+
+    return _core.denoise_pass_tile(input, dict(knobs), int(tiles), int(run), tuple(pass_), positions, int(k))
 
 
 def denoise_tiled(
@@ -175,29 +183,34 @@ def denoise_tiled(
     force: bool = False,
     **knobs: Any,
 ) -> str:
-    """Denoises the mesh file ``input`` in tiles, one Dask task per tile, and
-    writes ``output`` (atomically, in the input's layout as the CLI keeps
-    it): the same positions, bit for bit, as ``meshfilter denoise INPUT -o
-    OUTPUT`` in one piece and with ``--tiles N`` (and as
+    """Denoises the mesh file ``input`` in tiles, one Dask task per tile and
+    pass, and writes ``output`` (atomically, in the input's layout as the
+    CLI keeps it): the same positions, bit for bit, as ``meshfilter denoise
+    INPUT -o OUTPUT`` in one piece and with ``--tiles N`` (and as
     :func:`meshfilter.denoise` on a mesh whose order the CLI keeps; one it
-    renumbers for locality forms its sums in another order there).
+    renumbers for locality forms its sums in another order there), for
+    every preset.
 
-    Every task reads ``input`` itself, renumbers it for locality as the CLI
-    does and resolves the plan of ``knobs`` (the keyword arguments of
-    :func:`meshfilter.denoise`; the resolution is deterministic, so every
-    task runs the same plan), then returns its tile's positions and normals;
-    the client puts them together, repairs the faces the filter turned over
-    on the whole mesh, and writes the result. ``input`` must be on storage
-    every worker sees. ``tiles`` [default: twice the workers] forces the
-    count, as ``--tiles`` does. A task lost with its worker is retried by
-    Dask; nothing is written until every tile is done. Returns ``output``.
+    The client reads ``input``, renumbers it for locality as the CLI does,
+    resolves the plan of ``knobs`` (the keyword arguments of
+    :func:`meshfilter.denoise`) and runs it: the choices (``auto``'s, the
+    cad preset's spatial scale), the rounds, the assembly and the repair of
+    faces the filter turned over happen there, and every pass over the
+    tiles is one task per tile. Organic and fig1 take one pass (each tile
+    runs the whole schedule); guided filtering (``preset='cad'``, or
+    ``auto`` when it keeps cad) one pass per round, the tiles exchanging
+    their positions after each (the client sends the whole mesh's positions
+    to every worker once a round). Every task reads ``input`` itself (a
+    worker keeps the last file it prepared for the next task), resolves the
+    same plan (the resolution is deterministic) and computes its tile, so
+    ``input`` must be on storage every worker sees. ``tiles`` [default:
+    twice the workers] forces the count, as ``--tiles`` does. A task lost
+    with its worker is retried by Dask; nothing is written until every
+    pass is done. Returns ``output``.
 
-    Raises ``ValueError`` for a plan that does not run in one pass of one
-    task per tile (the exact solve; guided filtering, ``preset='cad'``,
-    whose tiles exchange their positions after every round: ``meshfilter
-    denoise --tiles`` runs it; or ``auto`` on a mesh small enough that it
-    runs both presets: choose one), ``FileExistsError`` for an existing
-    ``output`` without ``force=True``.
+    Raises ``ValueError`` for a plan that does not run in tiles (the exact
+    solve), ``FileExistsError`` for an existing ``output`` without
+    ``force=True``.
     """
     import meshfilter
     from meshfilter import _core
@@ -207,28 +220,33 @@ def denoise_tiled(
         raise ValueError(f"{dst}: the output would replace the input")
     if not force and os.path.lexists(dst):
         raise FileExistsError(f"output {dst} exists: pass force=True to replace it")
+    import numpy as np
+
     client, own_client = _client_or_own(client)
-    try:
-        count = int(tiles) if tiles is not None else max(2, 2 * len(client.scheduler_info()["workers"]))
-        if count < 1:
-            raise ValueError(f"tiles must be at least 1, got {count}")
+
+    def run_pass(run: int, pass_: Any, positions: Any, count: int) -> List[Any]:
+        shared = client.scatter(positions, broadcast=True) if positions is not None else None
         futures = [
-            client.submit(_tile_task, src, knobs, count, k, pure=False, retries=2)
+            client.submit(_pass_task, src, knobs, count_tiles, run, pass_, shared, k,
+                          pure=False, retries=2)
             for k in range(count)
         ]
         parts = client.gather(futures)
+        # Arrays that crossed the network may sit unaligned in their buffers.
+        return [
+            (int(start), *(np.require(a, dtype=t, requirements=["A", "C"])
+                           for a, t in zip(arrays, (np.float64, np.uint32, np.float64))))
+            for start, *arrays in parts
+        ]
+
+    try:
+        count_tiles = int(tiles) if tiles is not None else max(2, 2 * len(client.scheduler_info()["workers"]))
+        if count_tiles < 1:
+            raise ValueError(f"tiles must be at least 1, got {count_tiles}")
+        x = _core.denoise_tiled_run(src, dict(knobs), count_tiles, run_pass)
     finally:
         if own_client is not None:
             own_client.close()
-    import numpy as np
-
-    # Arrays that crossed the network may sit unaligned in their buffers.
-    aligned = [
-        (int(start), *(np.require(a, dtype=t, requirements=["A", "C"])
-                       for a, t in zip(arrays, (np.float64, np.uint32, np.float64))))
-        for start, *arrays in parts
-    ]
-    x = _core.denoise_stitch(src, dict(knobs), count, aligned)
     _, faces = meshfilter.read(src)
     meshfilter.write(dst, x, faces, like=src)
     return dst

@@ -137,7 +137,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(knobs, m)?)?;
-    m.add_function(wrap_pyfunction!(tiles::denoise_tile, m)?)?;
-    m.add_function(wrap_pyfunction!(tiles::denoise_stitch, m)?)?;
+    m.add_function(wrap_pyfunction!(tiles::denoise_pass_tile, m)?)?;
+    m.add_function(wrap_pyfunction!(tiles::denoise_tiled_run, m)?)?;
     Ok(())
 }

@@ -4,6 +4,7 @@ reported, none half-written."""
 
 import os
 import shutil
+import time
 
 import numpy as np
 import pytest
@@ -131,7 +132,7 @@ def test_two_inputs_of_one_name_or_an_existing_output_lose_nothing(client, tmp_p
     assert [r["error"] for r in rows] == [None, None]
 
 
-def test_one_mesh_in_tiles_is_the_run_in_one_piece_bit_for_bit(client, tmp_path):
+def test_one_mesh_in_tiles_is_the_run_in_one_piece_bit_for_bit(client, cli, tmp_path):
     from meshfilter.dask import denoise_tiled
 
     src = MESHES / "denoising" / "Fandisk0.3" / "Noisy.obj"
@@ -141,12 +142,23 @@ def test_one_mesh_in_tiles_is_the_run_in_one_piece_bit_for_bit(client, tmp_path)
     whole = meshfilter.denoise(v, f, preset="organic")
     got, _ = meshfilter.read(out)
     assert np.array_equal(got, whole)
+    # Guided filtering (the tiles exchange their positions after every
+    # round, the scale chosen on the client) and auto (both presets run):
+    # the CLI's bytes in one piece.
+    for preset in ("cad", "auto"):
+        tiled = tmp_path / f"{preset}.obj"
+        denoise_tiled(src, tiled, client=client, tiles=3, preset=preset)
+        whole = tmp_path / f"{preset}-whole.obj"
+        r = cli("denoise", src, "-o", whole, "--preset", preset)
+        assert r.returncode == 0, r.stderr
+        assert np.array_equal(meshfilter.read(tiled)[0], meshfilter.read(whole)[0]), preset
     # What does not run in tiles, and an output that exists, are refused.
-    with pytest.raises(ValueError, match="guided"):
-        denoise_tiled(src, tmp_path / "cad.obj", client=client, tiles=3, preset="cad")
+    with pytest.raises(ValueError, match="exact solve"):
+        denoise_tiled(src, tmp_path / "solve.obj", client=client, tiles=3, preset="organic",
+                      integrate="solve")
     with pytest.raises(FileExistsError):
         denoise_tiled(src, out, client=client, tiles=3, preset="organic")
-    assert not (tmp_path / "cad.obj").exists()
+    assert not (tmp_path / "solve.obj").exists()
 
 
 def test_killing_a_worker_during_a_tiled_run_changes_nothing(client, tmp_path):
@@ -162,3 +174,23 @@ def test_killing_a_worker_during_a_tiled_run_changes_nothing(client, tmp_path):
     got, _ = meshfilter.read(out)
     assert np.array_equal(got, meshfilter.denoise(v, f, **knobs))
     assert sorted(os.listdir(tmp_path)) == ["tiled.obj"]  # no temporary file left
+
+
+def test_killing_a_worker_between_rounds_of_guided_filtering_changes_nothing(client, cli, tmp_path):
+    """cad's tiles run once per round; a worker lost in the middle (its
+    cached preparation with it) is replaced, and its tasks are retried."""
+    from meshfilter.dask import denoise_tiled
+
+    src = MESHES / "models" / "face.obj"
+    out = tmp_path / "tiled.obj"
+    killed = []
+    t = kill_one_worker_after(client, 1.0, killed)
+    start = time.perf_counter()
+    denoise_tiled(src, out, client=client, tiles=3, preset="cad", rounds=8)
+    seconds = time.perf_counter() - start
+    t.join()
+    assert killed and seconds > 1.0, seconds  # the worker died during the run
+    whole = tmp_path / "whole.obj"
+    r = cli("denoise", src, "-o", whole, "--preset", "cad", "--rounds", "8")
+    assert r.returncode == 0, r.stderr
+    assert np.array_equal(meshfilter.read(out)[0], meshfilter.read(whole)[0])

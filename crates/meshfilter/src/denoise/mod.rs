@@ -75,7 +75,7 @@ use glam::DVec3;
 /// over edge neighbours, 10 vertex steps λ = 0.5, no constraints, steps
 /// (not the exact solve), no boundary pre-smoothing. [`DenoiseOptions::fig1`]
 /// adds Fig. 1's fixed boundary.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct DenoiseOptions {
     /// Phase 1 schedule (product form).
@@ -115,7 +115,7 @@ pub struct DenoiseOptions {
 /// are smoothed as curves, along their boundary neighbours only (uniform
 /// weights), while every other vertex stays put; vertices where boundary
 /// loops meet (not exactly two boundary neighbours) do not move either.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct BoundaryPresmoothing {
     /// The schedule along the boundary (the paper shows 2 Laplacian steps

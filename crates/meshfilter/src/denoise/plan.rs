@@ -19,6 +19,8 @@
 //! `range_sigma` for organic's uniform weights) forces that one
 //! ([`ForcedPreset`]), and the plan says so.
 
+mod tiles;
+
 use super::request::{
     BoundaryHandling, IntegrateMode, Neighbourhood, PresmoothKind, ScheduleKind, SolverChoice,
     VertexUpdate, WeightMode,
@@ -29,9 +31,9 @@ use super::schedule::{
 use super::strength;
 use super::strength::RoundsChoice;
 use super::{
-    auto::denoise_auto_with, denoise, fixed_and_pinned, judge_on_sample, tiled::TileHalo,
-    AutoChoice, BoundaryPresmoothing, DenoiseOptions, DenoiseRequest, Denoised, ModeDefaults,
-    Preset, ScaleChoice, StrengthChoice,
+    auto::denoise_auto_with, denoise, fixed_and_pinned, judge_on_sample, AutoChoice,
+    BoundaryPresmoothing, DenoiseOptions, DenoiseRequest, Denoised, ModeDefaults, Preset,
+    ScaleChoice, StrengthChoice,
 };
 use crate::error::{Error, Result};
 use crate::filter::{Filter, TAUBIN_LAMBDA, TAUBIN_MU};
@@ -617,93 +619,6 @@ impl Plan {
         // A candidate run again with the knobs given: the longer of the two.
         let tuned = self.tuned.iter().flatten().map(steps).max().unwrap_or(0);
         self.options.iter().map(steps).sum::<usize>() + tuned
-    }
-
-    /// The one schedule a run in one pass of tiles runs
-    /// ([`super::tiled::TiledRun`], one task per tile), and the rings of
-    /// halo it needs ([`super::tiled::depth`]).
-    ///
-    /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a plan that runs two
-    /// candidates (`auto` on a mesh it judges whole) or a schedule that
-    /// does not run in one pass.
-    pub fn tiled_schedule(&self) -> Result<(&DenoiseOptions, usize)> {
-        let [only] = self.options.as_slice() else {
-            return Err(crate::error::invalid(
-                "tiles",
-                "auto runs both presets on a mesh this small and keeps one: choose the preset \
-                 (organic or fig1) to run it in one pass of tiles"
-                    .to_string(),
-            ));
-        };
-        Ok((only, super::tiled::depth(only)?))
-    }
-
-    /// How [`Plan::run_tiled`] tiles `mesh` (the mesh resolved on): the
-    /// deepest halo and the most passes of the schedules it may run.
-    ///
-    /// # Errors
-    /// As [`super::tiled::halo`].
-    pub fn tile_halo(&self, mesh: &Mesh, topology: &Topology) -> Result<TileHalo> {
-        let mut out: Option<TileHalo> = None;
-        for o in self.options.iter().chain(self.tuned.iter().flatten()) {
-            let h = super::tiled::halo(mesh, topology, o)?;
-            out = Some(match out {
-                None => h,
-                Some(m) => TileHalo {
-                    depth: m.depth.max(h.depth),
-                    passes: m.passes.max(h.passes),
-                    runs: m.runs + h.runs,
-                },
-            });
-        }
-        Ok(out.expect("a plan runs at least one schedule"))
-    }
-
-    /// The calls of `tile_done` [`Plan::run_tiled`] makes at most with
-    /// `tiles` tiles on `mesh` (the total of a progress bar; `auto` on a
-    /// mesh it judges whole may stop short of it, keeping organic).
-    ///
-    /// # Errors
-    /// As [`super::tiled::halo`].
-    pub fn tile_calls(&self, mesh: &Mesh, topology: &Topology, tiles: usize) -> Result<usize> {
-        let calls = |o: &DenoiseOptions| -> Result<usize> {
-            let h = super::tiled::halo(mesh, topology, o)?;
-            Ok(h.tile_runs(tiles, mesh.vertex_count()))
-        };
-        let mut total = 0;
-        for o in &self.options {
-            total += calls(o)?;
-        }
-        let mut tuned = 0;
-        for o in self.tuned.iter().flatten() {
-            tuned = tuned.max(calls(o)?);
-        }
-        Ok(total + tuned)
-    }
-
-    /// [`Plan::run`] in `tiles` tiles ([`super::tiled`]): the same bits,
-    /// with the filter's working memory that of one tile. `tile_done(k)`
-    /// after each tile, counted over every pass and run.
-    ///
-    /// # Errors
-    /// As [`super::tiled::denoise_tiled`].
-    pub fn run_tiled(
-        &self,
-        mesh: &Mesh,
-        topology: &Topology,
-        tiles: usize,
-        tile_done: &mut dyn FnMut(usize),
-    ) -> Result<Report> {
-        let mut done = 0;
-        let mut run = |o: &DenoiseOptions| {
-            let base = done;
-            super::tiled::denoise_tiled(mesh, topology, o, tiles, &mut |k| {
-                done = base + k;
-                tile_done(done)
-            })
-        };
-        self.run_with(mesh, topology, &mut run)
     }
 
     /// Runs the plan on the mesh it was resolved on. `progress(phase,

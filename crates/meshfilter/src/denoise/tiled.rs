@@ -169,6 +169,67 @@ fn in_rounds(options: &DenoiseOptions) -> Result<bool> {
     Ok(depth(options).is_err())
 }
 
+/// One pass over the tiles of a run: what every tile computes from, the
+/// same for each (a distributed run sends it to every tile's task with
+/// the whole mesh's positions; [`tile_of_pass`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
+pub struct Pass {
+    /// Rings of halo around each core.
+    pub depth: usize,
+    /// `None`: the whole schedule in one pass, every tile from the input;
+    /// `Some(r)`: round `r`, every tile from the positions given.
+    pub round: Option<usize>,
+    /// The radius neighbourhoods' unit, measured on the whole mesh the run
+    /// starts from (rounds with a radius neighbourhood).
+    pub radius_unit: Option<f64>,
+    /// The spatial kernel's unit for this round, measured on the whole
+    /// mesh at the round's start (guided weights, the default bilateral
+    /// scale).
+    pub spatial_unit: Option<f64>,
+}
+
+/// Computes every tile's part of one pass of the run of `options` (in
+/// any order), from the whole mesh's positions at the pass's start: one
+/// tile after the other ([`denoise_tiled`]), or each as a task of a
+/// distributed engine calling [`tile_of_pass`].
+pub type PassRunner<'r> = dyn FnMut(&DenoiseOptions, &Pass, &[DVec3]) -> Result<Vec<TilePart>> + 'r;
+
+/// Tile `k` of `tiles` of `pass` of the run of `options` on `mesh`, from
+/// the whole mesh's `positions` at the pass's start (ignored by a one-pass
+/// run): what a [`PassRunner`] computes for each tile.
+///
+/// # Errors
+/// As [`denoise`]; [`crate::Error::InvalidParameter`] for a pass that does
+/// not fit the run (positions of another mesh).
+pub fn tile_of_pass(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    tiles: usize,
+    pass: &Pass,
+    positions: &[DVec3],
+    k: usize,
+) -> Result<TilePart> {
+    match pass.round {
+        None => TiledRun::new(mesh, topology, options, tiles)?.tile(k),
+        Some(_) => {
+            if positions.len() != mesh.vertex_count() {
+                return Err(invalid(
+                    "tiles",
+                    format!(
+                        "a pass from {} positions on a mesh of {} vertices",
+                        positions.len(),
+                        mesh.vertex_count()
+                    ),
+                ));
+            }
+            RoundTiles::for_pass(mesh, topology, options, tiles, pass)?
+                .tile_round(k, positions, pass)
+        }
+    }
+}
+
 /// [`denoise`] on `mesh` in `tiles` tiles (see the module docs);
 /// `tile_done(k)` is called after each tile, `k` of them done over every
 /// pass and run ([`TileHalo::tile_runs`] in all). `topology` is the whole
@@ -184,27 +245,62 @@ pub fn denoise_tiled(
     tiles: usize,
     tile_done: &mut dyn FnMut(usize),
 ) -> Result<Denoised> {
-    if let Some(wide) = scale::wide(options) {
-        let mut done = 0;
-        return scale::choosing_scale_with(mesh, topology, options, &wide, &mut |o| {
-            let base = done;
-            let out = RoundTiles::new(mesh, topology, o, tiles)?.run(&mut |k| {
-                done = base + k;
-                tile_done(done)
-            })?;
-            Ok(out)
-        });
+    let mut done = 0;
+    let count = tiles.clamp(1, mesh.vertex_count().max(1));
+    denoise_tiled_with(mesh, topology, options, tiles, &mut |o, pass, positions| {
+        (0..count)
+            .map(|k| {
+                crate::cancel::check()?;
+                let part = tile_of_pass(mesh, topology, o, tiles, pass, positions, k)?;
+                done += 1;
+                tile_done(done);
+                Ok(part)
+            })
+            .collect()
+    })
+}
+
+/// [`denoise_tiled`] with every pass over the tiles made by `runner` (for
+/// a distributed engine: each tile's part a task of its own): the choice
+/// of scale, the rounds, the assembly and the repair run here.
+///
+/// # Errors
+/// As [`denoise_tiled`], and what `runner` returns.
+pub fn denoise_tiled_with(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    tiles: usize,
+    runner: &mut PassRunner<'_>,
+) -> Result<Denoised> {
+    match scale::wide(options) {
+        Some(wide) => scale::choosing_scale_with(mesh, topology, options, &wide, &mut |o| {
+            run_at_scale(mesh, topology, o, tiles, runner)
+        }),
+        None => run_at_scale(mesh, topology, options, tiles, runner),
     }
+}
+
+/// One run of `options` (no choice of scale) in tiles, its passes made by
+/// `runner`.
+fn run_at_scale(
+    mesh: &Mesh,
+    topology: &Topology,
+    options: &DenoiseOptions,
+    tiles: usize,
+    runner: &mut PassRunner<'_>,
+) -> Result<Denoised> {
     if in_rounds(options)? {
-        return RoundTiles::new(mesh, topology, options, tiles)?.run(tile_done);
+        return RoundTiles::new(mesh, topology, options, tiles)?.run(runner);
     }
     let run = TiledRun::new(mesh, topology, options, tiles)?;
-    let mut parts = Vec::with_capacity(run.count());
-    for k in 0..run.count() {
-        crate::cancel::check()?;
-        parts.push(run.tile(k)?);
-        tile_done(k + 1);
-    }
+    let pass = Pass {
+        depth: run.depth(),
+        round: None,
+        radius_unit: None,
+        spatial_unit: None,
+    };
+    let parts = runner(options, &pass, &[])?;
     run.assemble(&parts)
 }
 
@@ -302,35 +398,7 @@ impl<'a> TiledRun<'a> {
         let (mesh, topology, options) = (self.mesh, self.topology, self.options);
         let mut positions = vec![DVec3::NAN; mesh.vertex_count()];
         let mut normals = vec![DVec3::NAN; mesh.face_count()];
-        let mut seen = vec![false; self.count()];
-        for part in parts {
-            let k = (0..self.count()).find(|&k| self.tiling.core(k).start == part.start);
-            let fits = k.is_some_and(|k| {
-                self.tiling.core(k).len() == part.positions.len()
-                    && part.faces.len() == part.normals.len()
-                    && part.faces.iter().all(|&f| (f as usize) < mesh.face_count())
-            });
-            let Some(k) = k.filter(|_| fits) else {
-                return Err(invalid(
-                    "tiles",
-                    format!(
-                        "a part starting at vertex {} is not a tile of this run",
-                        part.start
-                    ),
-                ));
-            };
-            seen[k] = true;
-            positions[self.tiling.core(k)].copy_from_slice(&part.positions);
-            for (&f, &n) in part.faces.iter().zip(&part.normals) {
-                normals[f as usize] = n;
-            }
-        }
-        if let Some(k) = seen.iter().position(|&s| !s) {
-            return Err(invalid(
-                "tiles",
-                format!("tile {k} of {} is missing", self.count()),
-            ));
-        }
+        put_together(&self.tiling, parts, &mut positions, &mut normals)?;
         // ψ as the in-core run reports it when its start is the input
         // (one round, no pre-smoothing); NaN otherwise (not reported).
         let starts_from_input = options.rounds == 1 && options.boundary_presmoothing.is_none();
@@ -354,6 +422,50 @@ impl<'a> TiledRun<'a> {
             out.keep_orientation(mesh, topology);
         }
         Ok(out)
+    }
+}
+
+/// Every tile's part (in any order) put into the whole mesh's
+/// `positions` and face `normals`.
+///
+/// # Errors
+/// [`crate::Error::InvalidParameter`] when the parts are not one of each
+/// tile of `tiling`.
+fn put_together(
+    tiling: &Tiling,
+    parts: &[TilePart],
+    positions: &mut [DVec3],
+    normals: &mut [DVec3],
+) -> Result<()> {
+    let mut seen = vec![false; tiling.count()];
+    for part in parts {
+        let k = (0..tiling.count()).find(|&k| tiling.core(k).start == part.start);
+        let fits = k.is_some_and(|k| {
+            tiling.core(k).len() == part.positions.len()
+                && part.faces.len() == part.normals.len()
+                && part.faces.iter().all(|&f| (f as usize) < normals.len())
+        });
+        let Some(k) = k.filter(|_| fits) else {
+            return Err(invalid(
+                "tiles",
+                format!(
+                    "a part starting at vertex {} is not a tile of this run",
+                    part.start
+                ),
+            ));
+        };
+        seen[k] = true;
+        positions[tiling.core(k)].copy_from_slice(&part.positions);
+        for (&f, &n) in part.faces.iter().zip(&part.normals) {
+            normals[f as usize] = n;
+        }
+    }
+    match seen.iter().position(|&s| !s) {
+        Some(k) => Err(invalid(
+            "tiles",
+            format!("tile {k} of {} is missing", tiling.count()),
+        )),
+        None => Ok(()),
     }
 }
 
@@ -399,171 +511,4 @@ fn for_tile(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::filter::Filter;
-    use crate::laplacian::constraints::FaceConstraints;
-    use crate::measure::noise::{add_noise, NoiseDirection};
-    use crate::shapes;
-
-    fn noisy_patch(n: usize, sigma: f64) -> (Mesh, Topology) {
-        let clean = shapes::bumpy_patch(n);
-        let t = Topology::new(&clean);
-        let p = add_noise(&clean, &t, sigma, NoiseDirection::Random, None, 11).unwrap();
-        let mesh = clean.with_positions(p).unwrap();
-        let topology = Topology::new(&mesh);
-        (mesh, topology)
-    }
-
-    fn bits(p: &[DVec3]) -> Vec<[u64; 3]> {
-        p.iter().map(|v| v.to_array().map(f64::to_bits)).collect()
-    }
-
-    fn same_bits(
-        mesh: &Mesh,
-        topology: &Topology,
-        options: &DenoiseOptions,
-        tiles: usize,
-    ) -> Denoised {
-        let whole = denoise(mesh, topology, options, &mut |_, _| {}).unwrap();
-        let mut done = 0;
-        let tiled = denoise_tiled(mesh, topology, options, tiles, &mut |k| done = k).unwrap();
-        let h = halo(mesh, topology, options).unwrap();
-        assert_eq!(done, h.tile_runs(tiles, mesh.vertex_count()));
-        assert_eq!(bits(&whole.positions), bits(&tiled.positions));
-        assert_eq!(bits(&whole.normals), bits(&tiled.normals));
-        whole
-    }
-
-    #[test]
-    fn presets_in_tiles_give_the_whole_meshs_bits_repairs_included() {
-        let (mesh, topology) = noisy_patch(48, 0.8);
-        let organic = DenoiseOptions::organic(&mesh, &topology).unwrap();
-        let whole = same_bits(&mesh, &topology, &organic, 6);
-        // The orientation repair ran (and ran on the whole mesh).
-        assert!(whole.restored.flipped_faces > 0, "{:?}", whole.restored);
-        same_bits(&mesh, &topology, &DenoiseOptions::fig1(&topology), 7);
-    }
-
-    #[test]
-    fn bilateral_rounds_presmoothing_and_every_mask_tile_exactly() {
-        let (mesh, topology) = noisy_patch(40, 0.3);
-        let creases: Vec<bool> = (0..topology.edges().len()).map(|e| e % 17 == 0).collect();
-        let fixed_faces: Vec<usize> = (0..mesh.face_count()).step_by(97).collect();
-        let (fixed, pinned) =
-            crate::denoise::fixed_and_pinned(&topology, true, &[5, 300, 801]).unwrap();
-        let mut o = DenoiseOptions::new(
-            Filter::laplacian(0.5, 5).unwrap(),
-            Filter::taubin(0.5, -0.53, 6).unwrap(),
-        );
-        o.normal_weights = NormalWeights::Bilateral {
-            sigma_c: Some(0.04),
-            sigma_s: 0.35,
-        };
-        o.neighbours = FaceNeighbours::Vertex;
-        o.face_constraints = FaceConstraints::none()
-            .with_fixed(mesh.face_count(), &fixed_faces)
-            .unwrap()
-            .with_creases(creases);
-        o.fixed_vertices = fixed;
-        o.boundary_presmoothing =
-            Some(BoundaryPresmoothing::new(Filter::laplacian(0.5, 2).unwrap()).with_pinned(pinned));
-        o.rounds = 2;
-        o.integration = Integration::SunSteps;
-        same_bits(&mesh, &topology, &o, 5);
-        // The default spatial scale: measured on the whole mesh, one round.
-        o.normal_weights = NormalWeights::Bilateral {
-            sigma_c: None,
-            sigma_s: 0.35,
-        };
-        o.rounds = 1;
-        o.boundary_presmoothing = None;
-        same_bits(&mesh, &topology, &o, 4);
-        o.rounds = 2;
-        assert!(depth(&o)
-            .unwrap_err()
-            .to_string()
-            .contains("default spatial scale"));
-    }
-
-    #[test]
-    fn the_exact_solve_is_refused_and_one_pass_schedules_refuse_guided_weights() {
-        let solve = DenoiseOptions {
-            integration: Integration::Solve(Default::default()),
-            ..DenoiseOptions::default()
-        };
-        let (mesh, topology) = noisy_patch(12, 0.3);
-        for e in [
-            depth(&solve).unwrap_err(),
-            halo(&mesh, &topology, &solve).unwrap_err(),
-            denoise_tiled(&mesh, &topology, &solve, 3, &mut |_| {}).unwrap_err(),
-        ] {
-            assert!(e.to_string().contains("exact solve"), "{e}");
-        }
-        let e = depth(&DenoiseOptions::cad()).unwrap_err().to_string();
-        assert!(e.contains("guided") && e.contains("one round"), "{e}");
-        let d = depth(&DenoiseOptions::default()).unwrap();
-        assert_eq!(d, 4 + 10 + 2 + 2);
-    }
-
-    #[test]
-    fn guided_filtering_in_rounds_of_tiles_gives_the_whole_meshs_bits() {
-        let (mesh, topology) = noisy_patch(36, 0.4);
-        // The reference's scale (a radius neighbourhood), three rounds.
-        let mut guided = DenoiseOptions::guided();
-        guided.rounds = 3;
-        let h = halo(&mesh, &topology, &guided).unwrap();
-        assert_eq!((h.passes, h.runs), (3, 1));
-        let mut calls = 0;
-        let whole = denoise(&mesh, &topology, &guided, &mut |_, _| {}).unwrap();
-        let tiled = denoise_tiled(&mesh, &topology, &guided, 5, &mut |k| calls = k).unwrap();
-        assert_eq!(calls, h.tile_runs(5, mesh.vertex_count()));
-        assert_eq!(bits(&whole.positions), bits(&tiled.positions));
-        assert_eq!(bits(&whole.normals), bits(&tiled.normals));
-        assert!(
-            (whole.psi_after - tiled.psi_after).abs() <= 1e-9 * whole.psi_after.abs(),
-            "{} {}",
-            whole.psi_after,
-            tiled.psi_after
-        );
-        // Guided over vertex neighbours, creases cut, a fixed face.
-        let mut o = DenoiseOptions::guided();
-        o.rounds = 2;
-        o.neighbours = FaceNeighbours::Vertex;
-        let creases: Vec<bool> = (0..topology.edges().len()).map(|e| e % 13 == 0).collect();
-        o.face_constraints = FaceConstraints::none()
-            .with_fixed(mesh.face_count(), &[7, 400])
-            .unwrap()
-            .with_creases(creases);
-        same_bits(&mesh, &topology, &o, 4);
-        // Bilateral at the default scale over several rounds: the scale is
-        // the whole mesh's, every round.
-        let mut b = DenoiseOptions::new(
-            Filter::laplacian(0.5, 3).unwrap(),
-            Filter::laplacian(0.5, 4).unwrap(),
-        );
-        b.normal_weights = NormalWeights::Bilateral {
-            sigma_c: None,
-            sigma_s: 0.35,
-        };
-        b.rounds = 3;
-        assert_eq!(halo(&mesh, &topology, &b).unwrap().passes, 3);
-        same_bits(&mesh, &topology, &b, 6);
-    }
-
-    #[test]
-    fn the_cad_preset_in_tiles_chooses_its_scale_and_repairs_as_in_one_piece() {
-        let (mesh, topology) = noisy_patch(32, 0.8);
-        let cad = DenoiseOptions::cad();
-        let whole = denoise(&mesh, &topology, &cad, &mut |_, _| {}).unwrap();
-        let mut calls = 0;
-        let tiled = denoise_tiled(&mesh, &topology, &cad, 3, &mut |k| calls = k).unwrap();
-        let h = halo(&mesh, &topology, &cad).unwrap();
-        assert_eq!((h.passes, h.runs), (cad.rounds, 2));
-        assert_eq!(calls, h.tile_runs(3, mesh.vertex_count()));
-        assert_eq!(bits(&whole.positions), bits(&tiled.positions));
-        assert_eq!(bits(&whole.normals), bits(&tiled.normals));
-        assert_eq!(whole.scale, tiled.scale);
-        assert_eq!(whole.restored, tiled.restored);
-    }
-}
+mod tests;

@@ -87,7 +87,7 @@ impl Constraints {
 /// [`Constraints`] are.
 ///
 /// Default: none.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 #[non_exhaustive]
 pub struct FaceConstraints {
     /// Faces whose normals must not change (by face index); may be empty.

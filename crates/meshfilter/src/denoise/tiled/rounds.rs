@@ -22,7 +22,7 @@
 //! boundary curves), and the repair of turned faces last, as in
 //! [`super`].
 
-use super::{for_tile, owned_part, TilePart};
+use super::{for_tile, owned_part, put_together, Pass, PassRunner, TilePart};
 use crate::denoise::{check_rounds, one_round, DenoiseOptions, Denoised};
 use crate::error::Result;
 use crate::integrate::psi;
@@ -101,7 +101,8 @@ fn spatial_unit_moves(options: &DenoiseOptions) -> bool {
 }
 
 impl<'a> RoundTiles<'a> {
-    /// The run of `options` on `mesh` in `tiles` tiles.
+    /// The run of `options` on `mesh` in `tiles` tiles, its halo measured
+    /// on the mesh.
     ///
     /// # Errors
     /// As [`crate::denoise::denoise`] (the rounds, the pre-smoothing).
@@ -114,11 +115,56 @@ impl<'a> RoundTiles<'a> {
         check_rounds(options)?;
         let start = options.presmoothed(mesh, topology)?;
         let (depth, radius_unit) = round_halo(&start, topology, options);
+        Ok(Self::with_start(
+            mesh,
+            topology,
+            options,
+            tiles,
+            start,
+            depth,
+            radius_unit,
+        ))
+    }
+
+    /// The run a pass belongs to, its halo as the pass gives it (a tile's
+    /// task of a distributed run, which does not measure it again).
+    ///
+    /// # Errors
+    /// As [`RoundTiles::new`].
+    pub(super) fn for_pass(
+        mesh: &'a Mesh,
+        topology: &'a Topology,
+        options: &'a DenoiseOptions,
+        tiles: usize,
+        pass: &Pass,
+    ) -> Result<Self> {
+        check_rounds(options)?;
+        let start = options.presmoothed(mesh, topology)?;
+        Ok(Self::with_start(
+            mesh,
+            topology,
+            options,
+            tiles,
+            start,
+            pass.depth,
+            pass.radius_unit,
+        ))
+    }
+
+    fn with_start(
+        mesh: &'a Mesh,
+        topology: &'a Topology,
+        options: &'a DenoiseOptions,
+        tiles: usize,
+        start: Cow<'a, Mesh>,
+        depth: usize,
+        radius_unit: Option<f64>,
+    ) -> Self {
         let mut inner = options.clone();
         inner.keep_orientation = false;
         inner.boundary_presmoothing = None;
         inner.rounds = 1;
-        Ok(Self {
+        Self {
             input: mesh,
             topology,
             options,
@@ -127,12 +173,7 @@ impl<'a> RoundTiles<'a> {
             radius_unit,
             spatial_unit: spatial_unit_moves(options),
             tiling: Tiling::new(mesh, topology, tiles, depth),
-        })
-    }
-
-    /// Number of tiles.
-    pub(super) fn count(&self) -> usize {
-        self.tiling.count()
+        }
     }
 
     /// Rings of halo around each core.
@@ -140,9 +181,9 @@ impl<'a> RoundTiles<'a> {
         self.tiling.depth()
     }
 
-    /// Tile `k` of the round that starts from the whole mesh's `now`,
-    /// with the spatial kernel's unit `spatial` measured on it.
-    fn tile_round(&self, k: usize, now: &[DVec3], spatial: Option<f64>) -> Result<TilePart> {
+    /// Tile `k` of the round `pass`, which starts from the whole mesh's
+    /// `now`.
+    pub(super) fn tile_round(&self, k: usize, now: &[DVec3], pass: &Pass) -> Result<TilePart> {
         let tile = self.tiling.tile(&self.start, k)?;
         let tile_topology = Topology::new(&tile.mesh);
         let o = for_tile(&self.inner, &tile, self.topology, &tile_topology);
@@ -150,41 +191,37 @@ impl<'a> RoundTiles<'a> {
             .mesh
             .with_positions(tile.vertices.iter().map(|&v| now[v as usize]).collect())?;
         let units = WholeMeshUnits {
-            radius: self.radius_unit,
-            spatial,
+            radius: pass.radius_unit,
+            spatial: pass.spatial_unit,
         };
         let (positions, normals) = one_round(&tile.mesh, &at_round, &tile_topology, &o, units)?;
         Ok(owned_part(&tile, self.input, &positions, &normals))
     }
 
-    /// The whole run: every round over every tile, `tile_done(k)` after
-    /// each tile (`k` counted over the rounds), then the repair on the
-    /// whole mesh when the options ask for it.
+    /// The whole run: every round a pass over the tiles made by `runner`,
+    /// then the repair on the whole mesh when the options ask for it.
     ///
     /// # Errors
-    /// As [`crate::denoise::denoise`]; [`crate::Error::Cancelled`] when
-    /// cancelled between tiles.
-    pub(super) fn run(&self, tile_done: &mut dyn FnMut(usize)) -> Result<Denoised> {
+    /// As [`crate::denoise::denoise`], and what `runner` returns.
+    pub(super) fn run(&self, runner: &mut PassRunner<'_>) -> Result<Denoised> {
         let (nv, nf) = (self.input.vertex_count(), self.input.face_count());
         let mut now = self.start.positions().to_vec();
         let mut round_start = Vec::new();
         let mut normals = vec![DVec3::NAN; nf];
         for round in 0..self.options.rounds {
-            let spatial = self.spatial_unit.then(|| {
+            let spatial_unit = self.spatial_unit.then(|| {
                 let centroids = face_centroids_of(&self.start, &now);
                 mean_adjacent_centroid_distance(self.topology, &centroids)
             });
+            let pass = Pass {
+                depth: self.depth(),
+                round: Some(round),
+                radius_unit: self.radius_unit,
+                spatial_unit,
+            };
+            let parts = runner(self.options, &pass, &now)?;
             let mut next = vec![DVec3::NAN; nv];
-            for k in 0..self.count() {
-                crate::cancel::check()?;
-                let part = self.tile_round(k, &now, spatial)?;
-                next[part.start..part.start + part.positions.len()]
-                    .copy_from_slice(&part.positions);
-                for (&f, &n) in part.faces.iter().zip(&part.normals) {
-                    normals[f as usize] = n;
-                }
-                tile_done(round * self.count() + k + 1);
-            }
+            put_together(&self.tiling, &parts, &mut next, &mut normals)?;
             round_start = std::mem::replace(&mut now, next);
         }
         // ψ of the last round against its own filtered normals, as in one
