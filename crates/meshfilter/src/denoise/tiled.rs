@@ -143,7 +143,7 @@ pub fn halo(mesh: &Mesh, topology: &Topology, options: &DenoiseOptions) -> Resul
         });
     }
     if in_rounds(options)? {
-        let run = RoundTiles::new(mesh, topology, options, 1)?;
+        let run = RoundTiles::new(mesh, topology, options, 1, None)?;
         return Ok(TileHalo {
             depth: run.depth(),
             passes: options.rounds,
@@ -224,7 +224,7 @@ pub fn tile_of_pass(
                     ),
                 ));
             }
-            RoundTiles::for_pass(mesh, topology, options, tiles, pass)?
+            RoundTiles::new(mesh, topology, options, tiles, Some(pass))?
                 .tile_round(k, positions, pass)
         }
     }
@@ -291,7 +291,7 @@ fn run_at_scale(
     runner: &mut PassRunner<'_>,
 ) -> Result<Denoised> {
     if in_rounds(options)? {
-        return RoundTiles::new(mesh, topology, options, tiles)?.run(runner);
+        return RoundTiles::new(mesh, topology, options, tiles, None)?.run(runner);
     }
     let run = TiledRun::new(mesh, topology, options, tiles)?;
     let pass = Pass {

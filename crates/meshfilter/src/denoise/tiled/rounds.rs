@@ -102,7 +102,8 @@ fn spatial_unit_moves(options: &DenoiseOptions) -> bool {
 
 impl<'a> RoundTiles<'a> {
     /// The run of `options` on `mesh` in `tiles` tiles, its halo measured
-    /// on the mesh.
+    /// on the mesh, or as `pass` gives it (a tile's task of a distributed
+    /// run, which does not measure it again).
     ///
     /// # Errors
     /// As [`crate::denoise::denoise`] (the rounds, the pre-smoothing).
@@ -111,60 +112,19 @@ impl<'a> RoundTiles<'a> {
         topology: &'a Topology,
         options: &'a DenoiseOptions,
         tiles: usize,
+        pass: Option<&Pass>,
     ) -> Result<Self> {
         check_rounds(options)?;
         let start = options.presmoothed(mesh, topology)?;
-        let (depth, radius_unit) = round_halo(&start, topology, options);
-        Ok(Self::with_start(
-            mesh,
-            topology,
-            options,
-            tiles,
-            start,
-            depth,
-            radius_unit,
-        ))
-    }
-
-    /// The run a pass belongs to, its halo as the pass gives it (a tile's
-    /// task of a distributed run, which does not measure it again).
-    ///
-    /// # Errors
-    /// As [`RoundTiles::new`].
-    pub(super) fn for_pass(
-        mesh: &'a Mesh,
-        topology: &'a Topology,
-        options: &'a DenoiseOptions,
-        tiles: usize,
-        pass: &Pass,
-    ) -> Result<Self> {
-        check_rounds(options)?;
-        let start = options.presmoothed(mesh, topology)?;
-        Ok(Self::with_start(
-            mesh,
-            topology,
-            options,
-            tiles,
-            start,
-            pass.depth,
-            pass.radius_unit,
-        ))
-    }
-
-    fn with_start(
-        mesh: &'a Mesh,
-        topology: &'a Topology,
-        options: &'a DenoiseOptions,
-        tiles: usize,
-        start: Cow<'a, Mesh>,
-        depth: usize,
-        radius_unit: Option<f64>,
-    ) -> Self {
+        let (depth, radius_unit) = match pass {
+            Some(p) => (p.depth, p.radius_unit),
+            None => round_halo(&start, topology, options),
+        };
         let mut inner = options.clone();
         inner.keep_orientation = false;
         inner.boundary_presmoothing = None;
         inner.rounds = 1;
-        Self {
+        Ok(Self {
             input: mesh,
             topology,
             options,
@@ -173,7 +133,7 @@ impl<'a> RoundTiles<'a> {
             radius_unit,
             spatial_unit: spatial_unit_moves(options),
             tiling: Tiling::new(mesh, topology, tiles, depth),
-        }
+        })
     }
 
     /// Rings of halo around each core.
