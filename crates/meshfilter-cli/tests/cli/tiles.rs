@@ -173,6 +173,17 @@ fn guided_filtering_and_auto_write_the_same_bytes_in_tiles() {
         &["--normal-weights", "bilateral", "--rounds", "3"],
         "3",
     );
+    // Crease edges cut out of the neighbourhoods, and a vertex of valence
+    // 3000 (its fan windowed in the graph of faces sharing a vertex) on a
+    // tile's edge.
+    same_bytes_in_tiles(
+        d,
+        &fandisk,
+        &["--preset", "cad", "--crease-angle", "40", "--rounds", "6"],
+        "4",
+    );
+    let fan = write(d, "fan.obj", &fan_obj(3000));
+    same_bytes_in_tiles(d, &fan, &["--preset", "cad", "--rounds", "6"], "5");
 }
 
 #[test]
