@@ -136,7 +136,7 @@ pub(super) fn run_reporting(ui: &Ui, a: DenoiseArgs) -> Result<Chosen> {
         ui.info(&c.explain(faces));
     }
     let report = match tiles {
-        Some(n) => run_in_tiles(ui, &plan, &job, (n as usize, job_cost))?,
+        Some(n) => run_in_tiles(ui, &plan, &job, (n as usize, job_cost, cost))?,
         None => run_whole(ui, &plan, &job)?,
     };
     t.mark("filter");
@@ -230,7 +230,8 @@ fn run_whole(ui: &Ui, plan: &Plan, job: &super::job::Job) -> Result<Report> {
     Ok(report)
 }
 
-/// Runs `plan` in `tiles` tiles (`--tiles`, `--memory`), with a progress
+/// Runs `plan` in `tiles` tiles (`--tiles`, `--memory`; `cost` the job's
+/// memory cost in tiles, `whole` in one piece), with a progress
 /// bar over the tiles (of every pass, when the tiles exchange their
 /// positions after each round); `-v` says how it tiles. A plan that does
 /// not run in tiles is refused with the reason.
@@ -238,7 +239,7 @@ fn run_in_tiles(
     ui: &Ui,
     plan: &Plan,
     job: &super::job::Job,
-    (tiles, cost): (usize, crate::memory::Cost),
+    (tiles, cost, whole): (usize, crate::memory::Cost, crate::memory::Cost),
 ) -> Result<Report> {
     let refuse = |e: meshfilter::Error| crate::ui::usage(format!("{}", cli_error(e)));
     let mesh = job.mesh();
@@ -258,7 +259,7 @@ fn run_in_tiles(
         mesh.vertex_count().div_ceil(tiles.max(1)),
         halo.depth,
         crate::memory::show_size(crate::memory::estimate(mesh, cost)),
-        crate::memory::show_size(crate::memory::estimate(mesh, crate::memory::DENOISE)),
+        crate::memory::show_size(crate::memory::estimate(mesh, whole)),
     ));
     let bar = ui.progress(calls as u64, "denoising (tiles)");
     let report = plan
