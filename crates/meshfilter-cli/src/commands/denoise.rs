@@ -244,9 +244,7 @@ fn run_in_tiles(
     let refuse = |e: meshfilter::Error| crate::ui::usage(format!("{}", cli_error(e)));
     let mesh = job.mesh();
     let halo = plan.tile_halo(mesh, &job.topology).map_err(refuse)?;
-    let calls = plan
-        .tile_calls(mesh, &job.topology, tiles)
-        .map_err(refuse)?;
+    let calls = halo.tile_runs(tiles, mesh.vertex_count());
     let passes = match halo.passes {
         1 => String::new(),
         n => format!(

@@ -109,13 +109,16 @@ pub struct TileHalo {
     /// Runs of the schedule: 2 when the cad preset's choice of scale runs
     /// both scales in tiles (a mesh it judges whole), else 1.
     pub runs: usize,
+    /// Passes over the tiles in all (at most, for a plan that may stop
+    /// short: [`crate::denoise::Plan::tile_halo`]).
+    pub all_passes: usize,
 }
 
 impl TileHalo {
     /// The calls of `tile_done` in [`denoise_tiled`] with `tiles` tiles on
     /// a mesh of `vertex_count` vertices (the total of a progress bar).
     pub fn tile_runs(&self, tiles: usize, vertex_count: usize) -> usize {
-        tiles.clamp(1, vertex_count.max(1)) * self.passes * self.runs
+        tiles.clamp(1, vertex_count.max(1)) * self.all_passes
     }
 }
 
@@ -139,6 +142,7 @@ pub fn halo(mesh: &Mesh, topology: &Topology, options: &DenoiseOptions) -> Resul
         return Ok(TileHalo {
             depth: a.depth.max(b.depth),
             runs,
+            all_passes: runs * a.passes.max(b.passes),
             ..a
         });
     }
@@ -148,12 +152,14 @@ pub fn halo(mesh: &Mesh, topology: &Topology, options: &DenoiseOptions) -> Resul
             depth: run.depth(),
             passes: options.rounds,
             runs: 1,
+            all_passes: options.rounds,
         });
     }
     Ok(TileHalo {
         depth: depth(options)?,
         passes: 1,
         runs: 1,
+        all_passes: 1,
     })
 }
 

@@ -32,46 +32,45 @@ impl Plan {
     }
 
     /// How [`Plan::run_tiled`] tiles `mesh` (the mesh resolved on): the
-    /// deepest halo and the most passes of the schedules it may run.
+    /// deepest halo and the most passes of the schedules it may run, and
+    /// the passes in all ([`TileHalo::tile_runs`]: at most, as `auto` on a
+    /// mesh it judges whole may keep organic and not run cad's wide
+    /// scale).
     ///
     /// # Errors
     /// As [`tiled::halo`].
     pub fn tile_halo(&self, mesh: &Mesh, topology: &Topology) -> Result<TileHalo> {
         let mut out: Option<TileHalo> = None;
-        for o in self.options.iter().chain(self.tuned.iter().flatten()) {
+        let mut tuned_passes = 0;
+        for (k, o) in self
+            .options
+            .iter()
+            .chain(self.tuned.iter().flatten())
+            .enumerate()
+        {
             let h = tiled::halo(mesh, topology, o)?;
+            if k >= self.options.len() {
+                // A tuned schedule runs instead of one candidate's kept run.
+                tuned_passes = tuned_passes.max(h.all_passes);
+            }
             out = Some(match out {
                 None => h,
                 Some(m) => TileHalo {
                     depth: m.depth.max(h.depth),
                     passes: m.passes.max(h.passes),
                     runs: m.runs + h.runs,
+                    all_passes: m.all_passes
+                        + if k >= self.options.len() {
+                            0
+                        } else {
+                            h.all_passes
+                        },
                 },
             });
         }
-        Ok(out.expect("a plan runs at least one schedule"))
-    }
-
-    /// The calls of `tile_done` [`Plan::run_tiled`] makes at most with
-    /// `tiles` tiles on `mesh` (the total of a progress bar; `auto` on a
-    /// mesh it judges whole may stop short of it, keeping organic).
-    ///
-    /// # Errors
-    /// As [`tiled::halo`].
-    pub fn tile_calls(&self, mesh: &Mesh, topology: &Topology, tiles: usize) -> Result<usize> {
-        let calls = |o: &DenoiseOptions| -> Result<usize> {
-            let h = tiled::halo(mesh, topology, o)?;
-            Ok(h.tile_runs(tiles, mesh.vertex_count()))
-        };
-        let mut total = 0;
-        for o in &self.options {
-            total += calls(o)?;
-        }
-        let mut tuned = 0;
-        for o in self.tuned.iter().flatten() {
-            tuned = tuned.max(calls(o)?);
-        }
-        Ok(total + tuned)
+        let mut h = out.expect("a plan runs at least one schedule");
+        h.all_passes += tuned_passes;
+        Ok(h)
     }
 
     /// [`Plan::run`] in `tiles` tiles ([`tiled`]): the same bits,
