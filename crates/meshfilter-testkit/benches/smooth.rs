@@ -347,6 +347,15 @@ fn estimate_noise_fandisk(b: divan::Bencher) {
     });
 }
 
+/// [`estimate_noise_fandisk`] with the topology built beforehand, as a
+/// plan finds it: the estimate's own cost, what issue 36 bounds.
+#[divan::bench(sample_count = 30)]
+fn estimate_noise_only_fandisk(b: divan::Bencher) {
+    let mesh = &*FANDISK;
+    let topology = Topology::new(mesh);
+    b.bench(|| meshfilter::measure::noise_level::estimate_noise(mesh, &topology));
+}
+
 /// The Gaussian kernels' exponential over 160,000 arguments in [−10, 0]
 /// (about the entries of one bilateral step on Fandisk0.3 times twelve),
 /// one thread: `meshfilter::laplacian::exp`'s vector loop.
