@@ -18,7 +18,7 @@
 use crate::arrays::{array_n3, io_error, positions};
 use crate::request::request_of;
 use crate::InPool;
-use meshfilter::denoise::tiled::{tile_of_pass, Pass, TilePart};
+use meshfilter::denoise::tiled::{tile_of_pass, LocalTile, Pass, TilePart};
 use meshfilter::denoise::{DenoiseOptions, Plan};
 use meshfilter::glam::DVec3;
 use meshfilter::mesh::reorder::Reordering;
@@ -187,7 +187,7 @@ pub(crate) fn denoise_tiled_run<'py>(
     // The first error of a pass, raised once the run has stopped.
     let failed: Mutex<Option<PyErr>> = Mutex::new(None);
     let result = py.detach_interruptible(|| {
-        let mut runner = |o: &DenoiseOptions, pass: &Pass, x: &[DVec3]| {
+        let mut runner = |o: &DenoiseOptions, pass: &Pass, x: &[DVec3], _: &LocalTile| {
             let parts = Python::attach(|py| -> PyResult<Vec<TilePart>> {
                 let run =
                     p.runs.iter().position(|r| r == o).ok_or_else(|| {

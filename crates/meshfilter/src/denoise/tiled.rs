@@ -169,10 +169,11 @@ pub fn halo(mesh: &Mesh, topology: &Topology, options: &DenoiseOptions) -> Resul
 /// # Errors
 /// As [`depth`] for the exact solve.
 fn in_rounds(options: &DenoiseOptions) -> Result<bool> {
-    if matches!(options.integration, Integration::Solve(_)) {
-        return depth(options).map(|_| false);
+    match depth(options) {
+        Ok(_) => Ok(false),
+        Err(e) if matches!(options.integration, Integration::Solve(_)) => Err(e),
+        Err(_) => Ok(true),
     }
-    Ok(depth(options).is_err())
 }
 
 /// One pass over the tiles of a run: what every tile computes from, the
@@ -197,9 +198,14 @@ pub struct Pass {
 
 /// Computes every tile's part of one pass of the run of `options` (in
 /// any order), from the whole mesh's positions at the pass's start: one
-/// tile after the other ([`denoise_tiled`]), or each as a task of a
-/// distributed engine calling [`tile_of_pass`].
-pub type PassRunner<'r> = dyn FnMut(&DenoiseOptions, &Pass, &[DVec3]) -> Result<Vec<TilePart>> + 'r;
+/// tile after the other with the last argument, which computes tile `k`
+/// of this pass here from the run already set up ([`denoise_tiled`]), or
+/// each as a task of a distributed engine calling [`tile_of_pass`].
+pub type PassRunner<'r> =
+    dyn FnMut(&DenoiseOptions, &Pass, &[DVec3], &LocalTile<'_>) -> Result<Vec<TilePart>> + 'r;
+
+/// Tile `k` of a pass, computed from the run already set up.
+pub type LocalTile<'t> = dyn Fn(usize) -> Result<TilePart> + 't;
 
 /// Tile `k` of `tiles` of `pass` of the run of `options` on `mesh`, from
 /// the whole mesh's `positions` at the pass's start (ignored by a one-pass
@@ -253,11 +259,11 @@ pub fn denoise_tiled(
 ) -> Result<Denoised> {
     let mut done = 0;
     let count = tiles.clamp(1, mesh.vertex_count().max(1));
-    denoise_tiled_with(mesh, topology, options, tiles, &mut |o, pass, positions| {
+    denoise_tiled_with(mesh, topology, options, tiles, &mut |_, _, _, tile| {
         (0..count)
             .map(|k| {
                 crate::cancel::check()?;
-                let part = tile_of_pass(mesh, topology, o, tiles, pass, positions, k)?;
+                let part = tile(k)?;
                 done += 1;
                 tile_done(done);
                 Ok(part)
@@ -306,7 +312,7 @@ fn run_at_scale(
         radius_unit: None,
         spatial_unit: None,
     };
-    let parts = runner(options, &pass, &[])?;
+    let parts = runner(options, &pass, &[], &|k| run.tile(k))?;
     run.assemble(&parts)
 }
 

@@ -11,26 +11,6 @@ use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
 
 impl Plan {
-    /// The one schedule a run in one pass of tiles runs
-    /// ([`tiled::TiledRun`], one task per tile), and the rings of
-    /// halo it needs ([`tiled::depth`]).
-    ///
-    /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a plan that runs two
-    /// candidates (`auto` on a mesh it judges whole) or a schedule that
-    /// does not run in one pass.
-    pub fn tiled_schedule(&self) -> Result<(&DenoiseOptions, usize)> {
-        let [only] = self.options.as_slice() else {
-            return Err(crate::error::invalid(
-                "tiles",
-                "auto runs both presets on a mesh this small and keeps one: choose the preset \
-                 (organic or fig1) to run it in one pass of tiles"
-                    .to_string(),
-            ));
-        };
-        Ok((only, tiled::depth(only)?))
-    }
-
     /// How [`Plan::run_tiled`] tiles `mesh` (the mesh resolved on): the
     /// deepest halo and the most passes of the schedules it may run, and
     /// the passes in all ([`TileHalo::tile_runs`]: at most, as `auto` on a
@@ -40,36 +20,23 @@ impl Plan {
     /// # Errors
     /// As [`tiled::halo`].
     pub fn tile_halo(&self, mesh: &Mesh, topology: &Topology) -> Result<TileHalo> {
-        let mut out: Option<TileHalo> = None;
-        let mut tuned_passes = 0;
-        for (k, o) in self
-            .options
-            .iter()
-            .chain(self.tuned.iter().flatten())
-            .enumerate()
-        {
-            let h = tiled::halo(mesh, topology, o)?;
-            if k >= self.options.len() {
-                // A tuned schedule runs instead of one candidate's kept run.
-                tuned_passes = tuned_passes.max(h.all_passes);
-            }
-            out = Some(match out {
-                None => h,
-                Some(m) => TileHalo {
-                    depth: m.depth.max(h.depth),
-                    passes: m.passes.max(h.passes),
-                    runs: m.runs + h.runs,
-                    all_passes: m.all_passes
-                        + if k >= self.options.len() {
-                            0
-                        } else {
-                            h.all_passes
-                        },
-                },
-            });
-        }
-        let mut h = out.expect("a plan runs at least one schedule");
-        h.all_passes += tuned_passes;
+        let halos = |schedules: &mut dyn Iterator<Item = &DenoiseOptions>| {
+            schedules
+                .map(|o| tiled::halo(mesh, topology, o))
+                .collect::<Result<Vec<_>>>()
+        };
+        let candidates = halos(&mut self.options.iter())?;
+        let tuned = halos(&mut self.tuned.iter().flatten())?;
+        let all = || candidates.iter().chain(&tuned);
+        let mut h = *candidates
+            .first()
+            .expect("a plan runs at least one schedule");
+        h.depth = all().map(|t| t.depth).max().unwrap_or(0);
+        h.passes = all().map(|t| t.passes).max().unwrap_or(0);
+        h.runs = all().map(|t| t.runs).sum();
+        // A tuned schedule runs instead of one candidate's kept run.
+        h.all_passes = candidates.iter().map(|t| t.all_passes).sum::<usize>()
+            + tuned.iter().map(|t| t.all_passes).max().unwrap_or(0);
         Ok(h)
     }
 

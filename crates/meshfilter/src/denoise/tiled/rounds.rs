@@ -179,7 +179,9 @@ impl<'a> RoundTiles<'a> {
                 radius_unit: self.radius_unit,
                 spatial_unit,
             };
-            let parts = runner(self.options, &pass, &now)?;
+            let parts = runner(self.options, &pass, &now, &|k| {
+                self.tile_round(k, &now, &pass)
+            })?;
             let mut next = vec![DVec3::NAN; nv];
             put_together(&self.tiling, &parts, &mut next, &mut normals)?;
             round_start = std::mem::replace(&mut now, next);

@@ -178,7 +178,7 @@ fn a_runner_making_each_pass_in_any_order_gives_the_plans_bits() {
         let mut passes = 0;
         // Each tile as a worker would run it: the schedule named by its
         // index, the tiles in reverse order.
-        let mut runner = |o: &DenoiseOptions, pass: &Pass, positions: &[DVec3]| {
+        let mut runner = |o: &DenoiseOptions, pass: &Pass, positions: &[DVec3], _: &LocalTile| {
             let index = runs.iter().position(|r| r == o).expect("a listed schedule");
             passes += 1;
             (0..4)
