@@ -269,6 +269,23 @@ impl Mesh {
         Ok(())
     }
 
+    /// [`Mesh::set_positions`] that hands back the positions replaced,
+    /// so that a loop over rounds reuses their allocation.
+    ///
+    /// # Errors
+    /// As [`Mesh::with_positions`] (the mesh is then unchanged).
+    pub fn replace_positions(&mut self, positions: Vec<DVec3>) -> Result<Vec<DVec3>, MeshError> {
+        if positions.len() != self.positions.len() {
+            return Err(MeshError::BadOffsets(format!(
+                "expected {} positions, got {}",
+                self.positions.len(),
+                positions.len()
+            )));
+        }
+        validate_positions(&positions)?;
+        Ok(std::mem::replace(&mut self.positions, positions))
+    }
+
     /// Axis-aligned bounding box `(min, max)` of all vertices; `None` when empty.
     pub fn bounding_box(&self) -> Option<(DVec3, DVec3)> {
         bounds(&self.positions)
