@@ -237,14 +237,7 @@ impl Mesh {
     /// [`MeshError::BadOffsets`] if the count differs, or a coordinate that is
     /// not finite or beyond [`MAX_COORDINATE`].
     pub fn with_positions(&self, positions: Vec<DVec3>) -> Result<Self, MeshError> {
-        if positions.len() != self.positions.len() {
-            return Err(MeshError::BadOffsets(format!(
-                "expected {} positions, got {}",
-                self.positions.len(),
-                positions.len()
-            )));
-        }
-        validate_positions(&positions)?;
+        self.check_new_positions(&positions)?;
         Ok(Self {
             positions,
             face_offsets: self.face_offsets.clone(),
@@ -252,11 +245,8 @@ impl Mesh {
         })
     }
 
-    /// Replaces the positions in place, checking count and coordinates.
-    ///
-    /// # Errors
-    /// As [`Mesh::with_positions`].
-    pub fn set_positions(&mut self, positions: Vec<DVec3>) -> Result<(), MeshError> {
+    /// Refuses positions of the wrong count or with a non-finite coordinate.
+    fn check_new_positions(&self, positions: &[DVec3]) -> Result<(), MeshError> {
         if positions.len() != self.positions.len() {
             return Err(MeshError::BadOffsets(format!(
                 "expected {} positions, got {}",
@@ -264,7 +254,15 @@ impl Mesh {
                 positions.len()
             )));
         }
-        validate_positions(&positions)?;
+        validate_positions(positions)
+    }
+
+    /// Replaces the positions in place, checking count and coordinates.
+    ///
+    /// # Errors
+    /// As [`Mesh::with_positions`].
+    pub fn set_positions(&mut self, positions: Vec<DVec3>) -> Result<(), MeshError> {
+        self.check_new_positions(&positions)?;
         self.positions = positions;
         Ok(())
     }
@@ -275,14 +273,7 @@ impl Mesh {
     /// # Errors
     /// As [`Mesh::with_positions`] (the mesh is then unchanged).
     pub fn replace_positions(&mut self, positions: Vec<DVec3>) -> Result<Vec<DVec3>, MeshError> {
-        if positions.len() != self.positions.len() {
-            return Err(MeshError::BadOffsets(format!(
-                "expected {} positions, got {}",
-                self.positions.len(),
-                positions.len()
-            )));
-        }
-        validate_positions(&positions)?;
+        self.check_new_positions(&positions)?;
         Ok(std::mem::replace(&mut self.positions, positions))
     }
 
