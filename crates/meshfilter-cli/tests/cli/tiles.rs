@@ -303,3 +303,85 @@ fn smoothing_in_tiles_writes_the_same_bytes_for_every_weight_boundary_and_constr
         same_bytes_of("smooth", d, input, args, "5");
     }
 }
+
+/// A tiled run that fails (a truncated input; a write refused as a full
+/// disk refuses it) or that SIGTERM stops leaves no output and no
+/// temporary file in the output's folder, and says why it failed.
+#[test]
+fn a_failed_or_stopped_tiled_run_leaves_nothing_behind() {
+    use std::os::unix::process::CommandExt;
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("torus.ply");
+    let i = input.to_str().unwrap();
+    run_ok(&["generate", "torus", "--resolution", "300", "-o", i]);
+    let out_dir = dir.path().join("out");
+    std::fs::create_dir(&out_dir).unwrap();
+    let out = out_dir.join("out.ply");
+    let o = out.to_str().unwrap();
+    let left = || {
+        std::fs::read_dir(&out_dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect::<Vec<_>>()
+    };
+    let denoise = |input: &str, preset: &str| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_meshfilter"));
+        c.args([
+            "denoise", input, "-o", o, "--tiles", "4", "--preset", preset,
+        ]);
+        c
+    };
+
+    // A truncated binary PLY: refused before any tile runs.
+    let bytes = std::fs::read(&input).unwrap();
+    let cut = write(dir.path(), "cut.ply", &bytes[..bytes.len() * 2 / 3]);
+    let run = denoise(cut.to_str().unwrap(), "organic").output().unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&run.stderr).contains("cut.ply"),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(left().is_empty(), "left {:?}", left());
+
+    // A full disk: the file-size limit makes the write fail (EFBIG, with
+    // SIGXFSZ ignored) once the output passes 64 KiB.
+    let mut full = denoise(i, "organic");
+    // SAFETY: between fork and exec the child only sets its own signal
+    // disposition and resource limit (both async-signal-safe calls).
+    unsafe {
+        full.pre_exec(|| {
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            let limit = libc::rlimit {
+                rlim_cur: 64 << 10,
+                rlim_max: 64 << 10,
+            };
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let run = full.output().unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("could not write") && err.contains("out.ply"),
+        "{err}"
+    );
+    assert!(left().is_empty(), "left {:?}", left());
+
+    // SIGTERM while the tiles run (guided filtering in 20 rounds of 4
+    // tiles takes seconds): exit 143, nothing written.
+    let mut child = denoise(i, "cad")
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let _ = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(143), "the run ended before the signal");
+    assert!(left().is_empty(), "left {:?}", left());
+}
