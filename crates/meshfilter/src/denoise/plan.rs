@@ -517,21 +517,6 @@ impl DenoiseRequest {
         // Per candidate, the same with the knobs given, when they change it.
         let mut tuned: Vec<Option<DenoiseOptions>> = vec![None; options.len()];
         let mut choice = None;
-        // The organic schedule's strength, chosen with the knobs and
-        // selections given; under `auto` it is what runs once organic is
-        // kept (judged at the preset's standard 10 steps, as the
-        // thresholds were measured).
-        let strength = match (runs.iter().position(|r| r.choose_steps), &noise) {
-            (Some(i), Some(noise)) => {
-                let lambda = runs[i].normal_filter.lambda.unwrap_or(0.5);
-                let choice =
-                    strength::choose_normal_steps(mesh, topology, &options[i], lambda, noise)?;
-                options[i].normal_filter = Filter::laplacian(lambda, choice.normal_steps)?;
-                runs[i].normal_filter.steps = choice.normal_steps;
-                Some(choice)
-            }
-            _ => None,
-        };
         let cad_rounds = match (runs.iter().position(|r| r.choose_rounds), &noise) {
             (Some(i), Some(noise)) => {
                 let choice = RoundsChoice::for_noise(noise);
@@ -541,9 +526,36 @@ impl DenoiseRequest {
             }
             _ => None,
         };
-        if !judged.is_empty() {
-            let own_selections = own.selections(mesh, topology)?;
-            let same_selections = selections.same_as(&own_selections);
+        // `auto` on a large mesh judges its candidates on a sample first,
+        // so that organic's strength is chosen only when organic runs.
+        let own_judged = match judged.is_empty() {
+            true => None,
+            false => {
+                let own_selections = own.selections(mesh, topology)?;
+                let own_options: Vec<DenoiseOptions> =
+                    judged.iter().map(|j| own_selections.apply(j)).collect();
+                let same_selections = selections.same_as(&own_selections);
+                choice = judge_on_sample(mesh, topology, &own_options[0], &own_options[1])?;
+                Some((own_options, same_selections))
+            }
+        };
+        // The organic schedule's strength, chosen with the knobs and
+        // selections given; under `auto` it is what runs once organic is
+        // kept (judged at the preset's standard 10 steps, as the
+        // thresholds were measured), and not chosen when `auto` keeps cad.
+        let keeps_organic = choice.as_ref().is_none_or(|c: &AutoChoice| !c.sharp);
+        let strength = match (runs.iter().position(|r| r.choose_steps), &noise) {
+            (Some(i), Some(noise)) if keeps_organic => {
+                let lambda = runs[i].normal_filter.lambda.unwrap_or(0.5);
+                let choice =
+                    strength::choose_normal_steps(mesh, topology, &options[i], lambda, noise)?;
+                options[i].normal_filter = Filter::laplacian(lambda, choice.normal_steps)?;
+                runs[i].normal_filter.steps = choice.normal_steps;
+                Some(choice)
+            }
+            _ => None,
+        };
+        if let Some((own_options, same_selections)) = own_judged {
             tuned = schedules
                 .iter()
                 .zip(&judged)
@@ -554,8 +566,7 @@ impl DenoiseRequest {
                     (s.plan != j.plan || !same_selections || chosen).then(|| o.clone())
                 })
                 .collect();
-            options = judged.iter().map(|j| own_selections.apply(j)).collect();
-            choice = judge_on_sample(mesh, topology, &options[0], &options[1])?;
+            options = own_options;
             if let Some(c) = &choice {
                 let kept = usize::from(c.sharp);
                 let run = tuned
