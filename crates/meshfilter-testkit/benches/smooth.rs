@@ -229,6 +229,28 @@ fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
     });
 }
 
+/// The torus's positions with noise of `sigma` mean edges along the
+/// normals (seed 1); `topology` is the torus's.
+fn noisy_torus(topology: &Topology, sigma: f64) -> Vec<glam::DVec3> {
+    use meshfilter::measure::noise::{add_noise, NoiseDirection};
+    add_noise(&TORUS, topology, sigma, NoiseDirection::Normal, None, 1).unwrap()
+}
+
+/// One step of Sun et al.'s vertex update (guided filtering's phase 2,
+/// ten per round) on the 10⁶-vertex torus, towards normals of a noisy
+/// copy: memory traffic, not arithmetic, bounds it.
+#[divan::bench(sample_count = 20)]
+fn sun_step_1m(b: divan::Bencher) {
+    use meshfilter::laplacian::SunUpdate;
+    let mesh = &*TORUS;
+    let topology = Topology::new(mesh);
+    let noisy = noisy_torus(&topology, 0.3);
+    let normals = meshfilter::mesh::geometry::face_normals(mesh);
+    let sun = SunUpdate::new(&topology, &normals, &[]).unwrap();
+    let mut out = vec![glam::DVec3::ZERO; noisy.len()];
+    b.bench_local(|| sun.step(divan::black_box(&noisy), 1.0, &mut out));
+}
+
 /// The full default `denoise` (topology, 10 sphere steps, anisotropic
 /// weights, 10 vertex steps, flipped faces repaired, as the CLI runs it)
 /// on the noisy 10⁶-vertex torus.
@@ -236,17 +258,9 @@ fn normal_step_2m_faces(b: divan::Bencher, weights: &str) {
 fn denoise_default_1m(b: divan::Bencher) {
     use meshfilter::denoise::{denoise, DenoiseOptions};
     let mesh = &*TORUS;
-    let topology = Topology::new(mesh);
-    let noisy = meshfilter::measure::noise::add_noise(
-        mesh,
-        &topology,
-        0.2,
-        meshfilter::measure::noise::NoiseDirection::Normal,
-        None,
-        1,
-    )
-    .unwrap();
-    let noisy = mesh.with_positions(noisy).unwrap();
+    let noisy = mesh
+        .with_positions(noisy_torus(&Topology::new(mesh), 0.2))
+        .unwrap();
     b.bench(|| {
         let topology = Topology::new(&noisy);
         let mut o = DenoiseOptions::fig1(&topology).with_keep_orientation(true);
