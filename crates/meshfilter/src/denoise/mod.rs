@@ -352,10 +352,8 @@ fn denoise_at_scale(
         options.normal_filter.step_count(),
         options.vertex_filter.step_count(),
     );
-    // The mesh a round starts from: `mesh`, then from the second round on
-    // a copy whose positions each round replaces (their allocations passed
-    // back and forth with phase 2's buffers).
-    let mut moved: Option<Mesh> = None;
+    // The mesh a round starts from (copied only from the second round on).
+    let mut current = std::borrow::Cow::Borrowed(mesh);
     let mut round = 0;
     // Neighbourhoods and patches from the input, as in the reference code
     // of guided filtering; the geometric weights follow the moving mesh.
@@ -367,11 +365,10 @@ fn denoise_at_scale(
     let mut buffers = Phase2Buffers::default();
     loop {
         crate::cancel::check()?;
-        let current = moved.as_ref().unwrap_or(mesh);
         if round > 0 {
-            sphere.update_geometry(current, topology);
+            sphere.update_geometry(&current, topology);
         }
-        face_normals_into(current, &mut normals);
+        face_normals_into(&current, &mut normals);
         apply_filter_in(
             &mut sphere,
             &mut normals,
@@ -382,7 +379,7 @@ fn denoise_at_scale(
         )?;
         // ψ is reported for the last round only.
         let phase2 = integrate_normals_with(
-            current,
+            &current,
             topology,
             &normals,
             &options.phase2(),
@@ -407,10 +404,7 @@ fn denoise_at_scale(
             }
             return Ok(out);
         }
-        match &mut moved {
-            Some(m) => buffers.give_positions(m.replace_positions(phase2.positions)?),
-            None => moved = Some(mesh.with_positions(phase2.positions)?),
-        }
+        current = std::borrow::Cow::Owned(current.with_positions(phase2.positions)?);
     }
 }
 

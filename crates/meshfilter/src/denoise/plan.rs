@@ -528,16 +528,14 @@ impl DenoiseRequest {
         };
         // `auto` on a large mesh judges its candidates on a sample first,
         // so that organic's strength is chosen only when organic runs.
-        let own_judged = match judged.is_empty() {
-            true => None,
-            false => {
-                let own_selections = own.selections(mesh, topology)?;
-                let own_options: Vec<DenoiseOptions> =
-                    judged.iter().map(|j| own_selections.apply(j)).collect();
-                let same_selections = selections.same_as(&own_selections);
-                choice = judge_on_sample(mesh, topology, &own_options[0], &own_options[1])?;
-                Some((own_options, same_selections))
-            }
+        let own_judged = if judged.is_empty() {
+            None
+        } else {
+            let own_selections = own.selections(mesh, topology)?;
+            let own_options: Vec<DenoiseOptions> =
+                judged.iter().map(|j| own_selections.apply(j)).collect();
+            choice = judge_on_sample(mesh, topology, &own_options[0], &own_options[1])?;
+            Some((own_options, selections.same_as(&own_selections)))
         };
         // The organic schedule's strength, chosen with the knobs and
         // selections given; under `auto` it is what runs once organic is

@@ -206,19 +206,8 @@ pub fn integrate_normals(
 #[derive(Debug, Default)]
 pub(crate) struct Phase2Buffers {
     unit: Vec<DVec3>,
-    /// The positions phase 2 moves (handed back by the caller after a
-    /// round, [`Phase2Buffers::give_positions`]).
-    positions: Vec<DVec3>,
     next: Vec<DVec3>,
     sun: SunBuffers,
-}
-
-impl Phase2Buffers {
-    /// Gives back a round's positions, once the caller is done with them,
-    /// for the next round's phase 2 to write into.
-    pub(crate) fn give_positions(&mut self, positions: Vec<DVec3>) {
-        self.positions = positions;
-    }
 }
 
 /// What phase 2 does: the vertices it holds, its schedule (for the steps)
@@ -268,9 +257,7 @@ pub(crate) fn integrate_normals_with(
             n.normalize_or_zero()
         }
     }));
-    let mut x = std::mem::take(&mut buffers.positions);
-    x.clear();
-    x.extend_from_slice(mesh.positions());
+    let mut x = mesh.positions().to_vec();
     let psi_before = energy(&unit, &x);
     let next = &mut buffers.next;
     let mut steps = |op: &mut dyn Smoother, x: &mut Vec<DVec3>| {

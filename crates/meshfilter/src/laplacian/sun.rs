@@ -237,6 +237,9 @@ impl Smoother for SunUpdate<'_> {
                 Vec::new,
                 |buffer: &mut Vec<DVec3>, (b, block)| {
                     let first_vertex = b * VERTEX_BLOCK;
+                    // Two loops, not one whose pull branches on the block's
+                    // kind: that branch in the sum over a vertex's faces
+                    // made the step about a third slower.
                     if self.spans[b] == SCATTERED {
                         let pull = |f: usize| self.face_pull(corners, x, f);
                         for (k, o) in block.iter_mut().enumerate() {

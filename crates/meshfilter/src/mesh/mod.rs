@@ -267,16 +267,6 @@ impl Mesh {
         Ok(())
     }
 
-    /// [`Mesh::set_positions`] that hands back the positions replaced,
-    /// so that a loop over rounds reuses their allocation.
-    ///
-    /// # Errors
-    /// As [`Mesh::with_positions`] (the mesh is then unchanged).
-    pub fn replace_positions(&mut self, positions: Vec<DVec3>) -> Result<Vec<DVec3>, MeshError> {
-        self.check_new_positions(&positions)?;
-        Ok(std::mem::replace(&mut self.positions, positions))
-    }
-
     /// Axis-aligned bounding box `(min, max)` of all vertices; `None` when empty.
     pub fn bounding_box(&self) -> Option<(DVec3, DVec3)> {
         bounds(&self.positions)
