@@ -168,14 +168,17 @@ them). A noisy boundary then stays noisy: --presmooth-boundary STEPS first smoot
 curves alone, along their boundary neighbours (paper section 11, Fig. 10: 2 Laplacian or 2 \
 Taubin steps, --presmooth-filter), vertices where loops meet and --fix vertices held still. \
 --preset fig1 is the paper's Fig. 1: 4 normal steps and 10 vertex steps, all with \
-lambda = 0.5, uniform weights, boundary fixed. --preset organic differs in choosing its number \
-of normal steps from the noise it measures (the noise line of -v and of `meshfilter info`): it \
-smooths the input with a first guess (40 sigma^0.6 steps for noise sigma in mean edge lengths), \
-adds noise of the measured kind and level to that smoothing, denoises the copy with 1 to 90 \
-steps, and takes 0.7 times the count that restored it best (the copy's clean surface is smoother \
-than the input's, which favours more steps); -v says what it chose, --normal-steps sets the \
-count. On 84 cases (12 meshes, noise 0.05 to 1 mean edges) its angle error is within 8 % of the \
-best count's on geometric mean, where 10 fixed steps are 28 % off.\n\n\
+lambda = 0.5, uniform weights, boundary fixed. --preset organic differs in choosing its numbers \
+of normal and vertex steps from the noise it measures (the noise line of -v and of `meshfilter \
+info`): it smooths the input with a first guess (40 sigma^0.6 steps for noise sigma in mean edge \
+lengths), adds noise of the measured kind and level to that smoothing, denoises the copy with 1 \
+to 256 normal steps and takes the count that restored it best; a second round does the same \
+from a copy smoothed at that count, trying counts within 2x of it each with 5 to 160 vertex \
+steps (strong smoothing of the normals needs a long integration); 0.7 times the normal count \
+is taken (the copy's clean surface is smoother than the input's, which favours more steps). -v \
+says what it chose; --normal-steps and --vertex-steps set the counts. On 84 cases (12 meshes, \
+noise 0.05 to 1 mean edges) the two rounds cut the angle error by 4 % and E_v by 5 % against \
+the normal steps alone (geometric means).\n\n\
 Sharp features (CAD parts): --preset cad (--normal-weights guided) is guided mesh normal \
 filtering (Zhang et al. 2015): each face's range weights come from the guidance normal of the \
 most consistent vertex-ring patch around it (largest normal difference x relative edge \

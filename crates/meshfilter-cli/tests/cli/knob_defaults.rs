@@ -136,9 +136,15 @@ fn every_knob_set_to_the_presets_own_value_changes_nothing() {
     // plan shows, they change nothing either.
     for mesh in ["part.obj", "shape.obj"] {
         let mesh = p(mesh);
-        for (preset, knob, path) in [
-            ("organic", "--normal-steps", "/runs/0/normal_filter/steps"),
-            ("cad", "--rounds", "/runs/0/rounds"),
+        for (preset, knobs) in [
+            (
+                "organic",
+                &[
+                    ("--normal-steps", "/runs/0/normal_filter/steps"),
+                    ("--vertex-steps", "/runs/0/phase2/vertex_filter/steps"),
+                ][..],
+            ),
+            ("cad", &[("--rounds", "/runs/0/rounds")][..]),
         ] {
             let plan = run_ok(&[
                 "denoise",
@@ -148,12 +154,17 @@ fn every_knob_set_to_the_presets_own_value_changes_nothing() {
                 "--plan",
             ]);
             let plan: serde_json::Value = serde_json::from_str(&plan).unwrap();
-            let value = plan.pointer(path).unwrap().to_string();
+            let flags: Vec<String> = knobs
+                .iter()
+                .flat_map(|(knob, path)| {
+                    [knob.to_string(), plan.pointer(path).unwrap().to_string()]
+                })
+                .collect();
             let base = denoise(&mesh, &p("base.obj"), preset, &[]);
-            let got = denoise(&mesh, &p("knob.obj"), preset, &[knob.into(), value.clone()]);
+            let got = denoise(&mesh, &p("knob.obj"), preset, &flags);
             assert!(
                 got == base,
-                "--preset {preset} {knob} {value} changed the result"
+                "--preset {preset} {flags:?} changed the result"
             );
             checked += 1;
         }

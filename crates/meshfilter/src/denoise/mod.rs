@@ -466,7 +466,14 @@ fn one_round(
 /// normal filter runs once to the largest count, and phase 2 runs from
 /// its normals at each count (for [`strength`]'s choice: equal to
 /// [`denoise`] at that count up to rounding, as steps are paired
-/// differently).
+/// differently). With `vertex_ladder` = `Some((λ_v, counts))` (increasing),
+/// phase 2 takes vertex steps of λ_v and the positions are kept after
+/// each count of it (phase 2 continued from one count to the next, the
+/// same steps as a run of that count); with `None`, `options`' own
+/// phase 2, one result per normal count.
+///
+/// Shapes: the result has one entry per normal count, each one per
+/// vertex count (one with `None`).
 ///
 /// # Errors
 /// As [`denoise`].
@@ -476,7 +483,8 @@ pub(crate) fn denoise_ladder(
     options: &DenoiseOptions,
     lambda: f64,
     ladder: &[usize],
-) -> Result<Vec<Vec<DVec3>>> {
+    vertex_ladder: Option<(f64, &[usize])>,
+) -> Result<Vec<Vec<Vec<DVec3>>>> {
     let presmoothed = options.presmoothed(mesh, topology)?;
     let mesh = presmoothed.as_ref();
     let mut sphere = options.sphere(mesh, topology)?;
@@ -497,16 +505,36 @@ pub(crate) fn denoise_ladder(
             )?;
             done = steps;
         }
-        let phase2 = integrate_normals_with(
-            mesh,
-            topology,
-            &normals,
-            &options.phase2(),
-            false,
-            &mut |_| {},
-            &mut buffers,
-        )?;
-        out.push(phase2.positions);
+        let mut integrate = |start: &Mesh, phase2: &Phase2| {
+            integrate_normals_with(
+                start,
+                topology,
+                &normals,
+                phase2,
+                false,
+                &mut |_| {},
+                &mut buffers,
+            )
+            .map(|p| p.positions)
+        };
+        let Some((lambda_v, counts)) = vertex_ladder else {
+            out.push(vec![integrate(mesh, &options.phase2())?]);
+            continue;
+        };
+        let mut at = Vec::with_capacity(counts.len());
+        let (mut start, mut taken) = (std::borrow::Cow::Borrowed(mesh), 0);
+        for &count in counts {
+            let filter = Filter::laplacian(lambda_v, count.saturating_sub(taken))?;
+            let phase2 = Phase2 {
+                vertex_filter: &filter,
+                ..options.phase2()
+            };
+            let positions = integrate(&start, &phase2)?;
+            start = std::borrow::Cow::Owned(mesh.with_positions(positions.clone())?);
+            taken = taken.max(count);
+            at.push(positions);
+        }
+        out.push(at);
     }
     Ok(out)
 }

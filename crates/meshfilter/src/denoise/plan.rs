@@ -407,6 +407,12 @@ impl DenoiseRequest {
             && n.normal_lambdas.is_none()
             && rounds == 1
             && matches!(mode, WeightMode::Uniform | WeightMode::Area);
+        // With them its vertex steps, unless a knob of theirs is given.
+        let choose_vertex_steps = choose_steps
+            && integrate == IntegrateMode::Steps
+            && self.vertex_steps.is_none()
+            && matches!(self.vertex_filter, None | Some(ScheduleKind::Laplacian))
+            && self.vertex_lambdas.is_none();
         // The cad preset chooses its rounds from the noise unless given.
         let choose_rounds = preset == Preset::Cad && self.rounds.is_none();
         let mut options = DenoiseOptions::new(normal_filter, vertex_filter);
@@ -424,6 +430,7 @@ impl DenoiseRequest {
             rounds,
             choose_scale,
             choose_steps,
+            choose_vertex_steps,
             choose_rounds,
             keep_orientation: options.keep_orientation,
         };
@@ -544,11 +551,9 @@ impl DenoiseRequest {
         let keeps_organic = choice.as_ref().is_none_or(|c: &AutoChoice| !c.sharp);
         let strength = match (runs.iter().position(|r| r.choose_steps), &noise) {
             (Some(i), Some(noise)) if keeps_organic => {
-                let lambda = runs[i].normal_filter.lambda.unwrap_or(0.5);
                 let choice =
-                    strength::choose_normal_steps(mesh, topology, &options[i], lambda, noise)?;
-                options[i].normal_filter = Filter::laplacian(lambda, choice.normal_steps)?;
-                runs[i].normal_filter.steps = choice.normal_steps;
+                    strength::choose_strength(mesh, topology, &options[i], &runs[i], noise)?;
+                choice.apply(&mut options[i], &mut runs[i])?;
                 Some(choice)
             }
             _ => None,

@@ -55,7 +55,8 @@ impl RunPlan {
     /// runs with: phase 1's schedule and weights, phase 2, the rounds and
     /// flips. A value the schedule chooses from the mesh (the cad
     /// preset's scale, [`RunPlan::choose_scale`]; organic's normal steps,
-    /// [`RunPlan::choose_steps`]) or derives from another
+    /// [`RunPlan::choose_steps`], and its vertex steps,
+    /// [`RunPlan::choose_vertex_steps`]) or derives from another
     /// (Taubin's μ from its pass band) is left out.
     pub fn as_request(&self) -> DenoiseRequest {
         let mut r = DenoiseRequest::default();
@@ -83,7 +84,7 @@ impl RunPlan {
                 r.integrate = Some(IntegrateMode::Steps);
                 r.vertex_update = Some(*vertex_update);
                 r.vertex_filter = Some(v.kind);
-                r.vertex_steps = (!list(v)).then_some(v.steps);
+                r.vertex_steps = (!list(v) && !self.choose_vertex_steps).then_some(v.steps);
                 r.vertex_lambda = v.lambda;
                 r.vertex_mu = v.mu;
                 r.vertex_lambdas.clone_from(&v.lambdas);
@@ -114,6 +115,9 @@ impl RunPlan {
         }
         if self.choose_steps {
             chosen.push(("normal_steps", "chosen from the noise"));
+        }
+        if self.choose_vertex_steps {
+            chosen.push(("vertex_steps", "chosen from the noise"));
         }
         if self.choose_rounds {
             chosen.push(("rounds", "chosen from the noise"));

@@ -99,6 +99,10 @@ pub struct RunPlan {
     /// ([`super::StrengthChoice`]; the organic preset without
     /// `normal_steps`): `normal_filter.steps` is the choice once resolved.
     pub choose_steps: bool,
+    /// The vertex steps are chosen with the normal steps (organic without
+    /// any knob of its vertex filter): the vertex filter's `steps` is the
+    /// choice once resolved.
+    pub choose_vertex_steps: bool,
     /// The rounds are chosen from the noise measured on the mesh
     /// ([`super::strength::RoundsChoice`]; the cad preset without
     /// `rounds`): `rounds` is the choice once resolved.

@@ -1,6 +1,6 @@
-//! The presets' strength chosen from the noise: how many normal steps the
-//! organic preset's linear filter takes, by a parametric bootstrap on the
-//! mesh itself, and how many rounds the cad preset's guided filtering
+//! The presets' strength chosen from the noise: how many normal steps and
+//! vertex steps the organic preset's linear filter takes, by a parametric
+//! bootstrap on the mesh itself, and how many rounds the cad preset's guided filtering
 //! runs ([`cad_rounds`], a rule in the measured σ).
 //!
 //! A fixed count suits one noise level only: on the repository's meshes
@@ -19,17 +19,26 @@
 //!    proxy: its mean face-normal angle error and its RMS distance along
 //!    the proxy's vertex normals, each relative to the best over the
 //!    ladder, summed (the angle error and `compare`'s E_v count alike);
-//! 4. the proxy is smoother than the true surface, so the count that
+//! 4. a second round ([`BOOTSTRAP_ROUNDS`]) does the same from a proxy
+//!    smoothed at the first round's count `k₁`, trying the counts within
+//!    [`JOINT_SPAN`]× of `k₁` each with every count of vertex steps of
+//!    [`VERTEX_LADDER`] (phase 2 continued from one count to the next):
+//!    strong smoothing of the normals needs as long an integration to
+//!    reach the positions, which 10 fixed vertex steps never gave;
+//! 5. the proxy is smoother than the true surface, so the count that
 //!    restores it best is larger than the one that restores the input
-//!    best: the best count times [`PROXY_BIAS`] is taken.
+//!    best: the best normal count times [`PROXY_BIAS`] is taken, with the
+//!    best vertex count as it is.
 //!
-//! On 84 cases (12 meshes, σ from 0.05 to 1) this came within 1.075× of
-//! the best count's angle error on geometric mean, where 10 fixed steps
-//! are 1.28× off (`scripts/organic_strength_sweep.py`, docs/quality.md). A mesh of more than
+//! The one-round choice of normal steps alone came within 1.075× of the
+//! best fixed count's angle error on 84 cases (12 meshes, σ from 0.05 to
+//! 1; 10 fixed steps are 1.28× off); the two rounds with the vertex steps
+//! improve on it (`scripts/organic_strength_sweep.py`, docs/quality.md). A mesh of more than
 //! [`STRENGTH_SAMPLE_ABOVE`] faces is judged on the sample `auto` judges
 //! on, so the choice costs the same on any size.
 
 use super::sample::{unrepaired, JudgingSample};
+use super::schedule::{Phase2Plan, RunPlan};
 use super::{
     denoise, denoise_ladder, DenoiseOptions, AUTO_SAMPLE_REGIONS, AUTO_SAMPLE_REGION_FACES,
 };
@@ -43,7 +52,7 @@ use crate::mesh::Mesh;
 use glam::DVec3;
 
 /// The counts of normal steps the choice is made among: about √2 apart.
-pub const STEP_LADDER: [usize; 13] = [1, 2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90];
+pub const STEP_LADDER: [usize; 16] = [1, 2, 3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90, 128, 181, 256];
 
 /// The bootstrap's best count is scaled by this: the proxy it restores is
 /// smoother than the input's true surface, which favours more steps. On
@@ -58,6 +67,28 @@ pub const PROXY_BIAS: f64 = 0.7;
 /// sample's (65 ms on it, measured on the bunny).
 pub const STRENGTH_SAMPLE_ABOVE: usize = 2 * AUTO_SAMPLE_REGIONS * AUTO_SAMPLE_REGION_FACES;
 
+/// The counts of vertex steps tried with each count of normal steps when
+/// the vertex steps are chosen too: strong smoothing makes the normals
+/// change over many rings, and the vertex steps carry that change across
+/// the mesh as a diffusion does (docs/quality.md).
+pub const VERTEX_LADDER: [usize; 6] = [5, 10, 20, 40, 80, 160];
+
+/// Rounds of the bootstrap: each round's proxy is smoothed at the
+/// previous round's choice (the first at the first guess); the first
+/// chooses the normal steps alone, the second the normal steps within
+/// [`JOINT_SPAN`]× of that choice together with the vertex steps of
+/// [`VERTEX_LADDER`]. On the 84 cases of docs/quality.md (against one
+/// round of normal steps alone): angle error 0.96×, E_v 0.95× (geometric
+/// means); the second round from a proxy at the choice is what lets a
+/// smooth, finely tessellated shape reach long counts (a proxy at the
+/// first guess is rougher than such a surface, and favours short ones).
+pub const BOOTSTRAP_ROUNDS: usize = 2;
+
+/// The second round tries normal steps within this factor of the first
+/// round's choice: 2 cost a third of the full span of 8 and lost 2 % of
+/// angle error on the 84 cases.
+pub const JOINT_SPAN: usize = 2;
+
 /// The seed of the synthetic noise.
 const BOOTSTRAP_SEED: u64 = 11;
 
@@ -67,6 +98,8 @@ const BOOTSTRAP_SEED: u64 = 11;
 pub struct StrengthChoice {
     /// The normal steps chosen.
     pub normal_steps: usize,
+    /// The vertex steps chosen with them, when chosen.
+    pub vertex_steps: Option<usize>,
     /// The first guess from the noise level alone, which made the proxy.
     pub first_guess: usize,
     /// The noise level the choice used, in mean edge lengths.
@@ -76,12 +109,32 @@ pub struct StrengthChoice {
 }
 
 impl StrengthChoice {
+    /// Sets the counts chosen in `options` and `run` (the schedule they
+    /// were chosen for).
+    ///
+    /// # Errors
+    /// None in practice (the counts are the ladders').
+    pub(crate) fn apply(&self, options: &mut DenoiseOptions, run: &mut RunPlan) -> Result<()> {
+        let lambda = run.normal_filter.lambda.unwrap_or(0.5);
+        options.normal_filter = Filter::laplacian(lambda, self.normal_steps)?;
+        run.normal_filter.steps = self.normal_steps;
+        if let Some(v) = self.vertex_steps {
+            options.vertex_filter = Filter::laplacian(vertex_lambda(run), v)?;
+            if let Phase2Plan::Steps { vertex_filter, .. } = &mut run.phase2 {
+                vertex_filter.steps = v;
+            }
+        }
+        Ok(())
+    }
+
     /// The choice in a sentence for the user.
     pub fn explain(&self, face_count: usize) -> String {
         format!(
-            "{} normal steps, chosen for noise of {:.3} mean edges (first guess {}, \
+            "{} normal steps{}, chosen for noise of {:.3} mean edges (first guess {}, \
              tried on a noisy copy of that smoothing{})",
             self.normal_steps,
+            self.vertex_steps
+                .map_or(String::new(), |v| format!(" and {v} vertex steps")),
             self.sigma_mean_edges,
             self.first_guess,
             if self.judged_faces < face_count {
@@ -155,30 +208,46 @@ pub fn first_guess(sigma: f64) -> usize {
 }
 
 /// `options` (the organic schedule, one round of a product-form normal
-/// filter of one λ) with `steps` normal steps.
-fn with_normal_steps(
+/// filter of one λ) with `steps` normal steps, and `vertex` = (λ_v,
+/// count) vertex steps when given.
+fn with_steps(
     options: &DenoiseOptions,
     lambda: f64,
     steps: usize,
+    vertex: Option<(f64, usize)>,
 ) -> Result<DenoiseOptions> {
     let mut o = unrepaired(options);
     o.normal_filter = Filter::laplacian(lambda, steps)?;
+    if let Some((lambda_v, count)) = vertex {
+        o.vertex_filter = Filter::laplacian(lambda_v, count)?;
+    }
     Ok(o)
 }
 
+/// The λ of `run`'s vertex steps (0.5, the paper's, when not recorded).
+fn vertex_lambda(run: &RunPlan) -> f64 {
+    match &run.phase2 {
+        Phase2Plan::Steps { vertex_filter, .. } => vertex_filter.lambda.unwrap_or(0.5),
+        Phase2Plan::Solve { .. } => 0.5,
+    }
+}
+
 /// Chooses the organic preset's normal steps on `mesh` for the measured
-/// `noise` (module header). `options`: the organic schedule with the
-/// selections applied; `lambda`: the λ of its normal steps.
+/// `noise` (module header), and its vertex steps with them when `run`
+/// chooses them ([`RunPlan::choose_vertex_steps`]). `options`: the
+/// organic schedule `run` with the selections applied.
 ///
 /// # Errors
 /// As [`denoise`].
-pub(crate) fn choose_normal_steps(
+pub(crate) fn choose_strength(
     mesh: &Mesh,
     topology: &Topology,
     options: &DenoiseOptions,
-    lambda: f64,
+    run: &RunPlan,
     noise: &NoiseLevel,
 ) -> Result<StrengthChoice> {
+    let lambda = run.normal_filter.lambda.unwrap_or(0.5);
+    let vertex_lambda = run.choose_vertex_steps.then(|| vertex_lambda(run));
     let sample;
     let (work, own, options, only) = if mesh.face_count() > STRENGTH_SAMPLE_ABOVE {
         sample = JudgingSample::new(mesh, topology)?;
@@ -193,54 +262,71 @@ pub(crate) fn choose_normal_steps(
         (mesh, topology, options.clone(), None)
     };
     let guess = first_guess(noise.sigma);
-    let run = |m: &Mesh, steps: usize| -> Result<Vec<DVec3>> {
-        let o = with_normal_steps(&options, lambda, steps)?;
-        Ok(denoise(m, own, &o, &mut |_, _| {})?.positions)
-    };
-    let proxy = work.with_positions(run(work, guess)?)?;
-    // The measured deviation in the proxy's own edge lengths.
-    let proxy_edge = mean_edge_length(own, proxy.positions());
-    let sigma = if proxy_edge > 0.0 {
-        noise.sigma * noise.edge_length / proxy_edge
-    } else {
-        noise.sigma
-    };
-    let noisy = work.with_positions(add_noise(
-        &proxy,
-        own,
-        sigma,
-        NoiseDirection::Normal,
-        noise.impulsive_fraction,
-        BOOTSTRAP_SEED,
-    )?)?;
-    let scorer = Scorer::new(&proxy, own, only);
-    let candidates: Vec<usize> = STEP_LADDER
-        .iter()
-        .copied()
-        .filter(|&k| 8 * k >= guess && k <= 8 * guess)
-        .collect();
-    let errors: Vec<(f64, f64)> = denoise_ladder(&noisy, own, &options, lambda, &candidates)?
-        .iter()
-        .map(|positions| scorer.errors(positions))
-        .collect();
-    let best = |pick: fn(&(f64, f64)) -> f64| {
-        errors
+    let joint = vertex_lambda.map(|l| (l, VERTEX_LADDER.as_slice()));
+    // Each round's proxy is smoothed at the previous round's choice.
+    let mut chosen = (guess, None);
+    for round in 0..BOOTSTRAP_ROUNDS {
+        // The first round judges the normal steps alone over a wide span
+        // (the preset's 10 vertex steps); the second, from a proxy
+        // smoothed at that choice, both counts near it.
+        let (vertex_ladder, span) = if round == 0 {
+            (None, 8)
+        } else {
+            (joint, JOINT_SPAN)
+        };
+        let (steps, vertex_steps) = chosen;
+        let o = with_steps(&options, lambda, steps, vertex_lambda.zip(vertex_steps))?;
+        let proxy = work.with_positions(denoise(work, own, &o, &mut |_, _| {})?.positions)?;
+        // The measured deviation in the proxy's own edge lengths.
+        let proxy_edge = mean_edge_length(own, proxy.positions());
+        let sigma = if proxy_edge > 0.0 {
+            noise.sigma * noise.edge_length / proxy_edge
+        } else {
+            noise.sigma
+        };
+        let noisy = work.with_positions(add_noise(
+            &proxy,
+            own,
+            sigma,
+            NoiseDirection::Normal,
+            noise.impulsive_fraction,
+            BOOTSTRAP_SEED,
+        )?)?;
+        let scorer = Scorer::new(&proxy, own, only);
+        let candidates: Vec<usize> = STEP_LADDER
             .iter()
-            .map(pick)
-            .fold(f64::INFINITY, f64::min)
-            .max(f64::MIN_POSITIVE)
-    };
-    let (best_angle, best_distance) = (best(|e| e.0), best(|e| e.1));
-    let scores = errors
-        .iter()
-        .map(|e| e.0 / best_angle + e.1 / best_distance);
-    let chosen = candidates
-        .iter()
-        .zip(scores)
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map_or(guess, |(&k, _)| k);
+            .copied()
+            .filter(|&k| span * k >= steps && k <= span * steps)
+            .collect();
+        let results = denoise_ladder(&noisy, own, &options, lambda, &candidates, vertex_ladder)?;
+        let mut tried = Vec::new();
+        let mut errors = Vec::new();
+        for (&k, at) in candidates.iter().zip(&results) {
+            for (j, positions) in at.iter().enumerate() {
+                tried.push((k, vertex_ladder.map(|(_, v)| v[j])));
+                errors.push(scorer.errors(positions));
+            }
+        }
+        let best = |pick: fn(&(f64, f64)) -> f64| {
+            errors
+                .iter()
+                .map(pick)
+                .fold(f64::INFINITY, f64::min)
+                .max(f64::MIN_POSITIVE)
+        };
+        let (best_angle, best_distance) = (best(|e| e.0), best(|e| e.1));
+        let scores = errors
+            .iter()
+            .map(|e| e.0 / best_angle + e.1 / best_distance);
+        chosen = tried
+            .iter()
+            .zip(scores)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(chosen, |(&t, _)| t);
+    }
     Ok(StrengthChoice {
-        normal_steps: nearest_on_ladder(PROXY_BIAS * chosen as f64),
+        normal_steps: nearest_on_ladder(PROXY_BIAS * chosen.0 as f64),
+        vertex_steps: chosen.1,
         first_guess: guess,
         sigma_mean_edges: noise.sigma,
         judged_faces: only.map_or(work.face_count(), |o| o.iter().filter(|&&f| f).count()),
@@ -319,7 +405,7 @@ mod tests {
         assert_eq!(first_guess(0.1), 11);
         assert_eq!(first_guess(1.0), 45);
         // Past the ladder's ends: its ends; no noise: one step.
-        assert_eq!(first_guess(100.0), 90);
+        assert_eq!(first_guess(100.0), 256);
         assert_eq!(first_guess(0.0), 1);
         assert_eq!(nearest_on_ladder(0.7 * 16.0), 11);
     }
@@ -367,15 +453,46 @@ mod tests {
             assert_eq!(plan.runs[0].normal_filter.steps, s.normal_steps);
             assert!(plan.runs[0].choose_steps);
             assert_eq!(plan.options()[0].normal_filter.step_count(), s.normal_steps);
+            // The vertex steps are chosen with them, and run.
+            let v = s.vertex_steps.expect("organic chooses its vertex steps");
+            assert!(VERTEX_LADDER.contains(&v), "{s:?}");
+            assert!(plan.runs[0].choose_vertex_steps);
+            assert_eq!(plan.options()[0].vertex_filter.step_count(), v);
+            let Phase2Plan::Steps { vertex_filter, .. } = &plan.runs[0].phase2 else {
+                panic!("organic takes steps");
+            };
+            assert_eq!(vertex_filter.steps, v);
             assert_eq!(s.judged_faces, mesh.face_count());
             chosen.push(s.normal_steps);
         }
-        // (On a sphere more steps cost little detail: both heavy levels
-        // reach the same long count, [16, 64, 64].)
+        // (On a sphere more steps cost no detail: the second round of the
+        // bootstrap, from a smoother proxy, takes long counts at every
+        // level, [45, 45, 64].)
         assert!(
-            chosen[0] < chosen[1] && chosen[1] <= chosen[2],
+            chosen[0] <= chosen[1] && chosen[1] <= chosen[2] && chosen[0] < chosen[2],
             "{chosen:?}"
         );
+    }
+
+    #[test]
+    fn explicit_vertex_steps_are_kept_and_the_normal_steps_still_chosen() {
+        let (mesh, topology) = noisy_sphere(0.3);
+        let mut request = DenoiseRequest {
+            preset: Some(Preset::Organic),
+            vertex_steps: Some(7),
+            ..DenoiseRequest::default()
+        };
+        let plan = request.resolve(&mesh, &topology).unwrap();
+        let s = plan.strength.expect("the normal steps are chosen");
+        assert_eq!(s.vertex_steps, None);
+        assert!(plan.runs[0].choose_steps && !plan.runs[0].choose_vertex_steps);
+        assert_eq!(plan.options()[0].vertex_filter.step_count(), 7);
+        // The exact solve takes no steps: none are chosen.
+        request.vertex_steps = None;
+        request.integrate = Some(crate::denoise::request::IntegrateMode::Solve);
+        let plan = request.resolve(&mesh, &topology).unwrap();
+        assert!(plan.runs[0].choose_steps && !plan.runs[0].choose_vertex_steps);
+        assert_eq!(plan.strength.unwrap().vertex_steps, None);
     }
 
     #[test]
@@ -384,6 +501,8 @@ mod tests {
         let plan = organic_plan(&mesh, &topology, Some(10));
         assert!(plan.strength.is_none());
         assert!(!plan.runs[0].choose_steps);
+        assert!(!plan.runs[0].choose_vertex_steps);
+        assert_eq!(plan.options()[0].vertex_filter.step_count(), 10);
         assert_eq!(plan.options()[0].normal_filter.step_count(), 10);
         // The paper's Fig. 1 keeps its 4 steps.
         let fig1 = DenoiseRequest {
@@ -417,22 +536,40 @@ mod tests {
         assert_eq!(given.options()[0].rounds, 20);
     }
 
+    /// The largest distance between matching points of `a` and `b`.
+    fn largest_gap(a: &[DVec3], b: &[DVec3]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| (*p - *q).length())
+            .fold(0.0, f64::max)
+    }
+
     #[test]
-    fn the_ladder_run_matches_separate_runs() {
+    fn the_ladder_runs_match_separate_runs_with_and_without_vertex_counts() {
         let (mesh, topology) = noisy_sphere(0.3);
         let options = DenoiseOptions::organic(&mesh, &topology).unwrap();
-        let ladder = denoise_ladder(&mesh, &topology, &options, 0.5, &[3, 8]).unwrap();
-        for (steps, got) in [3, 8].into_iter().zip(&ladder) {
-            let o = with_normal_steps(&options, 0.5, steps).unwrap();
-            let want = denoise(&mesh, &topology, &o, &mut |_, _| {})
-                .unwrap()
-                .positions;
-            let worst = got
-                .iter()
-                .zip(&want)
-                .map(|(a, b)| (*a - *b).length())
-                .fold(0.0, f64::max);
-            assert!(worst < 1e-12, "{steps} steps: {worst}");
+        let counts = [5, 20];
+        for vertex in [None, Some((0.5, counts.as_slice()))] {
+            let ladder = denoise_ladder(&mesh, &topology, &options, 0.5, &[3, 8], vertex).unwrap();
+            for (steps, at) in [3, 8].into_iter().zip(&ladder) {
+                // Without vertex counts, the options' own 10 steps.
+                let runs: Vec<Option<usize>> =
+                    vertex.map_or(vec![None], |_| counts.iter().map(|&v| Some(v)).collect());
+                assert_eq!(at.len(), runs.len());
+                for (v, got) in runs.into_iter().zip(at) {
+                    let o = with_steps(&options, 0.5, steps, v.map(|v| (0.5, v))).unwrap();
+                    let want = denoise(&mesh, &topology, &o, &mut |_, _| {})
+                        .unwrap()
+                        .positions;
+                    let worst = largest_gap(got, &want);
+                    assert!(worst < 1e-12, "{steps} x {v:?} steps: {worst}");
+                }
+            }
+            if vertex.is_some() {
+                // More vertex steps move the result: the counts are used.
+                let moved = largest_gap(&ladder[1][0], &ladder[1][1]);
+                assert!(moved > 1e-6, "{moved}");
+            }
         }
     }
 }
