@@ -242,13 +242,35 @@ fn noisy_torus(topology: &Topology, sigma: f64) -> Vec<glam::DVec3> {
 #[divan::bench(sample_count = 20)]
 fn sun_step_1m(b: divan::Bencher) {
     use meshfilter::laplacian::SunUpdate;
-    let mesh = &*TORUS;
-    let topology = Topology::new(mesh);
-    let noisy = noisy_torus(&topology, 0.3);
-    let normals = meshfilter::mesh::geometry::face_normals(mesh);
+    let (topology, noisy, normals) = vertex_step_input();
     let sun = SunUpdate::new(&topology, &normals, &[]).unwrap();
     let mut out = vec![glam::DVec3::ZERO; noisy.len()];
     b.bench_local(|| sun.step(divan::black_box(&noisy), 1.0, &mut out));
+}
+
+/// The 10⁶-vertex torus's topology, a noisy copy of its positions and
+/// its clean face normals: what a vertex step moves, and towards what.
+fn vertex_step_input() -> (Topology, Vec<glam::DVec3>, Vec<glam::DVec3>) {
+    let mesh = &*TORUS;
+    let topology = Topology::new(mesh);
+    let noisy = noisy_torus(&topology, 0.3);
+    (
+        topology,
+        noisy,
+        meshfilter::mesh::geometry::face_normals(mesh),
+    )
+}
+
+/// One step of the anisotropic Laplacian (the organic and fig1 presets'
+/// phase 2, 5-160 steps a run) on the 10⁶-vertex torus, towards normals
+/// of a noisy copy.
+#[divan::bench(sample_count = 20)]
+fn anisotropic_step_1m(b: divan::Bencher) {
+    use meshfilter::laplacian::{AnisotropicLaplacian, Smoother};
+    let (topology, noisy, normals) = vertex_step_input();
+    let op = AnisotropicLaplacian::new(&topology, &normals, &[]).unwrap();
+    let mut out = vec![glam::DVec3::ZERO; noisy.len()];
+    b.bench_local(|| op.step(divan::black_box(&noisy), 0.5, &mut out));
 }
 
 /// The full default `denoise` (topology, 10 sphere steps, anisotropic

@@ -174,8 +174,8 @@ info`): it smooths the input with a first guess (40 sigma^0.6 steps for noise si
 lengths), adds noise of the measured kind and level to that smoothing, denoises the copy with 1 \
 to 256 normal steps and takes the count that restored it best; a second round does the same \
 from a copy smoothed at that count, trying counts within 2x of it each with 5 to 160 vertex \
-steps (strong smoothing of the normals needs a long integration); 0.7 times the normal count \
-is taken (the copy's clean surface is smoother than the input's, which favours more steps). -v \
+steps (strong smoothing of the normals needs a long integration), keeping the fewest vertex \
+steps within 1 % of the best score; 0.7 times the normal count is taken (the copy's clean surface is smoother than the input's, which favours more steps). -v \
 says what it chose; --normal-steps and --vertex-steps set the counts. On 84 cases (12 meshes, \
 noise 0.05 to 1 mean edges) the two rounds cut the angle error by 4 % and E_v by 5 % against \
 the normal steps alone (geometric means).\n\n\

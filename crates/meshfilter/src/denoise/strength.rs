@@ -28,7 +28,7 @@
 //! 5. the proxy is smoother than the true surface, so the count that
 //!    restores it best is larger than the one that restores the input
 //!    best: the best normal count times [`PROXY_BIAS`] is taken, with the
-//!    best vertex count as it is.
+//!    fewest vertex steps scoring within [`VERTEX_TIE`] of the best.
 //!
 //! The one-round choice of normal steps alone came within 1.075× of the
 //! best fixed count's angle error on 84 cases (12 meshes, σ from 0.05 to
@@ -73,12 +73,21 @@ pub const STRENGTH_SAMPLE_ABOVE: usize = 2 * AUTO_SAMPLE_REGIONS * AUTO_SAMPLE_R
 /// the mesh as a diffusion does (docs/quality.md).
 pub const VERTEX_LADDER: [usize; 6] = [5, 10, 20, 40, 80, 160];
 
+/// The vertex steps taken are the fewest whose score is within this
+/// fraction of the best one's (at the normal count chosen): beyond 40-80
+/// steps the scores are nearly flat, and the longest count won by
+/// rounding. On the 84 cases of docs/quality.md 1 % changed the angle error
+/// and E_v by 0.1 % (geometric means), where 3 % lost 0.6 %; on the
+/// 2M-face torus it takes 80 steps instead of 160 (1.12° against 1.09°,
+/// 6.4 s against 8.2 s whole process).
+pub const VERTEX_TIE: f64 = 0.01;
+
 /// Rounds of the bootstrap: each round's proxy is smoothed at the
 /// previous round's choice (the first at the first guess); the first
 /// chooses the normal steps alone, the second the normal steps within
 /// [`JOINT_SPAN`]× of that choice together with the vertex steps of
 /// [`VERTEX_LADDER`]. On the 84 cases of docs/quality.md (against one
-/// round of normal steps alone): angle error 0.96×, E_v 0.95× (geometric
+/// round of normal steps alone): angle error 0.958×, E_v 0.954× (geometric
 /// means); the second round from a proxy at the choice is what lets a
 /// smooth, finely tessellated shape reach long counts (a proxy at the
 /// first guess is rougher than such a surface, and favours short ones).
@@ -315,14 +324,26 @@ pub(crate) fn choose_strength(
                 .max(f64::MIN_POSITIVE)
         };
         let (best_angle, best_distance) = (best(|e| e.0), best(|e| e.1));
-        let scores = errors
+        let scores: Vec<f64> = errors
             .iter()
-            .map(|e| e.0 / best_angle + e.1 / best_distance);
+            .map(|e| e.0 / best_angle + e.1 / best_distance)
+            .collect();
         chosen = tried
             .iter()
-            .zip(scores)
-            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .zip(&scores)
+            .min_by(|a, b| a.1.total_cmp(b.1))
             .map_or(chosen, |(&t, _)| t);
+        // At the normal count chosen, the fewest vertex steps that score
+        // within VERTEX_TIE of the best.
+        let best = scores.iter().copied().fold(f64::INFINITY, f64::min);
+        if let Some((&t, _)) = tried
+            .iter()
+            .zip(&scores)
+            .filter(|(t, s)| t.0 == chosen.0 && **s <= best * (1.0 + VERTEX_TIE))
+            .min_by_key(|(t, _)| t.1)
+        {
+            chosen = t;
+        }
     }
     Ok(StrengthChoice {
         normal_steps: nearest_on_ladder(PROXY_BIAS * chosen.0 as f64),
