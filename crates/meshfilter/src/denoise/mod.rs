@@ -472,8 +472,9 @@ fn one_round(
 /// same steps as a run of that count); with `None`, `options`' own
 /// phase 2, one result per normal count.
 ///
-/// Shapes: the result has one entry per normal count, each one per
-/// vertex count (one with `None`).
+/// Each result goes to `each(i, positions)`, `i` the index of its normal
+/// count in `ladder`, in order; `each` returning false ends that normal
+/// count's vertex counts (the next normal count follows).
 ///
 /// # Errors
 /// As [`denoise`].
@@ -484,7 +485,8 @@ pub(crate) fn denoise_ladder(
     lambda: f64,
     ladder: &[usize],
     vertex_ladder: Option<(f64, &[usize])>,
-) -> Result<Vec<Vec<Vec<DVec3>>>> {
+    each: &mut dyn FnMut(usize, &[DVec3]) -> bool,
+) -> Result<()> {
     let presmoothed = options.presmoothed(mesh, topology)?;
     let mesh = presmoothed.as_ref();
     let mut sphere = options.sphere(mesh, topology)?;
@@ -492,8 +494,7 @@ pub(crate) fn denoise_ladder(
     face_normals_into(mesh, &mut normals);
     let mut buffers = Phase2Buffers::default();
     let mut done = 0;
-    let mut out = Vec::with_capacity(ladder.len());
-    for &steps in ladder {
+    for (i, &steps) in ladder.iter().enumerate() {
         if steps > done {
             apply_filter_in(
                 &mut sphere,
@@ -518,10 +519,9 @@ pub(crate) fn denoise_ladder(
             .map(|p| p.positions)
         };
         let Some((lambda_v, counts)) = vertex_ladder else {
-            out.push(vec![integrate(mesh, &options.phase2())?]);
+            each(i, &integrate(mesh, &options.phase2())?);
             continue;
         };
-        let mut at = Vec::with_capacity(counts.len());
         let (mut start, mut taken) = (std::borrow::Cow::Borrowed(mesh), 0);
         for &count in counts {
             let filter = Filter::laplacian(lambda_v, count.saturating_sub(taken))?;
@@ -530,13 +530,14 @@ pub(crate) fn denoise_ladder(
                 ..options.phase2()
             };
             let positions = integrate(&start, &phase2)?;
-            start = std::borrow::Cow::Owned(mesh.with_positions(positions.clone())?);
+            if !each(i, &positions) {
+                break;
+            }
+            start = std::borrow::Cow::Owned(mesh.with_positions(positions)?);
             taken = taken.max(count);
-            at.push(positions);
         }
-        out.push(at);
     }
-    Ok(out)
+    Ok(())
 }
 
 impl DenoiseOptions {

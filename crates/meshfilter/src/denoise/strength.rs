@@ -22,7 +22,8 @@
 //! 4. a second round ([`BOOTSTRAP_ROUNDS`]) does the same from a proxy
 //!    smoothed at the first round's count `k₁`, trying the counts within
 //!    [`JOINT_SPAN`]× of `k₁` each with every count of vertex steps of
-//!    [`VERTEX_LADDER`] (phase 2 continued from one count to the next):
+//!    [`VERTEX_LADDER`] (phase 2 continued from one count to the next,
+//!    and ended once a count is worse than the one before in both errors):
 //!    strong smoothing of the normals needs as long an integration to
 //!    reach the positions, which 10 fixed vertex steps never gave;
 //! 5. the proxy is smoother than the true surface, so the count that
@@ -307,15 +308,28 @@ pub(crate) fn choose_strength(
             .copied()
             .filter(|&k| span * k >= steps && k <= span * steps)
             .collect();
-        let results = denoise_ladder(&noisy, own, &options, lambda, &candidates, vertex_ladder)?;
-        let mut tried = Vec::new();
-        let mut errors = Vec::new();
-        for (&k, at) in candidates.iter().zip(&results) {
-            for (j, positions) in at.iter().enumerate() {
-                tried.push((k, vertex_ladder.map(|(_, v)| v[j])));
-                errors.push(scorer.errors(positions));
-            }
-        }
+        let mut tried: Vec<(usize, Option<usize>)> = Vec::new();
+        let mut errors: Vec<(f64, f64)> = Vec::new();
+        // A normal count's vertex counts stop once a count is worse than
+        // the one before it in both errors (the scores rise from there on
+        // every case measured), which spares most of the long counts on
+        // coarse models.
+        denoise_ladder(
+            &noisy,
+            own,
+            &options,
+            lambda,
+            &candidates,
+            vertex_ladder,
+            &mut |i, positions| {
+                let at = tried.iter().filter(|t| t.0 == candidates[i]).count();
+                let got = scorer.errors(positions);
+                let worse = at > 0 && errors.last().is_some_and(|e| got.0 > e.0 && got.1 > e.1);
+                tried.push((candidates[i], vertex_ladder.map(|(_, v)| v[at])));
+                errors.push(got);
+                !worse
+            },
+        )?;
         let best = |pick: fn(&(f64, f64)) -> f64| {
             errors
                 .iter()
@@ -565,13 +579,35 @@ mod tests {
             .fold(0.0, f64::max)
     }
 
+    /// [`denoise_ladder`] at 3 and 8 normal steps on the noisy sphere.
+    fn run_ladder(vertex: Option<(f64, &[usize])>, each: &mut dyn FnMut(usize, &[DVec3]) -> bool) {
+        let (mesh, topology) = noisy_sphere(0.3);
+        let options = DenoiseOptions::organic(&mesh, &topology).unwrap();
+        denoise_ladder(&mesh, &topology, &options, 0.5, &[3, 8], vertex, each).unwrap();
+    }
+
+    #[test]
+    fn a_false_from_the_callback_ends_that_normal_count_s_vertex_counts() {
+        let mut seen = Vec::new();
+        run_ladder(Some((0.5, &[5, 10, 20])), &mut |i, _| {
+            seen.push(i);
+            // Normal count 3 stops after its second vertex count.
+            !(i == 0 && seen.len() == 2)
+        });
+        assert_eq!(seen, [0, 0, 1, 1, 1]);
+    }
+
     #[test]
     fn the_ladder_runs_match_separate_runs_with_and_without_vertex_counts() {
         let (mesh, topology) = noisy_sphere(0.3);
         let options = DenoiseOptions::organic(&mesh, &topology).unwrap();
         let counts = [5, 20];
         for vertex in [None, Some((0.5, counts.as_slice()))] {
-            let ladder = denoise_ladder(&mesh, &topology, &options, 0.5, &[3, 8], vertex).unwrap();
+            let mut ladder: Vec<Vec<Vec<DVec3>>> = vec![Vec::new(); 2];
+            run_ladder(vertex, &mut |i, p| {
+                ladder[i].push(p.to_vec());
+                true
+            });
             for (steps, at) in [3, 8].into_iter().zip(&ladder) {
                 // Without vertex counts, the options' own 10 steps.
                 let runs: Vec<Option<usize>> =
