@@ -244,8 +244,18 @@ fn sun_step_1m(b: divan::Bencher) {
     use meshfilter::laplacian::SunUpdate;
     let (topology, noisy, normals) = vertex_step_input();
     let sun = SunUpdate::new(&topology, &normals, &[]).unwrap();
+    bench_vertex_step(b, &sun, &noisy, 1.0);
+}
+
+/// Times one `op.step(noisy, lambda, ·)`.
+fn bench_vertex_step(
+    b: divan::Bencher,
+    op: &impl meshfilter::laplacian::Smoother,
+    noisy: &[glam::DVec3],
+    lambda: f64,
+) {
     let mut out = vec![glam::DVec3::ZERO; noisy.len()];
-    b.bench_local(|| sun.step(divan::black_box(&noisy), 1.0, &mut out));
+    b.bench_local(|| op.step(divan::black_box(noisy), lambda, &mut out));
 }
 
 /// The 10⁶-vertex torus's topology, a noisy copy of its positions and
@@ -266,11 +276,10 @@ fn vertex_step_input() -> (Topology, Vec<glam::DVec3>, Vec<glam::DVec3>) {
 /// of a noisy copy.
 #[divan::bench(sample_count = 20)]
 fn anisotropic_step_1m(b: divan::Bencher) {
-    use meshfilter::laplacian::{AnisotropicLaplacian, Smoother};
+    use meshfilter::laplacian::AnisotropicLaplacian;
     let (topology, noisy, normals) = vertex_step_input();
     let op = AnisotropicLaplacian::new(&topology, &normals, &[]).unwrap();
-    let mut out = vec![glam::DVec3::ZERO; noisy.len()];
-    b.bench_local(|| op.step(divan::black_box(&noisy), 0.5, &mut out));
+    bench_vertex_step(b, &op, &noisy, 0.5);
 }
 
 /// The full default `denoise` (topology, 10 sphere steps, anisotropic

@@ -125,8 +125,7 @@ impl StrengthChoice {
     /// # Errors
     /// None in practice (the counts are the ladders').
     pub(crate) fn apply(&self, options: &mut DenoiseOptions, run: &mut RunPlan) -> Result<()> {
-        let lambda = run.normal_filter.lambda.unwrap_or(0.5);
-        options.normal_filter = Filter::laplacian(lambda, self.normal_steps)?;
+        options.normal_filter = Filter::laplacian(normal_lambda(run), self.normal_steps)?;
         run.normal_filter.steps = self.normal_steps;
         if let Some(v) = self.vertex_steps {
             options.vertex_filter = Filter::laplacian(vertex_lambda(run), v)?;
@@ -234,6 +233,11 @@ fn with_steps(
     Ok(o)
 }
 
+/// The λ of `run`'s normal steps (0.5, the paper's, when not recorded).
+fn normal_lambda(run: &RunPlan) -> f64 {
+    run.normal_filter.lambda.unwrap_or(0.5)
+}
+
 /// The λ of `run`'s vertex steps (0.5, the paper's, when not recorded).
 fn vertex_lambda(run: &RunPlan) -> f64 {
     match &run.phase2 {
@@ -256,8 +260,8 @@ pub(crate) fn choose_strength(
     run: &RunPlan,
     noise: &NoiseLevel,
 ) -> Result<StrengthChoice> {
-    let lambda = run.normal_filter.lambda.unwrap_or(0.5);
-    let vertex_lambda = run.choose_vertex_steps.then(|| vertex_lambda(run));
+    let lambda = normal_lambda(run);
+    let lambda_v = run.choose_vertex_steps.then(|| vertex_lambda(run));
     let sample;
     let (work, own, options, only) = if mesh.face_count() > STRENGTH_SAMPLE_ABOVE {
         sample = JudgingSample::new(mesh, topology)?;
@@ -272,7 +276,7 @@ pub(crate) fn choose_strength(
         (mesh, topology, options.clone(), None)
     };
     let guess = first_guess(noise.sigma);
-    let joint = vertex_lambda.map(|l| (l, VERTEX_LADDER.as_slice()));
+    let joint = lambda_v.map(|l| (l, VERTEX_LADDER.as_slice()));
     // Each round's proxy is smoothed at the previous round's choice.
     let mut chosen = (guess, None);
     for round in 0..BOOTSTRAP_ROUNDS {
@@ -285,7 +289,7 @@ pub(crate) fn choose_strength(
             (joint, JOINT_SPAN)
         };
         let (steps, vertex_steps) = chosen;
-        let o = with_steps(&options, lambda, steps, vertex_lambda.zip(vertex_steps))?;
+        let o = with_steps(&options, lambda, steps, lambda_v.zip(vertex_steps))?;
         let proxy = work.with_positions(denoise(work, own, &o, &mut |_, _| {})?.positions)?;
         // The measured deviation in the proxy's own edge lengths.
         let proxy_edge = mean_edge_length(own, proxy.positions());
@@ -322,7 +326,13 @@ pub(crate) fn choose_strength(
             &candidates,
             vertex_ladder,
             &mut |i, positions| {
-                let at = tried.iter().filter(|t| t.0 == candidates[i]).count();
+                // The results of one normal count come in a run, so the
+                // vertex count's index is the length of that run.
+                let at = tried
+                    .iter()
+                    .rev()
+                    .take_while(|t| t.0 == candidates[i])
+                    .count();
                 let got = scorer.errors(positions);
                 let worse = at > 0 && errors.last().is_some_and(|e| got.0 > e.0 && got.1 > e.1);
                 tried.push((candidates[i], vertex_ladder.map(|(_, v)| v[at])));
