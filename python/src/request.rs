@@ -308,6 +308,8 @@ fn report_json(
             "smooth_turn_deg": c.smooth_turn_deg,
             "sharp_flat": c.sharp_flat,
             "smooth_flat": c.smooth_flat,
+            "sharp_restore_deg": c.restore.map(|r| r.sharp_deg),
+            "smooth_restore_deg": c.restore.map(|r| r.smooth_deg),
             "judged_faces": c.judged_faces,
             "reason": c.explain(faces),
         })

@@ -331,10 +331,10 @@ pub enum PresetArg {
     Cad,
     /// Scans and smooth shapes: the linear default (normal steps chosen from the noise, 10 vertex steps).
     Organic,
-    /// Run organic and cad and keep cad when it turns the input's normals by at most 6 % more
-    /// (curved surfaces made faceted turn them further), or at most 8 % more with 3.2x the flat
-    /// edges (cad judged at the reference's scale; a kept cad then chooses its scale); says which
-    /// it kept; the options given then apply to the one kept. The default.
+    /// Run organic and cad and keep the one that better restores both results with noise of the
+    /// measured level added (a mesh above 60,000 faces: thresholds on how far each turns the
+    /// normals, on a sample; cad judged at the reference's scale, a kept cad then chooses its
+    /// scale); says which it kept; the options given then apply to the one kept. The default.
     Auto,
 }
 

@@ -192,12 +192,14 @@ instead (--preset cad --spatial-sigma 1 is the reference code's filter). On the 
 four benchmark pairs it beats the reference implementation's errors (README). On scans and \
 smooth shapes it makes flat facets: there --preset organic is better.\n\n\
 By default the mesh chooses (--preset auto): both organic and cad \
-run, and cad is kept when it turns the input's normals by at most 6 % more than organic \
-(curved surfaces made faceted turn them further), or by at most 8 % more while leaving at least \
-3.2 times as many edges flat (within 1 degree; a part that came out piecewise flat); -v says \
-which was kept and why. A mesh of \
+run, then noise of the measured level is added to each result and both presets denoise both \
+noisy copies; the preset that restores the two copies better (the smaller sum of mean normal \
+errors) is kept: each restores its own result well, and the right one also restores the \
+other's. -v says which was kept and why. A mesh of \
 more than 60,000 faces is judged on a sample of 16,000 faces from 8 places, and only the \
-chosen preset runs on all of it. The options given apply to the preset auto keeps: it judges \
+chosen preset runs on all of it; there cad is kept when it turns the input's normals by at most \
+6 % more than organic (curved surfaces made faceted turn them further), or by at most 8 % more \
+while leaving at least 3.2 times as many edges flat (a part that came out piecewise flat). The options given apply to the preset auto keeps: it judges \
 organic and cad as the presets define them, then runs the kept one with the options (so an \
 option set to the kept preset's own value, listed with each option, changes nothing). An \
 option for one of them only (--normal-weights; --spatial-sigma, --range-sigma or --radius, \
@@ -365,7 +367,8 @@ Inputs are files, folders (every .obj, .ply, .off and .stl file in them, not rec
 patterns with * and ? in the file name. One JSON object per input is printed to standard \
 output, in input order: input, output, vertices, seconds, error (null on success); for a \
 denoise where the mesh chose (--preset auto, the default) also preset (the one kept), \
-auto_excess_turn, auto_flat_ratio and auto_judged_faces. The exit \
+auto_excess_turn, auto_flat_ratio, auto_judged_faces and, where the mesh was judged whole, \
+auto_restore_ratio (cad's restore error over organic's, below 1 when cad was kept). The exit \
 status is 1 when any file failed. The Python package offers the same on a Dask cluster \
 (meshfilter.dask.map_files).",
         after_help = "Examples (a folder; a pattern, with flags for the filter; the failures only):\n  meshfilter batch scans/ -o clean/ --op denoise\n  meshfilter batch 'scans/*.ply' -o out/ --op smooth -- -n 20 -w fujiwara\n  meshfilter batch a.obj b.obj -o out/ --op denoise | jq -c 'select(.error)\'"

@@ -200,6 +200,9 @@ fn one(
         row["preset"] = (if c.sharp { "cad" } else { "organic" }).into();
         row["auto_excess_turn"] = c.excess().into();
         row["auto_flat_ratio"] = c.flat_ratio().into();
+        if let Some(r) = c.restore {
+            row["auto_restore_ratio"] = r.ratio().into();
+        }
         row["auto_judged_faces"] = c.judged_faces.into();
     }
     if let Some(s) = chosen.scale {

@@ -244,7 +244,7 @@ impl Job {
         // Noise is meant to roughen, not judged.
         let collapse = match what {
             "noise" => Vec::new(),
-            _ => collapse(&change, self.mesh()),
+            _ => change.collapse_signs(self.mesh().face_count()),
         };
         if !collapse.is_empty() && !ui.allow_collapse {
             anyhow::bail!(
@@ -283,32 +283,6 @@ impl Job {
             e => e,
         }
     }
-}
-
-/// How a result collapsed, one phrase per sign, none when it did not:
-/// most faces left without area, the volume down by more than half, the
-/// shape flattened to a plane, a summary figure that is not a number.
-fn collapse(c: &meshfilter::measure::metrics::Change, mesh: &Mesh) -> Vec<String> {
-    let faces = mesh.face_count();
-    let mut signs = Vec::new();
-    if c.collapsed_faces * 2 > faces.max(1) {
-        signs.push(format!(
-            "{} of {faces} faces have (almost) no area left",
-            c.collapsed_faces
-        ));
-    }
-    match c.volume_change {
-        Some(v) if !v.is_finite() => signs.push("its volume change is not a number".into()),
-        Some(v) if v < -0.5 => signs.push(format!("its volume fell by {:.1} %", -100.0 * v)),
-        _ => {}
-    }
-    if c.flattened {
-        signs.push("it was flattened to a plane".into());
-    }
-    if !c.max_displacement.is_finite() || !c.escape.is_finite() {
-        signs.push("its displacements are not numbers".into());
-    }
-    signs
 }
 
 /// What to try instead of a collapsing run of `what`.

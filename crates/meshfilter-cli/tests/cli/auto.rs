@@ -67,10 +67,10 @@ fn preset_auto_keeps_cad_on_a_cad_part_and_organic_on_a_scan() {
 }
 
 #[test]
-fn the_default_keeps_cad_on_a_refined_part_where_the_turn_alone_would_not() {
-    // Twelve refined once with noise 0.3: the sharp result turns the
-    // input's normals by 6.7 % more than the smooth one (above 6 %), but
-    // leaves 4.5× the flat edges; cad is the better result by far.
+fn the_default_keeps_cad_on_a_refined_part() {
+    // Twelve refined once with noise 0.3 (where the thresholds on the
+    // turn of the input's normals auto judged by before needed a second
+    // test): cad is the better result by far, and the bootstrap keeps it.
     let dir = tempfile::tempdir().unwrap();
     let s = |p: &Path| p.to_str().unwrap().to_string();
     let (clean, noisy) = refined_with_noise(dir.path(), "Twelve0.5Impulsive", 1);
@@ -82,10 +82,6 @@ fn the_default_keeps_cad_on_a_refined_part_where_the_turn_alone_would_not() {
     assert!(
         String::from_utf8_lossy(&r.stdout).starts_with("denoising (auto chose cad): "),
         "the summary line names the choice"
-    );
-    assert!(
-        !message.contains("(+5.") && !message.contains("(+4."),
-        "{message}"
     );
     let organic = dir.path().join("organic.ply");
     run_ok(&[

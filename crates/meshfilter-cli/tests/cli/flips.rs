@@ -56,14 +56,17 @@ fn flipped_faces_on_a_thin_rim_are_reported() {
     let src = write(dir.path(), "plate.obj", obj.as_bytes());
     let out = dir.path().join("out.obj");
     let run = |extra: &[&str]| {
-        // Ten normal steps (organic's count before it chose from the
+        // Ten normal steps of organic (its count before it chose from the
         // noise) turn the rim over; fewer, as the noise there asks for,
-        // do not.
+        // do not. (Under auto this clean plate, whose rims the noise
+        // estimate reads as impulsive noise, is judged a cad part.)
         let mut args = vec![
             "denoise",
             src.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
+            "--preset",
+            "organic",
             "--normal-steps",
             "10",
         ];

@@ -1,13 +1,22 @@
 //! `auto`: run the organic and the cad preset and keep one, judged from
-//! the mesh itself (on a sample of a large mesh), and the thresholds it
-//! judges by.
+//! the mesh itself: a mesh judged whole by a parametric bootstrap
+//! ([`bootstrap`]: which preset better restores both results with noise
+//! of the measured level added), a large mesh on a sample by thresholds
+//! on how far each result turns the input's normals.
+
+mod bootstrap;
+
+pub use bootstrap::{Restore, AUTO_BOOTSTRAP_SEED};
 
 use super::sample::{unrepaired, JudgingSample};
 use super::{denoise, scale, DenoiseOptions, Denoised};
 use crate::error::Result;
+use crate::measure::metrics::change;
+use crate::measure::noise_level::{estimate_noise, NoiseLevel};
 use crate::mesh::geometry::{face_normals, face_normals_of};
 use crate::mesh::topology::Topology;
 use crate::mesh::Mesh;
+use bootstrap::Bootstrap;
 use glam::DVec3;
 
 /// The largest relative excess turn of [`denoise_auto`] that still picks
@@ -66,6 +75,10 @@ pub struct AutoChoice {
     /// Faces the turns were measured on: all of them, or the sample's
     /// ([`AUTO_SAMPLE_ABOVE`]); 0 when the sharp preset was not run.
     pub judged_faces: usize,
+    /// On a mesh judged whole with its noise measured, the bootstrap's
+    /// errors, which made the choice (the turns and flat fractions are
+    /// then only reported).
+    pub restore: Option<Restore>,
     /// Why the sharp-feature preset was not even run (its neighbourhoods
     /// would be quadratic on this mesh:
     /// [`check_vertex_ring_work`](crate::laplacian::sphere::check_vertex_ring_work)),
@@ -93,25 +106,30 @@ impl AutoChoice {
 
 /// Runs `smooth` (the linear default, for organic shapes) and `sharp`
 /// (guided filtering, for CAD parts) and keeps one, judged from the mesh
-/// itself: both turn the noisy normals by about the noise, but on a curved
-/// surface the sharp-feature filter makes flat facets, which turn the
-/// normals further. The sharp result is kept when its mean turn of the
-/// input's face normals exceeds the smooth one's by at most
+/// itself.
+///
+/// A mesh judged whole (at most [`AUTO_SAMPLE_ABOVE`] faces) with its
+/// noise measured is judged by the bootstrap of [`bootstrap`]: noise of
+/// the measured kind and level is added to both results, both presets
+/// denoise both, and the one with the smaller summed error against them
+/// is kept.
+///
+/// A larger mesh is judged on a sample (both presets run on the sample
+/// alone), and only the preset chosen runs on the whole mesh: `progress`
+/// then reports that run alone. There, as on a mesh whose noise cannot be
+/// measured, both turn the noisy normals by about the noise, but on a
+/// curved surface the sharp-feature filter makes flat facets, which turn
+/// the normals further: the sharp result is kept when its mean turn of
+/// the input's face normals exceeds the smooth one's by at most
 /// [`AUTO_EXCESS_TURN`] (6 %), or when its excess is at most
 /// [`AUTO_FLAT_EXCESS`] and it left at least [`AUTO_FLAT_RATIO`] times as
 /// many edges flat as the smooth one (a part that came out piecewise
 /// flat). The measurements behind the thresholds are in docs/quality.md.
 ///
-/// A mesh of more than [`AUTO_SAMPLE_ABOVE`] faces is judged on a sample
-/// (both presets run on the sample alone), and only the preset chosen
-/// runs on the whole mesh: `progress` then reports that run alone.
-///
-/// The sharp result is judged at the standard spatial scale (the one the
-/// thresholds above were measured with) even when `sharp` chooses its
-/// scale ([`DenoiseOptions::choose_scale`]): a wider scale removes more of
-/// the noise and so turns the input's normals further. When cad is kept,
-/// its choice of scale follows (on a mesh judged whole, from the standard
-/// result already computed and one wide run).
+/// The sharp result is judged at the standard spatial scale even when
+/// `sharp` chooses its scale ([`DenoiseOptions::choose_scale`]). When cad
+/// is kept, its choice of scale follows (on a mesh judged whole, from the
+/// standard result already computed and one wide run).
 ///
 /// # Errors
 /// As [`denoise`].
@@ -122,19 +140,21 @@ pub fn denoise_auto(
     sharp: &DenoiseOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<(Denoised, AutoChoice)> {
-    denoise_auto_with(mesh, topology, smooth, sharp, &mut |o| {
+    let noise = estimate_noise(mesh, topology);
+    denoise_auto_with(mesh, topology, smooth, sharp, noise.as_ref(), &mut |o| {
         denoise(mesh, topology, o, progress)
     })
 }
 
-/// [`denoise_auto`] with every run of a preset on the whole mesh made by
-/// `run`, as [`denoise`] makes it (in one piece, or in tiles:
-/// [`super::tiled::denoise_tiled`]).
+/// [`denoise_auto`] with the noise measured on `mesh` (`noise`) and every
+/// run of a preset on the whole mesh made by `run`, as [`denoise`] makes
+/// it (in one piece, or in tiles: [`super::tiled::denoise_tiled`]).
 pub(super) fn denoise_auto_with(
     mesh: &Mesh,
     topology: &Topology,
     smooth: &DenoiseOptions,
     sharp: &DenoiseOptions,
+    noise: Option<&NoiseLevel>,
     run: &mut dyn FnMut(&DenoiseOptions) -> Result<Denoised>,
 ) -> Result<(Denoised, AutoChoice)> {
     if let Some(choice) = judge_on_sample(mesh, topology, smooth, sharp)? {
@@ -147,11 +167,36 @@ pub(super) fn denoise_auto_with(
     let sharp_standard = scale::at_standard_scale(sharp);
     let sharp_result = run(&unrepaired(&sharp_standard))?;
     let input = face_normals(mesh);
-    let choice = AutoChoice::new(
+    let mut choice = AutoChoice::new(
         Judged::new(mesh, topology, &input, &smooth_result, None),
         Judged::new(mesh, topology, &input, &sharp_result, None),
         mesh.face_count(),
     );
+    if let Some(noise) = noise {
+        let restore = Bootstrap {
+            mesh,
+            topology,
+            only: None,
+            noise,
+            smooth: &unrepaired(smooth),
+            sharp: &unrepaired(&sharp_standard),
+        }
+        .restore(&smooth_result.positions, &sharp_result.positions)?;
+        // A result that collapsed (a thin part flattened, its volume
+        // halved: what the CLI refuses to write) is never kept over one
+        // that did not; the bootstrap judges the normals only.
+        let collapsed = |d: &Denoised| {
+            !change(mesh, topology, &d.positions)
+                .collapse_signs(mesh.face_count())
+                .is_empty()
+        };
+        choice.sharp = match (collapsed(&smooth_result), collapsed(&sharp_result)) {
+            (false, true) => false,
+            (true, false) => true,
+            _ => restore.sharp(),
+        };
+        choice.restore = Some(restore);
+    }
     let (mut kept, options) = match (choice.sharp, scale::wide(sharp)) {
         (true, Some(wide)) => {
             let kept = scale::choose_against(
@@ -237,6 +282,7 @@ impl AutoChoice {
             smooth_flat: 0.0,
             sharp_flat: 0.0,
             judged_faces: 0,
+            restore: None,
             declined: Some(work),
         })
     }
@@ -253,6 +299,7 @@ impl AutoChoice {
             smooth_flat: smooth.flat,
             sharp_flat: sharp.flat,
             judged_faces,
+            restore: None,
             declined: None,
         };
         Self {
@@ -274,6 +321,18 @@ struct Judged {
     flat: f64,
 }
 
+/// Mean angle between the normals `a` and `b` (one per face) over the
+/// faces of `only` (all when `None`), faces with a zero normal on either
+/// side left out, in degrees.
+fn mean_angle_deg(a: &[DVec3], b: &[DVec3], only: Option<&[bool]>) -> f64 {
+    let (sum, count) = (0..a.len())
+        .filter(|&f| only.is_none_or(|o| o[f]) && a[f] != DVec3::ZERO && b[f] != DVec3::ZERO)
+        .fold((0.0, 0usize), |(s, c), f| {
+            (s + a[f].dot(b[f]).clamp(-1.0, 1.0).acos(), c + 1)
+        });
+    (sum / count.max(1) as f64).to_degrees()
+}
+
 impl Judged {
     /// `input`: `mesh`'s own face normals (the same for both results).
     fn new(
@@ -287,11 +346,6 @@ impl Judged {
         let counted = |f: usize| {
             only.is_none_or(|o| o[f]) && input[f] != DVec3::ZERO && out[f] != DVec3::ZERO
         };
-        let (sum, count) = (0..input.len())
-            .filter(|&f| counted(f))
-            .fold((0.0, 0usize), |(s, c), f| {
-                (s + input[f].dot(out[f]).clamp(-1.0, 1.0).acos(), c + 1)
-            });
         let cos_flat = AUTO_FLAT_DEG.to_radians().cos();
         let (mut flat, mut edges) = (0usize, 0usize);
         for e in 0..topology.edges().len() {
@@ -304,7 +358,7 @@ impl Judged {
             }
         }
         Self {
-            turn_deg: (sum / count.max(1) as f64).to_degrees(),
+            turn_deg: mean_angle_deg(input, &out, only),
             flat: flat as f64 / edges.max(1) as f64,
         }
     }
@@ -319,6 +373,17 @@ impl AutoChoice {
             return format!(
                 "preset auto chose organic without trying cad: {}",
                 work.explain(face_count)
+            );
+        }
+        if let Some(r) = &self.restore {
+            return format!(
+                "preset auto chose {}: noise of the measured level added to each preset's \
+                 result, cad restored the two by {:.2}° of mean normal error in all, organic by \
+                 {:.2}° ({:.2}×)",
+                if self.sharp { "cad" } else { "organic" },
+                r.sharp_deg,
+                r.smooth_deg,
+                r.ratio(),
             );
         }
         let sampled = self.judged_faces < face_count;
@@ -371,6 +436,60 @@ mod tests {
             flat: sharp_flat,
         };
         AutoChoice::new(smooth, sharp, 100)
+    }
+
+    fn cube(levels: usize) -> Mesh {
+        crate::design::subdivide::subdivide(&crate::shapes::cube(), levels)
+            .unwrap()
+            .mesh
+    }
+
+    fn noisy(mesh: &Mesh, sigma: f64) -> (Mesh, Topology) {
+        use crate::measure::noise::{add_noise, NoiseDirection};
+        let topology = Topology::new(mesh);
+        let p = add_noise(mesh, &topology, sigma, NoiseDirection::Normal, None, 5).unwrap();
+        (mesh.with_positions(p).unwrap(), topology)
+    }
+
+    /// The default request's choice (organic at the strength it chooses
+    /// from the noise, cad with its rounds) on `mesh`.
+    fn default_choice(mesh: &Mesh, topology: &Topology) -> AutoChoice {
+        let plan = crate::denoise::DenoiseRequest::default()
+            .resolve(mesh, topology)
+            .unwrap();
+        let report = plan.run(mesh, topology, &mut |_, _| {}).unwrap();
+        report.auto.expect("auto ran")
+    }
+
+    #[test]
+    fn a_mesh_judged_whole_keeps_the_preset_that_restores_both_proxies_better() {
+        let (cube, topology) = noisy(&cube(4), 0.3);
+        let choice = default_choice(&cube, &topology);
+        let restore = choice.restore.expect("judged by the bootstrap");
+        assert!(
+            choice.sharp && restore.sharp_deg < restore.smooth_deg,
+            "{choice:?}"
+        );
+        assert!(restore.ratio() < 1.0);
+        let (sphere, topology) = noisy(&crate::shapes::icosphere(4), 0.3);
+        let choice = default_choice(&sphere, &topology);
+        assert!(
+            !choice.sharp && !choice.restore.unwrap().sharp(),
+            "{choice:?}"
+        );
+        assert!(choice.explain(sphere.face_count()).contains("organic by"));
+    }
+
+    #[test]
+    fn the_same_mesh_gives_the_same_choice_and_the_errors_are_finite() {
+        let (cube, topology) = noisy(&cube(3), 0.2);
+        let (smooth, sharp) = (DenoiseOptions::default(), DenoiseOptions::cad());
+        let a = denoise_auto(&cube, &topology, &smooth, &sharp, &mut |_, _| {}).unwrap();
+        let b = denoise_auto(&cube, &topology, &smooth, &sharp, &mut |_, _| {}).unwrap();
+        assert_eq!(a.1, b.1);
+        let r = a.1.restore.unwrap();
+        assert!(r.smooth_deg.is_finite() && r.sharp_deg > 0.0);
+        assert_eq!(a.0.positions, b.0.positions);
     }
 
     #[test]

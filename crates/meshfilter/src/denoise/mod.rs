@@ -37,9 +37,9 @@ mod schedule;
 pub mod strength;
 pub mod tiled;
 pub use auto::{
-    denoise_auto, judge_on_sample, AutoChoice, AUTO_EXCESS_TURN, AUTO_FLAT_DEG, AUTO_FLAT_EXCESS,
-    AUTO_FLAT_RATIO, AUTO_SAMPLE_ABOVE, AUTO_SAMPLE_MARGIN, AUTO_SAMPLE_REGIONS,
-    AUTO_SAMPLE_REGION_FACES,
+    denoise_auto, judge_on_sample, AutoChoice, Restore, AUTO_BOOTSTRAP_SEED, AUTO_EXCESS_TURN,
+    AUTO_FLAT_DEG, AUTO_FLAT_EXCESS, AUTO_FLAT_RATIO, AUTO_SAMPLE_ABOVE, AUTO_SAMPLE_MARGIN,
+    AUTO_SAMPLE_REGIONS, AUTO_SAMPLE_REGION_FACES,
 };
 pub use plan::{ForcedPreset, DEFAULT_BOUNDARY};
 pub use plan::{Plan, Report};

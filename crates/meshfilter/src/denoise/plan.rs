@@ -129,16 +129,6 @@ impl Selections {
             .map(|(f, _, _)| BoundaryPresmoothing::new(f.clone()).with_pinned(self.pinned.clone()));
         o
     }
-
-    /// Whether both hold the same vertices and faces, creases and
-    /// boundary handling.
-    fn same_as(&self, other: &Self) -> bool {
-        self.plan == other.plan
-            && self.fixed == other.fixed
-            && self.faces.fixed == other.faces.fixed
-            && self.faces.creases == other.faces.creases
-            && (self.presmooth.is_none() || self.pinned == other.pinned)
-    }
 }
 
 /// A knob given under `auto` that makes sense for one of its candidates
@@ -533,21 +523,18 @@ impl DenoiseRequest {
             }
             _ => None,
         };
-        // `auto` on a large mesh judges its candidates on a sample first,
-        // so that organic's strength is chosen only when organic runs.
-        let own_judged = if judged.is_empty() {
-            None
-        } else {
+        // `auto` judges the presets' own recipes. A large mesh is judged
+        // here, on a sample, by thresholds measured with organic's
+        // standard 10 steps and cad's 20 rounds, so that organic's
+        // strength is chosen only when organic runs; a mesh judged whole
+        // is judged while it runs, each preset with what it chooses from
+        // the noise.
+        let mut own_options: Vec<DenoiseOptions> = Vec::new();
+        if !judged.is_empty() {
             let own_selections = own.selections(mesh, topology)?;
-            let own_options: Vec<DenoiseOptions> =
-                judged.iter().map(|j| own_selections.apply(j)).collect();
+            own_options = judged.iter().map(|j| own_selections.apply(j)).collect();
             choice = judge_on_sample(mesh, topology, &own_options[0], &own_options[1])?;
-            Some((own_options, selections.same_as(&own_selections)))
-        };
-        // The organic schedule's strength, chosen with the knobs and
-        // selections given; under `auto` it is what runs once organic is
-        // kept (judged at the preset's standard 10 steps, as the
-        // thresholds were measured), and not chosen when `auto` keeps cad.
+        }
         let keeps_organic = choice.as_ref().is_none_or(|c: &AutoChoice| !c.sharp);
         let strength = match (runs.iter().position(|r| r.choose_steps), &noise) {
             (Some(i), Some(noise)) if keeps_organic => {
@@ -558,16 +545,21 @@ impl DenoiseRequest {
             }
             _ => None,
         };
-        if let Some((own_options, same_selections)) = own_judged {
-            tuned = schedules
+        if !judged.is_empty() {
+            if choice.is_none() {
+                for (o, j) in own_options.iter_mut().zip(&judged) {
+                    if let (true, Some(s)) = (j.plan.choose_steps, &strength) {
+                        s.apply(o, &mut j.plan.clone())?;
+                    }
+                    if let (true, Some(c)) = (j.plan.choose_rounds, &cad_rounds) {
+                        o.rounds = c.rounds;
+                    }
+                }
+            }
+            tuned = options
                 .iter()
-                .zip(&judged)
-                .zip(&options)
-                .map(|((s, j), o)| {
-                    let chosen = (s.plan.choose_steps && strength.is_some())
-                        || (s.plan.choose_rounds && cad_rounds.is_some());
-                    (s.plan != j.plan || !same_selections || chosen).then(|| o.clone())
-                })
+                .zip(&own_options)
+                .map(|(o, own)| (o != own).then(|| o.clone()))
                 .collect();
             options = own_options;
             if let Some(c) = &choice {
@@ -661,7 +653,8 @@ impl Plan {
     ) -> Result<Report> {
         let (denoised, auto) = match self.options.as_slice() {
             [smooth, sharp] => {
-                let (d, c) = denoise_auto_with(mesh, topology, smooth, sharp, run)?;
+                let (d, c) =
+                    denoise_auto_with(mesh, topology, smooth, sharp, self.noise.as_ref(), run)?;
                 match &self.tuned[usize::from(c.sharp)] {
                     Some(tuned) => (run(tuned)?, Some(c)),
                     None => (d, Some(c)),

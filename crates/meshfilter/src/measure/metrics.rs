@@ -76,6 +76,34 @@ pub struct Change {
     pub flattened: bool,
 }
 
+impl Change {
+    /// How the result collapsed, one phrase per sign, none when it did not
+    /// (`faces`: the mesh's face count): most faces left without area,
+    /// the volume down by more than half, the shape flattened to a plane,
+    /// a figure that is not a number.
+    pub fn collapse_signs(&self, faces: usize) -> Vec<String> {
+        let mut signs = Vec::new();
+        if self.collapsed_faces * 2 > faces.max(1) {
+            signs.push(format!(
+                "{} of {faces} faces have (almost) no area left",
+                self.collapsed_faces
+            ));
+        }
+        match self.volume_change {
+            Some(v) if !v.is_finite() => signs.push("its volume change is not a number".into()),
+            Some(v) if v < -0.5 => signs.push(format!("its volume fell by {:.1} %", -100.0 * v)),
+            _ => {}
+        }
+        if self.flattened {
+            signs.push("it was flattened to a plane".into());
+        }
+        if !self.max_displacement.is_finite() || !self.escape.is_finite() {
+            signs.push("its displacements are not numbers".into());
+        }
+        signs
+    }
+}
+
 /// [`Change::flattened`]: the result's thickness below this fraction of
 /// the input's.
 pub const FLAT_FRACTION: f64 = 1e-3;
