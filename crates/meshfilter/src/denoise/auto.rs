@@ -1,8 +1,8 @@
 //! `auto`: run the organic and the cad preset and keep one, judged from
 //! the mesh itself: a mesh judged whole by a parametric bootstrap
-//! ([`bootstrap`]: which preset better restores both results with noise
-//! of the measured level added), a large mesh on a sample by thresholds
-//! on how far each result turns the input's normals.
+//! (`auto/bootstrap.rs`: which preset better restores both results with
+//! noise of the measured level added), a large mesh on a sample by
+//! thresholds on how far each result turns the input's normals.
 
 mod bootstrap;
 
@@ -109,10 +109,10 @@ impl AutoChoice {
 /// itself.
 ///
 /// A mesh judged whole (at most [`AUTO_SAMPLE_ABOVE`] faces) with its
-/// noise measured is judged by the bootstrap of [`bootstrap`]: noise of
-/// the measured kind and level is added to both results, both presets
-/// denoise both, and the one with the smaller summed error against them
-/// is kept.
+/// noise measured is judged by a parametric bootstrap
+/// (`denoise/auto/bootstrap.rs`): noise of the measured kind and level is
+/// added to both results, both presets denoise both, and the one with the
+/// smaller summed error against them is kept.
 ///
 /// A larger mesh is judged on a sample (both presets run on the sample
 /// alone), and only the preset chosen runs on the whole mesh: `progress`
