@@ -366,6 +366,7 @@ class DenoiseKnobs(TypedDict, total=False):
     boundary: str
     presmooth_boundary: int
     presmooth_filter: str
+    presmooth_steps: int
     allow_flips: bool
 
 

@@ -377,6 +377,9 @@ pub struct DenoiseArgs {
     #[arg(long = "presmooth-filter", value_enum, value_name = "FILTER")]
     #[arg(help = knob_help("presmooth_filter"))]
     pub presmooth_filter: Option<PresmoothFilterArg>,
+    #[arg(long = "presmooth-steps", value_name = "STEPS")]
+    #[arg(help = knob_help("presmooth_steps"))]
+    pub presmooth_steps: Option<usize>,
     #[command(flatten)]
     pub creases: CreaseOptions,
     #[arg(long, value_enum)]

@@ -98,6 +98,7 @@ pub(crate) fn denoise_request(a: &DenoiseArgs) -> DenoiseRequest {
         PresmoothFilterArg::Laplacian => PresmoothKind::Laplacian,
         PresmoothFilterArg::Taubin => PresmoothKind::Taubin,
     });
+    r.presmooth_steps = a.presmooth_steps;
     r.allow_flips = a.allow_flips.then_some(true);
     r
 }
@@ -200,6 +201,7 @@ mod tests {
             ("--boundary", "free"),
             ("--presmooth-boundary", "2"),
             ("--presmooth-filter", "taubin"),
+            ("--presmooth-steps", "4"),
         ] {
             let cli = crate::args::Cli::parse_from([
                 "meshfilter",

@@ -584,3 +584,36 @@ fn default_denoise_says_at_most_two_lines() {
         );
     }
 }
+
+#[test]
+fn presmooth_steps_smooth_the_whole_mesh_first_as_smooth_does() {
+    // A closed torus (the boundary handling of `smooth` and `denoise`
+    // cannot differ): Taubin steps before organic at given counts are
+    // `smooth --filter taubin` followed by organic without them.
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let (t, n, a, s, b) = (p("t.ply"), p("n.ply"), p("a.ply"), p("s.ply"), p("b.ply"));
+    run_ok(&["generate", "torus", "--resolution", "40", "-o", &t]);
+    run_ok(&["noise", &t, "-o", &n, "--sigma", "0.6"]);
+    let counts = [
+        "--preset",
+        "organic",
+        "--normal-steps",
+        "12",
+        "--vertex-steps",
+        "20",
+    ];
+    let mut with = vec!["denoise", &n, "-o", &a, "--presmooth-steps", "6"];
+    with.extend(counts);
+    run_ok(&with);
+    run_ok(&["smooth", &n, "-o", &s, "--filter", "taubin", "-n", "6"]);
+    let mut after = vec!["denoise", &s, "-o", &b];
+    after.extend(counts);
+    run_ok(&after);
+    assert_eq!(
+        read_mesh(Path::new(&a)).positions(),
+        read_mesh(Path::new(&b)).positions()
+    );
+    let o = meshfilter(&["denoise", &n, "-o", &p("c.ply"), "--presmooth-steps", "x"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

@@ -30,6 +30,7 @@
 mod auto;
 mod plan;
 mod presets;
+mod presmooth;
 pub mod request;
 mod sample;
 pub mod scale;
@@ -95,6 +96,11 @@ pub struct DenoiseOptions {
     /// Smooth the boundary curves before phase 1 (paper Fig. 10); `None`
     /// in the paper's Fig. 1.
     pub boundary_presmoothing: Option<BoundaryPresmoothing>,
+    /// Smooth the whole mesh with this filter (uniform weights, the fixed
+    /// vertices held) before phase 1, after the boundary pre-smoothing:
+    /// the normals phase 1 filters then come from less noisy faces
+    /// (`presmooth_steps`; `None` in the paper's Fig. 1).
+    pub presmooth: Option<Filter>,
     /// Rounds of both phases (≥ 1; 1 is the paper's): each round filters
     /// the normals of the previous round's result and integrates them,
     /// the scheme of guided normal filtering (20 rounds of one normal step
@@ -165,6 +171,7 @@ impl DenoiseOptions {
             fixed_vertices: Vec::new(),
             integration: Integration::Steps,
             boundary_presmoothing: None,
+            presmooth: None,
             rounds: 1,
             keep_orientation: true,
             choose_scale: false,
@@ -217,6 +224,7 @@ impl DenoiseOptions {
             fixed_vertices: topology.boundary_vertices().to_vec(),
             integration: Integration::Steps,
             boundary_presmoothing: None,
+            presmooth: None,
             rounds: 1,
             // The paper's algorithm as printed.
             keep_orientation: false,
@@ -541,19 +549,25 @@ pub(crate) fn denoise_ladder(
 }
 
 impl DenoiseOptions {
-    /// `mesh` with its boundary curves pre-smoothed as these options ask
-    /// (the mesh itself when they do not).
+    /// `mesh` with its boundary curves and then the whole mesh
+    /// pre-smoothed as these options ask (the mesh itself when they do
+    /// not).
     fn presmoothed<'m>(
         &self,
         mesh: &'m Mesh,
         topology: &Topology,
     ) -> Result<std::borrow::Cow<'m, Mesh>> {
-        Ok(match &self.boundary_presmoothing {
+        let mut out = match &self.boundary_presmoothing {
             Some(p) => std::borrow::Cow::Owned(
                 mesh.with_positions(presmooth_boundary(mesh, topology, p)?)?,
             ),
             None => std::borrow::Cow::Borrowed(mesh),
-        })
+        };
+        if let Some(filter) = &self.presmooth {
+            let x = presmooth::whole(&out, topology, filter, &self.fixed_vertices)?;
+            out = std::borrow::Cow::Owned(mesh.with_positions(x)?);
+        }
+        Ok(out)
     }
 
     /// Phase 1's operator on `mesh`: its neighbourhoods and patches from

@@ -405,7 +405,9 @@ impl DenoiseRequest {
             && self.vertex_lambdas.is_none();
         // The cad preset chooses its rounds from the noise unless given.
         let choose_rounds = preset == Preset::Cad && self.rounds.is_none();
+        let presmooth_steps = self.presmooth_steps.unwrap_or(0);
         let mut options = DenoiseOptions::new(normal_filter, vertex_filter);
+        options.presmooth = super::presmooth::taubin_steps(presmooth_steps)?;
         options.normal_weights = weights;
         options.neighbours = neighbours;
         options.integration = integration;
@@ -422,6 +424,7 @@ impl DenoiseRequest {
             choose_steps,
             choose_vertex_steps,
             choose_rounds,
+            presmooth_steps,
             keep_orientation: options.keep_orientation,
         };
         Ok(Schedule { options, plan })

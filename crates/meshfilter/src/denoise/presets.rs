@@ -101,6 +101,7 @@ impl RunPlan {
             }
         }
         r.rounds = (!self.choose_rounds).then_some(self.rounds);
+        r.presmooth_steps = Some(self.presmooth_steps);
         r.allow_flips = Some(!self.keep_orientation);
         r
     }

@@ -195,6 +195,8 @@ pub struct DenoiseRequest {
     pub presmooth_boundary: Option<usize>,
     /// The filter of the boundary pre-smoothing.
     pub presmooth_filter: Option<PresmoothKind>,
+    /// Taubin steps of the whole mesh before phase 1 (0: off).
+    pub presmooth_steps: Option<usize>,
     /// Leave faces the filter turned over as they are.
     pub allow_flips: Option<bool>,
     /// Vertices that do not move.
@@ -408,6 +410,11 @@ pub const KNOBS: &[Knob] = &[
         "presmooth_filter",
         KnobKind::Choice(&["laplacian", "taubin"]),
         "filter of the boundary pre-smoothing [default: laplacian]",
+    ),
+    knob(
+        "presmooth_steps",
+        STEPS,
+        "Taubin steps of the whole mesh before phase 1, for heavy noise (0: off)",
     ),
     knob(
         "allow_flips",

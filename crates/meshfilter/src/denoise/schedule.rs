@@ -107,6 +107,8 @@ pub struct RunPlan {
     /// ([`super::strength::RoundsChoice`]; the cad preset without
     /// `rounds`): `rounds` is the choice once resolved.
     pub choose_rounds: bool,
+    /// Taubin steps of the whole mesh before phase 1 (0: none).
+    pub presmooth_steps: usize,
     /// Faces turned over are repaired.
     pub keep_orientation: bool,
 }

@@ -275,6 +275,13 @@ pub(crate) fn choose_strength(
     } else {
         (mesh, topology, options.clone(), None)
     };
+    // The counts are judged on the linear filter alone, without the
+    // pre-smoothing the preset then runs them after (as measured:
+    // docs/quality.md, "Taubin steps before organic").
+    let options = DenoiseOptions {
+        presmooth: None,
+        ..options
+    };
     let guess = first_guess(noise.sigma);
     let joint = lambda_v.map(|l| (l, VERTEX_LADDER.as_slice()));
     // Each round's proxy is smoothed at the previous round's choice.

@@ -35,6 +35,7 @@ mod rounds;
 
 use super::{denoise, scale, BoundaryPresmoothing, DenoiseOptions, Denoised};
 use crate::error::{invalid, Result};
+use crate::filter::Filter;
 use crate::integrate::{psi, Integration};
 use crate::laplacian::sphere::{mean_adjacent_centroid_distance, FaceNeighbours, NormalWeights};
 use crate::mesh::geometry::face_centroids_into;
@@ -77,7 +78,8 @@ pub fn depth(options: &DenoiseOptions) -> Result<usize> {
         options.normal_weights,
         NormalWeights::Bilateral { sigma_c: None, .. }
     );
-    if default_scale && (options.rounds > 1 || options.boundary_presmoothing.is_some()) {
+    let presmoothed = options.boundary_presmoothing.is_some() || options.presmooth.is_some();
+    if default_scale && (options.rounds > 1 || presmoothed) {
         // The default spatial scale is a mean over the whole mesh as it
         // moves: it would have to be exchanged between tiles every round.
         return refuse(
@@ -89,10 +91,13 @@ pub fn depth(options: &DenoiseOptions) -> Result<usize> {
         return refuse("a radius neighbourhood of faces");
     }
     let round = options.normal_filter.step_count() + options.vertex_filter.step_count() + 2;
+    // Each pre-smoothing step (of the boundary, then of the whole mesh)
+    // reads one ring further.
     let presmoothing = options
         .boundary_presmoothing
         .as_ref()
-        .map_or(0, |p| p.filter.step_count());
+        .map_or(0, |p| p.filter.step_count())
+        + options.presmooth.as_ref().map_or(0, Filter::step_count);
     Ok(options.rounds * round + presmoothing + 2)
 }
 
@@ -413,7 +418,9 @@ impl<'a> TiledRun<'a> {
         put_together(&self.tiling, parts, &mut positions, &mut normals)?;
         // ψ as the in-core run reports it when its start is the input
         // (one round, no pre-smoothing); NaN otherwise (not reported).
-        let starts_from_input = options.rounds == 1 && options.boundary_presmoothing.is_none();
+        let starts_from_input = options.rounds == 1
+            && options.boundary_presmoothing.is_none()
+            && options.presmooth.is_none();
         let (psi_before, psi_after) = match starts_from_input {
             true => (
                 psi(topology, &normals, mesh.positions()),

@@ -190,6 +190,13 @@ pub const KNOBS: [(&str, &[Knob]); 3] = [
             choice("boundary", "boundary"),
             count("presmooth-boundary", "presmooth boundary", 0, MAX_STEPS, 10),
             choice("presmooth-filter", "presmooth filter"),
+            count(
+                "presmooth-steps",
+                "presmooth steps (whole mesh)",
+                0,
+                MAX_STEPS,
+                20,
+            ),
             CREASE_ANGLE,
             choice("integrate", "integrate"),
             choice("vertex-update", "vertex update"),

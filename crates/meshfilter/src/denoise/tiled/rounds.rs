@@ -123,6 +123,7 @@ impl<'a> RoundTiles<'a> {
         let mut inner = options.clone();
         inner.keep_orientation = false;
         inner.boundary_presmoothing = None;
+        inner.presmooth = None;
         inner.rounds = 1;
         Ok(Self {
             input: mesh,

@@ -84,6 +84,42 @@ fn bilateral_rounds_presmoothing_and_every_mask_tile_exactly() {
 }
 
 #[test]
+fn the_whole_meshs_presmoothing_tiles_exactly_and_is_smoothing_first() {
+    let (mesh, topology) = noisy_patch(40, 0.5);
+    let (fixed, _) = crate::denoise::fixed_and_pinned(&topology, true, &[7, 400]).unwrap();
+    let mut o = DenoiseOptions::organic(&mesh, &topology).unwrap();
+    o.fixed_vertices = fixed.clone();
+    o.presmooth = crate::denoise::presmooth::taubin_steps(6).unwrap();
+    o.keep_orientation = false;
+    let plain = DenoiseOptions {
+        presmooth: None,
+        ..o.clone()
+    };
+    assert_eq!(depth(&o).unwrap(), depth(&plain).unwrap() + 6);
+    let whole = same_bits(&mesh, &topology, &o, 5);
+    // The same as smoothing first (the fixed vertices held), then the
+    // schedule without it.
+    let x = crate::denoise::presmooth::whole(
+        &mesh,
+        &topology,
+        &Filter::taubin(crate::filter::TAUBIN_LAMBDA, crate::filter::TAUBIN_MU, 6).unwrap(),
+        &fixed,
+    )
+    .unwrap();
+    assert!(fixed
+        .iter()
+        .zip(&x)
+        .zip(mesh.positions())
+        .all(|((&f, a), b)| !f || a == b));
+    let first = mesh.with_positions(x).unwrap();
+    let after = denoise(&first, &topology, &plain, &mut |_, _| {}).unwrap();
+    assert_eq!(bits(&whole.positions), bits(&after.positions));
+    // And it moved the result.
+    let without = denoise(&mesh, &topology, &plain, &mut |_, _| {}).unwrap();
+    assert_ne!(bits(&whole.positions), bits(&without.positions));
+}
+
+#[test]
 fn the_exact_solve_is_refused_and_one_pass_schedules_refuse_guided_weights() {
     let solve = DenoiseOptions {
         integration: Integration::Solve(Default::default()),
