@@ -140,7 +140,10 @@ pub fn denoise_auto(
     sharp: &DenoiseOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<(Denoised, AutoChoice)> {
-    let noise = estimate_noise(mesh, topology);
+    // Only a mesh judged whole judges by the noise.
+    let noise = (mesh.face_count() <= AUTO_SAMPLE_ABOVE)
+        .then(|| estimate_noise(mesh, topology))
+        .flatten();
     denoise_auto_with(mesh, topology, smooth, sharp, noise.as_ref(), &mut |o| {
         denoise(mesh, topology, o, progress)
     })
@@ -176,7 +179,6 @@ pub(super) fn denoise_auto_with(
         let restore = Bootstrap {
             mesh,
             topology,
-            only: None,
             noise,
             smooth: &unrepaired(smooth),
             sharp: &unrepaired(&sharp_standard),

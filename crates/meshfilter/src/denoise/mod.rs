@@ -47,6 +47,7 @@ pub use plan::{Plan, Report};
 pub use presets::{
     defaults_text, knob_help, preset_name, preset_values, ModeDefaults, LISTED_PRESETS,
 };
+pub use presmooth::presmooth_boundary;
 pub use request::{DenoiseRequest, NormalRequest, Preset, RequestError, KNOBS};
 pub use scale::{
     ScaleChoice, WIDE_GUIDED_RADIUS, WIDE_GUIDED_SIGMA_R, WIDE_GUIDED_SIGMA_S,
@@ -56,13 +57,12 @@ pub use schedule::{AutoPlan, ConstraintPlan, Phase2Plan, RunPlan, SchedulePlan, 
 pub use strength::{RoundsChoice, StrengthChoice};
 
 use crate::error::{Error, Result};
-use crate::filter::smooth::{apply_filter_in, filtered, LoopOptions};
+use crate::filter::smooth::{apply_filter_in, LoopOptions};
 use crate::filter::Filter;
 use crate::integrate::{integrate_normals_with, Integration, Phase2, Phase2Buffers, SolveReport};
 use crate::laplacian::constraints::FaceConstraints;
-use crate::laplacian::constraints::{BoundaryMode, Constraints};
 use crate::laplacian::sphere::{FaceNeighbours, NormalWeights, WholeMeshUnits};
-use crate::laplacian::{EdgeCost, IsotropicLaplacian, SphereLaplacian};
+use crate::laplacian::SphereLaplacian;
 use crate::mesh::geometry::face_normals_into;
 use crate::mesh::orientation::{restore_towards_normals, Restored};
 use crate::mesh::topology::Topology;
@@ -640,59 +640,4 @@ pub fn fixed_and_pinned(
         pinned[v] = true;
     }
     Ok((all, pinned))
-}
-
-/// The positions after smoothing the boundary curves of `mesh` with
-/// `p.filter`, every interior and pinned vertex held fixed (see
-/// [`BoundaryPresmoothing`]). A closed mesh comes back unchanged.
-///
-/// # Errors
-/// A pin mask of the wrong length; a non-finite result.
-///
-/// # Examples
-/// ```
-/// use meshfilter::{mesh::geometry::boundary_length, shapes, Topology};
-/// use meshfilter::denoise::{presmooth_boundary, BoundaryPresmoothing};
-/// use meshfilter::filter::Filter;
-/// let mesh = shapes::grid(8, 8);
-/// let topology = Topology::new(&mesh);
-/// let p = BoundaryPresmoothing::new(Filter::laplacian(0.5, 2)?);
-/// let x = presmooth_boundary(&mesh, &topology, &p)?;
-/// // A square's sides are already straight: only its corners round off.
-/// assert!(boundary_length(&topology, &x) < boundary_length(&topology, mesh.positions()));
-/// # Ok::<(), meshfilter::Error>(())
-/// ```
-pub fn presmooth_boundary(
-    mesh: &Mesh,
-    topology: &Topology,
-    p: &BoundaryPresmoothing,
-) -> Result<Vec<DVec3>> {
-    let n = mesh.vertex_count();
-    if !p.pinned.is_empty() && p.pinned.len() != n {
-        return Err(Error::SizeMismatch {
-            what: "pinned vertices",
-            found: p.pinned.len(),
-            expected: n,
-        });
-    }
-    let boundary = topology.boundary_vertices();
-    if !boundary.contains(&true) {
-        return Ok(mesh.positions().to_vec());
-    }
-    let fixed = (0..n)
-        .map(|v| !boundary[v] || p.pinned.get(v).copied().unwrap_or(false))
-        .collect();
-    let constraints = Constraints {
-        fixed,
-        ..Constraints::none()
-    }
-    .with_boundary(BoundaryMode::Curve);
-    let mut op = IsotropicLaplacian::new(mesh, topology, EdgeCost::Uniform, &constraints)?;
-    filtered(
-        &mut op,
-        mesh.positions(),
-        &p.filter,
-        LoopOptions::default(),
-        &mut |_| {},
-    )
 }

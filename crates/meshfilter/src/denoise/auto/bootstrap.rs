@@ -60,11 +60,10 @@ impl Restore {
 }
 
 /// The bootstrap of the module header on `mesh`, its errors counted over
-/// the faces of `only` (all when `None`).
+/// all its faces.
 pub(super) struct Bootstrap<'a> {
     pub(super) mesh: &'a Mesh,
     pub(super) topology: &'a Topology,
-    pub(super) only: Option<&'a [bool]>,
     pub(super) noise: &'a NoiseLevel,
     pub(super) smooth: &'a DenoiseOptions,
     pub(super) sharp: &'a DenoiseOptions,
@@ -85,7 +84,7 @@ impl Bootstrap<'_> {
             ] {
                 let restored = denoise(&noisy, self.topology, options, &mut |_, _| {})?;
                 let out = face_normals_of(self.mesh, &restored.positions);
-                *sum += mean_angle_deg(&target, &out, self.only);
+                *sum += mean_angle_deg(&target, &out, None);
             }
         }
         Ok(Restore {
