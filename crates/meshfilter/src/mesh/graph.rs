@@ -114,13 +114,27 @@ impl Csr {
             .collect();
         let mut offsets = Vec::with_capacity(node_count + 1);
         offsets.push(0);
-        let mut targets = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
-        for (t, lengths) in chunks {
-            for l in lengths {
+        for (_, lengths) in &chunks {
+            for &l in lengths {
                 offsets.push(offsets.last().copied().unwrap_or(0) + l as usize);
             }
-            targets.extend_from_slice(&t);
         }
+        // The chunks copied into place on every thread: a single thread's
+        // copy was half the time of building a radius neighbourhood graph
+        // of 5·10⁷ entries (the fresh pages it writes fault one at a time).
+        // The zeroed allocation costs nothing until a page is written.
+        let mut targets = vec![0u32; chunks.iter().map(|c| c.0.len()).sum()];
+        let mut pieces = Vec::with_capacity(chunks.len());
+        let mut rest = targets.as_mut_slice();
+        for (t, _) in &chunks {
+            let (piece, tail) = rest.split_at_mut(t.len());
+            pieces.push(piece);
+            rest = tail;
+        }
+        pieces
+            .into_par_iter()
+            .zip(chunks.par_iter())
+            .for_each(|(piece, (t, _))| piece.copy_from_slice(t));
         Self { offsets, targets }
     }
 
