@@ -141,12 +141,13 @@ pub struct SmoothArgs {
     pub files: FileArgs,
 }
 
-/// Running a filter in tiles (`smooth`, `denoise`).
+/// Running a filter in tiles (`smooth`, `normals`, `denoise`).
 #[derive(Debug, Args)]
 pub struct TileOptions {
     /// Run the filter in N tiles, one at a time: the same result, bit for bit, with the filter's
     /// working memory that of one tile (each tile carries a halo as deep as the filter reads).
-    /// Every smooth filter and every denoise preset: organic, fig1 and bilateral run each tile
+    /// Every smooth filter, every normals schedule and weight mode (each tile once), and every
+    /// denoise preset: organic, fig1 and bilateral run each tile
     /// once; guided filtering (cad, auto when it keeps cad) runs the tiles once per round, the
     /// tiles exchanging their positions after each (slower than in one piece). Not the exact
     /// solve
@@ -266,6 +267,8 @@ pub struct NormalsArgs {
     pub normals: NormalOptions,
     #[command(flatten)]
     pub creases: CreaseOptions,
+    #[command(flatten)]
+    pub tiling: TileOptions,
     #[command(flatten)]
     pub files: FileArgs,
 }

@@ -1,6 +1,6 @@
 //! `meshfilter normals`: face-normal filtering on the unit sphere.
 
-use super::request::{normal_request, sphere_operator};
+use super::request::{normal_request, sphere_operator, sphere_setup};
 use super::shared::build_creases;
 use super::shared::cli_error;
 
@@ -8,6 +8,7 @@ use crate::args::NormalsArgs;
 use crate::ui::{usage, Timings, Ui};
 use anyhow::Result;
 use meshfilter::filter::smooth::{apply_filter, LoopOptions};
+use meshfilter::laplacian::sphere::filter_normals_tiled;
 use meshfilter::measure::metrics::angular_change;
 use meshfilter::mesh::geometry::face_normals;
 use meshfilter_io::Format;
@@ -41,18 +42,49 @@ pub fn run(ui: &Ui, a: NormalsArgs) -> Result<()> {
     } else {
         crate::memory::NORMALS
     };
-    let (job, mut options) = super::job::Job::open(ui, &mut t, &a.files, true, cost)?;
+    let (file, mut options) = super::job::open(ui, &a.files)?;
+    t.mark("load");
+    let tiles = super::job::tile_count(&a.tiling, &file.mesh, cost)?;
+    let job_cost = tiles.map_or(cost, |n| crate::memory::tiled(cost, n));
+    let job = super::job::Job::new(ui, &mut t, file, true, job_cost)?;
     let creases = build_creases(ui, &job, &a.creases)?;
-    let mut op = sphere_operator(&job, &request, a.normals.fix_faces.as_deref(), creases)?;
-    t.mark("operator");
     let before = face_normals(job.mesh());
-    let mut n = before.clone();
-    let bar = ui.progress(filter.step_count() as u64, "filtering normals");
-    apply_filter(&mut op, &mut n, &filter, LoopOptions::default(), &mut |k| {
-        bar.set_position(k as u64)
-    })
-    .map_err(|e| job.error(e))?;
-    bar.finish_and_clear();
+    let n = match tiles {
+        Some(count) => {
+            let setup = sphere_setup(&job, &request, a.normals.fix_faces.as_deref(), creases)?;
+            t.mark("operator");
+            let bar = ui.progress(count, "filtering normals (tiles)");
+            let tiled = filter_normals_tiled(
+                job.mesh(),
+                &job.topology,
+                &setup,
+                &filter,
+                count as usize,
+                &mut |done, _| bar.set_position(done as u64),
+            )
+            .map_err(|e| job.error(e))?;
+            bar.finish_and_clear();
+            ui.detail(&format!(
+                "tiles: {} of about {} vertices each, halos {} rings deep",
+                tiled.tiles,
+                job.mesh().vertex_count().div_ceil(tiled.tiles),
+                tiled.depth
+            ));
+            tiled.normals
+        }
+        None => {
+            let mut op = sphere_operator(&job, &request, a.normals.fix_faces.as_deref(), creases)?;
+            t.mark("operator");
+            let mut n = before.clone();
+            let bar = ui.progress(filter.step_count() as u64, "filtering normals");
+            apply_filter(&mut op, &mut n, &filter, LoopOptions::default(), &mut |k| {
+                bar.set_position(k as u64)
+            })
+            .map_err(|e| job.error(e))?;
+            bar.finish_and_clear();
+            n
+        }
+    };
     t.mark("steps");
     let n = job.face_values_out(n);
     options.format = Some(Format::Ply);

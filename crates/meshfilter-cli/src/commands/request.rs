@@ -20,7 +20,7 @@ use meshfilter::denoise::request::{
 };
 use meshfilter::denoise::{DenoiseRequest, NormalRequest, Preset};
 use meshfilter::laplacian::constraints::FaceConstraints;
-use meshfilter::laplacian::sphere::SphereLaplacian;
+use meshfilter::laplacian::sphere::{SphereLaplacian, SphereSetup};
 
 fn schedule(k: NormalFilterArg) -> ScheduleKind {
     match k {
@@ -121,6 +121,26 @@ pub(crate) fn sphere_operator(
     fix_faces: Option<&str>,
     creases: Vec<bool>,
 ) -> Result<SphereLaplacian> {
+    let s = sphere_setup(job, request, fix_faces, creases)?;
+    SphereLaplacian::new(
+        job.mesh(),
+        &job.topology,
+        s.weights,
+        s.neighbours,
+        &s.constraints,
+    )
+    .map_err(|e| usage(e.to_string()))
+}
+
+/// What [`sphere_operator`] builds its operator from: the weights, the
+/// neighbourhoods and the whole mesh's face constraints (creases, the
+/// fixed faces, the boundary's when asked), for a run in tiles.
+pub(crate) fn sphere_setup(
+    job: &Job,
+    request: &NormalRequest,
+    fix_faces: Option<&str>,
+    creases: Vec<bool>,
+) -> Result<SphereSetup> {
     let (weights, neighbours, _) = request
         .weights_on(job.mesh(), &job.topology)
         .map_err(cli_error)?;
@@ -132,8 +152,11 @@ pub(crate) fn sphere_operator(
     if !fixed.is_empty() {
         c = c.with_fixed(job.mesh().face_count(), &fixed)?;
     }
-    SphereLaplacian::new(job.mesh(), &job.topology, weights, neighbours, &c)
-        .map_err(|e| usage(e.to_string()))
+    Ok(SphereSetup {
+        weights,
+        neighbours,
+        constraints: c,
+    })
 }
 
 #[cfg(test)]

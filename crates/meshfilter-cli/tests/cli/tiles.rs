@@ -1,4 +1,4 @@
-//! `denoise --tiles N`, `smooth --tiles N` and `--memory SIZE`: the same bytes as the run in
+//! `denoise --tiles N`, `smooth --tiles N`, `normals --tiles N` and `--memory SIZE`: the same bytes as the run in
 //! one piece, on boundary loops, creases, polygons, a high-valence vertex,
 //! a renumbered scan-order mesh and faces repaired by the orientation
 //! check; what does not run in tiles is refused by name.
@@ -301,6 +301,82 @@ fn smoothing_in_tiles_writes_the_same_bytes_for_every_weight_boundary_and_constr
         ),
     ] {
         same_bytes_of("smooth", d, input, args, "5");
+    }
+}
+
+/// `normals` in tiles writes the bytes of the run in one piece for every
+/// weight mode and neighbourhood, creases, fixed boundary faces and a
+/// listed fixed face, on a closed CAD part and an open scan.
+#[test]
+fn normals_in_tiles_write_the_same_bytes_for_every_weight_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let fandisk = model("denoising/Fandisk0.3/Noisy.obj");
+    let face = model("models/face.obj");
+    let fix = write(d, "faces.txt", b"3\n900\n");
+    let fix = fix.to_str().unwrap();
+    let (whole, tiled) = (d.join("whole.ply"), d.join("tiled.ply"));
+    for (input, args) in [
+        (
+            &fandisk,
+            &["--normal-steps", "6", "--crease-angle", "40"][..],
+        ),
+        (
+            &fandisk,
+            &[
+                "--normal-weights",
+                "bilateral",
+                "--neighbours",
+                "vertex",
+                "--normal-steps",
+                "5",
+            ][..],
+        ),
+        (
+            &fandisk,
+            &["--normal-weights", "guided", "--normal-steps", "2"][..],
+        ),
+        (
+            &face,
+            &[
+                "--normal-filter",
+                "taubin",
+                "--normal-steps",
+                "6",
+                "--fix-boundary-faces",
+                "--fix-faces",
+                fix,
+            ][..],
+        ),
+        (
+            &face,
+            &[
+                "--normal-weights",
+                "area",
+                "--neighbours",
+                "radius",
+                "--radius",
+                "2",
+            ][..],
+        ),
+    ] {
+        let run = |out: &Path, extra: &[&str]| {
+            let mut a = vec!["-v", "normals", input.to_str().unwrap(), "-o"];
+            a.push(out.to_str().unwrap());
+            a.extend_from_slice(args);
+            a.extend_from_slice(extra);
+            let o = meshfilter(&a);
+            assert_eq!(o.status.code(), Some(0), "{a:?}: {}", stderr(&o));
+            stderr(&o)
+        };
+        run(&whole, &[]);
+        let log = run(&tiled, &["--tiles", "7"]);
+        assert!(log.contains("tiles: 7 of about"), "{log}");
+        assert!(
+            std::fs::read(&whole).unwrap() == std::fs::read(&tiled).unwrap(),
+            "{} {args:?}: the bytes differ in tiles",
+            input.display()
+        );
     }
 }
 

@@ -591,4 +591,7 @@ pub fn needs_vertex_ring(weights: NormalWeights, neighbours: FaceNeighbours) -> 
 
 #[cfg(test)]
 mod tests;
+mod tiles;
 mod weights;
+
+pub use tiles::{filter_normals_tiled, SphereSetup, TiledNormals};
