@@ -43,8 +43,11 @@ const LANES: usize = 4;
 /// by the connectivity.
 #[derive(Debug, Clone)]
 pub(crate) struct Guidance {
-    /// Per face: its patch, sorted (the face itself included).
-    patches: Csr,
+    /// Per face: the faces sharing a vertex with it (sorted, not itself):
+    /// its patch is that row with the face put in its place
+    /// ([`Guidance::patch_faces`]), read so rather than stored (a second
+    /// graph of 13 entries a face: 104 MB on 2·10⁶ faces).
+    ring: Csr,
     /// Faces sharing an edge (uncut).
     dual: Csr,
     /// Per patch: its inner edges as entries (a, b), a < b, of the dual
@@ -64,42 +67,33 @@ impl Guidance {
     /// `ring`: the faces sharing a vertex with each face (not the face
     /// itself; windowed around vertices of many faces, so every patch is
     /// small); `dual`: the faces sharing an edge.
-    pub(crate) fn new(ring: &Csr, dual: Csr) -> Self {
+    pub(crate) fn new(ring: Csr, dual: Csr) -> Self {
         let n = ring.node_count();
-        let patches = Csr::from_rows_par(
-            n,
-            || (),
-            |_, i, out| {
-                // The ring is sorted and never holds the face itself.
-                let row = ring.row(i);
-                let at = row.partition_point(|&g| (g as usize) < i);
-                out.extend_from_slice(&row[..at]);
-                out.push(i as u32);
-                out.extend_from_slice(&row[at..]);
-            },
-        );
         // Inner edges: a dual-graph pair (a, b), a < b, both in the patch.
         let dual_offsets = dual.offsets();
         let inner = Csr::from_rows_par(
             n,
             || (),
             |_, f, out| {
-                let faces = patches.row(f);
-                for &a in faces {
+                let row = ring.row(f);
+                let in_patch = |b: u32| b as usize == f || row.binary_search(&b).is_ok();
+                for a in patch_faces(row, f) {
                     let a = a as usize;
                     for (k, &b) in dual.row(a).iter().enumerate() {
-                        if b as usize > a && faces.binary_search(&b).is_ok() {
+                        if b as usize > a && in_patch(b) {
                             out.push((dual_offsets[a] + k) as u32);
                         }
                     }
                 }
             },
         );
-        Self {
-            patches,
-            dual,
-            inner,
-        }
+        Self { ring, dual, inner }
+    }
+
+    /// Face f's patch in increasing order: its ring with f in its place.
+    #[inline(always)]
+    fn patch_faces(&self, f: usize) -> impl Iterator<Item = u32> + '_ {
+        patch_faces(self.ring.row(f), f)
     }
 
     /// [`Guidance::patch`] of the faces `first..first + out.len()`.
@@ -130,8 +124,7 @@ impl Guidance {
         f: usize,
         local: &mut [[f64; LOCAL]; 3],
     ) -> (f64, DVec3) {
-        let faces = self.patches.row(f);
-        let k = faces.len();
+        let k = self.ring.row(f).len() + 1;
         // The patch's normals by coordinate, padded with copies of the
         // first one to a whole number of lanes past every start (a copy
         // adds only pairs already there); every entry used is written.
@@ -147,7 +140,7 @@ impl Guidance {
             [a, b, c]
         };
         let mut mean = DVec3::ZERO;
-        for (l, &a) in faces.iter().enumerate() {
+        for (l, a) in self.patch_faces(f).enumerate() {
             let n = normals[a as usize];
             (xs[l], ys[l], zs[l]) = (n.x, n.y, n.z);
             mean += areas[a as usize] * n;
@@ -199,7 +192,7 @@ impl Guidance {
         scratch: &mut GuidanceScratch,
         out: &mut [DVec3],
     ) {
-        let n = self.patches.node_count();
+        let n = self.ring.node_count();
         // φ(e) = ‖n_a − n_b‖ of every edge, once for all the patches.
         let dual = &self.dual;
         scratch.jumps.resize(dual.nnz(), 0.0);
@@ -229,7 +222,7 @@ impl Guidance {
                 // The first most consistent candidate, in index order
                 // (a select, not a branch: which one wins is data).
                 let (mut best, mut at) = (f64::INFINITY, usize::MAX);
-                for &j in self.patches.row(i) {
+                for j in self.patch_faces(i) {
                     let j = j as usize;
                     let better = patches[j].0 < best;
                     best = if better { patches[j].0 } else { best };
@@ -242,6 +235,18 @@ impl Guidance {
                 };
             });
     }
+}
+
+/// The patch of face `f` whose ring (faces sharing a vertex, sorted, never
+/// `f` itself) is `row`: the row with `f` in its place.
+#[inline(always)]
+fn patch_faces(row: &[u32], f: usize) -> impl Iterator<Item = u32> + '_ {
+    let at = row.partition_point(|&g| (g as usize) < f);
+    row[..at]
+        .iter()
+        .copied()
+        .chain(std::iter::once(f as u32))
+        .chain(row[at..].iter().copied())
 }
 
 /// The most faces a radius neighbourhood of `radius` mean adjacent
@@ -392,12 +397,12 @@ mod tests {
         let mesh = fan_capped_cylinder(5000, 1e-4);
         let topology = Topology::new(&mesh);
         let ring = vertex_ring_graph(&topology, &|_| false);
-        let guidance = Guidance::new(&ring, topology.dual_graph_without(|_| false).0);
+        let guidance = Guidance::new(ring, topology.dual_graph_without(|_| false).0);
         // A cap face: its hub window (2·FAN_REACH faces), itself, and the
         // wall faces at its two rim vertices (three each, one of them
         // shared with a neighbour's rim vertex).
         let largest = (0..mesh.face_count())
-            .map(|f| guidance.patches.row(f).len())
+            .map(|f| guidance.patch_faces(f).count())
             .max()
             .unwrap();
         assert!(largest <= 2 * FAN_REACH + 1 + 6, "{largest}");

@@ -297,7 +297,7 @@ impl SphereLaplacian {
                 positive("sigma_r", sigma_r)?;
                 let ring = ring.unwrap_or_else(|| vertex_ring_graph(topology, &cut));
                 let dual = topology.dual_graph_without(cut).0;
-                op.guidance = Some(Guidance::new(&ring, dual));
+                op.guidance = Some(Guidance::new(ring, dual));
             }
         }
         op.update_geometry(mesh, topology);
