@@ -413,6 +413,7 @@ def normals(
     *,
     fix_faces: Any = None,
     creases: Any = None,
+    tiles: Optional[int] = None,
     **knobs: Any,
 ) -> np.ndarray:
     """Filter the face normals on the unit sphere (paper sections 8-9);
@@ -429,6 +430,10 @@ def normals(
         Faces whose normals do not change.
     creases : (k, 2) vertex pairs, optional
         Crease edges cut out of the neighbourhoods (with ``crease_angle``).
+    tiles : int, optional
+        Filter in this many tiles, one at a time (``meshfilter normals
+        --tiles``): the same result, bit for bit, with the operator's
+        working memory that of one tile.
     **knobs
         The phase-1 knobs of :func:`denoise` (``NORMAL_KNOBS``).
 
@@ -438,7 +443,8 @@ def normals(
     """
     v, o, i = _mesh(vertices, faces)
     sel = _selections(v, o, i, None, fix_faces, creases, knobs)
-    return _core.normals(v, o, i, knobs, fixed_faces=sel["fixed_faces"], creases=sel["creases"])
+    return _core.normals(v, o, i, knobs, fixed_faces=sel["fixed_faces"], creases=sel["creases"],
+                         tiles=None if tiles is None else int(tiles))
 
 
 @overload

@@ -347,7 +347,8 @@ pub(crate) fn plan(
 }
 
 #[pyfunction]
-#[pyo3(signature = (v, offsets, indices, knobs, *, fixed_faces, creases))]
+#[pyo3(signature = (v, offsets, indices, knobs, *, fixed_faces, creases, tiles=None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn normals<'py>(
     py: Python<'py>,
     v: PyReadonlyArray2<f64>,
@@ -356,7 +357,11 @@ pub(crate) fn normals<'py>(
     knobs: Bound<'py, PyDict>,
     fixed_faces: Option<PyReadonlyArray1<'py, bool>>,
     creases: Option<PyReadonlyArray2<'py, u64>>,
+    tiles: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    if tiles == Some(0) {
+        return Err(value_error("tiles: must be at least 1, got 0"));
+    }
     let request = request_of(&knobs, Some(&normal_knob_names()))?.normals;
     // The paper's Fig. 1 takes 4 normal steps, as `meshfilter normals`.
     let (f, _) = request
@@ -377,6 +382,23 @@ pub(crate) fn normals<'py>(
     let n = py.detach_interruptible(|| {
         let (w, nb, _) = request.weights_on(m, &topology)?;
         let c = request.face_constraints(m, &topology, &fixed_faces, &pairs)?;
+        if let Some(count) = tiles {
+            // Tile by tile, as `meshfilter normals --tiles`: the same bits.
+            let setup = meshfilter::laplacian::sphere::SphereSetup {
+                weights: w,
+                neighbours: nb,
+                constraints: c,
+            };
+            let tiled = meshfilter::laplacian::sphere::filter_normals_tiled(
+                m,
+                &topology,
+                &setup,
+                &f,
+                count,
+                &mut |_, _| {},
+            )?;
+            return Ok::<_, meshfilter::Error>(tiled.normals);
+        }
         let mut op = meshfilter::laplacian::SphereLaplacian::new(m, &topology, w, nb, &c)?;
         let mut n = meshfilter::mesh::geometry::face_normals(m);
         apply_filter(&mut op, &mut n, &f, LoopOptions::default(), &mut |_| {})?;

@@ -44,6 +44,24 @@ def test_normals_default(cli, tmp_path, path):
 
 
 @pytest.mark.parametrize("path", MODELS, ids=ids(MODELS))
+def test_normals_in_tiles(cli, tmp_path, path):
+    # Tile by tile: the bits of the run in one piece, and of the CLI's run
+    # in tiles, for the linear default and guided weights.
+    v, f = meshfilter.read(path)
+    for knobs, flags in [({}, []), ({"normal_weights": "guided", "normal_steps": 2},
+                                    ["--normal-weights", "guided", "--normal-steps", "2"])]:
+        whole = meshfilter.normals(v, f, **knobs)
+        tiled = meshfilter.normals(v, f, tiles=5, **knobs)
+        assert np.array_equal(tiled, whole), knobs
+        out = tmp_path / "n.ply"
+        r = cli("normals", path, "-o", out, "--tiles", "5", *flags)
+        assert r.returncode == 0, r.stderr
+        assert np.array_equal(meshfilter._core.read(str(out))[3], tiled), knobs
+    with pytest.raises(ValueError, match="tiles"):
+        meshfilter.normals(v, f, tiles=0)
+
+
+@pytest.mark.parametrize("path", MODELS, ids=ids(MODELS))
 def test_integrate_filtered_normals(cli, tmp_path, path):
     v, f = meshfilter.read(path)
     normals_file = tmp_path / "n.ply"
