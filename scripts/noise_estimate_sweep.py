@@ -22,16 +22,10 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TARGET = os.path.join(ROOT, os.environ.get("CARGO_TARGET_DIR", "target"))
-BIN = os.path.join(TARGET, "release", "meshfilter")
-DATA = os.path.join(ROOT, "tests", "data", "meshes")
-CAD = ["denoising/Fandisk0.3/Original.obj", "denoising/Block0.4/Original.obj",
-       "denoising/SharpSphere0.3/Original.obj", "denoising/Twelve0.5Impulsive/Original.obj",
-       "models/cylinder.obj"]
-ORGANIC = ["models/stanford-bunny.obj", "models/face.obj", "models/camelhead.off", "models/spot.obj",
-           "models/lilium.obj", "models/bumpy.off", "models/cow.obj"]
-SIGMAS = [0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0]
+# The models, the levels and the binary of auto_choice_sweep.py, beside
+# this script.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from auto_choice_sweep import BIN, CAD, DATA, ORGANIC, SIGMAS  # noqa: E402
 
 
 def mf(*args):

@@ -87,24 +87,28 @@ pub fn filter_normals_tiled(
         &constraints.creases,
         topology.edges().len(),
     )?;
-    let centroids = face_centroids(mesh);
-    let unit = mean_adjacent_centroid_distance(topology, &centroids);
+    // The whole mesh's unit, measured only for the weights that take it.
+    let radius = matches!(neighbours, FaceNeighbours::Radius(_));
+    let spatial = matches!(
+        weights,
+        NormalWeights::Guided { .. } | NormalWeights::Bilateral { sigma_c: None, .. }
+    );
+    let centroids = (radius || spatial).then(|| face_centroids(mesh));
+    let unit = centroids
+        .as_ref()
+        .map(|c| mean_adjacent_centroid_distance(topology, c));
     let units = WholeMeshUnits {
-        radius: matches!(neighbours, FaceNeighbours::Radius(_)).then_some(unit),
-        spatial: matches!(
-            weights,
-            NormalWeights::Guided { .. } | NormalWeights::Bilateral { sigma_c: None, .. }
-        )
-        .then_some(unit),
+        radius: unit.filter(|_| radius),
+        spatial: unit.filter(|_| spatial),
     };
-    let reach = match neighbours {
-        FaceNeighbours::Radius(r) => {
+    let reach = match (neighbours, &centroids, unit) {
+        (FaceNeighbours::Radius(r), Some(c), Some(unit)) => {
             let creases = &constraints.creases;
             let cut = |e: usize| creases.get(e).copied().unwrap_or(false);
             let ring = vertex_ring_graph(topology, &cut);
-            guidance::radius_reach(&ring, &centroids, r * unit).max(1)
+            guidance::radius_reach(&ring, c, r * unit).max(1)
         }
-        FaceNeighbours::Edge | FaceNeighbours::Vertex => 1,
+        _ => 1,
     };
     let guided = if matches!(weights, NormalWeights::Guided { .. }) {
         2
